@@ -1,0 +1,87 @@
+// Rotations: skew matrices, the exponential and logarithm maps of SO(3), and ZYX Euler angles.
+//
+// The paper uses log(R) in the orientation feedback (eq. 11b) and in damping control (eq. 15,
+// 16b), exp(a x) in eq. (16b), and ZYX Euler angles alpha for the orientation axes of the preview
+// planner (eq. 7, Sec. V-F). All functions here are noexcept, allocation-free and header-only.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "mcpc/math/types.hpp"
+
+namespace mcpc::so3 {
+
+/// Skew-symmetric matrix [v x] such that hat(v) * w == v.cross(w).
+inline Matrix3d hat(const Vector3d& v) noexcept {
+  Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+/// Inverse of hat() for a skew-symmetric matrix (the skew part of a general matrix otherwise).
+inline Vector3d vee(const Matrix3d& m) noexcept {
+  return 0.5 * Vector3d(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
+}
+
+/// exp(a x): rotation matrix of the axis-angle vector a [rad] (Rodrigues' formula), eq. (16b).
+inline Matrix3d exp(const Vector3d& a) noexcept {
+  const double t2 = a.squaredNorm();
+  double s;  // sin(t) / t
+  double c;  // (1 - cos(t)) / t^2
+  if (t2 < 1e-8) {
+    s = 1.0 - t2 / 6.0;
+    c = 0.5 - t2 / 24.0;
+  } else {
+    const double t = std::sqrt(t2);
+    s = std::sin(t) / t;
+    c = (1.0 - std::cos(t)) / t2;
+  }
+  const Matrix3d k = hat(a);
+  return Matrix3d::Identity() + s * k + c * k * k;
+}
+
+/// log(R): axis-angle vector [rad] of a rotation matrix, angle in [0, pi]; eq. (11b), (15), (16b).
+/// Accurate near identity (series) and near pi (axis from the symmetric part).
+inline Vector3d log(const Matrix3d& r) noexcept {
+  const Vector3d w = vee(r);  // sin(t) * axis
+  const double sin_t = w.norm();
+  const double cos_t = std::max(-1.0, std::min(1.0, 0.5 * (r.trace() - 1.0)));
+  const double t = std::atan2(sin_t, cos_t);
+  if (t < 1e-6) return (1.0 + t * t / 6.0) * w;
+  if (cos_t > -0.9) return (t / sin_t) * w;
+  // Near pi, sin(t) carries no precision: use B = (R + R^T)/2 - cos(t) I = (1 - cos(t)) n n^T.
+  const Matrix3d b = 0.5 * (r + r.transpose()) - cos_t * Matrix3d::Identity();
+  Eigen::Index i = 0;
+  b.diagonal().maxCoeff(&i);
+  Vector3d n = b.col(i) / std::sqrt(std::max(b(i, i), 1e-300));
+  n.normalize();
+  if (n.dot(w) < 0.0) n = -n;
+  return t * n;
+}
+
+/// Rotation matrix of ZYX Euler angles alpha = [roll (about x), pitch (about y), yaw (about z)]
+/// [rad]: R = Rz(yaw) * Ry(pitch) * Rx(roll). This is the convention of the paper's Sec. V-F.
+inline Matrix3d from_euler_zyx(const Vector3d& alpha) noexcept {
+  const double cr = std::cos(alpha.x()), sr = std::sin(alpha.x());
+  const double cp = std::cos(alpha.y()), sp = std::sin(alpha.y());
+  const double cy = std::cos(alpha.z()), sy = std::sin(alpha.z());
+  Matrix3d m;
+  m << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return m;
+}
+
+/// ZYX Euler angles [roll, pitch, yaw] [rad] of a rotation matrix; pitch in [-pi/2, pi/2].
+/// At the singularity (|pitch| = pi/2) roll is set to 0 and yaw absorbs the rotation.
+inline Vector3d to_euler_zyx(const Matrix3d& r) noexcept {
+  const double sp = std::max(-1.0, std::min(1.0, -r(2, 0)));
+  const double pitch = std::asin(sp);
+  if (std::abs(sp) > 1.0 - 1e-12) {
+    return Vector3d(0.0, pitch, std::atan2(-r(0, 1), r(1, 1)));
+  }
+  return Vector3d(std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0)));
+}
+
+}  // namespace mcpc::so3

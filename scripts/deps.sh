@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages mcpc needs to build, test, benchmark and plot.
+# Uses sudo when not root; does nothing when everything is already installed.
+set -euo pipefail
+packages=(
+  build-essential cmake git pkg-config clang-format
+  libeigen3-dev liburdfdom-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libmujoco-dev libqhull-dev libgl-dev
+  python3-numpy python3-scipy python3-matplotlib
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "mcpc: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,46 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Test support: heap-allocation counter (replaces malloc & co. in the executables that link it).
+add_library(mcpc_test_support STATIC common/alloc_counter.cpp)
+target_include_directories(mcpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mcpc_test_support PUBLIC mcpc::mcpc PRIVATE mcpc_warnings)
+
+# mcpc_add_gtest(<name> SOURCES <files...> [LIBS <targets...>])
+# One gtest executable per module; MCPC_SOURCE_DIR points at the repository (for fixtures).
+function(mcpc_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
+                        mcpc_warnings ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+# Every module directory with its own CMakeLists.txt is a test module.
+file(GLOB MCPC_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${MCPC_TEST_DIRS})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    get_filename_component(sub ${dir} NAME)
+    if(NOT sub STREQUAL "consumer" AND NOT sub STREQUAL "bench")
+      add_subdirectory(${sub})
+    endif()
+  endif()
+endforeach()
+
+if(MCPC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# The installed package must be usable: install to a scratch prefix, then configure, build and
+# run tests/consumer against it.
+add_test(NAME consumer_find_package
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-check
+                 -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+
+find_program(MCPC_CLANG_FORMAT clang-format)
+if(MCPC_CLANG_FORMAT)
+  add_test(NAME clang_format_clean COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+endif()

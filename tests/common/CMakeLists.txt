@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_common SOURCES test_alloc_counter.cpp)

@@ -1,0 +1,24 @@
+// Heap-allocation counter for tests: every executable that links mcpc_test_support has malloc,
+// calloc, realloc, memalign, posix_memalign and aligned_alloc replaced by counting wrappers around
+// glibc's implementation (operator new in libstdc++ goes through malloc, Eigen's aligned allocator
+// too), so a scope can assert that the code it ran allocated nothing.
+#pragma once
+
+#include <cstddef>
+
+namespace mcpc::test {
+
+/// Number of heap allocations made by this process so far (all threads).
+std::size_t allocation_count() noexcept;
+
+/// Counts the allocations made between construction and count().
+class AllocationScope {
+ public:
+  AllocationScope() noexcept : start_(allocation_count()) {}
+  std::size_t count() const noexcept { return allocation_count() - start_; }
+
+ private:
+  std::size_t start_;
+};
+
+}  // namespace mcpc::test

@@ -1,0 +1,6 @@
+# A downstream project, exactly as the README tells integrators to write it.
+cmake_minimum_required(VERSION 3.22)
+project(mcpc_consumer LANGUAGES CXX)
+find_package(mcpc 0.1 CONFIG REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE mcpc::mcpc)

@@ -1,0 +1,2 @@
+#include <mcpc/mcpc.hpp>
+int main() { return 0; }

@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_math SOURCES test_so3.cpp)

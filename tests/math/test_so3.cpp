@@ -1,0 +1,67 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <Eigen/LU>
+
+#include "mcpc/math/so3.hpp"
+
+using mcpc::Matrix3d;
+using mcpc::Vector3d;
+namespace so3 = mcpc::so3;
+
+namespace {
+Vector3d random_axis_angle(std::mt19937& rng, double max_angle) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, max_angle);
+  Vector3d axis(n(rng), n(rng), n(rng));
+  return axis.normalized() * u(rng);
+}
+}  // namespace
+
+TEST(So3, HatVeeAndCross) {
+  const Vector3d a(0.3, -1.2, 2.0), b(-0.7, 0.1, 0.4);
+  EXPECT_LT((so3::hat(a) * b - a.cross(b)).norm(), 1e-15);
+  EXPECT_LT((so3::vee(so3::hat(a)) - a).norm(), 1e-15);
+}
+
+TEST(So3, ExpIsARotation) {
+  std::mt19937 rng(1);
+  for (int i = 0; i < 1000; ++i) {
+    const Matrix3d r = so3::exp(random_axis_angle(rng, M_PI));
+    EXPECT_LT((r * r.transpose() - Matrix3d::Identity()).norm(), 1e-14);
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-14);
+  }
+}
+
+// log(exp(a)) = a for |a| < pi, including the small-angle series branch and angles near pi.
+TEST(So3, LogInvertsExp) {
+  std::mt19937 rng(2);
+  for (double max_angle : {1e-9, 1e-5, 1e-2, 1.0, 3.0, M_PI - 1e-7}) {
+    for (int i = 0; i < 300; ++i) {
+      Vector3d a = random_axis_angle(rng, max_angle);
+      if (max_angle > 3.0) a = a.normalized() * max_angle;
+      const Vector3d back = so3::log(so3::exp(a));
+      // Near pi the axis is recovered from a rank-one matrix with error ~ eps / (pi - t).
+      const double tol = max_angle > 3.0 ? 1e-7 : 1e-12 * std::max(1.0, a.norm());
+      EXPECT_LT((back - a).norm(), tol) << "angle " << a.norm();
+    }
+  }
+}
+
+TEST(So3, EulerZyxRoundTripAndConvention) {
+  // Pure yaw of 90 deg maps x to y.
+  const Matrix3d yaw = so3::from_euler_zyx(Vector3d(0, 0, M_PI / 2));
+  EXPECT_LT((yaw * Vector3d::UnitX() - Vector3d::UnitY()).norm(), 1e-15);
+  // R = Rz Ry Rx.
+  const Vector3d e(0.3, -0.4, 1.1);
+  const Matrix3d expected = so3::exp(Vector3d(0, 0, e.z())) * so3::exp(Vector3d(0, e.y(), 0)) *
+                            so3::exp(Vector3d(e.x(), 0, 0));
+  EXPECT_LT((so3::from_euler_zyx(e) - expected).norm(), 1e-14);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 1000; ++i) {
+    const Vector3d a(M_PI * u(rng), 0.5 * M_PI * 0.999 * u(rng), M_PI * u(rng));
+    EXPECT_LT((so3::to_euler_zyx(so3::from_euler_zyx(a)) - a).norm(), 1e-9);
+  }
+}
