@@ -1,0 +1,201 @@
+// Discrete algebraic Riccati equation (DARE) by the structure-preserving doubling algorithm.
+//
+//   P = A' P A + Q - A' P B (R + B' P B)^-1 B' P A
+//
+// This is the Riccati equation behind the preview-control gains of eq. (5) (Katayama 1985). The
+// doubling iteration (Chu, Fan, Lin 2005) converges quadratically and needs only N x N solves, so
+// the paper's 3-state systems take a handful of microseconds. Inputs are checked first (finite,
+// R > 0, Q >= 0, (A, B) stabilizable, (A, Q) detectable); nothing here loops forever, throws or,
+// for fixed-size matrices, allocates.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+namespace mcpc {
+
+enum class DareStatus {
+  kConverged,       ///< P solves the DARE; the closed loop A - B K is stable
+  kIterationLimit,  ///< max_iterations reached before the tolerance; P is the last iterate
+  kInvalidInput,  ///< non-finite entries, R not symmetric positive definite, Q not PSD, bad options
+  kNotStabilizable,   ///< (A, B) has an uncontrollable mode with |lambda| >= 1
+  kNotDetectable,     ///< (A, Q) has an unobservable mode with |lambda| >= 1
+  kNumericalFailure,  ///< the iteration broke down (singular or non-finite intermediate)
+};
+
+inline const char* to_string(DareStatus s) noexcept {
+  switch (s) {
+    case DareStatus::kConverged:
+      return "converged";
+    case DareStatus::kIterationLimit:
+      return "iteration limit reached";
+    case DareStatus::kInvalidInput:
+      return "invalid input";
+    case DareStatus::kNotStabilizable:
+      return "(A, B) is not stabilizable";
+    case DareStatus::kNotDetectable:
+      return "(A, Q) is not detectable";
+    case DareStatus::kNumericalFailure:
+      return "numerical failure";
+  }
+  return "unknown";
+}
+
+struct DareOptions {
+  int max_iterations =
+      100;  ///< doubling steps; each squares the contraction, 100 is far beyond need
+  double tolerance = 1e-12;  ///< stop when ||H_{k+1} - H_k||_F <= tolerance * ||H_{k+1}||_F
+};
+
+template <int N>
+struct DareResult {
+  /// The stabilizing solution when status is kConverged (or the last iterate on kIterationLimit);
+  /// all NaN on every other status, so a P that should not be used cannot look plausible.
+  Eigen::Matrix<double, N, N> p;
+  DareStatus status = DareStatus::kInvalidInput;
+  int iterations = 0;
+  /// ||P - (A'PA + Q - A'PB (R + B'PB)^-1 B'PA)||_F / ||P||_F (NaN when p is NaN).
+  double residual = std::numeric_limits<double>::quiet_NaN();
+  /// Spectral radius of the closed loop A - B K with K = (R + B'PB)^-1 B'PA (NaN when p is NaN).
+  double spectral_radius = std::numeric_limits<double>::quiet_NaN();
+  /// Human-readable reason (static string).
+  const char* message = "";
+  bool ok() const noexcept { return status == DareStatus::kConverged; }
+};
+
+/// Spectral radius max |lambda_i(M)|.
+template <typename Derived>
+double spectral_radius(const Eigen::MatrixBase<Derived>& m) noexcept {
+  using Plain = typename Derived::PlainObject;
+  Eigen::EigenSolver<Plain> es(m.eval(), false);
+  if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+/// True when every mode of A that (A, B) cannot reach has |lambda| < 1 - margin.
+/// Kalman decomposition: the controllable subspace is the range of [B, AB, ..., A^{N-1} B] (rank
+/// from its SVD, relative threshold rank_tol); with U_u an orthonormal basis of its complement,
+/// the uncontrollable dynamics are U_u' A U_u, whose spectrum equals that of P_u A P_u (P_u the
+/// projector onto the complement) apart from zeros, which keeps every matrix fixed-size.
+template <int N, int M>
+bool is_stabilizable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b,
+                     double rank_tol = 1e-10, double margin = 1e-9) noexcept {
+  Eigen::Matrix<double, N, N * M> krylov;
+  Eigen::Matrix<double, N, M> block = b;
+  for (int i = 0; i < N; ++i) {
+    krylov.template middleCols<M>(i * M) = block;
+    block = a * block;
+  }
+  Eigen::JacobiSVD<Eigen::Matrix<double, N, N * M>> svd(krylov, Eigen::ComputeFullU);
+  const auto& s = svd.singularValues();
+  const double smax = s.size() > 0 ? s(0) : 0.0;
+  Eigen::Matrix<double, N, N> proj = Eigen::Matrix<double, N, N>::Identity();
+  for (int i = 0; i < s.size(); ++i) {
+    if (smax > 0.0 && s(i) > rank_tol * smax) {
+      proj -= svd.matrixU().col(i) * svd.matrixU().col(i).transpose();
+    }
+  }
+  const double rho = spectral_radius(proj * a * proj);
+  return std::isfinite(rho) && rho < 1.0 - margin;
+}
+
+/// Solves the DARE for the stabilizing P. See the file comment for the checks; the result's
+/// status says which one failed.
+template <int N, int M>
+DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b,
+                         const Eigen::Matrix<double, N, N>& q, const Eigen::Matrix<double, M, M>& r,
+                         const DareOptions& options = {}) noexcept {
+  using MatN = Eigen::Matrix<double, N, N>;
+  using MatM = Eigen::Matrix<double, M, M>;
+  DareResult<N> out;
+  out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
+  auto fail = [&out](DareStatus s, const char* why) {
+    out.status = s;
+    out.message = why;
+    return out;
+  };
+  if (options.max_iterations < 1 || !(options.tolerance > 0.0)) {
+    return fail(DareStatus::kInvalidInput, "options: max_iterations >= 1 and tolerance > 0 needed");
+  }
+  if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
+    return fail(DareStatus::kInvalidInput, "A, B, Q or R has a non-finite entry");
+  }
+  const double rn = r.norm();
+  if ((r - r.transpose()).norm() > 1e-12 * rn) {
+    return fail(DareStatus::kInvalidInput, "R is not symmetric");
+  }
+  Eigen::LLT<MatM> r_llt(r);
+  if (r_llt.info() != Eigen::Success || !(r.diagonal().minCoeff() > 0.0)) {
+    return fail(DareStatus::kInvalidInput, "R is not positive definite");
+  }
+  const double qn = q.norm();
+  if ((q - q.transpose()).norm() > 1e-12 * qn) {
+    return fail(DareStatus::kInvalidInput, "Q is not symmetric");
+  }
+  Eigen::SelfAdjointEigenSolver<MatN> q_eig(q, Eigen::EigenvaluesOnly);
+  if (q_eig.info() != Eigen::Success || q_eig.eigenvalues().minCoeff() < -1e-12 * qn) {
+    return fail(DareStatus::kInvalidInput, "Q is not positive semidefinite");
+  }
+  if (!is_stabilizable<N, M>(a, b)) {
+    return fail(DareStatus::kNotStabilizable,
+                "(A, B) has an uncontrollable mode with |lambda| >= 1");
+  }
+  if (!is_stabilizable<N, N>(a.transpose(), q)) {
+    return fail(DareStatus::kNotDetectable, "(A, Q) has an unobservable mode with |lambda| >= 1");
+  }
+
+  // Doubling: A_{k+1} = A_k W^-1 A_k, G_{k+1} = G_k + A_k W^-1 G_k A_k', H_{k+1} = H_k + A_k' H_k
+  // W^-1 A_k with W = I + G_k H_k; H_k increases monotonically to P.
+  MatN ak = a;
+  MatN gk = b * r_llt.solve(b.transpose());
+  MatN hk = q;
+  bool converged = false;
+  int it = 0;
+  while (it < options.max_iterations) {
+    ++it;
+    const MatN w = MatN::Identity() + gk * hk;
+    Eigen::PartialPivLU<MatN> lu(w);
+    const MatN w_a = lu.solve(ak);
+    const MatN w_g = lu.solve(gk);
+    const MatN h_next = hk + ak.transpose() * hk * w_a;
+    const MatN g_next = gk + ak * w_g * ak.transpose();
+    ak = (ak * w_a).eval();
+    if (!h_next.allFinite() || !g_next.allFinite() || !ak.allFinite()) {
+      return fail(DareStatus::kNumericalFailure, "non-finite value in the doubling iteration");
+    }
+    const double change = (h_next - hk).norm();
+    hk = 0.5 * (h_next + h_next.transpose());
+    gk = 0.5 * (g_next + g_next.transpose());
+    if (change <= options.tolerance * hk.norm()) {
+      converged = true;
+      break;
+    }
+  }
+  out.p = hk;
+  out.iterations = it;
+  const MatM s = r + b.transpose() * hk * b;
+  const Eigen::Matrix<double, M, N> k = s.ldlt().solve(b.transpose() * hk * a);
+  const MatN rhs = a.transpose() * hk * a + q - a.transpose() * hk * b * k;
+  out.residual = (hk - rhs).norm() / std::max(hk.norm(), std::numeric_limits<double>::min());
+  out.spectral_radius = spectral_radius(a - b * k);
+  if (!std::isfinite(out.residual) || !std::isfinite(out.spectral_radius)) {
+    out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return fail(DareStatus::kNumericalFailure, "non-finite residual or closed-loop spectrum");
+  }
+  if (!converged) {
+    out.status = DareStatus::kIterationLimit;
+    out.message = "iteration limit reached before the tolerance";
+    return out;
+  }
+  if (out.spectral_radius >= 1.0) {
+    out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return fail(DareStatus::kNumericalFailure, "converged P does not stabilize the closed loop");
+  }
+  out.status = DareStatus::kConverged;
+  out.message = "converged";
+  return out;
+}
+
+}  // namespace mcpc

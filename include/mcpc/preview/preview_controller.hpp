@@ -1,0 +1,130 @@
+// Generic discrete preview controller (Katayama et al. 1985; Kajita et al. 2003), eq. (4)-(5).
+//
+// For x[k+1] = A x[k] + B u[k], y[k] = C x[k] and the cost
+//   J = sum_k ||y[k] - y_ref[k]||^2_Q + ||u[k]||^2_R                                   (eq. 4)
+// the optimal input with N previewed references is
+//   u[k] = -K x[k] + sum_{i=1..N} F_i y_ref[k+i]                                        (eq. 5)
+// with P the stabilizing DARE solution for (A, B, C'QC, R), S = R + B'PB, K = S^-1 B'PA,
+// A_c = A - BK and F_i = S^-1 B' (A_c')^(i-1) C'Q. The infinite sum is truncated at N; mcpc adds
+// the tail sum_{i>N} F_i = S^-1 B' (A_c')^(N-1) (I - A_c')^-1 C'Q - A_c'-weighted - to F_N, which
+// is exactly optimal when the reference is held constant beyond the horizon. With it, a constant
+// reference is tracked with zero steady-state error: the preview gains of an output that is a
+// plain state (the CoM position) sum to K's gain on that state.
+//
+// Gains are computed once (constructor, set_system); control() is noexcept and allocation-free.
+#pragma once
+
+#include <Eigen/Dense>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/math/dare.hpp"
+#include "mcpc/math/lti.hpp"
+
+namespace mcpc {
+
+template <int Nx, int Nu, int Ny>
+class PreviewController {
+ public:
+  using State = Eigen::Matrix<double, Nx, 1>;
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Output = Eigen::Matrix<double, Ny, 1>;
+  using FeedbackGain = Eigen::Matrix<double, Nu, Nx>;
+  using PreviewGain = Eigen::Matrix<double, Nu, Ny>;
+  /// Horizon references, column i-1 = y_ref[k+i].
+  using References = Eigen::Matrix<double, Ny, Eigen::Dynamic>;
+
+  struct Params {
+    Eigen::Matrix<double, Ny, Ny> q = Eigen::Matrix<double, Ny, Ny>::Identity();  ///< output weight
+    Eigen::Matrix<double, Nu, Nu> r = Eigen::Matrix<double, Nu, Nu>::Identity();  ///< input weight
+    double dt = 0.005;      ///< discretization period of the horizon Delta tau [s] (Table I)
+    int horizon = 400;      ///< number of previewed samples N_h (Table I)
+    bool terminal = true;   ///< fold the tail beyond the horizon into F_N (see file comment)
+    DareOptions dare = {};  ///< Riccati solver options
+  };
+
+  /// Discretizes `sys` with a zero-order hold at params.dt and computes the gains.
+  /// Throws std::invalid_argument on invalid parameters or when the DARE has no stabilizing
+  /// solution (the message names the field or the DARE status).
+  PreviewController(const ContinuousLti<Nx, Nu, Ny>& sys, const Params& params) : params_(params) {
+    if (!(params.dt > 0.0) || !std::isfinite(params.dt)) fail("dt", params.dt);
+    if (params.horizon < 1) fail("horizon", params.horizon);
+    f_.resize(Nu, Ny * params.horizon);
+    set_system(sys);
+  }
+
+  /// Recomputes every gain for a new continuous system (e.g. a new mass), same dt and horizon.
+  /// Not for the control loop: it solves a Riccati equation and N small products.
+  void set_system(const ContinuousLti<Nx, Nu, Ny>& sys) {
+    const DiscreteLti<Nx, Nu, Ny> d = discretize_zoh(sys, params_.dt);
+    const Eigen::Matrix<double, Nx, Nx> q_state = d.c.transpose() * params_.q * d.c;
+    const DareResult<Nx> res = solve_dare<Nx, Nu>(d.a, d.b, q_state, params_.r, params_.dare);
+    if (!res.ok()) {
+      throw std::invalid_argument(std::string("PreviewController: Riccati equation: ") +
+                                  res.message);
+    }
+    const Eigen::Matrix<double, Nu, Nu> s = params_.r + d.b.transpose() * res.p * d.b;
+    const Eigen::LDLT<Eigen::Matrix<double, Nu, Nu>> s_ldlt(s);
+    FeedbackGain k = s_ldlt.solve(d.b.transpose() * res.p * d.a);
+    const Eigen::Matrix<double, Nx, Nx> ac_t = (d.a - d.b * k).transpose();
+    Eigen::Matrix<double, Nx, Ny> x = d.c.transpose() * params_.q;  // (A_c')^(i-1) C'Q
+    const Eigen::Matrix<double, Nu, Nx> sb = s_ldlt.solve(d.b.transpose());
+    const int n = params_.horizon;
+    for (int i = 1; i <= n; ++i) {
+      if (i == n && params_.terminal) {
+        const Eigen::Matrix<double, Nx, Nx> tail =
+            (Eigen::Matrix<double, Nx, Nx>::Identity() - ac_t).inverse();
+        f_.template middleCols<Ny>((i - 1) * Ny) = sb * tail * x;
+      } else {
+        f_.template middleCols<Ny>((i - 1) * Ny) = sb * x;
+      }
+      x = ac_t * x;
+    }
+    sys_ = d;
+    k_ = k;
+    dare_ = res;
+    closed_loop_ = ac_t.transpose();
+  }
+
+  /// u[k] = -K x[k] + sum_{i=1..N} F_i y_ref[k+i] (eq. 5); refs.col(i-1) = y_ref[k+i], at least
+  /// horizon() columns. noexcept, no allocation for a Matrix or contiguous block argument.
+  Input control(const State& x, const Eigen::Ref<const References>& refs) const noexcept {
+    Input u = -k_ * x;
+    for (int i = 0; i < params_.horizon; ++i) {
+      u.noalias() += f_.template middleCols<Ny>(i * Ny) * refs.col(i);
+    }
+    return u;
+  }
+
+  const FeedbackGain& feedback_gain() const noexcept { return k_; }
+  /// F_i, i = 1..horizon().
+  PreviewGain preview_gain(int i) const noexcept {
+    return f_.template middleCols<Ny>((i - 1) * Ny);
+  }
+  /// All preview gains side by side: [F_1 F_2 ... F_N] (Nu x Ny N).
+  const Eigen::Matrix<double, Nu, Eigen::Dynamic>& preview_gains() const noexcept { return f_; }
+  /// Closed-loop matrix A - B K of the discretized system.
+  const Eigen::Matrix<double, Nx, Nx>& closed_loop() const noexcept { return closed_loop_; }
+  const DiscreteLti<Nx, Nu, Ny>& system() const noexcept { return sys_; }
+  const DareResult<Nx>& riccati() const noexcept { return dare_; }
+  const Params& params() const noexcept { return params_; }
+  int horizon() const noexcept { return params_.horizon; }
+
+ private:
+  template <typename T>
+  [[noreturn]] static void fail(const char* field, const T& value) {
+    std::ostringstream os;
+    os << "PreviewController: invalid " << field << " = " << value;
+    throw std::invalid_argument(os.str());
+  }
+
+  Params params_;
+  DiscreteLti<Nx, Nu, Ny> sys_;
+  FeedbackGain k_;
+  Eigen::Matrix<double, Nu, Eigen::Dynamic> f_;
+  Eigen::Matrix<double, Nx, Nx> closed_loop_;
+  DareResult<Nx> dare_;
+};
+
+}  // namespace mcpc

@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "common/alloc_counter.hpp"
+#include "common/fixture_reader.hpp"
+#include "mcpc/math/dare.hpp"
+
+using mcpc::DareStatus;
+using mcpc::solve_dare;
+
+namespace {
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> to_matrix(const std::vector<double>& v) {
+  EXPECT_EQ(v.size(), static_cast<std::size_t>(R * C));
+  Eigen::Matrix<double, R, C> m;
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j)
+      m(i, j) = v[static_cast<std::size_t>(i * C + j)];
+  return m;
+}
+
+template <int N, int M>
+void check_case(const mcpc::test::FixtureCase& c) {
+  const auto a = to_matrix<N, N>(c.at("A"));
+  const auto b = to_matrix<N, M>(c.at("B"));
+  const auto q = to_matrix<N, N>(c.at("Q"));
+  const auto r = to_matrix<M, M>(c.at("R"));
+  const auto p_ref = to_matrix<N, N>(c.at("P"));
+  const auto k_ref = to_matrix<M, N>(c.at("K"));
+  const auto res = solve_dare<N, M>(a, b, q, r);
+  ASSERT_EQ(res.status, DareStatus::kConverged) << c.name << ": " << res.message;
+  // Both solvers are backward stable; 1e-8 relative leaves room for the conditioning of these
+  // problems (cond(P) ~ 1e4 for the paper's weights) times the two solvers' rounding.
+  EXPECT_LT((res.p - p_ref).norm() / p_ref.norm(), 1e-8) << c.name;
+  const Eigen::Matrix<double, M, N> k =
+      (r + b.transpose() * res.p * b).ldlt().solve(b.transpose() * res.p * a);
+  EXPECT_LT((k - k_ref).norm() / k_ref.norm(), 1e-8) << c.name;
+  EXPECT_LT(res.residual, 1e-10) << c.name;
+  EXPECT_LT(res.spectral_radius, 1.0) << c.name;
+  EXPECT_NEAR(res.spectral_radius, mcpc::spectral_radius(a - b * k_ref), 1e-9) << c.name;
+  EXPECT_GT(res.iterations, 0);
+  EXPECT_LE(res.iterations, 100);
+  // P is symmetric positive semidefinite.
+  EXPECT_LT((res.p - res.p.transpose()).norm(), 1e-12 * res.p.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(res.p);
+  EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-12 * res.p.norm());
+}
+
+}  // namespace
+
+TEST(Dare, MatchesScipyOnAllFixtures) {
+  const auto cases =
+      mcpc::test::read_fixture(MCPC_SOURCE_DIR "/tests/fixtures/math/dare_cases.txt");
+  ASSERT_GE(cases.size(), 6u);
+  int triple = 0;
+  for (const auto& c : cases) {
+    ASSERT_EQ(c.dims.size(), 2u);
+    if (c.dims[0] == 3 && c.dims[1] == 1) {
+      check_case<3, 1>(c);
+      ++triple;
+    } else if (c.dims[0] == 4 && c.dims[1] == 2) {
+      check_case<4, 2>(c);
+    } else {
+      FAIL() << "unexpected fixture dimensions in " << c.name;
+    }
+  }
+  EXPECT_GE(triple, 5);  // includes the paper's m = 105 kg case
+}
+
+namespace {
+mcpc::DareResult<3> solve3(const Eigen::Matrix3d& a, const Eigen::Vector3d& b,
+                           const Eigen::Matrix3d& q, const Eigen::Matrix<double, 1, 1>& r,
+                           const mcpc::DareOptions& opt = {}) {
+  return solve_dare<3, 1>(a, b, q, r, opt);
+}
+struct Triple {
+  Eigen::Matrix3d a;
+  Eigen::Vector3d b;
+  Eigen::Matrix3d q;
+  Eigen::Matrix<double, 1, 1> r;
+  Triple() {
+    const double dt = 0.005;
+    a << 1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1;
+    b << dt * dt * dt / 6, dt * dt / 2, dt;
+    q = Eigen::Vector3d(200.0, 0.0, 5e-4 * 105 * 105).asDiagonal();
+    r << 1e-8;
+  }
+};
+}  // namespace
+
+TEST(Dare, RejectsNonFiniteInput) {
+  Triple t;
+  t.a(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  const auto res = solve3(t.a, t.b, t.q, t.r);
+  EXPECT_EQ(res.status, DareStatus::kInvalidInput);
+  EXPECT_TRUE(res.p.array().isNaN().all()) << "a failed solve must not return a plausible P";
+  Triple u;
+  u.q(0, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(solve3(u.a, u.b, u.q, u.r).status, DareStatus::kInvalidInput);
+}
+
+TEST(Dare, RejectsRNotPositiveDefinite) {
+  Triple t;
+  for (double r : {0.0, -1e-8}) {
+    t.r << r;
+    const auto res = solve3(t.a, t.b, t.q, t.r);
+    EXPECT_EQ(res.status, DareStatus::kInvalidInput) << r;
+    EXPECT_NE(std::string(res.message).find("R"), std::string::npos) << res.message;
+  }
+}
+
+TEST(Dare, RejectsQNotPositiveSemidefinite) {
+  Triple t;
+  t.q(1, 1) = -1.0;
+  auto res = solve3(t.a, t.b, t.q, t.r);
+  EXPECT_EQ(res.status, DareStatus::kInvalidInput);
+  EXPECT_NE(std::string(res.message).find("Q"), std::string::npos) << res.message;
+  Triple s;
+  s.q(0, 1) = 1.0;  // not symmetric
+  EXPECT_EQ(solve3(s.a, s.b, s.q, s.r).status, DareStatus::kInvalidInput);
+}
+
+TEST(Dare, DetectsUnstabilizableAndUndetectablePairs) {
+  Triple t;
+  // No input reaches the integrator chain's marginal modes.
+  EXPECT_EQ(solve3(t.a, Eigen::Vector3d::Zero(), t.q, t.r).status, DareStatus::kNotStabilizable);
+  // Input on the position only: velocity and acceleration (eigenvalue 1) are unreachable.
+  EXPECT_EQ(solve3(t.a, Eigen::Vector3d(1, 0, 0), t.q, t.r).status, DareStatus::kNotStabilizable);
+  // Nothing is weighted: the marginal modes are unobservable in the cost.
+  EXPECT_EQ(solve3(t.a, t.b, Eigen::Matrix3d::Zero(), t.r).status, DareStatus::kNotDetectable);
+  // Only the acceleration is weighted: the position and velocity modes are undetectable.
+  const Eigen::Matrix3d q_acc = Eigen::Vector3d(0, 0, 1).asDiagonal();
+  EXPECT_EQ(solve3(t.a, t.b, q_acc, t.r).status, DareStatus::kNotDetectable);
+}
+
+TEST(Dare, AcceptsStableUncontrollableMode) {
+  Eigen::Matrix2d a;
+  a << 0.5, 0.0, 0.0, 1.2;  // the stable mode 0.5 is unreachable, the unstable one is reachable
+  const Eigen::Vector2d b(0.0, 1.0);
+  const Eigen::Matrix2d q = Eigen::Matrix2d::Identity();
+  Eigen::Matrix<double, 1, 1> r;
+  r << 1.0;
+  const auto res = solve_dare<2, 1>(a, b, q, r, {});
+  ASSERT_EQ(res.status, DareStatus::kConverged) << res.message;
+  // The decoupled scalar DAREs: p1 = 0.25 p1 + 1 -> 4/3; p2 = 1.44 p2 + 1 - 1.44 p2^2 / (1 + p2).
+  EXPECT_NEAR(res.p(0, 0), 4.0 / 3.0, 1e-12);
+  const double p2 = res.p(1, 1);
+  EXPECT_NEAR(p2, 1.44 * p2 + 1.0 - 1.44 * p2 * p2 / (1.0 + p2), 1e-10);
+  EXPECT_NEAR(res.p(0, 1), 0.0, 1e-12);
+}
+
+TEST(Dare, ReportsIterationLimitAndBadOptions) {
+  Triple t;
+  mcpc::DareOptions opt;
+  opt.max_iterations = 2;
+  const auto res = solve3(t.a, t.b, t.q, t.r, opt);
+  EXPECT_EQ(res.status, DareStatus::kIterationLimit);
+  EXPECT_EQ(res.iterations, 2);
+  EXPECT_GT(res.residual, 1e-6);  // two doubling steps are far from converged here
+  opt.max_iterations = 0;
+  EXPECT_EQ(solve3(t.a, t.b, t.q, t.r, opt).status, DareStatus::kInvalidInput);
+  opt.max_iterations = 10;
+  opt.tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solve3(t.a, t.b, t.q, t.r, opt).status, DareStatus::kInvalidInput);
+}
+
+TEST(Dare, FixedSizeSolveAllocatesNothing) {
+  Triple t;
+  mcpc::test::AllocationScope scope;
+  const auto res = solve3(t.a, t.b, t.q, t.r);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(res.ok());
+}
