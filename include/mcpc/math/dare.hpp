@@ -173,12 +173,39 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
       break;
     }
   }
+  // Doubling works with W = I + G H, whose condition grows like 1 / R (the paper's R = 1e-8 gives
+  // cond(W) ~ 1e8), so the iterate is accurate to ~1e-10 only. Newton steps on the residual
+  // (Hewer 1971) restore full accuracy: with A_c from the current P, solve the Stein equation
+  // A_c' dP A_c - dP = -Res(P) (Kronecker form, N^2 x N^2) and keep dP while it helps.
+  auto residual_of = [&](const MatN& p, Eigen::Matrix<double, M, N>& k) {
+    const MatM s = r + b.transpose() * p * b;
+    k = s.llt().solve(b.transpose() * p * a);
+    return MatN(a.transpose() * p * a + q - a.transpose() * p * b * k - p);
+  };
+  Eigen::Matrix<double, M, N> k;
+  MatN res = residual_of(hk, k);
+  for (int newton = 0; newton < 3 && converged; ++newton) {
+    const MatN ac = a - b * k;
+    Eigen::Matrix<double, N * N, N * N> stein;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j)
+        stein.template block<N, N>(i * N, j * N) = ac(j, i) * ac.transpose();
+    stein = Eigen::Matrix<double, N * N, N * N>::Identity() - stein;
+    Eigen::Matrix<double, N * N, 1> rhs =
+        Eigen::Map<const Eigen::Matrix<double, N * N, 1>>(res.data());
+    const Eigen::Matrix<double, N * N, 1> dp_vec = stein.partialPivLu().solve(rhs);
+    MatN p_new = hk + Eigen::Map<const MatN>(dp_vec.data());
+    p_new = 0.5 * (p_new + p_new.transpose()).eval();
+    Eigen::Matrix<double, M, N> k_new;
+    const MatN res_new = residual_of(p_new, k_new);
+    if (!res_new.allFinite() || !(res_new.norm() < res.norm())) break;
+    hk = p_new;
+    k = k_new;
+    res = res_new;
+  }
   out.p = hk;
   out.iterations = it;
-  const MatM s = r + b.transpose() * hk * b;
-  const Eigen::Matrix<double, M, N> k = s.ldlt().solve(b.transpose() * hk * a);
-  const MatN rhs = a.transpose() * hk * a + q - a.transpose() * hk * b * k;
-  out.residual = (hk - rhs).norm() / std::max(hk.norm(), std::numeric_limits<double>::min());
+  out.residual = res.norm() / std::max(hk.norm(), std::numeric_limits<double>::min());
   out.spectral_radius = spectral_radius(a - b * k);
   if (!std::isfinite(out.residual) || !std::isfinite(out.spectral_radius)) {
     out.p.setConstant(std::numeric_limits<double>::quiet_NaN());

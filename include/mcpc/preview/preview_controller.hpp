@@ -65,11 +65,11 @@ class PreviewController {
                                   res.message);
     }
     const Eigen::Matrix<double, Nu, Nu> s = params_.r + d.b.transpose() * res.p * d.b;
-    const Eigen::LDLT<Eigen::Matrix<double, Nu, Nu>> s_ldlt(s);
-    FeedbackGain k = s_ldlt.solve(d.b.transpose() * res.p * d.a);
+    const Eigen::LLT<Eigen::Matrix<double, Nu, Nu>> s_llt(s);
+    FeedbackGain k = s_llt.solve(d.b.transpose() * res.p * d.a);
     const Eigen::Matrix<double, Nx, Nx> ac_t = (d.a - d.b * k).transpose();
     Eigen::Matrix<double, Nx, Ny> x = d.c.transpose() * params_.q;  // (A_c')^(i-1) C'Q
-    const Eigen::Matrix<double, Nu, Nx> sb = s_ldlt.solve(d.b.transpose());
+    const Eigen::Matrix<double, Nu, Nx> sb = s_llt.solve(d.b.transpose());
     const int n = params_.horizon;
     for (int i = 1; i <= n; ++i) {
       if (i == n && params_.terminal) {

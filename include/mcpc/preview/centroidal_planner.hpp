@@ -1,0 +1,162 @@
+// 6-DoF centroidal preview planner (paper Sec. III-A, eq. 3-7, Table I).
+//
+// Six independent jerk-input triple integrators: the CoM axes x, y, z with output
+// [c_*, m c''_*] (eq. 3) and the base-orientation ZYX Euler angles alpha = [roll, pitch, yaw]
+// with output [alpha_*, I_* alpha''_*] (eq. 7, approximation (6): L ~ I omega, omega ~ alpha').
+// Each axis uses the preview law u = -K x + sum_i F_i y_ref[k+i] (eq. 5) with gains computed once
+// at construction. The horizon's reference samples live in a ReferenceRing: per control cycle the
+// caller pushes only the samples that became visible (about control_dt / horizon_dt of one).
+//
+// Departures from the paper, and why:
+// - The control period (2 ms in the paper) may differ from the horizon period (5 ms): the state
+//   is integrated exactly over control_dt, and the references at t + i horizon_dt are linearly
+//   interpolated between the two grid samples around them, so nothing is quantized to 5 ms.
+// - Positions are stored relative to an anchor (the CoM at reset()), so the numerics do not
+//   depend on where the robot stands; outputs are absolute again.
+// - The gravity-inclusive wrench of eq. (9) is reported with its moment about the planned CoM,
+//   not about the world origin (the same wrench, but free of the c x f cancellation far from the
+//   origin); shift it with shift_moment() if another point is wanted.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mcpc/math/dare.hpp"
+#include "mcpc/math/types.hpp"
+#include "mcpc/preview/preview_controller.hpp"
+#include "mcpc/preview/reference_ring.hpp"
+
+namespace mcpc {
+
+/// Parameters of the centroidal planner; defaults are the paper's (Table I) for HRP-5P.
+struct CentroidalPlannerParams {
+  double mass = 105.0;  ///< robot mass m [kg] (HRP-5P, Appendix A)
+  /// Diagonal of the constant centroidal inertia I of eq. (6) [kg m^2]. The paper does not give
+  /// it; these are estimates for a 105 kg, 1.8 m humanoid in its nominal crouch. Take yours from
+  /// the robot model's composite inertia about the CoM.
+  Vector3d inertia = Vector3d(15.0, 13.0, 3.5);
+  double q_linear_position = 2e2;   ///< Q_L(1,1): CoM position error weight [1/m^2] (Table I)
+  double q_linear_wrench = 5e-4;    ///< Q_L(2,2): resultant force error weight [1/N^2] (Table I)
+  double r_linear = 1e-8;           ///< R_L: CoM jerk weight [s^6/m^2] (Table I)
+  double q_angular_position = 1e2;  ///< Q_A(1,1): Euler angle error weight [1/rad^2] (Table I)
+  double q_angular_wrench = 5e-3;   ///< Q_A(2,2): resultant moment error weight [1/(N m)^2]
+  double r_angular = 1e-8;          ///< R_A: Euler angle jerk weight [s^6/rad^2] (Table I)
+  double horizon_dt = 0.005;        ///< Delta tau: horizon sampling period [s] (Table I)
+  int horizon_steps = 400;          ///< N_h: previewed samples, 2.0 s / Delta tau (Table I)
+  double control_dt = 0.002;        ///< control period [s] (Sec. V-A: 2 ms)
+  DareOptions dare = {};            ///< Riccati solver options
+
+  /// Throws std::invalid_argument naming the first invalid field and its value.
+  void validate() const;
+};
+
+/// One reference sample of the horizon (what the motion layer supplies, Sec. V-B/C).
+struct CentroidalReference {
+  Vector3d com = Vector3d::Zero();     ///< c^ref [m], world
+  Vector3d euler = Vector3d::Zero();   ///< alpha^ref, ZYX Euler angles [rad] (paper: zero)
+  Vector6d wrench = Vector6d::Zero();  ///< resultant wrench reference [N, N m] (paper: zero)
+};
+
+/// Planned centroidal state r^p with its derivatives.
+struct CentroidalPlanState {
+  Vector3d com = Vector3d::Zero();         ///< c [m]
+  Vector3d com_vel = Vector3d::Zero();     ///< c' [m/s]
+  Vector3d com_acc = Vector3d::Zero();     ///< c'' [m/s^2]
+  Vector3d euler = Vector3d::Zero();       ///< alpha [rad], ZYX: [roll, pitch, yaw]
+  Vector3d euler_rate = Vector3d::Zero();  ///< alpha' [rad/s]
+  Vector3d euler_acc = Vector3d::Zero();   ///< alpha'' [rad/s^2]
+};
+
+enum class PlannerStatus {
+  kOk,
+  kReferenceStarved,  ///< the caller had not pushed every visible sample; the newest was held
+};
+
+struct PlannerOutput {
+  PlannerStatus status = PlannerStatus::kOk;
+  double time = 0.0;                 ///< time of the planned state [s]
+  CentroidalPlanState planned;       ///< r^p at `time`
+  Vector6d jerk = Vector6d::Zero();  ///< optimal input [c'''; alpha'''] of the step (eq. 5)
+  /// Planned resultant wrench w-bar^p = [m c''; I alpha''] [N, N m] (eq. 2, 3b, 7b).
+  Vector6d resultant_wrench = Vector6d::Zero();
+  /// Gravity-inclusive contact wrench w^p of eq. (9): [f-bar + m g; n-bar], moment about the
+  /// planned CoM [N, N m]. This is what the contacts must provide.
+  Vector6d contact_wrench = Vector6d::Zero();
+};
+
+/// Moves the moment of wrench w = [f; n] from point `from` to point `to` (both [m], world):
+/// n_to = n_from + (from - to) x f.
+inline Vector6d shift_moment(const Vector6d& w, const Vector3d& from, const Vector3d& to) noexcept {
+  Vector6d out = w;
+  out.tail<3>() += (from - to).cross(w.head<3>());
+  return out;
+}
+
+class CentroidalPlanner {
+ public:
+  using Params = CentroidalPlannerParams;
+  using AxisController = PreviewController<3, 1, 2>;
+
+  /// Validates params, computes the gains of the six axes and allocates the reference ring.
+  /// Throws std::invalid_argument on invalid parameters.
+  explicit CentroidalPlanner(const Params& params = {});
+
+  /// Starts a new plan at time t0 [s] from `initial`; the reference ring is emptied, so the
+  /// caller then pushes the horizon (see needs_reference()). The CoM becomes the anchor.
+  void reset(const CentroidalPlanState& initial, double t0 = 0.0) noexcept;
+
+  /// True while the ring lacks a sample the next step() will look at.
+  bool needs_reference() const noexcept { return next_index_ <= window_last_index(); }
+  /// Time [s] of the sample push_reference() expects next.
+  double next_reference_time() const noexcept { return t0_ + next_index_ * params_.horizon_dt; }
+  /// Appends the sample for next_reference_time(). Returns false (and ignores the sample) when
+  /// the ring is already full up to the horizon's end. noexcept, no allocation.
+  bool push_reference(const CentroidalReference& ref) noexcept;
+
+  /// One control period: jerk from eq. (5) per axis, exact integration over control_dt.
+  /// noexcept, no allocation, bounded time (12 to 24 dot products of length N_h).
+  PlannerOutput step() noexcept;
+
+  /// Replaces the planned state (e.g. with r^d integrated from the projected wrench, eq. 10).
+  void set_state(const CentroidalPlanState& s) noexcept;
+  /// The planned state r^p at time().
+  CentroidalPlanState state() const noexcept;
+  double time() const noexcept { return t0_ + static_cast<double>(k_) * params_.control_dt; }
+
+  /// Recompute the gains for a new mass m [kg] or inertia diagonal [kg m^2] (e.g. the robot
+  /// picked up a load). Not for the control loop (Riccati solves, about 100 us); the plan state
+  /// and the reference ring are kept. Throws std::invalid_argument on an invalid value.
+  void set_mass(double mass);
+  void set_inertia(const Vector3d& inertia);
+
+  const Params& params() const noexcept { return params_; }
+  /// The preview controller of axis i: 0-2 CoM x, y, z; 3-5 roll, pitch, yaw.
+  const AxisController& axis_controller(int i) const { return axes_.at(static_cast<size_t>(i)); }
+
+ private:
+  static constexpr int kRows = 12;  // 0-5: positions (CoM rel. anchor, Euler), 6-11: wrench
+  void build_gains();
+  void copy_gains(int axis);
+  Eigen::Index grid_index() const noexcept;
+  double grid_fraction() const noexcept;
+  Eigen::Index window_last_index() const noexcept {
+    return grid_index() + params_.horizon_steps + 1;
+  }
+
+  Params params_;
+  std::vector<AxisController> axes_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
+  Eigen::Matrix<double, 6, 3> k_gain_;
+  Eigen::Matrix3d a_ctrl_;  // triple integrator over control_dt
+  Eigen::Vector3d b_ctrl_;
+  ReferenceRing<kRows> ring_;
+  Eigen::Matrix<double, 3, 6> x_;  // column a: [p, p', p''] of axis a, positions rel. anchor
+  Vector3d anchor_ = Vector3d::Zero();
+  double t0_ = 0.0;
+  long k_ = 0;
+  Eigen::Index next_index_ = 1;
+  Eigen::Index last_nonzero_wrench_ = -1;  // newest sample index with a nonzero wrench
+};
+
+}  // namespace mcpc

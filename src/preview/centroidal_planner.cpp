@@ -1,0 +1,217 @@
+#include "mcpc/preview/centroidal_planner.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "mcpc/math/lti.hpp"
+
+namespace mcpc {
+
+namespace {
+
+template <typename T>
+[[noreturn]] void invalid(const char* field, const T& value) {
+  std::ostringstream os;
+  os << "CentroidalPlannerParams: invalid " << field << " = " << value;
+  throw std::invalid_argument(os.str());
+}
+
+void require_positive(const char* field, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) invalid(field, v);
+}
+
+void require_non_negative(const char* field, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) invalid(field, v);
+}
+
+// Grid positions closer than this (in horizon periods) to an integer count as on the grid, so
+// that 0.002 s / 0.005 s rounding does not produce fractions of 1e-16.
+constexpr double kGridEps = 1e-9;
+
+}  // namespace
+
+void CentroidalPlannerParams::validate() const {
+  require_positive("mass", mass);
+  require_positive("inertia.x", inertia.x());
+  require_positive("inertia.y", inertia.y());
+  require_positive("inertia.z", inertia.z());
+  require_non_negative("q_linear_position", q_linear_position);
+  require_non_negative("q_linear_wrench", q_linear_wrench);
+  require_positive("r_linear", r_linear);
+  require_non_negative("q_angular_position", q_angular_position);
+  require_non_negative("q_angular_wrench", q_angular_wrench);
+  require_positive("r_angular", r_angular);
+  require_positive("horizon_dt", horizon_dt);
+  require_positive("control_dt", control_dt);
+  if (horizon_steps < 1 || horizon_steps > 100000) invalid("horizon_steps", horizon_steps);
+  if (dare.max_iterations < 1) invalid("dare.max_iterations", dare.max_iterations);
+  require_positive("dare.tolerance", dare.tolerance);
+}
+
+CentroidalPlanner::CentroidalPlanner(const Params& params)
+    : params_((params.validate(), params)), ring_(params.horizon_steps + 1) {
+  fp_.setZero(6, params_.horizon_steps);
+  fw_.setZero(6, params_.horizon_steps);
+  const auto ctrl = discretize_zoh(triple_integrator(1.0), params_.control_dt);
+  a_ctrl_ = ctrl.a;
+  b_ctrl_ = ctrl.b;
+  build_gains();
+  reset(CentroidalPlanState{});
+}
+
+void CentroidalPlanner::build_gains() {
+  axes_.clear();
+  axes_.reserve(6);
+  for (int a = 0; a < 6; ++a) {
+    const bool linear = a < 3;
+    AxisController::Params p;
+    p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
+                          linear ? params_.q_linear_wrench : params_.q_angular_wrench)
+              .asDiagonal();
+    p.r << (linear ? params_.r_linear : params_.r_angular);
+    p.dt = params_.horizon_dt;
+    p.horizon = params_.horizon_steps;
+    p.dare = params_.dare;
+    const double inertia = linear ? params_.mass : params_.inertia(a - 3);
+    axes_.emplace_back(triple_integrator(inertia), p);
+    copy_gains(a);
+  }
+}
+
+void CentroidalPlanner::copy_gains(int axis) {
+  const AxisController& c = axes_[static_cast<size_t>(axis)];
+  k_gain_.row(axis) = c.feedback_gain();
+  const auto& f = c.preview_gains();  // [F_1 ... F_N], each 1 x 2 = [position, wrench]
+  for (int i = 0; i < params_.horizon_steps; ++i) {
+    fp_(axis, i) = f(0, 2 * i);
+    fw_(axis, i) = f(0, 2 * i + 1);
+  }
+}
+
+void CentroidalPlanner::set_mass(double mass) {
+  require_positive("mass", mass);
+  params_.mass = mass;
+  for (int a = 0; a < 3; ++a) {
+    axes_[static_cast<size_t>(a)].set_system(triple_integrator(mass));
+    copy_gains(a);
+  }
+}
+
+void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
+  for (int i = 0; i < 3; ++i)
+    require_positive("inertia", inertia(i));
+  params_.inertia = inertia;
+  for (int a = 3; a < 6; ++a) {
+    axes_[static_cast<size_t>(a)].set_system(triple_integrator(inertia(a - 3)));
+    copy_gains(a);
+  }
+}
+
+void CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
+  anchor_ = initial.com;
+  t0_ = t0;
+  k_ = 0;
+  next_index_ = 1;
+  last_nonzero_wrench_ = -1;
+  ring_.clear();
+  set_state(initial);
+}
+
+void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {
+  x_.block<1, 3>(0, 0) = (s.com - anchor_).transpose();
+  x_.block<1, 3>(1, 0) = s.com_vel.transpose();
+  x_.block<1, 3>(2, 0) = s.com_acc.transpose();
+  x_.block<1, 3>(0, 3) = s.euler.transpose();
+  x_.block<1, 3>(1, 3) = s.euler_rate.transpose();
+  x_.block<1, 3>(2, 3) = s.euler_acc.transpose();
+}
+
+CentroidalPlanState CentroidalPlanner::state() const noexcept {
+  CentroidalPlanState s;
+  s.com = anchor_ + x_.block<1, 3>(0, 0).transpose();
+  s.com_vel = x_.block<1, 3>(1, 0).transpose();
+  s.com_acc = x_.block<1, 3>(2, 0).transpose();
+  s.euler = x_.block<1, 3>(0, 3).transpose();
+  s.euler_rate = x_.block<1, 3>(1, 3).transpose();
+  s.euler_acc = x_.block<1, 3>(2, 3).transpose();
+  return s;
+}
+
+Eigen::Index CentroidalPlanner::grid_index() const noexcept {
+  const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
+  return static_cast<Eigen::Index>(std::floor(pos + kGridEps));
+}
+
+double CentroidalPlanner::grid_fraction() const noexcept {
+  const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
+  const double s = pos - static_cast<double>(grid_index());
+  return s < kGridEps ? 0.0 : s;
+}
+
+bool CentroidalPlanner::push_reference(const CentroidalReference& ref) noexcept {
+  if (next_index_ > window_last_index()) return false;
+  Eigen::Matrix<double, kRows, 1> s;
+  s.segment<3>(0) = ref.com - anchor_;
+  s.segment<3>(3) = ref.euler;
+  s.segment<6>(6) = ref.wrench;
+  if (!ref.wrench.isZero(0.0)) last_nonzero_wrench_ = next_index_;
+  ring_.push(s);
+  ++next_index_;
+  return true;
+}
+
+PlannerOutput CentroidalPlanner::step() noexcept {
+  PlannerOutput out;
+  if (needs_reference()) {
+    // Hold the newest sample (or the current plan if there is none) rather than read stale data.
+    out.status = PlannerStatus::kReferenceStarved;
+    CentroidalReference hold;
+    if (ring_.size() > 0) {
+      const auto s = ring_.newest();
+      hold.com = anchor_ + s.segment<3>(0);
+      hold.euler = s.segment<3>(3);
+      hold.wrench = s.segment<6>(6);
+    } else {
+      const CentroidalPlanState now = state();
+      hold.com = now.com;
+      hold.euler = now.euler;
+    }
+    while (needs_reference())
+      push_reference(hold);
+  }
+  // The ring now holds samples g+1 .. g+N+1; sample g+i is column i-1.
+  const int n = params_.horizon_steps;
+  const double s = grid_fraction();
+  const bool use_wrench = last_nonzero_wrench_ >= grid_index() + 1;
+  Vector6d u;
+  for (int a = 0; a < 6; ++a) {
+    using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
+    const Row fp(fp_.row(a).data(), n);
+    const Row fw(fw_.row(a).data(), n);
+    const double* yp = ring_.row(a);
+    const double* yw = ring_.row(6 + a);
+    double ff = fp.dot(Row(yp, n));
+    if (use_wrench) ff += fw.dot(Row(yw, n));
+    if (s > 0.0) {
+      double ff1 = fp.dot(Row(yp + 1, n));
+      if (use_wrench) ff1 += fw.dot(Row(yw + 1, n));
+      ff = (1.0 - s) * ff + s * ff1;
+    }
+    u(a) = ff - k_gain_.row(a).dot(x_.col(a));
+  }
+  for (int a = 0; a < 6; ++a)
+    x_.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
+  ++k_;
+
+  out.time = time();
+  out.planned = state();
+  out.jerk = u;
+  out.resultant_wrench.head<3>() = params_.mass * out.planned.com_acc;
+  out.resultant_wrench.tail<3>() = params_.inertia.cwiseProduct(out.planned.euler_acc);
+  out.contact_wrench = out.resultant_wrench;
+  out.contact_wrench.head<3>() += params_.mass * gravity_up();
+  return out;
+}
+
+}  // namespace mcpc

@@ -1,0 +1,271 @@
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <vector>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/preview/centroidal_planner.hpp"
+
+using mcpc::CentroidalPlanner;
+using mcpc::CentroidalPlanState;
+using mcpc::CentroidalReference;
+using mcpc::PlannerOutput;
+using mcpc::PlannerStatus;
+using mcpc::Vector3d;
+
+namespace {
+
+using RefFn = std::function<CentroidalReference(double)>;
+
+std::vector<PlannerOutput> run(CentroidalPlanner& planner, const CentroidalPlanState& init,
+                               const RefFn& ref, double duration) {
+  planner.reset(init);
+  std::vector<PlannerOutput> out;
+  const int steps = static_cast<int>(std::lround(duration / planner.params().control_dt));
+  for (int k = 0; k < steps; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(ref(planner.next_reference_time()));
+    out.push_back(planner.step());
+    EXPECT_EQ(out.back().status, PlannerStatus::kOk);
+  }
+  return out;
+}
+
+CentroidalPlanState standing(const Vector3d& com) {
+  CentroidalPlanState s;
+  s.com = com;
+  return s;
+}
+
+// CoM reference that steps by `step` at t = 1 s (the paper's references are piecewise constant).
+RefFn com_step(const Vector3d& start, const Vector3d& step) {
+  return [=](double t) {
+    CentroidalReference r;
+    r.com = t < 1.0 ? start : Vector3d(start + step);
+    return r;
+  };
+}
+
+}  // namespace
+
+TEST(CentroidalPlanner, RejectsInvalidParamsNamingTheField) {
+  auto expect_field = [](mcpc::CentroidalPlannerParams p, const std::string& field) {
+    try {
+      CentroidalPlanner planner(p);
+      FAIL() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  mcpc::CentroidalPlannerParams p;
+  p.mass = -1.0;
+  expect_field(p, "mass");
+  p = {};
+  p.inertia.y() = 0.0;
+  expect_field(p, "inertia.y");
+  p = {};
+  p.r_angular = 0.0;
+  expect_field(p, "r_angular");
+  p = {};
+  p.horizon_steps = 0;
+  expect_field(p, "horizon_steps");
+  p = {};
+  p.control_dt = std::numeric_limits<double>::quiet_NaN();
+  expect_field(p, "control_dt");
+  p = {};
+  p.q_linear_wrench = -5e-4;
+  expect_field(p, "q_linear_wrench");
+}
+
+// A 0.1 m CoM step in x (and 0.05 m down in z): the plan anticipates it, settles with no
+// steady-state error and overshoots by less than 5 % of the step (the preview of the whole step
+// lets the optimal trajectory approach monotonically; 5 % is a design requirement here, matching
+// the smooth CoM motions of the paper's Fig. 3).
+TEST(CentroidalPlanner, CoMStepResponse) {
+  CentroidalPlanner planner;
+  const Vector3d start(0.0, 0.0, 0.95), step(0.1, 0.0, -0.05);
+  const auto out = run(planner, standing(start), com_step(start, step), 8.0);
+  const auto& last = out.back().planned;
+  EXPECT_LT((last.com - (start + step)).norm(), 1e-6);
+  EXPECT_LT(last.com_vel.norm(), 1e-5);
+  double max_x = -1e9, min_z = 1e9;
+  for (const auto& o : out) {
+    max_x = std::max(max_x, o.planned.com.x());
+    min_z = std::min(min_z, o.planned.com.z());
+  }
+  EXPECT_LT(max_x - (start.x() + step.x()), 0.05 * std::abs(step.x()));
+  EXPECT_GT(min_z - (start.z() + step.z()), -0.05 * std::abs(step.z()));
+  // Preview: the CoM starts moving before the reference steps at t = 1 s.
+  const auto before = out[static_cast<size_t>(std::lround(0.9 / 0.002))].planned.com.x();
+  EXPECT_GT(before, 1e-3);
+  // Outputs are consistent with the state: w-bar = [m c''; I alpha''], w^p = w-bar + [m g; 0].
+  const auto& o = out[600];
+  EXPECT_NEAR(o.resultant_wrench(0), 105.0 * o.planned.com_acc.x(), 1e-9);
+  EXPECT_NEAR(o.contact_wrench(2), 105.0 * (o.planned.com_acc.z() + mcpc::kGravity), 1e-9);
+}
+
+TEST(CentroidalPlanner, OrientationStepResponse) {
+  CentroidalPlanner planner;
+  const Vector3d target(0.1, -0.05, 0.3);
+  const RefFn ref = [&](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0, 0, 0.95);
+    if (t >= 1.0) r.euler = target;
+    return r;
+  };
+  const auto out = run(planner, standing(Vector3d(0, 0, 0.95)), ref, 8.0);
+  EXPECT_LT((out.back().planned.euler - target).norm(), 1e-6);
+  for (const auto& o : out) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT(std::abs(o.planned.euler(i)), 1.05 * std::abs(target(i)) + 1e-12);
+    }
+  }
+  const auto& o = out[600];
+  EXPECT_NEAR(o.resultant_wrench(5), 3.5 * o.planned.euler_acc.z(), 1e-9);
+}
+
+// The planner's specialised evaluation (ring buffer, row-major gains, skipped zero wrench rows)
+// must give the same jerk as the generic controller fed the same references.
+TEST(CentroidalPlanner, MatchesGenericPreviewController) {
+  mcpc::CentroidalPlannerParams p;
+  p.control_dt = p.horizon_dt;  // on the grid: no interpolation
+  CentroidalPlanner planner(p);
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.3 * std::sin(t), 0.1 * (t > 0.7025), 0.9 + 0.02 * t);
+    r.euler = Vector3d(0.05 * std::cos(2 * t), 0.0, 0.2 * (t > 1.1025));
+    r.wrench << 3.0 * t, 0, -1.0, 0, 0.5, 0;
+    return r;
+  };
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.9)));
+  for (int k = 0; k < 50; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(ref(planner.next_reference_time()));
+    const CentroidalPlanState x = planner.state();
+    const double t = planner.time();
+    const PlannerOutput o = planner.step();
+    for (int a = 0; a < 6; ++a) {
+      const auto& c = planner.axis_controller(a);
+      mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
+      for (int i = 1; i <= p.horizon_steps; ++i) {
+        const CentroidalReference r = ref(t + i * p.horizon_dt);
+        refs(0, i - 1) = a < 3 ? r.com(a) : r.euler(a - 3);
+        refs(1, i - 1) = r.wrench(a);
+      }
+      const Eigen::Vector3d xa =
+          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
+                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const double u = c.control(xa, refs)(0);
+      EXPECT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
+    }
+  }
+}
+
+// Numerics must not depend on where the robot stands: the same scenario 1000 m away gives the
+// same plan. Difference relative to the size of the motion (stricter than relative to 1000 m).
+TEST(CentroidalPlanner, TranslationInvariance) {
+  const Vector3d shift(1000.0, 1000.0, 0.0);
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.15 * std::floor(t / 0.8), 0.1 * ((static_cast<int>(t / 0.8) % 2) ? 1 : -1),
+                     0.95);
+    return r;
+  };
+  const RefFn shifted = [&](double t) {
+    CentroidalReference r = ref(t);
+    r.com += shift;
+    return r;
+  };
+  CentroidalPlanner a, b;
+  const auto oa = run(a, standing(Vector3d(0, 0, 0.95)), ref, 4.0);
+  const auto ob = run(b, standing(Vector3d(0, 0, 0.95) + shift), shifted, 4.0);
+  double motion = 0.0, diff = 0.0, wrench = 0.0, wdiff = 0.0;
+  for (size_t k = 0; k < oa.size(); ++k) {
+    motion = std::max(motion, (oa[k].planned.com - Vector3d(0, 0, 0.95)).norm());
+    diff = std::max(diff, (ob[k].planned.com - shift - oa[k].planned.com).norm());
+    diff = std::max(diff, (ob[k].planned.com_vel - oa[k].planned.com_vel).norm());
+    wrench = std::max(wrench, oa[k].contact_wrench.norm());
+    wdiff = std::max(wdiff, (ob[k].contact_wrench - oa[k].contact_wrench).norm());
+  }
+  ASSERT_GT(motion, 0.1);
+  EXPECT_LT(diff / motion, 1e-9);
+  EXPECT_LT(wdiff / wrench, 1e-9);
+}
+
+// A 2 ms control period over the 5 ms horizon grid tracks the same plan as a 5 ms period: the
+// two differ only by how finely the same continuous-time law is applied.
+TEST(CentroidalPlanner, ControlPeriodOffTheHorizonGrid) {
+  mcpc::CentroidalPlannerParams fast, slow;
+  fast.control_dt = 0.001;
+  slow.control_dt = 0.005;
+  CentroidalPlanner pf(fast), ps(slow), p2;  // p2: 2 ms
+  const Vector3d start(0, 0, 0.95), step(0.1, 0.05, 0.0);
+  const auto of = run(pf, standing(start), com_step(start, step), 8.0);
+  const auto os = run(ps, standing(start), com_step(start, step), 8.0);
+  const auto o2 = run(p2, standing(start), com_step(start, step), 8.0);
+  double max_diff = 0.0;
+  for (size_t k = 0; k < os.size(); ++k) {  // common times: every 5 ms = 5 fast, 2.5 2ms steps
+    const size_t kf = 5 * (k + 1) - 1;
+    max_diff = std::max(max_diff, (of[kf].planned.com - os[k].planned.com).norm());
+    if ((k + 1) % 2 == 0) {
+      const size_t k2 = 5 * (k + 1) / 2 - 1;
+      max_diff = std::max(max_diff, (o2[k2].planned.com - os[k].planned.com).norm());
+    }
+  }
+  double peak_vel = 0.0;
+  for (const auto& o : o2)
+    peak_vel = std::max(peak_vel, o.planned.com_vel.norm());
+  // A reference quantized to the 5 ms grid instead of interpolated shifts the step by up to 5 ms,
+  // i.e. up to peak_vel * 5 ms of position; the interpolated plans must agree 5x better.
+  EXPECT_LT(max_diff, 0.2 * peak_vel * 0.005);
+  RecordProperty("max_diff_m", std::to_string(max_diff));
+  EXPECT_LT((o2.back().planned.com - (start + step)).norm(), 1e-5);
+}
+
+TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
+  CentroidalPlanner planner;
+  planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));
+  // Nothing pushed: the plan holds the current state and says so.
+  PlannerOutput o = planner.step();
+  EXPECT_EQ(o.status, PlannerStatus::kReferenceStarved);
+  EXPECT_LT((o.planned.com - Vector3d(0.5, 0.2, 0.9)).norm(), 1e-12);
+  // Filled up: no more pushes accepted until the window moves.
+  while (planner.needs_reference())
+    EXPECT_TRUE(planner.push_reference({}));
+  EXPECT_FALSE(planner.push_reference({}));
+  EXPECT_EQ(planner.step().status, PlannerStatus::kOk);
+}
+
+TEST(CentroidalPlanner, SetMassRecomputesTheGains) {
+  mcpc::CentroidalPlannerParams heavy;
+  heavy.mass = 130.0;
+  CentroidalPlanner a, b(heavy);
+  a.set_mass(130.0);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LT(
+        (a.axis_controller(axis).feedback_gain() - b.axis_controller(axis).feedback_gain()).norm(),
+        1e-12 * b.axis_controller(axis).feedback_gain().norm());
+    EXPECT_LT(
+        (a.axis_controller(axis).preview_gains() - b.axis_controller(axis).preview_gains()).norm(),
+        1e-12 * b.axis_controller(axis).preview_gains().norm());
+  }
+  EXPECT_THROW(a.set_mass(0.0), std::invalid_argument);
+  EXPECT_EQ(a.params().mass, 130.0);
+}
+
+TEST(CentroidalPlanner, StepAndPushAllocateNothing) {
+  CentroidalPlanner planner;
+  planner.reset(standing(Vector3d(0, 0, 0.95)));
+  CentroidalReference r;
+  r.com = Vector3d(0.1, 0, 0.95);
+  r.wrench(0) = 1.0;  // exercise the wrench rows too
+  double sink = 0.0;
+  mcpc::test::AllocationScope scope;
+  for (int k = 0; k < 2000; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(r);
+    sink += planner.step().planned.com.x();
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}
