@@ -56,8 +56,38 @@ CentroidalPlanner::CentroidalPlanner(const Params& params)
   const auto ctrl = discretize_zoh(triple_integrator(1.0), params_.control_dt);
   a_ctrl_ = ctrl.a;
   b_ctrl_ = ctrl.b;
+  // Smallest period P <= kMaxPhases with P * control_dt / horizon_dt an integer.
+  constexpr int kMaxPhases = 16;
+  const double ratio = params_.control_dt / params_.horizon_dt;
+  for (int p = 1; p <= kMaxPhases && phases_ == 0 && params_.phase_tables; ++p) {
+    if (std::abs(p * ratio - std::round(p * ratio)) < kGridEps * p) phases_ = p;
+  }
+  if (phases_ > 0) {
+    gp_.setZero(6 * phases_, params_.horizon_steps + 1);
+    gw_.setZero(6 * phases_, params_.horizon_steps + 1);
+  }
   build_gains();
   reset(CentroidalPlanState{});
+}
+
+void CentroidalPlanner::build_phase_tables() {
+  if (phases_ == 0) return;
+  const int n = params_.horizon_steps;
+  const double ratio = params_.control_dt / params_.horizon_dt;
+  for (int p = 0; p < phases_; ++p) {
+    double s = p * ratio - std::floor(p * ratio + kGridEps);
+    if (s < kGridEps) s = 0.0;
+    for (int a = 0; a < 6; ++a) {
+      const int row = 6 * p + a;
+      // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j.
+      for (int j = 0; j <= n; ++j) {
+        const double pos_next = j < n ? fp_(a, j) : 0.0, pos_this = j >= 1 ? fp_(a, j - 1) : 0.0;
+        const double w_next = j < n ? fw_(a, j) : 0.0, w_this = j >= 1 ? fw_(a, j - 1) : 0.0;
+        gp_(row, j) = (1.0 - s) * pos_next + s * pos_this;
+        gw_(row, j) = (1.0 - s) * w_next + s * w_this;
+      }
+    }
+  }
 }
 
 void CentroidalPlanner::build_gains() {
@@ -77,6 +107,7 @@ void CentroidalPlanner::build_gains() {
     axes_.emplace_back(triple_integrator(inertia), p);
     copy_gains(a);
   }
+  build_phase_tables();
 }
 
 void CentroidalPlanner::copy_gains(int axis) {
@@ -96,6 +127,7 @@ void CentroidalPlanner::set_mass(double mass) {
     axes_[static_cast<size_t>(a)].set_system(triple_integrator(mass));
     copy_gains(a);
   }
+  build_phase_tables();
 }
 
 void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
@@ -106,6 +138,7 @@ void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
     axes_[static_cast<size_t>(a)].set_system(triple_integrator(inertia(a - 3)));
     copy_gains(a);
   }
+  build_phase_tables();
 }
 
 void CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
@@ -185,20 +218,29 @@ PlannerOutput CentroidalPlanner::step() noexcept {
   const double s = grid_fraction();
   const bool use_wrench = last_nonzero_wrench_ >= grid_index() + 1;
   Vector6d u;
-  for (int a = 0; a < 6; ++a) {
-    using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
-    const Row fp(fp_.row(a).data(), n);
-    const Row fw(fw_.row(a).data(), n);
-    const double* yp = ring_.row(a);
-    const double* yw = ring_.row(6 + a);
-    double ff = fp.dot(Row(yp, n));
-    if (use_wrench) ff += fw.dot(Row(yw, n));
-    if (s > 0.0) {
-      double ff1 = fp.dot(Row(yp + 1, n));
-      if (use_wrench) ff1 += fw.dot(Row(yw + 1, n));
-      ff = (1.0 - s) * ff + s * ff1;
+  using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
+  if (phases_ > 0) {
+    const int p = static_cast<int>(k_ % phases_);
+    for (int a = 0; a < 6; ++a) {
+      double ff = Row(gp_.row(6 * p + a).data(), n + 1).dot(Row(ring_.row(a), n + 1));
+      if (use_wrench) ff += Row(gw_.row(6 * p + a).data(), n + 1).dot(Row(ring_.row(6 + a), n + 1));
+      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
     }
-    u(a) = ff - k_gain_.row(a).dot(x_.col(a));
+  } else {
+    for (int a = 0; a < 6; ++a) {
+      const Row fp(fp_.row(a).data(), n);
+      const Row fw(fw_.row(a).data(), n);
+      const double* yp = ring_.row(a);
+      const double* yw = ring_.row(6 + a);
+      double ff = fp.dot(Row(yp, n));
+      if (use_wrench) ff += fw.dot(Row(yw, n));
+      if (s > 0.0) {
+        double ff1 = fp.dot(Row(yp + 1, n));
+        if (use_wrench) ff1 += fw.dot(Row(yw + 1, n));
+        ff = (1.0 - s) * ff + s * ff1;
+      }
+      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
+    }
   }
   for (int a = 0; a < 6; ++a)
     x_.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);

@@ -222,6 +222,25 @@ TEST(CentroidalPlanner, ControlPeriodOffTheHorizonGrid) {
   EXPECT_LT((o2.back().planned.com - (start + step)).norm(), 1e-5);
 }
 
+// The per-phase gain tables and the runtime interpolation are the same law.
+TEST(CentroidalPlanner, PhaseTablesMatchRuntimeInterpolation) {
+  mcpc::CentroidalPlannerParams with, without;
+  without.phase_tables = false;
+  CentroidalPlanner a(with), b(without);
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.2 * std::sin(3 * t), 0.1 * (t > 0.9013), 0.9);
+    r.euler = Vector3d(0.0, 0.1 * std::sin(t), 0.0);
+    r.wrench(2) = 10.0 * std::cos(t);
+    return r;
+  };
+  const auto oa = run(a, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
+  const auto ob = run(b, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
+  for (size_t k = 0; k < oa.size(); ++k) {
+    ASSERT_LT((oa[k].jerk - ob[k].jerk).norm(), 1e-9 * std::max(1.0, ob[k].jerk.norm())) << k;
+  }
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

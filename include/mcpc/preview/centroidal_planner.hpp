@@ -45,6 +45,9 @@ struct CentroidalPlannerParams {
   int horizon_steps = 400;          ///< N_h: previewed samples, 2.0 s / Delta tau (Table I)
   double control_dt = 0.002;        ///< control period [s] (Sec. V-A: 2 ms)
   DareOptions dare = {};            ///< Riccati solver options
+  /// Precompute per-phase interpolated gains when control_dt / horizon_dt repeats with a period
+  /// of at most 16 cycles (halves the step time; costs 2 x 6 x period x (N_h + 1) doubles).
+  bool phase_tables = true;
 
   /// Throws std::invalid_argument naming the first invalid field and its value.
   void validate() const;
@@ -137,6 +140,7 @@ class CentroidalPlanner {
   static constexpr int kRows = 12;  // 0-5: positions (CoM rel. anchor, Euler), 6-11: wrench
   void build_gains();
   void copy_gains(int axis);
+  void build_phase_tables();
   Eigen::Index grid_index() const noexcept;
   double grid_fraction() const noexcept;
   Eigen::Index window_last_index() const noexcept {
@@ -147,6 +151,13 @@ class CentroidalPlanner {
   std::vector<AxisController> axes_;
   Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
   Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
+  // When control_dt / horizon_dt is a ratio with a small period P (2 ms / 5 ms: P = 5), the grid
+  // fraction s cycles through P values, and the interpolated law folds into one gain row per
+  // phase over the N + 1 window samples: row 6 p + a = (1 - s_p) F_{j+1} + s_p F_j. One dot per
+  // row and cycle instead of two. phases_ == 0 means no such period: interpolate at runtime.
+  int phases_ = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gp_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gw_;
   Eigen::Matrix<double, 6, 3> k_gain_;
   Eigen::Matrix3d a_ctrl_;  // triple integrator over control_dt
   Eigen::Vector3d b_ctrl_;
