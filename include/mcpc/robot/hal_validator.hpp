@@ -1,0 +1,245 @@
+// Per-cycle plausibility checks of the HAL readings. On a fault the controller should hold a safe
+// output; the check result says which reading failed (enum + limb/joint index + text) without
+// allocating.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/robot/hal_types.hpp"
+
+namespace mcpc {
+
+/// Which reading failed. The first failing check (in the order below) is reported.
+enum class SensorFault : int {
+  kNone = 0,
+  kLayoutMismatch,           ///< num_joints / num_limbs differ from the layout
+  kStampNonFinite,           ///< time stamp NaN or inf
+  kStampNotIncreasing,       ///< stamp <= previous accepted stamp (stale or repeated data)
+  kStampGapTooLarge,         ///< stamp - previous > max_stamp_gap (data arrived too late)
+  kJointNonFinite,           ///< index = joint
+  kJointOutOfRange,          ///< index = joint
+  kForceNonFinite,           ///< index = limb
+  kForceTooLarge,            ///< index = limb
+  kMomentNonFinite,          ///< index = limb
+  kMomentTooLarge,           ///< index = limb
+  kImuOrientationNonFinite,  ///<
+  kImuOrientationNotUnit,    ///< | |q| - 1 | > quaternion_norm_tolerance
+  kImuAngularVelocityNonFinite,
+  kImuAngularVelocityTooLarge,
+  kImuAccelerationNonFinite,
+  kImuAccelerationTooLarge,
+};
+
+/// Static name of a fault.
+constexpr const char* to_string(SensorFault f) noexcept {
+  switch (f) {
+    case SensorFault::kNone:
+      return "none";
+    case SensorFault::kLayoutMismatch:
+      return "layout mismatch";
+    case SensorFault::kStampNonFinite:
+      return "time stamp not finite";
+    case SensorFault::kStampNotIncreasing:
+      return "time stamp not increasing";
+    case SensorFault::kStampGapTooLarge:
+      return "time stamp gap too large";
+    case SensorFault::kJointNonFinite:
+      return "joint position not finite";
+    case SensorFault::kJointOutOfRange:
+      return "joint position out of range";
+    case SensorFault::kForceNonFinite:
+      return "force not finite";
+    case SensorFault::kForceTooLarge:
+      return "force too large";
+    case SensorFault::kMomentNonFinite:
+      return "moment not finite";
+    case SensorFault::kMomentTooLarge:
+      return "moment too large";
+    case SensorFault::kImuOrientationNonFinite:
+      return "IMU orientation not finite";
+    case SensorFault::kImuOrientationNotUnit:
+      return "IMU quaternion not unit";
+    case SensorFault::kImuAngularVelocityNonFinite:
+      return "IMU angular velocity not finite";
+    case SensorFault::kImuAngularVelocityTooLarge:
+      return "IMU angular velocity too large";
+    case SensorFault::kImuAccelerationNonFinite:
+      return "IMU acceleration not finite";
+    case SensorFault::kImuAccelerationTooLarge:
+      return "IMU acceleration too large";
+  }
+  return "unknown";
+}
+
+/// Plausibility limits. Defaults suit a ~100 kg humanoid (HRP-5P class); tune per robot.
+struct SensorValidatorParams {
+  /// Largest accepted stamp increment [s]; +inf disables the check.
+  double max_stamp_gap = 0.05;
+  /// Joint position bounds [rad] per joint (only the first num_joints are used).
+  std::array<double, kMaxJoints> joint_lower = filled(-2.0 * M_PI);
+  std::array<double, kMaxJoints> joint_upper = filled(2.0 * M_PI);
+  double max_force = 5000.0;                ///< |f| per F/T sensor [N]
+  double max_moment = 1000.0;               ///< |n| per F/T sensor [N m]
+  double quaternion_norm_tolerance = 1e-3;  ///< accepted | |q| - 1 |
+  double max_angular_velocity = 20.0;       ///< |gyro| [rad/s]
+  double max_linear_acceleration = 200.0;   ///< |accelerometer| [m/s^2]
+
+  static std::array<double, kMaxJoints> filled(double v) noexcept {
+    std::array<double, kMaxJoints> a{};
+    a.fill(v);
+    return a;
+  }
+
+  /// Throws std::invalid_argument naming the field and value.
+  void validate(int num_joints) const {
+    auto positive = [](const char* name, double v) {
+      if (!(v > 0.0) || std::isnan(v)) {
+        throw std::invalid_argument(std::string("SensorValidatorParams.") + name + " = " +
+                                    std::to_string(v) + " must be > 0");
+      }
+    };
+    positive("max_stamp_gap", max_stamp_gap);
+    positive("max_force", max_force);
+    positive("max_moment", max_moment);
+    positive("quaternion_norm_tolerance", quaternion_norm_tolerance);
+    positive("max_angular_velocity", max_angular_velocity);
+    positive("max_linear_acceleration", max_linear_acceleration);
+    for (int i = 0; i < num_joints; ++i) {
+      const double lo = joint_lower[static_cast<std::size_t>(i)];
+      const double hi = joint_upper[static_cast<std::size_t>(i)];
+      if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+        throw std::invalid_argument("SensorValidatorParams.joint_lower/upper[" + std::to_string(i) +
+                                    "] = [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                    "] is not a finite interval");
+      }
+    }
+  }
+};
+
+/// Result of one check. message() is a human-readable text in a fixed buffer.
+struct SensorCheck {
+  SensorFault fault = SensorFault::kNone;
+  int index = -1;  ///< joint or limb index for per-joint / per-limb faults, -1 otherwise
+  std::array<char, 128> text{};
+
+  bool ok() const noexcept { return fault == SensorFault::kNone; }
+  const char* message() const noexcept { return text[0] != '\0' ? text.data() : "ok"; }
+};
+
+/// Stateful validator (it remembers the last accepted stamp).
+class SensorValidator {
+ public:
+  /// Throws std::invalid_argument for an invalid layout or params.
+  SensorValidator(const HalLayout& layout, const SensorValidatorParams& params = {})
+      : layout_(layout), params_(params) {
+    layout_.validate();
+    params_.validate(layout_.num_joints);
+  }
+
+  /// Checks one cycle's readings; noexcept, no allocation.
+  SensorCheck check(const SensorReadings& r) noexcept {
+    SensorCheck c;
+    if (r.num_joints != layout_.num_joints || r.num_limbs != layout_.num_limbs) {
+      return fail(c, SensorFault::kLayoutMismatch, -1, "joints %d (expected %d), limbs %d (%d)",
+                  r.num_joints, layout_.num_joints, r.num_limbs, layout_.num_limbs);
+    }
+    if (!std::isfinite(r.stamp))
+      return fail(c, SensorFault::kStampNonFinite, -1, "stamp %g", r.stamp);
+    if (has_stamp_) {
+      if (!(r.stamp > last_stamp_)) {
+        return fail(c, SensorFault::kStampNotIncreasing, -1, "stamp %.9g <= previous %.9g", r.stamp,
+                    last_stamp_);
+      }
+      if (r.stamp - last_stamp_ > params_.max_stamp_gap) {
+        // The stamp itself is sane: accept it as the new reference so that one late packet
+        // produces one fault, not a fault on every following cycle.
+        const double prev = last_stamp_;
+        last_stamp_ = r.stamp;
+        return fail(c, SensorFault::kStampGapTooLarge, -1, "stamp gap %g s > %g s", r.stamp - prev,
+                    params_.max_stamp_gap);
+      }
+    }
+    has_stamp_ = true;
+    last_stamp_ = r.stamp;
+
+    for (int i = 0; i < r.num_joints; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double q = r.joint_positions[k];
+      if (!std::isfinite(q)) return fail(c, SensorFault::kJointNonFinite, i, "joint %d: %g", i, q);
+      if (q < params_.joint_lower[k] || q > params_.joint_upper[k]) {
+        return fail(c, SensorFault::kJointOutOfRange, i, "joint %d: %g outside [%g, %g]", i, q,
+                    params_.joint_lower[k], params_.joint_upper[k]);
+      }
+    }
+    for (int i = 0; i < r.num_limbs; ++i) {
+      const ForceTorqueReading& ft = r.ft[static_cast<std::size_t>(i)];
+      if (!ft.force.allFinite()) {
+        return fail(c, SensorFault::kForceNonFinite, i, "%s force not finite", limb_name(i));
+      }
+      if (ft.force.norm() > params_.max_force) {
+        return fail(c, SensorFault::kForceTooLarge, i, "%s |f| = %g N > %g N", limb_name(i),
+                    ft.force.norm(), params_.max_force);
+      }
+      if (!ft.moment.allFinite()) {
+        return fail(c, SensorFault::kMomentNonFinite, i, "%s moment not finite", limb_name(i));
+      }
+      if (ft.moment.norm() > params_.max_moment) {
+        return fail(c, SensorFault::kMomentTooLarge, i, "%s |n| = %g N m > %g N m", limb_name(i),
+                    ft.moment.norm(), params_.max_moment);
+      }
+    }
+    const ImuReading& imu = r.imu;
+    if (!imu.orientation.coeffs().allFinite()) {
+      return fail(c, SensorFault::kImuOrientationNonFinite, -1, "IMU quaternion not finite");
+    }
+    if (std::abs(imu.orientation.norm() - 1.0) > params_.quaternion_norm_tolerance) {
+      return fail(c, SensorFault::kImuOrientationNotUnit, -1, "IMU |q| = %.9g",
+                  imu.orientation.norm());
+    }
+    if (!imu.angular_velocity.allFinite()) {
+      return fail(c, SensorFault::kImuAngularVelocityNonFinite, -1, "IMU gyro not finite");
+    }
+    if (imu.angular_velocity.norm() > params_.max_angular_velocity) {
+      return fail(c, SensorFault::kImuAngularVelocityTooLarge, -1, "IMU |w| = %g rad/s > %g",
+                  imu.angular_velocity.norm(), params_.max_angular_velocity);
+    }
+    if (!imu.linear_acceleration.allFinite()) {
+      return fail(c, SensorFault::kImuAccelerationNonFinite, -1, "IMU accelerometer not finite");
+    }
+    if (imu.linear_acceleration.norm() > params_.max_linear_acceleration) {
+      return fail(c, SensorFault::kImuAccelerationTooLarge, -1, "IMU |a| = %g m/s^2 > %g",
+                  imu.linear_acceleration.norm(), params_.max_linear_acceleration);
+    }
+    return c;
+  }
+
+  /// Forgets the last stamp (e.g. after a driver restart).
+  void reset() noexcept { has_stamp_ = false; }
+
+  const SensorValidatorParams& params() const noexcept { return params_; }
+
+ private:
+  template <typename... Args>
+  static SensorCheck& fail(SensorCheck& c, SensorFault f, int index, const char* fmt,
+                           Args... args) noexcept {
+    c.fault = f;
+    c.index = index;
+    const int n = std::snprintf(c.text.data(), c.text.size(), "%s: ", to_string(f));
+    if (n > 0 && static_cast<std::size_t>(n) < c.text.size()) {
+      std::snprintf(c.text.data() + n, c.text.size() - static_cast<std::size_t>(n), fmt, args...);
+    }
+    return c;
+  }
+
+  HalLayout layout_;
+  SensorValidatorParams params_;
+  bool has_stamp_ = false;
+  double last_stamp_ = 0.0;
+};
+
+}  // namespace mcpc

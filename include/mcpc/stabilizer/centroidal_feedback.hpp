@@ -1,0 +1,131 @@
+// Centroidal feedback control, eq. (11)-(12) of the paper (Sec. IV-A):
+//
+//   dw = [ K_PL (c^d - c^a) + K_DL (c-dot^d - c-dot^a)                 ]   (11b)
+//        [ K_PA log(R^d R^a^T) + K_DA (alpha-dot^d - alpha-dot^a)       ]
+//   w_bar^d = w_bar^p' + dw                                                (12)
+//
+// All quantities are in the world frame; dw = [force [N]; moment [N m]].
+//
+// The angular D term. The paper damps the ZYX Euler-angle rates alpha-dot (its planner works in
+// Euler coordinates, eq. 7). That is the default here (AngularDamping::kEulerRates). The
+// alternative kAngularVelocity uses the world angular velocities, K_DA (omega^d - omega^a). We
+// think the latter is the better choice for large orientations: log(R^d R^a^T) is a rotation
+// vector along physical world axes, and omega lives on the same axes, so P and D act about the
+// same axes and the pair is a proper PD on SO(3); Euler rates are not along those axes (they
+// differ from omega by K_Euler(alpha), Sec. V-F) and blow up at pitch = +-pi/2. For the paper's
+// motions (small roll/pitch) both agree to first order. omega^d follows from the planner's
+// (alpha^d, alpha-dot^d) via CentroidalState::from_euler.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/math/so3.hpp"
+#include "mcpc/math/types.hpp"
+#include "mcpc/robot/hal_centroidal_state.hpp"
+
+namespace mcpc {
+
+/// Which rate the angular D term of eq. (11b) uses.
+enum class AngularDamping : int {
+  kEulerRates = 0,       ///< K_DA (alpha-dot^d - alpha-dot^a), as in the paper
+  kAngularVelocity = 1,  ///< K_DA (omega^d - omega^a), world frame
+};
+
+/// Gains of eq. (11). Defaults: Table III.
+struct CentroidalFeedbackParams {
+  /// K_P diagonal: [K_PL [N/m] x3; K_PA [N m/rad] x3].
+  Vector6d kp = (Vector6d() << 2000.0, 2000.0, 2000.0, 0.0, 0.0, 0.0).finished();
+  /// K_D diagonal: [K_DL [N s/m] x3; K_DA [N m s/rad] x3].
+  Vector6d kd = (Vector6d() << 666.0, 666.0, 666.0, 0.0, 0.0, 0.0).finished();
+  AngularDamping angular_damping = AngularDamping::kEulerRates;
+
+  /// Table III (bipedal walking and every multi-contact motion except the ladder).
+  static CentroidalFeedbackParams paper_default() noexcept { return {}; }
+
+  /// Sec. V, vertical ladder: K_P = diag(3000 x3, 1000 x3), K_D = diag(1000 x3, 333 x3).
+  static CentroidalFeedbackParams ladder() noexcept {
+    CentroidalFeedbackParams p;
+    p.kp << 3000.0, 3000.0, 3000.0, 1000.0, 1000.0, 1000.0;
+    p.kd << 1000.0, 1000.0, 1000.0, 333.0, 333.0, 333.0;
+    return p;
+  }
+
+  /// Gains must be finite and >= 0. Throws std::invalid_argument naming the field and value.
+  void validate() const {
+    for (int i = 0; i < 6; ++i) {
+      if (!std::isfinite(kp[i]) || kp[i] < 0.0) {
+        throw std::invalid_argument("CentroidalFeedbackParams.kp[" + std::to_string(i) +
+                                    "] = " + std::to_string(kp[i]) + " must be finite and >= 0");
+      }
+      if (!std::isfinite(kd[i]) || kd[i] < 0.0) {
+        throw std::invalid_argument("CentroidalFeedbackParams.kd[" + std::to_string(i) +
+                                    "] = " + std::to_string(kd[i]) + " must be finite and >= 0");
+      }
+    }
+    if (angular_damping != AngularDamping::kEulerRates &&
+        angular_damping != AngularDamping::kAngularVelocity) {
+      throw std::invalid_argument("CentroidalFeedbackParams.angular_damping = " +
+                                  std::to_string(static_cast<int>(angular_damping)) +
+                                  " is not an AngularDamping value");
+    }
+  }
+};
+
+enum class FeedbackStatus : int {
+  kOk = 0,
+  kNonFiniteInput,  ///< some input was NaN/inf: dw = 0 and w_bar^d = w_bar^p' (if finite, else 0)
+};
+
+struct CentroidalFeedbackResult {
+  FeedbackStatus status = FeedbackStatus::kOk;
+  Vector6d delta_wrench = Vector6d::Zero();              ///< dw of eq. (11) [N; N m]
+  Vector6d desired_resultant_wrench = Vector6d::Zero();  ///< w_bar^d of eq. (12) [N; N m]
+  Vector3d orientation_error = Vector3d::Zero();         ///< log(R^d R^a^T) [rad], world
+};
+
+/// Stateless PD of eq. (11)-(12).
+class CentroidalFeedback {
+ public:
+  /// Throws std::invalid_argument for invalid params.
+  explicit CentroidalFeedback(const CentroidalFeedbackParams& params = {}) : params_(params) {
+    params_.validate();
+  }
+
+  /// eq. (11)-(12). `desired` is r^d (from integrating the projected plan), `actual` is r^a (state
+  /// estimate), `projected_resultant_wrench` is w_bar^p' of eq. (10). Only com, com_velocity,
+  /// rotation and euler_rate (or angular_velocity) are read.
+  CentroidalFeedbackResult compute(const CentroidalState& desired, const CentroidalState& actual,
+                                   const Vector6d& projected_resultant_wrench) const noexcept {
+    CentroidalFeedbackResult out;
+    const bool use_omega = params_.angular_damping == AngularDamping::kAngularVelocity;
+    const Vector3d& rate_d = use_omega ? desired.angular_velocity : desired.euler_rate;
+    const Vector3d& rate_a = use_omega ? actual.angular_velocity : actual.euler_rate;
+    if (!(desired.com.allFinite() && desired.com_velocity.allFinite() &&
+          desired.rotation.allFinite() && rate_d.allFinite() && actual.com.allFinite() &&
+          actual.com_velocity.allFinite() && actual.rotation.allFinite() && rate_a.allFinite() &&
+          projected_resultant_wrench.allFinite())) {
+      out.status = FeedbackStatus::kNonFiniteInput;
+      if (projected_resultant_wrench.allFinite()) {
+        out.desired_resultant_wrench = projected_resultant_wrench;
+      }
+      return out;
+    }
+    out.orientation_error = so3::log(desired.rotation * actual.rotation.transpose());
+    out.delta_wrench.head<3>() =
+        params_.kp.head<3>().cwiseProduct(desired.com - actual.com) +
+        params_.kd.head<3>().cwiseProduct(desired.com_velocity - actual.com_velocity);
+    out.delta_wrench.tail<3>() = params_.kp.tail<3>().cwiseProduct(out.orientation_error) +
+                                 params_.kd.tail<3>().cwiseProduct(rate_d - rate_a);
+    out.desired_resultant_wrench = projected_resultant_wrench + out.delta_wrench;
+    return out;
+  }
+
+  const CentroidalFeedbackParams& params() const noexcept { return params_; }
+
+ private:
+  CentroidalFeedbackParams params_;
+};
+
+}  // namespace mcpc

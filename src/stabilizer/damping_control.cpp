@@ -1,0 +1,138 @@
+// Damping control of the limb ends, eq. (15)-(16). See include/mcpc/stabilizer/damping_control.hpp.
+#include "mcpc/stabilizer/damping_control.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/math/so3.hpp"
+
+namespace mcpc {
+
+namespace {
+
+void check_elements(const Vector6d& v, const std::string& name, bool strictly_positive) {
+  for (int i = 0; i < 6; ++i) {
+    const double x = v[i];
+    const bool ok = std::isfinite(x) && (strictly_positive ? x > 0.0 : x >= 0.0);
+    if (!ok) {
+      throw std::invalid_argument(
+          name + "[" + std::to_string(i) + "] = " + std::to_string(x) +
+          (strictly_positive ? " must be finite and > 0" : " must be finite and >= 0"));
+    }
+  }
+}
+
+Vector3d clamp_norm(const Vector3d& v, double max_norm) noexcept {
+  const double n = v.norm();
+  return n > max_norm ? Vector3d(v * (max_norm / n)) : v;
+}
+
+bool finite_input(const DampingLimbInput& l) noexcept {
+  return l.desired_position.allFinite() && l.desired_rotation.allFinite() &&
+         l.measured_wrench.allFinite() && l.desired_wrench.allFinite();
+}
+
+void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutput& out) noexcept {
+  out.displacement = dr;
+  out.displacement_world.head<3>() = in.desired_rotation * dr.head<3>();
+  out.displacement_world.tail<3>() = in.desired_rotation * dr.tail<3>();
+  out.compliance_position = in.desired_position + out.displacement_world.head<3>();
+  out.compliance_rotation = in.desired_rotation * so3::exp(dr.tail<3>());
+}
+
+}  // namespace
+
+void DampingGains::validate(const char* field) const {
+  const std::string f(field);
+  check_elements(kd, f + ".kd", true);
+  check_elements(ks, f + ".ks", false);
+  check_elements(kf, f + ".kf", false);
+}
+
+void DampingControlParams::validate() const {
+  if (num_limbs < 0 || num_limbs > kMaxLimbs) {
+    throw std::invalid_argument("DampingControlParams.num_limbs = " + std::to_string(num_limbs) +
+                                " outside [0, " + std::to_string(kMaxLimbs) + "]");
+  }
+  for (int i = 0; i < num_limbs; ++i) {
+    const std::string base = "DampingControlParams.limbs[" + std::to_string(i) + "]";
+    limbs[static_cast<std::size_t>(i)].contact.validate((base + ".contact").c_str());
+    limbs[static_cast<std::size_t>(i)].non_contact.validate((base + ".non_contact").c_str());
+  }
+  if (!(max_linear_displacement > 0.0)) {
+    throw std::invalid_argument("DampingControlParams.max_linear_displacement = " +
+                                std::to_string(max_linear_displacement) + " must be > 0");
+  }
+  if (!(max_angular_displacement > 0.0)) {
+    throw std::invalid_argument("DampingControlParams.max_angular_displacement = " +
+                                std::to_string(max_angular_displacement) + " must be > 0");
+  }
+}
+
+DampingControl::DampingControl(const DampingControlParams& params) : params_(params) {
+  params_.validate();
+  reset();
+}
+
+void DampingControl::reset() noexcept {
+  for (Vector6d& d : displacement_)
+    d.setZero();
+}
+
+DampingGains DampingControl::effective_gains(int limb, bool in_contact,
+                                             int num_contacts) const noexcept {
+  const DampingLimbParams& p = params_.limbs[static_cast<std::size_t>(limb)];
+  if (!in_contact) return p.non_contact;
+  DampingGains g = p.contact;
+  if (params_.single_contact_rule && num_contacts == 1) {
+    g.kd.head<3>() = p.non_contact.kd.head<3>();
+    g.ks.head<3>() = p.non_contact.ks.head<3>();
+    g.kf.head<3>() = p.non_contact.kf.head<3>();
+  }
+  return g;
+}
+
+DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out) noexcept {
+  const int n = params_.num_limbs;
+  out.status = DampingStatus::kOk;
+  out.failed_limb = -1;
+  out.num_contacts = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (in.limbs[k].in_contact) ++out.num_contacts;
+    if (out.failed_limb < 0 && !finite_input(in.limbs[k])) out.failed_limb = i;
+  }
+  if (!std::isfinite(in.dt) || !(in.dt > 0.0)) {
+    out.status = DampingStatus::kInvalidTimeStep;
+  } else if (out.failed_limb >= 0) {
+    out.status = DampingStatus::kNonFiniteInput;
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const DampingLimbInput& li = in.limbs[k];
+    DampingLimbOutput& lo = out.limbs[k];
+    lo.gains = effective_gains(i, li.in_contact, out.num_contacts);
+    Vector6d& dr = displacement_[k];
+    if (out.status == DampingStatus::kOk) {
+      const DampingGains& g = lo.gains;
+      // dr-dot = -K_s/K_d dr + K_f/K_d (w^a - w^d), element-wise (eq. 16).
+      const Vector6d rate =
+          (-g.ks.cwiseProduct(dr) + g.kf.cwiseProduct(li.measured_wrench - li.desired_wrench))
+              .cwiseQuotient(g.kd);
+      // (16a)
+      dr.head<3>() =
+          clamp_norm(dr.head<3>() + in.dt * rate.head<3>(), params_.max_linear_displacement);
+      // (16b): compose the increment on the left of the current displacement rotation.
+      const Matrix3d composed = so3::exp(in.dt * rate.tail<3>()) * so3::exp(dr.tail<3>());
+      dr.tail<3>() = clamp_norm(so3::log(composed), params_.max_angular_displacement);
+    }
+    if (li.desired_position.allFinite() && li.desired_rotation.allFinite()) {
+      write_pose(li, dr, lo);
+    }
+  }
+  return out.status;
+}
+
+}  // namespace mcpc
