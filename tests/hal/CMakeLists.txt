@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_hal SOURCES test_hal.cpp)
