@@ -217,8 +217,12 @@ Vector3d CentroidalPlant::angular_momentum() const noexcept {
   return body_.q.toRotationMatrix() * (inertia_ * body_.w);
 }
 
+double CentroidalPlant::rotational_energy() const noexcept {
+  return 0.5 * body_.w.dot(inertia_ * body_.w);
+}
+
 double CentroidalPlant::kinetic_energy() const noexcept {
-  return 0.5 * mass_ * body_.v.squaredNorm() + 0.5 * body_.w.dot(inertia_ * body_.w);
+  return 0.5 * mass_ * body_.v.squaredNorm() + rotational_energy();
 }
 
 }  // namespace mcpc

@@ -135,8 +135,10 @@ class CentroidalPlant {
   Vector3d com_acceleration() const noexcept;
   Vector3d angular_acceleration() const noexcept;
 
-  /// Angular momentum about the CoM, world [kg m^2/s], and kinetic energy [J] (true values).
+  /// Angular momentum about the CoM, world [kg m^2/s], rotational kinetic energy
+  /// 0.5 omega^T I omega [J] and total kinetic energy [J] (true values).
   Vector3d angular_momentum() const noexcept;
+  double rotational_energy() const noexcept;
   double kinetic_energy() const noexcept;
 
   const CentroidalPlantParams& params() const noexcept { return params_; }

@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_sim SOURCES test_centroidal_plant.cpp test_centroidal_plant_robot.cpp)
