@@ -173,6 +173,13 @@ TEST(SensorValidator, StampChecks) {
   EXPECT_EQ(c.fault, SensorFault::kStampGapTooLarge);
   EXPECT_TRUE(contains(c.message(), "gap 0.198"));
   EXPECT_TRUE(v.check(good_readings(l, 1.202)).ok());
+  // Staleness against the controller clock: 30 ms old (limit 20 ms), from the future, or fine.
+  c = v.check(good_readings(l, 1.204), 1.234);
+  EXPECT_EQ(c.fault, SensorFault::kStampStale);
+  EXPECT_TRUE(contains(c.message(), "age limit 0.02"));
+  EXPECT_EQ(v.check(good_readings(l, 1.206), 1.100).fault, SensorFault::kStampStale);
+  EXPECT_TRUE(v.check(good_readings(l, 1.208), 1.209).ok());
+  EXPECT_EQ(v.check(good_readings(l, 1.210), std::nan("")).fault, SensorFault::kStampStale);
   // reset() forgets the reference.
   v.reset();
   EXPECT_TRUE(v.check(good_readings(l, 0.5)).ok());

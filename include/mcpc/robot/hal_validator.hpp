@@ -21,6 +21,7 @@ enum class SensorFault : int {
   kStampNonFinite,           ///< time stamp NaN or inf
   kStampNotIncreasing,       ///< stamp <= previous accepted stamp (stale or repeated data)
   kStampGapTooLarge,         ///< stamp - previous > max_stamp_gap (data arrived too late)
+  kStampStale,               ///< |now - stamp| > max_stamp_age (only with check(r, now))
   kJointNonFinite,           ///< index = joint
   kJointOutOfRange,          ///< index = joint
   kForceNonFinite,           ///< index = limb
@@ -48,6 +49,8 @@ constexpr const char* to_string(SensorFault f) noexcept {
       return "time stamp not increasing";
     case SensorFault::kStampGapTooLarge:
       return "time stamp gap too large";
+    case SensorFault::kStampStale:
+      return "time stamp stale";
     case SensorFault::kJointNonFinite:
       return "joint position not finite";
     case SensorFault::kJointOutOfRange:
@@ -80,6 +83,8 @@ constexpr const char* to_string(SensorFault f) noexcept {
 struct SensorValidatorParams {
   /// Largest accepted stamp increment [s]; +inf disables the check.
   double max_stamp_gap = 0.05;
+  /// Largest accepted |now - stamp| in check(r, now) [s] (readings older, or from the future).
+  double max_stamp_age = 0.02;
   /// Joint position bounds [rad] per joint (only the first num_joints are used).
   std::array<double, kMaxJoints> joint_lower = filled(-2.0 * M_PI);
   std::array<double, kMaxJoints> joint_upper = filled(2.0 * M_PI);
@@ -104,6 +109,7 @@ struct SensorValidatorParams {
       }
     };
     positive("max_stamp_gap", max_stamp_gap);
+    positive("max_stamp_age", max_stamp_age);
     positive("max_force", max_force);
     positive("max_moment", max_moment);
     positive("quaternion_norm_tolerance", quaternion_norm_tolerance);
@@ -139,6 +145,18 @@ class SensorValidator {
       : layout_(layout), params_(params) {
     layout_.validate();
     params_.validate(layout_.num_joints);
+  }
+
+  /// Like check(r), and also that the readings are not stale with respect to the controller's
+  /// clock `now` [s] (same clock as the stamps): |now - r.stamp| <= max_stamp_age.
+  SensorCheck check(const SensorReadings& r, double now) noexcept {
+    if (std::isfinite(r.stamp) && r.num_joints == layout_.num_joints &&
+        r.num_limbs == layout_.num_limbs && !(std::abs(now - r.stamp) <= params_.max_stamp_age)) {
+      SensorCheck c;
+      return fail(c, SensorFault::kStampStale, -1, "stamp %.9g, now %.9g, age limit %g s", r.stamp,
+                  now, params_.max_stamp_age);
+    }
+    return check(r);
   }
 
   /// Checks one cycle's readings; noexcept, no allocation.
