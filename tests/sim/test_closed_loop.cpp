@@ -100,3 +100,62 @@ TEST(ClosedLoop, StaysStableWithRealisticErrors) {
   EXPECT_LT(max_pos, 2e-3);
   EXPECT_LT(max_rot, 5e-3);
 }
+
+namespace {
+struct AttitudeRun {
+  double max_moment = 0.0;   // peak |dw moment| [N m]
+  double final_error = 0.0;  // |log(R^d R^T)| after 5 s [rad]
+};
+
+// Orientation regulation about a target with pitch `pitch` from a perturbed, spinning start; the
+// wrench acts at the CoM (no lever arm) so only the angular loop matters.
+AttitudeRun regulate_attitude(double pitch, mcpc::AngularDamping mode) {
+  CentroidalPlant plant;
+  CentroidalState s0;
+  s0.com = Vector3d(0.0, 0.0, 0.9);
+  s0.rotation = so3::from_euler_zyx(Vector3d(0.0, pitch, 0.0)) * so3::exp(Vector3d(0.1, 0.0, 0.1));
+  s0.angular_velocity = Vector3d(0.5, -0.3, 0.4);
+  plant.reset(s0);
+  CentroidalFeedbackParams fp = CentroidalFeedbackParams::ladder();
+  fp.angular_damping = mode;
+  const CentroidalFeedback fb(fp);
+  const CentroidalState d = CentroidalState::from_euler(
+      Vector3d(0.0, 0.0, 0.9), Vector3d::Zero(), Vector3d(0.0, pitch, 0.0), Vector3d::Zero());
+  AttitudeRun out;
+  for (int k = 0; k < 2500; ++k) {
+    const CentroidalState& a = plant.measured_state();
+    const auto r = fb.compute(d, a, Vector6d::Zero());
+    out.max_moment = std::max(out.max_moment, r.delta_wrench.tail<3>().norm());
+    mcpc::LimbWrenchCommand c;
+    c.active = true;
+    c.point = a.com;
+    c.wrench.head<3>() = r.desired_resultant_wrench.head<3>() + 105.0 * mcpc::gravity_up();
+    c.wrench.tail<3>() = r.desired_resultant_wrench.tail<3>();
+    plant.set_limb_command(0, c);
+    plant.step(0.002);
+  }
+  out.final_error = so3::log(d.rotation * plant.true_state().rotation.transpose()).norm();
+  return out;
+}
+}  // namespace
+
+// Why AngularDamping::kAngularVelocity is offered: with omega in the D term the attitude loop
+// behaves the same at any attitude, while the paper's Euler-rate D term degrades as the target
+// pitch approaches the ZYX singularity (pi/2), where alpha-dot = E^-1 omega blows up.
+// Observed: omega mode peak 290-370 N m and error 2e-8 at every pitch; Euler mode at pitch 1.5
+// peaks at ~5e5 N m and is still 0.1 rad off after 5 s.
+TEST(ClosedLoop, AngularVelocityDampingIsUniformOverAttitude) {
+  const AttitudeRun ref = regulate_attitude(0.0, mcpc::AngularDamping::kAngularVelocity);
+  for (double pitch : {0.0, 0.8, 1.3, 1.5}) {
+    const AttitudeRun r = regulate_attitude(pitch, mcpc::AngularDamping::kAngularVelocity);
+    EXPECT_LT(r.final_error, 1e-6) << "pitch " << pitch;
+    EXPECT_LT(r.max_moment, 1.2 * ref.max_moment) << "pitch " << pitch;
+  }
+  // Near zero attitude the paper's Euler-rate damping is equivalent ...
+  const AttitudeRun e0 = regulate_attitude(0.0, mcpc::AngularDamping::kEulerRates);
+  EXPECT_LT(e0.final_error, 1e-6);
+  EXPECT_NEAR(e0.max_moment, ref.max_moment, 0.05 * ref.max_moment);
+  // ... near the singularity it is not.
+  const AttitudeRun e15 = regulate_attitude(1.5, mcpc::AngularDamping::kEulerRates);
+  EXPECT_GT(e15.max_moment, 10.0 * ref.max_moment);
+}

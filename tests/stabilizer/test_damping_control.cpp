@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -181,6 +182,46 @@ TEST(DampingControl, AngularUpdateIsTheSo3CompositionOf16b) {
   // The test discriminates: an additive update dr_A + dt dr-dot_A is off by far more than 1e-14.
   const Vector3d additive = dr0.tail<3>() + in.dt * rate;
   EXPECT_GT((out.limbs[kLF].displacement.tail<3>() - additive).norm(), 1e-6);
+}
+
+// Random cases: one update equals the paper's world-frame (16) with the limb-frame rates rotated
+// to world, dr_w[k+1] = log(exp(dt R^d dr-dot) exp(dr_w[k])), and the reported poses agree with
+// the reported displacement.
+TEST(DampingControl, RandomCasesMatchTheWorldFrameForm) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto rv = [&](double s) { return Vector3d(s * u(rng), s * u(rng), s * u(rng)); };
+  for (int trial = 0; trial < 500; ++trial) {
+    DampingControl dc;
+    const int limb = trial % 4;
+    Vector6d dr0;
+    dr0 << rv(0.05), rv(0.5);
+    dc.set_displacement(limb, dr0);
+    DampingInput in;
+    in.dt = 0.002;
+    for (int i = 0; i < 4; ++i)
+      in.limbs[static_cast<std::size_t>(i)].in_contact = (trial / 4) % 2;
+    auto& li = in.limbs[static_cast<std::size_t>(limb)];
+    li.desired_position = rv(1.0);
+    li.desired_rotation = so3::exp(rv(2.0));
+    li.measured_wrench << rv(300.0), rv(30.0);
+    li.desired_wrench << rv(300.0), rv(30.0);
+    DampingOutput out;
+    ASSERT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+    const auto& lo = out.limbs[static_cast<std::size_t>(limb)];
+    const DampingGains& g = lo.gains;
+    const Vector6d rate =
+        (g.kf.cwiseProduct(li.measured_wrench - li.desired_wrench) - g.ks.cwiseProduct(dr0))
+            .cwiseQuotient(g.kd);
+    const Matrix3d& rd = li.desired_rotation;
+    const Vector3d lin_w = rd * (dr0.head<3>() + in.dt * rate.head<3>());
+    const Vector3d ang_w =
+        so3::log(so3::exp(in.dt * (rd * rate.tail<3>())) * so3::exp(rd * dr0.tail<3>()));
+    EXPECT_LT((lo.displacement_world.head<3>() - lin_w).norm(), 1e-14);
+    EXPECT_LT((lo.displacement_world.tail<3>() - ang_w).norm(), 1e-12);
+    EXPECT_LT((lo.compliance_position - li.desired_position - lin_w).norm(), 1e-14);
+    EXPECT_LT((lo.compliance_rotation - so3::exp(ang_w) * rd).norm(), 1e-12);
+  }
 }
 
 // A measured normal force above the desired one moves the limb end back along its own z axis
