@@ -4,7 +4,8 @@
 //        [ K_PA log(R^d R^a^T) + K_DA (alpha-dot^d - alpha-dot^a)       ]
 //   w_bar^d = w_bar^p' + dw                                                (12)
 //
-// All quantities are in the world frame; dw = [force [N]; moment [N m]].
+// All quantities are in the world frame; dw = [force [N]; moment [N m]], the moment part about the
+// CoM (it corrects the resultant moment n_bar = n - c x f of eq. 2b).
 //
 // The angular D term. The paper damps the ZYX Euler-angle rates alpha-dot (its planner works in
 // Euler coordinates, eq. 7). That is the default here (AngularDamping::kEulerRates). The

@@ -143,6 +143,7 @@ struct DampingOutput {
 };
 
 /// Damping control of every limb end (eq. 15-16). Holds the displacement of each limb.
+/// Limb indices (to_index(Limb) or an extra slot) must be in [0, params().num_limbs).
 class DampingControl {
  public:
   /// Throws std::invalid_argument for invalid params.
