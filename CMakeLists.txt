@@ -17,6 +17,7 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)  # Debian's urdfdom ships no version file
+find_package(yaml-cpp REQUIRED)  # motion files (src/motion); Debian 0.7: target yaml-cpp
 
 # Warning flags shared by every target of this project (not exported to consumers).
 add_library(mcpc_warnings INTERFACE)
@@ -31,7 +32,7 @@ set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME m
 target_compile_features(mcpc PUBLIC cxx_std_17)
 target_include_directories(mcpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mcpc PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model
+target_link_libraries(mcpc PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp
                       $<BUILD_INTERFACE:mcpc_warnings>)
 
 if(MCPC_BUILD_TOOLS)
