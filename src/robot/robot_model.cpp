@@ -1,0 +1,295 @@
+// URDF loading (urdfdom) and sanity checks of RobotModel.
+#include "mcpc/robot/robot_model.hpp"
+
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace mcpc::robot {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("urdf: " + what); }
+
+bool finite(const Vector3d& v) { return v.allFinite(); }
+
+Pose to_pose(const urdf::Pose& p, const std::string& where) {
+  double w = p.rotation.w, x = p.rotation.x, y = p.rotation.y, z = p.rotation.z;
+  const Vector3d t(p.position.x, p.position.y, p.position.z);
+  if (!std::isfinite(w) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) ||
+      !finite(t)) {
+    fail(where + ": origin contains NaN or infinite values");
+  }
+  Eigen::Quaterniond q(w, x, y, z);
+  if (q.norm() < 1e-9) fail(where + ": origin has a degenerate rotation");
+  q.normalize();
+  Pose out;
+  out.rotation = q.toRotationMatrix();
+  out.position = t;
+  return out;
+}
+
+/// Mass properties of one URDF link expressed in the link frame.
+struct LinkInertial {
+  bool present = false;
+  double mass = 0.0;
+  Vector3d com = Vector3d::Zero();
+  Matrix3d inertia = Matrix3d::Zero();
+};
+
+LinkInertial read_inertial(const urdf::Link& link, const LoadOptions& opt) {
+  LinkInertial li;
+  if (!link.inertial) return li;
+  const urdf::Inertial& in = *link.inertial;
+  li.present = true;
+  li.mass = in.mass;
+  const Pose origin = to_pose(in.origin, "link '" + link.name + "' inertial");
+  Matrix3d i_local;
+  i_local << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!std::isfinite(li.mass) || !i_local.allFinite()) {
+    fail("link '" + link.name + "': mass or inertia contains NaN or infinite values");
+  }
+  if (li.mass < 0.0) {
+    std::ostringstream s;
+    s << "link '" << link.name << "': negative mass " << li.mass;
+    fail(s.str());
+  }
+  if (li.mass > 0.0) {
+    const Eigen::SelfAdjointEigenSolver<Matrix3d> es(i_local, Eigen::EigenvaluesOnly);
+    const Vector3d ev = es.eigenvalues();
+    // Principal moments must be positive and satisfy the triangle inequality of a rigid body.
+    const bool triangle = ev(0) + ev(1) >= ev(2) * (1.0 - 1e-9);
+    if (ev(0) < opt.min_principal_inertia || !triangle) {
+      std::ostringstream s;
+      s << "link '" << link.name << "': inertia is not positive definite or not physical "
+        << "(principal moments " << ev.transpose() << " kg m^2)";
+      fail(s.str());
+    }
+  }
+  li.com = origin.position;
+  li.inertia = origin.rotation * i_local * origin.rotation.transpose();
+  return li;
+}
+
+/// Adds mass m2 with CoM c2 and inertia i2 (about c2), all in the same frame, to (m, c, i).
+void lump(double& m, Vector3d& c, Matrix3d& i, double m2, const Vector3d& c2, const Matrix3d& i2) {
+  const double mt = m + m2;
+  if (mt <= 0.0) return;
+  const Vector3d ct = (m * c + m2 * c2) / mt;
+  auto shift = [](double mass, const Vector3d& d) {
+    return Matrix3d(mass * (d.squaredNorm() * Matrix3d::Identity() - d * d.transpose()));
+  };
+  i = i + shift(m, c - ct) + i2 + shift(m2, c2 - ct);
+  m = mt;
+  c = ct;
+}
+
+}  // namespace
+
+class UrdfLoader {
+ public:
+  static RobotModel load(const urdf::ModelInterfaceSharedPtr& urdf_model, const LoadOptions& opt) {
+    if (!urdf_model) fail("parse error (see urdfdom's message above)");
+    if (!std::isfinite(opt.expected_total_mass) || !(opt.total_mass_tolerance > 0.0)) {
+      std::ostringstream s;
+      s << "LoadOptions: expected_total_mass " << opt.expected_total_mass
+        << " / total_mass_tolerance " << opt.total_mass_tolerance << " invalid";
+      throw std::invalid_argument(s.str());
+    }
+    RobotModel m;
+    m.name_ = urdf_model->getName();
+    const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
+    if (!root) fail("no root link");
+    // Depth-first traversal: parents before children, each subtree contiguous.
+    struct Item {
+      urdf::LinkConstSharedPtr link;
+      int body;      // body this link belongs to (-1: it starts a new body)
+      Pose in_body;  // link frame in that body's frame
+    };
+    std::vector<Item> stack{{root, -1, Pose{}}};
+    std::vector<LinkInertial> inertials;
+    while (!stack.empty()) {
+      Item it = stack.back();
+      stack.pop_back();
+      const urdf::Link& link = *it.link;
+      const urdf::JointConstSharedPtr pj = link.parent_joint;
+      int body = it.body;
+      Pose in_body = it.in_body;
+      if (!pj) {  // root: the floating base
+        body = 0;
+        m.bodies_.push_back(Body{});
+        m.body_names_.push_back(link.name);
+      } else if (pj->type == urdf::Joint::FIXED) {
+        // stays in the parent's body; in_body already composed by the parent
+      } else if (pj->type == urdf::Joint::REVOLUTE || pj->type == urdf::Joint::CONTINUOUS ||
+                 pj->type == urdf::Joint::PRISMATIC) {
+        Body b;
+        b.parent = body;
+        b.placement = in_body;  // parent body -> joint frame (= child link frame at q = 0)
+        Vector3d axis(pj->axis.x, pj->axis.y, pj->axis.z);
+        if (!finite(axis)) fail("joint '" + pj->name + "': axis contains NaN");
+        if (axis.norm() < 1e-9) fail("joint '" + pj->name + "': zero axis");
+        b.axis = axis.normalized();
+        b.type = pj->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
+        Joint j;
+        j.name = pj->name;
+        j.type = b.type;
+        j.axis = b.axis;
+        if (pj->type != urdf::Joint::CONTINUOUS) {
+          if (!pj->limits) fail("joint '" + pj->name + "': missing <limit>");
+          j.lower = pj->limits->lower;
+          j.upper = pj->limits->upper;
+          if (!std::isfinite(j.lower) || !std::isfinite(j.upper) || j.lower > j.upper) {
+            std::ostringstream s;
+            s << "joint '" << pj->name << "': invalid limits [" << j.lower << ", " << j.upper
+              << "]";
+            fail(s.str());
+          }
+        }
+        if (pj->limits) {
+          const double v = pj->limits->velocity, e = pj->limits->effort;
+          if (std::isnan(v) || std::isnan(e) || v < 0.0 || e < 0.0) {
+            std::ostringstream s;
+            s << "joint '" << pj->name << "': invalid velocity " << v << " or effort " << e;
+            fail(s.str());
+          }
+          // URDF requires both; 0 means "not given" here and leaves the limit infinite.
+          if (v > 0.0) j.velocity = v;
+          if (e > 0.0) j.effort = e;
+        }
+        if (pj->dynamics) j.damping = pj->dynamics->damping;
+        body = static_cast<int>(m.bodies_.size());
+        j.body = body;
+        m.bodies_.push_back(b);
+        m.body_names_.push_back(link.name);
+        m.joints_.push_back(j);
+        in_body = Pose{};
+      } else {
+        fail("joint '" + pj->name +
+             "': unsupported type (only revolute, continuous, prismatic and fixed joints; the "
+             "floating base is the root link)");
+      }
+      Frame f;
+      f.name = link.name;
+      f.body = body;
+      f.placement = in_body;
+      const LinkInertial li = read_inertial(link, opt);
+      f.has_inertial = li.present;
+      f.mass = li.mass;
+      f.com = li.com;
+      f.inertia = li.inertia;
+      if (li.present && li.mass > 0.0) {
+        Body& b = m.bodies_[static_cast<std::size_t>(body)];
+        lump(b.mass, b.com, b.inertia, li.mass, in_body.act(li.com),
+             in_body.rotation * li.inertia * in_body.rotation.transpose());
+      }
+      m.frames_.push_back(f);
+      // Children in reverse so that the first child is processed first.
+      for (auto c = link.child_joints.rbegin(); c != link.child_joints.rend(); ++c) {
+        const urdf::JointConstSharedPtr& cj = *c;
+        const urdf::LinkConstSharedPtr child = urdf_model->getLink(cj->child_link_name);
+        if (!child) fail("joint '" + cj->name + "': unknown child link");
+        const Pose origin =
+            to_pose(cj->parent_to_joint_origin_transform, "joint '" + cj->name + "'");
+        stack.push_back(Item{child, body, in_body * origin});
+      }
+    }
+    // Per-body checks.
+    m.total_mass_ = 0.0;
+    for (std::size_t b = 0; b < m.bodies_.size(); ++b) {
+      const Body& body = m.bodies_[b];
+      if (!(body.mass >= opt.min_body_mass)) {
+        std::ostringstream s;
+        s << "link '" << m.body_names_[b] << "': missing or zero mass (" << body.mass
+          << " kg including fixed children); every moving link and the base need mass";
+        fail(s.str());
+      }
+      m.total_mass_ += body.mass;
+    }
+    if (opt.expected_total_mass > 0.0 && std::abs(m.total_mass_ - opt.expected_total_mass) >
+                                             opt.total_mass_tolerance * opt.expected_total_mass) {
+      std::ostringstream s;
+      s << "total mass " << m.total_mass_ << " kg is far from the expected "
+        << opt.expected_total_mass << " kg (tolerance " << 100.0 * opt.total_mass_tolerance
+        << " %)";
+      fail(s.str());
+    }
+    auto add_sensors = [&](const std::vector<std::string>& names, SensorType type) {
+      for (const std::string& n : names) {
+        const int f = m.find_frame(n);
+        if (f < 0) fail("unknown sensor frame '" + n + "'");
+        m.sensors_.push_back(Sensor{n, type, f});
+      }
+    };
+    add_sensors(opt.force_torque_frames, SensorType::kForceTorque);
+    add_sensors(opt.imu_frames, SensorType::kImu);
+    return m;
+  }
+};
+
+RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
+  if (!model) fail("cannot parse '" + path + "' (missing file or malformed URDF)");
+  return UrdfLoader::load(model, options);
+}
+
+RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) fail("cannot parse the URDF string (malformed URDF)");
+  return UrdfLoader::load(model, options);
+}
+
+namespace {
+template <class T, class Get>
+int find_by_name(const std::vector<T>& v, std::string_view name, Get get) noexcept {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (get(v[i]) == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+}  // namespace
+
+int RobotModel::find_frame(std::string_view name) const noexcept {
+  return find_by_name(frames_, name, [](const Frame& f) -> const std::string& { return f.name; });
+}
+int RobotModel::find_joint(std::string_view name) const noexcept {
+  return find_by_name(joints_, name, [](const Joint& j) -> const std::string& { return j.name; });
+}
+int RobotModel::find_body(std::string_view name) const noexcept {
+  return find_by_name(body_names_, name,
+                      [](const std::string& s) -> const std::string& { return s; });
+}
+int RobotModel::find_sensor(std::string_view name) const noexcept {
+  return find_by_name(sensors_, name, [](const Sensor& s) -> const std::string& { return s.name; });
+}
+
+int RobotModel::frame_index(std::string_view name) const {
+  const int i = find_frame(name);
+  if (i < 0) throw std::invalid_argument("RobotModel: unknown frame '" + std::string(name) + "'");
+  return i;
+}
+
+int RobotModel::joint_index(std::string_view name) const {
+  const int i = find_joint(name);
+  if (i < 0) throw std::invalid_argument("RobotModel: unknown joint '" + std::string(name) + "'");
+  return i;
+}
+
+Eigen::VectorXd RobotModel::neutral_joints() const {
+  Eigen::VectorXd q(num_joints());
+  for (int i = 0; i < num_joints(); ++i) {
+    const Joint& j = joints_[static_cast<std::size_t>(i)];
+    q(i) = std::min(std::max(0.0, j.lower), j.upper);
+  }
+  return q;
+}
+
+Configuration RobotModel::neutral_configuration() const {
+  Configuration c(num_joints());
+  c.joints = neutral_joints();
+  return c;
+}
+
+}  // namespace mcpc::robot
