@@ -1,0 +1,281 @@
+// Whole-body IK: reachable targets are met to 1e-6 (checked by an independent FK at the result),
+// unreachable ones are reported, limits hold, the posture acts only where tasks leave freedom,
+// and solve() allocates nothing.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "common/alloc_counter.hpp"
+#include "humanoid.hpp"
+#include "mcpc/robot/whole_body_ik.hpp"
+
+namespace mcpc::robot {
+namespace {
+
+using test::humanoid;
+
+constexpr double kReach = 1e-6;  // [m], [rad]: the bound for reachable targets
+
+Vector6d w6(double p, double r) { return (Vector6d() << p, p, p, r, r, r).finished(); }
+
+/// The nominal crouch (as in the MJCF keyframe) with the soles on the floor.
+Configuration crouch(const RobotModel& m) {
+  Configuration q = m.neutral_configuration();
+  const char* names[] = {"l_hip_p",   "l_knee_p",     "l_ankle_p",    "r_hip_p",
+                         "r_knee_p",  "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
+                         "l_elbow_p", "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
+  const double values[] = {-0.42, 0.84, -0.42, -0.42, 0.84, -0.42,
+                           0.15,  0.2,  -0.6,  0.15,  -0.2, -0.6};
+  for (int i = 0; i < 12; ++i)
+    q.joints(m.joint_index(names[i])) = values[i];
+  Kinematics kin(m);
+  kin.update(q);
+  q.base_position.z() -= kin.frame_pose(m.frame_index("l_sole")).position.z();
+  return q;
+}
+
+struct IkSetup {
+  explicit IkSetup(const WholeBodyIkParams& p = {}) : ik(humanoid(), p) {
+    const RobotModel& m = humanoid();
+    com = ik.add_com_task(Vector3d(10.0, 10.0, 10.0));
+    base = ik.add_base_orientation_task(Vector3d(10.0, 10.0, 10.0));
+    for (const char* f : {"l_sole", "r_sole", "l_palm", "r_palm"}) {
+      limbs.push_back(ik.add_frame_task(m.frame_index(f), w6(100.0, 100.0)));
+    }
+  }
+  void targets_from(const Configuration& q) {
+    ik.set_posture(q.joints);
+    Kinematics kin(humanoid());
+    kin.update(q);
+    ik.set_target_position(com, kin.com());
+    ik.set_target_rotation(base, q.base_rotation);
+    const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+    for (std::size_t i = 0; i < limbs.size(); ++i) {
+      ik.set_target(limbs[i], kin.frame_pose(humanoid().frame_index(frames[i])));
+    }
+  }
+  WholeBodyIk ik;
+  int com = -1, base = -1;
+  std::vector<int> limbs;
+};
+
+void expect_within_limits(const RobotModel& m, const Configuration& q) {
+  for (int j = 0; j < m.num_joints(); ++j) {
+    EXPECT_GE(q.joints(j), m.joint(j).lower - 1e-12) << m.joint(j).name;
+    EXPECT_LE(q.joints(j), m.joint(j).upper + 1e-12) << m.joint(j).name;
+  }
+}
+
+TEST(WholeBodyIk, ReachesReachableTargetsToOneMicron) {
+  const RobotModel& m = humanoid();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  IkSetup s;
+  Kinematics check(m);
+  const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+  for (int trial = 0; trial < 20; ++trial) {
+    // A random, feasible goal configuration; start 0.15 rad (per joint) and 5 cm away from it.
+    const Configuration goal = test::random_configuration(m, rng, 0.2);
+    s.targets_from(goal);
+    Configuration q = goal;
+    for (int j = 0; j < m.num_joints(); ++j) {
+      q.joints(j) =
+          std::min(m.joint(j).upper, std::max(m.joint(j).lower, q.joints(j) + 0.15 * n(rng)));
+    }
+    q.base_position += 0.05 * Vector3d(n(rng), n(rng), n(rng));
+    q.base_rotation = so3::exp(0.1 * Vector3d(n(rng), n(rng), n(rng))) * q.base_rotation;
+    const IkResult r = s.ik.solve(q);
+    EXPECT_EQ(r.status, IkStatus::kConverged)
+        << "trial " << trial << " it " << r.iterations << " pos " << r.max_position_error;
+    // Independent check of the result by forward kinematics.
+    check.update(q);
+    Kinematics kg(m);
+    kg.update(goal);
+    EXPECT_LT((check.com() - kg.com()).norm(), kReach);
+    EXPECT_LT(so3::log(q.base_rotation * goal.base_rotation.transpose()).norm(), kReach);
+    for (const char* f : frames) {
+      const Pose a = check.frame_pose(m.frame_index(f)), b = kg.frame_pose(m.frame_index(f));
+      EXPECT_LT((a.position - b.position).norm(), kReach) << f;
+      EXPECT_LT(so3::log(a.rotation * b.rotation.transpose()).norm(), kReach) << f;
+    }
+    expect_within_limits(m, q);
+  }
+}
+
+TEST(WholeBodyIk, CrouchMovesCoMAndHandsFromTheNominalPosture) {
+  // The control use: from the crouch, shift the CoM 5 cm forward and 3 cm down, raise the hands.
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  Kinematics kin(m);
+  kin.update(q0);
+  const Vector3d c_target = kin.com() + Vector3d(0.05, 0.0, -0.03);
+  s.ik.set_target_position(s.com, c_target);
+  Pose lh = kin.frame_pose(m.frame_index("l_palm"));
+  lh.position += Vector3d(0.1, 0.0, 0.15);
+  s.ik.set_target(s.limbs[2], lh);
+  Configuration q = q0;
+  const IkResult r = s.ik.solve(q);
+  EXPECT_EQ(r.status, IkStatus::kConverged);
+  kin.update(q);
+  EXPECT_LT((kin.com() - c_target).norm(), kReach);
+  EXPECT_LT((kin.frame_pose(m.frame_index("l_palm")).position - lh.position).norm(), kReach);
+  EXPECT_LT(r.iterations, 15);
+}
+
+TEST(WholeBodyIk, SelectedAxesOnly) {
+  // Left palm pressed on a wall in front: only the normal (z of the target frame) position and
+  // the two tilts are constrained; the in-plane position and the spin stay free.
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  s.ik.set_enabled(s.limbs[3], false);
+  Pose wall;
+  wall.rotation =
+      so3::from_euler_zyx(Vector3d(0.0, -M_PI / 2, 0.0));  // z toward -x (into the hand)
+  wall.position = Vector3d(0.45, 0.3, 1.1);
+  s.ik.set_weight(s.limbs[2], (Vector6d() << 0, 0, 100, 100, 100, 0).finished());
+  s.ik.set_target(s.limbs[2], wall);
+  Configuration q = q0;
+  const IkResult r = s.ik.solve(q);
+  ASSERT_EQ(r.status, IkStatus::kConverged);
+  Kinematics kin(m);
+  kin.update(q);
+  const Pose palm = kin.frame_pose(m.frame_index("l_palm"));
+  const Vector3d dp = wall.rotation.transpose() * (palm.position - wall.position);
+  EXPECT_LT(std::abs(dp.z()), kReach);                                      // on the wall plane
+  EXPECT_LT((palm.rotation.col(2) - wall.rotation.col(2)).norm(), kReach);  // flat on it
+  EXPECT_GT(dp.head<2>().norm(), 1e-3);  // the free axes did not go to the target point
+}
+
+TEST(WholeBodyIk, ReportsUnreachableCoMHeight) {
+  // Feet on the floor, CoM asked 0.4 m above its crouch height: beyond the straight legs.
+  const RobotModel& m = humanoid();
+  WholeBodyIkParams p;
+  p.max_iterations = 200;
+  IkSetup s(p);
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  s.ik.set_enabled(s.limbs[2], false);
+  s.ik.set_enabled(s.limbs[3], false);
+  s.ik.set_weight(s.com, (Vector6d() << 1, 1, 1, 0, 0, 0).finished());
+  Kinematics kin(m);
+  kin.update(q0);
+  s.ik.set_target_position(s.com, kin.com() + Vector3d(0.0, 0.0, 0.4));
+  Configuration q = q0;
+  const IkResult r = s.ik.solve(q);
+  EXPECT_EQ(r.status, IkStatus::kUnreachable);
+  EXPECT_EQ(r.worst_task, s.com);
+  EXPECT_GT(s.ik.task_error(s.com).z(), 0.05);  // the kinematic-reach error of the paper's Fig. 6
+  // The CoM went up as far as the legs allow (more than the straight-leg gain of ~5 cm minus
+  // margin), the feet stayed put, the knees are at (or near) their limit.
+  kin.update(q);
+  EXPECT_GT(kin.com().z() - q0.base_position.z(), -0.1);
+  expect_within_limits(m, q);
+  EXPECT_LT(s.ik.task_error(s.limbs[0]).head<3>().norm(), 0.01);
+}
+
+TEST(WholeBodyIk, VelocityLimitsBoundTheChangePerSolve) {
+  const RobotModel& m = humanoid();
+  WholeBodyIkParams p;
+  p.dt = 0.005;
+  IkSetup s(p);
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  Kinematics kin(m);
+  kin.update(q0);
+  Pose lh = kin.frame_pose(m.frame_index("l_palm"));
+  lh.position += Vector3d(0.3, 0.0, 0.4);  // far: needs many control cycles
+  s.ik.set_target(s.limbs[2], lh);
+  Configuration q = q0;
+  const IkResult r = s.ik.solve(q);
+  EXPECT_NE(r.status, IkStatus::kConverged);
+  EXPECT_TRUE(r.limits_active);
+  for (int j = 0; j < m.num_joints(); ++j) {
+    EXPECT_LE(std::abs(q.joints(j) - q0.joints(j)), m.joint(j).velocity * p.dt + 1e-12);
+  }
+  // Repeated solves (one per control cycle) get there.
+  IkResult last;
+  for (int cycle = 0; cycle < 400 && last.status != IkStatus::kConverged; ++cycle) {
+    const Configuration prev = q;
+    last = s.ik.solve(q);
+    for (int j = 0; j < m.num_joints(); ++j) {
+      ASSERT_LE(std::abs(q.joints(j) - prev.joints(j)), m.joint(j).velocity * p.dt + 1e-12);
+    }
+  }
+  EXPECT_EQ(last.status, IkStatus::kConverged);
+  expect_within_limits(m, q);
+}
+
+TEST(WholeBodyIk, PostureRelaxesFreeLimbsWithoutDisturbingTasks) {
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  Configuration q = crouch(m);
+  s.targets_from(q);
+  s.ik.set_enabled(s.limbs[2], false);  // left hand free
+  const int sp = m.joint_index("l_shoulder_p"), el = m.joint_index("l_elbow_p");
+  q.joints(sp) = -1.0;
+  q.joints(el) = -1.2;
+  Eigen::VectorXd nominal = q.joints;
+  nominal(sp) = 0.0;
+  nominal(el) = -0.3;
+  s.ik.set_posture(nominal);
+  double prev = (q.joints - nominal).norm();
+  for (int cycle = 0; cycle < 50; ++cycle) {
+    const IkResult r = s.ik.solve(q);
+    ASSERT_EQ(r.status, IkStatus::kConverged);
+    const double d = (q.joints - nominal).norm();
+    EXPECT_LE(d, prev + 1e-12);
+    prev = d;
+  }
+  // A solve that needs no step leaves the posture error unchanged (tasks already met); the
+  // posture only advances during steps, so perturb the CoM target each cycle as a controller
+  // would and check that the free arm got closer to the nominal posture.
+  Kinematics kin(m);
+  for (int cycle = 0; cycle < 100; ++cycle) {
+    kin.update(q);
+    s.ik.set_target_position(s.com, kin.com() + Vector3d(0.0, 0.0, cycle % 2 ? 1e-4 : -1e-4));
+    ASSERT_EQ(s.ik.solve(q).status, IkStatus::kConverged);
+  }
+  EXPECT_LT(std::abs(q.joints(sp) - nominal(sp)), 0.5);
+  EXPECT_LT(std::abs(q.joints(el) - nominal(el)), 0.5);
+}
+
+TEST(WholeBodyIk, SolveAllocatesNothing) {
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  Kinematics kin(m);
+  kin.update(q0);
+  s.ik.set_target_position(s.com, kin.com() + Vector3d(0.02, 0.01, -0.02));
+  Configuration q = q0;
+  test::AllocationScope scope;
+  const IkResult r = s.ik.solve(q);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(r.status, IkStatus::kConverged);
+}
+
+TEST(WholeBodyIk, RejectsInvalidParams) {
+  WholeBodyIkParams p;
+  p.max_iterations = 0;
+  EXPECT_THROW(WholeBodyIk(humanoid(), p), std::invalid_argument);
+  p = {};
+  p.damping = 0.0;
+  EXPECT_THROW(WholeBodyIk(humanoid(), p), std::invalid_argument);
+  p = {};
+  p.posture_gain = 2.0;
+  EXPECT_THROW(WholeBodyIk(humanoid(), p), std::invalid_argument);
+  p = {};
+  p.max_tasks = 1;
+  WholeBodyIk ik(humanoid(), p);
+  ik.add_com_task(Vector3d::Ones());
+  EXPECT_THROW(ik.add_com_task(Vector3d::Ones()), std::invalid_argument);
+  EXPECT_THROW(WholeBodyIk(humanoid()).add_frame_task(-1, Vector6d::Ones()), std::invalid_argument);
+  EXPECT_THROW(WholeBodyIk(humanoid()).add_com_task(Vector3d(-1, 0, 0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mcpc::robot

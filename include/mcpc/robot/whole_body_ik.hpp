@@ -1,0 +1,148 @@
+// Whole-body inverse kinematics: weighted damped least squares over the floating base and all
+// joints, with CoM, base-orientation and limb-end (frame) pose tasks and a low-stiffness posture
+// task; joint position and velocity limits respected (paper Sec. V-A).
+//
+// Each iteration linearizes all tasks at the current configuration and takes the step
+//   dq = argmin  sum_k || W_k^(1/2) (J_k dq - e_k) ||^2  +  lambda || dq - z ||^2
+//        s.t.    dq_lo <= dq_j <= dq_hi   (joint position limits; velocity limits times dt)
+// with e_k the task error (expressed in the target frame for frame tasks so that single axes can
+// be selected), lambda = E + damping (E = half the weighted squared error; Sugihara's
+// Levenberg-Marquardt damping, robust near singularities and for unreachable targets) and z the
+// posture step posture_gain * (q_nominal - q) on the joints (0 on the base).
+//
+// Departure from the paper: the paper runs an acceleration-based QP IK (mc_rtc) with the posture
+// as a low-weight task. Here the posture enters through the damping term, which equals resolving
+// it in the (damped) null space of the other tasks: where the tasks leave freedom the posture
+// step is applied in full, elsewhere it is scaled by lambda / (sigma^2 + lambda). Reachable tasks
+// are therefore met to the solver tolerance instead of being biased by the posture, and the
+// posture still pulls unconstrained limbs (a hand without contact) toward the nominal posture.
+// The posture step is taken in the FIRST iteration of each solve() only (one step of
+// posture_gain * (q_nominal - q) per control cycle: the low stiffness); later iterations are
+// pure task steps, which converge quadratically (a posture step in every iteration moves along
+// the curved null space and keeps re-creating second-order task errors).
+//
+// Velocity convention of the step: v of configuration.hpp (base angular part in world).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mcpc/math/types.hpp"
+#include "mcpc/robot/configuration.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mcpc/robot/pose.hpp"
+#include "mcpc/robot/robot_model.hpp"
+
+namespace mcpc::robot {
+
+struct WholeBodyIkParams {
+  int max_iterations = 30;              ///< linearizations per solve() (>= 1)
+  double position_tolerance = 1e-9;     ///< [m] converged when every selected axis is within
+  double orientation_tolerance = 1e-9;  ///< [rad]
+  double damping = 1e-9;                ///< bias damping added to E (> 0) [1]
+  double posture_gain = 0.05;           ///< fraction of the posture error per solve(), [0, 1]
+  /// Control period [s]. When > 0, |q_j(out) - q_j(in)| <= velocity_j * dt per solve() (joint
+  /// velocity limits); 0 disables the velocity limits (e.g. offline posture search).
+  double dt = 0.0;
+  int max_limit_passes = 6;  ///< re-solves when joints hit their limits within one iteration
+  /// Stall test: an iteration that lowers E by less than this fraction counts as stalled; two in
+  /// a row with an unmet task ends the solve with kUnreachable.
+  double stall_ratio = 1e-4;
+  int max_tasks = 8;  ///< capacity of tasks (fixed at construction)
+};
+
+enum class IkTaskType { kCom, kBaseOrientation, kFrame };
+
+enum class IkStatus {
+  kConverged,     ///< every task within tolerance
+  kUnreachable,   ///< no more progress while some task is outside tolerance (reach or limits)
+  kMaxIterations  ///< iteration cap reached while still progressing
+};
+
+struct IkResult {
+  IkStatus status = IkStatus::kMaxIterations;
+  int iterations = 0;                  ///< steps taken
+  double max_position_error = 0.0;     ///< [m] over all selected position axes
+  double max_orientation_error = 0.0;  ///< [rad] over all selected orientation axes
+  int worst_task = -1;                 ///< task with the largest error relative to tolerance
+  bool limits_active = false;          ///< some joint was held at a bound in the last step
+};
+
+class WholeBodyIk {
+ public:
+  /// Keeps a reference to `model` (must outlive this). Throws std::invalid_argument on invalid
+  /// params (naming the field and value).
+  WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params = {});
+
+  // ---- configuration (may allocate; throws std::invalid_argument) -----------------------------
+  /// CoM position task; weight per world axis [1/m^2] (0 leaves that axis free).
+  int add_com_task(const Vector3d& weight);
+  /// Base orientation task; weight per world axis [1/rad^2].
+  int add_base_orientation_task(const Vector3d& weight);
+  /// Pose task of a frame; weight per axis of the TARGET frame [x, y, z, rx, ry, rz]
+  /// ([1/m^2], [1/rad^2]); zeros leave axes free (e.g. a hand pressing flat on a wall: the
+  /// normal and the two tilts).
+  int add_frame_task(int frame, const Vector6d& weight);
+  int num_tasks() const noexcept { return static_cast<int>(tasks_.size()); }
+
+  // ---- runtime (noexcept, allocation-free) ----------------------------------------------------
+  /// Target pose: CoM tasks use the position, base-orientation tasks the rotation.
+  void set_target(int task, const Pose& target) noexcept;
+  void set_target_position(int task, const Vector3d& p) noexcept;
+  void set_target_rotation(int task, const Matrix3d& r) noexcept;
+  void set_weight(int task, const Vector6d& weight) noexcept;
+  void set_enabled(int task, bool enabled) noexcept;
+  /// Nominal joint positions of the posture task (default: the model's neutral joints).
+  void set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept;
+  void set_posture_gain(double gain) noexcept;
+
+  /// Moves q toward all targets; returns the status. q.joints must have num_joints() entries and
+  /// should be within the joint limits (otherwise the limits pull them back in).
+  IkResult solve(Configuration& q) noexcept;
+
+  /// Error of a task after the last solve(), on its selected axes (position part in [m],
+  /// orientation part in [rad]; target frame for frame tasks, world for the others).
+  const Vector6d& task_error(int task) const noexcept {
+    return tasks_[static_cast<std::size_t>(task)].error;
+  }
+  IkTaskType task_type(int task) const noexcept {
+    return tasks_[static_cast<std::size_t>(task)].type;
+  }
+  const Kinematics& kinematics() const noexcept { return kin_; }
+  const WholeBodyIkParams& params() const noexcept { return params_; }
+
+ private:
+  struct Task {
+    IkTaskType type = IkTaskType::kFrame;
+    int frame = -1;
+    int row = 0;   // first row in the stacked system
+    int rows = 6;  // 3 for CoM and base orientation
+    bool enabled = true;
+    Vector6d weight = Vector6d::Zero();
+    Pose target;
+    Vector6d error = Vector6d::Zero();
+  };
+  int add_task(Task t);
+  /// Linearizes every task at the current kinematics into a_ / b_; returns E and the errors.
+  double linearize(IkResult& res) noexcept;
+  /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
+  bool bounded_step(double lambda) noexcept;
+
+  const RobotModel* model_;
+  WholeBodyIkParams params_;
+  Kinematics kin_;
+  std::vector<Task> tasks_;
+  int nv_;
+  int rows_ = 0;
+  Eigen::MatrixXd a_;  // stacked weighted Jacobians (rows_ x nv)
+  Eigen::VectorXd b_;  // stacked weighted errors
+  Matrix6Xd j6_;
+  Matrix3Xd j3_;
+  Eigen::MatrixXd h_, hm_;  // normal matrix and its bounded modification
+  Eigen::VectorXd rhs_, rhs_m_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
+  std::vector<char> fixed_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+}  // namespace mcpc::robot

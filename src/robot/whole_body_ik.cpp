@@ -1,0 +1,317 @@
+// Whole-body IK: bounded, Levenberg-Marquardt-damped weighted least squares (see the header).
+#include "mcpc/robot/whole_body_ik.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "mcpc/math/so3.hpp"
+
+namespace mcpc::robot {
+
+namespace {
+
+template <class T>
+[[noreturn]] void bad_param(const char* field, T value) {
+  std::ostringstream s;
+  s << "WholeBodyIkParams::" << field << " = " << value << " is invalid";
+  throw std::invalid_argument(s.str());
+}
+
+void validate(const WholeBodyIkParams& p) {
+  if (p.max_iterations < 1) bad_param("max_iterations", p.max_iterations);
+  if (!(p.position_tolerance > 0.0)) bad_param("position_tolerance", p.position_tolerance);
+  if (!(p.orientation_tolerance > 0.0)) bad_param("orientation_tolerance", p.orientation_tolerance);
+  if (!(p.damping > 0.0) || !std::isfinite(p.damping)) bad_param("damping", p.damping);
+  if (!(p.posture_gain >= 0.0 && p.posture_gain <= 1.0)) bad_param("posture_gain", p.posture_gain);
+  if (!(p.dt >= 0.0) || !std::isfinite(p.dt)) bad_param("dt", p.dt);
+  if (p.max_limit_passes < 1) bad_param("max_limit_passes", p.max_limit_passes);
+  if (!(p.stall_ratio >= 0.0 && p.stall_ratio < 1.0)) bad_param("stall_ratio", p.stall_ratio);
+  if (p.max_tasks < 1) bad_param("max_tasks", p.max_tasks);
+}
+
+void check_weight(const Vector6d& w, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!(w(i) >= 0.0) || !std::isfinite(w(i))) {
+      std::ostringstream s;
+      s << "WholeBodyIk: task weight " << w.head(n).transpose() << " must be finite and >= 0";
+      throw std::invalid_argument(s.str());
+    }
+  }
+}
+
+}  // namespace
+
+WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
+    : model_(&model),
+      params_((validate(params), params)),
+      kin_(model),
+      nv_(model.num_velocities()),
+      j6_(6, model.num_velocities()),
+      j3_(3, model.num_velocities()),
+      h_(nv_, nv_),
+      hm_(nv_, nv_),
+      rhs_(nv_),
+      rhs_m_(nv_),
+      dq_(nv_),
+      z_(nv_),
+      lo_(nv_),
+      hi_(nv_),
+      q_nominal_(model.neutral_joints()),
+      q_lo_(model.num_joints()),
+      q_hi_(model.num_joints()),
+      fixed_(static_cast<std::size_t>(nv_), 0),
+      llt_(nv_) {
+  tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
+  a_.setZero(6 * params_.max_tasks, nv_);
+  b_.setZero(6 * params_.max_tasks);
+}
+
+int WholeBodyIk::add_task(Task t) {
+  if (num_tasks() >= params_.max_tasks) {
+    std::ostringstream s;
+    s << "WholeBodyIk: more than max_tasks = " << params_.max_tasks << " tasks";
+    throw std::invalid_argument(s.str());
+  }
+  t.row = rows_;
+  rows_ += t.rows;
+  tasks_.push_back(t);
+  return num_tasks() - 1;
+}
+
+int WholeBodyIk::add_com_task(const Vector3d& weight) {
+  Task t;
+  t.type = IkTaskType::kCom;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  t.target.position = kin_.com();
+  return add_task(t);
+}
+
+int WholeBodyIk::add_base_orientation_task(const Vector3d& weight) {
+  Task t;
+  t.type = IkTaskType::kBaseOrientation;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  return add_task(t);
+}
+
+int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
+  if (frame < 0 || frame >= model_->num_frames()) {
+    throw std::invalid_argument("WholeBodyIk: frame index " + std::to_string(frame) +
+                                " out of range");
+  }
+  Task t;
+  t.type = IkTaskType::kFrame;
+  t.frame = frame;
+  t.rows = 6;
+  t.weight = weight;
+  check_weight(t.weight, 6);
+  t.target = kin_.frame_pose(frame);
+  return add_task(t);
+}
+
+void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target = target;
+}
+void WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.position = p;
+}
+void WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.rotation = r;
+}
+void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
+  Task& t = tasks_[static_cast<std::size_t>(task)];
+  for (int i = 0; i < t.rows; ++i)
+    t.weight(i) = std::isfinite(weight(i)) ? std::max(0.0, weight(i)) : 0.0;
+}
+void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
+  tasks_[static_cast<std::size_t>(task)].enabled = enabled;
+}
+void WholeBodyIk::set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
+  q_nominal_ = q_nominal;
+}
+void WholeBodyIk::set_posture_gain(double gain) noexcept {
+  params_.posture_gain = std::min(1.0, std::max(0.0, gain));
+}
+
+double WholeBodyIk::linearize(IkResult& res) noexcept {
+  res.max_position_error = 0.0;
+  res.max_orientation_error = 0.0;
+  res.worst_task = -1;
+  double worst = 0.0;
+  double e_sq = 0.0;
+  const double ptol = params_.position_tolerance, rtol = params_.orientation_tolerance;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    Task& t = tasks_[k];
+    auto rows = a_.middleRows(t.row, t.rows);
+    auto rhs = b_.segment(t.row, t.rows);
+    Vector6d e = Vector6d::Zero();
+    if (t.type == IkTaskType::kCom) {
+      e.head<3>() = t.target.position - kin_.com();
+      kin_.com_jacobian(j3_);
+      rows = j3_;
+    } else if (t.type == IkTaskType::kBaseOrientation) {
+      e.head<3>() = so3::log(t.target.rotation * kin_.body_pose(0).rotation.transpose());
+      rows.setZero();
+      rows.block<3, 3>(0, 3).setIdentity();
+    } else {
+      const Pose x = kin_.frame_pose(t.frame);
+      const Matrix3d rt = t.target.rotation.transpose();
+      e.head<3>() = rt * (t.target.position - x.position);
+      e.tail<3>() = rt * so3::log(t.target.rotation * x.rotation.transpose());
+      kin_.frame_jacobian(t.frame, j6_);
+      rows.topRows<3>().noalias() = rt * j6_.topRows<3>();
+      rows.bottomRows<3>().noalias() = rt * j6_.bottomRows<3>();
+    }
+    for (int i = 0; i < t.rows; ++i) {
+      const double w = t.enabled ? t.weight(i) : 0.0;
+      if (w == 0.0) e(i) = 0.0;
+      const double s = std::sqrt(w);
+      rows.row(i) *= s;
+      rhs(i) = s * e(i);
+      e_sq += w * e(i) * e(i);
+      // CoM rows are positions; base-orientation rows and rows 3..5 of frames are rotations.
+      const bool rotational = t.type == IkTaskType::kBaseOrientation || i >= 3;
+      const double err = std::abs(e(i));
+      if (rotational) {
+        res.max_orientation_error = std::max(res.max_orientation_error, err);
+      } else {
+        res.max_position_error = std::max(res.max_position_error, err);
+      }
+      const double rel = err / (rotational ? rtol : ptol);
+      if (rel > worst) {
+        worst = rel;
+        res.worst_task = static_cast<int>(k);
+      }
+    }
+    t.error = e;
+  }
+  return 0.5 * e_sq;
+}
+
+bool WholeBodyIk::bounded_step(double lambda) noexcept {
+  const auto a = a_.topRows(rows_);
+  const auto b = b_.head(rows_);
+  h_.setZero();
+  h_.selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
+  h_.diagonal().array() += lambda;
+  rhs_.noalias() = a.transpose() * b;
+  rhs_ += lambda * z_;
+  std::fill(fixed_.begin(), fixed_.end(), 0);
+  bool any_fixed = false;
+  for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
+    // Fixed variables: drop their rows/columns, move their known contribution to the right side.
+    hm_.triangularView<Eigen::Lower>() = h_;
+    rhs_m_ = rhs_;
+    for (int i = kBaseDof; i < nv_; ++i) {
+      if (!fixed_[static_cast<std::size_t>(i)]) continue;
+      const double d = dq_(i);
+      // Column i of the symmetric h_ from its lower triangle.
+      for (int r = 0; r < i; ++r)
+        rhs_m_(r) -= h_(i, r) * d;
+      for (int r = i + 1; r < nv_; ++r)
+        rhs_m_(r) -= h_(r, i) * d;
+    }
+    for (int i = kBaseDof; i < nv_; ++i) {
+      if (!fixed_[static_cast<std::size_t>(i)]) continue;
+      hm_.row(i).head(i).setZero();
+      hm_.col(i).tail(nv_ - i).setZero();
+      hm_(i, i) = 1.0;
+      rhs_m_(i) = dq_(i);
+    }
+    llt_.compute(hm_);
+    dq_ = rhs_m_;
+    llt_.solveInPlace(dq_);
+    bool violated = false;
+    for (int i = kBaseDof; i < nv_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (fixed_[k]) continue;
+      if (dq_(i) < lo_(i)) {
+        fixed_[k] = 1;
+        dq_(i) = lo_(i);
+        violated = true;
+      } else if (dq_(i) > hi_(i)) {
+        fixed_[k] = 1;
+        dq_(i) = hi_(i);
+        violated = true;
+      }
+    }
+    any_fixed = any_fixed || violated;
+    if (!violated) break;
+    if (pass + 1 == params_.max_limit_passes) {
+      // Out of passes: clip the remaining free joints (keeps the limits, loses optimality).
+      for (int i = kBaseDof; i < nv_; ++i)
+        dq_(i) = std::min(hi_(i), std::max(lo_(i), dq_(i)));
+    }
+  }
+  return any_fixed;
+}
+
+IkResult WholeBodyIk::solve(Configuration& q) noexcept {
+  IkResult res;
+  const int nj = model_->num_joints();
+  // Absolute joint bounds of this solve: position limits, and velocity limits over dt.
+  for (int j = 0; j < nj; ++j) {
+    const Joint& jt = model_->joint(j);
+    double lo = jt.lower, hi = jt.upper;
+    if (params_.dt > 0.0 && std::isfinite(jt.velocity)) {
+      const double dmax = jt.velocity * params_.dt;
+      lo = std::max(lo, q.joints(j) - dmax);
+      hi = std::min(hi, q.joints(j) + dmax);
+      if (lo > hi) {  // started outside the limits: move toward them at the velocity limit
+        lo = hi = q.joints(j) < jt.lower ? q.joints(j) + dmax : q.joints(j) - dmax;
+      }
+    }
+    q_lo_(j) = lo;
+    q_hi_(j) = hi;
+  }
+  double e_prev = std::numeric_limits<double>::infinity();
+  int stalled = 0;
+  for (int it = 0;; ++it) {
+    kin_.update(q);
+    const double e = linearize(res);
+    // The posture acts in the first step of each solve only (see the header); that step is
+    // taken even when the tasks are already met, unless the posture error is negligible too.
+    const bool posture_step = it == 0 && params_.posture_gain > 0.0 &&
+                              (q_nominal_ - q.joints).cwiseAbs().maxCoeff() * params_.posture_gain >
+                                  params_.orientation_tolerance;
+    if (!posture_step && res.max_position_error <= params_.position_tolerance &&
+        res.max_orientation_error <= params_.orientation_tolerance) {
+      res.status = IkStatus::kConverged;
+      break;
+    }
+    if (e > (1.0 - params_.stall_ratio) * e_prev) {
+      if (++stalled >= 2) {
+        res.status = IkStatus::kUnreachable;
+        break;
+      }
+    } else {
+      stalled = 0;
+    }
+    if (it == params_.max_iterations) {
+      res.status = IkStatus::kMaxIterations;
+      break;
+    }
+    e_prev = e;
+    res.iterations = it + 1;
+    z_.head<kBaseDof>().setZero();
+    for (int j = 0; j < nj; ++j) {
+      const int i = kBaseDof + j;
+      z_(i) = posture_step ? params_.posture_gain * (q_nominal_(j) - q.joints(j)) : 0.0;
+      lo_(i) = q_lo_(j) - q.joints(j);
+      hi_(i) = q_hi_(j) - q.joints(j);
+    }
+    res.limits_active = bounded_step(e + params_.damping);
+    q.base_position += dq_.head<3>();
+    q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;
+    q.joints += dq_.tail(nj);
+  }
+  return res;
+}
+
+}  // namespace mcpc::robot
