@@ -52,7 +52,7 @@ WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& param
       j6_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
       h_(nv_, nv_),
-      hm_(nv_, nv_),
+      l_(nv_, nv_),
       rhs_(nv_),
       rhs_m_(nv_),
       dq_(nv_),
@@ -62,11 +62,8 @@ WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& param
       q_nominal_(model.neutral_joints()),
       q_lo_(model.num_joints()),
       q_hi_(model.num_joints()),
-      fixed_(static_cast<std::size_t>(nv_), 0),
-      llt_(nv_) {
+      fixed_(static_cast<std::size_t>(nv_), 0) {
   tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
-  a_.setZero(6 * params_.max_tasks, nv_);
-  b_.setZero(6 * params_.max_tasks);
 }
 
 int WholeBodyIk::add_task(Task t) {
@@ -75,9 +72,23 @@ int WholeBodyIk::add_task(Task t) {
     s << "WholeBodyIk: more than max_tasks = " << params_.max_tasks << " tasks";
     throw std::invalid_argument(s.str());
   }
-  t.row = rows_;
-  rows_ += t.rows;
-  tasks_.push_back(t);
+  if (t.type == IkTaskType::kCom) {
+    for (int i = 0; i < nv_; ++i)
+      t.support.push_back(i);
+  } else if (t.type == IkTaskType::kBaseOrientation) {
+    t.support = {3, 4, 5};
+  } else {
+    // Base, then the joints of the frame's body and its ancestors in increasing index order.
+    for (int i = 0; i < kBaseDof; ++i)
+      t.support.push_back(i);
+    std::vector<int> chain;
+    for (int b = model_->frame(t.frame).body; b > 0; b = model_->body(b).parent) {
+      chain.push_back(kBaseDof + b - 1);
+    }
+    t.support.insert(t.support.end(), chain.rbegin(), chain.rend());
+  }
+  t.jac.setZero(6, static_cast<Eigen::Index>(t.support.size()));
+  tasks_.push_back(std::move(t));
   return num_tasks() - 1;
 }
 
@@ -139,7 +150,42 @@ void WholeBodyIk::set_posture_gain(double gain) noexcept {
   params_.posture_gain = std::min(1.0, std::max(0.0, gain));
 }
 
-double WholeBodyIk::linearize(IkResult& res) noexcept {
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// In-place Cholesky factorization (lower triangle, row-major, dot-product form whose inner
+/// loops run over contiguous memory). Returns false when the matrix is not positive definite.
+bool cholesky(RowMatrix& a, int n) noexcept {
+  for (int j = 0; j < n; ++j) {
+    const double d = a(j, j) - a.row(j).head(j).squaredNorm();
+    if (!(d > 0.0)) return false;
+    const double ljj = std::sqrt(d);
+    a(j, j) = ljj;
+    const double inv = 1.0 / ljj;
+    for (int i = j + 1; i < n; ++i) {
+      // Contiguous row segments: Eigen's dot uses several accumulators (vectorized).
+      a(i, j) = (a(i, j) - a.row(i).head(j).dot(a.row(j).head(j))) * inv;
+    }
+  }
+  return true;
+}
+
+/// Solves L L^T x = b in place (L from cholesky()).
+void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
+  for (int i = 0; i < n; ++i)
+    x(i) = (x(i) - l.row(i).head(i).dot(x.head(i))) / l(i, i);
+  for (int i = n - 1; i >= 0; --i) {
+    double s = x(i);
+    for (int k = i + 1; k < n; ++k)
+      s -= l(k, i) * x(k);
+    x(i) = s / l(i, i);
+  }
+}
+
+}  // namespace
+
+double WholeBodyIk::errors(IkResult& res) noexcept {
   res.max_position_error = 0.0;
   res.max_orientation_error = 0.0;
   res.worst_task = -1;
@@ -148,32 +194,21 @@ double WholeBodyIk::linearize(IkResult& res) noexcept {
   const double ptol = params_.position_tolerance, rtol = params_.orientation_tolerance;
   for (std::size_t k = 0; k < tasks_.size(); ++k) {
     Task& t = tasks_[k];
-    auto rows = a_.middleRows(t.row, t.rows);
-    auto rhs = b_.segment(t.row, t.rows);
     Vector6d e = Vector6d::Zero();
     if (t.type == IkTaskType::kCom) {
       e.head<3>() = t.target.position - kin_.com();
-      kin_.com_jacobian(j3_);
-      rows = j3_;
     } else if (t.type == IkTaskType::kBaseOrientation) {
       e.head<3>() = so3::log(t.target.rotation * kin_.body_pose(0).rotation.transpose());
-      rows.setZero();
-      rows.block<3, 3>(0, 3).setIdentity();
     } else {
       const Pose x = kin_.frame_pose(t.frame);
       const Matrix3d rt = t.target.rotation.transpose();
       e.head<3>() = rt * (t.target.position - x.position);
       e.tail<3>() = rt * so3::log(t.target.rotation * x.rotation.transpose());
-      kin_.frame_jacobian(t.frame, j6_);
-      rows.topRows<3>().noalias() = rt * j6_.topRows<3>();
-      rows.bottomRows<3>().noalias() = rt * j6_.bottomRows<3>();
     }
     for (int i = 0; i < t.rows; ++i) {
       const double w = t.enabled ? t.weight(i) : 0.0;
       if (w == 0.0) e(i) = 0.0;
-      const double s = std::sqrt(w);
-      rows.row(i) *= s;
-      rhs(i) = s * e(i);
+      t.rhs(i) = std::sqrt(w) * e(i);
       e_sq += w * e(i) * e(i);
       // CoM rows are positions; base-orientation rows and rows 3..5 of frames are rotations.
       const bool rotational = t.type == IkTaskType::kBaseOrientation || i >= 3;
@@ -194,24 +229,63 @@ double WholeBodyIk::linearize(IkResult& res) noexcept {
   return 0.5 * e_sq;
 }
 
-bool WholeBodyIk::bounded_step(double lambda) noexcept {
-  const auto a = a_.topRows(rows_);
-  const auto b = b_.head(rows_);
-  h_.setZero();
-  h_.selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
-  h_.diagonal().array() += lambda;
-  rhs_.noalias() = a.transpose() * b;
-  rhs_ += lambda * z_;
+void WholeBodyIk::assemble(double lambda) noexcept {
+  // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
+  // each task contributing only on its support (limb chains touch 12-16 of the 35 columns).
+  for (int i = 0; i < nv_; ++i) {
+    h_.row(i).head(i + 1).setZero();
+    h_(i, i) = lambda;
+  }
+  rhs_ = lambda * z_;
+  for (Task& t : tasks_) {
+    if (!t.enabled) continue;
+    const Eigen::Index ns = t.jac.cols();
+    if (t.type == IkTaskType::kCom) {
+      // Dense task: one rank-3 update of the whole lower triangle.
+      kin_.com_jacobian(j3_);
+      for (int r = 0; r < 3; ++r)
+        j3_.row(r) *= std::sqrt(t.weight(r));
+      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
+      continue;
+    }
+    if (t.type == IkTaskType::kBaseOrientation) {
+      t.jac.setZero();
+      for (int r = 0; r < 3; ++r)
+        t.jac(r, r) = std::sqrt(t.weight(r));
+    } else {
+      kin_.frame_jacobian(t.frame, j6_);
+      const Matrix3d rt = t.target.rotation.transpose();
+      for (Eigen::Index c = 0; c < ns; ++c) {
+        const auto col = j6_.col(t.support[static_cast<std::size_t>(c)]);
+        t.jac.block<3, 1>(0, c).noalias() = rt * col.head<3>();
+        t.jac.block<3, 1>(3, c).noalias() = rt * col.tail<3>();
+      }
+      for (int r = 0; r < 6; ++r)
+        t.jac.row(r) *= std::sqrt(t.weight(r));
+    }
+    for (Eigen::Index a = 0; a < ns; ++a) {
+      const int ia = t.support[static_cast<std::size_t>(a)];
+      const auto ca = t.jac.col(a);
+      rhs_(ia) += ca.dot(t.rhs);
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        h_(ia, t.support[static_cast<std::size_t>(b)]) += ca.dot(t.jac.col(b));
+      }
+    }
+  }
+}
+
+bool WholeBodyIk::bounded_step() noexcept {
   std::fill(fixed_.begin(), fixed_.end(), 0);
   bool any_fixed = false;
   for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
     // Fixed variables: drop their rows/columns, move their known contribution to the right side.
-    hm_.triangularView<Eigen::Lower>() = h_;
     rhs_m_ = rhs_;
+    for (int i = 0; i < nv_; ++i)
+      l_.row(i).head(i + 1) = h_.row(i).head(i + 1);
     for (int i = kBaseDof; i < nv_; ++i) {
       if (!fixed_[static_cast<std::size_t>(i)]) continue;
       const double d = dq_(i);
-      // Column i of the symmetric h_ from its lower triangle.
       for (int r = 0; r < i; ++r)
         rhs_m_(r) -= h_(i, r) * d;
       for (int r = i + 1; r < nv_; ++r)
@@ -219,14 +293,18 @@ bool WholeBodyIk::bounded_step(double lambda) noexcept {
     }
     for (int i = kBaseDof; i < nv_; ++i) {
       if (!fixed_[static_cast<std::size_t>(i)]) continue;
-      hm_.row(i).head(i).setZero();
-      hm_.col(i).tail(nv_ - i).setZero();
-      hm_(i, i) = 1.0;
+      l_.row(i).head(i).setZero();
+      for (int r = i + 1; r < nv_; ++r)
+        l_(r, i) = 0.0;
+      l_(i, i) = 1.0;
       rhs_m_(i) = dq_(i);
     }
-    llt_.compute(hm_);
+    if (!cholesky(l_, nv_)) {  // cannot happen with lambda > 0 unless values are NaN
+      dq_.setZero();
+      return any_fixed;
+    }
     dq_ = rhs_m_;
-    llt_.solveInPlace(dq_);
+    cholesky_solve(l_, nv_, dq_);
     bool violated = false;
     for (int i = kBaseDof; i < nv_; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -274,7 +352,7 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   int stalled = 0;
   for (int it = 0;; ++it) {
     kin_.update(q);
-    const double e = linearize(res);
+    const double e = errors(res);
     // The posture acts in the first step of each solve only (see the header); that step is
     // taken even when the tasks are already met, unless the posture error is negligible too.
     const bool posture_step = it == 0 && params_.posture_gain > 0.0 &&
@@ -306,7 +384,8 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
       lo_(i) = q_lo_(j) - q.joints(j);
       hi_(i) = q_hi_(j) - q.joints(j);
     }
-    res.limits_active = bounded_step(e + params_.damping);
+    assemble(e + params_.damping);
+    res.limits_active = bounded_step();
     q.base_position += dq_.head<3>();
     q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;
     q.joints += dq_.tail(nj);

@@ -24,7 +24,6 @@
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <vector>
 
@@ -38,8 +37,8 @@ namespace mcpc::robot {
 
 struct WholeBodyIkParams {
   int max_iterations = 30;              ///< linearizations per solve() (>= 1)
-  double position_tolerance = 1e-9;     ///< [m] converged when every selected axis is within
-  double orientation_tolerance = 1e-9;  ///< [rad]
+  double position_tolerance = 1e-7;     ///< [m] converged when every selected axis is within
+  double orientation_tolerance = 1e-7;  ///< [rad]
   double damping = 1e-9;                ///< bias damping added to E (> 0) [1]
   double posture_gain = 0.05;           ///< fraction of the posture error per solve(), [0, 1]
   /// Control period [s]. When > 0, |q_j(out) - q_j(in)| <= velocity_j * dt per solve() (joint
@@ -113,36 +112,37 @@ class WholeBodyIk {
   const WholeBodyIkParams& params() const noexcept { return params_; }
 
  private:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   struct Task {
     IkTaskType type = IkTaskType::kFrame;
     int frame = -1;
-    int row = 0;   // first row in the stacked system
     int rows = 6;  // 3 for CoM and base orientation
     bool enabled = true;
     Vector6d weight = Vector6d::Zero();
     Pose target;
-    Vector6d error = Vector6d::Zero();
+    Vector6d error = Vector6d::Zero();  // selected-axis error (unweighted)
+    Vector6d rhs = Vector6d::Zero();    // weighted error sqrt(W) e
+    std::vector<int> support;           // velocity indices where the Jacobian can be non-zero
+    Matrix6Xd jac;  // weighted Jacobian on the support (6 x support; rows >= `rows` stay 0)
   };
   int add_task(Task t);
-  /// Linearizes every task at the current kinematics into a_ / b_; returns E and the errors.
-  double linearize(IkResult& res) noexcept;
+  /// Task errors at the current kinematics; returns E = 1/2 sum e^T W e.
+  double errors(IkResult& res) noexcept;
+  /// Weighted task Jacobians on their supports, and the normal equations h_ (lower), rhs_.
+  void assemble(double lambda) noexcept;
   /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
-  bool bounded_step(double lambda) noexcept;
+  bool bounded_step() noexcept;
 
   const RobotModel* model_;
   WholeBodyIkParams params_;
   Kinematics kin_;
   std::vector<Task> tasks_;
   int nv_;
-  int rows_ = 0;
-  Eigen::MatrixXd a_;  // stacked weighted Jacobians (rows_ x nv)
-  Eigen::VectorXd b_;  // stacked weighted errors
   Matrix6Xd j6_;
   Matrix3Xd j3_;
-  Eigen::MatrixXd h_, hm_;  // normal matrix and its bounded modification
+  RowMatrix h_, l_;  // normal matrix (lower triangle) and its Cholesky factor
   Eigen::VectorXd rhs_, rhs_m_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 
 }  // namespace mcpc::robot
