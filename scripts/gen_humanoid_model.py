@@ -92,7 +92,7 @@ def fmt(v):
 class Link:
     def __init__(self, name, parent=None, joint=None, jtype="fixed", axis=(0, 0, 0), xyz=(0, 0, 0),
                  rpy=(0, 0, 0), mass=0.0, com=(0, 0, 0), inertia=None, limit=None, group=None,
-                 boxes=(), capsule=None, site=False):
+                 boxes=(), capsule=None, site=False, ft=False):
         self.name, self.parent, self.joint, self.jtype = name, parent, joint, jtype
         self.axis, self.xyz, self.rpy = np.array(axis, float), np.array(xyz, float), np.array(rpy, float)
         self.mass, self.com = mass, np.array(com, float)
@@ -102,15 +102,19 @@ class Link:
         self.boxes = boxes  # collision boxes: (name, pos, half sizes, rpy)
         self.capsule = capsule  # visual capsule (from, to, radius) in link frame
         self.site = site  # massless frame (URDF link without inertial, MJCF site)
+        # F/T sensor frame: its single child link is the body "below the sensor"; in the MJCF the
+        # sensor site is placed in that child body (MuJoCo measures the child's interaction with
+        # its parent), and the child body is attached to the sensor frame's parent body.
+        self.ft = ft
 
 
 # Actuator groups: PD gains of the position servo (kp [N m/rad], kd [N m s/rad]), rotor inertia
 # reflected through the reduction (armature [kg m^2]) and viscous joint damping [N m s/rad].
 GROUPS = {
-    "leg": dict(kp=6000.0, kd=60.0, armature=1.2, damping=8.0),
-    "waist": dict(kp=5000.0, kd=50.0, armature=1.0, damping=8.0),
-    "arm": dict(kp=1500.0, kd=15.0, armature=0.3, damping=3.0),
-    "wrist": dict(kp=500.0, kd=5.0, armature=0.08, damping=1.0),
+    "leg": dict(kp=8000.0, kd=250.0, armature=1.2, damping=20.0),
+    "waist": dict(kp=6000.0, kd=200.0, armature=1.0, damping=20.0),
+    "arm": dict(kp=1500.0, kd=40.0, armature=0.3, damping=5.0),
+    "wrist": dict(kp=500.0, kd=10.0, armature=0.08, damping=1.0),
 }
 
 LEG_UP = 0.42  # thigh length [m]
@@ -170,8 +174,9 @@ def build():
                       inertia=box_inertia(2.0, 0.16, 0.10, 0.05),
                       limit=(-0.6, 0.6, 5.0, 250.0), group="leg"))
         # F/T sensor 0.06 m below the ankle axis; the sole plate (0.6 kg) hangs below it.
-        L.append(Link(f"{side}_ankle_ft", f"{side}_ankle_r_link", xyz=(0, 0, -0.06), site=True))
-        L.append(Link(f"{side}_sole", f"{side}_ankle_r_link", xyz=(0.02, 0, -ANKLE_H), mass=0.6,
+        L.append(Link(f"{side}_ankle_ft", f"{side}_ankle_r_link", xyz=(0, 0, -0.06), site=True,
+                      ft=True))
+        L.append(Link(f"{side}_sole", f"{side}_ankle_ft", xyz=(0.02, 0, -ANKLE_H + 0.06), mass=0.6,
                       com=(0, 0, 0.01), inertia=box_inertia(0.6, FOOT[0], FOOT[1], 0.02),
                       boxes=((f"{side}_sole_geom", (0, 0, 0.01), (FOOT[0] / 2, FOOT[1] / 2, 0.01),
                               (0, 0, 0)),)))
@@ -212,8 +217,9 @@ def build():
         # F/T sensor 0.04 m below the wrist axes; the hand (0.9 kg) hangs below it. The hand is a
         # palm plate whose face looks to the body side (-y for the left hand) and a finger plate
         # bent towards the palm side, so that a rung of up to 0.05 m diameter fits in the hook.
-        L.append(Link(f"{side}_wrist_ft", f"{side}_wrist_r_link", xyz=(0, 0, -0.04), site=True))
-        L.append(Link(f"{side}_hand", f"{side}_wrist_r_link", xyz=(0, 0, -0.05), mass=0.9,
+        L.append(Link(f"{side}_wrist_ft", f"{side}_wrist_r_link", xyz=(0, 0, -0.04), site=True,
+                      ft=True))
+        L.append(Link(f"{side}_hand", f"{side}_wrist_ft", xyz=(0, 0, -0.01), mass=0.9,
                       com=(0, -s * 0.01, -0.07),
                       inertia=tilted(box_inertia(0.9, 0.09, 0.04, 0.14), (0.0, 0.0, 0.0)),
                       boxes=((f"{side}_palm_geom", (0, 0, -0.07), (0.045, 0.01, 0.07), (0, 0, 0)),
@@ -328,16 +334,29 @@ def write_mjcf(links, path, base_height):
                   contype="1", conaffinity="1", condim="6", friction="1.0 0.02 0.001")
 
     bodies = {}
-    site_owner = {}
+    by_name = {l.name: l for l in links}
     for l in links:
-        if l.parent is None:
+        if l.ft:
+            continue  # written with its child body below
+        if l.parent is not None and by_name[l.parent].ft:
+            # Child of an F/T frame: attach to the frame's parent body, with the composed pose.
+            ft = by_name[l.parent]
+            r_ft = rpy_to_matrix(ft.rpy)
+            r = r_ft @ rpy_to_matrix(l.rpy)
+            pos = ft.xyz + r_ft @ l.xyz
+            body = ET.SubElement(bodies[ft.parent], "body", name=l.name, pos=fmt(pos),
+                                 quat=fmt(matrix_to_quat_wxyz(r)))
+            # The sensor site in this body: the F/T frame's pose relative to the child body.
+            r_child = rpy_to_matrix(l.rpy)
+            ET.SubElement(body, "site", name=ft.name, pos=fmt(-(r_child.T @ l.xyz)),
+                          quat=fmt(matrix_to_quat_wxyz(r_child.T)), size="0.01")
+        elif l.parent is None:
             body = ET.SubElement(world, "body", name=l.name, pos=f"0 0 {base_height!r}")
             ET.SubElement(body, "freejoint", name="root")
         elif l.site:
             parent = bodies[l.parent]
             q = matrix_to_quat_wxyz(rpy_to_matrix(l.rpy))
             ET.SubElement(parent, "site", name=l.name, pos=fmt(l.xyz), quat=fmt(q), size="0.01")
-            site_owner[l.name] = l.parent
             continue
         else:
             parent = bodies[l.parent]
@@ -383,9 +402,21 @@ def write_mjcf(links, path, base_height):
     ET.SubElement(sensor, "gyro", name="imu_gyro", site="imu")
     ET.SubElement(sensor, "accelerometer", name="imu_acc", site="imu")
 
-    joints = [l for l in links if l.jtype == "revolute"]
+    # MuJoCo orders qpos depth-first through the body tree (children in document order).
+    children = {}
+    for l in links:
+        children.setdefault(l.parent, []).append(l)
+    joints = []
+
+    def visit(link):
+        if link.jtype == "revolute":
+            joints.append(link)
+        for c in children.get(link.name, []):
+            visit(c)
+
+    visit(links[0])
     qpos = [0.0, 0.0, base_height, 1.0, 0.0, 0.0, 0.0] + [CROUCH.get(l.joint, 0.0) for l in joints]
-    ctrl = [CROUCH.get(l.joint, 0.0) for l in joints]
+    ctrl = [CROUCH.get(l.joint, 0.0) for l in links if l.jtype == "revolute"]  # actuator order
     keyframe = ET.SubElement(mj, "keyframe")
     ET.SubElement(keyframe, "key", name="crouch", qpos=fmt(qpos), ctrl=fmt(ctrl))
     ET.indent(mj)

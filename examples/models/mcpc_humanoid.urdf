@@ -21,7 +21,7 @@
     <origin xyz="0.0 0.0 0.12" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 0.0 1.0" />
     <limit lower="-1.0" upper="1.0" velocity="3.0" effort="300.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="waist_p_link">
     <inertial>
@@ -36,7 +36,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-0.5" upper="1.2" velocity="3.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="chest">
     <inertial>
@@ -51,7 +51,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.5" upper="0.5" velocity="3.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="imu" />
   <joint name="imu_fixed" type="fixed">
@@ -72,7 +72,7 @@
     <origin xyz="0.0 0.1 -0.08" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 0.0 1.0" />
     <limit lower="-0.6" upper="1.0" velocity="4.0" effort="200.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_hip_r_link">
     <inertial>
@@ -87,7 +87,7 @@
     <origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.4" upper="0.8" velocity="4.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_hip_p_link">
     <inertial>
@@ -102,7 +102,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-2.2" upper="0.8" velocity="5.0" effort="500.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_knee_p_link">
     <inertial>
@@ -117,7 +117,7 @@
     <origin xyz="0.0 0.0 -0.42" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="0.0" upper="2.6" velocity="6.0" effort="600.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_ankle_p_link">
     <inertial>
@@ -132,7 +132,7 @@
     <origin xyz="0.0 0.0 -0.4" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-1.4" upper="1.0" velocity="5.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_ankle_r_link">
     <inertial>
@@ -147,7 +147,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.6" upper="0.6" velocity="5.0" effort="250.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="l_ankle_ft" />
   <joint name="l_ankle_ft_fixed" type="fixed">
@@ -169,9 +169,9 @@
     </collision>
   </link>
   <joint name="l_sole_fixed" type="fixed">
-    <parent link="l_ankle_r_link" />
+    <parent link="l_ankle_ft" />
     <child link="l_sole" />
-    <origin xyz="0.02 0.0 -0.1" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.02 0.0 -0.04000000000000001" rpy="0.0 0.0 0.0" />
   </joint>
   <link name="l_shoulder_p_link">
     <inertial>
@@ -186,7 +186,7 @@
     <origin xyz="0.0 0.24 0.36" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-3.1" upper="1.0" velocity="4.0" effort="200.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="l_shoulder_r_link">
     <inertial>
@@ -201,7 +201,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.3" upper="2.8" velocity="4.0" effort="200.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="l_shoulder_y_link">
     <inertial>
@@ -216,7 +216,7 @@
     <origin xyz="0.0 0.0 -0.14" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 0.0 1.0" />
     <limit lower="-2.0" upper="2.0" velocity="4.0" effort="120.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="l_elbow_p_link">
     <inertial>
@@ -231,7 +231,7 @@
     <origin xyz="0.0 0.0 -0.16" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-2.6" upper="0.0" velocity="4.0" effort="120.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="l_wrist_y_link">
     <inertial>
@@ -304,9 +304,9 @@
     </collision>
   </link>
   <joint name="l_hand_fixed" type="fixed">
-    <parent link="l_wrist_r_link" />
+    <parent link="l_wrist_ft" />
     <child link="l_hand" />
-    <origin xyz="0.0 0.0 -0.05" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.0 0.0 -0.01" rpy="0.0 0.0 0.0" />
   </joint>
   <link name="l_palm" />
   <joint name="l_palm_fixed" type="fixed">
@@ -333,7 +333,7 @@
     <origin xyz="0.0 -0.1 -0.08" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 0.0 1.0" />
     <limit lower="-1.0" upper="0.6" velocity="4.0" effort="200.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_hip_r_link">
     <inertial>
@@ -348,7 +348,7 @@
     <origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.8" upper="0.4" velocity="4.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_hip_p_link">
     <inertial>
@@ -363,7 +363,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-2.2" upper="0.8" velocity="5.0" effort="500.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_knee_p_link">
     <inertial>
@@ -378,7 +378,7 @@
     <origin xyz="0.0 0.0 -0.42" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="0.0" upper="2.6" velocity="6.0" effort="600.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_ankle_p_link">
     <inertial>
@@ -393,7 +393,7 @@
     <origin xyz="0.0 0.0 -0.4" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-1.4" upper="1.0" velocity="5.0" effort="400.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_ankle_r_link">
     <inertial>
@@ -408,7 +408,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-0.6" upper="0.6" velocity="5.0" effort="250.0" />
-    <dynamics damping="8.0" friction="0.0" />
+    <dynamics damping="20.0" friction="0.0" />
   </joint>
   <link name="r_ankle_ft" />
   <joint name="r_ankle_ft_fixed" type="fixed">
@@ -430,9 +430,9 @@
     </collision>
   </link>
   <joint name="r_sole_fixed" type="fixed">
-    <parent link="r_ankle_r_link" />
+    <parent link="r_ankle_ft" />
     <child link="r_sole" />
-    <origin xyz="0.02 0.0 -0.1" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.02 0.0 -0.04000000000000001" rpy="0.0 0.0 0.0" />
   </joint>
   <link name="r_shoulder_p_link">
     <inertial>
@@ -447,7 +447,7 @@
     <origin xyz="0.0 -0.24 0.36" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-3.1" upper="1.0" velocity="4.0" effort="200.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="r_shoulder_r_link">
     <inertial>
@@ -462,7 +462,7 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
     <limit lower="-2.8" upper="0.3" velocity="4.0" effort="200.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="r_shoulder_y_link">
     <inertial>
@@ -477,7 +477,7 @@
     <origin xyz="0.0 0.0 -0.14" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 0.0 1.0" />
     <limit lower="-2.0" upper="2.0" velocity="4.0" effort="120.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="r_elbow_p_link">
     <inertial>
@@ -492,7 +492,7 @@
     <origin xyz="0.0 0.0 -0.16" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
     <limit lower="-2.6" upper="0.0" velocity="4.0" effort="120.0" />
-    <dynamics damping="3.0" friction="0.0" />
+    <dynamics damping="5.0" friction="0.0" />
   </joint>
   <link name="r_wrist_y_link">
     <inertial>
@@ -565,9 +565,9 @@
     </collision>
   </link>
   <joint name="r_hand_fixed" type="fixed">
-    <parent link="r_wrist_r_link" />
+    <parent link="r_wrist_ft" />
     <child link="r_hand" />
-    <origin xyz="0.0 0.0 -0.05" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.0 0.0 -0.01" rpy="0.0 0.0 0.0" />
   </joint>
   <link name="r_palm" />
   <joint name="r_palm_fixed" type="fixed">

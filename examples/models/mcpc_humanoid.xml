@@ -15,33 +15,33 @@
   <worldbody>
     <light pos="0 0 4" dir="0 0 -1" directional="true" />
     <geom name="floor" type="plane" size="10 10 0.1" material="grid" contype="1" conaffinity="1" condim="6" friction="1.0 0.02 0.001" />
-    <body name="pelvis" pos="0 0 1.0087329310560929">
+    <body name="pelvis" pos="0 0 1.0087329310560926">
       <freejoint name="root" />
       <inertial pos="0.0 0.0 0.02" mass="14.0" fullinertia="0.15728346162727144 0.09426666666666667 0.17591653837272853 0.0 0.0005596640604748149 0.0" />
       <geom type="capsule" fromto="0.0 -0.1 0.0 0.0 0.1 0.0" size="0.09" mass="0" />
       <body name="waist_y_link" pos="0.0 0.0 0.12" quat="1.0 0.0 0.0 0.0">
-        <joint name="waist_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-1.0 1.0" armature="1.0" damping="8.0" />
+        <joint name="waist_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-1.0 1.0" armature="1.0" damping="20.0" />
         <inertial pos="0.0 0.0 -0.01" mass="1.5" fullinertia="0.0022875000000000005 0.0022875000000000005 0.0036750000000000007 0.0 0.0 0.0" />
         <body name="waist_p_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-          <joint name="waist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-0.5 1.2" armature="1.0" damping="8.0" />
+          <joint name="waist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-0.5 1.2" armature="1.0" damping="20.0" />
           <inertial pos="0.0 0.0 0.0" mass="1.5" fullinertia="0.0026 0.0016 0.0026 0.0 0.0 0.0" />
           <body name="chest" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-            <joint name="waist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.5 0.5" armature="1.0" damping="8.0" />
+            <joint name="waist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.5 0.5" armature="1.0" damping="20.0" />
             <inertial pos="-0.02 0.0 0.2" mass="27.0" fullinertia="1.1012432977756876 0.9081000000000001 0.6006567022243126 0.0 -0.02511309595750963 0.0" />
             <geom type="capsule" fromto="0.0 0.0 0.05 0.0 0.0 0.52" size="0.16" mass="0" />
             <site name="imu" pos="0.0 0.0 0.2" quat="1.0 0.0 0.0 0.0" size="0.01" />
             <body name="l_shoulder_p_link" pos="0.0 0.24 0.36" quat="1.0 0.0 0.0 0.0">
-              <joint name="l_shoulder_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-3.1 1.0" armature="0.3" damping="3.0" />
+              <joint name="l_shoulder_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-3.1 1.0" armature="0.3" damping="5.0" />
               <inertial pos="0.0 0.02 0.0" mass="1.8" fullinertia="0.00312 0.00312 0.00324 0.0 0.0 0.0" />
               <body name="l_shoulder_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                <joint name="l_shoulder_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.3 2.8" armature="0.3" damping="3.0" />
+                <joint name="l_shoulder_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.3 2.8" armature="0.3" damping="5.0" />
                 <inertial pos="0.0 0.0 -0.03" mass="1.4" fullinertia="0.0021116666666666666 0.0021116666666666666 0.00189 0.0 0.0 0.0" />
                 <body name="l_shoulder_y_link" pos="0.0 0.0 -0.14" quat="1.0 0.0 0.0 0.0">
-                  <joint name="l_shoulder_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-2.0 2.0" armature="0.3" damping="3.0" />
+                  <joint name="l_shoulder_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-2.0 2.0" armature="0.3" damping="5.0" />
                   <inertial pos="0.0 0.0 -0.06" mass="2.0" fullinertia="0.00665 0.006648340221321529 0.0025016597786784714 0.0 0.0 8.297786843726588e-05" />
                   <geom type="capsule" fromto="0.0 0.0 0.1 0.0 0.0 -0.12" size="0.05" mass="0" />
                   <body name="l_elbow_p_link" pos="0.0 0.0 -0.16" quat="1.0 0.0 0.0 0.0">
-                    <joint name="l_elbow_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.6 0.0" armature="0.3" damping="3.0" />
+                    <joint name="l_elbow_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.6 0.0" armature="0.3" damping="5.0" />
                     <inertial pos="0.0 0.0 -0.05" mass="1.3" fullinertia="0.002218125 0.002218125 0.00131625 0.0 0.0 0.0" />
                     <geom type="capsule" fromto="0.0 0.0 0.0 0.0 0.0 -0.1" size="0.045" mass="0" />
                     <body name="l_wrist_y_link" pos="0.0 0.0 -0.12" quat="1.0 0.0 0.0 0.0">
@@ -54,8 +54,8 @@
                         <body name="l_wrist_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
                           <joint name="l_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
                           <inertial pos="0.0 0.0 -0.02" mass="0.5" fullinertia="0.00021666666666666666 0.00021666666666666666 0.0003 0.0 0.0 0.0" />
-                          <site name="l_wrist_ft" pos="0.0 0.0 -0.04" quat="1.0 0.0 0.0 0.0" size="0.01" />
                           <body name="l_hand" pos="0.0 0.0 -0.05" quat="1.0 0.0 0.0 0.0">
+                            <site name="l_wrist_ft" pos="-0.0 -0.0 0.01" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                             <inertial pos="0.0 -0.01 -0.07" mass="0.9" fullinertia="0.0015900000000000003 0.0020775000000000004 0.0007275 0.0 0.0 0.0" />
                             <geom class="contact" name="l_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
                             <geom class="contact" name="l_finger_geom" type="box" pos="0.0 -0.045 -0.135" size="0.045 0.035 0.008" quat="1.0 0.0 0.0 0.0" />
@@ -70,17 +70,17 @@
               </body>
             </body>
             <body name="r_shoulder_p_link" pos="0.0 -0.24 0.36" quat="1.0 0.0 0.0 0.0">
-              <joint name="r_shoulder_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-3.1 1.0" armature="0.3" damping="3.0" />
+              <joint name="r_shoulder_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-3.1 1.0" armature="0.3" damping="5.0" />
               <inertial pos="0.0 -0.02 0.0" mass="1.8" fullinertia="0.00312 0.00312 0.00324 0.0 0.0 0.0" />
               <body name="r_shoulder_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                <joint name="r_shoulder_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-2.8 0.3" armature="0.3" damping="3.0" />
+                <joint name="r_shoulder_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-2.8 0.3" armature="0.3" damping="5.0" />
                 <inertial pos="0.0 0.0 -0.03" mass="1.4" fullinertia="0.0021116666666666666 0.0021116666666666666 0.00189 0.0 0.0 0.0" />
                 <body name="r_shoulder_y_link" pos="0.0 0.0 -0.14" quat="1.0 0.0 0.0 0.0">
-                  <joint name="r_shoulder_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-2.0 2.0" armature="0.3" damping="3.0" />
+                  <joint name="r_shoulder_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-2.0 2.0" armature="0.3" damping="5.0" />
                   <inertial pos="0.0 0.0 -0.06" mass="2.0" fullinertia="0.00665 0.006648340221321529 0.0025016597786784714 0.0 0.0 -8.297786843726588e-05" />
                   <geom type="capsule" fromto="0.0 0.0 0.1 0.0 0.0 -0.12" size="0.05" mass="0" />
                   <body name="r_elbow_p_link" pos="0.0 0.0 -0.16" quat="1.0 0.0 0.0 0.0">
-                    <joint name="r_elbow_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.6 0.0" armature="0.3" damping="3.0" />
+                    <joint name="r_elbow_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.6 0.0" armature="0.3" damping="5.0" />
                     <inertial pos="0.0 0.0 -0.05" mass="1.3" fullinertia="0.002218125 0.002218125 0.00131625 0.0 0.0 0.0" />
                     <geom type="capsule" fromto="0.0 0.0 0.0 0.0 0.0 -0.1" size="0.045" mass="0" />
                     <body name="r_wrist_y_link" pos="0.0 0.0 -0.12" quat="1.0 0.0 0.0 0.0">
@@ -93,8 +93,8 @@
                         <body name="r_wrist_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
                           <joint name="r_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
                           <inertial pos="0.0 0.0 -0.02" mass="0.5" fullinertia="0.00021666666666666666 0.00021666666666666666 0.0003 0.0 0.0 0.0" />
-                          <site name="r_wrist_ft" pos="0.0 0.0 -0.04" quat="1.0 0.0 0.0 0.0" size="0.01" />
                           <body name="r_hand" pos="0.0 0.0 -0.05" quat="1.0 0.0 0.0 0.0">
+                            <site name="r_wrist_ft" pos="-0.0 -0.0 0.01" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                             <inertial pos="0.0 0.01 -0.07" mass="0.9" fullinertia="0.0015900000000000003 0.0020775000000000004 0.0007275 0.0 0.0 0.0" />
                             <geom class="contact" name="r_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
                             <geom class="contact" name="r_finger_geom" type="box" pos="0.0 0.045 -0.135" size="0.045 0.035 0.008" quat="1.0 0.0 0.0 0.0" />
@@ -112,27 +112,27 @@
         </body>
       </body>
       <body name="l_hip_y_link" pos="0.0 0.1 -0.08" quat="1.0 0.0 0.0 0.0">
-        <joint name="l_hip_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-0.6 1.0" armature="1.2" damping="8.0" />
+        <joint name="l_hip_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-0.6 1.0" armature="1.2" damping="20.0" />
         <inertial pos="0.0 0.0 -0.03" mass="1.6" fullinertia="0.0022933333333333334 0.0022933333333333334 0.0028799999999999997 0.0 0.0 0.0" />
         <body name="l_hip_r_link" pos="0.0 0.0 -0.08" quat="1.0 0.0 0.0 0.0">
-          <joint name="l_hip_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.4 0.8" armature="1.2" damping="8.0" />
+          <joint name="l_hip_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.4 0.8" armature="1.2" damping="20.0" />
           <inertial pos="0.0 0.0 0.0" mass="2.2" fullinertia="0.0036666666666666675 0.0036666666666666675 0.0036666666666666675 0.0 0.0 0.0" />
           <body name="l_hip_p_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-            <joint name="l_hip_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.2 0.8" armature="1.2" damping="8.0" />
+            <joint name="l_hip_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.2 0.8" armature="1.2" damping="20.0" />
             <inertial pos="0.01 0.005 -0.16" mass="9.0" fullinertia="0.1465940914637528 0.14651146058653938 0.02909444794970772 0.00014130793786799043 -0.0035292253926580675 0.004708851431428971" />
             <geom type="capsule" fromto="0.0 0.0 -0.04 0.0 0.0 -0.38" size="0.07" mass="0" />
             <body name="l_knee_p_link" pos="0.0 0.0 -0.42" quat="1.0 0.0 0.0 0.0">
-              <joint name="l_knee_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="0.0 2.6" armature="1.2" damping="8.0" />
+              <joint name="l_knee_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="0.0 2.6" armature="1.2" damping="20.0" />
               <inertial pos="0.0 0.0 -0.15" mass="5.0" fullinertia="0.07114180331537874 0.07116666666666668 0.009024863351287936 0.0 0.001243001804301212 0.0" />
               <geom type="capsule" fromto="0.0 0.0 -0.04 0.0 0.0 -0.36000000000000004" size="0.055" mass="0" />
               <body name="l_ankle_p_link" pos="0.0 0.0 -0.4" quat="1.0 0.0 0.0 0.0">
-                <joint name="l_ankle_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.0" armature="1.2" damping="8.0" />
+                <joint name="l_ankle_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.0" armature="1.2" damping="20.0" />
                 <inertial pos="0.0 0.0 0.0" mass="0.8" fullinertia="0.00048 0.00048 0.00048 0.0 0.0 0.0" />
                 <body name="l_ankle_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                  <joint name="l_ankle_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.6 0.6" armature="1.2" damping="8.0" />
+                  <joint name="l_ankle_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.6 0.6" armature="1.2" damping="20.0" />
                   <inertial pos="0.01 0.0 -0.03" mass="2.0" fullinertia="0.0020833333333333337 0.004683333333333334 0.005933333333333335 0.0 0.0 0.0" />
-                  <site name="l_ankle_ft" pos="0.0 0.0 -0.06" quat="1.0 0.0 0.0 0.0" size="0.01" />
                   <body name="l_sole" pos="0.02 0.0 -0.1" quat="1.0 0.0 0.0 0.0">
+                    <site name="l_ankle_ft" pos="-0.02 -0.0 0.04000000000000001" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                     <inertial pos="0.0 0.0 0.01" mass="0.6" fullinertia="0.0010000000000000002 0.0029 0.00386 0.0 0.0 0.0" />
                     <geom class="contact" name="l_sole_geom" type="box" pos="0.0 0.0 0.01" size="0.12 0.07 0.01" quat="1.0 0.0 0.0 0.0" />
                   </body>
@@ -143,27 +143,27 @@
         </body>
       </body>
       <body name="r_hip_y_link" pos="0.0 -0.1 -0.08" quat="1.0 0.0 0.0 0.0">
-        <joint name="r_hip_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-1.0 0.6" armature="1.2" damping="8.0" />
+        <joint name="r_hip_y" type="hinge" axis="0.0 0.0 1.0" limited="true" range="-1.0 0.6" armature="1.2" damping="20.0" />
         <inertial pos="0.0 0.0 -0.03" mass="1.6" fullinertia="0.0022933333333333334 0.0022933333333333334 0.0028799999999999997 0.0 0.0 0.0" />
         <body name="r_hip_r_link" pos="0.0 0.0 -0.08" quat="1.0 0.0 0.0 0.0">
-          <joint name="r_hip_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.8 0.4" armature="1.2" damping="8.0" />
+          <joint name="r_hip_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.8 0.4" armature="1.2" damping="20.0" />
           <inertial pos="0.0 0.0 0.0" mass="2.2" fullinertia="0.0036666666666666675 0.0036666666666666675 0.0036666666666666675 0.0 0.0 0.0" />
           <body name="r_hip_p_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-            <joint name="r_hip_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.2 0.8" armature="1.2" damping="8.0" />
+            <joint name="r_hip_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.2 0.8" armature="1.2" damping="20.0" />
             <inertial pos="0.01 -0.005 -0.16" mass="9.0" fullinertia="0.1465940914637528 0.14651146058653938 0.02909444794970772 -0.00014130793786799043 -0.0035292253926580675 -0.004708851431428971" />
             <geom type="capsule" fromto="0.0 0.0 -0.04 0.0 0.0 -0.38" size="0.07" mass="0" />
             <body name="r_knee_p_link" pos="0.0 0.0 -0.42" quat="1.0 0.0 0.0 0.0">
-              <joint name="r_knee_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="0.0 2.6" armature="1.2" damping="8.0" />
+              <joint name="r_knee_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="0.0 2.6" armature="1.2" damping="20.0" />
               <inertial pos="0.0 0.0 -0.15" mass="5.0" fullinertia="0.07114180331537874 0.07116666666666668 0.009024863351287936 0.0 0.001243001804301212 0.0" />
               <geom type="capsule" fromto="0.0 0.0 -0.04 0.0 0.0 -0.36000000000000004" size="0.055" mass="0" />
               <body name="r_ankle_p_link" pos="0.0 0.0 -0.4" quat="1.0 0.0 0.0 0.0">
-                <joint name="r_ankle_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.0" armature="1.2" damping="8.0" />
+                <joint name="r_ankle_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.0" armature="1.2" damping="20.0" />
                 <inertial pos="0.0 0.0 0.0" mass="0.8" fullinertia="0.00048 0.00048 0.00048 0.0 0.0 0.0" />
                 <body name="r_ankle_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                  <joint name="r_ankle_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.6 0.6" armature="1.2" damping="8.0" />
+                  <joint name="r_ankle_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-0.6 0.6" armature="1.2" damping="20.0" />
                   <inertial pos="0.01 0.0 -0.03" mass="2.0" fullinertia="0.0020833333333333337 0.004683333333333334 0.005933333333333335 0.0 0.0 0.0" />
-                  <site name="r_ankle_ft" pos="0.0 0.0 -0.06" quat="1.0 0.0 0.0 0.0" size="0.01" />
                   <body name="r_sole" pos="0.02 0.0 -0.1" quat="1.0 0.0 0.0 0.0">
+                    <site name="r_ankle_ft" pos="-0.02 -0.0 0.04000000000000001" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                     <inertial pos="0.0 0.0 0.01" mass="0.6" fullinertia="0.0010000000000000002 0.0029 0.00386 0.0 0.0 0.0" />
                     <geom class="contact" name="r_sole_geom" type="box" pos="0.0 0.0 0.01" size="0.12 0.07 0.01" quat="1.0 0.0 0.0 0.0" />
                   </body>
@@ -176,35 +176,35 @@
     </body>
   </worldbody>
   <actuator>
-    <general name="waist_y" joint="waist_y" ctrllimited="true" ctrlrange="-1.0 1.0" forcelimited="true" forcerange="-300.0 300.0" gainprm="5000.0" biastype="affine" biasprm="0 -5000.0 -50.0" />
-    <general name="waist_p" joint="waist_p" ctrllimited="true" ctrlrange="-0.5 1.2" forcelimited="true" forcerange="-400.0 400.0" gainprm="5000.0" biastype="affine" biasprm="0 -5000.0 -50.0" />
-    <general name="waist_r" joint="waist_r" ctrllimited="true" ctrlrange="-0.5 0.5" forcelimited="true" forcerange="-400.0 400.0" gainprm="5000.0" biastype="affine" biasprm="0 -5000.0 -50.0" />
-    <general name="l_hip_y" joint="l_hip_y" ctrllimited="true" ctrlrange="-0.6 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_hip_r" joint="l_hip_r" ctrllimited="true" ctrlrange="-0.4 0.8" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_hip_p" joint="l_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_knee_p" joint="l_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_ankle_p" joint="l_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_ankle_r" joint="l_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="l_shoulder_p" joint="l_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="l_shoulder_r" joint="l_shoulder_r" ctrllimited="true" ctrlrange="-0.3 2.8" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="l_shoulder_y" joint="l_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="l_elbow_p" joint="l_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="l_wrist_y" joint="l_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
-    <general name="l_wrist_p" joint="l_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
-    <general name="l_wrist_r" joint="l_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
-    <general name="r_hip_y" joint="r_hip_y" ctrllimited="true" ctrlrange="-1.0 0.6" forcelimited="true" forcerange="-200.0 200.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_hip_r" joint="r_hip_r" ctrllimited="true" ctrlrange="-0.8 0.4" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_hip_p" joint="r_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_knee_p" joint="r_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_ankle_p" joint="r_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_ankle_r" joint="r_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -60.0" />
-    <general name="r_shoulder_p" joint="r_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="r_shoulder_r" joint="r_shoulder_r" ctrllimited="true" ctrlrange="-2.8 0.3" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="r_shoulder_y" joint="r_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="r_elbow_p" joint="r_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -15.0" />
-    <general name="r_wrist_y" joint="r_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
-    <general name="r_wrist_p" joint="r_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
-    <general name="r_wrist_r" joint="r_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -5.0" />
+    <general name="waist_y" joint="waist_y" ctrllimited="true" ctrlrange="-1.0 1.0" forcelimited="true" forcerange="-300.0 300.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
+    <general name="waist_p" joint="waist_p" ctrllimited="true" ctrlrange="-0.5 1.2" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
+    <general name="waist_r" joint="waist_r" ctrllimited="true" ctrlrange="-0.5 0.5" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
+    <general name="l_hip_y" joint="l_hip_y" ctrllimited="true" ctrlrange="-0.6 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_hip_r" joint="l_hip_r" ctrllimited="true" ctrlrange="-0.4 0.8" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_hip_p" joint="l_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_knee_p" joint="l_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_ankle_p" joint="l_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_ankle_r" joint="l_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_shoulder_p" joint="l_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="l_shoulder_r" joint="l_shoulder_r" ctrllimited="true" ctrlrange="-0.3 2.8" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="l_shoulder_y" joint="l_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="l_elbow_p" joint="l_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="l_wrist_y" joint="l_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="l_wrist_p" joint="l_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="l_wrist_r" joint="l_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="r_hip_y" joint="r_hip_y" ctrllimited="true" ctrlrange="-1.0 0.6" forcelimited="true" forcerange="-200.0 200.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_hip_r" joint="r_hip_r" ctrllimited="true" ctrlrange="-0.8 0.4" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_hip_p" joint="r_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_knee_p" joint="r_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_ankle_p" joint="r_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_ankle_r" joint="r_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_shoulder_p" joint="r_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="r_shoulder_r" joint="r_shoulder_r" ctrllimited="true" ctrlrange="-2.8 0.3" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="r_shoulder_y" joint="r_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="r_elbow_p" joint="r_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
+    <general name="r_wrist_y" joint="r_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="r_wrist_p" joint="r_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="r_wrist_r" joint="r_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
   </actuator>
   <sensor>
     <force name="l_ankle_ft_force" site="l_ankle_ft" />
@@ -220,6 +220,6 @@
     <accelerometer name="imu_acc" site="imu" />
   </sensor>
   <keyframe>
-    <key name="crouch" qpos="0.0 0.0 1.0087329310560929 1.0 0.0 0.0 0.0 0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 0.2 0.0 -0.6 0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 -0.2 0.0 -0.6 0.0 0.0 0.0" ctrl="0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 0.2 0.0 -0.6 0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 -0.2 0.0 -0.6 0.0 0.0 0.0" />
+    <key name="crouch" qpos="0.0 0.0 1.0087329310560926 1.0 0.0 0.0 0.0 0.0 0.0 0.0 0.15 0.2 0.0 -0.6 0.0 0.0 0.0 0.15 -0.2 0.0 -0.6 0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0" ctrl="0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 0.2 0.0 -0.6 0.0 0.0 0.0 0.0 0.0 -0.42 0.84 -0.42 0.0 0.15 -0.2 0.0 -0.6 0.0 0.0 0.0" />
   </keyframe>
 </mujoco>
