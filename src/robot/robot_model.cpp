@@ -4,6 +4,8 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -84,6 +86,42 @@ void lump(double& m, Vector3d& c, Matrix3d& i, double m2, const Vector3d& c2, co
   i = i + shift(m, c - ct) + i2 + shift(m2, c2 - ct);
   m = mt;
   c = ct;
+}
+
+/// urdfdom drops some unparsable numbers with a console message instead of failing (e.g. a NaN
+/// mass removes the whole <inertial>), so scan the numeric attributes for NaN and infinity first.
+void check_numbers(const std::string& xml) {
+  static const char* const kNumeric[] = {"xyz",   "rpy",    "value",    "ixx",     "ixy",
+                                         "ixz",   "iyy",    "iyz",      "izz",     "lower",
+                                         "upper", "effort", "velocity", "damping", "friction"};
+  for (const char* attr : kNumeric) {
+    const std::string key = std::string(" ") + attr + "=";
+    for (std::size_t pos = xml.find(key); pos != std::string::npos;
+         pos = xml.find(key, pos + key.size())) {
+      const std::size_t open = pos + key.size();
+      if (open >= xml.size() || (xml[open] != '"' && xml[open] != '\'')) continue;
+      const std::size_t close = xml.find(xml[open], open + 1);
+      if (close == std::string::npos) continue;  // malformed XML: urdfdom reports it
+      std::istringstream tokens(xml.substr(open + 1, close - open - 1));
+      std::string tok;
+      while (tokens >> tok) {
+        char* end = nullptr;
+        const double v = std::strtod(tok.c_str(), &end);
+        if (end != tok.c_str() && !std::isfinite(v)) {
+          fail(std::string("attribute ") + attr + "=\"" + xml.substr(open + 1, close - open - 1) +
+               "\" contains NaN or infinite values");
+        }
+      }
+    }
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail("cannot open '" + path + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace
@@ -230,12 +268,15 @@ class UrdfLoader {
 };
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
-  if (!model) fail("cannot parse '" + path + "' (missing file or malformed URDF)");
+  const std::string xml = read_file(path);
+  check_numbers(xml);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) fail("cannot parse '" + path + "' (malformed URDF)");
   return UrdfLoader::load(model, options);
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
+  check_numbers(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse the URDF string (malformed URDF)");
   return UrdfLoader::load(model, options);

@@ -1,0 +1,149 @@
+// Kinematics without MuJoCo: Jacobians against central finite differences of the forward
+// kinematics, the CoM Jacobian likewise, the centroidal momentum matrix against the direct sum
+// over bodies, and allocation-freedom of every runtime call.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "common/alloc_counter.hpp"
+#include "humanoid.hpp"
+#include "mcpc/robot/kinematics.hpp"
+
+namespace mcpc::robot {
+namespace {
+
+using test::humanoid;
+
+// Central differences with step h: truncation O(h^2 |x'''|) ~ 1e-12, round-off
+// O(eps |x| / h) ~ 1e-10 for h = 1e-6 and |x| ~ 1 m, so 1e-8 bounds the error with margin.
+constexpr double kH = 1e-6;
+constexpr double kFdTol = 1e-8;
+
+Configuration displaced(const Configuration& q, int i, double h) {
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(kBaseDof + q.joints.size());
+  v(i) = 1.0;
+  Configuration out = q;
+  integrate(out, v, h);
+  return out;
+}
+
+TEST(Kinematics, FrameJacobiansMatchFiniteDifferences) {
+  const RobotModel& m = humanoid();
+  Kinematics kin(m), kp(m), km(m);
+  std::mt19937 rng(11);
+  Matrix6Xd jac(6, m.num_velocities());
+  for (int s = 0; s < 5; ++s) {
+    const Configuration q = test::random_configuration(m, rng);
+    kin.update(q);
+    for (int i = 0; i < m.num_velocities(); ++i) {
+      kp.update(displaced(q, i, kH));
+      km.update(displaced(q, i, -kH));
+      for (int f = 0; f < m.num_frames(); ++f) {
+        kin.frame_jacobian(f, jac);
+        const Pose a = kp.frame_pose(f), b = km.frame_pose(f);
+        const Vector3d dv = (a.position - b.position) / (2.0 * kH);
+        const Vector3d dw = so3::log(a.rotation * b.rotation.transpose()) / (2.0 * kH);
+        EXPECT_LT((jac.col(i).head<3>() - dv).norm(), kFdTol) << m.frame(f).name << " col " << i;
+        EXPECT_LT((jac.col(i).tail<3>() - dw).norm(), kFdTol) << m.frame(f).name << " col " << i;
+      }
+    }
+  }
+}
+
+TEST(Kinematics, ComJacobianMatchesFiniteDifferences) {
+  const RobotModel& m = humanoid();
+  Kinematics kin(m), kp(m), km(m);
+  std::mt19937 rng(12);
+  Matrix3Xd jac(3, m.num_velocities());
+  for (int s = 0; s < 10; ++s) {
+    const Configuration q = test::random_configuration(m, rng);
+    kin.update(q);
+    kin.com_jacobian(jac);
+    for (int i = 0; i < m.num_velocities(); ++i) {
+      kp.update(displaced(q, i, kH));
+      km.update(displaced(q, i, -kH));
+      EXPECT_LT((jac.col(i) - (kp.com() - km.com()) / (2.0 * kH)).norm(), kFdTol) << i;
+    }
+  }
+}
+
+TEST(Kinematics, CentroidalMomentumMatrixMatchesBodySums) {
+  const RobotModel& m = humanoid();
+  Kinematics kin(m);
+  std::mt19937 rng(13);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Matrix6Xd cmm(6, m.num_velocities()), jac(6, m.num_velocities());
+  Matrix3Xd jc(3, m.num_velocities());
+  for (int s = 0; s < 10; ++s) {
+    const Configuration q = test::random_configuration(m, rng);
+    kin.update(q);
+    kin.centroidal_momentum_matrix(cmm);
+    kin.com_jacobian(jc);
+    // Linear rows: total mass times the CoM Jacobian.
+    EXPECT_LT((cmm.topRows<3>() - m.total_mass() * jc).cwiseAbs().maxCoeff(), 1e-10);
+    // Angular rows: sum over bodies of m (c_i - c) x J_ci + I_i^w J_wi, with J from the
+    // point Jacobians of the body CoMs.
+    Eigen::MatrixXd ref = Eigen::MatrixXd::Zero(3, m.num_velocities());
+    for (int b = 0; b < m.num_bodies(); ++b) {
+      const Body& body = m.body(b);
+      const Pose& x = kin.body_pose(b);
+      const Vector3d c = x.act(body.com);
+      kin.point_jacobian(b, c, jac);
+      const Matrix3d iw = x.rotation * body.inertia * x.rotation.transpose();
+      ref += body.mass * so3::hat(c - kin.com()) * jac.topRows<3>() + iw * jac.bottomRows<3>();
+    }
+    EXPECT_LT((cmm.bottomRows<3>() - ref).cwiseAbs().maxCoeff(), 1e-10);
+    // I_base block = composite inertia about the CoM, symmetric positive definite.
+    const Matrix3d ig = kin.composite_inertia_com();
+    EXPECT_LT((cmm.block<3, 3>(3, 3) - ig).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((ig - ig.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix3d>(ig).eigenvalues().minCoeff(), 0.0);
+    Eigen::VectorXd v(m.num_velocities());
+    for (Eigen::Index i = 0; i < v.size(); ++i)
+      v(i) = n(rng);
+    EXPECT_LT((kin.centroidal_momentum(v) - cmm * v).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(Kinematics, RuntimeCallsAllocateNothing) {
+  const RobotModel& m = humanoid();
+  Kinematics kin(m);
+  std::mt19937 rng(14);
+  const Configuration q = test::random_configuration(m, rng);
+  Matrix6Xd jac(6, m.num_velocities()), cmm(6, m.num_velocities());
+  Matrix3Xd jc(3, m.num_velocities());
+  const Eigen::VectorXd v = Eigen::VectorXd::Ones(m.num_velocities());
+  Vector6d h;
+  Matrix3d ig;
+  test::AllocationScope scope;
+  kin.update(q);
+  for (int f = 0; f < m.num_frames(); ++f) {
+    const Pose x = kin.frame_pose(f);
+    kin.frame_jacobian(f, jac);
+    (void)x;
+  }
+  kin.com_jacobian(jc);
+  kin.centroidal_momentum_matrix(cmm);
+  h = kin.centroidal_momentum(v);
+  ig = kin.composite_inertia_com();
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(h.allFinite() && ig.allFinite());
+}
+
+TEST(Kinematics, HumanoidCompositeInertiaIsPlausible) {
+  // In the nominal crouch the whole-body inertia about the CoM of a 105 kg, 1.8 m humanoid is
+  // of order m h^2 / 12 about the horizontal axes (~ 15-25 kg m^2) and much smaller about z.
+  const RobotModel& m = humanoid();
+  Kinematics kin(m);
+  Configuration q = m.neutral_configuration();
+  kin.update(q);
+  const Matrix3d ig = kin.composite_inertia_com();
+  EXPECT_GT(ig(0, 0), 8.0);
+  EXPECT_LT(ig(0, 0), 30.0);
+  EXPECT_GT(ig(1, 1), 8.0);
+  EXPECT_LT(ig(1, 1), 30.0);
+  EXPECT_LT(ig(2, 2), 0.3 * ig(0, 0));
+}
+
+}  // namespace
+}  // namespace mcpc::robot

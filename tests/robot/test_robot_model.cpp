@@ -1,13 +1,184 @@
+// URDF loader: the flat tree of a small fixture (lumping of fixed links, frames, lookups), the
+// humanoid's structure, and rejection of malformed URDFs with clear messages.
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
 
 #include "humanoid.hpp"
 
 namespace mcpc::robot {
 namespace {
-TEST(RobotModel, LoadsHumanoid) {
-  const RobotModel& m = test::humanoid();
-  EXPECT_EQ(m.num_joints(), 29);
-  EXPECT_NEAR(m.total_mass(), 105.0, 1e-9);
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
+
+std::string fixture() { return read(test::robot_fixture("two_link.urdf")); }
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+/// Expects the loader to throw std::invalid_argument whose message contains `message` (or
+/// `alternative`, for defects that urdfdom itself already refuses to parse).
+void expect_rejected(const std::string& xml, const std::string& message,
+                     const LoadOptions& options = {}, const std::string& alternative = "") {
+  try {
+    (void)RobotModel::from_urdf_string(xml, options);
+    ADD_FAILURE() << "accepted, expected an error containing '" << message << "'";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const bool found = what.find(message) != std::string::npos ||
+                       (!alternative.empty() && what.find(alternative) != std::string::npos);
+    EXPECT_TRUE(found) << "expected '" << message << "', got: " << what;
+  }
+}
+
+TEST(RobotModel, FlatTreeOfTheFixture) {
+  const RobotModel m = RobotModel::from_urdf_file(test::robot_fixture("two_link.urdf"));
+  EXPECT_EQ(m.name(), "two_link");
+  ASSERT_EQ(m.num_bodies(), 2);
+  ASSERT_EQ(m.num_joints(), 1);
+  EXPECT_EQ(m.num_velocities(), 7);
+  EXPECT_EQ(m.num_frames(), 4);
+  EXPECT_EQ(m.body(1).parent, 0);
+  EXPECT_EQ(m.joint(0).name, "shoulder");
+  EXPECT_EQ(m.joint(0).body, 1);
+  EXPECT_EQ(m.joint(0).lower, -1.5);
+  EXPECT_EQ(m.joint(0).upper, 2.0);
+  EXPECT_EQ(m.joint(0).velocity, 3.0);
+  EXPECT_EQ(m.joint(0).effort, 100.0);
+  EXPECT_TRUE(m.body(1).axis.isApprox(Vector3d::UnitY()));
+  EXPECT_TRUE(m.body(1).placement.position.isApprox(Vector3d(0, 0.2, 0)));
+  // The fixed tool (1 kg, CoM (0.1, 0, 0) in a frame turned 90 deg about z and 0.3 m down) is
+  // lumped into the arm: CoM of the arm body = (2 (0, 0, -0.1) + 1 (0, 0.1, -0.3)) / 3.
+  EXPECT_NEAR(m.body(1).mass, 3.0, 1e-15);
+  EXPECT_TRUE(m.body(1).com.isApprox(Vector3d(0.0, 0.1 / 3.0, -0.5 / 3.0), 1e-14));
+  // Inertia about the lumped CoM (parallel-axis theorem worked by hand): tool inertia rotated
+  // to diag(0.002, 0.001, 0.003); offsets d_arm = (0, -1/30, 1/15), d_tool = (0, 1/15, -2/15).
+  const double ixx = 0.02 + 2.0 * (1.0 / 900 + 1.0 / 225) + 0.002 + (1.0 / 225 + 4.0 / 225);
+  const double iyy = 0.02 + 2.0 * (1.0 / 225) + 0.001 + (4.0 / 225);
+  const double izz = 0.01 + 2.0 * (1.0 / 900) + 0.003 + (1.0 / 225);
+  const double iyz = -(2.0 * (-1.0 / 30) * (1.0 / 15) + 1.0 * (1.0 / 15) * (-2.0 / 15));
+  EXPECT_NEAR(m.body(1).inertia(0, 0), ixx, 1e-14);
+  EXPECT_NEAR(m.body(1).inertia(1, 1), iyy, 1e-14);
+  EXPECT_NEAR(m.body(1).inertia(2, 2), izz, 1e-14);
+  EXPECT_NEAR(m.body(1).inertia(1, 2), iyz, 1e-14);
+  EXPECT_NEAR(m.body(1).inertia(0, 1), 0.0, 1e-14);
+  EXPECT_NEAR(m.total_mass(), 6.0, 1e-14);
+  // Frames: the tip sits 0.2 m along the tool's x, which is the arm's y.
+  const int tip = m.frame_index("tip");
+  EXPECT_EQ(m.frame(tip).body, 1);
+  EXPECT_FALSE(m.frame(tip).has_inertial);
+  EXPECT_TRUE(m.frame(tip).placement.position.isApprox(Vector3d(0, 0.2, -0.3), 1e-14));
+  EXPECT_EQ(m.find_frame("nope"), -1);
+  EXPECT_EQ(m.find_joint("shoulder"), 0);
+  EXPECT_EQ(m.find_body("arm"), 1);
+  EXPECT_THROW((void)m.frame_index("nope"), std::invalid_argument);
+  EXPECT_THROW((void)m.joint_index("nope"), std::invalid_argument);
+}
+
+TEST(RobotModel, HumanoidStructure) {
+  const RobotModel& m = test::humanoid();
+  EXPECT_EQ(m.num_joints(), 29);  // 2 x 6 legs, 2 x 7 arms, 3 waist
+  EXPECT_EQ(m.num_velocities(), 35);
+  EXPECT_EQ(m.num_bodies(), 30);
+  EXPECT_NEAR(m.total_mass(), 105.0, 1e-9);
+  for (const char* f : {"l_sole", "r_sole", "l_palm", "r_palm", "l_grasp", "r_grasp", "imu"}) {
+    EXPECT_GE(m.find_frame(f), 0) << f;
+  }
+  ASSERT_EQ(m.sensors().size(), 5u);
+  EXPECT_EQ(m.sensors()[0].type, SensorType::kForceTorque);
+  EXPECT_EQ(m.sensors()[4].type, SensorType::kImu);
+  EXPECT_EQ(m.find_sensor("imu"), 4);
+  // Bodies are ordered parents first.
+  for (int b = 1; b < m.num_bodies(); ++b)
+    EXPECT_LT(m.body(b).parent, b);
+}
+
+TEST(RobotModel, RejectsMalformedUrdfs) {
+  const std::string ok = fixture();
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(ok));
+  expect_rejected("<robot name='x'><link name='a'>", "cannot parse");
+  expect_rejected(ok.substr(0, ok.size() / 2), "cannot parse");
+  EXPECT_THROW((void)RobotModel::from_urdf_file("/nonexistent.urdf"), std::invalid_argument);
+  // Missing and zero masses.
+  // A zero-mass link is fine when fixed children give its body mass; a massless body is not.
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(
+      replaced(ok, R"(<mass value="2.0"/>)", R"(<mass value="0.0"/>)")));
+  expect_rejected(replaced(replaced(ok, R"(<mass value="2.0"/>)", R"(<mass value="0.0"/>)"),
+                           R"(<mass value="1.0"/>)", R"(<mass value="0.0"/>)"),
+                  "link 'arm': missing or zero mass");
+  {
+    std::string s = ok;
+    const auto a = s.find("<link name=\"arm\">");
+    const auto b = s.find("</link>", a);
+    s.replace(a, b + 7 - a, "<link name=\"arm\"/>");
+    // The lumped tool still gives the arm body mass: accepted. Without the tool it fails.
+    EXPECT_NO_THROW((void)RobotModel::from_urdf_string(s));
+    expect_rejected(replaced(s, R"(<mass value="1.0"/>)", R"(<mass value="0"/>)"),
+                    "link 'arm': missing or zero mass");
+  }
+  expect_rejected(replaced(ok, R"(<mass value="3.0"/>)", R"(<mass value="-3.0"/>)"),
+                  "negative mass");
+  // Non-positive-definite and non-physical inertias.
+  expect_rejected(replaced(ok, R"(ixx="0.02" ixy="0")", R"(ixx="-0.02" ixy="0")"),
+                  "link 'arm': inertia is not positive definite");
+  expect_rejected(replaced(ok, R"(ixx="0.03" ixy="0")", R"(ixx="0.03" ixy="0.1")"),
+                  "link 'base': inertia is not positive definite");
+  expect_rejected(replaced(ok, R"(izz="0.05")", R"(izz="0.5")"), "not physical");
+  // NaN or infinity anywhere (urdfdom would drop some, e.g. a NaN mass loses the <inertial>).
+  expect_rejected(replaced(ok, R"(<origin xyz="0 0.2 0" rpy="0 0 0"/>)",
+                           R"(<origin xyz="0 nan 0" rpy="0 0 0"/>)"),
+                  "NaN");
+  expect_rejected(replaced(ok, R"(<mass value="1.0"/>)", R"(<mass value="nan"/>)"), "NaN", {},
+                  "cannot parse");
+  expect_rejected(replaced(ok, R"(iyy="0.002")", R"(iyy="nan")"), "NaN");
+  expect_rejected(replaced(ok, R"(lower="-1.5")", R"(lower="nan")"), "NaN");
+  expect_rejected(replaced(ok, R"(effort="100")", R"(effort="inf")"), "NaN or infinite");
+  expect_rejected(replaced(ok, R"(<axis xyz="0 1 0"/>)", R"(<axis xyz="0 nan 0"/>)"), "NaN", {},
+                  "cannot parse");
+  // Joints: revolute without <limit>, inverted limits, zero axis, unsupported type.
+  expect_rejected(
+      replaced(ok, R"(<limit lower="-1.5" upper="2.0" effort="100" velocity="3"/>)", ""),
+      "cannot parse");
+  expect_rejected(replaced(ok, R"(lower="-1.5" upper="2.0")", R"(lower="2.5" upper="2.0")"),
+                  "joint 'shoulder': invalid limits");
+  expect_rejected(replaced(ok, R"(<axis xyz="0 1 0"/>)", R"(<axis xyz="0 0 0"/>)"),
+                  "joint 'shoulder': zero axis");
+  expect_rejected(
+      replaced(ok, R"(name="shoulder" type="revolute")", R"(name="shoulder" type="floating")"),
+      "joint 'shoulder': unsupported type");
+  // Total mass and sensor frames.
+  LoadOptions o;
+  o.expected_total_mass = 10.0;
+  expect_rejected(ok, "total mass 6 kg is far from the expected 10 kg", o);
+  o.expected_total_mass = 6.1;  // within the default 5 %
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(ok, o));
+  o = {};
+  o.force_torque_frames = {"tip", "wrist"};
+  expect_rejected(ok, "unknown sensor frame 'wrist'", o);
+  o = {};
+  o.imu_frames = {"imu"};
+  expect_rejected(ok, "unknown sensor frame 'imu'", o);
+  o = {};
+  o.total_mass_tolerance = 0.0;
+  EXPECT_THROW((void)RobotModel::from_urdf_string(ok, o), std::invalid_argument);
+}
+
+TEST(RobotModel, NeutralJointsRespectLimits) {
+  std::string s = replaced(fixture(), R"(lower="-1.5" upper="2.0")", R"(lower="0.5" upper="2.0")");
+  const RobotModel m = RobotModel::from_urdf_string(s);
+  EXPECT_EQ(m.neutral_joints()(0), 0.5);
+  EXPECT_EQ(m.neutral_configuration().joints(0), 0.5);
+}
+
 }  // namespace
 }  // namespace mcpc::robot
