@@ -144,6 +144,7 @@ void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
   tasks_[static_cast<std::size_t>(task)].enabled = enabled;
 }
 void WholeBodyIk::set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
+  if (q_nominal.size() != q_nominal_.size() || !q_nominal.allFinite()) return;
   q_nominal_ = q_nominal;
 }
 void WholeBodyIk::set_posture_gain(double gain) noexcept {
@@ -333,6 +334,11 @@ bool WholeBodyIk::bounded_step() noexcept {
 IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   IkResult res;
   const int nj = model_->num_joints();
+  if (q.joints.size() != nj || !q.joints.allFinite() || !q.base_position.allFinite() ||
+      !q.base_rotation.allFinite()) {
+    res.status = IkStatus::kInvalidInput;
+    return res;
+  }
   // Absolute joint bounds of this solve: position limits, and velocity limits over dt.
   for (int j = 0; j < nj; ++j) {
     const Joint& jt = model_->joint(j);
@@ -353,6 +359,10 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   for (int it = 0;; ++it) {
     kin_.update(q);
     const double e = errors(res);
+    if (!std::isfinite(e)) {  // NaN or infinite targets or weights
+      res.status = IkStatus::kInvalidInput;
+      break;
+    }
     // The posture acts in the first step of each solve only (see the header); that step is
     // taken even when the tasks are already met, unless the posture error is negligible too.
     const bool posture_step = it == 0 && params_.posture_gain > 0.0 &&

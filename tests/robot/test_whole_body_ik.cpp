@@ -169,10 +169,12 @@ TEST(WholeBodyIk, ReportsUnreachableCoMHeight) {
   EXPECT_EQ(r.status, IkStatus::kUnreachable);
   EXPECT_EQ(r.worst_task, s.com);
   EXPECT_GT(s.ik.task_error(s.com).z(), 0.05);  // the kinematic-reach error of the paper's Fig. 6
-  // The CoM went up as far as the legs allow (more than the straight-leg gain of ~5 cm minus
-  // margin), the feet stayed put, the knees are at (or near) their limit.
+  // The CoM went up as far as the legs allow: straightening them from the crouch raises the
+  // CoM by about 5.6 cm (0.949 -> 1.005 m), and nothing lets it rise 0.4 m.
+  const double c0 = kin.com().z();
   kin.update(q);
-  EXPECT_GT(kin.com().z() - q0.base_position.z(), -0.1);
+  EXPECT_GT(kin.com().z() - c0, 0.04);
+  EXPECT_LT(kin.com().z() - c0, 0.2);
   expect_within_limits(m, q);
   EXPECT_LT(s.ik.task_error(s.limbs[0]).head<3>().norm(), 0.01);
 }
@@ -256,6 +258,22 @@ TEST(WholeBodyIk, SolveAllocatesNothing) {
   const IkResult r = s.ik.solve(q);
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_EQ(r.status, IkStatus::kConverged);
+}
+
+TEST(WholeBodyIk, InvalidInputLeavesTheConfigurationUnchanged) {
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  Configuration q = q0;
+  s.ik.set_target_position(s.com, Vector3d(std::nan(""), 0.0, 1.0));
+  EXPECT_EQ(s.ik.solve(q).status, IkStatus::kInvalidInput);
+  EXPECT_EQ(q.joints, q0.joints);
+  EXPECT_EQ(q.base_position, q0.base_position);
+  s.targets_from(q0);
+  Configuration short_q(3);
+  EXPECT_EQ(s.ik.solve(short_q).status, IkStatus::kInvalidInput);
+  EXPECT_EQ(s.ik.solve(q).status, IkStatus::kConverged);
 }
 
 TEST(WholeBodyIk, RejectsInvalidParams) {

@@ -54,9 +54,10 @@ struct WholeBodyIkParams {
 enum class IkTaskType { kCom, kBaseOrientation, kFrame };
 
 enum class IkStatus {
-  kConverged,     ///< every task within tolerance
-  kUnreachable,   ///< no more progress while some task is outside tolerance (reach or limits)
-  kMaxIterations  ///< iteration cap reached while still progressing
+  kConverged,      ///< every task within tolerance
+  kUnreachable,    ///< no more progress while some task is outside tolerance (reach or limits)
+  kMaxIterations,  ///< iteration cap reached while still progressing
+  kInvalidInput    ///< wrong joint count, or NaN/inf in q or a target: q left unchanged
 };
 
 struct IkResult {
@@ -93,6 +94,7 @@ class WholeBodyIk {
   void set_weight(int task, const Vector6d& weight) noexcept;
   void set_enabled(int task, bool enabled) noexcept;
   /// Nominal joint positions of the posture task (default: the model's neutral joints).
+  /// Ignored unless it has num_joints() entries.
   void set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept;
   void set_posture_gain(double gain) noexcept;
 
