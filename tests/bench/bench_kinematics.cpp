@@ -16,20 +16,21 @@ using namespace mcpc;
 using namespace mcpc::robot;
 
 const RobotModel& model() {
-  static const RobotModel m = RobotModel::from_urdf_file(
-      std::string(MCPC_SOURCE_DIR) + "/examples/models/mcpc_humanoid.urdf");
+  static const RobotModel m = RobotModel::from_urdf_file(std::string(MCPC_SOURCE_DIR) +
+                                                         "/examples/models/mcpc_humanoid.urdf");
   return m;
 }
 
 Configuration crouch() {
   const RobotModel& m = model();
   Configuration q = m.neutral_configuration();
-  const char* names[] = {"l_hip_p",      "l_knee_p",     "l_ankle_p", "r_hip_p",
-                         "r_knee_p",     "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
-                         "l_elbow_p",    "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
+  const char* names[] = {"l_hip_p",   "l_knee_p",     "l_ankle_p",    "r_hip_p",
+                         "r_knee_p",  "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
+                         "l_elbow_p", "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
   const double values[] = {-0.42, 0.84, -0.42, -0.42, 0.84, -0.42,
                            0.15,  0.2,  -0.6,  0.15,  -0.2, -0.6};
-  for (int i = 0; i < 12; ++i) q.joints(m.joint_index(names[i])) = values[i];
+  for (int i = 0; i < 12; ++i)
+    q.joints(m.joint_index(names[i])) = values[i];
   q.base_position.z() = 1.0087;
   return q;
 }
@@ -43,7 +44,8 @@ void BM_Kinematics_FkAndTaskJacobians(benchmark::State& state) {
   Matrix6Xd j6(6, m.num_velocities());
   Matrix3Xd j3(3, m.num_velocities());
   int frames[4];
-  for (int i = 0; i < 4; ++i) frames[i] = m.frame_index(kLimbs[i]);
+  for (int i = 0; i < 4; ++i)
+    frames[i] = m.frame_index(kLimbs[i]);
   for (auto _ : state) {
     q.joints(0) += 1e-9;  // a new configuration each time
     kin.update(q);
@@ -88,7 +90,8 @@ void BM_WholeBodyIk_Solve(benchmark::State& state) {
   }
   ik.set_posture(q0.joints);
   ik.set_target_rotation(base, so3::exp(Vector3d(0.0, 0.002, 0.0)) * q0.base_rotation);
-  for (int i = 0; i < 4; ++i) ik.set_target(limbs[i], targets[i]);
+  for (int i = 0; i < 4; ++i)
+    ik.set_target(limbs[i], targets[i]);
   // A control cycle's worth of change: CoM 2 mm, hands 3 mm.
   ik.set_target_position(com, kin.com() + Vector3d(0.002, 0.001, -0.001));
   Pose lh = targets[2], rh = targets[3];

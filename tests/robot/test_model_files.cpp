@@ -129,7 +129,7 @@ TEST_F(ModelFiles, StandsInTheNominalCrouch) {
     mj_step(m(), d);  // 3 s
   const Vector3d p1 = vec3(d->qpos);
   const Matrix3d r = quat_matrix(d->qpos + 3);
-  EXPECT_LT((p1 - p0).norm(), 0.02) << p1.transpose();  // sags a little under the servo gains
+  EXPECT_LT((p1 - p0).norm(), 0.01) << p1.transpose();  // settles under the servo gains
   EXPECT_LT(std::acos(std::min(1.0, r(2, 2))), 0.03);   // trunk stays upright
   EXPECT_LT((vec3(d->subtree_com + 3) - c0).head<2>().norm(), 0.02);
   // At rest: the robot is still.
