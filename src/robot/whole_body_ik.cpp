@@ -400,6 +400,8 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
     q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;
     q.joints += dq_.tail(nj);
   }
+  // Keep the base rotation orthonormal over many control cycles (each step multiplies by exp()).
+  q.base_rotation = Eigen::Quaterniond(q.base_rotation).normalized().toRotationMatrix();
   return res;
 }
 

@@ -119,6 +119,48 @@ TEST_F(ModelFiles, MassPropertiesOfTheIssue) {
   EXPECT_NEAR(top, 1.8, 0.05);
 }
 
+/// Distance [m] from point p to an axis-aligned box (centre c, half sizes h); 0 inside.
+double box_distance(const Vector3d& p, const Vector3d& c, const Vector3d& h) {
+  return ((p - c).cwiseAbs() - h).cwiseMax(0.0).norm();
+}
+
+TEST_F(ModelFiles, HandsCanGraspARungAndPressFlat) {
+  for (const char* side : {"l", "r"}) {
+    const std::string s(side);
+    const int hand = mj_name2id(m(), mjOBJ_BODY, (s + "_hand").c_str());
+    const int palm = mj_name2id(m(), mjOBJ_GEOM, (s + "_palm_geom").c_str());
+    const int finger = mj_name2id(m(), mjOBJ_GEOM, (s + "_finger_geom").c_str());
+    const int grasp = mj_name2id(m(), mjOBJ_SITE, (s + "_grasp").c_str());
+    const int palm_site = mj_name2id(m(), mjOBJ_SITE, (s + "_palm").c_str());
+    ASSERT_TRUE(hand >= 0 && palm >= 0 && finger >= 0 && grasp >= 0 && palm_site >= 0);
+    ASSERT_EQ(m()->geom_bodyid[palm], hand);
+    ASSERT_EQ(m()->geom_bodyid[finger], hand);
+    // Boxes are axis-aligned in the hand frame (identity quaternions in the generator).
+    const Vector3d pc = vec3(m()->geom_pos + 3 * palm), ph = vec3(m()->geom_size + 3 * palm);
+    const Vector3d fc = vec3(m()->geom_pos + 3 * finger), fh = vec3(m()->geom_size + 3 * finger);
+    // A rung of 0.05 m diameter centred on the grasp frame fits between palm and finger plate,
+    // and the finger plate lies beyond the rung (seen from the wrist): a hook.
+    const Vector3d g = vec3(m()->site_pos + 3 * grasp);
+    EXPECT_GE(box_distance(g, pc, ph), 0.025) << side;
+    EXPECT_GE(box_distance(g, fc, fh), 0.025) << side;
+    EXPECT_LT(box_distance(g, pc, ph), 0.04) << side;  // snug: palm and finger touch the rung
+    EXPECT_LT(box_distance(g, fc, fh), 0.04) << side;
+    EXPECT_LT(fc.z(), g.z()) << side;
+    const double t = (g - pc).dot(fc - pc) / (fc - pc).squaredNorm();  // palm 0 -> finger 1
+    EXPECT_GT(t, 0.0) << side;
+    EXPECT_LT(t, 1.0) << side;
+    // The palm frame sits on the palm face, its z axis pointing into the hand.
+    const Vector3d ps = vec3(m()->site_pos + 3 * palm_site);
+    EXPECT_NEAR(box_distance(ps, pc, ph), 0.0, 1e-12) << side;
+    const Vector3d z = quat_matrix(m()->site_quat + 4 * palm_site).col(2);
+    EXPECT_GT(z.dot(pc - ps), 0.0) << side;            // toward the palm plate's centre
+    EXPECT_NEAR(std::abs(z.y()), 1.0, 1e-12) << side;  // normal of the palm face
+    // Palm area for pressing flat: 0.09 x 0.14 m.
+    EXPECT_NEAR(2.0 * ph.x(), 0.09, 1e-12);
+    EXPECT_NEAR(2.0 * ph.z(), 0.14, 1e-12);
+  }
+}
+
 TEST_F(ModelFiles, StandsInTheNominalCrouch) {
   mjData* d = mj_.d();
   mj_resetDataKeyframe(m(), d, 0);
