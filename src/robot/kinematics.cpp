@@ -183,14 +183,12 @@ void Kinematics::centroidal_momentum_matrix(Eigen::Ref<Matrix6Xd> cmm) noexcept 
 }
 
 Vector6d Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
-  // Sum over bodies of [m vdot_c; (c - g) x m v_c + I^w omega] with body twists propagated
-  // outward from the base (O(n), no matrix).
+  // Sum over bodies of [m v_c; m (c - g) x v_c + I^w omega], with each body's angular velocity
+  // and CoM velocity accumulated along its chain to the base: O(n depth), no matrix, and
+  // independent of the composite-inertia computation of centroidal_momentum_matrix().
   Vector6d h = Vector6d::Zero();
-  // Twist of each body about the world origin, reusing subtree_irot_ storage is not possible
-  // (different type); propagate with a small fixed loop using the parent chain instead.
   for (int b = 0; b < nb_; ++b) {
     const auto i = static_cast<std::size_t>(b);
-    // Angular velocity and velocity of the body CoM from the chain (depth is small).
     Vector3d omega = v.segment<3>(3);
     const Vector3d& c = com_world_[i];
     Vector3d vc = v.head<3>() + omega.cross(c - base_position_);

@@ -130,11 +130,22 @@ class UrdfLoader {
  public:
   static RobotModel load(const urdf::ModelInterfaceSharedPtr& urdf_model, const LoadOptions& opt) {
     if (!urdf_model) fail("parse error (see urdfdom's message above)");
-    if (!std::isfinite(opt.expected_total_mass) || !(opt.total_mass_tolerance > 0.0)) {
+    auto bad_option = [](const char* field, double value) {
       std::ostringstream s;
-      s << "LoadOptions: expected_total_mass " << opt.expected_total_mass
-        << " / total_mass_tolerance " << opt.total_mass_tolerance << " invalid";
+      s << "LoadOptions::" << field << " = " << value << " is invalid";
       throw std::invalid_argument(s.str());
+    };
+    if (!std::isfinite(opt.expected_total_mass)) {
+      bad_option("expected_total_mass", opt.expected_total_mass);
+    }
+    if (!(opt.total_mass_tolerance > 0.0) || !std::isfinite(opt.total_mass_tolerance)) {
+      bad_option("total_mass_tolerance", opt.total_mass_tolerance);
+    }
+    if (!(opt.min_body_mass >= 0.0) || !std::isfinite(opt.min_body_mass)) {
+      bad_option("min_body_mass", opt.min_body_mass);
+    }
+    if (!(opt.min_principal_inertia >= 0.0) || !std::isfinite(opt.min_principal_inertia)) {
+      bad_option("min_principal_inertia", opt.min_principal_inertia);
     }
     RobotModel m;
     m.name_ = urdf_model->getName();

@@ -88,7 +88,12 @@ void BM_WholeBodyIk_Solve(benchmark::State& state) {
     limbs[i] = ik.add_frame_task(m.frame_index(kLimbs[i]), w);
     targets[i] = kin.frame_pose(m.frame_index(kLimbs[i]));
   }
-  ik.set_posture(q0.joints);
+  // Nominal posture 0.1 rad away on the arms and waist, so the posture step is exercised.
+  Eigen::VectorXd nominal = q0.joints;
+  for (const char* j : {"waist_y", "l_shoulder_y", "r_shoulder_y", "l_elbow_p", "r_elbow_p"}) {
+    nominal(m.joint_index(j)) += 0.1;
+  }
+  ik.set_posture(nominal);
   ik.set_target_rotation(base, so3::exp(Vector3d(0.0, 0.002, 0.0)) * q0.base_rotation);
   for (int i = 0; i < 4; ++i)
     ik.set_target(limbs[i], targets[i]);

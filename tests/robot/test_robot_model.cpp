@@ -170,7 +170,10 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "unknown sensor frame 'imu'", o);
   o = {};
   o.total_mass_tolerance = 0.0;
-  EXPECT_THROW((void)RobotModel::from_urdf_string(ok, o), std::invalid_argument);
+  expect_rejected(ok, "LoadOptions::total_mass_tolerance = 0 is invalid", o);
+  o = {};
+  o.min_body_mass = -1.0;
+  expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
 }
 
 TEST(RobotModel, NeutralJointsRespectLimits) {
