@@ -11,15 +11,17 @@
 // posture step posture_gain * (q_nominal - q) on the joints (0 on the base).
 //
 // Departure from the paper: the paper runs an acceleration-based QP IK (mc_rtc) with the posture
-// as a low-weight task. Here the posture enters through the damping term, which equals resolving
-// it in the (damped) null space of the other tasks: where the tasks leave freedom the posture
-// step is applied in full, elsewhere it is scaled by lambda / (sigma^2 + lambda). Reachable tasks
-// are therefore met to the solver tolerance instead of being biased by the posture, and the
-// posture still pulls unconstrained limbs (a hand without contact) toward the nominal posture.
-// The posture step is taken in the FIRST iteration of each solve() only (one step of
-// posture_gain * (q_nominal - q) per control cycle: the low stiffness); later iterations are
-// pure task steps, which converge quadratically (a posture step in every iteration moves along
-// the curved null space and keeps re-creating second-order task errors).
+// as a low-weight task. This IK works at the position level (it returns the joint positions the
+// position-controlled robot is commanded, one solve per control cycle; joint velocity limits
+// enter through dt), which needs no joint-acceleration integration. Here the posture enters through
+// the damping term, which equals resolving it in the (damped) null space of the other tasks: where
+// the tasks leave freedom the posture step is applied in full, elsewhere it is scaled by lambda /
+// (sigma^2 + lambda). Reachable tasks are therefore met to the solver tolerance instead of being
+// biased by the posture, and the posture still pulls unconstrained limbs (a hand without contact)
+// toward the nominal posture. The posture step is taken in the FIRST iteration of each solve() only
+// (one step of posture_gain * (q_nominal - q) per control cycle: the low stiffness); later
+// iterations are pure task steps, which converge quadratically (a posture step in every iteration
+// moves along the curved null space and keeps re-creating second-order task errors).
 //
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
@@ -36,7 +38,7 @@
 namespace mcpc::robot {
 
 struct WholeBodyIkParams {
-  int max_iterations = 30;              ///< linearizations per solve() (>= 1)
+  int max_iterations = 30;              ///< steps per solve() (>= 1)
   double position_tolerance = 1e-7;     ///< [m] converged when every selected axis is within
   double orientation_tolerance = 1e-7;  ///< [rad]
   double damping = 1e-9;                ///< bias damping added to E (> 0) [1]
