@@ -3,7 +3,10 @@
 // over bodies, and allocation-freedom of every runtime call.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "common/alloc_counter.hpp"
 #include "humanoid.hpp"
@@ -102,6 +105,54 @@ TEST(Kinematics, CentroidalMomentumMatrixMatchesBodySums) {
     for (Eigen::Index i = 0; i < v.size(); ++i)
       v(i) = n(rng);
     EXPECT_LT((kin.centroidal_momentum(v) - cmm * v).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(Kinematics, PrismaticAndContinuousJointsMatchFiniteDifferences) {
+  // The fixture with its revolute shoulder made prismatic, then continuous (no limits).
+  std::ifstream in(test::robot_fixture("two_link.urdf"));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string xml = buf.str();
+  const std::string from = R"(name="shoulder" type="revolute")";
+  for (const char* type : {"prismatic", "continuous"}) {
+    std::string s = xml;
+    s.replace(s.find(from), from.size(), std::string(R"(name="shoulder" type=")") + type + "\"");
+    const RobotModel m = RobotModel::from_urdf_string(s);
+    EXPECT_EQ(m.body(1).type,
+              std::string(type) == "prismatic" ? JointType::kPrismatic : JointType::kRevolute);
+    if (std::string(type) == "continuous") {
+      EXPECT_TRUE(std::isinf(m.joint(0).upper));
+    }
+    Kinematics kin(m), kp(m), km(m);
+    Matrix6Xd jac(6, m.num_velocities()), cmm(6, m.num_velocities());
+    Matrix3Xd jc(3, m.num_velocities());
+    Configuration q(1);
+    q.base_position = Vector3d(0.3, -0.2, 0.9);
+    q.base_rotation = so3::exp(Vector3d(0.4, -0.3, 1.2));
+    q.joints(0) = 0.37;
+    kin.update(q);
+    kin.com_jacobian(jc);
+    kin.centroidal_momentum_matrix(cmm);
+    EXPECT_LT((cmm.topRows<3>() - m.total_mass() * jc).cwiseAbs().maxCoeff(), 1e-12) << type;
+    for (int i = 0; i < m.num_velocities(); ++i) {
+      kp.update(displaced(q, i, kH));
+      km.update(displaced(q, i, -kH));
+      EXPECT_LT((jc.col(i) - (kp.com() - km.com()) / (2.0 * kH)).norm(), kFdTol) << type << i;
+      for (int f = 0; f < m.num_frames(); ++f) {
+        kin.frame_jacobian(f, jac);
+        const Pose a = kp.frame_pose(f), b = km.frame_pose(f);
+        EXPECT_LT((jac.col(i).head<3>() - (a.position - b.position) / (2.0 * kH)).norm(), kFdTol);
+        EXPECT_LT(
+            (jac.col(i).tail<3>() - so3::log(a.rotation * b.rotation.transpose()) / (2.0 * kH))
+                .norm(),
+            kFdTol);
+      }
+    }
+    // Angular momentum from the matrix equals the body sum for a random velocity.
+    const Eigen::VectorXd v =
+        (Eigen::VectorXd(7) << 0.1, -0.2, 0.3, 0.5, -0.4, 0.7, 1.3).finished();
+    EXPECT_LT((kin.centroidal_momentum(v) - cmm * v).cwiseAbs().maxCoeff(), 1e-12) << type;
   }
 }
 
