@@ -1,5 +1,25 @@
-// Umbrella header: everything mcpc offers.
+// Umbrella header: everything mcpc offers except sim/ (include those headers directly).
 #pragma once
 
+#include "mcpc/math/dare.hpp"
+#include "mcpc/math/lti.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
+#include "mcpc/preview/centroidal_planner.hpp"
+#include "mcpc/preview/preview_controller.hpp"
+#include "mcpc/preview/reference_ring.hpp"
+#include "mcpc/robot/configuration.hpp"
+#include "mcpc/robot/hal_centroidal_state.hpp"
+#include "mcpc/robot/hal_dummy_robot.hpp"
+#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/robot/hal_robot_interface.hpp"
+#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mcpc/robot/pose.hpp"
+#include "mcpc/robot/robot_model.hpp"
+#include "mcpc/robot/whole_body_ik.hpp"
+#include "mcpc/stabilizer/centroidal_feedback.hpp"
+#include "mcpc/stabilizer/damping_control.hpp"
+#include "mcpc/stabilizer/dcm_gains.hpp"
+#include "mcpc/version.hpp"

@@ -1,0 +1,7 @@
+# mcpc-gains command-line contract: JSON keys and sizes, exit code 2 on bad or missing arguments.
+if(TARGET mcpc-gains)
+  add_test(NAME mcpc_gains_cli
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-gains>
+                   -DFIXTURE=${PROJECT_SOURCE_DIR}/tests/fixtures/math/dare_cases.txt
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_gains.cmake)
+endif()
