@@ -1,0 +1,153 @@
+// Contacts as polyhedral wrench cones: eq. (8) and Fig. 2 of the paper.
+//
+// A contact i has vertices p_ij and at each vertex a friction pyramid with ridges rho_ijk; the
+// wrench it can transmit to the robot is w_i = G_i lambda_i, lambda_i >= 0, with the columns
+// [rho_ijk; p_ij x rho_ijk] (eq. 8). Two kinds:
+// * surface: a convex polygon in the contact frame's xy plane, normal = contact z; it can only
+//   push. An optional inner margin shrinks the polygon (the paper's Fig. 3 "inner margins").
+// * grasp: one frame per vertex whose z is that pyramid's normal, so pyramids can face each
+//   other and the hand can pull (the ladder rungs of Fig. 4 (C)).
+//
+// Everything is stored in fixed-capacity Eigen storage, so a Contact is a value type that can be
+// copied, added to a ContactSet and re-posed without heap allocation. The generators are computed
+// once in the contact frame; set_pose() only rotates them (a moving floor costs 2 small products).
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mcpc/math/types.hpp"
+
+namespace mcpc::contact {
+
+class NnlsSolver;
+
+/// Hard storage limits of a Contact (compile time). ContactCapacity configures lower limits.
+inline constexpr int kMaxContactVertices = 16;
+inline constexpr int kMaxRidgesPerVertex = 8;
+inline constexpr int kMaxContactGenerators = kMaxContactVertices * kMaxRidgesPerVertex;
+
+/// Which limb a contact belongs to. Plain int so applications can add their own ids.
+using LimbId = int;
+namespace limb {
+inline constexpr LimbId kLeftFoot = 0;
+inline constexpr LimbId kRightFoot = 1;
+inline constexpr LimbId kLeftHand = 2;
+inline constexpr LimbId kRightHand = 3;
+}  // namespace limb
+
+enum class ContactKind { kSurface, kGrasp };
+
+/// Configured capacity of one contact (<= the hard limits above).
+struct ContactCapacity {
+  int max_vertices = 8;  ///< Vertices per contact.
+  int max_ridges = 8;    ///< Friction pyramid ridges per vertex.
+};
+
+/// Surface contact: convex polygon in the contact frame (z = normal pointing into the robot).
+struct SurfaceContactParams {
+  LimbId limb = limb::kLeftFoot;
+  std::vector<Vector3d> vertices;  ///< Polygon vertices in the contact frame [m], in order; z = 0.
+  double friction = 0.6;           ///< Friction coefficient mu [-] (paper: 0.6 everywhere).
+  int ridges = 4;                  ///< Ridges per vertex (friction pyramid edges) [-].
+  double inner_margin = 0.0;       ///< Inward offset of every polygon edge [m] (Fig. 3).
+  ContactCapacity capacity;
+};
+
+/// One vertex of a grasp: its position and the rotation of its pyramid frame (z = normal of the
+/// force the environment applies to the robot there), both in the contact frame.
+struct GraspVertex {
+  Vector3d position = Vector3d::Zero();          ///< [m]
+  Matrix3d rotation = Matrix3d::Identity();      ///< pyramid frame in the contact frame
+};
+
+/// Grasp contact: one pyramid frame per vertex.
+struct GraspContactParams {
+  LimbId limb = limb::kLeftHand;
+  std::vector<GraspVertex> vertices;
+  double friction = 0.6;  ///< Friction coefficient mu [-].
+  int ridges = 4;         ///< Ridges per vertex [-].
+  ContactCapacity capacity;
+};
+
+/// A contact and its wrench cone. Construct with surface() or grasp().
+class Contact {
+ public:
+  using Generators = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxContactGenerators>;
+
+  /// Empty placeholder (no generators); used for preallocated slots.
+  Contact() = default;
+
+  /// Throws std::invalid_argument (naming the field and value) on fewer than 1 vertex,
+  /// non-finite values, mu < 0, ridges < 3, more vertices/ridges than the capacity, a capacity
+  /// above the hard limits, a negative margin, or a margin that does not fit the polygon
+  /// (a non-convex polygon with a margin is rejected too).
+  static Contact surface(const SurfaceContactParams& params);
+  static Contact grasp(const GraspContactParams& params);
+
+  /// World pose of the contact frame: rotation (contact -> world) and origin [m]. Non-finite
+  /// input is ignored and false returned. Cost: rotating the generators once.
+  bool set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept;
+
+  LimbId limb() const noexcept { return limb_; }
+  void set_limb(LimbId limb) noexcept { limb_ = limb; }
+  ContactKind kind() const noexcept { return kind_; }
+  double friction() const noexcept { return friction_; }
+  int num_vertices() const noexcept { return num_vertices_; }
+  int ridges_per_vertex() const noexcept { return ridges_; }
+  /// Number of columns of G_i (= vertices x ridges).
+  int num_generators() const noexcept { return static_cast<int>(local_.cols()); }
+  const Matrix3d& rotation() const noexcept { return rotation_; }
+  const Vector3d& position() const noexcept { return position_; }
+  /// Vertex j in the contact frame (after the inner margin) [m].
+  Vector3d vertex(int j) const noexcept { return vertices_.col(j); }
+
+  /// Generators in the contact frame: columns [rho; p x rho], moment about the contact origin.
+  const Generators& local_generators() const noexcept { return local_; }
+
+  /// eq. (8): G_i in world axes with moments about `moment_point` (world) [m], written into
+  /// `out` (6 x num_generators). Moments are formed relative to the contact origin, never the
+  /// world origin, so the numerics do not depend on where the robot stands.
+  /// `out` may be a 6-row block of a larger matrix.
+  void world_generators(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out) const
+      noexcept;
+
+  /// eq. (14) in the contact frame: [force [N]; moment about the contact origin [Nm]].
+  Vector6d local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept;
+  /// eq. (14) in world axes: [force [N]; moment about the contact origin [Nm]].
+  Vector6d world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept;
+  /// Convert a local wrench to world axes (same reference point, the contact origin).
+  Vector6d local_to_world(const Vector6d& local) const noexcept;
+  Vector6d world_to_local(const Vector6d& world) const noexcept;
+
+  /// Euclidean distance [N, Nm mixed] from a local wrench to this contact's cone, computed with
+  /// the given solver (needs max_rows >= 6, max_cols >= num_generators). noexcept, no allocation.
+  /// Returns +inf if the solver is too small or the input is not finite.
+  double cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) const noexcept;
+  /// True if cone_distance(local_wrench) <= tol. Uses a thread-local solver (allocates on the
+  /// first call of each thread); for tests and checks, not the control loop.
+  bool contains(const Vector6d& local_wrench, double tol) const;
+
+ private:
+  static void append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame, double mu,
+                             int ridges);
+
+  LimbId limb_ = 0;
+  ContactKind kind_ = ContactKind::kSurface;
+  double friction_ = 0.0;
+  int num_vertices_ = 0;
+  int ridges_ = 0;
+  Matrix3d rotation_ = Matrix3d::Identity();
+  Vector3d position_ = Vector3d::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxContactVertices> vertices_;
+  Generators local_;  // contact frame
+  Generators world_;  // rotated to world axes, moment still about the contact origin
+};
+
+/// Friction pyramid ridges in a frame whose z is the normal: unit vectors
+/// (mu cos t_k, mu sin t_k, 1) / sqrt(1 + mu^2), t_k = 2 pi k / K. Inner approximation of the
+/// Coulomb cone (its ridges lie on the cone).
+Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
+                                                                                     int ridges);
+
+}  // namespace mcpc::contact

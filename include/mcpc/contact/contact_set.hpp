@@ -1,0 +1,43 @@
+// The current contact state C^d: a fixed-capacity set of contacts, at most one per limb.
+// Adding, removing and re-posing contacts between control cycles allocates nothing.
+#pragma once
+
+#include <vector>
+
+#include "mcpc/contact/contact.hpp"
+
+namespace mcpc::contact {
+
+class ContactSet {
+ public:
+  /// Throws std::invalid_argument if capacity < 1.
+  explicit ContactSet(int capacity = 8);
+
+  /// Copies the contact in (no allocation). False if the set is full or the limb is present.
+  bool add(const Contact& contact) noexcept;
+  /// Replaces the contact of the same limb, or adds it. False only if full.
+  bool set(const Contact& contact) noexcept;
+  /// Removes the contact of `limb`; false if there is none. Keeps the order of the others.
+  bool remove(LimbId limb) noexcept;
+  /// Re-poses the contact of `limb` (world rotation contact -> world, origin [m]).
+  bool set_pose(LimbId limb, const Matrix3d& rotation, const Vector3d& position) noexcept;
+  void clear() noexcept { size_ = 0; }
+
+  /// Contact of `limb`, or nullptr.
+  const Contact* find(LimbId limb) const noexcept;
+  Contact* find(LimbId limb) noexcept;
+
+  int size() const noexcept { return size_; }
+  bool empty() const noexcept { return size_ == 0; }
+  int capacity() const noexcept { return static_cast<int>(slots_.size()); }
+  const Contact& operator[](int i) const noexcept { return slots_[static_cast<std::size_t>(i)]; }
+  Contact& operator[](int i) noexcept { return slots_[static_cast<std::size_t>(i)]; }
+  /// Total number of generator columns (columns of G).
+  int num_generators() const noexcept;
+
+ private:
+  std::vector<Contact> slots_;
+  int size_ = 0;
+};
+
+}  // namespace mcpc::contact

@@ -1,0 +1,133 @@
+// Wrench projection (eq. 9-10) and distribution (eq. 13-14) over a contact set.
+//
+// Both are the same problem over the generators of the current contacts:
+//
+//     min_lambda  ||G lambda - w||_W^2 + eps ||lambda||^2 + sum_i ||w_i^local||_S^2,  lambda >= 0
+//
+// with G = [G_1 ... G_N] (eq. 8) in world axes and moments about a caller-chosen point c
+// (c^p for the projection of eq. 9, c^a for the distribution of eq. 13), W = diag(wrench_weight),
+// eps = regularization, and the footnote-1 penalty S = diag(local_penalty) on each contact's
+// wrench in its own frame (moments there keep the CoP off the polygon edges, tangential forces
+// keep the force off the friction cone boundary). With eps = 0 and S = 0 this is exactly the
+// paper's eq. (9)/(13). The paper solves it with QLD; here the NNLS of nnls.hpp is used.
+//
+// Departure from the paper: the paper takes every moment about the world origin (p_ij x rho_ijk
+// in G, c^p x f^p in w^p). Here the moments of the desired wrench and of every generator are
+// taken about the caller's point (c^p or c^a), formed from the contact origin relative to that
+// point, so the result is invariant to translating the whole scene (it does not depend on where
+// the robot stands). A feasible wrench is reproduced exactly about any point. For an infeasible
+// wrench the minimizer does depend on the point in both formulations, because changing the
+// reference point maps [f; n] -> [f; n + d x f], which is not an isometry; about the CoM the
+// moment error is the one the centroidal dynamics see, which is the natural choice.
+//
+// Use one ContactWrenchSolver per use (one for the projection, one for the distribution) so each
+// warm-starts from its own previous passive set.
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "mcpc/contact/contact_set.hpp"
+#include "mcpc/contact/nnls.hpp"
+#include "mcpc/math/types.hpp"
+
+namespace mcpc::contact {
+
+struct ContactWrenchSolverParams {
+  int max_contacts = 8;      ///< Contacts per solve [-].
+  int max_generators = 256;  ///< Columns of G (sum of vertices x ridges) [-].
+  /// eps: weight of ||lambda||^2 [-] (lambda in [N]); > 0 spreads force over all vertices.
+  /// 0 gives the paper's unregularized problem (Lawson-Hanson).
+  double regularization = 1e-6;
+  /// Diagonal of W on the resultant error [f; n] ([1/N^2], [1/(Nm)^2] relative).
+  Vector6d wrench_weight = Vector6d::Ones();
+  /// Footnote 1: diagonal weights on each contact's wrench in its local frame [f; n]; 0 = off.
+  Vector6d local_penalty = Vector6d::Zero();
+  int max_iterations = 0;  ///< NNLS iteration cap; 0 = automatic (3 x columns + 20).
+};
+
+enum class WrenchStatus {
+  kConverged,       ///< Solved; lambda satisfies the KKT conditions.
+  kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
+  kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
+  kInvalidInput,    ///< Non-finite wrench or point, or capacity exceeded: zero contact wrench.
+};
+
+const char* to_string(WrenchStatus status) noexcept;
+
+/// Wrench of one contact (eq. 14).
+struct ContactWrench {
+  LimbId limb = 0;
+  int first_column = 0;  ///< Offset of lambda_i in lambda.
+  int num_columns = 0;
+  /// World axes: [force [N]; moment about the contact frame origin [Nm]].
+  Vector6d world = Vector6d::Zero();
+  /// Contact frame: [force [N]; moment about the contact origin [Nm]] (what an F/T sensor at the
+  /// contact frame would read as the force applied to the robot).
+  Vector6d local = Vector6d::Zero();
+};
+
+struct WrenchSolution {
+  WrenchStatus status = WrenchStatus::kNoContact;
+  int iterations = 0;
+  bool warm_started = false;
+  Vector3d moment_point = Vector3d::Zero();  ///< Reference point of the moments [m].
+  Vector6d desired = Vector6d::Zero();        ///< Input wrench w [N, Nm].
+  /// G lambda: the feasible resultant closest to w (eq. 10 before subtracting gravity terms).
+  Vector6d resultant = Vector6d::Zero();
+  Vector6d residual = Vector6d::Zero();  ///< desired - resultant [N, Nm].
+  int num_contacts = 0;
+  int num_columns = 0;
+  std::vector<ContactWrench> contacts;  ///< First num_contacts entries are valid.
+  Eigen::VectorXd lambda;               ///< First num_columns entries are valid [N].
+
+  /// The wrench of `limb`'s contact, or nullptr.
+  const ContactWrench* find(LimbId limb) const noexcept;
+  Eigen::Ref<const Eigen::VectorXd> lambda_of(const ContactWrench& c) const noexcept {
+    return lambda.segment(c.first_column, c.num_columns);
+  }
+};
+
+class ContactWrenchSolver {
+ public:
+  /// Throws std::invalid_argument naming the field on invalid parameters.
+  explicit ContactWrenchSolver(const ContactWrenchSolverParams& params = {});
+
+  /// eq. (9)/(13): desired resultant wrench w = [f [N]; n [Nm] about moment_point] -> lambda,
+  /// the projected resultant G lambda (moment about moment_point) and per-contact wrenches
+  /// (eq. 14). noexcept, allocation-free; warm-starts when the contact layout (limbs and column
+  /// counts) is unchanged from the previous call.
+  const WrenchSolution& solve(const ContactSet& contacts, const Vector6d& desired_wrench,
+                              const Vector3d& moment_point) noexcept;
+
+  const WrenchSolution& solution() const noexcept { return solution_; }
+  const ContactWrenchSolverParams& params() const noexcept { return params_; }
+  void reset_warm_start() noexcept { nnls_.reset_warm_start(); }
+
+  /// The assembled (weighted) problem of the last solve, for inspection and tests.
+  Eigen::Ref<const Eigen::MatrixXd> last_matrix() const noexcept {
+    return a_.topLeftCorner(rows_, solution_.num_columns);
+  }
+  Eigen::Ref<const Eigen::VectorXd> last_rhs() const noexcept { return b_.head(rows_); }
+
+ private:
+  void zero_contact_wrench(WrenchStatus status) noexcept;
+
+  ContactWrenchSolverParams params_;
+  NnlsSolver nnls_;
+  int penalty_rows_ = 0;  // rows of S per contact (nonzero local_penalty entries)
+  int penalty_index_[6] = {0, 0, 0, 0, 0, 0};
+  int rows_ = 6;
+  Eigen::MatrixXd a_;
+  Eigen::VectorXd b_;
+  std::vector<LimbId> layout_limb_;
+  std::vector<int> layout_cols_;
+  int layout_size_ = -1;
+  WrenchSolution solution_;
+};
+
+/// Names that read like the paper: one instance for eq. (9-10), one for eq. (13-14).
+using WrenchProjector = ContactWrenchSolver;
+using WrenchDistributor = ContactWrenchSolver;
+
+}  // namespace mcpc::contact

@@ -1,0 +1,277 @@
+#include "mcpc/contact/contact.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/contact/nnls.hpp"
+
+namespace mcpc::contact {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+[[noreturn]] void fail(const char* type, const std::string& field, const std::string& what) {
+  throw std::invalid_argument(std::string(type) + "." + field + " is invalid: " + what);
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+std::string vec(const Vector3d& v) {
+  return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")";
+}
+
+void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
+                  double friction, int ridges) {
+  if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
+    fail(type, "capacity.max_vertices", std::to_string(cap.max_vertices) + " (must be in [1, " +
+                                            std::to_string(kMaxContactVertices) + "])");
+  }
+  if (cap.max_ridges < 3 || cap.max_ridges > kMaxRidgesPerVertex) {
+    fail(type, "capacity.max_ridges", std::to_string(cap.max_ridges) + " (must be in [3, " +
+                                          std::to_string(kMaxRidgesPerVertex) + "])");
+  }
+  if (vertices < 1 || vertices > static_cast<std::size_t>(cap.max_vertices)) {
+    fail(type, "vertices", std::to_string(vertices) + " vertices (must be in [1, " +
+                               std::to_string(cap.max_vertices) + "])");
+  }
+  if (!std::isfinite(friction) || friction < 0.0) {
+    fail(type, "friction", num(friction) + " (must be finite and >= 0)");
+  }
+  if (ridges < 3 || ridges > cap.max_ridges) {
+    fail(type, "ridges",
+         std::to_string(ridges) + " (must be in [3, " + std::to_string(cap.max_ridges) + "])");
+  }
+}
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Shrinks a polygon (xy of the vertices, in order) by moving every edge inward by `margin`.
+void shrink_polygon(std::vector<Vector3d>& v, double margin) {
+  const char* type = "SurfaceContactParams";
+  const std::size_t n = v.size();
+  if (n == 1) fail(type, "inner_margin", num(margin) + " (a point contact has no margin)");
+  double extent = 0.0;
+  for (const auto& p : v) extent = std::max(extent, (p - v[0]).norm());
+  double area2 = 0.0;  // twice the signed area
+  for (std::size_t i = 0; i < n; ++i) {
+    area2 += cross2(v[i].head<2>(), v[(i + 1) % n].head<2>());
+  }
+  if (n == 2 || std::abs(area2) <= 1e-12 * extent * extent) {
+    // Degenerate (segment): shrink the extent along the line affinely by `margin` at both ends.
+    Eigen::Vector2d dir = Eigen::Vector2d::Zero();
+    for (const auto& p : v) {
+      if ((p - v[0]).head<2>().norm() > dir.norm()) dir = (p - v[0]).head<2>();
+    }
+    const double len0 = dir.norm();
+    if (!(len0 > 0.0)) fail(type, "inner_margin", num(margin) + " (polygon has no extent)");
+    dir /= len0;
+    double tmin = std::numeric_limits<double>::infinity();
+    double tmax = -tmin;
+    for (const auto& p : v) {
+      const double t = dir.dot((p - v[0]).head<2>());
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+    const double len = tmax - tmin;
+    if (!(len > 2.0 * margin)) {
+      fail(type, "inner_margin", num(margin) + " (segment of length " + num(len) + ")");
+    }
+    const double scale = (len - 2.0 * margin) / len;
+    const double mid = 0.5 * (tmin + tmax);
+    for (auto& p : v) {
+      const double t = dir.dot((p - v[0]).head<2>());
+      p.head<2>() += ((mid + (t - mid) * scale) - t) * dir;
+    }
+    return;
+  }
+  const double orient = area2 > 0.0 ? 1.0 : -1.0;
+  std::vector<Eigen::Vector2d> normal(n);  // inward unit normal of edge i (v_i -> v_i+1)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = (v[(i + 1) % n] - v[i]).head<2>();
+    const double len = e.norm();
+    if (!(len > 1e-12 * extent)) fail(type, "vertices", "repeated vertex " + vec(v[i]));
+    normal[i] = orient * Eigen::Vector2d(-e.y(), e.x()) / len;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e0 = (v[i] - v[(i + n - 1) % n]).head<2>();
+    const Eigen::Vector2d e1 = (v[(i + 1) % n] - v[i]).head<2>();
+    if (orient * cross2(e0, e1) < -1e-12 * extent * extent) {
+      fail(type, "vertices", "polygon is not convex at vertex " + std::to_string(i) + " " +
+                                 vec(v[i]) + " (required with an inner margin)");
+    }
+  }
+  std::vector<Vector3d> out = v;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& n0 = normal[(i + n - 1) % n];
+    const Eigen::Vector2d& n1 = normal[i];
+    out[i].head<2>() += margin * (n0 + n1) / (1.0 + n0.dot(n1));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = (v[(i + 1) % n] - v[i]).head<2>();
+    const Eigen::Vector2d e2 = (out[(i + 1) % n] - out[i]).head<2>();
+    if (!(e.dot(e2) > 0.0)) {
+      fail(type, "inner_margin", num(margin) + " [m] (does not fit the polygon; edge " +
+                                     std::to_string(i) + " vanishes)");
+    }
+  }
+  v = out;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
+                                                                                     int ridges) {
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> out(3, ridges);
+  const double scale = 1.0 / std::sqrt(1.0 + mu * mu);
+  for (int k = 0; k < ridges; ++k) {
+    const double t = 2.0 * kPi * k / ridges;
+    out.col(k) = scale * Vector3d(mu * std::cos(t), mu * std::sin(t), 1.0);
+  }
+  return out;
+}
+
+void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame, double mu,
+                             int ridges) {
+  const auto rho = friction_pyramid(mu, ridges);
+  const Eigen::Index first = c.local_.cols();
+  c.local_.conservativeResize(6, first + ridges);
+  for (int k = 0; k < ridges; ++k) {
+    const Vector3d r = frame * rho.col(k);
+    c.local_.col(first + k) << r, p.cross(r);
+  }
+}
+
+Contact Contact::surface(const SurfaceContactParams& params) {
+  const char* type = "SurfaceContactParams";
+  check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
+  for (std::size_t j = 0; j < params.vertices.size(); ++j) {
+    if (!params.vertices[j].allFinite()) {
+      fail(type, "vertices", "vertex " + std::to_string(j) + " " + vec(params.vertices[j]));
+    }
+  }
+  if (!std::isfinite(params.inner_margin) || params.inner_margin < 0.0) {
+    fail(type, "inner_margin", num(params.inner_margin) + " (must be finite and >= 0)");
+  }
+  std::vector<Vector3d> v = params.vertices;
+  if (params.inner_margin > 0.0) shrink_polygon(v, params.inner_margin);
+
+  Contact c;
+  c.limb_ = params.limb;
+  c.kind_ = ContactKind::kSurface;
+  c.friction_ = params.friction;
+  c.num_vertices_ = static_cast<int>(v.size());
+  c.ridges_ = params.ridges;
+  c.vertices_.resize(3, c.num_vertices_);
+  c.local_.resize(6, 0);
+  for (int j = 0; j < c.num_vertices_; ++j) {
+    c.vertices_.col(j) = v[j];
+    append_pyramid(c, v[j], Matrix3d::Identity(), params.friction, params.ridges);
+  }
+  c.set_pose(Matrix3d::Identity(), Vector3d::Zero());
+  return c;
+}
+
+Contact Contact::grasp(const GraspContactParams& params) {
+  const char* type = "GraspContactParams";
+  check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
+  for (std::size_t j = 0; j < params.vertices.size(); ++j) {
+    const GraspVertex& gv = params.vertices[j];
+    if (!gv.position.allFinite() || !gv.rotation.allFinite()) {
+      fail(type, "vertices", "vertex " + std::to_string(j) + " has non-finite values");
+    }
+    const double orth = (gv.rotation.transpose() * gv.rotation - Matrix3d::Identity()).norm();
+    if (orth > 1e-6 || gv.rotation.determinant() < 0.0) {
+      fail(type, "vertices", "vertex " + std::to_string(j) +
+                                 " rotation is not a rotation matrix (|R^T R - I| = " + num(orth) +
+                                 ")");
+    }
+  }
+  Contact c;
+  c.limb_ = params.limb;
+  c.kind_ = ContactKind::kGrasp;
+  c.friction_ = params.friction;
+  c.num_vertices_ = static_cast<int>(params.vertices.size());
+  c.ridges_ = params.ridges;
+  c.vertices_.resize(3, c.num_vertices_);
+  c.local_.resize(6, 0);
+  for (int j = 0; j < c.num_vertices_; ++j) {
+    c.vertices_.col(j) = params.vertices[j].position;
+    append_pyramid(c, params.vertices[j].position, params.vertices[j].rotation, params.friction,
+                   params.ridges);
+  }
+  c.set_pose(Matrix3d::Identity(), Vector3d::Zero());
+  return c;
+}
+
+bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept {
+  if (!rotation.allFinite() || !position.allFinite()) return false;
+  rotation_ = rotation;
+  position_ = position;
+  const Eigen::Index n = local_.cols();
+  world_.resize(6, n);
+  world_.topRows<3>().noalias() = rotation * local_.topRows<3>();
+  world_.bottomRows<3>().noalias() = rotation * local_.bottomRows<3>();
+  return true;
+}
+
+void Contact::world_generators(const Vector3d& moment_point,
+                               Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
+  const Vector3d arm = position_ - moment_point;
+  const Eigen::Index n = world_.cols();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Vector3d f = world_.col(j).head<3>();
+    out.col(j).head<3>() = f;
+    out.col(j).tail<3>() = world_.col(j).tail<3>() + arm.cross(f);
+  }
+}
+
+Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+  Vector6d w = Vector6d::Zero();
+  const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
+  for (Eigen::Index j = 0; j < n; ++j) w += local_.col(j) * lambda(j);
+  return w;
+}
+
+Vector6d Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+  return local_to_world(local_wrench(lambda));
+}
+
+Vector6d Contact::local_to_world(const Vector6d& local) const noexcept {
+  Vector6d w;
+  w << rotation_ * local.head<3>(), rotation_ * local.tail<3>();
+  return w;
+}
+
+Vector6d Contact::world_to_local(const Vector6d& world) const noexcept {
+  Vector6d w;
+  w << rotation_.transpose() * world.head<3>(), rotation_.transpose() * world.tail<3>();
+  return w;
+}
+
+double Contact::cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) const noexcept {
+  const int n = num_generators();
+  if (n == 0 || solver.params().max_rows < 6 || solver.params().max_cols < n ||
+      !local_wrench.allFinite()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const NnlsResult r = solver.solve(local_, local_wrench, 0.0, false);
+  if (r.status == NnlsStatus::kInvalidInput) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(r.objective, 0.0));
+}
+
+bool Contact::contains(const Vector6d& local_wrench, double tol) const {
+  thread_local NnlsSolver solver(NnlsParams{6, kMaxContactGenerators, 0});
+  return cone_distance(local_wrench, solver) <= tol;
+}
+
+}  // namespace mcpc::contact

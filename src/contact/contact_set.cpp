@@ -1,0 +1,68 @@
+#include "mcpc/contact/contact_set.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace mcpc::contact {
+
+ContactSet::ContactSet(int capacity) {
+  if (capacity < 1) {
+    throw std::invalid_argument("ContactSet capacity is invalid: " + std::to_string(capacity) +
+                                " (must be >= 1)");
+  }
+  slots_.resize(static_cast<std::size_t>(capacity));
+}
+
+bool ContactSet::add(const Contact& contact) noexcept {
+  if (size_ >= capacity() || find(contact.limb()) != nullptr) return false;
+  slots_[static_cast<std::size_t>(size_++)] = contact;
+  return true;
+}
+
+bool ContactSet::set(const Contact& contact) noexcept {
+  if (Contact* c = find(contact.limb())) {
+    *c = contact;
+    return true;
+  }
+  return add(contact);
+}
+
+bool ContactSet::remove(LimbId limb) noexcept {
+  for (int i = 0; i < size_; ++i) {
+    if (slots_[static_cast<std::size_t>(i)].limb() != limb) continue;
+    for (int k = i; k + 1 < size_; ++k) {
+      slots_[static_cast<std::size_t>(k)] = slots_[static_cast<std::size_t>(k + 1)];
+    }
+    --size_;
+    return true;
+  }
+  return false;
+}
+
+bool ContactSet::set_pose(LimbId limb, const Matrix3d& rotation,
+                          const Vector3d& position) noexcept {
+  Contact* c = find(limb);
+  return c != nullptr && c->set_pose(rotation, position);
+}
+
+const Contact* ContactSet::find(LimbId limb) const noexcept {
+  for (int i = 0; i < size_; ++i) {
+    if (slots_[static_cast<std::size_t>(i)].limb() == limb) {
+      return &slots_[static_cast<std::size_t>(i)];
+    }
+  }
+  return nullptr;
+}
+
+Contact* ContactSet::find(LimbId limb) noexcept {
+  const ContactSet* self = this;
+  return const_cast<Contact*>(self->find(limb));
+}
+
+int ContactSet::num_generators() const noexcept {
+  int n = 0;
+  for (int i = 0; i < size_; ++i) n += slots_[static_cast<std::size_t>(i)].num_generators();
+  return n;
+}
+
+}  // namespace mcpc::contact

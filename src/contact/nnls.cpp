@@ -1,0 +1,526 @@
+#include "mcpc/contact/nnls.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace mcpc::contact {
+
+namespace {
+
+// A column enters the Lawson-Hanson passive set only if its gradient exceeds this fraction of
+// |a_j| |b| (rounding in the residual is ~1e-16 |b|, so 1e-12 leaves a wide margin).
+constexpr double kGradTol = 1e-12;
+// A column whose component orthogonal to the passive columns is below this fraction of its norm
+// is numerically dependent and not admitted.
+constexpr double kDependenceTol = 1e-11;
+// Regularized mode: a_j^T y within this fraction of |a_j| |y| of zero counts as either sign.
+constexpr double kSignTol = 1e-13;
+constexpr double kArmijo = 1e-4;
+constexpr int kMaxLineSearch = 60;
+
+void require(bool ok, const char* field, double value) {
+  if (!ok) {
+    throw std::invalid_argument(std::string("NnlsParams.") + field +
+                                " is invalid: " + std::to_string(value));
+  }
+}
+
+}  // namespace
+
+const char* to_string(NnlsStatus status) noexcept {
+  switch (status) {
+    case NnlsStatus::kConverged:
+      return "converged";
+    case NnlsStatus::kIterationLimit:
+      return "iteration limit";
+    case NnlsStatus::kInvalidInput:
+      return "invalid input";
+  }
+  return "unknown";
+}
+
+NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
+  require(params.max_rows >= 1, "max_rows", params.max_rows);
+  require(params.max_cols >= 1, "max_cols", params.max_cols);
+  require(params.max_iterations >= 0, "max_iterations", params.max_iterations);
+  const int m = params.max_rows;
+  const int n = params.max_cols;
+  x_ = Eigen::VectorXd::Zero(n);
+  z_ = Eigen::VectorXd::Zero(n);
+  grad_ = Eigen::VectorXd::Zero(n);
+  s_step_ = Eigen::VectorXd::Zero(n);
+  best_x_ = Eigen::VectorXd::Zero(n);
+  col_norm_ = Eigen::VectorXd::Zero(n);
+  passive_.assign(static_cast<std::size_t>(n), 0);
+  rejected_.assign(static_cast<std::size_t>(n), 0);
+  order_.assign(static_cast<std::size_t>(m), 0);
+  q_ = Eigen::MatrixXd::Zero(m, m);
+  r_ = Eigen::MatrixXd::Zero(m, m);
+  qtb_ = Eigen::VectorXd::Zero(m);
+  resid_ = Eigen::VectorXd::Zero(m);
+  m_ = Eigen::MatrixXd::Zero(m, m);
+  l_ = Eigen::MatrixXd::Zero(m, m);
+  y_ = Eigen::VectorXd::Zero(m);
+  y_full_ = Eigen::VectorXd::Zero(m);
+  dir_ = Eigen::VectorXd::Zero(m);
+  tmp_ = Eigen::VectorXd::Zero(m);
+}
+
+int NnlsSolver::max_iterations(int cols) const noexcept {
+  return params_.max_iterations > 0 ? params_.max_iterations : 3 * cols + 20;
+}
+
+NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
+                             bool warm_start) noexcept {
+  NnlsResult result;
+  const Eigen::Index m = a.rows();
+  const Eigen::Index n = a.cols();
+  if (m < 1 || m > params_.max_rows || n > params_.max_cols || b.size() != m) {
+    rows_ = 0;
+    cols_ = 0;
+    warm_cols_ = -1;
+    return result;  // kInvalidInput
+  }
+  rows_ = static_cast<int>(m);
+  cols_ = static_cast<int>(n);
+  if (!std::isfinite(eps) || eps < 0.0 || !a.allFinite() || !b.allFinite()) {
+    x_.head(n).setZero();
+    warm_cols_ = -1;
+    return result;
+  }
+  if (n == 0) {
+    result.status = NnlsStatus::kConverged;
+    result.objective = b.squaredNorm();
+    return result;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) col_norm_(j) = a.col(j).norm();
+  const bool warm = warm_start && warm_cols_ == cols_;
+  if (!warm) std::fill(passive_.begin(), passive_.begin() + n, 0);
+  result = eps > 0.0 ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
+  result.warm_started = warm;
+  // Remember the support of the returned point for the next warm start.
+  int count = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    passive_[j] = x_(j) > 0.0 ? 1 : 0;
+    count += passive_[j];
+  }
+  result.passive = count;
+  warm_cols_ = cols_;
+  return result;
+}
+
+// ---- Lawson-Hanson ---------------------------------------------------------------------------
+
+bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
+  const int m = rows_;
+  const int k = k_;
+  const double norm0 = col_norm_(col);
+  if (k >= m || !(norm0 > 0.0)) return false;
+  auto v = tmp_.head(m);
+  v = a.col(col);
+  auto rc = r_.col(k).head(k);
+  rc.setZero();
+  // Classical Gram-Schmidt, twice ("twice is enough"), keeps Q orthonormal to rounding.
+  for (int pass = 0; pass < 2 && k > 0; ++pass) {
+    auto c = qtb_.head(k);
+    c.noalias() = q_.topLeftCorner(m, k).transpose() * v;
+    v.noalias() -= q_.topLeftCorner(m, k) * c;
+    rc += c;
+  }
+  const double rho = v.norm();
+  if (!(rho > kDependenceTol * norm0)) return false;
+  q_.col(k).head(m) = v / rho;
+  r_(k, k) = rho;
+  order_[k] = col;
+  ++k_;
+  return true;
+}
+
+void NnlsSolver::qr_remove(int position) noexcept {
+  const int m = rows_;
+  const int k = k_;
+  for (int c = position; c < k - 1; ++c) {
+    order_[c] = order_[c + 1];
+    r_.col(c).head(c + 2) = r_.col(c + 1).head(c + 2);
+  }
+  // R is now upper Hessenberg from `position`; Givens rotations restore the triangle.
+  for (int c = position; c < k - 1; ++c) {
+    const double p = r_(c, c);
+    const double q = r_(c + 1, c);
+    const double h = std::hypot(p, q);
+    if (h == 0.0) continue;
+    const double cs = p / h;
+    const double sn = q / h;
+    for (int cc = c; cc < k - 1; ++cc) {
+      const double t1 = r_(c, cc);
+      const double t2 = r_(c + 1, cc);
+      r_(c, cc) = cs * t1 + sn * t2;
+      r_(c + 1, cc) = -sn * t1 + cs * t2;
+    }
+    r_(c + 1, c) = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double q1 = q_(i, c);
+      const double q2 = q_(i, c + 1);
+      q_(i, c) = cs * q1 + sn * q2;
+      q_(i, c + 1) = -sn * q1 + cs * q2;
+    }
+  }
+  --k_;
+}
+
+void NnlsSolver::qr_solve(const VecRef& b) noexcept {
+  const int m = rows_;
+  const int k = k_;
+  auto c = qtb_.head(k);
+  c.noalias() = q_.topLeftCorner(m, k).transpose() * b;
+  for (int i = k - 1; i >= 0; --i) {
+    double sum = c(i);
+    for (int jj = i + 1; jj < k; ++jj) sum -= r_(i, jj) * z_(jj);
+    z_(i) = sum / r_(i, i);
+  }
+}
+
+NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm) noexcept {
+  NnlsResult result;
+  const int m = rows_;
+  const int n = cols_;
+  x_.head(n).setZero();
+  std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+  k_ = 0;
+  const double b_norm = b.norm();
+  if (b_norm == 0.0) {
+    result.status = NnlsStatus::kConverged;
+    return result;
+  }
+
+  if (warm) {
+    // Rebuild the QR of the previous support and drop columns until the LS solution on it is
+    // positive: any feasible start with x_P = LS solution is a valid Lawson-Hanson iterate.
+    for (int j = 0; j < n; ++j) {
+      if (passive_[j]) passive_[j] = qr_append(a, j) ? 1 : 0;
+    }
+    for (int guard = 0; guard <= m && k_ > 0; ++guard) {
+      qr_solve(b);
+      bool dropped = false;
+      for (int i = k_ - 1; i >= 0; --i) {
+        if (!(z_(i) > 0.0)) {
+          passive_[order_[i]] = 0;
+          qr_remove(i);
+          dropped = true;
+        }
+      }
+      if (!dropped) break;
+    }
+    if (k_ > 0) qr_solve(b);
+    for (int i = 0; i < k_; ++i) x_(order_[i]) = std::max(z_(i), 0.0);
+  }
+
+  auto resid = resid_.head(m);
+  auto update_residual = [&]() {
+    resid = b;
+    for (int i = 0; i < k_; ++i) resid -= a.col(order_[i]) * x_(order_[i]);
+  };
+  update_residual();
+
+  const int cap = max_iterations(n);
+  int iter = 0;
+  result.status = NnlsStatus::kIterationLimit;
+  while (true) {
+    auto g = grad_.head(n);
+    g.noalias() = a.transpose() * resid;
+    // Candidate: the largest gradient among admissible columns; dependent ones are skipped.
+    int entered = -1;
+    while (true) {
+      int best = -1;
+      double best_g = 0.0;
+      for (int j = 0; j < n; ++j) {
+        if (passive_[j] || rejected_[j]) continue;
+        if (g(j) > kGradTol * col_norm_(j) * b_norm && g(j) > best_g) {
+          best_g = g(j);
+          best = j;
+        }
+      }
+      if (best < 0) break;
+      if (qr_append(a, best)) {
+        entered = best;
+        break;
+      }
+      rejected_[best] = 1;
+    }
+    if (entered < 0) {
+      result.status = NnlsStatus::kConverged;
+      break;
+    }
+    if (iter >= cap) {
+      qr_remove(k_ - 1);  // undo the tentative append; x stays the best (monotone) iterate
+      break;
+    }
+    ++iter;
+    passive_[entered] = 1;
+
+    // Inner loop: move toward the unconstrained LS solution on P, dropping columns that hit 0.
+    bool first = true;
+    for (int guard = 0; guard <= m + 1; ++guard) {
+      qr_solve(b);
+      if (first && !(z_(k_ - 1) > 0.0)) {
+        // Rounding made the entering column useless: reject it until P changes.
+        passive_[entered] = 0;
+        rejected_[entered] = 1;
+        qr_remove(k_ - 1);
+        break;
+      }
+      first = false;
+      double alpha = 2.0;
+      int blocking = -1;
+      for (int i = 0; i < k_; ++i) {
+        if (!(z_(i) > 0.0)) {
+          const double xi = x_(order_[i]);
+          const double t = xi / (xi - z_(i));
+          if (t < alpha) {
+            alpha = t;
+            blocking = i;
+          }
+        }
+      }
+      if (blocking < 0) {
+        for (int i = 0; i < k_; ++i) x_(order_[i]) = z_(i);
+        std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+        break;
+      }
+      for (int i = 0; i < k_; ++i) {
+        const int j = order_[i];
+        x_(j) += alpha * (z_(i) - x_(j));
+      }
+      // Remove the blocking column and every other one that reached zero (to rounding).
+      for (int i = k_ - 1; i >= 0; --i) {
+        const int j = order_[i];
+        if (i == blocking || x_(j) <= 0.0) {
+          x_(j) = 0.0;
+          passive_[j] = 0;
+          qr_remove(i);
+        }
+      }
+      std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+      if (k_ == 0) break;
+    }
+    update_residual();
+  }
+  result.iterations = iter;
+  result.objective = resid.squaredNorm();
+  return result;
+}
+
+// ---- Regularized: semismooth Newton on the 6-dimensional dual (Woodbury) ---------------------
+
+void NnlsSolver::gram_update(const MatRef& a, int col, double sign) noexcept {
+  const int m = rows_;
+  for (int c = 0; c < m; ++c) {
+    const double v = sign * a(c, col);
+    for (int i = c; i < m; ++i) m_(i, c) += v * a(i, col);
+  }
+}
+
+void NnlsSolver::factor() noexcept {
+  const int m = rows_;
+  // In-place Cholesky of the lower triangle of M (positive definite: M >= eps I).
+  for (int j = 0; j < m; ++j) {
+    double d = m_(j, j);
+    for (int k = 0; k < j; ++k) d -= l_(j, k) * l_(j, k);
+    const double floor = 1e-14 * std::max(m_(j, j), std::numeric_limits<double>::min());
+    const double ljj = std::sqrt(std::max(d, floor));
+    l_(j, j) = ljj;
+    for (int i = j + 1; i < m; ++i) {
+      double s = m_(i, j);
+      for (int k = 0; k < j; ++k) s -= l_(i, k) * l_(j, k);
+      l_(i, j) = s / ljj;
+    }
+  }
+}
+
+void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept {
+  const int m = rows_;
+  for (int i = 0; i < m; ++i) {  // L u = v
+    double s = v(i);
+    for (int k = 0; k < i; ++k) s -= l_(i, k) * v(k);
+    v(i) = s / l_(i, i);
+  }
+  for (int i = m - 1; i >= 0; --i) {  // L^T y = u
+    double s = v(i);
+    for (int k = i + 1; k < m; ++k) s -= l_(k, i) * v(k);
+    v(i) = s / l_(i, i);
+  }
+}
+
+void NnlsSolver::factor_and_solve(const VecRef& b) noexcept {
+  factor();
+  y_full_.head(rows_) = b;
+  solve_in_place(y_full_.head(rows_));
+}
+
+void NnlsSolver::refine(const MatRef& a, const VecRef& b, double eps) noexcept {
+  const int m = rows_;
+  const int n = cols_;
+  // M must belong to the support of x: drop columns kept in P only by the sign tolerance.
+  bool changed = false;
+  for (int j = 0; j < n; ++j) {
+    if (passive_[j] && !(x_(j) > 0.0)) {
+      gram_update(a, j, -1.0);
+      passive_[j] = 0;
+      changed = true;
+    }
+  }
+  if (changed) factor();
+  // One step of iterative refinement of (eps I + A_P^T A_P) x_P = A_P^T b with an accurately
+  // formed gradient; x = A^T y alone carries an error ~ 1e-16 |a| |y| = 1e-16 |a| |r| / eps.
+  auto r = resid_.head(m);
+  r = b;
+  for (int j = 0; j < n; ++j) {
+    if (passive_[j]) r.noalias() -= a.col(j) * x_(j);
+  }
+  auto v = tmp_.head(m);
+  v.setZero();
+  for (int j = 0; j < n; ++j) {
+    if (passive_[j]) {
+      z_(j) = a.col(j).dot(r) - eps * x_(j);
+      v.noalias() += a.col(j) * z_(j);
+    }
+  }
+  solve_in_place(v);
+  for (int j = 0; j < n; ++j) {
+    if (passive_[j]) x_(j) = std::max(0.0, x_(j) + (z_(j) - a.col(j).dot(v)) / eps);
+  }
+}
+
+double NnlsSolver::dual_objective(const Eigen::Ref<const Eigen::VectorXd>& y,
+                                  const Eigen::Ref<const Eigen::VectorXd>& s, const VecRef& b,
+                                  double eps) const noexcept {
+  double pos = 0.0;
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    if (s(j) > 0.0) pos += s(j) * s(j);
+  }
+  return 0.5 * eps * y.squaredNorm() + 0.5 * pos - b.dot(y);
+}
+
+double NnlsSolver::primal_objective(const MatRef& a, const VecRef& b, double eps,
+                                    const Eigen::Ref<const Eigen::VectorXd>& x) noexcept {
+  auto r = resid_.head(rows_);
+  r = b;
+  for (int j = 0; j < cols_; ++j) {
+    if (x(j) > 0.0) r -= a.col(j) * x(j);
+  }
+  return r.squaredNorm() + eps * x.squaredNorm();
+}
+
+NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,
+                                         bool warm) noexcept {
+  NnlsResult result;
+  const int m = rows_;
+  const int n = cols_;
+  auto y = y_.head(m);
+  auto yf = y_full_.head(m);
+  auto d = dir_.head(m);
+  auto s = grad_.head(n);
+  auto sf = s_step_.head(n);
+
+  // Starting passive set: the previous one (warm) or that of y ~ b (cold).
+  if (!warm) {
+    sf.noalias() = a.transpose() * b;
+    for (int j = 0; j < n; ++j) passive_[j] = sf(j) > 0.0 ? 1 : 0;
+  }
+  m_.topLeftCorner(m, m).setZero();
+  m_.topLeftCorner(m, m).diagonal().setConstant(eps);
+  for (int j = 0; j < n; ++j) {
+    if (passive_[j]) gram_update(a, j, 1.0);
+  }
+
+  const int cap = max_iterations(n);
+  bool have_y = false;
+  double best_obj = std::numeric_limits<double>::infinity();
+  result.status = NnlsStatus::kIterationLimit;
+  int iter = 0;
+  for (;; ++iter) {
+    factor_and_solve(b);  // Newton point of the current passive set: y_full = M_P^-1 b
+    sf.noalias() = a.transpose() * yf;
+    const double tol_scale = kSignTol * yf.norm();
+    bool consistent = true;
+    for (int j = 0; j < n; ++j) {
+      const bool pos = sf(j) > 0.0;
+      if (pos != static_cast<bool>(passive_[j]) && std::abs(sf(j)) > tol_scale * col_norm_(j)) {
+        consistent = false;
+        break;
+      }
+    }
+    if (consistent) {
+      for (int j = 0; j < n; ++j) x_(j) = (passive_[j] && sf(j) > 0.0) ? sf(j) : 0.0;
+      refine(a, b, eps);
+      result.status = NnlsStatus::kConverged;
+      break;
+    }
+    if (!have_y) {
+      y = yf;
+      s = sf;
+      have_y = true;
+    } else {
+      // Armijo backtracking on phi along the Newton direction; A^T y is linear in y.
+      d = yf - y;
+      tmp_.head(m).noalias() = l_.topLeftCorner(m, m).transpose() * d;
+      const double dmd = tmp_.head(m).squaredNorm();  // = -grad phi . d > 0
+      const double phi0 = dual_objective(y, s, b, eps);
+      sf -= s;  // A^T d
+      auto st = z_.head(n);
+      double t = 1.0;
+      bool accepted = false;
+      for (int ls = 0; ls < kMaxLineSearch; ++ls) {
+        yf = y + t * d;
+        st = s + t * sf;
+        if (dual_objective(yf, st, b, eps) <= phi0 - kArmijo * t * dmd) {
+          accepted = true;
+          break;
+        }
+        t *= 0.5;
+      }
+      if (!accepted) break;  // no descent left at rounding level: stop with the best point
+      y = yf;
+      s = st;
+    }
+    // Primal point of the current dual iterate (always feasible); keep the best one.
+    for (int j = 0; j < n; ++j) z_(j) = s(j) > 0.0 ? s(j) : 0.0;
+    const double obj = primal_objective(a, b, eps, z_.head(n));
+    if (obj < best_obj) {
+      best_obj = obj;
+      best_x_.head(n) = z_.head(n);
+    }
+    if (iter + 1 >= cap) break;
+    // New passive set P(y) = {a_j^T y > 0}: rank-one updates of M for the columns that changed.
+    for (int j = 0; j < n; ++j) {
+      const unsigned char p = s(j) > 0.0 ? 1 : 0;
+      if (p != passive_[j]) {
+        gram_update(a, j, p ? 1.0 : -1.0);
+        passive_[j] = p;
+      }
+    }
+    // Periodically rebuild M from scratch so rank-one cancellation cannot accumulate.
+    if ((iter + 1) % 16 == 0) {
+      m_.topLeftCorner(m, m).setZero();
+      m_.topLeftCorner(m, m).diagonal().setConstant(eps);
+      for (int j = 0; j < n; ++j) {
+        if (passive_[j]) gram_update(a, j, 1.0);
+      }
+    }
+  }
+  if (result.status != NnlsStatus::kConverged) {
+    if (have_y) {
+      x_.head(n) = best_x_.head(n);
+    } else {
+      x_.head(n).setZero();
+    }
+  }
+  result.iterations = iter + 1;
+  result.objective = primal_objective(a, b, eps, x_.head(n));
+  return result;
+}
+
+}  // namespace mcpc::contact

@@ -1,0 +1,194 @@
+#include "mcpc/contact/wrench_distribution.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace mcpc::contact {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("ContactWrenchSolverParams." + field + " is invalid: " + what);
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
+  if (p.max_contacts < 1) fail("max_contacts", std::to_string(p.max_contacts) + " (must be >= 1)");
+  if (p.max_generators < 1) {
+    fail("max_generators", std::to_string(p.max_generators) + " (must be >= 1)");
+  }
+  if (!std::isfinite(p.regularization) || p.regularization < 0.0) {
+    fail("regularization", num(p.regularization) + " (must be finite and >= 0)");
+  }
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(p.wrench_weight(k)) || !(p.wrench_weight(k) > 0.0)) {
+      fail("wrench_weight", "entry " + std::to_string(k) + " = " + num(p.wrench_weight(k)) +
+                                " (must be finite and > 0)");
+    }
+    if (!std::isfinite(p.local_penalty(k)) || p.local_penalty(k) < 0.0) {
+      fail("local_penalty", "entry " + std::to_string(k) + " = " + num(p.local_penalty(k)) +
+                                " (must be finite and >= 0)");
+    }
+  }
+  if (p.max_iterations < 0) {
+    fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
+  }
+  NnlsParams np;
+  np.max_rows = 6 + penalty_rows * p.max_contacts;
+  np.max_cols = p.max_generators;
+  np.max_iterations = p.max_iterations;
+  return np;
+}
+
+int count_penalty_rows(const ContactWrenchSolverParams& p) {
+  int q = 0;
+  for (int k = 0; k < 6; ++k) q += p.local_penalty(k) > 0.0 ? 1 : 0;
+  return q;
+}
+
+}  // namespace
+
+const char* to_string(WrenchStatus status) noexcept {
+  switch (status) {
+    case WrenchStatus::kConverged:
+      return "converged";
+    case WrenchStatus::kIterationLimit:
+      return "iteration limit";
+    case WrenchStatus::kNoContact:
+      return "no contact";
+    case WrenchStatus::kInvalidInput:
+      return "invalid input";
+  }
+  return "unknown";
+}
+
+const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
+  for (int i = 0; i < num_contacts; ++i) {
+    if (contacts[static_cast<std::size_t>(i)].limb == limb) {
+      return &contacts[static_cast<std::size_t>(i)];
+    }
+  }
+  return nullptr;
+}
+
+ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params)
+    : params_(params), nnls_(nnls_params(params, count_penalty_rows(params))) {
+  penalty_rows_ = 0;
+  for (int k = 0; k < 6; ++k) {
+    if (params.local_penalty(k) > 0.0) penalty_index_[penalty_rows_++] = k;
+  }
+  const int max_rows = 6 + penalty_rows_ * params.max_contacts;
+  a_ = Eigen::MatrixXd::Zero(max_rows, params.max_generators);
+  b_ = Eigen::VectorXd::Zero(max_rows);
+  layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
+  layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
+  solution_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
+  solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
+}
+
+void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
+  solution_.status = status;
+  solution_.iterations = 0;
+  solution_.warm_started = false;
+  solution_.resultant.setZero();
+  solution_.residual = solution_.desired;
+  for (int i = 0; i < solution_.num_contacts; ++i) {
+    ContactWrench& cw = solution_.contacts[static_cast<std::size_t>(i)];
+    cw.world.setZero();
+    cw.local.setZero();
+  }
+  solution_.lambda.head(solution_.num_columns).setZero();
+}
+
+const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
+                                                 const Vector6d& desired_wrench,
+                                                 const Vector3d& moment_point) noexcept {
+  WrenchSolution& sol = solution_;
+  sol.desired = desired_wrench;
+  sol.moment_point = moment_point;
+  const int nc = contacts.size();
+  int n = 0;
+  for (int i = 0; i < nc; ++i) n += contacts[i].num_generators();
+  const bool fits = nc <= params_.max_contacts && n <= params_.max_generators;
+  sol.num_contacts = fits ? nc : 0;
+  sol.num_columns = fits ? n : 0;
+  rows_ = 6 + penalty_rows_ * sol.num_contacts;
+  if (!fits || !desired_wrench.allFinite() || !moment_point.allFinite()) {
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    layout_size_ = -1;
+    return sol;
+  }
+  if (nc == 0 || n == 0) {
+    zero_contact_wrench(WrenchStatus::kNoContact);
+    return sol;
+  }
+
+  // Assemble [sqrt(W) G; blockdiag(sqrt(S) L_i)] and [sqrt(W) w; 0].
+  bool same_layout = layout_size_ == nc;
+  int col = 0;
+  const int m = rows_;
+  if (penalty_rows_ > 0) a_.block(6, 0, m - 6, n).setZero();
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = contacts[i];
+    const int ni = c.num_generators();
+    ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    cw.limb = c.limb();
+    cw.first_column = col;
+    cw.num_columns = ni;
+    c.world_generators(moment_point, a_.block(0, col, 6, ni));
+    for (int p = 0; p < penalty_rows_; ++p) {
+      const int k = penalty_index_[p];
+      a_.block(6 + penalty_rows_ * i + p, col, 1, ni) =
+          std::sqrt(params_.local_penalty(k)) * c.local_generators().row(k);
+    }
+    if (same_layout && (layout_limb_[static_cast<std::size_t>(i)] != c.limb() ||
+                        layout_cols_[static_cast<std::size_t>(i)] != ni)) {
+      same_layout = false;
+    }
+    layout_limb_[static_cast<std::size_t>(i)] = c.limb();
+    layout_cols_[static_cast<std::size_t>(i)] = ni;
+    col += ni;
+  }
+  layout_size_ = nc;
+  b_.head(m).setZero();
+  for (int k = 0; k < 6; ++k) {
+    const double sw = std::sqrt(params_.wrench_weight(k));
+    a_.block(k, 0, 1, n) *= sw;
+    b_(k) = sw * desired_wrench(k);
+  }
+
+  const NnlsResult r = nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization,
+                                   same_layout);
+  sol.iterations = r.iterations;
+  sol.warm_started = r.warm_started;
+  if (r.status == NnlsStatus::kInvalidInput) {  // not reachable with finite input; be safe
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    return sol;
+  }
+  sol.status =
+      r.status == NnlsStatus::kConverged ? WrenchStatus::kConverged : WrenchStatus::kIterationLimit;
+  sol.lambda.head(n) = nnls_.x();
+
+  // eq. (14) per contact, and the resultant about the moment point.
+  sol.resultant.setZero();
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = contacts[i];
+    ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    cw.local = c.local_wrench(sol.lambda.segment(cw.first_column, cw.num_columns));
+    cw.world = c.local_to_world(cw.local);
+    sol.resultant.head<3>() += cw.world.head<3>();
+    sol.resultant.tail<3>() +=
+        cw.world.tail<3>() + (c.position() - moment_point).cross(cw.world.head<3>());
+  }
+  sol.residual = desired_wrench - sol.resultant;
+  return sol;
+}
+
+}  // namespace mcpc::contact

@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_contact SOURCES test_nnls.cpp test_contact_model.cpp test_wrench_distribution.cpp)

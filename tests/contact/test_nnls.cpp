@@ -1,0 +1,297 @@
+// NNLS solver: agreement with scipy.optimize.nnls, KKT conditions on random problems, warm
+// start, degenerate columns, invalid input, iteration limit and zero heap allocation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/contact/nnls.hpp"
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using mcpc::contact::NnlsParams;
+using mcpc::contact::NnlsResult;
+using mcpc::contact::NnlsSolver;
+using mcpc::contact::NnlsStatus;
+
+struct Problem {
+  std::string name;
+  MatrixXd a;
+  VectorXd b;
+  double eps = 0.0;
+  bool unique = false;
+  VectorXd x_ref;
+};
+
+std::vector<Problem> load_fixtures() {
+  std::ifstream in(std::string(MCPC_SOURCE_DIR) + "/tests/fixtures/contact/nnls_reference.txt");
+  std::vector<Problem> out;
+  if (!in) return out;
+  std::string line;
+  std::getline(in, line);  // comment
+  int count = 0;
+  in >> count;
+  for (int p = 0; p < count; ++p) {
+    Problem pr;
+    int rows = 0, cols = 0, unique = 0;
+    in >> pr.name >> rows >> cols >> pr.eps >> unique;
+    pr.unique = unique != 0;
+    pr.a.resize(rows, cols);
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) in >> pr.a(i, j);
+    pr.b.resize(rows);
+    for (int i = 0; i < rows; ++i) in >> pr.b(i);
+    pr.x_ref.resize(cols);
+    for (int j = 0; j < cols; ++j) in >> pr.x_ref(j);
+    if (!in) break;
+    out.push_back(pr);
+  }
+  return out;
+}
+
+double objective(const MatrixXd& a, const VectorXd& b, double eps, const VectorXd& x) {
+  return (a * x - b).squaredNorm() + eps * x.squaredNorm();
+}
+
+// KKT conditions of min ||Ax-b||^2 + eps|x|^2, x >= 0 with g = A^T(Ax-b) + eps x:
+// x >= 0, g >= 0 where x = 0, g = 0 where x > 0 (complementarity x_j g_j = 0).
+// Tolerance: g is a sum of products of size |a_j| |b|; rounding of the residual (a few ulp of
+// |b| times the conditioning of the passive columns) stays far below 1e-9 |a_j| |b|.
+void expect_kkt(const MatrixXd& a, const VectorXd& b, double eps, const VectorXd& x,
+                const std::string& what) {
+  const VectorXd g = a.transpose() * (a * x - b) + eps * x;
+  const double scale = b.norm() * std::max(1.0, a.colwise().norm().maxCoeff());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    const double tol = 1e-9 * scale;
+    ASSERT_GE(x(j), 0.0) << what << " j=" << j;
+    ASSERT_GE(g(j), -tol) << what << " j=" << j << " (dual feasibility)";
+    if (x(j) > 0.0) {
+      ASSERT_LE(std::abs(g(j) * x(j)), tol * std::max(1.0, x(j))) << what << " j=" << j;
+    }
+  }
+}
+
+// Random problem of the kinds met in practice: Gaussian columns, contact-like cone generators
+// (normal up, moments of ~0.1 m arms), duplicated, scaled and zero columns.
+Problem random_problem(std::mt19937& rng, int kind) {
+  std::uniform_int_distribution<int> cols_dist(1, 160);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Problem p;
+  const int n = cols_dist(rng);
+  p.a.resize(6, n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < 6; ++i) p.a(i, j) = nd(rng);
+    if (kind % 3 == 1) {  // cone-like: force mostly up, small moment arms
+      p.a(2, j) = std::abs(p.a(2, j)) + 1.0;
+      p.a.col(j).tail<3>() *= 0.1;
+    }
+  }
+  if (kind % 4 == 3 && n > 3) {  // degenerate columns
+    p.a.col(1) = 3.0 * p.a.col(0);
+    p.a.col(2).setZero();
+    p.a.col(n - 1) = p.a.col(0);
+  }
+  p.b.resize(6);
+  for (int i = 0; i < 6; ++i) p.b(i) = 10.0 * nd(rng);
+  if (kind % 5 == 0) {  // feasible right-hand side
+    VectorXd x0 = VectorXd::Zero(n);
+    for (int j = 0; j < n; ++j) x0(j) = std::max(0.0, nd(rng));
+    p.b = p.a * x0;
+  }
+  return p;
+}
+
+TEST(Nnls, AgreesWithScipyFixtures) {
+  const std::vector<Problem> problems = load_fixtures();
+  ASSERT_EQ(problems.size(), 130u) << "fixture missing or truncated";
+  NnlsSolver solver(NnlsParams{30, 64, 0});
+  int unique_compared = 0;
+  for (const Problem& p : problems) {
+    const NnlsResult r = solver.solve(p.a, p.b, p.eps, false);
+    ASSERT_EQ(r.status, NnlsStatus::kConverged) << p.name;
+    const VectorXd x = solver.x();
+    const double f = objective(p.a, p.b, p.eps, x);
+    const double f_ref = objective(p.a, p.b, p.eps, p.x_ref);
+    // The minimum value and the fitted vector A x are unique even when x is not.
+    EXPECT_LE(std::abs(f - f_ref), 1e-8 * std::max(f_ref, 1e-12 * p.b.squaredNorm())) << p.name;
+    EXPECT_LE(f, f_ref * (1.0 + 1e-12) + 1e-24) << p.name << " worse than scipy";
+    EXPECT_LE((p.a * x - p.a * p.x_ref).norm(), 1e-8 * p.b.norm()) << p.name;
+    EXPECT_NEAR(r.objective, f, 1e-10 * std::max(f, p.b.squaredNorm())) << p.name;
+    if (p.unique) {
+      ++unique_compared;
+      EXPECT_LE((x - p.x_ref).norm(), 1e-8 * std::max(p.x_ref.norm(), 1e-300)) << p.name;
+    }
+    expect_kkt(p.a, p.b, p.eps, x, p.name);
+  }
+  EXPECT_GE(unique_compared, 80);  // most fixtures pin x itself, not only A x
+}
+
+TEST(Nnls, KktOnRandomProblemsUnregularized) {
+  std::mt19937 rng(7);
+  NnlsSolver solver(NnlsParams{6, 160, 0});
+  for (int t = 0; t < 1500; ++t) {
+    const Problem p = random_problem(rng, t);
+    const NnlsResult r = solver.solve(p.a, p.b, 0.0, false);
+    ASSERT_EQ(r.status, NnlsStatus::kConverged) << "problem " << t;
+    expect_kkt(p.a, p.b, 0.0, solver.x(), "LH problem " + std::to_string(t));
+  }
+}
+
+TEST(Nnls, KktOnRandomProblemsRegularized) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> le(-8.0, 0.0);
+  NnlsSolver solver(NnlsParams{6, 160, 0});
+  for (int t = 0; t < 1500; ++t) {
+    const Problem p = random_problem(rng, t);
+    const double eps = std::pow(10.0, le(rng));
+    const NnlsResult r = solver.solve(p.a, p.b, eps, false);
+    ASSERT_EQ(r.status, NnlsStatus::kConverged) << "problem " << t << " eps " << eps;
+    expect_kkt(p.a, p.b, eps, solver.x(), "regularized problem " + std::to_string(t));
+  }
+}
+
+TEST(Nnls, FeasibleRightHandSideIsReproduced) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  NnlsSolver solver(NnlsParams{6, 100, 0});
+  for (int t = 0; t < 200; ++t) {
+    MatrixXd a = MatrixXd::NullaryExpr(6, 40, [&]() { return nd(rng); });
+    VectorXd x0 = VectorXd::NullaryExpr(40, [&]() { return std::max(0.0, nd(rng)); });
+    const VectorXd b = a * x0;
+    ASSERT_EQ(solver.solve(a, b, 0.0, false).status, NnlsStatus::kConverged);
+    EXPECT_LE((a * solver.x() - b).norm(), 1e-11 * b.norm());
+  }
+}
+
+TEST(Nnls, WarmAndColdStartAgree) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (const double eps : {0.0, 1e-6, 1e-2}) {
+    NnlsSolver warm(NnlsParams{6, 96, 0});
+    NnlsSolver cold(NnlsParams{6, 96, 0});
+    MatrixXd a = MatrixXd::NullaryExpr(6, 96, [&]() { return nd(rng); });
+    a.row(2) = a.row(2).cwiseAbs().array() + 1.0;  // a cone that cannot pull down
+    VectorXd b(6);
+    b << 5.0, -3.0, 40.0, 1.0, -2.0, 0.5;
+    int warm_iters = 0, cold_iters = 0;
+    for (int cycle = 0; cycle < 300; ++cycle) {
+      // Slowly varying wrench and generators, as in consecutive control cycles; some cycles
+      // leave the cone (b_z < 0) so the active set really changes.
+      b(2) = 40.0 * std::cos(0.05 * cycle);
+      b(0) = 5.0 + 3.0 * std::sin(0.03 * cycle);
+      a.col(cycle % 96) += 0.01 * VectorXd::NullaryExpr(6, [&]() { return nd(rng); });
+      const NnlsResult rw = warm.solve(a, b, eps, true);
+      const NnlsResult rc = cold.solve(a, b, eps, false);
+      ASSERT_EQ(rw.status, NnlsStatus::kConverged);
+      ASSERT_EQ(rc.status, NnlsStatus::kConverged);
+      if (cycle > 0) {
+        EXPECT_TRUE(rw.warm_started);
+      }
+      EXPECT_FALSE(rc.warm_started);
+      warm_iters += rw.iterations;
+      cold_iters += rc.iterations;
+      const double fw = objective(a, b, eps, warm.x());
+      const double fc = objective(a, b, eps, cold.x());
+      EXPECT_LE(std::abs(fw - fc), 1e-9 * std::max(fc, 1e-12 * b.squaredNorm())) << cycle;
+      EXPECT_LE((a * warm.x() - a * cold.x()).norm(), 1e-8 * b.norm()) << cycle;
+      if (eps > 0.0) {  // strictly convex: x itself is unique
+        EXPECT_LE((warm.x() - cold.x()).norm(), 1e-8 * std::max(cold.x().norm(), 1e-12))
+            << "eps " << eps << " cycle " << cycle;
+      }
+    }
+    EXPECT_LT(warm_iters, cold_iters) << "warm start should save iterations (eps " << eps << ")";
+  }
+}
+
+TEST(Nnls, DegenerateColumns) {
+  NnlsSolver solver(NnlsParams{6, 20, 0});
+  // mu = 0: all ridges of a vertex identical; plus a zero column.
+  MatrixXd a = MatrixXd::Zero(6, 9);
+  for (int j = 0; j < 4; ++j) a.col(j) << 0, 0, 1, 0.1, 0.05, 0;
+  for (int j = 4; j < 8; ++j) a.col(j) << 0, 0, 1, -0.1, -0.05, 0;
+  VectorXd b(6);
+  b << 0, 0, 100, 10.0, 5.0, 0;  // 100 N, all on the first vertex
+  for (const double eps : {0.0, 1e-6}) {
+    const NnlsResult r = solver.solve(a, b, eps, false);
+    EXPECT_EQ(r.status, NnlsStatus::kConverged);
+    expect_kkt(a, b, eps, solver.x(), "mu=0 eps=" + std::to_string(eps));
+    // Exact for eps = 0. For eps > 0 the Tikhonov bias is ~ eps / sigma_min^2 relative, where
+    // sigma_min^2 = 4 * 0.025 is the smallest eigenvalue of the Gram matrix of the 4 + 4 columns.
+    EXPECT_NEAR(solver.x().head(4).sum(), 100.0, eps == 0.0 ? 1e-10 : 2.0 * 100.0 * eps / 0.1);
+    EXPECT_EQ(solver.x()(8), 0.0);  // the zero column carries nothing
+  }
+  // All-zero matrix: x = 0, objective |b|^2.
+  const MatrixXd z = MatrixXd::Zero(6, 5);
+  for (const double eps : {0.0, 1e-3}) {
+    const NnlsResult r = solver.solve(z, b, eps, false);
+    EXPECT_EQ(r.status, NnlsStatus::kConverged);
+    EXPECT_EQ(solver.x().norm(), 0.0);
+    EXPECT_DOUBLE_EQ(r.objective, b.squaredNorm());
+  }
+}
+
+TEST(Nnls, InvalidInputGivesStatus) {
+  NnlsSolver solver(NnlsParams{6, 10, 0});
+  MatrixXd a = MatrixXd::Ones(6, 4);
+  VectorXd b = VectorXd::Ones(6);
+  b(3) = std::nan("");
+  EXPECT_EQ(solver.solve(a, b, 0.0).status, NnlsStatus::kInvalidInput);
+  EXPECT_EQ(solver.x().norm(), 0.0);
+  b(3) = 1.0;
+  a(2, 2) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(solver.solve(a, b, 1e-3).status, NnlsStatus::kInvalidInput);
+  a(2, 2) = 1.0;
+  EXPECT_EQ(solver.solve(a, b, -1.0).status, NnlsStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(MatrixXd::Ones(6, 11), b, 0.0).status, NnlsStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(MatrixXd::Ones(7, 4), VectorXd::Ones(7), 0.0).status,
+            NnlsStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(a, VectorXd::Ones(5), 0.0).status, NnlsStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(a, b, 0.0).status, NnlsStatus::kConverged);  // usable afterwards
+  EXPECT_THROW(NnlsSolver(NnlsParams{0, 10, 0}), std::invalid_argument);
+  EXPECT_THROW(NnlsSolver(NnlsParams{6, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(NnlsSolver(NnlsParams{6, 10, -1}), std::invalid_argument);
+}
+
+TEST(Nnls, IterationLimitReturnsBestFeasiblePoint) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const MatrixXd a = MatrixXd::NullaryExpr(6, 60, [&]() { return nd(rng); });
+  VectorXd b(6);
+  b << 3, -1, 2, 5, -4, 1;
+  for (const double eps : {0.0, 1e-4}) {
+    NnlsSolver full(NnlsParams{6, 60, 0});
+    ASSERT_EQ(full.solve(a, b, eps, false).status, NnlsStatus::kConverged);
+    const int needed = full.solve(a, b, eps, false).iterations;
+    ASSERT_GE(needed, 2) << "problem too easy to test the cap";
+    NnlsSolver capped(NnlsParams{6, 60, 1});
+    const NnlsResult r = capped.solve(a, b, eps, false);
+    EXPECT_EQ(r.status, NnlsStatus::kIterationLimit);
+    EXPECT_GE(capped.x().minCoeff(), 0.0);
+    EXPECT_LT(objective(a, b, eps, capped.x()), b.squaredNorm());  // better than x = 0
+    EXPECT_NEAR(r.objective, objective(a, b, eps, capped.x()), 1e-12 * b.squaredNorm());
+  }
+}
+
+TEST(Nnls, SolveAllocatesNothing) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  MatrixXd big = MatrixXd::NullaryExpr(6, 128, [&]() { return nd(rng); });
+  const VectorXd b = VectorXd::NullaryExpr(6, [&]() { return 10.0 * nd(rng); });
+  NnlsSolver solver(NnlsParams{6, 128, 0});
+  for (const double eps : {0.0, 1e-6}) {
+    mcpc::test::AllocationScope scope;
+    solver.solve(big, b, eps, false);
+    solver.solve(big, b, eps, true);
+    solver.solve(big.leftCols(40), b, eps, true);  // block: binds without a copy
+    EXPECT_EQ(scope.count(), 0u) << "eps " << eps;
+  }
+}
+
+}  // namespace
