@@ -96,9 +96,8 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     result.objective = b.squaredNorm();
     return result;
   }
-  for (Eigen::Index j = 0; j < n; ++j) col_norm_(j) = a.col(j).norm();
   const bool warm = warm_start && warm_cols_ == cols_;
-  if (!warm) std::fill(passive_.begin(), passive_.begin() + n, 0);
+  if (!warm) for (int jj = 0; jj < n; ++jj) passive_[static_cast<std::size_t>(jj)] = 0;
   result = eps > 0.0 ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
   result.warm_started = warm;
   // Remember the support of the returned point for the next warm start.
@@ -188,7 +187,8 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
   const int m = rows_;
   const int n = cols_;
   x_.head(n).setZero();
-  std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+  for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
+  for (int j = 0; j < n; ++j) col_norm_(j) = a.col(j).norm();
   k_ = 0;
   const double b_norm = b.norm();
   if (b_norm == 0.0) {
@@ -287,7 +287,7 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
       }
       if (blocking < 0) {
         for (int i = 0; i < k_; ++i) x_(order_[i]) = z_(i);
-        std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+        for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
         break;
       }
       for (int i = 0; i < k_; ++i) {
@@ -303,7 +303,7 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
           qr_remove(i);
         }
       }
-      std::fill(rejected_.begin(), rejected_.begin() + n, 0);
+      for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
       if (k_ == 0) break;
     }
     update_residual();
@@ -313,23 +313,293 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
   return result;
 }
 
-// ---- Regularized: semismooth Newton on the 6-dimensional dual (Woodbury) ---------------------
+// ---- Regularized: semismooth Newton on the rows-dimensional dual (Woodbury) -----------------
+//
+// Templated on the row count so the 6-row case (a plain wrench) runs fully unrolled kernels;
+// N = 0 handles any other row count (wrench plus penalty rows).
 
-void NnlsSolver::gram_update(const MatRef& a, int col, double sign) noexcept {
-  const int m = rows_;
-  for (int c = 0; c < m; ++c) {
-    const double v = sign * a(c, col);
-    for (int i = c; i < m; ++i) m_(i, c) += v * a(i, col);
+template <int N>
+NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
+                                              bool warm) noexcept {
+  NnlsResult result;
+  const int m = N > 0 ? N : rows_;
+  const int n = cols_;
+  const double* const A = a.data();
+  const Eigen::Index lda = a.outerStride();
+  const double* const B = b.data();
+  double* const M = m_.data();
+  double* const L = l_.data();
+  const Eigen::Index ldm = m_.rows();
+  double* const y = y_.data();
+  double* const yf = y_full_.data();
+  double* const d = dir_.data();
+  double* const r = resid_.data();
+  double* const s = grad_.data();
+  double* const sf = s_step_.data();
+  double* const st = z_.data();
+  double* const x = x_.data();
+  unsigned char* const P = passive_.data();
+
+  auto col = [&](int j) { return A + j * lda; };
+  auto gram = [&](int j, double sign) {  // M += sign a_j a_j^T (lower triangle)
+    const double* c = col(j);
+    for (int k = 0; k < m; ++k) {
+      const double ck = sign * c[k];
+      double* mk = M + k * ldm;
+      for (int i = k; i < m; ++i) mk[i] += ck * c[i];
+    }
+  };
+  auto rebuild_gram = [&]() {
+    for (int k = 0; k < m; ++k) {
+      for (int i = k; i < m; ++i) M[k * ldm + i] = i == k ? eps : 0.0;
+    }
+    for (int j = 0; j < n; ++j) {
+      if (P[j]) gram(j, 1.0);
+    }
+  };
+  auto factor = [&]() {  // L L^T = M, M >= eps I is positive definite
+    for (int k = 0; k < m; ++k) {
+      double dk = M[k * ldm + k];
+      for (int p = 0; p < k; ++p) dk -= L[p * ldm + k] * L[p * ldm + k];
+      const double floor = 1e-14 * M[k * ldm + k] + std::numeric_limits<double>::min();
+      const double lkk = std::sqrt(std::max(dk, floor));
+      L[k * ldm + k] = lkk;
+      const double inv = 1.0 / lkk;
+      for (int i = k + 1; i < m; ++i) {
+        double sum = M[k * ldm + i];
+        for (int p = 0; p < k; ++p) sum -= L[p * ldm + i] * L[p * ldm + k];
+        L[k * ldm + i] = sum * inv;
+      }
+    }
+  };
+  auto chol_solve = [&](double* w) {  // w = M^-1 w
+    for (int i = 0; i < m; ++i) {
+      double sum = w[i];
+      for (int p = 0; p < i; ++p) sum -= L[p * ldm + i] * w[p];
+      w[i] = sum / L[i * ldm + i];
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double sum = w[i];
+      for (int p = i + 1; p < m; ++p) sum -= L[i * ldm + p] * w[p];
+      w[i] = sum / L[i * ldm + i];
+    }
+  };
+  auto at_times = [&](const double* w, double* out) {  // out = A^T w
+    for (int j = 0; j < n; ++j) {
+      const double* c = col(j);
+      double acc = 0.0;
+      for (int i = 0; i < m; ++i) acc += c[i] * w[i];
+      out[j] = acc;
+    }
+  };
+  auto col_sq = [&](int j) {
+    const double* c = col(j);
+    double acc = 0.0;
+    for (int i = 0; i < m; ++i) acc += c[i] * c[i];
+    return acc;
+  };
+  auto dual = [&](const double* yy, const double* ss) {  // phi(y)
+    double q = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (ss[j] > 0.0) q += ss[j] * ss[j];
+    }
+    double yy2 = 0.0, by = 0.0;
+    for (int i = 0; i < m; ++i) {
+      yy2 += yy[i] * yy[i];
+      by += B[i] * yy[i];
+    }
+    return 0.5 * eps * yy2 + 0.5 * q - by;
+  };
+  auto primal = [&](const double* xx) {  // ||A x - b||^2 + eps ||x||^2 over x > 0
+    for (int i = 0; i < m; ++i) r[i] = B[i];
+    double x2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (!(xx[j] > 0.0)) continue;
+      const double* c = col(j);
+      for (int i = 0; i < m; ++i) r[i] -= c[i] * xx[j];
+      x2 += xx[j] * xx[j];
+    }
+    double r2 = 0.0;
+    for (int i = 0; i < m; ++i) r2 += r[i] * r[i];
+    return r2 + eps * x2;
+  };
+
+  // Starting passive set: the previous one (warm) or that of y ~ b (cold).
+  if (!warm) {
+    at_times(B, sf);
+    for (int j = 0; j < n; ++j) P[j] = sf[j] > 0.0 ? 1 : 0;
   }
+  rebuild_gram();
+
+  const int cap = max_iterations(n);
+  bool have_y = false;
+  double best_obj = std::numeric_limits<double>::infinity();
+  result.status = NnlsStatus::kIterationLimit;
+  int iter = 0;
+  for (;; ++iter) {
+    // Newton point of the current passive set: y_full = M_P^-1 b, s_full = A^T y_full.
+    factor();
+    for (int i = 0; i < m; ++i) yf[i] = B[i];
+    chol_solve(yf);
+    at_times(yf, sf);
+    double y2 = 0.0;
+    for (int i = 0; i < m; ++i) y2 += yf[i] * yf[i];
+    const double tol2 = kSignTol * kSignTol * y2;
+    bool consistent = true;
+    for (int j = 0; j < n; ++j) {
+      const bool pos = sf[j] > 0.0;
+      if (pos != static_cast<bool>(P[j]) && sf[j] * sf[j] > tol2 * col_sq(j)) {
+        consistent = false;
+        break;
+      }
+    }
+    if (consistent) {
+      double x_max = 0.0, x2 = 0.0;
+      for (int j = 0; j < n; ++j) {
+        x[j] = (P[j] && sf[j] > 0.0) ? sf[j] : 0.0;
+        x_max = std::max(x_max, x[j]);
+        x2 += x[j] * x[j];
+      }
+      // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps): refine
+      // when that could exceed 1e-12 of the solution (|a|^2 <= trace of A_P A_P^T).
+      double trace = 0.0;
+      for (int i = 0; i < m; ++i) trace += M[i * ldm + i] - eps;
+      if (y2 * std::max(trace, 0.0) > 1e8 * x_max * x_max) {
+        refine_impl<N>(a, b, eps);
+        result.objective = primal(x);
+      } else {
+        result.objective = eps * eps * y2 + eps * x2;  // residual = eps y at the optimum
+      }
+      result.status = NnlsStatus::kConverged;
+      break;
+    }
+    if (!have_y) {
+      for (int i = 0; i < m; ++i) y[i] = yf[i];
+      for (int j = 0; j < n; ++j) s[j] = sf[j];
+      have_y = true;
+    } else {
+      // Armijo backtracking on phi along the Newton direction d; A^T y is linear in y.
+      for (int i = 0; i < m; ++i) d[i] = yf[i] - y[i];
+      double dmd = 0.0;  // d^T M d = |L^T d|^2 = -grad phi . d
+      for (int k = 0; k < m; ++k) {
+        double acc = 0.0;
+        for (int i = k; i < m; ++i) acc += L[k * ldm + i] * d[i];
+        dmd += acc * acc;
+      }
+      const double phi0 = dual(y, s);
+      for (int j = 0; j < n; ++j) sf[j] -= s[j];  // A^T d
+      double t = 1.0;
+      bool accepted = false;
+      for (int ls = 0; ls < kMaxLineSearch; ++ls) {
+        for (int i = 0; i < m; ++i) yf[i] = y[i] + t * d[i];
+        for (int j = 0; j < n; ++j) st[j] = s[j] + t * sf[j];
+        if (dual(yf, st) <= phi0 - kArmijo * t * dmd) {
+          accepted = true;
+          break;
+        }
+        t *= 0.5;
+      }
+      if (!accepted) break;  // no descent left at rounding level: stop with the best point
+      for (int i = 0; i < m; ++i) y[i] = yf[i];
+      for (int j = 0; j < n; ++j) s[j] = st[j];
+    }
+    // The primal point max(0, A^T y) of every dual iterate is feasible; keep the best one.
+    for (int j = 0; j < n; ++j) st[j] = s[j] > 0.0 ? s[j] : 0.0;
+    const double obj = primal(st);
+    if (obj < best_obj) {
+      best_obj = obj;
+      best_x_.head(n) = z_.head(n);
+    }
+    if (iter + 1 >= cap) break;
+    // New passive set P(y) = {a_j^T y > 0}: one rank-one update of M per column that changed.
+    for (int j = 0; j < n; ++j) {
+      const unsigned char p = s[j] > 0.0 ? 1 : 0;
+      if (p != P[j]) {
+        gram(j, p ? 1.0 : -1.0);
+        P[j] = p;
+      }
+    }
+    // Periodically rebuild M from scratch so rank-one cancellation cannot accumulate.
+    if ((iter + 1) % 16 == 0) rebuild_gram();
+  }
+  if (result.status != NnlsStatus::kConverged) {
+    if (have_y) {
+      x_.head(n) = best_x_.head(n);
+    } else {
+      x_.head(n).setZero();
+    }
+    result.objective = primal(x);
+  }
+  result.iterations = iter + 1;
+  return result;
+}
+
+// One step of iterative refinement of (eps I + A_P^T A_P) x_P = A_P^T b. The gradient
+// g_P = A_P^T (b - A_P x_P) - eps x_P is formed accurately from the columns, and the correction
+// (eps I + A_P^T A_P)^-1 g = (g - A_P^T M^-1 A_P g) / eps uses the 6x6 factor again (Woodbury).
+template <int N>
+void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexcept {
+  const int m = N > 0 ? N : rows_;
+  const int n = cols_;
+  const double* const A = a.data();
+  const Eigen::Index lda = a.outerStride();
+  double* const M = m_.data();
+  const Eigen::Index ldm = m_.rows();
+  unsigned char* const P = passive_.data();
+  // M must belong to the support of x: drop columns kept in P only by the sign tolerance.
+  bool changed = false;
+  for (int j = 0; j < n; ++j) {
+    if (P[j] && !(x_(j) > 0.0)) {
+      const double* c = A + j * lda;
+      for (int k = 0; k < m; ++k) {
+        for (int i = k; i < m; ++i) M[k * ldm + i] -= c[k] * c[i];
+      }
+      P[j] = 0;
+      changed = true;
+    }
+  }
+  if (changed) factor();
+  double* const r = resid_.data();
+  double* const v = tmp_.data();
+  for (int i = 0; i < m; ++i) {
+    r[i] = b(i);
+    v[i] = 0.0;
+  }
+  for (int j = 0; j < n; ++j) {
+    if (!P[j]) continue;
+    const double* c = A + j * lda;
+    for (int i = 0; i < m; ++i) r[i] -= c[i] * x_(j);
+  }
+  for (int j = 0; j < n; ++j) {
+    if (!P[j]) continue;
+    const double* c = A + j * lda;
+    double g = -eps * x_(j);
+    for (int i = 0; i < m; ++i) g += c[i] * r[i];
+    z_(j) = g;
+    for (int i = 0; i < m; ++i) v[i] += c[i] * g;
+  }
+  solve_in_place(tmp_.head(m));
+  for (int j = 0; j < n; ++j) {
+    if (!P[j]) continue;
+    const double* c = A + j * lda;
+    double av = 0.0;
+    for (int i = 0; i < m; ++i) av += c[i] * v[i];
+    x_(j) = std::max(0.0, x_(j) + (z_(j) - av) / eps);
+  }
+}
+
+NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,
+                                         bool warm) noexcept {
+  if (rows_ == 6) return solve_regularized_impl<6>(a, b, eps, warm);
+  return solve_regularized_impl<0>(a, b, eps, warm);
 }
 
 void NnlsSolver::factor() noexcept {
   const int m = rows_;
-  // In-place Cholesky of the lower triangle of M (positive definite: M >= eps I).
   for (int j = 0; j < m; ++j) {
     double d = m_(j, j);
     for (int k = 0; k < j; ++k) d -= l_(j, k) * l_(j, k);
-    const double floor = 1e-14 * std::max(m_(j, j), std::numeric_limits<double>::min());
+    const double floor = 1e-14 * m_(j, j) + std::numeric_limits<double>::min();
     const double ljj = std::sqrt(std::max(d, floor));
     l_(j, j) = ljj;
     for (int i = j + 1; i < m; ++i) {
@@ -352,175 +622,6 @@ void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept {
     for (int k = i + 1; k < m; ++k) s -= l_(k, i) * v(k);
     v(i) = s / l_(i, i);
   }
-}
-
-void NnlsSolver::factor_and_solve(const VecRef& b) noexcept {
-  factor();
-  y_full_.head(rows_) = b;
-  solve_in_place(y_full_.head(rows_));
-}
-
-void NnlsSolver::refine(const MatRef& a, const VecRef& b, double eps) noexcept {
-  const int m = rows_;
-  const int n = cols_;
-  // M must belong to the support of x: drop columns kept in P only by the sign tolerance.
-  bool changed = false;
-  for (int j = 0; j < n; ++j) {
-    if (passive_[j] && !(x_(j) > 0.0)) {
-      gram_update(a, j, -1.0);
-      passive_[j] = 0;
-      changed = true;
-    }
-  }
-  if (changed) factor();
-  // One step of iterative refinement of (eps I + A_P^T A_P) x_P = A_P^T b with an accurately
-  // formed gradient; x = A^T y alone carries an error ~ 1e-16 |a| |y| = 1e-16 |a| |r| / eps.
-  auto r = resid_.head(m);
-  r = b;
-  for (int j = 0; j < n; ++j) {
-    if (passive_[j]) r.noalias() -= a.col(j) * x_(j);
-  }
-  auto v = tmp_.head(m);
-  v.setZero();
-  for (int j = 0; j < n; ++j) {
-    if (passive_[j]) {
-      z_(j) = a.col(j).dot(r) - eps * x_(j);
-      v.noalias() += a.col(j) * z_(j);
-    }
-  }
-  solve_in_place(v);
-  for (int j = 0; j < n; ++j) {
-    if (passive_[j]) x_(j) = std::max(0.0, x_(j) + (z_(j) - a.col(j).dot(v)) / eps);
-  }
-}
-
-double NnlsSolver::dual_objective(const Eigen::Ref<const Eigen::VectorXd>& y,
-                                  const Eigen::Ref<const Eigen::VectorXd>& s, const VecRef& b,
-                                  double eps) const noexcept {
-  double pos = 0.0;
-  for (Eigen::Index j = 0; j < s.size(); ++j) {
-    if (s(j) > 0.0) pos += s(j) * s(j);
-  }
-  return 0.5 * eps * y.squaredNorm() + 0.5 * pos - b.dot(y);
-}
-
-double NnlsSolver::primal_objective(const MatRef& a, const VecRef& b, double eps,
-                                    const Eigen::Ref<const Eigen::VectorXd>& x) noexcept {
-  auto r = resid_.head(rows_);
-  r = b;
-  for (int j = 0; j < cols_; ++j) {
-    if (x(j) > 0.0) r -= a.col(j) * x(j);
-  }
-  return r.squaredNorm() + eps * x.squaredNorm();
-}
-
-NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,
-                                         bool warm) noexcept {
-  NnlsResult result;
-  const int m = rows_;
-  const int n = cols_;
-  auto y = y_.head(m);
-  auto yf = y_full_.head(m);
-  auto d = dir_.head(m);
-  auto s = grad_.head(n);
-  auto sf = s_step_.head(n);
-
-  // Starting passive set: the previous one (warm) or that of y ~ b (cold).
-  if (!warm) {
-    sf.noalias() = a.transpose() * b;
-    for (int j = 0; j < n; ++j) passive_[j] = sf(j) > 0.0 ? 1 : 0;
-  }
-  m_.topLeftCorner(m, m).setZero();
-  m_.topLeftCorner(m, m).diagonal().setConstant(eps);
-  for (int j = 0; j < n; ++j) {
-    if (passive_[j]) gram_update(a, j, 1.0);
-  }
-
-  const int cap = max_iterations(n);
-  bool have_y = false;
-  double best_obj = std::numeric_limits<double>::infinity();
-  result.status = NnlsStatus::kIterationLimit;
-  int iter = 0;
-  for (;; ++iter) {
-    factor_and_solve(b);  // Newton point of the current passive set: y_full = M_P^-1 b
-    sf.noalias() = a.transpose() * yf;
-    const double tol_scale = kSignTol * yf.norm();
-    bool consistent = true;
-    for (int j = 0; j < n; ++j) {
-      const bool pos = sf(j) > 0.0;
-      if (pos != static_cast<bool>(passive_[j]) && std::abs(sf(j)) > tol_scale * col_norm_(j)) {
-        consistent = false;
-        break;
-      }
-    }
-    if (consistent) {
-      for (int j = 0; j < n; ++j) x_(j) = (passive_[j] && sf(j) > 0.0) ? sf(j) : 0.0;
-      refine(a, b, eps);
-      result.status = NnlsStatus::kConverged;
-      break;
-    }
-    if (!have_y) {
-      y = yf;
-      s = sf;
-      have_y = true;
-    } else {
-      // Armijo backtracking on phi along the Newton direction; A^T y is linear in y.
-      d = yf - y;
-      tmp_.head(m).noalias() = l_.topLeftCorner(m, m).transpose() * d;
-      const double dmd = tmp_.head(m).squaredNorm();  // = -grad phi . d > 0
-      const double phi0 = dual_objective(y, s, b, eps);
-      sf -= s;  // A^T d
-      auto st = z_.head(n);
-      double t = 1.0;
-      bool accepted = false;
-      for (int ls = 0; ls < kMaxLineSearch; ++ls) {
-        yf = y + t * d;
-        st = s + t * sf;
-        if (dual_objective(yf, st, b, eps) <= phi0 - kArmijo * t * dmd) {
-          accepted = true;
-          break;
-        }
-        t *= 0.5;
-      }
-      if (!accepted) break;  // no descent left at rounding level: stop with the best point
-      y = yf;
-      s = st;
-    }
-    // Primal point of the current dual iterate (always feasible); keep the best one.
-    for (int j = 0; j < n; ++j) z_(j) = s(j) > 0.0 ? s(j) : 0.0;
-    const double obj = primal_objective(a, b, eps, z_.head(n));
-    if (obj < best_obj) {
-      best_obj = obj;
-      best_x_.head(n) = z_.head(n);
-    }
-    if (iter + 1 >= cap) break;
-    // New passive set P(y) = {a_j^T y > 0}: rank-one updates of M for the columns that changed.
-    for (int j = 0; j < n; ++j) {
-      const unsigned char p = s(j) > 0.0 ? 1 : 0;
-      if (p != passive_[j]) {
-        gram_update(a, j, p ? 1.0 : -1.0);
-        passive_[j] = p;
-      }
-    }
-    // Periodically rebuild M from scratch so rank-one cancellation cannot accumulate.
-    if ((iter + 1) % 16 == 0) {
-      m_.topLeftCorner(m, m).setZero();
-      m_.topLeftCorner(m, m).diagonal().setConstant(eps);
-      for (int j = 0; j < n; ++j) {
-        if (passive_[j]) gram_update(a, j, 1.0);
-      }
-    }
-  }
-  if (result.status != NnlsStatus::kConverged) {
-    if (have_y) {
-      x_.head(n) = best_x_.head(n);
-    } else {
-      x_.head(n).setZero();
-    }
-  }
-  result.iterations = iter + 1;
-  result.objective = primal_objective(a, b, eps, x_.head(n));
-  return result;
 }
 
 }  // namespace mcpc::contact

@@ -91,17 +91,14 @@ class NnlsSolver {
   void qr_remove(int position) noexcept;
   void qr_solve(const VecRef& b) noexcept;  // z_ of the passive columns
 
-  // Regularized helpers.
-  void gram_update(const MatRef& a, int col, double sign) noexcept;
-  void factor() noexcept;                                            // l_ = chol(M)
+  // Regularized helpers (N = compile-time row count, 0 = dynamic).
+  template <int N>
+  NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
+                                    bool warm) noexcept;
+  template <int N>
+  void refine_impl(const MatRef& a, const VecRef& b, double eps) noexcept;
+  void factor() noexcept;                                             // l_ = chol(M)
   void solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept;  // v = M^-1 v
-  void factor_and_solve(const VecRef& b) noexcept;                   // y_full_ = M^-1 b
-  void refine(const MatRef& a, const VecRef& b, double eps) noexcept;
-  double dual_objective(const Eigen::Ref<const Eigen::VectorXd>& y,
-                        const Eigen::Ref<const Eigen::VectorXd>& s, const VecRef& b,
-                        double eps) const noexcept;
-  double primal_objective(const MatRef& a, const VecRef& b, double eps,
-                          const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;
   int max_iterations(int cols) const noexcept;
 
   NnlsParams params_;

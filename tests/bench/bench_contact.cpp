@@ -1,0 +1,118 @@
+// Wrench projection (eq. 9-10) and distribution (eq. 13-14) for the paper's contact sets
+// (A) two feet + one hand on a wall, (B) two feet + two hands on handrails, (C) ladder: toes on
+// rungs + two grasping hands (Table IV). Regularized mode (the library default).
+//
+// cold: the warm start is reset before every solve. warm: one solver per use across cycles of a
+// slowly varying wrench, moment point and contact poses (floor moving, as in Fig. 4 (E)).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "../contact/paper_contact_sets.hpp"
+#include "mcpc/contact/nnls.hpp"
+#include "mcpc/contact/wrench_distribution.hpp"
+
+namespace {
+
+using namespace mcpc;
+using namespace mcpc::contact;
+
+testing::PaperScene scene(char motion) {
+  switch (motion) {
+    case 'A':
+      return testing::scene_a();
+    case 'B':
+      return testing::scene_b();
+    default:
+      return testing::scene_c();
+  }
+}
+
+// Cycle k of a slowly varying problem: the planned wrench (projection) or the stabilized one
+// (distribution, with a feedback term and the actual CoM c^a).
+struct Cycle {
+  Vector6d wrench;
+  Vector3d point;
+};
+
+Cycle cycle(const testing::PaperScene& s, bool distribution, int k) {
+  const double t = 0.002 * k;
+  Vector3d accel(0.3 * std::sin(2.0 * t), 0.2 * std::sin(3.0 * t), 0.5 * std::sin(1.5 * t));
+  Vector3d moment(4.0 * std::sin(1.1 * t), 6.0 * std::cos(0.7 * t), 1.0 * std::sin(0.5 * t));
+  Vector3d point = s.com + Vector3d(0.01 * std::sin(t), 0.01 * std::cos(t), 0.0);
+  if (distribution) {
+    accel += Vector3d(0.4 * std::sin(17.0 * t), -0.3 * std::cos(13.0 * t), 0.2);
+    moment += Vector3d(3.0 * std::sin(11.0 * t), -2.0 * std::cos(9.0 * t), 0.5);
+    point += Vector3d(0.005, -0.004, 0.002);
+  }
+  return {testing::support_wrench(accel, moment), point};
+}
+
+void run(benchmark::State& state, char motion, bool distribution, bool warm) {
+  testing::PaperScene s = scene(motion);
+  ContactWrenchSolver solver;
+  const Contact* first = &s.contacts[0];
+  const Vector3d floor0 = first->position();
+  const Matrix3d floor_rot = first->rotation();
+  int k = 0;
+  int iterations = 0;
+  int not_converged = 0;
+  for (auto _ : state) {
+    // Floor under the first contact moving +-20 mm (Fig. 4 (E)): re-pose every cycle.
+    s.contacts[0].set_pose(floor_rot, floor0 + Vector3d(0.0, 0.0, 0.02 * std::sin(0.004 * k)));
+    const Cycle c = cycle(s, distribution, k++);
+    if (!warm) solver.reset_warm_start();
+    const WrenchSolution& sol = solver.solve(s.contacts, c.wrench, c.point);
+    benchmark::DoNotOptimize(sol.resultant.data());
+    iterations += sol.iterations;
+    not_converged += sol.status == WrenchStatus::kConverged ? 0 : 1;
+  }
+  state.counters["columns"] = s.contacts.num_generators();
+  state.counters["nnls_iters"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["not_converged"] = not_converged;
+}
+
+void BM_Projection_A_cold(benchmark::State& s) { run(s, 'A', false, false); }
+void BM_Projection_A_warm(benchmark::State& s) { run(s, 'A', false, true); }
+void BM_Distribution_A_cold(benchmark::State& s) { run(s, 'A', true, false); }
+void BM_Distribution_A_warm(benchmark::State& s) { run(s, 'A', true, true); }
+void BM_Projection_B_cold(benchmark::State& s) { run(s, 'B', false, false); }
+void BM_Projection_B_warm(benchmark::State& s) { run(s, 'B', false, true); }
+void BM_Distribution_B_cold(benchmark::State& s) { run(s, 'B', true, false); }
+void BM_Distribution_B_warm(benchmark::State& s) { run(s, 'B', true, true); }
+void BM_Projection_C_cold(benchmark::State& s) { run(s, 'C', false, false); }
+void BM_Projection_C_warm(benchmark::State& s) { run(s, 'C', false, true); }
+void BM_Distribution_C_cold(benchmark::State& s) { run(s, 'C', true, false); }
+void BM_Distribution_C_warm(benchmark::State& s) { run(s, 'C', true, true); }
+
+BENCHMARK(BM_Projection_A_cold);
+BENCHMARK(BM_Projection_A_warm);
+BENCHMARK(BM_Distribution_A_cold);
+BENCHMARK(BM_Distribution_A_warm);
+BENCHMARK(BM_Projection_B_cold);
+BENCHMARK(BM_Projection_B_warm);
+BENCHMARK(BM_Distribution_B_cold);
+BENCHMARK(BM_Distribution_B_warm);
+BENCHMARK(BM_Projection_C_cold);
+BENCHMARK(BM_Projection_C_warm);
+BENCHMARK(BM_Distribution_C_cold);
+BENCHMARK(BM_Distribution_C_warm);
+
+// The raw NNLS on a 6 x 64 regularized contact problem (the size QLD takes ~107 us for here).
+void BM_Nnls_6x64_regularized_cold(benchmark::State& state) {
+  testing::PaperScene s = testing::scene_b();
+  ContactWrenchSolver builder;
+  builder.solve(s.contacts, testing::support_wrench(Vector3d::Zero(), Vector3d::Zero()), s.com);
+  const Eigen::MatrixXd a = builder.last_matrix();
+  const Eigen::VectorXd b = builder.last_rhs();
+  NnlsSolver nnls(NnlsParams{6, static_cast<int>(a.cols()), 0});
+  for (auto _ : state) {
+    nnls.solve(a, b, 1e-6, false);
+    benchmark::DoNotOptimize(nnls.x().data());
+  }
+  state.counters["columns"] = static_cast<double>(a.cols());
+}
+BENCHMARK(BM_Nnls_6x64_regularized_cold);
+
+}  // namespace
