@@ -88,8 +88,9 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
     }
     const double scale = (len - 2.0 * margin) / len;
     const double mid = 0.5 * (tmin + tmax);
+    const Vector3d origin = v[0];
     for (auto& p : v) {
-      const double t = dir.dot((p - v[0]).head<2>());
+      const double t = dir.dot((p - origin).head<2>());
       p.head<2>() += ((mid + (t - mid) * scale) - t) * dir;
     }
     return;

@@ -17,14 +17,14 @@ namespace {
 using namespace mcpc;
 using namespace mcpc::contact;
 
-testing::PaperScene scene(char motion) {
+scenes::PaperScene scene(char motion) {
   switch (motion) {
     case 'A':
-      return testing::scene_a();
+      return scenes::scene_a();
     case 'B':
-      return testing::scene_b();
+      return scenes::scene_b();
     default:
-      return testing::scene_c();
+      return scenes::scene_c();
   }
 }
 
@@ -35,7 +35,7 @@ struct Cycle {
   Vector3d point;
 };
 
-Cycle cycle(const testing::PaperScene& s, bool distribution, int k) {
+Cycle cycle(const scenes::PaperScene& s, bool distribution, int k) {
   const double t = 0.002 * k;
   Vector3d accel(0.3 * std::sin(2.0 * t), 0.2 * std::sin(3.0 * t), 0.5 * std::sin(1.5 * t));
   Vector3d moment(4.0 * std::sin(1.1 * t), 6.0 * std::cos(0.7 * t), 1.0 * std::sin(0.5 * t));
@@ -45,11 +45,11 @@ Cycle cycle(const testing::PaperScene& s, bool distribution, int k) {
     moment += Vector3d(3.0 * std::sin(11.0 * t), -2.0 * std::cos(9.0 * t), 0.5);
     point += Vector3d(0.005, -0.004, 0.002);
   }
-  return {testing::support_wrench(accel, moment), point};
+  return {scenes::support_wrench(accel, moment), point};
 }
 
 void run(benchmark::State& state, char motion, bool distribution, bool warm) {
-  testing::PaperScene s = scene(motion);
+  scenes::PaperScene s = scene(motion);
   ContactWrenchSolver solver;
   const Contact* first = &s.contacts[0];
   const Vector3d floor0 = first->position();
@@ -101,9 +101,9 @@ BENCHMARK(BM_Distribution_C_warm);
 
 // The raw NNLS on a 6 x 64 regularized contact problem (the size QLD takes ~107 us for here).
 void BM_Nnls_6x64_regularized_cold(benchmark::State& state) {
-  testing::PaperScene s = testing::scene_b();
+  scenes::PaperScene s = scenes::scene_b();
   ContactWrenchSolver builder;
-  builder.solve(s.contacts, testing::support_wrench(Vector3d::Zero(), Vector3d::Zero()), s.com);
+  builder.solve(s.contacts, scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero()), s.com);
   const Eigen::MatrixXd a = builder.last_matrix();
   const Eigen::VectorXd b = builder.last_rhs();
   NnlsSolver nnls(NnlsParams{6, static_cast<int>(a.cols()), 0});

@@ -8,7 +8,7 @@
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/math/so3.hpp"
 
-namespace mcpc::contact::testing {
+namespace mcpc::contact::scenes {
 
 inline constexpr double kMu = 0.6;
 inline constexpr double kRobotMass = 100.0;  // [kg]
@@ -137,4 +137,4 @@ inline Vector6d support_wrench(const Vector3d& accel, const Vector3d& moment) {
   return w;
 }
 
-}  // namespace mcpc::contact::testing
+}  // namespace mcpc::contact::scenes
