@@ -31,16 +31,19 @@ std::string vec(const Vector3d& v) {
 void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
                   double friction, int ridges) {
   if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
-    fail(type, "capacity.max_vertices", std::to_string(cap.max_vertices) + " (must be in [1, " +
-                                            std::to_string(kMaxContactVertices) + "])");
+    fail(type, "capacity.max_vertices",
+         std::to_string(cap.max_vertices) + " (must be in [1, " +
+             std::to_string(kMaxContactVertices) + "])");
   }
   if (cap.max_ridges < 3 || cap.max_ridges > kMaxRidgesPerVertex) {
-    fail(type, "capacity.max_ridges", std::to_string(cap.max_ridges) + " (must be in [3, " +
-                                          std::to_string(kMaxRidgesPerVertex) + "])");
+    fail(type, "capacity.max_ridges",
+         std::to_string(cap.max_ridges) + " (must be in [3, " +
+             std::to_string(kMaxRidgesPerVertex) + "])");
   }
   if (vertices < 1 || vertices > static_cast<std::size_t>(cap.max_vertices)) {
-    fail(type, "vertices", std::to_string(vertices) + " vertices (must be in [1, " +
-                               std::to_string(cap.max_vertices) + "])");
+    fail(type, "vertices",
+         std::to_string(vertices) + " vertices (must be in [1, " +
+             std::to_string(cap.max_vertices) + "])");
   }
   if (!std::isfinite(friction) || friction < 0.0) {
     fail(type, "friction", num(friction) + " (must be finite and >= 0)");
@@ -61,7 +64,8 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
   const std::size_t n = v.size();
   if (n == 1) fail(type, "inner_margin", num(margin) + " (a point contact has no margin)");
   double extent = 0.0;
-  for (const auto& p : v) extent = std::max(extent, (p - v[0]).norm());
+  for (const auto& p : v)
+    extent = std::max(extent, (p - v[0]).norm());
   double area2 = 0.0;  // twice the signed area
   for (std::size_t i = 0; i < n; ++i) {
     area2 += cross2(v[i].head<2>(), v[(i + 1) % n].head<2>());
@@ -107,8 +111,9 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
     const Eigen::Vector2d e0 = (v[i] - v[(i + n - 1) % n]).head<2>();
     const Eigen::Vector2d e1 = (v[(i + 1) % n] - v[i]).head<2>();
     if (orient * cross2(e0, e1) < -1e-12 * extent * extent) {
-      fail(type, "vertices", "polygon is not convex at vertex " + std::to_string(i) + " " +
-                                 vec(v[i]) + " (required with an inner margin)");
+      fail(type, "vertices",
+           "polygon is not convex at vertex " + std::to_string(i) + " " + vec(v[i]) +
+               " (required with an inner margin)");
     }
   }
   std::vector<Vector3d> out = v;
@@ -121,8 +126,9 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
     const Eigen::Vector2d e = (v[(i + 1) % n] - v[i]).head<2>();
     const Eigen::Vector2d e2 = (out[(i + 1) % n] - out[i]).head<2>();
     if (!(e.dot(e2) > 0.0)) {
-      fail(type, "inner_margin", num(margin) + " [m] (does not fit the polygon; edge " +
-                                     std::to_string(i) + " vanishes)");
+      fail(
+          type, "inner_margin",
+          num(margin) + " [m] (does not fit the polygon; edge " + std::to_string(i) + " vanishes)");
     }
   }
   v = out;
@@ -192,9 +198,9 @@ Contact Contact::grasp(const GraspContactParams& params) {
     }
     const double orth = (gv.rotation.transpose() * gv.rotation - Matrix3d::Identity()).norm();
     if (orth > 1e-6 || gv.rotation.determinant() < 0.0) {
-      fail(type, "vertices", "vertex " + std::to_string(j) +
-                                 " rotation is not a rotation matrix (|R^T R - I| = " + num(orth) +
-                                 ")");
+      fail(type, "vertices",
+           "vertex " + std::to_string(j) +
+               " rotation is not a rotation matrix (|R^T R - I| = " + num(orth) + ")");
     }
   }
   Contact c;
@@ -239,7 +245,8 @@ void Contact::world_generators(const Vector3d& moment_point,
 Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
   Vector6d w = Vector6d::Zero();
   const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
-  for (Eigen::Index j = 0; j < n; ++j) w += local_.col(j) * lambda(j);
+  for (Eigen::Index j = 0; j < n; ++j)
+    w += local_.col(j) * lambda(j);
   return w;
 }
 

@@ -61,7 +61,8 @@ Contact* ContactSet::find(LimbId limb) noexcept {
 
 int ContactSet::num_generators() const noexcept {
   int n = 0;
-  for (int i = 0; i < size_; ++i) n += slots_[static_cast<std::size_t>(i)].num_generators();
+  for (int i = 0; i < size_; ++i)
+    n += slots_[static_cast<std::size_t>(i)].num_generators();
   return n;
 }
 

@@ -97,7 +97,9 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     return result;
   }
   const bool warm = warm_start && warm_cols_ == cols_;
-  if (!warm) for (int jj = 0; jj < n; ++jj) passive_[static_cast<std::size_t>(jj)] = 0;
+  if (!warm)
+    for (int jj = 0; jj < n; ++jj)
+      passive_[static_cast<std::size_t>(jj)] = 0;
   result = eps > 0.0 ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
   result.warm_started = warm;
   // Remember the support of the returned point for the next warm start.
@@ -177,7 +179,8 @@ void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   c.noalias() = q_.topLeftCorner(m, k).transpose() * b;
   for (int i = k - 1; i >= 0; --i) {
     double sum = c(i);
-    for (int jj = i + 1; jj < k; ++jj) sum -= r_(i, jj) * z_(jj);
+    for (int jj = i + 1; jj < k; ++jj)
+      sum -= r_(i, jj) * z_(jj);
     z_(i) = sum / r_(i, i);
   }
 }
@@ -187,8 +190,10 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
   const int m = rows_;
   const int n = cols_;
   x_.head(n).setZero();
-  for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
-  for (int j = 0; j < n; ++j) col_norm_(j) = a.col(j).norm();
+  for (int jj = 0; jj < n; ++jj)
+    rejected_[static_cast<std::size_t>(jj)] = 0;
+  for (int j = 0; j < n; ++j)
+    col_norm_(j) = a.col(j).norm();
   k_ = 0;
   const double b_norm = b.norm();
   if (b_norm == 0.0) {
@@ -215,13 +220,15 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
       if (!dropped) break;
     }
     if (k_ > 0) qr_solve(b);
-    for (int i = 0; i < k_; ++i) x_(order_[i]) = std::max(z_(i), 0.0);
+    for (int i = 0; i < k_; ++i)
+      x_(order_[i]) = std::max(z_(i), 0.0);
   }
 
   auto resid = resid_.head(m);
   auto update_residual = [&]() {
     resid = b;
-    for (int i = 0; i < k_; ++i) resid -= a.col(order_[i]) * x_(order_[i]);
+    for (int i = 0; i < k_; ++i)
+      resid -= a.col(order_[i]) * x_(order_[i]);
   };
   update_residual();
 
@@ -286,8 +293,10 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
         }
       }
       if (blocking < 0) {
-        for (int i = 0; i < k_; ++i) x_(order_[i]) = z_(i);
-        for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
+        for (int i = 0; i < k_; ++i)
+          x_(order_[i]) = z_(i);
+        for (int jj = 0; jj < n; ++jj)
+          rejected_[static_cast<std::size_t>(jj)] = 0;
         break;
       }
       for (int i = 0; i < k_; ++i) {
@@ -303,7 +312,8 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
           qr_remove(i);
         }
       }
-      for (int jj = 0; jj < n; ++jj) rejected_[static_cast<std::size_t>(jj)] = 0;
+      for (int jj = 0; jj < n; ++jj)
+        rejected_[static_cast<std::size_t>(jj)] = 0;
       if (k_ == 0) break;
     }
     update_residual();
@@ -346,12 +356,14 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int k = 0; k < m; ++k) {
       const double ck = sign * c[k];
       double* mk = M + k * ldm;
-      for (int i = k; i < m; ++i) mk[i] += ck * c[i];
+      for (int i = k; i < m; ++i)
+        mk[i] += ck * c[i];
     }
   };
   auto rebuild_gram = [&]() {
     for (int k = 0; k < m; ++k) {
-      for (int i = k; i < m; ++i) M[k * ldm + i] = i == k ? eps : 0.0;
+      for (int i = k; i < m; ++i)
+        M[k * ldm + i] = i == k ? eps : 0.0;
     }
     for (int j = 0; j < n; ++j) {
       if (P[j]) gram(j, 1.0);
@@ -360,14 +372,16 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   auto factor = [&]() {  // L L^T = M, M >= eps I is positive definite
     for (int k = 0; k < m; ++k) {
       double dk = M[k * ldm + k];
-      for (int p = 0; p < k; ++p) dk -= L[p * ldm + k] * L[p * ldm + k];
+      for (int p = 0; p < k; ++p)
+        dk -= L[p * ldm + k] * L[p * ldm + k];
       const double floor = 1e-14 * M[k * ldm + k] + std::numeric_limits<double>::min();
       const double lkk = std::sqrt(std::max(dk, floor));
       L[k * ldm + k] = lkk;
       const double inv = 1.0 / lkk;
       for (int i = k + 1; i < m; ++i) {
         double sum = M[k * ldm + i];
-        for (int p = 0; p < k; ++p) sum -= L[p * ldm + i] * L[p * ldm + k];
+        for (int p = 0; p < k; ++p)
+          sum -= L[p * ldm + i] * L[p * ldm + k];
         L[k * ldm + i] = sum * inv;
       }
     }
@@ -375,12 +389,14 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   auto chol_solve = [&](double* w) {  // w = M^-1 w
     for (int i = 0; i < m; ++i) {
       double sum = w[i];
-      for (int p = 0; p < i; ++p) sum -= L[p * ldm + i] * w[p];
+      for (int p = 0; p < i; ++p)
+        sum -= L[p * ldm + i] * w[p];
       w[i] = sum / L[i * ldm + i];
     }
     for (int i = m - 1; i >= 0; --i) {
       double sum = w[i];
-      for (int p = i + 1; p < m; ++p) sum -= L[i * ldm + p] * w[p];
+      for (int p = i + 1; p < m; ++p)
+        sum -= L[i * ldm + p] * w[p];
       w[i] = sum / L[i * ldm + i];
     }
   };
@@ -388,14 +404,16 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int j = 0; j < n; ++j) {
       const double* c = col(j);
       double acc = 0.0;
-      for (int i = 0; i < m; ++i) acc += c[i] * w[i];
+      for (int i = 0; i < m; ++i)
+        acc += c[i] * w[i];
       out[j] = acc;
     }
   };
   auto col_sq = [&](int j) {
     const double* c = col(j);
     double acc = 0.0;
-    for (int i = 0; i < m; ++i) acc += c[i] * c[i];
+    for (int i = 0; i < m; ++i)
+      acc += c[i] * c[i];
     return acc;
   };
   auto dual = [&](const double* yy, const double* ss) {  // phi(y)
@@ -411,23 +429,27 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     return 0.5 * eps * yy2 + 0.5 * q - by;
   };
   auto primal = [&](const double* xx) {  // ||A x - b||^2 + eps ||x||^2 over x > 0
-    for (int i = 0; i < m; ++i) r[i] = B[i];
+    for (int i = 0; i < m; ++i)
+      r[i] = B[i];
     double x2 = 0.0;
     for (int j = 0; j < n; ++j) {
       if (!(xx[j] > 0.0)) continue;
       const double* c = col(j);
-      for (int i = 0; i < m; ++i) r[i] -= c[i] * xx[j];
+      for (int i = 0; i < m; ++i)
+        r[i] -= c[i] * xx[j];
       x2 += xx[j] * xx[j];
     }
     double r2 = 0.0;
-    for (int i = 0; i < m; ++i) r2 += r[i] * r[i];
+    for (int i = 0; i < m; ++i)
+      r2 += r[i] * r[i];
     return r2 + eps * x2;
   };
 
   // Starting passive set: the previous one (warm) or that of y ~ b (cold).
   if (!warm) {
     at_times(B, sf);
-    for (int j = 0; j < n; ++j) P[j] = sf[j] > 0.0 ? 1 : 0;
+    for (int j = 0; j < n; ++j)
+      P[j] = sf[j] > 0.0 ? 1 : 0;
   }
   rebuild_gram();
 
@@ -439,11 +461,13 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   for (;; ++iter) {
     // Newton point of the current passive set: y_full = M_P^-1 b, s_full = A^T y_full.
     factor();
-    for (int i = 0; i < m; ++i) yf[i] = B[i];
+    for (int i = 0; i < m; ++i)
+      yf[i] = B[i];
     chol_solve(yf);
     at_times(yf, sf);
     double y2 = 0.0;
-    for (int i = 0; i < m; ++i) y2 += yf[i] * yf[i];
+    for (int i = 0; i < m; ++i)
+      y2 += yf[i] * yf[i];
     const double tol2 = kSignTol * kSignTol * y2;
     bool consistent = true;
     for (int j = 0; j < n; ++j) {
@@ -463,7 +487,8 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps): refine
       // when that could exceed 1e-12 of the solution (|a|^2 <= trace of A_P A_P^T).
       double trace = 0.0;
-      for (int i = 0; i < m; ++i) trace += M[i * ldm + i] - eps;
+      for (int i = 0; i < m; ++i)
+        trace += M[i * ldm + i] - eps;
       if (y2 * std::max(trace, 0.0) > 1e8 * x_max * x_max) {
         refine_impl<N>(a, b, eps);
         result.objective = primal(x);
@@ -474,25 +499,32 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       break;
     }
     if (!have_y) {
-      for (int i = 0; i < m; ++i) y[i] = yf[i];
-      for (int j = 0; j < n; ++j) s[j] = sf[j];
+      for (int i = 0; i < m; ++i)
+        y[i] = yf[i];
+      for (int j = 0; j < n; ++j)
+        s[j] = sf[j];
       have_y = true;
     } else {
       // Armijo backtracking on phi along the Newton direction d; A^T y is linear in y.
-      for (int i = 0; i < m; ++i) d[i] = yf[i] - y[i];
+      for (int i = 0; i < m; ++i)
+        d[i] = yf[i] - y[i];
       double dmd = 0.0;  // d^T M d = |L^T d|^2 = -grad phi . d
       for (int k = 0; k < m; ++k) {
         double acc = 0.0;
-        for (int i = k; i < m; ++i) acc += L[k * ldm + i] * d[i];
+        for (int i = k; i < m; ++i)
+          acc += L[k * ldm + i] * d[i];
         dmd += acc * acc;
       }
       const double phi0 = dual(y, s);
-      for (int j = 0; j < n; ++j) sf[j] -= s[j];  // A^T d
+      for (int j = 0; j < n; ++j)
+        sf[j] -= s[j];  // A^T d
       double t = 1.0;
       bool accepted = false;
       for (int ls = 0; ls < kMaxLineSearch; ++ls) {
-        for (int i = 0; i < m; ++i) yf[i] = y[i] + t * d[i];
-        for (int j = 0; j < n; ++j) st[j] = s[j] + t * sf[j];
+        for (int i = 0; i < m; ++i)
+          yf[i] = y[i] + t * d[i];
+        for (int j = 0; j < n; ++j)
+          st[j] = s[j] + t * sf[j];
         if (dual(yf, st) <= phi0 - kArmijo * t * dmd) {
           accepted = true;
           break;
@@ -500,11 +532,14 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         t *= 0.5;
       }
       if (!accepted) break;  // no descent left at rounding level: stop with the best point
-      for (int i = 0; i < m; ++i) y[i] = yf[i];
-      for (int j = 0; j < n; ++j) s[j] = st[j];
+      for (int i = 0; i < m; ++i)
+        y[i] = yf[i];
+      for (int j = 0; j < n; ++j)
+        s[j] = st[j];
     }
     // The primal point max(0, A^T y) of every dual iterate is feasible; keep the best one.
-    for (int j = 0; j < n; ++j) st[j] = s[j] > 0.0 ? s[j] : 0.0;
+    for (int j = 0; j < n; ++j)
+      st[j] = s[j] > 0.0 ? s[j] : 0.0;
     const double obj = primal(st);
     if (obj < best_obj) {
       best_obj = obj;
@@ -552,7 +587,8 @@ void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexc
     if (P[j] && !(x_(j) > 0.0)) {
       const double* c = A + j * lda;
       for (int k = 0; k < m; ++k) {
-        for (int i = k; i < m; ++i) M[k * ldm + i] -= c[k] * c[i];
+        for (int i = k; i < m; ++i)
+          M[k * ldm + i] -= c[k] * c[i];
       }
       P[j] = 0;
       changed = true;
@@ -568,22 +604,26 @@ void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexc
   for (int j = 0; j < n; ++j) {
     if (!P[j]) continue;
     const double* c = A + j * lda;
-    for (int i = 0; i < m; ++i) r[i] -= c[i] * x_(j);
+    for (int i = 0; i < m; ++i)
+      r[i] -= c[i] * x_(j);
   }
   for (int j = 0; j < n; ++j) {
     if (!P[j]) continue;
     const double* c = A + j * lda;
     double g = -eps * x_(j);
-    for (int i = 0; i < m; ++i) g += c[i] * r[i];
+    for (int i = 0; i < m; ++i)
+      g += c[i] * r[i];
     z_(j) = g;
-    for (int i = 0; i < m; ++i) v[i] += c[i] * g;
+    for (int i = 0; i < m; ++i)
+      v[i] += c[i] * g;
   }
   solve_in_place(tmp_.head(m));
   for (int j = 0; j < n; ++j) {
     if (!P[j]) continue;
     const double* c = A + j * lda;
     double av = 0.0;
-    for (int i = 0; i < m; ++i) av += c[i] * v[i];
+    for (int i = 0; i < m; ++i)
+      av += c[i] * v[i];
     x_(j) = std::max(0.0, x_(j) + (z_(j) - av) / eps);
   }
 }
@@ -598,13 +638,15 @@ void NnlsSolver::factor() noexcept {
   const int m = rows_;
   for (int j = 0; j < m; ++j) {
     double d = m_(j, j);
-    for (int k = 0; k < j; ++k) d -= l_(j, k) * l_(j, k);
+    for (int k = 0; k < j; ++k)
+      d -= l_(j, k) * l_(j, k);
     const double floor = 1e-14 * m_(j, j) + std::numeric_limits<double>::min();
     const double ljj = std::sqrt(std::max(d, floor));
     l_(j, j) = ljj;
     for (int i = j + 1; i < m; ++i) {
       double s = m_(i, j);
-      for (int k = 0; k < j; ++k) s -= l_(i, k) * l_(j, k);
+      for (int k = 0; k < j; ++k)
+        s -= l_(i, k) * l_(j, k);
       l_(i, j) = s / ljj;
     }
   }
@@ -614,12 +656,14 @@ void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept {
   const int m = rows_;
   for (int i = 0; i < m; ++i) {  // L u = v
     double s = v(i);
-    for (int k = 0; k < i; ++k) s -= l_(i, k) * v(k);
+    for (int k = 0; k < i; ++k)
+      s -= l_(i, k) * v(k);
     v(i) = s / l_(i, i);
   }
   for (int i = m - 1; i >= 0; --i) {  // L^T y = u
     double s = v(i);
-    for (int k = i + 1; k < m; ++k) s -= l_(k, i) * v(k);
+    for (int k = i + 1; k < m; ++k)
+      s -= l_(k, i) * v(k);
     v(i) = s / l_(i, i);
   }
 }

@@ -49,7 +49,8 @@ NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
 
 int count_penalty_rows(const ContactWrenchSolverParams& p) {
   int q = 0;
-  for (int k = 0; k < 6; ++k) q += p.local_penalty(k) > 0.0 ? 1 : 0;
+  for (int k = 0; k < 6; ++k)
+    q += p.local_penalty(k) > 0.0 ? 1 : 0;
   return q;
 }
 
@@ -115,7 +116,8 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   sol.moment_point = moment_point;
   const int nc = contacts.size();
   int n = 0;
-  for (int i = 0; i < nc; ++i) n += contacts[i].num_generators();
+  for (int i = 0; i < nc; ++i)
+    n += contacts[i].num_generators();
   const bool fits = nc <= params_.max_contacts && n <= params_.max_generators;
   sol.num_contacts = fits ? nc : 0;
   sol.num_columns = fits ? n : 0;
@@ -164,8 +166,8 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     b_(k) = sw * desired_wrench(k);
   }
 
-  const NnlsResult r = nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization,
-                                   same_layout);
+  const NnlsResult r =
+      nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, same_layout);
   sol.iterations = r.iterations;
   sol.warm_started = r.warm_started;
   if (r.status == NnlsStatus::kInvalidInput) {  // not reachable with finite input; be safe

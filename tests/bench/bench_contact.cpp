@@ -68,8 +68,7 @@ void run(benchmark::State& state, char motion, bool distribution, bool warm) {
     not_converged += sol.status == WrenchStatus::kConverged ? 0 : 1;
   }
   state.counters["columns"] = s.contacts.num_generators();
-  state.counters["nnls_iters"] =
-      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["nnls_iters"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
   state.counters["not_converged"] = not_converged;
 }
 

@@ -81,7 +81,8 @@ TEST(Contact, LocalAndWorldWrenchOfLambda) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(0.0, 50.0);
   Eigen::VectorXd lambda(c.num_generators());
-  for (int j = 0; j < lambda.size(); ++j) lambda(j) = u(rng);
+  for (int j = 0; j < lambda.size(); ++j)
+    lambda(j) = u(rng);
   Eigen::MatrixXd g(6, c.num_generators());
   c.world_generators(pos, g);  // moments about the contact origin
   const Vector6d world = c.world_wrench(lambda);
@@ -110,7 +111,8 @@ TEST(Contact, InnerMarginShrinksEveryEdge) {
   Contact h = Contact::surface(p);
   const double apothem = 0.1 * std::cos(3.14159265358979323846 / 6.0);
   const double expected = 0.1 * (apothem - 0.02) / apothem;
-  for (int j = 0; j < 6; ++j) EXPECT_NEAR(h.vertex(j).norm(), expected, 1e-15);
+  for (int j = 0; j < 6; ++j)
+    EXPECT_NEAR(h.vertex(j).norm(), expected, 1e-15);
   // Collinear vertices (a line contact) shrink along the line.
   SurfaceContactParams line;
   line.vertices = {Vector3d(-0.1, 0, 0), Vector3d(0.0, 0, 0), Vector3d(0.1, 0, 0)};
@@ -257,7 +259,8 @@ TEST(Contact, ConeDistanceIsZeroInsideAndExactForARay) {
   std::uniform_real_distribution<double> u(0.0, 30.0);
   for (int t = 0; t < 50; ++t) {
     Eigen::VectorXd lambda(foot.num_generators());
-    for (int j = 0; j < lambda.size(); ++j) lambda(j) = u(rng);
+    for (int j = 0; j < lambda.size(); ++j)
+      lambda(j) = u(rng);
     const Vector6d w = foot.local_wrench(lambda);
     EXPECT_LE(foot.cone_distance(w, ws), 1e-10 * w.norm());
   }
@@ -299,7 +302,7 @@ TEST(ContactSet, AddRemoveReposeWithoutAllocation) {
   }
   EXPECT_EQ(set.size(), 3);
   EXPECT_FALSE(set.add(scenes::palm(limb::kRightHand)));  // full
-  EXPECT_EQ(set[0].limb(), limb::kRightFoot);  // order of the others kept
+  EXPECT_EQ(set[0].limb(), limb::kRightFoot);             // order of the others kept
   EXPECT_EQ(set[1].limb(), limb::kLeftHand);
   EXPECT_EQ(set[2].limb(), limb::kLeftFoot);
   ASSERT_NE(set.find(limb::kRightFoot), nullptr);

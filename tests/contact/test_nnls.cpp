@@ -45,11 +45,14 @@ std::vector<Problem> load_fixtures() {
     pr.unique = unique != 0;
     pr.a.resize(rows, cols);
     for (int i = 0; i < rows; ++i)
-      for (int j = 0; j < cols; ++j) in >> pr.a(i, j);
+      for (int j = 0; j < cols; ++j)
+        in >> pr.a(i, j);
     pr.b.resize(rows);
-    for (int i = 0; i < rows; ++i) in >> pr.b(i);
+    for (int i = 0; i < rows; ++i)
+      in >> pr.b(i);
     pr.x_ref.resize(cols);
-    for (int j = 0; j < cols; ++j) in >> pr.x_ref(j);
+    for (int j = 0; j < cols; ++j)
+      in >> pr.x_ref(j);
     if (!in) break;
     out.push_back(pr);
   }
@@ -87,7 +90,8 @@ Problem random_problem(std::mt19937& rng, int kind) {
   const int n = cols_dist(rng);
   p.a.resize(6, n);
   for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < 6; ++i) p.a(i, j) = nd(rng);
+    for (int i = 0; i < 6; ++i)
+      p.a(i, j) = nd(rng);
     if (kind % 3 == 1) {  // cone-like: force mostly up, small moment arms
       p.a(2, j) = std::abs(p.a(2, j)) + 1.0;
       p.a.col(j).tail<3>() *= 0.1;
@@ -99,10 +103,12 @@ Problem random_problem(std::mt19937& rng, int kind) {
     p.a.col(n - 1) = p.a.col(0);
   }
   p.b.resize(6);
-  for (int i = 0; i < 6; ++i) p.b(i) = 10.0 * nd(rng);
+  for (int i = 0; i < 6; ++i)
+    p.b(i) = 10.0 * nd(rng);
   if (kind % 5 == 0) {  // feasible right-hand side
     VectorXd x0 = VectorXd::Zero(n);
-    for (int j = 0; j < n; ++j) x0(j) = std::max(0.0, nd(rng));
+    for (int j = 0; j < n; ++j)
+      x0(j) = std::max(0.0, nd(rng));
     p.b = p.a * x0;
   }
   return p;
@@ -214,8 +220,10 @@ TEST(Nnls, DegenerateColumns) {
   NnlsSolver solver(NnlsParams{6, 20, 0});
   // mu = 0: all ridges of a vertex identical; plus a zero column.
   MatrixXd a = MatrixXd::Zero(6, 9);
-  for (int j = 0; j < 4; ++j) a.col(j) << 0, 0, 1, 0.1, 0.05, 0;
-  for (int j = 4; j < 8; ++j) a.col(j) << 0, 0, 1, -0.1, -0.05, 0;
+  for (int j = 0; j < 4; ++j)
+    a.col(j) << 0, 0, 1, 0.1, 0.05, 0;
+  for (int j = 4; j < 8; ++j)
+    a.col(j) << 0, 0, 1, -0.1, -0.05, 0;
   VectorXd b(6);
   b << 0, 0, 100, 10.0, 5.0, 0;  // 100 N, all on the first vertex
   for (const double eps : {0.0, 1e-6}) {

@@ -1,1 +1,376 @@
+// Wrench projection / distribution over contact sets (eq. 9-10, 13-14).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/contact/nnls.hpp"
+#include "mcpc/contact/wrench_distribution.hpp"
+#include "paper_contact_sets.hpp"
+
+namespace {
+
+using namespace mcpc;
+using namespace mcpc::contact;
+
+ContactWrenchSolverParams unregularized() {
+  ContactWrenchSolverParams p;
+  p.regularization = 0.0;
+  return p;
+}
+
+// The full G of a contact set about `point` (eq. 8), assembled independently of the solver.
+Eigen::MatrixXd full_g(const ContactSet& set, const Vector3d& point) {
+  Eigen::MatrixXd g(6, set.num_generators());
+  int col = 0;
+  for (int i = 0; i < set.size(); ++i) {
+    const int n = set[i].num_generators();
+    set[i].world_generators(point, g.block(0, col, 6, n));
+    col += n;
+  }
+  return g;
+}
+
+Eigen::VectorXd random_lambda(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  Eigen::VectorXd l(n);
+  for (int j = 0; j < n; ++j)
+    l(j) = u(rng);
+  return l;
+}
+
+// Moment of `w` (about `from`) re-expressed about `to`.
+Vector6d shift_moment(const Vector6d& w, const Vector3d& from, const Vector3d& to) {
+  Vector6d out = w;
+  out.tail<3>() += (from - to).cross(w.head<3>());
+  return out;
+}
+
+void expect_consistent(const ContactSet& set, const WrenchSolution& sol) {
+  // Per-contact wrenches sum to the resultant, local = R^T world, and each lies in its cone.
+  Vector6d sum = Vector6d::Zero();
+  for (int i = 0; i < sol.num_contacts; ++i) {
+    const ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    const Contact* c = set.find(cw.limb);
+    ASSERT_NE(c, nullptr);
+    EXPECT_LE((c->world_to_local(cw.world) - cw.local).norm(), 1e-10 * (1.0 + cw.world.norm()));
+    EXPECT_LE((c->local_wrench(sol.lambda_of(cw)) - cw.local).norm(),
+              1e-10 * (1.0 + cw.local.norm()));
+    EXPECT_TRUE(c->contains(cw.local, 1e-9 * (1.0 + cw.local.norm()))) << "limb " << cw.limb;
+    sum += shift_moment(cw.world, c->position(), sol.moment_point);
+  }
+  EXPECT_LE((sum - sol.resultant).norm(), 1e-10 * (1.0 + sum.norm()));
+  EXPECT_LE((sol.desired - sol.resultant - sol.residual).norm(),
+            1e-10 * (1.0 + sol.desired.norm()));
+  EXPECT_GE(sol.lambda.head(sol.num_columns).minCoeff(), 0.0);
+}
+
+TEST(WrenchDistribution, FeasibleWrenchIsReproduced) {
+  std::mt19937 rng(2);
+  for (const auto& make : {scenes::scene_a, scenes::scene_b, scenes::scene_c}) {
+    scenes::PaperScene s = make();
+    const Eigen::MatrixXd g = full_g(s.contacts, s.com);
+    for (int t = 0; t < 20; ++t) {
+      const Eigen::VectorXd l0 = random_lambda(static_cast<int>(g.cols()), rng);
+      const Vector6d w = g * l0;
+      ContactWrenchSolver exact(unregularized());
+      const WrenchSolution& se = exact.solve(s.contacts, w, s.com);
+      ASSERT_EQ(se.status, WrenchStatus::kConverged);
+      EXPECT_LE(se.residual.norm(), 1e-10 * w.norm());
+      expect_consistent(s.contacts, se);
+      // Regularized: ||r||^2 + eps ||lambda||^2 <= eps ||l0||^2 since l0 is feasible.
+      ContactWrenchSolver reg;
+      const WrenchSolution& sr = reg.solve(s.contacts, w, s.com);
+      ASSERT_EQ(sr.status, WrenchStatus::kConverged);
+      EXPECT_LE(sr.residual.norm(), std::sqrt(reg.params().regularization) * l0.norm());
+      EXPECT_LE(sr.lambda.head(sr.num_columns).norm(), l0.norm() * (1.0 + 1e-12));
+      expect_consistent(s.contacts, sr);
+    }
+  }
+}
+
+TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
+  scenes::PaperScene c = scenes::scene_c();
+  Vector6d pull = Vector6d::Zero();
+  pull(2) = -400.0;  // the environment pulling the robot down
+  // Feet only (surface contacts): the best they can do is no force at all.
+  ContactSet feet(8);
+  feet.add(*c.contacts.find(limb::kLeftFoot));
+  feet.add(*c.contacts.find(limb::kRightFoot));
+  for (const double eps : {0.0, 1e-6}) {
+    ContactWrenchSolverParams p;
+    p.regularization = eps;
+    ContactWrenchSolver solver(p);
+    const WrenchSolution& sf = solver.solve(feet, pull, c.com);
+    ASSERT_EQ(sf.status, WrenchStatus::kConverged);
+    EXPECT_GE(sf.resultant(2), -1e-9);
+    EXPECT_GT(sf.residual.norm(), 0.9 * pull.norm());
+    // Hands grasping rungs pull the robot down exactly.
+    ContactSet hands(8);
+    hands.add(*c.contacts.find(limb::kLeftHand));
+    hands.add(*c.contacts.find(limb::kRightHand));
+    const WrenchSolution& sh = solver.solve(hands, pull, c.com);
+    ASSERT_EQ(sh.status, WrenchStatus::kConverged);
+    EXPECT_LE(sh.residual.norm(), eps == 0.0 ? 1e-10 * pull.norm() : 1e-3 * pull.norm());
+    expect_consistent(hands, sh);
+  }
+}
+
+TEST(WrenchDistribution, InvariantToTranslationAndMomentPointForFeasibleWrenches) {
+  std::mt19937 rng(8);
+  scenes::PaperScene s = scenes::scene_c();
+  const Eigen::MatrixXd g = full_g(s.contacts, s.com);
+  const Vector6d w = g * random_lambda(static_cast<int>(g.cols()), rng);
+  ContactWrenchSolver solver;
+  const WrenchSolution base = solver.solve(s.contacts, w, s.com);
+  ASSERT_EQ(base.status, WrenchStatus::kConverged);
+
+  // Translate the whole scene far away: identical lambda (numerics do not depend on where the
+  // robot stands because moments are formed relative to the moment point).
+  const Vector3d offset(370.0, -120.0, 50.0);
+  ContactSet moved = s.contacts;
+  for (int i = 0; i < moved.size(); ++i) {
+    moved[i].set_pose(moved[i].rotation(), moved[i].position() + offset);
+  }
+  ContactWrenchSolver solver2;
+  const WrenchSolution& far = solver2.solve(moved, w, s.com + offset);
+  ASSERT_EQ(far.status, WrenchStatus::kConverged);
+  EXPECT_LE((far.lambda.head(far.num_columns) - base.lambda.head(base.num_columns)).norm(),
+            1e-9 * base.lambda.head(base.num_columns).norm());
+
+  // The same physical wrench about another point is reproduced, for the unregularized problem
+  // exactly and with the same resultant.
+  for (const Vector3d& point : {Vector3d(0.0, 0.0, 0.0), Vector3d(0.5, -0.3, 1.8)}) {
+    ContactWrenchSolver e1(unregularized()), e2(unregularized());
+    const WrenchSolution& a = e1.solve(s.contacts, w, s.com);
+    const WrenchSolution& b = e2.solve(s.contacts, shift_moment(w, s.com, point), point);
+    ASSERT_EQ(a.status, WrenchStatus::kConverged);
+    ASSERT_EQ(b.status, WrenchStatus::kConverged);
+    EXPECT_LE((shift_moment(b.resultant, point, s.com) - a.resultant).norm(), 1e-9 * w.norm());
+    // Per-limb wrenches reproduce the same physical resultant.
+    Vector6d sum = Vector6d::Zero();
+    for (int i = 0; i < b.num_contacts; ++i) {
+      const ContactWrench& cw = b.contacts[static_cast<std::size_t>(i)];
+      sum += shift_moment(cw.world, s.contacts.find(cw.limb)->position(), s.com);
+    }
+    EXPECT_LE((sum - w).norm(), 1e-9 * w.norm());
+  }
+}
+
+TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolver warm, cold;
+  const Matrix3d r0 = s.contacts[0].rotation();
+  const Vector3d p0 = s.contacts[0].position();
+  int warm_iters = 0, cold_iters = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.002 * k;
+    s.contacts.set_pose(limb::kLeftFoot, r0, p0 + Vector3d(0, 0, 0.02 * std::sin(20.0 * t)));
+    // Large swings so the wrench leaves the cone and the active set changes.
+    const Vector6d w = scenes::support_wrench(
+        Vector3d(3.0 * std::sin(5.0 * t), 2.0 * std::cos(4.0 * t), 4.0 * std::sin(3.0 * t)),
+        Vector3d(80.0 * std::sin(7.0 * t), 60.0 * std::cos(6.0 * t), 20.0 * std::sin(2.0 * t)));
+    const WrenchSolution& a = warm.solve(s.contacts, w, s.com);
+    cold.reset_warm_start();
+    const WrenchSolution& b = cold.solve(s.contacts, w, s.com);
+    ASSERT_EQ(a.status, WrenchStatus::kConverged);
+    ASSERT_EQ(b.status, WrenchStatus::kConverged);
+    if (k > 0) {
+      EXPECT_TRUE(a.warm_started);
+    }
+    EXPECT_FALSE(b.warm_started);
+    warm_iters += a.iterations;
+    cold_iters += b.iterations;
+    const double scale = b.lambda.head(b.num_columns).norm();
+    EXPECT_LE((a.lambda.head(a.num_columns) - b.lambda.head(b.num_columns)).norm(), 1e-8 * scale)
+        << k;
+  }
+  EXPECT_LT(warm_iters, cold_iters);
+}
+
+TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
+  scenes::PaperScene s = scenes::scene_b();
+  ContactSet feet(4);
+  feet.add(*s.contacts.find(limb::kLeftFoot));
+  feet.add(*s.contacts.find(limb::kRightFoot));
+  const Vector3d mid = 0.5 * (feet[0].position() + feet[1].position()) + Vector3d(0.02, 0, 0.8);
+  const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+  ContactWrenchSolver exact(unregularized());
+  ContactWrenchSolver reg;
+  const WrenchSolution& se = exact.solve(feet, w, mid);
+  const WrenchSolution& sr = reg.solve(feet, w, mid);
+  ASSERT_EQ(se.status, WrenchStatus::kConverged);
+  ASSERT_EQ(sr.status, WrenchStatus::kConverged);
+  auto loaded_vertices = [](const WrenchSolution& sol, int ridges) {
+    int count = 0;
+    for (int v = 0; v < sol.num_columns / ridges; ++v) {
+      if (sol.lambda.segment(v * ridges, ridges).sum() > 1e-3 * sol.desired.norm()) ++count;
+    }
+    return count;
+  };
+  const int total_vertices = se.num_columns / 4;
+  EXPECT_LE((se.lambda.head(se.num_columns).array() > 0.0).count(), 6);  // a basic solution
+  EXPECT_EQ(loaded_vertices(sr, 4), total_vertices);                     // every corner loaded
+  EXPECT_LT(loaded_vertices(se, 4), total_vertices);
+  EXPECT_LE(sr.residual.norm(), 1e-3 * w.norm());
+}
+
+// The regularized mode with W and the footnote-1 penalty equals the plain NNLS (Lawson-Hanson,
+// an independent algorithm) on the stacked system [sqrt(W) G; sqrt(S) L; sqrt(eps) I].
+TEST(WrenchDistribution, WeightsAndPenaltyMatchStackedNnls) {
+  scenes::PaperScene s = scenes::scene_a();
+  ContactWrenchSolverParams p;
+  p.regularization = 1e-4;
+  p.wrench_weight << 1.0, 1.0, 1.0, 10.0, 10.0, 4.0;
+  p.local_penalty << 0.0, 0.0, 0.0, 1e-2, 1e-2, 1e-3;  // local moments: CoP toward the centre
+  ContactWrenchSolver solver(p);
+  std::mt19937 rng(6);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const int n = s.contacts.num_generators();
+  for (int t = 0; t < 30; ++t) {
+    Vector6d w = scenes::support_wrench(Vector3d(nd(rng), nd(rng), nd(rng)),
+                                        Vector3d(20 * nd(rng), 20 * nd(rng), 5 * nd(rng)));
+    const WrenchSolution& sol = solver.solve(s.contacts, w, s.com);
+    ASSERT_EQ(sol.status, WrenchStatus::kConverged);
+    const Eigen::MatrixXd g = full_g(s.contacts, s.com);
+    const int q = 3;
+    Eigen::MatrixXd stacked = Eigen::MatrixXd::Zero(6 + q * s.contacts.size() + n, n);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(stacked.rows());
+    for (int k = 0; k < 6; ++k) {
+      stacked.row(k) = std::sqrt(p.wrench_weight(k)) * g.row(k);
+      rhs(k) = std::sqrt(p.wrench_weight(k)) * w(k);
+    }
+    int col = 0;
+    for (int i = 0; i < s.contacts.size(); ++i) {
+      const Contact& c = s.contacts[i];
+      for (int k = 0; k < q; ++k) {
+        stacked.block(6 + q * i + k, col, 1, c.num_generators()) =
+            std::sqrt(p.local_penalty(3 + k)) * c.local_generators().row(3 + k);
+      }
+      col += c.num_generators();
+    }
+    stacked.bottomRows(n) = std::sqrt(p.regularization) * Eigen::MatrixXd::Identity(n, n);
+    NnlsSolver ref(NnlsParams{static_cast<int>(stacked.rows()), n, 0});
+    ASSERT_EQ(ref.solve(stacked, rhs, 0.0, false).status, NnlsStatus::kConverged);
+    EXPECT_LE((sol.lambda.head(n) - ref.x()).norm(), 1e-8 * ref.x().norm()) << t;
+    expect_consistent(s.contacts, sol);
+  }
+}
+
+TEST(WrenchDistribution, PenaltyMovesLocalMomentsTowardZero) {
+  scenes::PaperScene s = scenes::scene_b();
+  const Eigen::MatrixXd g = full_g(s.contacts, s.com);
+  std::mt19937 rng(12);
+  const Vector6d w = g * random_lambda(static_cast<int>(g.cols()), rng);
+  ContactWrenchSolver plain;
+  ContactWrenchSolverParams p;
+  p.local_penalty << 0.0, 0.0, 0.0, 1e-3, 1e-3, 1e-3;
+  ContactWrenchSolver penalized(p);
+  const WrenchSolution a = plain.solve(s.contacts, w, s.com);
+  const WrenchSolution& b = penalized.solve(s.contacts, w, s.com);
+  double ma = 0.0, mb = 0.0;
+  for (int i = 0; i < a.num_contacts; ++i) {
+    ma += a.contacts[static_cast<std::size_t>(i)].local.tail<3>().squaredNorm();
+    mb += b.contacts[static_cast<std::size_t>(i)].local.tail<3>().squaredNorm();
+  }
+  EXPECT_LT(mb, ma);
+  expect_consistent(s.contacts, b);
+}
+
+TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
+  ContactWrenchSolver solver;
+  ContactSet none(4);
+  const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+  const WrenchSolution& s0 = solver.solve(none, w, Vector3d::Zero());
+  EXPECT_EQ(s0.status, WrenchStatus::kNoContact);
+  EXPECT_EQ(s0.resultant, Vector6d::Zero());
+  EXPECT_EQ(s0.residual, w);
+  EXPECT_EQ(s0.num_contacts, 0);
+
+  scenes::PaperScene s = scenes::scene_a();
+  Vector6d bad = w;
+  bad(4) = std::nan("");
+  const WrenchSolution& s1 = solver.solve(s.contacts, bad, s.com);
+  EXPECT_EQ(s1.status, WrenchStatus::kInvalidInput);
+  EXPECT_EQ(s1.resultant, Vector6d::Zero());
+  EXPECT_EQ(solver.solve(s.contacts, w, Vector3d(0, std::nan(""), 0)).status,
+            WrenchStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(s.contacts, w, s.com).status, WrenchStatus::kConverged);  // recovers
+
+  // Capacity exceeded: more contacts than configured.
+  ContactWrenchSolverParams small;
+  small.max_contacts = 2;
+  ContactWrenchSolver tiny(small);
+  EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
+
+  // Degenerate geometry: collinear vertices and mu = 0 still solve (dependent columns).
+  ContactSet degenerate(4);
+  SurfaceContactParams line;
+  line.limb = limb::kLeftFoot;
+  line.vertices = {Vector3d(-0.1, 0, 0), Vector3d(0, 0, 0), Vector3d(0.1, 0, 0)};
+  line.friction = 0.0;
+  degenerate.add(Contact::surface(line));
+  SurfaceContactParams pt;
+  pt.limb = limb::kRightFoot;
+  pt.vertices = {Vector3d::Zero()};
+  Contact point = Contact::surface(pt);
+  point.set_pose(Matrix3d::Identity(), Vector3d(0, -0.2, 0));
+  degenerate.add(point);
+  for (const double eps : {0.0, 1e-6}) {
+    ContactWrenchSolverParams p;
+    p.regularization = eps;
+    ContactWrenchSolver d(p);
+    const WrenchSolution& sd = d.solve(degenerate, w, Vector3d(0, -0.05, 0.8));
+    EXPECT_EQ(sd.status, WrenchStatus::kConverged);
+    EXPECT_LE(sd.residual.norm(), 1e-3 * w.norm());  // weight carried on the line + point
+    expect_consistent(degenerate, sd);
+  }
+
+  EXPECT_THROW(ContactWrenchSolver([] {
+                 ContactWrenchSolverParams p;
+                 p.regularization = -1.0;
+                 return p;
+               }()),
+               std::invalid_argument);
+  EXPECT_THROW(ContactWrenchSolver([] {
+                 ContactWrenchSolverParams p;
+                 p.wrench_weight(3) = 0.0;
+                 return p;
+               }()),
+               std::invalid_argument);
+  EXPECT_THROW(ContactWrenchSolver([] {
+                 ContactWrenchSolverParams p;
+                 p.max_contacts = 0;
+                 return p;
+               }()),
+               std::invalid_argument);
+}
+
+TEST(WrenchDistribution, ControlCycleAllocatesNothing) {
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolver projector, distributor;
+  ContactWrenchSolverParams pen;
+  pen.local_penalty << 0, 0, 0, 1e-3, 1e-3, 1e-4;
+  ContactWrenchSolver penalized(pen);
+  ContactWrenchSolver exact(unregularized());
+  const Contact spare = *s.contacts.find(limb::kRightHand);
+  projector.solve(s.contacts, scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero()), s.com);
+  mcpc::test::AllocationScope scope;
+  for (int k = 0; k < 50; ++k) {
+    s.contacts.set_pose(limb::kLeftFoot, Matrix3d::Identity(),
+                        Vector3d(0.0, 0.12, 0.4 + 0.001 * k));
+    if (k == 20) s.contacts.remove(limb::kRightHand);  // contact switch
+    if (k == 30) s.contacts.add(spare);
+    const Vector6d wp = scenes::support_wrench(Vector3d(0.1 * k, 0, 0), Vector3d(0, 1.0, 0));
+    const WrenchSolution& p = projector.solve(s.contacts, wp, s.com);
+    const Vector6d wd = p.resultant + Vector6d::Constant(0.5);
+    const WrenchSolution& d = distributor.solve(s.contacts, wd, s.com + Vector3d(0.01, 0, 0));
+    penalized.solve(s.contacts, wd, s.com);
+    exact.solve(s.contacts, wd, s.com);
+    ASSERT_NE(d.find(limb::kLeftFoot), nullptr);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+}  // namespace

@@ -57,8 +57,8 @@ struct SurfaceContactParams {
 /// One vertex of a grasp: its position and the rotation of its pyramid frame (z = normal of the
 /// force the environment applies to the robot there), both in the contact frame.
 struct GraspVertex {
-  Vector3d position = Vector3d::Zero();          ///< [m]
-  Matrix3d rotation = Matrix3d::Identity();      ///< pyramid frame in the contact frame
+  Vector3d position = Vector3d::Zero();      ///< [m]
+  Matrix3d rotation = Matrix3d::Identity();  ///< pyramid frame in the contact frame
 };
 
 /// Grasp contact: one pyramid frame per vertex.
@@ -109,8 +109,8 @@ class Contact {
   /// `out` (6 x num_generators). Moments are formed relative to the contact origin, never the
   /// world origin, so the numerics do not depend on where the robot stands.
   /// `out` may be a 6-row block of a larger matrix.
-  void world_generators(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out) const
-      noexcept;
+  void world_generators(const Vector3d& moment_point,
+                        Eigen::Ref<Eigen::MatrixXd> out) const noexcept;
 
   /// eq. (14) in the contact frame: [force [N]; moment about the contact origin [Nm]].
   Vector6d local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept;

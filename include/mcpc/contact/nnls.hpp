@@ -50,9 +50,9 @@ const char* to_string(NnlsStatus status) noexcept;
 
 struct NnlsResult {
   NnlsStatus status = NnlsStatus::kInvalidInput;
-  int iterations = 0;       ///< Outer iterations (Lawson-Hanson) or Newton steps (eps > 0).
-  int passive = 0;          ///< Number of strictly positive entries of x.
-  double objective = 0.0;   ///< ||A x - b||^2 + eps ||x||^2 at the returned x.
+  int iterations = 0;      ///< Outer iterations (Lawson-Hanson) or Newton steps (eps > 0).
+  int passive = 0;         ///< Number of strictly positive entries of x.
+  double objective = 0.0;  ///< ||A x - b||^2 + eps ||x||^2 at the returned x.
   bool warm_started = false;
 };
 
@@ -121,9 +121,9 @@ class NnlsSolver {
   Eigen::VectorXd qtb_;
   Eigen::VectorXd resid_;  // rows
 
-  Eigen::MatrixXd m_;    // regularized: Gram matrix eps I + A_P A_P^T (lower triangle)
-  Eigen::MatrixXd l_;    // its Cholesky factor
-  Eigen::VectorXd y_;    // current dual point
+  Eigen::MatrixXd m_;  // regularized: Gram matrix eps I + A_P A_P^T (lower triangle)
+  Eigen::MatrixXd l_;  // its Cholesky factor
+  Eigen::VectorXd y_;  // current dual point
   Eigen::VectorXd y_full_;
   Eigen::VectorXd dir_;
   Eigen::VectorXd tmp_;

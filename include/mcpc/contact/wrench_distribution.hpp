@@ -72,7 +72,7 @@ struct WrenchSolution {
   int iterations = 0;
   bool warm_started = false;
   Vector3d moment_point = Vector3d::Zero();  ///< Reference point of the moments [m].
-  Vector6d desired = Vector6d::Zero();        ///< Input wrench w [N, Nm].
+  Vector6d desired = Vector6d::Zero();       ///< Input wrench w [N, Nm].
   /// G lambda: the feasible resultant closest to w (eq. 10 before subtracting gravity terms).
   Vector6d resultant = Vector6d::Zero();
   Vector6d residual = Vector6d::Zero();  ///< desired - resultant [N, Nm].
