@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 #include "../contact/paper_contact_sets.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -51,16 +52,24 @@ Cycle cycle(const scenes::PaperScene& s, bool distribution, int k) {
 void run(benchmark::State& state, char motion, bool distribution, bool warm) {
   scenes::PaperScene s = scene(motion);
   ContactWrenchSolver solver;
-  const Contact* first = &s.contacts[0];
-  const Vector3d floor0 = first->position();
-  const Matrix3d floor_rot = first->rotation();
+  // Inputs of 1024 consecutive cycles, computed outside the timed loop.
+  constexpr int kCycles = 1024;
+  std::vector<Cycle> cycles;
+  std::vector<Vector3d> floor;
+  const Vector3d floor0 = s.contacts[0].position();
+  const Matrix3d floor_rot = s.contacts[0].rotation();
+  for (int k = 0; k < kCycles; ++k) {
+    cycles.push_back(cycle(s, distribution, k));
+    // Floor under the first contact moving +-20 mm (Fig. 4 (E)): re-posed every cycle.
+    floor.push_back(floor0 + Vector3d(0.0, 0.0, 0.02 * std::sin(0.004 * k)));
+  }
   int k = 0;
-  int iterations = 0;
-  int not_converged = 0;
+  long iterations = 0;
+  long not_converged = 0;
   for (auto _ : state) {
-    // Floor under the first contact moving +-20 mm (Fig. 4 (E)): re-pose every cycle.
-    s.contacts[0].set_pose(floor_rot, floor0 + Vector3d(0.0, 0.0, 0.02 * std::sin(0.004 * k)));
-    const Cycle c = cycle(s, distribution, k++);
+    s.contacts[0].set_pose(floor_rot, floor[static_cast<std::size_t>(k)]);
+    const Cycle& c = cycles[static_cast<std::size_t>(k)];
+    k = (k + 1) % kCycles;
     if (!warm) solver.reset_warm_start();
     const WrenchSolution& sol = solver.solve(s.contacts, c.wrench, c.point);
     benchmark::DoNotOptimize(sol.resultant.data());
@@ -68,8 +77,9 @@ void run(benchmark::State& state, char motion, bool distribution, bool warm) {
     not_converged += sol.status == WrenchStatus::kConverged ? 0 : 1;
   }
   state.counters["columns"] = s.contacts.num_generators();
-  state.counters["nnls_iters"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-  state.counters["not_converged"] = not_converged;
+  state.counters["nnls_iters"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["not_converged"] = static_cast<double>(not_converged);
 }
 
 void BM_Projection_A_cold(benchmark::State& s) { run(s, 'A', false, false); }
@@ -113,5 +123,33 @@ void BM_Nnls_6x64_regularized_cold(benchmark::State& state) {
   state.counters["columns"] = static_cast<double>(a.cols());
 }
 BENCHMARK(BM_Nnls_6x64_regularized_cold);
+
+}  // namespace
+
+namespace {
+
+// For reference: the unregularized problem (the paper's eq. 9 / 13 as written) with the
+// Lawson-Hanson path, on the (C) ladder contact set; cold and warm over the same cycles.
+void lawson_hanson(benchmark::State& state, bool warm) {
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolverParams p;
+  p.regularization = 0.0;
+  ContactWrenchSolver solver(p);
+  constexpr int kCycles = 1024;
+  std::vector<Cycle> cycles;
+  for (int k = 0; k < kCycles; ++k)
+    cycles.push_back(cycle(s, true, k));
+  int k = 0;
+  for (auto _ : state) {
+    const Cycle& c = cycles[static_cast<std::size_t>(k)];
+    k = (k + 1) % kCycles;
+    if (!warm) solver.reset_warm_start();
+    benchmark::DoNotOptimize(solver.solve(s.contacts, c.wrench, c.point).resultant.data());
+  }
+}
+void BM_Nnls_LawsonHanson_ladder_cold(benchmark::State& s) { lawson_hanson(s, false); }
+void BM_Nnls_LawsonHanson_ladder_warm(benchmark::State& s) { lawson_hanson(s, true); }
+BENCHMARK(BM_Nnls_LawsonHanson_ladder_cold);
+BENCHMARK(BM_Nnls_LawsonHanson_ladder_warm);
 
 }  // namespace

@@ -35,7 +35,7 @@ namespace mcpc::contact {
 
 struct ContactWrenchSolverParams {
   int max_contacts = 8;      ///< Contacts per solve [-].
-  int max_generators = 256;  ///< Columns of G (sum of vertices x ridges) [-].
+  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-].
   /// eps: weight of ||lambda||^2 [-] (lambda in [N]); > 0 spreads force over all vertices.
   /// 0 gives the paper's unregularized problem (Lawson-Hanson).
   double regularization = 1e-6;
