@@ -19,6 +19,8 @@ constexpr double kDependenceTol = 1e-11;
 // Regularized mode: a_j^T y within this fraction of |a_j| |y| of zero counts as either sign.
 constexpr double kSignTol = 1e-13;
 constexpr double kArmijo = 1e-4;
+// Smallest eps (relative to the largest |a_j|^2) handled by the regularized path.
+constexpr double kMinRelativeEps = 1e-9;
 constexpr int kMaxLineSearch = 60;
 
 void require(bool ok, const char* field, double value) {
@@ -100,7 +102,17 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   if (!warm)
     for (int jj = 0; jj < n; ++jj)
       passive_[static_cast<std::size_t>(jj)] = 0;
-  result = eps > 0.0 ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
+  bool regularized = eps > 0.0;
+  if (regularized) {
+    // Below ~1e-9 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
+    // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
+    double a_max2 = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      a_max2 = std::max(a_max2, a.col(j).squaredNorm());
+    regularized = eps >= kMinRelativeEps * a_max2;
+  }
+  result = regularized ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
+  if (!regularized && eps > 0.0) result.objective += eps * x_.head(n).squaredNorm();
   result.warm_started = warm;
   // Remember the support of the returned point for the next warm start.
   int count = 0;
@@ -618,13 +630,22 @@ void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexc
       v[i] += c[i] * g;
   }
   solve_in_place(tmp_.head(m));
+  double dx2 = 0.0, x2 = 0.0;
   for (int j = 0; j < n; ++j) {
     if (!P[j]) continue;
     const double* c = A + j * lda;
     double av = 0.0;
     for (int i = 0; i < m; ++i)
       av += c[i] * v[i];
-    x_(j) = std::max(0.0, x_(j) + (z_(j) - av) / eps);
+    z_(j) = (z_(j) - av) / eps;
+    dx2 += z_(j) * z_(j);
+    x2 += x_(j) * x_(j);
+  }
+  // The correction is at rounding level of the unrefined x; anything larger (or non-finite)
+  // means the refinement itself is not trustworthy, and x is kept as it was.
+  if (!(dx2 <= 1e-4 * x2)) return;
+  for (int j = 0; j < n; ++j) {
+    if (P[j]) x_(j) = std::max(0.0, x_(j) + z_(j));
   }
 }
 
