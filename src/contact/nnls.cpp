@@ -20,7 +20,7 @@ constexpr double kDependenceTol = 1e-11;
 constexpr double kSignTol = 1e-13;
 constexpr double kArmijo = 1e-4;
 // Smallest eps (relative to the largest |a_j|^2) handled by the regularized path.
-constexpr double kMinRelativeEps = 1e-9;
+constexpr double kMinRelativeEps = 1e-10;
 constexpr int kMaxLineSearch = 60;
 
 void require(bool ok, const char* field, double value) {
@@ -104,7 +104,7 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
       passive_[static_cast<std::size_t>(jj)] = 0;
   bool regularized = eps > 0.0;
   if (regularized) {
-    // Below ~1e-9 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
+    // Below ~1e-10 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
     // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
     double a_max2 = 0.0;
     for (Eigen::Index j = 0; j < n; ++j)
@@ -502,7 +502,13 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       for (int i = 0; i < m; ++i)
         trace += M[i * ldm + i] - eps;
       if (y2 * std::max(trace, 0.0) > 1e8 * x_max * x_max) {
-        refine_impl<N>(a, b, eps);
+        // Iterative refinement converges linearly (rate ~ cond * 1e-16); a few steps at most.
+        double last = std::numeric_limits<double>::infinity();
+        for (int step = 0; step < 4; ++step) {
+          const double ratio = refine_impl<N>(a, b, eps, last);
+          if (!(ratio < last) || ratio <= 1e-15) break;
+          last = ratio;
+        }
         result.objective = primal(x);
       } else {
         result.objective = eps * eps * y2 + eps * x2;  // residual = eps y at the optimum
@@ -585,7 +591,8 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
 // g_P = A_P^T (b - A_P x_P) - eps x_P is formed accurately from the columns, and the correction
 // (eps I + A_P^T A_P)^-1 g = (g - A_P^T M^-1 A_P g) / eps uses the 6x6 factor again (Woodbury).
 template <int N>
-void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexcept {
+double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
+                               double max_ratio) noexcept {
   const int m = N > 0 ? N : rows_;
   const int n = cols_;
   const double* const A = a.data();
@@ -641,12 +648,14 @@ void NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps) noexc
     dx2 += z_(j) * z_(j);
     x2 += x_(j) * x_(j);
   }
-  // The correction is at rounding level of the unrefined x; anything larger (or non-finite)
-  // means the refinement itself is not trustworthy, and x is kept as it was.
-  if (!(dx2 <= 1e-4 * x2)) return;
+  // The correction must be small and shrinking (refinement converging); otherwise (or if
+  // non-finite) it is not trustworthy and x is kept as it was.
+  const double ratio = std::sqrt(dx2 / std::max(x2, std::numeric_limits<double>::min()));
+  if (!(ratio <= 0.5) || !(ratio < max_ratio)) return ratio;
   for (int j = 0; j < n; ++j) {
     if (P[j]) x_(j) = std::max(0.0, x_(j) + z_(j));
   }
+  return ratio;
 }
 
 NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,

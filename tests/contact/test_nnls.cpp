@@ -163,6 +163,33 @@ TEST(Nnls, KktOnRandomProblemsRegularized) {
   }
 }
 
+// Wide range: up to 512 columns, |b| from 0.1 to 1e5, eps from 1e-14 to 1e2 (below 1e-10 |a|^2
+// the regularization is treated as 0, which changes the KKT residual by eps x only).
+TEST(Nnls, KktOnWideRangeOfScalesAndRegularization) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  NnlsSolver solver(NnlsParams{6, 512, 0});
+  for (int t = 0; t < 3000; ++t) {
+    const int n = 1 + static_cast<int>(u(rng) * 511);
+    MatrixXd a = MatrixXd::NullaryExpr(6, n, [&]() { return nd(rng); });
+    if (t % 2) {
+      a.row(2) = a.row(2).cwiseAbs().array() + 1.0;
+      a.bottomRows(3) *= 0.1;
+    }
+    if (t % 7 == 0 && n > 4) {
+      a.col(1) = a.col(0);
+      a.col(2).setZero();
+      a.col(3) = 1e-9 * a.col(0) + a.col(4);
+    }
+    const VectorXd b =
+        std::pow(10.0, u(rng) * 6.0 - 1.0) * VectorXd::NullaryExpr(6, [&]() { return nd(rng); });
+    const double eps = t % 3 == 0 ? 0.0 : std::pow(10.0, -14.0 + 16.0 * u(rng));
+    ASSERT_EQ(solver.solve(a, b, eps, false).status, NnlsStatus::kConverged) << t;
+    expect_kkt(a, b, eps, solver.x(), "wide problem " + std::to_string(t));
+  }
+}
+
 TEST(Nnls, FeasibleRightHandSideIsReproduced) {
   std::mt19937 rng(3);
   std::normal_distribution<double> nd(0.0, 1.0);

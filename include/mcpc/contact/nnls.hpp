@@ -96,7 +96,7 @@ class NnlsSolver {
   NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
                                     bool warm) noexcept;
   template <int N>
-  void refine_impl(const MatRef& a, const VecRef& b, double eps) noexcept;
+  double refine_impl(const MatRef& a, const VecRef& b, double eps, double max_ratio) noexcept;
   void factor() noexcept;                                             // l_ = chol(M)
   void solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept;  // v = M^-1 v
   int max_iterations(int cols) const noexcept;
