@@ -233,12 +233,20 @@ bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexc
 
 void Contact::world_generators(const Vector3d& moment_point,
                                Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
-  const Vector3d arm = position_ - moment_point;
+  const double ax = position_.x() - moment_point.x();
+  const double ay = position_.y() - moment_point.y();
+  const double az = position_.z() - moment_point.z();
   const Eigen::Index n = world_.cols();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Vector3d f = world_.col(j).head<3>();
-    out.col(j).head<3>() = f;
-    out.col(j).tail<3>() = world_.col(j).tail<3>() + arm.cross(f);
+  const double* src = world_.data();
+  for (Eigen::Index j = 0; j < n; ++j, src += 6) {
+    double* dst = out.data() + j * out.outerStride();
+    const double fx = src[0], fy = src[1], fz = src[2];
+    dst[0] = fx;
+    dst[1] = fy;
+    dst[2] = fz;
+    dst[3] = src[3] + ay * fz - az * fy;  // + (p - c) x f
+    dst[4] = src[4] + az * fx - ax * fz;
+    dst[5] = src[5] + ax * fy - ay * fx;
   }
 }
 

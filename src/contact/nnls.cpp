@@ -88,7 +88,24 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   }
   rows_ = static_cast<int>(m);
   cols_ = static_cast<int>(n);
-  if (!std::isfinite(eps) || eps < 0.0 || !a.allFinite() || !b.allFinite()) {
+  // One pass over A: finiteness (x * 0 is NaN exactly for non-finite x; branch-free, unlike
+  // Eigen's allFinite, which dominated the warm solve) and the largest squared column norm.
+  double a_max2 = 0.0;
+  bool finite = true;
+  const double* col = a.data();
+  for (Eigen::Index j = 0; j < n; ++j, col += a.outerStride()) {
+    double sq = 0.0;
+    double zero = 0.0;  // per-column chains, so columns overlap in the pipeline
+    for (Eigen::Index i = 0; i < m; ++i) {
+      sq += col[i] * col[i];
+      zero += col[i] * 0.0;
+    }
+    finite &= zero == 0.0;
+    a_max2 = std::max(a_max2, sq);
+  }
+  for (Eigen::Index i = 0; i < m; ++i)
+    finite &= std::isfinite(b(i));
+  if (!std::isfinite(eps) || eps < 0.0 || !finite) {
     x_.head(n).setZero();
     warm_cols_ = -1;
     return result;
@@ -99,18 +116,13 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     return result;
   }
   const bool warm = warm_start && warm_cols_ == cols_;
-  if (!warm)
+  if (!warm) {
     for (int jj = 0; jj < n; ++jj)
       passive_[static_cast<std::size_t>(jj)] = 0;
-  bool regularized = eps > 0.0;
-  if (regularized) {
-    // Below ~1e-10 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
-    // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
-    double a_max2 = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j)
-      a_max2 = std::max(a_max2, a.col(j).squaredNorm());
-    regularized = eps >= kMinRelativeEps * a_max2;
   }
+  // Below ~1e-10 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
+  // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
+  const bool regularized = eps > 0.0 && eps >= kMinRelativeEps * a_max2;
   result = regularized ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
   if (!regularized && eps > 0.0) result.objective += eps * x_.head(n).squaredNorm();
   result.warm_started = warm;

@@ -162,7 +162,7 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   b_.head(m).setZero();
   for (int k = 0; k < 6; ++k) {
     const double sw = std::sqrt(params_.wrench_weight(k));
-    a_.block(k, 0, 1, n) *= sw;
+    if (sw != 1.0) a_.block(k, 0, 1, n) *= sw;
     b_(k) = sw * desired_wrench(k);
   }
 
