@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -57,6 +58,7 @@ NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   best_x_ = Eigen::VectorXd::Zero(n);
   col_norm_ = Eigen::VectorXd::Zero(n);
   passive_.assign(static_cast<std::size_t>(n), 0);
+  masks_.assign(static_cast<std::size_t>(n), 0);
   rejected_.assign(static_cast<std::size_t>(n), 0);
   order_.assign(static_cast<std::size_t>(m), 0);
   q_ = Eigen::MatrixXd::Zero(m, m);
@@ -375,8 +377,44 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   unsigned char* const P = passive_.data();
 
   auto col = [&](int j) { return A + j * lda; };
+  // Without a compile-time row count (penalty rows), columns are sparse: a column of contact i
+  // touches the 6 wrench rows and its own penalty rows only. Row masks let the Gram updates and
+  // A^T y skip the zeros, and an envelope (profile) Cholesky skips the zero blocks of M, which
+  // has no fill-in when the dense rows come last (the wrench layer orders them so).
+  const bool sparse = N == 0 && m <= 64;
+  int idx[64];
+  int start[64] = {0};
+  auto first = [&](int k) { return sparse ? start[k] : 0; };  // envelope start of row k
+  std::uint64_t* const masks = masks_.data();
+  if (sparse) {
+    for (int j = 0; j < n; ++j) {
+      const double* c = col(j);
+      std::uint64_t mask = 0;
+      for (int i = 0; i < m; ++i) {
+        if (c[i] != 0.0) mask |= std::uint64_t{1} << i;
+      }
+      masks[j] = mask;
+    }
+  }
+  auto gather = [&](int j) {
+    int count = 0;
+    for (std::uint64_t mk = masks[j]; mk != 0; mk &= mk - 1)
+      idx[count++] = __builtin_ctzll(mk);
+    return count;
+  };
   auto gram = [&](int j, double sign) {  // M += sign a_j a_j^T (lower triangle)
     const double* c = col(j);
+    if (sparse) {
+      const int count = gather(j);
+      for (int p = 0; p < count; ++p) {
+        const int k = idx[p];
+        const double ck = sign * c[k];
+        double* mk = M + k * ldm;
+        for (int q = p; q < count; ++q)
+          mk[idx[q]] += ck * c[idx[q]];
+      }
+      return;
+    }
     for (int k = 0; k < m; ++k) {
       const double ck = sign * c[k];
       double* mk = M + k * ldm;
@@ -394,17 +432,30 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
   };
   auto factor = [&]() {  // L L^T = M, M >= eps I is positive definite
+    if (sparse) {        // envelope: first non-zero of each row of M (fill-in stays inside)
+      for (int k = 0; k < m; ++k) {
+        int p = 0;
+        while (p < k && M[p * ldm + k] == 0.0)
+          ++p;
+        start[k] = p;
+      }
+    }
     for (int k = 0; k < m; ++k) {
+      const int sk = first(k);
       double dk = M[k * ldm + k];
-      for (int p = 0; p < k; ++p)
+      for (int p = sk; p < k; ++p)
         dk -= L[p * ldm + k] * L[p * ldm + k];
       const double floor = 1e-14 * M[k * ldm + k] + std::numeric_limits<double>::min();
       const double lkk = std::sqrt(std::max(dk, floor));
       L[k * ldm + k] = lkk;
       const double inv = 1.0 / lkk;
       for (int i = k + 1; i < m; ++i) {
+        if (first(i) > k) {  // outside the envelope of row i
+          L[k * ldm + i] = 0.0;
+          continue;
+        }
         double sum = M[k * ldm + i];
-        for (int p = 0; p < k; ++p)
+        for (int p = std::max(sk, first(i)); p < k; ++p)
           sum -= L[p * ldm + i] * L[p * ldm + k];
         L[k * ldm + i] = sum * inv;
       }
@@ -413,18 +464,31 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   auto chol_solve = [&](double* w) {  // w = M^-1 w
     for (int i = 0; i < m; ++i) {
       double sum = w[i];
-      for (int p = 0; p < i; ++p)
+      for (int p = first(i); p < i; ++p)
         sum -= L[p * ldm + i] * w[p];
       w[i] = sum / L[i * ldm + i];
     }
     for (int i = m - 1; i >= 0; --i) {
       double sum = w[i];
-      for (int p = i + 1; p < m; ++p)
-        sum -= L[i * ldm + p] * w[p];
+      for (int p = i + 1; p < m; ++p) {
+        if (first(p) <= i) sum -= L[i * ldm + p] * w[p];
+      }
       w[i] = sum / L[i * ldm + i];
     }
   };
   auto at_times = [&](const double* w, double* out) {  // out = A^T w
+    if (sparse) {
+      for (int j = 0; j < n; ++j) {
+        const double* c = col(j);
+        double acc = 0.0;
+        for (std::uint64_t mk = masks[j]; mk != 0; mk &= mk - 1) {
+          const int i = __builtin_ctzll(mk);
+          acc += c[i] * w[i];
+        }
+        out[j] = acc;
+      }
+      return;
+    }
     for (int j = 0; j < n; ++j) {
       const double* c = col(j);
       double acc = 0.0;

@@ -132,11 +132,13 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     return sol;
   }
 
-  // Assemble [sqrt(W) G; blockdiag(sqrt(S) L_i)] and [sqrt(W) w; 0].
+  // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
+  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in.
   bool same_layout = layout_size_ == nc;
   int col = 0;
   const int m = rows_;
-  if (penalty_rows_ > 0) a_.block(6, 0, m - 6, n).setZero();
+  const int w0 = m - 6;  // first wrench row
+  if (penalty_rows_ > 0) a_.block(0, 0, w0, n).setZero();
   for (int i = 0; i < nc; ++i) {
     const Contact& c = contacts[i];
     const int ni = c.num_generators();
@@ -144,10 +146,10 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     cw.limb = c.limb();
     cw.first_column = col;
     cw.num_columns = ni;
-    c.world_generators(moment_point, a_.block(0, col, 6, ni));
+    c.world_generators(moment_point, a_.block(w0, col, 6, ni));
     for (int p = 0; p < penalty_rows_; ++p) {
       const int k = penalty_index_[p];
-      a_.block(6 + penalty_rows_ * i + p, col, 1, ni) =
+      a_.block(penalty_rows_ * i + p, col, 1, ni) =
           std::sqrt(params_.local_penalty(k)) * c.local_generators().row(k);
     }
     if (same_layout && (layout_limb_[static_cast<std::size_t>(i)] != c.limb() ||
@@ -162,8 +164,8 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   b_.head(m).setZero();
   for (int k = 0; k < 6; ++k) {
     const double sw = std::sqrt(params_.wrench_weight(k));
-    if (sw != 1.0) a_.block(k, 0, 1, n) *= sw;
-    b_(k) = sw * desired_wrench(k);
+    if (sw != 1.0) a_.block(w0 + k, 0, 1, n) *= sw;
+    b_(w0 + k) = sw * desired_wrench(k);
   }
 
   const NnlsResult r =

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <vector>
 
 namespace mcpc::contact {
@@ -115,6 +116,7 @@ class NnlsSolver {
   std::vector<unsigned char> passive_;   // membership flags (max_cols)
   std::vector<unsigned char> rejected_;  // LH: dependent columns skipped until P changes
   std::vector<int> order_;               // LH: passive columns in QR order
+  std::vector<std::uint64_t> masks_;     // regularized, dynamic rows: non-zero rows per column
 
   Eigen::MatrixXd q_;  // LH: rows x k orthonormal basis (max_rows^2)
   Eigen::MatrixXd r_;  // LH: k x k upper triangular (max_rows^2)

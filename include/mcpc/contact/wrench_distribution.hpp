@@ -104,7 +104,8 @@ class ContactWrenchSolver {
   const ContactWrenchSolverParams& params() const noexcept { return params_; }
   void reset_warm_start() noexcept { nnls_.reset_warm_start(); }
 
-  /// The assembled (weighted) problem of the last solve, for inspection and tests.
+  /// The assembled problem of the last solve, for inspection and tests: rows
+  /// [blockdiag(sqrt(S) L_i); sqrt(W) G], right-hand side [0; sqrt(W) w] (penalty rows first).
   Eigen::Ref<const Eigen::MatrixXd> last_matrix() const noexcept {
     return a_.topLeftCorner(rows_, solution_.num_columns);
   }
