@@ -58,7 +58,7 @@ NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   best_x_ = Eigen::VectorXd::Zero(n);
   col_norm_ = Eigen::VectorXd::Zero(n);
   passive_.assign(static_cast<std::size_t>(n), 0);
-  masks_.assign(static_cast<std::size_t>(n), 0);
+  runs_.assign(4 * static_cast<std::size_t>(n), 0);
   rejected_.assign(static_cast<std::size_t>(n), 0);
   order_.assign(static_cast<std::size_t>(m), 0);
   q_ = Eigen::MatrixXd::Zero(m, m);
@@ -124,6 +124,7 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   }
   // Below ~1e-10 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
   // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
+  a_max2_ = a_max2;
   const bool regularized = eps > 0.0 && eps >= kMinRelativeEps * a_max2;
   result = regularized ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
   if (!regularized && eps > 0.0) result.objective += eps * x_.head(n).squaredNorm();
@@ -378,40 +379,55 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
 
   auto col = [&](int j) { return A + j * lda; };
   // Without a compile-time row count (penalty rows), columns are sparse: a column of contact i
-  // touches the 6 wrench rows and its own penalty rows only. Row masks let the Gram updates and
-  // A^T y skip the zeros, and an envelope (profile) Cholesky skips the zero blocks of M, which
+  // touches the 6 wrench rows and its own penalty rows only. Two dense row runs per column let the
+  // Gram updates and A^T y skip the zeros, and an envelope (profile) Cholesky skips the zero blocks
+  // of M, which
   // has no fill-in when the dense rows come last (the wrench layer orders them so).
   const bool sparse = N == 0 && m <= 64;
-  int idx[64];
   int start[64] = {0};
   auto first = [&](int k) { return sparse ? start[k] : 0; };  // envelope start of row k
-  std::uint64_t* const masks = masks_.data();
+  // Each column's non-zeros lie in two row runs [r0, r1) and [r2, r3) (exact: rows outside are 0).
+  int* const runs = runs_.data();
   if (sparse) {
     for (int j = 0; j < n; ++j) {
       const double* c = col(j);
-      std::uint64_t mask = 0;
-      for (int i = 0; i < m; ++i) {
-        if (c[i] != 0.0) mask |= std::uint64_t{1} << i;
-      }
-      masks[j] = mask;
+      int i = 0;
+      while (i < m && c[i] == 0.0)
+        ++i;
+      const int r0 = i;
+      while (i < m && c[i] != 0.0)
+        ++i;
+      const int r1 = i;
+      while (i < m && c[i] == 0.0)
+        ++i;
+      const int r2 = i;
+      int r3 = m;
+      while (r3 > r2 && c[r3 - 1] == 0.0)
+        --r3;
+      int* rj = runs + 4 * j;
+      rj[0] = r0;
+      rj[1] = r1;
+      rj[2] = r2;
+      rj[3] = r3;
     }
   }
-  auto gather = [&](int j) {
-    int count = 0;
-    for (std::uint64_t mk = masks[j]; mk != 0; mk &= mk - 1)
-      idx[count++] = __builtin_ctzll(mk);
-    return count;
-  };
   auto gram = [&](int j, double sign) {  // M += sign a_j a_j^T (lower triangle)
     const double* c = col(j);
     if (sparse) {
-      const int count = gather(j);
-      for (int p = 0; p < count; ++p) {
-        const int k = idx[p];
+      const int* rj = runs + 4 * j;
+      for (int k = rj[0]; k < rj[1]; ++k) {  // columns of run 1: rows of run 1 (>= k), run 2
         const double ck = sign * c[k];
         double* mk = M + k * ldm;
-        for (int q = p; q < count; ++q)
-          mk[idx[q]] += ck * c[idx[q]];
+        for (int i = k; i < rj[1]; ++i)
+          mk[i] += ck * c[i];
+        for (int i = rj[2]; i < rj[3]; ++i)
+          mk[i] += ck * c[i];
+      }
+      for (int k = rj[2]; k < rj[3]; ++k) {
+        const double ck = sign * c[k];
+        double* mk = M + k * ldm;
+        for (int i = k; i < rj[3]; ++i)
+          mk[i] += ck * c[i];
       }
       return;
     }
@@ -480,11 +496,12 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     if (sparse) {
       for (int j = 0; j < n; ++j) {
         const double* c = col(j);
+        const int* rj = runs + 4 * j;
         double acc = 0.0;
-        for (std::uint64_t mk = masks[j]; mk != 0; mk &= mk - 1) {
-          const int i = __builtin_ctzll(mk);
+        for (int i = rj[0]; i < rj[1]; ++i)
           acc += c[i] * w[i];
-        }
+        for (int i = rj[2]; i < rj[3]; ++i)
+          acc += c[i] * w[i];
         out[j] = acc;
       }
       return;
@@ -572,12 +589,10 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         x_max = std::max(x_max, x[j]);
         x2 += x[j] * x[j];
       }
-      // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps): refine
-      // when that could exceed 1e-12 of the solution (|a|^2 <= trace of A_P A_P^T).
-      double trace = 0.0;
-      for (int i = 0; i < m; ++i)
-        trace += M[i * ldm + i] - eps;
-      if (y2 * std::max(trace, 0.0) > 1e8 * x_max * x_max) {
+      // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps, large
+      // when eps is small and the residual is not, e.g. with penalty rows): refine when that
+      // could exceed 1e-12 of the solution.
+      if (y2 * a_max2_ > 1e8 * x_max * x_max) {
         // Iterative refinement converges linearly (rate ~ cond * 1e-16); a few steps at most.
         double last = std::numeric_limits<double>::infinity();
         for (int step = 0; step < 4; ++step) {

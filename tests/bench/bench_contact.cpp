@@ -153,3 +153,31 @@ BENCHMARK(BM_Nnls_LawsonHanson_ladder_cold);
 BENCHMARK(BM_Nnls_LawsonHanson_ladder_warm);
 
 }  // namespace
+
+namespace {
+
+// For reference: the footnote-1 penalty on the local moments (3 extra rows per contact, 18 rows)
+// on the (C) ladder contact set, stabilized wrench; cold and warm.
+void penalty(benchmark::State& state, bool warm) {
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolverParams p;
+  p.local_penalty << 0.0, 0.0, 0.0, 1e-3, 1e-3, 1e-3;
+  ContactWrenchSolver solver(p);
+  constexpr int kCycles = 1024;
+  std::vector<Cycle> cycles;
+  for (int k = 0; k < kCycles; ++k)
+    cycles.push_back(cycle(s, true, k));
+  int k = 0;
+  for (auto _ : state) {
+    const Cycle& c = cycles[static_cast<std::size_t>(k)];
+    k = (k + 1) % kCycles;
+    if (!warm) solver.reset_warm_start();
+    benchmark::DoNotOptimize(solver.solve(s.contacts, c.wrench, c.point).resultant.data());
+  }
+}
+void BM_FootnotePenalty_ladder_cold(benchmark::State& s) { penalty(s, false); }
+void BM_FootnotePenalty_ladder_warm(benchmark::State& s) { penalty(s, true); }
+BENCHMARK(BM_FootnotePenalty_ladder_cold);
+BENCHMARK(BM_FootnotePenalty_ladder_warm);
+
+}  // namespace

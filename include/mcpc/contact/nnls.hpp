@@ -105,7 +105,9 @@ class NnlsSolver {
   NnlsParams params_;
   int rows_ = 0;
   int cols_ = 0;
-  int warm_cols_ = -1;  // column count the stored passive set belongs to; -1: none
+  int warm_cols_ = -1;
+  double a_max2_ = 0.0;  // largest squared column norm of the current A  // column count the stored
+                         // passive set belongs to; -1: none
 
   Eigen::VectorXd x_;       // solution (max_cols)
   Eigen::VectorXd z_;       // passive LS solution, indexed like x (max_cols)
@@ -116,7 +118,7 @@ class NnlsSolver {
   std::vector<unsigned char> passive_;   // membership flags (max_cols)
   std::vector<unsigned char> rejected_;  // LH: dependent columns skipped until P changes
   std::vector<int> order_;               // LH: passive columns in QR order
-  std::vector<std::uint64_t> masks_;     // regularized, dynamic rows: non-zero rows per column
+  std::vector<int> runs_;                // regularized, dynamic rows: 2 non-zero row runs / column
 
   Eigen::MatrixXd q_;  // LH: rows x k orthonormal basis (max_rows^2)
   Eigen::MatrixXd r_;  // LH: k x k upper triangular (max_rows^2)
