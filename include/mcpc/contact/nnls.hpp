@@ -22,7 +22,9 @@
 //   whose sign changes are swapped at once and an Armijo line search on phi makes it globally
 //   convergent. M_P is updated by one rank-one term per column that enters or leaves; at 6 rows a
 //   fresh 6x6 Cholesky (~70 flops) costs no more than a rank-one update of the factor, so the
-//   factor is recomputed from the updated M_P.
+//   factor is recomputed from the updated M_P. With more rows (penalty rows of the wrench
+//   layer) the sparsity of the columns is used: two dense row runs per column, and an envelope
+//   Cholesky that has no fill-in when the dense rows come last.
 //
 // Both keep the passive set of the last solve for a warm start (consecutive control cycles
 // change little). Capacity is fixed at construction; solve() is noexcept and allocates nothing.
