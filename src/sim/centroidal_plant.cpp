@@ -173,6 +173,15 @@ double CentroidalPlant::gaussian() noexcept {
   return r * std::cos(2.0 * M_PI * u2);
 }
 
+PlantStatus CentroidalPlant::apply_velocity_change(const Vector3d& dv,
+                                                   const Vector3d& d_omega) noexcept {
+  if (!dv.allFinite() || !d_omega.allFinite()) return PlantStatus::kInvalidArgument;
+  body_.v += dv;
+  body_.w += body_.q.toRotationMatrix().transpose() * d_omega;  // stored in the body frame
+  measure();
+  return PlantStatus::kOk;
+}
+
 void CentroidalPlant::measure() noexcept {
   auto noise3 = [this](double std_dev) {
     const double x = gaussian(), y = gaussian(), z = gaussian();

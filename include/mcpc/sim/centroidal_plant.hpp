@@ -101,6 +101,11 @@ class CentroidalPlant {
   /// Commanded wrench of limb `limb` (kept until changed).
   PlantStatus set_limb_command(int limb, const LimbWrenchCommand& cmd) noexcept;
 
+  /// A push: adds dv [m/s] to the CoM velocity and d_omega [rad/s] (world) to the angular
+  /// velocity instantly, then refreshes the measurements. Non-finite input is ignored.
+  PlantStatus apply_velocity_change(const Vector3d& dv,
+                                    const Vector3d& d_omega = Vector3d::Zero()) noexcept;
+
   /// Advances by dt [s] and refreshes the measurements.
   PlantStatus step(double dt) noexcept;
 

@@ -1,0 +1,186 @@
+// The control pipeline of the paper's Fig. 1 at the centroidal level, one update() per period:
+//
+//   reference samples -> preview planning (eq. 3-7) -> wrench projection (eq. 9-10)
+//   -> integration to r^d -> centroidal feedback (eq. 11-12) -> distribution about c^a
+//   (eq. 13-14) -> damping control of every limb end (eq. 15-16)
+//
+// and returns what the caller's whole-body IK needs: r^d (CoM and base orientation with their
+// velocities), the compliance pose of each limb end, the desired limb wrenches, every stage's
+// status and the time of each stage (the columns of the paper's Table IV).
+//
+// update() is noexcept and allocates nothing. On invalid input (non-finite actual state, limb
+// poses or wrench readings, or an empty contact pointer) it holds the last output, advances
+// nothing and says which input was bad.
+#pragma once
+
+#include <array>
+
+#include "mcpc/contact/contact_set.hpp"
+#include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/math/types.hpp"
+#include "mcpc/preview/centroidal_planner.hpp"
+#include "mcpc/robot/hal_centroidal_state.hpp"
+#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/stabilizer/centroidal_feedback.hpp"
+#include "mcpc/stabilizer/damping_control.hpp"
+
+namespace mcpc {
+
+/// Where the planner's horizon samples come from (the motion layer implements it).
+class CentroidalReferenceSource {
+ public:
+  virtual ~CentroidalReferenceSource() = default;
+  /// The reference at time t [s]; called for every newly visible horizon sample. Must be
+  /// noexcept and allocation-free to keep update() so.
+  virtual CentroidalReference reference(double t) const noexcept = 0;
+};
+
+/// Every parameter of the pipeline; defaults are the paper's (Tables I-III, Sec. IV-B).
+struct ControllerParams {
+  CentroidalPlannerParams planner;    ///< Table I; planner.control_dt is the update() period [s]
+  CentroidalFeedbackParams feedback;  ///< Table III (CentroidalFeedbackParams::ladder() for 4C)
+  DampingControlParams damping;       ///< Table II (wall_walking(), ladder() presets)
+  contact::ContactWrenchSolverParams projection;    ///< NNLS of eq. (9)
+  contact::ContactWrenchSolverParams distribution;  ///< NNLS of eq. (13)
+  /// Moment point of the distribution: c^a (true, the paper's choice: "the stability performance
+  /// is improved by using c^a instead of c^d", Sec. IV-B) or c^d.
+  bool distribute_about_actual_com = true;
+  /// Turn the centroidal feedback off (dw = 0) to measure what the stabilizer adds.
+  bool feedback_enabled = true;
+  /// Integral of the CoM error added to the force of eq. (11), K_I int (c^d - c^a) dt
+  /// [N/(m s)] per axis. Not in the paper (0 = off, the default): the PD of eq. (11) leaves a
+  /// static CoM offset dF / K_PL under a model error dF (10 % mass error: 0.1 m g / 2000 N/m =
+  /// 5 cm in z) which a joint-position-controlled robot hides kinematically but a force-driven
+  /// plant shows. 2000 (time constant K_PL / K_I = 1 s) removes it.
+  Vector3d com_integral_gain = Vector3d::Zero();
+  /// Anti-windup: each component of the integral force is clamped to +- this [N].
+  double com_integral_limit = 200.0;
+
+  /// Throws std::invalid_argument naming the field (delegates to the components).
+  void validate() const;
+};
+
+/// Per-limb input of one cycle.
+struct ControllerLimbInput {
+  /// Desired limb-end pose p^d, R^d (the contact pose while in contact, the swing pose otherwise)
+  /// in world [m]; rotation limb end -> world.
+  Vector3d desired_position = Vector3d::Zero();
+  Matrix3d desired_rotation = Matrix3d::Identity();
+  /// Measured wrench w^a of the limb's F/T sensor, expressed in the limb-end frame with the moment
+  /// about the limb-end origin (use ft_to_limb_frame() for a sensor placed elsewhere) [N, N m].
+  Vector6d measured_wrench = Vector6d::Zero();
+};
+
+struct ControllerInput {
+  CentroidalState actual;                              ///< r^a from the state estimator
+  const contact::ContactSet* contacts = nullptr;       ///< C^d(t); limbs in it are in contact
+  std::array<ControllerLimbInput, kMaxLimbs> limbs{};  ///< first damping.num_limbs entries used
+};
+
+enum class ControllerStatus {
+  kOk,
+  kDegraded,       ///< ran, but a stage reported a problem (see the stage statuses)
+  kInvalidInput,   ///< non-finite input or no contact set: last output held, nothing advanced
+  kNotInitialized  ///< reset() was never called
+};
+
+inline const char* to_string(ControllerStatus s) noexcept {
+  switch (s) {
+    case ControllerStatus::kOk:
+      return "ok";
+    case ControllerStatus::kDegraded:
+      return "degraded";
+    case ControllerStatus::kInvalidInput:
+      return "invalid input";
+    case ControllerStatus::kNotInitialized:
+      return "not initialized";
+  }
+  return "unknown";
+}
+
+/// Time of each stage of one update() [us]; the first four are the columns of Table IV.
+struct StageTimes {
+  double reference = 0.0;     ///< pulling newly visible samples ("Calculate reference")
+  double preview = 0.0;       ///< eq. (5) and integration ("Preview control")
+  double projection = 0.0;    ///< eq. (9)-(10) ("Project planned wrench")
+  double distribution = 0.0;  ///< eq. (13)-(14) ("Distribute desired wrench")
+  double feedback = 0.0;      ///< eq. (11)-(12) and the r^d integration
+  double damping = 0.0;       ///< eq. (15)-(16)
+  double total = 0.0;         ///< whole update() ("Total control")
+};
+
+struct ControllerLimbOutput {
+  bool in_contact = false;
+  /// w_i^d of eq. (14): world axes, moment about the limb-end (desired) origin [N, N m].
+  Vector6d desired_wrench_world = Vector6d::Zero();
+  /// The same in the limb-end frame (what the F/T reading is compared with) [N, N m].
+  Vector6d desired_wrench_local = Vector6d::Zero();
+  Vector3d compliance_position = Vector3d::Zero();      ///< p^c for the IK [m]
+  Matrix3d compliance_rotation = Matrix3d::Identity();  ///< R^c for the IK
+};
+
+struct ControllerOutput {
+  ControllerStatus status = ControllerStatus::kNotInitialized;
+  const char* message = "reset() not called";  ///< static text: the reason of a non-ok status
+  double time = 0.0;                           ///< time of r^d [s]
+  CentroidalPlanState planned;                 ///< r^p (before projection)
+  CentroidalState desired;  ///< r^d for the IK: CoM, base orientation, velocities
+  Vector3d desired_com_acceleration = Vector3d::Zero();  ///< c-dot-dot^d [m/s^2]
+  Vector6d planned_wrench = Vector6d::Zero();    ///< w-bar^p [N, N m] (moment about the CoM)
+  Vector6d projected_wrench = Vector6d::Zero();  ///< w-bar^p' of eq. (10)
+  Vector6d feedback_wrench = Vector6d::Zero();   ///< dw of eq. (11)
+  Vector6d desired_wrench = Vector6d::Zero();    ///< w-bar^d of eq. (12)
+  /// Resultant the distribution achieved, w-bar form (G lambda - [m g; 0]) [N, N m].
+  Vector6d distributed_wrench = Vector6d::Zero();
+  std::array<ControllerLimbOutput, kMaxLimbs> limbs{};
+  int num_contacts = 0;
+  PlannerStatus planner_status = PlannerStatus::kOk;
+  contact::WrenchStatus projection_status = contact::WrenchStatus::kNoContact;
+  contact::WrenchStatus distribution_status = contact::WrenchStatus::kNoContact;
+  FeedbackStatus feedback_status = FeedbackStatus::kOk;
+  DampingStatus damping_status = DampingStatus::kOk;
+  int projection_iterations = 0;
+  int distribution_iterations = 0;
+  StageTimes times;
+};
+
+class Controller {
+ public:
+  /// Validates every parameter and allocates every workspace. Throws std::invalid_argument.
+  explicit Controller(const ControllerParams& params = {});
+
+  /// Starts at `initial` (r^d = r^p = r^a = initial, at rest) at time t0 [s].
+  void reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
+
+  /// One control period (params().planner.control_dt). noexcept, allocation-free.
+  const ControllerOutput& update(const ControllerInput& input,
+                                 const CentroidalReferenceSource& references) noexcept;
+
+  const ControllerOutput& output() const noexcept { return out_; }
+  const ControllerParams& params() const noexcept { return params_; }
+  const CentroidalPlanner& planner() const noexcept { return planner_; }
+  const contact::WrenchSolution& projection() const noexcept { return projector_.solution(); }
+  const contact::WrenchSolution& distribution() const noexcept { return distributor_.solution(); }
+
+  /// Re-tune for a new mass [kg] (e.g. a picked-up load): planner gains and gravity terms.
+  /// Not for the loop (Riccati solves). Throws std::invalid_argument on an invalid mass.
+  void set_mass(double mass);
+
+ private:
+  const char* check(const ControllerInput& input) const noexcept;
+
+  ControllerParams params_;
+  CentroidalPlanner planner_;
+  contact::ContactWrenchSolver projector_;
+  contact::ContactWrenchSolver distributor_;
+  CentroidalFeedback feedback_;
+  DampingControl damping_;
+  DampingInput damping_in_;
+  DampingOutput damping_out_;
+  CentroidalPlanState desired_;               // r^d with its (projected) acceleration
+  Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]
+  ControllerOutput out_;
+  bool initialized_ = false;
+};
+
+}  // namespace mcpc

@@ -1,0 +1,248 @@
+#include "mcpc/controller.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace mcpc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double micros(Clock::time_point a, Clock::time_point b) noexcept {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+// Integrates one period with the acceleration varying linearly from a0 to a1 (the shape of the
+// planner's constant-jerk step, so an unchanged projection reproduces r^p exactly).
+void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a, const Vector3d& a1,
+                                   double dt) noexcept {
+  p += v * dt + (a / 3.0 + a1 / 6.0) * dt * dt;
+  v += 0.5 * (a + a1) * dt;
+  a = a1;
+}
+
+}  // namespace
+
+void ControllerParams::validate() const {
+  planner.validate();
+  feedback.validate();
+  damping.validate();
+  for (int i = 0; i < 3; ++i) {
+    if (!(com_integral_gain(i) >= 0.0) || !std::isfinite(com_integral_gain(i))) {
+      throw std::invalid_argument("ControllerParams: invalid com_integral_gain[" +
+                                  std::to_string(i) +
+                                  "] = " + std::to_string(com_integral_gain(i)));
+    }
+  }
+  if (!(com_integral_limit >= 0.0) || !std::isfinite(com_integral_limit)) {
+    throw std::invalid_argument("ControllerParams: invalid com_integral_limit = " +
+                                std::to_string(com_integral_limit));
+  }
+}
+
+Controller::Controller(const ControllerParams& params)
+    : params_((params.validate(), params)),
+      planner_(params.planner),
+      projector_(params.projection),
+      distributor_(params.distribution),
+      feedback_(params.feedback),
+      damping_(params.damping) {}
+
+void Controller::set_mass(double mass) {
+  planner_.set_mass(mass);
+  params_.planner.mass = mass;
+}
+
+void Controller::reset(const CentroidalState& initial, double t0) noexcept {
+  CentroidalPlanState s;
+  s.com = initial.com;
+  s.com_vel = initial.com_velocity;
+  s.euler = initial.euler;
+  s.euler_rate = initial.euler_rate;
+  planner_.reset(s, t0);
+  desired_ = s;
+  com_integral_.setZero();
+  damping_.reset();
+  projector_.reset_warm_start();
+  distributor_.reset_warm_start();
+  out_ = ControllerOutput{};
+  out_.status = ControllerStatus::kOk;
+  out_.message = "ok";
+  out_.time = t0;
+  out_.planned = s;
+  out_.desired = initial;
+  initialized_ = true;
+}
+
+const char* Controller::check(const ControllerInput& in) const noexcept {
+  if (in.contacts == nullptr) return "input.contacts is null";
+  if (!in.actual.all_finite()) return "input.actual (r^a) is not finite";
+  for (int l = 0; l < params_.damping.num_limbs; ++l) {
+    const ControllerLimbInput& li = in.limbs[static_cast<std::size_t>(l)];
+    if (!li.desired_position.allFinite() || !li.desired_rotation.allFinite()) {
+      return "input.limbs[].desired pose is not finite";
+    }
+    if (!li.measured_wrench.allFinite()) return "input.limbs[].measured_wrench is not finite";
+  }
+  return nullptr;
+}
+
+const ControllerOutput& Controller::update(const ControllerInput& in,
+                                           const CentroidalReferenceSource& references) noexcept {
+  const Clock::time_point t_start = Clock::now();
+  if (!initialized_) {
+    out_.status = ControllerStatus::kNotInitialized;
+    out_.message = "reset() not called";
+    return out_;
+  }
+  if (const char* why = check(in)) {
+    out_.status = ControllerStatus::kInvalidInput;
+    out_.message = why;
+    return out_;
+  }
+  const double m = params_.planner.mass;
+  const double mg = m * kGravity;
+  const double dt = params_.planner.control_dt;
+  const contact::ContactSet& contacts = *in.contacts;
+
+  // 1. Newly visible horizon samples.
+  while (planner_.needs_reference()) {
+    planner_.push_reference(references.reference(planner_.next_reference_time()));
+  }
+  const Clock::time_point t_ref = Clock::now();
+
+  // 2. Preview control, eq. (5): r^p and w^p (moment about c^p).
+  const PlannerOutput plan = planner_.step();
+  const Clock::time_point t_plan = Clock::now();
+
+  // 3. Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].
+  const contact::WrenchSolution& proj =
+      projector_.solve(contacts, plan.contact_wrench, plan.planned.com);
+  Vector6d projected = proj.resultant;
+  projected(2) -= mg;
+  const Clock::time_point t_proj = Clock::now();
+
+  // 4. r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
+  // in Euler coordinates, like eq. 7), then continue the plan from r^d.
+  const Vector3d acc_lin = projected.head<3>() / m;
+  const Vector3d acc_ang = projected.tail<3>().cwiseQuotient(params_.planner.inertia);
+  integrate_linear_acceleration(desired_.com, desired_.com_vel, desired_.com_acc, acc_lin, dt);
+  integrate_linear_acceleration(desired_.euler, desired_.euler_rate, desired_.euler_acc, acc_ang,
+                                dt);
+  planner_.set_state(desired_);
+  const CentroidalState r_d = CentroidalState::from_euler(desired_.com, desired_.com_vel,
+                                                          desired_.euler, desired_.euler_rate);
+
+  // 5. Centroidal feedback, eq. (11)-(12).
+  CentroidalFeedbackResult fb;
+  if (params_.feedback_enabled) {
+    fb = feedback_.compute(r_d, in.actual, projected);
+    if (fb.status == FeedbackStatus::kOk) {
+      const double lim = params_.com_integral_limit;
+      com_integral_ += params_.com_integral_gain.cwiseProduct(r_d.com - in.actual.com) * dt;
+      com_integral_ = com_integral_.cwiseMax(-lim).cwiseMin(lim);
+      fb.delta_wrench.head<3>() += com_integral_;
+      fb.desired_resultant_wrench.head<3>() += com_integral_;
+    }
+  } else {
+    fb.desired_resultant_wrench = projected;
+  }
+  const Clock::time_point t_fb = Clock::now();
+
+  // 6. Distribution, eq. (13)-(14), about c^a (or c^d).
+  const Vector3d point = params_.distribute_about_actual_com ? in.actual.com : r_d.com;
+  Vector6d w_d = fb.desired_resultant_wrench;
+  w_d(2) += mg;
+  const contact::WrenchSolution& dist = distributor_.solve(contacts, w_d, point);
+  const Clock::time_point t_dist = Clock::now();
+
+  // 7. Damping control, eq. (15)-(16), per limb in its desired limb-end frame.
+  const int num_limbs = params_.damping.num_limbs;
+  damping_in_.dt = dt;
+  int num_contacts = 0;
+  for (int l = 0; l < num_limbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const ControllerLimbInput& lin = in.limbs[li];
+    DampingLimbInput& d = damping_in_.limbs[li];
+    ControllerLimbOutput& lo = out_.limbs[li];
+    const contact::ContactWrench* cw = dist.find(l);
+    d.in_contact = contacts.find(l) != nullptr;
+    d.desired_position = lin.desired_position;
+    d.desired_rotation = lin.desired_rotation;
+    d.measured_wrench = lin.measured_wrench;
+    lo.in_contact = d.in_contact;
+    num_contacts += d.in_contact ? 1 : 0;
+    if (cw != nullptr) {
+      // Moment from the contact origin to the limb-end origin, relative vectors only.
+      const contact::Contact* c = contacts.find(l);
+      Vector6d w = cw->world;
+      w.tail<3>() += (c->position() - lin.desired_position).cross(w.head<3>());
+      lo.desired_wrench_world = w;
+      lo.desired_wrench_local.head<3>() = lin.desired_rotation.transpose() * w.head<3>();
+      lo.desired_wrench_local.tail<3>() = lin.desired_rotation.transpose() * w.tail<3>();
+    } else {
+      lo.desired_wrench_world.setZero();
+      lo.desired_wrench_local.setZero();
+    }
+    d.desired_wrench = lo.desired_wrench_local;
+  }
+  const DampingStatus damping_status = damping_.update(damping_in_, damping_out_);
+  for (int l = 0; l < num_limbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    out_.limbs[li].compliance_position = damping_out_.limbs[li].compliance_position;
+    out_.limbs[li].compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+  }
+  const Clock::time_point t_end = Clock::now();
+
+  // Output.
+  out_.time = plan.time;
+  out_.planned = plan.planned;
+  out_.desired = r_d;
+  out_.desired_com_acceleration = desired_.com_acc;
+  out_.planned_wrench = plan.resultant_wrench;
+  out_.projected_wrench = projected;
+  out_.feedback_wrench = fb.delta_wrench;
+  out_.desired_wrench = fb.desired_resultant_wrench;
+  out_.distributed_wrench = dist.resultant;
+  out_.distributed_wrench(2) -= mg;
+  out_.num_contacts = num_contacts;
+  out_.planner_status = plan.status;
+  out_.projection_status = proj.status;
+  out_.distribution_status = dist.status;
+  out_.feedback_status = fb.status;
+  out_.damping_status = damping_status;
+  out_.projection_iterations = proj.iterations;
+  out_.distribution_iterations = dist.iterations;
+  out_.times.reference = micros(t_start, t_ref);
+  out_.times.preview = micros(t_ref, t_plan);
+  out_.times.projection = micros(t_plan, t_proj);
+  out_.times.feedback = micros(t_proj, t_fb);
+  out_.times.distribution = micros(t_fb, t_dist);
+  out_.times.damping = micros(t_dist, t_end);
+  out_.times.total = micros(t_start, t_end);
+
+  using contact::WrenchStatus;
+  auto solver_ok = [](WrenchStatus s) {
+    return s == WrenchStatus::kConverged || s == WrenchStatus::kNoContact;
+  };
+  const char* problem = nullptr;
+  if (plan.status != PlannerStatus::kOk) {
+    problem = "planner: reference starved (newest sample held)";
+  } else if (!solver_ok(proj.status)) {
+    problem = "projection (eq. 9) did not converge";
+  } else if (!solver_ok(dist.status)) {
+    problem = "distribution (eq. 13) did not converge";
+  } else if (fb.status != FeedbackStatus::kOk) {
+    problem = "feedback: non-finite input";
+  } else if (damping_status != DampingStatus::kOk) {
+    problem = "damping control: invalid input, displacement held";
+  }
+  out_.status = problem != nullptr ? ControllerStatus::kDegraded : ControllerStatus::kOk;
+  out_.message = problem != nullptr ? problem : "ok";
+  return out_;
+}
+
+}  // namespace mcpc

@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_controller SOURCES test_controller.cpp test_closed_loop.cpp)

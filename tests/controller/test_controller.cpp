@@ -1,0 +1,182 @@
+// Unit tests of the pipeline (controller.hpp): data flow, statuses, allocation, timing guard.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "common/alloc_counter.hpp"
+#include "contact/paper_contact_sets.hpp"
+#include "controller/bench_scenes.hpp"
+
+using mcpc::CentroidalState;
+using mcpc::Controller;
+using mcpc::ControllerInput;
+using mcpc::ControllerOutput;
+using mcpc::ControllerParams;
+using mcpc::ControllerStatus;
+using mcpc::Vector3d;
+using mcpc::Vector6d;
+namespace scenes = mcpc::contact::scenes;
+
+namespace {
+
+class ConstantReference final : public mcpc::CentroidalReferenceSource {
+ public:
+  explicit ConstantReference(const Vector3d& com) : com_(com) {}
+  mcpc::CentroidalReference reference(double) const noexcept override {
+    mcpc::CentroidalReference r;
+    r.com = com_;
+    return r;
+  }
+
+ private:
+  Vector3d com_;
+};
+
+CentroidalState at(const Vector3d& com) {
+  return CentroidalState::from_euler(com, Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero());
+}
+
+ControllerInput input_for(const mcpc::contact::ContactSet& set, const CentroidalState& actual) {
+  ControllerInput in;
+  in.actual = actual;
+  in.contacts = &set;
+  for (int l = 0; l < mcpc::kNumStandardLimbs; ++l) {
+    if (const auto* c = set.find(l)) {
+      in.limbs[static_cast<std::size_t>(l)].desired_position = c->position();
+      in.limbs[static_cast<std::size_t>(l)].desired_rotation = c->rotation();
+    }
+  }
+  return in;
+}
+
+}  // namespace
+
+TEST(Controller, RequiresResetAndRejectsInvalidInput) {
+  Controller c;
+  const auto phases = mcpc::test::standing_phases();
+  const ConstantReference ref(phases[0].com_ref);
+  ControllerInput in = input_for(phases[0].contacts, at(phases[0].com_ref));
+  EXPECT_EQ(c.update(in, ref).status, ControllerStatus::kNotInitialized);
+  c.reset(at(phases[0].com_ref));
+  const ControllerOutput first = c.update(in, ref);
+  ASSERT_EQ(first.status, ControllerStatus::kOk) << first.message;
+
+  ControllerInput bad = in;
+  bad.actual.com.x() = std::numeric_limits<double>::quiet_NaN();
+  const ControllerOutput& held = c.update(bad, ref);
+  EXPECT_EQ(held.status, ControllerStatus::kInvalidInput);
+  EXPECT_NE(std::string(held.message).find("actual"), std::string::npos) << held.message;
+  EXPECT_EQ(held.time, first.time) << "nothing may advance on invalid input";
+  EXPECT_EQ(held.desired.com, first.desired.com);
+
+  bad = in;
+  bad.limbs[1].measured_wrench(3) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(c.update(bad, ref).status, ControllerStatus::kInvalidInput);
+  bad = in;
+  bad.contacts = nullptr;
+  EXPECT_EQ(c.update(bad, ref).status, ControllerStatus::kInvalidInput);
+  EXPECT_EQ(c.update(in, ref).status, ControllerStatus::kOk);
+}
+
+TEST(Controller, RejectsInvalidParamsNamingTheField) {
+  ControllerParams p;
+  p.planner.mass = 0.0;
+  EXPECT_THROW(Controller{p}, std::invalid_argument);
+  p = {};
+  p.feedback.kp(0) = -1.0;
+  try {
+    Controller c(p);
+    FAIL() << "negative K_P accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kp"), std::string::npos) << e.what();
+  }
+}
+
+// Standing still over the support: the plan is feasible, so the projection changes nothing,
+// r^d follows r^p, and the limb wrenches add up to the distributed resultant.
+TEST(Controller, FeasiblePlanPassesThroughAndLimbWrenchesAddUp) {
+  const auto phases = mcpc::test::three_phases();
+  const auto& set = phases[1].contacts;  // two feet + hand
+  const ConstantReference ref(phases[0].com_ref);
+  Controller c;
+  c.reset(at(phases[0].com_ref));
+  const ControllerInput in = input_for(set, at(phases[0].com_ref));
+  for (int k = 0; k < 50; ++k) {
+    const ControllerOutput& o = c.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
+    // A feasible wrench is reproduced up to the bias of the regularization eps ||lambda||^2
+    // (eps = 1e-6): O(eps) relative to m g.
+    EXPECT_LT((o.projected_wrench - o.planned_wrench).norm(), 1e-6 * 105.0 * mcpc::kGravity) << k;
+    EXPECT_LT((o.desired.com - o.planned.com).norm(), 1e-9) << k;
+    Vector6d sum = Vector6d::Zero();  // about the actual CoM
+    for (int l = 0; l < mcpc::kNumStandardLimbs; ++l) {
+      const auto& lo = o.limbs[static_cast<std::size_t>(l)];
+      EXPECT_EQ(lo.in_contact, set.find(l) != nullptr);
+      if (!lo.in_contact) continue;
+      const Vector3d p = in.limbs[static_cast<std::size_t>(l)].desired_position;
+      sum.head<3>() += lo.desired_wrench_world.head<3>();
+      sum.tail<3>() += lo.desired_wrench_world.tail<3>() +
+                       (p - in.actual.com).cross(lo.desired_wrench_world.head<3>());
+    }
+    Vector6d expected = o.distributed_wrench;
+    expected(2) += 105.0 * mcpc::kGravity;
+    EXPECT_LT((sum - expected).norm(), 1e-9 * expected.norm()) << k;
+  }
+}
+
+// No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
+TEST(Controller, FlightPhaseFallsFreely) {
+  mcpc::contact::ContactSet none(8);
+  const Vector3d com(0, 0, 0.95);
+  const ConstantReference ref(com);
+  Controller c;
+  c.reset(at(com));
+  const ControllerInput in = input_for(none, at(com));
+  const ControllerOutput& o = c.update(in, ref);
+  EXPECT_EQ(o.status, ControllerStatus::kOk) << o.message;
+  EXPECT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kNoContact);
+  EXPECT_NEAR(o.desired_com_acceleration.z(), -mcpc::kGravity, 1e-12);
+  EXPECT_EQ(o.num_contacts, 0);
+  for (const auto& lo : o.limbs)
+    EXPECT_EQ(lo.desired_wrench_world.norm(), 0.0);
+}
+
+// update() allocates nothing, also when the contact set changes between cycles (A, B, C).
+TEST(Controller, UpdateAllocatesNothing) {
+  const auto a = scenes::scene_a(), b = scenes::scene_b(), cc = scenes::scene_c();
+  const mcpc::contact::ContactSet* sets[] = {&a.contacts, &b.contacts, &cc.contacts};
+  const Vector3d com = b.com;
+  const ConstantReference ref(com);
+  Controller c;
+  c.reset(at(com));
+  ControllerInput in[3] = {input_for(a.contacts, at(com)), input_for(b.contacts, at(com)),
+                           input_for(cc.contacts, at(com))};
+  c.update(in[0], ref);  // first call: nothing special, but keep it outside for clarity
+  double sink = 0.0;
+  mcpc::test::AllocationScope scope;
+  for (int k = 0; k < 600; ++k) {
+    const int i = (k / 50) % 3;
+    (void)sets[i];
+    sink += c.update(in[i], ref).desired.com.x();
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+// Coarse guard only (the machine is shared): one update of the ladder scene (C), the paper's
+// heaviest, stays well inside the paper's 2 ms control period. Benchmarks measure the real time.
+TEST(Controller, UpdateFitsTheControlPeriod) {
+  const auto cc = scenes::scene_c();
+  const ConstantReference ref(cc.com);
+  Controller c;
+  c.reset(at(cc.com));
+  const ControllerInput in = input_for(cc.contacts, at(cc.com));
+  std::vector<double> us;
+  for (int k = 0; k < 500; ++k)
+    us.push_back(c.update(in, ref).times.total);
+  std::nth_element(us.begin(), us.begin() + 250, us.end());
+  EXPECT_LT(us[250], 2000.0);
+  const auto& t = c.output().times;
+  EXPECT_GE(t.total, t.reference + t.preview + t.projection + t.distribution + t.damping);
+}
