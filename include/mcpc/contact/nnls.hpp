@@ -24,7 +24,10 @@
 //   fresh 6x6 Cholesky (~70 flops) costs no more than a rank-one update of the factor, so the
 //   factor is recomputed from the updated M_P. With more rows (penalty rows of the wrench
 //   layer) the sparsity of the columns is used: two dense row runs per column, and an envelope
-//   Cholesky that has no fill-in when the dense rows come last.
+//   Cholesky that has no fill-in when the dense rows come last. x = A^T y is refined (iterative
+//   refinement of the primal passive system) when |y| is large enough to cost accuracy.
+//   eps < 1e-10 max_j |a_j|^2 is below what the dual resolves in double precision and is
+//   treated as 0 (Lawson-Hanson); the KKT residual then differs by eps x only.
 //
 // Both keep the passive set of the last solve for a warm start (consecutive control cycles
 // change little). Capacity is fixed at construction; solve() is noexcept and allocates nothing.
