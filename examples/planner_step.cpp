@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   std::fprintf(csv, "t,ref_x,ref_y,ref_z,ref_yaw,x,y,z,yaw,vx,vy,vz,fx,fy,fz,nz,status\n");
   double worst_us = 0.0;
   for (int k = 0; k < 3000; ++k) {  // 6 s at the 2 ms control period
-    while (planner.needs_reference()) planner.push_reference(reference(planner.next_reference_time()));
+    while (planner.needs_reference())
+      planner.push_reference(reference(planner.next_reference_time()));
     const auto t0 = std::chrono::steady_clock::now();
     const mcpc::PlannerOutput out = planner.step();
     const double us =
@@ -40,10 +41,11 @@ int main(int argc, char** argv) {
     const auto ref = reference(out.time);
     const auto& p = out.planned;
     const auto& w = out.resultant_wrench;
-    std::fprintf(csv, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.3f,%.4f,%d\n",
-                 out.time, ref.com.x(), ref.com.y(), ref.com.z(), ref.euler.z(), p.com.x(), p.com.y(),
-                 p.com.z(), p.euler.z(), p.com_vel.x(), p.com_vel.y(), p.com_vel.z(), w(0), w(1),
-                 w(2), w(5), static_cast<int>(out.status));
+    std::fprintf(
+        csv, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.3f,%.4f,%d\n",
+        out.time, ref.com.x(), ref.com.y(), ref.com.z(), ref.euler.z(), p.com.x(), p.com.y(),
+        p.com.z(), p.euler.z(), p.com_vel.x(), p.com_vel.y(), p.com_vel.z(), w(0), w(1), w(2), w(5),
+        static_cast<int>(out.status));
   }
   std::fclose(csv);
   const auto final_state = planner.state();

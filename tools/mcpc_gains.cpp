@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
     double* value;
     bool positive;  // strictly positive (else non-negative)
   };
-  const Option options[] = {{"--inertia", &inertia, true},   {"--dt", &dt, true},
-                            {"--horizon", &horizon, true},   {"--q-pos", &q_pos, false},
+  const Option options[] = {{"--inertia", &inertia, true},    {"--dt", &dt, true},
+                            {"--horizon", &horizon, true},    {"--q-pos", &q_pos, false},
                             {"--q-wrench", &q_wrench, false}, {"--r-jerk", &r_jerk, true}};
   if (argc == 1) return usage_error("missing arguments");
   for (int i = 1; i < argc; ++i) {
@@ -94,8 +94,9 @@ int main(int argc, char** argv) {
       const auto f = c.preview_gain(i);
       std::printf("%s[%.17g, %.17g]", i == 1 ? "" : ", ", f(0, 0), f(0, 1));
     }
-    std::printf("],\n  \"residual\": %.17g,\n  \"iterations\": %d,\n  \"spectral_radius\": %.17g\n}\n",
-                c.riccati().residual, c.riccati().iterations, c.riccati().spectral_radius);
+    std::printf(
+        "],\n  \"residual\": %.17g,\n  \"iterations\": %d,\n  \"spectral_radius\": %.17g\n}\n",
+        c.riccati().residual, c.riccati().iterations, c.riccati().spectral_radius);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "mcpc-gains: %s\n", e.what());
     return 1;

@@ -1,6 +1,11 @@
 // Umbrella header: everything mcpc offers except sim/ (include those headers directly).
 #pragma once
 
+#include "mcpc/contact/contact.hpp"
+#include "mcpc/contact/contact_set.hpp"
+#include "mcpc/contact/nnls.hpp"
+#include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/controller.hpp"
 #include "mcpc/math/dare.hpp"
 #include "mcpc/math/lti.hpp"
 #include "mcpc/math/so3.hpp"
