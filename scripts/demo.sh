@@ -10,5 +10,6 @@ out="${MCPC_OUT_DIR:-$root/out}"
 mkdir -p "$out"
 "$build/examples/planner_step" "$out/planner_step.csv"
 /usr/bin/python3 "$root/scripts/plot_planner_step.py" "$out/planner_step.csv" "$out/planner_step.png"
+"$build/examples/integration_loop"
 echo
 echo "mcpc demo done. Pictures: $out/*.png   Logs: $out/*.csv"
