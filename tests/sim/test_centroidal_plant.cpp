@@ -1,6 +1,8 @@
 // Centroidal plant: analytic cases, conservation laws, a scipy reference, lag, noise, allocation.
 #include <gtest/gtest.h>
 
+#include "common/vectors.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -21,11 +23,7 @@ using mcpc::Vector6d;
 namespace so3 = mcpc::so3;
 
 namespace {
-Vector6d v6(double a, double b, double c, double d, double e, double f) {
-  Vector6d v;
-  v << a, b, c, d, e, f;
-  return v;
-}
+using mcpc::test::v6;
 
 LimbWrenchCommand active(const Vector3d& point, const Vector6d& w,
                          const Matrix3d& r = Matrix3d::Identity()) {

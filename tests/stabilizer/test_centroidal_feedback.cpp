@@ -1,6 +1,8 @@
 // Centroidal feedback, eq. (11)-(12), against hand-computed cases.
 #include <gtest/gtest.h>
 
+#include "common/vectors.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -16,13 +18,7 @@ using mcpc::Vector3d;
 using mcpc::Vector6d;
 namespace so3 = mcpc::so3;
 
-namespace {
-Vector6d v6(double a, double b, double c, double d, double e, double f) {
-  Vector6d v;
-  v << a, b, c, d, e, f;
-  return v;
-}
-}  // namespace
+using mcpc::test::v6;
 
 TEST(CentroidalFeedback, DefaultsAreTableIII) {
   const CentroidalFeedbackParams p;

@@ -1,6 +1,8 @@
 // Damping control of the limb ends, eq. (15)-(16).
 #include <gtest/gtest.h>
 
+#include "common/vectors.hpp"
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -23,11 +25,7 @@ using mcpc::Vector6d;
 namespace so3 = mcpc::so3;
 
 namespace {
-Vector6d v6(double a, double b, double c, double d, double e, double f) {
-  Vector6d v;
-  v << a, b, c, d, e, f;
-  return v;
-}
+using mcpc::test::v6;
 constexpr int kLF = mcpc::to_index(Limb::kLeftFoot);
 constexpr int kRF = mcpc::to_index(Limb::kRightFoot);
 constexpr int kLH = mcpc::to_index(Limb::kLeftHand);
