@@ -29,7 +29,7 @@ mcpc::contact::Contact sole(int limb, double y) {
 
 int main() {
   // --- begin README excerpt ---
-  mcpc::ControllerParams params;  // Tables I-III; params.planner.mass = your robot [kg]
+  mcpc::ControllerParams params;        // Tables I-III; params.planner.mass = your robot [kg]
   mcpc::Controller controller(params);  // allocates everything; throws on a bad parameter
   mcpc::CentroidalPlantRobot robot(mcpc::CentroidalPlantParams{});  // your RobotInterface
   mcpc::SensorValidator validator(robot.layout());
@@ -71,8 +71,9 @@ int main() {
   std::printf("integration_loop: status %s, CoM (%.4f, %.4f, %.4f) m after %.1f s\n",
               mcpc::to_string(out.status), robot.estimated_state().com.x(),
               robot.estimated_state().com.y(), robot.estimated_state().com.z(), out.time);
-  std::printf("last update [us]: total %.1f = reference %.1f + preview %.1f + projection %.1f + "
-              "feedback %.1f + distribution %.1f + damping %.1f\n",
-              t.total, t.reference, t.preview, t.projection, t.feedback, t.distribution, t.damping);
+  std::printf(
+      "last update [us]: total %.1f = reference %.1f + preview %.1f + projection %.1f + "
+      "feedback %.1f + distribution %.1f + damping %.1f\n",
+      t.total, t.reference, t.preview, t.projection, t.feedback, t.distribution, t.damping);
   return out.status == mcpc::ControllerStatus::kOk ? 0 : 1;
 }
