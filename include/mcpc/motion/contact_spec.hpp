@@ -1,0 +1,84 @@
+// Plain-data description of one contact of a motion (paper Sec. III-B, V): a surface contact (a
+// convex polygon in the contact frame, z = the surface normal pointing out of the environment
+// into the limb) or a grasp contact (one frame per contact point on a rung), with its friction
+// coefficient, inner margin and an optional periodic motion of the environment (Fig. 4E).
+//
+// This is the motion layer's own description, independent of contact/: the controller converts
+// it to the wrench-distribution types (vertex positions and per-vertex frames are given here).
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+
+#include "mcpc/math/types.hpp"
+#include "mcpc/robot/pose.hpp"
+
+namespace mcpc::motion {
+
+using robot::Pose;
+
+/// Maximum number of contact points (polygon vertices or grasp points) of one contact.
+inline constexpr int kMaxContactVertices = 8;
+
+enum class ContactKind : int {
+  kSurface,  ///< unilateral contact on a plane: polygon vertices in the contact frame (z = 0)
+  kGrasp,    ///< grasp of a rung or handrail bar: one frame per contact point, z = its normal
+};
+
+/// Periodic motion of the environment under a contact (Fig. 4E: floors and walls moving by
+/// +-20 mm and +-2 deg). With s = sin(2 pi t / period + phase) the contact pose at time t is
+/// position = nominal.position + s * translation_amplitude,
+/// rotation = exp(s * rotation_amplitude) * nominal.rotation (world-frame axis-angle).
+/// A zero period (the default) means a static contact.
+struct PeriodicMotion {
+  Vector3d translation_amplitude = Vector3d::Zero();  ///< [m], world frame
+  Vector3d rotation_amplitude = Vector3d::Zero();     ///< axis-angle amplitude [rad], world frame
+  double period = 0.0;                                ///< [s]; 0 = static
+  double phase = 0.0;                                 ///< [rad]
+
+  bool is_static() const noexcept { return period <= 0.0; }
+};
+
+/// One contact: where it is, what it is and how much force it can take.
+struct ContactSpec {
+  ContactKind kind = ContactKind::kSurface;
+  /// Nominal world pose of the contact frame [m]. Surface: origin at the polygon's reference
+  /// point, z = outward surface normal. Grasp: origin on the bar axis, y = bar axis.
+  Pose pose;
+  double friction = 0.6;      ///< Coulomb friction coefficient mu [-] (paper: 0.6 everywhere)
+  double inner_margin = 0.0;  ///< shrink of the polygon toward its centre [m] (Fig. 3B)
+  int num_vertices = 0;       ///< used entries of vertex_frames
+  /// Contact points in the contact frame. Surface: rotation = identity, position = (x, y, 0),
+  /// counter-clockwise seen from +z. Grasp: position on the bar surface, rotation whose z column
+  /// is the point's outward normal (from the bar into the hand).
+  std::array<Pose, kMaxContactVertices> vertex_frames{};
+  PeriodicMotion motion;  ///< environment motion; static by default
+
+  /// World pose of the contact frame at time t [s] (the nominal pose for a static contact).
+  Pose pose_at(double t) const noexcept;
+  /// Linear [m/s] and angular [rad/s] velocity of the contact frame at time t, world frame.
+  Vector6d velocity_at(double t) const noexcept;
+  /// Centre of the contact points in the contact frame [m].
+  Vector3d local_centre() const noexcept;
+  /// Centre of the contact points in the world at the nominal pose [m].
+  Vector3d nominal_centre() const noexcept { return pose.act(local_centre()); }
+  /// Throws std::invalid_argument naming the field and the value when the contact is
+  /// physically inconsistent (mu <= 0, < 1 or > kMaxContactVertices points, non-orthonormal
+  /// rotation, margin < 0 or larger than the polygon, negative period, ...).
+  void validate() const;
+};
+
+/// Rectangular sole or palm: size_x x size_y [m] centred at (centre_x, centre_y) of the contact
+/// frame (e.g. the 75 mm toe strip of a foot on a ladder rung), four vertices counter-clockwise.
+ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y,
+                                   double friction = 0.6, double inner_margin = 0.0,
+                                   double centre_x = 0.0, double centre_y = 0.0);
+
+/// Grasp of a cylindrical bar of radius [m] along the contact frame's y axis: `points_around`
+/// points (3 or 4) evenly around the bar (normal k at angle 2 pi k / points_around about y,
+/// starting at +z, so the hand can push and pull), repeated at y = +-width/2 [m]: 2 x
+/// points_around <= kMaxContactVertices points. Throws std::invalid_argument on bad values.
+ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, int points_around,
+                               double friction = 0.6);
+
+}  // namespace mcpc::motion

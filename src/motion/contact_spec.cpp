@@ -1,0 +1,163 @@
+#include "mcpc/motion/contact_spec.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/math/so3.hpp"
+
+namespace mcpc::motion {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+[[noreturn]] void fail(const char* field, const std::string& value, const char* why) {
+  std::ostringstream os;
+  os << "ContactSpec: " << field << " = " << value << ": " << why;
+  throw std::invalid_argument(os.str());
+}
+
+std::string str(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+bool finite(const Vector3d& v) { return v.allFinite(); }
+
+bool is_rotation(const Matrix3d& r) {
+  return r.allFinite() && (r.transpose() * r - Matrix3d::Identity()).norm() < 1e-6 &&
+         r.determinant() > 0.0;
+}
+
+}  // namespace
+
+Pose ContactSpec::pose_at(double t) const noexcept {
+  if (motion.is_static()) return pose;
+  const double s = std::sin(kTwoPi * t / motion.period + motion.phase);
+  Pose out;
+  out.position = pose.position + s * motion.translation_amplitude;
+  out.rotation = so3::exp(s * motion.rotation_amplitude) * pose.rotation;
+  return out;
+}
+
+Vector6d ContactSpec::velocity_at(double t) const noexcept {
+  Vector6d v = Vector6d::Zero();
+  if (motion.is_static()) return v;
+  const double w = kTwoPi / motion.period;
+  const double ds = w * std::cos(w * t + motion.phase);
+  v.head<3>() = ds * motion.translation_amplitude;
+  // R = exp(s a) R0 with a fixed axis: world angular velocity = s' a.
+  v.tail<3>() = ds * motion.rotation_amplitude;
+  return v;
+}
+
+Vector3d ContactSpec::local_centre() const noexcept {
+  Vector3d c = Vector3d::Zero();
+  if (num_vertices <= 0) return c;
+  const int n = num_vertices > kMaxContactVertices ? kMaxContactVertices : num_vertices;
+  for (int i = 0; i < n; ++i)
+    c += vertex_frames[static_cast<size_t>(i)].position;
+  return c / static_cast<double>(n);
+}
+
+void ContactSpec::validate() const {
+  if (!(friction > 0.0) || !std::isfinite(friction)) {
+    fail("friction", str(friction), "must be positive and finite");
+  }
+  if (num_vertices < 1 || num_vertices > kMaxContactVertices) {
+    fail("num_vertices", std::to_string(num_vertices), "must be in [1, kMaxContactVertices = 8]");
+  }
+  if (!is_rotation(pose.rotation)) fail("pose.rotation", "(matrix)", "must be a rotation");
+  if (!finite(pose.position)) fail("pose.position", "(vector)", "must be finite");
+  if (!(inner_margin >= 0.0) || !std::isfinite(inner_margin)) {
+    fail("inner_margin", str(inner_margin), "must be >= 0 and finite");
+  }
+  for (int i = 0; i < num_vertices; ++i) {
+    const Pose& v = vertex_frames[static_cast<size_t>(i)];
+    if (!finite(v.position)) fail("vertex_frames.position", std::to_string(i), "must be finite");
+    if (!is_rotation(v.rotation))
+      fail("vertex_frames.rotation", std::to_string(i), "not a rotation");
+    if (kind == ContactKind::kSurface && std::abs(v.position.z()) > 1e-9) {
+      fail("vertex_frames.position.z", str(v.position.z()), "surface vertices lie in z = 0");
+    }
+  }
+  if (kind == ContactKind::kSurface) {
+    if (num_vertices < 3) {
+      fail("num_vertices", std::to_string(num_vertices), "a surface contact needs >= 3 vertices");
+    }
+    // Convex and counter-clockwise: every consecutive cross product positive.
+    double min_extent = 1e300;
+    const Vector3d c = local_centre();
+    for (int i = 0; i < num_vertices; ++i) {
+      const Vector3d& a = vertex_frames[static_cast<size_t>(i)].position;
+      const Vector3d& b = vertex_frames[static_cast<size_t>((i + 1) % num_vertices)].position;
+      const Vector3d e = b - a;
+      const double cross_z = e.x() * (c.y() - a.y()) - e.y() * (c.x() - a.x());
+      if (!(cross_z > 0.0)) {
+        fail("vertex_frames", std::to_string(i), "polygon must be convex, counter-clockwise");
+      }
+      min_extent = std::min(min_extent, cross_z / e.head<2>().norm());  // centre-edge distance
+    }
+    if (inner_margin >= min_extent) {
+      fail("inner_margin", str(inner_margin), "leaves no polygon (>= centre-to-edge distance)");
+    }
+  }
+  if (!std::isfinite(motion.period) || motion.period < 0.0) {
+    fail("motion.period", str(motion.period), "must be >= 0 and finite");
+  }
+  if (!finite(motion.translation_amplitude) || !finite(motion.rotation_amplitude) ||
+      !std::isfinite(motion.phase)) {
+    fail("motion", "(amplitudes)", "must be finite");
+  }
+}
+
+ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y, double friction,
+                                   double inner_margin, double centre_x, double centre_y) {
+  if (!(size_x > 0.0) || !std::isfinite(size_x)) fail("size_x", str(size_x), "must be > 0");
+  if (!(size_y > 0.0) || !std::isfinite(size_y)) fail("size_y", str(size_y), "must be > 0");
+  ContactSpec c;
+  c.kind = ContactKind::kSurface;
+  c.pose = pose;
+  c.friction = friction;
+  c.inner_margin = inner_margin;
+  c.num_vertices = 4;
+  const double hx = 0.5 * size_x, hy = 0.5 * size_y;
+  const double xs[4] = {-hx, hx, hx, -hx};
+  const double ys[4] = {-hy, -hy, hy, hy};
+  for (size_t i = 0; i < 4; ++i) {
+    c.vertex_frames[i].rotation.setIdentity();
+    c.vertex_frames[i].position = Vector3d(centre_x + xs[i], centre_y + ys[i], 0.0);
+  }
+  c.validate();
+  return c;
+}
+
+ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, int points_around,
+                               double friction) {
+  if (!(radius > 0.0) || !std::isfinite(radius)) fail("radius", str(radius), "must be > 0");
+  if (!(width >= 0.0) || !std::isfinite(width)) fail("width", str(width), "must be >= 0");
+  if (points_around < 3 || 2 * points_around > kMaxContactVertices) {
+    fail("points_around", std::to_string(points_around), "must be 3 or 4");
+  }
+  ContactSpec c;
+  c.kind = ContactKind::kGrasp;
+  c.pose = pose;
+  c.friction = friction;
+  c.num_vertices = 2 * points_around;
+  int k = 0;
+  for (int side = 0; side < 2; ++side) {
+    const double y = (side == 0 ? -0.5 : 0.5) * width;
+    for (int j = 0; j < points_around; ++j) {
+      const double angle = kTwoPi * j / points_around;
+      Pose& v = c.vertex_frames[static_cast<size_t>(k++)];
+      v.rotation = so3::exp(Vector3d(0.0, angle, 0.0));  // z column = the outward normal
+      v.position = v.rotation.col(2) * radius + Vector3d(0.0, y, 0.0);
+    }
+  }
+  c.validate();
+  return c;
+}
+
+}  // namespace mcpc::motion
