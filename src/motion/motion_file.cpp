@@ -368,7 +368,11 @@ class Parser {
         fail_line(lines[static_cast<size_t>(l)][static_cast<size_t>(i)],
                   std::string("limbs.") + limb_name(l) + "[" + std::to_string(i) + "]", e.what());
       }
-      fail(limbs, "limbs", e.what());
+      int key_line = 0;  // the line of the 'limbs' key itself
+      for (auto it = root.begin(); it != root.end(); ++it) {
+        if (it->first.as<std::string>() == "limbs") key_line = it->first.Mark().line + 1;
+      }
+      fail_line(key_line, "limbs", e.what());
     }
     return m;
   }

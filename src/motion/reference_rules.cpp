@@ -115,7 +115,13 @@ ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
     for (int l = 0; l < kMaxLimbs; ++l) {
       if (is_hand(l) && sequence.phase(l, t).kind == PhaseKind::kSwing) hand_swinging = true;
     }
-    ok[k] = com_rule(sequence.contacts_at(t), params_, hand_swinging, coms_[k]);
+    const ContactSet set = sequence.contacts_at(t);
+    ok[k] = com_rule(set, params_, hand_swinging, coms_[k]);
+    // No foot in contact (both feet swinging, Fig. 4D; the cartwheel, Fig. 8): the paper's
+    // vertical rule (offset over the mean foot contact height) is undefined; hold the height.
+    const bool foot_contact =
+        set.has(to_index(Limb::kLeftFoot)) || set.has(to_index(Limb::kRightFoot));
+    if (ok[k] && !foot_contact && k > 0 && ok[k - 1]) coms_[k].z() = coms_[k - 1].z();
   }
   // Segments without contacts (only possible outside the motion) copy their neighbour.
   for (size_t k = 1; k < coms_.size(); ++k) {

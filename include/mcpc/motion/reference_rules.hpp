@@ -15,8 +15,9 @@
 //   pitch moment "during the hand contact transitions"; with ladder_offset_on_hand_swing_only
 //   it is applied only while a hand swings, otherwise always (default; the paper's sentence
 //   reads both ways).
-// Vertical (all motions): vertical_offset + the mean height of the feet in contact (of all
-// contacts when no foot is in contact).
+// Vertical (all motions): vertical_offset + the mean height of the feet in contact. When no foot
+// is in contact the previous segment's height is held (the paper's rule is undefined there; a
+// segment with no earlier one uses the mean height of all contacts).
 // Orientation: zero, or piecewise-linear keyframes (for the cartwheel, Fig. 8).
 #pragma once
 

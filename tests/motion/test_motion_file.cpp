@@ -1,0 +1,203 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "mcpc/motion/motion_file.hpp"
+
+namespace {
+
+using mcpc::Limb;
+using mcpc::Vector3d;
+using namespace mcpc::motion;
+
+std::string motion_path(const std::string& name) {
+  return std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + name + ".yaml";
+}
+
+// Loading must fail with this line and a key containing `key`.
+void expect_error(const std::string& yaml, int line, const std::string& key) {
+  try {
+    load_motion_string(yaml, "test.yaml");
+    FAIL() << "accepted:\n" << yaml;
+  } catch (const MotionFileError& e) {
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_NE(e.key().find(key), std::string::npos) << e.what();
+    const std::string prefix = "test.yaml:" + std::to_string(line) + ": ";
+    EXPECT_EQ(std::string(e.what()).rfind(prefix, 0), 0u) << e.what();
+  }
+}
+
+const char* kMinimal =
+    "name: minimal\n"                                                     // 1
+    "contacts:\n"                                                         // 2
+    "  a: {position: [0, 0.1, 0]}\n"                                      // 3
+    "  b: {position: [0, -0.1, 0]}\n"                                     // 4
+    "limbs:\n"                                                            // 5
+    "  left_foot:\n"                                                      // 6
+    "    - {start: 0, end: 2, contact: a}\n"                              // 7
+    "  right_foot:\n"                                                     // 8
+    "    - {start: 0, end: 1, contact: b}\n"                              // 9
+    "    - {start: 1, end: 1.5, swing: {height: 0.05}}\n"                 // 10
+    "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0]}}\n";  // 11
+
+std::string with_line(int line, const std::string& replacement) {
+  std::string s = kMinimal;
+  size_t pos = 0;
+  for (int i = 1; i < line; ++i)
+    pos = s.find('\n', pos) + 1;
+  const size_t end = s.find('\n', pos);
+  return s.substr(0, pos) + replacement + s.substr(end);
+}
+
+TEST(MotionFile, MinimalLoads) {
+  const Motion m = load_motion_string(kMinimal);
+  EXPECT_EQ(m.name, "minimal");
+  EXPECT_TRUE(m.sequence.finalized());
+  EXPECT_EQ(m.sequence.phases(mcpc::to_index(Limb::kRightFoot)).size(), 3u);
+  EXPECT_DOUBLE_EQ(m.sequence.phases(1)[1].swing.height, 0.05);
+  EXPECT_DOUBLE_EQ(m.sequence.phases(1)[2].contact.friction, 0.6);  // documented default
+}
+
+TEST(MotionFile, MalformedFilesReportLineAndKey) {
+  expect_error(with_line(3, "  a: {position: [0, 0.1]}"), 3, "contacts.a.position");
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], mu: -0.6}"), 3, "contacts.a.mu");
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], mu: abc}"), 3, "contacts.a.mu");
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], mue: 0.6}"), 3, "contacts.a.mue");
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], kind: glue}"), 3, "contacts.a.kind");
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], margin: 0.2}"), 3, "contacts.a");
+  expect_error(with_line(7, "    - {start: 0, contact: a}"), 7, "limbs.left_foot[0].end");
+  expect_error(with_line(7, "    - {start: 0, end: 2, contact: zz}"), 7,
+               "limbs.left_foot[0].contact");
+  expect_error(with_line(6, "  left_knee:"), 6, "limbs.left_knee");
+  // Sequence errors map back to the phase's line: overlap, backwards time, missing target.
+  expect_error(with_line(10, "    - {start: 0.9, end: 1.5, swing: true}"), 10,
+               "limbs.right_foot[1]");
+  expect_error(with_line(10, "    - {start: 1, end: 0.5, swing: true}"), 10, "limbs.right_foot[1]");
+  expect_error(with_line(11, "    - {start: 1.6, end: 2, contact: b}"), 10, "limbs.right_foot[1]");
+  // No support: every limb in the air from 1 s to 1.5 s.
+  expect_error(with_line(7,
+                         "    - {start: 0, end: 1, contact: a}\n"
+                         "    - {start: 1.5, end: 2, contact: a}"),
+               5, "limbs");
+  // YAML syntax error: line of the parser.
+  expect_error(with_line(4, "  b: {position: [0, -0.1, 0]"), 5, "(syntax)");
+  expect_error("name: x\n", 1, "limbs");
+}
+
+TEST(MotionFile, UnreadableFile) {
+  EXPECT_THROW(load_motion_file("/nonexistent/motion.yaml"), MotionFileError);
+}
+
+class Scenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Scenario, LoadsValidatesAndIsReasonable) {
+  const Motion m = load_motion_file(motion_path(GetParam()));
+  EXPECT_EQ(m.name, GetParam());
+  EXPECT_TRUE(m.sequence.finalized());
+  // Short enough for a closed-loop centroidal run well under a second of CPU.
+  EXPECT_GT(m.sequence.end_time() - m.sequence.start_time(), 3.0);
+  EXPECT_LT(m.sequence.end_time() - m.sequence.start_time(), 14.0);
+  const ReferenceTimeline tl = m.make_timeline();
+  // Every reference is finite and the CoM stays 0.75-1.1 m over the lowest foot in contact.
+  for (double t = m.sequence.start_time(); t <= m.sequence.end_time(); t += 0.01) {
+    const mcpc::CentroidalReference r = tl.sample(t);
+    ASSERT_TRUE(r.com.allFinite());
+    const ContactSet set = m.sequence.contacts_at(t);
+    ASSERT_GT(set.count, 0) << t;
+    double lowest = 1e9;  // lowest foot in contact
+    for (int i = 0; i < set.count; ++i) {
+      const ActiveContact& a = set.contacts[static_cast<size_t>(i)];
+      if (mcpc::is_foot(a.limb)) lowest = std::min(lowest, a.pose.position.z());
+    }
+    if (lowest > 1e8) continue;  // no foot in contact: the height is held (tested elsewhere)
+    EXPECT_GT(r.com.z() - lowest, 0.75) << GetParam() << " t = " << t;
+    EXPECT_LT(r.com.z() - lowest, 1.1) << GetParam() << " t = " << t;
+    for (int l = 0; l < mcpc::kMaxLimbs; ++l) {
+      ASSERT_TRUE(m.sequence.limb_target(l, t).sample.pose.position.allFinite());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
+                         ::testing::Values("walk_flat", "walk_stairs", "walk_ramp", "scaffold_wall",
+                                           "handrail_stairs", "ladder", "hands_support_swing",
+                                           "moving_floors", "cartwheel"));
+
+TEST(MotionFile, WalkingFileEqualsTheSequenceBuiltInCpp) {
+  const Motion m = load_motion_file(motion_path("walk_flat"));
+  // The same motion written out by hand: stride 0.3 m, first and last half steps, DS 1 s at
+  // both ends, 0.7 s swings with 0.2 s double support between them.
+  ContactSequence s;
+  auto foot = [](double x, double y) {
+    Pose p;
+    p.position = Vector3d(x, y, 0.0);
+    return make_rectangle_contact(p, 0.24, 0.14, 0.6, 0.01);
+  };
+  SwingParams sw;
+  sw.height = 0.08;
+  double t = 1.0;
+  double since[2] = {0.0, 0.0};
+  ContactSpec current[2] = {foot(0, 0.1), foot(0, -0.1)};
+  for (int k = 0; k < 8; ++k) {
+    const int limb = k % 2 == 0 ? 1 : 0;
+    const double x = 0.15 * std::min(k + 1, 7);
+    s.add_contact_phase(limb, since[limb], t, current[limb]);
+    s.add_swing_phase(limb, t, t + 0.7, sw);
+    current[limb] = foot(x, limb == 0 ? 0.1 : -0.1);
+    since[limb] = t + 0.7;
+    t += 0.9;
+  }
+  const double t_end = t - 0.2 + 1.0;
+  for (int limb = 0; limb < 2; ++limb)
+    s.add_contact_phase(limb, since[limb], t_end, current[limb]);
+  s.finalize();
+
+  for (int limb = 0; limb < mcpc::kMaxLimbs; ++limb) {
+    const auto& a = m.sequence.phases(limb);
+    const auto& b = s.phases(limb);
+    ASSERT_EQ(a.size(), b.size()) << limb;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].kind, b[i].kind);
+      EXPECT_NEAR(a[i].start, b[i].start, 1e-12);
+      EXPECT_NEAR(a[i].end, b[i].end, 1e-12);
+      if (a[i].kind == PhaseKind::kContact) {
+        EXPECT_TRUE(a[i].contact.pose.position.isApprox(b[i].contact.pose.position));
+        EXPECT_TRUE(a[i].contact.pose.rotation.isApprox(b[i].contact.pose.rotation));
+        EXPECT_EQ(a[i].contact.friction, b[i].contact.friction);
+        EXPECT_EQ(a[i].contact.inner_margin, b[i].contact.inner_margin);
+        ASSERT_EQ(a[i].contact.num_vertices, b[i].contact.num_vertices);
+        for (int v = 0; v < a[i].contact.num_vertices; ++v) {
+          EXPECT_TRUE(a[i].contact.vertex_frames[static_cast<size_t>(v)].position.isApprox(
+              b[i].contact.vertex_frames[static_cast<size_t>(v)].position));
+        }
+      } else {
+        EXPECT_EQ(a[i].swing.height, b[i].swing.height);
+      }
+    }
+  }
+  EXPECT_EQ(m.reference.horizontal, HorizontalRule::kSupportCentre);
+  EXPECT_DOUBLE_EQ(m.reference.vertical_offset, 0.95);
+}
+
+TEST(MotionFile, ScenarioSpecifics) {
+  const Motion ladder = load_motion_file(motion_path("ladder"));
+  EXPECT_EQ(ladder.reference.horizontal, HorizontalRule::kLadder);
+  const ContactSpec* toe = ladder.sequence.next_contact(mcpc::to_index(Limb::kRightFoot), 0.0);
+  ASSERT_NE(toe, nullptr);
+  // 75 mm of the sole on the rung.
+  EXPECT_NEAR(toe->vertex_frames[1].position.x() - toe->vertex_frames[0].position.x(), 0.075,
+              1e-15);
+  EXPECT_EQ(ladder.sequence.contacts_at(0.0).contacts[2].spec->kind, ContactKind::kGrasp);
+
+  const Motion moving = load_motion_file(motion_path("moving_floors"));
+  const ContactSet set = moving.sequence.contacts_at(0.5);  // quarter period of the left floor
+  EXPECT_NEAR(set.contacts[0].pose.position.x() - set.contacts[0].spec->pose.position.x(), 0.02,
+              1e-12);
+
+  const Motion cart = load_motion_file(motion_path("cartwheel"));
+  EXPECT_TRUE(cart.centroidal_only);
+  EXPECT_NEAR(cart.make_timeline().sample(10.0).euler.x(), -2.0 * M_PI, 1e-12);
+}
+
+}  // namespace
