@@ -220,14 +220,15 @@ def handrail_stairs():
     def rail_point(x):
         return 0.85 + max(0.0, (x - 0.15)) * rise / tread
 
-    hands = {}
-    for k, x in enumerate([0.15, 0.75]):
-        hands["lh%d" % k] = m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy, kind="grasp")
-        hands["rh%d" % k] = m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy, kind="grasp")
+    grips = [0.15, 0.6, 1.2]  # rail positions of the hands; re-grasped after stairs 1 and 3
+    for k, x in enumerate(grips):
+        m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy, kind="grasp")
+        m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy, kind="grasp")
     t = 1.0
     swing, ds = 0.7, 0.2
-    since = {"left_foot": 0.0, "right_foot": 0.0}
-    cur = {"left_foot": "lf0", "right_foot": "rf0"}
+    since = {"left_foot": 0.0, "right_foot": 0.0, "left_hand": 0.0, "right_hand": 0.0}
+    cur = {"left_foot": "lf0", "right_foot": "rf0", "left_hand": "lh0", "right_hand": "rh0"}
+    grip = 0
     for stair in range(1, 5):
         for limb in ("right_foot", "left_foot"):
             y = -FOOT_Y if limb == "right_foot" else FOOT_Y
@@ -236,18 +237,17 @@ def handrail_stairs():
             m.swing(limb, t, t + swing)
             cur[limb], since[limb] = name, t + swing
             t += swing + ds
-        if stair == 2:  # re-grasp both hands further up the rails, one after the other
-            m.hold("left_hand", 0.0, t, "lh0")
-            m.swing("left_hand", t, t + 0.5, 0.05)
-            m.hold("right_hand", 0.0, t + 0.6, "rh0")
-            m.swing("right_hand", t + 0.6, t + 1.1, 0.05)
-            t_lh, t_rh = t + 0.5, t + 1.1
-            t += 1.3
+        if stair in (1, 3):  # both hands move up the rails, one after the other
+            grip += 1
+            for limb in ("left_hand", "right_hand"):
+                m.hold(limb, since[limb], t, cur[limb])
+                m.swing(limb, t, t + 0.5, 0.05)
+                cur[limb], since[limb] = "%sh%d" % (limb[0], grip), t + 0.5
+                t += 0.6
+            t += 0.1
     t_end = t - ds + 1.0
-    for limb in ("left_foot", "right_foot"):
+    for limb in cur:
         m.hold(limb, since[limb], t_end, cur[limb])
-    m.hold("left_hand", t_lh, t_end, "lh1")
-    m.hold("right_hand", t_rh, t_end, "rh1")
     m.write()
 
 

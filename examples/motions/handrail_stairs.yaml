@@ -9,8 +9,10 @@ contacts:
   rf0: {position: [0, -0.1, 0]}
   lh0: {position: [0.15, 0.4, 0.85], rpy_deg: [26.5651, 0, -90], kind: grasp}
   rh0: {position: [0.15, -0.4, 0.85], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh1: {position: [0.75, 0.4, 1.15], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  rh1: {position: [0.75, -0.4, 1.15], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh1: {position: [0.6, 0.4, 1.075], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  rh1: {position: [0.6, -0.4, 1.075], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh2: {position: [1.2, 0.4, 1.375], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  rh2: {position: [1.2, -0.4, 1.375], rpy_deg: [26.5651, 0, -90], kind: grasp}
   rf1: {position: [0.3, -0.1, 0.15]}
   lf1: {position: [0.3, 0.1, 0.15]}
   rf2: {position: [0.6, -0.1, 0.3]}
@@ -23,28 +25,32 @@ limbs:
   left_foot:
     - {start: 0, end: 1.9, contact: lf0}
     - {start: 1.9, end: 2.6, swing: true}
-    - {start: 2.6, end: 3.7, contact: lf1}
-    - {start: 3.7, end: 4.4, swing: true}
-    - {start: 4.4, end: 6.8, contact: lf2}
+    - {start: 2.6, end: 5, contact: lf1}
+    - {start: 5, end: 5.7, swing: true}
+    - {start: 5.7, end: 6.8, contact: lf2}
     - {start: 6.8, end: 7.5, swing: true}
-    - {start: 7.5, end: 8.6, contact: lf3}
-    - {start: 8.6, end: 9.3, swing: true}
-    - {start: 9.3, end: 10.3, contact: lf4}
+    - {start: 7.5, end: 9.9, contact: lf3}
+    - {start: 9.9, end: 10.6, swing: true}
+    - {start: 10.6, end: 11.6, contact: lf4}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
     - {start: 1, end: 1.7, swing: true}
-    - {start: 1.7, end: 2.8, contact: rf1}
-    - {start: 2.8, end: 3.5, swing: true}
-    - {start: 3.5, end: 5.9, contact: rf2}
+    - {start: 1.7, end: 4.1, contact: rf1}
+    - {start: 4.1, end: 4.8, swing: true}
+    - {start: 4.8, end: 5.9, contact: rf2}
     - {start: 5.9, end: 6.6, swing: true}
-    - {start: 6.6, end: 7.7, contact: rf3}
-    - {start: 7.7, end: 8.4, swing: true}
-    - {start: 8.4, end: 10.3, contact: rf4}
+    - {start: 6.6, end: 9, contact: rf3}
+    - {start: 9, end: 9.7, swing: true}
+    - {start: 9.7, end: 11.6, contact: rf4}
   left_hand:
-    - {start: 0, end: 4.6, contact: lh0}
-    - {start: 4.6, end: 5.1, swing: {height: 0.05}}
-    - {start: 5.1, end: 10.3, contact: lh1}
+    - {start: 0, end: 2.8, contact: lh0}
+    - {start: 2.8, end: 3.3, swing: {height: 0.05}}
+    - {start: 3.3, end: 7.7, contact: lh1}
+    - {start: 7.7, end: 8.2, swing: {height: 0.05}}
+    - {start: 8.2, end: 11.6, contact: lh2}
   right_hand:
-    - {start: 0, end: 5.2, contact: rh0}
-    - {start: 5.2, end: 5.7, swing: {height: 0.05}}
-    - {start: 5.7, end: 10.3, contact: rh1}
+    - {start: 0, end: 3.4, contact: rh0}
+    - {start: 3.4, end: 3.9, swing: {height: 0.05}}
+    - {start: 3.9, end: 8.3, contact: rh1}
+    - {start: 8.3, end: 8.8, swing: {height: 0.05}}
+    - {start: 8.8, end: 11.6, contact: rh2}

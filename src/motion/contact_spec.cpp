@@ -1,5 +1,6 @@
 #include "mcpc/motion/contact_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -87,18 +88,27 @@ void ContactSpec::validate() const {
     if (num_vertices < 3) {
       fail("num_vertices", std::to_string(num_vertices), "a surface contact needs >= 3 vertices");
     }
-    // Convex and counter-clockwise: every consecutive cross product positive.
+    // Convex and counter-clockwise: every turn is a left turn and the turns add up to one
+    // revolution (excludes star polygons).
     double min_extent = 1e300;
+    double turning = 0.0;
     const Vector3d c = local_centre();
     for (int i = 0; i < num_vertices; ++i) {
       const Vector3d& a = vertex_frames[static_cast<size_t>(i)].position;
       const Vector3d& b = vertex_frames[static_cast<size_t>((i + 1) % num_vertices)].position;
-      const Vector3d e = b - a;
-      const double cross_z = e.x() * (c.y() - a.y()) - e.y() * (c.x() - a.x());
-      if (!(cross_z > 0.0)) {
-        fail("vertex_frames", std::to_string(i), "polygon must be convex, counter-clockwise");
+      const Vector3d& d = vertex_frames[static_cast<size_t>((i + 2) % num_vertices)].position;
+      const Eigen::Vector2d e1 = (b - a).head<2>(), e2 = (d - b).head<2>();
+      const double cross = e1.x() * e2.y() - e1.y() * e2.x();
+      if (!(cross > 0.0) || e1.norm() < 1e-9) {
+        fail("vertex_frames", std::to_string((i + 1) % num_vertices),
+             "polygon must be convex and counter-clockwise");
       }
-      min_extent = std::min(min_extent, cross_z / e.head<2>().norm());  // centre-edge distance
+      turning += std::atan2(cross, e1.dot(e2));
+      const double dist = (e1.x() * (c.y() - a.y()) - e1.y() * (c.x() - a.x())) / e1.norm();
+      min_extent = std::min(min_extent, dist);  // centre-to-edge distance
+    }
+    if (std::abs(turning - kTwoPi) > 1e-6) {
+      fail("vertex_frames", "(polygon)", "must wind once (not a star polygon)");
     }
     if (inner_margin >= min_extent) {
       fail("inner_margin", str(inner_margin), "leaves no polygon (>= centre-to-edge distance)");

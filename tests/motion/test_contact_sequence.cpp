@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/math/so3.hpp"
@@ -223,6 +224,28 @@ TEST(ContactSequence, GraspContactFrames) {
   EXPECT_LT(g.local_centre().norm(), 1e-15);  // symmetric: the normals cancel
   EXPECT_THROW(make_grasp_contact(p, 0.02, 0.08, 5), std::invalid_argument);
   EXPECT_THROW(make_rectangle_contact(p, 0.24, 0.14, 0.6, 0.08), std::invalid_argument);
+}
+
+TEST(ContactSequence, SurfacePolygonMustBeConvexCounterClockwise) {
+  ContactSpec c = make_rectangle_contact(Pose{}, 0.24, 0.14);
+  EXPECT_NO_THROW(c.validate());
+  std::swap(c.vertex_frames[1], c.vertex_frames[3]);  // clockwise
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  // Pentagram: left turns only, but it winds twice.
+  ContactSpec star = c;
+  star.num_vertices = 5;
+  for (int i = 0; i < 5; ++i) {
+    const double a = 2.0 * M_PI * (2 * i) / 5.0;
+    star.vertex_frames[static_cast<size_t>(i)].position = Vector3d(std::cos(a), std::sin(a), 0);
+  }
+  EXPECT_THROW(star.validate(), std::invalid_argument);
+  ContactSpec concave = c;
+  concave.num_vertices = 4;
+  const double xy[4][2] = {{0, 0}, {1, 0}, {0.2, 0.2}, {0, 1}};
+  for (size_t i = 0; i < 4; ++i) {
+    concave.vertex_frames[i].position = Vector3d(xy[i][0], xy[i][1], 0);
+  }
+  EXPECT_THROW(concave.validate(), std::invalid_argument);
 }
 
 TEST(ContactSequence, QueriesAllocateNothing) {
