@@ -144,7 +144,9 @@ def walk_stairs():
         x, z = 0.3 * s, 0.12 * s
         steps.append(("right_foot", foot(m, "rf%d" % s, x, -FOOT_Y, z)))
         steps.append(("left_foot", foot(m, "lf%d" % s, x, FOOT_Y, z)))
-    biped(m, steps, 1.0, 0.8, 0.2, 1.0)
+    # Toe clearance over the stair noses: 42 mm (rise 0.12 m; the curve's middle moves back and
+    # up, checked by sampling the toe and heel of a 0.24 m sole along the curve).
+    biped(m, steps, 1.0, 0.8, 0.2, 1.0, height=0.15, mid_offset=[-0.05, 0, 0.05])
     m.write()
 
 
@@ -192,11 +194,12 @@ def scaffold_wall():
     lh0 = m.contact("lh0", [0.15, wall_y, 0.15 * tan + 1.05], (90, 0, 0), **palm)
     lh1 = m.contact("lh1", [0.35, wall_y, 0.35 * tan + 1.05], (90, 0, 0), **palm)
     rh0 = m.contact("rh0", [0.45, -wall_y, 0.45 * tan + 1.05], (-90, 0, 0), **palm)
-    # Left hand 1-6 s (one re-placement along the wall), right hand 5.8 s to the end.
-    m.hold("left_hand", 1.0, 3.3, lh0)
-    m.swing("left_hand", 3.3, 3.8, 0.05)
-    m.hold("left_hand", 3.8, 6.0, lh1)
-    m.hold("right_hand", 5.8, t_end, rh0)
+    # Left hand 1-6 s (re-placed along the wall in the double support 3.5-3.9 s), right hand
+    # from the double support at 5.9 s to the end (Fig. 5D: left 1-6 s, right 6-10 s).
+    m.hold("left_hand", 1.0, 3.5, lh0)
+    m.swing("left_hand", 3.5, 3.85, 0.05)
+    m.hold("left_hand", 3.85, 6.1, lh1)
+    m.hold("right_hand", 5.9, t_end, rh0)
     m.write()
 
 
@@ -234,7 +237,7 @@ def handrail_stairs():
             y = -FOOT_Y if limb == "right_foot" else FOOT_Y
             name = foot(m, "%sf%d" % (limb[0], stair), tread * stair, y, rise * stair)
             m.hold(limb, since[limb], t, cur[limb])
-            m.swing(limb, t, t + swing)
+            m.swing(limb, t, t + swing, 0.2, [-0.05, 0, 0.05])  # 55 mm over the stair noses
             cur[limb], since[limb] = name, t + swing
             t += swing + ds
         if stair in (1, 3):  # both hands move up the rails, one after the other

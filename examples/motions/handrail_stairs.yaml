@@ -24,23 +24,23 @@ contacts:
 limbs:
   left_foot:
     - {start: 0, end: 1.9, contact: lf0}
-    - {start: 1.9, end: 2.6, swing: true}
+    - {start: 1.9, end: 2.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 2.6, end: 5, contact: lf1}
-    - {start: 5, end: 5.7, swing: true}
+    - {start: 5, end: 5.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 5.7, end: 6.8, contact: lf2}
-    - {start: 6.8, end: 7.5, swing: true}
+    - {start: 6.8, end: 7.5, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 7.5, end: 9.9, contact: lf3}
-    - {start: 9.9, end: 10.6, swing: true}
+    - {start: 9.9, end: 10.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 10.6, end: 11.6, contact: lf4}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
-    - {start: 1, end: 1.7, swing: true}
+    - {start: 1, end: 1.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 1.7, end: 4.1, contact: rf1}
-    - {start: 4.1, end: 4.8, swing: true}
+    - {start: 4.1, end: 4.8, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 4.8, end: 5.9, contact: rf2}
-    - {start: 5.9, end: 6.6, swing: true}
+    - {start: 5.9, end: 6.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 6.6, end: 9, contact: rf3}
-    - {start: 9, end: 9.7, swing: true}
+    - {start: 9, end: 9.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 9.7, end: 11.6, contact: rf4}
   left_hand:
     - {start: 0, end: 2.8, contact: lh0}

@@ -37,8 +37,8 @@ limbs:
     - {start: 8.7, end: 9.5, swing: true}
     - {start: 9.5, end: 10.5, contact: rf7}
   left_hand:
-    - {start: 1, end: 3.3, contact: lh0}
-    - {start: 3.3, end: 3.8, swing: {height: 0.05}}
-    - {start: 3.8, end: 6, contact: lh1}
+    - {start: 1, end: 3.5, contact: lh0}
+    - {start: 3.5, end: 3.85, swing: {height: 0.05}}
+    - {start: 3.85, end: 6.1, contact: lh1}
   right_hand:
-    - {start: 5.8, end: 10.5, contact: rh0}
+    - {start: 5.9, end: 10.5, contact: rh0}

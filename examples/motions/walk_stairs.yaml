@@ -16,17 +16,17 @@ contacts:
 limbs:
   left_foot:
     - {start: 0, end: 2, contact: lf0}
-    - {start: 2, end: 2.8, swing: true}
+    - {start: 2, end: 2.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 2.8, end: 4, contact: lf1}
-    - {start: 4, end: 4.8, swing: true}
+    - {start: 4, end: 4.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 4.8, end: 6, contact: lf2}
-    - {start: 6, end: 6.8, swing: true}
+    - {start: 6, end: 6.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 6.8, end: 7.8, contact: lf3}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
-    - {start: 1, end: 1.8, swing: true}
+    - {start: 1, end: 1.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 1.8, end: 3, contact: rf1}
-    - {start: 3, end: 3.8, swing: true}
+    - {start: 3, end: 3.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 3.8, end: 5, contact: rf2}
-    - {start: 5, end: 5.8, swing: true}
+    - {start: 5, end: 5.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 5.8, end: 7.8, contact: rf3}
