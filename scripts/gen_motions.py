@@ -93,11 +93,10 @@ class Motion:
         print("wrote", os.path.relpath(path, ROOT))
 
 
-def biped(m, steps, t0, swing, ds, end_hold, first_left=False, height=None, mid_offset=None,
-          prefix=""):
+def biped(m, steps, t0, swing, ds, end_hold, height=None, mid_offset=None):
     """Alternating steps. steps: list of (limb, contact name) landings, starting after the
     initial contacts lf0/rf0 held from t = 0. Returns the motion end time."""
-    current = {"left_foot": prefix + "lf0", "right_foot": prefix + "rf0"}
+    current = {"left_foot": "lf0", "right_foot": "rf0"}
     since = {"left_foot": 0.0, "right_foot": 0.0}
     t = t0
     for limb, target in steps:
@@ -122,14 +121,16 @@ def walk_flat():
                 "reference: {rule: support_centre, vertical_offset: 0.95}"]
     foot(m, "lf0", 0, FOOT_Y)
     foot(m, "rf0", 0, -FOOT_Y)
-    # Stride 0.3 m (same foot to same foot): first and last steps are half steps.
+    # Stride 0.3 m (same foot to same foot): first and last steps are half steps. 0.7 s swing +
+    # 0.4 s double support: with 0.2-0.3 s of double support the planned ZMP (before the wrench
+    # projection) leaves the support region by 5-16 mm; with 0.4 s it stays >= 3 mm inside.
     xs = [0.15 * (k + 1) for k in range(7)] + [0.15 * 7]
     steps = []
     for k, x in enumerate(xs):
         limb = "right_foot" if k % 2 == 0 else "left_foot"
         y = -FOOT_Y if limb == "right_foot" else FOOT_Y
         steps.append((limb, foot(m, "%s%d" % (limb[0] + "f", k + 1), x, y)))
-    biped(m, steps, 1.0, 0.7, 0.2, 1.0)
+    biped(m, steps, 1.0, 0.7, 0.4, 1.0)
     m.write()
 
 
@@ -146,7 +147,7 @@ def walk_stairs():
         steps.append(("left_foot", foot(m, "lf%d" % s, x, FOOT_Y, z)))
     # Toe clearance over the stair noses: 42 mm (rise 0.12 m; the curve's middle moves back and
     # up, checked by sampling the toe and heel of a 0.24 m sole along the curve).
-    biped(m, steps, 1.0, 0.8, 0.2, 1.0, height=0.15, mid_offset=[-0.05, 0, 0.05])
+    biped(m, steps, 1.0, 0.7, 0.4, 1.0, height=0.15, mid_offset=[-0.05, 0, 0.05])
     m.write()
 
 
@@ -166,7 +167,7 @@ def walk_ramp():
         limb = "right_foot" if k % 2 == 0 else "left_foot"
         y = -FOOT_Y if limb == "right_foot" else FOOT_Y
         steps.append((limb, foot(m, "%sf%d" % (limb[0], k + 1), x, y, x * tan, rpy)))
-    biped(m, steps, 1.0, 0.7, 0.2, 1.0)
+    biped(m, steps, 1.0, 0.7, 0.4, 1.0)
     m.write()
 
 

@@ -17,22 +17,22 @@ contacts:
   lf8: {position: [1.05, 0.1, 0]}
 limbs:
   left_foot:
-    - {start: 0, end: 1.9, contact: lf0}
-    - {start: 1.9, end: 2.6, swing: true}
-    - {start: 2.6, end: 3.7, contact: lf2}
-    - {start: 3.7, end: 4.4, swing: true}
-    - {start: 4.4, end: 5.5, contact: lf4}
-    - {start: 5.5, end: 6.2, swing: true}
-    - {start: 6.2, end: 7.3, contact: lf6}
-    - {start: 7.3, end: 8, swing: true}
-    - {start: 8, end: 9, contact: lf8}
+    - {start: 0, end: 2.1, contact: lf0}
+    - {start: 2.1, end: 2.8, swing: true}
+    - {start: 2.8, end: 4.3, contact: lf2}
+    - {start: 4.3, end: 5, swing: true}
+    - {start: 5, end: 6.5, contact: lf4}
+    - {start: 6.5, end: 7.2, swing: true}
+    - {start: 7.2, end: 8.7, contact: lf6}
+    - {start: 8.7, end: 9.4, swing: true}
+    - {start: 9.4, end: 10.4, contact: lf8}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
     - {start: 1, end: 1.7, swing: true}
-    - {start: 1.7, end: 2.8, contact: rf1}
-    - {start: 2.8, end: 3.5, swing: true}
-    - {start: 3.5, end: 4.6, contact: rf3}
-    - {start: 4.6, end: 5.3, swing: true}
-    - {start: 5.3, end: 6.4, contact: rf5}
-    - {start: 6.4, end: 7.1, swing: true}
-    - {start: 7.1, end: 9, contact: rf7}
+    - {start: 1.7, end: 3.2, contact: rf1}
+    - {start: 3.2, end: 3.9, swing: true}
+    - {start: 3.9, end: 5.4, contact: rf3}
+    - {start: 5.4, end: 6.1, swing: true}
+    - {start: 6.1, end: 7.6, contact: rf5}
+    - {start: 7.6, end: 8.3, swing: true}
+    - {start: 8.3, end: 10.4, contact: rf7}

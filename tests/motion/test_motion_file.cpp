@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/preview/centroidal_planner.hpp"
 
 namespace {
 
@@ -127,7 +129,7 @@ INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
 TEST(MotionFile, WalkingFileEqualsTheSequenceBuiltInCpp) {
   const Motion m = load_motion_file(motion_path("walk_flat"));
   // The same motion written out by hand: stride 0.3 m, first and last half steps, DS 1 s at
-  // both ends, 0.7 s swings with 0.2 s double support between them.
+  // both ends, 0.7 s swings with 0.4 s double support between them.
   ContactSequence s;
   auto foot = [](double x, double y) {
     Pose p;
@@ -146,9 +148,9 @@ TEST(MotionFile, WalkingFileEqualsTheSequenceBuiltInCpp) {
     s.add_swing_phase(limb, t, t + 0.7, sw);
     current[limb] = foot(x, limb == 0 ? 0.1 : -0.1);
     since[limb] = t + 0.7;
-    t += 0.9;
+    t += 1.1;
   }
-  const double t_end = t - 0.2 + 1.0;
+  const double t_end = t - 0.4 + 1.0;
   for (int limb = 0; limb < 2; ++limb)
     s.add_contact_phase(limb, since[limb], t_end, current[limb]);
   s.finalize();
@@ -198,6 +200,38 @@ TEST(MotionFile, ScenarioSpecifics) {
   const Motion cart = load_motion_file(motion_path("cartwheel"));
   EXPECT_TRUE(cart.centroidal_only);
   EXPECT_NEAR(cart.make_timeline().sample(10.0).euler.x(), -2.0 * M_PI, 1e-12);
+}
+
+// Fig. 3B: with the walking file's timing the planned ZMP (from the planner's CoM and its
+// acceleration, flat ground: zmp = c - c_z c''_xy / (c''_z + g)) stays inside the support region:
+// the supporting sole (0.24 x 0.14 m) in single support, the convex hull of both in double support
+// (for two equal, axis-aligned rectangles: the rectangle swept along the segment between them).
+TEST(MotionFile, WalkFlatPlannedZmpStaysInTheSupportRegion) {
+  const Motion m = load_motion_file(motion_path("walk_flat"));
+  const ReferenceTimeline tl = m.make_timeline();
+  mcpc::CentroidalPlanner planner;
+  mcpc::CentroidalPlanState init;
+  init.com = tl.sample(0.0).com;
+  planner.reset(init, 0.0);
+  double worst = 1e9;
+  while (planner.time() < m.sequence.end_time()) {
+    fill_references(planner, tl);
+    const mcpc::PlannerOutput out = planner.step();
+    const mcpc::CentroidalPlanState& p = out.planned;
+    const double k = p.com.z() / (p.com_acc.z() + mcpc::kGravity);
+    const double zx = p.com.x() - k * p.com_acc.x(), zy = p.com.y() - k * p.com_acc.y();
+    const ContactSet set = m.sequence.contacts_at(out.time);
+    ASSERT_GE(set.count, 1);
+    const Vector3d a = set.contacts[0].pose.position;
+    const Vector3d b = set.contacts[static_cast<size_t>(set.count - 1)].pose.position;
+    double best = -1e9;  // signed distance inside the region [m] (sampled sweep, 1 mm steps)
+    for (int i = 0; i <= 200; ++i) {
+      const Vector3d c = a + (b - a) * (i / 200.0);
+      best = std::max(best, std::min(0.12 - std::abs(zx - c.x()), 0.07 - std::abs(zy - c.y())));
+    }
+    worst = std::min(worst, best);
+  }
+  EXPECT_GT(worst, 0.0);
 }
 
 }  // namespace
