@@ -268,8 +268,14 @@ def ladder():
     foot(m, "lf0", 0.05, FOOT_Y)
     foot(m, "rf0", 0.05, -FOOT_Y)
 
-    def toe(name, y, rung):  # 75 mm of the sole on the rung top (the contact frame's centre)
-        return m.contact(name, [x_ladder, y, spacing * rung], size=[0.075, 0.14])
+    # Toe contact: the contact frame is the sole frame (the limb end's target pose), whose front
+    # 75 mm (of 0.24 m) rest on the rung: the strip is centred 0.0825 m ahead of the sole centre,
+    # on the rung's centre line.
+    toe_ahead = 0.12 - 0.075 / 2
+
+    def toe(name, y, rung):
+        return m.contact(name, [x_ladder - toe_ahead, y, spacing * rung], size=[0.075, 0.14],
+                         centre=[toe_ahead, 0])
 
     def grip(name, y, rung):  # rung axis along the world y axis: identity grasp frame
         return m.contact(name, [x_ladder, y, spacing * rung], kind="grasp")

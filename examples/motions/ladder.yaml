@@ -9,12 +9,12 @@ contacts:
   rf0: {position: [0.05, -0.1, 0]}
   lh6: {position: [0.3, 0.2, 1.2], kind: grasp}
   rh6: {position: [0.3, -0.2, 1.2], kind: grasp}
-  rf1: {position: [0.3, -0.1, 0.2], size: [0.075, 0.14]}
-  lf1: {position: [0.3, 0.1, 0.2], size: [0.075, 0.14]}
+  rf1: {position: [0.2175, -0.1, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
+  lf1: {position: [0.2175, 0.1, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
   rh7: {position: [0.3, -0.2, 1.4], kind: grasp}
   lh7: {position: [0.3, 0.2, 1.4], kind: grasp}
-  rf2: {position: [0.3, -0.1, 0.4], size: [0.075, 0.14]}
-  lf2: {position: [0.3, 0.1, 0.4], size: [0.075, 0.14]}
+  rf2: {position: [0.2175, -0.1, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
+  lf2: {position: [0.2175, 0.1, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
   rh8: {position: [0.3, -0.2, 1.6], kind: grasp}
   lh8: {position: [0.3, 0.2, 1.6], kind: grasp}
 limbs:

@@ -190,6 +190,9 @@ TEST(MotionFile, ScenarioSpecifics) {
   // 75 mm of the sole on the rung.
   EXPECT_NEAR(toe->vertex_frames[1].position.x() - toe->vertex_frames[0].position.x(), 0.075,
               1e-15);
+  // The contact frame is the sole frame; the toe strip is centred on the rung (x = 0.3 m).
+  EXPECT_NEAR(toe->nominal_centre().x(), 0.3, 1e-12);
+  EXPECT_NEAR(toe->pose.position.x(), 0.3 - 0.0825, 1e-12);
   EXPECT_EQ(ladder.sequence.contacts_at(0.0).contacts[2].spec->kind, ContactKind::kGrasp);
 
   const Motion moving = load_motion_file(motion_path("moving_floors"));

@@ -42,8 +42,10 @@ struct PeriodicMotion {
 /// One contact: where it is, what it is and how much force it can take.
 struct ContactSpec {
   ContactKind kind = ContactKind::kSurface;
-  /// Nominal world pose of the contact frame [m]. Surface: origin at the polygon's reference
-  /// point, z = outward surface normal. Grasp: origin on the bar axis, y = bar axis.
+  /// Nominal world pose of the contact frame [m], which is also the limb end's target pose
+  /// while in contact (sole or palm frame). Surface: z = outward surface normal; the polygon may
+  /// cover only part of the sole (e.g. the toe strip on a ladder rung). Grasp: origin on the bar
+  /// axis, y = bar axis.
   Pose pose;
   double friction = 0.6;      ///< Coulomb friction coefficient mu [-] (paper: 0.6 everywhere)
   double inner_margin = 0.0;  ///< shrink of the polygon toward its centre [m] (Fig. 3B)
