@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
 #include <string>
 
 #include "mcpc/motion/motion_file.hpp"
@@ -235,6 +238,46 @@ TEST(MotionFile, WalkFlatPlannedZmpStaysInTheSupportRegion) {
     worst = std::min(worst, best);
   }
   EXPECT_GT(worst, 0.0);
+}
+
+// Robustness: damaged scenario files (truncated, a line dropped, a character changed) either load
+// or fail with MotionFileError; never with another exception type.
+TEST(MotionFile, DamagedFilesFailCleanly) {
+  std::mt19937 rng(5);
+  int rejected = 0, loaded = 0;
+  for (const char* name : {"walk_flat", "handrail_stairs", "ladder", "moving_floors"}) {
+    std::ifstream in(motion_path(name));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string text = ss.str();
+    for (int k = 0; k < 60; ++k) {
+      std::string bad = text;
+      const size_t pos = std::uniform_int_distribution<size_t>(0, text.size() - 1)(rng);
+      switch (k % 3) {
+        case 0:
+          bad = text.substr(0, pos);
+          break;
+        case 1: {
+          const size_t a = text.rfind('\n', pos), b = text.find('\n', pos);
+          bad = text.substr(0, a == std::string::npos ? 0 : a) +
+                (b == std::string::npos ? "" : text.substr(b));
+          break;
+        }
+        default:
+          bad[pos] = "x9-:[{ ,"[k % 8];
+      }
+      try {
+        load_motion_string(bad, name);
+        ++loaded;
+      } catch (const MotionFileError&) {
+        ++rejected;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << name << " case " << k << ": " << e.what();
+      }
+    }
+  }
+  EXPECT_GT(rejected, 60);  // most damage is detected
+  EXPECT_EQ(rejected + loaded, 240);
 }
 
 }  // namespace
