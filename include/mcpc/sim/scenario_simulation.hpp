@@ -1,0 +1,89 @@
+// Runs a motion (motion/ContactSequence + reference rules) through the control pipeline on the
+// centroidal closed-loop plant: the paper's scenarios at the centroidal level (Sec. V).
+//
+// Each cycle: C^d(t) from the sequence (moving contacts re-posed), limb targets from the
+// sequence (contact poses or swing samples), r^a and F/T readings from the plant,
+// Controller::update(), the desired limb wrenches applied at the contact frames. Every applied
+// wrench is checked against its contact cone, and a log sample is recorded for the plots.
+// Not real-time code (it logs into vectors); the controller it drives is.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mcpc/contact/contact.hpp"
+#include "mcpc/controller.hpp"
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/sim/centroidal_plant.hpp"
+
+namespace mcpc::sim {
+
+/// The wrench-distribution contact of a motion contact (vertices, margin, mu; `ridges` pyramid
+/// edges per vertex), posed at the spec's nominal pose. Throws std::invalid_argument.
+contact::Contact to_contact(const motion::ContactSpec& spec, int limb, int ridges = 4);
+
+/// ZMP [m] of a wrench [f; n] (moment about `point`) on the horizontal plane z = height:
+/// the point of that plane about which the horizontal moment vanishes. NaN if f_z <= 0.
+Vector3d zmp_on_plane(const Vector6d& wrench, const Vector3d& point, double height) noexcept;
+
+/// Signed distance [m] of point (x, y) to the convex hull of `points` (x, y): positive inside.
+double signed_distance_to_hull(const std::vector<Vector3d>& points, const Vector3d& p);
+
+struct ScenarioOptions {
+  ControllerParams controller;       ///< pipeline parameters (Tables I-III by default)
+  CentroidalPlantParams plant;       ///< plant (ideal by default)
+  double push_time = -1.0;           ///< [s]; < 0: no push
+  Vector3d push = Vector3d::Zero();  ///< CoM velocity change of the push [m/s]
+  /// When true (or for a motion marked centroidal_only, the cartwheel), the "actual" state is the
+  /// desired one: centroidal trajectory generation only, no plant.
+  bool trajectory_only = false;
+  double extra_time = 1.0;  ///< simulated time after the motion's end [s]
+};
+
+/// One cycle of the log (what the plots show).
+struct ScenarioSample {
+  double t = 0.0;
+  Vector3d com_ref = Vector3d::Zero(), com_planned = Vector3d::Zero();
+  Vector3d com_desired = Vector3d::Zero(), com_actual = Vector3d::Zero();
+  Vector3d euler_ref = Vector3d::Zero(), euler_planned = Vector3d::Zero();
+  Vector3d euler_actual = Vector3d::Zero();
+  Vector6d planned_wrench = Vector6d::Zero();    ///< w-bar^p [N, N m]
+  Vector6d projected_wrench = Vector6d::Zero();  ///< w-bar^p'
+  Vector6d desired_wrench = Vector6d::Zero();    ///< w-bar^d
+  /// ZMPs on the plane of the feet in contact (NaN without a foot contact): from w^p, w^p',
+  /// the distributed w^d and the applied (actual) wrenches.
+  Vector3d zmp_planned = Vector3d::Zero(), zmp_projected = Vector3d::Zero();
+  Vector3d zmp_desired = Vector3d::Zero(), zmp_actual = Vector3d::Zero();
+  /// Signed distance of the projected ZMP to the support polygon with inner margins, and of the
+  /// planned ZMP to the polygon without margins [m] (positive inside; NaN without feet).
+  double zmp_projected_margin = 0.0, zmp_planned_margin = 0.0;
+  unsigned contact_mask = 0;
+  std::array<Vector6d, kMaxLimbs> limb_desired{};  ///< w_i^d in the limb-end frame
+  std::array<Vector6d, kMaxLimbs> limb_actual{};   ///< measured w_i^a in the limb-end frame
+  StageTimes times;
+  ControllerStatus status = ControllerStatus::kOk;
+};
+
+struct ScenarioResult {
+  std::string name;
+  int steps = 0;
+  int not_ok = 0;                         ///< cycles whose status was not kOk
+  double max_tracking_error = 0.0;        ///< max |c^a - c^d| [m]
+  double final_reference_error = 0.0;     ///< |c^a - c^ref| at the end [m]
+  double max_cone_distance_rel = 0.0;     ///< worst applied-wrench distance to its cone / |w|
+  double min_zmp_projected_margin = 0.0;  ///< min signed distance (see ScenarioSample)
+  double min_zmp_planned_margin = 0.0;
+  StageTimes median_times, max_times;  ///< per stage over the run [us]
+  std::vector<ScenarioSample> log;
+};
+
+/// Simulates `motion` from its start to its end + extra_time at the controller's period.
+ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions& options);
+
+/// Writes the log as CSV (one row per cycle; header names the columns). Throws on I/O errors.
+void write_csv(const ScenarioResult& result, const std::string& path);
+
+/// Prints a Table IV-style timing summary (median and max per stage) to stdout.
+void print_timing_table(const ScenarioResult& result);
+
+}  // namespace mcpc::sim
