@@ -4,7 +4,4 @@
 // <out_dir>/handrail_stairs.csv <out_dir>/handrail_stairs.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  return mcpc::examples::run(argc, argv, "handrail_stairs", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "handrail_stairs"); }

@@ -4,7 +4,4 @@
 // <out_dir>/hands_support_swing.csv <out_dir>/hands_support_swing.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  return mcpc::examples::run(argc, argv, "hands_support_swing", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "hands_support_swing"); }

@@ -4,9 +4,4 @@
 // <out_dir>/ladder.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  opt.controller.feedback = mcpc::CentroidalFeedbackParams::ladder();  // Sec. V gains
-  opt.controller.damping = mcpc::DampingControlParams::ladder();       // hand K_d 50000
-  return mcpc::examples::run(argc, argv, "ladder", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "ladder"); }

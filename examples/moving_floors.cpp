@@ -4,7 +4,4 @@
 // <out_dir>/moving_floors.csv <out_dir>/moving_floors.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  return mcpc::examples::run(argc, argv, "moving_floors", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "moving_floors"); }

@@ -4,8 +4,4 @@
 // <out_dir>/scaffold_wall.csv <out_dir>/scaffold_wall.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  opt.controller.damping = mcpc::DampingControlParams::wall_walking();  // hand K_d 1000
-  return mcpc::examples::run(argc, argv, "scaffold_wall", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "scaffold_wall"); }

@@ -4,7 +4,4 @@
 // <out_dir>/walk_stairs.csv <out_dir>/walk_stairs.png
 #include "common/scenario_example.hpp"
 
-int main(int argc, char** argv) {
-  mcpc::sim::ScenarioOptions opt;
-  return mcpc::examples::run(argc, argv, "walk_stairs", opt);
-}
+int main(int argc, char** argv) { return mcpc::examples::run(argc, argv, "walk_stairs"); }

@@ -12,21 +12,14 @@
 
 namespace mcpc::examples {
 
-inline int run(int argc, char** argv, const std::string& name, sim::ScenarioOptions opt) {
+/// Runs scenario `name` with the paper's options for it (sim::paper_scenario_options).
+inline int run(int argc, char** argv, const std::string& name) {
+  const sim::ScenarioOptions opt = sim::paper_scenario_options(name);
   const std::string out_dir = argc > 1 ? argv[1] : ".";
   const std::string file =
       argc > 2 ? argv[2] : std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + name + ".yaml";
   try {
     const motion::Motion m = motion::load_motion_file(file);
-    // The centroidal plant is a free rigid body: nothing but the feedback holds its orientation
-    // (on the robot, the IK's base-orientation task does, with Table III's K_PA = K_DA = 0).
-    if (opt.controller.feedback.kp.tail<3>().isZero() && !m.centroidal_only) {
-      const CentroidalFeedbackParams ladder = CentroidalFeedbackParams::ladder();
-      opt.controller.feedback.kp.tail<3>() = ladder.kp.tail<3>();
-      opt.controller.feedback.kd.tail<3>() = ladder.kd.tail<3>();
-      std::printf("%s: orientation feedback K_PA = 1000, K_DA = 333 for the centroidal plant\n",
-                  name.c_str());
-    }
     const sim::ScenarioResult r = sim::run_scenario(m, opt);
     const std::string csv = out_dir + "/" + name + ".csv";
     sim::write_csv(r, csv);

@@ -136,6 +136,22 @@ double signed_distance_to_hull(const std::vector<Vector3d>& points, const Vector
   return d;
 }
 
+ScenarioOptions paper_scenario_options(const std::string& name) {
+  ScenarioOptions opt;
+  if (name == "ladder") {
+    opt.controller.feedback = CentroidalFeedbackParams::ladder();  // Sec. V
+    opt.controller.damping = DampingControlParams::ladder();       // hand K_d 50000
+  } else if (name == "scaffold_wall") {
+    opt.controller.damping = DampingControlParams::wall_walking();  // hand K_d 1000
+  }
+  if (opt.controller.feedback.kp.tail<3>().isZero()) {
+    const CentroidalFeedbackParams ladder = CentroidalFeedbackParams::ladder();
+    opt.controller.feedback.kp.tail<3>() = ladder.kp.tail<3>();
+    opt.controller.feedback.kd.tail<3>() = ladder.kd.tail<3>();
+  }
+  return opt;
+}
+
 ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions& opt) {
   const motion::ContactSequence& seq = motion.sequence;
   const motion::ReferenceTimeline timeline = motion.make_timeline();

@@ -40,6 +40,13 @@ struct ScenarioOptions {
   double extra_time = 1.0;  ///< simulated time after the motion's end [s]
 };
 
+/// The options the paper uses for a scenario (by motion file name, e.g. "ladder"): Table I-III
+/// defaults; the ladder feedback and hand damping for "ladder"; the wall-walking hand damping for
+/// "scaffold_wall". Because the centroidal plant is a free rigid body, nothing but the feedback
+/// holds its orientation (on the robot the IK's base-orientation task does, with Table III's
+/// K_PA = K_DA = 0), so every scenario with zero angular gains gets the ladder set's 1000 / 333.
+ScenarioOptions paper_scenario_options(const std::string& name);
+
 /// One cycle of the log (what the plots show).
 struct ScenarioSample {
   double t = 0.0;

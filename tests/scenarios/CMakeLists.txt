@@ -1,0 +1,1 @@
+mcpc_add_gtest(test_scenarios SOURCES test_scenarios.cpp)
