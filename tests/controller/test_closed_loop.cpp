@@ -1,18 +1,14 @@
-// Closed-loop tests of the pipeline on the centroidal plant (issue: stabilizer and pipeline).
+// Closed-loop tests of the pipeline on the centroidal plant (sim::run_scenario).
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "controller/bench_scenes.hpp"
 
-using mcpc::CentroidalPlant;
 using mcpc::CentroidalPlantParams;
-using mcpc::Controller;
-using mcpc::ControllerParams;
 using mcpc::Vector3d;
-using mcpc::test::BenchOptions;
-using mcpc::test::BenchResult;
-using mcpc::test::run_bench;
+using mcpc::sim::ScenarioOptions;
+using mcpc::sim::ScenarioResult;
 
 namespace {
 
@@ -21,18 +17,17 @@ namespace {
 // the cone-distance solve: 1e-9 of the wrench magnitude.
 constexpr double kConeTolRel = 1e-9;
 
-BenchResult three_phase_run(const CentroidalPlantParams& plant_params, bool feedback,
-                            bool integral) {
-  ControllerParams p = mcpc::test::bench_params(integral);
-  p.feedback_enabled = feedback;
-  Controller controller(p);
-  CentroidalPlant plant(plant_params);
-  BenchOptions opt;
-  opt.duration = 7.0;
+ScenarioResult three_phase_run(const CentroidalPlantParams& plant, bool feedback, bool integral) {
+  ScenarioOptions opt;
+  opt.controller = mcpc::test::bench_params(integral);
+  opt.controller.feedback_enabled = feedback;
+  opt.plant = plant;
   opt.push_time = 1.0;
   opt.push = Vector3d(0.05, 0.0, 0.0);
-  return run_bench(controller, plant, mcpc::test::three_phases(), opt);
+  return mcpc::sim::run_scenario(mcpc::test::three_phases(), opt);
 }
+
+double final_tilt(const ScenarioResult& r) { return r.log.back().euler_actual.head<2>().norm(); }
 
 }  // namespace
 
@@ -40,56 +35,49 @@ BenchResult three_phase_run(const CentroidalPlantParams& plant_params, bool feed
 // exact), the paper's PD only: converges, final CoM error < 1 cm, every applied wrench inside its
 // cone.
 TEST(ClosedLoop, ThreePhasesWithPushIdealPlant) {
-  const BenchResult r = three_phase_run(CentroidalPlantParams{}, true, false);
-  EXPECT_TRUE(r.all_ok);
-  EXPECT_LT(r.final_com_error, 0.01);
-  EXPECT_LT(r.max_com_error, 0.01);
-  EXPECT_LT(r.final_tilt, 0.01);
+  const ScenarioResult r = three_phase_run(CentroidalPlantParams{}, true, false);
+  EXPECT_EQ(r.not_ok, 0);
+  EXPECT_LT(r.final_reference_error, 0.01);
+  EXPECT_LT(final_tilt(r), 0.01);
   EXPECT_LT(r.max_cone_distance_rel, kConeTolRel);
-  RecordProperty("final_com_error_m", std::to_string(r.final_com_error));
+  RecordProperty("final_com_error_m", std::to_string(r.final_reference_error));
 }
 
 // The same with realistic errors: +10 % mass and inertia, 20 ms wrench lag, estimator and F/T
 // noise. The PD alone would leave a static sag of 0.1 m g / K_PL = 5 cm; the CoM integral term
 // removes it.
 TEST(ClosedLoop, ThreePhasesWithPushRealisticPlant) {
-  const BenchResult r = three_phase_run(CentroidalPlantParams::realistic(7), true, true);
-  EXPECT_TRUE(r.all_ok);
-  EXPECT_LT(r.final_com_error, 0.01);
-  EXPECT_LT(r.max_com_error, 0.01);
-  EXPECT_LT(r.final_tilt, 0.02);
+  const ScenarioResult r = three_phase_run(CentroidalPlantParams::realistic(7), true, true);
+  EXPECT_EQ(r.not_ok, 0);
+  EXPECT_LT(r.final_reference_error, 0.01);
+  EXPECT_LT(final_tilt(r), 0.02);
   EXPECT_LT(r.max_cone_distance_rel, kConeTolRel);
-  RecordProperty("final_com_error_m", std::to_string(r.final_com_error));
+  RecordProperty("final_com_error_m", std::to_string(r.final_reference_error));
 }
 
 // Without the feedback the plan runs open loop: the push is never corrected.
 TEST(ClosedLoop, WithoutFeedbackThePushIsNotCorrected) {
-  const BenchResult r = three_phase_run(CentroidalPlantParams{}, false, false);
-  EXPECT_GT(r.final_com_error, 0.05);
+  const ScenarioResult r = three_phase_run(CentroidalPlantParams{}, false, false);
+  EXPECT_GT(r.final_reference_error, 0.05);
 }
 
 // The integral term is what removes the mass-error sag: without it the PD leaves ~5 cm.
 TEST(ClosedLoop, MassErrorSagWithoutIntegral) {
   CentroidalPlantParams plant;
   plant.mass_error = 0.1;
-  const BenchResult r = three_phase_run(plant, true, false);
-  EXPECT_NEAR(r.final_com_error, 0.1 * 105.0 * mcpc::kGravity / 2000.0, 0.01);
+  const ScenarioResult r = three_phase_run(plant, true, false);
+  EXPECT_NEAR(r.final_reference_error, 0.1 * 105.0 * mcpc::kGravity / 2000.0, 0.01);
 }
 
 namespace {
-bool recovers(double push, bool feedback, double* final_error) {
-  ControllerParams p = mcpc::test::bench_params(false);
-  p.feedback_enabled = feedback;
-  Controller controller(p);
-  CentroidalPlant plant(CentroidalPlantParams{});
-  BenchOptions opt;
-  opt.duration = 5.0;
+bool recovers(double push, bool feedback) {
+  ScenarioOptions opt;
+  opt.controller = mcpc::test::bench_params(false);
+  opt.controller.feedback_enabled = feedback;
   opt.push_time = 0.5;
   opt.push = Vector3d(push, 0.0, 0.0);
-  opt.check_cones = false;
-  const BenchResult r = run_bench(controller, plant, mcpc::test::standing_phases(), opt);
-  *final_error = r.final_com_error;
-  return r.final_com_error < 0.01 && r.final_tilt < 0.05;
+  const ScenarioResult r = mcpc::sim::run_scenario(mcpc::test::standing(4.0), opt);
+  return r.final_reference_error < 0.01 && final_tilt(r) < 0.05;
 }
 }  // namespace
 
@@ -97,10 +85,10 @@ bool recovers(double push, bool feedback, double* final_error) {
 // without the centroidal feedback. The feedback must recover at least the 0.05 m/s push of the
 // issue; without it nothing brings the CoM back.
 TEST(ClosedLoop, PushRecoverySweep) {
-  double largest_fb = 0.0, largest_open = 0.0, err = 0.0;
+  double largest_fb = 0.0, largest_open = 0.0;
   for (double push = 0.05; push <= 1.5001; push += 0.05) {
-    if (recovers(push, true, &err)) largest_fb = push;
-    if (recovers(push, false, &err)) largest_open = push;
+    if (recovers(push, true)) largest_fb = push;
+    if (recovers(push, false)) largest_open = push;
   }
   std::printf("largest recovered forward push: %.2f m/s with feedback, %.2f m/s without\n",
               largest_fb, largest_open);

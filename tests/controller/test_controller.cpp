@@ -54,11 +54,13 @@ ControllerInput input_for(const mcpc::contact::ContactSet& set, const Centroidal
 
 TEST(Controller, RequiresResetAndRejectsInvalidInput) {
   Controller c;
-  const auto phases = mcpc::test::standing_phases();
-  const ConstantReference ref(phases[0].com_ref);
-  ControllerInput in = input_for(phases[0].contacts, at(phases[0].com_ref));
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  ControllerInput in = input_for(set, at(com));
   EXPECT_EQ(c.update(in, ref).status, ControllerStatus::kNotInitialized);
-  c.reset(at(phases[0].com_ref));
+  c.reset(at(com));
   const ControllerOutput first = c.update(in, ref);
   ASSERT_EQ(first.status, ControllerStatus::kOk) << first.message;
 
@@ -96,12 +98,14 @@ TEST(Controller, RejectsInvalidParamsNamingTheField) {
 // Standing still over the support: the plan is feasible, so the projection changes nothing,
 // r^d follows r^p, and the limb wrenches add up to the distributed resultant.
 TEST(Controller, FeasiblePlanPassesThroughAndLimbWrenchesAddUp) {
-  const auto phases = mcpc::test::three_phases();
-  const auto& set = phases[1].contacts;  // two feet + hand
-  const ConstantReference ref(phases[0].com_ref);
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::three_phases(), 3.0, set);  // two feet + hand
+  ASSERT_EQ(set.size(), 3);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
   Controller c;
-  c.reset(at(phases[0].com_ref));
-  const ControllerInput in = input_for(set, at(phases[0].com_ref));
+  c.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
   for (int k = 0; k < 50; ++k) {
     const ControllerOutput& o = c.update(in, ref);
     ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
