@@ -111,6 +111,19 @@ def gait_diagram(ax, t, mask, title):
     ax.grid(axis="x", color="0.9", lw=0.5)
 
 
+def min_span(ax, span_min, nonneg=False):
+    """Widen the y range to at least span_min and disable the offset notation, so that numerical noise
+    is not blown up to fill the panel."""
+    lo, hi = ax.get_ylim()
+    if hi - lo < span_min:
+        mid = 0.5 * (lo + hi)
+        if nonneg:
+            ax.set_ylim(-0.05 * span_min, 0.95 * span_min)
+        else:
+            ax.set_ylim(mid - 0.5 * span_min, mid + 0.5 * span_min)
+    ax.ticklabel_format(axis="y", useOffset=False)
+
+
 def legend(ax, **kw):
     handles, labels = ax.get_legend_handles_labels()
     if handles:
@@ -141,6 +154,7 @@ def com_panels(axes, d, t, switch_times):
                 color="0.3",
             )
         ax.margins(y=0.15)
+        min_span(ax, 0.02)
     axes[0].set_title("(A) CoM (world frame)", fontsize=9, loc="left")
     legend(axes[0], loc="upper left")
 
@@ -155,8 +169,9 @@ def euler_panel(ax, d, t, switch_times):
     ax.plot([], [], color="0.3", ls="--", label="ref")
     ax.plot([], [], color="0.3", lw=2.4, alpha=0.3, label="actual")
     add_switch_lines(ax, switch_times)
-    legend(ax, loc="upper left")
+    legend(ax, loc="upper left", ncol=5)
     ax.margins(y=0.15)
+    min_span(ax, 0.02)
 
 
 def zmp_panels(axes, d, t, switch_times):
@@ -210,9 +225,10 @@ def force_panels(axes, d, t, switch_times):
     plot_if(ax, t, en, f"|n_p - n_p'| [Nm] (mean {np.nanmean(en):.1f})", color="tab:red", lw=1.0)
     ax.set_ylabel("projection\nerror", fontsize=8)
     legend(ax, loc="upper left")
-    for ax in axes:
+    for ax, span_min in zip(axes, (2.0, 2.0, 0.5)):
         add_switch_lines(ax, switch_times)
         ax.margins(y=0.12)
+        min_span(ax, span_min, nonneg=ax is axes[2])
 
 
 def limb_panel(ax, d, t, limb, mask_bit, has_actual, switch_times):
@@ -236,8 +252,9 @@ def limb_panel(ax, d, t, limb, mask_bit, has_actual, switch_times):
     fz = d(f"{limb}_desired_fz")
     if np.any(np.isfinite(fz)):
         k = int(np.nanargmax(fz))
-        ax.text(0.995, 0.96, f"max desired fz = {fz[k]:.0f} N @ {t[k]:.2f} s", transform=ax.transAxes,
-                va="top", ha="right", fontsize=6.5, color="0.3")
+        ax.text(0.995, 0.03, f"max desired fz = {fz[k]:.0f} N @ {t[k]:.2f} s", transform=ax.transAxes,
+                va="bottom", ha="right", fontsize=6.5, color="0.3",
+                bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=1))
     add_switch_lines(ax, switch_times)
     ax.margins(y=0.12)
 
@@ -303,16 +320,17 @@ def main(csv_path, png_path):
     zmp_mode = d.has("zmp_planned_y") and not hands_used
 
     fig = plt.figure(figsize=(13, 12.5), dpi=100)
-    left = fig.add_gridspec(8, 1, left=0.065, right=0.485, top=0.93, bottom=0.05, hspace=0.12,
+    left = fig.add_gridspec(8, 1, left=0.065, right=0.485, top=0.93, bottom=0.05, hspace=0.22,
                             height_ratios=[0.45, 1, 1, 1, 0.8, 1, 1, 0.7])
     n_limb = max(1, len(limbs_used))
-    right = fig.add_gridspec(n_limb + 2, 1, left=0.565, right=0.985, top=0.93, bottom=0.05, hspace=0.12,
-                             height_ratios=[0.45] + [5.5 / n_limb] * n_limb + [1.6])
+    right = fig.add_gridspec(n_limb + 1, 1, left=0.565, right=0.985, top=0.93, bottom=0.3, hspace=0.22,
+                             height_ratios=[0.45] + [5.5 / n_limb] * n_limb)
+    right_t = fig.add_gridspec(1, 1, left=0.64, right=0.985, top=0.23, bottom=0.05)
     ax_gait_l = fig.add_subplot(left[0])
     ax_l = [fig.add_subplot(left[i], sharex=ax_gait_l) for i in range(1, 8)]
     ax_gait_r = fig.add_subplot(right[0], sharex=ax_gait_l)
     ax_r = [fig.add_subplot(right[1 + i], sharex=ax_gait_l) for i in range(n_limb)]
-    ax_time = fig.add_subplot(right[n_limb + 1])
+    ax_time = fig.add_subplot(right_t[0])
 
     gait_diagram(ax_gait_l, t, d.mask, "contact state")
     gait_diagram(ax_gait_r, t, d.mask, "contact state")
@@ -326,8 +344,8 @@ def main(csv_path, png_path):
     if limbs_used:
         for ax, limb in zip(ax_r, limbs_used):
             limb_panel(ax, d, t, limb, LIMBS.index(limb), has_actual, switch_times)
-        note = "" if has_actual else "  [no actual wrench in the data: desired only]"
-        ax_r[0].set_title("(C) contact force per limb (limb-end frame, z = normal)" + note, fontsize=9,
+        note = "" if has_actual else "; desired only (no actual data)"
+        ax_r[0].set_title("(C) contact force per limb (limb-end frame, z = normal" + note + ")", fontsize=9,
                           loc="left")
         limb_legend(ax_r[0], has_actual)
     else:

@@ -11,6 +11,8 @@
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/nnls.hpp"
+#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/sim/centroidal_plant_robot.hpp"
 
 namespace mcpc::sim {
 
@@ -168,7 +170,14 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
   }
 
   Controller controller(opt.controller);
-  CentroidalPlant plant(opt.plant);
+  // The plant is driven through the hardware interface, as a robot driver would be: sensors are
+  // read and validated every cycle, F/T readings converted to the limb-end frames, wrench
+  // commands written back.
+  CentroidalPlantRobot robot(opt.plant);
+  CentroidalPlant& plant = robot.plant();
+  SensorValidator validator(robot.layout());
+  SensorReadings sensors(robot.layout());
+  std::array<LimbWrenchCommand, kMaxLimbs> commands{};
   const double dt = opt.controller.planner.control_dt;
   const double t0 = seq.start_time();
   const Vector3d zero = Vector3d::Zero();
@@ -207,14 +216,22 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
       plant.apply_velocity_change(opt.push);
       pushed = true;
     }
+    if (!trajectory_only) {
+      robot.read(sensors);
+      if (!validator.check(sensors).ok()) ++res.sensor_faults;
+    }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li_index = static_cast<std::size_t>(l);
       const motion::LimbTarget target = seq.limb_target(l, t);
-      ControllerLimbInput& li = in.limbs[static_cast<std::size_t>(l)];
+      ControllerLimbInput& li = in.limbs[li_index];
       li.desired_position = target.sample.pose.position;
       li.desired_rotation = target.sample.pose.rotation;
-      li.measured_wrench = trajectory_only ? Vector6d::Zero() : plant.measured_wrench(l);
+      li.measured_wrench =
+          trajectory_only
+              ? Vector6d::Zero()
+              : ft_to_limb_frame(sensors.ft[li_index], robot.layout().ft_placement[li_index]);
     }
-    in.actual = trajectory_only ? tracked : plant.measured_state();
+    in.actual = trajectory_only ? tracked : robot.estimated_state();
     const ControllerOutput& out = controller.update(in, refs);
 
     ScenarioSample s;
@@ -226,15 +243,16 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
     } else {
       for (int l = 0; l < kNumStandardLimbs; ++l) {
         const contact::Contact* c = set.find(l);
-        LimbWrenchCommand cmd;
+        LimbWrenchCommand& cmd = commands[static_cast<std::size_t>(l)];
+        cmd = LimbWrenchCommand{};
         if (c != nullptr) {
           cmd.active = true;
           cmd.point = c->position();
           cmd.rotation = c->rotation();
           cmd.wrench = out.limbs[static_cast<std::size_t>(l)].desired_wrench_world;
         }
-        plant.set_limb_command(l, cmd);
       }
+      robot.write_limb_wrenches(commands);
       plant.step(dt);
       for (int i = 0; i < set.size(); ++i) {
         const contact::Contact& c = set[i];

@@ -30,6 +30,7 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
   const double dt = mcpc::CentroidalPlannerParams{}.control_dt;
   EXPECT_GE(r.steps * dt, m.sequence.end_time() - m.sequence.start_time());
   EXPECT_EQ(r.not_ok, 0) << "cycles with a degraded or invalid status";
+  EXPECT_EQ(r.sensor_faults, 0) << "HAL readings that failed validation";
   EXPECT_LT(r.max_tracking_error, c.tracking_bound);
   // At rest after the motion (1 s after its end) the CoM is back on the reference: 1 cm.
   EXPECT_LT(r.final_reference_error, 0.01);

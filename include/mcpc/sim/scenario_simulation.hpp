@@ -75,6 +75,7 @@ struct ScenarioResult {
   std::string name;
   int steps = 0;
   int not_ok = 0;                         ///< cycles whose status was not kOk
+  int sensor_faults = 0;                  ///< cycles whose HAL readings failed validation
   double max_tracking_error = 0.0;        ///< max |c^a - c^d| [m]
   double final_reference_error = 0.0;     ///< |c^a - c^ref| at the end [m]
   double max_cone_distance_rel = 0.0;     ///< worst applied-wrench distance to its cone / |w|
