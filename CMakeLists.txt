@@ -29,6 +29,7 @@ file(GLOB_RECURSE MCPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp
 add_library(mcpc STATIC ${MCPC_SOURCES})
 add_library(mcpc::mcpc ALIAS mcpc)
 set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mcpc)
+target_compile_definitions(mcpc PRIVATE MCPC_VERSION_STRING="${PROJECT_VERSION}")
 target_compile_features(mcpc PUBLIC cxx_std_17)
 target_include_directories(mcpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -221,8 +221,10 @@ def force_panels(axes, d, t, switch_times):
     npj = np.stack([d(f"planned_n{a}") - d(f"projected_n{a}") for a in "xyz"])
     ef = np.sqrt(np.sum(fp**2, axis=0))
     en = np.sqrt(np.sum(npj**2, axis=0))
-    plot_if(ax, t, ef, f"|f_p - f_p'| [N] (mean {np.nanmean(ef):.1f})", color="tab:blue", lw=1.0)
-    plot_if(ax, t, en, f"|n_p - n_p'| [Nm] (mean {np.nanmean(en):.1f})", color="tab:red", lw=1.0)
+    mean_ef = np.nanmean(ef) if np.any(np.isfinite(ef)) else np.nan
+    mean_en = np.nanmean(en) if np.any(np.isfinite(en)) else np.nan
+    plot_if(ax, t, ef, f"|f_p - f_p'| [N] (mean {mean_ef:.1f})", color="tab:blue", lw=1.0)
+    plot_if(ax, t, en, f"|n_p - n_p'| [Nm] (mean {mean_en:.1f})", color="tab:red", lw=1.0)
     ax.set_ylabel("projection\nerror", fontsize=8)
     legend(ax, loc="upper left")
     for ax, span_min in zip(axes, (2.0, 2.0, 0.5)):
@@ -248,7 +250,8 @@ def limb_panel(ax, d, t, limb, mask_bit, has_actual, switch_times):
     ax.axhline(0.0, color="0.6", lw=0.5)
     ax.set_ylabel(f"{LIMB_SHORT[limb]} force [N]", fontsize=8)
     ax.text(0.005, 0.96, limb.replace("_", " "), transform=ax.transAxes, va="top", fontsize=8,
-            color=LIMB_COLOR[limb], fontweight="bold")
+            color=LIMB_COLOR[limb], fontweight="bold",
+            bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=1))
     fz = d(f"{limb}_desired_fz")
     if np.any(np.isfinite(fz)):
         k = int(np.nanargmax(fz))
@@ -256,7 +259,9 @@ def limb_panel(ax, d, t, limb, mask_bit, has_actual, switch_times):
                 va="bottom", ha="right", fontsize=6.5, color="0.3",
                 bbox=dict(facecolor="white", edgecolor="none", alpha=0.7, pad=1))
     add_switch_lines(ax, switch_times)
-    ax.margins(y=0.12)
+    ax.margins(y=0.08)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 0.22 * (hi - lo))  # headroom for the limb name and the legend
 
 
 def limb_legend(ax, has_actual):
@@ -323,13 +328,16 @@ def main(csv_path, png_path):
     left = fig.add_gridspec(8, 1, left=0.065, right=0.485, top=0.93, bottom=0.05, hspace=0.22,
                             height_ratios=[0.45, 1, 1, 1, 0.8, 1, 1, 0.7])
     n_limb = max(1, len(limbs_used))
-    right = fig.add_gridspec(n_limb + 1, 1, left=0.565, right=0.985, top=0.93, bottom=0.3, hspace=0.22,
-                             height_ratios=[0.45] + [5.5 / n_limb] * n_limb)
+    # The right gait diagram gets the same height as the left one, so that both line up.
+    gait_pos = left[0].get_position(fig)
+    ax_gait_r = fig.add_axes([0.565, gait_pos.y0, 0.985 - 0.565, gait_pos.height])
+    right = fig.add_gridspec(n_limb, 1, left=0.565, right=0.985, top=gait_pos.y0 - 0.035, bottom=0.3,
+                             hspace=0.22)
     right_t = fig.add_gridspec(1, 1, left=0.64, right=0.985, top=0.23, bottom=0.05)
     ax_gait_l = fig.add_subplot(left[0])
     ax_l = [fig.add_subplot(left[i], sharex=ax_gait_l) for i in range(1, 8)]
-    ax_gait_r = fig.add_subplot(right[0], sharex=ax_gait_l)
-    ax_r = [fig.add_subplot(right[1 + i], sharex=ax_gait_l) for i in range(n_limb)]
+    ax_gait_r.sharex(ax_gait_l)
+    ax_r = [fig.add_subplot(right[i], sharex=ax_gait_l) for i in range(n_limb)]
     ax_time = fig.add_subplot(right_t[0])
 
     gait_diagram(ax_gait_l, t, d.mask, "contact state")
@@ -360,7 +368,8 @@ def main(csv_path, png_path):
     for ax in (ax_l[-1], ax_r[-1]):
         ax.set_xlabel("time [s]", fontsize=8)
         ax.tick_params(axis="x", labelbottom=True)
-    ax_gait_l.set_xlim(t[0] - 0.5 * (t[1] - t[0] if t.size > 1 else 0), t[-1])
+    if t.size > 1 and t[-1] > t[0]:
+        ax_gait_l.set_xlim(t[0] - 0.5 * (t[1] - t[0]), t[-1])
     timing_panel(ax_time, d)
 
     bad = int(np.sum(np.nan_to_num(d("status"), nan=0.0) != 0))

@@ -1,5 +1,5 @@
 #include "mcpc/version.hpp"
 
 namespace mcpc {
-const char* version() noexcept { return "0.1.0"; }
+const char* version() noexcept { return MCPC_VERSION_STRING; }  // project(VERSION) in CMake
 }  // namespace mcpc
