@@ -47,6 +47,13 @@ struct ScenarioOptions {
 /// K_PA = K_DA = 0), so every scenario with zero angular gains gets the ladder set's 1000 / 333.
 ScenarioOptions paper_scenario_options(const std::string& name);
 
+/// Eigen's fixed-size types are not zeroed by value-initialization ({}): use this for arrays.
+inline std::array<Vector6d, kMaxLimbs> zero_wrenches() noexcept {
+  std::array<Vector6d, kMaxLimbs> a;
+  a.fill(Vector6d::Zero());
+  return a;
+}
+
 /// One cycle of the log (what the plots show).
 struct ScenarioSample {
   double t = 0.0;
@@ -65,8 +72,9 @@ struct ScenarioSample {
   /// planned ZMP to the polygon without margins [m] (positive inside; NaN without feet).
   double zmp_projected_margin = 0.0, zmp_planned_margin = 0.0;
   unsigned contact_mask = 0;
-  std::array<Vector6d, kMaxLimbs> limb_desired{};  ///< w_i^d in the limb-end frame
-  std::array<Vector6d, kMaxLimbs> limb_actual{};   ///< measured w_i^a in the limb-end frame
+  std::array<Vector6d, kMaxLimbs> limb_desired = zero_wrenches();  ///< w_i^d in the limb-end frame
+  std::array<Vector6d, kMaxLimbs> limb_actual =
+      zero_wrenches();  ///< measured w_i^a in the limb-end frame
   StageTimes times;
   ControllerStatus status = ControllerStatus::kOk;
 };
