@@ -50,17 +50,18 @@ int main() {
     const mcpc::SensorCheck check = validator.check(sensors);
     if (!check.ok()) break;  // hold your last command; check.message() says which reading
     in.actual = robot.estimated_state();  // r^a from your state estimator
-    for (int l = 0; l < 2; ++l) {
+    for (int l = 0; l < 2; ++l) {         // p^d, R^d: here the (static) contact poses
       const auto* c = contacts.find(l);
+      if (c == nullptr) continue;  // a swinging limb: take p^d, R^d from its swing trajectory
       in.limbs[l] = {c->position(), c->rotation(),
                      mcpc::ft_to_limb_frame(sensors.ft[l], robot.layout().ft_placement[l])};
     }
     const mcpc::ControllerOutput& out = controller.update(in, motion);  // noexcept, no malloc
     // A position-controlled robot sends out.desired (CoM, base) and out.limbs[l].compliance_*
     // to its whole-body IK (mcpc::robot::WholeBodyIk); the plant takes the limb wrenches.
-    for (int l = 0; l < 2; ++l) {
-      const auto* c = contacts.find(l);
-      wrenches[l] = {true, c->position(), c->rotation(), out.limbs[l].desired_wrench_world};
+    for (int l = 0; l < 2; ++l) {  // moments of w_l^d are about p^d
+      wrenches[l] = {out.limbs[l].in_contact, in.limbs[l].desired_position,
+                     in.limbs[l].desired_rotation, out.limbs[l].desired_wrench_world};
     }
     robot.write_limb_wrenches(wrenches);
     robot.plant().step(params.planner.control_dt);

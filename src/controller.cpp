@@ -127,11 +127,22 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
 
   // 4. r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
   // in Euler coordinates, like eq. 7), then continue the plan from r^d.
-  const Vector3d acc_lin = projected.head<3>() / m;
-  const Vector3d acc_ang = projected.tail<3>().cwiseQuotient(params_.planner.inertia);
-  integrate_linear_acceleration(desired_.com, desired_.com_vel, desired_.com_acc, acc_lin, dt);
-  integrate_linear_acceleration(desired_.euler, desired_.euler_rate, desired_.euler_acc, acc_ang,
-                                dt);
+  // If the projection could not run (non-finite plan, contact capacity exceeded) its zero
+  // wrench would make r^d fall freely: hold r^d (at rest) instead and report it.
+  const bool projection_failed = proj.status == contact::WrenchStatus::kInvalidInput;
+  if (projection_failed) {
+    projected.setZero();
+    desired_.com_vel.setZero();
+    desired_.com_acc.setZero();
+    desired_.euler_rate.setZero();
+    desired_.euler_acc.setZero();
+  } else {
+    const Vector3d acc_lin = projected.head<3>() / m;
+    const Vector3d acc_ang = projected.tail<3>().cwiseQuotient(params_.planner.inertia);
+    integrate_linear_acceleration(desired_.com, desired_.com_vel, desired_.com_acc, acc_lin, dt);
+    integrate_linear_acceleration(desired_.euler, desired_.euler_rate, desired_.euler_acc, acc_ang,
+                                  dt);
+  }
   planner_.set_state(desired_);
   const CentroidalState r_d = CentroidalState::from_euler(desired_.com, desired_.com_vel,
                                                           desired_.euler, desired_.euler_rate);
@@ -229,8 +240,12 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
     return s == WrenchStatus::kConverged || s == WrenchStatus::kNoContact;
   };
   const char* problem = nullptr;
-  if (plan.status != PlannerStatus::kOk) {
+  if (plan.status == PlannerStatus::kInvalidReference) {
+    problem = "planner: non-finite reference sample replaced by the newest valid one";
+  } else if (plan.status != PlannerStatus::kOk) {
     problem = "planner: reference starved (newest sample held)";
+  } else if (projection_failed) {
+    problem = "projection (eq. 9): invalid input (non-finite plan or contact capacity), r^d held";
   } else if (!solver_ok(proj.status)) {
     problem = "projection (eq. 9) did not converge";
   } else if (!solver_ok(dist.status)) {

@@ -147,6 +147,7 @@ void CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noe
   k_ = 0;
   next_index_ = 1;
   last_nonzero_wrench_ = -1;
+  invalid_since_step_ = false;
   ring_.clear();
   set_state(initial);
 }
@@ -182,8 +183,26 @@ double CentroidalPlanner::grid_fraction() const noexcept {
   return s < kGridEps ? 0.0 : s;
 }
 
-bool CentroidalPlanner::push_reference(const CentroidalReference& ref) noexcept {
+CentroidalReference CentroidalPlanner::hold_sample() const noexcept {
+  CentroidalReference hold;
+  if (ring_.size() > 0) {
+    const auto s = ring_.newest();
+    hold.com = anchor_ + s.segment<3>(0);
+    hold.euler = s.segment<3>(3);
+    hold.wrench = s.segment<6>(6);
+  } else {
+    const CentroidalPlanState now = state();
+    hold.com = now.com;
+    hold.euler = now.euler;
+  }
+  return hold;
+}
+
+bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
   if (next_index_ > window_last_index()) return false;
+  const bool finite = in.com.allFinite() && in.euler.allFinite() && in.wrench.allFinite();
+  const CentroidalReference ref = finite ? in : hold_sample();
+  invalid_since_step_ = invalid_since_step_ || !finite;
   Eigen::Matrix<double, kRows, 1> s;
   s.segment<3>(0) = ref.com - anchor_;
   s.segment<3>(3) = ref.euler;
@@ -191,7 +210,7 @@ bool CentroidalPlanner::push_reference(const CentroidalReference& ref) noexcept 
   if (!ref.wrench.isZero(0.0)) last_nonzero_wrench_ = next_index_;
   ring_.push(s);
   ++next_index_;
-  return true;
+  return finite;
 }
 
 PlannerOutput CentroidalPlanner::step() noexcept {
@@ -199,20 +218,12 @@ PlannerOutput CentroidalPlanner::step() noexcept {
   if (needs_reference()) {
     // Hold the newest sample (or the current plan if there is none) rather than read stale data.
     out.status = PlannerStatus::kReferenceStarved;
-    CentroidalReference hold;
-    if (ring_.size() > 0) {
-      const auto s = ring_.newest();
-      hold.com = anchor_ + s.segment<3>(0);
-      hold.euler = s.segment<3>(3);
-      hold.wrench = s.segment<6>(6);
-    } else {
-      const CentroidalPlanState now = state();
-      hold.com = now.com;
-      hold.euler = now.euler;
-    }
+    const CentroidalReference hold = hold_sample();
     while (needs_reference())
       push_reference(hold);
   }
+  if (invalid_since_step_) out.status = PlannerStatus::kInvalidReference;
+  invalid_since_step_ = false;
   // The ring now holds samples g+1 .. g+N+1; sample g+i is column i-1.
   const int n = params_.horizon_steps;
   const double s = grid_fraction();

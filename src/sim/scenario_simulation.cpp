@@ -245,10 +245,10 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
         const contact::Contact* c = set.find(l);
         LimbWrenchCommand& cmd = commands[static_cast<std::size_t>(l)];
         cmd = LimbWrenchCommand{};
-        if (c != nullptr) {
+        if (c != nullptr) {  // w_l^d has its moment about p^d
           cmd.active = true;
-          cmd.point = c->position();
-          cmd.rotation = c->rotation();
+          cmd.point = in.limbs[static_cast<std::size_t>(l)].desired_position;
+          cmd.rotation = in.limbs[static_cast<std::size_t>(l)].desired_rotation;
           cmd.wrench = out.limbs[static_cast<std::size_t>(l)].desired_wrench_world;
         }
       }
@@ -256,7 +256,9 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
       plant.step(dt);
       for (int i = 0; i < set.size(); ++i) {
         const contact::Contact& c = set[i];
-        const Vector6d local = c.world_to_local(plant.applied_wrench(c.limb()));
+        const Vector6d applied =
+            shift(plant.applied_wrench(c.limb()), plant.command(c.limb()).point, c.position());
+        const Vector6d local = c.world_to_local(applied);
         const double d = c.cone_distance(local, cone_solver);
         res.max_cone_distance_rel =
             std::max(res.max_cone_distance_rel, d / std::max(1.0, local.norm()));

@@ -82,8 +82,8 @@ bool recovers(double push, bool feedback) {
 }  // namespace
 
 // Standing on two feet, forward pushes of increasing size: the largest recovered one, with and
-// without the centroidal feedback. The feedback must recover at least the 0.05 m/s push of the
-// issue; without it nothing brings the CoM back.
+// without the centroidal feedback. Measured: 0.40 m/s with feedback (the CoP saturates at the
+// toes beyond that), none without. The test guards 0.3 m/s, six times the issue's 0.05 m/s push.
 TEST(ClosedLoop, PushRecoverySweep) {
   double largest_fb = 0.0, largest_open = 0.0;
   for (double push = 0.05; push <= 1.5001; push += 0.05) {
@@ -94,6 +94,6 @@ TEST(ClosedLoop, PushRecoverySweep) {
               largest_fb, largest_open);
   RecordProperty("largest_push_with_feedback", std::to_string(largest_fb));
   RecordProperty("largest_push_without_feedback", std::to_string(largest_open));
-  EXPECT_GE(largest_fb, 0.05);
+  EXPECT_GE(largest_fb, 0.3);
   EXPECT_LT(largest_open, largest_fb);
 }

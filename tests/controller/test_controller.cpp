@@ -181,6 +181,93 @@ TEST(Controller, UpdateFitsTheControlPeriod) {
     us.push_back(c.update(in, ref).times.total);
   std::nth_element(us.begin(), us.begin() + 250, us.end());
   EXPECT_LT(us[250], 2000.0);
+  // The stages partition the update: their times add up to the total (clock reads shared).
   const auto& t = c.output().times;
-  EXPECT_GE(t.total, t.reference + t.preview + t.projection + t.distribution + t.damping);
+  EXPECT_NEAR(t.total,
+              t.reference + t.preview + t.projection + t.feedback + t.distribution + t.damping,
+              1e-6);
+}
+
+// A non-finite reference sample (a motion-layer bug) must not make the desired CoM fall: the
+// planner holds the newest valid sample, and the cycle is flagged as degraded.
+TEST(Controller, NonFiniteReferenceDoesNotDropTheCoM) {
+  class Glitch final : public mcpc::CentroidalReferenceSource {
+   public:
+    mcpc::CentroidalReference reference(double t) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = Vector3d(0.02, 0.0, 0.95);
+      if (std::abs(t - 1.0) < 1e-6) r.com.x() = std::numeric_limits<double>::quiet_NaN();
+      return r;
+    }
+  } glitch;
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  Controller c;
+  c.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  int degraded = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const ControllerOutput& o = c.update(in, glitch);
+    degraded += o.status == ControllerStatus::kDegraded;
+    worst = std::max(worst, (o.desired.com - com).norm());
+  }
+  EXPECT_EQ(degraded, 1);
+  EXPECT_LT(worst, 1e-6);
+}
+
+// More contacts than the projection can hold: the projection reports invalid input, and r^d is
+// held instead of falling with a zero contact wrench.
+TEST(Controller, ContactCapacityExceededHoldsTheDesiredState) {
+  ControllerParams p;
+  p.projection.max_contacts = 1;
+  Controller c(p);
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);  // two feet
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  c.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  for (int k = 0; k < 100; ++k) {
+    const ControllerOutput& o = c.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kDegraded);
+    ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kInvalidInput);
+    EXPECT_LT((o.desired.com - com).norm(), 1e-12);
+  }
+  EXPECT_NE(std::string(c.output().message).find("capacity"), std::string::npos);
+}
+
+// Limb ends whose origin is not the contact origin (p^d offset from the contact frame): the
+// limb wrenches, with their moments about p^d, still add up to the distributed resultant.
+TEST(Controller, LimbWrenchesAboutOffsetLimbOrigins) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::three_phases(), 3.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  Controller c;
+  c.reset(at(com));
+  ControllerInput in = input_for(set, at(com));
+  const Vector3d offsets[3] = {{0.1, -0.05, 0.02}, {-0.08, 0.03, 0.05}, {0.0, 0.12, -0.04}};
+  for (int l = 0; l < 3; ++l)
+    in.limbs[static_cast<std::size_t>(l)].desired_position += offsets[l];
+  const ControllerOutput& o = c.update(in, ref);
+  ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
+  Vector6d sum = Vector6d::Zero();
+  for (int l = 0; l < 3; ++l) {
+    const auto& lo = o.limbs[static_cast<std::size_t>(l)];
+    const Vector3d p = in.limbs[static_cast<std::size_t>(l)].desired_position;
+    sum.head<3>() += lo.desired_wrench_world.head<3>();
+    sum.tail<3>() +=
+        lo.desired_wrench_world.tail<3>() + (p - com).cross(lo.desired_wrench_world.head<3>());
+    // The local wrench is the world one in the limb frame (same moment point p^d).
+    const mcpc::Matrix3d r = in.limbs[static_cast<std::size_t>(l)].desired_rotation;
+    EXPECT_LT((r * lo.desired_wrench_local.head<3>() - lo.desired_wrench_world.head<3>()).norm(),
+              1e-9);
+    EXPECT_LT((r * lo.desired_wrench_local.tail<3>() - lo.desired_wrench_world.tail<3>()).norm(),
+              1e-9);
+  }
+  Vector6d expected = o.distributed_wrench;
+  expected(2) += 105.0 * mcpc::kGravity;
+  EXPECT_LT((sum - expected).norm(), 1e-9 * expected.norm());
 }

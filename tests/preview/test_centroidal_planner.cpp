@@ -241,6 +241,73 @@ TEST(CentroidalPlanner, PhaseTablesMatchRuntimeInterpolation) {
   }
 }
 
+// Off the grid (2 ms over 5 ms) the planner's jerk equals the generic controller's fed the
+// linearly interpolated grid samples y(t + i dtau) = (1 - s) y[g+i] + s y[g+i+1].
+TEST(CentroidalPlanner, OffGridMatchesGenericControllerWithInterpolatedReferences) {
+  CentroidalPlanner planner;  // 2 ms control, 5 ms horizon
+  const auto& p = planner.params();
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.2 * std::sin(2 * t), 0.1 * (t > 0.4513), 0.9 + 0.03 * t);
+    r.euler = Vector3d(0.05 * std::cos(3 * t), 0.0, 0.1 * (t > 0.8117));
+    r.wrench << 0, 2.0 * t, 0, 0, 0, -0.3;
+    return r;
+  };
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.9)));
+  for (int k = 0; k < 40; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(ref(planner.next_reference_time()));
+    const CentroidalPlanState x = planner.state();
+    const double pos = k * p.control_dt / p.horizon_dt;
+    const double g = std::floor(pos + 1e-9), s = pos - g < 1e-9 ? 0.0 : pos - g;
+    const PlannerOutput o = planner.step();
+    for (int a = 0; a < 6; ++a) {
+      mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
+      for (int i = 1; i <= p.horizon_steps; ++i) {
+        const CentroidalReference r0 = ref((g + i) * p.horizon_dt);
+        const CentroidalReference r1 = ref((g + i + 1) * p.horizon_dt);
+        const double y0 = a < 3 ? r0.com(a) : r0.euler(a - 3);
+        const double y1 = a < 3 ? r1.com(a) : r1.euler(a - 3);
+        refs(0, i - 1) = (1 - s) * y0 + s * y1;
+        refs(1, i - 1) = (1 - s) * r0.wrench(a) + s * r1.wrench(a);
+      }
+      const Eigen::Vector3d xa =
+          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
+                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const double u = planner.axis_controller(a).control(xa, refs)(0);
+      ASSERT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
+    }
+  }
+}
+
+// A non-finite sample neither poisons the horizon nor stalls the push loop: it is replaced by the
+// newest valid one, push_reference() says false and the next step reports it.
+TEST(CentroidalPlanner, NonFiniteReferenceIsReplaced) {
+  CentroidalPlanner a, b;
+  const Vector3d c0(0.0, 0.0, 0.95);
+  a.reset(standing(c0));
+  b.reset(standing(c0));
+  CentroidalReference good;
+  good.com = c0;
+  CentroidalReference bad = good;
+  bad.com.x() = std::numeric_limits<double>::quiet_NaN();
+  int pushes = 0;
+  while (a.needs_reference()) {
+    const bool ok = a.push_reference(pushes == 200 ? bad : good);
+    EXPECT_EQ(ok, pushes != 200);
+    b.push_reference(good);
+    ++pushes;
+  }
+  const PlannerOutput oa = a.step(), ob = b.step();
+  EXPECT_EQ(oa.status, PlannerStatus::kInvalidReference);
+  EXPECT_EQ(ob.status, PlannerStatus::kOk);
+  EXPECT_EQ(oa.jerk, ob.jerk);
+  EXPECT_TRUE(oa.planned.com.allFinite());
+  while (a.needs_reference())
+    a.push_reference(good);
+  EXPECT_EQ(a.step().status, PlannerStatus::kOk);
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

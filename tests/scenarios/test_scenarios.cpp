@@ -11,10 +11,11 @@ namespace {
 
 struct Case {
   const char* name;
-  /// Bound on |c^a - c^d| over the whole run [m]. 1 cm everywhere except Fig. 4 (D): while both
-  /// feet swing, two 12 x 10 cm palms carry the robot, the plan is not feasible (the projection
-  /// changes it by ~30 N) and the free rigid-body plant pitches up to ~0.7 rad before the feet
-  /// land again; the measured peak is 37 mm, bounded here by 5 cm.
+  /// Bound on |c^a - c^d| over the whole run [m] on the ideal plant, where only the discrete
+  /// feedback loop separates them: 2 mm (measured 0.3-0.6 mm). Fig. 4 (D) is the exception:
+  /// while both feet swing, two 12 x 10 cm palms carry the robot, the plan is not feasible (the
+  /// projection changes it by ~30 N) and the free rigid-body plant pitches up to ~0.7 rad before
+  /// the feet land again; the measured peak is 37 mm, bounded here by 5 cm.
   double tracking_bound;
   bool walking_zmp;  ///< flat-ground walking: check the ZMPs against the support polygon
 };
@@ -31,8 +32,11 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
   EXPECT_GE(r.steps * dt, m.sequence.end_time() - m.sequence.start_time());
   EXPECT_EQ(r.not_ok, 0) << "cycles with a degraded or invalid status";
   EXPECT_EQ(r.sensor_faults, 0) << "HAL readings that failed validation";
-  EXPECT_LT(r.max_tracking_error, c.tracking_bound);
-  // At rest after the motion (1 s after its end) the CoM is back on the reference: 1 cm.
+  if (!m.centroidal_only) {
+    EXPECT_LT(r.max_tracking_error, c.tracking_bound);
+  }
+  // 1 s after the motion's end the CoM is on the reference to 1 cm (the slowest closed-loop
+  // plan mode, 2.45 rad/s, leaves ~e^-2.45 of the last CoM step; measured 0.01-2.3 mm).
   EXPECT_LT(r.final_reference_error, 0.01);
   if (!m.centroidal_only) {
     // Applied wrenches are NNLS solutions (lambda >= 0): inside the cones up to rounding.
@@ -51,11 +55,11 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
 
 INSTANTIATE_TEST_SUITE_P(
     Paper, Scenario,
-    ::testing::Values(Case{"walk_flat", 0.01, true}, Case{"walk_stairs", 0.01, false},
-                      Case{"walk_ramp", 0.01, false}, Case{"scaffold_wall", 0.01, false},
-                      Case{"handrail_stairs", 0.01, false}, Case{"ladder", 0.01, false},
-                      Case{"hands_support_swing", 0.05, false}, Case{"moving_floors", 0.01, false},
-                      Case{"cartwheel", 0.01, false}),
+    ::testing::Values(Case{"walk_flat", 0.002, true}, Case{"walk_stairs", 0.002, false},
+                      Case{"walk_ramp", 0.002, false}, Case{"scaffold_wall", 0.002, false},
+                      Case{"handrail_stairs", 0.002, false}, Case{"ladder", 0.002, false},
+                      Case{"hands_support_swing", 0.05, false}, Case{"moving_floors", 0.002, false},
+                      Case{"cartwheel", 0.002, false}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -73,6 +73,7 @@ struct CentroidalPlanState {
 enum class PlannerStatus {
   kOk,
   kReferenceStarved,  ///< the caller had not pushed every visible sample; the newest was held
+  kInvalidReference,  ///< a pushed sample was not finite; the newest valid one took its place
 };
 
 struct PlannerOutput {
@@ -113,7 +114,10 @@ class CentroidalPlanner {
   /// Time [s] of the sample push_reference() expects next.
   double next_reference_time() const noexcept { return t0_ + next_index_ * params_.horizon_dt; }
   /// Appends the sample for next_reference_time(). Returns false (and ignores the sample) when
-  /// the ring is already full up to the horizon's end. noexcept, no allocation.
+  /// the ring is already full up to the horizon's end. A non-finite sample is replaced by the
+  /// newest valid one (the current plan if there is none), false is returned and the next step()
+  /// reports kInvalidReference, so one bad sample can neither poison the horizon nor stall the
+  /// caller's push loop. noexcept, no allocation.
   bool push_reference(const CentroidalReference& ref) noexcept;
 
   /// One control period: jerk from eq. (5) per axis, exact integration over control_dt.
@@ -168,6 +172,8 @@ class CentroidalPlanner {
   long k_ = 0;
   Eigen::Index next_index_ = 1;
   Eigen::Index last_nonzero_wrench_ = -1;  // newest sample index with a nonzero wrench
+  bool invalid_since_step_ = false;        // a non-finite sample was replaced since step()
+  CentroidalReference hold_sample() const noexcept;
 };
 
 }  // namespace mcpc

@@ -12,9 +12,10 @@
 //   * w^a and w^d are given in the limb-end frame at the desired pose (R^d), moment about the
 //     limb-end origin p^d, as [force; moment]. F/T readings become this via ft_to_limb_frame()
 //     (the sensor rotates with the actual limb end; the actual-vs-desired frame difference is the
-//     compliance displacement itself, small, and is neglected as in the paper). The w_i^d of the
-//     wrench distribution (eq. 14, world, moment about the world origin) becomes this via
-//     world_wrench_to_limb_frame() below.
+//     compliance displacement itself, small, and is neglected as in the paper). The Controller
+//     passes w_i^d already in this frame (ControllerLimbOutput::desired_wrench_local); a wrench
+//     with its moment about the world origin converts with world_wrench_to_limb_frame() below
+//     (contact::ContactWrench::world has its moment about the contact origin: shift it first).
 //   * The displacement is stored in that frame: dr = [R^d^T (p^c - p^d); log(R^d^T R^c)], and
 //     p^c = p^d + R^d dr_L, R^c = R^d exp(dr_A). The paper's world-frame displacement
 //     [p^c - p^d; log(R^c R^d^T)] = [R^d dr_L; R^d dr_A] is reported as displacement_world.
