@@ -17,7 +17,14 @@ if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
 sudo=""
-if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+if [ "$(id -u)" -ne 0 ]; then
+  if ! command -v sudo >/dev/null 2>&1; then
+    echo "mcpc: missing packages: ${missing[*]}" >&2
+    echo "mcpc: run this as root, or install sudo, to let it apt-get install them" >&2
+    exit 1
+  fi
+  sudo="sudo"
+fi
 echo "mcpc: installing ${missing[*]}"
 $sudo apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

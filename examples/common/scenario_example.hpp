@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "mcpc/motion/motion_file.hpp"
@@ -20,6 +21,7 @@ inline int run(int argc, char** argv, const std::string& name) {
       argc > 2 ? argv[2] : std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + name + ".yaml";
   try {
     const motion::Motion m = motion::load_motion_file(file);
+    std::filesystem::create_directories(out_dir);
     const sim::ScenarioResult r = sim::run_scenario(m, opt);
     const std::string csv = out_dir + "/" + name + ".csv";
     sim::write_csv(r, csv);
