@@ -77,16 +77,15 @@ void CentroidalPlanner::build_phase_tables() {
   for (int p = 0; p < phases_; ++p) {
     double s = p * ratio - std::floor(p * ratio + kGridEps);
     if (s < kGridEps) s = 0.0;
-    for (int a = 0; a < 6; ++a) {
-      const int row = 6 * p + a;
-      // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j.
-      for (int j = 0; j <= n; ++j) {
-        const double pos_next = j < n ? fp_(a, j) : 0.0, pos_this = j >= 1 ? fp_(a, j - 1) : 0.0;
-        const double w_next = j < n ? fw_(a, j) : 0.0, w_this = j >= 1 ? fw_(a, j - 1) : 0.0;
-        gp_(row, j) = (1.0 - s) * pos_next + s * pos_this;
-        gw_(row, j) = (1.0 - s) * w_next + s * w_this;
-      }
-    }
+    // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j (F_0 = F_{N+1} = 0).
+    auto gp = gp_.middleRows<6>(6 * p);
+    auto gw = gw_.middleRows<6>(6 * p);
+    gp.leftCols(n) = (1.0 - s) * fp_;
+    gp.col(n).setZero();
+    gp.rightCols(n) += s * fp_;
+    gw.leftCols(n) = (1.0 - s) * fw_;
+    gw.col(n).setZero();
+    gw.rightCols(n) += s * fw_;
   }
 }
 
