@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <limits>
 
 #include "common/alloc_counter.hpp"
@@ -21,6 +23,8 @@ Eigen::Matrix<double, R, C> to_matrix(const std::vector<double>& v) {
   return m;
 }
 
+double g_worst_p = 0.0, g_worst_k = 0.0;  // worst relative errors vs scipy, reported below
+
 template <int N, int M>
 void check_case(const mcpc::test::FixtureCase& c) {
   const auto a = to_matrix<N, N>(c.at("A"));
@@ -34,9 +38,11 @@ void check_case(const mcpc::test::FixtureCase& c) {
   // Both solvers are backward stable; 1e-8 relative leaves room for the conditioning of these
   // problems (cond(P) ~ 1e4 for the paper's weights) times the two solvers' rounding.
   EXPECT_LT((res.p - p_ref).norm() / p_ref.norm(), 1e-8) << c.name;
+  g_worst_p = std::max(g_worst_p, (res.p - p_ref).norm() / p_ref.norm());
   const Eigen::Matrix<double, M, N> k =
       (r + b.transpose() * res.p * b).ldlt().solve(b.transpose() * res.p * a);
   EXPECT_LT((k - k_ref).norm() / k_ref.norm(), 1e-8) << c.name;
+  g_worst_k = std::max(g_worst_k, (k - k_ref).norm() / k_ref.norm());
   EXPECT_LT(res.residual, 1e-10) << c.name;
   EXPECT_LT(res.spectral_radius, 1.0) << c.name;
   EXPECT_NEAR(res.spectral_radius, mcpc::spectral_radius(a - b * k_ref), 1e-9) << c.name;
@@ -67,6 +73,9 @@ TEST(Dare, MatchesScipyOnAllFixtures) {
     }
   }
   EXPECT_GE(triple, 5);  // includes the paper's m = 105 kg case
+  RecordProperty("worst_relative_error_P", std::to_string(g_worst_p));
+  RecordProperty("worst_relative_error_K", std::to_string(g_worst_k));
+  std::printf("DARE vs scipy: worst relative error P %.2e, K %.2e\n", g_worst_p, g_worst_k);
 }
 
 namespace {
