@@ -149,19 +149,17 @@ TEST(Controller, FlightPhaseFallsFreely) {
 // update() allocates nothing, also when the contact set changes between cycles (A, B, C).
 TEST(Controller, UpdateAllocatesNothing) {
   const auto a = scenes::scene_a(), b = scenes::scene_b(), cc = scenes::scene_c();
-  const mcpc::contact::ContactSet* sets[] = {&a.contacts, &b.contacts, &cc.contacts};
   const Vector3d com = b.com;
   const ConstantReference ref(com);
   Controller c;
   c.reset(at(com));
   ControllerInput in[3] = {input_for(a.contacts, at(com)), input_for(b.contacts, at(com)),
                            input_for(cc.contacts, at(com))};
-  c.update(in[0], ref);  // first call: nothing special, but keep it outside for clarity
+  c.update(in[0], ref);  // the first call pulls the whole horizon; steady state is measured
   double sink = 0.0;
   mcpc::test::AllocationScope scope;
   for (int k = 0; k < 600; ++k) {
     const int i = (k / 50) % 3;
-    (void)sets[i];
     sink += c.update(in[i], ref).desired.com.x();
   }
   EXPECT_EQ(scope.count(), 0u);
