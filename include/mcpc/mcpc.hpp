@@ -28,6 +28,7 @@
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
+#include "mcpc/robot/state_estimator.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"

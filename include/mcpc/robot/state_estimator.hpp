@@ -1,0 +1,68 @@
+// Kinematic estimate of the actual centroidal state r^a (the input of Controller::update) from
+// what a joint-position-controlled humanoid measures (Sec. V-A: joint encoders, the trunk IMU):
+//
+//   base orientation  R_b = R_imu^world (R_imu^base)^T         (IMU attitude, FK of the IMU frame)
+//   base position     from one limb frame in contact whose world pose is known (the contact of
+//                     C^d): p_b = p_anchor - R_b p_anchor^base
+//   CoM               FK of the whole model at (p_b, R_b, q)
+//   CoM velocity      backward difference over dt, first-order low-pass (cutoff in Hz)
+//   angular velocity  R_imu^world * gyro (world frame)
+//
+// The anchor's orientation is not used (the IMU is trusted for attitude). update() is noexcept
+// and allocation-free after construction.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+
+#include "mcpc/robot/configuration.hpp"
+#include "mcpc/robot/hal_centroidal_state.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mcpc/robot/pose.hpp"
+#include "mcpc/robot/robot_model.hpp"
+
+namespace mcpc::robot {
+
+struct StateEstimatorParams {
+  std::string imu_frame = "imu";  ///< model frame of the IMU
+  double dt = 0.002;              ///< period of update() [s]
+  /// Cutoff of the first-order low-pass on the differentiated CoM velocity [Hz]; 0 = unfiltered.
+  double velocity_cutoff = 30.0;
+  /// Throws std::invalid_argument naming the field and value.
+  void validate() const;
+};
+
+class KinematicStateEstimator {
+ public:
+  /// Throws std::invalid_argument for invalid params or an unknown IMU frame.
+  KinematicStateEstimator(const RobotModel& model, const StateEstimatorParams& params = {});
+
+  /// One estimate. `joints`: encoder positions (model joint order) [rad]; `imu_orientation`: IMU
+  /// frame -> world; `gyro`: angular velocity in the IMU frame [rad/s]; `anchor_frame`: a model
+  /// frame in contact (e.g. the support sole) whose world position is `anchor_world` [m].
+  /// Returns the state (also kept in state()); on non-finite input or a bad frame index the
+  /// previous estimate is returned unchanged and ok() is false until the next good update.
+  const CentroidalState& update(const Eigen::Ref<const Eigen::VectorXd>& joints,
+                                const Eigen::Quaterniond& imu_orientation, const Vector3d& gyro,
+                                int anchor_frame, const Vector3d& anchor_world) noexcept;
+
+  /// Forget the velocity history (the next update() reports zero CoM velocity).
+  void reset() noexcept { has_previous_ = false; }
+  const CentroidalState& state() const noexcept { return state_; }
+  bool ok() const noexcept { return ok_; }
+  /// The configuration of the last good estimate (base pose and joints), e.g. to seed an IK.
+  const Configuration& configuration() const noexcept { return q_; }
+
+ private:
+  const RobotModel* model_;
+  StateEstimatorParams params_;
+  Kinematics kin_;
+  int imu_frame_;
+  Configuration q_;
+  CentroidalState state_;
+  Vector3d previous_com_ = Vector3d::Zero();
+  bool has_previous_ = false;
+  bool ok_ = false;
+};
+
+}  // namespace mcpc::robot

@@ -1,0 +1,72 @@
+#include "mcpc/robot/state_estimator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mcpc::robot {
+
+void StateEstimatorParams::validate() const {
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    throw std::invalid_argument("StateEstimatorParams: invalid dt = " + std::to_string(dt));
+  }
+  if (!(velocity_cutoff >= 0.0) || !std::isfinite(velocity_cutoff)) {
+    throw std::invalid_argument("StateEstimatorParams: invalid velocity_cutoff = " +
+                                std::to_string(velocity_cutoff));
+  }
+}
+
+KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,
+                                                 const StateEstimatorParams& params)
+    : model_(&model),
+      params_((params.validate(), params)),
+      kin_(model),
+      imu_frame_(model.find_frame(params.imu_frame)),
+      q_(model.num_joints()) {
+  if (imu_frame_ < 0) {
+    throw std::invalid_argument("KinematicStateEstimator: unknown imu_frame '" + params.imu_frame +
+                                "'");
+  }
+}
+
+const CentroidalState& KinematicStateEstimator::update(
+    const Eigen::Ref<const Eigen::VectorXd>& joints, const Eigen::Quaterniond& imu_orientation,
+    const Vector3d& gyro, int anchor_frame, const Vector3d& anchor_world) noexcept {
+  ok_ = false;
+  if (joints.size() != model_->num_joints() || !joints.allFinite() ||
+      !imu_orientation.coeffs().allFinite() || imu_orientation.norm() < 0.5 || !gyro.allFinite() ||
+      !anchor_world.allFinite() || anchor_frame < 0 || anchor_frame >= model_->num_frames()) {
+    return state_;
+  }
+  // FK with the base at the origin gives the IMU and the anchor in the base frame.
+  q_.joints = joints;
+  q_.base_position.setZero();
+  q_.base_rotation.setIdentity();
+  kin_.update(q_);
+  const Pose imu_in_base = kin_.frame_pose(imu_frame_);
+  const Pose anchor_in_base = kin_.frame_pose(anchor_frame);
+  const Matrix3d r_imu = imu_orientation.normalized().toRotationMatrix();
+  const Matrix3d r_base = r_imu * imu_in_base.rotation.transpose();
+  q_.base_rotation = r_base;
+  q_.base_position = anchor_world - r_base * anchor_in_base.position;
+  kin_.update(q_);
+  const Vector3d com = kin_.com();
+
+  Vector3d com_vel = Vector3d::Zero();
+  if (has_previous_) {
+    const Vector3d raw = (com - previous_com_) / params_.dt;
+    if (params_.velocity_cutoff > 0.0) {
+      // Exact discretization of a first-order low-pass with time constant 1 / (2 pi f_c).
+      const double a = std::exp(-2.0 * M_PI * params_.velocity_cutoff * params_.dt);
+      com_vel = a * state_.com_velocity + (1.0 - a) * raw;
+    } else {
+      com_vel = raw;
+    }
+  }
+  previous_com_ = com;
+  has_previous_ = true;
+  state_ = CentroidalState::from_rotation(com, com_vel, r_base, r_imu * gyro);
+  ok_ = true;
+  return state_;
+}
+
+}  // namespace mcpc::robot

@@ -1,0 +1,118 @@
+// KinematicStateEstimator: r^a from encoders, the IMU and one anchored contact frame.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mcpc/robot/state_estimator.hpp"
+#include "robot/humanoid.hpp"
+
+using mcpc::Vector3d;
+using mcpc::robot::Configuration;
+using mcpc::robot::Kinematics;
+using mcpc::robot::KinematicStateEstimator;
+using mcpc::robot::StateEstimatorParams;
+
+namespace {
+struct Measured {
+  Eigen::Quaterniond imu;
+  Vector3d anchor;
+  Vector3d com;
+};
+Measured measure(Kinematics& kin, const Configuration& q, int imu, int anchor) {
+  kin.update(q);
+  return {Eigen::Quaterniond(kin.frame_pose(imu).rotation), kin.frame_pose(anchor).position,
+          kin.com()};
+}
+}  // namespace
+
+// At random configurations (any base pose, joints within limits), the base pose and the CoM are
+// recovered from what the robot measures, to rounding (a few FK chains: 1e-12 m / rad).
+TEST(StateEstimator, RecoversBasePoseAndCoM) {
+  const auto& model = mcpc::test::humanoid();
+  Kinematics kin(model);
+  KinematicStateEstimator est(model);
+  const int imu = model.find_frame("imu"), sole = model.find_frame("l_sole");
+  ASSERT_GE(sole, 0);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 200; ++i) {
+    const Configuration q = mcpc::test::random_configuration(model, rng);
+    const Measured m = measure(kin, q, imu, sole);
+    est.reset();
+    const auto& s = est.update(q.joints, m.imu, Vector3d(0.1, -0.2, 0.3), sole, m.anchor);
+    ASSERT_TRUE(est.ok());
+    EXPECT_LT((s.com - m.com).norm(), 1e-12);
+    EXPECT_LT((s.rotation - q.base_rotation).norm(), 1e-12);
+    EXPECT_LT((est.configuration().base_position - q.base_position).norm(), 1e-12);
+    EXPECT_LT((s.angular_velocity - m.imu.toRotationMatrix() * Vector3d(0.1, -0.2, 0.3)).norm(),
+              1e-12);
+    EXPECT_EQ(s.com_velocity, Vector3d::Zero());  // no history after reset()
+  }
+}
+
+// The CoM velocity is the backward difference (unfiltered: exact for a translating robot) and
+// the low-pass converges to it with the discrete time constant.
+TEST(StateEstimator, CoMVelocityByDifferenceAndLowPass) {
+  const auto& model = mcpc::test::humanoid();
+  Kinematics kin(model);
+  StateEstimatorParams raw_params;
+  raw_params.velocity_cutoff = 0.0;
+  KinematicStateEstimator raw(model, raw_params), filtered(model);
+  const int imu = model.find_frame("imu"), sole = model.find_frame("r_sole");
+  std::mt19937 rng(9);
+  Configuration q = mcpc::test::random_configuration(model, rng, 0.1);
+  const Vector3d v(0.3, -0.1, 0.05);  // the whole robot translates (the anchor moves with it)
+  const double dt = raw_params.dt;
+  Vector3d last_filtered = Vector3d::Zero();
+  for (int k = 0; k < 200; ++k) {
+    const Measured m = measure(kin, q, imu, sole);
+    raw.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor);
+    last_filtered = filtered.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor).com_velocity;
+    if (k > 0) {
+      EXPECT_LT((raw.state().com_velocity - v).norm(), 1e-9) << k;
+    }
+    q.base_position += v * dt;
+  }
+  // 30 Hz first-order filter: after 199 steps of 2 ms the remaining error is
+  // exp(-2 pi 30 0.398) ~ 1e-32 of v.
+  EXPECT_LT((last_filtered - v).norm(), 1e-9);
+}
+
+TEST(StateEstimator, RejectsBadInputAndConfiguration) {
+  const auto& model = mcpc::test::humanoid();
+  StateEstimatorParams p;
+  p.imu_frame = "nope";
+  EXPECT_THROW(KinematicStateEstimator(model, p), std::invalid_argument);
+  p = {};
+  p.dt = 0.0;
+  EXPECT_THROW(KinematicStateEstimator(model, p), std::invalid_argument);
+  KinematicStateEstimator est(model);
+  Eigen::VectorXd joints = model.neutral_joints();
+  const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
+  const int sole = model.find_frame("l_sole");
+  est.update(joints, id, Vector3d::Zero(), sole, Vector3d::Zero());
+  ASSERT_TRUE(est.ok());
+  const Vector3d com = est.state().com;
+  joints(3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(est.update(joints, id, Vector3d::Zero(), sole, Vector3d::Zero()).com, com);
+  EXPECT_FALSE(est.ok());
+  joints = model.neutral_joints();
+  est.update(joints, id, Vector3d::Zero(), -1, Vector3d::Zero());
+  EXPECT_FALSE(est.ok());
+}
+
+TEST(StateEstimator, UpdateAllocatesNothing) {
+  const auto& model = mcpc::test::humanoid();
+  KinematicStateEstimator est(model);
+  const Eigen::VectorXd joints = model.neutral_joints();
+  const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
+  const int sole = model.find_frame("l_sole");
+  double sink = 0.0;
+  mcpc::test::AllocationScope scope;
+  for (int k = 0; k < 100; ++k) {
+    sink += est.update(joints, id, Vector3d::Zero(), sole, Vector3d(0, 0, 0.001 * k)).com.z();
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}
