@@ -189,8 +189,7 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
       const contact::Contact* c = contacts.find(l);
-      Vector6d w = cw->world;
-      w.tail<3>() += (c->position() - lin.desired_position).cross(w.head<3>());
+      const Vector6d w = shift_moment(cw->world, c->position(), lin.desired_position);
       lo.desired_wrench_world = w;
       lo.desired_wrench_local.head<3>() = lin.desired_rotation.transpose() * w.head<3>();
       lo.desired_wrench_local.tail<3>() = lin.desired_rotation.transpose() * w.tail<3>();

@@ -33,13 +33,6 @@ double cross2(const Vector3d& o, const Vector3d& a, const Vector3d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-// Wrench about `point` from a contact-set-wide sum of wrenches given about their own points.
-Vector6d shift(const Vector6d& w, const Vector3d& from, const Vector3d& to) {
-  Vector6d out = w;
-  out.tail<3>() += (from - to).cross(w.head<3>());
-  return out;
-}
-
 std::array<double, 7> stages(const StageTimes& t) {
   return {t.reference, t.preview, t.projection, t.distribution, t.feedback, t.damping, t.total};
 }
@@ -256,8 +249,8 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
       plant.step(dt);
       for (int i = 0; i < set.size(); ++i) {
         const contact::Contact& c = set[i];
-        const Vector6d applied =
-            shift(plant.applied_wrench(c.limb()), plant.command(c.limb()).point, c.position());
+        const Vector6d applied = shift_moment(plant.applied_wrench(c.limb()),
+                                              plant.command(c.limb()).point, c.position());
         const Vector6d local = c.world_to_local(applied);
         const double d = c.cone_distance(local, cone_solver);
         res.max_cone_distance_rel =
@@ -317,7 +310,7 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
       s.limb_desired[li] = out.limbs[li].desired_wrench_local;
       if (!trajectory_only && set.find(l) != nullptr) {
         s.limb_actual[li] = plant.measured_wrench(l);
-        wa += shift(plant.applied_wrench(l), plant.command(l).point, actual.com);
+        wa += shift_moment(plant.applied_wrench(l), plant.command(l).point, actual.com);
       }
     }
     if (feet > 0 && planar) {

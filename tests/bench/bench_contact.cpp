@@ -124,59 +124,50 @@ void BM_Nnls_6x64_regularized_cold(benchmark::State& state) {
 }
 BENCHMARK(BM_Nnls_6x64_regularized_cold);
 
-}  // namespace
-
-namespace {
-
-// For reference: the unregularized problem (the paper's eq. 9 / 13 as written) with the
-// Lawson-Hanson path, on the (C) ladder contact set; cold and warm over the same cycles.
-void lawson_hanson(benchmark::State& state, bool warm) {
+// The (C) ladder contact set with other solver settings, stabilized wrench; cold and warm over
+// the same 1024 cycles.
+void ladder_variant(benchmark::State& state, const ContactWrenchSolverParams& p, bool warm) {
   scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolver solver(p);
+  constexpr int kCycles = 1024;
+  std::vector<Cycle> cycles;
+  for (int k = 0; k < kCycles; ++k)
+    cycles.push_back(cycle(s, true, k));
+  int k = 0;
+  for (auto _ : state) {
+    const Cycle& c = cycles[static_cast<std::size_t>(k)];
+    k = (k + 1) % kCycles;
+    if (!warm) solver.reset_warm_start();
+    benchmark::DoNotOptimize(solver.solve(s.contacts, c.wrench, c.point).resultant.data());
+  }
+}
+
+// For reference: the unregularized problem (the paper's eq. 9 / 13 as written), Lawson-Hanson.
+ContactWrenchSolverParams unregularized() {
   ContactWrenchSolverParams p;
   p.regularization = 0.0;
-  ContactWrenchSolver solver(p);
-  constexpr int kCycles = 1024;
-  std::vector<Cycle> cycles;
-  for (int k = 0; k < kCycles; ++k)
-    cycles.push_back(cycle(s, true, k));
-  int k = 0;
-  for (auto _ : state) {
-    const Cycle& c = cycles[static_cast<std::size_t>(k)];
-    k = (k + 1) % kCycles;
-    if (!warm) solver.reset_warm_start();
-    benchmark::DoNotOptimize(solver.solve(s.contacts, c.wrench, c.point).resultant.data());
-  }
+  return p;
 }
-void BM_Nnls_LawsonHanson_ladder_cold(benchmark::State& s) { lawson_hanson(s, false); }
-void BM_Nnls_LawsonHanson_ladder_warm(benchmark::State& s) { lawson_hanson(s, true); }
-BENCHMARK(BM_Nnls_LawsonHanson_ladder_cold);
-BENCHMARK(BM_Nnls_LawsonHanson_ladder_warm);
-
-}  // namespace
-
-namespace {
-
-// For reference: the footnote-1 penalty on the local moments (3 extra rows per contact, 18 rows)
-// on the (C) ladder contact set, stabilized wrench; cold and warm.
-void penalty(benchmark::State& state, bool warm) {
-  scenes::PaperScene s = scenes::scene_c();
+// For reference: the footnote-1 penalty on the local moments (3 extra rows per contact).
+ContactWrenchSolverParams with_penalty() {
   ContactWrenchSolverParams p;
   p.local_penalty << 0.0, 0.0, 0.0, 1e-3, 1e-3, 1e-3;
-  ContactWrenchSolver solver(p);
-  constexpr int kCycles = 1024;
-  std::vector<Cycle> cycles;
-  for (int k = 0; k < kCycles; ++k)
-    cycles.push_back(cycle(s, true, k));
-  int k = 0;
-  for (auto _ : state) {
-    const Cycle& c = cycles[static_cast<std::size_t>(k)];
-    k = (k + 1) % kCycles;
-    if (!warm) solver.reset_warm_start();
-    benchmark::DoNotOptimize(solver.solve(s.contacts, c.wrench, c.point).resultant.data());
-  }
+  return p;
 }
-void BM_FootnotePenalty_ladder_cold(benchmark::State& s) { penalty(s, false); }
-void BM_FootnotePenalty_ladder_warm(benchmark::State& s) { penalty(s, true); }
+void BM_Nnls_LawsonHanson_ladder_cold(benchmark::State& s) {
+  ladder_variant(s, unregularized(), false);
+}
+void BM_Nnls_LawsonHanson_ladder_warm(benchmark::State& s) {
+  ladder_variant(s, unregularized(), true);
+}
+void BM_FootnotePenalty_ladder_cold(benchmark::State& s) {
+  ladder_variant(s, with_penalty(), false);
+}
+void BM_FootnotePenalty_ladder_warm(benchmark::State& s) {
+  ladder_variant(s, with_penalty(), true);
+}
+BENCHMARK(BM_Nnls_LawsonHanson_ladder_cold);
+BENCHMARK(BM_Nnls_LawsonHanson_ladder_warm);
 BENCHMARK(BM_FootnotePenalty_ladder_cold);
 BENCHMARK(BM_FootnotePenalty_ladder_warm);
 

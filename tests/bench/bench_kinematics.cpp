@@ -5,6 +5,8 @@
 //     a control-cycle-sized change of the targets from the nominal crouch. Target <= 25 us.
 #include <benchmark/benchmark.h>
 
+#include "../robot/humanoid.hpp"
+
 #include <string>
 
 #include "mcpc/robot/kinematics.hpp"
@@ -15,25 +17,9 @@ namespace {
 using namespace mcpc;
 using namespace mcpc::robot;
 
-const RobotModel& model() {
-  static const RobotModel m = RobotModel::from_urdf_file(std::string(MCPC_SOURCE_DIR) +
-                                                         "/examples/models/mcpc_humanoid.urdf");
-  return m;
-}
+const RobotModel& model() { return mcpc::test::humanoid(); }
 
-Configuration crouch() {
-  const RobotModel& m = model();
-  Configuration q = m.neutral_configuration();
-  const char* names[] = {"l_hip_p",   "l_knee_p",     "l_ankle_p",    "r_hip_p",
-                         "r_knee_p",  "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
-                         "l_elbow_p", "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
-  const double values[] = {-0.42, 0.84, -0.42, -0.42, 0.84, -0.42,
-                           0.15,  0.2,  -0.6,  0.15,  -0.2, -0.6};
-  for (int i = 0; i < 12; ++i)
-    q.joints(m.joint_index(names[i])) = values[i];
-  q.base_position.z() = 1.0087;
-  return q;
-}
+Configuration crouch() { return mcpc::test::crouch(model()); }
 
 const char* kLimbs[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "mcpc/math/so3.hpp"
+#include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
 namespace mcpc::test {
@@ -46,6 +47,22 @@ inline robot::Configuration random_configuration(const robot::RobotModel& m, std
     const double lo = m.joint(j).lower + margin, hi = m.joint(j).upper - margin;
     q.joints(j) = lo + 0.5 * (u(rng) + 1.0) * (hi - lo);
   }
+  return q;
+}
+
+/// The nominal crouch (as in the MJCF keyframe) with the soles on the floor (z = 0).
+inline robot::Configuration crouch(const robot::RobotModel& m) {
+  robot::Configuration q = m.neutral_configuration();
+  const char* names[] = {"l_hip_p",   "l_knee_p",     "l_ankle_p",    "r_hip_p",
+                         "r_knee_p",  "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
+                         "l_elbow_p", "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
+  const double values[] = {-0.42, 0.84, -0.42, -0.42, 0.84, -0.42,
+                           0.15,  0.2,  -0.6,  0.15,  -0.2, -0.6};
+  for (int i = 0; i < 12; ++i)
+    q.joints(m.joint_index(names[i])) = values[i];
+  robot::Kinematics kin(m);
+  kin.update(q);
+  q.base_position.z() -= kin.frame_pose(m.frame_index("l_sole")).position.z();
   return q;
 }
 

@@ -18,21 +18,7 @@ constexpr double kReach = 1e-6;  // [m], [rad]: the issue's bound for reachable 
 
 Vector6d w6(double p, double r) { return (Vector6d() << p, p, p, r, r, r).finished(); }
 
-/// The nominal crouch (as in the MJCF keyframe) with the soles on the floor.
-Configuration crouch(const RobotModel& m) {
-  Configuration q = m.neutral_configuration();
-  const char* names[] = {"l_hip_p",   "l_knee_p",     "l_ankle_p",    "r_hip_p",
-                         "r_knee_p",  "r_ankle_p",    "l_shoulder_p", "l_shoulder_r",
-                         "l_elbow_p", "r_shoulder_p", "r_shoulder_r", "r_elbow_p"};
-  const double values[] = {-0.42, 0.84, -0.42, -0.42, 0.84, -0.42,
-                           0.15,  0.2,  -0.6,  0.15,  -0.2, -0.6};
-  for (int i = 0; i < 12; ++i)
-    q.joints(m.joint_index(names[i])) = values[i];
-  Kinematics kin(m);
-  kin.update(q);
-  q.base_position.z() -= kin.frame_pose(m.frame_index("l_sole")).position.z();
-  return q;
-}
+using mcpc::test::crouch;
 
 struct IkSetup {
   explicit IkSetup(const WholeBodyIkParams& p = {}) : ik(humanoid(), p) {
