@@ -31,6 +31,9 @@ add_library(mcpc::mcpc ALIAS mcpc)
 set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mcpc)
 target_compile_definitions(mcpc PRIVATE MCPC_VERSION_STRING="${PROJECT_VERSION}")
 target_compile_features(mcpc PUBLIC cxx_std_17)
+# One Eigen alignment bound for the library and every consumer, whatever their -march: see
+# include/mcpc/abi.hpp (a consumer built with -march=native crashed without it).
+target_compile_definitions(mcpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=0)
 target_include_directories(mcpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mcpc PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp

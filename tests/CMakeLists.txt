@@ -33,12 +33,25 @@ if(MCPC_BUILD_BENCHMARKS)
 endif()
 
 # The installed package must be usable: install to a scratch prefix, then configure, build and
-# run tests/consumer against it.
-add_test(NAME consumer_find_package
-         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-check
-                 -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+# run tests/consumer against it, with default flags, with -march=native (AVX-512 on the CI
+# machine: Eigen would align to 64 bytes by default, the library to 16) and with -mavx2 under
+# AddressSanitizer and UBSan (a layout or allocator mismatch is a crash or an ASan report).
+foreach(variant IN ITEMS "find_package|" "march_native|-march=native"
+                "avx2_asan|-mavx2 -fsanitize=address,undefined -fno-sanitize-recover=all")
+  string(REPLACE "|" ";" parts "${variant}")
+  list(GET parts 0 name)
+  list(LENGTH parts n)
+  set(flags "")
+  if(n GREATER 1)
+    list(GET parts 1 flags)
+  endif()
+  add_test(NAME consumer_${name}
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-${name} -DCXX=${CMAKE_CXX_COMPILER}
+                   "-DCONSUMER_FLAGS=${flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+  set_tests_properties(consumer_${name} PROPERTIES RESOURCE_LOCK consumer_install)
+endforeach()
 
 find_program(MCPC_CLANG_FORMAT clang-format)
 if(MCPC_CLANG_FORMAT)

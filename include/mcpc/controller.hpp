@@ -13,6 +13,8 @@
 // nothing and says which input was bad.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <array>
 
 #include "mcpc/contact/contact_set.hpp"

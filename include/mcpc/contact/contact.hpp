@@ -13,6 +13,8 @@
 // once in the contact frame; set_pose() only rotates them (a moving floor costs 2 small products).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <vector>
 

@@ -2,6 +2,8 @@
 // Adding, removing and re-posing contacts between control cycles allocates nothing.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <vector>
 
 #include "mcpc/contact/contact.hpp"

@@ -33,6 +33,8 @@
 // change little). Capacity is fixed at construction; solve() is noexcept and allocates nothing.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <cstdint>
 #include <vector>

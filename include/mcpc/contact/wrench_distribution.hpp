@@ -24,6 +24,8 @@
 // warm-starts from its own previous passive set.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <vector>
 

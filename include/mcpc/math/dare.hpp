@@ -9,6 +9,8 @@
 // for fixed-size matrices, allocates.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>

@@ -1,6 +1,8 @@
 // Linear time-invariant systems: exact zero-order-hold discretization.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 

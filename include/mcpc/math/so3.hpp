@@ -5,6 +5,8 @@
 // planner (eq. 7, Sec. V-F). All functions here are noexcept, allocation-free and header-only.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 

@@ -1,6 +1,8 @@
 // Common fixed-size types and physical constants.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 
 namespace mcpc {

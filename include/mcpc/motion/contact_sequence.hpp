@@ -12,6 +12,8 @@
 // allocate nothing; before a successful finalize() they report no contact.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <array>
 #include <stdexcept>
 #include <string>

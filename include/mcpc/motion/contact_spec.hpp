@@ -7,6 +7,8 @@
 // it to the wrench-distribution types (vertex positions and per-vertex frames are given here).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <array>
 

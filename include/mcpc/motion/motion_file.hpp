@@ -2,6 +2,8 @@
 // docs/motion.md). Parsing lives in src/motion/motion_file.cpp; yaml-cpp is not exposed.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <stdexcept>
 #include <string>
 

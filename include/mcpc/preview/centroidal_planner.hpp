@@ -18,6 +18,8 @@
 //   origin); shift it with shift_moment() if another point is wanted.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <vector>
 

@@ -14,6 +14,8 @@
 // Gains are computed once (constructor, set_system); control() is noexcept and allocation-free.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <sstream>
 #include <stdexcept>

@@ -8,6 +8,8 @@
 // the same linear part but the angular velocity in the BASE frame: omega_mujoco = R_b^T omega_b.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 
 #include "mcpc/math/so3.hpp"

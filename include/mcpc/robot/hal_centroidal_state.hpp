@@ -7,6 +7,8 @@
 // R; the paper approximates omega ~ alpha-dot (Sec. V-F), the exact map is below.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <cmath>
 
 #include "mcpc/math/so3.hpp"

@@ -1,6 +1,8 @@
 // A RobotInterface for tests: readings are set by the test, commands are recorded.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <cstddef>
 
 #include "mcpc/robot/hal_robot_interface.hpp"

@@ -2,6 +2,8 @@
 // one write per control cycle, both noexcept and allocation-free.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include "mcpc/robot/hal_types.hpp"
 
 namespace mcpc {

@@ -3,6 +3,8 @@
 // commands). Everything is fixed-size plain data: copying a reading never allocates.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>

@@ -3,6 +3,8 @@
 // allocating.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstdio>

@@ -8,6 +8,8 @@
 // (pinocchio's LOCAL_WORLD_ALIGNED). Six-vectors are [linear; angular] as w = [force; moment].
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <vector>
 

@@ -1,6 +1,8 @@
 // Rigid transform (rotation + position) used for link, frame and task poses.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 
 #include "mcpc/math/types.hpp"

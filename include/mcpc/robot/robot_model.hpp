@@ -12,6 +12,8 @@
 // Joint i moves body i + 1, so joint i has velocity index kBaseDof + i.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <limits>
 #include <string>

@@ -12,6 +12,8 @@
 // and allocation-free after construction.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Geometry>
 #include <string>
 

@@ -20,6 +20,8 @@
 //     measured limb wrenches (what the F/T sensors read).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>

@@ -12,6 +12,8 @@
 //          joint-position-controlled robot would read.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <array>
 
 #include "mcpc/robot/hal_robot_interface.hpp"

@@ -8,6 +8,8 @@
 // Not real-time code (it logs into vectors); the controller it drives is.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <string>
 #include <vector>
 

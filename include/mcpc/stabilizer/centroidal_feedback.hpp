@@ -18,6 +18,8 @@
 // (alpha^d, alpha-dot^d) via CentroidalState::from_euler.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>

@@ -27,6 +27,8 @@
 // displacement state is kept, so the compliance pose does not jump.
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <array>
 #include <limits>
 

@@ -7,6 +7,8 @@
 // reasonable choice, which is what the paper's Table III roughly does).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
