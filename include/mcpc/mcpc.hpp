@@ -1,6 +1,8 @@
 // Umbrella header: everything mcpc offers except sim/ (include those headers directly).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include "mcpc/contact/contact.hpp"
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -34,3 +36,4 @@
 #include "mcpc/stabilizer/damping_control.hpp"
 #include "mcpc/stabilizer/dcm_gains.hpp"
 #include "mcpc/version.hpp"
+#include "mcpc/whole_body_controller.hpp"

@@ -7,4 +7,5 @@ foreach(src ${MCPC_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE mcpc::mcpc benchmark::benchmark benchmark::benchmark_main
                         mcpc_warnings)
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endforeach()

@@ -1,0 +1,218 @@
+// The paper's Fig. 1 end to end for a joint-position-controlled humanoid: sensor readings in,
+// joint position commands out, one update() per control period.
+//
+//   SensorReadings (encoders, 6-axis F/T per limb, trunk IMU)
+//   -> validation (SensorValidator)
+//   -> F/T: sensor frame -> limb-end frame, weight of the links below the sensor removed
+//   -> r^a: KinematicStateEstimator, its base position anchored on the limbs of C^d
+//   -> Controller::update (preview planning, projection, feedback, distribution, damping)
+//   -> WholeBodyIk: CoM and base orientation of r^d, compliance poses p^c, R^c of the limbs with
+//      a target (contact or swing), posture; joint velocity limits at the control period
+//   -> JointCommands
+//
+// update() is noexcept and allocates nothing. It reports the time of every stage and a status
+// that says what it did: kOk; kDegraded when it ran but something was off (a stage degraded, the
+// IK could not meet a target, or a sensor reading was rejected and the previous estimate used);
+// kHolding when it sent the last command again instead (too many rejected readings in a row, a
+// controller input it could not use, or an IK failure).
+#pragma once
+
+#include "mcpc/abi.hpp"
+
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "mcpc/contact/contact_set.hpp"
+#include "mcpc/controller.hpp"
+#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mcpc/robot/robot_model.hpp"
+#include "mcpc/robot/state_estimator.hpp"
+#include "mcpc/robot/whole_body_ik.hpp"
+
+namespace mcpc {
+
+/// Model frames of one limb. An empty name means "not present" (e.g. no F/T sensor).
+struct WholeBodyLimbFrames {
+  std::string end;  ///< limb-end (contact) frame: the frame p^d, R^d and the IK task refer to
+  std::string ft;   ///< frame of the 6-axis F/T sensor
+  /// Frames whose mass lies between the sensor and the environment (distal to the sensor): their
+  /// weight is removed from the reading. URDF links with inertials (Frame::has_inertial).
+  std::vector<std::string> payload;
+};
+
+/// Every parameter; defaults are the paper's (Tables I-III) and the mcpc humanoid's frames.
+struct WholeBodyControllerParams {
+  ControllerParams controller;  ///< the centroidal pipeline; controller.planner.control_dt = period
+  robot::StateEstimatorParams estimator;  ///< estimator.dt is set to the control period
+  robot::WholeBodyIkParams ik;            ///< ik.dt is set to the control period (velocity limits)
+  SensorValidatorParams validator;
+  /// Per limb (mcpc::Limb order): left foot, right foot, left hand, right hand.
+  std::array<WholeBodyLimbFrames, kNumStandardLimbs> limbs = {{
+      {"l_sole", "l_ankle_ft", {"l_sole"}},
+      {"r_sole", "r_ankle_ft", {"r_sole"}},
+      {"l_palm", "l_wrist_ft", {"l_hand"}},
+      {"r_palm", "r_wrist_ft", {"r_hand"}},
+  }};
+  /// IK task weights (the IK meets every reachable target to its tolerance; the weights decide
+  /// the compromise when a target is out of reach): CoM [1/m^2], base orientation [1/rad^2],
+  /// limbs in contact and swinging limbs [1/m^2, 1/rad^2] in the target frame.
+  Vector3d com_weight = Vector3d::Constant(10.0);
+  Vector3d base_orientation_weight = Vector3d::Constant(10.0);
+  Vector6d contact_weight = Vector6d::Constant(1000.0);
+  Vector6d swing_weight = Vector6d::Constant(100.0);
+  /// Nominal joint positions of the IK posture task; empty = the joints commanded at reset().
+  Eigen::VectorXd posture;
+  /// Base-position anchor (see docs/whole_body.md): each limb of C^d votes with the weight
+  /// max(|f_i|, 0) of its measured force [N]; when the votes sum to less than this fraction of
+  /// m g, equal votes make up the difference so the anchor stays defined and continuous.
+  double anchor_min_force_fraction = 0.05;
+  /// Touchdown detection for the footholds (see docs/whole_body.md): a limb of C^d counts as
+  /// touched once its measured force exceeds this fraction of m g.
+  double touchdown_force_fraction = 0.05;
+  /// The IK target of a limb is p^c + o, with o following its goal (foothold - p^d in contact
+  /// after touchdown, 0 otherwise) as a first-order lag of this time constant [s], so the IK's
+  /// world moves to the real one without a jump at touchdown or lift-off.
+  double foothold_time_constant = 0.1;
+  /// Rejected sensor readings in a row that are bridged with the previous estimate (kDegraded)
+  /// before the controller holds its last command (kHolding).
+  int max_bridged_readings = 10;
+
+  /// Throws std::invalid_argument naming the field and value.
+  void validate() const;
+};
+
+/// Where a limb end should be this cycle.
+struct WholeBodyLimbTarget {
+  /// False: no target (a hand that touches nothing): no IK task, the posture moves it.
+  bool active = false;
+  Vector3d position = Vector3d::Zero();      ///< p^d [m], world
+  Matrix3d rotation = Matrix3d::Identity();  ///< R^d, limb end -> world
+};
+
+/// What the motion layer gives each cycle.
+struct WholeBodyInput {
+  const contact::ContactSet* contacts = nullptr;  ///< C^d(t); its limbs' targets are their contacts
+  std::array<WholeBodyLimbTarget, kMaxLimbs> limbs{};
+};
+
+enum class WholeBodyStatus {
+  kOk,
+  kDegraded,       ///< commands computed, but something was off (see message)
+  kHolding,        ///< the last command was sent again (see message)
+  kNotInitialized  ///< reset() was never called (or failed)
+};
+
+inline const char* to_string(WholeBodyStatus s) noexcept {
+  switch (s) {
+    case WholeBodyStatus::kOk:
+      return "ok";
+    case WholeBodyStatus::kDegraded:
+      return "degraded";
+    case WholeBodyStatus::kHolding:
+      return "holding";
+    case WholeBodyStatus::kNotInitialized:
+      return "not initialized";
+  }
+  return "unknown";
+}
+
+/// Time of each stage of one update() [us].
+struct WholeBodyStageTimes {
+  double validation = 0.0;  ///< SensorValidator::check
+  double estimation = 0.0;  ///< F/T compensation, anchor and KinematicStateEstimator
+  double controller = 0.0;  ///< Controller::update (its own stages in ControllerOutput::times)
+  double ik = 0.0;          ///< WholeBodyIk::solve
+  double total = 0.0;       ///< whole update()
+};
+
+struct WholeBodyOutput {
+  WholeBodyStatus status = WholeBodyStatus::kNotInitialized;
+  /// Static text, or the validator's message (valid until the next update()).
+  const char* message = "reset() not called";
+  JointCommands command;   ///< joint position targets to send
+  CentroidalState actual;  ///< r^a (estimate)
+  /// Measured limb wrenches w_i^a, limb-end frame, moment about the limb-end origin [N, N m],
+  /// weight of the payload removed.
+  std::array<Vector6d, kMaxLimbs> measured_wrench{};
+  /// Same in world axes, moment about the limb-end origin [N, N m].
+  std::array<Vector6d, kMaxLimbs> measured_wrench_world{};
+  robot::IkResult ik;
+  SensorCheck sensors;       ///< the validator's verdict on this cycle's reading
+  int bridged_readings = 0;  ///< rejected readings in a row bridged so far
+  WholeBodyStageTimes times;
+};
+
+class WholeBodyController {
+ public:
+  /// Keeps a reference to `model` (must outlive this). Validates the params, resolves every frame
+  /// name and allocates all workspaces. Throws std::invalid_argument naming the field, frame or
+  /// value (unknown frame, layout with another joint count than the model, ...).
+  WholeBodyController(const robot::RobotModel& model, const HalLayout& layout,
+                      const WholeBodyControllerParams& params = {});
+
+  /// Starts from the robot at rest: estimates r^a from `sensors` (anchored on input's contacts),
+  /// resets the controller to it at time t0 [s] and seeds the IK with `commanded_joints` (the
+  /// joint targets the robot holds now; empty = the encoder readings). Returns false (and stays
+  /// uninitialized) when the readings or the input cannot be used; message() says why.
+  bool reset(const SensorReadings& sensors, const WholeBodyInput& input, double t0,
+             const Eigen::VectorXd& commanded_joints = Eigen::VectorXd()) noexcept;
+
+  /// One control period. noexcept, allocation-free.
+  const WholeBodyOutput& update(const SensorReadings& sensors, const WholeBodyInput& input,
+                                const CentroidalReferenceSource& references) noexcept;
+
+  const WholeBodyOutput& output() const noexcept { return out_; }
+  const ControllerOutput& controller_output() const noexcept { return controller_.output(); }
+  const Controller& controller() const noexcept { return controller_; }
+  const WholeBodyControllerParams& params() const noexcept { return params_; }
+  /// The IK's configuration: the commanded robot (virtual floating base) [m, rad].
+  const robot::Configuration& commanded_configuration() const noexcept { return q_cmd_; }
+  /// The estimator's configuration: base pose from the IMU and the anchor, encoder joints.
+  const robot::Configuration& estimated_configuration() const noexcept {
+    return estimator_.configuration();
+  }
+  int limb_frame(int limb) const noexcept { return end_frame_[static_cast<std::size_t>(limb)]; }
+
+ private:
+  /// F/T compensation and r^a; returns nullptr or the reason it failed.
+  const char* estimate(const SensorReadings& sensors, const WholeBodyInput& input) noexcept;
+  /// Footholds of the limbs of C^d after a new estimate (touchdown detection).
+  void update_footholds(const WholeBodyInput& input) noexcept;
+  const char* check_input(const WholeBodyInput& input) const noexcept;
+  void hold(const char* why) noexcept;
+
+  const robot::RobotModel* model_;
+  HalLayout layout_;
+  WholeBodyControllerParams params_;
+  SensorValidator validator_;
+  robot::KinematicStateEstimator estimator_;
+  robot::Kinematics kin_;  // joints only (base at the origin): base-frame quantities
+  Controller controller_;
+  robot::WholeBodyIk ik_;
+  int num_limbs_;
+  int imu_frame_;
+  std::array<int, kNumStandardLimbs> end_frame_{};
+  std::array<int, kNumStandardLimbs> ft_frame_{};
+  std::array<int, kNumStandardLimbs> ik_task_{};
+  std::array<double, kNumStandardLimbs> payload_mass_{};
+  std::array<std::vector<int>, kNumStandardLimbs> payload_frames_;
+  int com_task_ = -1;
+  int base_task_ = -1;
+  robot::Configuration q_local_;  // base at the origin, encoder joints
+  robot::Configuration q_cmd_;    // IK state
+  Eigen::VectorXd joints_;        // encoder joints
+  Vector3d base_position_ = Vector3d::Zero();
+  /// Footholds: where each limb of C^d actually is (world), measured at touchdown.
+  std::array<Vector3d, kNumStandardLimbs> foothold_{};
+  std::array<bool, kNumStandardLimbs> touched_{};
+  std::array<Vector3d, kNumStandardLimbs> ik_offset_{};  // o of foothold_time_constant
+  ControllerInput cin_;
+  WholeBodyOutput out_;
+  bool initialized_ = false;
+};
+
+}  // namespace mcpc

@@ -1,0 +1,465 @@
+#include "mcpc/whole_body_controller.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace mcpc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double micros(Clock::time_point a, Clock::time_point b) noexcept {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+bool finite_positive(double v) noexcept { return v > 0.0 && std::isfinite(v); }
+
+// The parameters with the control period copied into the estimator and the IK.
+WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
+  p.validate();
+  p.estimator.dt = p.controller.planner.control_dt;
+  p.ik.dt = p.controller.planner.control_dt;
+  return p;
+}
+
+int resolve(const robot::RobotModel& model, const std::string& name, const char* field, int limb) {
+  if (name.empty()) return -1;
+  const int f = model.find_frame(name);
+  if (f < 0) {
+    throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(limb) + "]." +
+                                field + ": unknown frame '" + name + "'");
+  }
+  return f;
+}
+
+}  // namespace
+
+void WholeBodyControllerParams::validate() const {
+  controller.validate();
+  for (int i = 0; i < 3; ++i) {
+    if (!(com_weight(i) >= 0.0) || !std::isfinite(com_weight(i)) ||
+        !(base_orientation_weight(i) >= 0.0) || !std::isfinite(base_orientation_weight(i))) {
+      throw std::invalid_argument(
+          "WholeBodyControllerParams: com_weight / base_orientation_weight [" + std::to_string(i) +
+          "] must be finite and >= 0");
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    if (!(contact_weight(i) >= 0.0) || !std::isfinite(contact_weight(i)) ||
+        !(swing_weight(i) >= 0.0) || !std::isfinite(swing_weight(i))) {
+      throw std::invalid_argument("WholeBodyControllerParams: contact_weight / swing_weight [" +
+                                  std::to_string(i) + "] must be finite and >= 0");
+    }
+  }
+  if (!(touchdown_force_fraction > 0.0) || !(touchdown_force_fraction < 1.0)) {
+    throw std::invalid_argument("WholeBodyControllerParams.touchdown_force_fraction = " +
+                                std::to_string(touchdown_force_fraction) + " must be in (0, 1)");
+  }
+  if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
+    throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
+                                std::to_string(foothold_time_constant) + " must be > 0 [s]");
+  }
+  if (!(anchor_min_force_fraction > 0.0) || !(anchor_min_force_fraction <= 1.0)) {
+    throw std::invalid_argument("WholeBodyControllerParams.anchor_min_force_fraction = " +
+                                std::to_string(anchor_min_force_fraction) + " must be in (0, 1]");
+  }
+  if (max_bridged_readings < 0 || max_bridged_readings > 1000) {
+    throw std::invalid_argument("WholeBodyControllerParams.max_bridged_readings = " +
+                                std::to_string(max_bridged_readings) + " must be in [0, 1000]");
+  }
+  if (!finite_positive(controller.planner.control_dt)) {
+    throw std::invalid_argument("WholeBodyControllerParams.controller.planner.control_dt = " +
+                                std::to_string(controller.planner.control_dt));
+  }
+  if (posture.size() > 0 && !posture.allFinite()) {
+    throw std::invalid_argument("WholeBodyControllerParams.posture is not finite");
+  }
+  if (controller.damping.num_limbs > kNumStandardLimbs) {
+    throw std::invalid_argument("WholeBodyControllerParams: controller.damping.num_limbs = " +
+                                std::to_string(controller.damping.num_limbs) +
+                                " > the 4 standard limbs the whole-body controller drives");
+  }
+}
+
+WholeBodyController::WholeBodyController(const robot::RobotModel& model, const HalLayout& layout,
+                                         const WholeBodyControllerParams& params)
+    : model_(&model),
+      layout_((layout.validate(), layout)),
+      params_(with_period(params)),
+      validator_(layout, params_.validator),
+      estimator_(model, params_.estimator),
+      kin_(model),
+      controller_(params_.controller),
+      ik_(model, params_.ik),
+      num_limbs_(params_.controller.damping.num_limbs),
+      imu_frame_(model.find_frame(params_.estimator.imu_frame)),
+      q_local_(model.neutral_configuration()),
+      q_cmd_(model.neutral_configuration()),
+      joints_(Eigen::VectorXd::Zero(model.num_joints())) {
+  if (layout.num_joints != model.num_joints()) {
+    throw std::invalid_argument(
+        "WholeBodyController: HalLayout.num_joints = " + std::to_string(layout.num_joints) +
+        " but the model '" + model.name() + "' has " + std::to_string(model.num_joints()) +
+        " joints");
+  }
+  if (layout.num_limbs < num_limbs_) {
+    throw std::invalid_argument(
+        "WholeBodyController: HalLayout.num_limbs = " + std::to_string(layout.num_limbs) +
+        " < controller limbs " + std::to_string(num_limbs_));
+  }
+  if (params_.posture.size() > 0 && params_.posture.size() != model.num_joints()) {
+    throw std::invalid_argument("WholeBodyControllerParams.posture has " +
+                                std::to_string(params_.posture.size()) + " entries, the model " +
+                                std::to_string(model.num_joints()) + " joints");
+  }
+  com_task_ = ik_.add_com_task(params_.com_weight);
+  base_task_ = ik_.add_base_orientation_task(params_.base_orientation_weight);
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const WholeBodyLimbFrames& f = params_.limbs[li];
+    end_frame_[li] = resolve(model, f.end, "end", l);
+    ft_frame_[li] = resolve(model, f.ft, "ft", l);
+    ik_task_[li] = -1;
+    if (l < num_limbs_ && end_frame_[li] < 0) {
+      throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(l) +
+                                  "].end is empty but the controller drives " +
+                                  std::to_string(num_limbs_) + " limbs");
+    }
+    if (end_frame_[li] >= 0) {
+      ik_task_[li] = ik_.add_frame_task(end_frame_[li], params_.swing_weight);
+      ik_.set_enabled(ik_task_[li], false);
+    }
+    payload_mass_[li] = 0.0;
+    for (const std::string& name : f.payload) {
+      const int pf = resolve(model, name, "payload", l);
+      if (!model.frame(pf).has_inertial) continue;  // massless frame: nothing to compensate
+      payload_frames_[li].push_back(pf);
+      payload_mass_[li] += model.frame(pf).mass;
+    }
+    if (ft_frame_[li] < 0 && !payload_frames_[li].empty()) {
+      throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(l) +
+                                  "]: payload frames given without an F/T frame");
+    }
+  }
+  out_.command = JointCommands(layout_);
+  out_.measured_wrench.fill(Vector6d::Zero());
+  out_.measured_wrench_world.fill(Vector6d::Zero());
+  cin_.limbs.fill(ControllerLimbInput{});
+}
+
+const char* WholeBodyController::check_input(const WholeBodyInput& input) const noexcept {
+  if (input.contacts == nullptr) return "input.contacts is null";
+  if (input.contacts->empty()) return "input.contacts is empty (C^d must hold a contact)";
+  for (int l = 0; l < num_limbs_; ++l) {
+    const WholeBodyLimbTarget& t = input.limbs[static_cast<std::size_t>(l)];
+    if (!t.active) continue;
+    if (!t.position.allFinite() || !t.rotation.allFinite()) {
+      return "input.limbs[].position / rotation is not finite";
+    }
+    const double ortho = (t.rotation.transpose() * t.rotation - Matrix3d::Identity()).norm();
+    if (!(ortho < 1e-6) || !(t.rotation.determinant() > 0.0)) {
+      return "input.limbs[].rotation is not a rotation matrix";
+    }
+  }
+  for (int i = 0; i < input.contacts->size(); ++i) {
+    const int l = (*input.contacts)[i].limb();
+    if (l < 0 || l >= num_limbs_ || !input.limbs[static_cast<std::size_t>(l)].active) {
+      return "a limb of input.contacts has no active target (its contact pose)";
+    }
+  }
+  return nullptr;
+}
+
+const char* WholeBodyController::estimate(const SensorReadings& s,
+                                          const WholeBodyInput& input) noexcept {
+  for (int j = 0; j < model_->num_joints(); ++j) {
+    joints_(j) = s.joint_positions[static_cast<std::size_t>(j)];
+  }
+  q_local_.joints = joints_;
+  kin_.update(q_local_);  // base at the origin: every pose below is in base coordinates
+  const Matrix3d imu_in_base = kin_.frame_pose(imu_frame_).rotation;
+  const Matrix3d r_b = s.imu.orientation.normalized().toRotationMatrix() * imu_in_base.transpose();
+  const Vector3d weight_b = r_b.transpose() * Vector3d(0.0, 0.0, -kGravity);  // g in base axes
+
+  // Measured limb wrenches: sensor frame -> limb-end frame, payload weight removed (static
+  // balance of the payload: f_env + m_b g - f_s = 0 about any point; accelerations neglected).
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (ft_frame_[li] < 0) {
+      out_.measured_wrench[li].setZero();
+      out_.measured_wrench_world[li].setZero();
+      continue;
+    }
+    const robot::Pose sensor = kin_.frame_pose(ft_frame_[li]);
+    const robot::Pose end = kin_.frame_pose(end_frame_[li]);
+    const Vector3d f_s = sensor.rotation * s.ft[li].force;
+    const Vector3d n_s = sensor.rotation * s.ft[li].moment;
+    Vector3d f = f_s;
+    Vector3d n = n_s + (sensor.position - end.position).cross(f_s);
+    if (payload_mass_[li] > 0.0) {
+      Vector3d mc = Vector3d::Zero();
+      for (const int pf : payload_frames_[li]) {
+        const robot::Frame& fr = model_->frame(pf);
+        mc += fr.mass * kin_.frame_pose(pf).act(fr.com);
+      }
+      const Vector3d c_b = mc / payload_mass_[li];
+      const Vector3d gravity_force = payload_mass_[li] * weight_b;
+      f -= gravity_force;
+      n -= (c_b - end.position).cross(gravity_force);
+    }
+    Vector6d& local = out_.measured_wrench[li];
+    local.head<3>() = end.rotation.transpose() * f;
+    local.tail<3>() = end.rotation.transpose() * n;
+    Vector6d& world = out_.measured_wrench_world[li];
+    world.head<3>() = r_b * f;
+    world.tail<3>() = r_b * n;
+  }
+
+  // Base position: every limb of C^d that has touched down votes p_b = F_i - R_b p_i^b (F_i its
+  // foothold) with the weight of its measured force, so the anchor moves continuously as the load
+  // shifts between limbs. A limb that has not touched yet does not vote (when none has, all vote
+  // equally at their planned positions).
+  const contact::ContactSet& contacts = *input.contacts;
+  bool any_touched = false;
+  for (int i = 0; i < contacts.size(); ++i) {
+    any_touched = any_touched || touched_[static_cast<std::size_t>(contacts[i].limb())];
+  }
+  double total = 0.0;
+  int voters = 0;
+  for (int i = 0; i < contacts.size(); ++i) {
+    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
+    if (any_touched && !touched_[li]) continue;
+    total += out_.measured_wrench[li].head<3>().norm();
+    ++voters;
+  }
+  const double floor = params_.anchor_min_force_fraction * model_->total_mass() * kGravity;
+  const double extra = total < floor ? (floor - total) / voters : 0.0;
+  Vector3d p_b = Vector3d::Zero();
+  double sum = 0.0;
+  int anchor = -1;
+  for (int i = 0; i < contacts.size(); ++i) {
+    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
+    if (any_touched && !touched_[li]) continue;
+    const double w = out_.measured_wrench[li].head<3>().norm() + extra;
+    const Vector3d end_b = kin_.frame_pose(end_frame_[li]).position;
+    const Vector3d& at = any_touched ? foothold_[li] : input.limbs[li].position;
+    p_b += w * (at - r_b * end_b);
+    sum += w;
+    if (anchor < 0) anchor = end_frame_[li];
+  }
+  p_b /= sum;
+  base_position_ = p_b;
+  // The estimator anchors one frame (a voter's limb end) at the position that gives the voted
+  // base position.
+  const Vector3d anchor_world = p_b + r_b * kin_.frame_pose(anchor).position;
+  estimator_.update(joints_, s.imu.orientation, s.imu.angular_velocity, anchor, anchor_world);
+  if (!estimator_.ok()) return "state estimator rejected the reading";
+  out_.actual = estimator_.state();
+  return nullptr;
+}
+
+void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept {
+  const double threshold = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  const robot::Configuration& q = estimator_.configuration();
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (input.contacts->find(l) == nullptr) {
+      touched_[li] = false;
+      foothold_[li] = input.limbs[li].position;
+    } else if (!touched_[li] && out_.measured_wrench[li].head<3>().norm() > threshold) {
+      // Touchdown: from now on the limb is where the estimate (anchored on the other limbs) sees
+      // it, not where it was planned, so the IK's world stays the real one.
+      foothold_[li] = q.base_position + q.base_rotation * kin_.frame_pose(end_frame_[li]).position;
+      touched_[li] = true;
+    } else if (!touched_[li]) {
+      foothold_[li] = input.limbs[li].position;
+    }
+  }
+}
+
+bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyInput& input,
+                                double t0, const Eigen::VectorXd& commanded_joints) noexcept {
+  initialized_ = false;
+  out_.status = WholeBodyStatus::kNotInitialized;
+  if (!std::isfinite(t0)) {
+    out_.message = "reset(): t0 is not finite";
+    return false;
+  }
+  if (const char* why = check_input(input)) {
+    out_.message = why;
+    return false;
+  }
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    foothold_[li] = input.limbs[li].position;
+    touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
+    ik_offset_[li].setZero();
+  }
+  SensorValidator fresh = validator_;  // the first update() may see the same reading again
+  out_.sensors = fresh.check(sensors);
+  if (!out_.sensors.ok()) {
+    out_.message = out_.sensors.message();
+    return false;
+  }
+  estimator_.reset();
+  if (const char* why = estimate(sensors, input)) {
+    out_.message = why;
+    return false;
+  }
+  estimator_.reset();  // the first update() differentiates from this estimate, not from zero
+  estimate(sensors, input);
+  out_.actual.com_velocity.setZero();
+  controller_.reset(out_.actual, t0);
+  q_cmd_ = estimator_.configuration();
+  if (commanded_joints.size() == model_->num_joints() && commanded_joints.allFinite()) {
+    q_cmd_.joints = commanded_joints;
+  }
+  ik_.set_posture(params_.posture.size() > 0 ? params_.posture : q_cmd_.joints);
+  for (int j = 0; j < model_->num_joints(); ++j) {
+    out_.command.positions[static_cast<std::size_t>(j)] = q_cmd_.joints(j);
+  }
+  out_.command.stamp = sensors.stamp;
+  out_.bridged_readings = 0;
+  out_.ik = robot::IkResult{};
+
+  out_.status = WholeBodyStatus::kOk;
+  out_.message = "ok";
+  initialized_ = true;
+  return true;
+}
+
+void WholeBodyController::hold(const char* why) noexcept {
+  out_.status = WholeBodyStatus::kHolding;
+  out_.message = why;
+}
+
+const WholeBodyOutput& WholeBodyController::update(
+    const SensorReadings& sensors, const WholeBodyInput& input,
+    const CentroidalReferenceSource& references) noexcept {
+  const Clock::time_point t_start = Clock::now();
+  out_.times = WholeBodyStageTimes{};
+  if (!initialized_) {
+    out_.status = WholeBodyStatus::kNotInitialized;
+    out_.message = "reset() not called";
+    return out_;
+  }
+  if (const char* why = check_input(input)) {
+    hold(why);
+    out_.times.total = micros(t_start, Clock::now());
+    return out_;
+  }
+  out_.sensors = validator_.check(sensors);
+  const Clock::time_point t_valid = Clock::now();
+  out_.times.validation = micros(t_start, t_valid);
+
+  // A rejected reading is bridged with the previous estimate and wrenches for a few cycles (the
+  // controller keeps its clock running); after that the last command is held.
+  const char* degraded = nullptr;
+  if (out_.sensors.ok()) {
+    out_.bridged_readings = 0;
+    if (const char* why = estimate(sensors, input)) {
+      degraded = why;
+      ++out_.bridged_readings;
+    } else {
+      update_footholds(input);
+    }
+  } else {
+    degraded = "sensor reading rejected (previous estimate used)";
+    ++out_.bridged_readings;
+  }
+  if (out_.bridged_readings > params_.max_bridged_readings) {
+    hold(out_.sensors.ok() ? "state estimator keeps rejecting the readings"
+                           : out_.sensors.message());
+    out_.times.total = micros(t_start, Clock::now());
+    return out_;
+  }
+  const Clock::time_point t_est = Clock::now();
+  out_.times.estimation = micros(t_valid, t_est);
+
+  // Controller: p^d, R^d of the limbs with a target; the others keep their commanded pose so
+  // their damping control stays at rest.
+  cin_.actual = out_.actual;
+  cin_.contacts = input.contacts;
+  const robot::Kinematics& ik_kin = ik_.kinematics();
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    ControllerLimbInput& c = cin_.limbs[li];
+    if (input.limbs[li].active) {
+      c.desired_position = input.limbs[li].position;
+      c.desired_rotation = input.limbs[li].rotation;
+    } else {
+      const robot::Pose p = ik_kin.frame_pose(end_frame_[li]);
+      c.desired_position = p.position;
+      c.desired_rotation = p.rotation;
+    }
+    c.measured_wrench = out_.measured_wrench[li];
+  }
+  const ControllerOutput& co = controller_.update(cin_, references);
+  const Clock::time_point t_ctrl = Clock::now();
+  out_.times.controller = micros(t_est, t_ctrl);
+  if (co.status == ControllerStatus::kInvalidInput ||
+      co.status == ControllerStatus::kNotInitialized) {
+    hold(co.message);
+    out_.times.total = micros(t_start, Clock::now());
+    return out_;
+  }
+  if (co.status == ControllerStatus::kDegraded && degraded == nullptr) degraded = co.message;
+
+  // IK offsets toward the footholds (first-order lag, exact discretization).
+  const double blend =
+      1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool contact = input.contacts->find(l) != nullptr;
+    const Vector3d goal = contact && touched_[li]
+                              ? Vector3d(foothold_[li] - input.limbs[li].position)
+                              : Vector3d::Zero();
+    ik_offset_[li] += blend * (goal - ik_offset_[li]);
+  }
+
+  // Whole-body IK from the previous commanded configuration.
+  ik_.set_target_position(com_task_, co.desired.com);
+  ik_.set_target_rotation(base_task_, co.desired.rotation);
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const int task = ik_task_[li];
+    if (task < 0) continue;
+    const bool active = input.limbs[li].active;
+    ik_.set_enabled(task, active);
+    if (!active) continue;
+    const bool contact = input.contacts->find(l) != nullptr;
+    ik_.set_weight(task, contact ? params_.contact_weight : params_.swing_weight);
+    robot::Pose target;
+    // In contact the compliance displacement is applied at the foothold, where the limb is.
+    target.position = co.limbs[li].compliance_position + ik_offset_[li];
+    target.rotation = co.limbs[li].compliance_rotation;
+    ik_.set_target(task, target);
+  }
+  out_.ik = ik_.solve(q_cmd_);
+  const Clock::time_point t_ik = Clock::now();
+  out_.times.ik = micros(t_ctrl, t_ik);
+  if (out_.ik.status == robot::IkStatus::kInvalidInput) {
+    hold("whole-body IK rejected its targets");
+    out_.times.total = micros(t_start, t_ik);
+    return out_;
+  }
+  if (out_.ik.status != robot::IkStatus::kConverged && degraded == nullptr) {
+    degraded = out_.ik.status == robot::IkStatus::kUnreachable
+                   ? "whole-body IK: a target is out of reach (least-squares compromise sent)"
+                   : "whole-body IK: iteration limit (last iterate sent)";
+  }
+  for (int j = 0; j < model_->num_joints(); ++j) {
+    out_.command.positions[static_cast<std::size_t>(j)] = q_cmd_.joints(j);
+  }
+  out_.command.stamp = sensors.stamp;
+  out_.status = degraded != nullptr ? WholeBodyStatus::kDegraded : WholeBodyStatus::kOk;
+  out_.message = degraded != nullptr ? degraded : "ok";
+  out_.times.total = micros(t_start, Clock::now());
+  return out_;
+}
+
+}  // namespace mcpc

@@ -1,0 +1,263 @@
+// WholeBodyController without a simulator: sensor readings synthesized from a known configuration
+// and known contact wrenches, so that the F/T compensation, the base-position anchor and the
+// statuses can be checked against exact values. The closed loop on the humanoid in MuJoCo is in
+// tests/mujoco/.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/alloc_counter.hpp"
+#include "controller/synthetic_humanoid.hpp"
+#include "mcpc/contact/contact.hpp"
+#include "mcpc/whole_body_controller.hpp"
+#include "robot/humanoid.hpp"
+
+namespace mcpc {
+namespace {
+
+using test::humanoid_layout;
+using test::kEnd;
+using test::sole_contact;
+using test::synthesize;
+
+class Hold final : public CentroidalReferenceSource {
+ public:
+  explicit Hold(const Vector3d& c) : c_(c) {}
+  CentroidalReference reference(double) const noexcept override {
+    CentroidalReference r;
+    r.com = c_;
+    return r;
+  }
+
+ private:
+  Vector3d c_;
+};
+
+struct Standing {
+  const robot::RobotModel& m = test::humanoid();
+  robot::Configuration q = test::crouch(m);
+  contact::ContactSet set{8};
+  WholeBodyInput in;
+  std::array<Vector6d, 4> env{};
+  Standing() {
+    robot::Kinematics kin(m);
+    kin.update(q);
+    in.contacts = &set;
+    for (int l = 0; l < 2; ++l) {
+      const robot::Pose p = kin.frame_pose(m.frame_index(kEnd[l]));
+      set.add(sole_contact(l, p));
+      in.limbs[static_cast<std::size_t>(l)] = {true, p.position, p.rotation};
+    }
+    env.fill(Vector6d::Zero());
+    env[0](2) = env[1](2) = 0.5 * m.total_mass() * kGravity;
+  }
+};
+
+TEST(WholeBodyController, CompensatesTheSensorFrameAndThePayloadWeight) {
+  // Any tilt of the robot and any wrench: the measured limb wrench is the environment's wrench
+  // in the limb-end frame, exactly (the only approximation, the payload's acceleration, is zero).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const robot::RobotModel& m = test::humanoid();
+  Standing st;
+  WholeBodyController wbc(m, humanoid_layout());
+  for (int trial = 0; trial < 20; ++trial) {
+    robot::Configuration q = test::random_configuration(m, rng, 0.05);
+    std::array<Vector6d, 4> env;
+    for (auto& w : env)
+      w << 300 * u(rng), 300 * u(rng), 600 * u(rng), 30 * u(rng), 30 * u(rng), 10 * u(rng);
+    const SensorReadings s = synthesize(m, q, env, 0.0);
+    ASSERT_TRUE(wbc.reset(s, st.in, 0.0)) << wbc.output().message;
+    robot::Kinematics kin(m);
+    kin.update(q);
+    for (int l = 0; l < 4; ++l) {
+      const robot::Pose end = kin.frame_pose(m.frame_index(kEnd[l]));
+      Vector6d local;
+      local << end.rotation.transpose() * env[l].head<3>(),
+          end.rotation.transpose() * env[l].tail<3>();
+      const Vector6d& got = wbc.output().measured_wrench[static_cast<std::size_t>(l)];
+      // Rounding of |w| ~ 1e3 through a few rotations.
+      EXPECT_LT((got - local).norm(), 1e-9 * (1.0 + env[l].norm())) << "limb " << l;
+      const Vector6d& world = wbc.output().measured_wrench_world[static_cast<std::size_t>(l)];
+      EXPECT_LT((world - env[l]).norm(), 1e-9 * (1.0 + env[l].norm())) << "limb " << l;
+    }
+  }
+}
+
+TEST(WholeBodyController, StandingEstimateIsTheTrueState) {
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  const SensorReadings s = synthesize(st.m, st.q, st.env, 0.0);
+  ASSERT_TRUE(wbc.reset(s, st.in, 0.0));
+  robot::Kinematics kin(st.m);
+  kin.update(st.q);
+  EXPECT_LT((wbc.output().actual.com - kin.com()).norm(), 1e-12);
+  EXPECT_LT((wbc.estimated_configuration().base_position - st.q.base_position).norm(), 1e-12);
+  // The measured feet carry the weight: m g within rounding.
+  const double fz =
+      wbc.output().measured_wrench_world[0](2) + wbc.output().measured_wrench_world[1](2);
+  EXPECT_NEAR(fz, st.m.total_mass() * kGravity, 1e-9);
+}
+
+TEST(WholeBodyController, AnchorMovesContinuouslyWhenTheLoadShifts) {
+  // The right foot stands 2 cm off its planned contact (a landing error). As the load moves from
+  // the left foot to the right one over 200 cycles, the base estimate moves from the left foot's
+  // view to the right foot's view without a jump: every cycle changes it by about 2 cm / 200.
+  Standing st;
+  const double error = 0.02;
+  st.in.limbs[1].position.x() += error;  // planned, not actual
+  st.set.set_pose(1, st.in.limbs[1].rotation, st.in.limbs[1].position);
+  WholeBodyController wbc(st.m, humanoid_layout());
+  const double mg = st.m.total_mass() * kGravity;
+  std::array<Vector6d, 4> env = st.env;
+  env[0](2) = mg;
+  env[1](2) = 0.0;
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  double previous = wbc.estimated_configuration().base_position.x();
+  const double start = previous;
+  double largest_step = 0.0;
+  const int n = 200;
+  for (int k = 1; k <= n; ++k) {
+    env[1](2) = mg * k / n;
+    env[0](2) = mg - env[1](2);
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), st.in, hold);
+    ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
+    const double x = wbc.estimated_configuration().base_position.x();
+    largest_step = std::max(largest_step, std::abs(x - previous));
+    previous = x;
+  }
+  // Both feet touched at reset, so the right foot votes at its planned position: the estimate
+  // ends 2 cm ahead. No step is larger than the load change per cycle times the error (with
+  // the rounding of the vote), i.e. no jump.
+  EXPECT_NEAR(previous - start, error, 1e-6);
+  EXPECT_LT(largest_step, 1.5 * error / n);
+}
+
+TEST(WholeBodyController, TouchdownTakesTheMeasuredFoothold) {
+  // A foot that enters C^d lands 1.5 cm from its plan: at touchdown its foothold is where the
+  // estimate sees it, so loading it does not move the estimate (no jump, no bias).
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  const double mg = st.m.total_mass() * kGravity;
+  std::array<Vector6d, 4> env = st.env;
+  env[0](2) = mg;
+  env[1](2) = 0.0;
+  // Start on the left foot alone.
+  contact::ContactSet left(8);
+  left.add(st.set[0]);
+  WholeBodyInput in = st.in;
+  in.contacts = &left;
+  in.limbs[1].active = true;  // swinging
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
+  const double start = wbc.estimated_configuration().base_position.x();
+  const Hold hold(wbc.output().actual.com);
+  // The right foot's contact begins, planned 1.5 cm ahead of where the foot is.
+  WholeBodyInput both = st.in;
+  both.limbs[1].position.x() += 0.015;
+  contact::ContactSet set(8);
+  set.add(st.set[0]);
+  set.add(sole_contact(1, {both.limbs[1].rotation, both.limbs[1].position}));
+  both.contacts = &set;
+  for (int k = 1; k <= 100; ++k) {
+    env[1](2) = mg * k / 100;
+    env[0](2) = mg - env[1](2);
+    wbc.update(synthesize(st.m, st.q, env, 0.002 * k), both, hold);
+  }
+  EXPECT_NEAR(wbc.estimated_configuration().base_position.x(), start, 1e-9);
+}
+
+TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
+  Standing st;
+  WholeBodyControllerParams p;
+  p.max_bridged_readings = 5;
+  WholeBodyController wbc(st.m, humanoid_layout(), p);
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  double t = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    t += 0.002;
+    ASSERT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
+              WholeBodyStatus::kOk)
+        << wbc.output().message;
+  }
+  const JointCommands before = wbc.output().command;
+  for (int k = 1; k <= 8; ++k) {  // a burst of NaN from the IMU
+    t += 0.002;
+    SensorReadings s = synthesize(st.m, st.q, st.env, t);
+    s.imu.orientation.w() = std::nan("");
+    const WholeBodyOutput& o = wbc.update(s, st.in, hold);
+    if (k <= 5) {
+      EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << k;
+      EXPECT_EQ(o.bridged_readings, k);
+    } else {
+      EXPECT_EQ(o.status, WholeBodyStatus::kHolding) << k;
+      EXPECT_NE(std::string(o.message).find("IMU"), std::string::npos) << o.message;
+    }
+    EXPECT_FALSE(o.sensors.ok());
+    for (int j = 0; j < st.m.num_joints(); ++j) {
+      // Standing still, the command hardly moves while bridged and does not move while held.
+      EXPECT_NEAR(o.command.positions[j], before.positions[j], k <= 5 ? 1e-3 : 1e-3) << j;
+    }
+  }
+  t += 0.002;
+  EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
+            WholeBodyStatus::kOk);
+}
+
+TEST(WholeBodyController, HoldsOnBadInputAndRejectsBadResets) {
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  const SensorReadings s = synthesize(st.m, st.q, st.env, 0.0);
+  const Hold hold(Vector3d(0, 0, 0.95));
+  EXPECT_EQ(wbc.update(s, st.in, hold).status, WholeBodyStatus::kNotInitialized);
+  EXPECT_FALSE(wbc.reset(s, st.in, std::nan("")));
+  WholeBodyInput none = st.in;
+  none.contacts = nullptr;
+  EXPECT_FALSE(wbc.reset(s, none, 0.0));
+  WholeBodyInput skew = st.in;
+  skew.limbs[0].rotation *= 2.0;
+  EXPECT_FALSE(wbc.reset(s, skew, 0.0));
+  EXPECT_NE(std::string(wbc.output().message).find("rotation"), std::string::npos);
+  ASSERT_TRUE(wbc.reset(s, st.in, 0.0));
+  const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002), skew, hold);
+  EXPECT_EQ(o.status, WholeBodyStatus::kHolding);
+}
+
+TEST(WholeBodyController, ConfigurationErrorsNameTheProblem) {
+  const robot::RobotModel& m = test::humanoid();
+  WholeBodyControllerParams p;
+  p.limbs[2].ft = "no_such_frame";
+  try {
+    WholeBodyController wbc(m, humanoid_layout(), p);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_frame"), std::string::npos) << e.what();
+  }
+  HalLayout wrong = humanoid_layout();
+  wrong.num_joints = 3;
+  EXPECT_THROW(WholeBodyController(m, wrong), std::invalid_argument);
+  WholeBodyControllerParams bad;
+  bad.foothold_time_constant = 0.0;
+  EXPECT_THROW(WholeBodyController(m, humanoid_layout(), bad), std::invalid_argument);
+}
+
+TEST(WholeBodyController, UpdateAllocatesNothing) {
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com + Vector3d(0.01, 0.0, 0.0));
+  std::vector<SensorReadings> readings;
+  for (int k = 1; k <= 50; ++k)
+    readings.push_back(synthesize(st.m, st.q, st.env, 0.002 * k));
+  test::AllocationScope scope;
+  for (const SensorReadings& s : readings) {
+    wbc.update(s, st.in, hold);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_NE(wbc.output().status, WholeBodyStatus::kHolding) << wbc.output().message;
+}
+
+}  // namespace
+}  // namespace mcpc
