@@ -123,6 +123,42 @@ ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
         set.has(to_index(Limb::kLeftFoot)) || set.has(to_index(Limb::kRightFoot));
     if (ok[k] && !foot_contact && k > 0 && ok[k - 1]) coms_[k].z() = coms_[k - 1].z();
   }
+  // Yaw of the feet in contact: circular mean of their headings, unwrapped, held without feet.
+  yaws_.assign(starts_.size(), 0.0);
+  std::vector<bool> has_yaw(starts_.size(), false);
+  for (size_t k = 0; k < starts_.size(); ++k) {
+    double t;
+    if (k == 0) {
+      t = b.front() - 1.0;
+    } else if (k + 1 == starts_.size()) {
+      t = b.back() + 1.0;
+    } else {
+      t = 0.5 * (starts_[k] + starts_[k + 1]);
+    }
+    const ContactSet set = sequence.contacts_at(t);
+    Eigen::Vector2d heading = Eigen::Vector2d::Zero();
+    for (int i = 0; i < set.count; ++i) {
+      const ActiveContact& a = set.contacts[static_cast<size_t>(i)];
+      if (!is_foot(a.limb)) continue;
+      const Eigen::Vector2d x = a.spec->pose.rotation.col(0).head<2>();
+      if (x.norm() > 1e-6) heading += x.normalized();
+    }
+    const double previous = k > 0 ? yaws_[k - 1] : 0.0;
+    if (heading.norm() > 1e-6) {
+      const double yaw = std::atan2(heading.y(), heading.x());
+      yaws_[k] = previous + std::remainder(yaw - previous, 2.0 * M_PI);
+      has_yaw[k] = true;
+    } else {
+      yaws_[k] = previous;
+    }
+  }
+  // Leading segments without feet take the first foot heading.
+  for (size_t k = has_yaw.size(); k-- > 1;) {
+    if (!has_yaw[k - 1] && has_yaw[k]) {
+      yaws_[k - 1] = yaws_[k];
+      has_yaw[k - 1] = true;
+    }
+  }
   // Segments without contacts (only possible outside the motion) copy their neighbour.
   for (size_t k = 1; k < coms_.size(); ++k) {
     if (!ok[k] && ok[k - 1]) {
@@ -144,6 +180,7 @@ CentroidalReference ReferenceTimeline::sample(double t) const noexcept {
     auto it = std::upper_bound(starts_.begin(), starts_.end(), t);
     const size_t k = it == starts_.begin() ? 0 : static_cast<size_t>(it - starts_.begin()) - 1;
     ref.com = coms_[k];
+    if (params_.euler_keyframes.empty() && params_.yaw_from_feet) ref.euler.z() = yaws_[k];
   }
   const auto& kf = params_.euler_keyframes;
   if (!kf.empty()) {

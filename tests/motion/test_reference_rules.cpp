@@ -179,3 +179,60 @@ TEST(ReferenceRules, SamplesAllocateNothingAndFillThePlanner) {
 }
 
 }  // namespace
+
+namespace {
+
+// Walking in place while turning: every step turns the stepping foot by `step_yaw` [rad]; the
+// feet alternate, two steps per second.
+ContactSequence turning(double start_yaw, double step_yaw, int steps) {
+  ContactSequence s;
+  double yaw[2] = {start_yaw, start_yaw};
+  double t = 0.0;
+  s.add_contact_phase(Limb::kLeftFoot, 0.0, 0.5, surface(0, 0.1, 0, yaw[0]));
+  s.add_contact_phase(Limb::kRightFoot, 0.0, 1.0, surface(0, -0.1, 0, yaw[1]));
+  for (int k = 0; k < steps; ++k) {
+    const int limb = k % 2;  // left, right, left, ...
+    const double start = 0.5 + 0.5 * k;
+    t = start + 0.3;
+    yaw[limb] = start_yaw + step_yaw * (k + 1);
+    s.add_swing_phase(limb, start, t);
+    const double end = start + 1.0;  // held until the foot swings again (or the end)
+    s.add_contact_phase(limb, t, k + 2 < steps ? end : 0.5 + 0.5 * steps + 0.5,
+                        surface(0, limb == 0 ? 0.1 : -0.1, 0, yaw[limb]));
+  }
+  s.finalize();
+  return s;
+}
+
+}  // namespace
+
+TEST(ReferenceRules, YawFollowsTheFeetWithoutKeyframes) {
+  // 12 steps of 30 deg starting at 170 deg: the heading passes +-180 deg, where a naive mean of
+  // angles would jump by 2 pi. The reference is the feet's circular mean, unwrapped.
+  const double start = 170.0 * M_PI / 180.0, step = 30.0 * M_PI / 180.0;
+  const ContactSequence s = turning(start, step, 12);
+  ReferenceRuleParams p;
+  const ReferenceTimeline tl(s, p);
+  EXPECT_NEAR(tl.sample(0.2).euler.z(), start, 1e-12);  // both feet at the start heading
+  double previous = tl.sample(0.0).euler.z();
+  for (double t = 0.0; t < 7.5; t += 0.01) {
+    const double yaw = tl.sample(t).euler.z();
+    // Single steps of the feet move the mean by at most one step (30 deg), never by 2 pi.
+    EXPECT_LE(std::abs(yaw - previous), step + 1e-9) << t;
+    previous = yaw;
+    EXPECT_EQ(tl.sample(t).euler.x(), 0.0);
+    EXPECT_EQ(tl.sample(t).euler.y(), 0.0);
+  }
+  // At the end the feet face start + 11 and start + 12 steps: their mean is 170 + 345 deg,
+  // unwrapped (not -15 deg).
+  EXPECT_NEAR(tl.sample(100.0).euler.z(), start + 11.5 * step, 1e-9);
+  // The paper's literal rule: zero yaw.
+  p.yaw_from_feet = false;
+  const ReferenceTimeline zero(s, p);
+  EXPECT_EQ(zero.sample(3.0).euler.z(), 0.0);
+  // Keyframes win over the feet.
+  p.yaw_from_feet = true;
+  p.euler_keyframes = {{0.0, Vector3d(0, 0, 0.3)}};
+  const ReferenceTimeline keyed(s, p);
+  EXPECT_EQ(keyed.sample(3.0).euler.z(), 0.3);
+}

@@ -18,8 +18,16 @@
 // Vertical (all motions): vertical_offset + the mean height of the feet in contact. When no foot
 // is in contact the previous segment's height is held (the paper's rule is undefined there; a
 // segment with no earlier one uses the mean height of all contacts).
-// Orientation: zero, or piecewise-linear keyframes (for the cartwheel, Fig. 8).
+// Orientation: piecewise-linear keyframes when the motion gives them (the cartwheel, Fig. 8);
+// otherwise roll and pitch zero (the paper's "reference base link orientations are all set to
+// zero") and, with yaw_from_feet (default), the yaw the feet in contact face: the circular mean
+// of their contact frames' heading, piecewise-constant per switch interval, unwrapped so it never
+// jumps by 2 pi, held while no foot is in contact. For the paper's motions the feet face +x and
+// this is the paper's zero; it departs from the paper only for a motion that turns, where a zero
+// yaw reference would twist the legs past their limits after a few steps.
 #pragma once
+
+#include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -47,8 +55,12 @@ struct ReferenceRuleParams {
   double ladder_behind = 0.4;          ///< kLadder: distance behind the ladder centre [m]
   double ladder_forward_offset = 0.1;  ///< kLadder: forward offset [m]
   bool ladder_offset_on_hand_swing_only = false;
-  /// Orientation reference keyframes (time-sorted); empty = zero (the paper's rule).
+  /// Orientation reference keyframes (time-sorted); empty = zero roll and pitch (the paper's
+  /// rule) and the yaw of yaw_from_feet.
   std::vector<EulerKeyframe> euler_keyframes;
+  /// Without keyframes: yaw reference = the heading of the feet in contact (true), or 0 (false,
+  /// the paper's literal rule).
+  bool yaw_from_feet = true;
 
   /// Throws std::invalid_argument naming the field and value (negative offsets allowed for
   /// inward/forward offsets; vertical_offset must be finite; ladder_forward nonzero; keyframes
@@ -73,6 +85,8 @@ class ReferenceTimeline {
   /// Segment start times [s] (the first is -inf) and their CoM references [m].
   const std::vector<double>& segment_starts() const noexcept { return starts_; }
   const std::vector<Vector3d>& segment_coms() const noexcept { return coms_; }
+  /// Yaw reference per segment [rad] (used when there are no keyframes and yaw_from_feet).
+  const std::vector<double>& segment_yaws() const noexcept { return yaws_; }
   const ReferenceRuleParams& params() const noexcept { return params_; }
 
   /// The rule applied to one contact set (also usable without a timeline). `hand_swinging`
@@ -85,6 +99,7 @@ class ReferenceTimeline {
   ReferenceRuleParams params_;
   std::vector<double> starts_;
   std::vector<Vector3d> coms_;
+  std::vector<double> yaws_;
 };
 
 /// Pushes every sample the planner needs now: the caller loop of centroidal_planner.hpp.
