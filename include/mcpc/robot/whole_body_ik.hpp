@@ -26,6 +26,8 @@
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
 
+#include "mcpc/abi.hpp"
+
 #include <Eigen/Dense>
 #include <vector>
 
