@@ -7,6 +7,8 @@ option(MCPC_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/be
 option(MCPC_BUILD_EXAMPLES "Build the example programs" ON)
 option(MCPC_BUILD_TOOLS "Build the command-line tools (mcpc-gains)" ON)
 option(MCPC_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(MCPC_WITH_MUJOCO "Build the MuJoCo backend (mcpc::mujoco) when find_package(mujoco) succeeds"
+       ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -24,8 +26,10 @@ add_library(mcpc_warnings INTERFACE)
 target_compile_options(mcpc_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${MCPC_WERROR}>:-Werror>)
 
-# The library: headers under include/mcpc, non-template parts under src/.
+# The library: headers under include/mcpc, non-template parts under src/ (src/mujoco is the
+# optional MuJoCo backend below: the core never links MuJoCo).
 file(GLOB_RECURSE MCPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER MCPC_SOURCES EXCLUDE REGEX "/src/mujoco/")
 add_library(mcpc STATIC ${MCPC_SOURCES})
 add_library(mcpc::mcpc ALIAS mcpc)
 set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mcpc)
@@ -35,6 +39,23 @@ target_include_directories(mcpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/i
                                        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mcpc PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp
                       $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- optional MuJoCo backend: mcpc::mujoco ---------------------------------------------------
+set(MCPC_HAS_MUJOCO OFF)
+set(MCPC_MUJOCO_RENDERER OFF)
+if(MCPC_WITH_MUJOCO)
+  find_package(mujoco QUIET)  # Debian's libmujoco-dev also needs libqhull-dev and libgl-dev
+endif()
+if(mujoco_FOUND)
+  set(MCPC_HAS_MUJOCO ON)
+  add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp)
+  add_library(mcpc::mujoco ALIAS mcpc_mujoco)
+  set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
+  target_link_libraries(mcpc_mujoco PUBLIC mcpc mujoco::mujoco
+                        PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+else()
+  message(STATUS "mcpc: MuJoCo not found, the MuJoCo backend (mcpc::mujoco) is not built")
+endif()
 
 if(MCPC_BUILD_TOOLS)
   add_subdirectory(tools)
@@ -50,9 +71,16 @@ if(MCPC_BUILD_TESTS)
 endif()
 
 # ---- install and package export -------------------------------------------------------------
-install(TARGETS mcpc EXPORT mcpcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(MCPC_INSTALL_TARGETS mcpc)
+set(MCPC_HEADER_EXCLUDES)
+if(MCPC_HAS_MUJOCO)
+  list(APPEND MCPC_INSTALL_TARGETS mcpc_mujoco)
+else()
+  list(APPEND MCPC_HEADER_EXCLUDES PATTERN "mujoco" EXCLUDE)
+endif()
+install(TARGETS ${MCPC_INSTALL_TARGETS} EXPORT mcpcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${MCPC_HEADER_EXCLUDES})
 set(MCPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mcpc)
 install(EXPORT mcpcTargets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 configure_package_config_file(cmake/mcpcConfig.cmake.in ${PROJECT_BINARY_DIR}/mcpcConfig.cmake
