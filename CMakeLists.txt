@@ -48,7 +48,8 @@ if(MCPC_WITH_MUJOCO)
 endif()
 if(mujoco_FOUND)
   set(MCPC_HAS_MUJOCO ON)
-  add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp)
+  add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp)
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc mujoco::mujoco

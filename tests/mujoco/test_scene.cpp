@@ -1,0 +1,379 @@
+// Scenes generated from motions: they load, every contact of the motion lies on a generated
+// surface (rays), supports stop short of neighbouring contacts at other heights, the environment
+// takes the motion's friction and the model's contact parameters, moving contacts move, and the
+// humanoid stands on a generated floor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/mujoco/scene.hpp"
+#include "mujoco_test_util.hpp"
+
+namespace mcpc::sim {
+namespace {
+
+using motion::ContactKind;
+using motion::ContactSpec;
+using motion::PhaseKind;
+
+SceneOptions options() {
+  SceneOptions o;
+  o.robot_mjcf = test::model_dir() + "/mcpc_humanoid_robot.xml";
+  return o;
+}
+
+MujocoRobotParams scene_params(const Scene& scene) {
+  MujocoRobotParams p = test::humanoid_params();
+  p.scene_path.clear();
+  p.scene_xml = scene.xml;
+  p.asset_dir = test::model_dir();
+  return p;
+}
+
+/// A loaded scene with mj_ray restricted to the environment's geom group.
+class LoadedScene {
+ public:
+  LoadedScene(const motion::Motion& motion, const SceneOptions& o = options())
+      : scene_(make_scene(motion, o)), robot_(scene_params(scene_)) {
+    group_[o.env_group] = 1;
+  }
+  /// Distance along `dir` to the first environment geom from `from` (-1 if none); geom id.
+  double ray(const Vector3d& from, const Vector3d& dir, int* geom = nullptr) const {
+    int id = -1;
+    const double dist =
+        mj_ray(robot_.model(), robot_.data(), from.data(), dir.data(), group_, 1, -1, &id);
+    if (geom) *geom = id;
+    return dist;
+  }
+  /// Height [m] where a vertical ray from 2 m above (x, y) first meets the environment
+  /// (-inf when it meets nothing).
+  double height_at(double x, double y) const {
+    const double top = 1e3;
+    const double d = ray(Vector3d(x, y, top), Vector3d(0.0, 0.0, -1.0));
+    return d < 0.0 ? -std::numeric_limits<double>::infinity() : top - d;
+  }
+  const Scene& scene() const { return scene_; }
+  const MujocoRobot& robot() const { return robot_; }
+
+ private:
+  Scene scene_;
+  MujocoRobot robot_;
+  mjtByte group_[mjNGROUP] = {0, 0, 0, 0, 0, 0};
+};
+
+std::vector<const ContactSpec*> contacts_of(const motion::Motion& motion, bool feet_only) {
+  std::vector<const ContactSpec*> out;
+  for (int limb = 0; limb < kMaxLimbs; ++limb) {
+    if (feet_only && !is_foot(limb)) continue;
+    for (const motion::LimbPhase& p : motion.sequence.phases(limb)) {
+      if (p.kind == PhaseKind::kContact) out.push_back(&p.contact);
+    }
+  }
+  return out;
+}
+
+/// Outward normal of the face of box or plane `geom` that contains the world point p.
+Vector3d face_normal(const mjModel* m, const mjData* d, int geom, const Vector3d& p) {
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> r(d->geom_xmat + 9 * geom);
+  if (m->geom_type[geom] == mjGEOM_PLANE) return r.col(2);
+  EXPECT_EQ(m->geom_type[geom], mjGEOM_BOX);
+  const Vector3d local = r.transpose() * (p - Vector3d(d->geom_xpos + 3 * geom));
+  int face = 0;
+  double best = -1.0;
+  for (int k = 0; k < 3; ++k) {
+    const double q = std::abs(local(k)) / m->geom_size[3 * geom + k];
+    if (q > best) best = q, face = k;
+  }
+  return (local(face) > 0.0 ? 1.0 : -1.0) * r.col(face);
+}
+
+/// A vertical ray at a foot contact's centre meets the contact plane: height within 1 mm, the
+/// normal of the face hit = the contact normal.
+void expect_support_under(const LoadedScene& s, const ContactSpec& c, const std::string& what) {
+  const Vector3d centre = c.nominal_centre();
+  const Vector3d n = c.pose.rotation.col(2);
+  const Vector3d from(centre.x(), centre.y(), centre.z() + 1.0);
+  int geom = -1;
+  const double d = s.ray(from, Vector3d(0.0, 0.0, -1.0), &geom);
+  ASSERT_GE(geom, 0) << what;
+  const Vector3d hit = from - d * Vector3d::UnitZ();
+  EXPECT_NEAR(hit.z(), centre.z(), 1e-3) << what;
+  const Vector3d normal = face_normal(s.robot().model(), s.robot().data(), geom, hit);
+  EXPECT_GT(normal.dot(n), std::cos(1e-6))
+      << what << ": normal " << normal.transpose() << ", contact " << n.transpose();
+}
+
+motion::Motion load(const std::string& name) {
+  return motion::load_motion_file(test::motion_path(name));
+}
+
+TEST(Scene, WalkFlatStairsAndRampContactsLieOnTheEnvironment) {
+  for (const char* name : {"walk_flat", "walk_stairs", "walk_ramp"}) {
+    const motion::Motion motion = load(name);
+    const LoadedScene s(motion);
+    for (const ContactSpec* c : contacts_of(motion, true))
+      expect_support_under(s, *c, name);
+  }
+}
+
+TEST(Scene, FloorIsAtTheLowestFootContact) {
+  EXPECT_NEAR(make_scene(load("walk_flat"), options()).floor_height, 0.0, 1e-12);
+  EXPECT_NEAR(make_scene(load("walk_stairs"), options()).floor_height, 0.0, 1e-12);
+  // The ramp's first contact is tilted 10 deg about its centre at z = 0: the floor meets the
+  // lowest corner of its support, (0.12 + margin) sin 10 deg below.
+  const Scene ramp = make_scene(load("walk_ramp"), options());
+  EXPECT_NEAR(ramp.floor_height, -(0.12 + options().support_margin) * std::sin(10.0 * M_PI / 180.0),
+              1e-6);
+  // Away from every support a ray meets the floor.
+  const LoadedScene s(load("walk_stairs"));
+  EXPECT_NEAR(s.height_at(-1.5, 1.0), 0.0, 1e-9);
+}
+
+TEST(Scene, StairsAreNotReachedAt20CmOutsideTheSupports) {
+  const motion::Motion motion = load("walk_stairs");
+  const LoadedScene s(motion);
+  const SceneOptions o = options();
+  int checked = 0;
+  for (const ContactSpec* c : contacts_of(motion, true)) {
+    if (c->pose.position.z() < 0.05) continue;  // the steps, not the floor
+    // Half sizes of the sole polygon; 0.2 m beyond the support's edge (polygon + margin) ahead,
+    // behind and on the outer side (away from the other foot on the same step).
+    const double hx = 0.12 + o.support_margin + 0.2, hy = 0.07 + o.support_margin + 0.2;
+    const double outer = c->pose.position.y() > 0.0 ? 1.0 : -1.0;
+    for (const Vector3d& offset :
+         {Vector3d(hx, 0, 0), Vector3d(-hx, 0, 0), Vector3d(0, outer * hy, 0)}) {
+      const Vector3d p = c->nominal_centre() + offset;
+      EXPECT_GT(std::abs(s.height_at(p.x(), p.y()) - c->pose.position.z()), 0.1)
+          << "at " << p.transpose();
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 18);
+}
+
+// A motion 50 m / -20 m from the origin, its floor 3 m up: a step up and a tilted contact.
+const char* kFarMotion = R"(
+name: far_away
+defaults: {mu: 0.5, margin: 0.01, size: [0.24, 0.14]}
+contacts:
+  lf0: {position: [50, -19.9, 3]}
+  rf0: {position: [50, -20.1, 3]}
+  lf1: {position: [50.35, -19.9, 3.15]}
+  rf1: {position: [50.35, -20.1, 3.15]}
+  rf2: {position: [50.8, -20.1, 3.2], rpy_deg: [0, -8, 0]}
+limbs:
+  left_foot:
+    - {start: 0, end: 1, contact: lf0}
+    - {start: 1, end: 1.7, swing: true}
+    - {start: 1.7, end: 5, contact: lf1}
+  right_foot:
+    - {start: 0, end: 2, contact: rf0}
+    - {start: 2, end: 2.7, swing: true}
+    - {start: 2.7, end: 3.5, contact: rf1}
+    - {start: 3.5, end: 4.2, swing: true}
+    - {start: 4.2, end: 5, contact: rf2}
+)";
+
+TEST(Scene, MotionFarFromTheOriginGetsItsOwnFloorAndSupports) {
+  const motion::Motion motion = motion::load_motion_string(kFarMotion, "far_away");
+  const LoadedScene s(motion);
+  EXPECT_NEAR(s.scene().floor_height, 3.0, 1e-12);
+  for (const ContactSpec* c : contacts_of(motion, true))
+    expect_support_under(s, *c, "far_away");
+  EXPECT_NEAR(s.height_at(48.0, -21.0), 3.0, 1e-9);  // floor around the motion
+  EXPECT_NEAR(s.height_at(52.5, -18.0), 3.0, 1e-9);
+  // The floor has the motion's friction (the lowest foot contact's mu = 0.5).
+  const mjModel* m = s.robot().model();
+  const int floor = mj_name2id(m, mjOBJ_GEOM, "mcpc_floor");
+  ASSERT_GE(floor, 0);
+  EXPECT_EQ(m->geom_friction[3 * floor], 0.5);
+}
+
+TEST(Scene, EveryContactOfEveryExampleLiesOnTheEnvironment) {
+  // Surface contacts: a ray along -n from 3 cm above the contact centre meets the contact plane.
+  // Grasps: a bar of the grasp radius along the contact frame's y axis.
+  for (const char* name :
+       {"walk_flat", "walk_stairs", "walk_ramp", "scaffold_wall", "handrail_stairs", "ladder",
+        "hands_support_swing", "moving_floors", "cartwheel"}) {
+    const motion::Motion motion = load(name);
+    const LoadedScene s(motion);
+    const mjModel* m = s.robot().model();
+    for (const ContactSpec* c : contacts_of(motion, false)) {
+      const Vector3d n = c->pose.rotation.col(2);
+      if (c->kind == ContactKind::kSurface) {
+        int geom = -1;
+        const double d = s.ray(c->nominal_centre() + 0.03 * n, -n, &geom);
+        EXPECT_NEAR(d, 0.03, 1e-3) << name << " at " << c->nominal_centre().transpose();
+      } else {
+        // From 0.1 m beside the bar axis toward it (along the frame's x): the bar surface at
+        // the grasp radius.
+        const Vector3d side = c->pose.rotation.col(0);
+        int geom = -1;
+        const double d = s.ray(c->pose.position + 0.1 * side, -side, &geom);
+        ASSERT_GE(geom, 0) << name;
+        EXPECT_EQ(m->geom_type[geom], mjGEOM_CAPSULE) << name;
+        EXPECT_NEAR(d, 0.1 - m->geom_size[3 * geom], 1e-6) << name;
+        const Vector3d& v = c->vertex_frames[0].position;  // on the bar surface, bar along y
+        EXPECT_NEAR(m->geom_size[3 * geom], std::hypot(v.x(), v.z()), 1e-9) << name;
+      }
+    }
+  }
+}
+
+TEST(Scene, SupportsStopAtANeighbouringFootprintAtAnotherHeight) {
+  // Two steps 3 cm apart (less than the 4 cm margin): the upper support must not cover the lower
+  // sole, nor the lower one the upper sole.
+  const char* yaml = R"(
+name: tight_steps
+defaults: {size: [0.24, 0.14]}
+contacts:
+  a: {position: [0, 0.1, 0]}
+  b: {position: [0.27, 0.1, 0.12]}
+  c: {position: [0, -0.1, 0]}
+limbs:
+  left_foot:
+    - {start: 0, end: 1, contact: a}
+    - {start: 1, end: 1.5, swing: true}
+    - {start: 1.5, end: 3, contact: b}
+  right_foot:
+    - {start: 0, end: 3, contact: c}
+)";
+  const motion::Motion motion = motion::load_motion_string(yaml);
+  const LoadedScene s(motion);
+  // Lower sole x in [-0.12, 0.12], upper sole in [0.15, 0.39].
+  EXPECT_NEAR(s.height_at(0.119, 0.1), 0.0, 1e-9);
+  EXPECT_NEAR(s.height_at(0.151, 0.1), 0.12, 1e-9);
+  EXPECT_NEAR(s.height_at(0.3, 0.1 + 0.07 + 0.039), 0.12, 1e-9);  // full margin sideways
+  EXPECT_NEAR(s.height_at(0.3, 0.1 + 0.07 + 0.041), 0.0, 1e-9);
+  for (const SceneElement& e : s.scene().elements) {
+    if (e.kind != SceneElement::Kind::kSupport || e.limb != 0) continue;
+    if (e.phase == 0) {
+      EXPECT_NEAR(e.margin[1], 0.03, 1e-9);  // +x of the lower support
+    } else {
+      EXPECT_NEAR(e.margin[0], 0.03, 1e-9);  // -x of the upper support
+    }
+    EXPECT_NEAR(e.margin[2], options().support_margin, 1e-12);
+  }
+}
+
+TEST(Scene, LadderRungsAreSlabs) {
+  const motion::Motion motion = load("ladder");
+  const Scene scene = make_scene(motion, options());
+  int slabs = 0, supports = 0, bars = 0;
+  for (const SceneElement& e : scene.elements) {
+    slabs += e.kind == SceneElement::Kind::kSlab;
+    supports += e.kind == SceneElement::Kind::kSupport;
+    bars += e.kind == SceneElement::Kind::kBar;
+  }
+  // Rungs at 0.2 m hold up to the floor; the 0.4 m rungs sit above them, so they are slabs.
+  EXPECT_EQ(slabs, 2);
+  EXPECT_EQ(supports, 4);  // two floor contacts, two 0.2 m rungs
+  EXPECT_EQ(bars, 6);
+  const LoadedScene s(motion);
+  // The upper rung's top, from below the grasped rungs (1.2 m and up).
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.6), Vector3d(0, 0, -1)), 0.2, 1e-9);
+  // The upper rung is a slab of slab_thickness (the gap to the lower rung is 0.2 m); below it,
+  // the lower rung's top at 0.2 m.
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.25), Vector3d(0, 0, 1)), 0.1, 1e-9);
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.34), Vector3d(0, 0, -1)), 0.14, 1e-9);
+}
+
+TEST(Scene, EnvironmentTakesTheMotionFrictionAndTheModelContactParameters) {
+  const LoadedScene s(load("walk_stairs"));
+  const mjModel* m = s.robot().model();
+  const int sole = mj_name2id(m, mjOBJ_GEOM, "l_sole_geom");
+  EXPECT_EQ(m->opt.cone, mjCONE_ELLIPTIC);
+  int env = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != 0) continue;  // robot geoms
+    ++env;
+    EXPECT_EQ(m->geom_friction[3 * g], 0.6);  // the motion's mu
+    EXPECT_EQ(m->geom_friction[3 * g + 1], m->geom_friction[3 * sole + 1]);
+    EXPECT_EQ(m->geom_friction[3 * g + 2], m->geom_friction[3 * sole + 2]);
+    EXPECT_GT(m->geom_priority[g], m->geom_priority[sole]);  // its friction wins
+    EXPECT_EQ(m->geom_condim[g], 6);
+    for (int k = 0; k < mjNREF; ++k)
+      EXPECT_EQ(m->geom_solref[mjNREF * g + k], m->geom_solref[mjNREF * sole + k]);
+    for (int k = 0; k < mjNIMP; ++k)
+      EXPECT_EQ(m->geom_solimp[mjNIMP * g + k], m->geom_solimp[mjNIMP * sole + k]);
+  }
+  EXPECT_EQ(env, 1 + 8);  // the floor and one support per distinct foot contact
+  EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "mcpc_overview"), 0);
+  EXPECT_GE(m->nlight, 1);
+}
+
+TEST(Scene, HumanoidStandsOnAGeneratedFloor) {
+  const LoadedScene scene(load("walk_flat"));
+  MujocoRobot robot(scene_params(scene.scene()));
+  test::stand_in_crouch(robot, 1.0);
+  const GroundTruth& gt = robot.ground_truth();
+  EXPECT_EQ(gt.foreign_contacts, 0) << gt.first_foreign_geom;
+  EXPECT_EQ(gt.physics_warnings, 0);
+  const double weight = gt.total_mass * kGravity;
+  EXPECT_NEAR(gt.limb_contact_wrench[0](2) + gt.limb_contact_wrench[1](2), weight, 0.01 * weight);
+  // As on the model's own floor (tests/robot/test_model_files.cpp): the pelvis settles.
+  MujocoRobot reference(test::humanoid_params());
+  test::stand_in_crouch(reference, 1.0);
+  const Vector3d p0 = robot.keyframe_configuration("crouch").base_position;
+  EXPECT_LT((gt.base_position - p0).norm(), 0.01);
+  // and it ends where it ends on the model's own floor (mu 1.0 there, 0.6 here) to 1 mm.
+  EXPECT_LT((gt.base_position - reference.ground_truth().base_position).norm(), 0.001);
+}
+
+TEST(Scene, MovingContactsFollowTheirPeriodicMotion) {
+  const motion::Motion motion = load("moving_floors");
+  const Scene scene = make_scene(motion, options());
+  MujocoRobot robot(scene_params(scene));
+  SceneAnimator animator(motion, robot.model());
+  EXPECT_EQ(animator.num_moving(), 4);
+  robot.set_pre_step_hook(&SceneAnimator::hook, &animator);
+  robot.reset(robot.keyframe_configuration("crouch"));
+  const JointCommands cmd = robot.keyframe_command("crouch");
+  test::AllocationScope scope;
+  test::hold(robot, cmd, 0.7);
+  EXPECT_EQ(scope.count(), 0u);
+  // Before the last physics step the hook moved every mocap body to its contact's pose then.
+  const double t = robot.time() - robot.params().physics_dt;
+  const mjModel* m = robot.model();
+  mjtByte group[mjNGROUP] = {0, 0, 0, 0, 0, 0};
+  group[options().env_group] = 1;
+  int moving = 0;
+  for (int limb = 0; limb < 4; ++limb) {
+    const ContactSpec& c = motion.sequence.phases(limb)[0].contact;
+    const robot::Pose pose = c.pose_at(t);
+    const Vector3d n = pose.rotation.col(2);
+    EXPECT_GT((pose.position - c.pose.position).norm(), 1e-3);  // it has moved
+    const Vector3d centre = pose.act(c.local_centre());
+    int geom = -1;
+    const Vector3d from = centre + 0.03 * n, dir = -n;
+    const double d = mj_ray(m, robot.data(), from.data(), dir.data(), group, 1, -1, &geom);
+    EXPECT_NEAR(d, 0.03, 1e-6) << limb;
+    ASSERT_GE(geom, 0);
+    moving += m->body_mocapid[m->geom_bodyid[geom]] >= 0;
+  }
+  EXPECT_EQ(moving, 4);
+}
+
+TEST(Scene, InvalidOptionsNameTheField) {
+  const motion::Motion motion = load("walk_flat");
+  SceneOptions o = options();
+  o.support_margin = -0.1;
+  try {
+    make_scene(motion, o);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("support_margin"), std::string::npos);
+  }
+  o = options();
+  o.robot_mjcf = "/nonexistent/robot.xml";
+  try {
+    make_scene(motion, o);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.xml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace mcpc::sim
