@@ -1,5 +1,8 @@
 # MuJoCo backend (mcpc::mujoco): robot, scenes, renderer. Built only with MuJoCo.
 if(TARGET mcpc_mujoco)
   set(MCPC_MUJOCO_TEST_SOURCES test_mujoco_robot.cpp test_sensor_noise.cpp test_scene.cpp)
+  if(MCPC_MUJOCO_RENDERER)
+    list(APPEND MCPC_MUJOCO_TEST_SOURCES test_renderer.cpp)
+  endif()
   mcpc_add_gtest(test_mujoco SOURCES ${MCPC_MUJOCO_TEST_SOURCES} LIBS mcpc::mujoco)
 endif()
