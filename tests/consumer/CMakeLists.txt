@@ -4,3 +4,7 @@ project(mcpc_consumer LANGUAGES CXX)
 find_package(mcpc 0.1 CONFIG REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE mcpc::mcpc)
+if(TARGET mcpc::mujoco)  # installed only when mcpc was built with MuJoCo
+  add_executable(consumer_mujoco mujoco_main.cpp)
+  target_link_libraries(consumer_mujoco PRIVATE mcpc::mujoco)
+endif()

@@ -13,4 +13,9 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=$
     -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
+if(EXISTS ${WORK_DIR}/build/consumer_mujoco)
+  set(models ${SOURCE_DIR}/../../examples/models)
+  run(${WORK_DIR}/build/consumer_mujoco ${models}/mcpc_humanoid.xml ${models}/mcpc_humanoid.urdf
+      ${WORK_DIR}/consumer_mujoco.png)
+endif()
 message(STATUS "consumer built and ran against ${prefix}")
