@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev
+  libosmesa6-dev libpng-dev ffmpeg
   python3-numpy python3-scipy python3-matplotlib
 )
 missing=()
