@@ -33,6 +33,10 @@ std::string quat(const Matrix3d& r) {
   return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
 }
 
+/// MuJoCo draws a geom's material only while its rgba is the built-in default; the robot's contact
+/// class sets another rgba, so environment geoms restore the default explicitly.
+constexpr const char* kUseMaterial = " rgba=\"0.5 0.5 0.5 1\"";
+
 /// Name of the mocap body of a moving contact (the animator finds it by this name).
 std::string mocap_name(int limb, int phase) {
   return "mcpc_moving_l" + std::to_string(limb) + "_p" + std::to_string(phase);
@@ -362,7 +366,7 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
       geom << " pos=\"" << vec(c.pose.act(local_pos)) << "\" quat=\"" << quat(c.pose.rotation)
            << "\" size=\"" << vec(half) << "\"";
     }
-    geom << " material=\"" << material << "\"" << env_attributes(c) << "/>";
+    geom << " material=\"" << material << "\"" << env_attributes(c) << kUseMaterial << "/>";
     if (s.moving) {
       mocap << "    <body name=\"" << mocap_name(s.limb, s.phase) << "\" mocap=\"true\" pos=\""
             << vec(c.pose.position) << "\" quat=\"" << quat(c.pose.rotation) << "\">\n      "
@@ -406,8 +410,10 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
       << "  <visual>\n    <global offwidth=\"1920\" offheight=\"1080\"/>\n"
       << "    <quality shadowsize=\"4096\"/>\n  </visual>\n"
       << "  <asset>\n"
+      << "    <texture name=\"mcpc_sky\" type=\"skybox\" builtin=\"gradient\" width=\"256\" "
+         "height=\"256\" rgb1=\"0.55 0.7 0.85\" rgb2=\"0.15 0.2 0.3\"/>\n"
       << "    <texture name=\"mcpc_grid\" type=\"2d\" builtin=\"checker\" width=\"512\" "
-         "height=\"512\" rgb1=\"0.2 0.3 0.4\" rgb2=\"0.3 0.4 0.5\"/>\n"
+         "height=\"512\" rgb1=\"0.35 0.38 0.42\" rgb2=\"0.45 0.48 0.52\"/>\n"
       << "    <material name=\"mcpc_floor\" texture=\"mcpc_grid\" texrepeat=\"1 1\" "
          "texuniform=\"true\"/>\n"
       << "    <material name=\"mcpc_support\" rgba=\"0.62 0.55 0.45 1\"/>\n"
@@ -422,7 +428,7 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
       << "    <geom name=\"mcpc_floor\" type=\"plane\" pos=\""
       << vec(Vector3d(centre.x(), centre.y(), floor_z)) << "\" size=\"" << num(half_extent.x())
       << " " << num(half_extent.y()) << " 0.1\" material=\"mcpc_floor\"" << env_attributes(fc)
-      << "/>\n"
+      << kUseMaterial << "/>\n"
       << env.str() << mocap.str() << "  </worldbody>\n</mujoco>\n";
   scene.xml = out.str();
   return scene;
