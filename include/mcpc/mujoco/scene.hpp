@@ -77,7 +77,7 @@ struct Scene {
 };
 
 /// Builds the scene. Throws std::invalid_argument (bad options, an unreadable or malformed robot
-/// MJCF, naming the file) .
+/// MJCF, naming the file).
 Scene make_scene(const motion::Motion& motion, const SceneOptions& options);
 /// make_scene(motion, options).xml
 std::string make_scene_xml(const motion::Motion& motion, const SceneOptions& options);
