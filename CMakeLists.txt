@@ -52,7 +52,12 @@ endif()
 if(mujoco_FOUND)
   set(MCPC_HAS_MUJOCO ON)
   add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp
-                                 ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp)
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp)
+  # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
+  # it exists (a build tree), else the installed share/mcpc/models (MCPC_MODEL_DIR overrides).
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp PROPERTIES
+    COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models\"")
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc mujoco::mujoco
@@ -101,6 +106,10 @@ endif()
 install(TARGETS ${MCPC_INSTALL_TARGETS} EXPORT mcpcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${MCPC_HEADER_EXCLUDES})
+# The humanoid, the paper's motion files and the plot scripts, for mcpc-sim and the examples.
+install(DIRECTORY examples/models examples/motions DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
+install(PROGRAMS scripts/plot_humanoid.py scripts/plot_scenario.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc/scripts)
 set(MCPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mcpc)
 install(EXPORT mcpcTargets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 configure_package_config_file(cmake/mcpcConfig.cmake.in ${PROJECT_BINARY_DIR}/mcpcConfig.cmake

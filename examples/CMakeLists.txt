@@ -7,3 +7,10 @@ foreach(src ${MCPC_EXAMPLE_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The WholeBodyController loop on the humanoid in MuJoCo (needs mcpc::mujoco).
+if(TARGET mcpc_mujoco)
+  add_executable(whole_body_loop mujoco/whole_body_loop.cpp)
+  target_link_libraries(whole_body_loop PRIVATE mcpc::mujoco mcpc_warnings)
+  target_compile_definitions(whole_body_loop PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -173,12 +173,12 @@
     <general name="waist_y" joint="waist_y" ctrllimited="true" ctrlrange="-1.0 1.0" forcelimited="true" forcerange="-300.0 300.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
     <general name="waist_p" joint="waist_p" ctrllimited="true" ctrlrange="-0.5 1.2" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
     <general name="waist_r" joint="waist_r" ctrllimited="true" ctrlrange="-0.5 0.5" forcelimited="true" forcerange="-400.0 400.0" gainprm="6000.0" biastype="affine" biasprm="0 -6000.0 -200.0" />
-    <general name="l_hip_y" joint="l_hip_y" ctrllimited="true" ctrlrange="-0.6 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="l_hip_r" joint="l_hip_r" ctrllimited="true" ctrlrange="-0.4 0.8" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="l_hip_p" joint="l_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="l_knee_p" joint="l_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="l_ankle_p" joint="l_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="l_ankle_r" joint="l_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="l_hip_y" joint="l_hip_y" ctrllimited="true" ctrlrange="-0.6 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="l_hip_r" joint="l_hip_r" ctrllimited="true" ctrlrange="-0.4 0.8" forcelimited="true" forcerange="-400.0 400.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="l_hip_p" joint="l_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="l_knee_p" joint="l_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="l_ankle_p" joint="l_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="l_ankle_r" joint="l_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
     <general name="l_shoulder_p" joint="l_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="l_shoulder_r" joint="l_shoulder_r" ctrllimited="true" ctrlrange="-0.3 2.8" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="l_shoulder_y" joint="l_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
@@ -186,12 +186,12 @@
     <general name="l_wrist_y" joint="l_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
     <general name="l_wrist_p" joint="l_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
     <general name="l_wrist_r" joint="l_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
-    <general name="r_hip_y" joint="r_hip_y" ctrllimited="true" ctrlrange="-1.0 0.6" forcelimited="true" forcerange="-200.0 200.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="r_hip_r" joint="r_hip_r" ctrllimited="true" ctrlrange="-0.8 0.4" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="r_hip_p" joint="r_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="r_knee_p" joint="r_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="r_ankle_p" joint="r_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
-    <general name="r_ankle_r" joint="r_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="8000.0" biastype="affine" biasprm="0 -8000.0 -250.0" />
+    <general name="r_hip_y" joint="r_hip_y" ctrllimited="true" ctrlrange="-1.0 0.6" forcelimited="true" forcerange="-200.0 200.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="r_hip_r" joint="r_hip_r" ctrllimited="true" ctrlrange="-0.8 0.4" forcelimited="true" forcerange="-400.0 400.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="r_hip_p" joint="r_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="r_knee_p" joint="r_knee_p" ctrllimited="true" ctrlrange="0.0 2.6" forcelimited="true" forcerange="-600.0 600.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="r_ankle_p" joint="r_ankle_p" ctrllimited="true" ctrlrange="-1.4 1.0" forcelimited="true" forcerange="-400.0 400.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
+    <general name="r_ankle_r" joint="r_ankle_r" ctrllimited="true" ctrlrange="-0.6 0.6" forcelimited="true" forcerange="-250.0 250.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
     <general name="r_shoulder_p" joint="r_shoulder_p" ctrllimited="true" ctrlrange="-3.1 1.0" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="r_shoulder_r" joint="r_shoulder_r" ctrllimited="true" ctrlrange="-2.8 0.3" forcelimited="true" forcerange="-200.0 200.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="r_shoulder_y" joint="r_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />

@@ -1,0 +1,155 @@
+// Full-body simulation of a motion on the mcpc humanoid in MuJoCo: the scene generated from the
+// motion, the robot driven through the HAL (mcpc::sim::MujocoRobot) by a WholeBodyController that
+// sees only encoders, F/T sensors and the IMU. Ground truth is read only to evaluate the run.
+// What mcpc-sim runs, and what the tests and the README's figures come from. Not real-time code
+// (it logs into vectors); the controller it drives is.
+#pragma once
+
+#include "mcpc/abi.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/robot/robot_model.hpp"
+#include "mcpc/whole_body_controller.hpp"
+
+namespace mcpc::sim {
+
+/// Where the humanoid's files are: `dir`/mcpc_humanoid.urdf and `dir`/mcpc_humanoid_robot.xml.
+/// The default is the source tree's examples/models when it exists, else the installed copy
+/// (share/mcpc/models); the environment variable MCPC_MODEL_DIR overrides both.
+std::string default_model_dir();
+
+struct MujocoRobotParams;
+
+/// The sensor noise and bias set of `--noise` (docs/mujoco.md): F/T 2 N / 0.2 N m noise and a few N
+/// of bias, IMU attitude 2 mrad noise and 3 mrad bias with 1 mrad/s yaw drift, gyro 0.01 rad/s,
+/// 17-bit encoders.
+void realistic_sensor_noise(MujocoRobotParams& params);
+
+struct HumanoidSimOptions {
+  std::string model_dir = default_model_dir();
+  double physics_dt = 0.001;  ///< [s]; must divide the control period
+  /// The whole-body controller; `humanoid_controller_params(motion)` gives the paper's presets.
+  WholeBodyControllerParams controller;
+  double push_time = -1.0;           ///< [s]; < 0: no push
+  Vector3d push = Vector3d::Zero();  ///< CoM velocity change [m/s] applied at push_time
+  /// Relative error of the controller's mass: the controller plans with (1 + mass_error) m while
+  /// the simulated robot keeps m.
+  double mass_error = 0.0;
+  bool sensor_noise = false;  ///< the realistic noise and bias set of docs/mujoco.md
+  std::uint64_t seed = 1;
+  double duration = -1.0;       ///< simulated time from the motion's start [s]; < 0: end + 1.5 s
+  double settle_time = 0.3;     ///< [s] holding the initial posture before the controller starts
+  double fall_tilt_deg = 30.0;  ///< base tilt counted as a fall [deg]
+  /// Optional pictures: a filmstrip PNG of `filmstrip_frames` frames, and an mp4.
+  std::string filmstrip_path;
+  int filmstrip_frames = 6;
+  std::string video_path;
+  int video_fps = 30;
+};
+
+/// The paper's controller settings for a motion (by name, like paper_scenario_options): Tables
+/// I-III; the ladder feedback and hand damping for "ladder"; the wall-walking hand damping for
+/// "scaffold_wall".
+WholeBodyControllerParams humanoid_controller_params(const std::string& motion_name);
+
+/// One control cycle of the log.
+struct HumanoidSample {
+  double t = 0.0;
+  Vector3d com_ref = Vector3d::Zero(), com_planned = Vector3d::Zero();
+  Vector3d com_desired = Vector3d::Zero(), com_estimated = Vector3d::Zero();
+  Vector3d com_true = Vector3d::Zero();  ///< ground truth (evaluation only)
+  Vector3d euler_true = Vector3d::Zero();
+  double tilt_deg = 0.0;  ///< base tilt, ground truth
+  /// ZMPs on the plane of the feet in contact: from the planned resultant, the distributed
+  /// desired wrenches and the measured F/T wrenches (NaN without a horizontal foot contact).
+  Vector3d zmp_planned = Vector3d::Zero(), zmp_desired = Vector3d::Zero();
+  Vector3d zmp_measured = Vector3d::Zero();
+  unsigned contact_mask = 0;
+  std::array<Vector3d, kNumStandardLimbs> limb_target{};  ///< p^d [m]
+  std::array<Vector3d, kNumStandardLimbs> limb_true{};    ///< limb-end position, ground truth [m]
+  std::array<Vector3d, kNumStandardLimbs> limb_compliance{};  ///< p^c - p^d (damping) [m]
+  std::array<Vector6d, kMaxLimbs> limb_desired{};             ///< w_i^d, limb-end frame
+  std::array<Vector6d, kMaxLimbs> limb_measured{};            ///< w_i^a, limb-end frame
+  WholeBodyStatus status = WholeBodyStatus::kOk;
+  WholeBodyStageTimes times;
+};
+
+struct HumanoidRunResult {
+  std::string name;
+  bool fell = false;
+  std::string fall_reason;  ///< empty, or what touched / how far it tilted
+  double fall_time = 0.0;   ///< [s]
+  double max_tilt_deg = 0.0;
+  double final_com_error = 0.0;     ///< |c^true - c^ref| at the end [m]
+  double max_com_error = 0.0;       ///< max |c^true - c^d| [m]
+  double max_estimate_error = 0.0;  ///< max |c^a (estimate) - c^true| [m]
+  /// RMS over the cycles in contact of |f^d - f^a| per limb [N] (0 for a limb never in contact).
+  std::array<double, kNumStandardLimbs> wrench_rms{};
+  double sim_time = 0.0;         ///< [s]
+  double realtime_factor = 0.0;  ///< simulated time / wall time (physics, control, logging)
+  double update_p50 = 0.0, update_p99 = 0.0, update_max = 0.0;  ///< update() [us]
+  int not_ok = 0;                                               ///< cycles whose status was not kOk
+  int holding = 0;  ///< cycles that held the last command
+  std::vector<HumanoidSample> log;
+};
+
+class MujocoRobot;
+
+/// The closed loop of one run without its logging: the model, the robot in the scene generated
+/// from the motion, the whole-body controller reset on the robot standing in its first contacts.
+/// step() is one control cycle (push when due, read, C^d and limb targets from the motion, update,
+/// write, advance) and allocates nothing, like the controller it drives.
+class HumanoidLoop {
+ public:
+  /// Builds and settles everything (allocates). Throws like run_humanoid().
+  HumanoidLoop(const motion::Motion& motion, const HumanoidSimOptions& options);
+  ~HumanoidLoop();
+  HumanoidLoop(const HumanoidLoop&) = delete;
+  HumanoidLoop& operator=(const HumanoidLoop&) = delete;
+
+  /// One control period. noexcept, allocation-free.
+  const WholeBodyOutput& step() noexcept;
+
+  double time() const noexcept { return t_; }  ///< time of the next step's C^d [s]
+  double start_time() const noexcept { return t0_; }
+  const robot::RobotModel& model() const noexcept { return *model_; }
+  MujocoRobot& robot() noexcept { return *robot_; }
+  const WholeBodyController& controller() const noexcept { return *wbc_; }
+  const WholeBodyInput& input() const noexcept;
+  const contact::ContactSet& contacts() const noexcept;
+  unsigned contact_mask() const noexcept;
+  const motion::ReferenceTimeline& timeline() const noexcept;
+  const WholeBodyControllerParams& params() const noexcept { return params_; }
+
+ private:
+  struct Impl;
+
+  const motion::Motion* motion_;
+  HumanoidSimOptions options_;
+  WholeBodyControllerParams params_;
+  std::unique_ptr<robot::RobotModel> model_;
+  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<MujocoRobot> robot_;
+  std::unique_ptr<WholeBodyController> wbc_;
+  SensorReadings sensors_;
+  double t0_ = 0.0, t_ = 0.0, dt_ = 0.002;
+  bool pushed_ = false;
+};
+
+/// Runs `motion` on the humanoid. Throws std::invalid_argument / std::runtime_error for a motion
+/// it cannot run (a centroidal-only motion, missing model files, a scene MuJoCo rejects).
+HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOptions& options);
+
+/// The log as CSV (header row names the columns). Throws std::runtime_error on I/O errors.
+void write_humanoid_csv(const HumanoidRunResult& result, const std::string& path);
+
+/// The summary as one JSON object (the keys of mcpc-sim's output).
+std::string humanoid_summary_json(const HumanoidRunResult& result);
+
+}  // namespace mcpc::sim

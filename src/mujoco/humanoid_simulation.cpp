@@ -1,0 +1,505 @@
+#include "mcpc/mujoco/humanoid_simulation.hpp"
+
+#include <memory>
+
+#include <sys/stat.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "mcpc/contact/contact_set.hpp"
+#include "mcpc/mujoco/mujoco_robot.hpp"
+#ifdef MCPC_MUJOCO_RENDERER
+#include "mcpc/mujoco/renderer.hpp"
+#endif
+#include "mcpc/mujoco/scene.hpp"
+#include "mcpc/robot/whole_body_ik.hpp"
+#include "mcpc/sim/motion_input.hpp"
+#include "mcpc/sim/scenario_simulation.hpp"
+
+#ifndef MCPC_SOURCE_MODEL_DIR
+#define MCPC_SOURCE_MODEL_DIR ""
+#endif
+#ifndef MCPC_INSTALLED_MODEL_DIR
+#define MCPC_INSTALLED_MODEL_DIR ""
+#endif
+
+namespace mcpc::sim {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool file_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// The nominal crouch of the mcpc humanoid (the MJCF keyframe), used as the IK posture.
+Eigen::VectorXd crouch(const robot::RobotModel& m) {
+  Eigen::VectorXd q = m.neutral_joints();
+  const std::pair<const char*, double> values[] = {{"hip_p", -0.42},
+                                                   {"knee_p", 0.84},
+                                                   {"ankle_p", -0.42},
+                                                   {"shoulder_p", 0.15},
+                                                   {"elbow_p", -0.6}};
+  for (const char* side : {"l_", "r_"}) {
+    for (const auto& [name, v] : values) {
+      const int j = m.find_joint(std::string(side) + name);
+      if (j >= 0) q(j) = v;
+    }
+  }
+  const int ls = m.find_joint("l_shoulder_r"), rs = m.find_joint("r_shoulder_r");
+  if (ls >= 0) q(ls) = 0.2;
+  if (rs >= 0) q(rs) = -0.2;
+  return q.cwiseMax(Eigen::VectorXd::Constant(q.size(), -1e9));
+}
+
+}  // namespace
+
+void realistic_sensor_noise(MujocoRobotParams& p) {
+  // Orders of magnitude of a humanoid's sensors (docs/mujoco.md): 6-axis F/T with ~0.5 % of
+  // its 2 kN range as noise and a few N of residual offset, a MEMS IMU behind an attitude filter,
+  // 17-bit encoders.
+  p.ft_noise.force_std = Vector3d::Constant(2.0);
+  p.ft_noise.force_bias = Vector3d(3.0, -2.0, 5.0);
+  p.ft_noise.moment_std = Vector3d::Constant(0.2);
+  p.ft_noise.moment_bias = Vector3d(0.3, -0.2, 0.1);
+  p.imu_noise.orientation_std = 0.002;
+  p.imu_noise.orientation_bias = Vector3d(0.003, -0.003, 0.0);
+  p.imu_noise.yaw_drift_rate = 0.001;
+  p.imu_noise.gyro_std = Vector3d::Constant(0.01);
+  p.imu_noise.gyro_bias = Vector3d::Constant(0.002);
+  p.imu_noise.accelerometer_std = Vector3d::Constant(0.05);
+  p.encoder_noise.quantization = 2.0 * M_PI / 131072.0;
+  p.encoder_noise.std = 1e-4;
+}
+
+std::string default_model_dir() {
+  if (const char* env = std::getenv("MCPC_MODEL_DIR")) return env;
+  const std::string source = MCPC_SOURCE_MODEL_DIR;
+  if (!source.empty() && file_exists(source + "/mcpc_humanoid.urdf")) return source;
+  return MCPC_INSTALLED_MODEL_DIR;
+}
+
+WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
+  WholeBodyControllerParams p;
+  if (name == "ladder") {
+    p.controller.feedback = CentroidalFeedbackParams::ladder();  // Sec. V
+    p.controller.damping = DampingControlParams::ladder();       // hand K_d 50000
+  } else if (name == "scaffold_wall") {
+    p.controller.damping = DampingControlParams::wall_walking();  // hand K_d 1000
+  }
+  return p;
+}
+
+struct HumanoidLoop::Impl {
+  explicit Impl(const motion::Motion& m) : input(m) {}
+  MotionInput input;
+  std::unique_ptr<SceneAnimator> animator;
+};
+
+HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOptions& opt)
+    : motion_(&motion),
+      options_(opt),
+      params_(opt.controller),
+      impl_(std::make_unique<Impl>(motion)) {
+  if (motion.centroidal_only) {
+    throw std::invalid_argument("motion '" + motion.name +
+                                "' is centroidal-only (trajectory generation, e.g. the cartwheel "
+                                "of Fig. 8): it has no full-body execution");
+  }
+  const std::string urdf = opt.model_dir + "/mcpc_humanoid.urdf";
+  if (!file_exists(urdf)) {
+    throw std::runtime_error("humanoid model not found: " + urdf +
+                             " (set MCPC_MODEL_DIR to the folder of mcpc_humanoid.urdf)");
+  }
+  robot::LoadOptions lo;
+  for (const WholeBodyLimbFrames& f : params_.limbs) {
+    if (!f.ft.empty()) lo.force_torque_frames.push_back(f.ft);
+  }
+  lo.imu_frames = {params_.estimator.imu_frame};
+  model_ = std::make_unique<robot::RobotModel>(robot::RobotModel::from_urdf_file(urdf, lo));
+  const robot::RobotModel& model = *model_;
+
+  const motion::ContactSequence& seq = motion.sequence;
+  const motion::ReferenceTimeline& timeline = impl_->input.timeline();
+  dt_ = params_.controller.planner.control_dt;
+  t0_ = t_ = seq.start_time();
+  params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
+
+  // Initial configuration: limb ends on their first targets, CoM at the first reference, base
+  // orientation of the first reference, crouch posture (offline IK, no velocity limits).
+  const Eigen::VectorXd posture = crouch(model);
+  if (params_.posture.size() == 0) params_.posture = posture;
+  robot::WholeBodyIkParams ikp;
+  ikp.max_iterations = 300;
+  ikp.posture_gain = 0.0;
+  robot::WholeBodyIk ik(model, ikp);
+  const CentroidalReference r0 = timeline.sample(t0_);
+  ik.set_target_position(ik.add_com_task(Vector3d::Constant(10.0)), r0.com);
+  ik.set_target_rotation(ik.add_base_orientation_task(Vector3d::Constant(10.0)),
+                         so3::from_euler_zyx(r0.euler));
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const motion::LimbTarget tg = seq.limb_target(l, t0_);
+    if (tg.kind == motion::PhaseKind::kFree) continue;
+    const int f = model.frame_index(params_.limbs[static_cast<std::size_t>(l)].end);
+    ik.set_target(ik.add_frame_task(f, Vector6d::Constant(100.0)), tg.sample.pose);
+  }
+  ik.set_posture(posture);
+  robot::Configuration q0 = model.neutral_configuration();
+  q0.joints = posture;
+  q0.base_rotation = so3::from_euler_zyx(r0.euler);
+  {
+    robot::Kinematics kin(model);
+    kin.update(q0);
+    q0.base_position += r0.com - kin.com();
+  }
+  const robot::IkResult ir = ik.solve(q0);
+  if (ir.status != robot::IkStatus::kConverged) {
+    throw std::invalid_argument("motion '" + motion.name +
+                                "': no initial posture reaches the first contacts and CoM "
+                                "reference (IK error " +
+                                std::to_string(ir.max_position_error) + " m)");
+  }
+
+  // The robot in its scene.
+  MujocoRobotParams rp;
+  SceneOptions so;
+  so.robot_mjcf = opt.model_dir + "/mcpc_humanoid_robot.xml";
+  rp.scene_xml = make_scene_xml(motion, so);
+  rp.asset_dir = opt.model_dir;
+  rp.physics_dt = opt.physics_dt;
+  rp.control_dt = dt_;
+  for (int j = 0; j < model.num_joints(); ++j)
+    rp.joint_names.push_back(model.joint(j).name);
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    rp.ft_sites[static_cast<std::size_t>(l)] = params_.limbs[static_cast<std::size_t>(l)].ft;
+  }
+  rp.seed = opt.seed;
+  if (opt.sensor_noise) realistic_sensor_noise(rp);
+  robot_ = std::make_unique<MujocoRobot>(rp);
+  impl_->animator = std::make_unique<SceneAnimator>(motion, robot_->model());
+  if (impl_->animator->num_moving() > 0) {
+    robot_->set_pre_step_hook(&SceneAnimator::hook, impl_->animator.get());
+  }
+  robot_->reset(q0);
+  JointCommands hold(robot_->layout());
+  for (int j = 0; j < model.num_joints(); ++j) {
+    hold.positions[static_cast<std::size_t>(j)] = q0.joints(j);
+  }
+  const int settle = static_cast<int>(std::lround(opt.settle_time / dt_));
+  for (int i = 0; i < settle; ++i) {
+    robot_->write(hold);
+    robot_->advance();
+  }
+  wbc_ = std::make_unique<WholeBodyController>(model, robot_->layout(), params_);
+  sensors_ = SensorReadings(robot_->layout());
+  robot_->read(sensors_);
+  if (!wbc_->reset(sensors_, impl_->input.update(t0_), t0_, q0.joints)) {
+    throw std::runtime_error(std::string("WholeBodyController::reset: ") + wbc_->output().message);
+  }
+}
+
+HumanoidLoop::~HumanoidLoop() = default;
+
+const WholeBodyInput& HumanoidLoop::input() const noexcept { return impl_->input.input(); }
+const contact::ContactSet& HumanoidLoop::contacts() const noexcept {
+  return impl_->input.contacts();
+}
+unsigned HumanoidLoop::contact_mask() const noexcept { return impl_->input.contact_mask(); }
+const motion::ReferenceTimeline& HumanoidLoop::timeline() const noexcept {
+  return impl_->input.timeline();
+}
+
+const WholeBodyOutput& HumanoidLoop::step() noexcept {
+  if (options_.push_time >= 0.0 && !pushed_ && t_ >= options_.push_time - 1e-9) {
+    robot_->apply_push(options_.push);
+    pushed_ = true;
+  }
+  robot_->read(sensors_);
+  const WholeBodyOutput& o =
+      wbc_->update(sensors_, impl_->input.update(t_), impl_->input.references());
+  robot_->write(o.command);
+  robot_->advance();
+  t_ += dt_;
+  return o;
+}
+
+HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOptions& opt) {
+  HumanoidLoop loop(motion, opt);
+  const robot::RobotModel& model = loop.model();
+  MujocoRobot& robot = loop.robot();
+  const WholeBodyControllerParams& params = loop.params();
+  const motion::ReferenceTimeline& timeline = loop.timeline();
+  const contact::ContactSet& set = loop.contacts();
+  const WholeBodyInput& in = loop.input();
+  const motion::ContactSequence& seq = motion.sequence;
+  const double dt = params.controller.planner.control_dt;
+  const double t0 = loop.start_time();
+
+  // Pictures (when the renderer is built).
+#ifdef MCPC_MUJOCO_RENDERER
+  std::unique_ptr<OffscreenRenderer> renderer;
+  std::unique_ptr<VideoWriter> video;
+  Filmstrip film(std::max(1, opt.filmstrip_frames));
+  CameraTracker camera;
+  const int width = 640, height = 480;
+  if (!opt.filmstrip_path.empty() || !opt.video_path.empty()) {
+    renderer = std::make_unique<OffscreenRenderer>(robot.model(), width, height);
+    if (!opt.video_path.empty()) {
+      video = std::make_unique<VideoWriter>(opt.video_path, width, height, opt.video_fps);
+    }
+  }
+#else
+  if (!opt.filmstrip_path.empty() || !opt.video_path.empty()) {
+    throw std::runtime_error(
+        "pictures need the renderer (mcpc::mujoco built with libosmesa6-dev and libpng-dev)");
+  }
+#endif
+
+  robot::Kinematics truth_kin(model);
+  std::array<int, kNumStandardLimbs> end_frames{};
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    end_frames[static_cast<std::size_t>(l)] =
+        model.frame_index(params.limbs[static_cast<std::size_t>(l)].end);
+  }
+  HumanoidRunResult res;
+  res.name = motion.name;
+  const double end = opt.duration > 0.0 ? t0 + opt.duration : seq.end_time() + 1.5;
+  const int steps = static_cast<int>(std::ceil((end - t0) / dt - 1e-9));
+  res.log.reserve(static_cast<std::size_t>(steps));
+  std::vector<double> update_us;
+  update_us.reserve(static_cast<std::size_t>(steps));
+  std::array<double, kNumStandardLimbs> wrench_sq{};
+  std::array<int, kNumStandardLimbs> wrench_n{};
+#ifdef MCPC_MUJOCO_RENDERER
+  const int frame_every = std::max(1, static_cast<int>(std::lround(1.0 / (opt.video_fps * dt))));
+  const int film_every = std::max(1, steps / std::max(1, opt.filmstrip_frames - 1));
+#endif
+  const auto wall0 = std::chrono::steady_clock::now();
+  int k = 0;
+  for (; k < steps; ++k) {
+    const double t = loop.time();
+    const WholeBodyOutput& o = loop.step();
+    update_us.push_back(o.times.total);
+    if (o.status != WholeBodyStatus::kOk) ++res.not_ok;
+    if (o.status == WholeBodyStatus::kHolding) ++res.holding;
+
+    const GroundTruth& gt = robot.ground_truth();
+    const ControllerOutput& co = loop.controller().controller_output();
+    HumanoidSample s;
+    s.t = t + dt;
+    s.com_ref = timeline.sample(s.t).com;
+    s.com_planned = co.planned.com;
+    s.com_desired = co.desired.com;
+    s.com_estimated = o.actual.com;
+    s.com_true = gt.com;
+    s.euler_true = so3::to_euler_zyx(gt.base_rotation);
+    s.tilt_deg = std::acos(std::clamp(gt.base_rotation(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+    s.contact_mask = loop.contact_mask();
+    truth_kin.update(gt.configuration());
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      s.limb_target[li] = in.limbs[li].position;
+      s.limb_true[li] = truth_kin.frame_pose(end_frames[li]).position;
+      s.limb_compliance[li] = co.limbs[li].compliance_position - in.limbs[li].position;
+    }
+    s.status = o.status;
+    s.times = o.times;
+    // ZMPs on the plane of the horizontal feet in contact.
+    double h = 0.0;
+    int feet = 0;
+    bool planar = true;
+    Vector6d measured = Vector6d::Zero();
+    const Vector3d point = co.desired.com;
+    for (int i = 0; i < set.size(); ++i) {
+      const int l = set[i].limb();
+      if (!is_foot(l)) continue;
+      planar = planar && set[i].rotation()(2, 2) > 1.0 - 1e-6;
+      h += set[i].position().z();
+      ++feet;
+    }
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      s.limb_desired[li] = co.limbs[li].desired_wrench_local;
+      s.limb_measured[li] = o.measured_wrench[li];
+      if (set.find(l) != nullptr) {
+        const Vector3d df =
+            co.limbs[li].desired_wrench_local.head<3>() - o.measured_wrench[li].head<3>();
+        wrench_sq[li] += df.squaredNorm();
+        ++wrench_n[li];
+        const Vector3d at = in.limbs[li].position;
+        measured += shift_moment(o.measured_wrench_world[li], at, point);
+      }
+    }
+    if (feet > 0 && planar) {
+      h /= feet;
+      Vector6d wp = co.planned_wrench;
+      wp(2) += params.controller.planner.mass * kGravity;
+      Vector6d wd = co.distributed_wrench;
+      wd(2) += params.controller.planner.mass * kGravity;
+      const Vector3d dist_point =
+          params.controller.distribute_about_actual_com ? o.actual.com : co.desired.com;
+      s.zmp_planned = zmp_on_plane(wp, co.planned.com, h);
+      s.zmp_desired = zmp_on_plane(wd, dist_point, h);
+      s.zmp_measured = zmp_on_plane(measured, point, h);
+    } else {
+      s.zmp_planned = s.zmp_desired = s.zmp_measured = Vector3d::Constant(kNaN);
+    }
+    res.max_tilt_deg = std::max(res.max_tilt_deg, s.tilt_deg);
+    res.max_com_error = std::max(res.max_com_error, (gt.com - co.desired.com).norm());
+    res.max_estimate_error = std::max(res.max_estimate_error, (o.actual.com - gt.com).norm());
+    res.log.push_back(s);
+
+#ifdef MCPC_MUJOCO_RENDERER
+    const CameraView& view = camera.update(gt.com, dt);
+    const bool video_frame = video && k % frame_every == 0;
+    const bool film_frame = !opt.filmstrip_path.empty() && k % film_every == 0;
+    if (renderer && (video_frame || film_frame)) {
+      const Image& image = renderer->render(robot.data(), view);
+      if (video_frame) video->write(image);
+      if (film_frame) film.add(image);
+    }
+#endif
+
+    // Falls: anything but the allowed limb geoms touching the environment, a hand touching
+    // while it has no contact in C^d, or a tilt beyond fall_tilt_deg.
+    std::string why;
+    if (gt.foreign_contacts > 0) {
+      why = std::string("'") + gt.first_foreign_geom + "' touched the environment";
+    }
+    for (int l = 0; l < kNumStandardLimbs && why.empty(); ++l) {
+      if (is_hand(l) && gt.limb_contacts[static_cast<std::size_t>(l)] > 0 &&
+          set.find(l) == nullptr && !in.limbs[static_cast<std::size_t>(l)].active) {
+        why = std::string(limb_name(l)) + " touched the environment without a planned contact";
+      }
+    }
+    if (why.empty() && s.tilt_deg > opt.fall_tilt_deg) {
+      why = "base tilted " + std::to_string(s.tilt_deg) + " deg";
+    }
+    if (!why.empty()) {
+      res.fell = true;
+      res.fall_reason = why;
+      res.fall_time = s.t;
+      ++k;
+      break;
+    }
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.sim_time = k * dt;
+  res.realtime_factor = wall > 0.0 ? res.sim_time / wall : 0.0;
+  const Vector3d c_end = robot.ground_truth().com;
+  res.final_com_error = (c_end - timeline.sample(t0 + res.sim_time).com).norm();
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    res.wrench_rms[li] = wrench_n[li] > 0 ? std::sqrt(wrench_sq[li] / wrench_n[li]) : 0.0;
+  }
+  res.update_p50 = percentile(update_us, 0.5);
+  res.update_p99 = percentile(update_us, 0.99);
+  res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
+#ifdef MCPC_MUJOCO_RENDERER
+  if (film.size() > 0) film.write_png(opt.filmstrip_path);
+  if (video) video->close();
+#endif
+  return res;
+}
+
+void write_humanoid_csv(const HumanoidRunResult& r, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << "t";
+  for (const char* v : {"com_ref", "com_planned", "com_desired", "com_estimated", "com_true",
+                        "euler_true", "zmp_planned", "zmp_desired", "zmp_measured"}) {
+    for (const char* a : {"x", "y", "z"})
+      f << "," << v << "_" << a;
+  }
+  f << ",tilt_deg,contact_mask,status";
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    for (const char* kind : {"desired", "measured"}) {
+      for (const char* a : {"fx", "fy", "fz", "nx", "ny", "nz"}) {
+        f << "," << limb_name(l) << "_" << kind << "_" << a;
+      }
+    }
+  }
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    for (const char* kind : {"target", "true", "compliance"}) {
+      for (const char* a : {"x", "y", "z"})
+        f << "," << limb_name(l) << "_" << kind << "_" << a;
+    }
+  }
+  f << ",us_validation,us_estimation,us_controller,us_ik,us_total\n";
+  f.precision(9);
+  for (const HumanoidSample& s : r.log) {
+    f << s.t;
+    for (const Vector3d* v :
+         {&s.com_ref, &s.com_planned, &s.com_desired, &s.com_estimated, &s.com_true, &s.euler_true,
+          &s.zmp_planned, &s.zmp_desired, &s.zmp_measured}) {
+      f << "," << v->x() << "," << v->y() << "," << v->z();
+    }
+    f << "," << s.tilt_deg << "," << s.contact_mask << "," << static_cast<int>(s.status);
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      for (const Vector6d* w : {&s.limb_desired[static_cast<std::size_t>(l)],
+                                &s.limb_measured[static_cast<std::size_t>(l)]}) {
+        for (int i = 0; i < 6; ++i)
+          f << "," << (*w)(i);
+      }
+    }
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      for (const Vector3d* v :
+           {&s.limb_target[static_cast<std::size_t>(l)], &s.limb_true[static_cast<std::size_t>(l)],
+            &s.limb_compliance[static_cast<std::size_t>(l)]}) {
+        f << "," << v->x() << "," << v->y() << "," << v->z();
+      }
+    }
+    f << "," << s.times.validation << "," << s.times.estimation << "," << s.times.controller << ","
+      << s.times.ik << "," << s.times.total << "\n";
+  }
+  if (!f) throw std::runtime_error("error writing " + path);
+}
+
+std::string humanoid_summary_json(const HumanoidRunResult& r) {
+  std::ostringstream os;
+  os.precision(6);
+  auto esc = [](const std::string& s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '"' || c == '\\') o += '\\';
+      o += c;
+    }
+    return o;
+  };
+  os << "{\"motion\": \"" << esc(r.name) << "\", \"fell\": " << (r.fell ? "true" : "false");
+  if (r.fell)
+    os << ", \"fall_reason\": \"" << esc(r.fall_reason) << "\", \"fall_time\": " << r.fall_time;
+  os << ", \"max_tilt_deg\": " << r.max_tilt_deg << ", \"final_com_error\": " << r.final_com_error
+     << ", \"max_com_error\": " << r.max_com_error
+     << ", \"max_estimate_error\": " << r.max_estimate_error << ", \"wrench_rms\": {";
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    os << (l ? ", " : "") << "\"" << limb_name(l)
+       << "\": " << r.wrench_rms[static_cast<std::size_t>(l)];
+  }
+  os << "}, \"realtime_factor\": " << r.realtime_factor
+     << ", \"update_us\": {\"p50\": " << r.update_p50 << ", \"p99\": " << r.update_p99
+     << ", \"max\": " << r.update_max << "}, \"sim_time\": " << r.sim_time
+     << ", \"not_ok_cycles\": " << r.not_ok << ", \"holding_cycles\": " << r.holding << "}";
+  return os.str();
+}
+
+}  // namespace mcpc::sim

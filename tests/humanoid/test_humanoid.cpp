@@ -1,0 +1,118 @@
+// The full-body closed loop on the mcpc humanoid in MuJoCo, the controller seeing only encoders,
+// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks, a
+// push, the state estimate against ground truth, the F/T compensation standing still and the
+// loop's heap allocations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/humanoid_simulation.hpp"
+#include "mcpc/mujoco/mujoco_robot.hpp"
+#include "mcpc/mujoco/scene.hpp"
+
+namespace mcpc {
+namespace {
+
+std::string motion_path(const std::string& name) {
+  return std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + name + ".yaml";
+}
+
+// The issue's pass criteria for walking: no fall (nothing but the soles touch the environment),
+// base tilt <= 5 deg, final CoM within 5 cm of the reference.
+void expect_walks(const sim::HumanoidRunResult& r) {
+  EXPECT_FALSE(r.fell) << r.name << ": " << r.fall_reason << " at " << r.fall_time << " s";
+  EXPECT_LE(r.max_tilt_deg, 5.0) << r.name;
+  EXPECT_LE(r.final_com_error, 0.05) << r.name;
+  EXPECT_EQ(r.holding, 0) << r.name;
+  std::printf("[ humanoid ] %s\n", sim::humanoid_summary_json(r).c_str());
+}
+
+sim::HumanoidRunResult run(const std::string& name, sim::HumanoidSimOptions opt = {}) {
+  const motion::Motion m = motion::load_motion_file(motion_path(name));
+  opt.controller = sim::humanoid_controller_params(m.name);
+  return sim::run_humanoid(m, opt);
+}
+
+TEST(Humanoid, WalksOnFlatGround) {
+  const sim::HumanoidRunResult r = run("walk_flat");
+  expect_walks(r);
+  // State estimate against ground truth. The estimate is exact for rigid links and feet that
+  // stay where they touched down; what is left is the sole rocking on its edge while loading
+  // (half a sole length, 0.12 m, times a rotation below 1 deg: 2 mm) and the contact's
+  // penetration (solref 5 ms at 1 kN: about 1 mm): 3 mm.
+  EXPECT_LT(r.max_estimate_error, 0.003);
+  // Every cycle's controller time (estimation + controller + IK) is a coarse guard only: the
+  // machine is shared; BM_WholeBodyControllerUpdate has the median.
+  EXPECT_LT(r.update_p50, 100.0);
+}
+
+TEST(Humanoid, WalksUpStairs) { expect_walks(run("walk_stairs")); }
+
+TEST(Humanoid, WalksUpARamp) { expect_walks(run("walk_ramp")); }
+
+TEST(Humanoid, SurvivesAForwardPushStanding) {
+  // 0.25 m/s forward while standing in double support (the motion's first second): the
+  // capture point moves by v / omega = 0.25 / 3.2 = 8 cm, inside the 12 cm of sole ahead of the
+  // ankle, so the stabilizer can take it without a step.
+  sim::HumanoidSimOptions opt;
+  opt.push_time = 0.3;
+  opt.push = Vector3d(0.25, 0.0, 0.0);
+  const sim::HumanoidRunResult r = run("walk_flat", opt);
+  expect_walks(r);
+}
+
+// Two feet side by side for 3 s: the standing tests.
+constexpr const char* kStand = R"(
+name: stand
+description: "standing in double support"
+defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
+reference: {rule: support_centre, vertical_offset: 0.95}
+contacts:
+  lf0: {position: [0, 0.1, 0]}
+  rf0: {position: [0, -0.1, 0]}
+limbs:
+  left_foot:
+    - {start: 0, end: 3, contact: lf0}
+  right_foot:
+    - {start: 0, end: 3, contact: rf0}
+)";
+
+TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
+  // F/T compensation: standing still, the measured foot wrenches (payload weight removed) sum to
+  // the robot's weight within 1 % (the CoM's acceleration is below 0.01 g after 2 s at rest).
+  const motion::Motion m = motion::load_motion_string(kStand, "stand");
+  sim::HumanoidSimOptions opt;
+  opt.duration = 2.0;
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  ASSERT_FALSE(r.log.empty());
+  const sim::HumanoidSample& s = r.log.back();
+  const double fz = s.limb_measured[0](2) + s.limb_measured[1](2);  // soles are horizontal
+  const double mg = 105.0 * kGravity;
+  EXPECT_NEAR(fz, mg, 0.01 * mg);
+  // Without the payload compensation the sum would miss the two sole plates' weight, 1.1 %.
+  EXPECT_GT(2 * 0.6 * kGravity, 0.01 * mg);
+}
+
+TEST(Humanoid, ClosedLoopAllocatesNothing) {
+  // The robot loop as an integrator runs it (HAL read, C^d and targets, WholeBodyController,
+  // HAL write, physics): no heap allocation per cycle, walking through contact switches.
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m.name);
+  sim::HumanoidLoop loop(m, opt);
+  for (int k = 0; k < 10; ++k)
+    loop.step();  // first cycles (the planner pulls its horizon)
+  test::AllocationScope scope;
+  int not_ok = 0;
+  for (int k = 0; k < 1500; ++k) {  // 3 s: the first step's lift-off and touchdown
+    not_ok += loop.step().status == WholeBodyStatus::kOk ? 0 : 1;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(not_ok, 0);
+}
+
+}  // namespace
+}  // namespace mcpc

@@ -1,0 +1,201 @@
+// mcpc-sim: runs a motion file full body on the mcpc humanoid in MuJoCo, the controller seeing only
+// encoders, F/T sensors and the IMU, and prints one JSON object with the run's figures.
+//
+//   mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise] [--no-feedback]
+//            [--duration S] [--video] [--seed N] [--model-dir DIR] [--no-plots]
+//
+// Exit status: 0 the motion ended standing, 1 the robot fell, 2 bad input (the message names the
+// file, line and key, or the flag).
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/humanoid_simulation.hpp"
+
+#ifndef MCPC_SCRIPT_DIRS
+#define MCPC_SCRIPT_DIRS ""
+#endif
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
+    "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
+    "                [--no-plots]\n"
+    "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
+    "  --out DIR        write DIR/<motion>.csv, <motion>.png (plots), <motion>_filmstrip.png\n"
+    "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
+    "  --mass-error E   the controller plans with (1 + E) times the robot's mass\n"
+    "  --noise          F/T, IMU and encoder noise and bias (docs/mujoco.md)\n"
+    "  --no-feedback    centroidal feedback off (eq. 11: dw = 0)\n"
+    "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
+    "  --video          also write DIR/<motion>.mp4 (ffmpeg)\n"
+    "  exit status: 0 standing at the end, 1 fell, 2 bad input\n";
+
+[[noreturn]] void bad(const std::string& what) {
+  std::fprintf(stderr, "mcpc-sim: %s\n%s", what.c_str(), kUsage);
+  std::exit(2);
+}
+
+double number(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+    bad(flag + ": '" + text + "' is not a finite number");
+  }
+  return v;
+}
+
+std::vector<double> numbers(const std::string& flag, const std::string& text, std::size_t n) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    out.push_back(number(flag, part));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (out.size() != n)
+    bad(flag + ": expected " + std::to_string(n) + " comma-separated numbers, got '" + text + "'");
+  return out;
+}
+
+bool make_dir(const std::string& d) {
+  std::string path;
+  for (std::size_t i = 0; i <= d.size(); ++i) {
+    if (i == d.size() || d[i] == '/') {
+      if (!path.empty()) {
+        if (::mkdir(path.c_str(), 0755) != 0 && errno != EEXIST) return false;
+      }
+    }
+    if (i < d.size()) path += d[i];
+  }
+  return true;
+}
+
+std::string find_plot_script() {
+  std::string dirs = MCPC_SCRIPT_DIRS;  // ':'-separated
+  std::size_t start = 0;
+  while (start <= dirs.size()) {
+    const std::size_t sep = dirs.find(':', start);
+    const std::string dir =
+        dirs.substr(start, sep == std::string::npos ? std::string::npos : sep - start);
+    const std::string p = dir + "/plot_humanoid.py";
+    struct stat st;
+    if (!dir.empty() && ::stat(p.c_str(), &st) == 0) return p;
+    if (sep == std::string::npos) break;
+    start = sep + 1;
+  }
+  return "";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string motion_path, out_dir = "out";
+  mcpc::sim::HumanoidSimOptions opt;
+  bool video = false, plots = true, feedback = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) bad(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--out") {
+      out_dir = value();
+    } else if (a == "--push") {
+      const std::vector<double> p = numbers(a, value(), 3);
+      if (p[0] < 0.0) bad("--push: the time must be >= 0 s");
+      opt.push_time = p[0];
+      opt.push = mcpc::Vector3d(p[1], p[2], 0.0);
+    } else if (a == "--mass-error") {
+      opt.mass_error = number(a, value());
+      if (!(opt.mass_error > -0.9 && opt.mass_error < 10.0))
+        bad("--mass-error: must be in (-0.9, 10)");
+    } else if (a == "--noise") {
+      opt.sensor_noise = true;
+    } else if (a == "--no-feedback") {
+      feedback = false;
+    } else if (a == "--duration") {
+      opt.duration = number(a, value());
+      if (!(opt.duration > 0.0 && opt.duration <= 3600.0))
+        bad("--duration: must be in (0, 3600] s");
+    } else if (a == "--video") {
+      video = true;
+    } else if (a == "--seed") {
+      const double s = number(a, value());
+      if (s < 0 || s != static_cast<double>(static_cast<long long>(s)))
+        bad("--seed: a non-negative integer");
+      opt.seed = static_cast<std::uint64_t>(s);
+    } else if (a == "--model-dir") {
+      opt.model_dir = value();
+    } else if (a == "--no-plots") {
+      plots = false;
+    } else if (!a.empty() && a[0] == '-') {
+      bad("unknown flag '" + a + "'");
+    } else if (motion_path.empty()) {
+      motion_path = a;
+    } else {
+      bad("more than one motion file ('" + motion_path + "', '" + a + "')");
+    }
+  }
+  if (motion_path.empty()) bad("no motion file given");
+
+  mcpc::motion::Motion motion;
+  try {
+    motion = mcpc::motion::load_motion_file(motion_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcpc-sim: %s\n", e.what());
+    return 2;
+  }
+  if (!make_dir(out_dir)) {
+    std::fprintf(stderr, "mcpc-sim: --out: cannot create '%s': %s\n", out_dir.c_str(),
+                 std::strerror(errno));
+    return 2;
+  }
+  const std::string base = out_dir + "/" + motion.name;
+  opt.controller = mcpc::sim::humanoid_controller_params(motion.name);
+  opt.controller.controller.feedback_enabled = feedback;
+  opt.filmstrip_path = base + "_filmstrip.png";
+  if (video) opt.video_path = base + ".mp4";
+  mcpc::sim::HumanoidRunResult r;
+  try {
+    r = mcpc::sim::run_humanoid(motion, opt);
+    mcpc::sim::write_humanoid_csv(r, base + ".csv");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mcpc-sim: %s: %s\n", motion_path.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcpc-sim: %s\n", e.what());
+    return 2;
+  }
+  std::printf("%s\n", mcpc::sim::humanoid_summary_json(r).c_str());
+  if (plots) {
+    const std::string script = find_plot_script();
+    if (script.empty()) {
+      std::fprintf(stderr, "mcpc-sim: plot_humanoid.py not found, no plots written\n");
+    } else {
+      const std::string cmd =
+          "/usr/bin/python3 '" + script + "' '" + base + ".csv' '" + base + ".png' >/dev/null 2>&1";
+      if (std::system(cmd.c_str()) != 0) {
+        std::fprintf(stderr, "mcpc-sim: plotting failed (needs Debian's python3-matplotlib): %s\n",
+                     cmd.c_str());
+      }
+    }
+  }
+  std::fflush(stdout);
+  return r.fell ? 1 : 0;
+}
