@@ -114,8 +114,12 @@ class Link:
 
 # Actuator groups: PD gains of the position servo (kp [N m/rad], kd [N m s/rad]), rotor inertia
 # reflected through the reduction (armature [kg m^2]) and viscous joint damping [N m s/rad].
+# Legs: 30000 / 300 (damping ratio 0.8 with the armature). With the earlier 8000 / 250 (a 31 ms
+# lag) a swing foot ran 3 cm below and 2 cm ahead of its path at lift-off and its toe caught the
+# 120 mm stair riser in walk_stairs; the stiffer servo keeps it within a few mm, as a
+# high-reduction position servo of a humanoid does. Explicit stability at 2 ms: kd dt / I = 0.5.
 GROUPS = {
-    "leg": dict(kp=8000.0, kd=250.0, armature=1.2, damping=20.0),
+    "leg": dict(kp=30000.0, kd=300.0, armature=1.2, damping=20.0),
     "waist": dict(kp=6000.0, kd=200.0, armature=1.0, damping=20.0),
     "arm": dict(kp=1500.0, kd=40.0, armature=0.3, damping=5.0),
     "wrist": dict(kp=500.0, kd=10.0, armature=0.08, damping=1.0),
