@@ -147,7 +147,11 @@ def walk_stairs():
         steps.append(("left_foot", foot(m, "lf%d" % s, x, FOOT_Y, z)))
     # Toe clearance over the stair noses: 42 mm (rise 0.12 m; the curve's middle moves back and
     # up, checked by sampling the toe and heel of a 0.24 m sole along the curve).
-    biped(m, steps, 1.0, 0.7, 0.4, 1.0, height=0.15, mid_offset=[-0.05, 0, 0.05])
+    # Double support 0.8 s (walking on flat ground: 0.4 s): the CoM has to move 0.15 m forward and
+    # 0.06 m up onto the upper foot before the lower one lifts. With 0.4 s the plan entered single
+    # support with the CoM 0.1 m behind the upper foot's centre, its ZMP on the heel edge, and the
+    # full humanoid rocked on that edge (docs/whole_body.md).
+    biped(m, steps, 1.0, 0.7, 0.8, 1.0, height=0.15, mid_offset=[-0.05, 0, 0.05])
     m.write()
 
 
