@@ -6,7 +6,8 @@
 // The axis is the jerk-input triple integrator of eq. (3) / (7) with output [p, inertia * p''];
 // keys: K (feedback gain on [p, p', p'']), F (per preview step i = 1..N: [position gain, wrench
 // gain]), residual (relative DARE residual), iterations (doubling steps), spectral_radius (of the
-// closed loop A - B K). Exit code 0 on success, 2 on bad arguments, 1 if the Riccati solve fails.
+// closed loop A - B K). Exit code 0 on success, 2 on bad arguments, 1 if the Riccati solve fails
+// (including a result whose relative residual is above 1e-6: weights too far apart).
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -23,7 +24,7 @@ const char* kUsage =
     "  --inertia   mass [kg] of a linear axis or I_* [kg m^2] of an angular axis (required)\n"
     "  --dt        horizon sampling period Delta tau [s]          (default 0.005, Table I)\n"
     "  --horizon   preview horizon [s]; N = horizon / dt samples (default 2.0, Table I)\n"
-    "  --q-pos     weight of the position error                    (default 2e2, Table I Q_L)\n"
+    "  --q-pos     weight of the position error, > 0               (default 2e2, Table I Q_L)\n"
     "  --q-wrench  weight of the resultant force / moment error    (default 5e-4, Table I Q_L)\n"
     "  --r-jerk    weight of the jerk input                        (default 1e-8, Table I R_L)\n"
     "Prints JSON with K, F, residual, iterations and spectral_radius.\n";
@@ -50,8 +51,10 @@ int main(int argc, char** argv) {
     double* value;
     bool positive;  // strictly positive (else non-negative)
   };
+  // --q-pos must be > 0: without a position weight the position and velocity are unobservable in
+  // the cost and the Riccati equation has no stabilizing solution.
   const Option options[] = {{"--inertia", &inertia, true},    {"--dt", &dt, true},
-                            {"--horizon", &horizon, true},    {"--q-pos", &q_pos, false},
+                            {"--horizon", &horizon, true},    {"--q-pos", &q_pos, true},
                             {"--q-wrench", &q_wrench, false}, {"--r-jerk", &r_jerk, true}};
   if (argc == 1) return usage_error("missing arguments");
   for (int i = 1; i < argc; ++i) {

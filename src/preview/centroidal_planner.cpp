@@ -1,8 +1,10 @@
 #include "mcpc/preview/centroidal_planner.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "mcpc/math/lti.hpp"
 
@@ -11,10 +13,17 @@ namespace mcpc {
 namespace {
 
 template <typename T>
-[[noreturn]] void invalid(const char* field, const T& value) {
+[[noreturn]] void invalid(const char* field, const T& value, const std::string& why = "") {
   std::ostringstream os;
-  os << "CentroidalPlannerParams: invalid " << field << " = " << value;
+  os << "CentroidalPlannerParams: invalid " << field << " = " << value << why;
   throw std::invalid_argument(os.str());
+}
+
+// Shortest text that reads back as the same double ("1e-60", "0.0005").
+std::string shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
 }
 
 void require_positive(const char* field, double v) {
@@ -36,17 +45,33 @@ void CentroidalPlannerParams::validate() const {
   require_positive("inertia.x", inertia.x());
   require_positive("inertia.y", inertia.y());
   require_positive("inertia.z", inertia.z());
-  require_non_negative("q_linear_position", q_linear_position);
+  // Without a position weight the cost does not see the position and velocity at all: those
+  // modes are unobservable at lambda = 1 and the Riccati equation has no stabilizing solution
+  // (the plan would never converge to the reference).
+  if (!(q_linear_position > 0.0) || !std::isfinite(q_linear_position)) {
+    invalid("q_linear_position", q_linear_position,
+            " (must be > 0 and finite: without a CoM position weight the plan never converges "
+            "to the reference)");
+  }
   require_non_negative("q_linear_wrench", q_linear_wrench);
   require_positive("r_linear", r_linear);
-  require_non_negative("q_angular_position", q_angular_position);
+  if (!(q_angular_position > 0.0) || !std::isfinite(q_angular_position)) {
+    invalid("q_angular_position", q_angular_position,
+            " (must be > 0 and finite: without an orientation weight the plan never converges "
+            "to the reference)");
+  }
   require_non_negative("q_angular_wrench", q_angular_wrench);
   require_positive("r_angular", r_angular);
   require_positive("horizon_dt", horizon_dt);
   require_positive("control_dt", control_dt);
   if (horizon_steps < 1 || horizon_steps > 100000) invalid("horizon_steps", horizon_steps);
   if (dare.max_iterations < 1) invalid("dare.max_iterations", dare.max_iterations);
-  require_positive("dare.tolerance", dare.tolerance);
+  if (!(dare.tolerance > 0.0) || !(dare.tolerance <= kDareMaxTolerance)) {
+    invalid("dare.tolerance", dare.tolerance,
+            " (must be in (0, 1e-3]: doubling stopped at a relative change tol leaves an error "
+            "of about tol^2, which must stay below the 1e-6 residual a solution is accepted "
+            "with)");
+  }
 }
 
 CentroidalPlanner::CentroidalPlanner(const Params& params)
@@ -89,21 +114,47 @@ void CentroidalPlanner::build_phase_tables() {
   }
 }
 
+CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(int axis) const {
+  const bool linear = axis < 3;
+  AxisController::Params p;
+  p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
+                        linear ? params_.q_linear_wrench : params_.q_angular_wrench)
+            .asDiagonal();
+  p.r << (linear ? params_.r_linear : params_.r_angular);
+  p.dt = params_.horizon_dt;
+  p.horizon = params_.horizon_steps;
+  p.dare = params_.dare;
+  return p;
+}
+
+CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double inertia) const {
+  // The Riccati solver only knows matrices; name the planner fields that made them.
+  try {
+    return AxisController(triple_integrator(inertia), axis_params(axis));
+  } catch (const std::invalid_argument& e) {
+    std::string os =
+        "CentroidalPlannerParams: no usable preview gains for axis " + std::to_string(axis) + " (";
+    if (axis < 3) {
+      os += "mass = " + shortest(inertia) +
+            ", q_linear_position = " + shortest(params_.q_linear_position) +
+            ", q_linear_wrench = " + shortest(params_.q_linear_wrench) +
+            ", r_linear = " + shortest(params_.r_linear);
+    } else {
+      os += std::string("inertia.") + "xyz"[axis - 3] + " = " + shortest(inertia) +
+            ", q_angular_position = " + shortest(params_.q_angular_position) +
+            ", q_angular_wrench = " + shortest(params_.q_angular_wrench) +
+            ", r_angular = " + shortest(params_.r_angular);
+    }
+    os += ", horizon_dt = " + shortest(params_.horizon_dt) + "): " + e.what();
+    throw std::invalid_argument(os);
+  }
+}
+
 void CentroidalPlanner::build_gains() {
   axes_.clear();
   axes_.reserve(6);
   for (int a = 0; a < 6; ++a) {
-    const bool linear = a < 3;
-    AxisController::Params p;
-    p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
-                          linear ? params_.q_linear_wrench : params_.q_angular_wrench)
-              .asDiagonal();
-    p.r << (linear ? params_.r_linear : params_.r_angular);
-    p.dt = params_.horizon_dt;
-    p.horizon = params_.horizon_steps;
-    p.dare = params_.dare;
-    const double inertia = linear ? params_.mass : params_.inertia(a - 3);
-    axes_.emplace_back(triple_integrator(inertia), p);
+    axes_.push_back(make_axis(a, a < 3 ? params_.mass : params_.inertia(a - 3)));
     copy_gains(a);
   }
   build_phase_tables();
@@ -121,9 +172,14 @@ void CentroidalPlanner::copy_gains(int axis) {
 
 void CentroidalPlanner::set_mass(double mass) {
   require_positive("mass", mass);
+  // All three axes or none: a failing axis leaves the planner as it was.
+  std::vector<AxisController> next;
+  next.reserve(3);
+  for (int a = 0; a < 3; ++a)
+    next.push_back(make_axis(a, mass));
   params_.mass = mass;
   for (int a = 0; a < 3; ++a) {
-    axes_[static_cast<size_t>(a)].set_system(triple_integrator(mass));
+    axes_[static_cast<size_t>(a)] = std::move(next[static_cast<size_t>(a)]);
     copy_gains(a);
   }
   build_phase_tables();
@@ -132,9 +188,13 @@ void CentroidalPlanner::set_mass(double mass) {
 void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
   for (int i = 0; i < 3; ++i)
     require_positive("inertia", inertia(i));
+  std::vector<AxisController> next;
+  next.reserve(3);
+  for (int a = 3; a < 6; ++a)
+    next.push_back(make_axis(a, inertia(a - 3)));
   params_.inertia = inertia;
   for (int a = 3; a < 6; ++a) {
-    axes_[static_cast<size_t>(a)].set_system(triple_integrator(inertia(a - 3)));
+    axes_[static_cast<size_t>(a)] = std::move(next[static_cast<size_t>(a - 3)]);
     copy_gains(a);
   }
   build_phase_tables();

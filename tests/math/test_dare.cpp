@@ -182,3 +182,28 @@ TEST(Dare, FixedSizeSolveAllocatesNothing) {
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(res.ok());
 }
+
+// A jerk weight 1e-60 or 1e-300 next to Q ~ 1e2 is beyond double precision: the doubling stops
+// after one step at an iterate whose relative residual is ~1 (spectral radius 1.000000). Such an
+// iterate is not a solution and must not be reported as one.
+TEST(Dare, RejectsAnIterateThatDoesNotSolveTheEquation) {
+  for (const double r : {1e-60, 1e-300}) {
+    Triple t;
+    t.r << r;
+    const auto res = solve3(t.a, t.b, t.q, t.r);
+    EXPECT_NE(res.status, DareStatus::kConverged) << "R = " << r << ": residual " << res.residual;
+    EXPECT_TRUE(res.p.array().isNaN().all()) << "R = " << r;
+  }
+  // A tolerance of 0.5 stops the doubling at once (residual 0.5); the option is rejected.
+  Triple t;
+  mcpc::DareOptions opt;
+  opt.tolerance = 0.5;
+  const auto loose = solve3(t.a, t.b, t.q, t.r, opt);
+  EXPECT_EQ(loose.status, DareStatus::kInvalidInput);
+  EXPECT_NE(std::string(loose.message).find("tolerance"), std::string::npos) << loose.message;
+  // The largest accepted tolerance still ends in a solution (the Newton steps finish the job).
+  opt.tolerance = 1e-3;  // kDareMaxTolerance
+  const auto edge = solve3(t.a, t.b, t.q, t.r, opt);
+  ASSERT_EQ(edge.status, DareStatus::kConverged) << edge.message;
+  EXPECT_LE(edge.residual, 1e-6);  // kDareMaxResidual
+}

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "common/alloc_counter.hpp"
@@ -75,6 +76,54 @@ TEST(CentroidalPlanner, RejectsInvalidParamsNamingTheField) {
   p = {};
   p.q_linear_wrench = -5e-4;
   expect_field(p, "q_linear_wrench");
+}
+
+namespace {
+// The message of the std::invalid_argument thrown by constructing a planner with `p` ("" if none).
+std::string construction_error(const mcpc::CentroidalPlannerParams& p) {
+  try {
+    CentroidalPlanner planner(p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// R = 1e-60 or 1e-300 next to Table I's Q is beyond double precision: the Riccati iterate has a
+// relative residual ~1 and its gains drive a 5 cm step to 6e5 m. A doubling tolerance of 0.5
+// stops at such an iterate too. Both must fail at construction, naming the field.
+TEST(CentroidalPlanner, RejectsGainsTheRiccatiSolverCannotResolve) {
+  for (const double r : {1e-60, 1e-300}) {
+    mcpc::CentroidalPlannerParams p;
+    p.r_linear = r;
+    const std::string e = construction_error(p);
+    EXPECT_NE(e.find("r_linear = 1"), std::string::npos) << "r_linear = " << r << ": " << e;
+    EXPECT_NE(e.find("residual"), std::string::npos) << e;
+  }
+  mcpc::CentroidalPlannerParams p;
+  p.dare.tolerance = 0.5;
+  EXPECT_NE(construction_error(p).find("dare.tolerance = 0.5"), std::string::npos)
+      << construction_error(p);
+}
+
+// A Riccati failure names the planner fields that made the matrices.
+TEST(CentroidalPlanner, RiccatiFailuresNameThePlannerFields) {
+  mcpc::CentroidalPlannerParams p;
+  p.mass = 1e12;
+  std::string e = construction_error(p);
+  EXPECT_NE(e.find("mass = 1e+12"), std::string::npos) << e;
+  p.mass = 1e300;  // m^2 overflows
+  e = construction_error(p);
+  EXPECT_NE(e.find("mass = 1e+300"), std::string::npos) << e;
+  p = {};
+  p.q_linear_position = 0.0;
+  e = construction_error(p);
+  EXPECT_NE(e.find("q_linear_position = 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("never converges"), std::string::npos) << e;
+  p = {};
+  p.q_angular_position = 0.0;
+  EXPECT_NE(construction_error(p).find("q_angular_position = 0"), std::string::npos);
 }
 
 // A 0.1 m CoM step in x (and 0.05 m down in z): the plan anticipates it, settles with no

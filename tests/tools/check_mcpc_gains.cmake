@@ -53,4 +53,9 @@ expect_exit(2 --inertia -5)
 expect_exit(2 --inertia 105 --r-jerk 0)
 expect_exit(2 --inertia 105 --bogus 1)
 expect_exit(0 --help)
+# A zero position weight has no stabilizing Riccati solution: a usage error, not a solver failure.
+expect_exit(2 --inertia 105 --q-pos 0)
+# R = 1e-300 is beyond double precision: the iterate's residual is ~1, which is a failure.
+expect_exit(1 --inertia 105 --r-jerk 1e-300)
+
 message(STATUS "mcpc-gains: K(0) = ${k0}, ${nf} preview pairs, residual ${residual}")

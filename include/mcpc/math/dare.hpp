@@ -5,8 +5,9 @@
 // This is the Riccati equation behind the preview-control gains of eq. (5) (Katayama 1985). The
 // doubling iteration (Chu, Fan, Lin 2005) converges quadratically and needs only N x N solves, so
 // the paper's 3-state systems take a handful of microseconds. Inputs are checked first (finite,
-// R > 0, Q >= 0, (A, B) stabilizable, (A, Q) detectable); nothing here loops forever, throws or,
-// for fixed-size matrices, allocates.
+// R > 0, Q >= 0, (A, B) stabilizable, (A, Q) detectable), and a result counts as converged only
+// if it solves the equation (relative residual <= kDareMaxResidual); nothing here loops forever,
+// throws or, for fixed-size matrices, allocates.
 #pragma once
 
 #include <Eigen/Dense>
@@ -43,10 +44,20 @@ inline const char* to_string(DareStatus s) noexcept {
   return "unknown";
 }
 
+/// Largest relative residual ||P - Ric(P)||_F / ||P||_F accepted as a solution. P is then the
+/// exact solution for a Q perturbed by at most this times ||P|| (backward error): 1e-6 is orders
+/// below the precision weights are tuned with, while a P that double precision cannot resolve
+/// (weights 1e50 apart) leaves a residual near 1.
+inline constexpr double kDareMaxResidual = 1e-6;
+/// Largest accepted DareOptions::tolerance: doubling converges quadratically, so stopping at a
+/// relative change tol leaves an error of about tol^2, which must stay below kDareMaxResidual.
+inline constexpr double kDareMaxTolerance = 1e-3;
+
 struct DareOptions {
   int max_iterations =
       100;  ///< doubling steps; each squares the contraction, 100 is far beyond need
-  double tolerance = 1e-12;  ///< stop when ||H_{k+1} - H_k||_F <= tolerance * ||H_{k+1}||_F
+  /// Stop when ||H_{k+1} - H_k||_F <= tolerance * ||H_{k+1}||_F; in (0, kDareMaxTolerance].
+  double tolerance = 1e-12;
 };
 
 template <int N>
@@ -116,8 +127,10 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
     out.message = why;
     return out;
   };
-  if (options.max_iterations < 1 || !(options.tolerance > 0.0)) {
-    return fail(DareStatus::kInvalidInput, "options: max_iterations >= 1 and tolerance > 0 needed");
+  if (options.max_iterations < 1 || !(options.tolerance > 0.0) ||
+      !(options.tolerance <= kDareMaxTolerance)) {
+    return fail(DareStatus::kInvalidInput,
+                "options: max_iterations >= 1 and tolerance in (0, 1e-3] needed");
   }
   if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
     return fail(DareStatus::kInvalidInput, "A, B, Q or R has a non-finite entry");
@@ -215,6 +228,14 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
     out.status = DareStatus::kIterationLimit;
     out.message = "iteration limit reached before the tolerance";
     return out;
+  }
+  if (!(out.residual <= kDareMaxResidual)) {
+    // The doubling "converged" to something that is not a solution: the weights are too far
+    // apart for double precision (e.g. R = 1e-60 next to Q = 1e2 gives a relative residual ~1).
+    out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return fail(DareStatus::kNumericalFailure,
+                "relative residual above 1e-6: the weights are too far apart for double "
+                "precision");
   }
   if (out.spectral_radius >= 1.0) {
     out.p.setConstant(std::numeric_limits<double>::quiet_NaN());

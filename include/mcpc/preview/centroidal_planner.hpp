@@ -142,6 +142,10 @@ class CentroidalPlanner {
 
  private:
   static constexpr int kRows = 12;  // 0-5: positions (CoM rel. anchor, Euler), 6-11: wrench
+  AxisController::Params axis_params(int axis) const;
+  // The preview controller of `axis` for `inertia` (mass or I_*); throws naming the planner
+  // fields and their values when the Riccati equation has no usable solution.
+  AxisController make_axis(int axis, double inertia) const;
   void build_gains();
   void copy_gains(int axis);
   void build_phase_tables();
