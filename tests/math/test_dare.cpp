@@ -207,3 +207,37 @@ TEST(Dare, RejectsAnIterateThatDoesNotSolveTheEquation) {
   ASSERT_EQ(edge.status, DareStatus::kConverged) << edge.message;
   EXPECT_LE(edge.residual, 1e-6);  // kDareMaxResidual
 }
+
+// Stabilizability and detectability do not depend on the units of the state. The triple
+// integrator sampled at 1 us has Krylov rows of size dt^3, dt^2 and dt (singular values 1e-12
+// apart), which a plain relative rank test reads as an uncontrollable mode at lambda = 1.
+// The DARE is invariant under a change of state coordinates x' = D x: P' = D^-T P D^-1.
+TEST(Dare, RankTestsDoNotDependOnTheUnitsOfTheState) {
+  const double dt = 1e-6;
+  Eigen::Matrix3d a;
+  a << 1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1;
+  const Eigen::Vector3d b(dt * dt * dt / 6, dt * dt / 2, dt);
+  const Eigen::Matrix3d q = Eigen::Vector3d(200.0, 0.0, 5e-4 * 105 * 105).asDiagonal();
+  Eigen::Matrix<double, 1, 1> r;
+  r << 1e-8;
+  EXPECT_TRUE((mcpc::is_stabilizable<3, 1>(a, b)));
+  EXPECT_TRUE((mcpc::is_stabilizable<3, 3>(a.transpose(), q)));
+  const auto res = solve3(a, b, q, r);
+  ASSERT_EQ(res.status, DareStatus::kConverged) << res.message;
+  // The same problem in units where every state is O(1): x' = diag(1, dt, dt^2) x.
+  const Eigen::Matrix3d d = Eigen::Vector3d(1.0, dt, dt * dt).asDiagonal();
+  const Eigen::Matrix3d a_s = d * a * d.inverse();
+  const Eigen::Vector3d b_s = d * b;
+  const Eigen::Matrix3d q_s = d.inverse().transpose() * q * d.inverse();
+  const auto res_s = solve3(a_s, b_s, q_s, r);
+  ASSERT_EQ(res_s.status, DareStatus::kConverged) << res_s.message;
+  const Eigen::Matrix3d p_back = d.transpose() * res_s.p * d;
+  // Both are backward stable solves of one problem whose P has condition ~1/(1 - rho) ~ 1e5:
+  // agreement to 1e-8 relative leaves room for that conditioning times the rounding of each.
+  EXPECT_LT((res.p - p_back).norm() / res.p.norm(), 1e-8);
+  EXPECT_NEAR(res.spectral_radius, res_s.spectral_radius, 1e-12);
+  // Genuinely unreachable or unobserved modes are still found at this scale.
+  EXPECT_EQ(solve3(a, Eigen::Vector3d(1, 0, 0), q, r).status, DareStatus::kNotStabilizable);
+  const Eigen::Matrix3d q_acc = Eigen::Vector3d(0, 0, 1).asDiagonal();
+  EXPECT_EQ(solve3(a, b, q_acc, r).status, DareStatus::kNotDetectable);
+}

@@ -107,12 +107,14 @@ TEST(CentroidalPlanner, RejectsGainsTheRiccatiSolverCannotResolve) {
       << construction_error(p);
 }
 
-// A Riccati failure names the planner fields that made the matrices.
+// A Riccati failure names the planner fields that made the matrices, and the rank tests do not
+// mistake a fine sampling period for an uncontrollable mode.
 TEST(CentroidalPlanner, RiccatiFailuresNameThePlannerFields) {
   mcpc::CentroidalPlannerParams p;
-  p.mass = 1e12;
+  p.mass = 1e12;  // the force weight m^2 q_w (5e20) swamps the position: no stable plan
   std::string e = construction_error(p);
   EXPECT_NE(e.find("mass = 1e+12"), std::string::npos) << e;
+  EXPECT_EQ(e.find("unobservable"), std::string::npos) << e;
   p.mass = 1e300;  // m^2 overflows
   e = construction_error(p);
   EXPECT_NE(e.find("mass = 1e+300"), std::string::npos) << e;
@@ -124,6 +126,10 @@ TEST(CentroidalPlanner, RiccatiFailuresNameThePlannerFields) {
   p = {};
   p.q_angular_position = 0.0;
   EXPECT_NE(construction_error(p).find("q_angular_position = 0"), std::string::npos);
+  p = {};
+  p.horizon_dt = 1e-6;  // Krylov rows dt^3, dt^2, dt: a scale-dependent rank test fails here
+  p.control_dt = 1e-6;
+  EXPECT_EQ(construction_error(p), "");
 }
 
 // A 0.1 m CoM step in x (and 0.05 m down in z): the plan anticipates it, settles with no

@@ -57,5 +57,11 @@ expect_exit(0 --help)
 expect_exit(2 --inertia 105 --q-pos 0)
 # R = 1e-300 is beyond double precision: the iterate's residual is ~1, which is a failure.
 expect_exit(1 --inertia 105 --r-jerk 1e-300)
-
+# A 1 us period is controllable (the rank test must not depend on the units of the state).
+expect_exit(0 --inertia 105 --dt 1e-6 --horizon 1e-3)
+string(JSON fine_residual GET "${last_out}" residual)
+string(JSON fine_rho GET "${last_out}" spectral_radius)
+if(NOT fine_residual LESS 1e-6 OR NOT fine_rho LESS 1.0)
+  message(FATAL_ERROR "dt 1e-6: residual ${fine_residual}, spectral radius ${fine_rho}")
+endif()
 message(STATUS "mcpc-gains: K(0) = ${k0}, ${nf} preview pairs, residual ${residual}")

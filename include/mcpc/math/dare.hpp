@@ -90,15 +90,35 @@ double spectral_radius(const Eigen::MatrixBase<Derived>& m) noexcept {
 /// from its SVD, relative threshold rank_tol); with U_u an orthonormal basis of its complement,
 /// the uncontrollable dynamics are U_u' A U_u, whose spectrum equals that of P_u A P_u (P_u the
 /// projector onto the complement) apart from zeros, which keeps every matrix fixed-size.
+///
+/// The rank decision does not depend on the units of the state. Row i of the Krylov matrix is
+/// divided by the norm of row i of [|B|, |A||B|, ..., |A|^{N-1}|B|] (a diagonal change of state
+/// coordinates, under which that scaled matrix is invariant), so a triple integrator sampled at
+/// 1 us (rows of size dt^3, dt^2, dt) is as well conditioned as one sampled at 5 ms. A row that is
+/// small only through cancellation (rounding noise where the exact entry is 0) stays small
+/// relative to its absolute-value row and is still seen as zero.
 template <int N, int M>
 bool is_stabilizable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b,
                      double rank_tol = 1e-10, double margin = 1e-9) noexcept {
   Eigen::Matrix<double, N, N * M> krylov;
+  Eigen::Matrix<double, N, N * M> krylov_abs;
   Eigen::Matrix<double, N, M> block = b;
+  Eigen::Matrix<double, N, M> block_abs = b.cwiseAbs();
+  const Eigen::Matrix<double, N, N> a_abs = a.cwiseAbs();
   for (int i = 0; i < N; ++i) {
     krylov.template middleCols<M>(i * M) = block;
+    krylov_abs.template middleCols<M>(i * M) = block_abs;
     block = a * block;
+    block_abs = a_abs * block_abs;
   }
+  Eigen::Matrix<double, N, 1> scale;  // state i is measured in units of scale(i)
+  for (int i = 0; i < N; ++i) {
+    const double s = krylov_abs.row(i).stableNorm();
+    scale(i) = (s > 0.0 && std::isfinite(s)) ? s : 1.0;
+  }
+  krylov = scale.cwiseInverse().asDiagonal() * krylov;
+  const Eigen::Matrix<double, N, N> a_scaled =
+      scale.cwiseInverse().asDiagonal() * a * scale.asDiagonal();
   Eigen::JacobiSVD<Eigen::Matrix<double, N, N * M>> svd(krylov, Eigen::ComputeFullU);
   const auto& s = svd.singularValues();
   const double smax = s.size() > 0 ? s(0) : 0.0;
@@ -108,7 +128,7 @@ bool is_stabilizable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<d
       proj -= svd.matrixU().col(i) * svd.matrixU().col(i).transpose();
     }
   }
-  const double rho = spectral_radius(proj * a * proj);
+  const double rho = spectral_radius(proj * a_scaled * proj);
   return std::isfinite(rho) && rho < 1.0 - margin;
 }
 
