@@ -64,6 +64,16 @@ void CentroidalPlannerParams::validate() const {
   require_positive("r_angular", r_angular);
   require_positive("horizon_dt", horizon_dt);
   require_positive("control_dt", control_dt);
+  // The gains are optimal for a jerk held over horizon_dt; held longer, the same feedback
+  // overshoots (Table I's linear axis: closed-loop spectral radius 0.9914 at control_dt =
+  // horizon_dt, 1.017 at 2 horizon_dt). Below horizon_dt every sample is interpolated.
+  if (!(control_dt <= horizon_dt)) {
+    std::ostringstream os;
+    os << " (must be <= horizon_dt = " << horizon_dt
+       << ": the preview gains are computed for a jerk held over horizon_dt, and held longer "
+          "they destabilize the plan)";
+    invalid("control_dt", control_dt, os.str());
+  }
   if (horizon_steps < 1 || horizon_steps > 100000) invalid("horizon_steps", horizon_steps);
   if (dare.max_iterations < 1) invalid("dare.max_iterations", dare.max_iterations);
   if (!(dare.tolerance > 0.0) || !(dare.tolerance <= kDareMaxTolerance)) {

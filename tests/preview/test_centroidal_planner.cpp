@@ -107,6 +107,28 @@ TEST(CentroidalPlanner, RejectsGainsTheRiccatiSolverCannotResolve) {
       << construction_error(p);
 }
 
+// The gains are optimal for a jerk held over horizon_dt. Held over 2 horizon_dt the Table I
+// closed loop has spectral radius 1.017 (a 1 cm offset grows to 15 m in 10 s), and a period of
+// 1e300 s overflowed the grid index. control_dt <= horizon_dt is the rule; at the boundary the
+// plan still converges.
+TEST(CentroidalPlanner, ControlPeriodLongerThanTheHorizonPeriodIsRejected) {
+  for (const double dt : {0.0050001, 0.01, 0.02, 1e4, 1e300}) {
+    mcpc::CentroidalPlannerParams p;
+    p.control_dt = dt;
+    const std::string e = construction_error(p);
+    EXPECT_NE(e.find("control_dt"), std::string::npos) << dt << ": " << e;
+    EXPECT_NE(e.find("horizon_dt"), std::string::npos) << dt << ": " << e;
+  }
+  mcpc::CentroidalPlannerParams p;
+  p.control_dt = p.horizon_dt;
+  CentroidalPlanner planner(p);
+  const Vector3d start(0.0, 0.0, 0.95), step(0.01, 0.0, 0.0);
+  const auto out = run(planner, standing(start), com_step(start, step), 10.0);
+  // Slowest closed-loop pole 0.9914 per 5 ms: after 9 s the error is below 0.9914^1800 ~ 2e-7
+  // of the step.
+  EXPECT_LT((out.back().planned.com - (start + step)).norm(), 1e-6 * step.norm());
+}
+
 // A Riccati failure names the planner fields that made the matrices, and the rank tests do not
 // mistake a fine sampling period for an uncontrollable mode.
 TEST(CentroidalPlanner, RiccatiFailuresNameThePlannerFields) {
