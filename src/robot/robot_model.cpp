@@ -3,8 +3,10 @@
 
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -116,12 +118,130 @@ void check_numbers(const std::string& xml) {
   }
 }
 
+// The structure of the XML, walked the way TinyXML (urdfdom's parser) walks it, but iteratively:
+// TinyXML parses and frees nested elements recursively, so 50 000 nested elements (a 350 KB file)
+// overflow the stack (SIGSEGV) before any error. Everything the scan skips, TinyXML skips too or
+// more (comments to "-->", CDATA to "]]>", other "<!" and "<?" constructs to the first '>'), so
+// the depth counted here is at least the depth TinyXML recurses to. A tag the scan cannot read
+// (e.g. an unquoted attribute, which TinyXML would accept) is rejected rather than guessed at.
+class XmlScan {
+ public:
+  explicit XmlScan(const std::string& xml) : xml_(xml) {}
+
+  void run() {
+    const std::size_t n = xml_.size();
+    std::size_t i = 0;
+    int depth = 0;
+    while ((i = xml_.find('<', i)) != std::string::npos) {
+      if (starts(i, "<!--")) {
+        i = skip_past(i + 4, "-->");
+      } else if (starts(i, "<![CDATA[")) {
+        i = skip_past(i + 9, "]]>");
+      } else if (starts(i, "<!") || starts(i, "<?")) {
+        i = skip_past(i + 2, ">");
+      } else if (starts(i, "</")) {
+        if (depth > 0) --depth;
+        i = skip_past(i + 2, ">");
+      } else {
+        std::size_t end = 0;
+        const bool empty = start_tag(i, end);
+        if (!empty && ++depth > kMaxUrdfDepth) {
+          fail("cannot parse: elements nested deeper than " + std::to_string(kMaxUrdfDepth) +
+               " at line " + std::to_string(line(i)) + " (URDF nests about 6 deep)");
+        }
+        i = end;
+      }
+      if (i >= n) break;
+    }
+  }
+
+ private:
+  bool starts(std::size_t i, const char* s) const {
+    return xml_.compare(i, std::strlen(s), s) == 0;
+  }
+  // Position after the next `end`, or the end of the text (the parser reports the truncation).
+  std::size_t skip_past(std::size_t i, const char* end) const {
+    const std::size_t p = xml_.find(end, i);
+    return p == std::string::npos ? xml_.size() : p + std::strlen(end);
+  }
+  int line(std::size_t pos) const {
+    return 1 +
+           static_cast<int>(std::count(xml_.begin(), xml_.begin() + static_cast<long>(pos), '\n'));
+  }
+  static bool space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+  // Reads the start tag at `open` ('<'); `end` is the position after its '>'. True for "<x/>".
+  bool start_tag(std::size_t open, std::size_t& end) {
+    const std::size_t n = xml_.size();
+    std::size_t i = open + 1;
+    while (i < n && !space(xml_[i]) && xml_[i] != '/' && xml_[i] != '>')
+      ++i;
+    while (true) {
+      while (i < n && space(xml_[i]))
+        ++i;
+      if (i >= n) {  // truncated: TinyXML fails here, nothing deeper is parsed
+        end = n;
+        return true;
+      }
+      if (xml_[i] == '>') {
+        end = i + 1;
+        return false;
+      }
+      if (xml_[i] == '/' && i + 1 < n && xml_[i + 1] == '>') {
+        end = i + 2;
+        return true;
+      }
+      // name = "value" or name = 'value'
+      const std::size_t name0 = i;
+      while (i < n && !space(xml_[i]) && xml_[i] != '=' && xml_[i] != '/' && xml_[i] != '>')
+        ++i;
+      const std::size_t name1 = i;
+      while (i < n && space(xml_[i]))
+        ++i;
+      if (name1 == name0 || i >= n || xml_[i] != '=') malformed(open);
+      ++i;
+      while (i < n && space(xml_[i]))
+        ++i;
+      if (i >= n || (xml_[i] != '"' && xml_[i] != '\'')) malformed(open);
+      const std::size_t close = xml_.find(xml_[i], i + 1);
+      if (close == std::string::npos) {
+        end = n;
+        return true;
+      }
+      i = close + 1;
+    }
+  }
+
+  [[noreturn]] void malformed(std::size_t open) const {
+    fail("cannot parse: malformed tag at line " + std::to_string(line(open)) +
+         " (attributes are name=\"value\")");
+  }
+
+  const std::string& xml_;
+};
+
+void check_xml(const std::string& xml) {
+  if (xml.size() > kMaxUrdfBytes) {
+    fail("cannot parse: " + std::to_string(xml.size()) + " bytes is more than the " +
+         std::to_string(kMaxUrdfBytes) + " a URDF may have");
+  }
+  XmlScan(xml).run();
+}
+
 std::string read_file(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) fail("cannot open '" + path + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  // Read at most one byte more than allowed: /dev/zero or a runaway file cannot exhaust memory.
+  std::string s;
+  char chunk[1 << 16];
+  while (s.size() <= kMaxUrdfBytes && in.read(chunk, sizeof(chunk)).gcount() > 0) {
+    s.append(chunk, static_cast<std::size_t>(in.gcount()));
+  }
+  if (s.size() > kMaxUrdfBytes) {
+    fail("cannot parse '" + path + "': larger than the " + std::to_string(kMaxUrdfBytes) +
+         " bytes a URDF may have");
+  }
+  return s;
 }
 
 }  // namespace
@@ -280,6 +400,7 @@ class UrdfLoader {
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
   const std::string xml = read_file(path);
+  check_xml(xml);
   check_numbers(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse '" + path + "' (malformed URDF)");
@@ -287,6 +408,7 @@ RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
+  check_xml(xml);
   check_numbers(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse the URDF string (malformed URDF)");

@@ -176,6 +176,45 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
 }
 
+// TinyXML (urdfdom's parser) recurses once per nested element: 50 000 nested elements (a
+// 350 KB file) overflowed the stack with SIGSEGV. The depth is bounded before parsing, the
+// way TinyXML counts it (comments and CDATA do not nest; an unknown element does).
+TEST(RobotModel, RejectsDeepNestingBeforeParsing) {
+  const std::string ok = fixture();
+  const std::string body = ok.substr(ok.find("<link name=\"base\">"));  // links .. </robot>
+  auto nested = [&](int levels, const std::string& open, const std::string& close) {
+    std::string x = "<?xml version=\"1.0\"?>\n<robot name=\"deep\">";
+    for (int i = 0; i < levels; ++i)
+      x += open;
+    for (int i = 0; i < levels; ++i)
+      x += close;
+    return x + body;
+  };
+  // <robot> is level 1: 63 more levels are the most a URDF may have.
+  EXPECT_NO_THROW(
+      (void)RobotModel::from_urdf_string(nested(kMaxUrdfDepth - 1, "<extension>", "</extension>")));
+  expect_rejected(nested(kMaxUrdfDepth, "<extension>", "</extension>"), "nested deeper than 64");
+  expect_rejected(nested(50000, "<a>", "</a>"), "nested deeper than 64");
+  expect_rejected(nested(50000, "<a x='>'>", "</a>"), "nested deeper than 64");
+  // Markup that does not nest in TinyXML does not count.
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(nested(1000, "<!-- <a> -->", "")));
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(nested(1000, "<a/>", "")));
+  // A tag the scan cannot read is rejected instead of being guessed at (TinyXML would accept
+  // the unquoted value and nest on).
+  expect_rejected(nested(50000, "<a x=1>", "</a>"), "malformed tag");
+}
+
+// A URDF is read only up to kMaxUrdfBytes: /dev/zero used to be read until memory ran out.
+TEST(RobotModel, RejectsAnOversizedFileWithoutReadingItAll) {
+  expect_rejected(std::string(kMaxUrdfBytes + 1, ' '), "bytes");
+  try {
+    (void)RobotModel::from_urdf_file("/dev/zero");
+    ADD_FAILURE() << "/dev/zero accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotModel, NeutralJointsRespectLimits) {
   std::string s = replaced(fixture(), R"(lower="-1.5" upper="2.0")", R"(lower="0.5" upper="2.0")");
   const RobotModel m = RobotModel::from_urdf_string(s);

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -69,6 +70,15 @@ struct Sensor {
   int frame = 0;
 };
 
+/// Deepest element nesting a URDF may have. URDF itself nests about 6 deep (robot > link >
+/// visual > geometry > mesh); the parser (TinyXML) recurses once per level, and 50 000 levels
+/// overflowed the stack. 64 leaves room for extensions and keeps the recursion to a few tens of
+/// KB of stack, within any thread's.
+inline constexpr int kMaxUrdfDepth = 64;
+/// Largest URDF accepted [bytes] (the humanoid's is 22 KB; meshes are separate files). A file is
+/// read only up to this, so /dev/zero or a runaway file cannot exhaust memory.
+inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;
+
 /// Options of the URDF loader (its Params). All checks throw std::invalid_argument naming the
 /// offending link, joint, frame or value.
 struct LoadOptions {
@@ -87,7 +97,8 @@ struct LoadOptions {
 
 class RobotModel {
  public:
-  /// Loads a URDF file. Throws std::invalid_argument on parse errors and failed sanity checks
+  /// Loads a URDF file. Throws std::invalid_argument on parse errors (including a file larger
+  /// than kMaxUrdfBytes or nested deeper than kMaxUrdfDepth) and failed sanity checks
   /// (missing or zero masses, non-positive-definite inertias, NaN or infinite values, zero joint
   /// axes, inverted limits, unsupported joint types, total mass off, unknown sensor frames).
   static RobotModel from_urdf_file(const std::string& path, const LoadOptions& options = {});
