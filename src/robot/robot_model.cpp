@@ -4,6 +4,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -90,32 +91,58 @@ void lump(double& m, Vector3d& c, Matrix3d& i, double m2, const Vector3d& c2, co
   c = ct;
 }
 
-/// urdfdom drops some unparsable numbers with a console message instead of failing (e.g. a NaN
-/// mass removes the whole <inertial>), so scan the numeric attributes for NaN and infinity first.
-void check_numbers(const std::string& xml) {
-  static const char* const kNumeric[] = {"xyz",   "rpy",    "value",    "ixx",     "ixy",
-                                         "ixz",   "iyy",    "iyz",      "izz",     "lower",
-                                         "upper", "effort", "velocity", "damping", "friction"};
-  for (const char* attr : kNumeric) {
-    const std::string key = std::string(" ") + attr + "=";
-    for (std::size_t pos = xml.find(key); pos != std::string::npos;
-         pos = xml.find(key, pos + key.size())) {
-      const std::size_t open = pos + key.size();
-      if (open >= xml.size() || (xml[open] != '"' && xml[open] != '\'')) continue;
-      const std::size_t close = xml.find(xml[open], open + 1);
-      if (close == std::string::npos) continue;  // malformed XML: urdfdom reports it
-      std::istringstream tokens(xml.substr(open + 1, close - open - 1));
-      std::string tok;
-      while (tokens >> tok) {
-        char* end = nullptr;
-        const double v = std::strtod(tok.c_str(), &end);
-        if (end != tok.c_str() && !std::isfinite(v)) {
-          fail(std::string("attribute ") + attr + "=\"" + xml.substr(open + 1, close - open - 1) +
-               "\" contains NaN or infinite values");
-        }
-      }
-    }
-  }
+// Numeric attributes of the URDF elements: element, attribute, number of values. urdfdom drops
+// some elements whose numbers it cannot read with only a console message (a NaN or "30,5" mass
+// loses the whole <inertial>: the model loaded with 10 kg instead of 40.5), so every one of
+// these must be that many complete, finite numbers.
+struct NumericAttribute {
+  const char* element;
+  const char* attribute;
+  int count;
+};
+constexpr NumericAttribute kNumericAttributes[] = {
+    {"origin", "xyz", 3},
+    {"origin", "rpy", 3},
+    {"mass", "value", 1},
+    {"inertia", "ixx", 1},
+    {"inertia", "ixy", 1},
+    {"inertia", "ixz", 1},
+    {"inertia", "iyy", 1},
+    {"inertia", "iyz", 1},
+    {"inertia", "izz", 1},
+    {"axis", "xyz", 3},
+    {"limit", "lower", 1},
+    {"limit", "upper", 1},
+    {"limit", "effort", 1},
+    {"limit", "velocity", 1},
+    {"dynamics", "damping", 1},
+    {"dynamics", "friction", 1},
+    {"safety_controller", "soft_lower_limit", 1},
+    {"safety_controller", "soft_upper_limit", 1},
+    {"safety_controller", "k_position", 1},
+    {"safety_controller", "k_velocity", 1},
+    {"calibration", "rising", 1},
+    {"calibration", "falling", 1},
+    {"mimic", "multiplier", 1},
+    {"mimic", "offset", 1},
+    {"box", "size", 3},
+    {"cylinder", "radius", 1},
+    {"cylinder", "length", 1},
+    {"capsule", "radius", 1},
+    {"capsule", "length", 1},
+    {"sphere", "radius", 1},
+    {"mesh", "scale", 3},
+    {"color", "rgba", 4},
+};
+
+// Parses one token of a space-separated list as a double, independent of the C locale ("30,5"
+// is not a number anywhere). False if it is not entirely a number.
+bool parse_number(const std::string& tok, double& v) {
+  const char* first = tok.data();
+  const char* last = tok.data() + tok.size();
+  if (first != last && *first == '+') ++first;
+  const auto r = std::from_chars(first, last, v);
+  return r.ec == std::errc() && r.ptr == last && first != last;
 }
 
 // The structure of the XML, walked the way TinyXML (urdfdom's parser) walks it, but iteratively:
@@ -176,6 +203,7 @@ class XmlScan {
     std::size_t i = open + 1;
     while (i < n && !space(xml_[i]) && xml_[i] != '/' && xml_[i] != '>')
       ++i;
+    const std::string element = xml_.substr(open + 1, i - open - 1);
     while (true) {
       while (i < n && space(xml_[i]))
         ++i;
@@ -208,7 +236,40 @@ class XmlScan {
         end = n;
         return true;
       }
+      check_attribute(open, element, xml_.substr(name0, name1 - name0),
+                      xml_.substr(i + 1, close - i - 1));
       i = close + 1;
+    }
+  }
+
+  // The attribute `name`="value" of <element> at `open`: see kNumericAttributes.
+  void check_attribute(std::size_t open, const std::string& element, const std::string& name,
+                       const std::string& value) const {
+    for (const NumericAttribute& a : kNumericAttributes) {
+      if (element != a.element || name != a.attribute) continue;
+      std::size_t k = 0;
+      int count = 0;
+      while (true) {  // urdfdom splits the list at spaces only: "0\t1" is one bad token
+        while (k < value.size() && value[k] == ' ')
+          ++k;
+        if (k >= value.size()) break;
+        std::size_t e = k;
+        while (e < value.size() && value[e] != ' ')
+          ++e;
+        double v = 0.0;
+        const std::string where = "attribute " + name + "=\"" + value + "\" of <" + element +
+                                  "> at line " + std::to_string(line(open));
+        if (!parse_number(value.substr(k, e - k), v)) fail(where + " is not a number");
+        if (!std::isfinite(v)) fail(where + " contains NaN or infinite values");
+        ++count;
+        k = e;
+      }
+      if (count != a.count) {
+        fail("attribute " + name + "=\"" + value + "\" of <" + element + "> at line " +
+             std::to_string(line(open)) + " has " + std::to_string(count) + " numbers, " +
+             std::to_string(a.count) + " expected");
+      }
+      return;
     }
   }
 
@@ -369,6 +430,12 @@ class UrdfLoader {
     m.total_mass_ = 0.0;
     for (std::size_t b = 0; b < m.bodies_.size(); ++b) {
       const Body& body = m.bodies_[b];
+      if (!std::isfinite(body.mass) || !body.com.allFinite() || !body.inertia.allFinite()) {
+        std::ostringstream s;
+        s << "link '" << m.body_names_[b] << "': mass properties overflow (" << body.mass
+          << " kg including fixed children)";
+        fail(s.str());
+      }
       if (!(body.mass >= opt.min_body_mass)) {
         std::ostringstream s;
         s << "link '" << m.body_names_[b] << "': missing or zero mass (" << body.mass
@@ -377,6 +444,7 @@ class UrdfLoader {
       }
       m.total_mass_ += body.mass;
     }
+    if (!std::isfinite(m.total_mass_)) fail("total mass overflows (a link mass is too large)");
     if (opt.expected_total_mass > 0.0 && std::abs(m.total_mass_ - opt.expected_total_mass) >
                                              opt.total_mass_tolerance * opt.expected_total_mass) {
       std::ostringstream s;
@@ -401,7 +469,6 @@ class UrdfLoader {
 RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
   const std::string xml = read_file(path);
   check_xml(xml);
-  check_numbers(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse '" + path + "' (malformed URDF)");
   return UrdfLoader::load(model, options);
@@ -409,7 +476,6 @@ RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
   check_xml(xml);
-  check_numbers(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse the URDF string (malformed URDF)");
   return UrdfLoader::load(model, options);

@@ -176,6 +176,38 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
 }
 
+// urdfdom drops an <inertial> whose numbers it cannot read with only a console message, so the
+// model loaded lighter (10 kg instead of 40.5). The numeric attributes are checked before urdfdom
+// whatever whitespace precedes them, and must be complete numbers; masses whose sum overflows are
+// refused too.
+TEST(RobotModel, NumbersUrdfdomWouldDropAreRejected) {
+  const std::string ok = fixture();
+  const std::string tool_mass = R"(<mass value="1.0"/>)";
+  expect_rejected(replaced(ok, tool_mass, "<mass\tvalue=\"nan\"/>"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, "<mass\n      value=\"nan\"/>"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value = "nan"/>)"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value="30,5"/>)"),
+                  "attribute value=\"30,5\" of <mass> at line 22 is not a number");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value="1.0kg"/>)"), "is not a number");
+  expect_rejected(replaced(ok, R"(<origin xyz="0.2 0 0" rpy="0 0 0"/>)",
+                           "<origin\txyz=\"0.2 0\" rpy=\"0 0 0\"/>"),
+                  "has 2 numbers, 3 expected");
+  expect_rejected(replaced(ok, R"(iyy="0.002")", "iyy=\"0.002 0.001\""), "has 2 numbers");
+  // urdfdom splits lists at spaces only; a tab inside a list is a token it cannot read.
+  expect_rejected(replaced(ok, R"(<origin xyz="0.1 0 0" rpy="0 0 0"/>)",
+                           "<origin xyz=\"0.1\t0 0\" rpy=\"0 0 0\"/>"),
+                  "is not a number");
+  // Numbers in any form urdfdom reads are still accepted.
+  const RobotModel m = RobotModel::from_urdf_string(
+      replaced(replaced(ok, tool_mass, "<mass\tvalue=\"+1e0\"/>"), R"(<axis xyz="0 1 0"/>)",
+               R"(<axis xyz="  0  1 0 "/>)"));
+  EXPECT_DOUBLE_EQ(m.total_mass(), 6.0);
+  // 1e308 kg twice: each is finite, their sum is not.
+  expect_rejected(replaced(replaced(ok, tool_mass, R"(<mass value="1e308"/>)"),
+                           R"(<mass value="2.0"/>)", R"(<mass value="1e308"/>)"),
+                  "overflow");
+}
+
 // TinyXML (urdfdom's parser) recurses once per nested element: 50 000 nested elements (a
 // 350 KB file) overflowed the stack with SIGSEGV. The depth is bounded before parsing, the
 // way TinyXML counts it (comments and CDATA do not nest; an unknown element does).
