@@ -139,10 +139,9 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
 Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
                                                                                      int ridges) {
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> out(3, ridges);
-  const double scale = 1.0 / std::sqrt(1.0 + mu * mu);
   for (int k = 0; k < ridges; ++k) {
     const double t = 2.0 * kPi * k / ridges;
-    out.col(k) = scale * Vector3d(mu * std::cos(t), mu * std::sin(t), 1.0);
+    out.col(k) = Vector3d(mu * std::cos(t), mu * std::sin(t), 1.0);
   }
   return out;
 }

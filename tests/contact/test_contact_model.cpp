@@ -37,14 +37,17 @@ void expect_rejected(F&& make, const std::string& field) {
   }
 }
 
-TEST(FrictionPyramid, RidgesAreUnitAndOnTheCone) {
-  for (const double mu : {0.0, 0.3, 0.6, 1.5}) {
+// Every ridge carries a unit normal force per unit lambda (lambda = normal force [N] at any mu,
+// so the solvers' regularization means the same at every mu) and lies on the cone.
+TEST(FrictionPyramid, RidgesHaveUnitNormalComponentAndLieOnTheCone) {
+  for (const double mu : {0.0, 0.3, 0.6, 1.5, 1e3, 1e6}) {
     for (int k = 3; k <= 8; ++k) {
       const auto rho = friction_pyramid(mu, k);
       ASSERT_EQ(rho.cols(), k);
       for (int j = 0; j < k; ++j) {
-        EXPECT_NEAR(rho.col(j).norm(), 1.0, 1e-15);
-        EXPECT_NEAR(rho.col(j).head<2>().norm(), mu * rho(2, j), 1e-15);  // |f_t| = mu f_n
+        EXPECT_EQ(rho(2, j), 1.0);
+        // |f_t| = mu f_n, to rounding of cos and sin (relative 1e-15 of mu)
+        EXPECT_NEAR(rho.col(j).head<2>().norm(), mu, 1e-15 * std::max(1.0, mu));
       }
     }
   }
@@ -90,8 +93,8 @@ TEST(Contact, LocalAndWorldWrenchOfLambda) {
   const Vector6d local = c.local_wrench(lambda);
   EXPECT_LE((c.local_to_world(local) - world).norm(), 1e-12 * world.norm());
   EXPECT_LE((c.world_to_local(world) - local).norm(), 1e-12 * world.norm());
-  // Normal force = sum of lambda / sqrt(1 + mu^2) for a surface contact.
-  EXPECT_NEAR(local(2), lambda.sum() / std::sqrt(1.0 + 0.36), 1e-10);
+  // Normal force = sum of lambda for a surface contact (each ridge's normal component is 1).
+  EXPECT_NEAR(local(2), lambda.sum(), 1e-10);
 }
 
 TEST(Contact, InnerMarginShrinksEveryEdge) {

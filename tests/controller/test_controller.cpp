@@ -129,6 +129,41 @@ TEST(Controller, FeasiblePlanPassesThroughAndLimbWrenchesAddUp) {
   }
 }
 
+// Two feet standing still on a high-friction floor: the wrench is feasible, so the projection
+// reproduces it up to the regularization's bias, whatever mu. With unit ridges lambda grew with
+// sqrt(1 + mu^2) and the regularization eps ||lambda||^2 with mu^2: at mu = 1000 r^d sank 13.5 cm
+// in 2 s, at 1e4 10.9 m, at 1e6 it fell freely, all with a "converged" projection.
+TEST(Controller, HighFrictionStandingStillStaysStill) {
+  for (const double mu : {0.6, 10.0, 1e3, 1e4, 1e6}) {
+    mcpc::motion::ContactSequence seq;
+    auto left = mcpc::test::sole(0.1), right = mcpc::test::sole(-0.1);
+    left.friction = right.friction = mu;
+    seq.add_contact_phase(mcpc::Limb::kLeftFoot, 0.0, 10.0, left);
+    seq.add_contact_phase(mcpc::Limb::kRightFoot, 0.0, 10.0, right);
+    const auto m = mcpc::test::make_motion("high_friction", seq);
+    mcpc::contact::ContactSet set(8);
+    mcpc::test::contacts_at(m, 0.0, set);
+    const Vector3d com(0.02, 0.0, 0.95);
+    const ConstantReference ref(com);
+    Controller c;
+    c.reset(at(com));
+    ControllerInput in = input_for(set, at(com));
+    double worst_residual = 0.0, worst_drift = 0.0;
+    for (int k = 0; k < 1000; ++k) {  // 2 s
+      const ControllerOutput& o = c.update(in, ref);
+      ASSERT_EQ(o.status, ControllerStatus::kOk) << "mu = " << mu << ": " << o.message;
+      worst_residual = std::max(worst_residual, c.projection().residual.norm());
+      worst_drift = std::max(worst_drift, (o.desired.com - com).norm());
+      in.actual = o.desired;
+    }
+    // Feasible wrench, ridges with unit normal components: the regularized fit misses m g by
+    // at most eps m g / (eps + n) < eps m g (n >= 1 ridges share the load; eps = 1e-6).
+    EXPECT_LT(worst_residual, 1e-6 * 105.0 * mcpc::kGravity) << "mu = " << mu;
+    // That force error, 1e-5 m/s^2 at most, moves r^d by less than 1e-5 * (2 s)^2 / 2 = 2e-5 m.
+    EXPECT_LT(worst_drift, 2e-5) << "mu = " << mu;
+  }
+}
+
 // No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
 TEST(Controller, FlightPhaseFallsFreely) {
   mcpc::contact::ContactSet none(8);

@@ -144,9 +144,13 @@ class Contact {
   Generators world_;  // rotated to world axes, moment still about the contact origin
 };
 
-/// Friction pyramid ridges in a frame whose z is the normal: unit vectors
-/// (mu cos t_k, mu sin t_k, 1) / sqrt(1 + mu^2), t_k = 2 pi k / K. Inner approximation of the
-/// Coulomb cone (its ridges lie on the cone).
+/// Friction pyramid ridges in a frame whose z is the normal: (mu cos t_k, mu sin t_k, 1),
+/// t_k = 2 pi k / K. Inner approximation of the Coulomb cone (its ridges lie on the cone).
+/// Each ridge has a unit normal component, so its coefficient lambda is the normal force it
+/// carries [N] at every mu, and the regularization eps ||lambda||^2 of the wrench solvers means
+/// the same at every mu. (With unit ridges lambda was the normal force times sqrt(1 + mu^2):
+/// at mu = 1000 the regularization outweighed the fit and two feet standing still let r^d sink
+/// 13.5 cm in 2 s, at mu = 1e6 fall freely.)
 Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
                                                                                      int ridges);
 
