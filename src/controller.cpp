@@ -41,6 +41,12 @@ void ControllerParams::validate() const {
     throw std::invalid_argument("ControllerParams: invalid com_integral_limit = " +
                                 std::to_string(com_integral_limit));
   }
+  if (!(max_projection_residual > 0.0) || !(max_projection_residual <= 1.0)) {
+    throw std::invalid_argument(
+        "ControllerParams: invalid max_projection_residual = " +
+        std::to_string(max_projection_residual) +
+        " (a fraction of the planned wrench: must be in (0, 1], 1 turns the check off)");
+  }
 }
 
 Controller::Controller(const ControllerParams& params)
@@ -128,9 +134,15 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   // 4. r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
   // in Euler coordinates, like eq. 7), then continue the plan from r^d.
   // If the projection could not run (non-finite plan, contact capacity exceeded) its zero
-  // wrench would make r^d fall freely: hold r^d (at rest) instead and report it.
+  // wrench would make r^d fall freely: hold r^d (at rest) instead and report it. The same when
+  // the contacts cannot produce the plan (residual above max_projection_residual of w^p): the
+  // projected wrench then has little to do with the plan, and integrating it let r^d run away
+  // from the contacts (tens of metres for a CoM reference beyond the sole).
   const bool projection_failed = proj.status == contact::WrenchStatus::kInvalidInput;
-  if (projection_failed) {
+  const bool plan_infeasible = !projection_failed &&
+                               proj.status != contact::WrenchStatus::kNoContact &&
+                               proj.relative_residual > params_.max_projection_residual;
+  if (projection_failed || plan_infeasible) {
     projected.setZero();
     desired_.com_vel.setZero();
     desired_.com_acc.setZero();
@@ -245,6 +257,10 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
     problem = "planner: reference starved (newest sample held)";
   } else if (projection_failed) {
     problem = "projection (eq. 9): invalid input (non-finite plan or contact capacity), r^d held";
+  } else if (plan_infeasible) {
+    problem =
+        "projection (eq. 9): the contacts cannot produce the plan (residual above "
+        "max_projection_residual of w^p), r^d held";
   } else if (!solver_ok(proj.status)) {
     problem = "projection (eq. 9) did not converge";
   } else if (!solver_ok(dist.status)) {

@@ -55,6 +55,15 @@ struct ControllerParams {
   Vector3d com_integral_gain = Vector3d::Zero();
   /// Anti-windup: each component of the integral force is clamped to +- this [N].
   double com_integral_limit = 200.0;
+  /// Largest relative residual of the projection (eq. 9), |w^p - G lambda| / |w^p| in the
+  /// projection's W metric, that still counts as a plan the contacts can follow [-], in (0, 1].
+  /// Above it the cycle is kDegraded and r^d is held at rest instead of integrating a wrench
+  /// that has little to do with the plan: a reference the contacts cannot support (a CoM
+  /// reference beyond the sole, a 1e4 N wrench reference) otherwise sent r^d tens of metres
+  /// away, every cycle kOk. The paper's motions stay below 0.14 (cartwheel; walking 0.005), a
+  /// plan falling off a sole edge passes 0.25 within about 0.3 s. 1 disables the check (the
+  /// ratio never exceeds 1). Not in the paper.
+  double max_projection_residual = 0.25;
 
   /// Throws std::invalid_argument naming the field (delegates to the components).
   void validate() const;

@@ -100,6 +100,7 @@ void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
   solution_.warm_started = false;
   solution_.resultant.setZero();
   solution_.residual = solution_.desired;
+  solution_.relative_residual = solution_.desired.isZero(0.0) ? 0.0 : 1.0;
   for (int i = 0; i < solution_.num_contacts; ++i) {
     ContactWrench& cw = solution_.contacts[static_cast<std::size_t>(i)];
     cw.world.setZero();
@@ -192,6 +193,12 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
         cw.world.tail<3>() + (c.position() - moment_point).cross(cw.world.head<3>());
   }
   sol.residual = desired_wrench - sol.resultant;
+  double r2 = 0.0, w2 = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
+    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  }
+  sol.relative_residual = w2 > 0.0 ? std::sqrt(r2 / w2) : 0.0;
   return sol;
 }
 

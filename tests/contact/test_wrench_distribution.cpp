@@ -106,6 +106,10 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
     ASSERT_EQ(sf.status, WrenchStatus::kConverged);
     EXPECT_GE(sf.resultant(2), -1e-9);
     EXPECT_GT(sf.residual.norm(), 0.9 * pull.norm());
+    // None of the pull can be produced: the relative residual is |residual| / |w| (W = I).
+    EXPECT_NEAR(sf.relative_residual, sf.residual.norm() / pull.norm(), 1e-12);
+    EXPECT_GT(sf.relative_residual, 0.9);
+    EXPECT_LE(sf.relative_residual, 1.0);
     // Hands grasping rungs pull the robot down exactly.
     ContactSet hands(8);
     hands.add(*c.contacts.find(limb::kLeftHand));
@@ -113,6 +117,7 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
     const WrenchSolution& sh = solver.solve(hands, pull, c.com);
     ASSERT_EQ(sh.status, WrenchStatus::kConverged);
     EXPECT_LE(sh.residual.norm(), eps == 0.0 ? 1e-10 * pull.norm() : 1e-3 * pull.norm());
+    EXPECT_LE(sh.relative_residual, eps == 0.0 ? 1e-10 : 1e-3);
     expect_consistent(hands, sh);
   }
 }

@@ -164,6 +164,55 @@ TEST(Controller, HighFrictionStandingStillStaysStill) {
   }
 }
 
+// References the contacts cannot support: a CoM reference 0.2 m ahead of the support centre
+// (the soles end 0.12 m ahead of it), and a 40 ms fx = 1e4 N wrench pulse (friction allows
+// 0.6 m g = 620 N). Integrating the projected wrench put r^d at (71, 0, 36) m and 175 m away
+// after 10 s, every cycle kOk. The cycle must say so, and r^d must stay near the contacts.
+TEST(Controller, InfeasibleReferenceIsReportedAndRDoesNotRunAway) {
+  class Infeasible final : public mcpc::CentroidalReferenceSource {
+   public:
+    Infeasible(const Vector3d& com, double fx) : com_(com), fx_(fx) {}
+    mcpc::CentroidalReference reference(double t) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = com_;
+      if (t >= 1.0 && t < 1.04) r.wrench(0) = fx_;
+      return r;
+    }
+
+   private:
+    Vector3d com_;
+    double fx_;
+  };
+  const Vector3d centre(0.02, 0.0, 0.95);
+  const Infeasible step(centre + Vector3d(0.2, 0.0, 0.0), 0.0), pulse(centre, 1e4);
+  for (const Infeasible* ref : {&step, &pulse}) {
+    mcpc::contact::ContactSet set(8);
+    mcpc::test::contacts_at(mcpc::test::standing(20.0), 0.0, set);
+    Controller c;
+    c.reset(at(centre));
+    ControllerInput in = input_for(set, at(centre));
+    int degraded = 0;
+    double farthest = 0.0;
+    for (int k = 0; k < 5000; ++k) {  // 10 s, the robot tracking r^d exactly
+      const ControllerOutput& o = c.update(in, *ref);
+      ASSERT_NE(o.status, ControllerStatus::kInvalidInput) << o.message;
+      if (o.status == ControllerStatus::kDegraded) {
+        ++degraded;
+        EXPECT_NE(std::string(o.message).find("cannot produce"), std::string::npos) << o.message;
+        // Held at rest, not integrating a wrench the contacts cannot explain.
+        EXPECT_EQ(o.desired.com_velocity.norm(), 0.0);
+      } else {
+        EXPECT_LE(c.projection().relative_residual, c.params().max_projection_residual);
+      }
+      farthest = std::max(farthest, (o.desired.com - centre).norm());
+      in.actual = o.desired;
+    }
+    EXPECT_GT(degraded, 0);
+    // A CoM more than a leg length (1 m) from the feet is not a state a humanoid can be in.
+    EXPECT_LT(farthest, 1.0);
+  }
+}
+
 // No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
 TEST(Controller, FlightPhaseFallsFreely) {
   mcpc::contact::ContactSet none(8);

@@ -76,6 +76,10 @@ struct WrenchSolution {
   /// G lambda: the feasible resultant closest to w (eq. 10 before subtracting gravity terms).
   Vector6d resultant = Vector6d::Zero();
   Vector6d residual = Vector6d::Zero();  ///< desired - resultant [N, Nm].
+  /// |sqrt(W) residual| / |sqrt(W) desired| in [0, 1] (0 for a zero desired wrench): the fraction
+  /// of the desired wrench the contacts cannot produce. lambda = 0 is feasible, so the minimizer
+  /// never does worse than 1; a feasible wrench gives the regularization's bias only (< 1e-6).
+  double relative_residual = 0.0;
   int num_contacts = 0;
   int num_columns = 0;
   std::vector<ContactWrench> contacts;  ///< First num_contacts entries are valid.
