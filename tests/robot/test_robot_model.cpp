@@ -176,6 +176,77 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
 }
 
+// urdfdom drops an <inertial> whose numbers it cannot read with only a console message, so the
+// model loaded lighter (10 kg instead of 40.5). The numeric attributes are checked before urdfdom
+// whatever whitespace precedes them, and must be complete numbers; masses whose sum overflows are
+// refused too.
+TEST(RobotModel, NumbersUrdfdomWouldDropAreRejected) {
+  const std::string ok = fixture();
+  const std::string tool_mass = R"(<mass value="1.0"/>)";
+  expect_rejected(replaced(ok, tool_mass, "<mass\tvalue=\"nan\"/>"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, "<mass\n      value=\"nan\"/>"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value = "nan"/>)"), "NaN");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value="30,5"/>)"),
+                  "attribute value=\"30,5\" of <mass> at line 22 is not a number");
+  expect_rejected(replaced(ok, tool_mass, R"(<mass value="1.0kg"/>)"), "is not a number");
+  expect_rejected(replaced(ok, R"(<origin xyz="0.2 0 0" rpy="0 0 0"/>)",
+                           "<origin\txyz=\"0.2 0\" rpy=\"0 0 0\"/>"),
+                  "has 2 numbers, 3 expected");
+  expect_rejected(replaced(ok, R"(iyy="0.002")", "iyy=\"0.002 0.001\""), "has 2 numbers");
+  // urdfdom splits lists at spaces only; a tab inside a list is a token it cannot read.
+  expect_rejected(replaced(ok, R"(<origin xyz="0.1 0 0" rpy="0 0 0"/>)",
+                           "<origin xyz=\"0.1\t0 0\" rpy=\"0 0 0\"/>"),
+                  "is not a number");
+  // Numbers in any form urdfdom reads are still accepted.
+  const RobotModel m = RobotModel::from_urdf_string(
+      replaced(replaced(ok, tool_mass, "<mass\tvalue=\"+1e0\"/>"), R"(<axis xyz="0 1 0"/>)",
+               R"(<axis xyz="  0  1 0 "/>)"));
+  EXPECT_DOUBLE_EQ(m.total_mass(), 6.0);
+  // 1e308 kg twice: each is finite, their sum is not.
+  expect_rejected(replaced(replaced(ok, tool_mass, R"(<mass value="1e308"/>)"),
+                           R"(<mass value="2.0"/>)", R"(<mass value="1e308"/>)"),
+                  "overflow");
+}
+
+// TinyXML (urdfdom's parser) recurses once per nested element: 50 000 nested elements (a
+// 350 KB file) overflowed the stack with SIGSEGV. The depth is bounded before parsing, the
+// way TinyXML counts it (comments and CDATA do not nest; an unknown element does).
+TEST(RobotModel, RejectsDeepNestingBeforeParsing) {
+  const std::string ok = fixture();
+  const std::string body = ok.substr(ok.find("<link name=\"base\">"));  // links .. </robot>
+  auto nested = [&](int levels, const std::string& open, const std::string& close) {
+    std::string x = "<?xml version=\"1.0\"?>\n<robot name=\"deep\">";
+    for (int i = 0; i < levels; ++i)
+      x += open;
+    for (int i = 0; i < levels; ++i)
+      x += close;
+    return x + body;
+  };
+  // <robot> is level 1: 63 more levels are the most a URDF may have.
+  EXPECT_NO_THROW(
+      (void)RobotModel::from_urdf_string(nested(kMaxUrdfDepth - 1, "<extension>", "</extension>")));
+  expect_rejected(nested(kMaxUrdfDepth, "<extension>", "</extension>"), "nested deeper than 64");
+  expect_rejected(nested(50000, "<a>", "</a>"), "nested deeper than 64");
+  expect_rejected(nested(50000, "<a x='>'>", "</a>"), "nested deeper than 64");
+  // Markup that does not nest in TinyXML does not count.
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(nested(1000, "<!-- <a> -->", "")));
+  EXPECT_NO_THROW((void)RobotModel::from_urdf_string(nested(1000, "<a/>", "")));
+  // A tag the scan cannot read is rejected instead of being guessed at (TinyXML would accept
+  // the unquoted value and nest on).
+  expect_rejected(nested(50000, "<a x=1>", "</a>"), "malformed tag");
+}
+
+// A URDF is read only up to kMaxUrdfBytes: /dev/zero used to be read until memory ran out.
+TEST(RobotModel, RejectsAnOversizedFileWithoutReadingItAll) {
+  expect_rejected(std::string(kMaxUrdfBytes + 1, ' '), "bytes");
+  try {
+    (void)RobotModel::from_urdf_file("/dev/zero");
+    ADD_FAILURE() << "/dev/zero accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotModel, NeutralJointsRespectLimits) {
   std::string s = replaced(fixture(), R"(lower="-1.5" upper="2.0")", R"(lower="0.5" upper="2.0")");
   const RobotModel m = RobotModel::from_urdf_string(s);
