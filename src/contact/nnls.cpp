@@ -15,19 +15,32 @@ namespace {
 // |a_j| |b| (rounding in the residual is ~1e-16 |b|, so 1e-12 leaves a wide margin).
 constexpr double kGradTol = 1e-12;
 // A column whose component orthogonal to the passive columns is below this fraction of its norm
-// is numerically dependent and not admitted.
+// is numerically dependent and not admitted (its gradient is then below 1e-11 |a_j| |r|, inside
+// the KKT tolerance).
 constexpr double kDependenceTol = 1e-11;
 // Regularized mode: a_j^T y within this fraction of |a_j| |y| of zero counts as either sign.
 constexpr double kSignTol = 1e-13;
 constexpr double kArmijo = 1e-4;
-// Smallest eps (relative to the largest |a_j|^2) handled by the regularized path.
+// Below this eps / max_j |a_j|^2 the dual Newton method is not used (its 6x6 system has a
+// condition number ~ max |a_j|^2 / eps); Lawson-Hanson and, if needed, the stable fallback are.
 constexpr double kMinRelativeEps = 1e-10;
+// Above this eps / max_j |a_j|^2 the closed form x = max(0, A^T b) / eps is exact to rounding.
+constexpr double kDominantRelativeEps = 0x1p60;
 constexpr int kMaxLineSearch = 60;
+// The check accepts half the guaranteed tolerance: its own rounding, at most
+// (rows + cols + 2) u <= 9.4e-13 within the capacity limits, then cannot carry the true error of
+// an accepted x past kNnlsKktTolerance.
+constexpr double kAcceptTol = 0.5 * kNnlsKktTolerance;
+// Squared norms of the columns of A and of b outside [2^-200, 2^200] make the solver work on
+// copies scaled by powers of two (exact), so no intermediate quantity overflows or underflows.
+constexpr double kWindowLow = 0x1p-200;
+constexpr double kWindowHigh = 0x1p200;
+constexpr double kUnitRoundoff = 0x1p-53;
 
-void require(bool ok, const char* field, double value) {
+void require(bool ok, const char* field, long long value, const char* range) {
   if (!ok) {
     throw std::invalid_argument(std::string("NnlsParams.") + field +
-                                " is invalid: " + std::to_string(value));
+                                " is invalid: " + std::to_string(value) + " (" + range + ")");
   }
 }
 
@@ -37,6 +50,8 @@ const char* to_string(NnlsStatus status) noexcept {
   switch (status) {
     case NnlsStatus::kConverged:
       return "converged";
+    case NnlsStatus::kInaccurate:
+      return "inaccurate";
     case NnlsStatus::kIterationLimit:
       return "iteration limit";
     case NnlsStatus::kInvalidInput:
@@ -46,9 +61,11 @@ const char* to_string(NnlsStatus status) noexcept {
 }
 
 NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
-  require(params.max_rows >= 1, "max_rows", params.max_rows);
-  require(params.max_cols >= 1, "max_cols", params.max_cols);
-  require(params.max_iterations >= 0, "max_iterations", params.max_iterations);
+  require(params.max_rows >= 1 && params.max_rows <= kNnlsMaxRowsLimit, "max_rows", params.max_rows,
+          "must be in [1, 256]");
+  require(params.max_cols >= 1 && params.max_cols <= kNnlsMaxColsLimit, "max_cols", params.max_cols,
+          "must be in [1, 8192]");
+  require(params.max_iterations >= 0, "max_iterations", params.max_iterations, "must be >= 0");
   const int m = params.max_rows;
   const int n = params.max_cols;
   x_ = Eigen::VectorXd::Zero(n);
@@ -56,6 +73,7 @@ NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   grad_ = Eigen::VectorXd::Zero(n);
   s_step_ = Eigen::VectorXd::Zero(n);
   best_x_ = Eigen::VectorXd::Zero(n);
+  col_sq_ = Eigen::VectorXd::Zero(n);
   col_norm_ = Eigen::VectorXd::Zero(n);
   passive_.assign(static_cast<std::size_t>(n), 0);
   runs_.assign(4 * static_cast<std::size_t>(n), 0);
@@ -71,6 +89,14 @@ NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   y_full_ = Eigen::VectorXd::Zero(m);
   dir_ = Eigen::VectorXd::Zero(m);
   tmp_ = Eigen::VectorXd::Zero(m);
+  as_ = Eigen::MatrixXd::Zero(m, n);
+  bs_ = Eigen::VectorXd::Zero(m);
+  cq_ = Eigen::MatrixXd::Zero(n + m, m);
+  hbeta_ = Eigen::VectorXd::Zero(m);
+  wv_ = Eigen::VectorXd::Zero(n + m);
+  rperm_.assign(static_cast<std::size_t>(n + m), 0);
+  cperm_.assign(static_cast<std::size_t>(m), 0);
+  plist_.assign(static_cast<std::size_t>(n), 0);
 }
 
 int NnlsSolver::max_iterations(int cols) const noexcept {
@@ -90,8 +116,9 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   }
   rows_ = static_cast<int>(m);
   cols_ = static_cast<int>(n);
+  cert_kkt_ = -1.0;
   // One pass over A: finiteness (x * 0 is NaN exactly for non-finite x; branch-free, unlike
-  // Eigen's allFinite, which dominated the warm solve) and the largest squared column norm.
+  // Eigen's allFinite, which dominated the warm solve) and the squared column norms.
   double a_max2 = 0.0;
   bool finite = true;
   const double* col = a.data();
@@ -103,40 +130,532 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
       zero += col[i] * 0.0;
     }
     finite &= zero == 0.0;
+    col_sq_(j) = sq;
     a_max2 = std::max(a_max2, sq);
   }
-  for (Eigen::Index i = 0; i < m; ++i)
+  double b2 = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) {
     finite &= std::isfinite(b(i));
+    b2 += b(i) * b(i);
+  }
   if (!std::isfinite(eps) || eps < 0.0 || !finite) {
     x_.head(n).setZero();
     warm_cols_ = -1;
     return result;
   }
-  if (n == 0) {
-    result.status = NnlsStatus::kConverged;
-    result.objective = b.squaredNorm();
-    return result;
-  }
   const bool warm = warm_start && warm_cols_ == cols_;
   if (!warm) {
-    for (int jj = 0; jj < n; ++jj)
-      passive_[static_cast<std::size_t>(jj)] = 0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      passive_[static_cast<std::size_t>(j)] = 0;
   }
-  // Below ~1e-10 |a|^2 the regularization is beneath what the dual (Woodbury) formulation
-  // resolves in double precision (|y| = |residual| / eps); it is then treated as 0.
-  a_max2_ = a_max2;
-  const bool regularized = eps > 0.0 && eps >= kMinRelativeEps * a_max2;
-  result = regularized ? solve_regularized(a, b, eps, warm) : solve_lawson_hanson(a, b, warm);
-  if (!regularized && eps > 0.0) result.objective += eps * x_.head(n).squaredNorm();
   result.warm_started = warm;
-  // Remember the support of the returned point for the next warm start.
-  int count = 0;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    passive_[j] = x_(j) > 0.0 ? 1 : 0;
-    count += passive_[j];
+
+  // Working data: the caller's, or copies scaled by 2^-ea (A) and 2^-eb (b) when a squared norm
+  // is outside the window. The problem in working units has eps_w = eps 2^(-2 ea) and solution
+  // x_w = x 2^(ea - eb); f = f_w 2^(2 eb); the scaled KKT error is the same (scale-invariant).
+  int ea = 0;
+  int eb = 0;
+  const bool scale =
+      !(a_max2 >= kWindowLow && a_max2 <= kWindowHigh) || !(b2 >= kWindowLow && b2 <= kWindowHigh);
+  if (scale) {
+    double amax = 0.0;
+    double bmax = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < m; ++i)
+        amax = std::max(amax, std::abs(a(i, j)));
+    }
+    for (Eigen::Index i = 0; i < m; ++i)
+      bmax = std::max(bmax, std::abs(b(i)));
+    if (bmax == 0.0 || amax == 0.0 || n == 0) {
+      // b = 0: x = 0 is a minimizer (the minimizer if eps > 0), f = 0. A = 0 (or no column):
+      // x = 0 is a minimizer, f = |b|^2, G = 0.
+      int e = 0;
+      if (bmax > 0.0) e = std::ilogb(bmax) + 1;
+      double w2 = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double v = std::ldexp(b(i), -e);
+        w2 += v * v;
+      }
+      result.status = NnlsStatus::kConverged;
+      result.objective = std::ldexp(w2, 2 * e);
+      x_.head(n).setZero();
+      for (Eigen::Index j = 0; j < n; ++j)
+        passive_[static_cast<std::size_t>(j)] = 0;
+      warm_cols_ = cols_;
+      return result;
+    }
+    ea = std::ilogb(amax) + 1;  // max |a_ij| 2^-ea in [1/2, 1)
+    eb = std::ilogb(bmax) + 1;
+    a_max2 = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double sq = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double v = std::ldexp(a(i, j), -ea);
+        as_(i, j) = v;
+        sq += v * v;
+      }
+      col_sq_(j) = sq;
+      a_max2 = std::max(a_max2, sq);
+    }
+    b2 = 0.0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      bs_(i) = std::ldexp(b(i), -eb);
+      b2 += bs_(i) * bs_(i);
+    }
   }
-  result.passive = count;
-  warm_cols_ = cols_;
+  if (n == 0) {
+    result.status = NnlsStatus::kConverged;
+    result.objective = b2;
+    warm_cols_ = cols_;
+    return result;
+  }
+  const MatRef aw = scale ? MatRef(as_.topLeftCorner(m, n)) : a;
+  const VecRef bw = scale ? VecRef(bs_.head(m)) : b;
+  const double eps_w = scale ? std::ldexp(eps, -2 * ea) : eps;  // may be 0 or inf
+  a_max2_ = a_max2;
+  b2_ = b2;
+
+  auto finish = [&](NnlsStatus status, double objective_w, double kkt) {
+    result.status = status;
+    result.objective = std::ldexp(objective_w, 2 * eb);
+    result.kkt_error = kkt;
+    int count = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      passive_[static_cast<std::size_t>(j)] = x_(j) > 0.0 ? 1 : 0;
+      count += passive_[static_cast<std::size_t>(j)];
+    }
+    result.passive = count;
+    warm_cols_ = cols_;
+    return result;
+  };
+
+  if (eps_w >= kDominantRelativeEps * a_max2) {
+    x_.head(n).setZero();
+    // Regularization dominates: x = max(0, A^T b) / eps to a relative 2^-60, computed through the
+    // exponents (x_w may underflow in working units while x itself is representable).
+    int ee = 0;
+    const double em = std::frexp(eps, &ee);  // eps = em 2^ee
+    double t = 0.0;
+    bool overflow = false;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double c = aw.col(j).dot(bw);
+      if (c > 0.0) {
+        x_(j) = std::ldexp(c / em, eb + ea - ee);
+        overflow |= !std::isfinite(x_(j));
+        t += c * c / em;
+      }
+    }
+    // f = |b|^2 - |max(0, A^T b)|^2 / eps + |A x|^2, the last term below 2^-60 of the second.
+    const double drop = std::ldexp(t, 2 * ea - ee);
+    if (overflow) {  // x is not representable
+      x_.head(n).setZero();
+      return finish(NnlsStatus::kInaccurate, b2, std::numeric_limits<double>::infinity());
+    }
+    // KKT error <= cols max_j |a_j|^2 / eps + rounding (file comment).
+    const double bound = std::ldexp(static_cast<double>(n) * a_max2 / em, 2 * ea - ee);
+    return finish(NnlsStatus::kConverged, b2 - drop, bound + 4.0 * kUnitRoundoff);
+  }
+
+  const int cap = max_iterations(static_cast<int>(n));
+  NnlsResult stage;
+  bool need_fallback = false;
+  if (eps_w == 0.0 || eps_w < kMinRelativeEps * a_max2) {
+    stage = solve_lawson_hanson(aw, bw, warm, cap);
+    need_fallback = eps_w > 0.0;
+    if (need_fallback) {
+      // Keep the eps = 0 solution only if eps x is negligible at the scale of b (where the KKT
+      // check relative to s could not see the difference) on its support.
+      need_fallback = false;
+      const double bn = std::sqrt(b2);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (x_(j) > 0.0 &&
+            eps_w * x_(j) > 0.25 * kNnlsKktTolerance * std::sqrt(col_sq_(j) + eps_w) * bn) {
+          need_fallback = true;
+          break;
+        }
+      }
+    }
+  } else {
+    stage = solve_regularized(aw, bw, eps_w, warm, cap);
+  }
+  int iterations = stage.iterations;
+  bool capped = stage.status == NnlsStatus::kIterationLimit;
+  Check c;
+  if (stage.status == NnlsStatus::kConverged && cert_kkt_ >= 0.0 && !need_fallback) {
+    // The Newton method's certificate (an upper bound of the KKT error, see there).
+    c.kkt = cert_kkt_;
+    c.objective = cert_objective_;
+    c.ok = std::isfinite(c.objective) && c.kkt <= kAcceptTol &&
+           c.objective <= b2_ * (1.0 + kNnlsKktTolerance);
+  }
+  if (!c.ok) c = check(aw, bw, eps_w);
+  if ((!c.ok || need_fallback) && eps_w > 0.0) {
+    // Stable fallback from the support found so far; the better of the two points is returned if
+    // neither can be certified.
+    best_x_.head(n) = x_.head(n);
+    const Check first = c;
+    const bool first_valid = !need_fallback && first.ok;
+    // The support of an eps = 0 solution is no guide (its x is what eps penalizes): start cold.
+    if (need_fallback) x_.head(n).setZero();
+    const NnlsResult st = solve_stacked(aw, bw, eps_w, cap);
+    iterations += st.iterations;
+    capped = st.status == NnlsStatus::kIterationLimit;
+    c = check(aw, bw, eps_w);
+    result.fallback = true;
+    if (!c.ok && (first_valid || first.objective < c.objective)) {
+      x_.head(n) = best_x_.head(n);
+      c = first;
+    }
+  }
+  result.iterations = iterations;
+  if (scale) {
+    bool overflow = false;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      x_(j) = std::ldexp(x_(j), eb - ea);
+      overflow |= !std::isfinite(x_(j));
+    }
+    if (overflow) {  // the minimizer is not representable in double
+      x_.head(n).setZero();
+      return finish(NnlsStatus::kInaccurate, b2, std::numeric_limits<double>::infinity());
+    }
+  }
+  const NnlsStatus status = c.ok     ? NnlsStatus::kConverged
+                            : capped ? NnlsStatus::kIterationLimit
+                                     : NnlsStatus::kInaccurate;
+  return finish(status, c.objective, c.kkt);
+}
+
+// ---- KKT check -------------------------------------------------------------------------------
+//
+// r = b - A x, G_j = eps x_j - a_j^T r, n_j^2 = |a_j|^2 + eps, s = |b| + sum_j n_j x_j;
+// kkt = max_j violation_j / (n_j s) with violation |G_j| where x_j > 0 and max(0, -G_j) where
+// x_j = 0. One pass A x (support only) and one A^T r.
+
+NnlsSolver::Check NnlsSolver::check(const MatRef& a, const VecRef& b, double eps) noexcept {
+  if (rows_ == 6) return check_impl<6>(a, b, eps);
+  return check_impl<0>(a, b, eps);
+}
+
+template <int N>
+NnlsSolver::Check NnlsSolver::check_impl(const MatRef& a, const VecRef& b, double eps) noexcept {
+  // Columns as Eigen vectors of the compile-time row count (6: packed SSE2 kernels) or dynamic.
+  constexpr int kRows = N > 0 ? N : Eigen::Dynamic;
+  using Col = Eigen::Map<const Eigen::Matrix<double, kRows, 1>>;
+  const int m = N > 0 ? N : rows_;
+  const int n = cols_;
+  const double* const A = a.data();
+  const Eigen::Index lda = a.outerStride();
+  const double* const x = x_.data();
+  const double* const cs = col_sq_.data();
+  constexpr int kMaxRows = N > 0 ? N : kNnlsMaxRowsLimit;
+  Eigen::Matrix<double, kRows, 1, 0, kMaxRows, 1> r = b.head(m);
+  double xd2 = 0.0;  // sum_j n_j^2 x_j^2
+  double x2 = 0.0;
+  for (int j = 0; j < n; ++j) {  // branch-free: the support pattern is not predictable
+    const double xj = x[j];
+    r.noalias() -= xj * Col(A + j * lda, m);
+    xd2 += (cs[j] + eps) * xj * xj;
+    x2 += xj * xj;
+  }
+  const double r2 = r.squaredNorm();
+  // The largest violation_j^2 / n_j^2 (a division only when the maximum grows, which is rare).
+  double worst2 = 0.0;
+  double zero = 0.0;  // NaN if any x_j is not finite
+  for (int j = 0; j < n; ++j) {
+    const double acc = Col(A + j * lda, m).dot(r);
+    const double xj = x[j];
+    zero += xj * 0.0;
+    const double g = eps * xj - acc;
+    const double v = xj > 0.0 ? g : std::min(0.0, g);
+    const double d = cs[j] + eps;
+    if (v * v > worst2 * d) worst2 = v * v / d;  // d = 0 only for a zero column with eps = 0: v = 0
+  }
+  const double worst = std::sqrt(worst2);
+  // s = |b| + sum_j n_j x_j; its lower bound |b| + sqrt(sum n_j^2 x_j^2) (Cauchy-Schwarz) gives a
+  // stricter test without a square root per column; the exact s only if that test fails.
+  const double bn = std::sqrt(b2_);
+  double s = bn + std::sqrt(xd2);
+  Check out;
+  out.objective = r2 + eps * x2;
+  out.kkt = s > 0.0 ? worst / s : 0.0;
+  if (!(out.kkt <= kAcceptTol) && zero == 0.0) {
+    s = bn;
+    for (int j = 0; j < n; ++j) {
+      if (x[j] > 0.0) s += std::sqrt(cs[j] + eps) * x[j];
+    }
+    out.kkt = s > 0.0 ? worst / s : 0.0;
+  }
+  out.ok = zero == 0.0 && std::isfinite(out.objective) && std::isfinite(s) &&
+           out.kkt <= kAcceptTol && out.objective <= b2_ * (1.0 + kNnlsKktTolerance);
+  return out;
+}
+
+// ---- Stable fallback: Lawson-Hanson on [A; sqrt(eps) I] ---------------------------------------
+
+// Minimum-norm solution of [A_P, sqrt(eps) I] [x_P; t] = b (so x_P minimizes
+// |A_P x - b|^2 + eps |x|^2): Householder QR with column pivoting of C = [A_P^T; sqrt(eps) I]
+// (K = k + rows rows, rows columns) after sorting its rows by decreasing norm, then
+// R^T u = Pi_c^T b and [x_P; t] = Pi_r^T Q [u; 0].
+void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept {
+  const int m = rows_;
+  const int rows = k + m;
+  int* const perm = rperm_.data();
+  int* const cp = cperm_.data();
+  for (int i = 0; i < rows; ++i)
+    perm[i] = i;
+  const double* const cs = col_sq_.data();
+  const int* const pl = plist_.data();
+  auto key = [&](int i) { return i < k ? cs[pl[i]] : eps; };
+  std::sort(perm, perm + rows, [&](int p, int q) { return key(p) > key(q); });
+  double* const C = cq_.data();
+  const Eigen::Index ldc = cq_.rows();
+  const double se = std::sqrt(eps);
+  for (int pos = 0; pos < rows; ++pos) {
+    const int i = perm[pos];
+    if (i < k) {
+      const double* col = a.data() + pl[i] * a.outerStride();
+      for (int c = 0; c < m; ++c)
+        C[c * ldc + pos] = col[c];
+    } else {
+      for (int c = 0; c < m; ++c)
+        C[c * ldc + pos] = c == i - k ? se : 0.0;
+    }
+  }
+  for (int c = 0; c < m; ++c)
+    cp[c] = c;
+  for (int c = 0; c < m; ++c) {
+    int p = c;
+    double best = -1.0;
+    for (int cc = c; cc < m; ++cc) {
+      const double* v = C + cc * ldc;
+      double s2 = 0.0;
+      for (int r = c; r < rows; ++r)
+        s2 += v[r] * v[r];
+      if (s2 > best) {
+        best = s2;
+        p = cc;
+      }
+    }
+    if (p != c) {
+      for (int r = 0; r < rows; ++r)
+        std::swap(C[c * ldc + r], C[p * ldc + r]);
+      std::swap(cp[c], cp[p]);
+    }
+    double* const v = C + c * ldc;
+    const double alpha = v[c];
+    double tail2 = 0.0;
+    for (int r = c + 1; r < rows; ++r)
+      tail2 += v[r] * v[r];
+    if (tail2 == 0.0) {
+      hbeta_(c) = 0.0;
+      continue;
+    }
+    const double norm = std::sqrt(alpha * alpha + tail2);
+    const double beta = alpha >= 0.0 ? -norm : norm;
+    const double tau = (beta - alpha) / beta;
+    const double inv = 1.0 / (alpha - beta);
+    for (int r = c + 1; r < rows; ++r)
+      v[r] *= inv;
+    v[c] = beta;
+    hbeta_(c) = tau;
+    for (int cc = c + 1; cc < m; ++cc) {
+      double* w = C + cc * ldc;
+      double dot = w[c];
+      for (int r = c + 1; r < rows; ++r)
+        dot += v[r] * w[r];
+      dot *= tau;
+      w[c] -= dot;
+      for (int r = c + 1; r < rows; ++r)
+        w[r] -= dot * v[r];
+    }
+  }
+  double* const w = wv_.data();
+  for (int i = 0; i < m; ++i) {  // R^T u = Pi_c^T b (R upper triangular in the first m rows)
+    double sum = b(cp[i]);
+    for (int l = 0; l < i; ++l)
+      sum -= C[i * ldc + l] * w[l];
+    const double rii = C[i * ldc + i];
+    w[i] = rii != 0.0 ? sum / rii : 0.0;
+  }
+  for (int r = m; r < rows; ++r)
+    w[r] = 0.0;
+  for (int c = m - 1; c >= 0; --c) {  // w = Q [u; 0] = H_0 ... H_(m-1) [u; 0]
+    const double tau = hbeta_(c);
+    if (tau == 0.0) continue;
+    const double* v = C + c * ldc;
+    double dot = w[c];
+    for (int r = c + 1; r < rows; ++r)
+      dot += v[r] * w[r];
+    dot *= tau;
+    w[c] -= dot;
+    for (int r = c + 1; r < rows; ++r)
+      w[r] -= dot * v[r];
+  }
+  for (int pos = 0; pos < rows; ++pos) {
+    const int i = perm[pos];
+    if (i < k) z_(i) = w[pos];
+  }
+}
+
+NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& b, double eps,
+                                     int cap) noexcept {
+  NnlsResult result;
+  result.status = NnlsStatus::kIterationLimit;
+  const int m = rows_;
+  const int n = cols_;
+  unsigned char* const passive = passive_.data();
+  unsigned char* const rejected = rejected_.data();
+  int* const pl = plist_.data();
+  for (int j = 0; j < n; ++j) {
+    col_norm_(j) = std::sqrt(col_sq_(j) + eps);
+    rejected[j] = 0;
+  }
+  // Start from the support of the current x, made feasible: the least-squares solution on it,
+  // dropping non-positive coefficients until none is left (a valid Lawson-Hanson iterate).
+  int k = 0;
+  for (int j = 0; j < n; ++j) {
+    passive[j] = 0;
+    if (x_(j) > 0.0) pl[k++] = j;
+  }
+  for (int guard = 0; guard <= n && k > 0; ++guard) {
+    stacked_solve(a, b, eps, k);
+    int kept = 0;
+    for (int i = 0; i < k; ++i) {
+      if (z_(i) > 0.0) {
+        pl[kept] = pl[i];
+        z_(kept) = z_(i);
+        ++kept;
+      }
+    }
+    if (kept == k) break;
+    k = kept;
+  }
+  x_.head(n).setZero();
+  for (int i = 0; i < k; ++i) {
+    x_(pl[i]) = z_(i);
+    passive[pl[i]] = 1;
+  }
+  // Lawson-Hanson inner loop: from a feasible x (positive on P except the entering column at 0),
+  // move towards the least-squares solution on P, dropping the coefficients that reach zero. The
+  // entering column is rejected (until P changes) if rounding gives it a non-positive coefficient.
+  auto inner = [&](int entering, bool clear_rejected) {
+    for (int guard = 0; guard <= k + 1 && k > 0; ++guard) {
+      stacked_solve(a, b, eps, k);
+      if (guard == 0 && !(z_(k - 1) > 0.0)) {
+        passive[entering] = 0;
+        rejected[entering] = 1;
+        --k;
+        return;
+      }
+      double alpha = 2.0;
+      int blocking = -1;
+      for (int i = 0; i < k; ++i) {
+        if (!(z_(i) > 0.0)) {
+          const double xi = x_(pl[i]);
+          const double t = xi / (xi - z_(i));
+          if (t < alpha) {
+            alpha = t;
+            blocking = i;
+          }
+        }
+      }
+      if (clear_rejected) {
+        for (int j = 0; j < n; ++j)
+          rejected[j] = 0;
+      }
+      if (blocking < 0) {
+        for (int i = 0; i < k; ++i)
+          x_(pl[i]) = z_(i);
+        return;
+      }
+      int kept = 0;
+      for (int i = 0; i < k; ++i) {
+        const int j = pl[i];
+        x_(j) += alpha * (z_(i) - x_(j));
+        if (i == blocking || !(x_(j) > 0.0)) {
+          x_(j) = 0.0;
+          passive[j] = 0;
+        } else {
+          pl[kept++] = j;
+        }
+      }
+      k = kept;
+    }
+  };
+  const double b_norm = b.norm();
+  auto r = resid_.head(m);
+  int* const saved = runs_.data();  // scratch: the support before a trial step
+  auto saved_x = s_step_.head(n);
+  auto objective = [&]() {
+    r = b;
+    double x2 = 0.0;
+    for (int i = 0; i < k; ++i) {
+      r -= a.col(pl[i]) * x_(pl[i]);
+      x2 += x_(pl[i]) * x_(pl[i]);
+    }
+    return r.squaredNorm() + eps * x2;
+  };
+  int iter = 0;
+  while (true) {
+    const double f = objective();
+    double s = b_norm;
+    for (int i = 0; i < k; ++i)
+      s += col_norm_(pl[i]) * x_(pl[i]);
+    auto g = grad_.head(n);
+    g.noalias() = a.transpose() * r;  // -G_j where x_j = 0
+    // Entry: the largest scaled gradient above kGradTol |b|. When none is left, columns whose
+    // gradient is within the rounding floor ~u n_j s of entering may still belong to the optimal
+    // support (huge cancelling x make s >> |b|): each is tried once, largest first, and kept only
+    // if f decreases (a trial step).
+    const double floor = 4.0 * (m + k + 2) * kUnitRoundoff * s;
+    int best = -1;
+    bool trial = false;
+    double best_ratio = kGradTol * b_norm;
+    for (int pass = 0; pass < 2 && best < 0; ++pass) {
+      if (pass == 1) {
+        trial = true;
+        best_ratio = -floor;
+      }
+      for (int j = 0; j < n; ++j) {
+        if (passive[j] || rejected[j]) continue;
+        if (g(j) > best_ratio * col_norm_(j)) {
+          best_ratio = g(j) / col_norm_(j);
+          best = j;
+        }
+      }
+    }
+    if (best < 0) {
+      result.status = NnlsStatus::kConverged;  // the caller's check decides
+      break;
+    }
+    if (iter >= cap || k >= n) break;
+    ++iter;
+    const int k0 = k;
+    if (trial) {
+      for (int i = 0; i < k; ++i)
+        saved[i] = pl[i];
+      saved_x = x_.head(n);
+    }
+    pl[k++] = best;
+    passive[best] = 1;
+    inner(best, !trial);
+    if (!trial) continue;
+    if (!rejected[best] && objective() < f) {
+      for (int j = 0; j < n; ++j)
+        rejected[j] = 0;
+      continue;
+    }
+    for (int i = 0; i < k; ++i)
+      passive[pl[i]] = 0;
+    k = k0;
+    for (int i = 0; i < k; ++i) {
+      pl[i] = saved[i];
+      passive[pl[i]] = 1;
+    }
+    x_.head(n) = saved_x;
+    rejected[best] = 1;
+  }
+  result.iterations = iter;
   return result;
 }
 
@@ -212,7 +731,8 @@ void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   }
 }
 
-NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm) noexcept {
+NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm,
+                                           int cap) noexcept {
   NnlsResult result;
   const int m = rows_;
   const int n = cols_;
@@ -220,7 +740,7 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
   for (int jj = 0; jj < n; ++jj)
     rejected_[static_cast<std::size_t>(jj)] = 0;
   for (int j = 0; j < n; ++j)
-    col_norm_(j) = a.col(j).norm();
+    col_norm_(j) = std::sqrt(col_sq_(j));
   k_ = 0;
   const double b_norm = b.norm();
   if (b_norm == 0.0) {
@@ -259,7 +779,6 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
   };
   update_residual();
 
-  const int cap = max_iterations(n);
   int iter = 0;
   result.status = NnlsStatus::kIterationLimit;
   while (true) {
@@ -357,8 +876,9 @@ NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, boo
 
 template <int N>
 NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
-                                              bool warm) noexcept {
+                                              bool warm, int cap) noexcept {
   NnlsResult result;
+  cert_kkt_ = -1.0;
   const int m = N > 0 ? N : rows_;
   const int n = cols_;
   const double* const A = a.data();
@@ -558,7 +1078,6 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   }
   rebuild_gram();
 
-  const int cap = max_iterations(n);
   bool have_y = false;
   double best_obj = std::numeric_limits<double>::infinity();
   result.status = NnlsStatus::kIterationLimit;
@@ -584,10 +1103,16 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
     if (consistent) {
       double x_max = 0.0, x2 = 0.0;
-      for (int j = 0; j < n; ++j) {
-        x[j] = (P[j] && sf[j] > 0.0) ? sf[j] : 0.0;
-        x_max = std::max(x_max, x[j]);
-        x2 += x[j] * x[j];
+      int* const support = plist_.data();  // the support, compacted (for the certificate)
+      int k = 0;
+      for (int j = 0; j < n; ++j) {  // bitwise &: no branch on the unpredictable support
+        const double v = sf[j];
+        const double xj = ((P[j] != 0) & (v > 0.0)) ? v : 0.0;
+        x[j] = xj;
+        x_max = std::max(x_max, xj);
+        x2 += xj * xj;
+        support[k] = j;
+        k += xj > 0.0 ? 1 : 0;
       }
       // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps, large
       // when eps is small and the residual is not, e.g. with penalty rows): refine when that
@@ -602,7 +1127,37 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         }
         result.objective = primal(x);
       } else {
-        result.objective = eps * eps * y2 + eps * x2;  // residual = eps y at the optimum
+        // Certificate of the KKT conditions without A^T r (check() is the exact test). For any y,
+        // a_j^T r = a_j^T (r - eps y) + eps a_j^T y, and x_j = fl(a_j^T y) on the support while
+        // fl(a_j^T y) <= kSignTol |a_j| |y| off it (the sign test above), so every violation is
+        // at most |a_j| (|r - eps y| + eps (gamma_m + kSignTol) |y|); with the rounding of r
+        // (<= gamma_(n+1) s) and the Cauchy-Schwarz lower bound of s this bounds kkt.
+        constexpr int kRows = N > 0 ? N : Eigen::Dynamic;
+        constexpr int kMaxRows = N > 0 ? N : kNnlsMaxRowsLimit;
+        using Col = Eigen::Map<const Eigen::Matrix<double, kRows, 1>>;
+        Eigen::Matrix<double, kRows, 1, 0, kMaxRows, 1> rr = b.head(m);
+        double xd2 = 0.0;
+        const double* const cs = col_sq_.data();
+        for (int i = 0; i < k; ++i) {
+          const int j = support[i];
+          rr.noalias() -= x[j] * Col(col(j), m);
+          xd2 += (cs[j] + eps) * x[j] * x[j];
+        }
+        double d2 = 0.0;
+        for (int i = 0; i < m; ++i)
+          d2 += (rr(i) - eps * yf[i]) * (rr(i) - eps * yf[i]);
+        const double r2 = rr.squaredNorm();
+        const double u = kUnitRoundoff;
+        const double gm = m * u / (1.0 - m * u);
+        const double gn = (k + 1) * u / (1.0 - (k + 1) * u);
+        const double s_lb = std::sqrt(b2_) + std::sqrt(xd2);
+        cert_kkt_ = s_lb > 0.0 ? (std::sqrt(d2) + eps * (gm + kSignTol + 2.0 * u) * std::sqrt(y2) +
+                                  2.0 * u * std::sqrt(r2)) /
+                                         s_lb +
+                                     gn
+                               : 0.0;
+        cert_objective_ = r2 + eps * x2;
+        result.objective = cert_objective_;
       }
       result.status = NnlsStatus::kConverged;
       break;
@@ -749,10 +1304,10 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
   return ratio;
 }
 
-NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,
-                                         bool warm) noexcept {
-  if (rows_ == 6) return solve_regularized_impl<6>(a, b, eps, warm);
-  return solve_regularized_impl<0>(a, b, eps, warm);
+NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
+                                         int cap) noexcept {
+  if (rows_ == 6) return solve_regularized_impl<6>(a, b, eps, warm, cap);
+  return solve_regularized_impl<0>(a, b, eps, warm, cap);
 }
 
 void NnlsSolver::factor() noexcept {

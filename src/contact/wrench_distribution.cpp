@@ -40,6 +40,15 @@ NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   if (p.max_iterations < 0) {
     fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
   }
+  if (p.max_generators > kNnlsMaxColsLimit) {
+    fail("max_generators", std::to_string(p.max_generators) +
+                               " (must be <= " + std::to_string(kNnlsMaxColsLimit) + ")");
+  }
+  if (penalty_rows > 0 && p.max_contacts > (kNnlsMaxRowsLimit - 6) / penalty_rows) {
+    fail("max_contacts",
+         std::to_string(p.max_contacts) + " (6 + " + std::to_string(penalty_rows) +
+             " penalty rows x max_contacts must be <= " + std::to_string(kNnlsMaxRowsLimit) + ")");
+  }
   NnlsParams np;
   np.max_rows = 6 + penalty_rows * p.max_contacts;
   np.max_cols = p.max_generators;
@@ -60,6 +69,8 @@ const char* to_string(WrenchStatus status) noexcept {
   switch (status) {
     case WrenchStatus::kConverged:
       return "converged";
+    case WrenchStatus::kInaccurate:
+      return "inaccurate";
     case WrenchStatus::kIterationLimit:
       return "iteration limit";
     case WrenchStatus::kNoContact:
@@ -97,6 +108,7 @@ ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params
 void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
   solution_.status = status;
   solution_.iterations = 0;
+  solution_.kkt_error = 0.0;
   solution_.warm_started = false;
   solution_.resultant.setZero();
   solution_.residual = solution_.desired;
@@ -171,13 +183,15 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   const NnlsResult r =
       nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, same_layout);
   sol.iterations = r.iterations;
+  sol.kkt_error = r.kkt_error;
   sol.warm_started = r.warm_started;
   if (r.status == NnlsStatus::kInvalidInput) {  // not reachable with finite input; be safe
     zero_contact_wrench(WrenchStatus::kInvalidInput);
     return sol;
   }
-  sol.status =
-      r.status == NnlsStatus::kConverged ? WrenchStatus::kConverged : WrenchStatus::kIterationLimit;
+  sol.status = r.status == NnlsStatus::kConverged    ? WrenchStatus::kConverged
+               : r.status == NnlsStatus::kInaccurate ? WrenchStatus::kInaccurate
+                                                     : WrenchStatus::kIterationLimit;
   sol.lambda.head(n) = nnls_.x();
 
   // eq. (14) per contact, and the resultant about the moment point.

@@ -5,17 +5,20 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/contact/nnls.hpp"
+#include "nnls_kkt.hpp"
 
 namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using mcpc::contact::kNnlsKktTolerance;
 using mcpc::contact::NnlsParams;
 using mcpc::contact::NnlsResult;
 using mcpc::contact::NnlsSolver;
@@ -294,24 +297,108 @@ TEST(Nnls, InvalidInputGivesStatus) {
   EXPECT_THROW(NnlsSolver(NnlsParams{6, 10, -1}), std::invalid_argument);
 }
 
+// The cap applies to each stage of a solve (the fast path, then the stable fallback if the fast
+// path could not certify its point). A capped solve returns a feasible point better than x = 0,
+// with the objective of that point.
 TEST(Nnls, IterationLimitReturnsBestFeasiblePoint) {
   std::mt19937 rng(9);
   std::normal_distribution<double> nd(0.0, 1.0);
-  const MatrixXd a = MatrixXd::NullaryExpr(6, 60, [&]() { return nd(rng); });
+  const MatrixXd dense = MatrixXd::NullaryExpr(6, 60, [&]() { return nd(rng); });
+  // Rank 2 plus 1e-9 noise with eps = 1e-13: the eps = 0 probe cannot be kept (eps x is not
+  // negligible) and the fallback starts cold, needing one step per entering column.
+  const MatrixXd low_rank = MatrixXd::NullaryExpr(6, 2, [&]() { return nd(rng); }) *
+                                MatrixXd::NullaryExpr(2, 60, [&]() { return nd(rng); }) +
+                            1e-9 * MatrixXd::NullaryExpr(6, 60, [&]() { return nd(rng); });
   VectorXd b(6);
   b << 3, -1, 2, 5, -4, 1;
-  for (const double eps : {0.0, 1e-4}) {
+  for (const auto& [a, eps] : {std::pair<MatrixXd, double>{dense, 0.0}, {low_rank, 1e-13}}) {
     NnlsSolver full(NnlsParams{6, 60, 0});
-    ASSERT_EQ(full.solve(a, b, eps, false).status, NnlsStatus::kConverged);
-    const int needed = full.solve(a, b, eps, false).iterations;
-    ASSERT_GE(needed, 2) << "problem too easy to test the cap";
+    const NnlsResult rf = full.solve(a, b, eps, false);
+    ASSERT_EQ(rf.status, NnlsStatus::kConverged);
+    ASSERT_GE(rf.iterations, 4) << "problem too easy to test the cap";
     NnlsSolver capped(NnlsParams{6, 60, 1});
     const NnlsResult r = capped.solve(a, b, eps, false);
-    EXPECT_EQ(r.status, NnlsStatus::kIterationLimit);
+    EXPECT_EQ(r.status, NnlsStatus::kIterationLimit) << "eps " << eps;
     EXPECT_GE(capped.x().minCoeff(), 0.0);
     EXPECT_LT(objective(a, b, eps, capped.x()), b.squaredNorm());  // better than x = 0
     EXPECT_NEAR(r.objective, objective(a, b, eps, capped.x()), 1e-12 * b.squaredNorm());
   }
+  // The Newton method capped at one step: the fallback (also capped) either finishes from its
+  // point, which is then certified, or the cap is reported.
+  NnlsSolver capped(NnlsParams{6, 60, 1});
+  const NnlsResult r = capped.solve(dense, b, 1e-4, false);
+  EXPECT_TRUE(r.fallback);
+  if (r.status == NnlsStatus::kConverged) {
+    EXPECT_LE(mcpc::test::evaluate_kkt(dense, b, 1e-4, capped.x()).kkt, kNnlsKktTolerance);
+  } else {
+    EXPECT_EQ(r.status, NnlsStatus::kIterationLimit);
+  }
+}
+
+// Issue 15 item 9, through the public API: scale failures that returned kConverged with a wrong
+// x or a non-finite objective.
+TEST(Nnls, ScaleExtremesAreSolvedOrReported) {
+  NnlsSolver solver(NnlsParams{6, 30, 0});
+  const VectorXd ones = VectorXd::Ones(6);
+  for (const double a : {1.5e154, 1e-170}) {  // eps = 0: x = 1 / a, objective 0
+    const NnlsResult r = solver.solve(a * MatrixXd::Identity(6, 6), ones, 0.0, false);
+    ASSERT_EQ(r.status, NnlsStatus::kConverged) << a;
+    for (int j = 0; j < 6; ++j)
+      EXPECT_NEAR(solver.x()(j) * a, 1.0, 4e-16) << a;  // a few ulp of the exact 1 / a
+    EXPECT_EQ(r.objective, 0.0);
+  }
+  for (const double a : {1.0, 1.5e154}) {
+    for (const double eps : {1e155, 1e200}) {  // x_j = a / (a^2 + eps), finite objective
+      const NnlsResult r = solver.solve(a * MatrixXd::Identity(6, 6), ones, eps, false);
+      ASSERT_EQ(r.status, NnlsStatus::kConverged) << a << " " << eps;
+      const long double al = a, el = eps;
+      const long double x = al / (al * al + el);
+      for (int j = 0; j < 6; ++j)
+        EXPECT_NEAR(solver.x()(j) / x, 1.0L, 1e-14L) << a << " " << eps;
+      const long double f = 6.0L * el / (al * al + el);  // |b - a x|^2 + eps |x|^2
+      EXPECT_TRUE(std::isfinite(r.objective));
+      EXPECT_NEAR(r.objective / f, 1.0L, 1e-14L) << a << " " << eps;
+    }
+  }
+  // Rows scaled 1e-5 .. 1e5, eps = 1e-4 (the case that gave 9.6e5 against scipy's 1.15): never
+  // worse than x = 0, and the KKT conditions hold.
+  std::mt19937 rng(15);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (int t = 0; t < 20; ++t) {
+    MatrixXd a = MatrixXd::NullaryExpr(6, 30, [&]() { return nd(rng); });
+    for (int i = 0; i < 6; ++i)
+      a.row(i) *= std::pow(10.0, -5.0 + 2.0 * i);
+    const VectorXd b = VectorXd::NullaryExpr(6, [&]() { return nd(rng); });
+    const NnlsResult r = solver.solve(a, b, 1e-4, false);
+    ASSERT_EQ(r.status, NnlsStatus::kConverged) << t;
+    const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, 1e-4, solver.x());
+    EXPECT_LE(k.kkt, kNnlsKktTolerance) << t;
+    EXPECT_LE(k.objective, b.squaredNorm()) << t;
+  }
+}
+
+// A minimizer beyond the double range is reported, not returned as inf.
+TEST(Nnls, UnrepresentableSolutionIsReported) {
+  NnlsSolver solver(NnlsParams{6, 6, 0});
+  const NnlsResult r =
+      solver.solve(0x1p-1000 * MatrixXd::Identity(6, 6), 0x1p1000 * VectorXd::Ones(6), 0.0);
+  EXPECT_EQ(r.status, NnlsStatus::kInaccurate);  // x would be 2^2000
+  EXPECT_EQ(solver.x().norm(), 0.0);
+  EXPECT_EQ(r.objective, std::numeric_limits<double>::infinity());  // |b|^2 = 6 2^2000
+}
+
+TEST(Nnls, CapacityLimitsNameTheField) {
+  for (const auto& [params, field] :
+       {std::pair<NnlsParams, const char*>{NnlsParams{257, 10, 0}, "NnlsParams.max_rows"},
+        {NnlsParams{6, 8193, 0}, "NnlsParams.max_cols"}}) {
+    try {
+      NnlsSolver s(params);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(NnlsSolver(NnlsParams{256, 8192, 0}));
 }
 
 TEST(Nnls, SolveAllocatesNothing) {

@@ -1,9 +1,30 @@
 // Non-negative least squares for the wrench projection (eq. 9) and distribution (eq. 13):
 //
-//     min_x  ||A x - b||^2 + eps ||x||^2    s.t.  x >= 0
+//     min_x  f(x) = ||A x - b||^2 + eps ||x||^2    s.t.  x >= 0
 //
 // made for the shape of these problems: few rows (6, or 6 plus some penalty rows) and tens to a
-// few hundred columns. Two algorithms share one workspace:
+// few hundred columns.
+//
+// What kConverged means (the guarantee). With G = A^T (A x - b) + eps x (half the gradient of f),
+// n_j = sqrt(|a_j|^2 + eps) (the norm of column j of the stacked matrix [A; sqrt(eps) I]) and the
+// problem scale s = |b| + sum_j n_j x_j, the returned x satisfies
+//
+//     x >= 0,   G_j >= -tol n_j s  for every j,   |G_j| <= tol n_j s  where x_j > 0,
+//     and f(x) <= (1 + tol) |b|^2 (never worse than x = 0),
+//
+// with tol = kNnlsKktTolerance = 1e-10. NnlsResult::kkt_error is the measured
+// max_j violation_j / (n_j s). The conditions are evaluated after every solve (one A^T r); a
+// solve that cannot meet them returns kInaccurate or kIterationLimit, never kConverged. Why 1e-10:
+// the check itself is evaluated in double and carries a relative error of at most
+// (rows + cols + 2) u (u = 2^-53; <= 9.4e-13 within the capacity limits below), and the returned
+// x of a backward-stable solve has a KKT error of a few u; the check accepts <= tol / 2 and so
+// guarantees <= tol with a margin of 50 over its own error. Consequence for the objective (convex
+// f, grad f = 2 G): f(x) - f* <= 2 tol s (s + s*), s* the scale of a minimizer; tight when the
+// problem is well conditioned (s ~ |b|), weak when huge cancelling x are needed (s >> |b|, an
+// almost rank-deficient A with eps ~ 0), where the minimizer is ill-determined anyway.
+//
+// Algorithms (all on data scaled by powers of two when |A| or |b| is far from 1, so nothing
+// overflows or underflows; exact, and undone on return):
 //
 // * eps == 0: Lawson-Hanson active set. The passive columns are kept as a thin QR factorization
 //   A_P = Q R (Q: rows x k, k <= rows) that is updated when a column enters (Gram-Schmidt with
@@ -26,11 +47,25 @@
 //   layer) the sparsity of the columns is used: two dense row runs per column, and an envelope
 //   Cholesky that has no fill-in when the dense rows come last. x = A^T y is refined (iterative
 //   refinement of the primal passive system) when |y| is large enough to cost accuracy.
-//   eps < 1e-10 max_j |a_j|^2 is below what the dual resolves in double precision and is
-//   treated as 0 (Lawson-Hanson); the KKT residual then differs by eps x only.
+//   M_P has condition number up to ~ max |a_j|^2 / eps, so this is the fast path, not the only
+//   one:
+//   - eps < 1e-10 max_j |a_j|^2: Lawson-Hanson (eps = 0) first; its x is kept only if the
+//     regularization is negligible at the scale of b (eps x_j <= tol n_j |b| / 4 on the support)
+//     and the KKT check of the eps problem passes. Otherwise (and whenever the Newton method
+//     fails the check) the stable fallback runs.
+//   - Stable fallback: Lawson-Hanson on the stacked problem [A; sqrt(eps) I] x ~ [b; 0] (full
+//     column rank, so every passive set is admissible), warm-started from the support found so
+//     far. Each passive least-squares solve is the minimum-norm solution of
+//     [A_P, sqrt(eps) I] [x; t] = b through a Householder QR with column pivoting of its transpose
+//     after sorting the rows by decreasing norm (Powell-Reid / Cox-Higham: row-wise backward
+//     stable, so columns of A of very different norms are each solved to their own accuracy).
+//     O((k + rows) rows^2) per step; used only when the fast path cannot certify its answer.
+//   - eps > 2^60 max_j |a_j|^2 (the regularization dominates by 18 decades): x = max(0, A^T b) /
+//     eps, exact to rounding (its KKT error is <= cols max|a_j|^2 / eps < 1e-16).
 //
-// Both keep the passive set of the last solve for a warm start (consecutive control cycles
-// change little). Capacity is fixed at construction; solve() is noexcept and allocates nothing.
+// Both fast paths keep the passive set of the last solve for a warm start (consecutive control
+// cycles change little). Capacity is fixed at construction; solve() is noexcept and allocates
+// nothing.
 #pragma once
 
 #include <Eigen/Dense>
@@ -39,40 +74,54 @@
 
 namespace mcpc::contact {
 
+/// Upper limits of NnlsParams (workspace is O(max_rows x (max_cols + max_rows)) doubles).
+inline constexpr int kNnlsMaxRowsLimit = 256;
+inline constexpr int kNnlsMaxColsLimit = 8192;
+
 /// Capacity and limits of an NnlsSolver. Validated at construction.
 struct NnlsParams {
-  int max_rows = 6;        ///< Largest number of rows of A (6 for a wrench; more with penalties).
-  int max_cols = 512;      ///< Largest number of columns of A (friction pyramid ridges).
-  int max_iterations = 0;  ///< Iteration cap per solve; 0 selects 3 * cols + 20.
+  int max_rows = 6;        ///< Largest number of rows of A, in [1, 256] (6 for a wrench).
+  int max_cols = 512;      ///< Largest number of columns of A, in [1, 8192] (pyramid ridges).
+  int max_iterations = 0;  ///< Cap per stage (a solve runs at most two); 0: 3 cols + 20.
 };
 
+/// Relative tolerance of the KKT conditions that kConverged guarantees (see the file comment).
+inline constexpr double kNnlsKktTolerance = 1e-10;
+
 enum class NnlsStatus {
-  kConverged,       ///< KKT conditions hold to rounding.
+  kConverged,       ///< x meets the KKT conditions to kNnlsKktTolerance (see the file comment).
+  kInaccurate,      ///< No solver stage could certify the KKT conditions (precision exhausted,
+                    ///< or x not representable): the best feasible x found is returned (or 0).
   kIterationLimit,  ///< Cap reached; the best feasible x found is returned.
-  kInvalidInput,    ///< Sizes beyond capacity, non-finite A or b, or eps < 0; x = 0.
+  kInvalidInput,    ///< Sizes beyond capacity, non-finite A or b, or eps < 0 or inf; x = 0.
 };
 
 const char* to_string(NnlsStatus status) noexcept;
 
 struct NnlsResult {
   NnlsStatus status = NnlsStatus::kInvalidInput;
-  int iterations = 0;      ///< Outer iterations (Lawson-Hanson) or Newton steps (eps > 0).
+  int iterations = 0;      ///< All stages: Lawson-Hanson steps and Newton steps.
   int passive = 0;         ///< Number of strictly positive entries of x.
-  double objective = 0.0;  ///< ||A x - b||^2 + eps ||x||^2 at the returned x.
+  double objective = 0.0;  ///< ||A x - b||^2 + eps ||x||^2 at the returned x (inf if > DBL_MAX).
+  /// max_j violation_j / (n_j s) (file comment), measured or bounded from above; 0 if s = 0.
+  double kkt_error = 0.0;
   bool warm_started = false;
+  bool fallback = false;  ///< The stable fallback ran (the fast path could not certify x).
 };
 
 /// Workspace and solver for min ||A x - b||^2 + eps ||x||^2, x >= 0. One instance per use (its
 /// warm start remembers the previous passive set). Not thread safe; copyable.
 class NnlsSolver {
  public:
-  /// Throws std::invalid_argument naming the field if a capacity is < 1 or the cap < 0.
+  /// Throws std::invalid_argument naming the field if a capacity is outside its range or the cap
+  /// is < 0.
   explicit NnlsSolver(const NnlsParams& params = {});
 
-  /// Solves the problem for A (rows x cols) and b (rows). eps >= 0 selects the algorithm (see
-  /// the file comment). With warm_start the previous passive set is the starting guess when the
-  /// column count is unchanged (otherwise it starts cold). noexcept and allocation-free as long as
-  /// `a` and `b` bind to Eigen::Ref without a temporary (plain matrices, blocks, maps).
+  /// Solves the problem for A (rows x cols) and b (rows), eps >= 0 finite (see the file comment
+  /// for the algorithms and the guarantee of kConverged). With warm_start the previous passive
+  /// set is the starting guess when the column count is unchanged (otherwise it starts cold).
+  /// noexcept and allocation-free as long as `a` and `b` bind to Eigen::Ref without a temporary
+  /// (plain matrices, blocks, maps).
   NnlsResult solve(const Eigen::Ref<const Eigen::MatrixXd>& a,
                    const Eigen::Ref<const Eigen::VectorXd>& b, double eps = 0.0,
                    bool warm_start = true) noexcept;
@@ -89,18 +138,33 @@ class NnlsSolver {
   using MatRef = Eigen::Ref<const Eigen::MatrixXd>;
   using VecRef = Eigen::Ref<const Eigen::VectorXd>;
 
-  NnlsResult solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm) noexcept;
-  NnlsResult solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm) noexcept;
+  struct Check {
+    double kkt = 0.0;        // measured scaled KKT error
+    double objective = 0.0;  // f(x) (working units)
+    bool ok = false;         // kkt <= tol / 2, f(x) <= (1 + tol) |b|^2, finite
+  };
+
+  NnlsResult solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm, int cap) noexcept;
+  NnlsResult solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
+                               int cap) noexcept;
+  NnlsResult solve_stacked(const MatRef& a, const VecRef& b, double eps, int cap) noexcept;
+  Check check(const MatRef& a, const VecRef& b, double eps) noexcept;
+  template <int N>
+  Check check_impl(const MatRef& a, const VecRef& b, double eps) noexcept;
 
   // Lawson-Hanson helpers (thin QR of the passive columns).
   bool qr_append(const MatRef& a, int col) noexcept;
   void qr_remove(int position) noexcept;
   void qr_solve(const VecRef& b) noexcept;  // z_ of the passive columns
 
+  // Stable fallback: minimum-norm solve of [A_P, sqrt(eps) I] [x; t] = b for the k columns
+  // listed in plist_, result in z_ (indexed like plist_).
+  void stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept;
+
   // Regularized helpers (N = compile-time row count, 0 = dynamic).
   template <int N>
-  NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
-                                    bool warm) noexcept;
+  NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps, bool warm,
+                                    int cap) noexcept;
   template <int N>
   double refine_impl(const MatRef& a, const VecRef& b, double eps, double max_ratio) noexcept;
   void factor() noexcept;                                             // l_ = chol(M)
@@ -110,15 +174,18 @@ class NnlsSolver {
   NnlsParams params_;
   int rows_ = 0;
   int cols_ = 0;
-  int warm_cols_ = -1;
-  double a_max2_ = 0.0;  // largest squared column norm of the current A  // column count the stored
-                         // passive set belongs to; -1: none
+  int warm_cols_ = -1;      // column count the stored passive set belongs to; -1: none
+  double a_max2_ = 0.0;     // largest squared column norm of the working A
+  double b2_ = 0.0;         // |b|^2 of the working b
+  double cert_kkt_ = -1.0;  // Newton method: upper bound of the KKT error of its x (-1: none)
+  double cert_objective_ = 0.0;
 
   Eigen::VectorXd x_;       // solution (max_cols)
-  Eigen::VectorXd z_;       // passive LS solution, indexed like x (max_cols)
+  Eigen::VectorXd z_;       // passive LS solution, indexed like x or like order_ (max_cols)
   Eigen::VectorXd grad_;    // A^T r or A^T y (max_cols)
   Eigen::VectorXd s_step_;  // A^T y_full (max_cols)
   Eigen::VectorXd best_x_;  // best feasible point seen (max_cols)
+  Eigen::VectorXd col_sq_;  // squared column norms of the working A (max_cols)
   Eigen::VectorXd col_norm_;
   std::vector<unsigned char> passive_;   // membership flags (max_cols)
   std::vector<unsigned char> rejected_;  // LH: dependent columns skipped until P changes
@@ -137,6 +204,17 @@ class NnlsSolver {
   Eigen::VectorXd dir_;
   Eigen::VectorXd tmp_;
   int k_ = 0;  // LH: number of passive columns in the QR
+
+  Eigen::MatrixXd as_;  // A scaled by a power of two (max_rows x max_cols), when needed
+  Eigen::VectorXd bs_;  // b scaled likewise
+
+  // Stable fallback workspace.
+  Eigen::MatrixXd cq_;      // (max_cols + max_rows) x max_rows: rows-sorted [A_P^T; sqrt(eps) I]
+  Eigen::VectorXd hbeta_;   // Householder scalars (max_rows)
+  Eigen::VectorXd wv_;      // (max_cols + max_rows)
+  std::vector<int> rperm_;  // sorted position -> row of [A_P^T; sqrt(eps) I]
+  std::vector<int> cperm_;  // pivoted position -> column (row of A)
+  std::vector<int> plist_;  // passive columns of the stacked Lawson-Hanson (max_cols)
 };
 
 }  // namespace mcpc::contact

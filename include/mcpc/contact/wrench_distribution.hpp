@@ -34,8 +34,10 @@
 namespace mcpc::contact {
 
 struct ContactWrenchSolverParams {
-  int max_contacts = 8;      ///< Contacts per solve [-].
-  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-].
+  /// Contacts per solve [-]; with k non-zero local_penalty entries, 6 + k max_contacts must not
+  /// exceed kNnlsMaxRowsLimit (256).
+  int max_contacts = 8;
+  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-], <= 8192.
   /// eps: weight of ||lambda||^2 [-] (lambda in [N]); > 0 spreads force over all vertices.
   /// 0 gives the paper's unregularized problem (Lawson-Hanson).
   double regularization = 1e-6;
@@ -47,7 +49,10 @@ struct ContactWrenchSolverParams {
 };
 
 enum class WrenchStatus {
-  kConverged,       ///< Solved; lambda satisfies the KKT conditions.
+  kConverged,       ///< Solved; lambda meets the KKT conditions of the assembled problem to
+                    ///< kNnlsKktTolerance (nnls.hpp), eps and penalty rows included.
+  kInaccurate,      ///< The NNLS could not certify the KKT conditions (precision exhausted);
+                    ///< the best feasible lambda found is returned.
   kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
   kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
   kInvalidInput,    ///< Non-finite wrench or point, or capacity exceeded: zero contact wrench.
@@ -70,6 +75,7 @@ struct ContactWrench {
 struct WrenchSolution {
   WrenchStatus status = WrenchStatus::kNoContact;
   int iterations = 0;
+  double kkt_error = 0.0;  ///< NnlsResult::kkt_error of the assembled problem (0 without NNLS).
   bool warm_started = false;
   Vector3d moment_point = Vector3d::Zero();  ///< Reference point of the moments [m].
   Vector6d desired = Vector6d::Zero();       ///< Input wrench w [N, Nm].
