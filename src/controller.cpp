@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/math/so3.hpp"
+
 namespace mcpc {
 
 namespace {
@@ -84,14 +86,45 @@ void Controller::reset(const CentroidalState& initial, double t0) noexcept {
 }
 
 const char* Controller::check(const ControllerInput& in) const noexcept {
+  // Static texts, one per limb slot, so the message names the limb.
+  static constexpr const char* kPose[kMaxLimbs] = {
+      "input.limbs[0] desired pose is not finite", "input.limbs[1] desired pose is not finite",
+      "input.limbs[2] desired pose is not finite", "input.limbs[3] desired pose is not finite",
+      "input.limbs[4] desired pose is not finite", "input.limbs[5] desired pose is not finite",
+      "input.limbs[6] desired pose is not finite", "input.limbs[7] desired pose is not finite"};
+  static constexpr const char* kRotation[kMaxLimbs] = {
+      "input.limbs[0].desired_rotation is not a rotation matrix",
+      "input.limbs[1].desired_rotation is not a rotation matrix",
+      "input.limbs[2].desired_rotation is not a rotation matrix",
+      "input.limbs[3].desired_rotation is not a rotation matrix",
+      "input.limbs[4].desired_rotation is not a rotation matrix",
+      "input.limbs[5].desired_rotation is not a rotation matrix",
+      "input.limbs[6].desired_rotation is not a rotation matrix",
+      "input.limbs[7].desired_rotation is not a rotation matrix"};
+  static constexpr const char* kWrench[kMaxLimbs] = {
+      "input.limbs[0].measured_wrench is not finite",
+      "input.limbs[1].measured_wrench is not finite",
+      "input.limbs[2].measured_wrench is not finite",
+      "input.limbs[3].measured_wrench is not finite",
+      "input.limbs[4].measured_wrench is not finite",
+      "input.limbs[5].measured_wrench is not finite",
+      "input.limbs[6].measured_wrench is not finite",
+      "input.limbs[7].measured_wrench is not finite"};
   if (in.contacts == nullptr) return "input.contacts is null";
   if (!in.actual.all_finite()) return "input.actual (r^a) is not finite";
+  // A finite matrix that is not a rotation (0, 1e300 I) gave NaN wrenches, a -inf compliance
+  // position and a NaN rotation, with kOk.
+  if (!so3::is_rotation(in.actual.rotation)) {
+    return "input.actual.rotation is not a rotation matrix";
+  }
   for (int l = 0; l < params_.damping.num_limbs; ++l) {
-    const ControllerLimbInput& li = in.limbs[static_cast<std::size_t>(l)];
+    const std::size_t li_index = static_cast<std::size_t>(l);
+    const ControllerLimbInput& li = in.limbs[li_index];
     if (!li.desired_position.allFinite() || !li.desired_rotation.allFinite()) {
-      return "input.limbs[].desired pose is not finite";
+      return kPose[li_index];
     }
-    if (!li.measured_wrench.allFinite()) return "input.limbs[].measured_wrench is not finite";
+    if (!so3::is_rotation(li.desired_rotation)) return kRotation[li_index];
+    if (!li.measured_wrench.allFinite()) return kWrench[li_index];
   }
   return nullptr;
 }
@@ -142,6 +175,9 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   const bool plan_infeasible = !projection_failed &&
                                proj.status != contact::WrenchStatus::kNoContact &&
                                proj.relative_residual > params_.max_projection_residual;
+  // The state a cycle with a non-finite result rolls back to (below).
+  const CentroidalPlanState previous_desired = desired_;
+  const Vector3d previous_integral = com_integral_;
   if (projection_failed || plan_infeasible) {
     projected.setZero();
     desired_.com_vel.setZero();
@@ -186,41 +222,75 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   const int num_limbs = params_.damping.num_limbs;
   damping_in_.dt = dt;
   int num_contacts = 0;
+  std::array<Vector6d, kMaxLimbs> limb_world;  // w_i^d, moment about p^d
+  std::array<Vector6d, kMaxLimbs> previous_displacement;
+  bool finite = r_d.all_finite() && fb.delta_wrench.allFinite() &&
+                fb.desired_resultant_wrench.allFinite() && dist.resultant.allFinite();
   for (int l = 0; l < num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const ControllerLimbInput& lin = in.limbs[li];
     DampingLimbInput& d = damping_in_.limbs[li];
-    ControllerLimbOutput& lo = out_.limbs[li];
     const contact::ContactWrench* cw = dist.find(l);
     d.in_contact = contacts.find(l) != nullptr;
     d.desired_position = lin.desired_position;
     d.desired_rotation = lin.desired_rotation;
     d.measured_wrench = lin.measured_wrench;
-    lo.in_contact = d.in_contact;
     num_contacts += d.in_contact ? 1 : 0;
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
       const contact::Contact* c = contacts.find(l);
-      const Vector6d w = shift_moment(cw->world, c->position(), lin.desired_position);
-      lo.desired_wrench_world = w;
-      lo.desired_wrench_local.head<3>() = lin.desired_rotation.transpose() * w.head<3>();
-      lo.desired_wrench_local.tail<3>() = lin.desired_rotation.transpose() * w.tail<3>();
+      limb_world[li] = shift_moment(cw->world, c->position(), lin.desired_position);
+      d.desired_wrench.head<3>() = lin.desired_rotation.transpose() * limb_world[li].head<3>();
+      d.desired_wrench.tail<3>() = lin.desired_rotation.transpose() * limb_world[li].tail<3>();
     } else {
-      lo.desired_wrench_world.setZero();
-      lo.desired_wrench_local.setZero();
+      limb_world[li].setZero();
+      d.desired_wrench.setZero();
     }
-    d.desired_wrench = lo.desired_wrench_local;
+    finite = finite && limb_world[li].allFinite() && d.desired_wrench.allFinite();
+    previous_displacement[li] = damping_.displacement(l);
   }
   const DampingStatus damping_status = damping_.update(damping_in_, damping_out_);
   for (int l = 0; l < num_limbs; ++l) {
-    const std::size_t li = static_cast<std::size_t>(l);
-    out_.limbs[li].compliance_position = damping_out_.limbs[li].compliance_position;
-    out_.limbs[li].compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+    const DampingLimbOutput& dl = damping_out_.limbs[static_cast<std::size_t>(l)];
+    finite = finite && dl.compliance_position.allFinite() && dl.compliance_rotation.allFinite();
   }
   const Clock::time_point t_end = Clock::now();
+  out_.times.reference = micros(t_start, t_ref);
+  out_.times.preview = micros(t_ref, t_plan);
+  out_.times.projection = micros(t_plan, t_proj);
+  out_.times.feedback = micros(t_proj, t_fb);
+  out_.times.distribution = micros(t_fb, t_dist);
+  out_.times.damping = micros(t_dist, t_end);
+  out_.times.total = micros(t_start, t_end);
+  out_.time = plan.time;
+
+  // A finite but enormous input (a 1e300 m/s CoM velocity) can overflow a stage. Nothing
+  // non-finite is passed on or kept: the cycle is rolled back (r^d, the integral term and the
+  // limb displacements as before it) and the previous output is held.
+  if (!finite) {
+    desired_ = previous_desired;
+    planner_.set_state(desired_);
+    com_integral_ = previous_integral;
+    for (int l = 0; l < num_limbs; ++l) {
+      damping_.set_displacement(l, previous_displacement[static_cast<std::size_t>(l)]);
+    }
+    out_.status = ControllerStatus::kDegraded;
+    out_.message =
+        "non-finite result (an input too large for double precision?): r^d, limb displacements "
+        "and the previous output held";
+    return out_;
+  }
 
   // Output.
-  out_.time = plan.time;
+  for (int l = 0; l < num_limbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    ControllerLimbOutput& lo = out_.limbs[li];
+    lo.in_contact = damping_in_.limbs[li].in_contact;
+    lo.desired_wrench_world = limb_world[li];
+    lo.desired_wrench_local = damping_in_.limbs[li].desired_wrench;
+    lo.compliance_position = damping_out_.limbs[li].compliance_position;
+    lo.compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+  }
   out_.planned = plan.planned;
   out_.desired = r_d;
   out_.desired_com_acceleration = desired_.com_acc;
@@ -238,13 +308,6 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   out_.damping_status = damping_status;
   out_.projection_iterations = proj.iterations;
   out_.distribution_iterations = dist.iterations;
-  out_.times.reference = micros(t_start, t_ref);
-  out_.times.preview = micros(t_ref, t_plan);
-  out_.times.projection = micros(t_plan, t_proj);
-  out_.times.feedback = micros(t_proj, t_fb);
-  out_.times.distribution = micros(t_fb, t_dist);
-  out_.times.damping = micros(t_dist, t_end);
-  out_.times.total = micros(t_start, t_end);
 
   using contact::WrenchStatus;
   auto solver_ok = [](WrenchStatus s) {
@@ -267,6 +330,8 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
     problem = "distribution (eq. 13) did not converge";
   } else if (fb.status != FeedbackStatus::kOk) {
     problem = "feedback: non-finite input";
+  } else if (damping_status == DampingStatus::kNonFiniteResult) {
+    problem = "damping control: the update would not be finite, displacement held";
   } else if (damping_status != DampingStatus::kOk) {
     problem = "damping control: invalid input, displacement held";
   }

@@ -123,7 +123,12 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   sol.num_contacts = fits ? nc : 0;
   sol.num_columns = fits ? n : 0;
   rows_ = 6 + penalty_rows_ * sol.num_contacts;
-  if (!fits || !desired_wrench.allFinite() || !moment_point.allFinite()) {
+  // The least-squares objective squares the wrench: beyond ~1e154 N it overflows and the NNLS
+  // has nothing finite to minimize (a 1e300 m/s velocity error made the feedback ask for 7e302 N).
+  double w2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  if (!fits || !std::isfinite(w2) || !moment_point.allFinite()) {
     zero_contact_wrench(WrenchStatus::kInvalidInput);
     layout_size_ = -1;
     return sol;
@@ -192,12 +197,14 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     sol.resultant.tail<3>() +=
         cw.world.tail<3>() + (c.position() - moment_point).cross(cw.world.head<3>());
   }
-  sol.residual = desired_wrench - sol.resultant;
-  double r2 = 0.0, w2 = 0.0;
-  for (int k = 0; k < 6; ++k) {
-    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
-    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  if (!sol.resultant.allFinite()) {  // a non-finite lambda shows in the resultant: never pass it on
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    return sol;
   }
+  sol.residual = desired_wrench - sol.resultant;
+  double r2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
   sol.relative_residual = w2 > 0.0 ? std::sqrt(r2 / w2) : 0.0;
   return sol;
 }

@@ -1,6 +1,7 @@
 // Damping control of the limb ends, eq. (15)-(16). See include/mcpc/stabilizer/damping_control.hpp.
 #include "mcpc/stabilizer/damping_control.hpp"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -98,39 +99,57 @@ DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out)
   out.status = DampingStatus::kOk;
   out.failed_limb = -1;
   out.num_contacts = 0;
+  int bad_rotation = -1;
+  std::array<bool, kMaxLimbs> pose_ok{};  // desired pose finite and R^d a rotation
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    if (in.limbs[k].in_contact) ++out.num_contacts;
-    if (out.failed_limb < 0 && !finite_input(in.limbs[k])) out.failed_limb = i;
+    const DampingLimbInput& li = in.limbs[k];
+    if (li.in_contact) ++out.num_contacts;
+    if (out.failed_limb < 0 && !finite_input(li)) out.failed_limb = i;
+    const bool rotation_ok = so3::is_rotation(li.desired_rotation);
+    if (bad_rotation < 0 && !rotation_ok) bad_rotation = i;
+    pose_ok[k] = rotation_ok && li.desired_position.allFinite();
   }
   if (!std::isfinite(in.dt) || !(in.dt > 0.0)) {
     out.status = DampingStatus::kInvalidTimeStep;
   } else if (out.failed_limb >= 0) {
     out.status = DampingStatus::kNonFiniteInput;
+  } else if (bad_rotation >= 0) {
+    out.status = DampingStatus::kInvalidRotation;
+    out.failed_limb = bad_rotation;
   }
 
+  // eq. (16) for every limb into `next`; committed only if every result is finite, so a finite
+  // but overflowing input (a wrench error of 1e300) cannot leave a NaN displacement behind.
+  std::array<Vector6d, kMaxLimbs> next;
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const DampingLimbInput& li = in.limbs[k];
     DampingLimbOutput& lo = out.limbs[k];
     lo.gains = effective_gains(i, li.in_contact, out.num_contacts);
-    Vector6d& dr = displacement_[k];
-    if (out.status == DampingStatus::kOk) {
-      const DampingGains& g = lo.gains;
-      // dr-dot = -K_s/K_d dr + K_f/K_d (w^a - w^d), element-wise (eq. 16).
-      const Vector6d rate =
-          (-g.ks.cwiseProduct(dr) + g.kf.cwiseProduct(li.measured_wrench - li.desired_wrench))
-              .cwiseQuotient(g.kd);
-      // (16a)
-      dr.head<3>() =
-          clamp_norm(dr.head<3>() + in.dt * rate.head<3>(), params_.max_linear_displacement);
-      // (16b): compose the increment on the left of the current displacement rotation.
-      const Matrix3d composed = so3::exp(in.dt * rate.tail<3>()) * so3::exp(dr.tail<3>());
-      dr.tail<3>() = clamp_norm(so3::log(composed), params_.max_angular_displacement);
+    const Vector6d& dr = displacement_[k];
+    next[k] = dr;
+    if (out.status != DampingStatus::kOk) continue;
+    const DampingGains& g = lo.gains;
+    // dr-dot = -K_s/K_d dr + K_f/K_d (w^a - w^d), element-wise (eq. 16).
+    const Vector6d rate =
+        (-g.ks.cwiseProduct(dr) + g.kf.cwiseProduct(li.measured_wrench - li.desired_wrench))
+            .cwiseQuotient(g.kd);
+    // (16a)
+    next[k].head<3>() =
+        clamp_norm(dr.head<3>() + in.dt * rate.head<3>(), params_.max_linear_displacement);
+    // (16b): compose the increment on the left of the current displacement rotation.
+    const Matrix3d composed = so3::exp(in.dt * rate.tail<3>()) * so3::exp(dr.tail<3>());
+    next[k].tail<3>() = clamp_norm(so3::log(composed), params_.max_angular_displacement);
+    if (!next[k].allFinite()) {
+      out.status = DampingStatus::kNonFiniteResult;
+      out.failed_limb = i;
     }
-    if (li.desired_position.allFinite() && li.desired_rotation.allFinite()) {
-      write_pose(li, dr, lo);
-    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (out.status == DampingStatus::kOk) displacement_[k] = next[k];
+    if (pose_ok[k]) write_pose(in.limbs[k], displacement_[k], out.limbs[k]);
   }
   return out.status;
 }

@@ -283,6 +283,31 @@ TEST(WrenchDistribution, PenaltyMovesLocalMomentsTowardZero) {
   expect_consistent(s.contacts, b);
 }
 
+// The least-squares objective squares the wrench: a finite wrench of 1e200 N overflows it, and the
+// NNLS had nothing finite to minimize (NaN lambdas came back as converged). Such a wrench is
+// invalid input, and what comes back is finite.
+TEST(WrenchDistribution, WrenchWhoseSquareOverflowsIsInvalidInput) {
+  scenes::PaperScene s = scenes::scene_a();
+  for (const double eps : {0.0, 1e-6}) {
+    ContactWrenchSolverParams p;
+    p.regularization = eps;
+    ContactWrenchSolver solver(p);
+    Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+    w(0) = -1e200;
+    const WrenchSolution& sol = solver.solve(s.contacts, w, s.com);
+    EXPECT_EQ(sol.status, WrenchStatus::kInvalidInput) << "eps = " << eps;
+    EXPECT_TRUE(sol.resultant.allFinite());
+    EXPECT_TRUE(sol.lambda.head(sol.num_columns).allFinite());
+    for (int i = 0; i < sol.num_contacts; ++i) {
+      EXPECT_TRUE(sol.contacts[static_cast<std::size_t>(i)].world.allFinite());
+    }
+    // The largest wrench whose square is finite is still solved.
+    w(0) = -1e150;
+    EXPECT_NE(solver.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
+    EXPECT_TRUE(solver.solution().resultant.allFinite());
+  }
+}
+
 TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   ContactWrenchSolver solver;
   ContactSet none(4);

@@ -213,6 +213,91 @@ TEST(Controller, InfeasibleReferenceIsReportedAndRDoesNotRunAway) {
   }
 }
 
+namespace {
+bool output_finite(const ControllerOutput& o) {
+  bool ok = o.desired.all_finite() && o.planned_wrench.allFinite() &&
+            o.projected_wrench.allFinite() && o.feedback_wrench.allFinite() &&
+            o.desired_wrench.allFinite() && o.distributed_wrench.allFinite();
+  for (const auto& l : o.limbs) {
+    ok = ok && l.compliance_position.allFinite() && l.compliance_rotation.allFinite() &&
+         l.desired_wrench_world.allFinite() && l.desired_wrench_local.allFinite();
+  }
+  return ok;
+}
+}  // namespace
+
+// Finite matrices that are not rotations: a desired limb rotation of 1e300 I gave kOk with a -inf
+// compliance position and a NaN rotation (and a NaN damping state until reset()); an actual
+// rotation of 0 gave NaN wrenches. They are invalid input naming the field, nothing advances,
+// and the next valid cycle is as if they had never come.
+TEST(Controller, MatricesThatAreNotRotationsAreInvalidInput) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  Controller c, twin;
+  c.reset(at(com));
+  twin.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  c.update(in, ref);
+  twin.update(in, ref);
+  mcpc::Matrix3d reflection = mcpc::Matrix3d::Identity();
+  reflection(2, 2) = -1.0;
+  const mcpc::Matrix3d bad[] = {1e300 * mcpc::Matrix3d::Identity(), mcpc::Matrix3d::Zero(),
+                                2.0 * mcpc::Matrix3d::Identity(), reflection};
+  for (const auto& r : bad) {
+    ControllerInput limb = in;
+    limb.limbs[1].desired_rotation = r;
+    const ControllerOutput& o1 = c.update(limb, ref);
+    EXPECT_EQ(o1.status, ControllerStatus::kInvalidInput);
+    EXPECT_NE(std::string(o1.message).find("limbs[1].desired_rotation"), std::string::npos)
+        << o1.message;
+    ControllerInput actual = in;
+    actual.actual.rotation = r;
+    const ControllerOutput& o2 = c.update(actual, ref);
+    EXPECT_EQ(o2.status, ControllerStatus::kInvalidInput);
+    EXPECT_NE(std::string(o2.message).find("actual.rotation"), std::string::npos) << o2.message;
+    EXPECT_TRUE(output_finite(o2));
+  }
+  for (int k = 0; k < 10; ++k) {
+    const ControllerOutput& o = c.update(in, ref);
+    const ControllerOutput& t = twin.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
+    EXPECT_EQ(o.desired.com, t.desired.com);
+    for (int l = 0; l < 2; ++l) {
+      EXPECT_EQ(o.limbs[static_cast<std::size_t>(l)].compliance_position,
+                t.limbs[static_cast<std::size_t>(l)].compliance_position);
+    }
+  }
+}
+
+// A finite but absurd r^a (CoM velocity 1e300 m/s) overflowed the feedback and the distribution
+// into a NaN compliance rotation, reported as kOk. Whatever the stages make of it, no output is
+// non-finite, the cycle is not kOk, and no state is poisoned: later valid cycles are kOk and
+// finite.
+TEST(Controller, OverflowingInputNeverGivesANonFiniteOutputOrState) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  for (const double v : {1e300, -1e300, 1e200, 1e160}) {
+    Controller c;
+    c.reset(at(com));
+    const ControllerInput in = input_for(set, at(com));
+    c.update(in, ref);
+    ControllerInput bad = in;
+    bad.actual.com_velocity.x() = v;
+    const ControllerOutput& o = c.update(bad, ref);
+    EXPECT_NE(o.status, ControllerStatus::kOk) << "v = " << v;
+    EXPECT_TRUE(output_finite(o)) << "v = " << v << ": " << o.message;
+    for (int k = 0; k < 10; ++k) {
+      const ControllerOutput& g = c.update(in, ref);
+      EXPECT_EQ(g.status, ControllerStatus::kOk) << "v = " << v << ": " << g.message;
+      EXPECT_TRUE(output_finite(g)) << "v = " << v;
+    }
+  }
+}
+
 // No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
 TEST(Controller, FlightPhaseFallsFreely) {
   mcpc::contact::ContactSet none(8);

@@ -302,6 +302,37 @@ TEST(DampingControl, InvalidInputHoldsState) {
   EXPECT_EQ(dc.displacement(kLH), dr0);
 }
 
+// A finite wrench error so large that the rate overflows (1e300 N m: the angle dt * rate squared
+// is inf, so exp() gives NaN) left a NaN displacement behind until reset(); a finite matrix that
+// is not a rotation (1e300 I) did the same through the limb frame. Neither may change the state.
+TEST(DampingControl, OverflowAndNonRotationsLeaveTheStateUnchanged) {
+  DampingControl dc;
+  const Vector6d dr0 = v6(0.01, 0, 0, 0, 0, 0.02);
+  dc.set_displacement(kLF, dr0);
+  DampingInput in;
+  in.dt = 0.002;
+  in.limbs[kLF].in_contact = true;
+  in.limbs[kLF].measured_wrench = v6(0, 0, 0, 1e300, 0, 0);
+  DampingOutput out;
+  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kNonFiniteResult);
+  EXPECT_EQ(out.failed_limb, kLF);
+  EXPECT_EQ(dc.displacement(kLF), dr0);
+  for (int l = 0; l < mcpc::kNumStandardLimbs; ++l) {
+    EXPECT_TRUE(out.limbs[static_cast<std::size_t>(l)].compliance_position.allFinite()) << l;
+    EXPECT_TRUE(out.limbs[static_cast<std::size_t>(l)].compliance_rotation.allFinite()) << l;
+  }
+  in.limbs[kLF].measured_wrench.setZero();
+  in.limbs[kLH].desired_rotation = 1e300 * Matrix3d::Identity();
+  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kInvalidRotation);
+  EXPECT_EQ(out.failed_limb, kLH);
+  EXPECT_EQ(dc.displacement(kLF), dr0);
+  EXPECT_TRUE(out.limbs[kLF].compliance_position.allFinite());
+  // Back to valid input: the state moves on from where it was.
+  in.limbs[kLH].desired_rotation.setIdentity();
+  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+  EXPECT_TRUE(dc.displacement(kLF).allFinite());
+}
+
 TEST(DampingControl, DisplacementCap) {
   DampingControlParams p;
   p.max_linear_displacement = 0.02;

@@ -50,7 +50,9 @@ enum class WrenchStatus {
   kConverged,       ///< Solved; lambda satisfies the KKT conditions.
   kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
   kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
-  kInvalidInput,    ///< Non-finite wrench or point, or capacity exceeded: zero contact wrench.
+  /// Non-finite wrench or point, a wrench whose square overflows (|w| beyond ~1e154), a
+  /// non-finite solution, or capacity exceeded: zero contact wrench.
+  kInvalidInput,
 };
 
 const char* to_string(WrenchStatus status) noexcept;

@@ -60,6 +60,16 @@ inline Vector3d log(const Matrix3d& r) noexcept {
   return t * n;
 }
 
+/// True for a rotation matrix: finite, ||R^T R - I||_F <= tol and det R > 0. A finite matrix
+/// that is not a rotation (1e300 I, 0) makes log(), the compliance poses and the wrench frames
+/// meaningless (NaN or overflowing), so inputs are checked with this. 1e-6 accepts any rotation
+/// an estimator or an integrator keeps renormalized; ~30 flops.
+inline bool is_rotation(const Matrix3d& r, double tol = 1e-6) noexcept {
+  if (!r.allFinite()) return false;
+  return (r.transpose() * r - Matrix3d::Identity()).squaredNorm() <= tol * tol &&
+         r.determinant() > 0.0;
+}
+
 /// Rotation matrix of ZYX Euler angles alpha = [roll (about x), pitch (about y), yaw (about z)]
 /// [rad]: R = Rz(yaw) * Ry(pitch) * Rx(roll). This is the convention of the paper's Sec. V-F.
 inline Matrix3d from_euler_zyx(const Vector3d& alpha) noexcept {

@@ -127,6 +127,10 @@ enum class DampingStatus : int {
   kOk = 0,
   kInvalidTimeStep,  ///< dt not finite or <= 0: state held
   kNonFiniteInput,   ///< some limb input not finite: state held (see DampingOutput::failed_limb)
+  kInvalidRotation,  ///< a desired_rotation is not a rotation matrix: state held (failed_limb)
+  /// The update would make a displacement non-finite (a finite input so large that the rate
+  /// overflows): state held (failed_limb).
+  kNonFiniteResult,
 };
 
 /// Input of all limbs (the first params.num_limbs entries are used).
@@ -138,7 +142,7 @@ struct DampingInput {
 /// Output of all limbs.
 struct DampingOutput {
   DampingStatus status = DampingStatus::kOk;
-  int failed_limb = -1;  ///< first limb with a non-finite input, -1 if none
+  int failed_limb = -1;  ///< first limb with an invalid input or result, -1 if none
   int num_contacts = 0;  ///< limbs with in_contact
   std::array<DampingLimbOutput, kMaxLimbs> limbs{};
 };
@@ -150,9 +154,10 @@ class DampingControl {
   /// Throws std::invalid_argument for invalid params.
   explicit DampingControl(const DampingControlParams& params = {});
 
-  /// One cycle of eq. (16) for all limbs. On an invalid input the displacements are held and the
-  /// outputs are the compliance poses of the held displacements about the given desired poses
-  /// (for limbs whose desired pose is finite). noexcept, no allocation.
+  /// One cycle of eq. (16) for all limbs. On an invalid input (non-finite, or a desired_rotation
+  /// that is not a rotation) or a result that would not be finite, no displacement changes and
+  /// the outputs are the compliance poses of the held displacements about the given desired
+  /// poses (for limbs whose desired pose is valid). noexcept, no allocation.
   DampingStatus update(const DampingInput& in, DampingOutput& out) noexcept;
 
   /// Gains of `limb` for a phase, with the single-contact rule given the number of contacts.
