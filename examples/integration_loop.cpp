@@ -41,7 +41,10 @@ int main() {
   const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
   const auto start = mcpc::CentroidalState::from_euler({0.02, 0, 0.95}, zero, zero, zero);
   robot.plant().reset(start);
-  controller.reset(start);
+  if (!controller.reset(start)) {  // refuses a non-finite or inconsistent state, and says why
+    std::fprintf(stderr, "%s\n", controller.output().message);
+    return 1;
+  }
   mcpc::ControllerInput in;
   in.contacts = &contacts;
   std::array<mcpc::LimbWrenchCommand, mcpc::kMaxLimbs> wrenches{};

@@ -64,7 +64,30 @@ void Controller::set_mass(double mass) {
   params_.planner.mass = mass;
 }
 
-void Controller::reset(const CentroidalState& initial, double t0) noexcept {
+bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
+  // The planner starts from (c, alpha) and the feedback compares rotations and rates: all of
+  // it must be finite and describe one orientation. 1e-6 is the tolerance of is_rotation().
+  const char* why = nullptr;
+  if (!std::isfinite(t0)) {
+    why = "reset(): t0 is not finite";
+  } else if (!initial.all_finite()) {
+    why = "reset(): the initial state is not finite";
+  } else if (!so3::is_rotation(initial.rotation)) {
+    why = "reset(): initial.rotation is not a rotation matrix";
+  } else if ((so3::from_euler_zyx(initial.euler) - initial.rotation).norm() > 1e-6) {
+    why = "reset(): initial.euler and initial.rotation are different orientations";
+  } else if ((euler_zyx_rates_to_angular_velocity(initial.euler, initial.euler_rate) -
+              initial.angular_velocity)
+                 .norm() > 1e-6 * (1.0 + initial.angular_velocity.norm())) {
+    why = "reset(): initial.euler_rate and initial.angular_velocity disagree";
+  }
+  if (why != nullptr) {
+    initialized_ = false;
+    not_initialized_ = why;
+    out_.status = ControllerStatus::kNotInitialized;
+    out_.message = why;
+    return false;
+  }
   CentroidalPlanState s;
   s.com = initial.com;
   s.com_vel = initial.com_velocity;
@@ -83,6 +106,7 @@ void Controller::reset(const CentroidalState& initial, double t0) noexcept {
   out_.planned = s;
   out_.desired = initial;
   initialized_ = true;
+  return true;
 }
 
 const char* Controller::check(const ControllerInput& in) const noexcept {
@@ -134,7 +158,7 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   const Clock::time_point t_start = Clock::now();
   if (!initialized_) {
     out_.status = ControllerStatus::kNotInitialized;
-    out_.message = "reset() not called";
+    out_.message = not_initialized_;
     return out_;
   }
   if (const char* why = check(in)) {

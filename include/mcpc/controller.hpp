@@ -90,7 +90,7 @@ enum class ControllerStatus {
   kOk,
   kDegraded,       ///< ran, but a stage reported a problem (see the stage statuses)
   kInvalidInput,   ///< non-finite input or no contact set: last output held, nothing advanced
-  kNotInitialized  ///< reset() was never called
+  kNotInitialized  ///< reset() was never called, or it refused the state (see the message)
 };
 
 inline const char* to_string(ControllerStatus s) noexcept {
@@ -158,8 +158,13 @@ class Controller {
   /// Validates every parameter and allocates every workspace. Throws std::invalid_argument.
   explicit Controller(const ControllerParams& params = {});
 
-  /// Starts at `initial` (r^d = r^p = r^a = initial, at rest) at time t0 [s].
-  void reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
+  /// Starts at `initial` (r^d = r^p = r^a = initial) at time t0 [s]. Returns false, and leaves
+  /// the controller not initialized (update() then returns kNotInitialized with the reason in
+  /// the message), when `initial` is not finite, its rotation is not a rotation matrix, its
+  /// rotation and Euler angles (or Euler rates and angular velocity) disagree, or t0 is not
+  /// finite: a NaN CoM made every later update degraded, t0 = NaN gave kOk with time NaN, and
+  /// Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N force.
+  bool reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
 
   /// One control period (params().planner.control_dt). noexcept, allocation-free.
   const ControllerOutput& update(const ControllerInput& input,
@@ -190,6 +195,7 @@ class Controller {
   Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]
   ControllerOutput out_;
   bool initialized_ = false;
+  const char* not_initialized_ = "reset() not called";  // why update() refuses to run
 };
 
 }  // namespace mcpc

@@ -210,7 +210,12 @@ void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
   build_phase_tables();
 }
 
-void CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
+bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
+  if (!std::isfinite(t0) || !initial.com.allFinite() || !initial.com_vel.allFinite() ||
+      !initial.com_acc.allFinite() || !initial.euler.allFinite() ||
+      !initial.euler_rate.allFinite() || !initial.euler_acc.allFinite()) {
+    return false;
+  }
   anchor_ = initial.com;
   t0_ = t0;
   k_ = 0;
@@ -219,6 +224,7 @@ void CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noe
   invalid_since_step_ = false;
   ring_.clear();
   set_state(initial);
+  return true;
 }
 
 void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "contact/paper_contact_sets.hpp"
@@ -296,6 +297,54 @@ TEST(Controller, OverflowingInputNeverGivesANonFiniteOutputOrState) {
       EXPECT_TRUE(output_finite(g)) << "v = " << v;
     }
   }
+}
+
+// reset() accepted any state: a NaN CoM made every later update kDegraded with a NaN r^d, t0 = NaN
+// gave kOk with time NaN, Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N
+// force. A state the controller cannot start from is refused and says why.
+TEST(Controller, ResetRefusesAStateItCannotStartFrom) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    CentroidalState state;
+    double t0;
+    const char* field;
+  };
+  std::vector<Case> cases;
+  cases.push_back({at(com), nan, "t0"});
+  cases.push_back({at(com), std::numeric_limits<double>::infinity(), "t0"});
+  cases.push_back({at(Vector3d(nan, 0.0, 0.95)), 0.0, "not finite"});
+  CentroidalState s = at(com);
+  s.euler = Vector3d::Constant(1e300);  // rotation left at identity
+  cases.push_back({s, 0.0, "euler"});
+  s = at(com);
+  s.rotation.setZero();
+  cases.push_back({s, 0.0, "rotation"});
+  s = at(com);
+  s.euler_rate = Vector3d(0.5, 0.0, 0.0);  // angular_velocity left at zero
+  cases.push_back({s, 0.0, "angular_velocity"});
+  for (const Case& k : cases) {
+    Controller c;
+    c.reset(at(com));  // running, then reset with a bad state
+    const ControllerInput in = input_for(set, at(com));
+    ASSERT_EQ(c.update(in, ref).status, ControllerStatus::kOk);
+    EXPECT_FALSE(c.reset(k.state, k.t0)) << k.field;
+    const ControllerOutput& o = c.update(in, ref);
+    EXPECT_EQ(o.status, ControllerStatus::kNotInitialized) << k.field;
+    EXPECT_NE(std::string(o.message).find(k.field), std::string::npos) << o.message;
+    EXPECT_TRUE(c.reset(at(com), 1.0));
+    const ControllerOutput& g = c.update(in, ref);
+    EXPECT_EQ(g.status, ControllerStatus::kOk) << g.message;
+    EXPECT_NEAR(g.time, 1.0 + c.params().planner.control_dt, 1e-12);
+  }
+  // A consistent state from either factory is accepted, far from the origin too.
+  Controller c;
+  EXPECT_TRUE(c.reset(CentroidalState::from_rotation(
+      Vector3d(1e3, -2e3, 1.0), Vector3d(0.1, 0.0, 0.0),
+      mcpc::so3::from_euler_zyx(Vector3d(0.1, -0.2, 3.0)), Vector3d(0.0, 0.3, -0.1))));
 }
 
 // No contacts (a flight phase): no contact wrench, the desired CoM falls at g.

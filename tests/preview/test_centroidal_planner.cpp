@@ -385,6 +385,21 @@ TEST(CentroidalPlanner, NonFiniteReferenceIsReplaced) {
   EXPECT_EQ(a.step().status, PlannerStatus::kOk);
 }
 
+// A planner reset with a non-finite state or start time is refused and changes nothing.
+TEST(CentroidalPlanner, ResetRefusesANonFiniteState) {
+  CentroidalPlanner planner;
+  const Vector3d com(0.1, 0.0, 0.95);
+  ASSERT_TRUE(planner.reset(standing(com), 2.0));
+  EXPECT_FALSE(planner.reset(standing(com), std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_FALSE(
+      planner.reset(standing(Vector3d(0.0, std::numeric_limits<double>::infinity(), 1.0))));
+  CentroidalPlanState s = standing(com);
+  s.euler_rate.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(planner.reset(s));
+  EXPECT_EQ(planner.time(), 2.0);
+  EXPECT_EQ(planner.state().com, com);
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

@@ -107,7 +107,8 @@ class CentroidalPlanner {
 
   /// Starts a new plan at time t0 [s] from `initial`; the reference ring is emptied, so the
   /// caller then pushes the horizon (see needs_reference()). The CoM becomes the anchor.
-  void reset(const CentroidalPlanState& initial, double t0 = 0.0) noexcept;
+  /// Returns false and changes nothing if `initial` or t0 is not finite.
+  bool reset(const CentroidalPlanState& initial, double t0 = 0.0) noexcept;
 
   /// True while the ring lacks a sample the next step() will look at.
   bool needs_reference() const noexcept { return next_index_ <= window_last_index(); }
