@@ -195,10 +195,14 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   // the contacts cannot produce the plan (residual above max_projection_residual of w^p): the
   // projected wrench then has little to do with the plan, and integrating it let r^d run away
   // from the contacts (tens of metres for a CoM reference beyond the sole).
-  const bool projection_failed = proj.status == contact::WrenchStatus::kInvalidInput;
-  const bool plan_infeasible = !projection_failed &&
-                               proj.status != contact::WrenchStatus::kNoContact &&
-                               proj.relative_residual > params_.max_projection_residual;
+  // No contact at all (an empty contact set) is the same: the motion layer never plans a flight
+  // phase, and falling freely (0.19 m in 0.2 s) with kOk hid the missing contacts.
+  using contact::WrenchStatus;
+  const bool projection_failed = proj.status == WrenchStatus::kInvalidInput ||
+                                 proj.status == WrenchStatus::kCapacityExceeded ||
+                                 proj.status == WrenchStatus::kNoContact;
+  const bool plan_infeasible =
+      !projection_failed && proj.relative_residual > params_.max_projection_residual;
   // The state a cycle with a non-finite result rolls back to (below).
   const CentroidalPlanState previous_desired = desired_;
   const Vector3d previous_integral = com_integral_;
@@ -333,25 +337,36 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   out_.projection_iterations = proj.iterations;
   out_.distribution_iterations = dist.iterations;
 
-  using contact::WrenchStatus;
-  auto solver_ok = [](WrenchStatus s) {
-    return s == WrenchStatus::kConverged || s == WrenchStatus::kNoContact;
-  };
+  // The first problem in pipeline order, each status with its own text.
   const char* problem = nullptr;
   if (plan.status == PlannerStatus::kInvalidReference) {
     problem = "planner: non-finite reference sample replaced by the newest valid one";
   } else if (plan.status != PlannerStatus::kOk) {
     problem = "planner: reference starved (newest sample held)";
-  } else if (projection_failed) {
-    problem = "projection (eq. 9): invalid input (non-finite plan or contact capacity), r^d held";
+  } else if (proj.status == WrenchStatus::kNoContact) {
+    problem = "projection (eq. 9): input.contacts is empty, nothing can carry the robot: r^d held";
+  } else if (proj.status == WrenchStatus::kCapacityExceeded) {
+    problem =
+        "projection (eq. 9): the contact set exceeds projection.max_contacts or "
+        "max_generators, r^d held";
+  } else if (proj.status == WrenchStatus::kInvalidInput) {
+    problem = "projection (eq. 9): invalid input (non-finite or too large plan), r^d held";
   } else if (plan_infeasible) {
     problem =
         "projection (eq. 9): the contacts cannot produce the plan (residual above "
         "max_projection_residual of w^p), r^d held";
-  } else if (!solver_ok(proj.status)) {
-    problem = "projection (eq. 9) did not converge";
-  } else if (!solver_ok(dist.status)) {
-    problem = "distribution (eq. 13) did not converge";
+  } else if (proj.status == WrenchStatus::kIterationLimit) {
+    problem = "projection (eq. 9): iteration limit, the best feasible wrench is used";
+  } else if (dist.status == WrenchStatus::kCapacityExceeded) {
+    problem =
+        "distribution (eq. 13): the contact set exceeds distribution.max_contacts or "
+        "max_generators, zero limb wrenches";
+  } else if (dist.status == WrenchStatus::kInvalidInput) {
+    problem =
+        "distribution (eq. 13): invalid input (non-finite or too large desired wrench), zero "
+        "limb wrenches";
+  } else if (dist.status == WrenchStatus::kIterationLimit) {
+    problem = "distribution (eq. 13): iteration limit, the best feasible wrenches are used";
   } else if (fb.status != FeedbackStatus::kOk) {
     problem = "feedback: non-finite input";
   } else if (damping_status == DampingStatus::kNonFiniteResult) {

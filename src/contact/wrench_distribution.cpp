@@ -66,6 +66,8 @@ const char* to_string(WrenchStatus status) noexcept {
       return "no contact";
     case WrenchStatus::kInvalidInput:
       return "invalid input";
+    case WrenchStatus::kCapacityExceeded:
+      return "capacity exceeded";
   }
   return "unknown";
 }
@@ -129,7 +131,7 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   for (int k = 0; k < 6; ++k)
     w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
   if (!fits || !std::isfinite(w2) || !moment_point.allFinite()) {
-    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    zero_contact_wrench(fits ? WrenchStatus::kInvalidInput : WrenchStatus::kCapacityExceeded);
     layout_size_ = -1;
     return sol;
   }

@@ -222,6 +222,7 @@ bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noe
   next_index_ = 1;
   last_nonzero_wrench_ = -1;
   invalid_since_step_ = false;
+  newest_substituted_ = false;
   ring_.clear();
   set_state(initial);
   return true;
@@ -278,6 +279,7 @@ bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
   const bool finite = in.com.allFinite() && in.euler.allFinite() && in.wrench.allFinite();
   const CentroidalReference ref = finite ? in : hold_sample();
   invalid_since_step_ = invalid_since_step_ || !finite;
+  newest_substituted_ = !finite;
   Eigen::Matrix<double, kRows, 1> s;
   s.segment<3>(0) = ref.com - anchor_;
   s.segment<3>(3) = ref.euler;
@@ -297,7 +299,9 @@ PlannerOutput CentroidalPlanner::step() noexcept {
     while (needs_reference())
       push_reference(hold);
   }
-  if (invalid_since_step_) out.status = PlannerStatus::kInvalidReference;
+  // With control_dt < horizon_dt most cycles pull no sample: flagging only the cycles that
+  // pushed a bad one called 60 of 100 cycles of an always-NaN source kOk.
+  if (invalid_since_step_ || newest_substituted_) out.status = PlannerStatus::kInvalidReference;
   invalid_since_step_ = false;
   // The ring now holds samples g+1 .. g+N+1; sample g+i is column i-1.
   const int n = params_.horizon_steps;

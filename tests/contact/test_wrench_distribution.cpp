@@ -332,7 +332,9 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   ContactWrenchSolverParams small;
   small.max_contacts = 2;
   ContactWrenchSolver tiny(small);
-  EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
+  EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kCapacityExceeded);
+  EXPECT_EQ(tiny.solution().resultant, Vector6d::Zero());
+  EXPECT_STREQ(to_string(WrenchStatus::kCapacityExceeded), "capacity exceeded");
 
   // Degenerate geometry: collinear vertices and mu = 0 still solve (dependent columns).
   ContactSet degenerate(4);

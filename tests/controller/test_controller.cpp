@@ -347,21 +347,25 @@ TEST(Controller, ResetRefusesAStateItCannotStartFrom) {
       mcpc::so3::from_euler_zyx(Vector3d(0.1, -0.2, 3.0)), Vector3d(0.0, 0.3, -0.1))));
 }
 
-// No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
-TEST(Controller, FlightPhaseFallsFreely) {
+// An empty contact set: nothing can carry the robot. r^d fell freely (0.19 m in 0.2 s) with kOk;
+// the motion layer never plans a flight phase, so it is reported and r^d is held.
+TEST(Controller, EmptyContactSetIsDegradedAndHoldsTheDesiredState) {
   mcpc::contact::ContactSet none(8);
   const Vector3d com(0, 0, 0.95);
   const ConstantReference ref(com);
   Controller c;
   c.reset(at(com));
   const ControllerInput in = input_for(none, at(com));
-  const ControllerOutput& o = c.update(in, ref);
-  EXPECT_EQ(o.status, ControllerStatus::kOk) << o.message;
-  EXPECT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kNoContact);
-  EXPECT_NEAR(o.desired_com_acceleration.z(), -mcpc::kGravity, 1e-12);
-  EXPECT_EQ(o.num_contacts, 0);
-  for (const auto& lo : o.limbs)
-    EXPECT_EQ(lo.desired_wrench_world.norm(), 0.0);
+  for (int k = 0; k < 100; ++k) {  // 0.2 s
+    const ControllerOutput& o = c.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kDegraded);
+    EXPECT_NE(std::string(o.message).find("empty"), std::string::npos) << o.message;
+    EXPECT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kNoContact);
+    EXPECT_EQ(o.desired.com, com);
+    EXPECT_EQ(o.num_contacts, 0);
+    for (const auto& lo : o.limbs)
+      EXPECT_EQ(lo.desired_wrench_world.norm(), 0.0);
+  }
 }
 
 // update() allocates nothing, also when the contact set changes between cycles (A, B, C).
@@ -448,10 +452,59 @@ TEST(Controller, ContactCapacityExceededHoldsTheDesiredState) {
   for (int k = 0; k < 100; ++k) {
     const ControllerOutput& o = c.update(in, ref);
     ASSERT_EQ(o.status, ControllerStatus::kDegraded);
-    ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kInvalidInput);
+    ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kCapacityExceeded);
     EXPECT_LT((o.desired.com - com).norm(), 1e-12);
   }
-  EXPECT_NE(std::string(c.output().message).find("capacity"), std::string::npos);
+  EXPECT_NE(std::string(c.output().message).find("projection.max_contacts"), std::string::npos)
+      << c.output().message;
+}
+
+// A distribution over its capacity (the projection's is larger) was reported as "did not
+// converge". It says what happened.
+TEST(Controller, DistributionOverCapacityIsReportedAsSuch) {
+  ControllerParams p;
+  p.distribution.max_contacts = 1;
+  Controller c(p);
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);  // two feet
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  c.reset(at(com));
+  const ControllerOutput& o = c.update(input_for(set, at(com)), ref);
+  EXPECT_EQ(o.status, ControllerStatus::kDegraded);
+  EXPECT_EQ(o.distribution_status, mcpc::contact::WrenchStatus::kCapacityExceeded);
+  const std::string message = o.message;
+  EXPECT_NE(message.find("distribution.max_contacts"), std::string::npos) << message;
+  EXPECT_EQ(message.find("converge"), std::string::npos) << message;
+}
+
+// A reference source that only returns NaN: with 2 ms cycles over 5 ms samples only 2 of 5 cycles
+// pull a sample, and only those were flagged (40 of 100); the other 60 said kOk.
+TEST(Controller, AlwaysInvalidReferenceIsFlaggedEveryCycle) {
+  class Broken final : public mcpc::CentroidalReferenceSource {
+   public:
+    mcpc::CentroidalReference reference(double) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      return r;
+    }
+  } broken;
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  Controller c;
+  c.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  int flagged = 0;
+  for (int k = 0; k < 100; ++k) {
+    const ControllerOutput& o = c.update(in, broken);
+    flagged += o.planner_status == mcpc::PlannerStatus::kInvalidReference &&
+               o.status == ControllerStatus::kDegraded;
+    // The plan holds the current state; r^d moves only by the regularization's bias, an
+    // acceleration below eps g = 1e-5 m/s^2: less than 1e-5 (0.2 s)^2 / 2 = 2e-7 m in 0.2 s.
+    EXPECT_LT((o.desired.com - com).norm(), 2e-7);
+  }
+  EXPECT_EQ(flagged, 100);
 }
 
 // Limb ends whose origin is not the contact origin (p^d offset from the contact frame): the

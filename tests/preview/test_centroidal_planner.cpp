@@ -400,6 +400,31 @@ TEST(CentroidalPlanner, ResetRefusesANonFiniteState) {
   EXPECT_EQ(planner.state().com, com);
 }
 
+// While the newest sample is a substitute (the source keeps failing) every step says so, also
+// the steps that pull no sample; the first valid sample after it clears the flag.
+TEST(CentroidalPlanner, InvalidReferenceIsReportedWhileTheNewestSampleIsASubstitute) {
+  CentroidalPlanner planner;  // 2 ms over 5 ms: a new sample on 2 of 5 steps
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.95)));
+  CentroidalReference bad;
+  bad.com.x() = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 100; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(bad);
+    EXPECT_EQ(planner.step().status, PlannerStatus::kInvalidReference) << k;
+  }
+  CentroidalReference good;
+  good.com = Vector3d(0.0, 0.0, 0.95);
+  int ok = 0;
+  for (int k = 0; k < 10; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(good);
+    ok += planner.step().status == PlannerStatus::kOk;
+  }
+  // Once a valid sample is the newest, every step is ok: the first step that pulls one (within
+  // ceil(5 / 2) = 3 steps) and all after it.
+  EXPECT_GE(ok, 10 - 2);
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

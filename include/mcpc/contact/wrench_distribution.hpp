@@ -50,9 +50,11 @@ enum class WrenchStatus {
   kConverged,       ///< Solved; lambda satisfies the KKT conditions.
   kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
   kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
-  /// Non-finite wrench or point, a wrench whose square overflows (|w| beyond ~1e154), a
-  /// non-finite solution, or capacity exceeded: zero contact wrench.
+  /// Non-finite wrench or point, a wrench whose square overflows (|w| beyond ~1e154), or a
+  /// non-finite solution: zero contact wrench.
   kInvalidInput,
+  /// More contacts or generator columns than max_contacts / max_generators: zero contact wrench.
+  kCapacityExceeded,
 };
 
 const char* to_string(WrenchStatus status) noexcept;

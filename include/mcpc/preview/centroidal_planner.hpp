@@ -73,7 +73,10 @@ struct CentroidalPlanState {
 enum class PlannerStatus {
   kOk,
   kReferenceStarved,  ///< the caller had not pushed every visible sample; the newest was held
-  kInvalidReference,  ///< a pushed sample was not finite; the newest valid one took its place
+  /// A sample pushed since the last step was not finite, or the newest sample of the horizon is
+  /// such a substitute (the source still returns invalid samples): the newest valid one took its
+  /// place.
+  kInvalidReference,
 };
 
 struct PlannerOutput {
@@ -116,9 +119,11 @@ class CentroidalPlanner {
   double next_reference_time() const noexcept { return t0_ + next_index_ * params_.horizon_dt; }
   /// Appends the sample for next_reference_time(). Returns false (and ignores the sample) when
   /// the ring is already full up to the horizon's end. A non-finite sample is replaced by the
-  /// newest valid one (the current plan if there is none), false is returned and the next step()
-  /// reports kInvalidReference, so one bad sample can neither poison the horizon nor stall the
-  /// caller's push loop. noexcept, no allocation.
+  /// newest valid one (the current plan if there is none), false is returned and step() reports
+  /// kInvalidReference until a valid sample is pushed after it, so one bad sample can neither
+  /// poison the horizon nor stall the caller's push loop, and a source that keeps returning bad
+  /// samples is flagged on every cycle, not only on those that pull a sample. noexcept, no
+  /// allocation.
   bool push_reference(const CentroidalReference& ref) noexcept;
 
   /// One control period: jerk from eq. (5) per axis, exact integration over control_dt.
@@ -178,6 +183,7 @@ class CentroidalPlanner {
   Eigen::Index next_index_ = 1;
   Eigen::Index last_nonzero_wrench_ = -1;  // newest sample index with a nonzero wrench
   bool invalid_since_step_ = false;        // a non-finite sample was replaced since step()
+  bool newest_substituted_ = false;        // the newest sample in the ring is such a substitute
   CentroidalReference hold_sample() const noexcept;
 };
 
