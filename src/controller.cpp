@@ -32,6 +32,16 @@ void ControllerParams::validate() const {
   planner.validate();
   feedback.validate();
   damping.validate();
+  // Both solvers share a parameter type: say which one is wrong.
+  auto validate_solver = [](const char* name, const contact::ContactWrenchSolverParams& p) {
+    try {
+      p.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("ControllerParams.") + name + ": " + e.what());
+    }
+  };
+  validate_solver("projection", projection);
+  validate_solver("distribution", distribution);
   for (int i = 0; i < 3; ++i) {
     if (!(com_integral_gain(i) >= 0.0) || !std::isfinite(com_integral_gain(i))) {
       throw std::invalid_argument("ControllerParams: invalid com_integral_gain[" +

@@ -6,9 +6,9 @@
 namespace mcpc::contact {
 
 ContactSet::ContactSet(int capacity) {
-  if (capacity < 1) {
+  if (capacity < 1 || capacity > kMaxContacts) {
     throw std::invalid_argument("ContactSet capacity is invalid: " + std::to_string(capacity) +
-                                " (must be >= 1)");
+                                " (must be in [1, " + std::to_string(kMaxContacts) + "])");
   }
   slots_.resize(static_cast<std::size_t>(capacity));
 }

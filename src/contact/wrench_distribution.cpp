@@ -20,9 +20,33 @@ std::string num(double v) {
 }
 
 NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
-  if (p.max_contacts < 1) fail("max_contacts", std::to_string(p.max_contacts) + " (must be >= 1)");
-  if (p.max_generators < 1) {
-    fail("max_generators", std::to_string(p.max_generators) + " (must be >= 1)");
+  p.validate();
+  NnlsParams np;
+  np.max_rows = 6 + penalty_rows * p.max_contacts;
+  np.max_cols = p.max_generators;
+  np.max_iterations = p.max_iterations;
+  return np;
+}
+
+int count_penalty_rows(const ContactWrenchSolverParams& p) {
+  int q = 0;
+  for (int k = 0; k < 6; ++k)
+    q += p.local_penalty(k) > 0.0 ? 1 : 0;
+  return q;
+}
+
+}  // namespace
+
+void ContactWrenchSolverParams::validate() const {
+  const ContactWrenchSolverParams& p = *this;
+  // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
+  if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {
+    fail("max_contacts", std::to_string(p.max_contacts) + " (must be in [1, " +
+                             std::to_string(kMaxContacts) + "])");
+  }
+  if (p.max_generators < 1 || p.max_generators > kMaxSolverGenerators) {
+    fail("max_generators", std::to_string(p.max_generators) + " (must be in [1, " +
+                               std::to_string(kMaxSolverGenerators) + "])");
   }
   if (!std::isfinite(p.regularization) || p.regularization < 0.0) {
     fail("regularization", num(p.regularization) + " (must be finite and >= 0)");
@@ -40,21 +64,7 @@ NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   if (p.max_iterations < 0) {
     fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
   }
-  NnlsParams np;
-  np.max_rows = 6 + penalty_rows * p.max_contacts;
-  np.max_cols = p.max_generators;
-  np.max_iterations = p.max_iterations;
-  return np;
 }
-
-int count_penalty_rows(const ContactWrenchSolverParams& p) {
-  int q = 0;
-  for (int k = 0; k < 6; ++k)
-    q += p.local_penalty(k) > 0.0 ? 1 : 0;
-  return q;
-}
-
-}  // namespace
 
 const char* to_string(WrenchStatus status) noexcept {
   switch (status) {

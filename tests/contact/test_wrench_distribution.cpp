@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -306,6 +308,54 @@ TEST(WrenchDistribution, WrenchWhoseSquareOverflowsIsInvalidInput) {
     EXPECT_NE(solver.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
     EXPECT_TRUE(solver.solution().resultant.allFinite());
   }
+}
+
+namespace {
+std::string solver_error(const ContactWrenchSolverParams& p) {
+  try {
+    ContactWrenchSolver solver(p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// 4e8 contacts with a local penalty overflowed the signed row count (6 + 6 x 4e8) and the error
+// named an internal field: "NnlsParams.max_rows is invalid: -1894967290".
+TEST(WrenchDistribution, ContactCountIsBoundedBeforeRowsAreCounted) {
+  ContactWrenchSolverParams p;
+  p.local_penalty << 0, 0, 0, 1e-3, 1e-3, 0;
+  p.max_contacts = 400000000;
+  const std::string e = solver_error(p);
+  EXPECT_NE(e.find("ContactWrenchSolverParams.max_contacts is invalid: 400000000"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("NnlsParams"), std::string::npos) << e;
+  p.max_contacts = kMaxContacts;  // the bound itself is a valid configuration
+  EXPECT_EQ(solver_error(p), "");
+}
+
+// max_contacts = INT_MAX or max_generators = 1e8 allocated past 6 GB before failing. The bounds
+// (kMaxContacts contacts, each at most kMaxContactGenerators columns) are checked before any
+// allocation.
+TEST(WrenchDistribution, CapacitiesAreBoundedBeforeAllocating) {
+  ContactWrenchSolverParams p;
+  p.max_contacts = std::numeric_limits<int>::max();
+  EXPECT_NE(solver_error(p).find("max_contacts is invalid: 2147483647"), std::string::npos);
+  p = {};
+  p.max_generators = 100000000;
+  EXPECT_NE(solver_error(p).find("max_generators is invalid: 100000000"), std::string::npos);
+  p.max_generators = kMaxSolverGenerators;
+  EXPECT_EQ(solver_error(p), "");
+}
+
+// A ContactSet is bounded the same way (INT_MAX slots of 12.8 KB each used to be attempted).
+TEST(ContactSet, CapacityIsBounded) {
+  EXPECT_THROW(ContactSet(std::numeric_limits<int>::max()), std::invalid_argument);
+  EXPECT_THROW(ContactSet(kMaxContacts + 1), std::invalid_argument);
+  EXPECT_THROW(ContactSet(0), std::invalid_argument);
+  EXPECT_EQ(ContactSet(kMaxContacts).capacity(), kMaxContacts);
 }
 
 TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {

@@ -82,6 +82,21 @@ TEST(Controller, RequiresResetAndRejectsInvalidInput) {
   EXPECT_EQ(c.update(in, ref).status, ControllerStatus::kOk);
 }
 
+// The projection and the distribution share a parameter type: the message says which one.
+TEST(Controller, SolverParameterErrorsNameTheSolver) {
+  ControllerParams p;
+  p.distribution.max_contacts = std::numeric_limits<int>::max();
+  try {
+    Controller c(p);
+    FAIL() << "max_contacts = INT_MAX accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ControllerParams.distribution: "
+                                         "ContactWrenchSolverParams.max_contacts is invalid"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Controller, RejectsInvalidParamsNamingTheField) {
   ControllerParams p;
   p.planner.mass = 0.0;

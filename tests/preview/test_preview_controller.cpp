@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "common/alloc_counter.hpp"
 #include "mcpc/preview/preview_controller.hpp"
 
@@ -88,6 +90,21 @@ TEST(PreviewController, RejectsInvalidParameters) {
     EXPECT_NE(std::string(e.what()).find("R is not positive definite"), std::string::npos)
         << e.what();
   }
+}
+
+// The horizon sizes the gain matrix (Nu x Ny horizon): INT_MAX overflowed Ny * horizon. It is
+// bounded, and the bound itself still fits.
+TEST(PreviewController, HorizonIsBounded) {
+  auto p = table1_linear();
+  p.horizon = std::numeric_limits<int>::max();
+  try {
+    Controller c(mcpc::triple_integrator(105.0), p);
+    FAIL() << "horizon = INT_MAX accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("horizon = 2147483647"), std::string::npos) << e.what();
+  }
+  p.horizon = Controller::kMaxHorizon + 1;
+  EXPECT_THROW(Controller(mcpc::triple_integrator(105.0), p), std::invalid_argument);
 }
 
 TEST(PreviewController, ControlAllocatesNothing) {

@@ -8,9 +8,15 @@
 
 namespace mcpc::contact {
 
+/// Largest number of contacts a ContactSet holds and a wrench solver (ContactWrenchSolverParams::
+/// max_contacts) accepts: 8 times the limb slots (kMaxLimbs), for applications that add contact
+/// points of their own. Without a bound, max_contacts = INT_MAX or max_generators = 1e8 allocated
+/// past 6 GB before failing, and 4e8 contacts with a local penalty overflowed the row count.
+inline constexpr int kMaxContacts = 64;
+
 class ContactSet {
  public:
-  /// Throws std::invalid_argument if capacity < 1.
+  /// Throws std::invalid_argument if capacity is outside [1, kMaxContacts].
   explicit ContactSet(int capacity = 8);
 
   /// Copies the contact in (no allocation). False if the set is full or the limb is present.

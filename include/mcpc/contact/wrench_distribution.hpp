@@ -33,9 +33,14 @@
 
 namespace mcpc::contact {
 
+/// Largest ContactWrenchSolverParams::max_generators: every contact at its hard limit of
+/// kMaxContactGenerators columns. With penalty rows the workspace is then (6 + 6 kMaxContacts) x
+/// kMaxSolverGenerators doubles (26 MB), the most a solver can ask for.
+inline constexpr int kMaxSolverGenerators = kMaxContacts * kMaxContactGenerators;
+
 struct ContactWrenchSolverParams {
-  int max_contacts = 8;      ///< Contacts per solve [-].
-  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-].
+  int max_contacts = 8;      ///< Contacts per solve [-], in [1, kMaxContacts].
+  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-], in [1, 8192].
   /// eps: weight of ||lambda||^2 [-] (lambda in [N]); > 0 spreads force over all vertices.
   /// 0 gives the paper's unregularized problem (Lawson-Hanson).
   double regularization = 1e-6;
@@ -44,6 +49,9 @@ struct ContactWrenchSolverParams {
   /// Footnote 1: diagonal weights on each contact's wrench in its local frame [f; n]; 0 = off.
   Vector6d local_penalty = Vector6d::Zero();
   int max_iterations = 0;  ///< NNLS iteration cap; 0 = automatic (3 x columns + 20).
+
+  /// Throws std::invalid_argument naming the field and the value (the solver calls it first).
+  void validate() const;
 };
 
 enum class WrenchStatus {

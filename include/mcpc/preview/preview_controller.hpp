@@ -27,6 +27,8 @@ namespace mcpc {
 template <int Nx, int Nu, int Ny>
 class PreviewController {
  public:
+  /// Largest number of previewed samples (Params::horizon).
+  static constexpr int kMaxHorizon = 1000000;
   using State = Eigen::Matrix<double, Nx, 1>;
   using Input = Eigen::Matrix<double, Nu, 1>;
   using Output = Eigen::Matrix<double, Ny, 1>;
@@ -39,7 +41,7 @@ class PreviewController {
     Eigen::Matrix<double, Ny, Ny> q = Eigen::Matrix<double, Ny, Ny>::Identity();  ///< output weight
     Eigen::Matrix<double, Nu, Nu> r = Eigen::Matrix<double, Nu, Nu>::Identity();  ///< input weight
     double dt = 0.005;      ///< discretization period of the horizon Delta tau [s] (Table I)
-    int horizon = 400;      ///< number of previewed samples N_h (Table I)
+    int horizon = 400;      ///< number of previewed samples N_h (Table I), <= kMaxHorizon
     bool terminal = true;   ///< fold the tail beyond the horizon into F_N (see file comment)
     DareOptions dare = {};  ///< Riccati solver options
   };
@@ -49,7 +51,9 @@ class PreviewController {
   /// solution (the message names the field or the DARE status).
   PreviewController(const ContinuousLti<Nx, Nu, Ny>& sys, const Params& params) : params_(params) {
     if (!(params.dt > 0.0) || !std::isfinite(params.dt)) fail("dt", params.dt);
-    if (params.horizon < 1) fail("horizon", params.horizon);
+    // The gains are Nu x Ny horizon doubles; 1e6 samples (an hour at 5 ms, 16 MB for the
+    // planner's axes) is far beyond any preview and keeps Ny * horizon inside an int.
+    if (params.horizon < 1 || params.horizon > kMaxHorizon) fail("horizon", params.horizon);
     f_.resize(Nu, Ny * params.horizon);
     set_system(sys);
   }
