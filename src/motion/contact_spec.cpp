@@ -121,6 +121,22 @@ void ContactSpec::validate() const {
       !std::isfinite(motion.phase)) {
     fail("motion", "(amplitudes)", "must be finite");
   }
+  // pose_at() and velocity_at() must stay finite: finite amplitudes of 1e308 overflowed the
+  // position (|p| + |A|), the angle of exp() (|A_r|^2) and the velocities (2 pi |A| / period).
+  if (!motion.is_static()) {
+    const double omega = kTwoPi / motion.period;
+    const double a_t = motion.translation_amplitude.norm();
+    const double a_r = motion.rotation_amplitude.norm();
+    if (!(a_r <= kTwoPi / 2.0)) {
+      fail("motion.rotation_amplitude", str(a_r),
+           "must be <= pi [rad] (180 deg: more is beyond half a turn each way)");
+    }
+    if (!std::isfinite(pose.position.norm() + a_t) || !std::isfinite(omega * a_t) ||
+        !std::isfinite(omega * a_r)) {
+      fail("motion.translation_amplitude", str(a_t),
+           "with this position and period the pose or its velocity is not finite");
+    }
+  }
 }
 
 ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y, double friction,

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "mcpc/math/so3.hpp"
@@ -39,12 +40,23 @@ class Parser {
 
   void check_keys(const YAML::Node& map, const std::string& path,
                   std::initializer_list<const char*> allowed) const {
+    check_unique(map, path);
     for (auto it = map.begin(); it != map.end(); ++it) {
       const std::string k = it->first.as<std::string>();
       bool found = false;
       for (const char* a : allowed)
         found = found || k == a;
       if (!found) fail(it->first, join(path, k), "unknown key");
+    }
+  }
+
+  // yaml-cpp keeps both entries of a repeated key and map[key] returns the first, so the second
+  // was ignored without a word.
+  void check_unique(const YAML::Node& map, const std::string& path) const {
+    std::set<std::string> seen;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (!seen.insert(k).second) fail(it->first, join(path, k), "duplicate key");
     }
   }
 
@@ -72,6 +84,25 @@ class Parser {
       return def;
     }
     return to_double(n, join(path, key));
+  }
+
+  // An integer in [lo, hi]: the value is checked before any cast (1e300 or -1e19 cast to int
+  // is undefined behaviour) and must be integral (3.99 was silently truncated to 3).
+  int integer(const YAML::Node& map, const std::string& path, const char* key, int def, int lo,
+              int hi) const {
+    const YAML::Node n = map[key];
+    if (!n) return def;
+    const double v = to_double(n, join(path, key));
+    std::ostringstream os;
+    if (!(v >= lo && v <= hi)) {
+      os << "must be an integer in [" << lo << ", " << hi << "], got " << n.Scalar();
+      fail(n, join(path, key), os.str());
+    }
+    if (v != std::floor(v)) {
+      os << "must be an integer, got " << n.Scalar();
+      fail(n, join(path, key), os.str());
+    }
+    return static_cast<int>(v);
   }
 
   double positive(const YAML::Node& map, const std::string& path, const char* key, double def,
@@ -153,7 +184,7 @@ class Parser {
     if (d.swing_height < 0.0) fail(n["swing_height"], "defaults.swing_height", "must be >= 0");
     d.grasp_radius = positive(n, "defaults", "grasp_radius", d.grasp_radius);
     d.grasp_width = number(n, "defaults", "grasp_width", d.grasp_width);
-    d.grasp_points = static_cast<int>(number(n, "defaults", "grasp_points", d.grasp_points));
+    d.grasp_points = integer(n, "defaults", "grasp_points", d.grasp_points, 3, 4);
     return d;
   }
 
@@ -204,7 +235,7 @@ class Parser {
       } else if (kind == "grasp") {
         const double radius = positive(n, path, "radius", d.grasp_radius);
         const double width = number(n, path, "width", d.grasp_width);
-        const int points = static_cast<int>(number(n, path, "points_around", d.grasp_points));
+        const int points = integer(n, path, "points_around", d.grasp_points, 3, 4);
         c = make_grasp_contact(pose, radius, width, points, mu);
       } else {
         fail(n["kind"], join(path, "kind"), "must be surface or grasp, got '" + kind + "'");
@@ -302,6 +333,7 @@ class Parser {
     std::map<std::string, ContactSpec> named;
     if (const YAML::Node cs = root["contacts"]) {
       require_map(cs, "contacts");
+      check_unique(cs, "contacts");
       for (auto it = cs.begin(); it != cs.end(); ++it) {
         const std::string name = it->first.as<std::string>();
         named[name] = contact(it->second, "contacts." + name, d);
@@ -311,6 +343,7 @@ class Parser {
     const YAML::Node limbs = root["limbs"];
     if (!limbs) fail(root, "limbs", "missing (required)");
     require_map(limbs, "limbs");
+    check_unique(limbs, "limbs");
     std::array<std::vector<int>, kMaxLimbs> lines{};
     for (auto it = limbs.begin(); it != limbs.end(); ++it) {
       const std::string lname = it->first.as<std::string>();
@@ -385,6 +418,11 @@ class Parser {
 
 Motion load_motion_string(const std::string& yaml, const std::string& source) {
   const Parser parser(source);
+  if (yaml.size() > kMaxMotionFileBytes) {
+    parser.fail_line(0, "(file)",
+                     std::to_string(yaml.size()) + " bytes is more than the " +
+                         std::to_string(kMaxMotionFileBytes) + " a motion file may have");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
@@ -406,9 +444,14 @@ Motion load_motion_file(const std::string& path) {
     std::string msg = path + ":0: (file): cannot open";
     throw MotionFileError(msg, 0, "(file)");
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_motion_string(ss.str(), path);
+  // Read at most one byte more than allowed: /dev/zero or a runaway file cannot exhaust memory
+  // (load_motion_string reports the size).
+  std::string text;
+  char chunk[1 << 16];
+  while (text.size() <= kMaxMotionFileBytes && in.read(chunk, sizeof(chunk)).gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+  }
+  return load_motion_string(text, path);
 }
 
 }  // namespace mcpc::motion

@@ -90,6 +90,89 @@ TEST(MotionFile, MalformedFilesReportLineAndKey) {
   expect_error("name: x\n", 1, "limbs");
 }
 
+// Integers where integers are meant: points_around: 1e300 or -1e19 was cast to int (undefined;
+// "points_around = -2147483648"), 3.99 was truncated to 3, and grasp_points: 1e10 in the
+// defaults was blamed on the line of a contact using it (or not noticed at all).
+TEST(MotionFile, IntegersMustBeIntegersInRange) {
+  for (const char* v : {"1e300", "-1e19", "3.99", "5", "2"}) {
+    expect_error(with_line(3, std::string("  a: {kind: grasp, position: [0, 0.1, 0], "
+                                          "points_around: ") +
+                                  v + "}"),
+                 3, "contacts.a.points_around");
+  }
+  expect_error(with_line(1, "defaults: {grasp_points: 1e10}"), 1, "defaults.grasp_points");
+  expect_error(with_line(1, "defaults: {grasp_points: 3.5}"), 1, "defaults.grasp_points");
+  const Motion m = load_motion_string(
+      with_line(3, "  a: {kind: grasp, position: [0, 0.1, 0], points_around: 3.0}"));
+  EXPECT_EQ(m.sequence.phases(0)[0].contact.num_vertices, 6);  // 2 x 3 points
+}
+
+// yaml-cpp keeps both entries of a repeated key and the loader read the first: the second was
+// ignored without a word, in a contact, in the named contacts and in the limbs.
+TEST(MotionFile, DuplicateKeysAreErrors) {
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], position: [5, 5, 5]}"), 3,
+               "contacts.a.position");
+  expect_error(with_line(4, "  a: {position: [0, -0.1, 0]}"), 4, "contacts.a");
+  expect_error(with_line(8, "  left_foot:"), 8, "limbs.left_foot");
+  expect_error(with_line(10, "    - {start: 1, end: 1.5, end: 1.6, swing: true}"), 10,
+               "limbs.right_foot[1].end");
+}
+
+// Environment motions of 1e308 loaded and gave non-finite poses (pose_at, velocity_at).
+TEST(MotionFile, MovingContactsKeepFinitePoses) {
+  expect_error(with_line(3,
+                         "  a: {position: [0, 0.1, 0], moving: {translation: [1e308, 0, 0], "
+                         "period: 2}}"),
+               3, "contacts.a");
+  expect_error(with_line(3,
+                         "  a: {position: [0, 0.1, 0], moving: {rotation_deg: [1e308, 0, 0], "
+                         "period: 2}}"),
+               3, "contacts.a");
+  expect_error(with_line(3,
+                         "  a: {position: [0, 0.1, 0], moving: {rotation_deg: [181, 0, 0], "
+                         "period: 2}}"),
+               3, "contacts.a");
+  expect_error(with_line(3,
+                         "  a: {position: [0, 0.1, 0], moving: {translation: [0.02, 0, 0], "
+                         "period: 1e-308}}"),
+               3, "contacts.a");
+  const Motion m = load_motion_string(
+      with_line(3,
+                "  a: {position: [0, 0.1, 0], moving: {translation: [0.02, 0, 0], "
+                "rotation_deg: [180, 0, 0], period: 2}}"));
+  const ContactSpec& c = m.sequence.phases(0)[0].contact;
+  for (double t = 0.0; t < 2.0; t += 0.1) {
+    EXPECT_TRUE(c.pose_at(t).position.allFinite() && c.pose_at(t).rotation.allFinite()) << t;
+    EXPECT_TRUE(c.velocity_at(t).allFinite()) << t;
+  }
+}
+
+// Files are bounded before parsing: a 40 MB file with a 20 M-element list under an unknown key
+// took 9.3 GB and 62 s before "unknown key", and /dev/zero let std::bad_alloc escape.
+TEST(MotionFile, OversizedTextIsRefusedBeforeParsing) {
+  std::string big = std::string(kMinimal) + "junk: [";
+  while (big.size() <= kMaxMotionFileBytes)
+    big += "0, ";
+  big += "0]\n";
+  try {
+    load_motion_string(big, "big.yaml");
+    FAIL() << "accepted";
+  } catch (const MotionFileError& e) {
+    EXPECT_EQ(e.line(), 0);
+    EXPECT_EQ(e.key(), "(file)");
+    EXPECT_NE(std::string(e.what()).find("bytes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionFile, EndlessFileIsReadOnlyUpToTheBound) {
+  try {
+    load_motion_file("/dev/zero");
+    FAIL() << "/dev/zero accepted";
+  } catch (const MotionFileError& e) {
+    EXPECT_EQ(e.key(), "(file)") << e.what();
+  }
+}
+
 TEST(MotionFile, UnreadableFile) {
   EXPECT_THROW(load_motion_file("/nonexistent/motion.yaml"), MotionFileError);
 }
