@@ -13,6 +13,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Sum of x * 0 over every entry: 0 when all are finite, NaN otherwise (inf * 0 and NaN * 0 are
+// NaN). Branch-free, so checking every result of a cycle costs a multiply-add per value.
+template <typename Derived>
+double nan_probe(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return (m.array() * 0.0).sum();
+}
+
 double micros(Clock::time_point a, Clock::time_point b) noexcept {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
@@ -154,10 +161,10 @@ const char* Controller::check(const ControllerInput& in) const noexcept {
   for (int l = 0; l < params_.damping.num_limbs; ++l) {
     const std::size_t li_index = static_cast<std::size_t>(l);
     const ControllerLimbInput& li = in.limbs[li_index];
-    if (!li.desired_position.allFinite() || !li.desired_rotation.allFinite()) {
-      return kPose[li_index];
+    if (!li.desired_position.allFinite()) return kPose[li_index];
+    if (!so3::is_rotation(li.desired_rotation)) {  // also false for a non-finite matrix
+      return li.desired_rotation.allFinite() ? kRotation[li_index] : kPose[li_index];
     }
-    if (!so3::is_rotation(li.desired_rotation)) return kRotation[li_index];
     if (!li.measured_wrench.allFinite()) return kWrench[li_index];
   }
   return nullptr;
@@ -262,8 +269,13 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   int num_contacts = 0;
   std::array<Vector6d, kMaxLimbs> limb_world;  // w_i^d, moment about p^d
   std::array<Vector6d, kMaxLimbs> previous_displacement;
-  bool finite = r_d.all_finite() && fb.delta_wrench.allFinite() &&
-                fb.desired_resultant_wrench.allFinite() && dist.resultant.allFinite();
+  // Every value the output carries, except those bounded by construction: rotations built from
+  // finite angles (from_euler, R^d exp(dr)) and a rotation of a checked vector (the local limb
+  // wrench has the norm of the world one).
+  double probe = nan_probe(r_d.com) + nan_probe(r_d.com_velocity) + nan_probe(r_d.euler) +
+                 nan_probe(r_d.euler_rate) + nan_probe(r_d.angular_velocity) +
+                 nan_probe(desired_.com_acc) + nan_probe(fb.delta_wrench) +
+                 nan_probe(fb.desired_resultant_wrench) + nan_probe(dist.resultant);
   for (int l = 0; l < num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const ControllerLimbInput& lin = in.limbs[li];
@@ -284,14 +296,15 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
       limb_world[li].setZero();
       d.desired_wrench.setZero();
     }
-    finite = finite && limb_world[li].allFinite() && d.desired_wrench.allFinite();
+    probe += nan_probe(limb_world[li]);
     previous_displacement[li] = damping_.displacement(l);
   }
   const DampingStatus damping_status = damping_.update(damping_in_, damping_out_);
   for (int l = 0; l < num_limbs; ++l) {
     const DampingLimbOutput& dl = damping_out_.limbs[static_cast<std::size_t>(l)];
-    finite = finite && dl.compliance_position.allFinite() && dl.compliance_rotation.allFinite();
+    probe += nan_probe(dl.compliance_position);
   }
+  const bool finite = probe == 0.0;
   const Clock::time_point t_end = Clock::now();
   out_.times.reference = micros(t_start, t_ref);
   out_.times.preview = micros(t_ref, t_plan);

@@ -29,9 +29,10 @@ Vector3d clamp_norm(const Vector3d& v, double max_norm) noexcept {
   return n > max_norm ? Vector3d(v * (max_norm / n)) : v;
 }
 
+// Everything but the rotation, which is_rotation() checks (false for a non-finite matrix too).
 bool finite_input(const DampingLimbInput& l) noexcept {
-  return l.desired_position.allFinite() && l.desired_rotation.allFinite() &&
-         l.measured_wrench.allFinite() && l.desired_wrench.allFinite();
+  return l.desired_position.allFinite() && l.measured_wrench.allFinite() &&
+         l.desired_wrench.allFinite();
 }
 
 void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutput& out) noexcept {
@@ -105,8 +106,11 @@ DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out)
     const auto k = static_cast<std::size_t>(i);
     const DampingLimbInput& li = in.limbs[k];
     if (li.in_contact) ++out.num_contacts;
-    if (out.failed_limb < 0 && !finite_input(li)) out.failed_limb = i;
     const bool rotation_ok = so3::is_rotation(li.desired_rotation);
+    if (out.failed_limb < 0 &&
+        (!finite_input(li) || !(rotation_ok || li.desired_rotation.allFinite()))) {
+      out.failed_limb = i;
+    }
     if (bad_rotation < 0 && !rotation_ok) bad_rotation = i;
     pose_ok[k] = rotation_ok && li.desired_position.allFinite();
   }
@@ -141,7 +145,7 @@ DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out)
     // (16b): compose the increment on the left of the current displacement rotation.
     const Matrix3d composed = so3::exp(in.dt * rate.tail<3>()) * so3::exp(dr.tail<3>());
     next[k].tail<3>() = clamp_norm(so3::log(composed), params_.max_angular_displacement);
-    if (!next[k].allFinite()) {
+    if (!((next[k].array() * 0.0).sum() == 0.0)) {  // x * 0 is NaN exactly for non-finite x
       out.status = DampingStatus::kNonFiniteResult;
       out.failed_limb = i;
     }

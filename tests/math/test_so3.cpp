@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include <Eigen/LU>
@@ -64,4 +65,24 @@ TEST(So3, EulerZyxRoundTripAndConvention) {
     const Vector3d a(M_PI * u(rng), 0.5 * M_PI * 0.999 * u(rng), M_PI * u(rng));
     EXPECT_LT((so3::to_euler_zyx(so3::from_euler_zyx(a)) - a).norm(), 1e-9);
   }
+}
+
+// is_rotation accepts rotations up to the tolerance and nothing else: scaled, singular, reflected
+// and non-finite matrices (1e300 I and 0 reached the controller as "finite" rotations).
+TEST(So3, IsRotationAcceptsRotationsOnly) {
+  const mcpc::Matrix3d r = mcpc::so3::from_euler_zyx(mcpc::Vector3d(0.3, -1.2, 2.5));
+  EXPECT_TRUE(mcpc::so3::is_rotation(r));
+  EXPECT_TRUE(mcpc::so3::is_rotation(mcpc::Matrix3d::Identity()));
+  // ||R^T R - I||_F of (1 + d) R is about 2 sqrt(3) d: inside the 1e-6 tolerance for d = 1e-7,
+  // outside for d = 1e-6.
+  EXPECT_TRUE(mcpc::so3::is_rotation((1.0 + 1e-7) * r));
+  EXPECT_FALSE(mcpc::so3::is_rotation((1.0 + 1e-6) * r));
+  EXPECT_FALSE(mcpc::so3::is_rotation(1e300 * mcpc::Matrix3d::Identity()));
+  EXPECT_FALSE(mcpc::so3::is_rotation(mcpc::Matrix3d::Zero()));
+  EXPECT_FALSE(mcpc::so3::is_rotation(-r));  // det = -1
+  mcpc::Matrix3d bad = r;
+  bad(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(mcpc::so3::is_rotation(bad));
+  bad(1, 2) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(mcpc::so3::is_rotation(bad));
 }

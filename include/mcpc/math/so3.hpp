@@ -60,14 +60,18 @@ inline Vector3d log(const Matrix3d& r) noexcept {
   return t * n;
 }
 
-/// True for a rotation matrix: finite, ||R^T R - I||_F <= tol and det R > 0. A finite matrix
-/// that is not a rotation (1e300 I, 0) makes log(), the compliance poses and the wrench frames
-/// meaningless (NaN or overflowing), so inputs are checked with this. 1e-6 accepts any rotation
-/// an estimator or an integrator keeps renormalized; ~30 flops.
+/// True for a rotation matrix: ||R^T R - I||_F <= tol and det R > 0 (false for any non-finite
+/// entry, which makes the error NaN or inf). A finite matrix that is not a rotation (1e300 I, 0)
+/// makes log(), the compliance poses and the wrench frames meaningless (NaN or overflowing), so
+/// inputs are checked with this. 1e-6 accepts any rotation an estimator or an integrator keeps
+/// renormalized. About 50 flops: the six distinct entries of R^T R and the triple product.
 inline bool is_rotation(const Matrix3d& r, double tol = 1e-6) noexcept {
-  if (!r.allFinite()) return false;
-  return (r.transpose() * r - Matrix3d::Identity()).squaredNorm() <= tol * tol &&
-         r.determinant() > 0.0;
+  const auto c0 = r.col(0), c1 = r.col(1), c2 = r.col(2);
+  const double e00 = c0.squaredNorm() - 1.0, e11 = c1.squaredNorm() - 1.0;
+  const double e22 = c2.squaredNorm() - 1.0;
+  const double e01 = c0.dot(c1), e02 = c0.dot(c2), e12 = c1.dot(c2);
+  const double err2 = e00 * e00 + e11 * e11 + e22 * e22 + 2.0 * (e01 * e01 + e02 * e02 + e12 * e12);
+  return err2 <= tol * tol && c0.dot(c1.cross(c2)) > 0.0;
 }
 
 /// Rotation matrix of ZYX Euler angles alpha = [roll (about x), pitch (about y), yaw (about z)]
