@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -74,7 +75,10 @@ Controller::Controller(const ControllerParams& params)
       projector_(params.projection),
       distributor_(params.distribution),
       feedback_(params.feedback),
-      damping_(params.damping) {}
+      damping_(params.damping) {
+  for (Matrix3d& r : checked_rotation_)
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
+}
 
 void Controller::set_mass(double mass) {
   planner_.set_mass(mass);
@@ -126,7 +130,7 @@ bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
   return true;
 }
 
-const char* Controller::check(const ControllerInput& in) const noexcept {
+const char* Controller::check(const ControllerInput& in) noexcept {
   // Static texts, one per limb slot, so the message names the limb.
   static constexpr const char* kPose[kMaxLimbs] = {
       "input.limbs[0] desired pose is not finite", "input.limbs[1] desired pose is not finite",
@@ -162,8 +166,11 @@ const char* Controller::check(const ControllerInput& in) const noexcept {
     const std::size_t li_index = static_cast<std::size_t>(l);
     const ControllerLimbInput& li = in.limbs[li_index];
     if (!li.desired_position.allFinite()) return kPose[li_index];
-    if (!so3::is_rotation(li.desired_rotation)) {  // also false for a non-finite matrix
-      return li.desired_rotation.allFinite() ? kRotation[li_index] : kPose[li_index];
+    if (li.desired_rotation != checked_rotation_[li_index]) {  // never equal to NaN
+      if (!so3::is_rotation(li.desired_rotation)) {            // also false for a non-finite matrix
+        return li.desired_rotation.allFinite() ? kRotation[li_index] : kPose[li_index];
+      }
+      checked_rotation_[li_index] = li.desired_rotation;
     }
     if (!li.measured_wrench.allFinite()) return kWrench[li_index];
   }

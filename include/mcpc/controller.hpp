@@ -9,8 +9,9 @@
 // status and the time of each stage (the columns of the paper's Table IV).
 //
 // update() is noexcept and allocates nothing. On invalid input (non-finite actual state, limb
-// poses or wrench readings, or an empty contact pointer) it holds the last output, advances
-// nothing and says which input was bad.
+// poses or wrench readings, a rotation that is not a rotation matrix, or an empty contact
+// pointer) it holds the last output, advances nothing and says which input was bad. No output
+// is ever non-finite: a cycle whose results would be is rolled back and reported as degraded.
 #pragma once
 
 #include <array>
@@ -181,7 +182,7 @@ class Controller {
   void set_mass(double mass);
 
  private:
-  const char* check(const ControllerInput& input) const noexcept;
+  const char* check(const ControllerInput& input) noexcept;
 
   ControllerParams params_;
   CentroidalPlanner planner_;
@@ -196,6 +197,9 @@ class Controller {
   ControllerOutput out_;
   bool initialized_ = false;
   const char* not_initialized_ = "reset() not called";  // why update() refuses to run
+  // The last desired limb rotation that passed so3::is_rotation, per limb (NaN: none): a contact
+  // limb's R^d stays the same, so the check is a comparison on most cycles.
+  std::array<Matrix3d, kMaxLimbs> checked_rotation_;
 };
 
 }  // namespace mcpc

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -74,7 +75,17 @@ void DampingControlParams::validate() const {
 
 DampingControl::DampingControl(const DampingControlParams& params) : params_(params) {
   params_.validate();
+  for (Matrix3d& r : checked_rotation_)
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
   reset();
+}
+
+bool DampingControl::rotation_ok(int limb, const Matrix3d& r) noexcept {
+  Matrix3d& last = checked_rotation_[static_cast<std::size_t>(limb)];
+  if (r == last) return true;  // never true while `last` is NaN
+  if (!so3::is_rotation(r)) return false;
+  last = r;
+  return true;
 }
 
 void DampingControl::reset() noexcept {
@@ -106,7 +117,7 @@ DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out)
     const auto k = static_cast<std::size_t>(i);
     const DampingLimbInput& li = in.limbs[k];
     if (li.in_contact) ++out.num_contacts;
-    const bool rotation_ok = so3::is_rotation(li.desired_rotation);
+    const bool rotation_ok = this->rotation_ok(i, li.desired_rotation);
     if (out.failed_limb < 0 &&
         (!finite_input(li) || !(rotation_ok || li.desired_rotation.allFinite()))) {
       out.failed_limb = i;

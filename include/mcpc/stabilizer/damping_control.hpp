@@ -177,8 +177,13 @@ class DampingControl {
   const DampingControlParams& params() const noexcept { return params_; }
 
  private:
+  // Whether R^d of `limb` is a rotation; the last R^d that passed is remembered, so a contact
+  // limb, whose R^d stays the same, costs a comparison instead of a check per cycle.
+  bool rotation_ok(int limb, const Matrix3d& r) noexcept;
+
   DampingControlParams params_;
   std::array<Vector6d, kMaxLimbs> displacement_{};
+  std::array<Matrix3d, kMaxLimbs> checked_rotation_;  // NaN until a rotation passed
 };
 
 /// A world wrench [f; n] with the moment about the world origin (eq. 8/14 convention) expressed in
