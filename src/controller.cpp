@@ -2,14 +2,24 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "mcpc/math/so3.hpp"
 
 namespace mcpc {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Sum of x * 0 over every entry: 0 when all are finite, NaN otherwise (inf * 0 and NaN * 0 are
+// NaN). Branch-free, so checking every result of a cycle costs a multiply-add per value.
+template <typename Derived>
+double nan_probe(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return (m.array() * 0.0).sum();
+}
 
 double micros(Clock::time_point a, Clock::time_point b) noexcept {
   return std::chrono::duration<double, std::micro>(b - a).count();
@@ -30,6 +40,16 @@ void ControllerParams::validate() const {
   planner.validate();
   feedback.validate();
   damping.validate();
+  // Both solvers share a parameter type: say which one is wrong.
+  auto validate_solver = [](const char* name, const contact::ContactWrenchSolverParams& p) {
+    try {
+      p.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("ControllerParams.") + name + ": " + e.what());
+    }
+  };
+  validate_solver("projection", projection);
+  validate_solver("distribution", distribution);
   for (int i = 0; i < 3; ++i) {
     if (!(com_integral_gain(i) >= 0.0) || !std::isfinite(com_integral_gain(i))) {
       throw std::invalid_argument("ControllerParams: invalid com_integral_gain[" +
@@ -55,14 +75,40 @@ Controller::Controller(const ControllerParams& params)
       projector_(params.projection),
       distributor_(params.distribution),
       feedback_(params.feedback),
-      damping_(params.damping) {}
+      damping_(params.damping) {
+  for (Matrix3d& r : checked_rotation_)
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
+}
 
 void Controller::set_mass(double mass) {
   planner_.set_mass(mass);
   params_.planner.mass = mass;
 }
 
-void Controller::reset(const CentroidalState& initial, double t0) noexcept {
+bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
+  // The planner starts from (c, alpha) and the feedback compares rotations and rates: all of
+  // it must be finite and describe one orientation. 1e-6 is the tolerance of is_rotation().
+  const char* why = nullptr;
+  if (!std::isfinite(t0)) {
+    why = "reset(): t0 is not finite";
+  } else if (!initial.all_finite()) {
+    why = "reset(): the initial state is not finite";
+  } else if (!so3::is_rotation(initial.rotation)) {
+    why = "reset(): initial.rotation is not a rotation matrix";
+  } else if ((so3::from_euler_zyx(initial.euler) - initial.rotation).norm() > 1e-6) {
+    why = "reset(): initial.euler and initial.rotation are different orientations";
+  } else if ((euler_zyx_rates_to_angular_velocity(initial.euler, initial.euler_rate) -
+              initial.angular_velocity)
+                 .norm() > 1e-6 * (1.0 + initial.angular_velocity.norm())) {
+    why = "reset(): initial.euler_rate and initial.angular_velocity disagree";
+  }
+  if (why != nullptr) {
+    initialized_ = false;
+    not_initialized_ = why;
+    out_.status = ControllerStatus::kNotInitialized;
+    out_.message = why;
+    return false;
+  }
   CentroidalPlanState s;
   s.com = initial.com;
   s.com_vel = initial.com_velocity;
@@ -81,17 +127,52 @@ void Controller::reset(const CentroidalState& initial, double t0) noexcept {
   out_.planned = s;
   out_.desired = initial;
   initialized_ = true;
+  return true;
 }
 
-const char* Controller::check(const ControllerInput& in) const noexcept {
+const char* Controller::check(const ControllerInput& in) noexcept {
+  // Static texts, one per limb slot, so the message names the limb.
+  static constexpr const char* kPose[kMaxLimbs] = {
+      "input.limbs[0] desired pose is not finite", "input.limbs[1] desired pose is not finite",
+      "input.limbs[2] desired pose is not finite", "input.limbs[3] desired pose is not finite",
+      "input.limbs[4] desired pose is not finite", "input.limbs[5] desired pose is not finite",
+      "input.limbs[6] desired pose is not finite", "input.limbs[7] desired pose is not finite"};
+  static constexpr const char* kRotation[kMaxLimbs] = {
+      "input.limbs[0].desired_rotation is not a rotation matrix",
+      "input.limbs[1].desired_rotation is not a rotation matrix",
+      "input.limbs[2].desired_rotation is not a rotation matrix",
+      "input.limbs[3].desired_rotation is not a rotation matrix",
+      "input.limbs[4].desired_rotation is not a rotation matrix",
+      "input.limbs[5].desired_rotation is not a rotation matrix",
+      "input.limbs[6].desired_rotation is not a rotation matrix",
+      "input.limbs[7].desired_rotation is not a rotation matrix"};
+  static constexpr const char* kWrench[kMaxLimbs] = {
+      "input.limbs[0].measured_wrench is not finite",
+      "input.limbs[1].measured_wrench is not finite",
+      "input.limbs[2].measured_wrench is not finite",
+      "input.limbs[3].measured_wrench is not finite",
+      "input.limbs[4].measured_wrench is not finite",
+      "input.limbs[5].measured_wrench is not finite",
+      "input.limbs[6].measured_wrench is not finite",
+      "input.limbs[7].measured_wrench is not finite"};
   if (in.contacts == nullptr) return "input.contacts is null";
   if (!in.actual.all_finite()) return "input.actual (r^a) is not finite";
+  // A finite matrix that is not a rotation (0, 1e300 I) gave NaN wrenches, a -inf compliance
+  // position and a NaN rotation, with kOk.
+  if (!so3::is_rotation(in.actual.rotation)) {
+    return "input.actual.rotation is not a rotation matrix";
+  }
   for (int l = 0; l < params_.damping.num_limbs; ++l) {
-    const ControllerLimbInput& li = in.limbs[static_cast<std::size_t>(l)];
-    if (!li.desired_position.allFinite() || !li.desired_rotation.allFinite()) {
-      return "input.limbs[].desired pose is not finite";
+    const std::size_t li_index = static_cast<std::size_t>(l);
+    const ControllerLimbInput& li = in.limbs[li_index];
+    if (!li.desired_position.allFinite()) return kPose[li_index];
+    if (li.desired_rotation != checked_rotation_[li_index]) {  // never equal to NaN
+      if (!so3::is_rotation(li.desired_rotation)) {            // also false for a non-finite matrix
+        return li.desired_rotation.allFinite() ? kRotation[li_index] : kPose[li_index];
+      }
+      checked_rotation_[li_index] = li.desired_rotation;
     }
-    if (!li.measured_wrench.allFinite()) return "input.limbs[].measured_wrench is not finite";
+    if (!li.measured_wrench.allFinite()) return kWrench[li_index];
   }
   return nullptr;
 }
@@ -101,7 +182,7 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   const Clock::time_point t_start = Clock::now();
   if (!initialized_) {
     out_.status = ControllerStatus::kNotInitialized;
-    out_.message = "reset() not called";
+    out_.message = not_initialized_;
     return out_;
   }
   if (const char* why = check(in)) {
@@ -138,10 +219,17 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   // the contacts cannot produce the plan (residual above max_projection_residual of w^p): the
   // projected wrench then has little to do with the plan, and integrating it let r^d run away
   // from the contacts (tens of metres for a CoM reference beyond the sole).
-  const bool projection_failed = proj.status == contact::WrenchStatus::kInvalidInput;
-  const bool plan_infeasible = !projection_failed &&
-                               proj.status != contact::WrenchStatus::kNoContact &&
-                               proj.relative_residual > params_.max_projection_residual;
+  // No contact at all (an empty contact set) is the same: the motion layer never plans a flight
+  // phase, and falling freely (0.19 m in 0.2 s) with kOk hid the missing contacts.
+  using contact::WrenchStatus;
+  const bool projection_failed = proj.status == WrenchStatus::kInvalidInput ||
+                                 proj.status == WrenchStatus::kCapacityExceeded ||
+                                 proj.status == WrenchStatus::kNoContact;
+  const bool plan_infeasible =
+      !projection_failed && proj.relative_residual > params_.max_projection_residual;
+  // The state a cycle with a non-finite result rolls back to (below).
+  const CentroidalPlanState previous_desired = desired_;
+  const Vector3d previous_integral = com_integral_;
   if (projection_failed || plan_infeasible) {
     projected.setZero();
     desired_.com_vel.setZero();
@@ -186,41 +274,81 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   const int num_limbs = params_.damping.num_limbs;
   damping_in_.dt = dt;
   int num_contacts = 0;
+  std::array<Vector6d, kMaxLimbs> limb_world;  // w_i^d, moment about p^d
+  std::array<Vector6d, kMaxLimbs> previous_displacement;
+  // Every value the output carries, except those bounded by construction: rotations built from
+  // finite angles (from_euler, R^d exp(dr)) and a rotation of a checked vector (the local limb
+  // wrench has the norm of the world one).
+  double probe = nan_probe(r_d.com) + nan_probe(r_d.com_velocity) + nan_probe(r_d.euler) +
+                 nan_probe(r_d.euler_rate) + nan_probe(r_d.angular_velocity) +
+                 nan_probe(desired_.com_acc) + nan_probe(fb.delta_wrench) +
+                 nan_probe(fb.desired_resultant_wrench) + nan_probe(dist.resultant);
   for (int l = 0; l < num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const ControllerLimbInput& lin = in.limbs[li];
     DampingLimbInput& d = damping_in_.limbs[li];
-    ControllerLimbOutput& lo = out_.limbs[li];
     const contact::ContactWrench* cw = dist.find(l);
     d.in_contact = contacts.find(l) != nullptr;
     d.desired_position = lin.desired_position;
     d.desired_rotation = lin.desired_rotation;
     d.measured_wrench = lin.measured_wrench;
-    lo.in_contact = d.in_contact;
     num_contacts += d.in_contact ? 1 : 0;
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
       const contact::Contact* c = contacts.find(l);
-      const Vector6d w = shift_moment(cw->world, c->position(), lin.desired_position);
-      lo.desired_wrench_world = w;
-      lo.desired_wrench_local.head<3>() = lin.desired_rotation.transpose() * w.head<3>();
-      lo.desired_wrench_local.tail<3>() = lin.desired_rotation.transpose() * w.tail<3>();
+      limb_world[li] = shift_moment(cw->world, c->position(), lin.desired_position);
+      d.desired_wrench.head<3>() = lin.desired_rotation.transpose() * limb_world[li].head<3>();
+      d.desired_wrench.tail<3>() = lin.desired_rotation.transpose() * limb_world[li].tail<3>();
     } else {
-      lo.desired_wrench_world.setZero();
-      lo.desired_wrench_local.setZero();
+      limb_world[li].setZero();
+      d.desired_wrench.setZero();
     }
-    d.desired_wrench = lo.desired_wrench_local;
+    probe += nan_probe(limb_world[li]);
+    previous_displacement[li] = damping_.displacement(l);
   }
   const DampingStatus damping_status = damping_.update(damping_in_, damping_out_);
   for (int l = 0; l < num_limbs; ++l) {
-    const std::size_t li = static_cast<std::size_t>(l);
-    out_.limbs[li].compliance_position = damping_out_.limbs[li].compliance_position;
-    out_.limbs[li].compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+    const DampingLimbOutput& dl = damping_out_.limbs[static_cast<std::size_t>(l)];
+    probe += nan_probe(dl.compliance_position);
   }
+  const bool finite = probe == 0.0;
   const Clock::time_point t_end = Clock::now();
+  out_.times.reference = micros(t_start, t_ref);
+  out_.times.preview = micros(t_ref, t_plan);
+  out_.times.projection = micros(t_plan, t_proj);
+  out_.times.feedback = micros(t_proj, t_fb);
+  out_.times.distribution = micros(t_fb, t_dist);
+  out_.times.damping = micros(t_dist, t_end);
+  out_.times.total = micros(t_start, t_end);
+  out_.time = plan.time;
+
+  // A finite but enormous input (a 1e300 m/s CoM velocity) can overflow a stage. Nothing
+  // non-finite is passed on or kept: the cycle is rolled back (r^d, the integral term and the
+  // limb displacements as before it) and the previous output is held.
+  if (!finite) {
+    desired_ = previous_desired;
+    planner_.set_state(desired_);
+    com_integral_ = previous_integral;
+    for (int l = 0; l < num_limbs; ++l) {
+      damping_.set_displacement(l, previous_displacement[static_cast<std::size_t>(l)]);
+    }
+    out_.status = ControllerStatus::kDegraded;
+    out_.message =
+        "non-finite result (an input too large for double precision?): r^d, limb displacements "
+        "and the previous output held";
+    return out_;
+  }
 
   // Output.
-  out_.time = plan.time;
+  for (int l = 0; l < num_limbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    ControllerLimbOutput& lo = out_.limbs[li];
+    lo.in_contact = damping_in_.limbs[li].in_contact;
+    lo.desired_wrench_world = limb_world[li];
+    lo.desired_wrench_local = damping_in_.limbs[li].desired_wrench;
+    lo.compliance_position = damping_out_.limbs[li].compliance_position;
+    lo.compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+  }
   out_.planned = plan.planned;
   out_.desired = r_d;
   out_.desired_com_acceleration = desired_.com_acc;
@@ -238,35 +366,41 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
   out_.damping_status = damping_status;
   out_.projection_iterations = proj.iterations;
   out_.distribution_iterations = dist.iterations;
-  out_.times.reference = micros(t_start, t_ref);
-  out_.times.preview = micros(t_ref, t_plan);
-  out_.times.projection = micros(t_plan, t_proj);
-  out_.times.feedback = micros(t_proj, t_fb);
-  out_.times.distribution = micros(t_fb, t_dist);
-  out_.times.damping = micros(t_dist, t_end);
-  out_.times.total = micros(t_start, t_end);
 
-  using contact::WrenchStatus;
-  auto solver_ok = [](WrenchStatus s) {
-    return s == WrenchStatus::kConverged || s == WrenchStatus::kNoContact;
-  };
+  // The first problem in pipeline order, each status with its own text.
   const char* problem = nullptr;
   if (plan.status == PlannerStatus::kInvalidReference) {
     problem = "planner: non-finite reference sample replaced by the newest valid one";
   } else if (plan.status != PlannerStatus::kOk) {
     problem = "planner: reference starved (newest sample held)";
-  } else if (projection_failed) {
-    problem = "projection (eq. 9): invalid input (non-finite plan or contact capacity), r^d held";
+  } else if (proj.status == WrenchStatus::kNoContact) {
+    problem = "projection (eq. 9): input.contacts is empty, nothing can carry the robot: r^d held";
+  } else if (proj.status == WrenchStatus::kCapacityExceeded) {
+    problem =
+        "projection (eq. 9): the contact set exceeds projection.max_contacts or "
+        "max_generators, r^d held";
+  } else if (proj.status == WrenchStatus::kInvalidInput) {
+    problem = "projection (eq. 9): invalid input (non-finite or too large plan), r^d held";
   } else if (plan_infeasible) {
     problem =
         "projection (eq. 9): the contacts cannot produce the plan (residual above "
         "max_projection_residual of w^p), r^d held";
-  } else if (!solver_ok(proj.status)) {
-    problem = "projection (eq. 9) did not converge";
-  } else if (!solver_ok(dist.status)) {
-    problem = "distribution (eq. 13) did not converge";
+  } else if (proj.status == WrenchStatus::kIterationLimit) {
+    problem = "projection (eq. 9): iteration limit, the best feasible wrench is used";
+  } else if (dist.status == WrenchStatus::kCapacityExceeded) {
+    problem =
+        "distribution (eq. 13): the contact set exceeds distribution.max_contacts or "
+        "max_generators, zero limb wrenches";
+  } else if (dist.status == WrenchStatus::kInvalidInput) {
+    problem =
+        "distribution (eq. 13): invalid input (non-finite or too large desired wrench), zero "
+        "limb wrenches";
+  } else if (dist.status == WrenchStatus::kIterationLimit) {
+    problem = "distribution (eq. 13): iteration limit, the best feasible wrenches are used";
   } else if (fb.status != FeedbackStatus::kOk) {
     problem = "feedback: non-finite input";
+  } else if (damping_status == DampingStatus::kNonFiniteResult) {
+    problem = "damping control: the update would not be finite, displacement held";
   } else if (damping_status != DampingStatus::kOk) {
     problem = "damping control: invalid input, displacement held";
   }

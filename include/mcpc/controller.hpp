@@ -9,8 +9,9 @@
 // status and the time of each stage (the columns of the paper's Table IV).
 //
 // update() is noexcept and allocates nothing. On invalid input (non-finite actual state, limb
-// poses or wrench readings, or an empty contact pointer) it holds the last output, advances
-// nothing and says which input was bad.
+// poses or wrench readings, a rotation that is not a rotation matrix, or an empty contact
+// pointer) it holds the last output, advances nothing and says which input was bad. No output
+// is ever non-finite: a cycle whose results would be is rolled back and reported as degraded.
 #pragma once
 
 #include "mcpc/abi.hpp"
@@ -92,7 +93,7 @@ enum class ControllerStatus {
   kOk,
   kDegraded,       ///< ran, but a stage reported a problem (see the stage statuses)
   kInvalidInput,   ///< non-finite input or no contact set: last output held, nothing advanced
-  kNotInitialized  ///< reset() was never called
+  kNotInitialized  ///< reset() was never called, or it refused the state (see the message)
 };
 
 inline const char* to_string(ControllerStatus s) noexcept {
@@ -160,8 +161,13 @@ class Controller {
   /// Validates every parameter and allocates every workspace. Throws std::invalid_argument.
   explicit Controller(const ControllerParams& params = {});
 
-  /// Starts at `initial` (r^d = r^p = r^a = initial, at rest) at time t0 [s].
-  void reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
+  /// Starts at `initial` (r^d = r^p = r^a = initial) at time t0 [s]. Returns false, and leaves
+  /// the controller not initialized (update() then returns kNotInitialized with the reason in
+  /// the message), when `initial` is not finite, its rotation is not a rotation matrix, its
+  /// rotation and Euler angles (or Euler rates and angular velocity) disagree, or t0 is not
+  /// finite: a NaN CoM made every later update degraded, t0 = NaN gave kOk with time NaN, and
+  /// Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N force.
+  bool reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
 
   /// One control period (params().planner.control_dt). noexcept, allocation-free.
   const ControllerOutput& update(const ControllerInput& input,
@@ -178,7 +184,7 @@ class Controller {
   void set_mass(double mass);
 
  private:
-  const char* check(const ControllerInput& input) const noexcept;
+  const char* check(const ControllerInput& input) noexcept;
 
   ControllerParams params_;
   CentroidalPlanner planner_;
@@ -192,6 +198,10 @@ class Controller {
   Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]
   ControllerOutput out_;
   bool initialized_ = false;
+  const char* not_initialized_ = "reset() not called";  // why update() refuses to run
+  // The last desired limb rotation that passed so3::is_rotation, per limb (NaN: none): a contact
+  // limb's R^d stays the same, so the check is a comparison on most cycles.
+  std::array<Matrix3d, kMaxLimbs> checked_rotation_;
 };
 
 }  // namespace mcpc

@@ -20,9 +20,33 @@ std::string num(double v) {
 }
 
 NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
-  if (p.max_contacts < 1) fail("max_contacts", std::to_string(p.max_contacts) + " (must be >= 1)");
-  if (p.max_generators < 1) {
-    fail("max_generators", std::to_string(p.max_generators) + " (must be >= 1)");
+  p.validate();
+  NnlsParams np;
+  np.max_rows = 6 + penalty_rows * p.max_contacts;
+  np.max_cols = p.max_generators;
+  np.max_iterations = p.max_iterations;
+  return np;
+}
+
+int count_penalty_rows(const ContactWrenchSolverParams& p) {
+  int q = 0;
+  for (int k = 0; k < 6; ++k)
+    q += p.local_penalty(k) > 0.0 ? 1 : 0;
+  return q;
+}
+
+}  // namespace
+
+void ContactWrenchSolverParams::validate() const {
+  const ContactWrenchSolverParams& p = *this;
+  // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
+  if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {
+    fail("max_contacts", std::to_string(p.max_contacts) + " (must be in [1, " +
+                             std::to_string(kMaxContacts) + "])");
+  }
+  if (p.max_generators < 1 || p.max_generators > kMaxSolverGenerators) {
+    fail("max_generators", std::to_string(p.max_generators) + " (must be in [1, " +
+                               std::to_string(kMaxSolverGenerators) + "])");
   }
   if (!std::isfinite(p.regularization) || p.regularization < 0.0) {
     fail("regularization", num(p.regularization) + " (must be finite and >= 0)");
@@ -40,30 +64,15 @@ NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   if (p.max_iterations < 0) {
     fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
   }
-  if (p.max_generators > kNnlsMaxColsLimit) {
-    fail("max_generators", std::to_string(p.max_generators) +
-                               " (must be <= " + std::to_string(kNnlsMaxColsLimit) + ")");
-  }
+  // The NNLS workspace bounds its rows (kNnlsMaxRowsLimit): 6 + one row per penalized local
+  // component and contact.
+  const int penalty_rows = count_penalty_rows(p);
   if (penalty_rows > 0 && p.max_contacts > (kNnlsMaxRowsLimit - 6) / penalty_rows) {
     fail("max_contacts",
          std::to_string(p.max_contacts) + " (6 + " + std::to_string(penalty_rows) +
              " penalty rows x max_contacts must be <= " + std::to_string(kNnlsMaxRowsLimit) + ")");
   }
-  NnlsParams np;
-  np.max_rows = 6 + penalty_rows * p.max_contacts;
-  np.max_cols = p.max_generators;
-  np.max_iterations = p.max_iterations;
-  return np;
 }
-
-int count_penalty_rows(const ContactWrenchSolverParams& p) {
-  int q = 0;
-  for (int k = 0; k < 6; ++k)
-    q += p.local_penalty(k) > 0.0 ? 1 : 0;
-  return q;
-}
-
-}  // namespace
 
 const char* to_string(WrenchStatus status) noexcept {
   switch (status) {
@@ -77,6 +86,8 @@ const char* to_string(WrenchStatus status) noexcept {
       return "no contact";
     case WrenchStatus::kInvalidInput:
       return "invalid input";
+    case WrenchStatus::kCapacityExceeded:
+      return "capacity exceeded";
   }
   return "unknown";
 }
@@ -135,8 +146,13 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
   sol.num_contacts = fits ? nc : 0;
   sol.num_columns = fits ? n : 0;
   rows_ = 6 + penalty_rows_ * sol.num_contacts;
-  if (!fits || !desired_wrench.allFinite() || !moment_point.allFinite()) {
-    zero_contact_wrench(WrenchStatus::kInvalidInput);
+  // The least-squares objective squares the wrench: beyond ~1e154 N it overflows and the NNLS
+  // has nothing finite to minimize (a 1e300 m/s velocity error made the feedback ask for 7e302 N).
+  double w2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  if (!fits || !std::isfinite(w2) || !moment_point.allFinite()) {
+    zero_contact_wrench(fits ? WrenchStatus::kInvalidInput : WrenchStatus::kCapacityExceeded);
     layout_size_ = -1;
     return sol;
   }
@@ -206,12 +222,14 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     sol.resultant.tail<3>() +=
         cw.world.tail<3>() + (c.position() - moment_point).cross(cw.world.head<3>());
   }
-  sol.residual = desired_wrench - sol.resultant;
-  double r2 = 0.0, w2 = 0.0;
-  for (int k = 0; k < 6; ++k) {
-    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
-    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  if (!sol.resultant.allFinite()) {  // a non-finite lambda shows in the resultant: never pass it on
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    return sol;
   }
+  sol.residual = desired_wrench - sol.resultant;
+  double r2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
   sol.relative_residual = w2 > 0.0 ? std::sqrt(r2 / w2) : 0.0;
   return sol;
 }

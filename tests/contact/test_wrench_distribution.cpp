@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -283,6 +285,79 @@ TEST(WrenchDistribution, PenaltyMovesLocalMomentsTowardZero) {
   expect_consistent(s.contacts, b);
 }
 
+// The least-squares objective squares the wrench: a finite wrench of 1e200 N overflows it, and the
+// NNLS had nothing finite to minimize (NaN lambdas came back as converged). Such a wrench is
+// invalid input, and what comes back is finite.
+TEST(WrenchDistribution, WrenchWhoseSquareOverflowsIsInvalidInput) {
+  scenes::PaperScene s = scenes::scene_a();
+  for (const double eps : {0.0, 1e-6}) {
+    ContactWrenchSolverParams p;
+    p.regularization = eps;
+    ContactWrenchSolver solver(p);
+    Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+    w(0) = -1e200;
+    const WrenchSolution& sol = solver.solve(s.contacts, w, s.com);
+    EXPECT_EQ(sol.status, WrenchStatus::kInvalidInput) << "eps = " << eps;
+    EXPECT_TRUE(sol.resultant.allFinite());
+    EXPECT_TRUE(sol.lambda.head(sol.num_columns).allFinite());
+    for (int i = 0; i < sol.num_contacts; ++i) {
+      EXPECT_TRUE(sol.contacts[static_cast<std::size_t>(i)].world.allFinite());
+    }
+    // The largest wrench whose square is finite is still solved.
+    w(0) = -1e150;
+    EXPECT_NE(solver.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
+    EXPECT_TRUE(solver.solution().resultant.allFinite());
+  }
+}
+
+namespace {
+std::string solver_error(const ContactWrenchSolverParams& p) {
+  try {
+    ContactWrenchSolver solver(p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// 4e8 contacts with a local penalty overflowed the signed row count (6 + 6 x 4e8) and the error
+// named an internal field: "NnlsParams.max_rows is invalid: -1894967290".
+TEST(WrenchDistribution, ContactCountIsBoundedBeforeRowsAreCounted) {
+  ContactWrenchSolverParams p;
+  p.local_penalty << 0, 0, 0, 1e-3, 1e-3, 0;
+  p.max_contacts = 400000000;
+  const std::string e = solver_error(p);
+  EXPECT_NE(e.find("ContactWrenchSolverParams.max_contacts is invalid: 400000000"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("NnlsParams"), std::string::npos) << e;
+  p.max_contacts = kMaxContacts;  // the bound itself is a valid configuration
+  EXPECT_EQ(solver_error(p), "");
+}
+
+// max_contacts = INT_MAX or max_generators = 1e8 allocated past 6 GB before failing. The bounds
+// (kMaxContacts contacts, each at most kMaxContactGenerators columns) are checked before any
+// allocation.
+TEST(WrenchDistribution, CapacitiesAreBoundedBeforeAllocating) {
+  ContactWrenchSolverParams p;
+  p.max_contacts = std::numeric_limits<int>::max();
+  EXPECT_NE(solver_error(p).find("max_contacts is invalid: 2147483647"), std::string::npos);
+  p = {};
+  p.max_generators = 100000000;
+  EXPECT_NE(solver_error(p).find("max_generators is invalid: 100000000"), std::string::npos);
+  p.max_generators = kMaxSolverGenerators;
+  EXPECT_EQ(solver_error(p), "");
+}
+
+// A ContactSet is bounded the same way (INT_MAX slots of 12.8 KB each used to be attempted).
+TEST(ContactSet, CapacityIsBounded) {
+  EXPECT_THROW(ContactSet(std::numeric_limits<int>::max()), std::invalid_argument);
+  EXPECT_THROW(ContactSet(kMaxContacts + 1), std::invalid_argument);
+  EXPECT_THROW(ContactSet(0), std::invalid_argument);
+  EXPECT_EQ(ContactSet(kMaxContacts).capacity(), kMaxContacts);
+}
+
 TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   ContactWrenchSolver solver;
   ContactSet none(4);
@@ -307,7 +382,9 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   ContactWrenchSolverParams small;
   small.max_contacts = 2;
   ContactWrenchSolver tiny(small);
-  EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
+  EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kCapacityExceeded);
+  EXPECT_EQ(tiny.solution().resultant, Vector6d::Zero());
+  EXPECT_STREQ(to_string(WrenchStatus::kCapacityExceeded), "capacity exceeded");
 
   // Degenerate geometry: collinear vertices and mu = 0 still solve (dependent columns).
   ContactSet degenerate(4);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "contact/paper_contact_sets.hpp"
@@ -79,6 +80,21 @@ TEST(Controller, RequiresResetAndRejectsInvalidInput) {
   bad.contacts = nullptr;
   EXPECT_EQ(c.update(bad, ref).status, ControllerStatus::kInvalidInput);
   EXPECT_EQ(c.update(in, ref).status, ControllerStatus::kOk);
+}
+
+// The projection and the distribution share a parameter type: the message says which one.
+TEST(Controller, SolverParameterErrorsNameTheSolver) {
+  ControllerParams p;
+  p.distribution.max_contacts = std::numeric_limits<int>::max();
+  try {
+    Controller c(p);
+    FAIL() << "max_contacts = INT_MAX accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ControllerParams.distribution: "
+                                         "ContactWrenchSolverParams.max_contacts is invalid"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Controller, RejectsInvalidParamsNamingTheField) {
@@ -213,21 +229,158 @@ TEST(Controller, InfeasibleReferenceIsReportedAndRDoesNotRunAway) {
   }
 }
 
-// No contacts (a flight phase): no contact wrench, the desired CoM falls at g.
-TEST(Controller, FlightPhaseFallsFreely) {
+namespace {
+bool output_finite(const ControllerOutput& o) {
+  bool ok = o.desired.all_finite() && o.planned_wrench.allFinite() &&
+            o.projected_wrench.allFinite() && o.feedback_wrench.allFinite() &&
+            o.desired_wrench.allFinite() && o.distributed_wrench.allFinite();
+  for (const auto& l : o.limbs) {
+    ok = ok && l.compliance_position.allFinite() && l.compliance_rotation.allFinite() &&
+         l.desired_wrench_world.allFinite() && l.desired_wrench_local.allFinite();
+  }
+  return ok;
+}
+}  // namespace
+
+// Finite matrices that are not rotations: a desired limb rotation of 1e300 I gave kOk with a -inf
+// compliance position and a NaN rotation (and a NaN damping state until reset()); an actual
+// rotation of 0 gave NaN wrenches. They are invalid input naming the field, nothing advances,
+// and the next valid cycle is as if they had never come.
+TEST(Controller, MatricesThatAreNotRotationsAreInvalidInput) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  Controller c, twin;
+  c.reset(at(com));
+  twin.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  c.update(in, ref);
+  twin.update(in, ref);
+  mcpc::Matrix3d reflection = mcpc::Matrix3d::Identity();
+  reflection(2, 2) = -1.0;
+  const mcpc::Matrix3d bad[] = {1e300 * mcpc::Matrix3d::Identity(), mcpc::Matrix3d::Zero(),
+                                2.0 * mcpc::Matrix3d::Identity(), reflection};
+  for (const auto& r : bad) {
+    ControllerInput limb = in;
+    limb.limbs[1].desired_rotation = r;
+    const ControllerOutput& o1 = c.update(limb, ref);
+    EXPECT_EQ(o1.status, ControllerStatus::kInvalidInput);
+    EXPECT_NE(std::string(o1.message).find("limbs[1].desired_rotation"), std::string::npos)
+        << o1.message;
+    ControllerInput actual = in;
+    actual.actual.rotation = r;
+    const ControllerOutput& o2 = c.update(actual, ref);
+    EXPECT_EQ(o2.status, ControllerStatus::kInvalidInput);
+    EXPECT_NE(std::string(o2.message).find("actual.rotation"), std::string::npos) << o2.message;
+    EXPECT_TRUE(output_finite(o2));
+  }
+  for (int k = 0; k < 10; ++k) {
+    const ControllerOutput& o = c.update(in, ref);
+    const ControllerOutput& t = twin.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
+    EXPECT_EQ(o.desired.com, t.desired.com);
+    for (int l = 0; l < 2; ++l) {
+      EXPECT_EQ(o.limbs[static_cast<std::size_t>(l)].compliance_position,
+                t.limbs[static_cast<std::size_t>(l)].compliance_position);
+    }
+  }
+}
+
+// A finite but absurd r^a (CoM velocity 1e300 m/s) overflowed the feedback and the distribution
+// into a NaN compliance rotation, reported as kOk. Whatever the stages make of it, no output is
+// non-finite, the cycle is not kOk, and no state is poisoned: later valid cycles are kOk and
+// finite.
+TEST(Controller, OverflowingInputNeverGivesANonFiniteOutputOrState) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  for (const double v : {1e300, -1e300, 1e200, 1e160}) {
+    Controller c;
+    c.reset(at(com));
+    const ControllerInput in = input_for(set, at(com));
+    c.update(in, ref);
+    ControllerInput bad = in;
+    bad.actual.com_velocity.x() = v;
+    const ControllerOutput& o = c.update(bad, ref);
+    EXPECT_NE(o.status, ControllerStatus::kOk) << "v = " << v;
+    EXPECT_TRUE(output_finite(o)) << "v = " << v << ": " << o.message;
+    for (int k = 0; k < 10; ++k) {
+      const ControllerOutput& g = c.update(in, ref);
+      EXPECT_EQ(g.status, ControllerStatus::kOk) << "v = " << v << ": " << g.message;
+      EXPECT_TRUE(output_finite(g)) << "v = " << v;
+    }
+  }
+}
+
+// reset() accepted any state: a NaN CoM made every later update kDegraded with a NaN r^d, t0 = NaN
+// gave kOk with time NaN, Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N
+// force. A state the controller cannot start from is refused and says why.
+TEST(Controller, ResetRefusesAStateItCannotStartFrom) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    CentroidalState state;
+    double t0;
+    const char* field;
+  };
+  std::vector<Case> cases;
+  cases.push_back({at(com), nan, "t0"});
+  cases.push_back({at(com), std::numeric_limits<double>::infinity(), "t0"});
+  cases.push_back({at(Vector3d(nan, 0.0, 0.95)), 0.0, "not finite"});
+  CentroidalState s = at(com);
+  s.euler = Vector3d::Constant(1e300);  // rotation left at identity
+  cases.push_back({s, 0.0, "euler"});
+  s = at(com);
+  s.rotation.setZero();
+  cases.push_back({s, 0.0, "rotation"});
+  s = at(com);
+  s.euler_rate = Vector3d(0.5, 0.0, 0.0);  // angular_velocity left at zero
+  cases.push_back({s, 0.0, "angular_velocity"});
+  for (const Case& k : cases) {
+    Controller c;
+    c.reset(at(com));  // running, then reset with a bad state
+    const ControllerInput in = input_for(set, at(com));
+    ASSERT_EQ(c.update(in, ref).status, ControllerStatus::kOk);
+    EXPECT_FALSE(c.reset(k.state, k.t0)) << k.field;
+    const ControllerOutput& o = c.update(in, ref);
+    EXPECT_EQ(o.status, ControllerStatus::kNotInitialized) << k.field;
+    EXPECT_NE(std::string(o.message).find(k.field), std::string::npos) << o.message;
+    EXPECT_TRUE(c.reset(at(com), 1.0));
+    const ControllerOutput& g = c.update(in, ref);
+    EXPECT_EQ(g.status, ControllerStatus::kOk) << g.message;
+    EXPECT_NEAR(g.time, 1.0 + c.params().planner.control_dt, 1e-12);
+  }
+  // A consistent state from either factory is accepted, far from the origin too.
+  Controller c;
+  EXPECT_TRUE(c.reset(CentroidalState::from_rotation(
+      Vector3d(1e3, -2e3, 1.0), Vector3d(0.1, 0.0, 0.0),
+      mcpc::so3::from_euler_zyx(Vector3d(0.1, -0.2, 3.0)), Vector3d(0.0, 0.3, -0.1))));
+}
+
+// An empty contact set: nothing can carry the robot. r^d fell freely (0.19 m in 0.2 s) with kOk;
+// the motion layer never plans a flight phase, so it is reported and r^d is held.
+TEST(Controller, EmptyContactSetIsDegradedAndHoldsTheDesiredState) {
   mcpc::contact::ContactSet none(8);
   const Vector3d com(0, 0, 0.95);
   const ConstantReference ref(com);
   Controller c;
   c.reset(at(com));
   const ControllerInput in = input_for(none, at(com));
-  const ControllerOutput& o = c.update(in, ref);
-  EXPECT_EQ(o.status, ControllerStatus::kOk) << o.message;
-  EXPECT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kNoContact);
-  EXPECT_NEAR(o.desired_com_acceleration.z(), -mcpc::kGravity, 1e-12);
-  EXPECT_EQ(o.num_contacts, 0);
-  for (const auto& lo : o.limbs)
-    EXPECT_EQ(lo.desired_wrench_world.norm(), 0.0);
+  for (int k = 0; k < 100; ++k) {  // 0.2 s
+    const ControllerOutput& o = c.update(in, ref);
+    ASSERT_EQ(o.status, ControllerStatus::kDegraded);
+    EXPECT_NE(std::string(o.message).find("empty"), std::string::npos) << o.message;
+    EXPECT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kNoContact);
+    EXPECT_EQ(o.desired.com, com);
+    EXPECT_EQ(o.num_contacts, 0);
+    for (const auto& lo : o.limbs)
+      EXPECT_EQ(lo.desired_wrench_world.norm(), 0.0);
+  }
 }
 
 // update() allocates nothing, also when the contact set changes between cycles (A, B, C).
@@ -314,10 +467,59 @@ TEST(Controller, ContactCapacityExceededHoldsTheDesiredState) {
   for (int k = 0; k < 100; ++k) {
     const ControllerOutput& o = c.update(in, ref);
     ASSERT_EQ(o.status, ControllerStatus::kDegraded);
-    ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kInvalidInput);
+    ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kCapacityExceeded);
     EXPECT_LT((o.desired.com - com).norm(), 1e-12);
   }
-  EXPECT_NE(std::string(c.output().message).find("capacity"), std::string::npos);
+  EXPECT_NE(std::string(c.output().message).find("projection.max_contacts"), std::string::npos)
+      << c.output().message;
+}
+
+// A distribution over its capacity (the projection's is larger) was reported as "did not
+// converge". It says what happened.
+TEST(Controller, DistributionOverCapacityIsReportedAsSuch) {
+  ControllerParams p;
+  p.distribution.max_contacts = 1;
+  Controller c(p);
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);  // two feet
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  c.reset(at(com));
+  const ControllerOutput& o = c.update(input_for(set, at(com)), ref);
+  EXPECT_EQ(o.status, ControllerStatus::kDegraded);
+  EXPECT_EQ(o.distribution_status, mcpc::contact::WrenchStatus::kCapacityExceeded);
+  const std::string message = o.message;
+  EXPECT_NE(message.find("distribution.max_contacts"), std::string::npos) << message;
+  EXPECT_EQ(message.find("converge"), std::string::npos) << message;
+}
+
+// A reference source that only returns NaN: with 2 ms cycles over 5 ms samples only 2 of 5 cycles
+// pull a sample, and only those were flagged (40 of 100); the other 60 said kOk.
+TEST(Controller, AlwaysInvalidReferenceIsFlaggedEveryCycle) {
+  class Broken final : public mcpc::CentroidalReferenceSource {
+   public:
+    mcpc::CentroidalReference reference(double) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      return r;
+    }
+  } broken;
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  Controller c;
+  c.reset(at(com));
+  const ControllerInput in = input_for(set, at(com));
+  int flagged = 0;
+  for (int k = 0; k < 100; ++k) {
+    const ControllerOutput& o = c.update(in, broken);
+    flagged += o.planner_status == mcpc::PlannerStatus::kInvalidReference &&
+               o.status == ControllerStatus::kDegraded;
+    // The plan holds the current state; r^d moves only by the regularization's bias, an
+    // acceleration below eps g = 1e-5 m/s^2: less than 1e-5 (0.2 s)^2 / 2 = 2e-7 m in 0.2 s.
+    EXPECT_LT((o.desired.com - com).norm(), 2e-7);
+  }
+  EXPECT_EQ(flagged, 100);
 }
 
 // Limb ends whose origin is not the contact origin (p^d offset from the contact frame): the

@@ -385,6 +385,46 @@ TEST(CentroidalPlanner, NonFiniteReferenceIsReplaced) {
   EXPECT_EQ(a.step().status, PlannerStatus::kOk);
 }
 
+// A planner reset with a non-finite state or start time is refused and changes nothing.
+TEST(CentroidalPlanner, ResetRefusesANonFiniteState) {
+  CentroidalPlanner planner;
+  const Vector3d com(0.1, 0.0, 0.95);
+  ASSERT_TRUE(planner.reset(standing(com), 2.0));
+  EXPECT_FALSE(planner.reset(standing(com), std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_FALSE(
+      planner.reset(standing(Vector3d(0.0, std::numeric_limits<double>::infinity(), 1.0))));
+  CentroidalPlanState s = standing(com);
+  s.euler_rate.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(planner.reset(s));
+  EXPECT_EQ(planner.time(), 2.0);
+  EXPECT_EQ(planner.state().com, com);
+}
+
+// While the newest sample is a substitute (the source keeps failing) every step says so, also
+// the steps that pull no sample; the first valid sample after it clears the flag.
+TEST(CentroidalPlanner, InvalidReferenceIsReportedWhileTheNewestSampleIsASubstitute) {
+  CentroidalPlanner planner;  // 2 ms over 5 ms: a new sample on 2 of 5 steps
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.95)));
+  CentroidalReference bad;
+  bad.com.x() = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 100; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(bad);
+    EXPECT_EQ(planner.step().status, PlannerStatus::kInvalidReference) << k;
+  }
+  CentroidalReference good;
+  good.com = Vector3d(0.0, 0.0, 0.95);
+  int ok = 0;
+  for (int k = 0; k < 10; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(good);
+    ok += planner.step().status == PlannerStatus::kOk;
+  }
+  // Once a valid sample is the newest, every step is ok: the first step that pulls one (within
+  // ceil(5 / 2) = 3 steps) and all after it.
+  EXPECT_GE(ok, 10 - 2);
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

@@ -35,11 +35,16 @@
 
 namespace mcpc::contact {
 
+/// Largest ContactWrenchSolverParams::max_generators: every contact at its hard limit of
+/// kMaxContactGenerators columns. With penalty rows the workspace is then (6 + 6 kMaxContacts) x
+/// kMaxSolverGenerators doubles (26 MB), the most a solver can ask for.
+inline constexpr int kMaxSolverGenerators = kMaxContacts * kMaxContactGenerators;
+
 struct ContactWrenchSolverParams {
-  /// Contacts per solve [-]; with k non-zero local_penalty entries, 6 + k max_contacts must not
-  /// exceed kNnlsMaxRowsLimit (256).
+  /// Contacts per solve [-], in [1, kMaxContacts]; with k non-zero local_penalty entries, also
+  /// 6 + k max_contacts <= kNnlsMaxRowsLimit (256).
   int max_contacts = 8;
-  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-], <= 8192.
+  int max_generators = 512;  ///< Columns of G (sum of vertices x ridges) [-], in [1, 8192].
   /// eps: weight of ||lambda||^2 [-] (lambda in [N]); > 0 spreads force over all vertices.
   /// 0 gives the paper's unregularized problem (Lawson-Hanson).
   double regularization = 1e-6;
@@ -48,6 +53,9 @@ struct ContactWrenchSolverParams {
   /// Footnote 1: diagonal weights on each contact's wrench in its local frame [f; n]; 0 = off.
   Vector6d local_penalty = Vector6d::Zero();
   int max_iterations = 0;  ///< NNLS iteration cap; 0 = automatic (3 x columns + 20).
+
+  /// Throws std::invalid_argument naming the field and the value (the solver calls it first).
+  void validate() const;
 };
 
 enum class WrenchStatus {
@@ -57,7 +65,11 @@ enum class WrenchStatus {
                     ///< the best feasible lambda found is returned.
   kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
   kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
-  kInvalidInput,    ///< Non-finite wrench or point, or capacity exceeded: zero contact wrench.
+  /// Non-finite wrench or point, a wrench whose square overflows (|w| beyond ~1e154), or a
+  /// non-finite solution: zero contact wrench.
+  kInvalidInput,
+  /// More contacts or generator columns than max_contacts / max_generators: zero contact wrench.
+  kCapacityExceeded,
 };
 
 const char* to_string(WrenchStatus status) noexcept;

@@ -129,6 +129,10 @@ enum class DampingStatus : int {
   kOk = 0,
   kInvalidTimeStep,  ///< dt not finite or <= 0: state held
   kNonFiniteInput,   ///< some limb input not finite: state held (see DampingOutput::failed_limb)
+  kInvalidRotation,  ///< a desired_rotation is not a rotation matrix: state held (failed_limb)
+  /// The update would make a displacement non-finite (a finite input so large that the rate
+  /// overflows): state held (failed_limb).
+  kNonFiniteResult,
 };
 
 /// Input of all limbs (the first params.num_limbs entries are used).
@@ -140,7 +144,7 @@ struct DampingInput {
 /// Output of all limbs.
 struct DampingOutput {
   DampingStatus status = DampingStatus::kOk;
-  int failed_limb = -1;  ///< first limb with a non-finite input, -1 if none
+  int failed_limb = -1;  ///< first limb with an invalid input or result, -1 if none
   int num_contacts = 0;  ///< limbs with in_contact
   std::array<DampingLimbOutput, kMaxLimbs> limbs{};
 };
@@ -152,9 +156,10 @@ class DampingControl {
   /// Throws std::invalid_argument for invalid params.
   explicit DampingControl(const DampingControlParams& params = {});
 
-  /// One cycle of eq. (16) for all limbs. On an invalid input the displacements are held and the
-  /// outputs are the compliance poses of the held displacements about the given desired poses
-  /// (for limbs whose desired pose is finite). noexcept, no allocation.
+  /// One cycle of eq. (16) for all limbs. On an invalid input (non-finite, or a desired_rotation
+  /// that is not a rotation) or a result that would not be finite, no displacement changes and
+  /// the outputs are the compliance poses of the held displacements about the given desired
+  /// poses (for limbs whose desired pose is valid). noexcept, no allocation.
   DampingStatus update(const DampingInput& in, DampingOutput& out) noexcept;
 
   /// Gains of `limb` for a phase, with the single-contact rule given the number of contacts.
@@ -174,8 +179,13 @@ class DampingControl {
   const DampingControlParams& params() const noexcept { return params_; }
 
  private:
+  // Whether R^d of `limb` is a rotation; the last R^d that passed is remembered, so a contact
+  // limb, whose R^d stays the same, costs a comparison instead of a check per cycle.
+  bool rotation_ok(int limb, const Matrix3d& r) noexcept;
+
   DampingControlParams params_;
   std::array<Vector6d, kMaxLimbs> displacement_{};
+  std::array<Matrix3d, kMaxLimbs> checked_rotation_;  // NaN until a rotation passed
 };
 
 /// A world wrench [f; n] with the moment about the world origin (eq. 8/14 convention) expressed in
