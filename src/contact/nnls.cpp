@@ -310,13 +310,25 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   result.iterations = iterations;
   if (scale) {
     bool overflow = false;
+    bool underflow = false;
     for (Eigen::Index j = 0; j < n; ++j) {
-      x_(j) = std::ldexp(x_(j), eb - ea);
-      overflow |= !std::isfinite(x_(j));
+      const double v = std::ldexp(x_(j), eb - ea);
+      overflow |= !std::isfinite(v);
+      underflow |= x_(j) > 0.0 && v < std::numeric_limits<double>::min();
+      x_(j) = v;
     }
     if (overflow) {  // the minimizer is not representable in double
       x_.head(n).setZero();
       return finish(NnlsStatus::kInaccurate, b2, std::numeric_limits<double>::infinity());
+    }
+    if (underflow) {
+      // Entries rounded to subnormals or 0: certify what is returned (exactly representable in
+      // working units), not what was computed.
+      for (Eigen::Index j = 0; j < n; ++j)
+        x_(j) = std::ldexp(x_(j), ea - eb);
+      c = check(aw, bw, eps_w);
+      for (Eigen::Index j = 0; j < n; ++j)
+        x_(j) = std::ldexp(x_(j), eb - ea);
     }
   }
   const NnlsStatus status = c.ok     ? NnlsStatus::kConverged
