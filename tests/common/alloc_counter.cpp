@@ -23,6 +23,34 @@ namespace mcpc::test {
 std::size_t allocation_count() noexcept { return g_allocations.load(std::memory_order_relaxed); }
 }  // namespace mcpc::test
 
+#if defined(__SANITIZE_ADDRESS__)
+#define MCPC_ALLOC_COUNTER_HOOKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MCPC_ALLOC_COUNTER_HOOKS 1
+#endif
+#endif
+
+#ifdef MCPC_ALLOC_COUNTER_HOOKS
+// Under AddressSanitizer the allocator belongs to the sanitizer (replacing malloc would bypass
+// its checks or clash with its interceptors): count through its allocation hooks instead, which
+// it calls for malloc, calloc, realloc, the aligned variants and operator new alike.
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void on_malloc(const volatile void*, std::size_t) { count_one(); }
+void on_free(const volatile void*) {}
+const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+}  // namespace
+
+namespace mcpc::test {
+bool allocation_counter_uses_sanitizer_hooks() noexcept { return g_hooks_installed != 0; }
+}  // namespace mcpc::test
+#else
+namespace mcpc::test {
+bool allocation_counter_uses_sanitizer_hooks() noexcept { return false; }
+}  // namespace mcpc::test
+
 extern "C" {
 void* malloc(std::size_t size) {
   count_one();
@@ -53,3 +81,4 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   return 0;
 }
 }
+#endif
