@@ -7,6 +7,7 @@ option(MCPC_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/be
 option(MCPC_BUILD_EXAMPLES "Build the example programs" ON)
 option(MCPC_BUILD_TOOLS "Build the command-line tools (mcpc-gains)" ON)
 option(MCPC_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(MCPC_BUILD_FUZZERS "Build the libFuzzer targets under tests/fuzz (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -47,6 +48,10 @@ endif()
 if(MCPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(MCPC_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---- install and package export -------------------------------------------------------------

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages mcpc needs to build, test, benchmark and plot.
+# Installs the Debian 12 packages mcpc needs to build, test (clang-14 and libFuzzer: the sanitizer
+# stage and tests/fuzz), benchmark and plot.
 # Uses sudo when not root; does nothing when everything is already installed.
 set -euo pipefail
 packages=(
@@ -8,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev
   python3-numpy python3-scipy python3-matplotlib
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

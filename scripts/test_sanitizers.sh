@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer, in a second build tree
+# (${MCPC_ASAN_BUILD_DIR:-build-asan}, clang-14, RelWithDebInfo, benchmarks and examples off; any
+# sanitizer report fails the test; compiler warnings are the gcc stage's job). The same tree
+# builds the libFuzzer targets of tests/fuzz and replays their committed seed corpus once (ctest
+# fuzz_replay_*). The allocation-counting tests keep working: under ASan the counter uses the
+# sanitizer's malloc hooks (tests/common/alloc_counter.cpp).
+#
+# Excluded, with the reason:
+#   consumer_find_package  installs the library and builds a separate project against it with that
+#                          project's own flags: an instrumented archive would need the consumer
+#                          built with -fsanitize too; the main stage (scripts/test.sh) covers it.
+#   clang_format_clean     a source check, nothing runs under the sanitizers.
+#   ClosedLoop.PushRecoverySweep  a sweep of 60 closed-loop simulations: 2.5 s natively, ~200 s
+#                          under ASan + UBSan; the closed-loop code it runs is exercised by the
+#                          other ClosedLoop tests, which stay in.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${MCPC_ASAN_BUILD_DIR:-$root/build-asan}"
+cxx="${MCPC_ASAN_CXX:-clang++-14}"
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+start=$(date +%s)
+# -O1 (the sanitizers' recommendation): -O2 takes 7 times longer on the fixed-size Kronecker code
+# of the Riccati tests (167 s against 24 s for test_dare.cpp) for little run-time gain here.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
+  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=OFF "$@" >/dev/null
+cmake --build "$build" -j "$(nproc)"
+cd "$build"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --output-on-failure -j "$(nproc)" \
+  -E '^(consumer_find_package|clang_format_clean|ClosedLoop\.PushRecoverySweep)$'
+echo "sanitizer stage: $(($(date +%s) - start)) s"
