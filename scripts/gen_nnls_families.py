@@ -43,7 +43,7 @@ Format (whitespace separated):
     x_scipy (cols numbers)
 
 Wrench families (ContactWrenchSolver): degenerate contact sets built the way
-src/contact/contact.cpp builds them (ridges (mu cos t_k, mu sin t_k, 1) / sqrt(1 + mu^2) at each
+src/contact/contact.cpp builds them (ridges (mu cos t_k, mu sin t_k, 1), unit normal component, at each
 vertex, moments about the moment point), assembled as in src/contact/wrench_distribution.cpp
 ([blockdiag(sqrt(S) L_i); sqrt(W) G] lambda ~ [0; sqrt(W) w]), solved the same way. Format:
     count
@@ -310,7 +310,7 @@ print(f"wrote {len(records)} NNLS problems to {OUT_NNLS}; worst reference KKT er
 
 def pyramid(mu, ridges):
     t = 2.0 * np.pi * np.arange(ridges) / ridges
-    return np.stack([mu * np.cos(t), mu * np.sin(t), np.ones(ridges)]) / np.sqrt(1.0 + mu * mu)
+    return np.stack([mu * np.cos(t), mu * np.sin(t), np.ones(ridges)])
 
 
 def rotation(rv):

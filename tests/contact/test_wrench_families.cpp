@@ -175,8 +175,8 @@ TEST(WrenchFamilies, CapacityBeyondTheNnlsLimitsNamesTheField) {
         << e.what();
   }
   p = ContactWrenchSolverParams{};
-  p.local_penalty << 0, 0, 0, 1e-2, 1e-2, 0;  // 2 penalty rows per contact
-  p.max_contacts = (kNnlsMaxRowsLimit - 6) / 2;
+  p.local_penalty.setConstant(1e-2);  // 6 penalty rows per contact: rows reach the NNLS limit
+  p.max_contacts = (kNnlsMaxRowsLimit - 6) / 6;  // within kMaxContacts (64)
   EXPECT_NO_THROW(ContactWrenchSolver{p});
   p.max_contacts += 1;
   try {
