@@ -54,6 +54,7 @@ if(mujoco_FOUND)
   set(MCPC_HAS_MUJOCO ON)
   add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
   # it exists (a build tree), else the installed share/mcpc/models (MCPC_MODEL_DIR overrides).

@@ -20,7 +20,8 @@ Conventions
   arms hanging). Joint frames coincide with their child link frames (URDF convention).
 - Contact frames (l_sole, r_sole, l_palm, r_palm): the z axis is the contact normal pointing from
   the contact surface into the limb, so a flat contact has the frame's z equal to the environment's
-  surface normal. Grasp frames (l_grasp, r_grasp): origin on the axis of a grasped rung, x along it.
+  surface normal. Grasp frames (l_grasp, r_grasp): origin on the axis of a grasped rung, y along it
+  (the ContactSpec grasp convention), x from the palm towards the bar, z towards the finger tips.
 - F/T sensor frames (l_ankle_ft, ...): MuJoCo's force/torque sensors report the force of the
   parent body on the child body in the site frame. The sensor site sits on the jointless body
   below it (sole plate, hand), so only that body's mass is "below the sensor".
@@ -217,25 +218,33 @@ def build():
         L.append(Link(f"{side}_wrist_p_link", f"{side}_wrist_y_link", f"{side}_wrist_p", "revolute",
                       (0, 1, 0), (0, 0, -0.16), mass=0.4, com=(0, 0, 0),
                       inertia=box_inertia(0.4, 0.05, 0.05, 0.05),
-                      limit=(-1.4, 1.4, 5.0, 60.0), group="wrist"))
+                      limit=(-2.0, 2.0, 5.0, 60.0), group="wrist"))
         L.append(Link(f"{side}_wrist_r_link", f"{side}_wrist_p_link", f"{side}_wrist_r", "revolute",
                       (1, 0, 0), mass=0.5, com=(0, 0, -0.02),
                       inertia=box_inertia(0.5, 0.06, 0.06, 0.04),
-                      limit=(-1.4, 1.4, 5.0, 60.0), group="wrist"))
+                      limit=(-2.0, 2.0, 5.0, 60.0), group="wrist"))
         # F/T sensor 0.04 m below the wrist axes; the hand (0.9 kg) hangs below it. The hand is a
-        # palm plate whose face looks to the body side (-y for the left hand) and a finger plate
-        # bent towards the palm side, so that a rung of up to 0.05 m diameter fits in the hook.
+        # palm plate whose face looks to the body side (-y for the left hand) with the fingers
+        # straight below it, flush with the palm faces, so that the palm can lie flat on a wall
+        # or a table. Grasps of rungs and rails are welds in the simulation (mcpc/mujoco/grasp.hpp),
+        # not a finger mechanism.
         L.append(Link(f"{side}_wrist_ft", f"{side}_wrist_r_link", xyz=(0, 0, -0.04), site=True,
                       ft=True))
         L.append(Link(f"{side}_hand", f"{side}_wrist_ft", xyz=(0, 0, -0.01), mass=0.9,
                       com=(0, -s * 0.01, -0.07),
                       inertia=tilted(box_inertia(0.9, 0.09, 0.04, 0.14), (0.0, 0.0, 0.0)),
                       boxes=((f"{side}_palm_geom", (0, 0, -0.07), (0.045, 0.01, 0.07), (0, 0, 0)),
-                             (f"{side}_finger_geom", (0, -s * 0.045, -0.135), (0.045, 0.035, 0.008),
+                             (f"{side}_finger_geom", (0, 0, -0.175), (0.045, 0.01, 0.035),
                               (0, 0, 0)))))
         L.append(Link(f"{side}_palm", f"{side}_hand", xyz=(0, -s * 0.01, -0.07),
                       rpy=(-s * math.pi / 2, 0, 0), site=True))
-        L.append(Link(f"{side}_grasp", f"{side}_hand", xyz=(0, -s * 0.04, -0.10), site=True))
+        # Grasp frame, the ContactSpec grasp convention: origin on the axis of a held bar of up to
+        # 0.02 m radius (1 cm in front of the palm), y along the bar, x from the palm towards the
+        # bar, z from the wrist towards the finger tips (a
+        # rung held with the palm facing it and the fingers over it: ladder rungs with the
+        # identity frame, handrails from above with the palm down).
+        L.append(Link(f"{side}_grasp", f"{side}_hand", xyz=(0, -s * 0.04, -0.10),
+                      rpy=(math.pi, 0, -s * math.pi / 2), site=True))
     return L
 
 

@@ -111,6 +111,15 @@ def biped(m, steps, t0, swing, ds, end_hold, height=None, mid_offset=None):
     return t_end
 
 
+# Palm on a side wall (contact z = the wall's normal into the corridor: -y on the left wall, +y
+# on the right one) with the fingers pointing down and back, the hand turned half a turn about
+# the arm from hanging: the posture the humanoid reaches with its wrists well inside their range
+# (the fingers-up frame Rx(+-90 deg) puts a wrist roll at its limit). The 0.1 m square palm
+# polygon is the same after a half turn about its normal, so the centroidal plan is unchanged.
+PALM_LEFT_WALL = (-90, 0, 180)
+PALM_RIGHT_WALL = (90, 0, 180)
+
+
 def foot(m, name, x, y, z=0.0, rpy=(0, 0, 0)):
     return m.contact(name, [x, y, z], rpy)
 
@@ -196,9 +205,9 @@ def scaffold_wall():
     # Walls at y = +-0.55 m, normals into the corridor; palms 0.1 x 0.1 m, 1.05 m over the board.
     wall_y = 0.55
     palm = dict(size=[0.1, 0.1], margin=0.005)
-    lh0 = m.contact("lh0", [0.15, wall_y, 0.15 * tan + 1.05], (90, 0, 0), **palm)
-    lh1 = m.contact("lh1", [0.35, wall_y, 0.35 * tan + 1.05], (90, 0, 0), **palm)
-    rh0 = m.contact("rh0", [0.45, -wall_y, 0.45 * tan + 1.05], (-90, 0, 0), **palm)
+    lh0 = m.contact("lh0", [0.15, wall_y, 0.15 * tan + 1.05], PALM_LEFT_WALL, **palm)
+    lh1 = m.contact("lh1", [0.35, wall_y, 0.35 * tan + 1.05], PALM_LEFT_WALL, **palm)
+    rh0 = m.contact("rh0", [0.45, -wall_y, 0.45 * tan + 1.05], PALM_RIGHT_WALL, **palm)
     # Left hand 1-6 s (re-placed along the wall in the double support 3.5-3.9 s), right hand
     # from the double support at 5.9 s to the end (Fig. 5D: left 1-6 s, right 6-10 s).
     m.hold("left_hand", 1.0, 3.5, lh0)
@@ -221,17 +230,23 @@ def handrail_stairs():
     # Rails at y = +-0.4 m, 0.85 m over the stair noses, rising with the stairs.
     slope = math.atan2(rise, tread)
     c, s = math.cos(slope), math.sin(slope)
-    # Grasp frame: y along the rail (uphill), z perpendicular to it upward, x = y cross z.
-    rail = [[0, c, -s], [-1, 0, 0], [0, s, c]]
-    rpy = rpy_of(rail)
+    # Grasp frames (ContactSpec convention: y along the rail, x from the palm towards the bar, z
+    # towards the finger tips): each hand holds its rail from above, palm down (x = -n, n the
+    # rail's upward normal), fingers pointing outwards (z = +y on the left rail, -y on the
+    # right), so y is downhill on the left rail and uphill on the right one. The grasp points
+    # (normals +-x, +-z at +-width/2 along y) are the same set as with any other frame about
+    # the rail, so the centroidal plan does not depend on this choice; the full body does.
+    left_rail = [[s, -c, 0], [0, 0, 1], [-c, -s, 0]]
+    right_rail = [[s, c, 0], [0, 0, -1], [-c, s, 0]]
+    rpy_left, rpy_right = rpy_of(left_rail), rpy_of(right_rail)
 
     def rail_point(x):
         return 0.85 + max(0.0, (x - 0.15)) * rise / tread
 
     grips = [0.15, 0.6, 1.2]  # rail positions of the hands; re-grasped after stairs 1 and 3
     for k, x in enumerate(grips):
-        m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy, kind="grasp")
-        m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy, kind="grasp")
+        m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy_left, kind="grasp")
+        m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy_right, kind="grasp")
     t = 1.0
     swing, ds = 0.7, 0.2
     since = {"left_foot": 0.0, "right_foot": 0.0, "left_hand": 0.0, "right_hand": 0.0}
@@ -352,10 +367,10 @@ def moving_floors():
     m.contact("rf0", [0, -0.12, 0], moving={"translation": [0, 0, 0.02],
                                             "rotation_deg": [0, 2, 0], "period": 2.5,
                                             "phase_deg": 90})
-    m.contact("lh0", [0.2, 0.5, 1.1], (90, 0, 0),
+    m.contact("lh0", [0.2, 0.5, 1.1], PALM_LEFT_WALL,
               moving={"translation": [0, 0.02, 0], "rotation_deg": [0, 0, 2], "period": 3.0},
               **palm)
-    m.contact("rh0", [0.2, -0.5, 1.1], (-90, 0, 0),
+    m.contact("rh0", [0.2, -0.5, 1.1], PALM_RIGHT_WALL,
               moving={"translation": [0.02, 0, 0.02], "rotation_deg": [2, 0, 0], "period": 2.0,
                       "phase_deg": 180}, **palm)
     for limb, c in (("left_foot", "lf0"), ("right_foot", "rf0"), ("left_hand", "lh0"),

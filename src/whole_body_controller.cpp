@@ -23,6 +23,11 @@ WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   p.validate();
   p.estimator.dt = p.controller.planner.control_dt;
   p.ik.dt = p.controller.planner.control_dt;
+  // CoM, base orientation, and one task per limb frame (end and grasp).
+  int tasks = 2;
+  for (const WholeBodyLimbFrames& f : p.limbs)
+    tasks += (f.end.empty() ? 0 : 1) + (f.grasp.empty() ? 0 : 1);
+  p.ik.max_tasks = std::max(p.ik.max_tasks, tasks);
   return p;
 }
 
@@ -50,8 +55,9 @@ void WholeBodyControllerParams::validate() const {
   }
   for (int i = 0; i < 6; ++i) {
     if (!(contact_weight(i) >= 0.0) || !std::isfinite(contact_weight(i)) ||
-        !(swing_weight(i) >= 0.0) || !std::isfinite(swing_weight(i))) {
-      throw std::invalid_argument("WholeBodyControllerParams: contact_weight / swing_weight [" +
+        !(swing_weight(i) >= 0.0) || !std::isfinite(swing_weight(i)) ||
+        !(hand_swing_weight(i) >= 0.0) || !std::isfinite(hand_swing_weight(i))) {
+      throw std::invalid_argument("WholeBodyControllerParams: contact_weight / swing_weight / hand_swing_weight [" +
                                   std::to_string(i) + "] must be finite and >= 0");
     }
   }
@@ -133,6 +139,13 @@ WholeBodyController::WholeBodyController(const robot::RobotModel& model, const H
       ik_task_[li] = ik_.add_frame_task(end_frame_[li], params_.swing_weight);
       ik_.set_enabled(ik_task_[li], false);
     }
+    grasp_frame_[li] = l < num_limbs_ ? resolve(model, f.grasp, "grasp", l) : -1;
+    grasp_task_[li] = -1;
+    if (grasp_frame_[li] >= 0) {
+      grasp_task_[li] = ik_.add_frame_task(grasp_frame_[li], params_.swing_weight);
+      ik_.set_enabled(grasp_task_[li], false);
+    }
+    frame_[li] = end_frame_[li];
     payload_mass_[li] = 0.0;
     for (const std::string& name : f.payload) {
       const int pf = resolve(model, name, "payload", l);
@@ -195,7 +208,7 @@ const char* WholeBodyController::estimate(const SensorReadings& s,
       continue;
     }
     const robot::Pose sensor = kin_.frame_pose(ft_frame_[li]);
-    const robot::Pose end = kin_.frame_pose(end_frame_[li]);
+    const robot::Pose end = kin_.frame_pose(frame_[li]);
     const Vector3d f_s = sensor.rotation * s.ft[li].force;
     const Vector3d n_s = sensor.rotation * s.ft[li].moment;
     Vector3d f = f_s;
@@ -245,11 +258,12 @@ const char* WholeBodyController::estimate(const SensorReadings& s,
     const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
     if (any_touched && !touched_[li]) continue;
     const double w = out_.measured_wrench[li].head<3>().norm() + extra;
-    const Vector3d end_b = kin_.frame_pose(end_frame_[li]).position;
-    const Vector3d& at = any_touched ? foothold_[li] : input.limbs[li].position;
+    const Vector3d end_b = kin_.frame_pose(frame_[li]).position;
+    // The foothold moves with its contact (moving floors): p^d plus the offset found at touchdown.
+    const Vector3d at = input.limbs[li].position + (any_touched ? foothold_[li] : Vector3d::Zero());
     p_b += w * (at - r_b * end_b);
     sum += w;
-    if (anchor < 0) anchor = end_frame_[li];
+    if (anchor < 0) anchor = frame_[li];
   }
   p_b /= sum;
   base_position_ = p_b;
@@ -262,6 +276,14 @@ const char* WholeBodyController::estimate(const SensorReadings& s,
   return nullptr;
 }
 
+void WholeBodyController::select_frames(const WholeBodyInput& input) noexcept {
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool grasp = input.limbs[li].active && input.limbs[li].grasp && grasp_frame_[li] >= 0;
+    frame_[li] = grasp ? grasp_frame_[li] : end_frame_[li];
+  }
+}
+
 void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept {
   const double threshold = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
   const robot::Configuration& q = estimator_.configuration();
@@ -269,14 +291,15 @@ void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept
     const std::size_t li = static_cast<std::size_t>(l);
     if (input.contacts->find(l) == nullptr) {
       touched_[li] = false;
-      foothold_[li] = input.limbs[li].position;
+      foothold_[li].setZero();
     } else if (!touched_[li] && out_.measured_wrench[li].head<3>().norm() > threshold) {
       // Touchdown: from now on the limb is where the estimate (anchored on the other limbs) sees
       // it, not where it was planned, so the IK's world stays the real one.
-      foothold_[li] = q.base_position + q.base_rotation * kin_.frame_pose(end_frame_[li]).position;
+      foothold_[li] = q.base_position + q.base_rotation * kin_.frame_pose(frame_[li]).position -
+                      input.limbs[li].position;
       touched_[li] = true;
     } else if (!touched_[li]) {
-      foothold_[li] = input.limbs[li].position;
+      foothold_[li].setZero();
     }
   }
 }
@@ -293,9 +316,10 @@ bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyIn
     out_.message = why;
     return false;
   }
+  select_frames(input);
   for (int l = 0; l < kNumStandardLimbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
-    foothold_[li] = input.limbs[li].position;
+    foothold_[li].setZero();
     touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
     ik_offset_[li].setZero();
   }
@@ -352,6 +376,7 @@ const WholeBodyOutput& WholeBodyController::update(
     out_.times.total = micros(t_start, Clock::now());
     return out_;
   }
+  select_frames(input);
   out_.sensors = validator_.check(sensors);
   const Clock::time_point t_valid = Clock::now();
   out_.times.validation = micros(t_start, t_valid);
@@ -392,7 +417,7 @@ const WholeBodyOutput& WholeBodyController::update(
       c.desired_position = input.limbs[li].position;
       c.desired_rotation = input.limbs[li].rotation;
     } else {
-      const robot::Pose p = ik_kin.frame_pose(end_frame_[li]);
+      const robot::Pose p = ik_kin.frame_pose(frame_[li]);
       c.desired_position = p.position;
       c.desired_rotation = p.rotation;
     }
@@ -416,7 +441,7 @@ const WholeBodyOutput& WholeBodyController::update(
     const std::size_t li = static_cast<std::size_t>(l);
     const bool contact = input.contacts->find(l) != nullptr;
     const Vector3d goal = contact && touched_[li]
-                              ? Vector3d(foothold_[li] - input.limbs[li].position)
+                              ? foothold_[li]
                               : Vector3d::Zero();
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
   }
@@ -426,13 +451,18 @@ const WholeBodyOutput& WholeBodyController::update(
   ik_.set_target_rotation(base_task_, co.desired.rotation);
   for (int l = 0; l < num_limbs_; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
-    const int task = ik_task_[li];
+    const bool grasp = frame_[li] == grasp_frame_[li] && grasp_frame_[li] >= 0;
+    const int task = grasp ? grasp_task_[li] : ik_task_[li];
+    const int other = grasp ? ik_task_[li] : grasp_task_[li];
+    if (other >= 0) ik_.set_enabled(other, false);
     if (task < 0) continue;
     const bool active = input.limbs[li].active;
     ik_.set_enabled(task, active);
     if (!active) continue;
     const bool contact = input.contacts->find(l) != nullptr;
-    ik_.set_weight(task, contact ? params_.contact_weight : params_.swing_weight);
+    ik_.set_weight(task, contact         ? params_.contact_weight
+                         : is_hand(l) ? params_.hand_swing_weight
+                                      : params_.swing_weight);
     robot::Pose target;
     // In contact the compliance displacement is applied at the foothold, where the limb is.
     target.position = co.limbs[li].compliance_position + ik_offset_[li];

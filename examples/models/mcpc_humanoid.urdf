@@ -260,7 +260,7 @@
     <child link="l_wrist_p_link" />
     <origin xyz="0.0 0.0 -0.16" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
-    <limit lower="-1.4" upper="1.4" velocity="5.0" effort="60.0" />
+    <limit lower="-2.0" upper="2.0" velocity="5.0" effort="60.0" />
     <dynamics damping="1.0" friction="0.0" />
   </joint>
   <link name="l_wrist_r_link">
@@ -275,7 +275,7 @@
     <child link="l_wrist_r_link" />
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
-    <limit lower="-1.4" upper="1.4" velocity="5.0" effort="60.0" />
+    <limit lower="-2.0" upper="2.0" velocity="5.0" effort="60.0" />
     <dynamics damping="1.0" friction="0.0" />
   </joint>
   <link name="l_wrist_ft" />
@@ -297,9 +297,9 @@
       </geometry>
     </collision>
     <collision name="l_finger_geom">
-      <origin xyz="0.0 -0.045 -0.135" rpy="0.0 0.0 0.0" />
+      <origin xyz="0.0 0.0 -0.175" rpy="0.0 0.0 0.0" />
       <geometry>
-        <box size="0.09 0.07 0.016" />
+        <box size="0.09 0.02 0.07" />
       </geometry>
     </collision>
   </link>
@@ -318,7 +318,7 @@
   <joint name="l_grasp_fixed" type="fixed">
     <parent link="l_hand" />
     <child link="l_grasp" />
-    <origin xyz="0.0 -0.04 -0.1" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.0 -0.04 -0.1" rpy="3.141592653589793 0.0 -1.5707963267948966" />
   </joint>
   <link name="r_hip_y_link">
     <inertial>
@@ -521,7 +521,7 @@
     <child link="r_wrist_p_link" />
     <origin xyz="0.0 0.0 -0.16" rpy="0.0 0.0 0.0" />
     <axis xyz="0.0 1.0 0.0" />
-    <limit lower="-1.4" upper="1.4" velocity="5.0" effort="60.0" />
+    <limit lower="-2.0" upper="2.0" velocity="5.0" effort="60.0" />
     <dynamics damping="1.0" friction="0.0" />
   </joint>
   <link name="r_wrist_r_link">
@@ -536,7 +536,7 @@
     <child link="r_wrist_r_link" />
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
     <axis xyz="1.0 0.0 0.0" />
-    <limit lower="-1.4" upper="1.4" velocity="5.0" effort="60.0" />
+    <limit lower="-2.0" upper="2.0" velocity="5.0" effort="60.0" />
     <dynamics damping="1.0" friction="0.0" />
   </joint>
   <link name="r_wrist_ft" />
@@ -558,9 +558,9 @@
       </geometry>
     </collision>
     <collision name="r_finger_geom">
-      <origin xyz="0.0 0.045 -0.135" rpy="0.0 0.0 0.0" />
+      <origin xyz="0.0 0.0 -0.175" rpy="0.0 0.0 0.0" />
       <geometry>
-        <box size="0.09 0.07 0.016" />
+        <box size="0.09 0.02 0.07" />
       </geometry>
     </collision>
   </link>
@@ -579,6 +579,6 @@
   <joint name="r_grasp_fixed" type="fixed">
     <parent link="r_hand" />
     <child link="r_grasp" />
-    <origin xyz="0.0 0.04 -0.1" rpy="0.0 0.0 0.0" />
+    <origin xyz="0.0 0.04 -0.1" rpy="3.141592653589793 0.0 1.5707963267948966" />
   </joint>
 </robot>

@@ -49,18 +49,18 @@
                       <inertial pos="0.0 0.0 -0.07" mass="1.0" fullinertia="0.0020333333333333336 0.0020333333333333336 0.0008 0.0 0.0 0.0" />
                       <geom type="capsule" fromto="0.0 0.0 0.0 0.0 0.0 -0.14" size="0.04" mass="0" />
                       <body name="l_wrist_p_link" pos="0.0 0.0 -0.16" quat="1.0 0.0 0.0 0.0">
-                        <joint name="l_wrist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
+                        <joint name="l_wrist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.0 2.0" armature="0.08" damping="1.0" />
                         <inertial pos="0.0 0.0 0.0" mass="0.4" fullinertia="0.00016666666666666672 0.00016666666666666672 0.00016666666666666672 0.0 0.0 0.0" />
                         <body name="l_wrist_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                          <joint name="l_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
+                          <joint name="l_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-2.0 2.0" armature="0.08" damping="1.0" />
                           <inertial pos="0.0 0.0 -0.02" mass="0.5" fullinertia="0.00021666666666666666 0.00021666666666666666 0.0003 0.0 0.0 0.0" />
                           <body name="l_hand" pos="0.0 0.0 -0.05" quat="1.0 0.0 0.0 0.0">
                             <site name="l_wrist_ft" pos="-0.0 -0.0 0.01" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                             <inertial pos="0.0 -0.01 -0.07" mass="0.9" fullinertia="0.0015900000000000003 0.0020775000000000004 0.0007275 0.0 0.0 0.0" />
                             <geom class="contact" name="l_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
-                            <geom class="contact" name="l_finger_geom" type="box" pos="0.0 -0.045 -0.135" size="0.045 0.035 0.008" quat="1.0 0.0 0.0 0.0" />
+                            <geom class="contact" name="l_finger_geom" type="box" pos="0.0 0.0 -0.175" size="0.045 0.01 0.035" quat="1.0 0.0 0.0 0.0" />
                             <site name="l_palm" pos="0.0 -0.01 -0.07" quat="0.7071067811865476 -0.7071067811865475 0.0 0.0" size="0.01" />
-                            <site name="l_grasp" pos="0.0 -0.04 -0.1" quat="1.0 0.0 0.0 0.0" size="0.01" />
+                            <site name="l_grasp" pos="0.0 -0.04 -0.1" quat="4.3297802811774664e-17 0.7071067811865476 -0.7071067811865475 -4.3297802811774664e-17" size="0.01" />
                           </body>
                         </body>
                       </body>
@@ -88,18 +88,18 @@
                       <inertial pos="0.0 0.0 -0.07" mass="1.0" fullinertia="0.0020333333333333336 0.0020333333333333336 0.0008 0.0 0.0 0.0" />
                       <geom type="capsule" fromto="0.0 0.0 0.0 0.0 0.0 -0.14" size="0.04" mass="0" />
                       <body name="r_wrist_p_link" pos="0.0 0.0 -0.16" quat="1.0 0.0 0.0 0.0">
-                        <joint name="r_wrist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
+                        <joint name="r_wrist_p" type="hinge" axis="0.0 1.0 0.0" limited="true" range="-2.0 2.0" armature="0.08" damping="1.0" />
                         <inertial pos="0.0 0.0 0.0" mass="0.4" fullinertia="0.00016666666666666672 0.00016666666666666672 0.00016666666666666672 0.0 0.0 0.0" />
                         <body name="r_wrist_r_link" pos="0.0 0.0 0.0" quat="1.0 0.0 0.0 0.0">
-                          <joint name="r_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-1.4 1.4" armature="0.08" damping="1.0" />
+                          <joint name="r_wrist_r" type="hinge" axis="1.0 0.0 0.0" limited="true" range="-2.0 2.0" armature="0.08" damping="1.0" />
                           <inertial pos="0.0 0.0 -0.02" mass="0.5" fullinertia="0.00021666666666666666 0.00021666666666666666 0.0003 0.0 0.0 0.0" />
                           <body name="r_hand" pos="0.0 0.0 -0.05" quat="1.0 0.0 0.0 0.0">
                             <site name="r_wrist_ft" pos="-0.0 -0.0 0.01" quat="1.0 0.0 -0.0 0.0" size="0.01" />
                             <inertial pos="0.0 0.01 -0.07" mass="0.9" fullinertia="0.0015900000000000003 0.0020775000000000004 0.0007275 0.0 0.0 0.0" />
                             <geom class="contact" name="r_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
-                            <geom class="contact" name="r_finger_geom" type="box" pos="0.0 0.045 -0.135" size="0.045 0.035 0.008" quat="1.0 0.0 0.0 0.0" />
+                            <geom class="contact" name="r_finger_geom" type="box" pos="0.0 0.0 -0.175" size="0.045 0.01 0.035" quat="1.0 0.0 0.0 0.0" />
                             <site name="r_palm" pos="0.0 0.01 -0.07" quat="0.7071067811865476 0.7071067811865475 0.0 0.0" size="0.01" />
-                            <site name="r_grasp" pos="0.0 0.04 -0.1" quat="1.0 0.0 0.0 0.0" size="0.01" />
+                            <site name="r_grasp" pos="0.0 0.04 -0.1" quat="4.3297802811774664e-17 0.7071067811865476 0.7071067811865475 4.3297802811774664e-17" size="0.01" />
                           </body>
                         </body>
                       </body>
@@ -190,8 +190,8 @@
     <general name="l_shoulder_y" joint="l_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="l_elbow_p" joint="l_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="l_wrist_y" joint="l_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
-    <general name="l_wrist_p" joint="l_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
-    <general name="l_wrist_r" joint="l_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="l_wrist_p" joint="l_wrist_p" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="l_wrist_r" joint="l_wrist_r" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
     <general name="r_hip_y" joint="r_hip_y" ctrllimited="true" ctrlrange="-1.0 0.6" forcelimited="true" forcerange="-200.0 200.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
     <general name="r_hip_r" joint="r_hip_r" ctrllimited="true" ctrlrange="-0.8 0.4" forcelimited="true" forcerange="-400.0 400.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
     <general name="r_hip_p" joint="r_hip_p" ctrllimited="true" ctrlrange="-2.2 0.8" forcelimited="true" forcerange="-500.0 500.0" gainprm="30000.0" biastype="affine" biasprm="0 -30000.0 -300.0" />
@@ -203,8 +203,8 @@
     <general name="r_shoulder_y" joint="r_shoulder_y" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="r_elbow_p" joint="r_elbow_p" ctrllimited="true" ctrlrange="-2.6 0.0" forcelimited="true" forcerange="-120.0 120.0" gainprm="1500.0" biastype="affine" biasprm="0 -1500.0 -40.0" />
     <general name="r_wrist_y" joint="r_wrist_y" ctrllimited="true" ctrlrange="-2.5 2.5" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
-    <general name="r_wrist_p" joint="r_wrist_p" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
-    <general name="r_wrist_r" joint="r_wrist_r" ctrllimited="true" ctrlrange="-1.4 1.4" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="r_wrist_p" joint="r_wrist_p" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
+    <general name="r_wrist_r" joint="r_wrist_r" ctrllimited="true" ctrlrange="-2.0 2.0" forcelimited="true" forcerange="-60.0 60.0" gainprm="500.0" biastype="affine" biasprm="0 -500.0 -10.0" />
   </actuator>
   <sensor>
     <force name="l_ankle_ft_force" site="l_ankle_ft" />

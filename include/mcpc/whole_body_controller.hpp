@@ -42,6 +42,9 @@ struct WholeBodyLimbFrames {
   /// Frames whose mass lies between the sensor and the environment (distal to the sensor): their
   /// weight is removed from the reading. URDF links with inertials (Frame::has_inertial).
   std::vector<std::string> payload;
+  /// Frame a grasp target refers to (origin on the held bar's axis, y along it: the ContactSpec
+  /// grasp convention); "" = the limb does not grasp (a grasp target then uses `end`).
+  std::string grasp;
 };
 
 /// Every parameter; defaults are the paper's (Tables I-III) and the mcpc humanoid's frames.
@@ -52,10 +55,10 @@ struct WholeBodyControllerParams {
   SensorValidatorParams validator;
   /// Per limb (mcpc::Limb order): left foot, right foot, left hand, right hand.
   std::array<WholeBodyLimbFrames, kNumStandardLimbs> limbs = {{
-      {"l_sole", "l_ankle_ft", {"l_sole"}},
-      {"r_sole", "r_ankle_ft", {"r_sole"}},
-      {"l_palm", "l_wrist_ft", {"l_hand"}},
-      {"r_palm", "r_wrist_ft", {"r_hand"}},
+      {"l_sole", "l_ankle_ft", {"l_sole"}, ""},
+      {"r_sole", "r_ankle_ft", {"r_sole"}, ""},
+      {"l_palm", "l_wrist_ft", {"l_hand"}, "l_grasp"},
+      {"r_palm", "r_wrist_ft", {"r_hand"}, "r_grasp"},
   }};
   /// IK task weights (the IK meets every reachable target to its tolerance; the weights decide
   /// the compromise when a target is out of reach): CoM [1/m^2], base orientation [1/rad^2],
@@ -64,6 +67,9 @@ struct WholeBodyControllerParams {
   Vector3d base_orientation_weight = Vector3d::Constant(10.0);
   Vector6d contact_weight = Vector6d::Constant(1000.0);
   Vector6d swing_weight = Vector6d::Constant(100.0);
+  /// A hand's target while not in contact (approach, retreat, swing between holds): below the
+  /// CoM and base weights, so that a hand target out of reach never moves the body.
+  Vector6d hand_swing_weight = Vector6d::Constant(1.0);
   /// Nominal joint positions of the IK posture task; empty = the joints commanded at reset().
   Eigen::VectorXd posture;
   /// Base-position anchor (see docs/whole_body.md): each limb of C^d votes with the weight
@@ -91,6 +97,9 @@ struct WholeBodyLimbTarget {
   bool active = false;
   Vector3d position = Vector3d::Zero();      ///< p^d [m], world
   Matrix3d rotation = Matrix3d::Identity();  ///< R^d, limb end -> world
+  /// The pose is for the limb's grasp frame (a held bar, WholeBodyLimbFrames::grasp) rather than
+  /// its end frame; the measured wrench and the compliance then refer to the grasp frame too.
+  bool grasp = false;
 };
 
 /// What the motion layer gives each cycle.
@@ -182,6 +191,7 @@ class WholeBodyController {
   const char* estimate(const SensorReadings& sensors, const WholeBodyInput& input) noexcept;
   /// Footholds of the limbs of C^d after a new estimate (touchdown detection).
   void update_footholds(const WholeBodyInput& input) noexcept;
+  void select_frames(const WholeBodyInput& input) noexcept;  // frame_ from the targets
   const char* check_input(const WholeBodyInput& input) const noexcept;
   void hold(const char* why) noexcept;
 
@@ -198,6 +208,9 @@ class WholeBodyController {
   std::array<int, kNumStandardLimbs> end_frame_{};
   std::array<int, kNumStandardLimbs> ft_frame_{};
   std::array<int, kNumStandardLimbs> ik_task_{};
+  std::array<int, kNumStandardLimbs> grasp_frame_{};  // -1: none
+  std::array<int, kNumStandardLimbs> grasp_task_{};
+  std::array<int, kNumStandardLimbs> frame_{};  // this cycle's limb frame (end or grasp)
   std::array<double, kNumStandardLimbs> payload_mass_{};
   std::array<std::vector<int>, kNumStandardLimbs> payload_frames_;
   int com_task_ = -1;
@@ -207,6 +220,8 @@ class WholeBodyController {
   Eigen::VectorXd joints_;        // encoder joints
   Vector3d base_position_ = Vector3d::Zero();
   /// Footholds: where each limb of C^d actually is (world), measured at touchdown.
+  // Foothold offsets: where a limb of C^d was at touchdown minus its p^d then (world) [m]; the
+  // foothold is p^d(t) + offset, so it follows a moving contact.
   std::array<Vector3d, kNumStandardLimbs> foothold_{};
   std::array<bool, kNumStandardLimbs> touched_{};
   std::array<Vector3d, kNumStandardLimbs> ik_offset_{};  // o of foothold_time_constant

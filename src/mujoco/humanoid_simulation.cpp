@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "mcpc/contact/contact_set.hpp"
+#include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 #ifdef MCPC_MUJOCO_RENDERER
 #include "mcpc/mujoco/renderer.hpp"
@@ -102,8 +103,11 @@ WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
   if (name == "ladder") {
     p.controller.feedback = CentroidalFeedbackParams::ladder();  // Sec. V
     p.controller.damping = DampingControlParams::ladder();       // hand K_d 50000
-  } else if (name == "scaffold_wall") {
-    p.controller.damping = DampingControlParams::wall_walking();  // hand K_d 1000
+  } else if (name == "scaffold_wall" || name == "moving_floors") {
+    // Hand K_d 1000, the paper's value for hands on a wall (Sec. V); on the moving walls of
+    // Fig. 4E, Table II's 10000 lets a hand comply at 0.01 m/s per 100 N, slower than walls
+    // moving 20 mm at 3 s periods, and the humanoid falls (3.5 s).
+    p.controller.damping = DampingControlParams::wall_walking();
   }
   return p;
 }
@@ -112,7 +116,10 @@ struct HumanoidLoop::Impl {
   explicit Impl(const motion::Motion& m) : input(m) {}
   MotionInput input;
   std::unique_ptr<SceneAnimator> animator;
+  std::unique_ptr<GraspManager> grasps;
 };
+
+const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
 
 HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOptions& opt)
     : motion_(&motion),
@@ -143,46 +150,98 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   t0_ = t_ = seq.start_time();
   params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
 
-  // Initial configuration: limb ends on their first targets, CoM at the first reference, base
-  // orientation of the first reference, crouch posture (offline IK, no velocity limits).
   const Eigen::VectorXd posture = crouch(model);
   if (params_.posture.size() == 0) params_.posture = posture;
-  robot::WholeBodyIkParams ikp;
-  ikp.max_iterations = 300;
-  ikp.posture_gain = 0.0;
-  robot::WholeBodyIk ik(model, ikp);
-  const CentroidalReference r0 = timeline.sample(t0_);
-  ik.set_target_position(ik.add_com_task(Vector3d::Constant(10.0)), r0.com);
-  ik.set_target_rotation(ik.add_base_orientation_task(Vector3d::Constant(10.0)),
-                         so3::from_euler_zyx(r0.euler));
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    const motion::LimbTarget tg = seq.limb_target(l, t0_);
-    if (tg.kind == motion::PhaseKind::kFree) continue;
-    const int f = model.frame_index(params_.limbs[static_cast<std::size_t>(l)].end);
-    ik.set_target(ik.add_frame_task(f, Vector6d::Constant(100.0)), tg.sample.pose);
-  }
-  ik.set_posture(posture);
+
+  // Rest poses of free limbs (where an approach starts): the crouch's limb frames relative to
+  // its CoM and base orientation.
   robot::Configuration q0 = model.neutral_configuration();
   q0.joints = posture;
-  q0.base_rotation = so3::from_euler_zyx(r0.euler);
+  std::array<robot::Pose, kNumStandardLimbs> crouch_end{}, crouch_grasp{};
+  Vector3d crouch_com;
   {
     robot::Kinematics kin(model);
     kin.update(q0);
-    q0.base_position += r0.com - kin.com();
+    crouch_com = kin.com();
+    impl_->input.set_approach_params(opt.approach);
+    impl_->input.set_environment_motion_known(opt.controller_knows_environment_motion);
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      const WholeBodyLimbFrames& frames = params_.limbs[li];
+      if (frames.end.empty()) continue;
+      crouch_end[li] = kin.frame_pose(model.frame_index(frames.end));
+      crouch_grasp[li] =
+          frames.grasp.empty() ? crouch_end[li] : kin.frame_pose(model.frame_index(frames.grasp));
+      auto relative = [&](const robot::Pose& p) {
+        robot::Pose r;
+        r.rotation = p.rotation;  // base = identity in q0
+        r.position = p.position - crouch_com;
+        return r;
+      };
+      impl_->input.set_rest_pose(l, relative(crouch_end[li]), relative(crouch_grasp[li]));
+    }
   }
-  const robot::IkResult ir = ik.solve(q0);
+
+  // Initial configuration (offline IK, no velocity limits): CoM and base orientation of the
+  // first reference, every limb with a target at t0 (contacts; a hand that starts ready for its
+  // first contact) on it. Solved as a homotopy from the crouch placed at the reference: the
+  // targets move there in stages, so large hand reorientations do not end in a local minimum.
+  const CentroidalReference r0 = timeline.sample(t0_);
+  const Matrix3d base0 = so3::from_euler_zyx(r0.euler);
+  q0.base_rotation = base0;
+  q0.base_position = r0.com - base0 * crouch_com;
+  const WholeBodyInput& in0 = impl_->input.update(t0_);
+  robot::WholeBodyIkParams ikp;
+  ikp.max_iterations = 300;
+  ikp.posture_gain = 0.0;
+  ikp.max_tasks = 2 + kNumStandardLimbs;
+  robot::WholeBodyIk ik(model, ikp);
+  ik.set_target_position(ik.add_com_task(Vector3d::Constant(10.0)), r0.com);
+  ik.set_target_rotation(ik.add_base_orientation_task(Vector3d::Constant(10.0)), base0);
+  std::array<int, kNumStandardLimbs> task{};
+  std::array<robot::Pose, kNumStandardLimbs> from{};
+  task.fill(-1);
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (!in0.limbs[li].active) continue;
+    const WholeBodyLimbFrames& frames = params_.limbs[li];
+    const bool grasp = in0.limbs[li].grasp && !frames.grasp.empty();
+    const int f = model.frame_index(grasp ? frames.grasp : frames.end);
+    task[li] = ik.add_frame_task(f, Vector6d::Constant(100.0));
+    const robot::Pose& c = grasp ? crouch_grasp[li] : crouch_end[li];
+    from[li].rotation = base0 * c.rotation;
+    from[li].position = q0.base_position + base0 * c.position;
+  }
+  ik.set_posture(posture);
+  constexpr int kStages = 10;
+  robot::IkResult ir;
+  for (int k = 1; k <= kStages; ++k) {
+    const double s = static_cast<double>(k) / kStages;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (task[li] < 0) continue;
+      robot::Pose target;
+      target.position = (1.0 - s) * from[li].position + s * in0.limbs[li].position;
+      target.rotation = from[li].rotation *
+                        so3::exp(s * so3::log(from[li].rotation.transpose() * in0.limbs[li].rotation));
+      ik.set_target(task[li], target);
+    }
+    ir = ik.solve(q0);
+  }
   if (ir.status != robot::IkStatus::kConverged) {
     throw std::invalid_argument("motion '" + motion.name +
                                 "': no initial posture reaches the first contacts and CoM "
                                 "reference (IK error " +
-                                std::to_string(ir.max_position_error) + " m)");
+                                std::to_string(ir.max_position_error) + " m, " +
+                                std::to_string(ir.max_orientation_error) + " rad)");
   }
 
   // The robot in its scene.
   MujocoRobotParams rp;
   SceneOptions so;
   so.robot_mjcf = opt.model_dir + "/mcpc_humanoid_robot.xml";
-  rp.scene_xml = make_scene_xml(motion, so);
+  const Scene scene = make_scene(motion, so);
+  rp.scene_xml = scene.xml;
   rp.asset_dir = opt.model_dir;
   rp.physics_dt = opt.physics_dt;
   rp.control_dt = dt_;
@@ -198,12 +257,26 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   if (impl_->animator->num_moving() > 0) {
     robot_->set_pre_step_hook(&SceneAnimator::hook, impl_->animator.get());
   }
+  // The physics clock starts at 0 and runs settle_time before the motion's t0.
+  const int settle = static_cast<int>(std::lround(opt.settle_time / dt_));
+  impl_->animator->set_clock_offset(t0_ - settle * dt_);
+  impl_->animator->set_start_time(t0_);  // the surfaces wait at their t0 poses while it settles
   robot_->reset(q0);
+  if (impl_->animator->num_moving() > 0) {  // moving surfaces where the physics clock starts
+    impl_->animator->place(robot_->data(), t0_, false);
+    mj_forward(robot_->model(), robot_->data());
+  }
+  if (!scene.grasp_welds.empty()) {
+    GraspOptions go;
+    go.capture_distance = opt.grasp_capture_distance;
+    go.force_limit = opt.grasp_force_limit;
+    impl_->grasps = std::make_unique<GraspManager>(motion, *robot_, go);
+    impl_->grasps->update(t0_);  // bars held from the start
+  }
   JointCommands hold(robot_->layout());
   for (int j = 0; j < model.num_joints(); ++j) {
     hold.positions[static_cast<std::size_t>(j)] = q0.joints(j);
   }
-  const int settle = static_cast<int>(std::lround(opt.settle_time / dt_));
   for (int i = 0; i < settle; ++i) {
     robot_->write(hold);
     robot_->advance();
@@ -238,6 +311,7 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
   robot_->write(o.command);
   robot_->advance();
   t_ += dt_;
+  if (impl_->grasps) impl_->grasps->update(t_);
   return o;
 }
 
@@ -362,6 +436,18 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     } else {
       s.zmp_planned = s.zmp_desired = s.zmp_measured = Vector3d::Constant(kNaN);
     }
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      const Vector3d f = gt.limb_contact_wrench[li].head<3>();
+      res.peak_force[li] = std::max(res.peak_force[li], f.norm());
+      const contact::Contact* c = set.find(l);
+      if (c == nullptr) continue;
+      // Normal force: along the contact normal for a surface, the whole grip for a bar.
+      const motion::PhaseInfo info = seq.phase(l, t);
+      const bool grasp = info.contact != nullptr && info.contact->kind == motion::ContactKind::kGrasp;
+      const double normal = grasp ? f.norm() : f.dot(c->rotation().col(2));
+      res.peak_normal_force[li] = std::max(res.peak_normal_force[li], normal);
+    }
     res.max_tilt_deg = std::max(res.max_tilt_deg, s.tilt_deg);
     res.max_com_error = std::max(res.max_com_error, (gt.com - co.desired.com).norm());
     res.max_estimate_error = std::max(res.max_estimate_error, (o.actual.com - gt.com).norm());
@@ -385,9 +471,21 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       why = std::string("'") + gt.first_foreign_geom + "' touched the environment";
     }
     for (int l = 0; l < kNumStandardLimbs && why.empty(); ++l) {
+      // A hand may touch down up to kTouchSlack before its contact phase or leave up to that
+      // late (as a foot lands early on a step); otherwise it must touch only in C^d.
+      constexpr double kTouchSlack = 0.1;
       if (is_hand(l) && gt.limb_contacts[static_cast<std::size_t>(l)] > 0 &&
-          set.find(l) == nullptr && !in.limbs[static_cast<std::size_t>(l)].active) {
+          set.find(l) == nullptr && !seq.in_contact(l, s.t + kTouchSlack) &&
+          !seq.in_contact(l, s.t - kTouchSlack)) {
         why = std::string(limb_name(l)) + " touched the environment without a planned contact";
+      }
+    }
+    if (why.empty() && loop.grasps() != nullptr) {
+      const GraspManager& g = *loop.grasps();
+      if (g.count(GraspEvent::Kind::kSlipped) > 0) {
+        why = "a grasp slipped (grip force above " + std::to_string(opt.grasp_force_limit) + " N)";
+      } else if (g.count(GraspEvent::Kind::kMissed) > 0) {
+        why = "a hand missed its bar";
       }
     }
     if (why.empty() && s.tilt_deg > opt.fall_tilt_deg) {
@@ -410,6 +508,16 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   for (int l = 0; l < kNumStandardLimbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     res.wrench_rms[li] = wrench_n[li] > 0 ? std::sqrt(wrench_sq[li] / wrench_n[li]) : 0.0;
+  }
+  if (const GraspManager* g = loop.grasps()) {
+    res.grasps = g->count(GraspEvent::Kind::kEngaged);
+    res.grasp_slips = g->count(GraspEvent::Kind::kSlipped);
+    res.grasp_misses = g->count(GraspEvent::Kind::kMissed);
+    for (const GraspEvent& e : g->events()) {
+      if (e.kind == GraspEvent::Kind::kReleased) {
+        res.max_grasp_release_force = std::max(res.max_grasp_release_force, e.force);
+      }
+    }
   }
   res.update_p50 = percentile(update_us, 0.5);
   res.update_p99 = percentile(update_us, 0.99);
@@ -498,7 +606,15 @@ std::string humanoid_summary_json(const HumanoidRunResult& r) {
   os << "}, \"realtime_factor\": " << r.realtime_factor
      << ", \"update_us\": {\"p50\": " << r.update_p50 << ", \"p99\": " << r.update_p99
      << ", \"max\": " << r.update_max << "}, \"sim_time\": " << r.sim_time
-     << ", \"not_ok_cycles\": " << r.not_ok << ", \"holding_cycles\": " << r.holding << "}";
+     << ", \"not_ok_cycles\": " << r.not_ok << ", \"holding_cycles\": " << r.holding
+     << ", \"peak_normal_force\": {";
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    os << (l ? ", " : "") << "\"" << limb_name(l)
+       << "\": " << r.peak_normal_force[static_cast<std::size_t>(l)];
+  }
+  os << "}, \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
+     << ", \"missed\": " << r.grasp_misses
+     << ", \"max_release_force\": " << r.max_grasp_release_force << "}}";
   return os.str();
 }
 

@@ -231,6 +231,18 @@ void MujocoRobot::map_model() {
     }
   }
 
+  // Grasp welds: weld equalities whose body1 carries a limb geom (the hand) belong to that limb.
+  weld_limb_.assign(static_cast<std::size_t>(m_->neq), -1);
+  for (int e = 0; e < m_->neq; ++e) {
+    if (m_->eq_type[e] != mjEQ_WELD) continue;
+    for (int g = 0; g < m_->ngeom; ++g) {
+      const int l = geom_class_[static_cast<std::size_t>(g)];
+      if (l >= 0 && m_->geom_bodyid[g] == m_->eq_obj1id[e]) weld_limb_[static_cast<std::size_t>(e)] = l;
+    }
+  }
+  efc_work_.assign(static_cast<std::size_t>(std::max(1, m_->njmax)), 0.0);
+  qfrc_work_.assign(static_cast<std::size_t>(m_->nv), 0.0);
+
   // Physics options and the mass model.
   m_->opt.timestep = params_.physics_dt;
   substeps_ = static_cast<int>(std::lround(params_.control_dt / params_.physics_dt));
@@ -326,6 +338,9 @@ void MujocoRobot::reset(const robot::Configuration& q) {
     throw std::invalid_argument("MujocoRobot::reset: configuration is not finite");
   }
   mj_resetData(m_, d_);
+  for (int e = 0; e < m_->neq; ++e) {  // grasps start released (eq_active lives in the model)
+    if (weld_limb_[static_cast<std::size_t>(e)] >= 0) m_->eq_active[e] = 0;
+  }
   const Eigen::Quaterniond quat = Eigen::Quaterniond(q.base_rotation).normalized();
   for (int k = 0; k < 3; ++k)
     d_->qpos[root_qpos_ + k] = q.base_position(k);
@@ -423,6 +438,19 @@ void MujocoRobot::update_truth_and_sample() noexcept {
     w.tail<3>() += n + (vec3(con.pos) - site).cross(f);
     ++t.limb_contacts[static_cast<std::size_t>(limb)];
   }
+  // Engaged grasp welds: their wrench on the hand counts as that limb's environment wrench.
+  for (auto& w : t.limb_grasp_wrench)
+    w.setZero();
+  t.limb_grasps.fill(0);
+  for (int e = 0; e < m_->neq; ++e) {
+    const int limb = weld_limb_[static_cast<std::size_t>(e)];
+    if (limb < 0 || !m_->eq_active[e]) continue;
+    const Vector6d w = weld_wrench(e);
+    const auto li = static_cast<std::size_t>(limb);
+    t.limb_grasp_wrench[li] += w;
+    t.limb_contact_wrench[li] += w;
+    ++t.limb_grasps[li];
+  }
   t.physics_warnings = 0;
   for (int i = 0; i < mjNWARNING; ++i)
     t.physics_warnings += d_->warning[i].number;
@@ -442,6 +470,82 @@ void MujocoRobot::update_truth_and_sample() noexcept {
   s.imu.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   s.imu.angular_velocity = vec3(d_->sensordata + gyro_adr_);
   s.imu.linear_acceleration = vec3(d_->sensordata + acc_adr_);
+}
+
+int MujocoRobot::find_weld(const std::string& name) const noexcept {
+  const int e = mj_name2id(m_, mjOBJ_EQUALITY, name.c_str());
+  return e >= 0 && weld_limb_[static_cast<std::size_t>(e)] >= 0 ? e : -1;
+}
+
+int MujocoRobot::weld_limb(int eq) const noexcept {
+  return eq >= 0 && eq < m_->neq ? weld_limb_[static_cast<std::size_t>(eq)] : -1;
+}
+
+bool MujocoRobot::weld_active(int eq) const noexcept {
+  return weld_limb(eq) >= 0 && m_->eq_active[eq] != 0;
+}
+
+bool MujocoRobot::engage_weld(int eq) noexcept {
+  if (weld_limb(eq) < 0) return false;
+  // relpose = pose of body2 in body1's frame now (MuJoCo 2.2 weld eq_data: anchor[3], relpose
+  // position[3], relpose quaternion[4], torque scale): the weld holds the hand where it is, so
+  // engaging moves nothing.
+  const int b1 = m_->eq_obj1id[eq], b2 = m_->eq_obj2id[eq];
+  mjtNum dp[3], q1inv[4], rel[3], rq[4];
+  mju_sub3(dp, d_->xpos + 3 * b2, d_->xpos + 3 * b1);
+  mju_negQuat(q1inv, d_->xquat + 4 * b1);
+  mju_rotVecQuat(rel, dp, q1inv);
+  mju_mulQuat(rq, q1inv, d_->xquat + 4 * b2);
+  mjtNum* data = m_->eq_data + mjNEQDATA * eq;
+  mju_zero3(data);
+  mju_copy3(data + 3, rel);
+  mju_copy4(data + 6, rq);
+  m_->eq_active[eq] = 1;
+  mj_forward(m_, d_);  // the constraint set changed
+  forward_valid_ = true;
+  update_truth_and_sample();
+  return true;
+}
+
+void MujocoRobot::release_weld(int eq) noexcept {
+  if (weld_limb(eq) < 0 || !m_->eq_active[eq]) return;
+  m_->eq_active[eq] = 0;
+  mj_forward(m_, d_);
+  forward_valid_ = true;
+  update_truth_and_sample();
+}
+
+Vector6d MujocoRobot::weld_wrench(int eq) const noexcept {
+  Vector6d w = Vector6d::Zero();
+  if (!weld_active(eq)) return w;
+  // Generalized force of this weld's rows, J^T f; on the free joint's dofs it is the wrench on
+  // the robot: translation rows = the force (world), rotation rows = R_b^T (moment about the base
+  // origin) in the base frame (MuJoCo's free-joint angular velocity is local).
+  std::fill(efc_work_.begin(), efc_work_.end(), 0.0);
+  bool any = false;
+  for (int r = 0; r < d_->nefc; ++r) {
+    if (d_->efc_type[r] == mjCNSTR_EQUALITY && d_->efc_id[r] == eq) {
+      efc_work_[static_cast<std::size_t>(r)] = d_->efc_force[r];
+      any = true;
+    }
+  }
+  if (!any) return w;
+  mj_mulJacTVec(m_, d_, qfrc_work_.data(), efc_work_.data());
+  const Vector3d f(qfrc_work_[static_cast<std::size_t>(root_dof_)],
+                   qfrc_work_[static_cast<std::size_t>(root_dof_ + 1)],
+                   qfrc_work_[static_cast<std::size_t>(root_dof_ + 2)]);
+  const Vector3d tau_b(qfrc_work_[static_cast<std::size_t>(root_dof_ + 3)],
+                       qfrc_work_[static_cast<std::size_t>(root_dof_ + 4)],
+                       qfrc_work_[static_cast<std::size_t>(root_dof_ + 5)]);
+  const mjtNum* quat = d_->qpos + root_qpos_ + 3;
+  const Matrix3d r_b =
+      Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
+  const Vector3d p_b = vec3(d_->qpos + root_qpos_);
+  const int limb = weld_limb_[static_cast<std::size_t>(eq)];
+  const Vector3d site = vec3(d_->site_xpos + 3 * ft_site_[static_cast<std::size_t>(limb)]);
+  w.head<3>() = f;
+  w.tail<3>() = r_b * tau_b - (site - p_b).cross(f);  // moment about the limb's F/T site
+  return w;
 }
 
 int MujocoRobot::keyframe_id(const std::string& key) const {

@@ -42,6 +42,14 @@ std::string mocap_name(int limb, int phase) {
   return "mcpc_moving_l" + std::to_string(limb) + "_p" + std::to_string(phase);
 }
 
+}  // namespace
+
+std::string grasp_weld_name(int limb, int phase) {
+  return "mcpc_grasp_l" + std::to_string(limb) + "_p" + std::to_string(phase);
+}
+
+namespace {
+
 /// One unique contact of the motion.
 struct Surface {
   const ContactSpec* spec = nullptr;
@@ -145,6 +153,25 @@ std::string read_robot_body(const std::string& path) {
   return text.substr(open_end + 1, close - open_end - 1);
 }
 
+/// Appends `extra` to the qpos of every <key> of the robot's keyframes: the free joints of the
+/// scene's moving surfaces come after the robot's joints in qpos, and MuJoCo rejects a key of
+/// the wrong length.
+std::string extend_keyframes(std::string robot, const std::string& extra) {
+  if (extra.empty()) return robot;
+  std::size_t at = 0;
+  while ((at = robot.find("<key", at)) != std::string::npos) {
+    const std::size_t end = robot.find('>', at);
+    const std::size_t q = robot.find("qpos=\"", at);
+    if (end == std::string::npos) break;
+    if (q != std::string::npos && q < end) {
+      const std::size_t close = robot.find('"', q + 6);
+      if (close != std::string::npos && close < end) robot.insert(close, " " + extra);
+    }
+    at = end;
+  }
+  return robot;
+}
+
 std::string safe_name(const std::string& s) {
   std::string out;
   for (char c : s)
@@ -174,6 +201,19 @@ void SceneOptions::validate() const {
   if (!std::isfinite(up_normal_cos) || up_normal_cos <= 0.0 || up_normal_cos > 1.0) {
     throw std::invalid_argument("SceneOptions.up_normal_cos = " + num(up_normal_cos) +
                                 " outside (0, 1]");
+  }
+  if (!(grasp_solref[0] > 0.0) || !(grasp_solref[1] > 0.0) || !std::isfinite(grasp_solref[0]) ||
+      !std::isfinite(grasp_solref[1])) {
+    throw std::invalid_argument("SceneOptions.grasp_solref = (" + num(grasp_solref[0]) + ", " +
+                                num(grasp_solref[1]) + ") must be positive and finite");
+  }
+  if (!(moving_mass > 0.0) || !std::isfinite(moving_mass)) {
+    throw std::invalid_argument("SceneOptions.moving_mass = " + num(moving_mass) +
+                                " must be > 0 and finite");
+  }
+  if (!(moving_solref[0] > 0.0) || !(moving_solref[1] > 0.0) || !std::isfinite(moving_solref[0]) ||
+      !std::isfinite(moving_solref[1])) {
+    throw std::invalid_argument("SceneOptions.moving_solref must be positive and finite");
   }
   if (env_group < 0 || env_group > 5) {
     throw std::invalid_argument("SceneOptions.env_group = " + std::to_string(env_group) +
@@ -291,7 +331,7 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
   };
 
   int counter = 0;
-  std::ostringstream mocap;
+  std::ostringstream mocap, moving_welds, moving_qpos;
   for (const Surface& s : surfaces) {
     const ContactSpec& c = *s.spec;
     SceneElement e;
@@ -368,9 +408,24 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
     }
     geom << " material=\"" << material << "\"" << env_attributes(c) << kUseMaterial << "/>";
     if (s.moving) {
-      mocap << "    <body name=\"" << mocap_name(s.limb, s.phase) << "\" mocap=\"true\" pos=\""
-            << vec(c.pose.position) << "\" quat=\"" << quat(c.pose.rotation) << "\">\n      "
+      // A mocap body has no velocity, so MuJoCo's friction would not carry a foot along with
+      // it. The surface is therefore a dynamic body (free joint, heavy) welded stiffly to the
+      // mocap target that SceneAnimator moves: it has the target's velocity, and friction acts.
+      const std::string target = mocap_name(s.limb, s.phase);
+      mocap << "    <body name=\"" << target << "\" mocap=\"true\" pos=\"" << vec(c.pose.position)
+            << "\" quat=\"" << quat(c.pose.rotation) << "\"/>\n"
+            << "    <body name=\"" << target << "_body\" pos=\"" << vec(c.pose.position)
+            << "\" quat=\"" << quat(c.pose.rotation) << "\">\n      <freejoint name=\"" << target
+            << "_joint\"/>\n      <inertial pos=\"0 0 0\" mass=\"" << num(options.moving_mass)
+            << "\" diaginertia=\"" << num(options.moving_mass) << " " << num(options.moving_mass)
+            << " " << num(options.moving_mass) << "\"/>\n      "
             << geom.str() << "\n    </body>\n";
+      const Eigen::Quaterniond q0 = Eigen::Quaterniond(c.pose.rotation).normalized();
+      moving_qpos << (moving_qpos.tellp() > 0 ? " " : "") << vec(c.pose.position) << " "
+                  << num(q0.w()) << " " << num(q0.x()) << " " << num(q0.y()) << " " << num(q0.z());
+      moving_welds << "    <weld name=\"" << target << "_weld\" body1=\"" << target
+                   << "_body\" body2=\"" << target << "\" solref=\"" << num(options.moving_solref[0])
+                   << " " << num(options.moving_solref[1]) << "\"/>\n";
     } else {
       env << "    " << geom.str() << "\n";
     }
@@ -402,11 +457,39 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
   const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
   const Vector3d up = right.cross(forward);
 
+  // Grasps: one weld per grasp phase of a limb with a grasp body, inactive until the simulation
+  // engages it (GraspManager), body2 = the bar's mocap body for a moving bar, else the world.
+  std::ostringstream welds;
+  for (int limb = 0; limb < kNumStandardLimbs; ++limb) {
+    const std::string& hand = options.grasp_bodies[static_cast<std::size_t>(limb)];
+    if (hand.empty()) continue;
+    const auto& phases = seq.phases(limb);
+    for (std::size_t p = 0; p < phases.size(); ++p) {
+      if (phases[p].kind != PhaseKind::kContact || phases[p].contact.kind != ContactKind::kGrasp) {
+        continue;
+      }
+      std::string body2;
+      if (!phases[p].contact.motion.is_static()) {
+        for (const Surface& s : surfaces) {
+          if (s.spec == &phases[p].contact) body2 = mocap_name(s.limb, s.phase) + "_body";
+        }
+      }
+      welds << "    <weld name=\"" << grasp_weld_name(limb, static_cast<int>(p)) << "\" body1=\""
+            << hand << "\"" << (body2.empty() ? "" : " body2=\"" + body2 + "\"")
+            << " active=\"false\" solref=\"" << num(options.grasp_solref[0]) << " "
+            << num(options.grasp_solref[1]) << "\"/>\n";
+      scene.grasp_welds.push_back({limb, static_cast<int>(p), grasp_weld_name(limb, static_cast<int>(p))});
+    }
+  }
+  welds << moving_welds.str();
+  const std::string equality =
+      welds.str().empty() ? std::string() : "  <equality>\n" + welds.str() + "  </equality>\n";
+
   std::ostringstream out;
   out << "<mujoco model=\"mcpc_scene_" << safe_name(motion.name) << "\">\n"
       << "  <!-- Generated by mcpc::sim::make_scene_xml from the motion's contacts; robot from "
       << safe_name(options.robot_mjcf.substr(options.robot_mjcf.find_last_of('/') + 1)) << " -->\n"
-      << robot << "\n"
+      << extend_keyframes(robot, moving_qpos.str()) << "\n"
       << "  <visual>\n    <global offwidth=\"1920\" offheight=\"1080\"/>\n"
       << "    <quality shadowsize=\"4096\"/>\n  </visual>\n"
       << "  <asset>\n"
@@ -429,7 +512,8 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
       << vec(Vector3d(centre.x(), centre.y(), floor_z)) << "\" size=\"" << num(half_extent.x())
       << " " << num(half_extent.y()) << " 0.1\" material=\"mcpc_floor\"" << env_attributes(fc)
       << kUseMaterial << "/>\n"
-      << env.str() << mocap.str() << "  </worldbody>\n</mujoco>\n";
+      << env.str() << mocap.str() << "  </worldbody>\n"
+      << equality << "</mujoco>\n";
   scene.xml = out.str();
   return scene;
 }
@@ -450,7 +534,14 @@ SceneAnimator::SceneAnimator(const motion::Motion& motion, const mjModel* m) {
                                     "contact of limb " + limb_name(limb) + ", phase " +
                                     std::to_string(p));
       }
-      bodies_.push_back(Moving{&phases[p].contact, m->body_mocapid[body]});
+      const int dynamic = mj_name2id(m, mjOBJ_BODY, (name + "_body").c_str());
+      int qpos = -1, qvel = -1;
+      if (dynamic >= 0 && m->body_jntnum[dynamic] == 1 &&
+          m->jnt_type[m->body_jntadr[dynamic]] == mjJNT_FREE) {
+        qpos = m->jnt_qposadr[m->body_jntadr[dynamic]];
+        qvel = m->jnt_dofadr[m->body_jntadr[dynamic]];
+      }
+      bodies_.push_back(Moving{&phases[p].contact, m->body_mocapid[body], qpos, qvel});
     }
   }
 }
@@ -468,8 +559,28 @@ void SceneAnimator::apply(mjData* d, double t) const noexcept {
   }
 }
 
+void SceneAnimator::place(mjData* d, double t, bool with_velocity) const noexcept {
+  apply(d, t);
+  for (const Moving& b : bodies_) {
+    if (b.qpos < 0) continue;
+    const Pose pose = b.contact->pose_at(t);
+    const Vector6d v = with_velocity ? b.contact->velocity_at(t) : Vector6d::Zero();
+    const Eigen::Quaterniond q = Eigen::Quaterniond(pose.rotation).normalized();
+    for (int k = 0; k < 3; ++k) {
+      d->qpos[b.qpos + k] = pose.position(k);
+      d->qvel[b.qvel + k] = v(k);
+      d->qvel[b.qvel + 3 + k] = (pose.rotation.transpose() * v.tail<3>())(k);  // local angular
+    }
+    d->qpos[b.qpos + 3] = q.w();
+    d->qpos[b.qpos + 4] = q.x();
+    d->qpos[b.qpos + 5] = q.y();
+    d->qpos[b.qpos + 6] = q.z();
+  }
+}
+
 void SceneAnimator::hook(const mjModel*, mjData* d, void* animator) {
-  static_cast<const SceneAnimator*>(animator)->apply(d, d->time);
+  const SceneAnimator* a = static_cast<const SceneAnimator*>(animator);
+  a->apply(d, std::max(d->time + a->clock_offset_, a->start_time_));
 }
 
 }  // namespace mcpc::sim

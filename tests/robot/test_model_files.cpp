@@ -124,7 +124,7 @@ double box_distance(const Vector3d& p, const Vector3d& c, const Vector3d& h) {
   return ((p - c).cwiseAbs() - h).cwiseMax(0.0).norm();
 }
 
-TEST_F(ModelFiles, HandsCanGraspARungAndPressFlat) {
+TEST_F(ModelFiles, HandsPressFlatAndHoldABarInFrontOfThePalm) {
   for (const char* side : {"l", "r"}) {
     const std::string s(side);
     const int hand = mj_name2id(m(), mjOBJ_BODY, (s + "_hand").c_str());
@@ -138,21 +138,32 @@ TEST_F(ModelFiles, HandsCanGraspARungAndPressFlat) {
     // Boxes are axis-aligned in the hand frame (identity quaternions in the generator).
     const Vector3d pc = vec3(m()->geom_pos + 3 * palm), ph = vec3(m()->geom_size + 3 * palm);
     const Vector3d fc = vec3(m()->geom_pos + 3 * finger), fh = vec3(m()->geom_size + 3 * finger);
-    // A rung of 0.05 m diameter centred on the grasp frame fits between palm and finger plate,
-    // and the finger plate lies beyond the rung (seen from the wrist): a hook.
-    const Vector3d g = vec3(m()->site_pos + 3 * grasp);
-    EXPECT_GE(box_distance(g, pc, ph), 0.025) << side;
-    EXPECT_GE(box_distance(g, fc, fh), 0.025) << side;
-    EXPECT_LT(box_distance(g, pc, ph), 0.04) << side;  // snug: palm and finger touch the rung
-    EXPECT_LT(box_distance(g, fc, fh), 0.04) << side;
-    EXPECT_LT(fc.z(), g.z()) << side;
-    const double t = (g - pc).dot(fc - pc) / (fc - pc).squaredNorm();  // palm 0 -> finger 1
-    EXPECT_GT(t, 0.0) << side;
-    EXPECT_LT(t, 1.0) << side;
-    // The palm frame sits on the palm face, its z axis pointing into the hand.
+    // Fingers straight, flush with the palm: no hand geom reaches past the palm face plane, so
+    // the palm lies flat on a wall or a table.
     const Vector3d ps = vec3(m()->site_pos + 3 * palm_site);
+    const Vector3d zp = quat_matrix(m()->site_quat + 4 * palm_site).col(2);  // into the hand
+    for (const auto& [c, h] : {std::pair{pc, ph}, std::pair{fc, fh}}) {
+      const double reach = -(c - ps).dot(zp) + h.cwiseProduct(zp.cwiseAbs()).sum();
+      EXPECT_NEAR(reach, 0.0, 1e-12) << side;  // the farthest face point lies on the palm plane
+    }
+    // Grasp frame (ContactSpec convention): a held bar of 0.02 m radius on its y axis lies in
+    // front of the palm (x from the palm towards the bar), clear of every hand geom by 5 mm and
+    // within 1 cm of the palm face; z points from the wrist towards the finger tips.
+    const Vector3d g = vec3(m()->site_pos + 3 * grasp);
+    const Matrix3d rg = quat_matrix(m()->site_quat + 4 * grasp);
+    EXPECT_NEAR(rg.col(0).dot(-zp), 1.0, 1e-12) << side;
+    EXPECT_NEAR(rg.col(2).z(), -1.0, 1e-12) << side;  // hand z points to the wrist
+    const double radius = 0.02;
+    for (int k = -4; k <= 4; ++k) {  // points on the bar surface facing the hand, along the bar
+      const Vector3d axis_point = g + rg.col(1) * (0.02 * k);
+      const Vector3d nearest = axis_point - radius * rg.col(0);
+      EXPECT_GE(box_distance(nearest, pc, ph), 0.005) << side;
+      EXPECT_GE(box_distance(nearest, fc, fh), 0.005) << side;
+    }
+    EXPECT_LT(box_distance(g - radius * rg.col(0), pc, ph), 0.01 + 1e-12) << side;
+    // The palm frame sits on the palm face, its z axis pointing into the hand.
     EXPECT_NEAR(box_distance(ps, pc, ph), 0.0, 1e-12) << side;
-    const Vector3d z = quat_matrix(m()->site_quat + 4 * palm_site).col(2);
+    const Vector3d z = zp;
     EXPECT_GT(z.dot(pc - ps), 0.0) << side;            // toward the palm plate's centre
     EXPECT_NEAR(std::abs(z.y()), 1.0, 1e-12) << side;  // normal of the palm face
     // Palm area for pressing flat: 0.09 x 0.14 m.

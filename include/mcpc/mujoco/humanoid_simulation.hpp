@@ -15,6 +15,7 @@
 
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/robot/robot_model.hpp"
+#include "mcpc/sim/motion_input.hpp"
 #include "mcpc/whole_body_controller.hpp"
 
 namespace mcpc::sim {
@@ -46,6 +47,15 @@ struct HumanoidSimOptions {
   double duration = -1.0;       ///< simulated time from the motion's start [s]; < 0: end + 1.5 s
   double settle_time = 0.3;     ///< [s] holding the initial posture before the controller starts
   double fall_tilt_deg = 30.0;  ///< base tilt counted as a fall [deg]
+  /// The simulated hands' grip on bars (mcpc/mujoco/grasp.hpp): capture distance and angle,
+  /// slip force. A slip or a missed grasp ends the run as a fall.
+  double grasp_capture_distance = 0.03;  ///< [m]
+  double grasp_force_limit = 800.0;      ///< [N]
+  /// How free hands reach their first contact and leave their last one (MotionInput).
+  LimbApproachParams approach;
+  /// Moving environments (PeriodicMotion): the scene moves in any case; the controller gets only
+  /// the nominal contact poses (false, the paper's Fig. 4E) or the moving ones (true).
+  bool controller_knows_environment_motion = false;
   /// Optional pictures: a filmstrip PNG of `filmstrip_frames` frames, and an mp4.
   std::string filmstrip_path;
   int filmstrip_frames = 6;
@@ -96,10 +106,18 @@ struct HumanoidRunResult {
   double update_p50 = 0.0, update_p99 = 0.0, update_max = 0.0;  ///< update() [us]
   int not_ok = 0;                                               ///< cycles whose status was not kOk
   int holding = 0;  ///< cycles that held the last command
+  /// Per limb: peak |f| of the environment on the limb (contacts and grasp welds, ground truth)
+  /// [N]; for the hands, the peak normal force (surface contacts: along the contact normal;
+  /// grasps: the whole grip force) [N].
+  std::array<double, kNumStandardLimbs> peak_force{};
+  std::array<double, kNumStandardLimbs> peak_normal_force{};
+  int grasps = 0, grasp_slips = 0, grasp_misses = 0;  ///< engaged / slipped / missed grasps
+  double max_grasp_release_force = 0.0;  ///< largest grip force at a planned release [N]
   std::vector<HumanoidSample> log;
 };
 
 class MujocoRobot;
+class GraspManager;
 
 /// The closed loop of one run without its logging: the model, the robot in the scene generated
 /// from the motion, the whole-body controller reset on the robot standing in its first contacts.
@@ -126,6 +144,8 @@ class HumanoidLoop {
   unsigned contact_mask() const noexcept;
   const motion::ReferenceTimeline& timeline() const noexcept;
   const WholeBodyControllerParams& params() const noexcept { return params_; }
+  /// The simulated grips (nullptr when the motion has no grasp).
+  const GraspManager* grasps() const noexcept;
 
  private:
   struct Impl;

@@ -92,6 +92,10 @@ struct GroundTruth {
   /// their contacts, world axes, moment about the limb's F/T site origin [N, N m].
   std::array<Vector6d, kMaxLimbs> limb_contact_wrench{};
   std::array<int, kMaxLimbs> limb_contacts{};  ///< active contacts per limb
+  /// Per limb: the part of limb_contact_wrench transmitted by engaged grasp welds (same axes and
+  /// point) [N, N m], and how many welds are engaged.
+  std::array<Vector6d, kMaxLimbs> limb_grasp_wrench{};
+  std::array<int, kMaxLimbs> limb_grasps{};
   /// Contacts of the environment with robot geoms not listed in limb_geoms, plus robot self
   /// contacts.
   int foreign_contacts = 0;
@@ -152,6 +156,21 @@ class MujocoRobot final : public RobotInterface {
     hook_user_ = user;
   }
 
+  /// Grasp welds: MuJoCo weld equalities whose body1 is the body of one of a limb's limb_geoms
+  /// (the scene generator writes one per grasp phase, inactive). find_weld returns the equality
+  /// id, or -1 when there is no such weld.
+  int find_weld(const std::string& name) const noexcept;
+  int weld_limb(int eq) const noexcept;  ///< limb of a grasp weld, -1 if `eq` is none
+  bool weld_active(int eq) const noexcept;
+  /// Engages a grasp weld at the current relative pose of its bodies (nothing moves), recomputes
+  /// the state (mj_forward) and the ground truth. False if `eq` is not a grasp weld.
+  bool engage_weld(int eq) noexcept;
+  /// Releases an engaged grasp weld (no-op otherwise) and recomputes the state.
+  void release_weld(int eq) noexcept;
+  /// Wrench of an engaged grasp weld on the limb [f; moment about the limb's F/T site], world
+  /// axes [N, N m], at the current state (zero when not engaged). Allocation-free.
+  Vector6d weld_wrench(int eq) const noexcept;
+
   /// EVALUATION ONLY: never feed this to a controller.
   const GroundTruth& ground_truth() const noexcept { return truth_; }
   double time() const noexcept;  ///< simulation time [s]
@@ -190,6 +209,8 @@ class MujocoRobot final : public RobotInterface {
   int imu_site_ = -1, imu_quat_adr_ = -1, gyro_adr_ = -1, acc_adr_ = -1;
   // Per geom: limb index, kRobotOther for other robot geoms, kEnvironment otherwise.
   std::vector<int> geom_class_;
+  std::vector<int> weld_limb_;  // per equality: limb of a grasp weld, -1 otherwise
+  mutable std::vector<mjtNum> efc_work_, qfrc_work_;  // weld_wrench() workspaces (njmax, nv)
 
   JointCommands command_;
   Vector3d ext_force_ = Vector3d::Zero();

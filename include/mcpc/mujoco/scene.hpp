@@ -30,10 +30,13 @@
 
 #include <mujoco/mujoco.h>
 
+#include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/robot/hal_limb.hpp"
 
 namespace mcpc::sim {
 
@@ -53,6 +56,18 @@ struct SceneOptions {
   /// Default class of the robot MJCF whose solref/solimp/condim the environment takes; "" = none.
   std::string contact_class = "contact";
   int env_group = 2;  ///< MuJoCo geom group of the environment (0-5; 0-2 are drawn by default)
+  /// Robot body that holds a grasped bar, per limb (mcpc::Limb order; "" = the limb never
+  /// grasps): every grasp phase of such a limb gets an inactive weld equality from this body to
+  /// the bar (the world, or the bar's mocap body when it moves), named grasp_weld_name(limb,
+  /// phase), for the simulation to engage and release (docs/mujoco.md, "Grasps").
+  std::array<std::string, kNumStandardLimbs> grasp_bodies = {"", "", "l_hand", "r_hand"};
+  /// MuJoCo solref (time constant [s], damping ratio [-]) of the grasp welds.
+  std::array<double, 2> grasp_solref = {0.02, 1.0};
+  /// A moving surface is a dynamic body of this mass [kg] (and inertia [kg m^2] on each axis)
+  /// welded with moving_solref to the mocap target SceneAnimator moves, so that it has a velocity
+  /// and friction carries what stands on it (a mocap body's friction would not).
+  double moving_mass = 500.0;
+  std::array<double, 2> moving_solref = {0.004, 1.0};
 
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const;
@@ -70,11 +85,22 @@ struct SceneElement {
   double margin[4] = {0.0, 0.0, 0.0, 0.0};
 };
 
+/// A grasp weld written into a scene (inactive until engaged).
+struct SceneGraspWeld {
+  int limb = -1;     ///< mcpc::Limb
+  int phase = -1;    ///< index in ContactSequence::phases(limb)
+  std::string name;  ///< MJCF equality name
+};
+
 struct Scene {
   std::string xml;            ///< MJCF text (load with MujocoRobotParams::scene_xml)
   double floor_height = 0.0;  ///< [m]
   std::vector<SceneElement> elements;
+  std::vector<SceneGraspWeld> grasp_welds;
 };
+
+/// Name of the weld equality of grasp phase `phase` of `limb` ("mcpc_grasp_l<limb>_p<phase>").
+std::string grasp_weld_name(int limb, int phase);
 
 /// Builds the scene. Throws std::invalid_argument (bad options, an unreadable or malformed robot
 /// MJCF, naming the file).
@@ -93,15 +119,29 @@ class SceneAnimator {
   void apply(mjData* d, double t) const noexcept;
   int num_moving() const noexcept { return static_cast<int>(bodies_.size()); }
   /// Pre-step hook for MujocoRobot::set_pre_step_hook(&SceneAnimator::hook, &animator): applies
-  /// the motion at d->time.
+  /// the motion at d->time + clock_offset().
   static void hook(const mjModel* m, mjData* d, void* animator);
+  /// apply() and also sets the welded dynamic bodies of the moving surfaces to the same pose and
+  /// their velocity (after a reset: no jump when the welds take over).
+  void place(mjData* d, double t, bool with_velocity = true) const noexcept;
+  /// hook() holds the surfaces at their pose of `t0` for motion times before it (e.g. while the
+  /// robot settles before the motion starts); -inf (the default) holds nothing.
+  void set_start_time(double t0) noexcept { start_time_ = t0; }
+  /// Motion time minus physics time [s] for hook() (default 0): e.g. t0 - settle when the
+  /// physics runs `settle` seconds before the motion starts at t0.
+  void set_clock_offset(double motion_minus_physics) noexcept { clock_offset_ = motion_minus_physics; }
+  double clock_offset() const noexcept { return clock_offset_; }
 
  private:
   struct Moving {
     const motion::ContactSpec* contact;
-    int mocap;  // mocap index
+    int mocap;     // mocap index
+    int qpos = -1;  // free joint of the welded dynamic body (-1: none, a bare mocap surface)
+    int qvel = -1;
   };
   std::vector<Moving> bodies_;
+  double clock_offset_ = 0.0;
+  double start_time_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace mcpc::sim

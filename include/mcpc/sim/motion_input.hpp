@@ -6,14 +6,32 @@
 
 #include "mcpc/abi.hpp"
 
+#include <algorithm>
+#include <array>
 #include <unordered_map>
 
 #include "mcpc/contact/contact_set.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 #include "mcpc/whole_body_controller.hpp"
 
 namespace mcpc::sim {
+
+/// How a limb with no target reaches its first contact and leaves its last one (full body only;
+/// the centroidal plan does not see it). A limb that is free before a contact phase gets an
+/// approach: from its rest pose (MotionInput::set_rest_pose, held relative to the reference CoM
+/// and base orientation) to a pre-contact pose `clearance` off the contact (along the surface
+/// normal, or back from a bar against the palm direction x of the grasp frame) over the first
+/// 3/4 of the window, then straight onto the contact; both stages minimum-jerk. After a contact
+/// phase followed by nothing, the limb backs off by `clearance` over retreat_time, then is free.
+/// A first contact closer to the motion's start than approach_time starts ready: the limb is at
+/// its pre-contact pose from the start (the initial posture of a run puts it there).
+struct LimbApproachParams {
+  double approach_time = 1.0;  ///< approach window before the contact phase [s]
+  double retreat_time = 0.4;   ///< back-off after a contact phase that no swing follows [s]
+  double clearance = 0.05;     ///< pre-contact / back-off distance [m]
+};
 
 class MotionInput {
  public:
@@ -43,7 +61,9 @@ class MotionInput {
       const auto it = contacts_.find(ac.spec);
       if (it == contacts_.end()) continue;
       set_.add(it->second);
-      set_.set_pose(ac.limb, ac.pose.rotation, ac.pose.position);  // moving floors (Fig. 4E)
+      if (environment_motion_known_) {
+        set_.set_pose(ac.limb, ac.pose.rotation, ac.pose.position);  // moving floors (Fig. 4E)
+      }
     }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const motion::LimbTarget tg = seq.limb_target(l, t);
@@ -51,9 +71,34 @@ class MotionInput {
       lt.active = tg.kind != motion::PhaseKind::kFree;
       lt.position = tg.sample.pose.position;
       lt.rotation = tg.sample.pose.rotation;
+      const motion::PhaseInfo info = seq.phase(l, t);
+      lt.grasp = info.contact != nullptr && info.contact->kind == motion::ContactKind::kGrasp;
+      if (!environment_motion_known_ && tg.kind == motion::PhaseKind::kContact) {
+        lt.position = info.contact->pose.position;  // the nominal pose only
+        lt.rotation = info.contact->pose.rotation;
+      }
+      if (!lt.active && rest_set_[static_cast<std::size_t>(l)]) approach_or_retreat(l, t, lt);
     }
     return input_;
   }
+
+  /// Rest pose of limb l's end frame and grasp frame relative to the reference frame (origin
+  /// c^ref, axes R(alpha^ref)): where an approach starts (LimbApproachParams). Without it a limb
+  /// that is free has no target until its contact phase begins.
+  void set_rest_pose(int l, const robot::Pose& end_in_reference,
+                     const robot::Pose& grasp_in_reference) noexcept {
+    if (l < 0 || l >= kNumStandardLimbs) return;
+    const std::size_t li = static_cast<std::size_t>(l);
+    rest_end_[li] = end_in_reference;
+    rest_grasp_[li] = grasp_in_reference;
+    rest_set_[li] = true;
+  }
+  void set_approach_params(const LimbApproachParams& p) noexcept { approach_ = p; }
+  /// Whether C^d and the contact targets follow the contacts' PeriodicMotion (true, the
+  /// default) or stay at their nominal poses while the environment moves (false: the paper's
+  /// Fig. 4E, where the controller knows only the nominal poses).
+  void set_environment_motion_known(bool known) noexcept { environment_motion_known_ = known; }
+  const LimbApproachParams& approach_params() const noexcept { return approach_; }
 
   const WholeBodyInput& input() const noexcept { return input_; }
   const contact::ContactSet& contacts() const noexcept { return set_; }
@@ -69,8 +114,78 @@ class MotionInput {
     const motion::ReferenceTimeline* timeline = nullptr;
     CentroidalReference reference(double t) const noexcept override { return timeline->sample(t); }
   };
+  static double min_jerk(double tau) noexcept {
+    tau = tau < 0.0 ? 0.0 : (tau > 1.0 ? 1.0 : tau);
+    return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+  }
+  // Direction in which a limb backs off a contact: the surface normal (z of the contact frame,
+  // into the limb) or, for a bar, against the palm direction (x of the grasp frame).
+  static Vector3d away(const motion::ContactSpec& c, const robot::Pose& pose) noexcept {
+    return c.kind == motion::ContactKind::kGrasp ? Vector3d(-pose.rotation.col(0))
+                                                 : Vector3d(pose.rotation.col(2));
+  }
+
+  void approach_or_retreat(int l, double t, WholeBodyLimbTarget& lt) const noexcept {
+    const auto& phases = motion_->sequence.phases(l);
+    const motion::LimbPhase* prev = nullptr;  // last contact phase that ended at or before t
+    const motion::LimbPhase* next = nullptr;  // first contact phase that starts after t
+    for (const motion::LimbPhase& p : phases) {
+      if (p.kind != motion::PhaseKind::kContact) continue;
+      if (p.end <= t) prev = &p;
+      if (p.start > t && next == nullptr) next = &p;
+    }
+    const double retreat_end = prev != nullptr ? prev->end + approach_.retreat_time : -1e300;
+    if (next != nullptr) {
+      const double t_a = std::max(next->start - approach_.approach_time, retreat_end);
+      if (t >= t_a && next->start > t_a) {
+        const robot::Pose goal = next->contact.pose_at(next->start);
+        const bool grasp = next->contact.kind == motion::ContactKind::kGrasp;
+        const Vector3d pre = goal.position + approach_.clearance * away(next->contact, goal);
+        // A window cut by the start of the motion starts ready: the limb begins at its
+        // pre-contact pose (the initial posture puts it there) instead of its rest pose.
+        const bool ready = prev == nullptr && next->start - approach_.approach_time <=
+                                                  motion_->sequence.start_time() + 1e-9;
+        robot::Pose rest = rest_at(l, t, grasp);
+        if (ready) rest = robot::Pose{goal.rotation, pre};
+        const double t_p = t_a + 0.75 * (next->start - t_a);
+        const double s1 = min_jerk((t - t_a) / (t_p - t_a));
+        const double s2 = min_jerk((t - t_p) / (next->start - t_p));
+        lt.active = true;
+        lt.grasp = grasp;
+        lt.rotation =
+            rest.rotation * so3::exp(s1 * so3::log(rest.rotation.transpose() * goal.rotation));
+        lt.position = t < t_p ? Vector3d((1.0 - s1) * rest.position + s1 * pre)
+                              : Vector3d(pre + s2 * (goal.position - pre));
+        return;
+      }
+    }
+    if (prev != nullptr && t < retreat_end) {
+      const robot::Pose from = prev->contact.pose_at(prev->end);
+      lt.active = true;
+      lt.grasp = prev->contact.kind == motion::ContactKind::kGrasp;
+      lt.rotation = from.rotation;
+      lt.position = from.position + min_jerk((t - prev->end) / approach_.retreat_time) *
+                                        approach_.clearance * away(prev->contact, from);
+    }
+  }
+
+  robot::Pose rest_at(int l, double t, bool grasp) const noexcept {
+    const CentroidalReference r = timeline_.sample(t);
+    const Matrix3d rot = so3::from_euler_zyx(r.euler);
+    const robot::Pose& rel = grasp ? rest_grasp_[static_cast<std::size_t>(l)]
+                                   : rest_end_[static_cast<std::size_t>(l)];
+    robot::Pose p;
+    p.rotation = rot * rel.rotation;
+    p.position = r.com + rot * rel.position;
+    return p;
+  }
+
   const motion::Motion* motion_;
   motion::ReferenceTimeline timeline_;
+  LimbApproachParams approach_;
+  std::array<robot::Pose, kNumStandardLimbs> rest_end_{}, rest_grasp_{};
+  std::array<bool, kNumStandardLimbs> rest_set_{};
+  bool environment_motion_known_ = true;
   std::unordered_map<const motion::ContactSpec*, contact::Contact> contacts_;
   contact::ContactSet set_;
   WholeBodyInput input_;

@@ -1,0 +1,94 @@
+// Grasps in the simulation: a hand holds a rung or rail through a weld equality that the scene
+// generator writes for every grasp phase (inactive) and that GraspManager engages and releases
+// as the motion's grasp phases begin and end. This is the simulated hand's grip, not part of
+// the controller: the controller only sees the F/T sensor at the wrist.
+//
+// Model (docs/mujoco.md, "Grasps"):
+// - Engage: during a grasp phase of a limb, once its grasp site is within capture_distance of
+//   the contact frame origin (the bar axis point the plan holds) and its frame within
+//   capture_angle of the contact frame, the weld engages at the hand's current pose relative to
+//   the bar: nothing moves at engagement (the closing fingers take the bar where it is).
+// - Hold: the weld transmits any wrench (force and moment), like a closed hand, up to
+//   force_limit [N] of force. Beyond it the grip slips: the weld is released for the rest of
+//   the phase and a kSlipped event is recorded (a run with a slip is reported as such).
+// - Release: at the end of the phase (the hand opens), whatever the load; the controller's plan
+//   has the hand's wrench go to zero through the contact switch, and what is left at that
+//   instant is released at once (the peak release force is recorded).
+// - A grasp phase that ends without the hand reaching the bar is a kMissed event.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/mujoco_robot.hpp"
+
+namespace mcpc::sim {
+
+struct GraspOptions {
+  double capture_distance = 0.03;  ///< grasp site origin to the contact frame origin [m]
+  double capture_angle = 0.5;      ///< rotation between the grasp site and contact frames [rad]
+  double force_limit = 800.0;      ///< grip force beyond which the hand slips [N]
+  /// Site on each limb's hand whose frame is the grasp frame (origin on the bar axis, y along
+  /// the bar: the ContactSpec grasp convention); "" = the limb does not grasp.
+  std::array<std::string, kNumStandardLimbs> grasp_sites = {"", "", "l_grasp", "r_grasp"};
+  /// Throws std::invalid_argument naming the field and the value.
+  void validate() const;
+};
+
+struct GraspEvent {
+  enum class Kind : int { kEngaged, kReleased, kSlipped, kMissed };
+  Kind kind = Kind::kEngaged;
+  double time = 0.0;      ///< [s]
+  int limb = -1;          ///< mcpc::Limb
+  int phase = -1;         ///< ContactSequence phase index of the limb
+  double force = 0.0;     ///< weld force at the event [N]
+  double distance = 0.0;  ///< grasp site to contact frame origin at the event [m]
+};
+
+const char* to_string(GraspEvent::Kind kind) noexcept;
+
+class GraspManager {
+ public:
+  /// Finds the weld of every grasp phase of `motion` in `robot` (grasp_weld_name) and the grasp
+  /// sites. Keeps references to both (they must outlive the manager). Throws
+  /// std::invalid_argument when a grasp phase has no weld or a site is missing.
+  GraspManager(const motion::Motion& motion, MujocoRobot& robot, const GraspOptions& options = {});
+
+  /// Engages, holds, slips or releases the grasps for time t [s] (the robot's state after its
+  /// last advance()). noexcept; allocates nothing while fewer than the reserved events occur.
+  void update(double t) noexcept;
+
+  /// Releases every weld and clears the state and the events (after MujocoRobot::reset()).
+  void reset() noexcept;
+
+  const std::vector<GraspEvent>& events() const noexcept { return events_; }
+  int count(GraspEvent::Kind kind) const noexcept;
+  /// Largest weld force seen per limb [N].
+  const std::array<double, kNumStandardLimbs>& peak_force() const noexcept { return peak_; }
+  /// Whether limb l holds a bar now.
+  bool holding(int limb) const noexcept;
+
+ private:
+  struct Phase {
+    int limb = -1;
+    int phase = -1;
+    int weld = -1;
+    double start = 0.0, end = 0.0;
+    const motion::ContactSpec* contact = nullptr;
+    bool engaged = false, done = false;  // done: released, slipped or missed
+  };
+  void record(GraspEvent::Kind kind, double t, const Phase& p, double force,
+              double distance) noexcept;
+
+  const motion::Motion* motion_;
+  MujocoRobot* robot_;
+  GraspOptions options_;
+  std::array<int, kNumStandardLimbs> site_{};
+  std::vector<Phase> phases_;
+  std::vector<GraspEvent> events_;
+  std::array<double, kNumStandardLimbs> peak_{};
+};
+
+}  // namespace mcpc::sim
