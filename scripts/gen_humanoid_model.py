@@ -21,7 +21,7 @@ Conventions
 - Contact frames (l_sole, r_sole, l_palm, r_palm): the z axis is the contact normal pointing from
   the contact surface into the limb, so a flat contact has the frame's z equal to the environment's
   surface normal. Grasp frames (l_grasp, r_grasp): origin on the axis of a grasped rung, y along it
-  (the ContactSpec grasp convention), x from the palm towards the bar, z towards the finger tips.
+  (the ContactSpec grasp convention), z from the bar towards the palm, x towards the finger tips.
 - F/T sensor frames (l_ankle_ft, ...): MuJoCo's force/torque sensors report the force of the
   parent body on the child body in the site frame. The sensor site sits on the jointless body
   below it (sole plate, hand), so only that body's mass is "below the sensor".
@@ -132,6 +132,19 @@ ANKLE_H = 0.10  # ankle axis above the sole [m]
 FOOT = (0.24, 0.14)  # sole length x width [m]
 
 
+def rpy_of_columns(x, y, z):
+    """URDF rpy (R = Rz(yaw) Ry(pitch) Rx(roll)) of the rotation with columns x, y, z."""
+    r = [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+    pitch = math.asin(max(-1.0, min(1.0, -r[2][0])))
+    if abs(math.cos(pitch)) > 1e-9:
+        roll = math.atan2(r[2][1], r[2][2])
+        yaw = math.atan2(r[1][0], r[0][0])
+    else:  # gimbal lock: put everything into yaw
+        roll = 0.0
+        yaw = math.atan2(-r[0][1], r[1][1])
+    return (roll, pitch, yaw)
+
+
 def build():
     L = []
     # Pelvis: the floating base.
@@ -239,12 +252,13 @@ def build():
         L.append(Link(f"{side}_palm", f"{side}_hand", xyz=(0, -s * 0.01, -0.07),
                       rpy=(-s * math.pi / 2, 0, 0), site=True))
         # Grasp frame, the ContactSpec grasp convention: origin on the axis of a held bar of up to
-        # 0.02 m radius (1 cm in front of the palm), y along the bar, x from the palm towards the
-        # bar, z from the wrist towards the finger tips (a
-        # rung held with the palm facing it and the fingers over it: ladder rungs with the
-        # identity frame, handrails from above with the palm down).
+        # 0.02 m radius (1 cm in front of the palm), y along the bar, z from the bar towards the
+        # palm (out of the bar into the hand, like a surface contact's normal, so that a swing
+        # or an approach leaves and meets the bar along z), x from the wrist towards the finger
+        # tips. A rung or rail with z up is held from above, palm down. Columns in hand axes:
+        # x = -z_h, y = -s x_h, z = s y_h.
         L.append(Link(f"{side}_grasp", f"{side}_hand", xyz=(0, -s * 0.04, -0.10),
-                      rpy=(math.pi, 0, -s * math.pi / 2), site=True))
+                      rpy=rpy_of_columns((0, 0, -1), (-s, 0, 0), (0, s, 0)), site=True))
     return L
 
 

@@ -230,14 +230,14 @@ def handrail_stairs():
     # Rails at y = +-0.4 m, 0.85 m over the stair noses, rising with the stairs.
     slope = math.atan2(rise, tread)
     c, s = math.cos(slope), math.sin(slope)
-    # Grasp frames (ContactSpec convention: y along the rail, x from the palm towards the bar, z
-    # towards the finger tips): each hand holds its rail from above, palm down (x = -n, n the
-    # rail's upward normal), fingers pointing outwards (z = +y on the left rail, -y on the
-    # right), so y is downhill on the left rail and uphill on the right one. The grasp points
-    # (normals +-x, +-z at +-width/2 along y) are the same set as with any other frame about
-    # the rail, so the centroidal plan does not depend on this choice; the full body does.
-    left_rail = [[s, -c, 0], [0, 0, 1], [-c, -s, 0]]
-    right_rail = [[s, c, 0], [0, 0, -1], [-c, s, 0]]
+    # Grasp frames (ContactSpec convention: y along the rail; the humanoid's hand: z from the
+    # bar into the palm, x towards the finger tips): each hand holds its rail from above, palm
+    # down (z = n, the rail's upward normal), fingers pointing outwards (x = +y on the left
+    # rail, -y on the right), so y runs downhill on the left rail and uphill on the right one.
+    # The grasp points (normals +-x, +-z at +-width/2 along y) are the same set for any frame
+    # about the rail, so the centroidal plan does not depend on this choice; the full body does.
+    left_rail = [[0, -c, -s], [1, 0, 0], [0, -s, c]]
+    right_rail = [[0, c, -s], [-1, 0, 0], [0, s, c]]
     rpy_left, rpy_right = rpy_of(left_rail), rpy_of(right_rail)
 
     def rail_point(x):

@@ -57,8 +57,9 @@ void WholeBodyControllerParams::validate() const {
     if (!(contact_weight(i) >= 0.0) || !std::isfinite(contact_weight(i)) ||
         !(swing_weight(i) >= 0.0) || !std::isfinite(swing_weight(i)) ||
         !(hand_swing_weight(i) >= 0.0) || !std::isfinite(hand_swing_weight(i))) {
-      throw std::invalid_argument("WholeBodyControllerParams: contact_weight / swing_weight / hand_swing_weight [" +
-                                  std::to_string(i) + "] must be finite and >= 0");
+      throw std::invalid_argument(
+          "WholeBodyControllerParams: contact_weight / swing_weight / hand_swing_weight [" +
+          std::to_string(i) + "] must be finite and >= 0");
     }
   }
   if (!(touchdown_force_fraction > 0.0) || !(touchdown_force_fraction < 1.0)) {
@@ -440,9 +441,7 @@ const WholeBodyOutput& WholeBodyController::update(
   for (int l = 0; l < num_limbs_; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const bool contact = input.contacts->find(l) != nullptr;
-    const Vector3d goal = contact && touched_[li]
-                              ? foothold_[li]
-                              : Vector3d::Zero();
+    const Vector3d goal = contact && touched_[li] ? foothold_[li] : Vector3d::Zero();
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
   }
 
@@ -460,7 +459,7 @@ const WholeBodyOutput& WholeBodyController::update(
     ik_.set_enabled(task, active);
     if (!active) continue;
     const bool contact = input.contacts->find(l) != nullptr;
-    ik_.set_weight(task, contact         ? params_.contact_weight
+    ik_.set_weight(task, contact      ? params_.contact_weight
                          : is_hand(l) ? params_.hand_swing_weight
                                       : params_.swing_weight);
     robot::Pose target;

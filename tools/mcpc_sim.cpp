@@ -28,7 +28,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
     "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
-    "                [--no-plots]\n"
+    "                [--no-plots] [--knows-moving]\n"
     "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
     "  --out DIR        write DIR/<motion>.csv, <motion>.png (plots), <motion>_filmstrip.png\n"
     "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
@@ -37,6 +37,7 @@ constexpr const char* kUsage =
     "  --no-feedback    centroidal feedback off (eq. 11: dw = 0)\n"
     "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
     "  --video          also write DIR/<motion>.mp4 (ffmpeg)\n"
+    "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
     "  exit status: 0 standing at the end, 1 fell, 2 bad input\n";
 
 [[noreturn]] void bad(const std::string& what) {
@@ -129,6 +130,8 @@ int main(int argc, char** argv) {
       opt.sensor_noise = true;
     } else if (a == "--no-feedback") {
       feedback = false;
+    } else if (a == "--knows-moving") {
+      opt.controller_knows_environment_motion = true;
     } else if (a == "--duration") {
       opt.duration = number(a, value());
       if (!(opt.duration > 0.0 && opt.duration <= 3600.0))

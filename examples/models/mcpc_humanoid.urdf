@@ -318,7 +318,7 @@
   <joint name="l_grasp_fixed" type="fixed">
     <parent link="l_hand" />
     <child link="l_grasp" />
-    <origin xyz="0.0 -0.04 -0.1" rpy="3.141592653589793 0.0 -1.5707963267948966" />
+    <origin xyz="0.0 -0.04 -0.1" rpy="0.0 1.5707963267948966 1.5707963267948966" />
   </joint>
   <link name="r_hip_y_link">
     <inertial>
@@ -579,6 +579,6 @@
   <joint name="r_grasp_fixed" type="fixed">
     <parent link="r_hand" />
     <child link="r_grasp" />
-    <origin xyz="0.0 0.04 -0.1" rpy="3.141592653589793 0.0 1.5707963267948966" />
+    <origin xyz="0.0 0.04 -0.1" rpy="0.0 1.5707963267948966 -1.5707963267948966" />
   </joint>
 </robot>

@@ -54,7 +54,7 @@
                             <geom class="contact" name="l_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
                             <geom class="contact" name="l_finger_geom" type="box" pos="0.0 0.0 -0.175" size="0.045 0.01 0.035" quat="1.0 0.0 0.0 0.0" />
                             <site name="l_palm" pos="0.0 -0.01 -0.07" quat="0.7071067811865476 -0.7071067811865475 0.0 0.0" size="0.01" />
-                            <site name="l_grasp" pos="0.0 -0.04 -0.1" quat="4.3297802811774664e-17 0.7071067811865476 -0.7071067811865475 -4.3297802811774664e-17" size="0.01" />
+                            <site name="l_grasp" pos="0.0 -0.04 -0.1" quat="0.5 -0.5 0.5 0.5" size="0.01" />
                           </body>
                         </body>
                       </body>
@@ -93,7 +93,7 @@
                             <geom class="contact" name="r_palm_geom" type="box" pos="0.0 0.0 -0.07" size="0.045 0.01 0.07" quat="1.0 0.0 0.0 0.0" />
                             <geom class="contact" name="r_finger_geom" type="box" pos="0.0 0.0 -0.175" size="0.045 0.01 0.035" quat="1.0 0.0 0.0 0.0" />
                             <site name="r_palm" pos="0.0 0.01 -0.07" quat="0.7071067811865476 0.7071067811865475 0.0 0.0" size="0.01" />
-                            <site name="r_grasp" pos="0.0 0.04 -0.1" quat="4.3297802811774664e-17 0.7071067811865476 0.7071067811865475 4.3297802811774664e-17" size="0.01" />
+                            <site name="r_grasp" pos="0.0 0.04 -0.1" quat="0.5 0.5 0.5 -0.5" size="0.01" />
                           </body>
                         </body>
                       </body>

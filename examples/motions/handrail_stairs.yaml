@@ -7,12 +7,12 @@ reference: {rule: handrail_inward, inward_offset: 0.05, vertical_offset: 0.95}
 contacts:
   lf0: {position: [0, 0.1, 0]}
   rf0: {position: [0, -0.1, 0]}
-  lh0: {position: [0.15, 0.4, 0.85], rpy_deg: [-90, 63.4349, 0], kind: grasp}
-  rh0: {position: [0.15, -0.4, 0.85], rpy_deg: [90, 63.4349, 0], kind: grasp}
-  lh1: {position: [0.6, 0.4, 1.075], rpy_deg: [-90, 63.4349, 0], kind: grasp}
-  rh1: {position: [0.6, -0.4, 1.075], rpy_deg: [90, 63.4349, 0], kind: grasp}
-  lh2: {position: [1.2, 0.4, 1.375], rpy_deg: [-90, 63.4349, 0], kind: grasp}
-  rh2: {position: [1.2, -0.4, 1.375], rpy_deg: [90, 63.4349, 0], kind: grasp}
+  lh0: {position: [0.15, 0.4, 0.85], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh0: {position: [0.15, -0.4, 0.85], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh1: {position: [0.6, 0.4, 1.075], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh1: {position: [0.6, -0.4, 1.075], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh2: {position: [1.2, 0.4, 1.375], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh2: {position: [1.2, -0.4, 1.375], rpy_deg: [26.5651, 0, -90], kind: grasp}
   rf1: {position: [0.3, -0.1, 0.15]}
   lf1: {position: [0.3, 0.1, 0.15]}
   rf2: {position: [0.6, -0.1, 0.3]}

@@ -45,6 +45,11 @@ bool ContactSet::set_pose(LimbId limb, const Matrix3d& rotation,
   return c != nullptr && c->set_pose(rotation, position);
 }
 
+bool ContactSet::set_weight(LimbId limb, double w) noexcept {
+  Contact* c = find(limb);
+  return c != nullptr && c->set_weight(w);
+}
+
 const Contact* ContactSet::find(LimbId limb) const noexcept {
   for (int i = 0; i < size_; ++i) {
     if (slots_[static_cast<std::size_t>(i)].limb() == limb) {

@@ -112,6 +112,7 @@ ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params
   b_ = Eigen::VectorXd::Zero(max_rows);
   layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
   layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
+  column_scale_.assign(static_cast<std::size_t>(params.max_contacts), 1.0);
   solution_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
   solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
 }
@@ -176,10 +177,16 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     cw.first_column = col;
     cw.num_columns = ni;
     c.world_generators(moment_point, a_.block(w0, col, 6, ni));
+    // Distribution weight w_i: the NNLS solves for lambda' = sqrt(w_i) lambda_i with the
+    // columns scaled by 1 / sqrt(w_i), so eps ||lambda'||^2 = eps sum_i w_i ||lambda_i||^2 while
+    // the fit and the penalty rows see the same lambda_i.
+    const double scale = c.weight() == 1.0 ? 1.0 : 1.0 / std::sqrt(c.weight());
+    column_scale_[static_cast<std::size_t>(i)] = scale;
+    if (scale != 1.0) a_.block(w0, col, 6, ni) *= scale;
     for (int p = 0; p < penalty_rows_; ++p) {
       const int k = penalty_index_[p];
       a_.block(penalty_rows_ * i + p, col, 1, ni) =
-          std::sqrt(params_.local_penalty(k)) * c.local_generators().row(k);
+          (scale * std::sqrt(params_.local_penalty(k))) * c.local_generators().row(k);
     }
     if (same_layout && (layout_limb_[static_cast<std::size_t>(i)] != c.limb() ||
                         layout_cols_[static_cast<std::size_t>(i)] != ni)) {
@@ -210,6 +217,11 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
                : r.status == NnlsStatus::kInaccurate ? WrenchStatus::kInaccurate
                                                      : WrenchStatus::kIterationLimit;
   sol.lambda.head(n) = nnls_.x();
+  for (int i = 0; i < nc; ++i) {
+    const double scale = column_scale_[static_cast<std::size_t>(i)];
+    const ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    if (scale != 1.0) sol.lambda.segment(cw.first_column, cw.num_columns) *= scale;
+  }
 
   // eq. (14) per contact, and the resultant about the moment point.
   sol.resultant.setZero();

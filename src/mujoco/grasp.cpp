@@ -75,8 +75,8 @@ GraspManager::GraspManager(const motion::Motion& motion, MujocoRobot& robot,
       ph.phase = static_cast<int>(p);
       ph.weld = robot.find_weld(grasp_weld_name(l, ph.phase));
       if (ph.weld < 0) {
-        throw std::invalid_argument("GraspManager: no grasp weld '" +
-                                    grasp_weld_name(l, ph.phase) + "' for " + limb_name(l) +
+        throw std::invalid_argument("GraspManager: no grasp weld '" + grasp_weld_name(l, ph.phase) +
+                                    "' for " + limb_name(l) +
                                     " (scene not made by make_scene with grasp_bodies?)");
       }
       ph.start = phases[p].start;
@@ -110,8 +110,7 @@ void GraspManager::update(double t) noexcept {
     const bool first = p.start <= t_first + 1e-9;
     const bool last = p.end >= t_last - 1e-9;
     const bool in_phase = (first || t >= p.start - 1e-9) && (last || t < p.end - 1e-9);
-    const double force =
-        p.engaged ? robot_->weld_wrench(p.weld).head<3>().norm() : 0.0;
+    const double force = p.engaged ? robot_->weld_wrench(p.weld).head<3>().norm() : 0.0;
     const int site = site_[static_cast<std::size_t>(p.limb)];
     const motion::Pose target = p.contact->pose_at(t);
     const double distance = (vec3(d->site_xpos + 3 * site) - target.position).norm();

@@ -164,6 +164,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
     kin.update(q0);
     crouch_com = kin.com();
     impl_->input.set_approach_params(opt.approach);
+    impl_->input.set_weight_params(opt.contact_weights);
     impl_->input.set_environment_motion_known(opt.controller_knows_environment_motion);
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
@@ -222,8 +223,9 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
       if (task[li] < 0) continue;
       robot::Pose target;
       target.position = (1.0 - s) * from[li].position + s * in0.limbs[li].position;
-      target.rotation = from[li].rotation *
-                        so3::exp(s * so3::log(from[li].rotation.transpose() * in0.limbs[li].rotation));
+      target.rotation =
+          from[li].rotation *
+          so3::exp(s * so3::log(from[li].rotation.transpose() * in0.limbs[li].rotation));
       ik.set_target(task[li], target);
     }
     ir = ik.solve(q0);
@@ -444,7 +446,8 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       if (c == nullptr) continue;
       // Normal force: along the contact normal for a surface, the whole grip for a bar.
       const motion::PhaseInfo info = seq.phase(l, t);
-      const bool grasp = info.contact != nullptr && info.contact->kind == motion::ContactKind::kGrasp;
+      const bool grasp =
+          info.contact != nullptr && info.contact->kind == motion::ContactKind::kGrasp;
       const double normal = grasp ? f.norm() : f.dot(c->rotation().col(2));
       res.peak_normal_force[li] = std::max(res.peak_normal_force[li], normal);
     }

@@ -237,7 +237,8 @@ void MujocoRobot::map_model() {
     if (m_->eq_type[e] != mjEQ_WELD) continue;
     for (int g = 0; g < m_->ngeom; ++g) {
       const int l = geom_class_[static_cast<std::size_t>(g)];
-      if (l >= 0 && m_->geom_bodyid[g] == m_->eq_obj1id[e]) weld_limb_[static_cast<std::size_t>(e)] = l;
+      if (l >= 0 && m_->geom_bodyid[g] == m_->eq_obj1id[e])
+        weld_limb_[static_cast<std::size_t>(e)] = l;
     }
   }
   efc_work_.assign(static_cast<std::size_t>(std::max(1, m_->njmax)), 0.0);

@@ -418,14 +418,14 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
             << "\" quat=\"" << quat(c.pose.rotation) << "\">\n      <freejoint name=\"" << target
             << "_joint\"/>\n      <inertial pos=\"0 0 0\" mass=\"" << num(options.moving_mass)
             << "\" diaginertia=\"" << num(options.moving_mass) << " " << num(options.moving_mass)
-            << " " << num(options.moving_mass) << "\"/>\n      "
-            << geom.str() << "\n    </body>\n";
+            << " " << num(options.moving_mass) << "\"/>\n      " << geom.str() << "\n    </body>\n";
       const Eigen::Quaterniond q0 = Eigen::Quaterniond(c.pose.rotation).normalized();
       moving_qpos << (moving_qpos.tellp() > 0 ? " " : "") << vec(c.pose.position) << " "
                   << num(q0.w()) << " " << num(q0.x()) << " " << num(q0.y()) << " " << num(q0.z());
       moving_welds << "    <weld name=\"" << target << "_weld\" body1=\"" << target
-                   << "_body\" body2=\"" << target << "\" solref=\"" << num(options.moving_solref[0])
-                   << " " << num(options.moving_solref[1]) << "\"/>\n";
+                   << "_body\" body2=\"" << target << "\" solref=\""
+                   << num(options.moving_solref[0]) << " " << num(options.moving_solref[1])
+                   << "\"/>\n";
     } else {
       env << "    " << geom.str() << "\n";
     }
@@ -478,7 +478,8 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
             << hand << "\"" << (body2.empty() ? "" : " body2=\"" + body2 + "\"")
             << " active=\"false\" solref=\"" << num(options.grasp_solref[0]) << " "
             << num(options.grasp_solref[1]) << "\"/>\n";
-      scene.grasp_welds.push_back({limb, static_cast<int>(p), grasp_weld_name(limb, static_cast<int>(p))});
+      scene.grasp_welds.push_back(
+          {limb, static_cast<int>(p), grasp_weld_name(limb, static_cast<int>(p))});
     }
   }
   welds << moving_welds.str();

@@ -96,6 +96,32 @@ TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
   EXPECT_GT(2 * 0.6 * kGravity, 0.01 * mg);
 }
 
+// Fig. 4E on the humanoid: feet on two floors and hands on two walls, all four moving by 20 mm
+// and 2 deg while the controller knows only their nominal poses; the damping control adapts the
+// limbs. The multi-contact criteria: no fall (hands and feet touch only their planned
+// contacts), tilt <= 5 deg, final CoM within 5 cm of the reference.
+TEST(Humanoid, BalancesOnMovingFloorsAndWallsKnowingOnlyTheirNominalPoses) {
+  const sim::HumanoidRunResult r = run("moving_floors");
+  expect_walks(r);
+  // Both hands pressed on their walls throughout: a normal force every cycle of the run would
+  // need them in contact; the peak shows they carried load.
+  EXPECT_GT(r.peak_normal_force[2], 20.0);
+  EXPECT_GT(r.peak_normal_force[3], 20.0);
+}
+
+TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
+  const motion::Motion m = motion::load_motion_file(motion_path("moving_floors"));
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m.name);
+  sim::HumanoidLoop loop(m, opt);
+  for (int k = 0; k < 10; ++k)
+    loop.step();
+  test::AllocationScope scope;
+  for (int k = 0; k < 500; ++k)
+    loop.step();
+  EXPECT_EQ(scope.count(), 0u);
+}
+
 TEST(Humanoid, ClosedLoopAllocatesNothing) {
   // The robot loop as an integrator runs it (HAL read, C^d and targets, WholeBodyController,
   // HAL write, physics): no heap allocation per cycle, walking through contact switches.

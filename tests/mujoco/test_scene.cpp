@@ -333,7 +333,11 @@ TEST(Scene, MovingContactsFollowTheirPeriodicMotion) {
   test::AllocationScope scope;
   test::hold(robot, cmd, 0.7);
   EXPECT_EQ(scope.count(), 0u);
-  // Before the last physics step the hook moved every mocap body to its contact's pose then.
+  // Before the last physics step the hook moved every mocap target to its contact's pose then;
+  // the surface is a dynamic body welded to it (so that it has a velocity and friction carries
+  // what stands on it). The weld (solref time constant tau = 0.004 s) makes it lag by about
+  // v tau: v <= 2 pi 0.02 m / 2 s = 0.063 m/s gives 0.25 mm, the 2 deg rotations at a 0.15 m
+  // lever less than 0.1 mm, hence 0.5 mm on the rays below.
   const double t = robot.time() - robot.params().physics_dt;
   const mjModel* m = robot.model();
   mjtByte group[mjNGROUP] = {0, 0, 0, 0, 0, 0};
@@ -348,11 +352,43 @@ TEST(Scene, MovingContactsFollowTheirPeriodicMotion) {
     int geom = -1;
     const Vector3d from = centre + 0.03 * n, dir = -n;
     const double d = mj_ray(m, robot.data(), from.data(), dir.data(), group, 1, -1, &geom);
-    EXPECT_NEAR(d, 0.03, 1e-6) << limb;
+    EXPECT_NEAR(d, 0.03, 5e-4) << limb;
     ASSERT_GE(geom, 0);
-    moving += m->body_mocapid[m->geom_bodyid[geom]] >= 0;
+    // A dynamic body (free joint) moving with the contact's velocity (lag as above: 1 mm/s
+    // plus 5 %).
+    const int body = m->geom_bodyid[geom];
+    ASSERT_EQ(m->body_jntnum[body], 1) << limb;
+    ASSERT_EQ(m->jnt_type[m->body_jntadr[body]], mjJNT_FREE) << limb;
+    const mjtNum* qv = robot.data()->qvel + m->jnt_dofadr[m->body_jntadr[body]];
+    const Vector3d v(qv[0], qv[1], qv[2]);
+    const Vector3d v_ref = c.velocity_at(robot.time()).head<3>();
+    EXPECT_LT((v - v_ref).norm(), 1e-3 + 0.05 * v_ref.norm()) << limb << ": " << v.transpose();
+    moving += m->body_mocapid[body] < 0 ? 1 : 0;
   }
   EXPECT_EQ(moving, 4);
+}
+
+TEST(Scene, GraspPhasesGetInactiveWeldsFromTheHandToTheBar) {
+  const motion::Motion motion = load("ladder");
+  const Scene scene = make_scene(motion, options());
+  int grasp_phases = 0;
+  for (int limb = 0; limb < 4; ++limb) {
+    for (const motion::LimbPhase& ph : motion.sequence.phases(limb)) {
+      grasp_phases += ph.kind == PhaseKind::kContact && ph.contact.kind == ContactKind::kGrasp;
+    }
+  }
+  EXPECT_EQ(grasp_phases, 6);
+  ASSERT_EQ(static_cast<int>(scene.grasp_welds.size()), grasp_phases);
+  MujocoRobot robot(scene_params(scene));
+  for (const SceneGraspWeld& w : scene.grasp_welds) {
+    const int eq = robot.find_weld(w.name);
+    ASSERT_GE(eq, 0) << w.name;
+    EXPECT_EQ(robot.weld_limb(eq), w.limb);
+    EXPECT_FALSE(robot.weld_active(eq));
+    const int hand = robot.model()->eq_obj1id[eq];
+    EXPECT_STREQ(robot.model()->names + robot.model()->name_bodyadr[hand],
+                 w.limb == 2 ? "l_hand" : "r_hand");
+  }
 }
 
 TEST(Scene, InvalidOptionsNameTheField) {

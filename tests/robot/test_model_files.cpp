@@ -147,20 +147,21 @@ TEST_F(ModelFiles, HandsPressFlatAndHoldABarInFrontOfThePalm) {
       EXPECT_NEAR(reach, 0.0, 1e-12) << side;  // the farthest face point lies on the palm plane
     }
     // Grasp frame (ContactSpec convention): a held bar of 0.02 m radius on its y axis lies in
-    // front of the palm (x from the palm towards the bar), clear of every hand geom by 5 mm and
-    // within 1 cm of the palm face; z points from the wrist towards the finger tips.
+    // front of the palm (z from the bar into the palm, like a palm contact's normal), clear of
+    // every hand geom by 5 mm and within 1 cm of the palm face; x points from the wrist towards
+    // the finger tips.
     const Vector3d g = vec3(m()->site_pos + 3 * grasp);
     const Matrix3d rg = quat_matrix(m()->site_quat + 4 * grasp);
-    EXPECT_NEAR(rg.col(0).dot(-zp), 1.0, 1e-12) << side;
-    EXPECT_NEAR(rg.col(2).z(), -1.0, 1e-12) << side;  // hand z points to the wrist
+    EXPECT_NEAR(rg.col(2).dot(zp), 1.0, 1e-12) << side;
+    EXPECT_NEAR(rg.col(0).z(), -1.0, 1e-12) << side;  // hand z points to the wrist
     const double radius = 0.02;
     for (int k = -4; k <= 4; ++k) {  // points on the bar surface facing the hand, along the bar
       const Vector3d axis_point = g + rg.col(1) * (0.02 * k);
-      const Vector3d nearest = axis_point - radius * rg.col(0);
+      const Vector3d nearest = axis_point + radius * rg.col(2);
       EXPECT_GE(box_distance(nearest, pc, ph), 0.005) << side;
       EXPECT_GE(box_distance(nearest, fc, fh), 0.005) << side;
     }
-    EXPECT_LT(box_distance(g - radius * rg.col(0), pc, ph), 0.01 + 1e-12) << side;
+    EXPECT_LT(box_distance(g + radius * rg.col(2), pc, ph), 0.01 + 1e-12) << side;
     // The palm frame sits on the palm face, its z axis pointing into the hand.
     EXPECT_NEAR(box_distance(ps, pc, ph), 0.0, 1e-12) << side;
     const Vector3d z = zp;

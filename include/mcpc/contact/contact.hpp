@@ -93,6 +93,19 @@ class Contact {
 
   LimbId limb() const noexcept { return limb_; }
   void set_limb(LimbId limb) noexcept { limb_ = limb; }
+
+  /// Distribution weight w_i [-] (not in the paper; default 1 = the paper's problem): the wrench
+  /// solvers regularize with eps sum_i w_i ||lambda_i||^2 instead of eps ||lambda||^2, so among
+  /// the distributions that produce the same resultant the solution is the w-weighted minimum
+  /// norm: a contact with w_i > 1 carries less of what the others can carry (lambda_i ~ 1/w_i),
+  /// and a ramp to a large w_i unloads a contact before it is released. Returns false (weight
+  /// unchanged) unless 1e-6 <= w <= 1e12.
+  bool set_weight(double w) noexcept {
+    if (!(w >= 1e-6 && w <= 1e12)) return false;
+    weight_ = w;
+    return true;
+  }
+  double weight() const noexcept { return weight_; }
   ContactKind kind() const noexcept { return kind_; }
   double friction() const noexcept { return friction_; }
   int num_vertices() const noexcept { return num_vertices_; }
@@ -135,6 +148,7 @@ class Contact {
                              int ridges);
 
   LimbId limb_ = 0;
+  double weight_ = 1.0;
   ContactKind kind_ = ContactKind::kSurface;
   double friction_ = 0.0;
   int num_vertices_ = 0;

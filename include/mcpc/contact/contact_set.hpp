@@ -29,6 +29,8 @@ class ContactSet {
   bool remove(LimbId limb) noexcept;
   /// Re-poses the contact of `limb` (world rotation contact -> world, origin [m]).
   bool set_pose(LimbId limb, const Matrix3d& rotation, const Vector3d& position) noexcept;
+  /// Contact::set_weight of the contact of `limb`; false if there is none or w is out of range.
+  bool set_weight(LimbId limb, double w) noexcept;
   void clear() noexcept { size_ = 0; }
 
   /// Contact of `limb`, or nullptr.

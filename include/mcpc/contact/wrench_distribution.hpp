@@ -147,6 +147,7 @@ class ContactWrenchSolver {
   Eigen::VectorXd b_;
   std::vector<LimbId> layout_limb_;
   std::vector<int> layout_cols_;
+  std::vector<double> column_scale_;  // 1 / sqrt(Contact::weight()) per contact of the solve
   int layout_size_ = -1;
   WrenchSolution solution_;
 };

@@ -53,6 +53,9 @@ struct HumanoidSimOptions {
   double grasp_force_limit = 800.0;      ///< [N]
   /// How free hands reach their first contact and leave their last one (MotionInput).
   LimbApproachParams approach;
+  /// Distribution weights of the contacts (hands carry what the feet cannot; unloading before
+  /// a release), MotionInput.
+  ContactWeightParams contact_weights;
   /// Moving environments (PeriodicMotion): the scene moves in any case; the controller gets only
   /// the nominal contact poses (false, the paper's Fig. 4E) or the moving ones (true).
   bool controller_knows_environment_motion = false;

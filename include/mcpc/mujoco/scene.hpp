@@ -129,13 +129,15 @@ class SceneAnimator {
   void set_start_time(double t0) noexcept { start_time_ = t0; }
   /// Motion time minus physics time [s] for hook() (default 0): e.g. t0 - settle when the
   /// physics runs `settle` seconds before the motion starts at t0.
-  void set_clock_offset(double motion_minus_physics) noexcept { clock_offset_ = motion_minus_physics; }
+  void set_clock_offset(double motion_minus_physics) noexcept {
+    clock_offset_ = motion_minus_physics;
+  }
   double clock_offset() const noexcept { return clock_offset_; }
 
  private:
   struct Moving {
     const motion::ContactSpec* contact;
-    int mocap;     // mocap index
+    int mocap;      // mocap index
     int qpos = -1;  // free joint of the welded dynamic body (-1: none, a bare mocap surface)
     int qvel = -1;
   };

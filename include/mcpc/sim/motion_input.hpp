@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <unordered_map>
 
 #include "mcpc/contact/contact_set.hpp"
@@ -22,7 +23,7 @@ namespace mcpc::sim {
 /// the centroidal plan does not see it). A limb that is free before a contact phase gets an
 /// approach: from its rest pose (MotionInput::set_rest_pose, held relative to the reference CoM
 /// and base orientation) to a pre-contact pose `clearance` off the contact (along the surface
-/// normal, or back from a bar against the palm direction x of the grasp frame) over the first
+/// normal, or for a bar from the bar into the palm: z of the contact frame) over the first
 /// 3/4 of the window, then straight onto the contact; both stages minimum-jerk. After a contact
 /// phase followed by nothing, the limb backs off by `clearance` over retreat_time, then is free.
 /// A first contact closer to the motion's start than approach_time starts ready: the limb is at
@@ -31,6 +32,21 @@ struct LimbApproachParams {
   double approach_time = 1.0;  ///< approach window before the contact phase [s]
   double retreat_time = 0.4;   ///< back-off after a contact phase that no swing follows [s]
   double clearance = 0.05;     ///< pre-contact / back-off distance [m]
+};
+
+/// Distribution weights of the contacts (contact::Contact::set_weight; not in the paper): a
+/// hand carries what the feet cannot (base weight `hand`), and a contact that ends while the
+/// motion goes on is unloaded before it is released: its weight ramps (log-linearly) to
+/// `release` over the last release_time of its phase, and a new contact takes its load over
+/// engage_time after touchdown (from `release` down to its base weight). Feet ramp only with
+/// ramp_feet (the walks are tuned without it).
+struct ContactWeightParams {
+  double foot = 1.0;
+  double hand = 10.0;
+  double release = 1000.0;
+  double release_time = 0.3;  ///< [s]
+  double engage_time = 0.2;   ///< [s]
+  bool ramp_feet = false;
 };
 
 class MotionInput {
@@ -64,6 +80,7 @@ class MotionInput {
       if (environment_motion_known_) {
         set_.set_pose(ac.limb, ac.pose.rotation, ac.pose.position);  // moving floors (Fig. 4E)
       }
+      set_.set_weight(ac.limb, weight(ac.limb, t));
     }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const motion::LimbTarget tg = seq.limb_target(l, t);
@@ -94,6 +111,26 @@ class MotionInput {
     rest_set_[li] = true;
   }
   void set_approach_params(const LimbApproachParams& p) noexcept { approach_ = p; }
+  void set_weight_params(const ContactWeightParams& p) noexcept { weights_ = p; }
+  const ContactWeightParams& weight_params() const noexcept { return weights_; }
+
+  /// Distribution weight of limb l's contact at time t (ContactWeightParams).
+  double weight(int l, double t) const noexcept {
+    const bool hand = is_hand(l);
+    const double base = hand ? weights_.hand : weights_.foot;
+    if (!hand && !weights_.ramp_feet) return base;
+    const motion::PhaseInfo info = motion_->sequence.phase(l, t);
+    if (info.kind != motion::PhaseKind::kContact) return base;
+    double s = 0.0;  // 0: base weight, 1: release weight
+    if (std::isfinite(info.end) && weights_.release_time > 0.0) {
+      s = std::max(s, (t - (info.end - weights_.release_time)) / weights_.release_time);
+    }
+    if (std::isfinite(info.start) && weights_.engage_time > 0.0) {
+      s = std::max(s, 1.0 - (t - info.start) / weights_.engage_time);
+    }
+    s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+    return base * std::pow(weights_.release / base, s);
+  }
   /// Whether C^d and the contact targets follow the contacts' PeriodicMotion (true, the
   /// default) or stay at their nominal poses while the environment moves (false: the paper's
   /// Fig. 4E, where the controller knows only the nominal poses).
@@ -118,11 +155,11 @@ class MotionInput {
     tau = tau < 0.0 ? 0.0 : (tau > 1.0 ? 1.0 : tau);
     return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
   }
-  // Direction in which a limb backs off a contact: the surface normal (z of the contact frame,
-  // into the limb) or, for a bar, against the palm direction (x of the grasp frame).
-  static Vector3d away(const motion::ContactSpec& c, const robot::Pose& pose) noexcept {
-    return c.kind == motion::ContactKind::kGrasp ? Vector3d(-pose.rotation.col(0))
-                                                 : Vector3d(pose.rotation.col(2));
+  // Direction in which a limb backs off a contact: z of the contact frame, the surface normal
+  // into the limb, or for a bar the direction from the bar into the palm (the humanoid's grasp
+  // frame convention, WholeBodyLimbFrames::grasp).
+  static Vector3d away(const motion::ContactSpec&, const robot::Pose& pose) noexcept {
+    return pose.rotation.col(2);
   }
 
   void approach_or_retreat(int l, double t, WholeBodyLimbTarget& lt) const noexcept {
@@ -172,8 +209,8 @@ class MotionInput {
   robot::Pose rest_at(int l, double t, bool grasp) const noexcept {
     const CentroidalReference r = timeline_.sample(t);
     const Matrix3d rot = so3::from_euler_zyx(r.euler);
-    const robot::Pose& rel = grasp ? rest_grasp_[static_cast<std::size_t>(l)]
-                                   : rest_end_[static_cast<std::size_t>(l)];
+    const robot::Pose& rel =
+        grasp ? rest_grasp_[static_cast<std::size_t>(l)] : rest_end_[static_cast<std::size_t>(l)];
     robot::Pose p;
     p.rotation = rot * rel.rotation;
     p.position = r.com + rot * rel.position;
@@ -183,6 +220,7 @@ class MotionInput {
   const motion::Motion* motion_;
   motion::ReferenceTimeline timeline_;
   LimbApproachParams approach_;
+  ContactWeightParams weights_;
   std::array<robot::Pose, kNumStandardLimbs> rest_end_{}, rest_grasp_{};
   std::array<bool, kNumStandardLimbs> rest_set_{};
   bool environment_motion_known_ = true;

@@ -1,0 +1,210 @@
+// Grasps in the simulation (mcpc/mujoco/grasp.hpp): the weld of a grasp phase engages where the
+// hand is (nothing moves), carries the hand's wrench into the ground truth, releases at the end
+// of the phase, and slips (released, reported) beyond its force limit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/math/so3.hpp"
+#include "mcpc/mujoco/grasp.hpp"
+#include "mcpc/mujoco/scene.hpp"
+#include "mcpc/robot/kinematics.hpp"
+#include "mujoco_test_util.hpp"
+
+namespace mcpc::sim {
+namespace {
+
+std::string vec(const Vector3d& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof(buf), "[%.9f, %.9f, %.9f]", v.x(), v.y(), v.z());
+  return buf;
+}
+
+/// The humanoid standing in its crouch with the left hand holding, from 0.5 s to 1.5 s, a bar
+/// placed exactly on its grasp frame in that crouch.
+struct GraspFixture {
+  GraspFixture() {
+    MujocoRobot plain(test::humanoid_params());
+    crouch = plain.keyframe_configuration("crouch");
+    robot::Kinematics kin(test::humanoid());
+    kin.update(crouch);
+    const robot::Pose grasp = kin.frame_pose(test::humanoid().frame_index("l_grasp"));
+    const robot::Pose ls = kin.frame_pose(test::humanoid().frame_index("l_sole"));
+    const robot::Pose rs = kin.frame_pose(test::humanoid().frame_index("r_sole"));
+    const Vector3d rpy = so3::to_euler_zyx(grasp.rotation) * 180.0 / M_PI;
+    const std::string yaml =
+        "name: grasp_test\n"
+        "defaults: {mu: 0.6, size: [0.24, 0.14]}\n"
+        "contacts:\n"
+        "  lf: {position: " +
+        vec(ls.position) +
+        "}\n"
+        "  rf: {position: " +
+        vec(rs.position) +
+        "}\n"
+        "  bar: {position: " +
+        vec(grasp.position) + ", rpy_deg: " + vec(rpy) +
+        ", kind: grasp}\n"
+        "limbs:\n"
+        "  left_foot: [{start: 0, end: 2, contact: lf}]\n"
+        "  right_foot: [{start: 0, end: 2, contact: rf}]\n"
+        "  left_hand: [{start: 0.5, end: 1.5, contact: bar}]\n";
+    motion = motion::load_motion_string(yaml, "grasp_test");
+    SceneOptions so;
+    so.robot_mjcf = test::model_dir() + "/mcpc_humanoid_robot.xml";
+    const Scene scene = make_scene(motion, so);
+    MujocoRobotParams p = test::humanoid_params();
+    p.scene_path.clear();
+    p.scene_xml = scene.xml;
+    p.asset_dir = test::model_dir();
+    robot = std::make_unique<MujocoRobot>(p);
+    robot->reset(crouch);
+    cmd = robot->keyframe_command("crouch");
+    site = mj_name2id(robot->model(), mjOBJ_SITE, "l_grasp");
+  }
+  Vector3d site_position() const {
+    const mjtNum* x = robot->data()->site_xpos + 3 * site;
+    return Vector3d(x[0], x[1], x[2]);
+  }
+  robot::Configuration crouch;
+  motion::Motion motion;
+  std::unique_ptr<MujocoRobot> robot;
+  JointCommands cmd;
+  int site = -1;
+};
+
+TEST(Grasp, EngagesWhereTheHandIsHoldsAndReleasesAtThePhaseEnd) {
+  GraspFixture f;
+  GraspManager grasps(f.motion, *f.robot);
+  const double dt = f.robot->params().control_dt;
+  Vector3d before = f.site_position();
+  bool saw_engage = false;
+  test::AllocationScope scope;
+  for (int k = 0; k < 1000; ++k) {  // 2 s
+    f.robot->write(f.cmd);
+    f.robot->advance();
+    const double t = (k + 1) * dt;
+    before = f.site_position();
+    const int engaged_before = grasps.count(GraspEvent::Kind::kEngaged);
+    grasps.update(t);
+    if (grasps.count(GraspEvent::Kind::kEngaged) > engaged_before) {
+      saw_engage = true;
+      // Engaging recomputes the state but moves nothing.
+      EXPECT_LT((f.site_position() - before).norm(), 1e-12);
+      EXPECT_GE(t, 0.5 - 1e-9);
+      EXPECT_LT(t, 0.5 + dt + 1e-9);  // the first cycle of the phase: the hand is on the bar
+    }
+    const GroundTruth& gt = f.robot->ground_truth();
+    const bool holding = t >= 0.5 - 1e-9 && t < 1.5 - 1e-9;
+    EXPECT_EQ(grasps.holding(2), holding) << t;
+    EXPECT_EQ(gt.limb_grasps[2], holding ? 1 : 0) << t;
+  }
+  EXPECT_EQ(scope.count(), 0u);  // update() allocates nothing
+  EXPECT_TRUE(saw_engage);
+  ASSERT_EQ(grasps.events().size(), 2u);
+  EXPECT_EQ(grasps.events()[0].kind, GraspEvent::Kind::kEngaged);
+  EXPECT_EQ(grasps.events()[1].kind, GraspEvent::Kind::kReleased);
+  EXPECT_NEAR(grasps.events()[1].time, 1.5, dt + 1e-9);
+  // Standing still the hand barely loads its bar: the arm servo holds the hand; the weld takes
+  // a share of the hand's 9 N weight at most plus the settling of the stance.
+  EXPECT_LT(grasps.peak_force()[2], 30.0);
+}
+
+TEST(Grasp, GroundTruthCarriesTheWeldWrench) {
+  GraspFixture f;
+  GraspManager grasps(f.motion, *f.robot);
+  const double dt = f.robot->params().control_dt;
+  // Push the robot down through its base while the hand holds: the weld carries part of it.
+  for (int k = 0; k < 400; ++k) {
+    const double t = (k + 1) * dt;
+    if (k == 300) f.robot->set_external_wrench(Vector3d(0, 0, -200), Vector3d::Zero(), 0.2);
+    f.robot->write(f.cmd);
+    f.robot->advance();
+    grasps.update(t);
+  }
+  const GroundTruth& gt = f.robot->ground_truth();
+  const int eq = f.robot->find_weld(grasp_weld_name(2, 0));
+  ASSERT_GE(eq, 0);
+  ASSERT_TRUE(f.robot->weld_active(eq));
+  const Vector6d w = f.robot->weld_wrench(eq);
+  EXPECT_GT(w.head<3>().norm(), 1.0);
+  EXPECT_LT((gt.limb_grasp_wrench[2] - w).norm(), 1e-9 * (1.0 + w.norm()));
+  // The hand touches nothing else, so its contact wrench is the weld's.
+  EXPECT_EQ(gt.limb_contacts[2], 0);
+  EXPECT_LT((gt.limb_contact_wrench[2] - w).norm(), 1e-9 * (1.0 + w.norm()));
+  // Newton-Euler on the hand (0.9 kg, nearly still): the F/T reading (distal on proximal, site
+  // frame) balances the weld wrench and the hand's weight within the hand's small accelerations.
+  const SensorReadings& s = gt.sensors;
+  const mjtNum* xm =
+      f.robot->data()->site_xmat + 9 * mj_name2id(f.robot->model(), mjOBJ_SITE, "l_wrist_ft");
+  Matrix3d r;
+  r << xm[0], xm[1], xm[2], xm[3], xm[4], xm[5], xm[6], xm[7], xm[8];
+  const Vector3d f_world = r * s.ft[2].force;
+  const Vector3d expected = w.head<3>() + Vector3d(0, 0, -0.9 * 9.80665);
+  EXPECT_LT((f_world - expected).norm(), 2.0)
+      << f_world.transpose() << " vs " << expected.transpose();
+}
+
+TEST(Grasp, ABarPulledBeyondTheLimitSlipsAndIsReported) {
+  GraspFixture f;
+  GraspOptions o;
+  o.force_limit = 20.0;  // N: a weak grip
+  GraspManager grasps(f.motion, *f.robot, o);
+  // From 0.8 s the arm pulls the held hand away (shoulder pitch 0.6 rad forward): the arm servo
+  // (1500 N m/rad) loads the grip far beyond 20 N.
+  JointCommands pull = f.cmd;
+  pull.positions[static_cast<std::size_t>(test::humanoid().joint_index("l_shoulder_p"))] -= 0.6;
+  const double dt = f.robot->params().control_dt;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = (k + 1) * dt;
+    f.robot->write(k < 400 ? f.cmd : pull);
+    f.robot->advance();
+    grasps.update(t);
+  }
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kEngaged), 1);
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kSlipped), 1);
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kReleased), 0);  // not re-engaged after the slip
+  EXPECT_FALSE(grasps.holding(2));
+  for (const GraspEvent& e : grasps.events()) {
+    if (e.kind == GraspEvent::Kind::kSlipped) {
+      EXPECT_GT(e.force, o.force_limit);
+      EXPECT_GE(e.time, 0.8);
+    }
+  }
+}
+
+TEST(Grasp, AHandAwayFromItsBarMissesIt) {
+  GraspFixture f;
+  GraspOptions o;
+  o.capture_distance = 0.03;
+  GraspManager grasps(f.motion, *f.robot, o);
+  // Lower the arm: shoulder pitch forward by 0.6 rad moves the hand about 0.3 m away.
+  JointCommands cmd = f.cmd;
+  cmd.positions[static_cast<std::size_t>(test::humanoid().joint_index("l_shoulder_p"))] -= 0.6;
+  const double dt = f.robot->params().control_dt;
+  for (int k = 0; k < 1000; ++k) {
+    f.robot->write(k < 100 ? f.cmd : cmd);
+    f.robot->advance();
+    grasps.update((k + 1) * dt);
+  }
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kEngaged), 0);
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kMissed), 1);
+}
+
+TEST(Grasp, InvalidOptionsNameTheField) {
+  GraspFixture f;
+  GraspOptions o;
+  o.force_limit = -1.0;
+  try {
+    GraspManager g(f.motion, *f.robot, o);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("GraspOptions.force_limit"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace mcpc::sim

@@ -1,0 +1,145 @@
+// MotionInput, the per-cycle input of the whole-body controller: a free hand approaches its
+// first contact from its rest pose and backs off after its last one, continuously and without
+// allocating; grasp targets are flagged; a moving environment can be known or nominal only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/alloc_counter.hpp"
+#include "mcpc/math/so3.hpp"
+#include "mcpc/sim/motion_input.hpp"
+
+namespace mcpc::sim {
+namespace {
+
+// Feet 0-4 s; the left hand free until 1.5 s, on a wall (normal -y) 1.5-2.5 s, free after; the
+// right hand holds a bar from the start (0-1 s) and is free after.
+const char* kMotion = R"(
+name: approach_test
+defaults: {mu: 0.6, size: [0.24, 0.14]}
+reference: {rule: support_centre, vertical_offset: 0.95}
+contacts:
+  lf: {position: [0, 0.1, 0]}
+  rf: {position: [0, -0.1, 0]}
+  wall: {position: [0.2, 0.5, 1.1], rpy_deg: [-90, 0, 180], size: [0.1, 0.1]}
+  bar: {position: [0.3, -0.3, 0.9], kind: grasp}
+limbs:
+  left_foot: [{start: 0, end: 4, contact: lf}]
+  right_foot: [{start: 0, end: 4, contact: rf}]
+  left_hand: [{start: 1.5, end: 2.5, contact: wall}]
+  right_hand: [{start: 0, end: 1, contact: bar}]
+)";
+
+robot::Pose rest_pose(double y) {
+  robot::Pose p;
+  p.position = Vector3d(0.0, y, -0.2);  // relative to c^ref, axes of alpha^ref
+  p.rotation = so3::exp(Vector3d(0.0, 0.0, 0.3));
+  return p;
+}
+
+class MotionInputTest : public ::testing::Test {
+ protected:
+  MotionInputTest() : motion_(motion::load_motion_string(kMotion, "approach_test")), in_(motion_) {
+    in_.set_rest_pose(2, rest_pose(0.3), rest_pose(0.3));
+    in_.set_rest_pose(3, rest_pose(-0.3), rest_pose(-0.3));
+  }
+  motion::Motion motion_;
+  MotionInput in_;
+};
+
+TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
+  const LimbApproachParams a = in_.approach_params();
+  const motion::ContactSpec& wall = motion_.sequence.phases(2)[0].contact;
+  const Vector3d n = wall.pose.rotation.col(2);  // into the hand
+  // Before the window: no target; at its start: the rest pose at the reference.
+  EXPECT_FALSE(in_.update(0.4).limbs[2].active);
+  const double t_a = 1.5 - a.approach_time;
+  const WholeBodyLimbTarget start = in_.update(t_a + 1e-9).limbs[2];
+  ASSERT_TRUE(start.active);
+  const CentroidalReference r = in_.timeline().sample(t_a);
+  EXPECT_LT((start.position - (r.com + rest_pose(0.3).position)).norm(), 1e-6);
+  EXPECT_LT((start.rotation - rest_pose(0.3).rotation).norm(), 1e-6);
+  EXPECT_FALSE(start.grasp);
+  // At 3/4 of the window: the pre-contact pose, clearance along the normal, contact rotation.
+  const WholeBodyLimbTarget pre = in_.update(t_a + 0.75 * a.approach_time).limbs[2];
+  EXPECT_LT((pre.position - (wall.pose.position + a.clearance * n)).norm(), 1e-9);
+  EXPECT_LT((pre.rotation - wall.pose.rotation).norm(), 1e-9);
+  // Continuous up to the contact, which it reaches at the phase start.
+  Vector3d last = start.position;
+  double max_step = 0.0;
+  for (double t = t_a + 0.002; t < 1.5; t += 0.002) {
+    const WholeBodyLimbTarget& x = in_.update(t).limbs[2];
+    max_step = std::max(max_step, (x.position - last).norm());
+    last = x.position;
+  }
+  const WholeBodyLimbTarget on = in_.update(1.5).limbs[2];
+  EXPECT_LT((on.position - wall.pose.position).norm(), 1e-12);
+  EXPECT_LT((last - on.position).norm(), 1e-3);
+  // Minimum jerk: peak speed 1.875 d / T over each stage; with d <= 0.6 m, T = 0.75 s and 2 ms
+  // steps a step stays below 1.875 * 0.6 / 0.75 * 0.002 = 3 mm.
+  EXPECT_LT(max_step, 3e-3);
+  // After the contact: backs off along the normal over retreat_time, then free.
+  const WholeBodyLimbTarget off = in_.update(2.5 + a.retreat_time - 1e-6).limbs[2];
+  ASSERT_TRUE(off.active);
+  EXPECT_LT((off.position - (wall.pose.position + a.clearance * n)).norm(), 1e-6);
+  EXPECT_FALSE(in_.update(2.5 + a.retreat_time + 0.01).limbs[2].active);
+}
+
+TEST_F(MotionInputTest, GraspTargetsAreFlaggedAndBarsAreLeftAlongTheirZ) {
+  const motion::ContactSpec& bar = motion_.sequence.phases(3)[0].contact;
+  const WholeBodyLimbTarget& held = in_.update(0.5).limbs[3];
+  EXPECT_TRUE(held.active);
+  EXPECT_TRUE(held.grasp);
+  const WholeBodyLimbTarget& off =
+      in_.update(1.0 + in_.approach_params().retreat_time - 1e-6).limbs[3];
+  EXPECT_TRUE(off.grasp);
+  const Vector3d back = bar.pose.rotation.col(2);  // z: from the bar into the palm
+  EXPECT_LT((off.position - (bar.pose.position + in_.approach_params().clearance * back)).norm(),
+            1e-6);
+}
+
+TEST_F(MotionInputTest, AFirstContactCloserToTheStartThanTheWindowStartsReady) {
+  LimbApproachParams a;
+  a.approach_time = 2.0;  // the left hand's window would start at -0.5 s
+  in_.set_approach_params(a);
+  const motion::ContactSpec& wall = motion_.sequence.phases(2)[0].contact;
+  const WholeBodyLimbTarget& t0 = in_.update(0.0).limbs[2];
+  ASSERT_TRUE(t0.active);
+  EXPECT_LT((t0.position - (wall.pose.position + a.clearance * wall.pose.rotation.col(2))).norm(),
+            1e-9);
+}
+
+TEST_F(MotionInputTest, UpdateAllocatesNothing) {
+  test::AllocationScope scope;
+  for (double t = 0.0; t < 4.0; t += 0.002)
+    in_.update(t);
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+const char* kMoving = R"(
+name: moving_test
+defaults: {mu: 0.6, size: [0.24, 0.14]}
+contacts:
+  lf: {position: [0, 0.1, 0], moving: {translation: [0.02, 0, 0], period: 2}}
+  rf: {position: [0, -0.1, 0]}
+limbs:
+  left_foot: [{start: 0, end: 4, contact: lf}]
+  right_foot: [{start: 0, end: 4, contact: rf}]
+)";
+
+TEST(MotionInput, MovingEnvironmentKnownOrNominalOnly) {
+  const motion::Motion m = motion::load_motion_string(kMoving, "moving_test");
+  MotionInput in(m);
+  const double t = 0.5;  // sin(pi / 2) = 1: 20 mm off the nominal pose
+  const Vector3d moved = m.sequence.phases(0)[0].contact.pose_at(t).position;
+  const Vector3d nominal = m.sequence.phases(0)[0].contact.pose.position;
+  ASSERT_GT((moved - nominal).norm(), 0.019);
+  EXPECT_LT((in.update(t).limbs[0].position - moved).norm(), 1e-12);
+  EXPECT_LT((in.contacts().find(0)->position() - moved).norm(), 1e-12);
+  in.set_environment_motion_known(false);
+  EXPECT_LT((in.update(t).limbs[0].position - nominal).norm(), 1e-12);
+  EXPECT_LT((in.contacts().find(0)->position() - nominal).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace mcpc::sim
