@@ -151,7 +151,6 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
 
   const Eigen::VectorXd posture = crouch(model);
-  if (params_.posture.size() == 0) params_.posture = posture;
 
   // Rest poses of free limbs (where an approach starts): the crouch's limb frames relative to
   // its CoM and base orientation.
@@ -237,6 +236,12 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
                                 std::to_string(ir.max_position_error) + " m, " +
                                 std::to_string(ir.max_orientation_error) + " rad)");
   }
+
+  // The IK's nominal posture: the one the robot starts in (the crouch, with the limbs that start
+  // on a contact or ready for one where the initial IK put them). With the crouch instead, a hand
+  // that starts away from it made the posture term swing the arm and the waist back within
+  // 0.1 s of the start, and the jolt rocked the humanoid on its feet (scaffold_wall).
+  if (params_.posture.size() == 0) params_.posture = q0.joints;
 
   // The robot in its scene.
   MujocoRobotParams rp;
@@ -474,12 +479,14 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       why = std::string("'") + gt.first_foreign_geom + "' touched the environment";
     }
     for (int l = 0; l < kNumStandardLimbs && why.empty(); ++l) {
-      // A hand may touch down up to kTouchSlack before its contact phase or leave up to that
-      // late (as a foot lands early on a step); otherwise it must touch only in C^d.
+      // A hand may touch down up to kTouchSlack before its contact phase (as a foot lands early
+      // on a step) and stay on it while it backs off (retreat_time); otherwise it must touch
+      // only in C^d.
       constexpr double kTouchSlack = 0.1;
+      const double release_slack = std::max(kTouchSlack, opt.approach.retreat_time);
       if (is_hand(l) && gt.limb_contacts[static_cast<std::size_t>(l)] > 0 &&
           set.find(l) == nullptr && !seq.in_contact(l, s.t + kTouchSlack) &&
-          !seq.in_contact(l, s.t - kTouchSlack)) {
+          !seq.in_contact(l, s.t - release_slack)) {
         why = std::string(limb_name(l)) + " touched the environment without a planned contact";
       }
     }

@@ -223,6 +223,54 @@ TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
   EXPECT_LE(sr.residual.norm(), 1e-3 * w.norm());
 }
 
+// Per-contact weights: the same resultant, distributed with the weighted minimum norm. The
+// weighted problem is exactly the plain NNLS on the stacked system [G_l / sqrt(w), G_r;
+// sqrt(eps) I] with lambda_l = lambda'_l / sqrt(w) (checked to 1e-6 against Lawson-Hanson, an
+// independent algorithm); the weighted foot carries less and the other foot the difference (the
+// fit stays exact: the feet alone can carry the robot).
+TEST(WrenchDistribution, ContactWeightsShiftTheLoadWithTheSameResultant) {
+  scenes::PaperScene s = scenes::scene_b();
+  ContactSet feet(4);
+  feet.add(*s.contacts.find(limb::kLeftFoot));
+  feet.add(*s.contacts.find(limb::kRightFoot));
+  const Vector3d mid = 0.5 * (feet[0].position() + feet[1].position()) + Vector3d(0, 0, 0.8);
+  const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+  ContactWrenchSolver solver;
+  const WrenchSolution even = solver.solve(feet, w, mid);
+  ASSERT_EQ(even.status, WrenchStatus::kConverged);
+  const double fl0 = even.find(limb::kLeftFoot)->world(2);
+  const double fr0 = even.find(limb::kRightFoot)->world(2);
+  ASSERT_TRUE(feet.set_weight(limb::kLeftFoot, 10.0));
+  EXPECT_FALSE(feet.set_weight(limb::kLeftFoot, 0.0));   // out of range: unchanged
+  EXPECT_FALSE(feet.set_weight(limb::kLeftHand, 10.0));  // no such contact
+  EXPECT_EQ(feet.find(limb::kLeftFoot)->weight(), 10.0);
+  const WrenchSolution& weighted = solver.solve(feet, w, mid);
+  ASSERT_EQ(weighted.status, WrenchStatus::kConverged);
+  expect_consistent(feet, weighted);
+  EXPECT_LE(weighted.residual.norm(), 1e-3 * w.norm());
+  EXPECT_LE((weighted.resultant - even.resultant).norm(), 1e-3 * w.norm());
+  const double fl = weighted.find(limb::kLeftFoot)->world(2);
+  const double fr = weighted.find(limb::kRightFoot)->world(2);
+  EXPECT_LT(fl, 0.75 * fl0);  // measured: the left share drops from 48 % to 31 %
+  EXPECT_NEAR(fl + fr, fl0 + fr0, 1e-3 * w.norm());
+  // Against the plain NNLS on [G_l / sqrt(w), G_r; sqrt(eps) I] (lambda_l = lambda'_l / sqrt(w)).
+  const int nl = feet[0].num_generators(), n = feet.num_generators();
+  Eigen::MatrixXd g = full_g(feet, mid);
+  g.leftCols(nl) /= std::sqrt(10.0);
+  Eigen::MatrixXd a(6 + n, n);
+  a << g, std::sqrt(ContactWrenchSolverParams{}.regularization) * Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(6 + n);
+  b.head(6) = w;
+  NnlsParams np;
+  np.max_rows = 6 + n;
+  np.max_cols = n;
+  NnlsSolver plain(np);
+  ASSERT_EQ(plain.solve(a, b, 0.0).status, NnlsStatus::kConverged);
+  Eigen::VectorXd lambda = plain.x();
+  lambda.head(nl) /= std::sqrt(10.0);
+  EXPECT_LE((lambda - weighted.lambda.head(n)).norm(), 1e-6 * (1.0 + lambda.norm()));
+}
+
 // The regularized mode with W and the footnote-1 penalty equals the plain NNLS (Lawson-Hanson,
 // an independent algorithm) on the stacked system [sqrt(W) G; sqrt(S) L; sqrt(eps) I].
 TEST(WrenchDistribution, WeightsAndPenaltyMatchStackedNnls) {

@@ -24,14 +24,15 @@ namespace mcpc::sim {
 /// approach: from its rest pose (MotionInput::set_rest_pose, held relative to the reference CoM
 /// and base orientation) to a pre-contact pose `clearance` off the contact (along the surface
 /// normal, or for a bar from the bar into the palm: z of the contact frame) over the first
-/// 3/4 of the window, then straight onto the contact; both stages minimum-jerk. After a contact
+/// 3/4 of the window (turning to the contact's orientation in the first half of it, away from
+/// the surface), then straight onto the contact; all minimum-jerk. After a contact
 /// phase followed by nothing, the limb backs off by `clearance` over retreat_time, then is free.
 /// A first contact closer to the motion's start than approach_time starts ready: the limb is at
 /// its pre-contact pose from the start (the initial posture of a run puts it there).
 struct LimbApproachParams {
   double approach_time = 1.0;  ///< approach window before the contact phase [s]
   double retreat_time = 0.4;   ///< back-off after a contact phase that no swing follows [s]
-  double clearance = 0.05;     ///< pre-contact / back-off distance [m]
+  double clearance = 0.08;     ///< pre-contact / back-off distance [m]
 };
 
 /// Distribution weights of the contacts (contact::Contact::set_weight; not in the paper): a
@@ -189,8 +190,11 @@ class MotionInput {
         const double s2 = min_jerk((t - t_p) / (next->start - t_p));
         lt.active = true;
         lt.grasp = grasp;
+        // The rotation is done in the first half of the reach, far from the contact, so the
+        // hand does not sweep its edges into the surface while it turns.
+        const double r1 = min_jerk(2.0 * (t - t_a) / (t_p - t_a));
         lt.rotation =
-            rest.rotation * so3::exp(s1 * so3::log(rest.rotation.transpose() * goal.rotation));
+            rest.rotation * so3::exp(r1 * so3::log(rest.rotation.transpose() * goal.rotation));
         lt.position = t < t_p ? Vector3d((1.0 - s1) * rest.position + s1 * pre)
                               : Vector3d(pre + s2 * (goal.position - pre));
         return;
