@@ -400,9 +400,9 @@ TEST(WrenchDistribution, CapacitiesAreBoundedBeforeAllocating) {
 
 // A ContactSet is bounded the same way (INT_MAX slots of 12.8 KB each used to be attempted).
 TEST(ContactSet, CapacityIsBounded) {
-  EXPECT_THROW(ContactSet(std::numeric_limits<int>::max()), std::invalid_argument);
-  EXPECT_THROW(ContactSet(kMaxContacts + 1), std::invalid_argument);
-  EXPECT_THROW(ContactSet(0), std::invalid_argument);
+  EXPECT_THROW(ContactSet{std::numeric_limits<int>::max()}, std::invalid_argument);
+  EXPECT_THROW(ContactSet{kMaxContacts + 1}, std::invalid_argument);
+  EXPECT_THROW(ContactSet{0}, std::invalid_argument);
   EXPECT_EQ(ContactSet(kMaxContacts).capacity(), kMaxContacts);
 }
 
