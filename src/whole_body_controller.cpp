@@ -74,6 +74,10 @@ void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.anchor_min_force_fraction = " +
                                 std::to_string(anchor_min_force_fraction) + " must be in (0, 1]");
   }
+  if (!(max_joint_tracking_error > 0.0)) {
+    throw std::invalid_argument("WholeBodyControllerParams.max_joint_tracking_error = " +
+                                std::to_string(max_joint_tracking_error) + " must be > 0 [rad]");
+  }
   if (max_bridged_readings < 0 || max_bridged_readings > 1000) {
     throw std::invalid_argument("WholeBodyControllerParams.max_bridged_readings = " +
                                 std::to_string(max_bridged_readings) + " must be in [0, 1000]");
@@ -394,8 +398,23 @@ const WholeBodyOutput& WholeBodyController::update(
       update_footholds(input);
     }
   } else {
-    degraded = "sensor reading rejected (previous estimate used)";
+    degraded = out_.sensors.message();  // what was rejected; the previous estimate is used
     ++out_.bridged_readings;
+  }
+  // Encoders against the last command: a position servo tracks within a few mrad, so a joint
+  // far from its command is a frozen or failing encoder (or a blocked joint).
+  if (degraded == nullptr && out_.sensors.ok()) {
+    double worst = 0.0;
+    for (int j = 0; j < model_->num_joints(); ++j) {
+      worst = std::max(worst,
+                       std::abs(joints_(j) - out_.command.positions[static_cast<std::size_t>(j)]));
+    }
+    out_.max_joint_tracking_error = worst;
+    if (worst > params_.max_joint_tracking_error) {
+      degraded =
+          "an encoder disagrees with its command by more than max_joint_tracking_error "
+          "(frozen encoder, failing servo or blocked joint)";
+    }
   }
   if (out_.bridged_readings > params_.max_bridged_readings) {
     hold(out_.sensors.ok() ? "state estimator keeps rejecting the readings"

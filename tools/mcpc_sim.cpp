@@ -8,6 +8,7 @@
 // file, line and key, or the flag).
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -28,7 +29,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
     "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
-    "                [--no-plots] [--knows-moving]\n"
+    "                [--no-plots] [--knows-moving] [--fault KIND,T,D[,INDEX,MAGNITUDE]]\n"
     "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
     "  --out DIR        write DIR/<motion>.csv, <motion>.png (plots), <motion>_filmstrip.png\n"
     "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
@@ -38,6 +39,8 @@ constexpr const char* kUsage =
     "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
     "  --video          also write DIR/<motion>.mp4 (ffmpeg)\n"
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
+    "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
+    "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles\n"
     "  exit status: 0 standing at the end, 1 fell, 2 bad input\n";
 
 [[noreturn]] void bad(const std::string& what) {
@@ -130,6 +133,29 @@ int main(int argc, char** argv) {
       opt.sensor_noise = true;
     } else if (a == "--no-feedback") {
       feedback = false;
+    } else if (a == "--fault") {
+      const std::string v = value();
+      const std::size_t comma = v.find(',');
+      if (comma == std::string::npos) bad("--fault: expected KIND,T,D[,INDEX,MAGNITUDE]");
+      try {
+        opt.fault.kind = mcpc::sim::sensor_fault_kind(v.substr(0, comma));
+      } catch (const std::invalid_argument& e) {
+        bad(std::string("--fault: ") + e.what());
+      }
+      const std::string rest = v.substr(comma + 1);
+      const std::size_t parts =
+          static_cast<std::size_t>(std::count(rest.begin(), rest.end(), ',')) + 1;
+      if (parts != 2 && parts != 4) bad("--fault: expected KIND,T,D[,INDEX,MAGNITUDE]");
+      const std::vector<double> p = numbers(a, rest, parts);
+      if (p[0] < 0.0 || !(p[1] > 0.0)) bad("--fault: T must be >= 0 s and D > 0 s");
+      opt.fault.time = p[0];
+      opt.fault.duration = p[1];
+      if (parts == 4) {
+        if (p[2] < 0 || p[2] != static_cast<double>(static_cast<int>(p[2])))
+          bad("--fault: INDEX must be a non-negative integer");
+        opt.fault.index = static_cast<int>(p[2]);
+        opt.fault.magnitude = p[3];
+      }
     } else if (a == "--knows-moving") {
       opt.controller_knows_environment_motion = true;
     } else if (a == "--duration") {

@@ -86,6 +86,9 @@ struct WholeBodyControllerParams {
   /// Rejected sensor readings in a row that are bridged with the previous estimate (kDegraded)
   /// before the controller holds its last command (kHolding).
   int max_bridged_readings = 10;
+  /// A joint whose encoder differs from the last command by more than this [rad] makes the
+  /// cycle kDegraded (a frozen or failing encoder; the position servos track within a few mrad).
+  double max_joint_tracking_error = 0.3;
 
   /// Throws std::invalid_argument naming the field and value.
   void validate() const;
@@ -150,6 +153,8 @@ struct WholeBodyOutput {
   /// Same in world axes, moment about the limb-end origin [N, N m].
   std::array<Vector6d, kMaxLimbs> measured_wrench_world{};
   robot::IkResult ik;
+  /// max_j |encoder_j - last command_j| of this cycle [rad].
+  double max_joint_tracking_error = 0.0;
   SensorCheck sensors;       ///< the validator's verdict on this cycle's reading
   int bridged_readings = 0;  ///< rejected readings in a row bridged so far
   WholeBodyStageTimes times;

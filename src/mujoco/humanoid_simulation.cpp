@@ -307,12 +307,47 @@ const motion::ReferenceTimeline& HumanoidLoop::timeline() const noexcept {
   return impl_->input.timeline();
 }
 
+SensorFault::Kind sensor_fault_kind(const std::string& name) {
+  if (name == "ft_spike") return SensorFault::Kind::kFtSpike;
+  if (name == "imu_nan") return SensorFault::Kind::kImuNan;
+  if (name == "frozen_encoder") return SensorFault::Kind::kFrozenEncoder;
+  if (name == "dropped_cycles") return SensorFault::Kind::kDroppedCycles;
+  throw std::invalid_argument("unknown sensor fault '" + name +
+                              "' (ft_spike, imu_nan, frozen_encoder, dropped_cycles)");
+}
+
 const WholeBodyOutput& HumanoidLoop::step() noexcept {
   if (options_.push_time >= 0.0 && !pushed_ && t_ >= options_.push_time - 1e-9) {
     robot_->apply_push(options_.push);
     pushed_ = true;
   }
-  robot_->read(sensors_);
+  const SensorFault& f = options_.fault;
+  const bool faulty =
+      f.kind != SensorFault::Kind::kNone && t_ >= f.time - 1e-9 && t_ < f.time + f.duration - 1e-9;
+  if (!(faulty && f.kind == SensorFault::Kind::kDroppedCycles)) robot_->read(sensors_);
+  if (faulty) {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    const std::size_t i = static_cast<std::size_t>(std::max(0, f.index));
+    switch (f.kind) {
+      case SensorFault::Kind::kFtSpike:
+        if (i < sensors_.ft.size()) sensors_.ft[i].force.z() += f.magnitude;
+        break;
+      case SensorFault::Kind::kImuNan:
+        sensors_.imu.orientation = Eigen::Quaterniond(kNaN, kNaN, kNaN, kNaN);
+        sensors_.imu.angular_velocity.setConstant(kNaN);
+        sensors_.imu.linear_acceleration.setConstant(kNaN);
+        break;
+      case SensorFault::Kind::kFrozenEncoder:
+        if (i < sensors_.joint_positions.size()) {
+          if (!frozen_set_) frozen_value_ = sensors_.joint_positions[i];
+          frozen_set_ = true;
+          sensors_.joint_positions[i] = frozen_value_;
+        }
+        break;
+      default:
+        break;
+    }
+  }
   const WholeBodyOutput& o =
       wbc_->update(sensors_, impl_->input.update(t_), impl_->input.references());
   robot_->write(o.command);
@@ -380,6 +415,14 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     const WholeBodyOutput& o = loop.step();
     update_us.push_back(o.times.total);
     if (o.status != WholeBodyStatus::kOk) ++res.not_ok;
+    if (opt.fault.kind != SensorFault::Kind::kNone && t >= opt.fault.time - 1e-9 &&
+        t < opt.fault.time + opt.fault.duration + 0.1) {
+      if (o.status != WholeBodyStatus::kOk && res.fault_message.empty()) {
+        res.fault_message = o.message;
+      }
+      res.fault_degraded += o.status == WholeBodyStatus::kDegraded ? 1 : 0;
+      res.fault_holding += o.status == WholeBodyStatus::kHolding ? 1 : 0;
+    }
     if (o.status == WholeBodyStatus::kHolding) ++res.holding;
 
     const GroundTruth& gt = robot.ground_truth();
@@ -622,7 +665,10 @@ std::string humanoid_summary_json(const HumanoidRunResult& r) {
     os << (l ? ", " : "") << "\"" << limb_name(l)
        << "\": " << r.peak_normal_force[static_cast<std::size_t>(l)];
   }
-  os << "}, \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
+  os << "}, \"fault\": {\"degraded_cycles\": " << r.fault_degraded
+     << ", \"holding_cycles\": " << r.fault_holding << ", \"first_message\": \""
+     << esc(r.fault_message) << "\"}";
+  os << ", \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
      << ", \"missed\": " << r.grasp_misses
      << ", \"max_release_force\": " << r.max_grasp_release_force << "}}";
   return os.str();

@@ -122,6 +122,42 @@ TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
   EXPECT_EQ(scope.count(), 0u);
 }
 
+// Sensor faults while walking (issue: adversarial inputs): the controller keeps the humanoid up
+// through each, and the status says what happened. An IMU NaN burst and dropped cycles (read()
+// returning kNotReady: the same readings again) are rejected by the validator and bridged with
+// the previous estimate (10 cycles here, max_bridged_readings = 10); a frozen knee encoder is
+// flagged once the walking command leaves it by max_joint_tracking_error (0.3 rad).
+sim::HumanoidRunResult run_with_fault(sim::SensorFault::Kind kind, double duration, int index) {
+  sim::HumanoidSimOptions opt;
+  opt.fault.kind = kind;
+  opt.fault.time = 2.0;  // right foot swinging (1.5-2.2 s): single support
+  opt.fault.duration = duration;
+  opt.fault.index = index;
+  return run("walk_flat", opt);
+}
+
+TEST(Humanoid, WalksThroughAnImuNanBurstAndDroppedCycles) {
+  for (const sim::SensorFault::Kind kind :
+       {sim::SensorFault::Kind::kImuNan, sim::SensorFault::Kind::kDroppedCycles}) {
+    const sim::HumanoidRunResult r = run_with_fault(kind, 0.02, 0);
+    expect_walks(r);
+    EXPECT_EQ(r.fault_degraded, 10) << static_cast<int>(kind);  // exactly the faulty cycles
+    EXPECT_EQ(r.not_ok, 10) << static_cast<int>(kind);          // and no other
+    EXPECT_NE(r.fault_message.find(kind == sim::SensorFault::Kind::kImuNan ? "IMU" : "stamp"),
+              std::string::npos)
+        << r.fault_message;
+  }
+}
+
+TEST(Humanoid, FlagsAFrozenKneeEncoderAndKeepsWalking) {
+  const int knee = 3;  // l_knee_p in the HAL order (left leg first)
+  const sim::HumanoidRunResult r =
+      run_with_fault(sim::SensorFault::Kind::kFrozenEncoder, 1.0, knee);
+  expect_walks(r);
+  EXPECT_GT(r.fault_degraded, 0);
+  EXPECT_NE(r.fault_message.find("encoder"), std::string::npos) << r.fault_message;
+}
+
 TEST(Humanoid, ClosedLoopAllocatesNothing) {
   // The robot loop as an integrator runs it (HAL read, C^d and targets, WholeBodyController,
   // HAL write, physics): no heap allocation per cycle, walking through contact switches.

@@ -32,6 +32,25 @@ struct MujocoRobotParams;
 /// 17-bit encoders.
 void realistic_sensor_noise(MujocoRobotParams& params);
 
+/// A sensor fault injected into the readings the controller gets (the physics is untouched).
+struct SensorFault {
+  enum class Kind : int {
+    kNone,
+    kFtSpike,        ///< `magnitude` N added to the z force of limb `index`'s F/T sensor
+    kImuNan,         ///< every IMU channel NaN
+    kFrozenEncoder,  ///< joint `index` reports its value at the fault's start
+    kDroppedCycles,  ///< RobotInterface::read returns kNotReady: the previous readings stay
+  };
+  Kind kind = Kind::kNone;
+  double time = 0.0;      ///< start [s] (motion time)
+  double duration = 0.0;  ///< [s]; cycles whose time lies in [time, time + duration)
+  int index = 0;          ///< limb (F/T spike) or HAL joint (frozen encoder)
+  double magnitude = 0.0;
+};
+
+/// "ft_spike", "imu_nan", "frozen_encoder", "dropped_cycles" (throws std::invalid_argument).
+SensorFault::Kind sensor_fault_kind(const std::string& name);
+
 struct HumanoidSimOptions {
   std::string model_dir = default_model_dir();
   double physics_dt = 0.001;  ///< [s]; must divide the control period
@@ -47,6 +66,7 @@ struct HumanoidSimOptions {
   double duration = -1.0;       ///< simulated time from the motion's start [s]; < 0: end + 1.5 s
   double settle_time = 0.3;     ///< [s] holding the initial posture before the controller starts
   double fall_tilt_deg = 30.0;  ///< base tilt counted as a fall [deg]
+  SensorFault fault;            ///< one injected sensor fault (none by default)
   /// The simulated hands' grip on bars (mcpc/mujoco/grasp.hpp): capture distance and angle,
   /// slip force. A slip or a missed grasp ends the run as a fall.
   double grasp_capture_distance = 0.03;  ///< [m]
@@ -109,6 +129,10 @@ struct HumanoidRunResult {
   double update_p50 = 0.0, update_p99 = 0.0, update_max = 0.0;  ///< update() [us]
   int not_ok = 0;                                               ///< cycles whose status was not kOk
   int holding = 0;  ///< cycles that held the last command
+  /// Cycles with a kDegraded / kHolding status while the fault was active or within 0.1 s of
+  /// its end, and the first message of such a cycle (static text) ("" without a fault).
+  int fault_degraded = 0, fault_holding = 0;
+  std::string fault_message;
   /// Per limb: peak |f| of the environment on the limb (contacts and grasp welds, ground truth)
   /// [N]; for the hands, the peak normal force (surface contacts: along the contact normal;
   /// grasps: the whole grip force) [N].
@@ -163,6 +187,8 @@ class HumanoidLoop {
   SensorReadings sensors_;
   double t0_ = 0.0, t_ = 0.0, dt_ = 0.002;
   bool pushed_ = false;
+  double frozen_value_ = 0.0;
+  bool frozen_set_ = false;
 };
 
 /// Runs `motion` on the humanoid. Throws std::invalid_argument / std::runtime_error for a motion
