@@ -7,13 +7,17 @@
 # sanitizer's malloc hooks (tests/common/alloc_counter.cpp).
 #
 # Excluded, with the reason:
-#   consumer_find_package  installs the library and builds a separate project against it with that
+#   consumer_*             install the library and build a separate project against it with that
 #                          project's own flags: an instrumented archive would need the consumer
-#                          built with -fsanitize too; the main stage (scripts/test.sh) covers it.
+#                          built with -fsanitize too; the main stage (scripts/test.sh) covers them.
 #   clang_format_clean     a source check, nothing runs under the sanitizers.
 #   ClosedLoop.PushRecoverySweep  a sweep of 60 closed-loop simulations: 2.5 s natively, ~200 s
 #                          under ASan + UBSan; the closed-loop code it runs is exercised by the
 #                          other ClosedLoop tests, which stay in.
+# The MuJoCo backend and the full-body humanoid runs (tests/mujoco, tests/humanoid) are left out
+# by default (-DMCPC_WITH_MUJOCO=OFF) to keep CI within its 30 minutes: they add about 4 minutes
+# of build and 2 of tests under the sanitizers. MCPC_ASAN_MUJOCO=1 includes them (measured clean:
+# 329 of 329 tests, Mesa's own leaks suppressed by tests/sanitizers/lsan.supp).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${MCPC_ASAN_BUILD_DIR:-$root/build-asan}"
@@ -25,11 +29,17 @@ start=$(date +%s)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
   -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
-  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=OFF "$@" >/dev/null
+  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=OFF \
+  -DMCPC_WITH_MUJOCO="$([ "${MCPC_ASAN_MUJOCO:-0}" = "1" ] && echo ON || echo OFF)" "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
 cd "$build"
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+# Leaks inside Mesa's software OpenGL (the renderer tests) are the library's, not mcpc's.
+export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
+# Timing guards (e.g. the humanoid's update p50 < 100 us) do not hold under the sanitizers'
+# 5-20x slowdown; the tests skip them when this is set.
+export MCPC_SANITIZED=1
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --output-on-failure -j "$(nproc)" \
-  -E '^(consumer_find_package|clang_format_clean|ClosedLoop\.PushRecoverySweep)$'
+  -E '^(consumer_.*|clang_format_clean|ClosedLoop\.PushRecoverySweep)$'
 echo "sanitizer stage: $(($(date +%s) - start)) s"

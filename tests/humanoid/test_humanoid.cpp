@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "common/alloc_counter.hpp"
@@ -45,8 +46,9 @@ TEST(Humanoid, WalksOnFlatGround) {
   // penetration (solref 5 ms at 1 kN: about 1 mm): 3 mm.
   EXPECT_LT(r.max_estimate_error, 0.003);
   // Every cycle's controller time (estimation + controller + IK) is a coarse guard only: the
-  // machine is shared; BM_WholeBodyControllerUpdate has the median.
-  EXPECT_LT(r.update_p50, 100.0);
+  // machine is shared; BM_WholeBodyControllerUpdate has the median. Not under the sanitizers
+  // (MCPC_SANITIZED, scripts/test_sanitizers.sh), which slow the code 5-20 times.
+  if (std::getenv("MCPC_SANITIZED") == nullptr) EXPECT_LT(r.update_p50, 100.0);
 }
 
 TEST(Humanoid, WalksUpStairs) { expect_walks(run("walk_stairs")); }
