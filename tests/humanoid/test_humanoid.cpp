@@ -48,7 +48,9 @@ TEST(Humanoid, WalksOnFlatGround) {
   // Every cycle's controller time (estimation + controller + IK) is a coarse guard only: the
   // machine is shared; BM_WholeBodyControllerUpdate has the median. Not under the sanitizers
   // (MCPC_SANITIZED, scripts/test_sanitizers.sh), which slow the code 5-20 times.
-  if (std::getenv("MCPC_SANITIZED") == nullptr) EXPECT_LT(r.update_p50, 100.0);
+  if (std::getenv("MCPC_SANITIZED") == nullptr) {
+    EXPECT_LT(r.update_p50, 100.0);
+  }
 }
 
 TEST(Humanoid, WalksUpStairs) { expect_walks(run("walk_stairs")); }
