@@ -287,15 +287,17 @@ const ControllerOutput& Controller::update(const ControllerInput& in,
     const std::size_t li = static_cast<std::size_t>(l);
     const ControllerLimbInput& lin = in.limbs[li];
     DampingLimbInput& d = damping_in_.limbs[li];
-    const contact::ContactWrench* cw = dist.find(l);
-    d.in_contact = contacts.find(l) != nullptr;
+    const contact::Contact* c = contacts.find(l);
+    // A distribution entry only for a limb of this cycle's C^d (a stale or mismatched solution
+    // never dereferences a missing contact: found by fuzz_controller under UBSan).
+    const contact::ContactWrench* cw = c != nullptr ? dist.find(l) : nullptr;
+    d.in_contact = c != nullptr;
     d.desired_position = lin.desired_position;
     d.desired_rotation = lin.desired_rotation;
     d.measured_wrench = lin.measured_wrench;
     num_contacts += d.in_contact ? 1 : 0;
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
-      const contact::Contact* c = contacts.find(l);
       limb_world[li] = shift_moment(cw->world, c->position(), lin.desired_position);
       d.desired_wrench.head<3>() = lin.desired_rotation.transpose() * limb_world[li].head<3>();
       d.desired_wrench.tail<3>() = lin.desired_rotation.transpose() * limb_world[li].tail<3>();
