@@ -110,7 +110,13 @@ void GraspManager::update(double t) noexcept {
     const bool first = p.start <= t_first + 1e-9;
     const bool last = p.end >= t_last - 1e-9;
     const bool in_phase = (first || t >= p.start - 1e-9) && (last || t < p.end - 1e-9);
-    const double force = p.engaged ? robot_->weld_wrench(p.weld).head<3>().norm() : 0.0;
+    // A limb holds one bar at a time: the ground truth already has its weld wrench (computed
+    // once per cycle in MujocoRobot), so it is not evaluated again here.
+    const double force = p.engaged ? robot_->ground_truth()
+                                         .limb_grasp_wrench[static_cast<std::size_t>(p.limb)]
+                                         .head<3>()
+                                         .norm()
+                                   : 0.0;
     const int site = site_[static_cast<std::size_t>(p.limb)];
     const motion::Pose target = p.contact->pose_at(t);
     const double distance = (vec3(d->site_xpos + 3 * site) - target.position).norm();

@@ -159,9 +159,7 @@ class MotionInput {
   // Direction in which a limb backs off a contact: z of the contact frame, the surface normal
   // into the limb, or for a bar the direction from the bar into the palm (the humanoid's grasp
   // frame convention, WholeBodyLimbFrames::grasp).
-  static Vector3d away(const motion::ContactSpec&, const robot::Pose& pose) noexcept {
-    return pose.rotation.col(2);
-  }
+  static Vector3d away(const robot::Pose& pose) noexcept { return pose.rotation.col(2); }
 
   void approach_or_retreat(int l, double t, WholeBodyLimbTarget& lt) const noexcept {
     const auto& phases = motion_->sequence.phases(l);
@@ -178,7 +176,7 @@ class MotionInput {
       if (t >= t_a && next->start > t_a) {
         const robot::Pose goal = next->contact.pose_at(next->start);
         const bool grasp = next->contact.kind == motion::ContactKind::kGrasp;
-        const Vector3d pre = goal.position + approach_.clearance * away(next->contact, goal);
+        const Vector3d pre = goal.position + approach_.clearance * away(goal);
         // A window cut by the start of the motion starts ready: the limb begins at its
         // pre-contact pose (the initial posture puts it there) instead of its rest pose.
         const bool ready = prev == nullptr && next->start - approach_.approach_time <=
@@ -206,7 +204,7 @@ class MotionInput {
       lt.grasp = prev->contact.kind == motion::ContactKind::kGrasp;
       lt.rotation = from.rotation;
       lt.position = from.position + min_jerk((t - prev->end) / approach_.retreat_time) *
-                                        approach_.clearance * away(prev->contact, from);
+                                        approach_.clearance * away(from);
     }
   }
 
