@@ -489,6 +489,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
       const Vector3d f = gt.limb_contact_wrench[li].head<3>();
+      s.limb_force_true[li] = f;
       res.peak_force[li] = std::max(res.peak_force[li], f.norm());
       const contact::Contact* c = set.find(l);
       if (c == nullptr) continue;
@@ -600,7 +601,7 @@ void write_humanoid_csv(const HumanoidRunResult& r, const std::string& path) {
     }
   }
   for (int l = 0; l < kNumStandardLimbs; ++l) {
-    for (const char* kind : {"target", "true", "compliance"}) {
+    for (const char* kind : {"target", "true", "compliance", "force_true"}) {
       for (const char* a : {"x", "y", "z"})
         f << "," << limb_name(l) << "_" << kind << "_" << a;
     }
@@ -625,7 +626,8 @@ void write_humanoid_csv(const HumanoidRunResult& r, const std::string& path) {
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       for (const Vector3d* v :
            {&s.limb_target[static_cast<std::size_t>(l)], &s.limb_true[static_cast<std::size_t>(l)],
-            &s.limb_compliance[static_cast<std::size_t>(l)]}) {
+            &s.limb_compliance[static_cast<std::size_t>(l)],
+            &s.limb_force_true[static_cast<std::size_t>(l)]}) {
         f << "," << v->x() << "," << v->y() << "," << v->z();
       }
     }

@@ -109,6 +109,8 @@ struct HumanoidSample {
   std::array<Vector3d, kNumStandardLimbs> limb_compliance{};  ///< p^c - p^d (damping) [m]
   std::array<Vector6d, kMaxLimbs> limb_desired{};             ///< w_i^d, limb-end frame
   std::array<Vector6d, kMaxLimbs> limb_measured{};            ///< w_i^a, limb-end frame
+  /// Force of the environment on each limb (contacts and grasp welds), world [N], ground truth.
+  std::array<Vector3d, kNumStandardLimbs> limb_force_true{};
   WholeBodyStatus status = WholeBodyStatus::kOk;
   WholeBodyStageTimes times;
 };
