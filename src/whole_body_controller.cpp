@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/math/so3.hpp"
+
 namespace mcpc {
 
 namespace {
@@ -24,7 +26,7 @@ WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   p.estimator.dt = p.controller.planner.control_dt;
   p.ik.dt = p.controller.planner.control_dt;
   // CoM, base orientation, and one task per limb frame (end and grasp).
-  int tasks = 2;
+  int tasks = 3;  // + the angular momentum task
   for (const WholeBodyLimbFrames& f : p.limbs)
     tasks += (f.end.empty() ? 0 : 1) + (f.grasp.empty() ? 0 : 1);
   p.ik.max_tasks = std::max(p.ik.max_tasks, tasks);
@@ -66,6 +68,10 @@ void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.touchdown_force_fraction = " +
                                 std::to_string(touchdown_force_fraction) + " must be in (0, 1)");
   }
+  if (!(activation_time_constant > 0.0) || !std::isfinite(activation_time_constant)) {
+    throw std::invalid_argument("WholeBodyControllerParams.activation_time_constant = " +
+                                std::to_string(activation_time_constant) + " must be > 0 [s]");
+  }
   if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
     throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
                                 std::to_string(foothold_time_constant) + " must be > 0 [s]");
@@ -88,6 +94,10 @@ void WholeBodyControllerParams::validate() const {
   }
   if (posture.size() > 0 && !posture.allFinite()) {
     throw std::invalid_argument("WholeBodyControllerParams.posture is not finite");
+  }
+  if (!angular_momentum_weight.allFinite() || (angular_momentum_weight.array() < 0.0).any()) {
+    throw std::invalid_argument("WholeBodyControllerParams.angular_momentum_weight must be finite "
+                                "and >= 0 [1/(kg m^2/s)^2]");
   }
   if (controller.damping.num_limbs > kNumStandardLimbs) {
     throw std::invalid_argument("WholeBodyControllerParams: controller.damping.num_limbs = " +
@@ -129,6 +139,10 @@ WholeBodyController::WholeBodyController(const robot::RobotModel& model, const H
   }
   com_task_ = ik_.add_com_task(params_.com_weight);
   base_task_ = ik_.add_base_orientation_task(params_.base_orientation_weight);
+  if ((params_.angular_momentum_weight.array() > 0.0).any()) {
+    momentum_task_ = ik_.add_angular_momentum_task(params_.angular_momentum_weight,
+                                                   params_.controller.planner.inertia);
+  }
   for (int l = 0; l < kNumStandardLimbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const WholeBodyLimbFrames& f = params_.limbs[li];
@@ -327,6 +341,9 @@ bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyIn
     foothold_[li].setZero();
     touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
     ik_offset_[li].setZero();
+    was_active_[li] = input.limbs[li].active;
+    start_offset_p_[li].setZero();
+    start_offset_r_[li].setZero();
   }
   SensorValidator fresh = validator_;  // the first update() may see the same reading again
   out_.sensors = fresh.check(sensors);
@@ -348,6 +365,7 @@ bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyIn
     q_cmd_.joints = commanded_joints;
   }
   ik_.set_posture(params_.posture.size() > 0 ? params_.posture : q_cmd_.joints);
+  ik_.update_kinematics(q_cmd_);  // the commanded limb poses before the first solve
   for (int j = 0; j < model_->num_joints(); ++j) {
     out_.command.positions[static_cast<std::size_t>(j)] = q_cmd_.joints(j);
   }
@@ -464,6 +482,26 @@ const WholeBodyOutput& WholeBodyController::update(
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
   }
 
+  // Targets that appear start at the commanded limb pose (activation_time_constant).
+  const double fade =
+      std::exp(-params_.controller.planner.control_dt / params_.activation_time_constant);
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool active = input.limbs[li].active;
+    if (active && !was_active_[li]) {
+      const robot::Pose p = ik_kin.frame_pose(frame_[li]);
+      start_offset_p_[li] = p.position - input.limbs[li].position;
+      start_offset_r_[li] = so3::log(p.rotation * input.limbs[li].rotation.transpose());
+    } else if (active) {
+      start_offset_p_[li] *= fade;
+      start_offset_r_[li] *= fade;
+    } else {
+      start_offset_p_[li].setZero();
+      start_offset_r_[li].setZero();
+    }
+    was_active_[li] = active;
+  }
+
   // Whole-body IK from the previous commanded configuration.
   ik_.set_target_position(com_task_, co.desired.com);
   ik_.set_target_rotation(base_task_, co.desired.rotation);
@@ -483,8 +521,8 @@ const WholeBodyOutput& WholeBodyController::update(
                                       : params_.swing_weight);
     robot::Pose target;
     // In contact the compliance displacement is applied at the foothold, where the limb is.
-    target.position = co.limbs[li].compliance_position + ik_offset_[li];
-    target.rotation = co.limbs[li].compliance_rotation;
+    target.position = co.limbs[li].compliance_position + ik_offset_[li] + start_offset_p_[li];
+    target.rotation = so3::exp(start_offset_r_[li]) * co.limbs[li].compliance_rotation;
     ik_.set_target(task, target);
   }
   out_.ik = ik_.solve(q_cmd_);

@@ -30,6 +30,7 @@ constexpr const char* kUsage =
     "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
     "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
     "                [--no-plots] [--knows-moving] [--fault KIND,T,D[,INDEX,MAGNITUDE]]\n"
+    "                [--angular-momentum-task]\n"
     "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
     "  --out DIR        write DIR/<motion>.csv, <motion>.png (plots), <motion>_filmstrip.png\n"
     "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
@@ -41,6 +42,8 @@ constexpr const char* kUsage =
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
     "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles\n"
+    "  --angular-momentum-task  IK angular momentum task on (paper Sec. V-F)\n"
+    "  --angular-momentum-weight W  the task with weight W [1/(kg m^2/s)^2]\n"
     "  exit status: 0 standing at the end, 1 fell, 2 bad input\n";
 
 [[noreturn]] void bad(const std::string& what) {
@@ -108,7 +111,8 @@ std::string find_plot_script() {
 int main(int argc, char** argv) {
   std::string motion_path, out_dir = "out";
   mcpc::sim::HumanoidSimOptions opt;
-  bool video = false, plots = true, feedback = true;
+  bool video = false, plots = true, feedback = true, momentum_task = false;
+  double momentum_weight = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -156,6 +160,12 @@ int main(int argc, char** argv) {
         opt.fault.index = static_cast<int>(p[2]);
         opt.fault.magnitude = p[3];
       }
+    } else if (a == "--angular-momentum-task") {
+      momentum_task = true;
+    } else if (a == "--angular-momentum-weight") {
+      momentum_task = true;
+      momentum_weight = number(a, value());
+      if (!(momentum_weight > 0.0)) bad("--angular-momentum-weight: must be > 0");
     } else if (a == "--knows-moving") {
       opt.controller_knows_environment_motion = true;
     } else if (a == "--duration") {
@@ -198,6 +208,11 @@ int main(int argc, char** argv) {
   const std::string base = out_dir + "/" + motion.name;
   opt.controller = mcpc::sim::humanoid_controller_params(motion.name);
   opt.controller.controller.feedback_enabled = feedback;
+  if (momentum_task) {
+    opt.controller.angular_momentum_weight =
+        momentum_weight > 0.0 ? mcpc::Vector3d::Constant(momentum_weight)
+                              : mcpc::WholeBodyControllerParams::angular_momentum_task_weight();
+  }
   opt.filmstrip_path = base + "_filmstrip.png";
   if (video) opt.video_path = base + ".mp4";
   mcpc::sim::HumanoidRunResult r;

@@ -70,6 +70,16 @@ struct WholeBodyControllerParams {
   /// A hand's target while not in contact (approach, retreat, swing between holds): below the
   /// CoM and base weights, so that a hand target out of reach never moves the body.
   Vector6d hand_swing_weight = Vector6d::Constant(1.0);
+  /// Weight of the IK's angular momentum task (WholeBodyIk::add_angular_momentum_task, paper
+  /// Sec. V-F) per world axis [1/(kg m^2/s)^2]: makes the robot's centroidal angular momentum
+  /// I_all qdot follow the I omega of eq. (6) that the plan assumes (I =
+  /// controller.planner.inertia). 0 (the default, the paper's main results) adds no task; the
+  /// paper's "with the angular momentum task" row uses angular_momentum_task_weight().
+  Vector3d angular_momentum_weight = Vector3d::Zero();
+  /// The weight used for the Sec. V-F comparison (docs/whole_body.md): strong enough to cancel
+  /// the joints' angular momentum in the freedom the limb tasks leave, far below the limb and
+  /// CoM weights so that reachable targets stay met.
+  static Vector3d angular_momentum_task_weight() noexcept { return Vector3d::Constant(1e-4); }
   /// Nominal joint positions of the IK posture task; empty = the joints commanded at reset().
   Eigen::VectorXd posture;
   /// Base-position anchor (see docs/whole_body.md): each limb of C^d votes with the weight
@@ -83,6 +93,13 @@ struct WholeBodyControllerParams {
   /// after touchdown, 0 otherwise) as a first-order lag of this time constant [s], so the IK's
   /// world moves to the real one without a jump at touchdown or lift-off.
   double foothold_time_constant = 0.1;
+  /// A limb target that appears (inactive -> active: a hand that starts its approach) starts
+  /// where the commanded limb is: the IK target is the input target plus the offset of the
+  /// commanded pose from it at that cycle, decaying with this time constant [s]. Without it the
+  /// first approach target (the rest pose, held relative to c^ref) was up to 8 cm and 0.4 rad from
+  /// the hand, and the IK's compromise drove the knees at their velocity limit (scaffold_wall,
+  /// 4.9 s: the feet chattered on the boards and slid).
+  double activation_time_constant = 0.15;
   /// Rejected sensor readings in a row that are bridged with the previous estimate (kDegraded)
   /// before the controller holds its last command (kHolding).
   int max_bridged_readings = 10;
@@ -220,6 +237,7 @@ class WholeBodyController {
   std::array<std::vector<int>, kNumStandardLimbs> payload_frames_;
   int com_task_ = -1;
   int base_task_ = -1;
+  int momentum_task_ = -1;
   robot::Configuration q_local_;  // base at the origin, encoder joints
   robot::Configuration q_cmd_;    // IK state
   Eigen::VectorXd joints_;        // encoder joints
@@ -230,6 +248,9 @@ class WholeBodyController {
   std::array<Vector3d, kNumStandardLimbs> foothold_{};
   std::array<bool, kNumStandardLimbs> touched_{};
   std::array<Vector3d, kNumStandardLimbs> ik_offset_{};  // o of foothold_time_constant
+  std::array<bool, kNumStandardLimbs> was_active_{};     // target active in the last cycle
+  // Offsets of activation_time_constant: position [m] and rotation vector [rad] (world).
+  std::array<Vector3d, kNumStandardLimbs> start_offset_p_{}, start_offset_r_{};
   ControllerInput cin_;
   WholeBodyOutput out_;
   bool initialized_ = false;

@@ -404,6 +404,15 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   update_us.reserve(static_cast<std::size_t>(steps));
   std::array<double, kNumStandardLimbs> wrench_sq{};
   std::array<int, kNumStandardLimbs> wrench_n{};
+  // Sec. V-F and V-G accumulators (evaluation).
+  robot::Matrix6Xd cmm(6, model.num_velocities());
+  Eigen::VectorXd v_true(model.num_velocities());
+  const Vector3d inertia = params.controller.planner.inertia;
+  double sum_base = 0.0, sum_all = 0.0, sum_euler = 0.0, sum_cmd = 0.0;
+  robot::Kinematics cmd_kin(model);
+  robot::Configuration q_prev = loop.controller().commanded_configuration();
+  Eigen::VectorXd dv_cmd(model.num_velocities());
+  double sum_pf = 0.0, sum_pm = 0.0, sum_df = 0.0, sum_dm = 0.0;
 #ifdef MCPC_MUJOCO_RENDERER
   const int frame_every = std::max(1, static_cast<int>(std::lround(1.0 / (opt.video_fps * dt))));
   const int film_every = std::max(1, steps / std::max(1, opt.filmstrip_frames - 1));
@@ -438,6 +447,50 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     s.tilt_deg = std::acos(std::clamp(gt.base_rotation(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
     s.contact_mask = loop.contact_mask();
     truth_kin.update(gt.configuration());
+    {
+      // Sec. V-F: the angular momentum of the full robot against the model of eq. (6)-(7).
+      v_true.head<3>() = gt.base_linear_velocity;
+      v_true.segment<3>(3) = gt.base_angular_velocity;
+      for (int j = 0; j < model.num_joints(); ++j) {
+        v_true(robot::kBaseDof + j) = gt.joint_velocities[static_cast<std::size_t>(j)];
+      }
+      truth_kin.centroidal_momentum_matrix(cmm);
+      const Vector3d w = gt.base_angular_velocity;
+      const Vector3d l_all = cmm.bottomRows<3>() * v_true;
+      const Vector3d l_base = cmm.block<3, 3>(3, 3) * w;
+      const Vector3d l_model = inertia.cwiseProduct(w);
+      // ZYX Euler rates from w: w = [Rz Ry e_x, Rz e_y, e_z] alphadot, alpha = (roll, pitch, yaw).
+      const Vector3d a = s.euler_true;
+      const Matrix3d rz = Eigen::AngleAxisd(a.z(), Vector3d::UnitZ()).toRotationMatrix();
+      const Matrix3d ry = Eigen::AngleAxisd(a.y(), Vector3d::UnitY()).toRotationMatrix();
+      Matrix3d k;
+      k.col(0) = rz * ry * Vector3d::UnitX();
+      k.col(1) = rz * Vector3d::UnitY();
+      k.col(2) = Vector3d::UnitZ();
+      const Vector3d alpha_dot = k.partialPivLu().solve(w);
+      sum_base += (l_base - l_model).norm();
+      sum_all += (l_all - l_model).norm();
+      sum_euler += (l_model - inertia.cwiseProduct(alpha_dot)).norm();
+      // The same deviation for the IK's commanded motion over this cycle.
+      const robot::Configuration& q_cmd = loop.controller().commanded_configuration();
+      dv_cmd.head<3>() = (q_cmd.base_position - q_prev.base_position) / dt;
+      dv_cmd.segment<3>(3) = so3::log(q_cmd.base_rotation * q_prev.base_rotation.transpose()) / dt;
+      dv_cmd.tail(model.num_joints()) = (q_cmd.joints - q_prev.joints) / dt;
+      cmd_kin.update(q_cmd);
+      sum_cmd += (cmd_kin.centroidal_momentum(dv_cmd).tail<3>() -
+                  inertia.cwiseProduct(dv_cmd.segment<3>(3)))
+                     .norm();
+      q_prev.base_position = q_cmd.base_position;
+      q_prev.base_rotation = q_cmd.base_rotation;
+      q_prev.joints = q_cmd.joints;
+      // Sec. V-G: projection errors of the planned and the desired resultant wrenches.
+      const Vector6d dp = co.planned_wrench - co.projected_wrench;
+      const Vector6d dd = co.desired_wrench - co.distributed_wrench;
+      sum_pf += dp.head<3>().norm();
+      sum_pm += dp.tail<3>().norm();
+      sum_df += dd.head<3>().norm();
+      sum_dm += dd.tail<3>().norm();
+    }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
       s.limb_target[li] = in.limbs[li].position;
@@ -573,6 +626,17 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       }
     }
   }
+  if (k > 0) {
+    const double n = static_cast<double>(k);
+    res.momentum_base_error = sum_base / n;
+    res.momentum_all_error = sum_all / n;
+    res.momentum_euler_error = sum_euler / n;
+    res.momentum_commanded_error = sum_cmd / n;
+    res.planned_projection_force = sum_pf / n;
+    res.planned_projection_moment = sum_pm / n;
+    res.desired_projection_force = sum_df / n;
+    res.desired_projection_moment = sum_dm / n;
+  }
   res.update_p50 = percentile(update_us, 0.5);
   res.update_p99 = percentile(update_us, 0.99);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
@@ -672,7 +736,15 @@ std::string humanoid_summary_json(const HumanoidRunResult& r) {
      << esc(r.fault_message) << "\"}";
   os << ", \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
      << ", \"missed\": " << r.grasp_misses
-     << ", \"max_release_force\": " << r.max_grasp_release_force << "}}";
+     << ", \"max_release_force\": " << r.max_grasp_release_force << "}";
+  os << ", \"angular_momentum\": {\"base_vs_model\": " << r.momentum_base_error
+     << ", \"all_vs_model\": " << r.momentum_all_error
+     << ", \"all_vs_model_commanded\": " << r.momentum_commanded_error
+     << ", \"model_vs_euler_rate\": " << r.momentum_euler_error << "}";
+  os << ", \"projection_error\": {\"planned_force\": " << r.planned_projection_force
+     << ", \"planned_moment\": " << r.planned_projection_moment
+     << ", \"desired_force\": " << r.desired_projection_force
+     << ", \"desired_moment\": " << r.desired_projection_moment << "}}";
   return os.str();
 }
 

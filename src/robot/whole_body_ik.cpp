@@ -51,6 +51,9 @@ WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& param
       nv_(model.num_velocities()),
       j6_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
+      cmm_(6, model.num_velocities()),
+      dv_(Eigen::VectorXd::Zero(model.num_velocities())),
+      q_start_(model.num_joints()),
       h_(nv_, nv_),
       l_(nv_, nv_),
       rhs_(nv_),
@@ -72,7 +75,7 @@ int WholeBodyIk::add_task(Task t) {
     s << "WholeBodyIk: more than max_tasks = " << params_.max_tasks << " tasks";
     throw std::invalid_argument(s.str());
   }
-  if (t.type == IkTaskType::kCom) {
+  if (t.type == IkTaskType::kCom || t.type == IkTaskType::kAngularMomentum) {
     for (int i = 0; i < nv_; ++i)
       t.support.push_back(i);
   } else if (t.type == IkTaskType::kBaseOrientation) {
@@ -124,6 +127,34 @@ int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
   check_weight(t.weight, 6);
   t.target = kin_.frame_pose(frame);
   return add_task(t);
+}
+
+int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia) {
+  if (!(params_.dt > 0.0)) {
+    throw std::invalid_argument(
+        "WholeBodyIk: an angular momentum task needs WholeBodyIkParams::dt > 0 (the control "
+        "period over which a solve's step is the robot's motion)");
+  }
+  if (!base_inertia.allFinite() || (base_inertia.array() < 0.0).any()) {
+    std::ostringstream s;
+    s << "WholeBodyIk: angular momentum task base_inertia " << base_inertia.transpose()
+      << " must be finite and >= 0";
+    throw std::invalid_argument(s.str());
+  }
+  Task t;
+  t.type = IkTaskType::kAngularMomentum;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  t.target.position.setZero();
+  t.inertia = base_inertia;
+  const int id = add_task(t);
+  has_momentum_task_ = true;
+  return id;
+}
+
+void WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.position = l;
 }
 
 void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
@@ -196,6 +227,22 @@ double WholeBodyIk::errors(IkResult& res) noexcept {
   for (std::size_t k = 0; k < tasks_.size(); ++k) {
     Task& t = tasks_[k];
     Vector6d e = Vector6d::Zero();
+    if (t.type == IkTaskType::kAngularMomentum) {
+      // Soft task: error and weighted right-hand side only (not in E, the tolerances or the
+      // worst task). (I_all dv - I_model omega) / dt at the current linearization point.
+      if (!t.enabled) {
+        t.rhs.setZero();
+        t.error.setZero();
+        continue;
+      }
+      const Vector3d l = kin_.centroidal_momentum(dv_).tail<3>() -
+                         t.inertia.cwiseProduct(dv_.segment<3>(3));
+      e.head<3>() = t.target.position - l / params_.dt;
+      for (int i = 0; i < 3; ++i)
+        t.rhs(i) = std::sqrt(t.weight(i)) * e(i);
+      t.error = e;
+      continue;
+    }
     if (t.type == IkTaskType::kCom) {
       e.head<3>() = t.target.position - kin_.com();
     } else if (t.type == IkTaskType::kBaseOrientation) {
@@ -230,7 +277,7 @@ double WholeBodyIk::errors(IkResult& res) noexcept {
   return 0.5 * e_sq;
 }
 
-void WholeBodyIk::assemble(double lambda) noexcept {
+void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
   // each task contributing only on its support (limb chains touch 12-16 of the 35 columns).
   for (int i = 0; i < nv_; ++i) {
@@ -241,6 +288,19 @@ void WholeBodyIk::assemble(double lambda) noexcept {
   for (Task& t : tasks_) {
     if (!t.enabled) continue;
     const Eigen::Index ns = t.jac.cols();
+    if (t.type == IkTaskType::kAngularMomentum) {
+      if (!soft) continue;  // soft tasks act in the first step only, like the posture
+      // Dense task: (I_all - [0 I_model 0]) / dt, one rank-3 update.
+      kin_.centroidal_momentum_matrix(cmm_);
+      j3_ = cmm_.bottomRows<3>();
+      for (int r = 0; r < 3; ++r)
+        j3_(r, 3 + r) -= t.inertia(r);
+      for (int r = 0; r < 3; ++r)
+        j3_.row(r) *= std::sqrt(t.weight(r)) / params_.dt;
+      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
+      continue;
+    }
     if (t.type == IkTaskType::kCom) {
       // Dense task: one rank-3 update of the whole lower triangle.
       kin_.com_jacobian(j3_);
@@ -356,8 +416,21 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   }
   double e_prev = std::numeric_limits<double>::infinity();
   int stalled = 0;
+  bool momentum = false;
+  if (has_momentum_task_) {
+    for (const Task& t : tasks_)
+      momentum = momentum || (t.type == IkTaskType::kAngularMomentum && t.enabled);
+    q_start_.base_position = q.base_position;
+    q_start_.base_rotation = q.base_rotation;
+    q_start_.joints = q.joints;
+  }
   for (int it = 0;; ++it) {
     kin_.update(q);
+    if (momentum) {  // the step of this solve so far, q (-) q_start
+      dv_.head<3>() = q.base_position - q_start_.base_position;
+      dv_.segment<3>(3) = so3::log(q.base_rotation * q_start_.base_rotation.transpose());
+      dv_.tail(nj) = q.joints - q_start_.joints;
+    }
     const double e = errors(res);
     if (!std::isfinite(e)) {  // NaN or infinite targets or weights
       res.status = IkStatus::kInvalidInput;
@@ -365,10 +438,12 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
     }
     // The posture acts in the first step of each solve only (see the header); that step is
     // taken even when the tasks are already met, unless the posture error is negligible too.
+    // An enabled angular momentum task (a soft task) likewise always gets the first step.
     const bool posture_step = it == 0 && params_.posture_gain > 0.0 &&
                               (q_nominal_ - q.joints).cwiseAbs().maxCoeff() * params_.posture_gain >
                                   params_.orientation_tolerance;
-    if (!posture_step && res.max_position_error <= params_.position_tolerance &&
+    const bool soft_step = posture_step || (it == 0 && momentum);
+    if (!soft_step && res.max_position_error <= params_.position_tolerance &&
         res.max_orientation_error <= params_.orientation_tolerance) {
       res.status = IkStatus::kConverged;
       break;
@@ -394,7 +469,7 @@ IkResult WholeBodyIk::solve(Configuration& q) noexcept {
       lo_(i) = q_lo_(j) - q.joints(j);
       hi_(i) = q_hi_(j) - q.joints(j);
     }
-    assemble(e + params_.damping);
+    assemble(e + params_.damping, soft_step);
     res.limits_active = bounded_step();
     q.base_position += dq_.head<3>();
     q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;

@@ -10,6 +10,7 @@
 #include "common/alloc_counter.hpp"
 #include "controller/synthetic_humanoid.hpp"
 #include "mcpc/contact/contact.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/whole_body_controller.hpp"
 #include "robot/humanoid.hpp"
 
@@ -166,6 +167,43 @@ TEST(WholeBodyController, TouchdownTakesTheMeasuredFoothold) {
     wbc.update(synthesize(st.m, st.q, env, 0.002 * k), both, hold);
   }
   EXPECT_NEAR(wbc.estimated_configuration().base_position.x(), start, 1e-9);
+}
+
+TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
+  // A free hand gets a target 10 cm and 0.5 rad from where it is (an approach starting at a rest
+  // pose the arm is not in): the IK target starts at the commanded hand and reaches the input
+  // target as a first-order lag of activation_time_constant (0.15 s). Its fastest rate is
+  // 0.1 m / 0.15 s = 0.67 m/s, 1.3 mm per 2 ms cycle; the arm at its joint velocity limits
+  // (about 0.012 rad per cycle at a 0.5 m lever: 6 mm) was the motion without the lag.
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  const int palm = st.m.frame_index("l_palm");
+  robot::Kinematics kin(st.m);
+  kin.update(wbc.commanded_configuration());
+  const robot::Pose start = kin.frame_pose(palm);
+  WholeBodyInput in = st.in;
+  in.limbs[2].active = true;
+  in.limbs[2].position = start.position + Vector3d(0.06, 0.0, 0.08);
+  in.limbs[2].rotation = so3::exp(Vector3d(0.0, 0.5, 0.0)) * start.rotation;
+  const double tau = wbc.params().activation_time_constant;
+  Vector3d prev = start.position;
+  double max_step = 0.0;
+  const int cycles = static_cast<int>(std::ceil(6.0 * tau / 0.002));
+  for (int k = 1; k <= cycles; ++k) {
+    wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
+    kin.update(wbc.commanded_configuration());
+    const Vector3d p = kin.frame_pose(palm).position;
+    max_step = std::max(max_step, (p - prev).norm());
+    prev = p;
+  }
+  EXPECT_LT(max_step, 0.1 * 0.002 / tau * 1.05);
+  // After 6 tau the offset is e^-6 = 0.25 % of 0.1 m: 0.25 mm.
+  kin.update(wbc.commanded_configuration());
+  const robot::Pose end = kin.frame_pose(palm);
+  EXPECT_LT((end.position - in.limbs[2].position).norm(), 3e-4);
+  EXPECT_LT(so3::log(end.rotation * in.limbs[2].rotation.transpose()).norm(), 0.5 * 0.0025 + 1e-4);
 }
 
 TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {

@@ -113,6 +113,45 @@ TEST(Humanoid, BalancesOnMovingFloorsAndWallsKnowingOnlyTheirNominalPoses) {
   EXPECT_GT(r.peak_normal_force[3], 20.0);
 }
 
+// Fig. 4B on the humanoid: four 150 mm steps, both hands on the rails and re-grasped after every
+// stair but the last (8 grasps), the multi-contact criteria.
+TEST(Humanoid, ClimbsHandrailStairsHoldingTheRails) {
+  const sim::HumanoidRunResult r = run("handrail_stairs");
+  expect_walks(r);
+  EXPECT_EQ(r.grasps, 8);
+  EXPECT_EQ(r.grasp_slips, 0);
+  EXPECT_EQ(r.grasp_misses, 0);
+  // The hands carried load (the grip force on a held bar) and were unloaded before each
+  // release: the release ramp brings their share to 1/1000 of the feet's weight per unit force
+  // (ContactWeightParams), so a release force well below the 800 N slip limit.
+  EXPECT_GT(r.peak_normal_force[2], 20.0);
+  EXPECT_GT(r.peak_normal_force[3], 20.0);
+  EXPECT_LT(r.max_grasp_release_force, 200.0);
+}
+
+// Paper Sec. V-F: the angular momentum task makes the commanded motion follow eq. (6), L = I w.
+// Walking with free arms, the swing legs give |I_all qdot - I w| of a few kg m^2/s (paper: 3.1);
+// the task cancels it with the arms in the first IK step of each cycle, and the later pure task
+// steps (minimum norm) put back only what they move to re-meet the limbs: a few percent.
+TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
+  sim::HumanoidSimOptions opt;
+  opt.duration = 4.0;  // three steps
+  const sim::HumanoidRunResult without = run("walk_flat", opt);
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller.angular_momentum_weight = WholeBodyControllerParams::angular_momentum_task_weight();
+  const sim::HumanoidRunResult with = sim::run_humanoid(m, opt);
+  EXPECT_FALSE(without.fell);
+  EXPECT_FALSE(with.fell);
+  EXPECT_GT(without.momentum_commanded_error, 1.0);
+  EXPECT_LT(with.momentum_commanded_error, 0.05 * without.momentum_commanded_error)
+      << "without " << without.momentum_commanded_error << " with "
+      << with.momentum_commanded_error;
+  // On the simulated robot the servos' tracking adds its own part; it still drops.
+  EXPECT_LT(with.momentum_all_error, without.momentum_all_error);
+  EXPECT_EQ(with.not_ok, 0);
+}
+
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
   const motion::Motion m = motion::load_motion_file(motion_path("moving_floors"));
   sim::HumanoidSimOptions opt;

@@ -281,5 +281,98 @@ TEST(WholeBodyIk, RejectsInvalidParams) {
   EXPECT_THROW(WholeBodyIk(humanoid()).add_com_task(Vector3d(-1, 0, 0)), std::invalid_argument);
 }
 
+// ---- angular momentum task (paper Sec. V-F) ---------------------------------------------------
+
+// |(I_all dv - I_model omega) / dt| of the step q0 -> q1, with I_all from an independent
+// Kinematics at q1 (dv = q1 (-) q0 in the velocity convention of configuration.hpp).
+double momentum_deviation(const Configuration& q0, const Configuration& q1, const Vector3d& inertia,
+                          double dt) {
+  const RobotModel& m = humanoid();
+  Eigen::VectorXd dv(m.num_velocities());
+  dv.head<3>() = q1.base_position - q0.base_position;
+  dv.segment<3>(3) = so3::log(q1.base_rotation * q0.base_rotation.transpose());
+  dv.tail(m.num_joints()) = q1.joints - q0.joints;
+  Kinematics kin(m);
+  kin.update(q1);
+  const Vector3d l = kin.centroidal_momentum(dv).tail<3>() - inertia.cwiseProduct(dv.segment<3>(3));
+  return l.norm() / dt;
+}
+
+// A 1 m/s forward swing of the left foot with the other tasks fixed and the hands free, over 20
+// control cycles: returns the mean momentum deviation and checks the limb tasks at every cycle.
+double swing_deviation(double weight, bool* tasks_met) {
+  const RobotModel& m = humanoid();
+  WholeBodyIkParams p;
+  p.dt = 0.002;
+  p.posture_gain = 0.0;
+  IkSetup s(p);
+  const Vector3d inertia(15.0, 13.0, 3.5);
+  if (weight > 0.0) s.ik.add_angular_momentum_task(Vector3d::Constant(weight), inertia);
+  Configuration q = crouch(m);
+  s.targets_from(q);
+  s.ik.set_enabled(s.limbs[2], false);
+  s.ik.set_enabled(s.limbs[3], false);
+  Kinematics kin(m);
+  kin.update(q);
+  Pose foot = kin.frame_pose(m.frame_index("l_sole"));
+  foot.position.z() += 0.05;  // lifted
+  Configuration q_lift = q;
+  s.ik.set_target(s.limbs[0], foot);
+  for (int i = 0; i < 40; ++i)
+    s.ik.solve(q_lift);
+  q = q_lift;
+  double sum = 0.0;
+  *tasks_met = true;
+  constexpr int kCycles = 20;
+  for (int c = 0; c < kCycles; ++c) {
+    foot.position.x() += 1.0 * p.dt;
+    s.ik.set_target(s.limbs[0], foot);
+    const Configuration before = q;
+    const IkResult r = s.ik.solve(q);
+    *tasks_met = *tasks_met && r.status == IkStatus::kConverged;
+    sum += momentum_deviation(before, q, inertia, p.dt);
+  }
+  return sum / kCycles;
+}
+
+TEST(WholeBodyIk, AngularMomentumTaskCancelsTheSwingLegsMomentumWithTheFreeArms) {
+  bool met_without = false, met_with = false;
+  const double without = swing_deviation(0.0, &met_without);
+  const double with = swing_deviation(1e-3, &met_with);
+  EXPECT_TRUE(met_without);
+  EXPECT_TRUE(met_with);  // a soft task: the CoM, base and feet are still met to 1e-7
+  // The swing leg (about 13 kg at 1 m/s, 0.3-0.5 m from the CoM) carries a few kg m^2/s.
+  EXPECT_GT(without, 0.5);
+  // The arms and the waist have far more than the 3 free directions the task needs, so it is
+  // met up to its first-order model: I_all is taken at the iterate, the step changes it by
+  // O(|dq|) ~ 1e-2 rad per cycle, i.e. a residual of about 1 % of what is cancelled.
+  EXPECT_LT(with, 0.02 * without) << "without " << without << " with " << with;
+}
+
+TEST(WholeBodyIk, AngularMomentumTaskAllocatesNothingAndNeedsAControlPeriod) {
+  const RobotModel& m = humanoid();
+  WholeBodyIk no_dt(m, WholeBodyIkParams{});
+  EXPECT_THROW(no_dt.add_angular_momentum_task(Vector3d::Ones(), Vector3d::Ones()),
+               std::invalid_argument);
+  WholeBodyIkParams p;
+  p.dt = 0.002;
+  IkSetup s(p);
+  EXPECT_THROW(s.ik.add_angular_momentum_task(Vector3d::Ones(), Vector3d(1.0, -1.0, 1.0)),
+               std::invalid_argument);
+  const int t = s.ik.add_angular_momentum_task(Vector3d::Constant(1e-3), Vector3d(15, 13, 3.5));
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  Kinematics kin(m);
+  kin.update(q0);
+  s.ik.set_target_position(s.com, kin.com() + Vector3d(2e-4, 0.0, 0.0));  // 0.1 m/s
+  s.ik.set_angular_momentum_target(t, Vector3d(0.0, 0.0, 0.1));
+  Configuration q = q0;
+  test::AllocationScope scope;
+  const IkResult r = s.ik.solve(q);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(r.status, IkStatus::kConverged);
+  EXPECT_EQ(s.ik.task_type(t), IkTaskType::kAngularMomentum);
+}
+
 }  // namespace
 }  // namespace mcpc::robot

@@ -142,6 +142,17 @@ struct HumanoidRunResult {
   std::array<double, kNumStandardLimbs> peak_normal_force{};
   int grasps = 0, grasp_slips = 0, grasp_misses = 0;  ///< engaged / slipped / missed grasps
   double max_grasp_release_force = 0.0;  ///< largest grip force at a planned release [N]
+  /// Paper Sec. V-F, means over the run from the ground truth (q, qdot of MuJoCo) [kg m^2/s]:
+  /// |I_base w - I w|, |I_all qdot - I w| and |I w - I alphadot|, with w the base angular
+  /// velocity (world), I_all the angular rows of the centroidal momentum matrix, I_base its base
+  /// block, I = diag(controller.planner.inertia) and alphadot the ZYX Euler-angle rates.
+  double momentum_base_error = 0.0, momentum_all_error = 0.0, momentum_euler_error = 0.0;
+  /// |I_all qdot - I w| of the IK's commanded motion (q_cmd over one control period) [kg m^2/s].
+  double momentum_commanded_error = 0.0;
+  /// Paper Sec. V-G, means over the run: |w^p - w^p'| of the planned resultant wrench's
+  /// projection and the same for the desired resultant (force [N], moment [N m]).
+  double planned_projection_force = 0.0, planned_projection_moment = 0.0;
+  double desired_projection_force = 0.0, desired_projection_moment = 0.0;
   std::vector<HumanoidSample> log;
 };
 

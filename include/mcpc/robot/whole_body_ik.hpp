@@ -55,7 +55,7 @@ struct WholeBodyIkParams {
   int max_tasks = 8;  ///< capacity of tasks (fixed at construction)
 };
 
-enum class IkTaskType { kCom, kBaseOrientation, kFrame };
+enum class IkTaskType { kCom, kBaseOrientation, kFrame, kAngularMomentum };
 
 enum class IkStatus {
   kConverged,      ///< every task within tolerance
@@ -88,6 +88,23 @@ class WholeBodyIk {
   /// ([1/m^2], [1/rad^2]); zeros leave axes free (e.g. a hand pressing flat on a wall: the
   /// normal and the two tilts).
   int add_frame_task(int frame, const Vector6d& weight);
+  /// Angular momentum task (paper Sec. V-F, the task of its ref. [1]): over one solve(), whose
+  /// step dq = q (-) q_start is the commanded motion of one control period dt (params.dt > 0),
+  ///   (I_all dq - I_model omega(dq)) / dt = L_target                                    (6)
+  /// with I_all the angular rows of the centroidal momentum matrix, omega(dq) the base rotation
+  /// of dq and I_model = diag(base_inertia) [kg m^2] the constant inertia the centroidal plan
+  /// assumes (CentroidalPlannerParams::inertia). With L_target = 0 (the default) the joints add no
+  /// angular momentum beyond what the plan's model gives the base motion, i.e. it makes eq. (6)
+  /// hold. Weight per world axis [1/(kg m^2/s)^2]. A soft task, handled like the posture: it
+  /// enters the first step of each solve only, whose later pure task steps (minimum-norm) undo
+  /// it where it conflicts with the other tasks and keep it in the freedom they leave; it is not
+  /// part of the convergence test (its error is in task_error() only). Without this, its weight
+  /// (effectively w |I_all / dt|^2, as large as a limb task's) made a compromise that met no
+  /// task: handrail_stairs with all four limbs held then left the IK unconverged and fell.
+  /// Throws std::invalid_argument when params.dt is 0 or base_inertia is not finite and >= 0.
+  int add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia);
+  /// Target L_target of an angular momentum task [kg m^2/s], world.
+  void set_angular_momentum_target(int task, const Vector3d& l) noexcept;
   int num_tasks() const noexcept { return static_cast<int>(tasks_.size()); }
 
   // ---- runtime (noexcept, allocation-free) ----------------------------------------------------
@@ -107,14 +124,19 @@ class WholeBodyIk {
   IkResult solve(Configuration& q) noexcept;
 
   /// Error of a task after the last solve(), on its selected axes (position part in [m],
-  /// orientation part in [rad]; target frame for frame tasks, world for the others).
+  /// orientation part in [rad]; target frame for frame tasks, world for the others; [kg m^2/s]
+  /// for an angular momentum task, at the configuration before the last step).
   const Vector6d& task_error(int task) const noexcept {
     return tasks_[static_cast<std::size_t>(task)].error;
   }
   IkTaskType task_type(int task) const noexcept {
     return tasks_[static_cast<std::size_t>(task)].type;
   }
+  /// Kinematics at the configuration of the last solve()'s final iterate, or of the last
+  /// update_kinematics().
   const Kinematics& kinematics() const noexcept { return kin_; }
+  /// Puts kinematics() at q (e.g. the commanded configuration before the first solve()).
+  void update_kinematics(const Configuration& q) noexcept { kin_.update(q); }
   const WholeBodyIkParams& params() const noexcept { return params_; }
 
  private:
@@ -125,7 +147,8 @@ class WholeBodyIk {
     int rows = 6;  // 3 for CoM and base orientation
     bool enabled = true;
     Vector6d weight = Vector6d::Zero();
-    Pose target;
+    Pose target;             // angular momentum task: L_target in target.position
+    Vector3d inertia = Vector3d::Zero();  // angular momentum task: diag(I_model)
     Vector6d error = Vector6d::Zero();  // selected-axis error (unweighted)
     Vector6d rhs = Vector6d::Zero();    // weighted error sqrt(W) e
     std::vector<int> support;           // velocity indices where the Jacobian can be non-zero
@@ -134,8 +157,9 @@ class WholeBodyIk {
   int add_task(Task t);
   /// Task errors at the current kinematics; returns E = 1/2 sum e^T W e.
   double errors(IkResult& res) noexcept;
-  /// Weighted task Jacobians on their supports, and the normal equations h_ (lower), rhs_.
-  void assemble(double lambda) noexcept;
+  /// Weighted task Jacobians on their supports, and the normal equations h_ (lower), rhs_;
+  /// `soft`: include the angular momentum tasks (the first step of a solve).
+  void assemble(double lambda, bool soft) noexcept;
   /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
   bool bounded_step() noexcept;
 
@@ -146,6 +170,10 @@ class WholeBodyIk {
   int nv_;
   Matrix6Xd j6_;
   Matrix3Xd j3_;
+  Matrix6Xd cmm_;       // centroidal momentum matrix workspace (angular momentum tasks)
+  Eigen::VectorXd dv_;  // q (-) q_start of the current solve
+  Configuration q_start_;
+  bool has_momentum_task_ = false;
   RowMatrix h_, l_;  // normal matrix (lower triangle) and its Cholesky factor
   Eigen::VectorXd rhs_, rhs_m_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
