@@ -139,7 +139,8 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
   const sim::HumanoidRunResult without = run("walk_flat", opt);
   const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
   opt.controller = sim::humanoid_controller_params(m.name);
-  opt.controller.angular_momentum_weight = WholeBodyControllerParams::angular_momentum_task_weight();
+  opt.controller.angular_momentum_weight =
+      WholeBodyControllerParams::angular_momentum_task_weight();
   const sim::HumanoidRunResult with = sim::run_humanoid(m, opt);
   EXPECT_FALSE(without.fell);
   EXPECT_FALSE(with.fell);
