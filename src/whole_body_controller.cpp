@@ -96,8 +96,9 @@ void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.posture is not finite");
   }
   if (!angular_momentum_weight.allFinite() || (angular_momentum_weight.array() < 0.0).any()) {
-    throw std::invalid_argument("WholeBodyControllerParams.angular_momentum_weight must be finite "
-                                "and >= 0 [1/(kg m^2/s)^2]");
+    throw std::invalid_argument(
+        "WholeBodyControllerParams.angular_momentum_weight must be finite "
+        "and >= 0 [1/(kg m^2/s)^2]");
   }
   if (controller.damping.num_limbs > kNumStandardLimbs) {
     throw std::invalid_argument("WholeBodyControllerParams: controller.damping.num_limbs = " +

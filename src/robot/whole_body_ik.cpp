@@ -235,8 +235,8 @@ double WholeBodyIk::errors(IkResult& res) noexcept {
         t.error.setZero();
         continue;
       }
-      const Vector3d l = kin_.centroidal_momentum(dv_).tail<3>() -
-                         t.inertia.cwiseProduct(dv_.segment<3>(3));
+      const Vector3d l =
+          kin_.centroidal_momentum(dv_).tail<3>() - t.inertia.cwiseProduct(dv_.segment<3>(3));
       e.head<3>() = t.target.position - l / params_.dt;
       for (int i = 0; i < 3; ++i)
         t.rhs(i) = std::sqrt(t.weight(i)) * e(i);

@@ -147,11 +147,11 @@ class WholeBodyIk {
     int rows = 6;  // 3 for CoM and base orientation
     bool enabled = true;
     Vector6d weight = Vector6d::Zero();
-    Pose target;             // angular momentum task: L_target in target.position
+    Pose target;                          // angular momentum task: L_target in target.position
     Vector3d inertia = Vector3d::Zero();  // angular momentum task: diag(I_model)
-    Vector6d error = Vector6d::Zero();  // selected-axis error (unweighted)
-    Vector6d rhs = Vector6d::Zero();    // weighted error sqrt(W) e
-    std::vector<int> support;           // velocity indices where the Jacobian can be non-zero
+    Vector6d error = Vector6d::Zero();    // selected-axis error (unweighted)
+    Vector6d rhs = Vector6d::Zero();      // weighted error sqrt(W) e
+    std::vector<int> support;             // velocity indices where the Jacobian can be non-zero
     Matrix6Xd jac;  // weighted Jacobian on the support (6 x support; rows >= `rows` stay 0)
   };
   int add_task(Task t);
