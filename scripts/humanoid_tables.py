@@ -29,6 +29,7 @@ parser = argparse.ArgumentParser(description="full-body tables of the README")
 parser.add_argument("build", nargs="?", default=os.path.join(ROOT, "build"))
 parser.add_argument("out", nargs="?", default=os.path.join(ROOT, "out", "humanoid"))
 parser.add_argument("--jobs", type=int, default=2, help="simulations at a time")
+parser.add_argument("--from-json", help="print the tables of a saved humanoid_tables.json")
 ARGS = parser.parse_args()
 BUILD, OUT, JOBS = ARGS.build, ARGS.out, ARGS.jobs
 SIM = os.path.join(BUILD, "tools", "mcpc-sim")
@@ -58,17 +59,22 @@ def fmt(v, unit="", digits=1, scale=1.0):
 
 
 def main():
-    if not os.path.exists(SIM):
-        sys.exit("no %s: build it first (cmake --build %s --target mcpc-sim)" % (SIM, BUILD))
-    os.makedirs(OUT, exist_ok=True)
-    jobs = [(m, []) for m in MOTIONS]
-    jobs += [(m, ["--angular-momentum-task"]) for m in ("walk_flat", "handrail_stairs")]
-    with concurrent.futures.ThreadPoolExecutor(max_workers=JOBS) as ex:
-        results = list(ex.map(lambda j: run(*j), jobs))
-    plain = {m: r for (m, e), r in zip(jobs, results) if not e}
-    task = {m: r for (m, e), r in zip(jobs, results) if e}
-    with open(os.path.join(OUT, "humanoid_tables.json"), "w") as f:
-        json.dump({"runs": plain, "angular_momentum_task": task}, f, indent=1)
+    if ARGS.from_json:
+        with open(ARGS.from_json) as f:
+            saved = json.load(f)
+        plain, task = saved["runs"], saved["angular_momentum_task"]
+    else:
+        if not os.path.exists(SIM):
+            sys.exit("no %s: build it first (cmake --build %s --target mcpc-sim)" % (SIM, BUILD))
+        os.makedirs(OUT, exist_ok=True)
+        jobs = [(m, []) for m in MOTIONS]
+        jobs += [(m, ["--angular-momentum-task"]) for m in ("walk_flat", "handrail_stairs")]
+        with concurrent.futures.ThreadPoolExecutor(max_workers=JOBS) as ex:
+            results = list(ex.map(lambda j: run(*j), jobs))
+        plain = {m: r for (m, e), r in zip(jobs, results) if not e}
+        task = {m: r for (m, e), r in zip(jobs, results) if e}
+        with open(os.path.join(OUT, "humanoid_tables.json"), "w") as f:
+            json.dump({"runs": plain, "angular_momentum_task": task}, f, indent=1)
 
     print("| Motion | Fig. | Result | Max tilt | Final \\|c − c^ref\\| | Max \\|c − c^d\\| |"
           " F/T RMS feet L, R / hands L, R | Peak hand normal force L / R |")
@@ -93,15 +99,15 @@ def main():
             w["left_foot"], w["right_foot"], w["left_hand"], w["right_hand"], hands))
     print()
     print("| Sec. V-F, mean [kg m²/s] | \\|I_base ω − I ω\\| | \\|I_all q̇ − I ω\\| |"
-          " \\|I_all q̇ − I ω\\| with the task | \\|I ω − I α̇\\| |")
+          " with the angular momentum task: robot / IK command | \\|I ω − I α̇\\| |")
     print("|---|---|---|---|---|")
     for m in ("walk_flat", "handrail_stairs"):
         a, b = plain[m].get("angular_momentum"), task[m].get("angular_momentum")
         if a is None or b is None:
             continue
-        print("| `%s` | %.3f | %.2f | %.3f | %.4f |" % (
-            m, a["base_vs_model"], a["all_vs_model"], b["all_vs_model"],
-            a["model_vs_euler_rate"]))
+        print("| `%s` | %.3f | %.2f (IK command %.2f) | %.3f / %.3f | %.4f |" % (
+            m, a["base_vs_model"], a["all_vs_model"], a["all_vs_model_commanded"],
+            b["all_vs_model"], b["all_vs_model_commanded"], a["model_vs_euler_rate"]))
     print("| paper (walking and handrail stairs) | 0.044 | 3.1 | 0.011 | 0.0051 |")
     print()
     print("| Sec. V-G, mean | planned \\|w^p − w^p'\\| force / moment |"
@@ -114,7 +120,7 @@ def main():
         if p is None:
             continue
         fell = " (until the fall)" if plain[m]["fell"] else ""
-        print("| `%s`%s | %.2f N / %.2f N m | %.2f N / %.2f N m |" % (
+        print("| `%s`%s | %.2g N / %.2g N m | %.2g N / %.2g N m |" % (
             m, fell, p["planned_force"], p["planned_moment"], p["desired_force"],
             p["desired_moment"]))
         print("| paper, `%s` | %s | %s |" % (m, paper[m][0], paper[m][1]))
