@@ -36,6 +36,11 @@ constexpr double kAcceptTol = 0.5 * kNnlsKktTolerance;
 constexpr double kWindowLow = 0x1p-200;
 constexpr double kWindowHigh = 0x1p200;
 constexpr double kUnitRoundoff = 0x1p-53;
+// A non-zero column with |a_j|^2 + eps below this (working units) is out of range for the
+// working-unit check: its violation, of order |a_j| s at most, is compared at tol |a_j| s, and
+// squared that is below 2^-1000 for |a_j| < 2^-200 when s >= 2^-100 (the window of b), so it
+// underflows. Such problems are certified in the caller's units (check_caller).
+constexpr double kTinyColumnSq = 0x1p-400;
 
 void require(bool ok, const char* field, long long value, const char* range) {
   if (!ok) {
@@ -56,6 +61,8 @@ const char* to_string(NnlsStatus status) noexcept {
       return "iteration limit";
     case NnlsStatus::kInvalidInput:
       return "invalid input";
+    case NnlsStatus::kOutOfRange:
+      return "out of the double range";
   }
   return "unknown";
 }
@@ -176,8 +183,10 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
         const double v = std::ldexp(b(i), -e);
         w2 += v * v;
       }
-      result.status = NnlsStatus::kConverged;
       result.objective = std::ldexp(w2, 2 * e);
+      // x = 0 is exact, but its objective |b|^2 may be beyond DBL_MAX (|b| > 1.3e154).
+      result.status =
+          std::isfinite(result.objective) ? NnlsStatus::kConverged : NnlsStatus::kOutOfRange;
       x_.head(n).setZero();
       for (Eigen::Index j = 0; j < n; ++j)
         passive_[static_cast<std::size_t>(j)] = 0;
@@ -216,8 +225,10 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
   b2_ = b2;
 
   auto finish = [&](NnlsStatus status, double objective_w, double kkt) {
-    result.status = status;
     result.objective = std::ldexp(objective_w, 2 * eb);
+    // Whatever the stage certified in working units, an objective the caller cannot represent
+    // is reported as such (never kConverged with f = inf).
+    result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
     result.kkt_error = kkt;
     int count = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -249,11 +260,22 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     const double drop = std::ldexp(t, 2 * ea - ee);
     if (overflow) {  // x is not representable
       x_.head(n).setZero();
-      return finish(NnlsStatus::kInaccurate, b2, std::numeric_limits<double>::infinity());
+      return finish(NnlsStatus::kOutOfRange, b2, std::numeric_limits<double>::infinity());
     }
     // KKT error <= cols max_j |a_j|^2 / eps + rounding (file comment).
     const double bound = std::ldexp(static_cast<double>(n) * a_max2 / em, 2 * ea - ee);
     return finish(NnlsStatus::kConverged, b2 - drop, bound + 4.0 * kUnitRoundoff);
+  }
+
+  // Columns the working units cannot resolve (see kTinyColumnSq): a zero column is exactly
+  // handled (G_j = 0 with eps = 0, x_j = 0), a non-zero one sends the final check to the caller's
+  // units. Rare (a comparison per column); the caller's column, since scaling may have zeroed it.
+  bool recheck = false;
+  for (Eigen::Index j = 0; j < n && !recheck; ++j) {
+    if (col_sq_(j) + eps_w < kTinyColumnSq) {
+      for (Eigen::Index i = 0; i < m; ++i)
+        recheck |= a(i, j) != 0.0;
+    }
   }
 
   const int cap = max_iterations(static_cast<int>(n));
@@ -319,18 +341,12 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     }
     if (overflow) {  // the minimizer is not representable in double
       x_.head(n).setZero();
-      return finish(NnlsStatus::kInaccurate, b2, std::numeric_limits<double>::infinity());
+      return finish(NnlsStatus::kOutOfRange, b2, std::numeric_limits<double>::infinity());
     }
-    if (underflow) {
-      // Entries rounded to subnormals or 0: certify what is returned (exactly representable in
-      // working units), not what was computed.
-      for (Eigen::Index j = 0; j < n; ++j)
-        x_(j) = std::ldexp(x_(j), ea - eb);
-      c = check(aw, bw, eps_w);
-      for (Eigen::Index j = 0; j < n; ++j)
-        x_(j) = std::ldexp(x_(j), eb - ea);
-    }
+    // Entries rounded to subnormals or 0: certify what is returned, not what was computed.
+    recheck |= underflow;
   }
+  if (recheck) c = check_caller(a, b, eps, eb);
   const NnlsStatus status = c.ok     ? NnlsStatus::kConverged
                             : capped ? NnlsStatus::kIterationLimit
                                      : NnlsStatus::kInaccurate;
@@ -399,6 +415,97 @@ NnlsSolver::Check NnlsSolver::check_impl(const MatRef& a, const VecRef& b, doubl
   }
   out.ok = zero == 0.0 && std::isfinite(out.objective) && std::isfinite(s) &&
            out.kkt <= kAcceptTol && out.objective <= b2_ * (1.0 + kNnlsKktTolerance);
+  return out;
+}
+
+// ---- KKT check in the caller's units --------------------------------------------------------
+//
+// For the problems the working units cannot resolve (kTinyColumnSq; entries of x rounded on the
+// way back). Each column of the stacked matrix [A; sqrt(eps) I] is scaled by its own power of two
+// g_j = 2^e_j (its largest entry, sqrt(eps) included, then lies in [1/2, 1)) and b by
+// beta = 2^e_b (largest entry in [1/2, 1)): a_j = g_j a'_j, eps = g_j^2 eps'_j, b = beta b',
+// x_j = (beta / g_j) y_j. Then
+//     r = beta r',  r' = b' - sum_j a'_j y_j,       G_j = g_j beta (eps'_j y_j - a'_j^T r'),
+//     n_j = g_j n'_j,  n'_j^2 = |a'_j|^2 + eps'_j,  s = beta s',  s' = |b'| + sum_j n'_j y_j,
+//     f = beta^2 (|r'|^2 + sum_j eps'_j y_j^2),
+// so violation_j / (n_j s) is the same expression in the primed quantities, with n'_j in
+// [1/2, sqrt(rows + 1)] and |b'| in [1/2, sqrt(rows)]: nothing squared leaves the double range
+// unless s' or f does (then the check fails and finish() reports kOutOfRange). Rounding: a'_j and
+// b' are exact but for entries below 2^-1074 of their column's (or b's) largest (an absolute
+// 2^-1075 against n'_j >= 1/2), y_j is exact but when subnormal (a term below 2^-1074 |b'|), and
+// the sums are those of check_impl: the same (rows + cols + 2) u bound, so the same kAcceptTol.
+// Workspace: e_j in grad_, y_j in z_, n'_j in s_step_ (free once the stages are done). O(rows
+// cols) ldexp calls: only for these rare problems.
+
+NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, double eps,
+                                           int eb) noexcept {
+  const int m = rows_;
+  const int n = cols_;
+  double bmax = 0.0;
+  for (int i = 0; i < m; ++i)
+    bmax = std::max(bmax, std::abs(b(i)));
+  Check out;
+  if (bmax == 0.0) return out;  // not reached: b = 0 returns before any check
+  const int e_b = std::ilogb(bmax) + 1;
+  const double root_eps = std::sqrt(eps);
+  double* const e = grad_.data();
+  double* const y = z_.data();
+  double* const nn = s_step_.data();
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNnlsMaxRowsLimit, 1> r(m);
+  for (int i = 0; i < m; ++i)
+    r(i) = std::ldexp(b(i), -e_b);
+  const double b2 = r.squaredNorm();
+  double reg = 0.0;  // sum_j eps'_j y_j^2
+  double sx = 0.0;   // sum_j n'_j y_j
+  bool finite = true;
+  for (int j = 0; j < n; ++j) {
+    double cmax = root_eps;
+    for (int i = 0; i < m; ++i)
+      cmax = std::max(cmax, std::abs(a(i, j)));
+    if (cmax == 0.0) {  // zero column with eps = 0: G_j = 0 whatever x_j
+      e[j] = 0.0;
+      y[j] = 0.0;
+      nn[j] = 0.0;
+      continue;
+    }
+    const int ej = std::ilogb(cmax) + 1;
+    const double eps_j = std::ldexp(eps, -2 * ej);
+    double sq = eps_j;
+    for (int i = 0; i < m; ++i) {
+      const double v = std::ldexp(a(i, j), -ej);
+      sq += v * v;
+    }
+    e[j] = ej;
+    nn[j] = std::sqrt(sq);
+    const double yj = std::ldexp(x_(j), ej - e_b);
+    y[j] = yj;
+    finite &= std::isfinite(yj);
+    if (yj > 0.0) {
+      for (int i = 0; i < m; ++i)
+        r(i) -= std::ldexp(a(i, j), -ej) * yj;
+      sx += nn[j] * yj;
+      reg += eps_j * yj * yj;
+    }
+  }
+  const double r2 = r.squaredNorm();
+  const double sn = std::sqrt(b2) + sx;
+  double worst = 0.0;
+  for (int j = 0; j < n; ++j) {
+    if (nn[j] == 0.0) continue;
+    const int ej = static_cast<int>(e[j]);
+    double acc = 0.0;
+    for (int i = 0; i < m; ++i)
+      acc += std::ldexp(a(i, j), -ej) * r(i);
+    const double g = std::ldexp(eps, -2 * ej) * y[j] - acc;
+    const double v = x_(j) > 0.0 ? std::abs(g) : std::max(0.0, -g);
+    worst = std::max(worst, v / nn[j]);
+  }
+  const double f = r2 + reg;
+  out.kkt = worst / sn;  // sn >= |b'| >= 1/2
+  out.objective = std::ldexp(f, 2 * (e_b - eb));
+  out.ok = finite && std::isfinite(f) && std::isfinite(sn) && out.kkt <= kAcceptTol &&
+           f <= b2 * (1.0 + kNnlsKktTolerance);
+  if (!(out.kkt >= 0.0)) out.kkt = std::numeric_limits<double>::infinity();  // NaN: not finite
   return out;
 }
 

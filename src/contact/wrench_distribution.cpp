@@ -213,9 +213,11 @@ const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
     zero_contact_wrench(WrenchStatus::kInvalidInput);
     return sol;
   }
-  sol.status = r.status == NnlsStatus::kConverged    ? WrenchStatus::kConverged
-               : r.status == NnlsStatus::kInaccurate ? WrenchStatus::kInaccurate
-                                                     : WrenchStatus::kIterationLimit;
+  // kOutOfRange (an objective beyond DBL_MAX) is not reachable from here either (|w| is bounded
+  // above); it would be an uncertified lambda, like kInaccurate.
+  sol.status = r.status == NnlsStatus::kConverged        ? WrenchStatus::kConverged
+               : r.status == NnlsStatus::kIterationLimit ? WrenchStatus::kIterationLimit
+                                                         : WrenchStatus::kInaccurate;
   sol.lambda.head(n) = nnls_.x();
   for (int i = 0; i < nc; ++i) {
     const double scale = column_scale_[static_cast<std::size_t>(i)];

@@ -382,9 +382,140 @@ TEST(Nnls, UnrepresentableSolutionIsReported) {
   NnlsSolver solver(NnlsParams{6, 6, 0});
   const NnlsResult r =
       solver.solve(0x1p-1000 * MatrixXd::Identity(6, 6), 0x1p1000 * VectorXd::Ones(6), 0.0);
-  EXPECT_EQ(r.status, NnlsStatus::kInaccurate);  // x would be 2^2000
+  EXPECT_EQ(r.status, NnlsStatus::kOutOfRange);  // x would be 2^2000
   EXPECT_EQ(solver.x().norm(), 0.0);
   EXPECT_EQ(r.objective, std::numeric_limits<double>::infinity());  // |b|^2 = 6 2^2000
+}
+
+// Fuzz finding (tests/fuzz/corpus/nnls/regression_objective_beyond_double): a 5 x 7 problem
+// with entries from 1e-314 to 1e300 was reported kConverged (kkt_error 8e-17 in the internally
+// scaled units) while f(x) = 5e599 is beyond the double range and, in the caller's units, the
+// KKT error of x is 0.22: column 1 (entries ~3e3, next to 1e300 columns) underflowed when squared
+// in the scaled copy, so its gradient could not be seen. The status says the objective is not
+// representable, and kkt_error is the caller-unit one.
+TEST(Nnls, ObjectiveBeyondTheDoubleRangeIsNeverConverged) {
+  MatrixXd a(5, 7);
+  const double big = 0x1.7e43c8800759cp+996;    // 1e300
+  const double tiny = 0x0.000009b997801p-1022;  // 1.3e-314 (subnormal)
+  a << 0x1.492bef39cc23cp+9, -0x1.80e79feb87703p+11, 0.0, big, 0x1.323ee7c59d91bp-775, big, big,
+      0x1.e1c08971bd796p+10, -0x1.80eaa1c3ccd01p+11, -0x1.301d903fc456cp+10, big,
+      0x1.629d8b14c54c8p+8, big, big,  //
+      0x1.b99b7d0193f9bp+467, -0x1.92f43277e95a2p+10, -0x1.a2f704f146ca8p+9, 0x1.560162d28bffcp+202,
+      0.0, big, big,  //
+      -0x1.2c0a1019bb638p+9, -0x1.80eaa1c3ccd01p+11, -0x1.2c0a1019bb638p+9, -0x1.2bfe08b8a5e4p+9,
+      0x1.80eaa1c3ccd01p+11, big, big,  //
+      tiny, 0x1.629d8b14c54c8p+8, tiny, -0x1.bcd019a997801p+711, big, big, big;
+  VectorXd b(5);
+  b << big, 0x1.fc57205c8c038p+217, 0x1.e1c08971bd796p+10, -0x1.76f0f3f5d2b99p-393,
+      0x1.3261f44c119dcp+9;
+  const double eps = 0x1.d0e09218cb407p-10;  // 1.8e-3
+  NnlsSolver solver(NnlsParams{24, 64, 0});  // the fuzz target's capacity
+  for (const bool warm : {false, true}) {
+    const NnlsResult r = solver.solve(a, b, eps, warm);
+    const VectorXd x = solver.x();
+    const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, x);
+    ASSERT_GT(k.objective, std::numeric_limits<double>::max());  // the premise: 5e599
+    EXPECT_EQ(r.status, NnlsStatus::kOutOfRange) << mcpc::contact::to_string(r.status);
+    EXPECT_EQ(r.objective, std::numeric_limits<double>::infinity());
+    for (int j = 0; j < 7; ++j)
+      EXPECT_TRUE(x(j) >= 0.0 && std::isfinite(x(j))) << j;
+    // The reported KKT error is the caller-unit one (0.22), to the check's relative rounding
+    // (rows + cols + 2) u on G and on s.
+    EXPECT_NEAR(r.kkt_error, static_cast<double>(k.kkt), 2.0 * (5 + 7 + 2) * 0x1p-53 * k.kkt);
+  }
+}
+
+// The same blind spot with a finite objective: columns below 2^-200 of the largest (squared
+// norms that underflow in the working units) were reported kConverged with x far from the
+// minimizer. Cases (6 rows, a = column, e_i = unit vector), each with the exact KKT error of the
+// returned point when it is not the minimizer:
+//   a_0 = e_0, a_1 = 1e-170 e_1, b = e_0 + e_1, eps 0: x* = (1, 1e170), f* = 0; x = (1, 0) has
+//   r = e_1, G_1 = -1e-170, n_1 = 1e-170, s = sqrt(2) + 1: KKT error 1 / (1 + sqrt 2).
+//   a_0 = 1e200 e_0, a_1 = 1e20 e_1, b = 1e100 (e_0 + e_1), eps 0 or 1e40 (|a_1|^2 = 1e40: then
+//   x*_1 = 1e120 / 2e40): the scaled copy loses column 1 the same way.
+// Whatever the solver returns, kConverged must mean the KKT conditions hold in the caller's
+// units, and the reported kkt_error must not understate the caller-unit one.
+TEST(Nnls, ColumnsBeyondTheWorkingRangeAreNeverAWrongConverged) {
+  struct Case {
+    double a0, a1, b0, b1, eps;
+  };
+  const Case cases[] = {{1.0, 1e-170, 1.0, 1.0, 0.0},       {1.0, 1e-170, 1.0, 1.0, 1e-3},
+                        {1e200, 1e20, 1e100, 1e100, 0.0},   {1e200, 1e20, 1e100, 1e100, 1e40},
+                        {1e200, 1e20, 1e200, 1e20, 0.0},  // column 1 is negligible here
+                        {1e160, 1e-100, 1e160, 1.0, 1e-200}};
+  NnlsSolver solver(NnlsParams{6, 6, 0});
+  int converged = 0;
+  for (const Case& c : cases) {
+    MatrixXd a = MatrixXd::Zero(6, 2);
+    a(0, 0) = c.a0;
+    a(1, 1) = c.a1;
+    VectorXd b = VectorXd::Zero(6);
+    b(0) = c.b0;
+    b(1) = c.b1;
+    const NnlsResult r = solver.solve(a, b, c.eps, false);
+    const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, c.eps, solver.x());
+    SCOPED_TRACE(testing::Message() << c.a0 << " " << c.a1 << " " << c.b0 << " " << c.b1 << " "
+                                    << c.eps << ": " << mcpc::contact::to_string(r.status));
+    ASSERT_NE(r.status, NnlsStatus::kInvalidInput);
+    // kkt_error is measured or an upper bound (the Newton certificate): never below the truth
+    // by more than the check's relative rounding.
+    EXPECT_GE(r.kkt_error, static_cast<double>(k.kkt) * (1.0 - 2.0 * (6 + 2 + 2) * 0x1p-53));
+    if (r.status == NnlsStatus::kConverged) {
+      ++converged;
+      EXPECT_LE(k.kkt, kNnlsKktTolerance);
+      EXPECT_LE(k.objective, b.squaredNorm() * (1.0 + 2.0 * kNnlsKktTolerance));
+    } else {
+      EXPECT_GT(k.kkt, kNnlsKktTolerance);  // a non-converged status only when it is not met
+    }
+  }
+  EXPECT_GE(converged, 3);  // eps = 1e-3 lifts column 1; column 1 negligible; eps 1e-200 likewise
+  // The first case, exactly: not the minimizer, and the status says so.
+  MatrixXd a = MatrixXd::Zero(6, 2);
+  a(0, 0) = 1.0;
+  a(1, 1) = 1e-170;
+  VectorXd b = VectorXd::Zero(6);
+  b(0) = b(1) = 1.0;
+  const NnlsResult r = solver.solve(a, b, 0.0, false);
+  EXPECT_EQ(r.status, NnlsStatus::kInaccurate);
+  EXPECT_NEAR(r.kkt_error, 1.0 / (1.0 + std::sqrt(2.0)), 1e-15);
+}
+
+// Random problems whose column norms span up to 2^1400 (beyond any single scaling), with and
+// without eps: kConverged always means the KKT conditions in the caller's units and a finite
+// objective; kOutOfRange only when f(x) is beyond DBL_MAX or x was not representable.
+TEST(Nnls, ConvergedMeansCallerUnitKktWhateverTheColumnScales) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-700, 700);
+  std::uniform_int_distribution<int> cols(1, 12);
+  NnlsSolver solver(NnlsParams{6, 12, 0});
+  int converged = 0, total = 0;
+  for (int t = 0; t < 600; ++t) {
+    const int n = cols(rng);
+    MatrixXd a = MatrixXd::NullaryExpr(6, n, [&]() { return nd(rng); });
+    for (int j = 0; j < n; ++j)
+      a.col(j) *= std::ldexp(1.0, t % 3 == 0 ? exponent(rng) / 4 : exponent(rng));
+    VectorXd b = VectorXd::NullaryExpr(6, [&]() { return nd(rng); });
+    if (t % 4 == 1) b = a * VectorXd::NullaryExpr(n, [&]() { return std::abs(nd(rng)); });
+    if (!b.allFinite()) continue;
+    const double eps = t % 2 == 0 ? 0.0 : std::ldexp(1.0, exponent(rng));
+    const NnlsResult r = solver.solve(a, b, eps, t % 5 != 0);
+    ++total;
+    ASSERT_NE(r.status, NnlsStatus::kInvalidInput) << t;
+    const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, solver.x());
+    if (r.status == NnlsStatus::kConverged) {
+      ++converged;
+      ASSERT_LE(k.kkt, kNnlsKktTolerance) << t;
+      ASSERT_TRUE(std::isfinite(r.objective)) << t;
+    }
+    if (r.status == NnlsStatus::kOutOfRange) {
+      EXPECT_TRUE(r.objective == std::numeric_limits<double>::infinity() ||
+                  solver.x().norm() == 0.0)
+          << t;
+    }
+  }
+  std::printf("[ column scales ] %d / %d converged\n", converged, total);
+  EXPECT_GT(converged, 0);
 }
 
 TEST(Nnls, CapacityLimitsNameTheField) {

@@ -128,9 +128,13 @@ TEST(NnlsFamilies, MeetKktAndAgreeWithScipy) {
     NnlsSolver solver(NnlsParams{static_cast<int>(p.a.rows()), static_cast<int>(p.a.cols()), 0});
     for (const bool warm : {false, true}) {
       const NnlsResult r = solver.solve(p.a, p.b, p.eps, warm);
-      ASSERT_EQ(r.status, NnlsStatus::kConverged) << (warm ? "warm" : "cold");
       const VectorXd x = solver.x();
       const KktReport mine = evaluate_kkt(p.a, p.b, p.eps, x);
+      // kConverged needs an objective that double can hold; beyond DBL_MAX (|b| = 1e250) the
+      // status says so, and x is still the certified minimizer.
+      const bool representable = mine.objective <= std::numeric_limits<double>::max();
+      ASSERT_EQ(r.status, representable ? NnlsStatus::kConverged : NnlsStatus::kOutOfRange)
+          << (warm ? "warm" : "cold") << ", f(x) = " << static_cast<double>(mine.objective);
       ASSERT_LE(mine.kkt, kNnlsKktTolerance) << (warm ? "warm" : "cold");
       // The reported error is the solver's own double-precision evaluation of the same quantity.
       EXPECT_LE(r.kkt_error, kNnlsKktTolerance);

@@ -4,8 +4,9 @@
 // over). Contract (nnls.hpp), checked here in long double (tests/contact/nnls_kkt.hpp):
 //   * non-finite A or b, or eps < 0 or not finite: kInvalidInput and x = 0, nothing else;
 //   * otherwise x >= 0 and finite, the reported objective is f(x) (inf only beyond the double
-//     range), and kConverged means the KKT error is <= kNnlsKktTolerance and f(x) <= |b|^2 to
-//     rounding. A violation aborts (a finding).
+//     range, and then the status is kOutOfRange), and kConverged means the KKT error in the
+//     caller's units is <= kNnlsKktTolerance and f(x) <= |b|^2 to rounding. A violation aborts
+//     (a finding).
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstddef>
@@ -132,6 +133,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const long double gamma = (rows + cols + 2) * 0x1p-53L;
   if (f > std::numeric_limits<double>::max()) {
     if (r.objective != std::numeric_limits<double>::infinity()) fail("objective", r, 0);
+    if (r.status != NnlsStatus::kOutOfRange) fail("objective beyond DBL_MAX not reported", r, 0);
   } else if (std::abs(static_cast<long double>(r.objective) - f) >
              4.0L * gamma * k.scale * (std::sqrt(f) + gamma * k.scale) + 4.0L * gamma * f +
                  0x1p-1070L) {

@@ -12,9 +12,11 @@
 //     x >= 0,   G_j >= -tol n_j s  for every j,   |G_j| <= tol n_j s  where x_j > 0,
 //     and f(x) <= (1 + tol) |b|^2 (never worse than x = 0),
 //
-// with tol = kNnlsKktTolerance = 1e-10. NnlsResult::kkt_error is the measured
-// max_j violation_j / (n_j s). The conditions are evaluated after every solve (one A^T r); a
-// solve that cannot meet them returns kInaccurate or kIterationLimit, never kConverged. Why 1e-10:
+// with tol = kNnlsKktTolerance = 1e-10, all of it in the caller's units (the problem that was
+// asked, not a scaled copy), and f(x) is finite (at most DBL_MAX). NnlsResult::kkt_error is the
+// measured max_j violation_j / (n_j s). The conditions are evaluated after every solve (one
+// A^T r); a solve that cannot meet them returns kInaccurate or kIterationLimit, and one whose x or
+// f(x) is beyond the double range kOutOfRange, never kConverged. Why 1e-10:
 // the check itself is evaluated in double and carries a relative error of at most
 // (rows + cols + 2) u (u = 2^-53; <= 9.4e-13 within the capacity limits below), and the returned
 // x of a backward-stable solve has a KKT error of a few u; the check accepts <= tol / 2 and so
@@ -25,6 +27,15 @@
 //
 // Algorithms (all on data scaled by powers of two when |A| or |b| is far from 1, so nothing
 // overflows or underflows; exact, and undone on return):
+//
+// * Range: one power of two for all of A cannot keep every column in range when column norms
+//   span more than ~2^200 (a column below 2^-200 of the largest, with eps too small to lift it:
+//   its squared norm and its gradient underflow in the working units). The KKT conditions would
+//   then be checked on another problem than the one asked, so whenever such a column exists, or
+//   scaling back rounds entries of x to subnormals, the returned x is certified again in the
+//   caller's units with a per-column power-of-two scaling (no squared quantity leaves the double
+//   range; same rounding bound as the working check). The solver cannot use columns that small
+//   relative to the others: a problem that needs them gets kInaccurate, not a wrong kConverged.
 //
 // * eps == 0: Lawson-Hanson active set. The passive columns are kept as a thin QR factorization
 //   A_P = Q R (Q: rows x k, k <= rows) that is updated when a column enters (Gram-Schmidt with
@@ -92,19 +103,25 @@ inline constexpr double kNnlsKktTolerance = 1e-10;
 
 enum class NnlsStatus {
   kConverged,       ///< x meets the KKT conditions to kNnlsKktTolerance (see the file comment).
-  kInaccurate,      ///< No solver stage could certify the KKT conditions (precision exhausted,
-                    ///< or x not representable): the best feasible x found is returned (or 0).
+  kInaccurate,      ///< No solver stage could certify the KKT conditions in the caller's units
+                    ///< (precision exhausted, or columns too small relative to the others, see
+                    ///< Range above): the best feasible x found is returned.
   kIterationLimit,  ///< Cap reached; the best feasible x found is returned.
   kInvalidInput,    ///< Sizes beyond capacity, non-finite A or b, or eps < 0 or inf; x = 0.
+  /// Not representable in double in the caller's units: the minimizer is beyond DBL_MAX (x = 0
+  /// is returned, with objective |b|^2), or the objective at the returned x is (objective = inf,
+  /// e.g. |b| > 1.3e154 with a residual of that size). Takes precedence over the other statuses.
+  kOutOfRange,
 };
 
 const char* to_string(NnlsStatus status) noexcept;
 
 struct NnlsResult {
   NnlsStatus status = NnlsStatus::kInvalidInput;
-  int iterations = 0;      ///< All stages: Lawson-Hanson steps and Newton steps.
-  int passive = 0;         ///< Number of strictly positive entries of x.
-  double objective = 0.0;  ///< ||A x - b||^2 + eps ||x||^2 at the returned x (inf if > DBL_MAX).
+  int iterations = 0;  ///< All stages: Lawson-Hanson steps and Newton steps.
+  int passive = 0;     ///< Number of strictly positive entries of x.
+  /// ||A x - b||^2 + eps ||x||^2 at the returned x (inf if > DBL_MAX: then kOutOfRange).
+  double objective = 0.0;
   /// max_j violation_j / (n_j s) (file comment), measured or bounded from above; 0 if s = 0.
   double kkt_error = 0.0;
   bool warm_started = false;
@@ -151,6 +168,9 @@ class NnlsSolver {
                                int cap) noexcept;
   NnlsResult solve_stacked(const MatRef& a, const VecRef& b, double eps, int cap) noexcept;
   Check check(const MatRef& a, const VecRef& b, double eps) noexcept;
+  // The same conditions for x_ in the caller's units (a, b, eps as given), each column scaled by
+  // its own power of two; objective in units of 2^(2 eb) (the working units of b).
+  Check check_caller(const MatRef& a, const VecRef& b, double eps, int eb) noexcept;
   template <int N>
   Check check_impl(const MatRef& a, const VecRef& b, double eps) noexcept;
 

@@ -61,8 +61,8 @@ struct ContactWrenchSolverParams {
 enum class WrenchStatus {
   kConverged,       ///< Solved; lambda meets the KKT conditions of the assembled problem to
                     ///< kNnlsKktTolerance (nnls.hpp), eps and penalty rows included.
-  kInaccurate,      ///< The NNLS could not certify the KKT conditions (precision exhausted);
-                    ///< the best feasible lambda found is returned.
+  kInaccurate,      ///< The NNLS could not certify the KKT conditions (precision exhausted,
+                    ///< or out of the double range); the best feasible lambda found is returned.
   kIterationLimit,  ///< NNLS cap reached; the best feasible lambda is returned.
   kNoContact,       ///< Empty contact set (flight phase): zero contact wrench.
   /// Non-finite wrench or point, a wrench whose square overflows (|w| beyond ~1e154), or a
