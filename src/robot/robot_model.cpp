@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
+#include <vector>
 
 namespace mcpc::robot {
 
@@ -151,6 +153,13 @@ bool parse_number(const std::string& tok, double& v) {
 // more (comments to "-->", CDATA to "]]>", other "<!" and "<?" constructs to the first '>'), so
 // the depth counted here is at least the depth TinyXML recurses to. A tag the scan cannot read
 // (e.g. an unquoted attribute, which TinyXML would accept) is rejected rather than guessed at.
+//
+// The scan also reads the kinematic tree the way urdfdom will build it (the <joint> children of
+// the first top-level <robot>, the link of their first <parent> and <child>) and refuses a link
+// that is the child of two joints or a chain of joints that closes a loop. urdfdom links its
+// tree with shared pointers from parent to child: a loop keeps itself alive (a leak, found by
+// fuzz_urdf), makes the tree walk of the loader endless when a root exists, and a link with two
+// parents was loaded twice (its mass counted twice).
 class XmlScan {
  public:
   explicit XmlScan(const std::string& xml) : xml_(xml) {}
@@ -159,6 +168,8 @@ class XmlScan {
     const std::size_t n = xml_.size();
     std::size_t i = 0;
     int depth = 0;
+    int robot = 0;   // 0: no top-level <robot> yet, 1: inside the first one, 2: past it
+    int joint = -1;  // joints_ index of the open <joint> child of that <robot>, or -1
     while ((i = xml_.find('<', i)) != std::string::npos) {
       if (starts(i, "<!--")) {
         i = skip_past(i + 4, "-->");
@@ -168,10 +179,27 @@ class XmlScan {
         i = skip_past(i + 2, ">");
       } else if (starts(i, "</")) {
         if (depth > 0) --depth;
+        if (depth < 2) joint = -1;
+        if (depth == 0 && robot == 1) robot = 2;
         i = skip_past(i + 2, ">");
       } else {
         std::size_t end = 0;
         const bool empty = start_tag(i, end);
+        if (depth == 0 && robot == 0 && tag_ == "robot") {
+          robot = empty ? 2 : 1;
+        } else if (depth == 1 && robot == 1 && tag_ == "joint") {
+          joints_.push_back(JointEdge{tag_name_, {}, {}, line(i), false, false});
+          if (!empty) joint = static_cast<int>(joints_.size()) - 1;
+        } else if (depth == 2 && joint >= 0 && tag_has_link_) {
+          JointEdge& e = joints_[static_cast<std::size_t>(joint)];
+          if (tag_ == "parent" && !e.has_parent) {
+            e.parent = tag_link_;
+            e.has_parent = true;
+          } else if (tag_ == "child" && !e.has_child) {
+            e.child = tag_link_;
+            e.has_child = true;
+          }
+        }
         if (!empty && ++depth > kMaxUrdfDepth) {
           fail("cannot parse: elements nested deeper than " + std::to_string(kMaxUrdfDepth) +
                " at line " + std::to_string(line(i)) + " (URDF nests about 6 deep)");
@@ -180,6 +208,7 @@ class XmlScan {
       }
       if (i >= n) break;
     }
+    check_tree();
   }
 
  private:
@@ -197,13 +226,134 @@ class XmlScan {
   }
   static bool space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
+  // An attribute value as TinyXML delivers it: the five named entities and numeric character
+  // references replaced (UTF-8), anything else kept as written.
+  static std::string decoded(const std::string& v) {
+    static constexpr std::pair<const char*, char> kNamed[] = {
+        {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
+    std::string out;
+    std::size_t k = 0;
+    while (k < v.size()) {
+      if (v[k] != '&') {
+        out += v[k++];
+        continue;
+      }
+      bool done = false;
+      for (const auto& [entity, c] : kNamed) {
+        if (v.compare(k, std::strlen(entity), entity) == 0) {
+          out += c;
+          k += std::strlen(entity);
+          done = true;
+          break;
+        }
+      }
+      const std::size_t semi = v.find(';', k);
+      if (!done && k + 2 < v.size() && v[k + 1] == '#' && semi != std::string::npos) {
+        const bool hex = v[k + 2] == 'x';
+        const char* first = v.data() + k + (hex ? 3 : 2);
+        unsigned long cp = 0;
+        const auto r = std::from_chars(first, v.data() + semi, cp, hex ? 16 : 10);
+        if (r.ec == std::errc() && r.ptr == v.data() + semi && first != r.ptr && cp < 0x110000) {
+          append_utf8(out, cp);
+          k = semi + 1;
+          done = true;
+        }
+      }
+      if (!done) out += v[k++];
+    }
+    return out;
+  }
+  static void append_utf8(std::string& out, unsigned long cp) {
+    auto byte = [&](unsigned long b) { out += static_cast<char>(static_cast<unsigned char>(b)); };
+    if (cp < 0x80) {
+      byte(cp);
+    } else if (cp < 0x800) {
+      byte(0xC0 | (cp >> 6));
+      byte(0x80 | (cp & 0x3F));
+    } else if (cp < 0x10000) {
+      byte(0xE0 | (cp >> 12));
+      byte(0x80 | ((cp >> 6) & 0x3F));
+      byte(0x80 | (cp & 0x3F));
+    } else {
+      byte(0xF0 | (cp >> 18));
+      byte(0x80 | ((cp >> 12) & 0x3F));
+      byte(0x80 | ((cp >> 6) & 0x3F));
+      byte(0x80 | (cp & 0x3F));
+    }
+  }
+
+  // One <joint> of the tree: its name, the links of its first <parent> and <child>, its line.
+  struct JointEdge {
+    std::string name;
+    std::string parent;
+    std::string child;
+    int line = 0;
+    bool has_parent = false;
+    bool has_child = false;
+  };
+
+  // Every link the child of at most one joint, and no joint chain that returns to its start.
+  void check_tree() const {
+    std::unordered_map<std::string, int> index;
+    std::vector<int> parent;  // link -> parent link (-1: none)
+    std::vector<int> via;     // link -> joint that has it as child (-1: none)
+    auto id = [&](const std::string& name) {
+      const auto [it, inserted] = index.emplace(name, static_cast<int>(parent.size()));
+      if (inserted) {
+        parent.push_back(-1);
+        via.push_back(-1);
+      }
+      return it->second;
+    };
+    auto where = [&](int j) {
+      const JointEdge& e = joints_[static_cast<std::size_t>(j)];
+      return "joint '" + e.name + "' (line " + std::to_string(e.line) + ")";
+    };
+    for (std::size_t k = 0; k < joints_.size(); ++k) {
+      const JointEdge& e = joints_[k];
+      if (!e.has_parent || !e.has_child) continue;  // urdfdom reports it
+      const int p = id(e.parent);
+      const int c = id(e.child);
+      const int j = static_cast<int>(k);
+      if (via[static_cast<std::size_t>(c)] >= 0) {
+        fail("link '" + e.child + "' is the child of " + where(via[static_cast<std::size_t>(c)]) +
+             " and of " + where(j) + " (a URDF is a tree: one parent joint per link)");
+      }
+      via[static_cast<std::size_t>(c)] = j;
+      parent[static_cast<std::size_t>(c)] = p;
+    }
+    // Follow the parents from every link: 0 unseen, 1 on the current chain, 2 leads to a root.
+    std::vector<unsigned char> state(parent.size(), 0);
+    for (std::size_t start = 0; start < parent.size(); ++start) {
+      int v = static_cast<int>(start);
+      while (v >= 0 && state[static_cast<std::size_t>(v)] == 0) {
+        state[static_cast<std::size_t>(v)] = 1;
+        v = parent[static_cast<std::size_t>(v)];
+      }
+      if (v >= 0 && state[static_cast<std::size_t>(v)] == 1) {
+        const JointEdge& e = joints_[static_cast<std::size_t>(via[static_cast<std::size_t>(v)])];
+        fail(where(via[static_cast<std::size_t>(v)]) + " closes a kinematic loop: link '" +
+             e.child + "' is its own ancestor (a URDF is a tree)");
+      }
+      for (v = static_cast<int>(start); v >= 0 && state[static_cast<std::size_t>(v)] == 1;
+           v = parent[static_cast<std::size_t>(v)]) {
+        state[static_cast<std::size_t>(v)] = 2;
+      }
+    }
+  }
+
   // Reads the start tag at `open` ('<'); `end` is the position after its '>'. True for "<x/>".
+  // The element name, and its "name" and "link" attributes (decoded), are left in tag_*.
   bool start_tag(std::size_t open, std::size_t& end) {
     const std::size_t n = xml_.size();
     std::size_t i = open + 1;
     while (i < n && !space(xml_[i]) && xml_[i] != '/' && xml_[i] != '>')
       ++i;
     const std::string element = xml_.substr(open + 1, i - open - 1);
+    tag_ = element;
+    tag_name_.clear();
+    tag_link_.clear();
+    tag_has_link_ = false;
     while (true) {
       while (i < n && space(xml_[i]))
         ++i;
@@ -236,8 +386,14 @@ class XmlScan {
         end = n;
         return true;
       }
-      check_attribute(open, element, xml_.substr(name0, name1 - name0),
-                      xml_.substr(i + 1, close - i - 1));
+      const std::string name = xml_.substr(name0, name1 - name0);
+      const std::string value = xml_.substr(i + 1, close - i - 1);
+      check_attribute(open, element, name, value);
+      if (name == "name") tag_name_ = decoded(value);
+      if (name == "link") {
+        tag_link_ = decoded(value);
+        tag_has_link_ = true;
+      }
       i = close + 1;
     }
   }
@@ -279,6 +435,11 @@ class XmlScan {
   }
 
   const std::string& xml_;
+  std::string tag_;
+  std::string tag_name_;
+  std::string tag_link_;
+  bool tag_has_link_ = false;
+  std::vector<JointEdge> joints_;
 };
 
 void check_xml(const std::string& xml) {
@@ -344,6 +505,11 @@ class UrdfLoader {
       Item it = stack.back();
       stack.pop_back();
       const urdf::Link& link = *it.link;
+      // Each link once (XmlScan refuses loops and second parents before urdfdom; this bound
+      // keeps the walk finite whatever urdfdom built).
+      if (m.frames_.size() >= urdf_model->links_.size()) {
+        fail("link '" + link.name + "' is reached twice: the joints do not form a tree");
+      }
       const urdf::JointConstSharedPtr pj = link.parent_joint;
       int body = it.body;
       Pose in_body = it.in_body;
@@ -466,19 +632,39 @@ class UrdfLoader {
   }
 };
 
+namespace {
+// urdfdom's links own their children (Link::child_links, shared pointers) and see their parent
+// through a weak pointer, so a model is freed only if its links form a tree. Once mcpc has read
+// the model (or refused it) the child pointers are dropped: no model urdfdom returns can keep
+// itself alive, whatever its joints (XmlScan refuses loops before urdfdom; a loop urdfdom
+// rejects itself is freed only if it never forms, which is why that check comes first).
+RobotModel load_parsed(const urdf::ModelInterfaceSharedPtr& model, const LoadOptions& options) {
+  struct ReleaseTree {
+    const urdf::ModelInterfaceSharedPtr& model;
+    ~ReleaseTree() {
+      if (!model) return;
+      for (auto& entry : model->links_) {
+        if (entry.second) entry.second->child_links.clear();
+      }
+    }
+  } release{model};
+  return UrdfLoader::load(model, options);
+}
+}  // namespace
+
 RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
   const std::string xml = read_file(path);
   check_xml(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse '" + path + "' (malformed URDF)");
-  return UrdfLoader::load(model, options);
+  return load_parsed(model, options);
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
   check_xml(xml);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) fail("cannot parse the URDF string (malformed URDF)");
-  return UrdfLoader::load(model, options);
+  return load_parsed(model, options);
 }
 
 namespace {

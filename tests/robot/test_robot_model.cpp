@@ -236,6 +236,49 @@ TEST(RobotModel, RejectsDeepNestingBeforeParsing) {
   expect_rejected(nested(50000, "<a x=1>", "</a>"), "malformed tag");
 }
 
+// Joints that do not form a tree are refused before urdfdom builds them: urdfdom owns children
+// through shared pointers, so a loop leaked its links (fuzz_urdf, reproducer in
+// tests/fuzz/corpus/urdf/regression_kinematic_loop: "tool" mounted on "tip" and "tip" on "tool"),
+// a loop below a root made the loader walk forever, and a link with two parent joints was loaded
+// twice (three 1 kg links loaded as four frames and 4 kg). The message names the joints and lines.
+TEST(RobotModel, JointsThatDoNotFormATreeAreRejected) {
+  const std::string ok = fixture();
+  // The fuzz finding: tool_mount reversed (tip -> tool), so tool and tip are each other's parent.
+  const std::string loop = replaced(ok, R"(<parent link="arm"/>
+    <child link="tool"/>)",
+                                    R"(<parent link="tip"/>
+    <child link="tool"/>)");
+  expect_rejected(loop, "joint 'tip_mount' (line 39) closes a kinematic loop: link 'tip'");
+  // A loop with no root at all (urdfdom itself fails, after building the loop).
+  const std::string link = R"(<inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>)";
+  expect_rejected("<robot name='r'>\n<link name='a'>" + link + "</link>\n<link name='b'>" + link +
+                      "</link>\n<joint name='ab' type='fixed'><parent link='a'/>"
+                      "<child link='b'/></joint>\n<joint name='ba' type='fixed'>"
+                      "<parent link='b'/><child link='a'/></joint>\n</robot>",
+                  "joint 'ba' (line 7) closes a kinematic loop: link 'a'");
+  // A link that is its own parent.
+  expect_rejected(replaced(ok, R"(<parent link="tool"/>)", R"(<parent link="tip"/>)"),
+                  "joint 'tip_mount' (line 39) closes a kinematic loop: link 'tip'");
+  // Two parent joints: tool on the arm and on the base (urdfdom accepts it).
+  expect_rejected(replaced(ok, "</robot>", R"(<joint name="extra" type="fixed"><parent link="base"/>
+    <child link="tool"/></joint>
+</robot>)"),
+                  "link 'tool' is the child of joint 'tool_mount' (line 34) and of joint "
+                  "'extra' (line 44)");
+  // Names are compared as urdfdom reads them: entities decoded ("t&#105;p" is "tip").
+  expect_rejected(replaced(loop, R"(<child link="tip"/>)", R"(<child link="t&#105;p"/>)"),
+                  "closes a kinematic loop");
+  // <joint> elements that are not children of <robot> (transmissions, extensions) are not part
+  // of the tree: a "loop" among them is not one.
+  const std::string transmission = R"(<transmission name="t"><joint name="x">
+      <parent link="tip"/><child link="base"/></joint></transmission>
+</robot>)";
+  const RobotModel m = RobotModel::from_urdf_string(replaced(ok, "</robot>", transmission));
+  EXPECT_DOUBLE_EQ(m.total_mass(), 6.0);
+  EXPECT_EQ(m.num_frames(), 4);
+}
+
 // A URDF is read only up to kMaxUrdfBytes: /dev/zero used to be read until memory ran out.
 TEST(RobotModel, RejectsAnOversizedFileWithoutReadingItAll) {
   expect_rejected(std::string(kMaxUrdfBytes + 1, ' '), "bytes");

@@ -102,7 +102,8 @@ class RobotModel {
   /// Loads a URDF file. Throws std::invalid_argument on parse errors (including a file larger
   /// than kMaxUrdfBytes or nested deeper than kMaxUrdfDepth) and failed sanity checks
   /// (missing or zero masses, non-positive-definite inertias, NaN or infinite values, zero joint
-  /// axes, inverted limits, unsupported joint types, total mass off, unknown sensor frames).
+  /// axes, inverted limits, unsupported joint types, joints that do not form a tree, total mass
+  /// off, unknown sensor frames).
   static RobotModel from_urdf_file(const std::string& path, const LoadOptions& options = {});
   /// Same from an XML string.
   static RobotModel from_urdf_string(const std::string& xml, const LoadOptions& options = {});
