@@ -34,22 +34,36 @@ void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a, const 
   a = a1;
 }
 
+// Runs `check` and prefixes its std::invalid_argument with the ControllerParams member it is
+// about ("ControllerParams.planner: CentroidalPlannerParams: invalid mass = 0"): the components
+// name their own fields, this names where they sit (and which of the two solvers it is).
+template <typename Check>
+void within(const char* member, Check&& check) {
+  try {
+    check();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("ControllerParams.") + member + ": " + e.what());
+  }
+}
+
+// The planner, whose gains can still fail after validate() (a Riccati equation without a usable
+// solution, e.g. mass = 1e12): the error names the planner fields, and here the member.
+CentroidalPlanner make_planner(const CentroidalPlannerParams& p) {
+  try {
+    return CentroidalPlanner(p);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("ControllerParams.planner: ") + e.what());
+  }
+}
+
 }  // namespace
 
 void ControllerParams::validate() const {
-  planner.validate();
-  feedback.validate();
-  damping.validate();
-  // Both solvers share a parameter type: say which one is wrong.
-  auto validate_solver = [](const char* name, const contact::ContactWrenchSolverParams& p) {
-    try {
-      p.validate();
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("ControllerParams.") + name + ": " + e.what());
-    }
-  };
-  validate_solver("projection", projection);
-  validate_solver("distribution", distribution);
+  within("planner", [&] { planner.validate(); });
+  within("feedback", [&] { feedback.validate(); });
+  within("damping", [&] { damping.validate(); });
+  within("projection", [&] { projection.validate(); });
+  within("distribution", [&] { distribution.validate(); });
   for (int i = 0; i < 3; ++i) {
     if (!(com_integral_gain(i) >= 0.0) || !std::isfinite(com_integral_gain(i))) {
       throw std::invalid_argument("ControllerParams: invalid com_integral_gain[" +
@@ -71,7 +85,7 @@ void ControllerParams::validate() const {
 
 Controller::Controller(const ControllerParams& params)
     : params_((params.validate(), params)),
-      planner_(params.planner),
+      planner_(make_planner(params.planner)),
       projector_(params.projection),
       distributor_(params.distribution),
       feedback_(params.feedback),

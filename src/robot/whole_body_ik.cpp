@@ -22,14 +22,20 @@ template <class T>
 
 void validate(const WholeBodyIkParams& p) {
   if (p.max_iterations < 1) bad_param("max_iterations", p.max_iterations);
-  if (!(p.position_tolerance > 0.0)) bad_param("position_tolerance", p.position_tolerance);
-  if (!(p.orientation_tolerance > 0.0)) bad_param("orientation_tolerance", p.orientation_tolerance);
+  // An infinite tolerance would make every solve converged without moving.
+  if (!(p.position_tolerance > 0.0) || !std::isfinite(p.position_tolerance)) {
+    bad_param("position_tolerance", p.position_tolerance);
+  }
+  if (!(p.orientation_tolerance > 0.0) || !std::isfinite(p.orientation_tolerance)) {
+    bad_param("orientation_tolerance", p.orientation_tolerance);
+  }
   if (!(p.damping > 0.0) || !std::isfinite(p.damping)) bad_param("damping", p.damping);
   if (!(p.posture_gain >= 0.0 && p.posture_gain <= 1.0)) bad_param("posture_gain", p.posture_gain);
   if (!(p.dt >= 0.0) || !std::isfinite(p.dt)) bad_param("dt", p.dt);
   if (p.max_limit_passes < 1) bad_param("max_limit_passes", p.max_limit_passes);
   if (!(p.stall_ratio >= 0.0 && p.stall_ratio < 1.0)) bad_param("stall_ratio", p.stall_ratio);
-  if (p.max_tasks < 1) bad_param("max_tasks", p.max_tasks);
+  // Bounded before the task list is reserved from it (INT_MAX reserved ~100 GB).
+  if (p.max_tasks < 1 || p.max_tasks > kMaxIkTasks) bad_param("max_tasks", p.max_tasks);
 }
 
 void check_weight(const Vector6d& w, int n) {

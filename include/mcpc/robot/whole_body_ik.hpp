@@ -39,10 +39,13 @@
 
 namespace mcpc::robot {
 
+/// Upper limit of WholeBodyIkParams::max_tasks (a humanoid needs about 10: CoM, base, limbs).
+inline constexpr int kMaxIkTasks = 256;
+
 struct WholeBodyIkParams {
   int max_iterations = 30;              ///< steps per solve() (>= 1)
   double position_tolerance = 1e-7;     ///< [m] converged when every selected axis is within
-  double orientation_tolerance = 1e-7;  ///< [rad]
+  double orientation_tolerance = 1e-7;  ///< [rad] (both > 0 and finite)
   double damping = 1e-9;                ///< bias damping added to E (> 0) [1]
   double posture_gain = 0.05;           ///< fraction of the posture error per solve(), [0, 1]
   /// Control period [s]. When > 0, |q_j(out) - q_j(in)| <= velocity_j * dt per solve() (joint
@@ -52,7 +55,7 @@ struct WholeBodyIkParams {
   /// Stall test: an iteration that lowers E by less than this fraction counts as stalled; two in
   /// a row with an unmet task ends the solve with kUnreachable.
   double stall_ratio = 1e-4;
-  int max_tasks = 8;  ///< capacity of tasks (fixed at construction)
+  int max_tasks = 8;  ///< capacity of tasks (fixed at construction), in [1, kMaxIkTasks]
 };
 
 enum class IkTaskType { kCom, kBaseOrientation, kFrame };
