@@ -16,7 +16,7 @@ constexpr double kTwoPi = 6.283185307179586;
 [[noreturn]] void fail(const char* field, const std::string& value, const char* why) {
   std::ostringstream os;
   os << "ContactSpec: " << field << " = " << value << ": " << why;
-  throw std::invalid_argument(os.str());
+  throw ContactSpecError(os.str(), field);
 }
 
 std::string str(double v) {

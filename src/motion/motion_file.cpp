@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -184,6 +185,7 @@ class Parser {
     if (d.swing_height < 0.0) fail(n["swing_height"], "defaults.swing_height", "must be >= 0");
     d.grasp_radius = positive(n, "defaults", "grasp_radius", d.grasp_radius);
     d.grasp_width = number(n, "defaults", "grasp_width", d.grasp_width);
+    if (d.grasp_width < 0.0) fail(n["grasp_width"], "defaults.grasp_width", "must be >= 0");
     d.grasp_points = integer(n, "defaults", "grasp_points", d.grasp_points, 3, 4);
     return d;
   }
@@ -250,10 +252,67 @@ class Parser {
         c.motion.phase = number(m, mp, "phase_deg", 0.0) * kDeg;
       }
       c.validate();
+    } catch (const ContactSpecError& e) {
+      fail_contact(n, path, e);
     } catch (const std::invalid_argument& e) {
       fail(n, path, e.what());
     }
     return c;
+  }
+
+  // A ContactSpec field that failed its checks, reported at the key of the file its value came
+  // from ("contacts.a.margin", line of the value), or, for a value the contact took from
+  // 'defaults', at the contact with the defaults key named.
+  [[noreturn]] void fail_contact(const YAML::Node& n, const std::string& path,
+                                 const ContactSpecError& e) const {
+    struct Source {
+      const char* field;        // ContactSpecError::field()
+      const char* key;          // key in the contact's map
+      const char* default_key;  // where the value comes from when the contact does not give it
+    };
+    static constexpr Source kSources[] = {
+        {"friction", "mu", "defaults.mu"},
+        {"inner_margin", "margin", "defaults.margin"},
+        {"size_x", "size", "defaults.size"},
+        {"size_y", "size", "defaults.size"},
+        {"radius", "radius", "defaults.grasp_radius"},
+        {"width", "width", "defaults.grasp_width"},
+        {"points_around", "points_around", "defaults.grasp_points"},
+        {"pose.position", "position", nullptr},
+        {"motion.period", "moving.period", nullptr},
+        {"motion.rotation_amplitude", "moving.rotation_deg", nullptr},
+        {"motion.translation_amplitude", "moving.translation", nullptr},
+        {"motion", "moving", nullptr},
+    };
+    const std::string& field = e.field();
+    std::string key;
+    const char* default_key = nullptr;
+    if (field.rfind("vertex_frames", 0) == 0 || field == "num_vertices") {
+      key = n["vertices"] ? "vertices" : "size";
+    } else if (field == "pose.rotation") {
+      key = n["rpy_deg"] ? "rpy_deg" : "rpy";
+    } else {
+      for (const Source& s : kSources) {
+        if (field == s.field) {
+          key = s.key;
+          default_key = s.default_key;
+        }
+      }
+    }
+    if (key.empty()) fail(n, path, e.what());
+    YAML::Node at(n);  // walk "moving.period" down the maps; reset() rebinds, = would assign
+    bool present = true;
+    for (std::size_t b = 0; present && b < key.size();) {
+      const std::size_t d = std::min(key.find('.', b), key.size());
+      const std::string part = key.substr(b, d - b);
+      present = at.IsMap() && static_cast<bool>(at[part]);
+      if (present) at.reset(at[part]);
+      b = d + 1;
+    }
+    if (present) fail(at, join(path, key), e.what());
+    std::string msg = e.what();
+    if (default_key != nullptr) msg += std::string(" (the value of ") + default_key + ")";
+    fail(n, join(path, key), msg);
   }
 
   // ---- reference --------------------------------------------------------------------------
@@ -384,6 +443,7 @@ class Parser {
           if (s.IsMap()) {
             check_keys(s, sp, {"height", "mid_offset"});
             sw.height = number(s, sp, "height", d.swing_height);
+            if (sw.height < 0.0) fail(s["height"], sp + ".height", "must be >= 0");
             sw.mid_offset = vec<3>(s, sp, "mid_offset", Vector3d::Zero());
           } else if (!(s.IsScalar() && s.Scalar() == "true")) {
             fail(s, sp, "must be true or a map {height, mid_offset}");

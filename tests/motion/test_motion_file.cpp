@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -144,6 +145,169 @@ TEST(MotionFile, MovingContactsKeepFinitePoses) {
   for (double t = 0.0; t < 2.0; t += 0.1) {
     EXPECT_TRUE(c.pose_at(t).position.allFinite() && c.pose_at(t).rotation.allFinite()) << t;
     EXPECT_TRUE(c.velocity_at(t).allFinite()) << t;
+  }
+}
+
+// Issue 11 item 5: every key of the format (docs/motion.md), set to an invalid value in turn,
+// fails with the file, the line of the offending value and the full key path of it, in the
+// message ("keys.yaml:18: contacts.a.margin: ...") and in line() / key(). kEveryKey uses every
+// key once; each row changes one substring of one line.
+const char* kEveryKey =
+    "name: keys\n"                                                                            // 1
+    "description: every key of the format\n"                                                  // 2
+    "centroidal_only: false\n"                                                                // 3
+    "defaults: {mu: 0.6, margin: 0.0, size: [0.24, 0.14], swing_height: 0.1, grasp_radius: "  //
+    "0.02, grasp_width: 0.08, grasp_points: 4}\n"                                             // 4
+    "reference:\n"                                                                            // 5
+    "  rule: support_centre\n"                                                                // 6
+    "  vertical_offset: 0.0\n"                                                                // 7
+    "  inward_offset: 0.0\n"                                                                  // 8
+    "  ladder_centre: [0, 0]\n"                                                               // 9
+    "  ladder_forward: [1, 0]\n"                                                              // 10
+    "  ladder_behind: 0.0\n"                                                                  // 11
+    "  ladder_forward_offset: 0.0\n"                                                          // 12
+    "  ladder_offset_on_hand_swing_only: false\n"                                             // 13
+    "  euler_keyframes:\n"                                                                    // 14
+    "    - {t: 0, rpy_deg: [0, 0, 0]}\n"                                                      // 15
+    "    - {t: 1, rpy: [0, 0, 0]}\n"                                                          // 16
+    "contacts:\n"                                                                             // 17
+    "  a: {position: [0, 0.1, 0], rpy: [0, 0, 0], mu: 0.6, margin: 0.01, size: [0.24, 0.14], "  //
+    "centre: [0, 0]}\n"                                                                        // 18
+    "  b: {kind: surface, position: [0, -0.1, 0], rpy_deg: [0, 0, 0], vertices: [[-0.1, "      //
+    "-0.05], [0.1, -0.05], [0.1, 0.05], [-0.1, 0.05]]}\n"                                      // 19
+    "  bar: {kind: grasp, position: [0.3, 0.3, 1], radius: 0.02, width: 0.08, "                //
+    "points_around: 4, moving: {translation: [0, 0, 0.01], rotation_deg: [0, 0, 1], period: "  //
+    "2, phase_deg: 0}}\n"                                                                      // 20
+    "limbs:\n"                                                                                 // 21
+    "  left_foot:\n"                                                                           // 22
+    "    - {start: 0, end: 2, contact: a}\n"                                                   // 23
+    "  right_foot:\n"                                                                          // 24
+    "    - {start: 0, end: 1, contact: b}\n"                                                   // 25
+    "    - {start: 1, end: 1.5, swing: {height: 0.05, mid_offset: [0, 0, 0]}}\n"               // 26
+    "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0]}}\n"                        // 27
+    "  left_hand:\n"                                                                           // 28
+    "    - {start: 0, end: 2, contact: bar}\n";                                                // 29
+
+TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
+  ASSERT_NO_THROW(load_motion_string(kEveryKey, "keys.yaml"));
+  struct Row {
+    int line;          // line changed
+    const char* from;  // substring of that line
+    const char* to;    // its replacement
+    int error_line;    // expected line() (the offending value's)
+    const char* key;   // expected key()
+  };
+  const Row rows[] = {
+      {1, "name: keys", "name: [k]", 1, "name"},
+      {2, "description: every key of the format", "description: {a: 1}", 2, "description"},
+      {3, "false", "maybe", 3, "centroidal_only"},
+      {3, "centroidal_only", "centroidal_onli", 3, "centroidal_onli"},
+      {4, "defaults: {", "defaults: 3 # {", 4, "defaults"},
+      {4, "mu: 0.6", "mu: 0", 4, "defaults.mu"},
+      {4, "margin: 0.0", "margin: -0.01", 4, "defaults.margin"},
+      {4, "size: [0.24, 0.14]", "size: [0.24]", 4, "defaults.size"},
+      {4, "size: [0.24, 0.14]", "size: [0, 0.14]", 4, "defaults.size"},
+      {4, "swing_height: 0.1", "swing_height: -0.1", 4, "defaults.swing_height"},
+      {4, "grasp_radius: 0.02", "grasp_radius: 0", 4, "defaults.grasp_radius"},
+      {4, "grasp_width: 0.08", "grasp_width: -0.08", 4, "defaults.grasp_width"},
+      {4, "grasp_points: 4", "grasp_points: 5", 4, "defaults.grasp_points"},
+      {4, "mu: 0.6", "muu: 0.6", 4, "defaults.muu"},
+      {6, "support_centre", "middle", 6, "reference.rule"},
+      {6, "rule:", "rules:", 6, "reference.rules"},
+      {7, "0.0", "high", 7, "reference.vertical_offset"},
+      {8, "0.0", ".inf", 8, "reference.inward_offset"},
+      {9, "[0, 0]", "[0]", 9, "reference.ladder_centre"},
+      {10, "[1, 0]", "[0, 0]", 10, "reference.ladder_forward"},
+      {11, "0.0", "x", 11, "reference.ladder_behind"},
+      {12, "0.0", "x", 12, "reference.ladder_forward_offset"},
+      {13, "false", "2", 13, "reference.ladder_offset_on_hand_swing_only"},
+      {15, "{t: 0, ", "{", 15, "reference.euler_keyframes[0].t"},
+      {15, "[0, 0, 0]", "[0, 0]", 15, "reference.euler_keyframes[0].rpy_deg"},
+      {15, "t: 0", "tt: 0", 15, "reference.euler_keyframes[0].tt"},
+      {16, "t: 1", "t: 0", 16, "reference.euler_keyframes[1].t"},
+      {16, "[0, 0, 0]", "[0, 0, x]", 16, "reference.euler_keyframes[1].rpy"},
+      {18, "position: [0, 0.1, 0]", "position: [0, 0.1]", 18, "contacts.a.position"},
+      {18, "rpy: [0, 0, 0]", "rpy: [0, 0, .nan]", 18, "contacts.a.rpy"},
+      {18, "mu: 0.6", "mu: -0.6", 18, "contacts.a.mu"},
+      {18, "margin: 0.01", "margin: -0.01", 18, "contacts.a.margin"},
+      {18, "margin: 0.01", "margin: 0.2", 18, "contacts.a.margin"},  // wider than the sole
+      {18, "size: [0.24, 0.14]", "size: [0.24, 0]", 18, "contacts.a.size"},
+      {18, "centre: [0, 0]", "centre: [0]", 18, "contacts.a.centre"},
+      {18, "centre: [0, 0]", "kind: glue", 18, "contacts.a.kind"},
+      {18, "centre: [0, 0]", "center: [0, 0]", 18, "contacts.a.center"},
+      {19, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0, 0], rpy: [0, 0, 0]", 19, "contacts.b.rpy"},
+      {19, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0]", 19, "contacts.b.rpy_deg"},
+      {19, ", [0.1, 0.05], [-0.1, 0.05]]", "]", 19, "contacts.b.vertices"},  // 2 points
+      {19, "[0.1, 0.05], [-0.1, 0.05]", "[-0.1, 0.05], [0.1, 0.05]", 19,
+       "contacts.b.vertices"},  // not convex
+      {19, "[[-0.1, -0.05]", "[[-0.1]", 19, "contacts.b.vertices"},
+      {19, "rpy_deg: [0, 0, 0]", "size: [0.1, 0.1]", 19, "contacts.b.size"},
+      {20, "radius: 0.02", "radius: 0", 20, "contacts.bar.radius"},
+      {20, "width: 0.08", "width: -0.08", 20, "contacts.bar.width"},
+      {20, "points_around: 4", "points_around: 3.5", 20, "contacts.bar.points_around"},
+      {20, "translation: [0, 0, 0.01]", "translation: [0, 0]", 20,
+       "contacts.bar.moving.translation"},
+      {20, "translation: [0, 0, 0.01]", "translation: [0, 0, 1e308]", 20,
+       "contacts.bar.moving.translation"},  // |p| + |A| overflows
+      {20, "rotation_deg: [0, 0, 1]", "rotation_deg: [0, 0, 200]", 20,
+       "contacts.bar.moving.rotation_deg"},
+      {20, "period: 2", "period: 0", 20, "contacts.bar.moving.period"},
+      {20, "phase_deg: 0", "phase_deg: x", 20, "contacts.bar.moving.phase_deg"},
+      {20, "phase_deg: 0", "phase: 0", 20, "contacts.bar.moving.phase"},
+      {20, "moving: {translation: [0, 0, 0.01], rotation_deg: [0, 0, 1], period: 2, phase_deg: 0}",
+       "moving: 1", 20, "contacts.bar.moving"},
+      {22, "left_foot", "left_knee", 22, "limbs.left_knee"},
+      {23, "start: 0, ", "", 23, "limbs.left_foot[0].start"},
+      {23, "end: 2", "end: soon", 23, "limbs.left_foot[0].end"},
+      {23, "contact: a", "contact: zz", 23, "limbs.left_foot[0].contact"},
+      {23, "contact: a", "contact: a, swing: true", 23, "limbs.left_foot[0]"},
+      {23, "contact: a", "contact: a, until: 3", 23, "limbs.left_foot[0].until"},
+      {24, "right_foot", "left_foot", 24, "limbs.left_foot"},  // a second left_foot
+      {25, "{start: 0, end: 1, contact: b}", "3", 25, "limbs.right_foot[0]"},
+      {26, "{height: 0.05, mid_offset: [0, 0, 0]}", "yes", 26, "limbs.right_foot[1].swing"},
+      {26, "height: 0.05", "height: -0.05", 26, "limbs.right_foot[1].swing.height"},
+      {26, "mid_offset: [0, 0, 0]", "mid_offset: [0, 0]", 26,
+       "limbs.right_foot[1].swing.mid_offset"},
+      {26, "height: 0.05", "apex: 0.05", 26, "limbs.right_foot[1].swing.apex"},
+      {26, "start: 1, end: 1.5", "start: 0.9, end: 1.5", 26, "limbs.right_foot[1]"},  // overlap
+      {27, "position: [0.2, -0.1, 0]", "position: [0.2, -0.1]", 27,
+       "limbs.right_foot[2].contact.position"},
+      {27, "position: [0.2, -0.1, 0]}", "position: [0.2, -0.1, 0], mu: 0}", 27,
+       "limbs.right_foot[2].contact.mu"},
+      {29, "contact: bar", "contact: {kind: grasp, position: [0, 0, 1], width: -1}", 29,
+       "limbs.left_hand[0].contact.width"},
+  };
+  for (const Row& row : rows) {
+    std::string yaml = kEveryKey;
+    std::size_t pos = 0;
+    for (int i = 1; i < row.line; ++i)
+      pos = yaml.find('\n', pos) + 1;
+    const std::size_t at = yaml.find(row.from, pos);
+    ASSERT_TRUE(at != std::string::npos && at < yaml.find('\n', pos)) << row.from;
+    yaml.replace(at, std::strlen(row.from), row.to);
+    SCOPED_TRACE(std::string("line ") + std::to_string(row.line) + ": " + row.to);
+    try {
+      load_motion_string(yaml, "keys.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const MotionFileError& e) {
+      EXPECT_EQ(e.line(), row.error_line) << e.what();
+      EXPECT_EQ(e.key(), row.key) << e.what();
+      const std::string prefix =
+          "keys.yaml:" + std::to_string(row.error_line) + ": " + std::string(row.key) + ": ";
+      EXPECT_EQ(std::string(e.what()).rfind(prefix, 0), 0u) << e.what();
+    }
+  }
+  // The file a motion comes from is the first word of the message.
+  const std::string path = ::testing::TempDir() + "keys.yaml";
+  {
+    std::ofstream out(path);
+    out << std::string(kEveryKey).replace(std::string(kEveryKey).find("mu: 0.6"), 7, "mu: 0");
+  }
+  try {
+    load_motion_file(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const MotionFileError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":4: defaults.mu: ", 0), 0u) << e.what();
   }
 }
 

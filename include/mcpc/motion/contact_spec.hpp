@@ -11,6 +11,9 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/pose.hpp"
@@ -39,6 +42,20 @@ struct PeriodicMotion {
   double phase = 0.0;                                 ///< [rad]
 
   bool is_static() const noexcept { return period <= 0.0; }
+};
+
+/// What ContactSpec::validate() and the make_*_contact() functions throw: a
+/// std::invalid_argument whose message names the field and the value, and field() the field
+/// alone ("inner_margin", "size_y", "motion.period", "vertex_frames", ...), so that a caller that
+/// built the contact from a file can point at the key the value came from.
+class ContactSpecError : public std::invalid_argument {
+ public:
+  ContactSpecError(const std::string& what, std::string field)
+      : std::invalid_argument(what), field_(std::move(field)) {}
+  const std::string& field() const noexcept { return field_; }
+
+ private:
+  std::string field_;
 };
 
 /// One contact: where it is, what it is and how much force it can take.
