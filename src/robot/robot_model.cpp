@@ -46,21 +46,23 @@ struct LinkInertial {
   Matrix3d inertia = Matrix3d::Zero();
 };
 
-LinkInertial read_inertial(const urdf::Link& link, const LoadOptions& opt) {
+// `where`: "link 'name' (line N)", the start of every message.
+LinkInertial read_inertial(const urdf::Link& link, const LoadOptions& opt,
+                           const std::string& where) {
   LinkInertial li;
   if (!link.inertial) return li;
   const urdf::Inertial& in = *link.inertial;
   li.present = true;
   li.mass = in.mass;
-  const Pose origin = to_pose(in.origin, "link '" + link.name + "' inertial");
+  const Pose origin = to_pose(in.origin, where + " <inertial>");
   Matrix3d i_local;
   i_local << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (!std::isfinite(li.mass) || !i_local.allFinite()) {
-    fail("link '" + link.name + "': mass or inertia contains NaN or infinite values");
+    fail(where + ": mass or inertia contains NaN or infinite values");
   }
   if (li.mass < 0.0) {
     std::ostringstream s;
-    s << "link '" << link.name << "': negative mass " << li.mass;
+    s << where << ": negative mass " << li.mass;
     fail(s.str());
   }
   if (li.mass > 0.0) {
@@ -70,7 +72,7 @@ LinkInertial read_inertial(const urdf::Link& link, const LoadOptions& opt) {
     const bool triangle = ev(0) + ev(1) >= ev(2) * (1.0 - 1e-9);
     if (ev(0) < opt.min_principal_inertia || !triangle) {
       std::ostringstream s;
-      s << "link '" << link.name << "': inertia is not positive definite or not physical "
+      s << where << ": inertia is not positive definite or not physical "
         << "(principal moments " << ev.transpose() << " kg m^2)";
       fail(s.str());
     }
@@ -147,6 +149,22 @@ bool parse_number(const std::string& tok, double& v) {
   return r.ec == std::errc() && r.ptr == last && first != last;
 }
 
+// Where the links and joints are in the file (1-based lines of their elements).
+struct UrdfLines {
+  std::unordered_map<std::string, int> link_line;
+  std::unordered_map<std::string, int> joint_line;
+
+  static std::string at(const char* kind, const std::string& name,
+                        const std::unordered_map<std::string, int>& lines) {
+    const auto it = lines.find(name);
+    std::string s = std::string(kind) + " '" + name + "'";
+    if (it != lines.end()) s += " (line " + std::to_string(it->second) + ")";
+    return s;
+  }
+  std::string link(const std::string& name) const { return at("link", name, link_line); }
+  std::string joint(const std::string& name) const { return at("joint", name, joint_line); }
+};
+
 // The structure of the XML, walked the way TinyXML (urdfdom's parser) walks it, but iteratively:
 // TinyXML parses and frees nested elements recursively, so 50 000 nested elements (a 350 KB file)
 // overflow the stack (SIGSEGV) before any error. Everything the scan skips, TinyXML skips too or
@@ -163,6 +181,10 @@ bool parse_number(const std::string& tok, double& v) {
 class XmlScan {
  public:
   explicit XmlScan(const std::string& xml) : xml_(xml) {}
+
+  /// Lines of the <link> and <joint> elements of <robot> (after run()), for the loader's
+  /// messages.
+  const UrdfLines& lines() const { return lines_; }
 
   void run() {
     const std::size_t n = xml_.size();
@@ -189,7 +211,10 @@ class XmlScan {
           robot = empty ? 2 : 1;
         } else if (depth == 1 && robot == 1 && tag_ == "joint") {
           joints_.push_back(JointEdge{tag_name_, {}, {}, line(i), false, false});
+          lines_.joint_line.emplace(tag_name_, joints_.back().line);
           if (!empty) joint = static_cast<int>(joints_.size()) - 1;
+        } else if (depth == 1 && robot == 1 && tag_ == "link") {
+          lines_.link_line.emplace(tag_name_, line(i));
         } else if (depth == 2 && joint >= 0 && tag_has_link_) {
           JointEdge& e = joints_[static_cast<std::size_t>(joint)];
           if (tag_ == "parent" && !e.has_parent) {
@@ -440,19 +465,22 @@ class XmlScan {
   std::string tag_link_;
   bool tag_has_link_ = false;
   std::vector<JointEdge> joints_;
+  UrdfLines lines_;
 };
 
-void check_xml(const std::string& xml) {
+UrdfLines check_xml(const std::string& xml) {
   if (xml.size() > kMaxUrdfBytes) {
     fail("cannot parse: " + std::to_string(xml.size()) + " bytes is more than the " +
          std::to_string(kMaxUrdfBytes) + " a URDF may have");
   }
-  XmlScan(xml).run();
+  XmlScan scan(xml);
+  scan.run();
+  return scan.lines();
 }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail("cannot open '" + path + "'");
+  if (!in) fail("cannot open");
   // Read at most one byte more than allowed: /dev/zero or a runaway file cannot exhaust memory.
   std::string s;
   char chunk[1 << 16];
@@ -460,7 +488,7 @@ std::string read_file(const std::string& path) {
     s.append(chunk, static_cast<std::size_t>(in.gcount()));
   }
   if (s.size() > kMaxUrdfBytes) {
-    fail("cannot parse '" + path + "': larger than the " + std::to_string(kMaxUrdfBytes) +
+    fail("cannot parse: larger than the " + std::to_string(kMaxUrdfBytes) +
          " bytes a URDF may have");
   }
   return s;
@@ -470,8 +498,8 @@ std::string read_file(const std::string& path) {
 
 class UrdfLoader {
  public:
-  static RobotModel load(const urdf::ModelInterfaceSharedPtr& urdf_model, const LoadOptions& opt) {
-    if (!urdf_model) fail("parse error (see urdfdom's message above)");
+  // The options are the caller's, not the file's: checked before the file is read.
+  static void check_options(const LoadOptions& opt) {
     auto bad_option = [](const char* field, double value) {
       std::ostringstream s;
       s << "LoadOptions::" << field << " = " << value << " is invalid";
@@ -489,6 +517,12 @@ class UrdfLoader {
     if (!(opt.min_principal_inertia >= 0.0) || !std::isfinite(opt.min_principal_inertia)) {
       bad_option("min_principal_inertia", opt.min_principal_inertia);
     }
+  }
+
+  // Every message about a link or joint names it with its line (UrdfLines).
+  static RobotModel load(const urdf::ModelInterfaceSharedPtr& urdf_model, const LoadOptions& opt,
+                         const UrdfLines& lines) {
+    if (!urdf_model) fail("parse error (see urdfdom's message above)");
     RobotModel m;
     m.name_ = urdf_model->getName();
     const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
@@ -508,7 +542,7 @@ class UrdfLoader {
       // Each link once (XmlScan refuses loops and second parents before urdfdom; this bound
       // keeps the walk finite whatever urdfdom built).
       if (m.frames_.size() >= urdf_model->links_.size()) {
-        fail("link '" + link.name + "' is reached twice: the joints do not form a tree");
+        fail(lines.link(link.name) + " is reached twice: the joints do not form a tree");
       }
       const urdf::JointConstSharedPtr pj = link.parent_joint;
       int body = it.body;
@@ -525,8 +559,8 @@ class UrdfLoader {
         b.parent = body;
         b.placement = in_body;  // parent body -> joint frame (= child link frame at q = 0)
         Vector3d axis(pj->axis.x, pj->axis.y, pj->axis.z);
-        if (!finite(axis)) fail("joint '" + pj->name + "': axis contains NaN");
-        if (axis.norm() < 1e-9) fail("joint '" + pj->name + "': zero axis");
+        if (!finite(axis)) fail(lines.joint(pj->name) + ": axis contains NaN");
+        if (axis.norm() < 1e-9) fail(lines.joint(pj->name) + ": zero axis");
         b.axis = axis.normalized();
         b.type = pj->type == urdf::Joint::PRISMATIC ? JointType::kPrismatic : JointType::kRevolute;
         Joint j;
@@ -534,13 +568,12 @@ class UrdfLoader {
         j.type = b.type;
         j.axis = b.axis;
         if (pj->type != urdf::Joint::CONTINUOUS) {
-          if (!pj->limits) fail("joint '" + pj->name + "': missing <limit>");
+          if (!pj->limits) fail(lines.joint(pj->name) + ": missing <limit>");
           j.lower = pj->limits->lower;
           j.upper = pj->limits->upper;
           if (!std::isfinite(j.lower) || !std::isfinite(j.upper) || j.lower > j.upper) {
             std::ostringstream s;
-            s << "joint '" << pj->name << "': invalid limits [" << j.lower << ", " << j.upper
-              << "]";
+            s << lines.joint(pj->name) << ": invalid limits [" << j.lower << ", " << j.upper << "]";
             fail(s.str());
           }
         }
@@ -548,7 +581,7 @@ class UrdfLoader {
           const double v = pj->limits->velocity, e = pj->limits->effort;
           if (std::isnan(v) || std::isnan(e) || v < 0.0 || e < 0.0) {
             std::ostringstream s;
-            s << "joint '" << pj->name << "': invalid velocity " << v << " or effort " << e;
+            s << lines.joint(pj->name) << ": invalid velocity " << v << " or effort " << e;
             fail(s.str());
           }
           // URDF requires both; 0 means "not given" here and leaves the limit infinite.
@@ -563,15 +596,15 @@ class UrdfLoader {
         m.joints_.push_back(j);
         in_body = Pose{};
       } else {
-        fail("joint '" + pj->name +
-             "': unsupported type (only revolute, continuous, prismatic and fixed joints; the "
+        fail(lines.joint(pj->name) +
+             ": unsupported type (only revolute, continuous, prismatic and fixed joints; the "
              "floating base is the root link)");
       }
       Frame f;
       f.name = link.name;
       f.body = body;
       f.placement = in_body;
-      const LinkInertial li = read_inertial(link, opt);
+      const LinkInertial li = read_inertial(link, opt, lines.link(link.name));
       f.has_inertial = li.present;
       f.mass = li.mass;
       f.com = li.com;
@@ -586,9 +619,8 @@ class UrdfLoader {
       for (auto c = link.child_joints.rbegin(); c != link.child_joints.rend(); ++c) {
         const urdf::JointConstSharedPtr& cj = *c;
         const urdf::LinkConstSharedPtr child = urdf_model->getLink(cj->child_link_name);
-        if (!child) fail("joint '" + cj->name + "': unknown child link");
-        const Pose origin =
-            to_pose(cj->parent_to_joint_origin_transform, "joint '" + cj->name + "'");
+        if (!child) fail(lines.joint(cj->name) + ": unknown child link");
+        const Pose origin = to_pose(cj->parent_to_joint_origin_transform, lines.joint(cj->name));
         stack.push_back(Item{child, body, in_body * origin});
       }
     }
@@ -598,13 +630,13 @@ class UrdfLoader {
       const Body& body = m.bodies_[b];
       if (!std::isfinite(body.mass) || !body.com.allFinite() || !body.inertia.allFinite()) {
         std::ostringstream s;
-        s << "link '" << m.body_names_[b] << "': mass properties overflow (" << body.mass
+        s << lines.link(m.body_names_[b]) << ": mass properties overflow (" << body.mass
           << " kg including fixed children)";
         fail(s.str());
       }
       if (!(body.mass >= opt.min_body_mass)) {
         std::ostringstream s;
-        s << "link '" << m.body_names_[b] << "': missing or zero mass (" << body.mass
+        s << lines.link(m.body_names_[b]) << ": missing or zero mass (" << body.mass
           << " kg including fixed children); every moving link and the base need mass";
         fail(s.str());
       }
@@ -638,7 +670,8 @@ namespace {
 // the model (or refused it) the child pointers are dropped: no model urdfdom returns can keep
 // itself alive, whatever its joints (XmlScan refuses loops before urdfdom; a loop urdfdom
 // rejects itself is freed only if it never forms, which is why that check comes first).
-RobotModel load_parsed(const urdf::ModelInterfaceSharedPtr& model, const LoadOptions& options) {
+RobotModel load_parsed(const urdf::ModelInterfaceSharedPtr& model, const LoadOptions& options,
+                       const UrdfLines& lines) {
   struct ReleaseTree {
     const urdf::ModelInterfaceSharedPtr& model;
     ~ReleaseTree() {
@@ -648,23 +681,32 @@ RobotModel load_parsed(const urdf::ModelInterfaceSharedPtr& model, const LoadOpt
       }
     }
   } release{model};
-  return UrdfLoader::load(model, options);
+  return UrdfLoader::load(model, options, lines);
+}
+
+RobotModel load_xml(const std::string& xml, const LoadOptions& options) {
+  const UrdfLines lines = check_xml(xml);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) fail("cannot parse (malformed URDF; urdfdom's message above says where)");
+  return load_parsed(model, options, lines);
 }
 }  // namespace
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const LoadOptions& options) {
-  const std::string xml = read_file(path);
-  check_xml(xml);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) fail("cannot parse '" + path + "' (malformed URDF)");
-  return load_parsed(model, options);
+  UrdfLoader::check_options(options);
+  // Every error about the file names it: "urdf: robot.urdf: link 'arm' (line 12): ...".
+  try {
+    return load_xml(read_file(path), options);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::string rest = what.rfind("urdf: ", 0) == 0 ? what.substr(6) : what;
+    throw std::invalid_argument("urdf: " + path + ": " + rest);
+  }
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const LoadOptions& options) {
-  check_xml(xml);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) fail("cannot parse the URDF string (malformed URDF)");
-  return load_parsed(model, options);
+  UrdfLoader::check_options(options);
+  return load_xml(xml, options);
 }
 
 namespace {

@@ -115,7 +115,7 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
       replaced(ok, R"(<mass value="2.0"/>)", R"(<mass value="0.0"/>)")));
   expect_rejected(replaced(replaced(ok, R"(<mass value="2.0"/>)", R"(<mass value="0.0"/>)"),
                            R"(<mass value="1.0"/>)", R"(<mass value="0.0"/>)"),
-                  "link 'arm': missing or zero mass");
+                  "link 'arm' (line 12): missing or zero mass");
   {
     std::string s = ok;
     const auto a = s.find("<link name=\"arm\">");
@@ -124,15 +124,15 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
     // The lumped tool still gives the arm body mass: accepted. Without the tool it fails.
     EXPECT_NO_THROW((void)RobotModel::from_urdf_string(s));
     expect_rejected(replaced(s, R"(<mass value="1.0"/>)", R"(<mass value="0"/>)"),
-                    "link 'arm': missing or zero mass");
+                    "link 'arm' (line 12): missing or zero mass");
   }
   expect_rejected(replaced(ok, R"(<mass value="3.0"/>)", R"(<mass value="-3.0"/>)"),
                   "negative mass");
   // Non-positive-definite and non-physical inertias.
   expect_rejected(replaced(ok, R"(ixx="0.02" ixy="0")", R"(ixx="-0.02" ixy="0")"),
-                  "link 'arm': inertia is not positive definite");
+                  "link 'arm' (line 12): inertia is not positive definite");
   expect_rejected(replaced(ok, R"(ixx="0.03" ixy="0")", R"(ixx="0.03" ixy="0.1")"),
-                  "link 'base': inertia is not positive definite");
+                  "link 'base' (line 5): inertia is not positive definite");
   expect_rejected(replaced(ok, R"(izz="0.05")", R"(izz="0.5")"), "not physical");
   // NaN or infinity anywhere (urdfdom would drop some, e.g. a NaN mass loses the <inertial>).
   expect_rejected(replaced(ok, R"(<origin xyz="0 0.2 0" rpy="0 0 0"/>)",
@@ -150,12 +150,12 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
       replaced(ok, R"(<limit lower="-1.5" upper="2.0" effort="100" velocity="3"/>)", ""),
       "cannot parse");
   expect_rejected(replaced(ok, R"(lower="-1.5" upper="2.0")", R"(lower="2.5" upper="2.0")"),
-                  "joint 'shoulder': invalid limits");
+                  "joint 'shoulder' (line 27): invalid limits");
   expect_rejected(replaced(ok, R"(<axis xyz="0 1 0"/>)", R"(<axis xyz="0 0 0"/>)"),
-                  "joint 'shoulder': zero axis");
+                  "joint 'shoulder' (line 27): zero axis");
   expect_rejected(
       replaced(ok, R"(name="shoulder" type="revolute")", R"(name="shoulder" type="floating")"),
-      "joint 'shoulder': unsupported type");
+      "joint 'shoulder' (line 27): unsupported type");
   // Total mass and sensor frames.
   LoadOptions o;
   o.expected_total_mass = 10.0;
@@ -277,6 +277,88 @@ TEST(RobotModel, JointsThatDoNotFormATreeAreRejected) {
   const RobotModel m = RobotModel::from_urdf_string(replaced(ok, "</robot>", transmission));
   EXPECT_DOUBLE_EQ(m.total_mass(), 6.0);
   EXPECT_EQ(m.num_frames(), 4);
+}
+
+// Issue 11 item 5: an error about a robot file names the file, the line and the element or
+// attribute ("urdf: /tmp/x.urdf: link 'arm' (line 12): negative mass -2"). Each row breaks the
+// fixture in one place and loads it from a file. Defects that only urdfdom detects (a revolute
+// joint without <limit>, a joint naming a link that does not exist) have no line in mcpc's
+// message: urdfdom prints its own diagnosis to the console and returns nothing mcpc can point at.
+TEST(RobotModel, FileErrorsNameTheFileLineAndElement) {
+  const std::string ok = fixture();
+  struct Row {
+    const char* from;
+    const char* to;
+    const char* says;  // with the line and the element or attribute
+  };
+  const Row rows[] = {
+      {R"(<mass value="3.0"/>)", R"(<mass value="-3.0"/>)", "link 'base' (line 5): negative mass"},
+      {R"(<mass value="1.0"/>)", R"(<mass value="nan"/>)",
+       "attribute value=\"nan\" of <mass> at line 22 contains NaN"},
+      {R"(ixx="0.02" ixy="0")", R"(ixx="-0.02" ixy="0")",
+       "link 'arm' (line 12): inertia is not positive definite"},
+      {R"(lower="-1.5" upper="2.0")", R"(lower="2.5" upper="2.0")",
+       "joint 'shoulder' (line 27): invalid limits"},
+      {R"(<axis xyz="0 1 0"/>)", R"(<axis xyz="0 0 0"/>)", "joint 'shoulder' (line 27): zero axis"},
+      {R"(<axis xyz="0 1 0"/>)", R"(<axis xyz="0 1"/>)",
+       "attribute xyz=\"0 1\" of <axis> at line 31 has 2 numbers"},
+      {R"(effort="100")", R"(effort="-100")",
+       "joint 'shoulder' (line 27): invalid velocity 3 or effort -100"},
+      {R"(name="shoulder" type="revolute")", R"(name="shoulder" type="floating")",
+       "joint 'shoulder' (line 27): unsupported type"},
+      {R"(<origin xyz="0 0 -0.3")", R"(<origin xyz="0 0 -0.3e")",
+       "attribute xyz=\"0 0 -0.3e\" of <origin> at line 37 is not a number"},
+      {R"(<parent link="tool"/>)", R"(<parent link="tip"/>)",
+       "joint 'tip_mount' (line 39) closes a kinematic loop"},
+      {R"(<link name="tip"/>)", R"(<link name="tip" x=1/>)", "malformed tag at line 26"},
+      {R"(<limit lower="-1.5" upper="2.0" effort="100" velocity="3"/>)", "",
+       "cannot parse (malformed URDF"},  // urdfdom: no line
+  };
+  const std::string path = ::testing::TempDir() + "broken.urdf";
+  for (const Row& row : rows) {
+    SCOPED_TRACE(row.to);
+    {
+      std::ofstream out(path);
+      out << replaced(ok, row.from, row.to);
+    }
+    try {
+      (void)RobotModel::from_urdf_file(path);
+      ADD_FAILURE() << "accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("urdf: " + path + ": ", 0), 0u) << what;
+      EXPECT_NE(what.find(row.says), std::string::npos) << what;
+    }
+  }
+  // Both masses of the arm body gone: the body is named at its link's line.
+  {
+    std::ofstream out(path);
+    out << replaced(replaced(ok, R"(<mass value="2.0"/>)", R"(<mass value="0.0"/>)"),
+                    R"(<mass value="1.0"/>)", R"(<mass value="0.0"/>)");
+  }
+  try {
+    (void)RobotModel::from_urdf_file(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("urdf: " + path + ": link 'arm' (line 12): missing", 0),
+              0u)
+        << e.what();
+  }
+  try {
+    (void)RobotModel::from_urdf_file("/nonexistent/robot.urdf");
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "urdf: /nonexistent/robot.urdf: cannot open");
+  }
+  // Options are the caller's, not the file's: named as such, whatever the file.
+  LoadOptions o;
+  o.total_mass_tolerance = -1.0;
+  try {
+    (void)RobotModel::from_urdf_file("/nonexistent/robot.urdf", o);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("LoadOptions::total_mass_tolerance", 0), 0u) << e.what();
+  }
 }
 
 // A URDF is read only up to kMaxUrdfBytes: /dev/zero used to be read until memory ran out.
