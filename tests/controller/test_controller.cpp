@@ -314,6 +314,59 @@ TEST(Controller, OverflowingInputNeverGivesANonFiniteOutputOrState) {
   }
 }
 
+// Issue 15 item 9, end to end: a finite reference of 1e300 (CoM or wrench) reached the NNLS
+// with the scale failures of that item, and r^d fell 19.6 m in 2 s with kOk. With references of
+// that size (their squares overflow, or nearly) r^d must stay with the contacts, and a cycle that
+// cannot follow them must say so. (Not covered: an upward wrench reference the contacts can
+// produce, e.g. fz = 1e20 N, which the cones do not bound: open, see docs/controller.md.)
+TEST(Controller, HugeFiniteReferenceNeitherDropsRdNorSaysOk) {
+  class Huge final : public mcpc::CentroidalReferenceSource {
+   public:
+    Huge(int kind, double v) : kind_(kind), v_(v) {}
+    mcpc::CentroidalReference reference(double t) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = Vector3d(0.02, 0.0, 0.95);
+      if (t >= 0.5) {
+        if (kind_ == 0) r.com.x() = v_;
+        if (kind_ == 1) r.com.z() = v_;
+        if (kind_ == 2) r.wrench(2) = v_;
+        if (kind_ == 3) r.wrench(3) = v_;
+      }
+      return r;
+    }
+
+   private:
+    int kind_;
+    double v_;
+  };
+  const Vector3d centre(0.02, 0.0, 0.95);
+  for (int kind = 0; kind < 4; ++kind) {
+    for (const double v : {1e300, -1e300, 1e154, -1e154}) {
+      SCOPED_TRACE(testing::Message() << "kind " << kind << " value " << v);
+      mcpc::contact::ContactSet set(8);
+      mcpc::test::contacts_at(mcpc::test::standing(20.0), 0.0, set);
+      Controller c;
+      c.reset(at(centre));
+      ControllerInput in = input_for(set, at(centre));
+      const Huge ref(kind, v);
+      int ok_while_huge = 0;
+      double farthest = 0.0;
+      for (int k = 0; k < 1000; ++k) {  // 2 s, the robot tracking r^d exactly
+        const ControllerOutput& o = c.update(in, ref);
+        ASSERT_TRUE(output_finite(o)) << o.message;
+        // The first 0.5 s the horizon (2 s) already sees the huge samples: not one cycle from
+        // then on may claim kOk while r^d leaves the contacts.
+        farthest = std::max(farthest, (o.desired.com - centre).norm());
+        if (o.status == ControllerStatus::kOk && farthest > 1.0) ++ok_while_huge;
+        if (o.desired.all_finite()) in.actual = o.desired;
+      }
+      EXPECT_EQ(ok_while_huge, 0);
+      // A CoM more than a leg length (1 m) from the feet is not a state a humanoid can be in.
+      EXPECT_LT(farthest, 1.0);
+    }
+  }
+}
+
 // reset() accepted any state: a NaN CoM made every later update kDegraded with a NaN r^d, t0 = NaN
 // gave kOk with time NaN, Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N
 // force. A state the controller cannot start from is refused and says why.
