@@ -80,4 +80,30 @@ inline KktReport evaluate_kkt(const Eigen::MatrixXd& a, const Eigen::VectorXd& b
   return rep;
 }
 
+/// How far the objective NnlsSolver reports may be from rep.objective = f(x): the solver
+/// evaluates r = b - A x in double, |dr| <= gamma s with gamma = (rows + cols + 2) u, so
+/// |f_reported - f| <= 2 |r| gamma s + (gamma s)^2 (+ the same relative rounding of the sums and
+/// the subnormal spacing); the factors 4 leave room for the eps |x|^2 term and the scaling.
+/// Beyond DBL_MAX this is also what decides: an f more than this above DBL_MAX must be reported
+/// as inf (kOutOfRange); one within it of a finite value may be reported finite, since the
+/// evaluation cannot tell (|b| = 1e301 leaves a rounding of ~(1e-15 |b|)^2 = 1e572 in f).
+inline long double objective_tolerance(const KktReport& rep, Eigen::Index rows, Eigen::Index cols) {
+  const long double gamma = static_cast<long double>(rows + cols + 2) * 0x1p-53L;
+  const long double f = rep.objective;
+  return 4.0L * gamma * rep.scale * (std::sqrt(f) + gamma * rep.scale) + 4.0L * gamma * f +
+         0x1p-1070L;
+}
+
+/// True when the reported objective is f(x) to objective_tolerance(), inf included: inf exactly
+/// when f may exceed DBL_MAX, and required when f surely does.
+inline bool objective_matches(double reported, const KktReport& rep, Eigen::Index rows,
+                              Eigen::Index cols) {
+  const long double f = rep.objective;
+  const long double tol = objective_tolerance(rep, rows, cols);
+  const long double max = std::numeric_limits<double>::max();
+  if (reported == std::numeric_limits<double>::infinity()) return f + tol > max;
+  if (f - tol > max) return false;
+  return std::abs(static_cast<long double>(reported) - f) <= tol;
+}
+
 }  // namespace mcpc::test

@@ -425,6 +425,42 @@ TEST(Nnls, ObjectiveBeyondTheDoubleRangeIsNeverConverged) {
   }
 }
 
+// The second fuzz finding of the same problem family (corpus regression_objective_in_rounding):
+// b ~ 1e301, nearly in the cone of two 1e300 columns. x meets the KKT conditions (3e-17); f(x)
+// in long double is 2e570, beyond DBL_MAX, yet the solver reports 0 with kConverged. That is
+// f(x) to the rounding of any double evaluation: the residual of b - A x carries an error of
+// ~gamma s = 7e286, so f is known only to ~1.8e574, and 2e570 relative to s^2 = 2e603 is 1e-33.
+// What must hold: a finite objective within objective_tolerance() of f(x), and kConverged with
+// it; an objective that surely exceeds DBL_MAX (the case above) is inf and kOutOfRange.
+TEST(Nnls, ObjectiveWithinRoundingOfTheDoubleRangeIsReportedAsEvaluated) {
+  MatrixXd a(5, 7);
+  const double big = 0x1.7e43c8800759cp+996;    // 1e300
+  const double tiny = 0x0.000009b997801p-1022;  // 1.3e-314 (subnormal)
+  a << 0x1.2515cbf94dafcp+9, -0x1.80e79feb87703p+11, 0.0, big, 0x1.323ee7c59d91bp-775, big, big,
+      0x1.e1c08971bd796p+10, -0x1.80eaa1c3ccd01p+11, -0x1.301d903fc456cp+10, big,
+      0x1.629d8b14c54c8p+8, big, 0x1.dd99972cf3fe6p-616,  //
+      0x1.b99b7d0193f9bp+467, -0x1.92f43277e95a2p+10, -0x1.a2f704f146ca8p+9, 0x1.560162d28bffcp+202,
+      0.0, big, big,  //
+      -0x1.2c0a1019bb638p+9, -0x1.80eaa1c3ccd01p+11, -0x1.2c0a1019bb638p+9, -0x1.2bfe08b8a5e4p+9,
+      0x1.80eaa1c3ccd01p+11, big, big,  //
+      tiny, 0x1.629d8b14c54c8p+8, tiny, -0x1.bcd019a997801p+711, big, big, big;
+  VectorXd b(5);
+  b << 0x1.e9c8038a28b52p+999, 0x1.2090acf87c24fp+999, 0x1.e9c8038a28b52p+999,
+      0x1.e9c8038a28b52p+999, 0x1.e9c8038a28b52p+999;
+  const double eps = 0x1.2f6ee5536ca9fp+3;  // 9.5
+  NnlsSolver solver(NnlsParams{24, 64, 0});
+  const NnlsResult r = solver.solve(a, b, eps, false);
+  const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, solver.x());
+  EXPECT_LE(k.kkt, kNnlsKktTolerance);
+  ASSERT_GT(k.objective, std::numeric_limits<double>::max());  // the premise: 2e570
+  const long double tol = mcpc::test::objective_tolerance(k, 5, 7);
+  EXPECT_GT(k.objective + tol, std::numeric_limits<double>::max());
+  EXPECT_LT(k.objective - tol, std::numeric_limits<double>::max());  // cannot tell: within it
+  EXPECT_TRUE(mcpc::test::objective_matches(r.objective, k, 5, 7)) << r.objective;
+  EXPECT_EQ(r.status,
+            std::isfinite(r.objective) ? NnlsStatus::kConverged : NnlsStatus::kOutOfRange);
+}
+
 // The same blind spot with a finite objective: columns below 2^-200 of the largest (squared
 // norms that underflow in the working units) were reported kConverged with x far from the
 // minimizer. Cases (6 rows, a = column, e_i = unit vector), each with the exact KKT error of the

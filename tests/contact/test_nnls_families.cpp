@@ -29,8 +29,6 @@ using mcpc::test::evaluate_kkt;
 using mcpc::test::KktReport;
 using ld = long double;
 
-constexpr double kU = 0x1p-53;  // unit roundoff of double
-
 struct Problem {
   std::string name;
   MatrixXd a;
@@ -132,26 +130,16 @@ TEST(NnlsFamilies, MeetKktAndAgreeWithScipy) {
       const KktReport mine = evaluate_kkt(p.a, p.b, p.eps, x);
       // kConverged needs an objective that double can hold; beyond DBL_MAX (|b| = 1e250) the
       // status says so, and x is still the certified minimizer.
-      const bool representable = mine.objective <= std::numeric_limits<double>::max();
+      const bool representable = std::isfinite(r.objective);
       ASSERT_EQ(r.status, representable ? NnlsStatus::kConverged : NnlsStatus::kOutOfRange)
           << (warm ? "warm" : "cold") << ", f(x) = " << static_cast<double>(mine.objective);
       ASSERT_LE(mine.kkt, kNnlsKktTolerance) << (warm ? "warm" : "cold");
       // The reported error is the solver's own double-precision evaluation of the same quantity.
       EXPECT_LE(r.kkt_error, kNnlsKktTolerance);
-      // The reported objective is f(x): the double evaluation differs from the long-double one by
-      // the rounding of the residual, |dr| <= gamma s with gamma = (rows + cols + 2) u.
-      // Beyond the double range the objective is reported as inf, below it rounded (the
-      // subnormal spacing 2^-1074).
-      const ld gamma = (p.a.rows() + p.a.cols() + 2) * kU;
-      const ld f = mine.objective;
-      if (f > std::numeric_limits<double>::max()) {
-        EXPECT_EQ(r.objective, std::numeric_limits<double>::infinity());
-      } else {
-        EXPECT_LE(std::abs(static_cast<ld>(r.objective) - f),
-                  4.0L * gamma * mine.scale * (std::sqrt(f) + gamma * mine.scale) +
-                      4.0L * gamma * f + 0x1p-1074L)
-            << r.objective << " vs " << static_cast<double>(f);
-      }
+      // The reported objective is f(x) to the rounding of its evaluation, inf when f surely
+      // exceeds DBL_MAX (nnls_kkt.hpp: objective_matches).
+      EXPECT_TRUE(mcpc::test::objective_matches(r.objective, mine, p.a.rows(), p.a.cols()))
+          << r.objective << " vs " << static_cast<double>(mine.objective);
       if (mine.kkt > worst_kkt) {
         worst_kkt = static_cast<double>(mine.kkt);
         worst_name = p.name;

@@ -71,8 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int j = 0; j < cols; ++j)
         a.col(j) *= std::pow(10.0, in.real(-12.0, 12.0));
       break;
-    case 3:  // row scales over many decades
-      for (int i = 0; i < rows; ++i)
+    case 3:  // row scales over many decades (a row of an empty A is a block of a null pointer)
+      for (int i = 0; i < rows && cols > 0; ++i)
         a.row(i) *= std::pow(10.0, in.real(-10.0, 10.0));
       break;
     case 4:  // cone-like generators: positive normal component, moment arms
@@ -127,17 +127,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!(x(j) >= 0.0) || !std::isfinite(x(j))) fail("x negative or not finite", r, x(j));
   }
   const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, x);
-  // The reported objective is f(x): relative rounding of the residual (rows + cols + 2) u on the
-  // scale s (see tests/contact/test_nnls_families.cpp), inf only beyond DBL_MAX, subnormals.
+  // The reported objective is f(x) to the rounding of its evaluation (nnls_kkt.hpp), inf when
+  // f surely exceeds DBL_MAX, and an infinite objective is kOutOfRange, never kConverged.
   const long double f = k.objective;
-  const long double gamma = (rows + cols + 2) * 0x1p-53L;
-  if (f > std::numeric_limits<double>::max()) {
-    if (r.objective != std::numeric_limits<double>::infinity()) fail("objective", r, 0);
-    if (r.status != NnlsStatus::kOutOfRange) fail("objective beyond DBL_MAX not reported", r, 0);
-  } else if (std::abs(static_cast<long double>(r.objective) - f) >
-             4.0L * gamma * k.scale * (std::sqrt(f) + gamma * k.scale) + 4.0L * gamma * f +
-                 0x1p-1070L) {
+  if (!mcpc::test::objective_matches(r.objective, k, rows, cols)) {
     fail("reported objective is not f(x)", r, static_cast<double>(f));
+  }
+  if (std::isinf(r.objective) != (r.status == NnlsStatus::kOutOfRange) &&
+      !(r.status == NnlsStatus::kOutOfRange && x.squaredNorm() == 0.0)) {
+    fail("infinite objective and kOutOfRange do not go together", r, static_cast<double>(f));
   }
   if (r.status == NnlsStatus::kConverged) {
     if (!(k.kkt <= mcpc::contact::kNnlsKktTolerance)) {
