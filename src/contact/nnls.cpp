@@ -42,6 +42,16 @@ constexpr double kUnitRoundoff = 0x1p-53;
 // underflows. Such problems are certified in the caller's units (check_caller).
 constexpr double kTinyColumnSq = 0x1p-400;
 
+// The condition f(x) <= (1 + tol) |b|^2 (never worse than x = 0) for the true f, from the
+// computed objective and a bound gamma_s of the rounding of the computed residual: the true |r|
+// is within gamma_s of the computed one, so the true f is at most (sqrt(f) + gamma_s)^2 (to a
+// relative 4u). Without the margin a solve whose x are huge and cancel (s >> |b| / u) passed with
+// a computed residual of rounding noise while the true f was 1e209 |b|^2 (fuzz_nnls).
+bool not_worse_than_zero(double objective, double gamma_s, double b2) {
+  const double bound = std::sqrt(objective) + gamma_s;
+  return bound * bound * (1.0 + 4.0 * kUnitRoundoff) <= b2 * (1.0 + kNnlsKktTolerance);
+}
+
 void require(bool ok, const char* field, long long value, const char* range) {
   if (!ok) {
     throw std::invalid_argument(std::string("NnlsParams.") + field +
@@ -308,7 +318,7 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
     c.kkt = cert_kkt_;
     c.objective = cert_objective_;
     c.ok = std::isfinite(c.objective) && c.kkt <= kAcceptTol &&
-           c.objective <= b2_ * (1.0 + kNnlsKktTolerance);
+           not_worse_than_zero(c.objective, cert_rounding_, b2_);
   }
   if (!c.ok) c = check(aw, bw, eps_w);
   if ((!c.ok || need_fallback) && eps_w > 0.0) {
@@ -413,8 +423,19 @@ NnlsSolver::Check NnlsSolver::check_impl(const MatRef& a, const VecRef& b, doubl
     }
     out.kkt = s > 0.0 ? worst / s : 0.0;
   }
+  // Rounding of r: gamma s with gamma = (rows + cols + 2) u; s at most |b| + sqrt(cols) times
+  // sqrt(sum n_j^2 x_j^2) (Cauchy-Schwarz), or the exact s when that bound is too loose.
+  const double gamma = static_cast<double>(m + n + 2) * kUnitRoundoff;
+  bool fits = not_worse_than_zero(out.objective, gamma * (bn + std::sqrt(n * xd2)), b2_);
+  if (!fits && zero == 0.0) {
+    double s_exact = bn;
+    for (int j = 0; j < n; ++j) {
+      if (x[j] > 0.0) s_exact += std::sqrt(cs[j] + eps) * x[j];
+    }
+    fits = not_worse_than_zero(out.objective, gamma * s_exact, b2_);
+  }
   out.ok = zero == 0.0 && std::isfinite(out.objective) && std::isfinite(s) &&
-           out.kkt <= kAcceptTol && out.objective <= b2_ * (1.0 + kNnlsKktTolerance);
+           out.kkt <= kAcceptTol && fits;
   return out;
 }
 
@@ -503,8 +524,9 @@ NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, dou
   const double f = r2 + reg;
   out.kkt = worst / sn;  // sn >= |b'| >= 1/2
   out.objective = std::ldexp(f, 2 * (e_b - eb));
+  const double gamma = static_cast<double>(m + n + 2) * kUnitRoundoff;
   out.ok = finite && std::isfinite(f) && std::isfinite(sn) && out.kkt <= kAcceptTol &&
-           f <= b2 * (1.0 + kNnlsKktTolerance);
+           not_worse_than_zero(f, gamma * sn, b2);
   if (!(out.kkt >= 0.0)) out.kkt = std::numeric_limits<double>::infinity();  // NaN: not finite
   return out;
 }
@@ -1276,6 +1298,8 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
                                      gn
                                : 0.0;
         cert_objective_ = r2 + eps * x2;
+        // Upper bound of the rounding of rr: gamma_(k+1) times s <= |b| + sqrt(k) sqrt(xd2).
+        cert_rounding_ = gn * (std::sqrt(b2_) + std::sqrt(k * xd2));
         result.objective = cert_objective_;
       }
       result.status = NnlsStatus::kConverged;

@@ -461,6 +461,43 @@ TEST(Nnls, ObjectiveWithinRoundingOfTheDoubleRangeIsReportedAsEvaluated) {
             std::isfinite(r.objective) ? NnlsStatus::kConverged : NnlsStatus::kOutOfRange);
 }
 
+// Fuzz finding (corpus regression_cancelling_columns): a 3 x 25 problem whose minimizer cancels
+// a column of 6.6e130 against one of 6.6e140 to use the first one's entries of 1e7 was
+// kConverged with f(x) = 1e224 against |b|^2 = 2.4e15: the entries of x cancel only to their
+// rounding, u s = 1e-16 x 2.5e128 in the residual, and the computed residual was that noise. The
+// test f(x) <= (1 + tol) |b|^2 now adds the rounding bound of the residual. The family below
+// builds such columns (c_0 = [+-H; g], c_1 = [-+H 10^k; 0], H up to 1e130): kConverged must hold
+// the conditions for the true f, in long double.
+TEST(Nnls, HugeCancellingEntriesAreNeverAWrongConverged) {
+  std::mt19937 rng(25);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  NnlsSolver solver(NnlsParams{6, 32, 0});
+  int converged = 0, total = 0;
+  for (int t = 0; t < 400; ++t) {
+    const int m = 3 + t % 4;
+    const int n = 4 + static_cast<int>(u(rng) * 20);
+    MatrixXd a = MatrixXd::NullaryExpr(m, n, [&]() { return 1e7 * nd(rng); });
+    const double h = std::pow(10.0, 20.0 + 110.0 * u(rng));
+    const double sign = t % 2 ? 1.0 : -1.0;
+    a(0, 0) = sign * h;
+    a.col(1).setZero();
+    a(0, 1) = -sign * h * std::pow(10.0, 1.0 + 9.0 * u(rng));
+    const VectorXd b = VectorXd::NullaryExpr(m, [&]() { return 3e7 * nd(rng); });
+    const double eps = t % 3 == 0 ? 0.0 : std::pow(10.0, -2.0 + 14.0 * u(rng));
+    const NnlsResult r = solver.solve(a, b, eps, t % 5 != 0);
+    ++total;
+    ASSERT_NE(r.status, NnlsStatus::kInvalidInput) << t;
+    if (r.status != NnlsStatus::kConverged) continue;
+    ++converged;
+    const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, solver.x());
+    ASSERT_LE(k.kkt, kNnlsKktTolerance) << t;
+    ASSERT_LE(k.objective, b.squaredNorm() * (1.0L + 2.0L * kNnlsKktTolerance)) << t;
+  }
+  std::printf("[ cancelling ] %d / %d converged\n", converged, total);
+  EXPECT_GT(converged, 0);
+}
+
 // The same blind spot with a finite objective: columns below 2^-200 of the largest (squared
 // norms that underflow in the working units) were reported kConverged with x far from the
 // minimizer. Cases (6 rows, a = column, e_i = unit vector), each with the exact KKT error of the

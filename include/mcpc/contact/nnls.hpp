@@ -13,7 +13,10 @@
 //     and f(x) <= (1 + tol) |b|^2 (never worse than x = 0),
 //
 // with tol = kNnlsKktTolerance = 1e-10, all of it in the caller's units (the problem that was
-// asked, not a scaled copy), and f(x) is finite (at most DBL_MAX). NnlsResult::kkt_error is the
+// asked, not a scaled copy), and f(x) is finite (at most DBL_MAX). The last condition is tested
+// with the rounding bound of the computed residual added (gamma s, gamma = (rows + cols + 2) u),
+// so it holds for the true f(x): x whose huge entries cancel (s > ~1e14 |b|), where f(x) is
+// rounding noise of size (u s)^2, cannot pass it. NnlsResult::kkt_error is the
 // measured max_j violation_j / (n_j s). The conditions are evaluated after every solve (one
 // A^T r); a solve that cannot meet them returns kInaccurate or kIterationLimit, and one whose x or
 // f(x) is beyond the double range kOutOfRange, never kConverged. Why 1e-10:
@@ -201,6 +204,7 @@ class NnlsSolver {
   double b2_ = 0.0;         // |b|^2 of the working b
   double cert_kkt_ = -1.0;  // Newton method: upper bound of the KKT error of its x (-1: none)
   double cert_objective_ = 0.0;
+  double cert_rounding_ = 0.0;  // its bound of the rounding of the residual (gamma s)
 
   Eigen::VectorXd x_;       // solution (max_cols)
   Eigen::VectorXd z_;       // passive LS solution, indexed like x or like order_ (max_cols)
