@@ -1,0 +1,233 @@
+#!/usr/bin/env bash
+# Mutation check of the test suite: does a test fail when the code is wrong?
+#
+#   scripts/mutate.sh [--subset] [--only ID[,ID...]] [--list FILE] [--keep] [--check]
+#
+# Reads a list of mutations (default tests/mutations.txt; the format is described at its top),
+# copies the source tree to a scratch directory, and for each mutation: applies it to the copy,
+# builds only the targets the line names, runs only the ctest tests the line names, and restores
+# the file. A mutation is "killed" when one of its tests fails; it "survived" when they all pass.
+# Before any mutation the named tests are run once on the unmutated copy: they must pass there,
+# or a failure would say nothing about the mutation.
+#
+#   --subset   only the lines tagged "ci" (a few cheap mutations, for CI)
+#   --only     only the given mutation ids
+#   --list     another mutation list
+#   --keep     keep going after the baseline fails (to see which tests fail unmutated)
+#   --check    only check the list (fields, files, every pattern found exactly once)
+#
+# Environment: MCPC_MUTATE_DIR scratch directory (default ${TMPDIR:-/tmp}/mcpc-mutate; reused
+# between runs, so a second run only rebuilds what changed), MCPC_MUTATE_JOBS build and test
+# parallelism (default 2), MCPC_MUTATE_TIMEOUT per-test timeout in seconds (default 900).
+# Builds are Release with -DMCPC_WERROR=ON, run under nice -n 10, through ccache when installed.
+#
+# Exit status: 0 when every mutation was killed, 1 when one survived or could not be applied or
+# built (each is a defect of the list or of the tests), 2 on bad usage or a failing baseline.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+list="$root/tests/mutations.txt"
+subset=0
+keep=0
+check=0
+only=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --subset) subset=1 ;;
+    --keep) keep=1 ;;
+    --check) check=1 ;;
+    --only)
+      [ $# -ge 2 ] || { echo "mutate.sh: --only needs a list of ids" >&2; exit 2; }
+      only=",$2,"
+      shift
+      ;;
+    --list)
+      [ $# -ge 2 ] || { echo "mutate.sh: --list needs a file" >&2; exit 2; }
+      list="$2"
+      shift
+      ;;
+    -h | --help)
+      sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      exit 0
+      ;;
+    *)
+      echo "mutate.sh: unknown argument '$1' (see --help)" >&2
+      exit 2
+      ;;
+  esac
+  shift
+done
+[ -f "$list" ] || { echo "mutate.sh: no mutation list $list" >&2; exit 2; }
+
+scratch="${MCPC_MUTATE_DIR:-${TMPDIR:-/tmp}/mcpc-mutate}"
+jobs="${MCPC_MUTATE_JOBS:-2}"
+timeout="${MCPC_MUTATE_TIMEOUT:-900}"
+tree="$scratch/tree"
+build="$tree/build"
+logs="$scratch/logs"
+mkdir -p "$tree" "$logs"
+
+# ---- the list: id | tags | file | find | replace | targets | tests -------------------------
+sep=$'\x1f'
+ids=() files=() finds=() repls=() targets=() tests=()
+line_no=0
+bad_list=0
+while IFS= read -r line || [ -n "$line" ]; do
+  line_no=$((line_no + 1))
+  case "$line" in '' | '#'*) continue ;; esac
+  IFS="$sep" read -r -a f <<<"${line// | /$sep}"
+  if [ "${#f[@]}" -ne 7 ]; then
+    echo "mutate.sh: $list:$line_no: ${#f[@]} fields, expected 7 separated by ' | '" >&2
+    bad_list=1
+    continue
+  fi
+  id="${f[0]}"
+  if [ "$subset" = 1 ] && [[ ",${f[1]}," != *",ci,"* ]]; then continue; fi
+  if [ -n "$only" ] && [[ "$only" != *",$id,"* ]]; then continue; fi
+  ids+=("$id")
+  files+=("${f[2]}")
+  finds+=("${f[3]//@NL@/$'\n'}")
+  repls+=("${f[4]//@NL@/$'\n'}")
+  targets+=("${f[5]}")
+  tests+=("${f[6]}")
+done <"$list"
+[ "$bad_list" = 0 ] || exit 2
+n="${#ids[@]}"
+[ "$n" -gt 0 ] || { echo "mutate.sh: no mutation selected" >&2; exit 2; }
+
+# Occurrences of a literal string in a file.
+count_in() { MUT_FIND="$2" perl -0777 -ne '$n = () = /\Q$ENV{MUT_FIND}\E/g; print $n' "$1"; }
+
+# Every pattern must name exactly one place of the current source: a stale line is an error, not
+# a survivor.
+for ((i = 0; i < n; i++)); do
+  src="$root/${files[$i]}"
+  if [ ! -f "$src" ]; then
+    echo "mutate.sh: ${ids[$i]}: no file ${files[$i]}" >&2
+    bad_list=1
+  elif [ "$(count_in "$src" "${finds[$i]}")" != 1 ]; then
+    echo "mutate.sh: ${ids[$i]}: the pattern occurs $(count_in "$src" "${finds[$i]}") times" \
+      "in ${files[$i]} (must be exactly once)" >&2
+    bad_list=1
+  fi
+done
+[ "$bad_list" = 0 ] || exit 2
+if [ "$check" = 1 ]; then
+  echo "mutate.sh: $n mutations in ${list#"$root"/}: every pattern found once"
+  exit 0
+fi
+
+# ---- scratch copy of the source tree (the working tree as it is, committed or not) ---------
+# Only files whose content differs are copied, with a fresh time stamp, so the scratch build is
+# incremental across runs and never older than its sources.
+sync_tree() {
+  local rel
+  (cd "$root" && find . \( -path ./build -o -path './build-*' -o -path ./.git -o -path ./out \) \
+    -prune -o -type f -print) | sed 's|^\./||' | sort >"$scratch/files.new"
+  while IFS= read -r rel; do
+    if ! cmp -s "$root/$rel" "$tree/$rel"; then
+      mkdir -p "$(dirname "$tree/$rel")"
+      cp "$root/$rel" "$tree/$rel"
+    fi
+  done <"$scratch/files.new"
+  if [ -f "$scratch/files.old" ]; then
+    comm -23 "$scratch/files.old" "$scratch/files.new" | while IFS= read -r rel; do
+      rm -f "$tree/$rel"
+    done
+  fi
+  mv "$scratch/files.new" "$scratch/files.old"
+}
+sync_tree
+
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  generator=()
+  command -v ninja >/dev/null && generator=(-G Ninja)
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  nice -n 10 cmake -S "$tree" -B "$build" "${generator[@]}" "${launcher[@]}" \
+    -DCMAKE_BUILD_TYPE=Release -DMCPC_WERROR=ON -DMCPC_BUILD_EXAMPLES=OFF \
+    -DMCPC_BUILD_BENCHMARKS=OFF >"$logs/configure.log" 2>&1 ||
+    { echo "mutate.sh: configure failed, see $logs/configure.log" >&2; exit 2; }
+fi
+
+build_targets() { # targets (space separated) -> log
+  # shellcheck disable=SC2086
+  nice -n 10 cmake --build "$build" -j "$jobs" --target $1 >>"$2" 2>&1
+}
+run_tests() { # regex -> log
+  nice -n 10 ctest --test-dir "$build" -R "$1" --no-tests=error --timeout "$timeout" \
+    -j "$jobs" >>"$2" 2>&1
+}
+
+# ---- baseline: every named test passes on the unmutated code --------------------------------
+all_targets=$(printf '%s\n' "${targets[@]}" | tr ' ' '\n' | sed '/^$/d' | sort -u | tr '\n' ' ')
+all_tests=$(printf '(%s)|' "${tests[@]}")
+all_tests="${all_tests%|}"
+echo "mutate.sh: $n mutations from ${list#"$root"/}; scratch $scratch"
+echo "mutate.sh: baseline: building $all_targets"
+: >"$logs/baseline.log"
+if ! build_targets "$all_targets" "$logs/baseline.log"; then
+  echo "mutate.sh: the unmutated build fails, see $logs/baseline.log" >&2
+  exit 2
+fi
+if ! run_tests "$all_tests" "$logs/baseline.log"; then
+  echo "mutate.sh: tests fail on the unmutated code (see $logs/baseline.log):" >&2
+  grep -E '^\s+[0-9]+ - ' "$logs/baseline.log" >&2 || true
+  [ "$keep" = 1 ] || exit 2
+fi
+
+# ---- one mutation at a time -----------------------------------------------------------------
+current=""
+restore() {
+  if [ -n "$current" ]; then
+    cp "$root/$current" "$tree/$current" # fresh time stamp: the next build sees the change
+    current=""
+  fi
+}
+trap restore EXIT INT TERM
+
+killed=0 survived=0 broken=0
+survivors=() broken_ids=()
+results="$scratch/results.txt"
+: >"$results"
+for ((i = 0; i < n; i++)); do
+  id="${ids[$i]}"
+  file="${files[$i]}"
+  log="$logs/$id.log"
+  : >"$log"
+  start=$(date +%s)
+  current="$file"
+  MUT_FIND="${finds[$i]}" MUT_REPL="${repls[$i]}" perl -0777 -i -pe \
+    'my $f = $ENV{MUT_FIND}; my $r = $ENV{MUT_REPL}; my $k = index($_, $f);
+     substr($_, $k, length($f)) = $r if $k >= 0;' "$tree/$file"
+  if cmp -s "$root/$file" "$tree/$file"; then
+    result="not-applied"
+  elif ! build_targets "${targets[$i]}" "$log"; then
+    result="build-error"
+  elif run_tests "${tests[$i]}" "$log"; then
+    result="SURVIVED"
+  else
+    result="killed"
+  fi
+  restore
+  failed=$(grep -E '\((Failed|Timeout|Subprocess aborted|SEGFAULT|Exception)\)' "$log" |
+    sed -E 's/^ *[0-9]+ - ([^ ]+).*/\1/' | head -n 3 | tr '\n' ' ' || true)
+  case "$result" in
+    killed) killed=$((killed + 1)) ;;
+    SURVIVED)
+      survived=$((survived + 1))
+      survivors+=("$id")
+      ;;
+    *)
+      broken=$((broken + 1))
+      broken_ids+=("$id")
+      ;;
+  esac
+  printf '%-34s %-12s %4ds  %s\n' "$id" "$result" "$(($(date +%s) - start))" "$failed" |
+    tee -a "$results"
+done
+
+echo "mutate.sh: $n mutations: $killed killed, $survived survived, $broken not applied or not built"
+[ "$survived" = 0 ] || echo "mutate.sh: survived: ${survivors[*]}"
+[ "$broken" = 0 ] || echo "mutate.sh: not applied or not built: ${broken_ids[*]} (logs in $logs)"
+[ "$survived" = 0 ] && [ "$broken" = 0 ]
