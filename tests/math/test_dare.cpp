@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "common/fixture_reader.hpp"
@@ -25,6 +28,39 @@ Eigen::Matrix<double, R, C> to_matrix(const std::vector<double>& v) {
 
 double g_worst_p = 0.0, g_worst_k = 0.0;  // worst relative errors vs scipy, reported below
 
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// The same cases solved to 60 digits (scripts/dare_exact_reference.py): P and K rounded to
+// double, and S = ||(I - A_c' (x) A_c')^-1||_2 at the solution.
+const mcpc::test::FixtureCase& exact_case(const std::string& name) {
+  static const std::vector<mcpc::test::FixtureCase> cases =
+      mcpc::test::read_fixture(MCPC_SOURCE_DIR "/tests/fixtures/math/dare_exact.txt");
+  for (const auto& c : cases) {
+    if (c.name == name) return c;
+  }
+  throw std::runtime_error("no exact solution for " + name);
+}
+
+// Relative residual ||Ric(P)||_F / ||P||_F of a double-precision P, evaluated in long double
+// (64-bit mantissa): the residual of the P the solver returned, not of its rounding-prone
+// double evaluation (DareResult::residual, which cancels down to 1e-19 where the true value is
+// 1e-16).
+template <int N, int M>
+double residual_long_double(const Eigen::Matrix<double, N, N>& a,
+                            const Eigen::Matrix<double, N, M>& b,
+                            const Eigen::Matrix<double, N, N>& q,
+                            const Eigen::Matrix<double, M, M>& r,
+                            const Eigen::Matrix<double, N, N>& p) {
+  using LN = Eigen::Matrix<long double, N, N>;
+  const LN al = a.template cast<long double>(), ql = q.template cast<long double>();
+  const LN pl = p.template cast<long double>();
+  const Eigen::Matrix<long double, N, M> bl = b.template cast<long double>();
+  const Eigen::Matrix<long double, M, M> s = r.template cast<long double>() + bl.transpose() * pl * bl;
+  const Eigen::Matrix<long double, M, N> kl = s.ldlt().solve(bl.transpose() * pl * al);
+  const LN ric = al.transpose() * pl * al + ql - al.transpose() * pl * bl * kl - pl;
+  return static_cast<double>(ric.norm() / pl.norm());
+}
+
 template <int N, int M>
 void check_case(const mcpc::test::FixtureCase& c) {
   const auto a = to_matrix<N, N>(c.at("A"));
@@ -33,17 +69,39 @@ void check_case(const mcpc::test::FixtureCase& c) {
   const auto r = to_matrix<M, M>(c.at("R"));
   const auto p_ref = to_matrix<N, N>(c.at("P"));
   const auto k_ref = to_matrix<M, N>(c.at("K"));
+  const mcpc::test::FixtureCase& e = exact_case(c.name);
+  const auto p_exact = to_matrix<N, N>(e.at("P"));
+  const auto k_exact = to_matrix<M, N>(e.at("K"));
+  const double stein = e.at("S").at(0);
   const auto res = solve_dare<N, M>(a, b, q, r);
   ASSERT_EQ(res.status, DareStatus::kConverged) << c.name << ": " << res.message;
-  // Both solvers are backward stable; 1e-8 relative leaves room for the conditioning of these
-  // problems (cond(P) ~ 1e4 for the paper's weights) times the two solvers' rounding.
-  EXPECT_LT((res.p - p_ref).norm() / p_ref.norm(), 1e-8) << c.name;
-  g_worst_p = std::max(g_worst_p, (res.p - p_ref).norm() / p_ref.norm());
   const Eigen::Matrix<double, M, N> k =
       (r + b.transpose() * res.p * b).ldlt().solve(b.transpose() * res.p * a);
-  EXPECT_LT((k - k_ref).norm() / k_ref.norm(), 1e-8) << c.name;
+  // Full double precision, as docs/preview.md claims. The exact P rounded to double has a
+  // residual below ||I - A_c' (x) A_c'|| eps/2 <= (1 + ||A_c||^2) eps/2 ~ eps (|lambda(A_c)| < 1,
+  // ||A_c|| ~ 1 here); evaluating it adds a few eps. 8 eps is what a solver that reaches double
+  // precision leaves; the doubling iterate alone (no Newton step) leaves ~1e-10.
+  const double true_residual = residual_long_double<N, M>(a, b, q, r, res.p);
+  EXPECT_LT(true_residual, 8.0 * kEps) << c.name;
+  // Forward error: the residual map is I - A_c' (x) A_c' to first order at the solution, so a
+  // residual rho puts P within S rho of the exact one (S from the fixture, 6 .. 1.3e4).
+  const double p_error = (res.p - p_exact).norm() / p_exact.norm();
+  EXPECT_LT(p_error, stein * 8.0 * kEps) << c.name;
+  // docs/preview.md quotes P and K to 2e-14 of the 60-digit solution (measured 5e-16 .. 9e-15;
+  // the doubling iterate without the Newton steps is 1e-10 off).
+  const double k_error = (k - k_exact).norm() / k_exact.norm();
+  EXPECT_LT(p_error, 2e-14) << c.name;
+  EXPECT_LT(k_error, 2e-14) << c.name;
+  // Against scipy: scipy's own solution is off the exact one by what the fixtures say (up to
+  // 8e-13 for K); mcpc's difference to it is at most that plus mcpc's own error.
+  const double scipy_p = (p_ref - p_exact).norm() / p_exact.norm();
+  const double scipy_k = (k_ref - k_exact).norm() / k_exact.norm();
+  EXPECT_LT((res.p - p_ref).norm() / p_ref.norm(), scipy_p + stein * 8.0 * kEps) << c.name;
+  g_worst_p = std::max(g_worst_p, (res.p - p_ref).norm() / p_ref.norm());
+  EXPECT_LT((k - k_ref).norm() / k_ref.norm(), scipy_k + 2e-14) << c.name;
   g_worst_k = std::max(g_worst_k, (k - k_ref).norm() / k_ref.norm());
-  EXPECT_LT(res.residual, 1e-10) << c.name;
+  // The residual the solver reports is the same quantity evaluated in double: rounding-sized too.
+  EXPECT_LT(res.residual, 8.0 * kEps) << c.name;
   EXPECT_LT(res.spectral_radius, 1.0) << c.name;
   EXPECT_NEAR(res.spectral_radius, mcpc::spectral_radius(a - b * k_ref), 1e-9) << c.name;
   EXPECT_GT(res.iterations, 0);
@@ -191,8 +249,19 @@ TEST(Dare, RejectsAnIterateThatDoesNotSolveTheEquation) {
     Triple t;
     t.r << r;
     const auto res = solve3(t.a, t.b, t.q, t.r);
-    EXPECT_NE(res.status, DareStatus::kConverged) << "R = " << r << ": residual " << res.residual;
+    EXPECT_EQ(res.status, DareStatus::kNumericalFailure)
+        << "R = " << r << ": residual " << res.residual;
+    EXPECT_NE(std::string(res.message).find("residual"), std::string::npos) << res.message;
     EXPECT_TRUE(res.p.array().isNaN().all()) << "R = " << r;
+  }
+  // Weights whose doubling iterates overflow: Q = 1e300 I is finite, symmetric and PSD, but
+  // H_1 = Q + A'Q W^-1 A is not representable. kNumericalFailure, not a converged infinity.
+  {
+    Triple t;
+    t.q = 1e300 * Eigen::Matrix3d::Identity();
+    const auto res = solve3(t.a, t.b, t.q, t.r);
+    EXPECT_EQ(res.status, DareStatus::kNumericalFailure) << res.message;
+    EXPECT_TRUE(res.p.array().isNaN().all());
   }
   // A tolerance of 0.5 stops the doubling at once (residual 0.5); the option is rejected.
   Triple t;
