@@ -55,7 +55,8 @@ double residual_long_double(const Eigen::Matrix<double, N, N>& a,
   const LN al = a.template cast<long double>(), ql = q.template cast<long double>();
   const LN pl = p.template cast<long double>();
   const Eigen::Matrix<long double, N, M> bl = b.template cast<long double>();
-  const Eigen::Matrix<long double, M, M> s = r.template cast<long double>() + bl.transpose() * pl * bl;
+  const Eigen::Matrix<long double, M, M> s =
+      r.template cast<long double>() + bl.transpose() * pl * bl;
   const Eigen::Matrix<long double, M, N> kl = s.ldlt().solve(bl.transpose() * pl * al);
   const LN ric = al.transpose() * pl * al + ql - al.transpose() * pl * bl * kl - pl;
   return static_cast<double>(ric.norm() / pl.norm());
