@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -445,15 +448,108 @@ TEST(CentroidalPlanner, SetMassRecomputesTheGains) {
   CentroidalPlanner a, b(heavy);
   a.set_mass(130.0);
   for (int axis = 0; axis < 3; ++axis) {
-    EXPECT_LT(
-        (a.axis_controller(axis).feedback_gain() - b.axis_controller(axis).feedback_gain()).norm(),
-        1e-12 * b.axis_controller(axis).feedback_gain().norm());
-    EXPECT_LT(
-        (a.axis_controller(axis).preview_gains() - b.axis_controller(axis).preview_gains()).norm(),
-        1e-12 * b.axis_controller(axis).preview_gains().norm());
+    // Same Riccati solve on the same matrices: the same numbers.
+    EXPECT_EQ(a.axis_controller(axis).feedback_gain(), b.axis_controller(axis).feedback_gain());
+    EXPECT_EQ(a.axis_controller(axis).preview_gains(), b.axis_controller(axis).preview_gains());
   }
   EXPECT_THROW(a.set_mass(0.0), std::invalid_argument);
   EXPECT_EQ(a.params().mass, 130.0);
+}
+
+namespace {
+// The jerks of `steps` cycles from rest at (0, 0, 0.95) under a reference that moves every axis
+// and has a wrench part (so the wrench gains count too).
+std::vector<mcpc::Vector6d> jerks_of(CentroidalPlanner& planner, int steps) {
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.1 * (t > 0.3013), 0.05 * std::sin(4 * t), 0.95 - 0.02 * (t > 0.5517));
+    r.euler = Vector3d(0.02 * std::sin(3 * t), -0.03 * (t > 0.4003), 0.1 * t);
+    r.wrench << 5.0 * std::cos(t), 0, -2.0, 0.3 * t, 0, 0.1;
+    return r;
+  };
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.95)));
+  std::vector<mcpc::Vector6d> out;
+  for (int k = 0; k < steps; ++k) {
+    while (planner.needs_reference())
+      planner.push_reference(ref(planner.next_reference_time()));
+    out.push_back(planner.step().jerk);
+  }
+  return out;
+}
+}  // namespace
+
+// set_mass() and set_inertia() must re-tune what step() runs on, not only the axis controllers:
+// step() reads its own copies of K and F (and, with 2 ms over 5 ms, per-phase tables folded from
+// F). After the call the planner must plan exactly as one built with the new values: the same
+// gains, tables and references go through the same operations, so the jerks are equal to the
+// last bit. Checked with and without the phase tables, mass and inertia separately (set_inertia
+// after set_mass would rebuild the tables and hide a set_mass that forgot to).
+TEST(CentroidalPlanner, SetMassAndSetInertiaRetuneWhatStepUses) {
+  for (const bool tables : {true, false}) {
+    mcpc::CentroidalPlannerParams base;
+    base.phase_tables = tables;
+    mcpc::CentroidalPlannerParams heavy = base, stiff = base;
+    heavy.mass = 130.0;
+    stiff.inertia = Vector3d(18.0, 16.0, 4.5);
+    CentroidalPlanner retuned_mass(base), built_mass(heavy);
+    CentroidalPlanner retuned_inertia(base), built_inertia(stiff), untouched(base);
+    retuned_mass.set_mass(heavy.mass);
+    retuned_inertia.set_inertia(stiff.inertia);
+    const auto a = jerks_of(retuned_mass, 300), b = jerks_of(built_mass, 300);
+    const auto c = jerks_of(retuned_inertia, 300), d = jerks_of(built_inertia, 300);
+    const auto e = jerks_of(untouched, 300);
+    double mass_effect = 0.0, inertia_effect = 0.0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      ASSERT_EQ(a[k], b[k]) << "set_mass, tables " << tables << ", step " << k;
+      ASSERT_EQ(c[k], d[k]) << "set_inertia, tables " << tables << ", step " << k;
+      mass_effect = std::max(mass_effect, (b[k] - e[k]).head<3>().norm());
+      inertia_effect = std::max(inertia_effect, (d[k] - e[k]).tail<3>().norm());
+    }
+    // The comparison discriminates: the new values change the plan of their axes.
+    EXPECT_GT(mass_effect, 1e-3);
+    EXPECT_GT(inertia_effect, 1e-3);
+  }
+  CentroidalPlanner p;
+  EXPECT_THROW(p.set_inertia(Vector3d(1.0, 0.0, 1.0)), std::invalid_argument);
+  EXPECT_EQ(p.params().inertia, mcpc::CentroidalPlannerParams{}.inertia);
+}
+
+// A ring filled only part of the way (the caller fell behind in the middle of the horizon):
+// step() fills the rest with the newest sample pushed, and says so. Its jerk is then exactly
+// that of a planner whose caller pushed that sample for every missing position.
+TEST(CentroidalPlanner, PartFilledRingHoldsTheNewestSample) {
+  CentroidalPlanner starved, fed;
+  const Vector3d c0(0.0, 0.0, 0.95);
+  starved.reset(standing(c0));
+  fed.reset(standing(c0));
+  const RefFn ramp = [&](double t) {
+    CentroidalReference r;
+    r.com = c0 + Vector3d(0.2 * t, -0.1 * t, 0.0);
+    r.euler = Vector3d(0.0, 0.1 * t, 0.0);
+    return r;
+  };
+  CentroidalReference newest;
+  for (int i = 0; i < 150; ++i) {  // 150 of the 402 samples the first step looks at
+    newest = ramp(starved.next_reference_time());
+    starved.push_reference(newest);
+    fed.push_reference(newest);
+  }
+  while (fed.needs_reference())
+    fed.push_reference(newest);
+  const PlannerOutput s = starved.step(), f = fed.step();
+  EXPECT_EQ(s.status, PlannerStatus::kReferenceStarved);
+  EXPECT_EQ(f.status, PlannerStatus::kOk);
+  EXPECT_EQ(s.jerk, f.jerk);
+  // Holding the current plan instead (c0, alpha = 0) is a different plan: the held samples
+  // 151..401 would sit 0.15 m (x) and 0.075 m (y) from the newest, under position gains whose
+  // sum over those samples is a sizeable part of K_p ~ 1.2e3 (Table I): tens of m/s^3 of jerk.
+  CentroidalPlanner held;
+  held.reset(standing(c0));
+  for (int i = 0; i < 150; ++i)
+    held.push_reference(ramp(held.next_reference_time()));
+  while (held.needs_reference())
+    held.push_reference(CentroidalReference{c0, Vector3d::Zero(), mcpc::Vector6d::Zero()});
+  EXPECT_GT((held.step().jerk - f.jerk).norm(), 1.0);
 }
 
 TEST(CentroidalPlanner, StepAndPushAllocateNothing) {

@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <string>
 
 #include "common/alloc_counter.hpp"
+#include "common/fixture_reader.hpp"
 #include "mcpc/preview/preview_controller.hpp"
 
 using Controller = mcpc::PreviewController<3, 1, 2>;
@@ -117,4 +121,49 @@ TEST(PreviewController, ControlAllocatesNothing) {
     acc += c.control(x, refs)(0);
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(std::isfinite(acc));
+}
+
+// K and the preview gains F_i of Table I's axes against an independent solution (60-digit
+// Newton on the Riccati equation and the F_i recursion in mpmath, the tail folded into F_N:
+// scripts/preview_gains_reference.py). Both columns of F_i: the position gains and the wrench
+// (m c'', I alpha'') gains, which no other test compares with anything outside mcpc.
+// Tolerances: K inherits P's 2e-14 (test_dare). F_i = S^-1 B' (A_c')^(i-1) C'Q is a product of
+// i - 1 matrices with an error of ~2e-14 relative in A_c each, so F_i is good to about
+// i * 2e-14 of the size of the gains, 8e-12 at i = 400; F_N's tail (I - A_c')^-1 multiplies that
+// by cond(I - A_c) ~ 1.6e3. Errors are taken relative to the largest gain of the column
+// (individual F_i cross zero).
+TEST(PreviewController, GainsMatchAnIndependentHighPrecisionSolution) {
+  const auto cases =
+      mcpc::test::read_fixture(MCPC_SOURCE_DIR "/tests/fixtures/preview/preview_gains.txt");
+  ASSERT_EQ(cases.size(), 3u);
+  for (const auto& c : cases) {
+    const auto& w = c.at("W");  // inertia, q_position, q_wrench, r, dt
+    Controller::Params p;
+    p.q = Eigen::Vector2d(w.at(1), w.at(2)).asDiagonal();
+    p.r << w.at(3);
+    p.dt = w.at(4);
+    p.horizon = c.dims.at(0);
+    const Controller ctl(mcpc::triple_integrator(w.at(0)), p);
+    const auto& k = c.at("K");
+    const Eigen::Vector3d k_ref(k.at(0), k.at(1), k.at(2));
+    EXPECT_LT((ctl.feedback_gain().transpose() - k_ref).norm(), 2e-14 * k_ref.norm()) << c.name;
+    double scale[2] = {0.0, 0.0};
+    for (int i = 1; i <= p.horizon; ++i) {
+      for (int col = 0; col < 2; ++col)
+        scale[col] = std::max(scale[col], std::abs(ctl.preview_gain(i)(0, col)));
+    }
+    int checked = 0;
+    for (const auto& [key, value] : c.values) {
+      if (key[0] != 'F') continue;
+      const int i = std::stoi(key.substr(1));
+      const double tol = i == p.horizon ? 1.6e3 * i * 2e-14 : i * 2e-14;
+      for (int col = 0; col < 2; ++col) {
+        EXPECT_LT(std::abs(ctl.preview_gain(i)(0, col) - value.at(static_cast<size_t>(col))),
+                  tol * scale[col])
+            << c.name << " F_" << i << (col == 0 ? " position" : " wrench");
+      }
+      ++checked;
+    }
+    EXPECT_EQ(checked, 10) << c.name;
+  }
 }
