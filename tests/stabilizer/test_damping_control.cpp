@@ -252,6 +252,11 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
   in.limbs[kRF].desired_rotation = so3::from_euler_zyx(Vector3d(0.1, 0.0, 0.7));
   in.limbs[kRF].measured_wrench = v6(40, -20, 900, 10, -8, 3);
   in.limbs[kRF].desired_wrench = v6(0, 0, 500, 0, 0, 0);
+  // The left foot, which stays in contact, carries a wrench error too, so that the gain change
+  // of the single-contact rule below acts on a displacement and a wrench error of its own.
+  in.limbs[kLF].desired_rotation = so3::from_euler_zyx(Vector3d(-0.1, 0.05, 0.2));
+  in.limbs[kLF].measured_wrench = v6(-30, 25, 700, -6, 4, 2);
+  in.limbs[kLF].desired_wrench = v6(0, 0, 500, 0, 0, 0);
   DampingOutput out;
   for (int k = 0; k < 500; ++k)
     dc.update(in, out);
@@ -277,12 +282,29 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
       out.limbs[kRF].compliance_position - before2.limbs[kRF].compliance_position;
   const Vector3d e = (in.limbs[kRF].measured_wrench - in.limbs[kRF].desired_wrench).head<3>();
   EXPECT_NEAR(jump2.norm(), in.dt * e.norm() / 10000.0, 1e-12);
-  // Two contacts -> one contact for the left foot (single-contact rule kicks in): also no jump.
+  // Two contacts -> one contact for the left foot: the single-contact rule gives its linear axes
+  // the non-contact gains (K_d 300, K_s 2250, K_f 0), nothing else changes. Its displacement is
+  // kept, so the first step moves it by dt K_s/K_d |dr_L| = 0.015 |dr_L| exactly (K_f = 0: the
+  // wrench error no longer acts), and not back to p^d.
   const DampingOutput before3 = out;
+  const Vector6d dr_before = dc.displacement(kLF);
+  const Vector3d dr_l = dr_before.head<3>();
+  ASSERT_GT(dr_l.norm(), 0.01);  // ~0.02 m after 1 s of a 203 N error at K_f/K_d = 1e-4
   in.limbs[kRF].in_contact = false;
   dc.update(in, out);
-  EXPECT_LT((out.limbs[kLF].compliance_position - before3.limbs[kLF].compliance_position).norm(),
-            1e-6);
+  const Vector3d lf_jump =
+      out.limbs[kLF].compliance_position - before3.limbs[kLF].compliance_position;
+  const Matrix3d lf_rot = in.limbs[kLF].desired_rotation;
+  EXPECT_LT((lf_jump - lf_rot * (-in.dt * 2250.0 / 300.0 * dr_l)).norm(), 1e-12);
+  EXPECT_EQ(out.limbs[kLF].gains.kd.head<3>(), Vector3d::Constant(300.0));
+  // The angular axes keep the contact gains (K_d 100, K_f (1, 1, 0), K_s (0, 0, 2000)):
+  // R^c turns by exactly dt |dr-dot_A| (eq. 16b: R^c' R^c^T = R^d exp(dt dr-dot_A) R^d^T).
+  const Vector6d e_lf = in.limbs[kLF].measured_wrench - in.limbs[kLF].desired_wrench;
+  const Vector3d ang_rate = Vector3d(e_lf(3), e_lf(4), -2000.0 * dr_before(5)) / 100.0;
+  EXPECT_NEAR(so3::log(out.limbs[kLF].compliance_rotation *
+                       before3.limbs[kLF].compliance_rotation.transpose())
+                  .norm(),
+              in.dt * ang_rate.norm(), 1e-12);
 }
 
 TEST(DampingControl, InvalidInputHoldsState) {
