@@ -196,6 +196,67 @@ TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
   EXPECT_LT(warm_iters, cold_iters);
 }
 
+// Warm starting is for an unchanged layout (limbs and column counts). Two contact sets with the
+// same count and the same columns per contact but another limb in the second slot (right foot
+// lifted, left hand placed with a palm of the same 4 x 4 generators) must start cold; its
+// solution is then the one a fresh solver finds, and the next solve on the same layout is warm.
+TEST(WrenchDistribution, SameCountOtherLimbsStartsCold) {
+  scenes::PaperScene b = scenes::scene_b();
+  ContactSet feet(4), foot_hand(4);
+  feet.add(*b.contacts.find(limb::kLeftFoot));
+  feet.add(*b.contacts.find(limb::kRightFoot));
+  foot_hand.add(*b.contacts.find(limb::kLeftFoot));
+  foot_hand.add(*b.contacts.find(limb::kLeftHand));
+  ASSERT_EQ(feet[1].num_generators(), foot_hand[1].num_generators());
+  const Vector6d w = scenes::support_wrench(Vector3d(5.0, 0.0, 0.0), Vector3d(0.0, 10.0, 0.0));
+  ContactWrenchSolver solver, fresh;
+  ASSERT_EQ(solver.solve(feet, w, b.com).status, WrenchStatus::kConverged);
+  ASSERT_TRUE(solver.solve(feet, w, b.com).warm_started);  // same layout: warm
+  const WrenchSolution& switched = solver.solve(foot_hand, w, b.com);
+  EXPECT_FALSE(switched.warm_started);
+  const WrenchSolution& reference = fresh.solve(foot_hand, w, b.com);
+  ASSERT_EQ(switched.status, WrenchStatus::kConverged);
+  // A cold start runs the same steps from the same (empty) passive set: the same lambda.
+  EXPECT_EQ(switched.lambda.head(switched.num_columns),
+            reference.lambda.head(reference.num_columns));
+  EXPECT_EQ(switched.find(limb::kLeftHand)->world, reference.find(limb::kLeftHand)->world);
+  EXPECT_TRUE(solver.solve(foot_hand, w, b.com).warm_started);
+}
+
+// An NNLS iteration cap too small for the problem (1 Lawson-Hanson iteration, eps = 0, for the 96
+// generators of scene C: one column enters, 0.4 of the wrench is left) gives kIterationLimit with
+// a feasible, consistent answer: lambda >= 0, the contact wrenches are G_i lambda_i (eq. 14), the
+// resultant is their sum about the moment point, and it is no better than the converged solve
+// (which minimizes the same objective) and no worse than lambda = 0. (With the default eps = 1e-6
+// the regularized solver certifies the KKT conditions after its first Newton step: no cap hit.)
+TEST(WrenchDistribution, IterationLimitReturnsAFeasibleConsistentWrench) {
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolverParams capped = unregularized();
+  capped.max_iterations = 1;
+  ContactWrenchSolver limited(capped), full(unregularized());
+  const Vector6d w = scenes::support_wrench(Vector3d(2.0, -1.0, 0.5), Vector3d(5.0, 3.0, -2.0));
+  const WrenchSolution& a = limited.solve(s.contacts, w, s.com);
+  const WrenchSolution& b = full.solve(s.contacts, w, s.com);
+  ASSERT_EQ(a.status, WrenchStatus::kIterationLimit);
+  ASSERT_EQ(b.status, WrenchStatus::kConverged);
+  EXPECT_STREQ(to_string(a.status), "iteration limit");
+  EXPECT_GE(a.lambda.head(a.num_columns).minCoeff(), 0.0);
+  const Eigen::MatrixXd g = full_g(s.contacts, s.com);
+  const Eigen::VectorXd lambda = a.lambda.head(a.num_columns);
+  EXPECT_LT((g * lambda - a.resultant).norm(), 1e-9 * w.norm());
+  for (int i = 0; i < s.contacts.size(); ++i) {
+    const ContactWrench& cw = a.contacts[static_cast<std::size_t>(i)];
+    EXPECT_LT((s.contacts[i].world_wrench(a.lambda_of(cw)) - cw.world).norm(), 1e-9 * w.norm());
+  }
+  EXPECT_LT((a.resultant - (w - a.residual)).norm(), 1e-9 * w.norm());
+  const double eps = capped.regularization;
+  auto objective = [&](const WrenchSolution& x) {
+    return x.residual.squaredNorm() + eps * x.lambda.head(x.num_columns).squaredNorm();
+  };
+  EXPECT_GE(objective(a), objective(b) - 1e-9 * w.squaredNorm());
+  EXPECT_LE(objective(a), w.squaredNorm());
+}
+
 TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
   scenes::PaperScene s = scenes::scene_b();
   ContactSet feet(4);
