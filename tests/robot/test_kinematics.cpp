@@ -108,6 +108,45 @@ TEST(Kinematics, CentroidalMomentumMatrixMatchesBodySums) {
   }
 }
 
+// The angular rows of the centroidal momentum matrix against finite differences of the forward
+// kinematics alone (no Jacobian of mcpc involved): L_G = sum_b m_b (c_b - c) x c-dot_b +
+// R_b I_b R_b^T omega_b, with c-dot_b and omega_b the central differences of each body's CoM and
+// rotation along velocity direction i. Each difference is good to kFdTol (see above), so the sum
+// is good to kFdTol sum_b (m_b |c_b - c| + ||I_b||).
+TEST(Kinematics, CentroidalMomentumAngularRowsMatchFiniteDifferences) {
+  const RobotModel& m = humanoid();
+  Kinematics kin(m), kp(m), km(m);
+  std::mt19937 rng(17);
+  Matrix6Xd cmm(6, m.num_velocities());
+  for (int s = 0; s < 4; ++s) {
+    const Configuration q = test::random_configuration(m, rng);
+    kin.update(q);
+    kin.centroidal_momentum_matrix(cmm);
+    double tol = 0.0;
+    for (int b = 0; b < m.num_bodies(); ++b) {
+      const Vector3d c = kin.body_pose(b).act(m.body(b).com);
+      tol += kFdTol * (m.body(b).mass * (c - kin.com()).norm() + m.body(b).inertia.norm());
+    }
+    for (int i = 0; i < m.num_velocities(); ++i) {
+      kp.update(displaced(q, i, kH));
+      km.update(displaced(q, i, -kH));
+      Vector3d l = Vector3d::Zero();
+      for (int b = 0; b < m.num_bodies(); ++b) {
+        const Body& body = m.body(b);
+        const Pose& x = kin.body_pose(b);
+        const Vector3d c = x.act(body.com);
+        const Vector3d c_dot =
+            (kp.body_pose(b).act(body.com) - km.body_pose(b).act(body.com)) / (2.0 * kH);
+        const Vector3d omega =
+            so3::log(kp.body_pose(b).rotation * km.body_pose(b).rotation.transpose()) / (2.0 * kH);
+        l += body.mass * (c - kin.com()).cross(c_dot) +
+             x.rotation * body.inertia * x.rotation.transpose() * omega;
+      }
+      EXPECT_LT((cmm.col(i).tail<3>() - l).norm(), tol) << "column " << i;
+    }
+  }
+}
+
 TEST(Kinematics, PrismaticAndContinuousJointsMatchFiniteDifferences) {
   // The fixture with its revolute shoulder made prismatic, then continuous (no limits).
   std::ifstream in(test::robot_fixture("two_link.urdf"));

@@ -1,6 +1,7 @@
 // KinematicStateEstimator: r^a from encoders, the IMU and one anchored contact frame.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "common/alloc_counter.hpp"
@@ -77,6 +78,28 @@ TEST(StateEstimator, CoMVelocityByDifferenceAndLowPass) {
   // 30 Hz first-order filter: after 199 steps of 2 ms the remaining error is
   // exp(-2 pi 30 0.398) ~ 1e-32 of v.
   EXPECT_LT((last_filtered - v).norm(), 1e-9);
+}
+
+// The low-pass starts from rest: after reset() the first update has no difference to take and
+// reports 0, and for a robot translating at v the k-th update after it reports exactly the step
+// response of the discretized filter, (1 - a^k) v with a = exp(-2 pi f_c dt) (f_c = 30 Hz,
+// dt = 2 ms: a = 0.686). The backward difference itself is v to rounding (1e-13 m/s).
+TEST(StateEstimator, FilteredVelocityFollowsTheDiscreteStepResponse) {
+  const auto& model = mcpc::test::humanoid();
+  Kinematics kin(model);
+  const StateEstimatorParams p;
+  KinematicStateEstimator est(model, p);
+  const int imu = model.find_frame("imu"), sole = model.find_frame("l_sole");
+  std::mt19937 rng(21);
+  Configuration q = mcpc::test::random_configuration(model, rng, 0.1);
+  const Vector3d v(-0.2, 0.15, 0.05);
+  const double a = std::exp(-2.0 * M_PI * p.velocity_cutoff * p.dt);
+  for (int k = 0; k < 20; ++k) {
+    const Measured m = measure(kin, q, imu, sole);
+    const Vector3d vel = est.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor).com_velocity;
+    EXPECT_LT((vel - (1.0 - std::pow(a, k)) * v).norm(), 1e-9) << k;
+    q.base_position += v * p.dt;
+  }
 }
 
 TEST(StateEstimator, RejectsBadInputAndConfiguration) {
