@@ -161,8 +161,6 @@ run_tests() { # regex -> log
 
 # ---- baseline: every named test passes on the unmutated code --------------------------------
 all_targets=$(printf '%s\n' "${targets[@]}" | tr ' ' '\n' | sed '/^$/d' | sort -u | tr '\n' ' ')
-all_tests=$(printf '(%s)|' "${tests[@]}")
-all_tests="${all_tests%|}"
 echo "mutate.sh: $n mutations from ${list#"$root"/}; scratch $scratch"
 echo "mutate.sh: baseline: building $all_targets"
 : >"$logs/baseline.log"
@@ -170,9 +168,16 @@ if ! build_targets "$all_targets" "$logs/baseline.log"; then
   echo "mutate.sh: the unmutated build fails, see $logs/baseline.log" >&2
   exit 2
 fi
-if ! run_tests "$all_tests" "$logs/baseline.log"; then
+# One ctest run per distinct regex (ctest's regular expressions take at most 9 groups, so the
+# union of all of them is not one expression).
+baseline_ok=1
+while IFS= read -r regex; do
+  run_tests "$regex" "$logs/baseline.log" || baseline_ok=0
+done < <(printf '%s\n' "${tests[@]}" | sort -u)
+if [ "$baseline_ok" = 0 ]; then
   echo "mutate.sh: tests fail on the unmutated code (see $logs/baseline.log):" >&2
-  grep -E '^\s+[0-9]+ - ' "$logs/baseline.log" >&2 || true
+  grep -E '\((Failed|Timeout|Subprocess aborted|SEGFAULT|Exception)\)' "$logs/baseline.log" >&2 ||
+    grep -E 'No tests were found|RegularExpression' "$logs/baseline.log" >&2 || true
   [ "$keep" = 1 ] || exit 2
 fi
 
