@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "common/closed_loop_noise.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
@@ -77,28 +79,45 @@ TEST(ClosedLoop, SettlesAtTheSteadyStatePredictedByTheMassError) {
 }
 
 // With every realistic error on (mass and inertia +10 %, 20 ms wrench lag, estimator and F/T
-// noise) the loop stays stable: bounded errors around the same steady state.
+// noise) the loop stays stable: bounded errors around the same steady state. The bound is the
+// noise fed back: per axis the stationary spread of the true state (noise_driven_std: 1 mm /
+// 5 mm/s through the ladder's K_PL = 3000, K_DL = 1000, 0.11 mm; 5 mrad / 0.02 rad/s through
+// K_PA = 1000, K_DA = 333, ~0.5 mrad), and over the 50 samples checked the norm stays below 4 times
+// the rms over the axes (a Gaussian exceeds it with a probability below 1e-9 per sample; an
+// unstable loop would grow without bound). Observed maxima (seed 7): 0.37 mm, 1.4 mrad.
 TEST(ClosedLoop, StaysStableWithRealisticErrors) {
   const CentroidalPlantParams pp = CentroidalPlantParams::realistic(7);
   CentroidalPlant plant(pp);
   CentroidalState s0;
   s0.com = Vector3d(0.0, 0.0, 0.9);
   plant.reset(s0);
-  const CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
+  const CentroidalFeedbackParams fp = CentroidalFeedbackParams::ladder();
+  const CentroidalFeedback fb(fp);
   const CentroidalState desired = s0;
   run(plant, fb, desired, pp.mass, 5.0);  // settle
-  const double sag = 0.1 * pp.mass * mcpc::kGravity / 3000.0;
-  // Noise of 1 mm / 5 mm/s through K_P, K_D is ~6 N rms of force, a few 0.1 mm of motion of a
-  // 115 kg body; an unstable loop would grow without bound. Observed maxima (seed 7): 0.37 mm, 1.4
-  // mrad.
+  const double sag = 0.1 * pp.mass * mcpc::kGravity / fp.kp(2);
+  const double dt = 0.002;
+  double pos_var = 0.0, rot_var = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double sc = mcpc::test::noise_driven_std((1.0 + pp.mass_error) * pp.mass, fp.kp(i),
+                                                   fp.kd(i), 0.0, pp.wrench_lag, dt,
+                                                   pp.com_position_noise, pp.com_velocity_noise);
+    const double sr = mcpc::test::noise_driven_std(
+        (1.0 + pp.inertia_error) * pp.inertia(i, i), fp.kp(3 + i), fp.kd(3 + i), 0.0, pp.wrench_lag,
+        dt, pp.orientation_noise, pp.angular_velocity_noise);
+    pos_var += sc * sc;
+    rot_var += sr * sr;
+  }
   double max_pos = 0.0, max_rot = 0.0;
   for (int chunk = 0; chunk < 50; ++chunk) {
     const CentroidalState s = run(plant, fb, desired, pp.mass, 0.1);
     max_pos = std::max(max_pos, (s.com - Vector3d(0.0, 0.0, 0.9 - sag)).norm());
     max_rot = std::max(max_rot, so3::log(s.rotation).norm());
   }
-  EXPECT_LT(max_pos, 2e-3);
-  EXPECT_LT(max_rot, 5e-3);
+  EXPECT_LT(max_pos, 4.0 * std::sqrt(pos_var));
+  EXPECT_LT(max_rot, 4.0 * std::sqrt(rot_var));
+  RecordProperty("max_pos_m", std::to_string(max_pos));
+  RecordProperty("max_rot_rad", std::to_string(max_rot));
 }
 
 namespace {
