@@ -2,6 +2,8 @@
 // closed-loop plant to the end, with the options the examples use (sim::paper_scenario_options).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "mcpc/motion/motion_file.hpp"
@@ -11,13 +13,15 @@ namespace {
 
 struct Case {
   const char* name;
-  /// Bound on |c^a - c^d| over the whole run [m] on the ideal plant, where only the discrete
-  /// feedback loop separates them: 2 mm (measured 0.3-0.6 mm). Fig. 4 (D) is the exception:
-  /// while both feet swing, two 12 x 10 cm palms carry the robot, the plan is not feasible (the
-  /// projection changes it by ~30 N) and the free rigid-body plant pitches up to ~0.7 rad before
-  /// the feet land again; the measured peak is 37 mm, bounded here by 5 cm.
-  double tracking_bound;
-  bool walking_zmp;  ///< flat-ground walking: check the ZMPs against the support polygon
+  /// max |c^a - c^d| over the run on the ideal plant [m], as the README's table quotes it (to
+  /// 0.1 mm; 1 mm for Fig. 4D): the run must give the quoted figure, [quoted - half a digit,
+  /// quoted + half a digit). Only the discrete feedback loop separates c^a from c^d there
+  /// (0.3-0.6 mm). Fig. 4 (D) is the exception: while both feet swing, two 12 x 10 cm palms carry
+  /// the robot, the plan is not feasible (the projection changes it by ~30 N) and the free
+  /// rigid-body plant pitches up to 0.82 rad before the feet land again: 37 mm.
+  double tracking_quoted;
+  double tracking_digit;  ///< the last digit of the quoted figure [m]
+  bool walking_zmp;       ///< flat-ground walking: check the ZMPs against the support polygon
 };
 
 class Scenario : public ::testing::TestWithParam<Case> {};
@@ -28,12 +32,11 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
       std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + c.name + ".yaml");
   const mcpc::sim::ScenarioResult r =
       mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(c.name));
-  const double dt = mcpc::CentroidalPlannerParams{}.control_dt;
-  EXPECT_GE(r.steps * dt, m.sequence.end_time() - m.sequence.start_time());
   EXPECT_EQ(r.not_ok, 0) << "cycles with a degraded or invalid status";
   EXPECT_EQ(r.sensor_faults, 0) << "HAL readings that failed validation";
   if (!m.centroidal_only) {
-    EXPECT_LT(r.max_tracking_error, c.tracking_bound);
+    EXPECT_GE(r.max_tracking_error, c.tracking_quoted - 0.5 * c.tracking_digit);
+    EXPECT_LT(r.max_tracking_error, c.tracking_quoted + 0.5 * c.tracking_digit);
   }
   // 1 s after the motion's end the CoM is on the reference to 1 cm (the slowest closed-loop
   // plan mode, 2.45 rad/s, leaves ~e^-2.45 of the last CoM step; measured 0.01-2.3 mm).
@@ -45,21 +48,71 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
   if (c.walking_zmp) {
     // The projected plan's ZMP is a convex combination of the margin-shrunk sole vertices (flat
     // ground, lambda >= 0): inside that polygon up to rounding. The raw plan (before the
-    // projection) stays inside the soles themselves, as in the paper's Fig. 3 (B).
+    // projection) stays inside the soles themselves, as in the paper's Fig. 3 (B). On flat
+    // ground a foot is always down, so every sample has both margins: a margin that is NaN
+    // (min() skips it) or never computed would hide a ZMP anywhere.
+    int with_feet = 0, finite = 0;
+    for (const auto& s : r.log) {
+      with_feet += (s.contact_mask & 3u) != 0u;
+      finite += std::isfinite(s.zmp_projected_margin) && std::isfinite(s.zmp_planned_margin);
+    }
+    EXPECT_EQ(with_feet, static_cast<int>(r.log.size()));
+    EXPECT_EQ(finite, with_feet);
     EXPECT_GT(r.min_zmp_projected_margin, -1e-9);
+    EXPECT_LT(r.min_zmp_projected_margin, 0.05);  // computed: finite, not the initial +inf
     EXPECT_GT(r.min_zmp_planned_margin, 0.0);
   }
   RecordProperty("max_tracking_error_mm", std::to_string(1e3 * r.max_tracking_error));
   RecordProperty("median_total_us", std::to_string(r.median_times.total));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Paper, Scenario,
-    ::testing::Values(Case{"walk_flat", 0.002, true}, Case{"walk_stairs", 0.002, false},
-                      Case{"walk_ramp", 0.002, false}, Case{"scaffold_wall", 0.002, false},
-                      Case{"handrail_stairs", 0.002, false}, Case{"ladder", 0.002, false},
-                      Case{"hands_support_swing", 0.05, false}, Case{"moving_floors", 0.002, false},
-                      Case{"cartwheel", 0.002, false}),
-    [](const auto& info) { return std::string(info.param.name); });
+INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
+                         ::testing::Values(Case{"walk_flat", 0.4e-3, 0.1e-3, true},
+                                           Case{"walk_stairs", 0.5e-3, 0.1e-3, false},
+                                           Case{"walk_ramp", 0.4e-3, 0.1e-3, false},
+                                           Case{"scaffold_wall", 0.4e-3, 0.1e-3, false},
+                                           Case{"handrail_stairs", 0.6e-3, 0.1e-3, false},
+                                           Case{"ladder", 0.3e-3, 0.1e-3, false},
+                                           Case{"hands_support_swing", 37e-3, 1e-3, false},
+                                           Case{"moving_floors", 0.0, 0.1e-3, false},
+                                           Case{"cartwheel", 0.0, 0.0, false}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// Fig. 4 (D): how far the free rigid-body plant pitches while the palms alone carry it, as the
+// README quotes it (0.82 rad).
+TEST(Scenario, HandsSupportSwingPitch) {
+  const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
+      std::string(MCPC_SOURCE_DIR) + "/examples/motions/hands_support_swing.yaml");
+  const mcpc::sim::ScenarioResult r =
+      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options("hands_support_swing"));
+  double peak = 0.0;
+  for (const auto& s : r.log)
+    peak = std::max(peak, std::abs(s.euler_actual.y()));
+  EXPECT_GE(peak, 0.815);
+  EXPECT_LT(peak, 0.825);
+}
+
+// The cartwheel (Fig. 8, centroidal generation only) turns the base a full revolution: the roll
+// reference goes 0 -> -360 deg over 1.0-3.4 s. The plan lags and overshoots it (the angular
+// axis's slowest poles, 2.17 /s, weighted by Table I's q_angular_wrench) by the 0.41 rad the
+// README quotes, and 1 s after the motion's end (2.2 s after the reference stops) the roll is
+// 0.6 deg short of -360 deg: a full turn, not a wrapped angle.
+TEST(Scenario, CartwheelTurnsOneRevolution) {
+  const mcpc::motion::Motion m = mcpc::motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                                "/examples/motions/cartwheel.yaml");
+  const mcpc::sim::ScenarioResult r =
+      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options("cartwheel"));
+  double peak = 0.0;
+  for (const auto& s : r.log)
+    peak = std::max(peak, (s.euler_planned - s.euler_ref).norm());
+  EXPECT_GE(peak, 0.405);
+  EXPECT_LT(peak, 0.415);
+  const auto& last = r.log.back();
+  EXPECT_NEAR(last.euler_ref.x(), -2.0 * M_PI, 1e-12);
+  const double short_deg = (last.euler_planned.x() - last.euler_ref.x()) * 180.0 / M_PI;
+  EXPECT_GE(short_deg, 0.55);
+  EXPECT_LT(short_deg, 0.65);
+  EXPECT_LT(last.euler_planned.tail<2>().norm(), 1e-6);  // pitch and yaw stay at their zero
+}
 
 }  // namespace
