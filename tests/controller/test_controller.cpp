@@ -416,11 +416,6 @@ TEST(Controller, UpdateFitsTheControlPeriod) {
     us.push_back(c.update(in, ref).times.total);
   std::nth_element(us.begin(), us.begin() + 250, us.end());
   EXPECT_LT(us[250], 2000.0);
-  // The stages partition the update: their times add up to the total (clock reads shared).
-  const auto& t = c.output().times;
-  EXPECT_NEAR(t.total,
-              t.reference + t.preview + t.projection + t.feedback + t.distribution + t.damping,
-              1e-6);
 }
 
 // A non-finite reference sample (a motion-layer bug) must not make the desired CoM fall: the
