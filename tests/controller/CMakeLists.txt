@@ -1,2 +1,2 @@
 mcpc_add_gtest(test_controller SOURCES test_controller.cpp test_controller_paths.cpp test_closed_loop.cpp
-               test_whole_body_controller.cpp)
+               test_integration_loop.cpp test_whole_body_controller.cpp)

@@ -263,4 +263,32 @@ TEST(ContactSequence, QueriesAllocateNothing) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
+// Moving contacts (Fig. 4E) are re-posed at every query: contacts_at() and limb_target() of a
+// sequence with a moving floor under one foot and a swing of the other allocate nothing either.
+TEST(ContactSequence, MovingContactQueriesAllocateNothing) {
+  ContactSpec moving = foot_at(0, 0.1);
+  moving.motion.translation_amplitude = Vector3d(0.02, 0.0, 0.01);
+  moving.motion.rotation_amplitude = Vector3d(0.0, 2.0 * M_PI / 180.0, 0.0);
+  moving.motion.period = 1.5;
+  moving.validate();
+  ContactSequence s;
+  s.add_contact_phase(Limb::kLeftFoot, 0.0, 4.0, moving);
+  s.add_contact_phase(Limb::kRightFoot, 0.0, 1.0, foot_at(0, -0.1));
+  s.add_swing_phase(Limb::kRightFoot, 1.0, 1.8);
+  s.add_contact_phase(Limb::kRightFoot, 1.8, 4.0, foot_at(0.3, -0.1));
+  s.finalize();
+  double sink = 0.0;
+  int moved = 0;
+  mcpc::test::AllocationScope scope;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = 0.002 * k;
+    const ContactSet set = s.contacts_at(t);
+    sink += set.contacts[0].pose.position.x() + s.limb_target(kRF, t).sample.pose.position.z();
+    moved += std::abs(set.contacts[0].pose.position.x()) > 1e-3;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_GT(moved, 1000);  // the floor did move under the queries
+}
+
 }  // namespace
