@@ -189,13 +189,19 @@ restore() {
     current=""
   fi
 }
-trap restore EXIT INT TERM
+trap restore EXIT
+trap 'restore; exit 130' INT TERM
 
 killed=0 survived=0 broken=0
 survivors=() broken_ids=()
 results="$scratch/results.txt"
 : >"$results"
-for ((i = 0; i < n; i++)); do
+# Mutations of a .cpp first: each rebuilds one object, while a header rebuilds every object that
+# includes it, so the cheap ones report first.
+order=()
+for ((i = 0; i < n; i++)); do [[ "${files[$i]}" == *.cpp ]] && order+=("$i"); done
+for ((i = 0; i < n; i++)); do [[ "${files[$i]}" != *.cpp ]] && order+=("$i"); done
+for i in "${order[@]}"; do
   id="${ids[$i]}"
   file="${files[$i]}"
   log="$logs/$id.log"
