@@ -43,8 +43,12 @@ TEST(So3, LogInvertsExp) {
       Vector3d a = random_axis_angle(rng, max_angle);
       if (max_angle > 3.0) a = a.normalized() * max_angle;
       const Vector3d back = so3::log(so3::exp(a));
-      // Near pi the axis is recovered from a rank-one matrix with error ~ eps / (pi - t).
-      const double tol = max_angle > 3.0 ? 1e-7 : 1e-12 * std::max(1.0, a.norm());
+      // exp() rounds each entry by a few eps; log() must not amplify that at any angle. Near pi
+      // sin(t) = |vee(R)| is ~pi - t and carries no precision (t / sin(t) vee(R) is off by
+      // pi eps / (pi - t): 5e-9 at pi - 1e-7), so the axis comes from the symmetric part
+      // (R + R^T) / 2 - cos(t) I = (1 - cos(t)) n n^T ~ 2 n n^T, well conditioned there, and the
+      // angle from atan2: a few eps either way. 16 eps |a| (measured <= 6 eps).
+      const double tol = 16.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, a.norm());
       EXPECT_LT((back - a).norm(), tol) << "angle " << a.norm();
     }
   }
