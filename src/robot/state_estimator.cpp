@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mcpc/math/so3.hpp"
+
 namespace mcpc::robot {
 
 void StateEstimatorParams::validate() const {
@@ -53,18 +55,25 @@ const CentroidalState& KinematicStateEstimator::update(
 
   Vector3d com_vel = Vector3d::Zero();
   if (has_previous_) {
+    // Exact discretization of a first-order low-pass with time constant 1 / (2 pi f_c).
+    const double a = params_.velocity_cutoff > 0.0
+                         ? std::exp(-2.0 * M_PI * params_.velocity_cutoff * params_.dt)
+                         : 0.0;
     const Vector3d raw = (com - previous_com_) / params_.dt;
-    if (params_.velocity_cutoff > 0.0) {
-      // Exact discretization of a first-order low-pass with time constant 1 / (2 pi f_c).
-      const double a = std::exp(-2.0 * M_PI * params_.velocity_cutoff * params_.dt);
-      com_vel = a * state_.com_velocity + (1.0 - a) * raw;
-    } else {
-      com_vel = raw;
-    }
+    com_vel = a * state_.com_velocity + (1.0 - a) * raw;
+    // R_imu = R_b R_rel, so omega_imu = omega_b + R_b omega_rel with R_rel[k] = exp(omega_rel dt)
+    // R_rel[k-1] (omega_rel in base axes): the base's rate is the gyro's less the waist's.
+    const Vector3d raw_rate =
+        so3::log(imu_in_base.rotation * previous_imu_in_base_.transpose()) / params_.dt;
+    imu_rate_in_base_ = a * imu_rate_in_base_ + (1.0 - a) * raw_rate;
+  } else {
+    imu_rate_in_base_.setZero();
   }
   previous_com_ = com;
+  previous_imu_in_base_ = imu_in_base.rotation;
   has_previous_ = true;
-  state_ = CentroidalState::from_rotation(com, com_vel, r_base, r_imu * gyro);
+  state_ = CentroidalState::from_rotation(com, com_vel, r_base,
+                                          r_imu * gyro - r_base * imu_rate_in_base_);
   ok_ = true;
   return state_;
 }

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "common/alloc_counter.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/state_estimator.hpp"
 #include "robot/humanoid.hpp"
@@ -77,6 +78,59 @@ TEST(StateEstimator, CoMVelocityByDifferenceAndLowPass) {
   // 30 Hz first-order filter: after 199 steps of 2 ms the remaining error is
   // exp(-2 pi 30 0.398) ~ 1e-32 of v.
   EXPECT_LT((last_filtered - v).norm(), 1e-9);
+}
+
+// The IMU sits on the chest, three waist joints above the base: the estimate is the base's
+// angular velocity, not the chest's. The base turns at a constant rate while the waist joints
+// move at 0.4-0.8 rad/s; the gyro reads the chest's exact rate. Unfiltered, the backward
+// difference of the waist rotation is the rate half a period ago: 6.5e-4 rad/s off here (the
+// relative rate turns with the joints), bound 2e-3; the 30 Hz low-pass lags it by 5 ms more
+// (3.3e-3, bound 1e-2). The gyro alone is off by the waist's 0.5-1 rad/s (on the ladder the
+// orientation feedback pushed a base pitching forward on while the chest pitched back: the
+// humanoid fell at 4.8 s).
+TEST(StateEstimator, AngularVelocityIsTheBasesNotTheImuLinks) {
+  const auto& model = mcpc::test::humanoid();
+  Kinematics kin(model);
+  StateEstimatorParams raw_params;
+  raw_params.velocity_cutoff = 0.0;
+  KinematicStateEstimator raw(model, raw_params), filtered(model);
+  const int imu = model.find_frame("imu"), sole = model.find_frame("r_sole");
+  const int waist[3] = {model.joint_index("waist_y"), model.joint_index("waist_p"),
+                        model.joint_index("waist_r")};
+  const double rates[3] = {0.4, -0.8, 0.6};
+  const Vector3d w_base(0.2, -0.3, 0.1);
+  const double dt = raw_params.dt;
+  std::mt19937 rng(11);
+  const Configuration q0 = mcpc::test::random_configuration(model, rng, 0.6);
+  auto at = [&](double t) {
+    Configuration q = q0;
+    q.base_rotation = mcpc::so3::exp(w_base * t) * q0.base_rotation;
+    for (int k = 0; k < 3; ++k)
+      q.joints(waist[k]) += rates[k] * t;
+    return q;
+  };
+  double worst_gyro_only = 0.0;
+  Vector3d last_filtered = Vector3d::Zero();
+  for (int k = 0; k < 100; ++k) {
+    const double t = k * dt, h = 1e-6;
+    const Configuration q = at(t);
+    kin.update(at(t + h));
+    const Eigen::Matrix3d r_plus = kin.frame_pose(imu).rotation;
+    kin.update(at(t - h));
+    const Eigen::Matrix3d r_minus = kin.frame_pose(imu).rotation;
+    const Measured m = measure(kin, q, imu, sole);
+    const Eigen::Matrix3d r_imu = m.imu.toRotationMatrix();
+    const Vector3d gyro =
+        r_imu.transpose() * mcpc::so3::log(r_plus * r_minus.transpose()) / (2 * h);
+    const auto& s = raw.update(q.joints, m.imu, gyro, sole, m.anchor);
+    last_filtered = filtered.update(q.joints, m.imu, gyro, sole, m.anchor).angular_velocity;
+    ASSERT_TRUE(raw.ok());
+    if (k == 0) continue;  // no history yet: the waist is taken as still
+    EXPECT_LT((s.angular_velocity - w_base).norm(), 2e-3) << k;
+    worst_gyro_only = std::max(worst_gyro_only, (r_imu * gyro - w_base).norm());
+  }
+  EXPECT_GT(worst_gyro_only, 0.5);  // what the gyro alone would have reported
+  EXPECT_LT((last_filtered - w_base).norm(), 1e-2);
 }
 
 TEST(StateEstimator, RejectsBadInputAndConfiguration) {

@@ -6,7 +6,11 @@
 //                     C^d): p_b = p_anchor - R_b p_anchor^base
 //   CoM               FK of the whole model at (p_b, R_b, q)
 //   CoM velocity      backward difference over dt, first-order low-pass (cutoff in Hz)
-//   angular velocity  R_imu^world * gyro (world frame)
+//   angular velocity  of the base: R_imu^world * gyro (the IMU's link, world frame) less the
+//                     rotation rate of the IMU frame relative to the base that the encoders show,
+//                     R_b log(R_rel[k] R_rel[k-1]^T) / dt with R_rel = R_imu^base (low-passed
+//                     like the CoM velocity). The IMU of a humanoid sits on the trunk, above the
+//                     waist joints: its gyro alone is the trunk's rate, not the base's.
 //
 // The anchor's orientation is not used (the IMU is trusted for attitude). update() is noexcept
 // and allocation-free after construction.
@@ -28,7 +32,8 @@ namespace mcpc::robot {
 struct StateEstimatorParams {
   std::string imu_frame = "imu";  ///< model frame of the IMU
   double dt = 0.002;              ///< period of update() [s]
-  /// Cutoff of the first-order low-pass on the differentiated CoM velocity [Hz]; 0 = unfiltered.
+  /// Cutoff of the first-order low-pass on the differentiated CoM velocity and on the
+  /// differentiated rotation rate of the IMU frame relative to the base [Hz]; 0 = unfiltered.
   double velocity_cutoff = 30.0;
   /// Throws std::invalid_argument naming the field and value.
   void validate() const;
@@ -48,7 +53,8 @@ class KinematicStateEstimator {
                                 const Eigen::Quaterniond& imu_orientation, const Vector3d& gyro,
                                 int anchor_frame, const Vector3d& anchor_world) noexcept;
 
-  /// Forget the velocity history (the next update() reports zero CoM velocity).
+  /// Forget the velocity history (the next update() reports zero CoM velocity and takes the IMU
+  /// frame as still relative to the base).
   void reset() noexcept { has_previous_ = false; }
   const CentroidalState& state() const noexcept { return state_; }
   bool ok() const noexcept { return ok_; }
@@ -63,6 +69,8 @@ class KinematicStateEstimator {
   Configuration q_;
   CentroidalState state_;
   Vector3d previous_com_ = Vector3d::Zero();
+  Matrix3d previous_imu_in_base_ = Matrix3d::Identity();  // R_rel of the last good update
+  Vector3d imu_rate_in_base_ = Vector3d::Zero();          // filtered rate of R_rel, base frame
   bool has_previous_ = false;
   bool ok_ = false;
 };
