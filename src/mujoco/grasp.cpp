@@ -30,6 +30,7 @@ void GraspOptions::validate() const {
   check("capture_distance", capture_distance);
   check("capture_angle", capture_angle);
   check("force_limit", force_limit);
+  check("hinge_half_width", hinge_half_width);
 }
 
 const char* to_string(GraspEvent::Kind kind) noexcept {
@@ -147,7 +148,12 @@ void GraspManager::update(double t) noexcept {
     const Matrix3d r_site = mat3(d->site_xmat + 9 * site);
     const double angle = so3::log(r_site.transpose() * target.rotation).norm();
     if (distance <= options_.capture_distance && angle <= options_.capture_angle) {
-      robot_->engage_weld(p.weld);
+      // A hinge turns about the grasp frame's y axis (along the bar) through its origin.
+      const Vector3d axis(r_site(0, 1), r_site(1, 1), r_site(2, 1));
+      if (!robot_->engage_weld(p.weld, vec3(d->site_xpos + 3 * site), axis,
+                               options_.hinge_half_width)) {
+        continue;
+      }
       p.engaged = true;
       record(GraspEvent::Kind::kEngaged, t, p, 0.0, distance);
     }

@@ -231,15 +231,30 @@ void MujocoRobot::map_model() {
     }
   }
 
-  // Grasp welds: weld equalities whose body1 carries a limb geom (the hand) belong to that limb.
+  // Grasp welds: weld or connect equalities whose body1 carries a limb geom (the hand) belong to
+  // that limb; the second connect of a hinge (the first one's name + kGraspHingeSuffix) is
+  // addressed through the first.
   weld_limb_.assign(static_cast<std::size_t>(m_->neq), -1);
+  weld_partner_.assign(static_cast<std::size_t>(m_->neq), -1);
   for (int e = 0; e < m_->neq; ++e) {
-    if (m_->eq_type[e] != mjEQ_WELD) continue;
+    if (m_->eq_type[e] != mjEQ_WELD && m_->eq_type[e] != mjEQ_CONNECT) continue;
     for (int g = 0; g < m_->ngeom; ++g) {
       const int l = geom_class_[static_cast<std::size_t>(g)];
       if (l >= 0 && m_->geom_bodyid[g] == m_->eq_obj1id[e])
         weld_limb_[static_cast<std::size_t>(e)] = l;
     }
+  }
+  for (int e = 0; e < m_->neq; ++e) {
+    if (m_->eq_type[e] != mjEQ_CONNECT || weld_limb_[static_cast<std::size_t>(e)] < 0) continue;
+    const char* name = mj_id2name(m_, mjOBJ_EQUALITY, e);
+    if (name == nullptr) continue;
+    const int b = mj_name2id(m_, mjOBJ_EQUALITY, (std::string(name) + kGraspHingeSuffix).c_str());
+    if (b < 0 || b == e || m_->eq_type[b] != mjEQ_CONNECT || m_->eq_obj1id[b] != m_->eq_obj1id[e] ||
+        m_->eq_obj2id[b] != m_->eq_obj2id[e]) {
+      continue;
+    }
+    weld_partner_[static_cast<std::size_t>(e)] = b;
+    weld_limb_[static_cast<std::size_t>(b)] = -1;
   }
   efc_work_.assign(static_cast<std::size_t>(std::max(1, m_->njmax)), 0.0);
   qfrc_work_.assign(static_cast<std::size_t>(m_->nv), 0.0);
@@ -340,7 +355,10 @@ void MujocoRobot::reset(const robot::Configuration& q) {
   }
   mj_resetData(m_, d_);
   for (int e = 0; e < m_->neq; ++e) {  // grasps start released (eq_active lives in the model)
-    if (weld_limb_[static_cast<std::size_t>(e)] >= 0) m_->eq_active[e] = 0;
+    if (weld_limb_[static_cast<std::size_t>(e)] < 0) continue;
+    m_->eq_active[e] = 0;
+    const int b = weld_partner_[static_cast<std::size_t>(e)];
+    if (b >= 0) m_->eq_active[b] = 0;
   }
   const Eigen::Quaterniond quat = Eigen::Quaterniond(q.base_rotation).normalized();
   for (int k = 0; k < 3; ++k)
@@ -486,8 +504,42 @@ bool MujocoRobot::weld_active(int eq) const noexcept {
   return weld_limb(eq) >= 0 && m_->eq_active[eq] != 0;
 }
 
+bool MujocoRobot::weld_is_hinge(int eq) const noexcept {
+  return weld_limb(eq) >= 0 && m_->eq_type[eq] == mjEQ_CONNECT;
+}
+
+bool MujocoRobot::engage_weld(int eq, const Vector3d& point, const Vector3d& axis,
+                              double half_width) noexcept {
+  if (!weld_is_hinge(eq)) return engage_weld(eq);
+  const double n = axis.norm();
+  if (!point.allFinite() || !std::isfinite(n) || !(n > 0.0) || !(half_width > 0.0) ||
+      !std::isfinite(half_width)) {
+    return false;
+  }
+  // Connect (MuJoCo 2.2 eq_data: anchor in body1's frame [3], the same point in body2's frame
+  // [3]): each anchor is written where it is now in both bodies, so engaging moves nothing.
+  const int b1 = m_->eq_obj1id[eq], b2 = m_->eq_obj2id[eq];
+  const int pair[2] = {eq, weld_partner_[static_cast<std::size_t>(eq)]};
+  for (int k = 0; k < 2; ++k) {
+    if (pair[k] < 0) continue;
+    const Vector3d a = point + (k == 0 ? half_width : -half_width) / n * axis;
+    mjtNum* data = m_->eq_data + mjNEQDATA * pair[k];
+    for (int j = 0; j < 2; ++j) {
+      const int b = j == 0 ? b1 : b2;
+      mjtNum dp[3] = {a(0) - d_->xpos[3 * b], a(1) - d_->xpos[3 * b + 1],
+                      a(2) - d_->xpos[3 * b + 2]};
+      mju_rotVecMatT(data + 3 * j, dp, d_->xmat + 9 * b);
+    }
+    m_->eq_active[pair[k]] = 1;
+  }
+  mj_forward(m_, d_);  // the constraint set changed
+  forward_valid_ = true;
+  update_truth_and_sample();
+  return true;
+}
+
 bool MujocoRobot::engage_weld(int eq) noexcept {
-  if (weld_limb(eq) < 0) return false;
+  if (weld_limb(eq) < 0 || m_->eq_type[eq] != mjEQ_WELD) return false;
   // relpose = pose of body2 in body1's frame now (MuJoCo 2.2 weld eq_data: anchor[3], relpose
   // position[3], relpose quaternion[4], torque scale): the weld holds the hand where it is, so
   // engaging moves nothing.
@@ -511,6 +563,8 @@ bool MujocoRobot::engage_weld(int eq) noexcept {
 void MujocoRobot::release_weld(int eq) noexcept {
   if (weld_limb(eq) < 0 || !m_->eq_active[eq]) return;
   m_->eq_active[eq] = 0;
+  const int b = weld_partner_[static_cast<std::size_t>(eq)];
+  if (b >= 0) m_->eq_active[b] = 0;
   mj_forward(m_, d_);
   forward_valid_ = true;
   update_truth_and_sample();
@@ -524,8 +578,9 @@ Vector6d MujocoRobot::weld_wrench(int eq) const noexcept {
   // origin) in the base frame (MuJoCo's free-joint angular velocity is local).
   std::fill(efc_work_.begin(), efc_work_.end(), 0.0);
   bool any = false;
+  const int partner = weld_partner_[static_cast<std::size_t>(eq)];
   for (int r = 0; r < d_->nefc; ++r) {
-    if (d_->efc_type[r] == mjCNSTR_EQUALITY && d_->efc_id[r] == eq) {
+    if (d_->efc_type[r] == mjCNSTR_EQUALITY && (d_->efc_id[r] == eq || d_->efc_id[r] == partner)) {
       efc_work_[static_cast<std::size_t>(r)] = d_->efc_force[r];
       any = true;
     }

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/mujoco/mujoco_robot.hpp"
+
 namespace mcpc::sim {
 namespace {
 
@@ -474,10 +476,18 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
           if (s.spec == &phases[p].contact) body2 = mocap_name(s.limb, s.phase) + "_body";
         }
       }
-      welds << "    <weld name=\"" << grasp_weld_name(limb, static_cast<int>(p)) << "\" body1=\""
-            << hand << "\"" << (body2.empty() ? "" : " body2=\"" + body2 + "\"")
-            << " active=\"false\" solref=\"" << num(options.grasp_solref[0]) << " "
-            << num(options.grasp_solref[1]) << "\"/>\n";
+      const std::string name = grasp_weld_name(limb, static_cast<int>(p));
+      const std::string attributes = " body1=\"" + hand + "\"" +
+                                     (body2.empty() ? "" : " body2=\"" + body2 + "\"") +
+                                     " active=\"false\" solref=\"" + num(options.grasp_solref[0]) +
+                                     " " + num(options.grasp_solref[1]) + "\"";
+      if (options.grasp_hinge) {  // anchors set when the grasp engages (MujocoRobot)
+        welds << "    <connect name=\"" << name << "\"" << attributes << " anchor=\"0 0 0\"/>\n"
+              << "    <connect name=\"" << name << kGraspHingeSuffix << "\"" << attributes
+              << " anchor=\"0 0 0\"/>\n";
+      } else {
+        welds << "    <weld name=\"" << name << "\"" << attributes << "/>\n";
+      }
       scene.grasp_welds.push_back(
           {limb, static_cast<int>(p), grasp_weld_name(limb, static_cast<int>(p))});
     }

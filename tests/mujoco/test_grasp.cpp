@@ -1,6 +1,7 @@
-// Grasps in the simulation (mcpc/mujoco/grasp.hpp): the weld of a grasp phase engages where the
-// hand is (nothing moves), carries the hand's wrench into the ground truth, releases at the end
-// of the phase, and slips (released, reported) beyond its force limit.
+// Grasps in the simulation (mcpc/mujoco/grasp.hpp): the weld (by default a hinge about the bar)
+// of a grasp phase engages where the hand is (nothing moves), carries the hand's wrench into the
+// ground truth, releases at the end of the phase, and slips (released, reported) beyond its
+// force limit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,7 +27,7 @@ std::string vec(const Vector3d& v) {
 /// The humanoid standing in its crouch with the left hand holding, from 0.5 s to 1.5 s, a bar
 /// placed exactly on its grasp frame in that crouch.
 struct GraspFixture {
-  GraspFixture() {
+  explicit GraspFixture(bool hinge = true) {
     MujocoRobot plain(test::humanoid_params());
     crouch = plain.keyframe_configuration("crouch");
     robot::Kinematics kin(test::humanoid());
@@ -55,6 +56,7 @@ struct GraspFixture {
     motion = motion::load_motion_string(yaml, "grasp_test");
     SceneOptions so;
     so.robot_mjcf = test::model_dir() + "/mcpc_humanoid_robot.xml";
+    so.grasp_hinge = hinge;
     const Scene scene = make_scene(motion, so);
     MujocoRobotParams p = test::humanoid_params();
     p.scene_path.clear();
@@ -146,6 +148,61 @@ TEST(Grasp, GroundTruthCarriesTheWeldWrench) {
   const Vector3d expected = w.head<3>() + Vector3d(0, 0, -0.9 * 9.80665);
   EXPECT_LT((f_world - expected).norm(), 2.0)
       << f_world.transpose() << " vs " << expected.transpose();
+}
+
+// The grip's moment about the bar axis through the grasp site, and across it, while the wrist
+// roll (its axis parallel to the bar) is commanded 0.2 rad away from where the hand took the bar
+// and the base is pushed down: a hinge takes no moment about the bar (its two pivots lie on the
+// axis: 3e-14 N m with 185 N on the grip) and the hand turns on the bar (0.14 rad), yet it holds
+// the moments across it (4 N m); a weld holds the hand against the wrist servo (69 N m about
+// the bar, 0.002 rad of turn). On the ladder that torque about the rung wound the wrist roll
+// command up to 1.4 rad from the encoder and the humanoid fell at 3.3 s (docs/mujoco.md).
+struct GripMoments {
+  double about = 0.0, across = 0.0, force = 0.0, turn = 0.0;  // [N m], [N], [rad]
+};
+GripMoments grip_moments(bool hinge) {
+  GraspFixture f(hinge);
+  GraspManager grasps(f.motion, *f.robot);
+  const int ft = mj_name2id(f.robot->model(), mjOBJ_SITE, "l_wrist_ft");
+  JointCommands roll = f.cmd;
+  roll.positions[static_cast<std::size_t>(test::humanoid().joint_index("l_wrist_r"))] += 0.2;
+  const double dt = f.robot->params().control_dt;
+  Matrix3d r_engaged = Matrix3d::Identity();
+  GripMoments g;
+  for (int k = 0; k < 700; ++k) {  // hold from 0.5 s, roll from 0.8 s, push from 1.1 s
+    const double t = (k + 1) * dt;
+    if (k == 550) f.robot->set_external_wrench(Vector3d(0, 0, -200), Vector3d::Zero(), 0.3);
+    f.robot->write(k < 400 ? f.cmd : roll);
+    f.robot->advance();
+    grasps.update(t);
+    const mjtNum* xm = f.robot->data()->site_xmat + 9 * f.site;
+    Matrix3d r_site;
+    r_site << xm[0], xm[1], xm[2], xm[3], xm[4], xm[5], xm[6], xm[7], xm[8];
+    if (k == 250) r_engaged = r_site;
+    if (k < 600) continue;
+    const int eq = f.robot->find_weld(grasp_weld_name(2, 0));
+    const Vector6d w = f.robot->weld_wrench(eq);  // moment about the F/T site
+    const mjtNum* p = f.robot->data()->site_xpos + 3 * ft;
+    const Vector3d n =
+        w.tail<3>() + (Vector3d(p[0], p[1], p[2]) - f.site_position()).cross(w.head<3>());
+    const Vector3d axis = r_site.col(1);  // the hand's grip axis: its pivots lie on it
+    g.about = std::max(g.about, std::abs(axis.dot(n)));
+    g.across = std::max(g.across, (n - axis.dot(n) * axis).norm());
+    g.force = std::max(g.force, w.head<3>().norm());
+    g.turn =
+        std::max(g.turn, std::abs(r_engaged.col(1).dot(so3::log(r_site * r_engaged.transpose()))));
+  }
+  return g;
+}
+
+TEST(Grasp, AHingeGripTurnsOnTheBarAndHoldsAcrossIt) {
+  const GripMoments hinge = grip_moments(true), weld = grip_moments(false);
+  EXPECT_GT(hinge.force, 10.0);
+  EXPECT_LT(hinge.about, 1e-9 * (1.0 + hinge.force));
+  EXPECT_GT(hinge.across, 1.0);
+  EXPECT_GT(hinge.turn, 0.05);  // the hand turns on the bar with the wrist
+  EXPECT_GT(weld.about, 10.0);  // the weld holds the wrist servo's torque
+  EXPECT_LT(weld.turn, 0.02);
 }
 
 TEST(Grasp, ABarPulledBeyondTheLimitSlipsAndIsReported) {

@@ -385,9 +385,23 @@ TEST(Scene, GraspPhasesGetInactiveWeldsFromTheHandToTheBar) {
     ASSERT_GE(eq, 0) << w.name;
     EXPECT_EQ(robot.weld_limb(eq), w.limb);
     EXPECT_FALSE(robot.weld_active(eq));
+    EXPECT_TRUE(robot.weld_is_hinge(eq));  // the default grip: two connects
+    // The second connect of the hinge is reached through the first, not as a grasp of its own.
+    EXPECT_LT(robot.find_weld(w.name + kGraspHingeSuffix), 0);
     const int hand = robot.model()->eq_obj1id[eq];
     EXPECT_STREQ(robot.model()->names + robot.model()->name_bodyadr[hand],
                  w.limb == 2 ? "l_hand" : "r_hand");
+  }
+  // With grasp_hinge = false every grasp is one weld.
+  SceneOptions o = options();
+  o.grasp_hinge = false;
+  const Scene welded = make_scene(motion, o);
+  MujocoRobot welded_robot(scene_params(welded));
+  for (const SceneGraspWeld& w : welded.grasp_welds) {
+    const int eq = welded_robot.find_weld(w.name);
+    ASSERT_GE(eq, 0) << w.name;
+    EXPECT_FALSE(welded_robot.weld_is_hinge(eq));
+    EXPECT_EQ(welded_robot.model()->eq_type[eq], mjEQ_WELD);
   }
 }
 

@@ -8,9 +8,12 @@
 //   the contact frame origin (the bar axis point the plan holds) and its frame within
 //   capture_angle of the contact frame, the weld engages at the hand's current pose relative to
 //   the bar: nothing moves at engagement (the closing fingers take the bar where it is).
-// - Hold: the weld transmits any wrench (force and moment), like a closed hand, up to
-//   force_limit [N] of force. Beyond it the grip slips: the weld is released for the rest of
-//   the phase and a kSlipped event is recorded (a run with a slip is reported as such).
+// - Hold: the weld transmits force and moment, like a closed hand, up to force_limit [N] of
+//   force. With a hinge grip (SceneOptions::grasp_hinge, the default) the hand turns freely
+//   about the bar's axis: the grip takes force and the moments across the bar, none about it
+//   (a hand closed around a 20 mm bar turns on it; the friction torque mu N r is neglected).
+//   Beyond the force limit the grip slips: the weld is released for the rest of the phase and
+//   a kSlipped event is recorded (a run with a slip is reported as such).
 // - Release: at the end of the phase (the hand opens), whatever the load; the controller's plan
 //   has the hand's wrench go to zero through the contact switch, and what is left at that
 //   instant is released at once (the peak release force is recorded).
@@ -30,6 +33,11 @@ struct GraspOptions {
   double capture_distance = 0.03;  ///< grasp site origin to the contact frame origin [m]
   double capture_angle = 0.5;      ///< rotation between the grasp site and contact frames [rad]
   double force_limit = 800.0;      ///< grip force beyond which the hand slips [N]
+  /// Half the span of a hinge grip along the bar [m]: the two pivots of a hinge grasp
+  /// (SceneOptions::grasp_hinge) sit this far either side of the grasp frame on its y axis, so
+  /// the grip takes moments across the bar (a hand 0.09 m wide closed around it: the grasp
+  /// points' 0.08 m of the example motions).
+  double hinge_half_width = 0.04;
   /// Site on each limb's hand whose frame is the grasp frame (origin on the bar axis, y along
   /// the bar: the ContactSpec grasp convention); "" = the limb does not grasp.
   std::array<std::string, kNumStandardLimbs> grasp_sites = {"", "", "l_grasp", "r_grasp"};

@@ -71,6 +71,8 @@ struct HumanoidSimOptions {
   /// slip force. A slip or a missed grasp ends the run as a fall.
   double grasp_capture_distance = 0.03;  ///< [m]
   double grasp_force_limit = 800.0;      ///< [N]
+  /// The grip turns freely about the bar (SceneOptions::grasp_hinge); false: a 6-DoF weld.
+  bool grasp_hinge = true;
   /// How free hands reach their first contact and leave their last one (MotionInput).
   LimbApproachParams approach;
   /// Distribution weights of the contacts (hands carry what the feet cannot; unloading before

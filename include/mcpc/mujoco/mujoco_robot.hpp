@@ -119,6 +119,9 @@ struct GroundTruth {
 /// mocap bodies of a moving environment). Must not throw.
 using PreStepHook = void (*)(const mjModel* m, mjData* d, void* user);
 
+/// Name suffix of the second connect equality of a hinge grasp (SceneOptions::grasp_hinge).
+inline constexpr const char* kGraspHingeSuffix = "_b";
+
 /// The simulated robot. Not copyable; owns its mjModel and mjData.
 class MujocoRobot final : public RobotInterface {
  public:
@@ -156,14 +159,23 @@ class MujocoRobot final : public RobotInterface {
     hook_user_ = user;
   }
 
-  /// Grasp welds: MuJoCo weld equalities whose body1 is the body of one of a limb's limb_geoms
-  /// (the scene generator writes one per grasp phase, inactive). find_weld returns the equality
-  /// id, or -1 when there is no such weld.
+  /// Grasp welds: MuJoCo weld or connect equalities whose body1 is the body of one of a limb's
+  /// limb_geoms (the scene generator writes one grasp per grasp phase, inactive). A hinge grasp
+  /// (SceneOptions::grasp_hinge) is a pair of connects, the second named like the first plus
+  /// kGraspHingeSuffix; it is addressed by the first one's id and engaged, released and
+  /// measured as one grasp. find_weld returns that id, or -1 when there is no such grasp.
   int find_weld(const std::string& name) const noexcept;
   int weld_limb(int eq) const noexcept;  ///< limb of a grasp weld, -1 if `eq` is none
   bool weld_active(int eq) const noexcept;
+  /// Whether grasp `eq` is a hinge (connect equalities) rather than a weld.
+  bool weld_is_hinge(int eq) const noexcept;
   /// Engages a grasp weld at the current relative pose of its bodies (nothing moves), recomputes
-  /// the state (mj_forward) and the ground truth. False if `eq` is not a grasp weld.
+  /// the state (mj_forward) and the ground truth. A hinge is placed on the axis through `point`
+  /// along `axis` (world, the hand's grip axis), its two anchors `half_width` [m] either side of
+  /// `point` (a weld ignores the three). False if `eq` is not a grasp weld, or for a hinge whose
+  /// axis is not a finite non-zero vector or whose half width is not > 0.
+  bool engage_weld(int eq, const Vector3d& point, const Vector3d& axis, double half_width) noexcept;
+  /// engage_weld for a weld (false for a hinge: it needs an axis).
   bool engage_weld(int eq) noexcept;
   /// Releases an engaged grasp weld (no-op otherwise) and recomputes the state.
   void release_weld(int eq) noexcept;
@@ -209,7 +221,8 @@ class MujocoRobot final : public RobotInterface {
   int imu_site_ = -1, imu_quat_adr_ = -1, gyro_adr_ = -1, acc_adr_ = -1;
   // Per geom: limb index, kRobotOther for other robot geoms, kEnvironment otherwise.
   std::vector<int> geom_class_;
-  std::vector<int> weld_limb_;  // per equality: limb of a grasp weld, -1 otherwise
+  std::vector<int> weld_limb_;     // per equality: limb of a grasp weld, -1 otherwise
+  std::vector<int> weld_partner_;  // per equality: second connect of a hinge grasp, -1 otherwise
   mutable std::vector<mjtNum> efc_work_, qfrc_work_;  // weld_wrench() workspaces (njmax, nv)
 
   JointCommands command_;

@@ -63,6 +63,12 @@ struct SceneOptions {
   std::array<std::string, kNumStandardLimbs> grasp_bodies = {"", "", "l_hand", "r_hand"};
   /// MuJoCo solref (time constant [s], damping ratio [-]) of the grasp welds.
   std::array<double, 2> grasp_solref = {0.02, 1.0};
+  /// Grip model: true (default) = a hinge about the bar, two connect equalities (ball joints)
+  /// named grasp_weld_name(limb, phase) and that name + kGraspHingeSuffix, placed on the bar
+  /// axis either side of the grasp frame when the grasp engages: the hand holds the bar's
+  /// position and the two rotations across it but turns freely about it, as a hand closed
+  /// around a bar does; false = one weld (all six directions, the hand cannot turn on the bar).
+  bool grasp_hinge = true;
   /// A moving surface is a dynamic body of this mass [kg] (and inertia [kg m^2] on each axis)
   /// welded with moving_solref to the mocap target SceneAnimator moves, so that it has a velocity
   /// and friction carries what stands on it (a mocap body's friction would not).
@@ -85,7 +91,8 @@ struct SceneElement {
   double margin[4] = {0.0, 0.0, 0.0, 0.0};
 };
 
-/// A grasp weld written into a scene (inactive until engaged).
+/// A grasp weld (or hinge: SceneOptions::grasp_hinge) written into a scene (inactive until
+/// engaged).
 struct SceneGraspWeld {
   int limb = -1;     ///< mcpc::Limb
   int phase = -1;    ///< index in ContactSequence::phases(limb)
@@ -100,7 +107,9 @@ struct Scene {
 };
 
 /// Name of the weld equality of grasp phase `phase` of `limb` ("mcpc_grasp_l<limb>_p<phase>").
+/// With SceneOptions::grasp_hinge, the name of the first of its two connect equalities.
 std::string grasp_weld_name(int limb, int phase);
+/// (The second one's suffix is kGraspHingeSuffix, mcpc/mujoco/mujoco_robot.hpp.)
 
 /// Builds the scene. Throws std::invalid_argument (bad options, an unreadable or malformed robot
 /// MJCF, naming the file).
