@@ -276,11 +276,19 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
       continue;
     }
     std::vector<const Surface*> neighbours;
+    bool stacked = false;
     for (const Surface& o : surfaces) {
       if (&o == &s || !o.support || coplanar(*s.spec, *o.spec)) continue;
-      if (overlap(project(corners(s, zero)), o.footprint)) continue;  // stacked
+      if (overlap(project(corners(s, zero)), o.footprint)) {
+        stacked = true;
+        continue;
+      }
       neighbours.push_back(&o);
     }
+    // A support above or below another one (ladder rungs) is the contact polygon itself: a
+    // margin would make a rung deeper than the motion says (Fig. 4C: 75 mm, not 155 mm), and a
+    // foot rising from one rung to the next must clear it.
+    if (stacked) continue;
     auto clear = [&](const double* m) {
       const Polygon top = project(corners(s, m));
       for (const Surface* o : neighbours) {

@@ -272,11 +272,27 @@ TEST(Scene, LadderRungsAreSlabs) {
   EXPECT_EQ(bars, 6);
   const LoadedScene s(motion);
   // The upper rung's top, from below the grasped rungs (1.2 m and up).
-  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.6), Vector3d(0, 0, -1)), 0.2, 1e-9);
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.15, 0.6), Vector3d(0, 0, -1)), 0.2, 1e-9);
   // The upper rung is a slab of slab_thickness (the gap to the lower rung is 0.2 m); below it,
   // the lower rung's top at 0.2 m.
-  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.25), Vector3d(0, 0, 1)), 0.1, 1e-9);
-  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.1, 0.34), Vector3d(0, 0, -1)), 0.14, 1e-9);
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.15, 0.25), Vector3d(0, 0, 1)), 0.1, 1e-9);
+  EXPECT_NEAR(s.ray(Vector3d(0.3, 0.15, 0.34), Vector3d(0, 0, -1)), 0.14, 1e-9);
+  // Stacked rungs take no margin: they are as deep as the toe contacts, 75 mm (Fig. 4C), not
+  // 75 mm + 2 x support_margin. 3 mm inside the front and back edges a ray meets the rung at
+  // 0.4 m, 3 mm outside it falls to the floor.
+  for (const double sign : {-1.0, 1.0}) {
+    const double edge = 0.3 + sign * 0.0375;
+    EXPECT_NEAR(s.ray(Vector3d(edge - sign * 0.003, 0.15, 0.6), Vector3d(0, 0, -1)), 0.2, 1e-9);
+    EXPECT_NEAR(s.ray(Vector3d(edge + sign * 0.003, 0.15, 0.6), Vector3d(0, 0, -1)), 0.6, 1e-9);
+  }
+  for (const SceneElement& e : scene.elements) {
+    if (e.kind != SceneElement::Kind::kSlab &&
+        (e.kind != SceneElement::Kind::kSupport || e.limb < 0 || e.phase == 0)) {
+      continue;  // the rungs: slabs and the supports of the later foot phases
+    }
+    for (const double m : e.margin)
+      EXPECT_EQ(m, 0.0) << e.name;
+  }
 }
 
 TEST(Scene, EnvironmentTakesTheMotionFrictionAndTheModelContactParameters) {
