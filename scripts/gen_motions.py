@@ -278,7 +278,12 @@ def handrail_stairs(rail_height=1.0, vertical_offset=0.90, ds=0.2, out=None):
     m.write(out)
 
 
-def ladder():
+def ladder(hand_y=0.2, foot_y=0.15, out=None):
+    # Feet 0.3 m apart on the rungs (not the 0.2 m of walking): while one hand moves, the other
+    # pulls ~300 N towards the ladder 0.2 m off the centre line and the feet's friction holds
+    # that yaw moment. With 0.2 m the left toe slid 2.9 and 3.2 cm on its rungs (the plan asked
+    # it for the full mu = 0.6), the estimate anchored on it drifted 4.4 cm and the CoM ended
+    # 3.6 cm from the reference; with 0.3 m: 1.0 and 1.1 cm, 1.1 cm, 5 mm.
     x_ladder, spacing = 0.3, 0.2
     m = Motion("ladder",
                "Fig. 4C: climbing a vertical ladder (200 mm rung spacing, 75 mm rung depth) by two "
@@ -288,8 +293,8 @@ def ladder():
                 "reference: {rule: ladder, ladder_centre: [%s, 0], ladder_forward: [1, 0],"
                 " ladder_behind: 0.4, ladder_forward_offset: 0.1, vertical_offset: 0.85}"
                 % fmt(x_ladder)]
-    foot(m, "lf0", 0.05, FOOT_Y)
-    foot(m, "rf0", 0.05, -FOOT_Y)
+    foot(m, "lf0", 0.05, foot_y)
+    foot(m, "rf0", 0.05, -foot_y)
 
     # Toe contact: the contact frame is the sole frame (the limb end's target pose), whose front
     # 75 mm (of 0.24 m) rest on the rung: the strip is centred 0.0825 m ahead of the sole centre,
@@ -304,25 +309,32 @@ def ladder():
         return m.contact(name, [x_ladder, y, spacing * rung], kind="grasp")
 
     cur = {"left_foot": "lf0", "right_foot": "rf0",
-           "left_hand": grip("lh6", 0.2, 6), "right_hand": grip("rh6", -0.2, 6)}
+           "left_hand": grip("lh6", hand_y, 6), "right_hand": grip("rh6", -hand_y, 6)}
     since = dict.fromkeys(cur, 0.0)
     t, swing, settle = 1.0, 0.8, 0.3
     order = []
     for k in range(1, 3):
-        order += [("right_foot", toe("rf%d" % k, -FOOT_Y, k)),
-                  ("left_foot", toe("lf%d" % k, FOOT_Y, k)),
-                  ("right_hand", grip("rh%d" % (6 + k), -0.2, 6 + k)),
-                  ("left_hand", grip("lh%d" % (6 + k), 0.2, 6 + k))]
+        order += [("right_foot", toe("rf%d" % k, -foot_y, k)),
+                  ("left_foot", toe("lf%d" % k, foot_y, k)),
+                  ("right_hand", grip("rh%d" % (6 + k), -hand_y, 6 + k)),
+                  ("left_hand", grip("lh%d" % (6 + k), hand_y, 6 + k))]
+    # Swings leave and meet the rungs along z and go back at mid-swing (3/4 of the offset) to
+    # pass under the next rung. A toe (the front 75 mm of the sole on a 75 mm rung) goes back
+    # 0.15 m: the sole clears the next rung by 5 cm (with 0.1 m its toe struck the rung from
+    # below). A hand (palm down on the rung, flat fingers 0.11 m ahead of the rung axis, 0.03-
+    # 0.05 m above it) goes back 0.19 m: its fingers clear the next rung by 3.6 cm (with 0.1 m
+    # they struck it from below and the humanoid fell at 3.6 s).
+    offsets = {"left_foot": [-0.2, 0, 0.05], "right_foot": [-0.2, 0, 0.05],
+               "left_hand": [-0.25, 0, 0.05], "right_hand": [-0.25, 0, 0.05]}
     for limb, target in order:
         m.hold(limb, since[limb], t, cur[limb])
-        # Toes pull back from the ladder before rising; hands leave the rung backward too.
-        m.swing(limb, t, t + swing, 0.05, [-0.1, 0, 0.05])
+        m.swing(limb, t, t + swing, 0.05, offsets[limb])
         cur[limb], since[limb] = target, t + swing
         t += swing + settle
     t_end = t - settle + 1.0
     for limb in cur:
         m.hold(limb, since[limb], t_end, cur[limb])
-    m.write()
+    m.write(out)
 
 
 def hands_support_swing():
