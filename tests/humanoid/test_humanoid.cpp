@@ -1,7 +1,7 @@
 // The full-body closed loop on the mcpc humanoid in MuJoCo, the controller seeing only encoders,
-// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks, a
-// push, the state estimate against ground truth, the F/T compensation standing still and the
-// loop's heap allocations.
+// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks, the
+// moving floors and the ladder, a push, the state estimate against ground truth, the F/T
+// compensation standing still and the loop's heap allocations.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -111,6 +111,41 @@ TEST(Humanoid, BalancesOnMovingFloorsAndWallsKnowingOnlyTheirNominalPoses) {
   // need them in contact; the peak shows they carried load.
   EXPECT_GT(r.peak_normal_force[2], 20.0);
   EXPECT_GT(r.peak_normal_force[3], 20.0);
+}
+
+// Fig. 4C on the humanoid: two rungs up a vertical ladder, toes on 75 mm rungs, hands hinged on
+// the rungs, the paper's ladder gains (feedback K_P/K_D with orientation, hand K_d = 50000). The
+// issue's criteria: no fall (no slip, no missed rung, hands touch only in C^d), tilt <= 5 deg,
+// final CoM within 5 cm of the reference, and the feet touch only their planned rungs: a foot
+// that touches while out of C^d does so in the last or first 0.15 s of a swing (where the
+// minimum-jerk timing has covered 95 % of the path: landing early or leaving late) within 3 cm
+// of that phase's contact pose, and nothing ever pushes a foot down (a toe under a rung).
+TEST(Humanoid, ClimbsTheLadder) {
+  const motion::Motion m = motion::load_motion_file(motion_path("ladder"));
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m.name);
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  expect_walks(r);
+  EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
+  EXPECT_EQ(r.grasp_slips, 0);
+  EXPECT_EQ(r.grasp_misses, 0);
+  constexpr double kSlack = 0.15, kReach = 0.03;
+  for (int l = 0; l < 2; ++l) {
+    const auto& phases = m.sequence.phases(l);
+    for (const sim::HumanoidSample& s : r.log) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      const Vector3d& f = s.limb_force_true[li];
+      EXPECT_GE(f.z(), -1.0) << limb_name(l) << " pushed down at " << s.t;
+      if ((s.contact_mask >> l & 1u) != 0u || f.norm() < 1.0) continue;
+      double best = 1e9;
+      for (const motion::LimbPhase& ph : phases) {
+        if (ph.kind != motion::PhaseKind::kContact) continue;
+        if (s.t < ph.start - kSlack || s.t > ph.end + kSlack) continue;
+        best = std::min(best, (s.limb_true[li] - ph.contact.pose.position).norm());
+      }
+      EXPECT_LE(best, kReach) << limb_name(l) << " touched off its rungs at " << s.t;
+    }
+  }
 }
 
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
