@@ -2,6 +2,7 @@
 # The README's demo command: installs what it needs, builds only the programs it runs, then
 #  1. walks the mcpc humanoid full body in MuJoCo (walk_flat, Fig. 3) with mcpc-sim, the controller
 #     seeing only encoders, F/T sensors and the IMU: JSON summary, CSV, plots, filmstrip and mp4;
+#     then climbs the vertical ladder (Fig. 4C) full body the same way (filmstrip and mp4);
 #  2. runs the integrator's WholeBodyController loop (examples/mujoco/whole_body_loop.cpp);
 #  3. runs the walking (Fig. 3) and vertical-ladder (Fig. 4C) scenarios on the centroidal plant
 #     with Table IV-style timing, and the planner step example.
@@ -19,6 +20,9 @@ echo
 echo "== walk_flat full body on the humanoid in MuJoCo (mcpc-sim) =="
 "$build/tools/mcpc-sim" "$root/examples/motions/walk_flat.yaml" --out "$out/humanoid" --video
 echo
+echo "== ladder (Fig. 4C) full body on the humanoid in MuJoCo (mcpc-sim) =="
+"$build/tools/mcpc-sim" "$root/examples/motions/ladder.yaml" --out "$out/humanoid" --video
+echo
 "$build/examples/whole_body_loop"
 for scenario in walk_flat ladder; do
   echo
@@ -32,6 +36,7 @@ echo
 "$build/examples/integration_loop"
 echo
 echo "mcpc demo done. The humanoid walking in MuJoCo: $out/humanoid/walk_flat_filmstrip.png,"
-echo "  $out/humanoid/walk_flat.png (Fig. 3: CoM and ZMP), $out/humanoid/walk_flat.mp4"
+echo "  $out/humanoid/walk_flat.png (Fig. 3: CoM and ZMP), $out/humanoid/walk_flat.mp4; the ladder:"
+echo "  $out/humanoid/ladder_filmstrip.png, $out/humanoid/ladder.mp4"
 echo "Centroidal plant: $out/walk_flat.png $out/ladder.png $out/planner_step.png; logs: $out/**/*.csv"
 echo "Any motion file: $build/tools/mcpc-sim MOTION.yaml --out DIR  (see README)"
