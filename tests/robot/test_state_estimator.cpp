@@ -101,6 +101,7 @@ TEST(StateEstimator, FilteredVelocityFollowsTheDiscreteStepResponse) {
     EXPECT_LT((vel - (1.0 - std::pow(a, k)) * v).norm(), 1e-9) << k;
     q.base_position += v * p.dt;
   }
+}
 
 // The IMU sits on the chest, three waist joints above the base: the estimate is the base's
 // angular velocity, not the chest's. The base turns at a constant rate while the waist joints
