@@ -323,6 +323,16 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
     rows.push_back({"foothold_time_constant",
                     [v](P& p) { p.foothold_time_constant = v; },
                     {wbc + ".foothold_time_constant"}});
+    rows.push_back({"activation_time_constant",
+                    [v](P& p) { p.activation_time_constant = v; },
+                    {wbc + ".activation_time_constant"}});
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (const double v : {-1.0, kNaN, kInf}) {
+      rows.push_back({"angular_momentum_weight" + idx(i),
+                      [i, v](P& p) { p.angular_momentum_weight(i) = v; },
+                      {wbc + ".angular_momentum_weight"}});
+    }
   }
   for (const int v : {-1, 1001}) {
     rows.push_back({"max_bridged_readings",
