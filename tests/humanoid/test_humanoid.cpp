@@ -151,6 +151,8 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
   // On the simulated robot the servos' tracking adds its own part; it still drops.
   EXPECT_LT(with.momentum_all_error, without.momentum_all_error);
   EXPECT_EQ(with.not_ok, 0);
+}
+
 // Fig. 4C on the humanoid: two rungs up a vertical ladder, toes on 75 mm rungs, hands hinged on
 // the rungs, the paper's ladder gains (feedback K_P/K_D with orientation, hand K_d = 50000). The
 // issue's criteria: no fall (no slip, no missed rung, hands touch only in C^d), tilt <= 5 deg,
