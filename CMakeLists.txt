@@ -20,7 +20,7 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)  # Debian's urdfdom ships no version file
-find_package(yaml-cpp REQUIRED)  # motion files (src/motion); Debian 0.7: target yaml-cpp
+find_package(yaml-cpp REQUIRED)  # motion files (src/io/motion_file.cpp); Debian 0.7: target yaml-cpp
 
 # Warning flags shared by every target of this project (not exported to consumers).
 add_library(mcpc_warnings INTERFACE)
@@ -31,6 +31,10 @@ target_compile_options(mcpc_warnings INTERFACE -Wall -Wextra -Wpedantic
 # optional MuJoCo backend below: the core never links MuJoCo).
 file(GLOB_RECURSE MCPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER MCPC_SOURCES EXCLUDE REGEX "/src/mujoco/")
+# The definitions that will become inline (include/mcpc/**/detail/*_impl.hpp), compiled as C++.
+file(GLOB_RECURSE MCPC_IMPL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mcpc/*_impl.hpp)
+set_source_files_properties(${MCPC_IMPL_HEADERS} PROPERTIES LANGUAGE CXX)
+list(APPEND MCPC_SOURCES ${MCPC_IMPL_HEADERS})
 add_library(mcpc STATIC ${MCPC_SOURCES})
 add_library(mcpc::mcpc ALIAS mcpc)
 set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mcpc)

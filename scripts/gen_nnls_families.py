@@ -43,8 +43,8 @@ Format (whitespace separated):
     x_scipy (cols numbers)
 
 Wrench families (ContactWrenchSolver): degenerate contact sets built the way
-src/contact/contact.cpp builds them (ridges (mu cos t_k, mu sin t_k, 1), unit normal component, at each
-vertex, moments about the moment point), assembled as in src/contact/wrench_distribution.cpp
+include/mcpc/contact/detail/contact_impl.hpp builds them (ridges (mu cos t_k, mu sin t_k, 1), unit normal component, at each
+vertex, moments about the moment point), assembled as in include/mcpc/contact/detail/wrench_distribution_impl.hpp
 ([blockdiag(sqrt(S) L_i); sqrt(W) G] lambda ~ [0; sqrt(W) w]), solved the same way. Format:
     count
     name num_contacts regularization

@@ -22,8 +22,8 @@
 #include "mcpc/contact/wrench_distribution.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/centroidal_state.hpp"
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"
 

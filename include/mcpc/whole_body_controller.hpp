@@ -26,8 +26,8 @@
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/controller.hpp"
-#include "mcpc/robot/hal_types.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/types.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_model.hpp"
 #include "mcpc/robot/state_estimator.hpp"

@@ -11,7 +11,7 @@
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/nnls.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
 namespace mcpc::sim {

@@ -2,7 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "mcpc/math/so3.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"

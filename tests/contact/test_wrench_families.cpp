@@ -4,7 +4,7 @@
 // decades, the footnote-1 penalty, regularization 0 .. 1e-3. Every solve must meet the KKT
 // conditions of the problem it assembles to kNnlsKktTolerance and agree with scipy on the same
 // problem (tests/fixtures/contact/wrench_families.txt, written by scripts/gen_nnls_families.py,
-// which builds the generators the way src/contact/contact.cpp does).
+// which builds the generators the way include/mcpc/contact/detail/contact_impl.hpp does).
 #include <gtest/gtest.h>
 
 #include <cmath>

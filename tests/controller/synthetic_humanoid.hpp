@@ -5,7 +5,7 @@
 #include <array>
 
 #include "mcpc/contact/contact.hpp"
-#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/hal/types.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "robot/humanoid.hpp"
 

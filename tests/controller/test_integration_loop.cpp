@@ -10,7 +10,7 @@
 
 #include "common/alloc_counter.hpp"
 #include "controller/bench_scenes.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// libFuzzer target: Controller::update (src/controller.cpp) with random contact sets (surface and
+// libFuzzer target: Controller::update (include/mcpc/detail/controller_impl.hpp) with random contact sets (surface and
 // grasp contacts: single vertex, collinear, mu from 0 to large, poses near and far), wrench
 // readings, actual states, limb targets and references, over a few cycles with contacts switching
 // between cycles. One controller (default parameters) is reset for every input.

@@ -1,4 +1,4 @@
-// libFuzzer target: the YAML motion loader (src/motion/motion_file.cpp) on arbitrary text.
+// libFuzzer target: the YAML motion loader (src/io/motion_file.cpp) on arbitrary text.
 // Contract (motion_file.hpp): a damaged file fails with MotionFileError naming line and key;
 // anything else escaping (another exception type, a crash, a hang, a leak, undefined behaviour)
 // is a finding. A loaded motion must give a timeline without throwing.

@@ -1,4 +1,4 @@
-// libFuzzer target: NnlsSolver::solve (src/contact/nnls.cpp) on random sizes and values, NaN and
+// libFuzzer target: NnlsSolver::solve (include/mcpc/contact/detail/nnls_impl.hpp) on random sizes and values, NaN and
 // inf, and degenerate structures (low rank, duplicate and zero columns, scaled rows and columns,
 // feasible right-hand sides), warm and cold, one solver reused across inputs (warm starts carry
 // over). Contract (nnls.hpp), checked here in long double (tests/contact/nnls_kkt.hpp):

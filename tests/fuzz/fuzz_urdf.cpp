@@ -1,4 +1,4 @@
-// libFuzzer target: the URDF loader (src/robot/robot_model.cpp) on arbitrary XML text.
+// libFuzzer target: the URDF loader (src/io/urdf_loader.cpp) on arbitrary XML text.
 // Contract (robot_model.hpp): malformed or implausible models throw std::invalid_argument naming
 // what is wrong; anything else escaping, a crash, a hang, a leak or undefined behaviour is a
 // finding. A loaded model must have finite masses and inertias.

@@ -10,9 +10,9 @@
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/math/so3.hpp"
-#include "mcpc/robot/hal_dummy_robot.hpp"
-#include "mcpc/robot/hal_limb.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/dummy_robot.hpp"
+#include "mcpc/hal/limb.hpp"
+#include "mcpc/hal/validator.hpp"
 
 using mcpc::DummyRobot;
 using mcpc::HalLayout;

@@ -3,7 +3,7 @@
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/math/so3.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
 using mcpc::CentroidalPlantParams;

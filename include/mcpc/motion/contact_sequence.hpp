@@ -21,7 +21,7 @@
 
 #include "mcpc/motion/contact_spec.hpp"
 #include "mcpc/motion/swing_trajectory.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/limb.hpp"
 
 namespace mcpc::motion {
 

@@ -1,5 +1,5 @@
 // Motion files: a contact sequence and its reference rules described in YAML (format and units:
-// docs/motion.md). Parsing lives in src/motion/motion_file.cpp; yaml-cpp is not exposed.
+// docs/motion.md). Parsing lives in src/io/motion_file.cpp; yaml-cpp is not exposed.
 #pragma once
 
 #include "mcpc/abi.hpp"

@@ -35,7 +35,7 @@
 #include "mcpc/math/types.hpp"
 #include "mcpc/mujoco/sensor_noise.hpp"
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/robot/hal_robot_interface.hpp"
+#include "mcpc/hal/robot_interface.hpp"
 
 namespace mcpc::sim {
 

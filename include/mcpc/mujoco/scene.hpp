@@ -36,7 +36,7 @@
 #include <vector>
 
 #include "mcpc/motion/motion_file.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/limb.hpp"
 
 namespace mcpc::sim {
 

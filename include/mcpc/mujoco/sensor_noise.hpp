@@ -23,7 +23,7 @@
 
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/hal/types.hpp"
 
 namespace mcpc::sim {
 

@@ -22,7 +22,7 @@
 #include <string>
 
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
+#include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"

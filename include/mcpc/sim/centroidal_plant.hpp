@@ -29,8 +29,8 @@
 #include <random>
 
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/centroidal_state.hpp"
+#include "mcpc/hal/limb.hpp"
 
 namespace mcpc {
 

@@ -16,7 +16,7 @@
 
 #include <array>
 
-#include "mcpc/robot/hal_robot_interface.hpp"
+#include "mcpc/hal/robot_interface.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 
 namespace mcpc {

@@ -26,7 +26,7 @@
 
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
+#include "mcpc/hal/centroidal_state.hpp"
 
 namespace mcpc {
 

@@ -33,7 +33,7 @@
 #include <limits>
 
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/limb.hpp"
 
 namespace mcpc {
 

@@ -4,7 +4,7 @@
 
 #include "mcpc/abi.hpp"
 
-#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/hal/types.hpp"
 
 namespace mcpc {
 

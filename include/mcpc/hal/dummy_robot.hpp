@@ -5,7 +5,7 @@
 
 #include <cstddef>
 
-#include "mcpc/robot/hal_robot_interface.hpp"
+#include "mcpc/hal/robot_interface.hpp"
 
 namespace mcpc {
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_limb.hpp"
+#include "mcpc/hal/limb.hpp"
 
 namespace mcpc {
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "mcpc/robot/hal_types.hpp"
+#include "mcpc/hal/types.hpp"
 
 namespace mcpc {
 
