@@ -14,6 +14,7 @@
 // is ever non-finite: a cycle whose results would be is rolled back and reported as degraded.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <array>
@@ -205,3 +206,7 @@ class Controller {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/detail/controller_impl.hpp"
+#endif

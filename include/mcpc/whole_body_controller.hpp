@@ -17,6 +17,7 @@
 // controller input it could not use, or an IK failure).
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -257,3 +258,7 @@ class WholeBodyController {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/detail/whole_body_controller_impl.hpp"
+#endif

@@ -13,6 +13,7 @@
 // once in the contact frame; set_pose() only rotates them (a moving floor costs 2 small products).
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -171,3 +172,7 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyr
                                                                                      int ridges);
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/contact_impl.hpp"
+#endif

@@ -2,6 +2,7 @@
 // Adding, removing and re-posing contacts between control cycles allocates nothing.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <vector>
@@ -51,3 +52,7 @@ class ContactSet {
 };
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/contact_set_impl.hpp"
+#endif

@@ -82,6 +82,7 @@
 // nothing.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -244,3 +245,7 @@ class NnlsSolver {
 };
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/nnls_impl.hpp"
+#endif

@@ -24,6 +24,7 @@
 // warm-starts from its own previous passive set.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -157,3 +158,7 @@ using WrenchProjector = ContactWrenchSolver;
 using WrenchDistributor = ContactWrenchSolver;
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/wrench_distribution_impl.hpp"
+#endif

@@ -1,4 +1,6 @@
+#pragma once
 #include "mcpc/controller.hpp"
+#include "mcpc/detail/timing.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -10,9 +12,7 @@
 
 namespace mcpc {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
+namespace detail {
 
 // Sum of x * 0 over every entry: 0 when all are finite, NaN otherwise (inf * 0 and NaN * 0 are
 // NaN). Branch-free, so checking every result of a cycle costs a multiply-add per value.
@@ -21,13 +21,9 @@ double nan_probe(const Eigen::MatrixBase<Derived>& m) noexcept {
   return (m.array() * 0.0).sum();
 }
 
-double micros(Clock::time_point a, Clock::time_point b) noexcept {
-  return std::chrono::duration<double, std::micro>(b - a).count();
-}
-
 // Integrates one period with the acceleration varying linearly from a0 to a1 (the shape of the
 // planner's constant-jerk step, so an unchanged projection reproduces r^p exactly).
-void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a, const Vector3d& a1,
+MCPC_INLINE void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a, const Vector3d& a1,
                                    double dt) noexcept {
   p += v * dt + (a / 3.0 + a1 / 6.0) * dt * dt;
   v += 0.5 * (a + a1) * dt;
@@ -48,7 +44,7 @@ void within(const char* member, Check&& check) {
 
 // The planner, whose gains can still fail after validate() (a Riccati equation without a usable
 // solution, e.g. mass = 1e12): the error names the planner fields, and here the member.
-CentroidalPlanner make_planner(const CentroidalPlannerParams& p) {
+MCPC_INLINE CentroidalPlanner make_planner(const CentroidalPlannerParams& p) {
   try {
     return CentroidalPlanner(p);
   } catch (const std::invalid_argument& e) {
@@ -56,9 +52,10 @@ CentroidalPlanner make_planner(const CentroidalPlannerParams& p) {
   }
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void ControllerParams::validate() const {
+MCPC_INLINE void ControllerParams::validate() const {
   within("planner", [&] { planner.validate(); });
   within("feedback", [&] { feedback.validate(); });
   within("damping", [&] { damping.validate(); });
@@ -83,7 +80,7 @@ void ControllerParams::validate() const {
   }
 }
 
-Controller::Controller(const ControllerParams& params)
+MCPC_INLINE Controller::Controller(const ControllerParams& params)
     : params_((params.validate(), params)),
       planner_(make_planner(params.planner)),
       projector_(params.projection),
@@ -94,12 +91,12 @@ Controller::Controller(const ControllerParams& params)
     r.setConstant(std::numeric_limits<double>::quiet_NaN());
 }
 
-void Controller::set_mass(double mass) {
+MCPC_INLINE void Controller::set_mass(double mass) {
   planner_.set_mass(mass);
   params_.planner.mass = mass;
 }
 
-bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
+MCPC_INLINE bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
   // The planner starts from (c, alpha) and the feedback compares rotations and rates: all of
   // it must be finite and describe one orientation. 1e-6 is the tolerance of is_rotation().
   const char* why = nullptr;
@@ -144,7 +141,7 @@ bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
   return true;
 }
 
-const char* Controller::check(const ControllerInput& in) noexcept {
+MCPC_INLINE const char* Controller::check(const ControllerInput& in) noexcept {
   // Static texts, one per limb slot, so the message names the limb.
   static constexpr const char* kPose[kMaxLimbs] = {
       "input.limbs[0] desired pose is not finite", "input.limbs[1] desired pose is not finite",
@@ -191,7 +188,7 @@ const char* Controller::check(const ControllerInput& in) noexcept {
   return nullptr;
 }
 
-const ControllerOutput& Controller::update(const ControllerInput& in,
+MCPC_INLINE const ControllerOutput& Controller::update(const ControllerInput& in,
                                            const CentroidalReferenceSource& references) noexcept {
   const Clock::time_point t_start = Clock::now();
   if (!initialized_) {

@@ -1,4 +1,6 @@
+#pragma once
 #include "mcpc/whole_body_controller.hpp"
+#include "mcpc/detail/timing.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,18 +12,12 @@
 
 namespace mcpc {
 
-namespace {
+namespace detail {
 
-using Clock = std::chrono::steady_clock;
-
-double micros(Clock::time_point a, Clock::time_point b) noexcept {
-  return std::chrono::duration<double, std::micro>(b - a).count();
-}
-
-bool finite_positive(double v) noexcept { return v > 0.0 && std::isfinite(v); }
+MCPC_INLINE bool finite_positive(double v) noexcept { return v > 0.0 && std::isfinite(v); }
 
 // The parameters with the control period copied into the estimator and the IK.
-WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
+MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   p.validate();
   p.estimator.dt = p.controller.planner.control_dt;
   p.ik.dt = p.controller.planner.control_dt;
@@ -33,7 +29,7 @@ WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   return p;
 }
 
-int resolve(const robot::RobotModel& model, const std::string& name, const char* field, int limb) {
+MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name, const char* field, int limb) {
   if (name.empty()) return -1;
   const int f = model.find_frame(name);
   if (f < 0) {
@@ -43,9 +39,10 @@ int resolve(const robot::RobotModel& model, const std::string& name, const char*
   return f;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void WholeBodyControllerParams::validate() const {
+MCPC_INLINE void WholeBodyControllerParams::validate() const {
   controller.validate();
   for (int i = 0; i < 3; ++i) {
     if (!(com_weight(i) >= 0.0) || !std::isfinite(com_weight(i)) ||
@@ -107,7 +104,7 @@ void WholeBodyControllerParams::validate() const {
   }
 }
 
-WholeBodyController::WholeBodyController(const robot::RobotModel& model, const HalLayout& layout,
+MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& model, const HalLayout& layout,
                                          const WholeBodyControllerParams& params)
     : model_(&model),
       layout_((layout.validate(), layout)),
@@ -184,7 +181,7 @@ WholeBodyController::WholeBodyController(const robot::RobotModel& model, const H
   cin_.limbs.fill(ControllerLimbInput{});
 }
 
-const char* WholeBodyController::check_input(const WholeBodyInput& input) const noexcept {
+MCPC_INLINE const char* WholeBodyController::check_input(const WholeBodyInput& input) const noexcept {
   if (input.contacts == nullptr) return "input.contacts is null";
   if (input.contacts->empty()) return "input.contacts is empty (C^d must hold a contact)";
   for (int l = 0; l < num_limbs_; ++l) {
@@ -207,7 +204,7 @@ const char* WholeBodyController::check_input(const WholeBodyInput& input) const 
   return nullptr;
 }
 
-const char* WholeBodyController::estimate(const SensorReadings& s,
+MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
                                           const WholeBodyInput& input) noexcept {
   for (int j = 0; j < model_->num_joints(); ++j) {
     joints_(j) = s.joint_positions[static_cast<std::size_t>(j)];
@@ -296,7 +293,7 @@ const char* WholeBodyController::estimate(const SensorReadings& s,
   return nullptr;
 }
 
-void WholeBodyController::select_frames(const WholeBodyInput& input) noexcept {
+MCPC_INLINE void WholeBodyController::select_frames(const WholeBodyInput& input) noexcept {
   for (int l = 0; l < num_limbs_; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const bool grasp = input.limbs[li].active && input.limbs[li].grasp && grasp_frame_[li] >= 0;
@@ -304,7 +301,7 @@ void WholeBodyController::select_frames(const WholeBodyInput& input) noexcept {
   }
 }
 
-void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept {
+MCPC_INLINE void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept {
   const double threshold = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
   const robot::Configuration& q = estimator_.configuration();
   for (int l = 0; l < num_limbs_; ++l) {
@@ -324,7 +321,7 @@ void WholeBodyController::update_footholds(const WholeBodyInput& input) noexcept
   }
 }
 
-bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyInput& input,
+MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyInput& input,
                                 double t0, const Eigen::VectorXd& commanded_joints) noexcept {
   initialized_ = false;
   out_.status = WholeBodyStatus::kNotInitialized;
@@ -380,12 +377,12 @@ bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyIn
   return true;
 }
 
-void WholeBodyController::hold(const char* why) noexcept {
+MCPC_INLINE void WholeBodyController::hold(const char* why) noexcept {
   out_.status = WholeBodyStatus::kHolding;
   out_.message = why;
 }
 
-const WholeBodyOutput& WholeBodyController::update(
+MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     const SensorReadings& sensors, const WholeBodyInput& input,
     const CentroidalReferenceSource& references) noexcept {
   const Clock::time_point t_start = Clock::now();

@@ -12,6 +12,7 @@
 // allocate nothing; before a successful finalize() they report no contact.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <array>
@@ -157,3 +158,7 @@ class ContactSequence {
 };
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/contact_sequence_impl.hpp"
+#endif

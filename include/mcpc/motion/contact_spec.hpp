@@ -7,6 +7,7 @@
 // it to the wrench-distribution types (vertex positions and per-vertex frames are given here).
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -103,3 +104,7 @@ ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, in
                                double friction = 0.6);
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/contact_spec_impl.hpp"
+#endif

@@ -27,6 +27,7 @@
 // yaw reference would twist the legs past their limits after a few steps.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -113,3 +114,7 @@ void fill_references(Planner& planner, const ReferenceTimeline& timeline) noexce
 }
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/reference_rules_impl.hpp"
+#endif

@@ -14,6 +14,7 @@
 // velocity is continuous with the (static) contacts before and after the swing.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include "mcpc/math/types.hpp"
@@ -70,3 +71,7 @@ class SwingTrajectory {
 };
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/swing_trajectory_impl.hpp"
+#endif

@@ -18,6 +18,7 @@
 //   origin); shift it with shift_moment() if another point is wanted.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -190,3 +191,7 @@ class CentroidalPlanner {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/preview/detail/centroidal_planner_impl.hpp"
+#endif

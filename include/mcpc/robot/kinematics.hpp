@@ -8,6 +8,7 @@
 // (pinocchio's LOCAL_WORLD_ALIGNED). Six-vectors are [linear; angular] as w = [force; moment].
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -79,3 +80,7 @@ class Kinematics {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/kinematics_impl.hpp"
+#endif

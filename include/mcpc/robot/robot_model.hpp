@@ -12,6 +12,7 @@
 // Joint i moves body i + 1, so joint i has velocity index kBaseDof + i.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -152,3 +153,7 @@ class RobotModel {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/robot_model_impl.hpp"
+#endif

@@ -16,6 +16,7 @@
 // and allocation-free after construction.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Geometry>
@@ -76,3 +77,7 @@ class KinematicStateEstimator {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/state_estimator_impl.hpp"
+#endif

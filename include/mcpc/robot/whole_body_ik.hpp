@@ -26,6 +26,7 @@
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <Eigen/Dense>
@@ -183,3 +184,7 @@ class WholeBodyIk {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/whole_body_ik_impl.hpp"
+#endif

@@ -27,6 +27,7 @@
 // displacement state is kept, so the compliance pose does not jump.
 #pragma once
 
+#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
 
 #include <array>
@@ -209,3 +210,7 @@ inline Vector6d limb_wrench_to_world_frame(const Vector6d& w_limb, const Vector3
 }
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/stabilizer/detail/damping_control_impl.hpp"
+#endif

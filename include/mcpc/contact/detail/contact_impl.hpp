@@ -1,5 +1,7 @@
+#pragma once
 #include "mcpc/contact/contact.hpp"
 
+#include "mcpc/contact/detail/format.hpp"
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,25 +12,19 @@
 
 namespace mcpc::contact {
 
-namespace {
+namespace detail {
 
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] void fail(const char* type, const std::string& field, const std::string& what) {
+[[noreturn]] MCPC_INLINE void fail(const char* type, const std::string& field, const std::string& what) {
   throw std::invalid_argument(std::string(type) + "." + field + " is invalid: " + what);
 }
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-std::string vec(const Vector3d& v) {
+MCPC_INLINE std::string vec(const Vector3d& v) {
   return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")";
 }
 
-void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
+MCPC_INLINE void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
                   double friction, int ridges) {
   if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
     fail(type, "capacity.max_vertices",
@@ -54,12 +50,12 @@ void check_common(const char* type, const ContactCapacity& cap, std::size_t vert
   }
 }
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+MCPC_INLINE double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
 // Shrinks a polygon (xy of the vertices, in order) by moving every edge inward by `margin`.
-void shrink_polygon(std::vector<Vector3d>& v, double margin) {
+MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margin) {
   const char* type = "SurfaceContactParams";
   const std::size_t n = v.size();
   if (n == 1) fail(type, "inner_margin", num(margin) + " (a point contact has no margin)");
@@ -134,9 +130,10 @@ void shrink_polygon(std::vector<Vector3d>& v, double margin) {
   v = out;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
+MCPC_INLINE Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
                                                                                      int ridges) {
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> out(3, ridges);
   for (int k = 0; k < ridges; ++k) {
@@ -146,7 +143,7 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyr
   return out;
 }
 
-void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame, double mu,
+MCPC_INLINE void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame, double mu,
                              int ridges) {
   const auto rho = friction_pyramid(mu, ridges);
   const Eigen::Index first = c.local_.cols();
@@ -157,7 +154,7 @@ void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& fram
   }
 }
 
-Contact Contact::surface(const SurfaceContactParams& params) {
+MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
   const char* type = "SurfaceContactParams";
   check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
   for (std::size_t j = 0; j < params.vertices.size(); ++j) {
@@ -187,7 +184,7 @@ Contact Contact::surface(const SurfaceContactParams& params) {
   return c;
 }
 
-Contact Contact::grasp(const GraspContactParams& params) {
+MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
   const char* type = "GraspContactParams";
   check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
   for (std::size_t j = 0; j < params.vertices.size(); ++j) {
@@ -219,7 +216,7 @@ Contact Contact::grasp(const GraspContactParams& params) {
   return c;
 }
 
-bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept {
+MCPC_INLINE bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept {
   if (!rotation.allFinite() || !position.allFinite()) return false;
   rotation_ = rotation;
   position_ = position;
@@ -230,7 +227,7 @@ bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexc
   return true;
 }
 
-void Contact::world_generators(const Vector3d& moment_point,
+MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
                                Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
   const double ax = position_.x() - moment_point.x();
   const double ay = position_.y() - moment_point.y();
@@ -249,7 +246,7 @@ void Contact::world_generators(const Vector3d& moment_point,
   }
 }
 
-Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+MCPC_INLINE Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
   Vector6d w = Vector6d::Zero();
   const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
   for (Eigen::Index j = 0; j < n; ++j)
@@ -257,23 +254,23 @@ Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) 
   return w;
 }
 
-Vector6d Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+MCPC_INLINE Vector6d Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
   return local_to_world(local_wrench(lambda));
 }
 
-Vector6d Contact::local_to_world(const Vector6d& local) const noexcept {
+MCPC_INLINE Vector6d Contact::local_to_world(const Vector6d& local) const noexcept {
   Vector6d w;
   w << rotation_ * local.head<3>(), rotation_ * local.tail<3>();
   return w;
 }
 
-Vector6d Contact::world_to_local(const Vector6d& world) const noexcept {
+MCPC_INLINE Vector6d Contact::world_to_local(const Vector6d& world) const noexcept {
   Vector6d w;
   w << rotation_.transpose() * world.head<3>(), rotation_.transpose() * world.tail<3>();
   return w;
 }
 
-double Contact::cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) const noexcept {
+MCPC_INLINE double Contact::cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) const noexcept {
   const int n = num_generators();
   if (n == 0 || solver.params().max_rows < 6 || solver.params().max_cols < n ||
       !local_wrench.allFinite()) {
@@ -284,7 +281,7 @@ double Contact::cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) 
   return std::sqrt(std::max(r.objective, 0.0));
 }
 
-bool Contact::contains(const Vector6d& local_wrench, double tol) const {
+MCPC_INLINE bool Contact::contains(const Vector6d& local_wrench, double tol) const {
   thread_local NnlsSolver solver(NnlsParams{6, kMaxContactGenerators, 0});
   return cone_distance(local_wrench, solver) <= tol;
 }

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/contact/contact_set.hpp"
 
 #include <stdexcept>
@@ -5,7 +6,7 @@
 
 namespace mcpc::contact {
 
-ContactSet::ContactSet(int capacity) {
+MCPC_INLINE ContactSet::ContactSet(int capacity) {
   if (capacity < 1 || capacity > kMaxContacts) {
     throw std::invalid_argument("ContactSet capacity is invalid: " + std::to_string(capacity) +
                                 " (must be in [1, " + std::to_string(kMaxContacts) + "])");
@@ -13,13 +14,13 @@ ContactSet::ContactSet(int capacity) {
   slots_.resize(static_cast<std::size_t>(capacity));
 }
 
-bool ContactSet::add(const Contact& contact) noexcept {
+MCPC_INLINE bool ContactSet::add(const Contact& contact) noexcept {
   if (size_ >= capacity() || find(contact.limb()) != nullptr) return false;
   slots_[static_cast<std::size_t>(size_++)] = contact;
   return true;
 }
 
-bool ContactSet::set(const Contact& contact) noexcept {
+MCPC_INLINE bool ContactSet::set(const Contact& contact) noexcept {
   if (Contact* c = find(contact.limb())) {
     *c = contact;
     return true;
@@ -27,7 +28,7 @@ bool ContactSet::set(const Contact& contact) noexcept {
   return add(contact);
 }
 
-bool ContactSet::remove(LimbId limb) noexcept {
+MCPC_INLINE bool ContactSet::remove(LimbId limb) noexcept {
   for (int i = 0; i < size_; ++i) {
     if (slots_[static_cast<std::size_t>(i)].limb() != limb) continue;
     for (int k = i; k + 1 < size_; ++k) {
@@ -39,18 +40,18 @@ bool ContactSet::remove(LimbId limb) noexcept {
   return false;
 }
 
-bool ContactSet::set_pose(LimbId limb, const Matrix3d& rotation,
+MCPC_INLINE bool ContactSet::set_pose(LimbId limb, const Matrix3d& rotation,
                           const Vector3d& position) noexcept {
   Contact* c = find(limb);
   return c != nullptr && c->set_pose(rotation, position);
 }
 
-bool ContactSet::set_weight(LimbId limb, double w) noexcept {
+MCPC_INLINE bool ContactSet::set_weight(LimbId limb, double w) noexcept {
   Contact* c = find(limb);
   return c != nullptr && c->set_weight(w);
 }
 
-const Contact* ContactSet::find(LimbId limb) const noexcept {
+MCPC_INLINE const Contact* ContactSet::find(LimbId limb) const noexcept {
   for (int i = 0; i < size_; ++i) {
     if (slots_[static_cast<std::size_t>(i)].limb() == limb) {
       return &slots_[static_cast<std::size_t>(i)];
@@ -59,12 +60,12 @@ const Contact* ContactSet::find(LimbId limb) const noexcept {
   return nullptr;
 }
 
-Contact* ContactSet::find(LimbId limb) noexcept {
+MCPC_INLINE Contact* ContactSet::find(LimbId limb) noexcept {
   const ContactSet* self = this;
   return const_cast<Contact*>(self->find(limb));
 }
 
-int ContactSet::num_generators() const noexcept {
+MCPC_INLINE int ContactSet::num_generators() const noexcept {
   int n = 0;
   for (int i = 0; i < size_; ++i)
     n += slots_[static_cast<std::size_t>(i)].num_generators();

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/contact/nnls.hpp"
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 
 namespace mcpc::contact {
 
-namespace {
+namespace detail {
 
 // A column enters the Lawson-Hanson passive set only if its gradient exceeds this fraction of
 // |a_j| |b| (rounding in the residual is ~1e-16 |b|, so 1e-12 leaves a wide margin).
@@ -47,21 +48,22 @@ constexpr double kTinyColumnSq = 0x1p-400;
 // is within gamma_s of the computed one, so the true f is at most (sqrt(f) + gamma_s)^2 (to a
 // relative 4u). Without the margin a solve whose x are huge and cancel (s >> |b| / u) passed with
 // a computed residual of rounding noise while the true f was 1e209 |b|^2 (fuzz_nnls).
-bool not_worse_than_zero(double objective, double gamma_s, double b2) {
+MCPC_INLINE bool not_worse_than_zero(double objective, double gamma_s, double b2) {
   const double bound = std::sqrt(objective) + gamma_s;
   return bound * bound * (1.0 + 4.0 * kUnitRoundoff) <= b2 * (1.0 + kNnlsKktTolerance);
 }
 
-void require(bool ok, const char* field, long long value, const char* range) {
+MCPC_INLINE void require(bool ok, const char* field, long long value, const char* range) {
   if (!ok) {
     throw std::invalid_argument(std::string("NnlsParams.") + field +
                                 " is invalid: " + std::to_string(value) + " (" + range + ")");
   }
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-const char* to_string(NnlsStatus status) noexcept {
+MCPC_INLINE const char* to_string(NnlsStatus status) noexcept {
   switch (status) {
     case NnlsStatus::kConverged:
       return "converged";
@@ -77,7 +79,7 @@ const char* to_string(NnlsStatus status) noexcept {
   return "unknown";
 }
 
-NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
+MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   require(params.max_rows >= 1 && params.max_rows <= kNnlsMaxRowsLimit, "max_rows", params.max_rows,
           "must be in [1, 256]");
   require(params.max_cols >= 1 && params.max_cols <= kNnlsMaxColsLimit, "max_cols", params.max_cols,
@@ -116,11 +118,11 @@ NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   plist_.assign(static_cast<std::size_t>(n), 0);
 }
 
-int NnlsSolver::max_iterations(int cols) const noexcept {
+MCPC_INLINE int NnlsSolver::max_iterations(int cols) const noexcept {
   return params_.max_iterations > 0 ? params_.max_iterations : 3 * cols + 20;
 }
 
-NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
+MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
                              bool warm_start) noexcept {
   NnlsResult result;
   const Eigen::Index m = a.rows();
@@ -369,7 +371,7 @@ NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
 // kkt = max_j violation_j / (n_j s) with violation |G_j| where x_j > 0 and max(0, -G_j) where
 // x_j = 0. One pass A x (support only) and one A^T r.
 
-NnlsSolver::Check NnlsSolver::check(const MatRef& a, const VecRef& b, double eps) noexcept {
+MCPC_INLINE NnlsSolver::Check NnlsSolver::check(const MatRef& a, const VecRef& b, double eps) noexcept {
   if (rows_ == 6) return check_impl<6>(a, b, eps);
   return check_impl<0>(a, b, eps);
 }
@@ -458,7 +460,7 @@ NnlsSolver::Check NnlsSolver::check_impl(const MatRef& a, const VecRef& b, doubl
 // Workspace: e_j in grad_, y_j in z_, n'_j in s_step_ (free once the stages are done). O(rows
 // cols) ldexp calls: only for these rare problems.
 
-NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, double eps,
+MCPC_INLINE NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, double eps,
                                            int eb) noexcept {
   const int m = rows_;
   const int n = cols_;
@@ -537,7 +539,7 @@ NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, dou
 // |A_P x - b|^2 + eps |x|^2): Householder QR with column pivoting of C = [A_P^T; sqrt(eps) I]
 // (K = k + rows rows, rows columns) after sorting its rows by decreasing norm, then
 // R^T u = Pi_c^T b and [x_P; t] = Pi_r^T Q [u; 0].
-void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept {
+MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept {
   const int m = rows_;
   const int rows = k + m;
   int* const perm = rperm_.data();
@@ -638,7 +640,7 @@ void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps, int
   }
 }
 
-NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& b, double eps,
+MCPC_INLINE NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& b, double eps,
                                      int cap) noexcept {
   NnlsResult result;
   result.status = NnlsStatus::kIterationLimit;
@@ -802,7 +804,7 @@ NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& b, double ep
 
 // ---- Lawson-Hanson ---------------------------------------------------------------------------
 
-bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
+MCPC_INLINE bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
   const int m = rows_;
   const int k = k_;
   const double norm0 = col_norm_(col);
@@ -827,7 +829,7 @@ bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
   return true;
 }
 
-void NnlsSolver::qr_remove(int position) noexcept {
+MCPC_INLINE void NnlsSolver::qr_remove(int position) noexcept {
   const int m = rows_;
   const int k = k_;
   for (int c = position; c < k - 1; ++c) {
@@ -859,7 +861,7 @@ void NnlsSolver::qr_remove(int position) noexcept {
   --k_;
 }
 
-void NnlsSolver::qr_solve(const VecRef& b) noexcept {
+MCPC_INLINE void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   const int m = rows_;
   const int k = k_;
   auto c = qtb_.head(k);
@@ -872,7 +874,7 @@ void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   }
 }
 
-NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm,
+MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm,
                                            int cap) noexcept {
   NnlsResult result;
   const int m = rows_;
@@ -1447,13 +1449,13 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
   return ratio;
 }
 
-NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
+MCPC_INLINE NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
                                          int cap) noexcept {
   if (rows_ == 6) return solve_regularized_impl<6>(a, b, eps, warm, cap);
   return solve_regularized_impl<0>(a, b, eps, warm, cap);
 }
 
-void NnlsSolver::factor() noexcept {
+MCPC_INLINE void NnlsSolver::factor() noexcept {
   const int m = rows_;
   for (int j = 0; j < m; ++j) {
     double d = m_(j, j);
@@ -1471,7 +1473,7 @@ void NnlsSolver::factor() noexcept {
   }
 }
 
-void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept {
+MCPC_INLINE void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept {
   const int m = rows_;
   for (int i = 0; i < m; ++i) {  // L u = v
     double s = v(i);

@@ -1,5 +1,7 @@
+#pragma once
 #include "mcpc/contact/wrench_distribution.hpp"
 
+#include "mcpc/contact/detail/format.hpp"
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -7,19 +9,13 @@
 
 namespace mcpc::contact {
 
-namespace {
+namespace detail {
 
-[[noreturn]] void fail(const std::string& field, const std::string& what) {
+[[noreturn]] MCPC_INLINE void fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument("ContactWrenchSolverParams." + field + " is invalid: " + what);
 }
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
+MCPC_INLINE NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   p.validate();
   NnlsParams np;
   np.max_rows = 6 + penalty_rows * p.max_contacts;
@@ -28,16 +24,17 @@ NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   return np;
 }
 
-int count_penalty_rows(const ContactWrenchSolverParams& p) {
+MCPC_INLINE int count_penalty_rows(const ContactWrenchSolverParams& p) {
   int q = 0;
   for (int k = 0; k < 6; ++k)
     q += p.local_penalty(k) > 0.0 ? 1 : 0;
   return q;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void ContactWrenchSolverParams::validate() const {
+MCPC_INLINE void ContactWrenchSolverParams::validate() const {
   const ContactWrenchSolverParams& p = *this;
   // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
   if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {
@@ -74,7 +71,7 @@ void ContactWrenchSolverParams::validate() const {
   }
 }
 
-const char* to_string(WrenchStatus status) noexcept {
+MCPC_INLINE const char* to_string(WrenchStatus status) noexcept {
   switch (status) {
     case WrenchStatus::kConverged:
       return "converged";
@@ -92,7 +89,7 @@ const char* to_string(WrenchStatus status) noexcept {
   return "unknown";
 }
 
-const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
+MCPC_INLINE const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
   for (int i = 0; i < num_contacts; ++i) {
     if (contacts[static_cast<std::size_t>(i)].limb == limb) {
       return &contacts[static_cast<std::size_t>(i)];
@@ -101,7 +98,7 @@ const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
   return nullptr;
 }
 
-ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params)
+MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params)
     : params_(params), nnls_(nnls_params(params, count_penalty_rows(params))) {
   penalty_rows_ = 0;
   for (int k = 0; k < 6; ++k) {
@@ -117,7 +114,7 @@ ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params
   solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
 }
 
-void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
+MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
   solution_.status = status;
   solution_.iterations = 0;
   solution_.kkt_error = 0.0;
@@ -133,7 +130,7 @@ void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
   solution_.lambda.head(solution_.num_columns).setZero();
 }
 
-const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
+MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
                                                  const Vector6d& desired_wrench,
                                                  const Vector3d& moment_point) noexcept {
   WrenchSolution& sol = solution_;

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/motion/contact_sequence.hpp"
 
 #include <algorithm>
@@ -6,11 +7,11 @@
 #include <sstream>
 
 namespace mcpc::motion {
-namespace {
+namespace detail {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-[[noreturn]] void reject(int limb, int index, double time, const std::string& what) {
+[[noreturn]] MCPC_INLINE void reject(int limb, int index, double time, const std::string& what) {
   std::ostringstream os;
   os << "contact sequence: " << (limb >= 0 ? limb_name(limb) : "motion") << " at t = " << time
      << " s";
@@ -19,7 +20,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
   throw SequenceError(os.str(), limb, index, time);
 }
 
-void check_limb(int limb) {
+MCPC_INLINE void check_limb(int limb) {
   if (limb < 0 || limb >= kMaxLimbs) {
     throw std::invalid_argument("ContactSequence: limb = " + std::to_string(limb) +
                                 ": must be in [0, kMaxLimbs)");
@@ -28,9 +29,10 @@ void check_limb(int limb) {
 
 const std::vector<LimbPhase> kNoPhases;
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void ContactSequence::add_contact_phase(int limb, double start, double end,
+MCPC_INLINE void ContactSequence::add_contact_phase(int limb, double start, double end,
                                         const ContactSpec& contact) {
   check_limb(limb);
   LimbPhase p;
@@ -42,7 +44,7 @@ void ContactSequence::add_contact_phase(int limb, double start, double end,
   finalized_ = false;
 }
 
-void ContactSequence::add_swing_phase(int limb, double start, double end,
+MCPC_INLINE void ContactSequence::add_swing_phase(int limb, double start, double end,
                                       const SwingParams& swing) {
   check_limb(limb);
   LimbPhase p;
@@ -54,7 +56,7 @@ void ContactSequence::add_swing_phase(int limb, double start, double end,
   finalized_ = false;
 }
 
-void ContactSequence::finalize() {
+MCPC_INLINE void ContactSequence::finalize() {
   finalized_ = false;
   boundaries_.clear();
   start_time_ = kInf;
@@ -125,7 +127,7 @@ void ContactSequence::finalize() {
   }
 }
 
-int ContactSequence::find_phase(int limb, double t) const noexcept {
+MCPC_INLINE int ContactSequence::find_phase(int limb, double t) const noexcept {
   if (!finalized_ || limb < 0 || limb >= kMaxLimbs) return -1;
   const auto& ph = phases_[static_cast<size_t>(limb)];
   if (ph.empty()) return -1;
@@ -146,7 +148,7 @@ int ContactSequence::find_phase(int limb, double t) const noexcept {
   return -1;
 }
 
-PhaseInfo ContactSequence::phase(int limb, double t) const noexcept {
+MCPC_INLINE PhaseInfo ContactSequence::phase(int limb, double t) const noexcept {
   PhaseInfo info;
   const int i = find_phase(limb, t);
   if (i < 0) return info;
@@ -171,7 +173,7 @@ PhaseInfo ContactSequence::phase(int limb, double t) const noexcept {
   return info;
 }
 
-const ContactSpec* ContactSequence::next_contact(int limb, double t) const noexcept {
+MCPC_INLINE const ContactSpec* ContactSequence::next_contact(int limb, double t) const noexcept {
   if (!finalized_ || limb < 0 || limb >= kMaxLimbs) return nullptr;
   for (const LimbPhase& p : phases_[static_cast<size_t>(limb)]) {
     if (p.kind == PhaseKind::kContact && p.start > t) return &p.contact;
@@ -179,7 +181,7 @@ const ContactSpec* ContactSequence::next_contact(int limb, double t) const noexc
   return nullptr;
 }
 
-double ContactSequence::next_contact_time(int limb, double t) const noexcept {
+MCPC_INLINE double ContactSequence::next_contact_time(int limb, double t) const noexcept {
   if (!finalized_ || limb < 0 || limb >= kMaxLimbs) return kInf;
   for (const LimbPhase& p : phases_[static_cast<size_t>(limb)]) {
     if (p.kind == PhaseKind::kContact && p.start > t) return p.start;
@@ -187,7 +189,7 @@ double ContactSequence::next_contact_time(int limb, double t) const noexcept {
   return kInf;
 }
 
-ContactSet ContactSequence::contacts_at(double t) const noexcept {
+MCPC_INLINE ContactSet ContactSequence::contacts_at(double t) const noexcept {
   ContactSet set;
   for (int l = 0; l < kMaxLimbs; ++l) {
     const int i = find_phase(l, t);
@@ -203,7 +205,7 @@ ContactSet ContactSequence::contacts_at(double t) const noexcept {
   return set;
 }
 
-LimbTarget ContactSequence::limb_target(int limb, double t) const noexcept {
+MCPC_INLINE LimbTarget ContactSequence::limb_target(int limb, double t) const noexcept {
   LimbTarget out;
   const int i = find_phase(limb, t);
   if (i < 0) return out;
@@ -220,19 +222,19 @@ LimbTarget ContactSequence::limb_target(int limb, double t) const noexcept {
   return out;
 }
 
-double ContactSequence::next_switch_time(double t) const noexcept {
+MCPC_INLINE double ContactSequence::next_switch_time(double t) const noexcept {
   auto it = std::upper_bound(boundaries_.begin(), boundaries_.end(), t);
   return it == boundaries_.end() ? kInf : *it;
 }
 
-const std::vector<LimbPhase>& ContactSequence::phases(int limb) const noexcept {
+MCPC_INLINE const std::vector<LimbPhase>& ContactSequence::phases(int limb) const noexcept {
   if (limb < 0 || limb >= kMaxLimbs) return kNoPhases;
   return phases_[static_cast<size_t>(limb)];
 }
 
-std::vector<double> ContactSequence::switch_times() const { return boundaries_; }
+MCPC_INLINE std::vector<double> ContactSequence::switch_times() const { return boundaries_; }
 
-const SwingTrajectory* ContactSequence::swing_trajectory(int limb, int index) const noexcept {
+MCPC_INLINE const SwingTrajectory* ContactSequence::swing_trajectory(int limb, int index) const noexcept {
   if (!finalized_ || limb < 0 || limb >= kMaxLimbs || index < 0) return nullptr;
   const auto& ph = phases_[static_cast<size_t>(limb)];
   if (index >= static_cast<int>(ph.size())) return nullptr;

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/motion/contact_spec.hpp"
 
 #include <algorithm>
@@ -9,32 +10,33 @@
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::motion {
-namespace {
+namespace detail {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-[[noreturn]] void fail(const char* field, const std::string& value, const char* why) {
+[[noreturn]] MCPC_INLINE void fail(const char* field, const std::string& value, const char* why) {
   std::ostringstream os;
   os << "ContactSpec: " << field << " = " << value << ": " << why;
   throw ContactSpecError(os.str(), field);
 }
 
-std::string str(double v) {
+MCPC_INLINE std::string str(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
 }
 
-bool finite(const Vector3d& v) { return v.allFinite(); }
+MCPC_INLINE bool finite(const Vector3d& v) { return v.allFinite(); }
 
-bool is_rotation(const Matrix3d& r) {
+MCPC_INLINE bool is_rotation(const Matrix3d& r) {
   return r.allFinite() && (r.transpose() * r - Matrix3d::Identity()).norm() < 1e-6 &&
          r.determinant() > 0.0;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-Pose ContactSpec::pose_at(double t) const noexcept {
+MCPC_INLINE Pose ContactSpec::pose_at(double t) const noexcept {
   if (motion.is_static()) return pose;
   const double s = std::sin(kTwoPi * t / motion.period + motion.phase);
   Pose out;
@@ -43,7 +45,7 @@ Pose ContactSpec::pose_at(double t) const noexcept {
   return out;
 }
 
-Vector6d ContactSpec::velocity_at(double t) const noexcept {
+MCPC_INLINE Vector6d ContactSpec::velocity_at(double t) const noexcept {
   Vector6d v = Vector6d::Zero();
   if (motion.is_static()) return v;
   const double w = kTwoPi / motion.period;
@@ -54,7 +56,7 @@ Vector6d ContactSpec::velocity_at(double t) const noexcept {
   return v;
 }
 
-Vector3d ContactSpec::local_centre() const noexcept {
+MCPC_INLINE Vector3d ContactSpec::local_centre() const noexcept {
   Vector3d c = Vector3d::Zero();
   if (num_vertices <= 0) return c;
   const int n = num_vertices > kMaxContactVertices ? kMaxContactVertices : num_vertices;
@@ -63,7 +65,7 @@ Vector3d ContactSpec::local_centre() const noexcept {
   return c / static_cast<double>(n);
 }
 
-void ContactSpec::validate() const {
+MCPC_INLINE void ContactSpec::validate() const {
   if (!(friction > 0.0) || !std::isfinite(friction)) {
     fail("friction", str(friction), "must be positive and finite");
   }
@@ -139,7 +141,7 @@ void ContactSpec::validate() const {
   }
 }
 
-ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y, double friction,
+MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y, double friction,
                                    double inner_margin, double centre_x, double centre_y) {
   if (!(size_x > 0.0) || !std::isfinite(size_x)) fail("size_x", str(size_x), "must be > 0");
   if (!(size_y > 0.0) || !std::isfinite(size_y)) fail("size_y", str(size_y), "must be > 0");
@@ -160,7 +162,7 @@ ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_
   return c;
 }
 
-ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, int points_around,
+MCPC_INLINE ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, int points_around,
                                double friction) {
   if (!(radius > 0.0) || !std::isfinite(radius)) fail("radius", str(radius), "must be > 0");
   if (!(width >= 0.0) || !std::isfinite(width)) fail("width", str(width), "must be >= 0");

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/motion/reference_rules.hpp"
 
 #include <algorithm>
@@ -7,17 +8,18 @@
 #include <stdexcept>
 
 namespace mcpc::motion {
-namespace {
+namespace detail {
 
-[[noreturn]] void fail(const char* field, double value, const char* why) {
+[[noreturn]] MCPC_INLINE void fail(const char* field, double value, const char* why) {
   std::ostringstream os;
   os << "ReferenceRuleParams: " << field << " = " << value << ": " << why;
   throw std::invalid_argument(os.str());
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void ReferenceRuleParams::validate() const {
+MCPC_INLINE void ReferenceRuleParams::validate() const {
   if (!std::isfinite(vertical_offset)) fail("vertical_offset", vertical_offset, "must be finite");
   if (!std::isfinite(inward_offset)) fail("inward_offset", inward_offset, "must be finite");
   if (!ladder_centre.allFinite()) fail("ladder_centre", ladder_centre.x(), "must be finite");
@@ -39,7 +41,7 @@ void ReferenceRuleParams::validate() const {
   }
 }
 
-bool ReferenceTimeline::com_rule(const ContactSet& contacts, const ReferenceRuleParams& params,
+MCPC_INLINE bool ReferenceTimeline::com_rule(const ContactSet& contacts, const ReferenceRuleParams& params,
                                  bool hand_swinging, Vector3d& com) noexcept {
   if (contacts.count == 0) return false;
   int n_feet = 0;
@@ -90,7 +92,7 @@ bool ReferenceTimeline::com_rule(const ContactSet& contacts, const ReferenceRule
   return true;
 }
 
-ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
+MCPC_INLINE ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
                                      const ReferenceRuleParams& params)
     : params_(params) {
   params_.validate();
@@ -174,7 +176,7 @@ ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
   }
 }
 
-CentroidalReference ReferenceTimeline::sample(double t) const noexcept {
+MCPC_INLINE CentroidalReference ReferenceTimeline::sample(double t) const noexcept {
   CentroidalReference ref;
   if (!starts_.empty()) {
     auto it = std::upper_bound(starts_.begin(), starts_.end(), t);

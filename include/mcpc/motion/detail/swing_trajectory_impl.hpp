@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/motion/swing_trajectory.hpp"
 
 #include <cmath>
@@ -12,7 +13,7 @@ namespace mcpc::motion {
 // and coplanar b0, b3 the offset along n is 6 d / 8 = 0.75 d.
 constexpr double kApexRatio = 0.75;
 
-void SwingParams::validate() const {
+MCPC_INLINE void SwingParams::validate() const {
   if (!(height >= 0.0) || !std::isfinite(height)) {
     std::ostringstream os;
     os << "SwingParams: height = " << height << ": must be >= 0 and finite";
@@ -23,7 +24,7 @@ void SwingParams::validate() const {
   }
 }
 
-SwingTrajectory::SwingTrajectory(const robot::Pose& start, const robot::Pose& target,
+MCPC_INLINE SwingTrajectory::SwingTrajectory(const robot::Pose& start, const robot::Pose& target,
                                  double t_start, double t_end, const SwingParams& params)
     : start_(start), target_(target), t_start_(t_start), t_end_(t_end) {
   params.validate();
@@ -38,13 +39,13 @@ SwingTrajectory::SwingTrajectory(const robot::Pose& start, const robot::Pose& ta
   rot_log_ = so3::log(start.rotation.transpose() * target.rotation);
 }
 
-namespace {
+namespace detail {
 
 struct Scaling {
   double s, ds, dds;  // s, ds/dt, d2s/dt2
 };
 
-Scaling min_jerk(double t, double t0, double t1) noexcept {
+MCPC_INLINE Scaling min_jerk(double t, double t0, double t1) noexcept {
   const double dur = t1 - t0;
   double tau = (t - t0) / dur;
   tau = tau < 0.0 ? 0.0 : (tau > 1.0 ? 1.0 : tau);
@@ -56,9 +57,10 @@ Scaling min_jerk(double t, double t0, double t1) noexcept {
   return sc;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-robot::Pose SwingTrajectory::pose_at(double t) const noexcept {
+MCPC_INLINE robot::Pose SwingTrajectory::pose_at(double t) const noexcept {
   const Scaling sc = min_jerk(t, t_start_, t_end_);
   const double s = sc.s, u = 1.0 - s;
   robot::Pose out;
@@ -68,7 +70,7 @@ robot::Pose SwingTrajectory::pose_at(double t) const noexcept {
   return out;
 }
 
-SwingSample SwingTrajectory::evaluate(double t) const noexcept {
+MCPC_INLINE SwingSample SwingTrajectory::evaluate(double t) const noexcept {
   const Scaling sc = min_jerk(t, t_start_, t_end_);
   const double s = sc.s, u = 1.0 - s;
   SwingSample out;

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/preview/centroidal_planner.hpp"
 
 #include <charconv>
@@ -10,7 +11,7 @@
 
 namespace mcpc {
 
-namespace {
+namespace detail {
 
 template <typename T>
 [[noreturn]] void invalid(const char* field, const T& value, const std::string& why = "") {
@@ -20,17 +21,17 @@ template <typename T>
 }
 
 // Shortest text that reads back as the same double ("1e-60", "0.0005").
-std::string shortest(double v) {
+MCPC_INLINE std::string shortest(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof(buf), v);
   return std::string(buf, r.ptr);
 }
 
-void require_positive(const char* field, double v) {
+MCPC_INLINE void require_positive(const char* field, double v) {
   if (!(v > 0.0) || !std::isfinite(v)) invalid(field, v);
 }
 
-void require_non_negative(const char* field, double v) {
+MCPC_INLINE void require_non_negative(const char* field, double v) {
   if (!(v >= 0.0) || !std::isfinite(v)) invalid(field, v);
 }
 
@@ -38,9 +39,10 @@ void require_non_negative(const char* field, double v) {
 // that 0.002 s / 0.005 s rounding does not produce fractions of 1e-16.
 constexpr double kGridEps = 1e-9;
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void CentroidalPlannerParams::validate() const {
+MCPC_INLINE void CentroidalPlannerParams::validate() const {
   require_positive("mass", mass);
   require_positive("inertia.x", inertia.x());
   require_positive("inertia.y", inertia.y());
@@ -84,7 +86,7 @@ void CentroidalPlannerParams::validate() const {
   }
 }
 
-CentroidalPlanner::CentroidalPlanner(const Params& params)
+MCPC_INLINE CentroidalPlanner::CentroidalPlanner(const Params& params)
     : params_((params.validate(), params)), ring_(params.horizon_steps + 1) {
   fp_.setZero(6, params_.horizon_steps);
   fw_.setZero(6, params_.horizon_steps);
@@ -105,7 +107,7 @@ CentroidalPlanner::CentroidalPlanner(const Params& params)
   reset(CentroidalPlanState{});
 }
 
-void CentroidalPlanner::build_phase_tables() {
+MCPC_INLINE void CentroidalPlanner::build_phase_tables() {
   if (phases_ == 0) return;
   const int n = params_.horizon_steps;
   const double ratio = params_.control_dt / params_.horizon_dt;
@@ -124,7 +126,7 @@ void CentroidalPlanner::build_phase_tables() {
   }
 }
 
-CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(int axis) const {
+MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(int axis) const {
   const bool linear = axis < 3;
   AxisController::Params p;
   p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
@@ -137,7 +139,7 @@ CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(int axi
   return p;
 }
 
-CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double inertia) const {
+MCPC_INLINE CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double inertia) const {
   // The Riccati solver only knows matrices; name the planner fields that made them.
   try {
     return AxisController(triple_integrator(inertia), axis_params(axis));
@@ -160,7 +162,7 @@ CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double 
   }
 }
 
-void CentroidalPlanner::build_gains() {
+MCPC_INLINE void CentroidalPlanner::build_gains() {
   axes_.clear();
   axes_.reserve(6);
   for (int a = 0; a < 6; ++a) {
@@ -170,7 +172,7 @@ void CentroidalPlanner::build_gains() {
   build_phase_tables();
 }
 
-void CentroidalPlanner::copy_gains(int axis) {
+MCPC_INLINE void CentroidalPlanner::copy_gains(int axis) {
   const AxisController& c = axes_[static_cast<size_t>(axis)];
   k_gain_.row(axis) = c.feedback_gain();
   const auto& f = c.preview_gains();  // [F_1 ... F_N], each 1 x 2 = [position, wrench]
@@ -180,7 +182,7 @@ void CentroidalPlanner::copy_gains(int axis) {
   }
 }
 
-void CentroidalPlanner::set_mass(double mass) {
+MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
   require_positive("mass", mass);
   // All three axes or none: a failing axis leaves the planner as it was.
   std::vector<AxisController> next;
@@ -195,7 +197,7 @@ void CentroidalPlanner::set_mass(double mass) {
   build_phase_tables();
 }
 
-void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
+MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
   for (int i = 0; i < 3; ++i)
     require_positive("inertia", inertia(i));
   std::vector<AxisController> next;
@@ -210,7 +212,7 @@ void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
   build_phase_tables();
 }
 
-bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
+MCPC_INLINE bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
   if (!std::isfinite(t0) || !initial.com.allFinite() || !initial.com_vel.allFinite() ||
       !initial.com_acc.allFinite() || !initial.euler.allFinite() ||
       !initial.euler_rate.allFinite() || !initial.euler_acc.allFinite()) {
@@ -228,7 +230,7 @@ bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noe
   return true;
 }
 
-void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {
+MCPC_INLINE void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {
   x_.block<1, 3>(0, 0) = (s.com - anchor_).transpose();
   x_.block<1, 3>(1, 0) = s.com_vel.transpose();
   x_.block<1, 3>(2, 0) = s.com_acc.transpose();
@@ -237,7 +239,7 @@ void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {
   x_.block<1, 3>(2, 3) = s.euler_acc.transpose();
 }
 
-CentroidalPlanState CentroidalPlanner::state() const noexcept {
+MCPC_INLINE CentroidalPlanState CentroidalPlanner::state() const noexcept {
   CentroidalPlanState s;
   s.com = anchor_ + x_.block<1, 3>(0, 0).transpose();
   s.com_vel = x_.block<1, 3>(1, 0).transpose();
@@ -248,18 +250,18 @@ CentroidalPlanState CentroidalPlanner::state() const noexcept {
   return s;
 }
 
-Eigen::Index CentroidalPlanner::grid_index() const noexcept {
+MCPC_INLINE Eigen::Index CentroidalPlanner::grid_index() const noexcept {
   const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
   return static_cast<Eigen::Index>(std::floor(pos + kGridEps));
 }
 
-double CentroidalPlanner::grid_fraction() const noexcept {
+MCPC_INLINE double CentroidalPlanner::grid_fraction() const noexcept {
   const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
   const double s = pos - static_cast<double>(grid_index());
   return s < kGridEps ? 0.0 : s;
 }
 
-CentroidalReference CentroidalPlanner::hold_sample() const noexcept {
+MCPC_INLINE CentroidalReference CentroidalPlanner::hold_sample() const noexcept {
   CentroidalReference hold;
   if (ring_.size() > 0) {
     const auto s = ring_.newest();
@@ -274,7 +276,7 @@ CentroidalReference CentroidalPlanner::hold_sample() const noexcept {
   return hold;
 }
 
-bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
+MCPC_INLINE bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
   if (next_index_ > window_last_index()) return false;
   const bool finite = in.com.allFinite() && in.euler.allFinite() && in.wrench.allFinite();
   const CentroidalReference ref = finite ? in : hold_sample();
@@ -290,7 +292,7 @@ bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
   return finite;
 }
 
-PlannerOutput CentroidalPlanner::step() noexcept {
+MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
   PlannerOutput out;
   if (needs_reference()) {
     // Hold the newest sample (or the current plan if there is none) rather than read stale data.

@@ -1,5 +1,6 @@
 // Kinematics of the flat floating-base tree: one forward pass (poses, CoMs), one backward pass
 // (subtree mass moments, composite inertias), Jacobian columns from world joint axes.
+#pragma once
 #include "mcpc/robot/kinematics.hpp"
 
 #include <cmath>
@@ -8,7 +9,7 @@
 
 namespace mcpc::robot {
 
-namespace {
+namespace detail {
 
 /// Rotation by angle t about the unit axis a (Rodrigues), specialised for the coordinate axes.
 inline Matrix3d axis_rotation(const Vector3d& a, double t) noexcept {
@@ -32,9 +33,10 @@ inline Matrix3d axis_rotation(const Vector3d& a, double t) noexcept {
   return Matrix3d::Identity() + s * k + (1.0 - c) * k * k;
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-Kinematics::Kinematics(const RobotModel& model)
+MCPC_INLINE Kinematics::Kinematics(const RobotModel& model)
     : model_(&model),
       nb_(model.num_bodies()),
       pose_(static_cast<std::size_t>(nb_)),
@@ -52,7 +54,7 @@ Kinematics::Kinematics(const RobotModel& model)
   update(model.neutral_configuration());
 }
 
-void Kinematics::update(const Configuration& q) noexcept {
+MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
   base_position_ = q.base_position;
   pose_[0].rotation = q.base_rotation;
   pose_[0].position = q.base_position;
@@ -85,12 +87,12 @@ void Kinematics::update(const Configuration& q) noexcept {
   com_ = subtree_mc_[0] / subtree_mass_[0];
 }
 
-Pose Kinematics::frame_pose(int f) const noexcept {
+MCPC_INLINE Pose Kinematics::frame_pose(int f) const noexcept {
   const Frame& fr = model_->frame(f);
   return pose_[static_cast<std::size_t>(fr.body)] * fr.placement;
 }
 
-void Kinematics::point_jacobian(int b, const Vector3d& x,
+MCPC_INLINE void Kinematics::point_jacobian(int b, const Vector3d& x,
                                 Eigen::Ref<Matrix6Xd> jac) const noexcept {
   jac.setZero();
   jac.block<3, 3>(0, 0).setIdentity();
@@ -109,7 +111,7 @@ void Kinematics::point_jacobian(int b, const Vector3d& x,
   }
 }
 
-void Kinematics::frame_jacobian(int f, Eigen::Ref<Matrix6Xd> jac) const noexcept {
+MCPC_INLINE void Kinematics::frame_jacobian(int f, Eigen::Ref<Matrix6Xd> jac) const noexcept {
   const Frame& fr = model_->frame(f);
   const Pose& x = pose_[static_cast<std::size_t>(fr.body)];
   Vector3d p = x.rotation * fr.placement.position;
@@ -117,7 +119,7 @@ void Kinematics::frame_jacobian(int f, Eigen::Ref<Matrix6Xd> jac) const noexcept
   point_jacobian(fr.body, p, jac);
 }
 
-void Kinematics::com_jacobian(Eigen::Ref<Matrix3Xd> jac) const noexcept {
+MCPC_INLINE void Kinematics::com_jacobian(Eigen::Ref<Matrix3Xd> jac) const noexcept {
   const double inv_m = 1.0 / subtree_mass_[0];
   jac.block<3, 3>(0, 0).setIdentity();
   jac.block<3, 3>(0, 3) = -so3::hat(com_ - base_position_);
@@ -135,7 +137,7 @@ void Kinematics::com_jacobian(Eigen::Ref<Matrix3Xd> jac) const noexcept {
   }
 }
 
-void Kinematics::subtree_composites() noexcept {
+MCPC_INLINE void Kinematics::subtree_composites() noexcept {
   // Rotational part of each body's spatial inertia about the world origin, in world
   // coordinates: I^w + m (|c|^2 1 - c c^T), accumulated over subtrees.
   for (int b = 0; b < nb_; ++b) {
@@ -154,7 +156,7 @@ void Kinematics::subtree_composites() noexcept {
   }
 }
 
-void Kinematics::centroidal_momentum_matrix(Eigen::Ref<Matrix6Xd> cmm) noexcept {
+MCPC_INLINE void Kinematics::centroidal_momentum_matrix(Eigen::Ref<Matrix6Xd> cmm) noexcept {
   subtree_composites();
   const Vector3d& g = com_;
   // Momentum of a subtree (mass m, first moment h, rotational inertia about the origin I_O)
@@ -182,7 +184,7 @@ void Kinematics::centroidal_momentum_matrix(Eigen::Ref<Matrix6Xd> cmm) noexcept 
   }
 }
 
-Vector6d Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
+MCPC_INLINE Vector6d Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
   // Sum over bodies of [m v_c; m (c - g) x v_c + I^w omega], with each body's angular velocity
   // and CoM velocity accumulated along its chain to the base: O(n depth), no matrix, and
   // independent of the composite-inertia computation of centroidal_momentum_matrix().
@@ -211,7 +213,7 @@ Vector6d Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>
   return h;
 }
 
-Matrix3d Kinematics::composite_inertia_com() const noexcept {
+MCPC_INLINE Matrix3d Kinematics::composite_inertia_com() const noexcept {
   Matrix3d out = Matrix3d::Zero();
   for (int b = 0; b < nb_; ++b) {
     const auto i = static_cast<std::size_t>(b);

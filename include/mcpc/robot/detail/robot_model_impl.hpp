@@ -1,4 +1,5 @@
 // RobotModel look-ups and neutral posture (the URDF loading is src/io/urdf_loader.cpp).
+#pragma once
 #include "mcpc/robot/robot_model.hpp"
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 
 namespace mcpc::robot {
 
-namespace {
+namespace detail {
 template <class T, class Get>
 int find_by_name(const std::vector<T>& v, std::string_view name, Get get) noexcept {
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -17,35 +18,36 @@ int find_by_name(const std::vector<T>& v, std::string_view name, Get get) noexce
   }
   return -1;
 }
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-int RobotModel::find_frame(std::string_view name) const noexcept {
+MCPC_INLINE int RobotModel::find_frame(std::string_view name) const noexcept {
   return find_by_name(frames_, name, [](const Frame& f) -> const std::string& { return f.name; });
 }
-int RobotModel::find_joint(std::string_view name) const noexcept {
+MCPC_INLINE int RobotModel::find_joint(std::string_view name) const noexcept {
   return find_by_name(joints_, name, [](const Joint& j) -> const std::string& { return j.name; });
 }
-int RobotModel::find_body(std::string_view name) const noexcept {
+MCPC_INLINE int RobotModel::find_body(std::string_view name) const noexcept {
   return find_by_name(body_names_, name,
                       [](const std::string& s) -> const std::string& { return s; });
 }
-int RobotModel::find_sensor(std::string_view name) const noexcept {
+MCPC_INLINE int RobotModel::find_sensor(std::string_view name) const noexcept {
   return find_by_name(sensors_, name, [](const Sensor& s) -> const std::string& { return s.name; });
 }
 
-int RobotModel::frame_index(std::string_view name) const {
+MCPC_INLINE int RobotModel::frame_index(std::string_view name) const {
   const int i = find_frame(name);
   if (i < 0) throw std::invalid_argument("RobotModel: unknown frame '" + std::string(name) + "'");
   return i;
 }
 
-int RobotModel::joint_index(std::string_view name) const {
+MCPC_INLINE int RobotModel::joint_index(std::string_view name) const {
   const int i = find_joint(name);
   if (i < 0) throw std::invalid_argument("RobotModel: unknown joint '" + std::string(name) + "'");
   return i;
 }
 
-Eigen::VectorXd RobotModel::neutral_joints() const {
+MCPC_INLINE Eigen::VectorXd RobotModel::neutral_joints() const {
   Eigen::VectorXd q(num_joints());
   for (int i = 0; i < num_joints(); ++i) {
     const Joint& j = joints_[static_cast<std::size_t>(i)];
@@ -54,7 +56,7 @@ Eigen::VectorXd RobotModel::neutral_joints() const {
   return q;
 }
 
-Configuration RobotModel::neutral_configuration() const {
+MCPC_INLINE Configuration RobotModel::neutral_configuration() const {
   Configuration c(num_joints());
   c.joints = neutral_joints();
   return c;

@@ -1,3 +1,4 @@
+#pragma once
 #include "mcpc/robot/state_estimator.hpp"
 
 #include <cmath>
@@ -7,7 +8,7 @@
 
 namespace mcpc::robot {
 
-void StateEstimatorParams::validate() const {
+MCPC_INLINE void StateEstimatorParams::validate() const {
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     throw std::invalid_argument("StateEstimatorParams: invalid dt = " + std::to_string(dt));
   }
@@ -17,7 +18,7 @@ void StateEstimatorParams::validate() const {
   }
 }
 
-KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,
+MCPC_INLINE KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,
                                                  const StateEstimatorParams& params)
     : model_(&model),
       params_((params.validate(), params)),
@@ -30,7 +31,7 @@ KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,
   }
 }
 
-const CentroidalState& KinematicStateEstimator::update(
+MCPC_INLINE const CentroidalState& KinematicStateEstimator::update(
     const Eigen::Ref<const Eigen::VectorXd>& joints, const Eigen::Quaterniond& imu_orientation,
     const Vector3d& gyro, int anchor_frame, const Vector3d& anchor_world) noexcept {
   ok_ = false;

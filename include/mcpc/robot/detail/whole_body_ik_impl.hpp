@@ -1,4 +1,5 @@
 // Whole-body IK: bounded, Levenberg-Marquardt-damped weighted least squares (see the header).
+#pragma once
 #include "mcpc/robot/whole_body_ik.hpp"
 
 #include <algorithm>
@@ -11,7 +12,7 @@
 
 namespace mcpc::robot {
 
-namespace {
+namespace detail {
 
 template <class T>
 [[noreturn]] void bad_param(const char* field, T value) {
@@ -20,7 +21,7 @@ template <class T>
   throw std::invalid_argument(s.str());
 }
 
-void validate(const WholeBodyIkParams& p) {
+MCPC_INLINE void validate(const WholeBodyIkParams& p) {
   if (p.max_iterations < 1) bad_param("max_iterations", p.max_iterations);
   // An infinite tolerance would make every solve converged without moving.
   if (!(p.position_tolerance > 0.0) || !std::isfinite(p.position_tolerance)) {
@@ -38,7 +39,7 @@ void validate(const WholeBodyIkParams& p) {
   if (p.max_tasks < 1 || p.max_tasks > kMaxIkTasks) bad_param("max_tasks", p.max_tasks);
 }
 
-void check_weight(const Vector6d& w, int n) {
+MCPC_INLINE void check_weight(const Vector6d& w, int n) {
   for (int i = 0; i < n; ++i) {
     if (!(w(i) >= 0.0) || !std::isfinite(w(i))) {
       std::ostringstream s;
@@ -48,9 +49,10 @@ void check_weight(const Vector6d& w, int n) {
   }
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
+MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
     : model_(&model),
       params_((validate(params), params)),
       kin_(model),
@@ -75,7 +77,7 @@ WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& param
   tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
 }
 
-int WholeBodyIk::add_task(Task t) {
+MCPC_INLINE int WholeBodyIk::add_task(Task t) {
   if (num_tasks() >= params_.max_tasks) {
     std::ostringstream s;
     s << "WholeBodyIk: more than max_tasks = " << params_.max_tasks << " tasks";
@@ -101,7 +103,7 @@ int WholeBodyIk::add_task(Task t) {
   return num_tasks() - 1;
 }
 
-int WholeBodyIk::add_com_task(const Vector3d& weight) {
+MCPC_INLINE int WholeBodyIk::add_com_task(const Vector3d& weight) {
   Task t;
   t.type = IkTaskType::kCom;
   t.rows = 3;
@@ -111,7 +113,7 @@ int WholeBodyIk::add_com_task(const Vector3d& weight) {
   return add_task(t);
 }
 
-int WholeBodyIk::add_base_orientation_task(const Vector3d& weight) {
+MCPC_INLINE int WholeBodyIk::add_base_orientation_task(const Vector3d& weight) {
   Task t;
   t.type = IkTaskType::kBaseOrientation;
   t.rows = 3;
@@ -120,7 +122,7 @@ int WholeBodyIk::add_base_orientation_task(const Vector3d& weight) {
   return add_task(t);
 }
 
-int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
+MCPC_INLINE int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
   if (frame < 0 || frame >= model_->num_frames()) {
     throw std::invalid_argument("WholeBodyIk: frame index " + std::to_string(frame) +
                                 " out of range");
@@ -135,7 +137,7 @@ int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
   return add_task(t);
 }
 
-int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia) {
+MCPC_INLINE int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia) {
   if (!(params_.dt > 0.0)) {
     throw std::invalid_argument(
         "WholeBodyIk: an angular momentum task needs WholeBodyIkParams::dt > 0 (the control "
@@ -159,42 +161,42 @@ int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight, const Vector3
   return id;
 }
 
-void WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
+MCPC_INLINE void WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
   tasks_[static_cast<std::size_t>(task)].target.position = l;
 }
 
-void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
+MCPC_INLINE void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
   tasks_[static_cast<std::size_t>(task)].target = target;
 }
-void WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
+MCPC_INLINE void WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
   tasks_[static_cast<std::size_t>(task)].target.position = p;
 }
-void WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
+MCPC_INLINE void WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
   tasks_[static_cast<std::size_t>(task)].target.rotation = r;
 }
-void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
+MCPC_INLINE void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
   Task& t = tasks_[static_cast<std::size_t>(task)];
   for (int i = 0; i < t.rows; ++i)
     t.weight(i) = std::isfinite(weight(i)) ? std::max(0.0, weight(i)) : 0.0;
 }
-void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
+MCPC_INLINE void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
   tasks_[static_cast<std::size_t>(task)].enabled = enabled;
 }
-void WholeBodyIk::set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
+MCPC_INLINE void WholeBodyIk::set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
   if (q_nominal.size() != q_nominal_.size() || !q_nominal.allFinite()) return;
   q_nominal_ = q_nominal;
 }
-void WholeBodyIk::set_posture_gain(double gain) noexcept {
+MCPC_INLINE void WholeBodyIk::set_posture_gain(double gain) noexcept {
   params_.posture_gain = std::min(1.0, std::max(0.0, gain));
 }
 
-namespace {
+namespace detail {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// In-place Cholesky factorization (lower triangle, row-major, dot-product form whose inner
 /// loops run over contiguous memory). Returns false when the matrix is not positive definite.
-bool cholesky(RowMatrix& a, int n) noexcept {
+MCPC_INLINE bool cholesky(RowMatrix& a, int n) noexcept {
   for (int j = 0; j < n; ++j) {
     const double d = a(j, j) - a.row(j).head(j).squaredNorm();
     if (!(d > 0.0)) return false;
@@ -210,7 +212,7 @@ bool cholesky(RowMatrix& a, int n) noexcept {
 }
 
 /// Solves L L^T x = b in place (L from cholesky()).
-void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
+MCPC_INLINE void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
   for (int i = 0; i < n; ++i)
     x(i) = (x(i) - l.row(i).head(i).dot(x.head(i))) / l(i, i);
   for (int i = n - 1; i >= 0; --i) {
@@ -221,9 +223,10 @@ void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
   }
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-double WholeBodyIk::errors(IkResult& res) noexcept {
+MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
   res.max_position_error = 0.0;
   res.max_orientation_error = 0.0;
   res.worst_task = -1;
@@ -283,7 +286,7 @@ double WholeBodyIk::errors(IkResult& res) noexcept {
   return 0.5 * e_sq;
 }
 
-void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
+MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
   // each task contributing only on its support (limb chains touch 12-16 of the 35 columns).
   for (int i = 0; i < nv_; ++i) {
@@ -342,7 +345,7 @@ void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   }
 }
 
-bool WholeBodyIk::bounded_step() noexcept {
+MCPC_INLINE bool WholeBodyIk::bounded_step() noexcept {
   std::fill(fixed_.begin(), fixed_.end(), 0);
   bool any_fixed = false;
   for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
@@ -397,7 +400,7 @@ bool WholeBodyIk::bounded_step() noexcept {
   return any_fixed;
 }
 
-IkResult WholeBodyIk::solve(Configuration& q) noexcept {
+MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   IkResult res;
   const int nj = model_->num_joints();
   if (q.joints.size() != nj || !q.joints.allFinite() || !q.base_position.allFinite() ||

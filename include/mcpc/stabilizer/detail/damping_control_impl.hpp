@@ -1,4 +1,5 @@
 // Damping control of the limb ends, eq. (15)-(16). See include/mcpc/stabilizer/damping_control.hpp.
+#pragma once
 #include "mcpc/stabilizer/damping_control.hpp"
 
 #include <array>
@@ -11,9 +12,9 @@
 
 namespace mcpc {
 
-namespace {
+namespace detail {
 
-void check_elements(const Vector6d& v, const std::string& name, bool strictly_positive) {
+MCPC_INLINE void check_elements(const Vector6d& v, const std::string& name, bool strictly_positive) {
   for (int i = 0; i < 6; ++i) {
     const double x = v[i];
     const bool ok = std::isfinite(x) && (strictly_positive ? x > 0.0 : x >= 0.0);
@@ -25,18 +26,18 @@ void check_elements(const Vector6d& v, const std::string& name, bool strictly_po
   }
 }
 
-Vector3d clamp_norm(const Vector3d& v, double max_norm) noexcept {
+MCPC_INLINE Vector3d clamp_norm(const Vector3d& v, double max_norm) noexcept {
   const double n = v.norm();
   return n > max_norm ? Vector3d(v * (max_norm / n)) : v;
 }
 
 // Everything but the rotation, which is_rotation() checks (false for a non-finite matrix too).
-bool finite_input(const DampingLimbInput& l) noexcept {
+MCPC_INLINE bool finite_input(const DampingLimbInput& l) noexcept {
   return l.desired_position.allFinite() && l.measured_wrench.allFinite() &&
          l.desired_wrench.allFinite();
 }
 
-void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutput& out) noexcept {
+MCPC_INLINE void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutput& out) noexcept {
   out.displacement = dr;
   out.displacement_world.head<3>() = in.desired_rotation * dr.head<3>();
   out.displacement_world.tail<3>() = in.desired_rotation * dr.tail<3>();
@@ -44,16 +45,17 @@ void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutpu
   out.compliance_rotation = in.desired_rotation * so3::exp(dr.tail<3>());
 }
 
-}  // namespace
+}  // namespace detail
+using namespace detail;
 
-void DampingGains::validate(const char* field) const {
+MCPC_INLINE void DampingGains::validate(const char* field) const {
   const std::string f(field);
   check_elements(kd, f + ".kd", true);
   check_elements(ks, f + ".ks", false);
   check_elements(kf, f + ".kf", false);
 }
 
-void DampingControlParams::validate() const {
+MCPC_INLINE void DampingControlParams::validate() const {
   if (num_limbs < 0 || num_limbs > kMaxLimbs) {
     throw std::invalid_argument("DampingControlParams.num_limbs = " + std::to_string(num_limbs) +
                                 " outside [0, " + std::to_string(kMaxLimbs) + "]");
@@ -73,14 +75,14 @@ void DampingControlParams::validate() const {
   }
 }
 
-DampingControl::DampingControl(const DampingControlParams& params) : params_(params) {
+MCPC_INLINE DampingControl::DampingControl(const DampingControlParams& params) : params_(params) {
   params_.validate();
   for (Matrix3d& r : checked_rotation_)
     r.setConstant(std::numeric_limits<double>::quiet_NaN());
   reset();
 }
 
-bool DampingControl::rotation_ok(int limb, const Matrix3d& r) noexcept {
+MCPC_INLINE bool DampingControl::rotation_ok(int limb, const Matrix3d& r) noexcept {
   Matrix3d& last = checked_rotation_[static_cast<std::size_t>(limb)];
   if (r == last) return true;  // never true while `last` is NaN
   if (!so3::is_rotation(r)) return false;
@@ -88,12 +90,12 @@ bool DampingControl::rotation_ok(int limb, const Matrix3d& r) noexcept {
   return true;
 }
 
-void DampingControl::reset() noexcept {
+MCPC_INLINE void DampingControl::reset() noexcept {
   for (Vector6d& d : displacement_)
     d.setZero();
 }
 
-DampingGains DampingControl::effective_gains(int limb, bool in_contact,
+MCPC_INLINE DampingGains DampingControl::effective_gains(int limb, bool in_contact,
                                              int num_contacts) const noexcept {
   const DampingLimbParams& p = params_.limbs[static_cast<std::size_t>(limb)];
   if (!in_contact) return p.non_contact;
@@ -106,7 +108,7 @@ DampingGains DampingControl::effective_gains(int limb, bool in_contact,
   return g;
 }
 
-DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out) noexcept {
+MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out) noexcept {
   const int n = params_.num_limbs;
   out.status = DampingStatus::kOk;
   out.failed_limb = -1;
