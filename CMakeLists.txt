@@ -1,5 +1,9 @@
 cmake_minimum_required(VERSION 3.22)
-project(mcpc VERSION 0.1.0 LANGUAGES CXX
+# The version is written once, in include/mcpc/version.hpp.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/mcpc/version.hpp MCPC_VERSION_LINE
+     REGEX "^#define MCPC_VERSION_STRING \"[0-9]+\\.[0-9]+\\.[0-9]+\"$")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" MCPC_VERSION "${MCPC_VERSION_LINE}")
+project(mcpc VERSION ${MCPC_VERSION} LANGUAGES CXX
         DESCRIPTION "Centroidal preview control and stabilization for humanoid multi-contact motion")
 
 option(MCPC_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -9,6 +13,7 @@ option(MCPC_BUILD_TOOLS "Build the command-line tools (mcpc-gains)" ON)
 option(MCPC_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(MCPC_WITH_MUJOCO "Build the MuJoCo backend (mcpc::mujoco) when find_package(mujoco) succeeds"
        ON)
+option(MCPC_WITH_PYTHON "Build the Python module (pybind11) when pybind11 and Python are found" ON)
 option(MCPC_BUILD_FUZZERS "Build the libFuzzer targets under tests/fuzz (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -27,26 +32,62 @@ add_library(mcpc_warnings INTERFACE)
 target_compile_options(mcpc_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${MCPC_WERROR}>:-Werror>)
 
-# The library: headers under include/mcpc, non-template parts under src/ (src/mujoco is the
-# optional MuJoCo backend below: the core never links MuJoCo).
-file(GLOB_RECURSE MCPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-list(FILTER MCPC_SOURCES EXCLUDE REGEX "/src/mujoco/")
-# The definitions that will become inline (include/mcpc/**/detail/*_impl.hpp), compiled as C++.
-file(GLOB_RECURSE MCPC_IMPL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mcpc/*_impl.hpp)
-set_source_files_properties(${MCPC_IMPL_HEADERS} PROPERTIES LANGUAGE CXX)
-list(APPEND MCPC_SOURCES ${MCPC_IMPL_HEADERS})
-add_library(mcpc STATIC ${MCPC_SOURCES})
-add_library(mcpc::mcpc ALIAS mcpc)
-set_target_properties(mcpc PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mcpc)
-target_compile_definitions(mcpc PRIVATE MCPC_VERSION_STRING="${PROJECT_VERSION}")
-target_compile_features(mcpc PUBLIC cxx_std_17)
+# ---- mcpc::core: the real-time core, header-only (Eigen only) ---------------------------------
+# Math, preview, contact, stabilizer, the controller pipelines, HAL, motion, kinematics, IK and
+# state estimation: include/mcpc/ (definitions in include/mcpc/**/detail/*_impl.hpp, see
+# include/mcpc/detail/inline.hpp).
+add_library(mcpc_core INTERFACE)
+add_library(mcpc::core ALIAS mcpc_core)
+set_target_properties(mcpc_core PROPERTIES EXPORT_NAME core)
+target_compile_features(mcpc_core INTERFACE cxx_std_17)
 # One Eigen alignment bound for the library and every consumer, whatever their -march: see
 # include/mcpc/abi.hpp (a consumer built with -march=native crashed without it).
-target_compile_definitions(mcpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=0)
-target_include_directories(mcpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mcpc PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model yaml-cpp
+target_compile_definitions(mcpc_core INTERFACE EIGEN_MAX_ALIGN_BYTES=16
+                                               EIGEN_MALLOC_ALREADY_ALIGNED=0)
+target_include_directories(mcpc_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mcpc_core INTERFACE Eigen3::Eigen)
+
+# ---- mcpc::io: URDF loading (urdfdom) and YAML motion files (yaml-cpp) -----------------------
+add_library(mcpc_io STATIC ${PROJECT_SOURCE_DIR}/src/io/urdf_loader.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp)
+add_library(mcpc::io ALIAS mcpc_io)
+set_target_properties(mcpc_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
+target_link_libraries(mcpc_io PUBLIC mcpc_core PRIVATE urdfdom::urdfdom_model yaml-cpp
                       $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- mcpc::sim: the centroidal plant and the scenario simulation -----------------------------
+add_library(mcpc_sim STATIC ${PROJECT_SOURCE_DIR}/src/sim/centroidal_plant.cpp
+                            ${PROJECT_SOURCE_DIR}/src/sim/scenario_simulation.cpp)
+add_library(mcpc::sim ALIAS mcpc_sim)
+set_target_properties(mcpc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)
+target_link_libraries(mcpc_sim PUBLIC mcpc_core PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- mcpc::mcpc: everything but MuJoCo (core + io + sim) -------------------------------------
+add_library(mcpc INTERFACE)
+add_library(mcpc::mcpc ALIAS mcpc)
+set_target_properties(mcpc PROPERTIES EXPORT_NAME mcpc)
+target_link_libraries(mcpc INTERFACE mcpc_core mcpc_io mcpc_sim)
+
+# ---- build tree only: the core compiled once (MCPC_SEPARATE_COMPILATION) ---------------------
+# The tests, benchmarks, examples and tools link mcpc_dev, so the core's definitions are compiled
+# once here (one translation unit per impl header) instead of in every test file. What is
+# installed is header-only; tests/core_header_only and the consumer tests build that way.
+file(GLOB_RECURSE MCPC_IMPL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mcpc/*_impl.hpp)
+set(MCPC_CORE_TUS)
+foreach(impl ${MCPC_IMPL_HEADERS})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR}/include ${impl})
+  string(REGEX REPLACE "[/.]" "_" stem "${rel}")
+  set(tu ${PROJECT_BINARY_DIR}/core_tus/${stem}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${rel}\"\n")
+  list(APPEND MCPC_CORE_TUS ${tu})
+endforeach()
+add_library(mcpc_core_compiled STATIC ${MCPC_CORE_TUS})
+set_target_properties(mcpc_core_compiled PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(mcpc_core_compiled PUBLIC MCPC_SEPARATE_COMPILATION)
+target_link_libraries(mcpc_core_compiled PUBLIC mcpc_core PRIVATE mcpc_warnings)
+add_library(mcpc_dev INTERFACE)
+target_link_libraries(mcpc_dev INTERFACE mcpc_core_compiled mcpc_io mcpc_sim)
 
 # ---- optional MuJoCo backend: mcpc::mujoco (robot, scenes; renderer with OSMesa and libpng) ---
 set(MCPC_HAS_MUJOCO OFF)
@@ -66,7 +107,7 @@ if(mujoco_FOUND)
     COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models\"")
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
-  target_link_libraries(mcpc_mujoco PUBLIC mcpc mujoco::mujoco
+  target_link_libraries(mcpc_mujoco PUBLIC mcpc_core mcpc_io mcpc_sim mujoco::mujoco
                         PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
   find_library(MCPC_OSMESA_LIBRARY OSMesa)
   find_path(MCPC_OSMESA_INCLUDE_DIR GL/osmesa.h)
@@ -83,6 +124,10 @@ if(mujoco_FOUND)
   endif()
 else()
   message(STATUS "mcpc: MuJoCo not found, the MuJoCo backend (mcpc::mujoco) is not built")
+endif()
+
+if(MCPC_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(MCPC_BUILD_TOOLS)
@@ -103,28 +148,58 @@ if(MCPC_BUILD_FUZZERS)
 endif()
 
 # ---- install and package export -------------------------------------------------------------
-set(MCPC_INSTALL_TARGETS mcpc)
+# One export set per component (cmake/mcpcConfig.cmake.in loads the requested ones).
+set(MCPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mcpc)
 set(MCPC_HEADER_EXCLUDES)
+set(MCPC_COMPONENTS core io sim)
 if(MCPC_HAS_MUJOCO)
-  list(APPEND MCPC_INSTALL_TARGETS mcpc_mujoco)
+  list(APPEND MCPC_COMPONENTS mujoco)
   if(NOT MCPC_MUJOCO_RENDERER)
     list(APPEND MCPC_HEADER_EXCLUDES PATTERN "renderer.hpp" EXCLUDE)
   endif()
 else()
   list(APPEND MCPC_HEADER_EXCLUDES PATTERN "mujoco" EXCLUDE)
 endif()
-install(TARGETS ${MCPC_INSTALL_TARGETS} EXPORT mcpcTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(component ${MCPC_COMPONENTS})
+  install(TARGETS mcpc_${component} EXPORT mcpc-${component}-targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT mcpc-${component}-targets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
+endforeach()
+install(TARGETS mcpc EXPORT mcpc-targets)
+install(EXPORT mcpc-targets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${MCPC_HEADER_EXCLUDES})
 # The humanoid, the paper's motion files and the plot scripts, for mcpc-sim and the examples.
 install(DIRECTORY examples/models examples/motions DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
 install(PROGRAMS scripts/plot_humanoid.py scripts/plot_scenario.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc/scripts)
-set(MCPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mcpc)
-install(EXPORT mcpcTargets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 configure_package_config_file(cmake/mcpcConfig.cmake.in ${PROJECT_BINARY_DIR}/mcpcConfig.cmake
                               INSTALL_DESTINATION ${MCPC_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/mcpcConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/mcpcConfig.cmake ${PROJECT_BINARY_DIR}/mcpcConfigVersion.cmake
         DESTINATION ${MCPC_CMAKE_DIR})
+
+# pkg-config, for builds without CMake: mcpc-core (headers, Eigen) and mcpc (core + io + sim).
+# The .pc files are relocatable (prefix from ${pcfiledir}), so a staged or unpacked install works.
+file(RELATIVE_PATH MCPC_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+foreach(pc mcpc-core mcpc)
+  configure_file(cmake/${pc}.pc.in ${PROJECT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()
+
+# cpack -G DEB (in the build directory): one package with the headers, libraries, tools, CMake
+# package, pkg-config files and the Python module.
+set(CPACK_PACKAGE_NAME mcpc)
+set(CPACK_PACKAGE_VENDOR "mcpc")
+set(CPACK_PACKAGE_CONTACT "mcpc maintainers <mcpc@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev (>= 3.3), liburdfdom-dev, libyaml-cpp-dev")
+if(MCPC_HAS_MUJOCO)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libmujoco-dev")
+endif()
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-numpy")
+include(CPack)

@@ -4,14 +4,14 @@ include(GoogleTest)
 # Test support: heap-allocation counter (replaces malloc & co. in the executables that link it).
 add_library(mcpc_test_support STATIC common/alloc_counter.cpp)
 target_include_directories(mcpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mcpc_test_support PUBLIC mcpc::mcpc PRIVATE mcpc_warnings)
+target_link_libraries(mcpc_test_support PUBLIC mcpc_dev PRIVATE mcpc_warnings)
 
 # mcpc_add_gtest(<name> SOURCES <files...> [LIBS <targets...>])
 # One gtest executable per module; MCPC_SOURCE_DIR points at the repository (for fixtures).
 function(mcpc_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE mcpc_dev mcpc_test_support GTest::gtest GTest::gtest_main
                         mcpc_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
@@ -33,23 +33,34 @@ if(MCPC_BUILD_BENCHMARKS)
 endif()
 
 # The installed package must be usable: install to a scratch prefix, then configure, build and
-# run tests/consumer against it, with default flags, with -march=native (AVX-512 on the CI
-# machine: Eigen would align to 64 bytes by default, the library to 16) and with -mavx2 under
-# AddressSanitizer and UBSan (a layout or allocator mismatch is a crash or an ASan report).
-foreach(variant IN ITEMS "find_package|" "march_native|-march=native"
-                "avx2_asan|-mavx2 -fsanitize=address,undefined -fno-sanitize-recover=all")
+# run downstream projects (tests/consumer) against it: the all-in-one project with default flags,
+# with -march=native (AVX-512 on the CI machine: Eigen would align to 64 bytes by default, the
+# library to 16) and with -mavx2 under AddressSanitizer and UBSan (a layout or allocator mismatch
+# is a crash or an ASan report); the core alone (Eigen only); the components (and an unknown one
+# refused); pkg-config without CMake; and the Debian package from cpack, unpacked into a scratch
+# root. Variant: name|flags|key=value options of check.cmake.
+foreach(variant IN ITEMS "find_package||" "march_native|-march=native|"
+                "avx2_asan|-mavx2 -fsanitize=address,undefined -fno-sanitize-recover=all|"
+                "core||PROJECTS=core" "components||PROJECTS=components,BAD=ON"
+                "pkg_config||PROJECTS=none,PKG_CONFIG=ON"
+                "deb||PREFIX_MODE=deb,PROJECTS=components,PKG_CONFIG=ON")
   string(REPLACE "|" ";" parts "${variant}")
   list(GET parts 0 name)
-  list(LENGTH parts n)
-  set(flags "")
-  if(n GREATER 1)
-    list(GET parts 1 flags)
+  list(GET parts 1 flags)
+  list(GET parts 2 options)
+  set(defines)
+  if(options)
+    string(REPLACE "," ";" options "${options}")
+    foreach(option ${options})
+      list(APPEND defines -D${option})
+    endforeach()
   endif()
   add_test(NAME consumer_${name}
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                    -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-${name} -DCXX=${CMAKE_CXX_COMPILER}
-                   "-DCONSUMER_FLAGS=${flags}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+                   "-DCONSUMER_FLAGS=${flags}" ${defines}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
   set_tests_properties(consumer_${name} PROPERTIES RESOURCE_LOCK consumer_install)
 endforeach()
 

@@ -1,9 +1,16 @@
-# Installs the mcpc build tree into a scratch prefix, then configures, builds and runs the consumer
-# project against it with find_package(mcpc CONFIG REQUIRED). Run by ctest (consumer_*), once per
-# set of consumer flags (CONSUMER_FLAGS, e.g. -march=native or -fsanitize=address): the package must
-# work whatever flags the integrator builds with.
+# Puts an installed mcpc into a scratch directory, then configures, builds and runs downstream
+# projects against it. Run by ctest (consumer_*):
+#   PREFIX_MODE  install: cmake --install of the build tree into WORK_DIR/prefix;
+#                deb: cpack -G DEB in the build tree, the .deb unpacked (dpkg-deb -x) into
+#                WORK_DIR/root, prefix WORK_DIR/root/usr (nothing is installed on the machine)
+#   PROJECTS     subdirectories of SOURCE_DIR to build with find_package(mcpc) ("." is the
+#                all-in-one project the README shows, "core" the core alone, "components")
+#   BAD          ON: also check that an unknown component fails find_package clearly
+#   PKG_CONFIG   ON: also build with pkg-config alone (no CMake package): the core from
+#                `pkg-config --cflags mcpc-core` with no library at all, io + sim from `mcpc`
+#   CONSUMER_FLAGS  compiler flags of the consumer (-march=native, sanitizers): the package must
+#                work whatever flags the integrator builds with.
 file(REMOVE_RECURSE ${WORK_DIR})
-set(prefix ${WORK_DIR}/prefix)
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
@@ -11,17 +18,83 @@ function(run)
   endif()
   message(STATUS "${out}")
 endfunction()
-run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+if(NOT PREFIX_MODE)
+  set(PREFIX_MODE install)
+endif()
+if(PROJECTS STREQUAL "none")
+  set(PROJECTS)
+elseif(NOT PROJECTS)
+  set(PROJECTS .)
+endif()
+if(PREFIX_MODE STREQUAL "deb")
+  run(cpack -G DEB --config ${BUILD_DIR}/CPackConfig.cmake -B ${WORK_DIR}/deb)
+  file(GLOB debs ${WORK_DIR}/deb/*.deb)
+  list(LENGTH debs n)
+  if(NOT n EQUAL 1)
+    message(FATAL_ERROR "cpack -G DEB made ${n} packages: ${debs}")
+  endif()
+  run(dpkg-deb --info ${debs})
+  run(dpkg-deb -x ${debs} ${WORK_DIR}/root)
+  set(prefix ${WORK_DIR}/root/usr)
+else()
+  set(prefix ${WORK_DIR}/prefix)
+  run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+endif()
 separate_arguments(flags UNIX_COMMAND "${CONSUMER_FLAGS}")
 string(REPLACE ";" " " flags "${flags}")
-run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${prefix}
-    -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=${flags}"
-    "-DCMAKE_EXE_LINKER_FLAGS=${flags}")
-run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
-run(${WORK_DIR}/build/consumer)
-if(EXISTS ${WORK_DIR}/build/consumer_mujoco)
-  set(models ${SOURCE_DIR}/../../examples/models)
-  run(${WORK_DIR}/build/consumer_mujoco ${models}/mcpc_humanoid.xml ${models}/mcpc_humanoid.urdf
-      ${WORK_DIR}/consumer_mujoco.png)
+set(models ${SOURCE_DIR}/../../examples/models)
+set(motions ${SOURCE_DIR}/../../examples/motions)
+foreach(project IN LISTS PROJECTS)
+  string(MAKE_C_IDENTIFIER "${project}" id)
+  set(build ${WORK_DIR}/build_${id})
+  run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/${project} -B ${build} -DCMAKE_PREFIX_PATH=${prefix}
+      -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=${flags}"
+      "-DCMAKE_EXE_LINKER_FLAGS=${flags}")
+  run(${CMAKE_COMMAND} --build ${build})
+  foreach(program consumer consumer_core)
+    if(EXISTS ${build}/${program})
+      run(${build}/${program})
+    endif()
+  endforeach()
+  if(EXISTS ${build}/consumer_io_sim)
+    run(${build}/consumer_io_sim ${motions}/walk_flat.yaml ${models}/mcpc_humanoid.urdf)
+  endif()
+  if(EXISTS ${build}/consumer_mujoco)
+    run(${build}/consumer_mujoco ${models}/mcpc_humanoid.xml ${models}/mcpc_humanoid.urdf
+        ${WORK_DIR}/consumer_mujoco.png)
+  endif()
+endforeach()
+if(BAD)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/bad_component
+                          -B ${WORK_DIR}/build_bad -DCMAKE_PREFIX_PATH=${prefix}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc EQUAL 0 OR NOT err MATCHES "mcpc has no component 'bogus'")
+    message(FATAL_ERROR "find_package(mcpc COMPONENTS core bogus) did not fail clearly (${rc}):\n"
+                        "${out}\n${err}")
+  endif()
+  message(STATUS "unknown component refused: ${err}")
+endif()
+if(PKG_CONFIG)
+  file(GLOB_RECURSE pcs ${prefix}/*/mcpc-core.pc)
+  list(GET pcs 0 pc)
+  get_filename_component(pcdir ${pc} DIRECTORY)
+  set(ENV{PKG_CONFIG_PATH} ${pcdir})
+  foreach(package mcpc-core mcpc)
+    execute_process(COMMAND pkg-config --cflags --libs ${package} RESULT_VARIABLE rc
+                    OUTPUT_VARIABLE pc_${package} ERROR_VARIABLE err
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "pkg-config ${package} failed: ${err}")
+    endif()
+    separate_arguments(pc_${package} UNIX_COMMAND "${pc_${package}}")
+  endforeach()
+  # The core: the compiler, the mcpc headers and Eigen's, nothing to link.
+  if("${pc_mcpc-core}" MATCHES "(^|;)-l")
+    message(FATAL_ERROR "mcpc-core.pc links libraries: ${pc_mcpc-core}")
+  endif()
+  run(${CXX} ${flags} -O2 ${SOURCE_DIR}/main.cpp ${pc_mcpc-core} -o ${WORK_DIR}/pc_core)
+  run(${WORK_DIR}/pc_core)
+  run(${CXX} ${flags} -O2 ${SOURCE_DIR}/io_sim_main.cpp ${pc_mcpc} -o ${WORK_DIR}/pc_io_sim)
+  run(${WORK_DIR}/pc_io_sim ${motions}/walk_flat.yaml ${models}/mcpc_humanoid.urdf)
 endif()
 message(STATUS "consumer built with '${flags}' and ran against ${prefix}")

@@ -1,12 +1,17 @@
-// A downstream program built against the installed package: plans a CoM step with the preview
-// planner, distributes the weight over one sole, and runs the whole Controller for a while, then
-// checks the results. ctest builds it three ways (check.cmake): default flags, -march=native
+// A downstream program built against the installed package with the real-time core alone
+// (mcpc::core: headers and Eigen, no library): plans a CoM step with the preview planner,
+// distributes the weight over one sole, and runs the whole Controller for a while, then checks
+// the results. ctest builds it three ways (check.cmake): default flags, -march=native
 // (AVX-512 here: Eigen's default alignment would be 64 bytes instead of the library's 16) and
 // -mavx2 with AddressSanitizer, so a layout or allocator mismatch between the consumer's inline
-// code and the compiled library shows up as a crash or an ASan report.
+// code and the compiled components shows up as a crash or an ASan report.
 #include <cmath>
 #include <cstdio>
-#include <mcpc/mcpc.hpp>
+#include <mcpc/contact/contact_set.hpp>
+#include <mcpc/contact/wrench_distribution.hpp>
+#include <mcpc/controller.hpp>
+#include <mcpc/preview/centroidal_planner.hpp>
+#include <mcpc/version.hpp>
 #include <memory>
 
 namespace {

@@ -1,0 +1,18 @@
+# The package components: core, io and sim requested by name (mujoco when installed); each
+# program links only the components it uses.
+cmake_minimum_required(VERSION 3.22)
+project(mcpc_consumer_components LANGUAGES CXX)
+find_package(mcpc 0.1 CONFIG REQUIRED COMPONENTS core io sim OPTIONAL_COMPONENTS mujoco)
+foreach(target mcpc::core mcpc::io mcpc::sim mcpc::mcpc)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "find_package(mcpc COMPONENTS core io sim) did not define ${target}")
+  endif()
+endforeach()
+add_executable(consumer_core ../main.cpp)
+target_link_libraries(consumer_core PRIVATE mcpc::core)
+add_executable(consumer_io_sim ../io_sim_main.cpp)
+target_link_libraries(consumer_io_sim PRIVATE mcpc::io mcpc::sim)
+if(mcpc_mujoco_FOUND)
+  add_executable(consumer_mujoco ../mujoco_main.cpp)
+  target_link_libraries(consumer_mujoco PRIVATE mcpc::mujoco)
+endif()
