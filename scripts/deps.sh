@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages mcpc needs to build, test (clang-14 and libFuzzer: the sanitizer
-# stage and tests/fuzz), benchmark and plot.
+# stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests.
 # Uses sudo when not root; does nothing when everything is already installed.
 set -euo pipefail
 packages=(
@@ -10,6 +10,7 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev
   libosmesa6-dev libpng-dev ffmpeg
   python3-numpy python3-scipy python3-matplotlib
+  pybind11-dev python3-dev python3-pytest
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 missing=()

@@ -1,0 +1,23 @@
+# Python tests (pytest from Debian: python3-pytest) of the module in the build tree; the
+# consumer_deb test runs them again on the module installed from the Debian package.
+if(NOT TARGET mcpc_python)
+  return()
+endif()
+set(env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "MCPC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+if(TARGET planner_step)
+  list(APPEND env "MCPC_PLANNER_STEP=$<TARGET_FILE:planner_step>")
+endif()
+file(GLOB MCPC_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+foreach(test ${MCPC_PYTHON_TESTS})
+  get_filename_component(name ${test} NAME_WE)
+  add_test(NAME python_${name}
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(python_${name} PROPERTIES ENVIRONMENT "${env}")
+endforeach()
+# The example script plans walk_flat and writes its plot.
+add_test(NAME python_example_plan_motion
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/plan_motion.py
+                 ${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/plan_motion.png)
+set_tests_properties(python_example_plan_motion PROPERTIES ENVIRONMENT "${env}")
