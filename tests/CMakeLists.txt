@@ -38,12 +38,12 @@ endif()
 # library to 16) and with -mavx2 under AddressSanitizer and UBSan (a layout or allocator mismatch
 # is a crash or an ASan report); the core alone (Eigen only); the components (and an unknown one
 # refused); pkg-config without CMake; and the Debian package from cpack, unpacked into a scratch
-# root. Variant: name|flags|key=value options of check.cmake.
+# root, with the Python tests run on its module. Variant: name|flags|key=value options of check.cmake.
 foreach(variant IN ITEMS "find_package||" "march_native|-march=native|"
                 "avx2_asan|-mavx2 -fsanitize=address,undefined -fno-sanitize-recover=all|"
                 "core||PROJECTS=core" "components||PROJECTS=components,BAD=ON"
                 "pkg_config||PROJECTS=none,PKG_CONFIG=ON"
-                "deb||PREFIX_MODE=deb,PROJECTS=components,PKG_CONFIG=ON")
+                "deb||PREFIX_MODE=deb,PROJECTS=components,PYTHON=ON")
   string(REPLACE "|" ";" parts "${variant}")
   list(GET parts 0 name)
   list(GET parts 1 flags)

@@ -8,6 +8,7 @@
 #   BAD          ON: also check that an unknown component fails find_package clearly
 #   PKG_CONFIG   ON: also build with pkg-config alone (no CMake package): the core from
 #                `pkg-config --cflags mcpc-core` with no library at all, io + sim from `mcpc`
+#   PYTHON       ON: import the installed Python module and run tests/python against it
 #   CONSUMER_FLAGS  compiler flags of the consumer (-march=native, sanitizers): the package must
 #                work whatever flags the integrator builds with.
 file(REMOVE_RECURSE ${WORK_DIR})
@@ -56,9 +57,11 @@ foreach(project IN LISTS PROJECTS)
       run(${build}/${program})
     endif()
   endforeach()
-  if(EXISTS ${build}/consumer_io_sim)
-    run(${build}/consumer_io_sim ${motions}/walk_flat.yaml ${models}/mcpc_humanoid.urdf)
-  endif()
+  foreach(program consumer_io_sim consumer_components)
+    if(EXISTS ${build}/${program})
+      run(${build}/${program} ${motions}/walk_flat.yaml ${models}/mcpc_humanoid.urdf)
+    endif()
+  endforeach()
   if(EXISTS ${build}/consumer_mujoco)
     run(${build}/consumer_mujoco ${models}/mcpc_humanoid.xml ${models}/mcpc_humanoid.urdf
         ${WORK_DIR}/consumer_mujoco.png)
@@ -94,7 +97,19 @@ if(PKG_CONFIG)
   endif()
   run(${CXX} ${flags} -O2 ${SOURCE_DIR}/main.cpp ${pc_mcpc-core} -o ${WORK_DIR}/pc_core)
   run(${WORK_DIR}/pc_core)
-  run(${CXX} ${flags} -O2 ${SOURCE_DIR}/io_sim_main.cpp ${pc_mcpc} -o ${WORK_DIR}/pc_io_sim)
+  run(${CXX} ${flags} -O2 ${SOURCE_DIR}/components_main.cpp ${pc_mcpc} -o ${WORK_DIR}/pc_io_sim)
   run(${WORK_DIR}/pc_io_sim ${motions}/walk_flat.yaml ${models}/mcpc_humanoid.urdf)
+endif()
+if(PYTHON)
+  # The installed module and the Python tests against it (the humanoid run is left to the build
+  # tree's python_test_humanoid: it takes minutes).
+  file(GLOB_RECURSE modules ${prefix}/lib/python3/dist-packages/mcpc*.so)
+  if(NOT modules)
+    message(FATAL_ERROR "no Python module under ${prefix}/lib/python3/dist-packages")
+  endif()
+  set(ENV{PYTHONPATH} ${prefix}/lib/python3/dist-packages)
+  set(ENV{MCPC_PYTHON_PREFIX} ${prefix})
+  set(ENV{MCPC_SOURCE_DIR} ${SOURCE_DIR}/../..)
+  run(/usr/bin/python3 -m pytest -q -p no:cacheprovider -k "not humanoid" ${SOURCE_DIR}/../python)
 endif()
 message(STATUS "consumer built with '${flags}' and ran against ${prefix}")
