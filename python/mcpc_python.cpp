@@ -39,18 +39,22 @@ Array zeros(py::ssize_t rows, py::ssize_t cols = 0) {
 template <typename Vec>
 void put_row(Array& a, py::ssize_t row, const Vec& v) {
   double* d = a.mutable_data() + row * a.shape(1);
-  for (Eigen::Index i = 0; i < v.size(); ++i) d[i] = v(i);
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    d[i] = v(i);
 }
 
 mcpc::Vector3d vec3(const Array& a, const char* what) {
-  if (a.ndim() != 1 || a.shape(0) != 3) throw std::invalid_argument(std::string(what) + ": shape (3,)");
+  if (a.ndim() != 1 || a.shape(0) != 3)
+    throw std::invalid_argument(std::string(what) + ": shape (3,)");
   return {a.data()[0], a.data()[1], a.data()[2]};
 }
 
 mcpc::Vector6d vec6(const Array& a, const char* what) {
-  if (a.ndim() != 1 || a.shape(0) != 6) throw std::invalid_argument(std::string(what) + ": shape (6,)");
+  if (a.ndim() != 1 || a.shape(0) != 6)
+    throw std::invalid_argument(std::string(what) + ": shape (6,)");
   mcpc::Vector6d v;
-  for (int i = 0; i < 6; ++i) v(i) = a.data()[i];
+  for (int i = 0; i < 6; ++i)
+    v(i) = a.data()[i];
   return v;
 }
 
@@ -59,7 +63,8 @@ mcpc::Matrix3d mat3(const Array& a, const char* what) {
     throw std::invalid_argument(std::string(what) + ": shape (3, 3)");
   mcpc::Matrix3d m;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m(r, c) = a.data()[3 * r + c];
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = a.data()[3 * r + c];
   return m;
 }
 
@@ -90,18 +95,30 @@ mcpc::CentroidalPlannerParams planner_params(const py::kwargs& kw) {
   for (const auto& item : kw) {
     const std::string key = py::str(item.first);
     const py::handle v = item.second;
-    if (key == "mass") p.mass = v.cast<double>();
-    else if (key == "inertia") p.inertia = vec3(v.cast<Array>(), "inertia");
-    else if (key == "q_linear_position") p.q_linear_position = v.cast<double>();
-    else if (key == "q_linear_wrench") p.q_linear_wrench = v.cast<double>();
-    else if (key == "r_linear") p.r_linear = v.cast<double>();
-    else if (key == "q_angular_position") p.q_angular_position = v.cast<double>();
-    else if (key == "q_angular_wrench") p.q_angular_wrench = v.cast<double>();
-    else if (key == "r_angular") p.r_angular = v.cast<double>();
-    else if (key == "horizon_dt") p.horizon_dt = v.cast<double>();
-    else if (key == "horizon_steps") p.horizon_steps = v.cast<int>();
-    else if (key == "control_dt") p.control_dt = v.cast<double>();
-    else throw std::invalid_argument("plan: unknown planner parameter '" + key + "'");
+    if (key == "mass")
+      p.mass = v.cast<double>();
+    else if (key == "inertia")
+      p.inertia = vec3(v.cast<Array>(), "inertia");
+    else if (key == "q_linear_position")
+      p.q_linear_position = v.cast<double>();
+    else if (key == "q_linear_wrench")
+      p.q_linear_wrench = v.cast<double>();
+    else if (key == "r_linear")
+      p.r_linear = v.cast<double>();
+    else if (key == "q_angular_position")
+      p.q_angular_position = v.cast<double>();
+    else if (key == "q_angular_wrench")
+      p.q_angular_wrench = v.cast<double>();
+    else if (key == "r_angular")
+      p.r_angular = v.cast<double>();
+    else if (key == "horizon_dt")
+      p.horizon_dt = v.cast<double>();
+    else if (key == "horizon_steps")
+      p.horizon_steps = v.cast<int>();
+    else if (key == "control_dt")
+      p.control_dt = v.cast<double>();
+    else
+      throw std::invalid_argument("plan: unknown planner parameter '" + key + "'");
   }
   return p;
 }
@@ -180,7 +197,8 @@ py::dict solve_wrench(const std::vector<mcpc::contact::Contact>& contacts, const
     c["world"] = from6(cw.world);
     c["local"] = from6(cw.local);
     Array lambda = zeros(cw.num_columns);
-    for (int j = 0; j < cw.num_columns; ++j) lambda.mutable_data()[j] = s.lambda(cw.first_column + j);
+    for (int j = 0; j < cw.num_columns; ++j)
+      lambda.mutable_data()[j] = s.lambda(cw.first_column + j);
     c["lambda"] = lambda;
     per_contact.append(c);
   }
@@ -198,14 +216,16 @@ py::dict solve_wrench(const std::vector<mcpc::contact::Contact>& contacts, const
 template <typename Get>
 Array log3(const std::vector<mcpc::sim::ScenarioSample>& log, Get get) {
   Array a = zeros(static_cast<py::ssize_t>(log.size()), 3);
-  for (std::size_t i = 0; i < log.size(); ++i) put_row(a, static_cast<py::ssize_t>(i), get(log[i]));
+  for (std::size_t i = 0; i < log.size(); ++i)
+    put_row(a, static_cast<py::ssize_t>(i), get(log[i]));
   return a;
 }
 
 template <typename Get>
 Array log6(const std::vector<mcpc::sim::ScenarioSample>& log, Get get) {
   Array a = zeros(static_cast<py::ssize_t>(log.size()), 6);
-  for (std::size_t i = 0; i < log.size(); ++i) put_row(a, static_cast<py::ssize_t>(i), get(log[i]));
+  for (std::size_t i = 0; i < log.size(); ++i)
+    put_row(a, static_cast<py::ssize_t>(i), get(log[i]));
   return a;
 }
 
@@ -382,7 +402,8 @@ PYBIND11_MODULE(mcpc, m) {
       .def_property_readonly("rotation", [](const mcpc::contact::Contact& c) {
         Array a = zeros(3, 3);
         for (int r = 0; r < 3; ++r)
-          for (int k = 0; k < 3; ++k) a.mutable_data()[3 * r + k] = c.rotation()(r, k);
+          for (int k = 0; k < 3; ++k)
+            a.mutable_data()[3 * r + k] = c.rotation()(r, k);
         return a;
       });
   m.def(
@@ -418,8 +439,8 @@ PYBIND11_MODULE(mcpc, m) {
       .def_readonly("name", &mcpc::motion::Motion::name)
       .def_readonly("description", &mcpc::motion::Motion::description)
       .def_readonly("centroidal_only", &mcpc::motion::Motion::centroidal_only)
-      .def_property_readonly("start_time",
-                             [](const mcpc::motion::Motion& mo) { return mo.sequence.start_time(); })
+      .def_property_readonly(
+          "start_time", [](const mcpc::motion::Motion& mo) { return mo.sequence.start_time(); })
       .def_property_readonly("end_time",
                              [](const mcpc::motion::Motion& mo) { return mo.sequence.end_time(); })
       .def(

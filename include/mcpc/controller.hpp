@@ -14,17 +14,17 @@
 // is ever non-finite: a cycle whose results would be is rolled back and reported as degraded.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
-#include "mcpc/math/types.hpp"
-#include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/hal/limb.hpp"
+#include "mcpc/math/types.hpp"
+#include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"
 

@@ -17,8 +17,8 @@
 // controller input it could not use, or an IK failure).
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>

@@ -1,8 +1,8 @@
 // Timing of the stabilizer stages (eq. 11-12 and eq. 15-16), the HAL validator and the plant.
 #include <benchmark/benchmark.h>
 
-#include "mcpc/math/so3.hpp"
 #include "mcpc/hal/validator.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"

@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
   mcpc::sim::CentroidalPlant plant;
   const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
   plant.reset(mcpc::CentroidalState::from_euler({0.0, 0.0, 1.0}, zero, zero, zero));
-  for (int k = 0; k < 500; ++k) plant.step(0.001);
+  for (int k = 0; k < 500; ++k)
+    plant.step(0.001);
   // Free fall for 0.5 s: z drops by g t^2 / 2, up to a first-order integrator's error
   // g t dt / 2 (2.5 mm with dt = 1 ms).
   const double drop = 1.0 - plant.true_state().com.z();

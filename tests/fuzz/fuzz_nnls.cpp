@@ -1,7 +1,8 @@
-// libFuzzer target: NnlsSolver::solve (include/mcpc/contact/detail/nnls_impl.hpp) on random sizes and values, NaN and
-// inf, and degenerate structures (low rank, duplicate and zero columns, scaled rows and columns,
-// feasible right-hand sides), warm and cold, one solver reused across inputs (warm starts carry
-// over). Contract (nnls.hpp), checked here in long double (tests/contact/nnls_kkt.hpp):
+// libFuzzer target: NnlsSolver::solve (include/mcpc/contact/detail/nnls_impl.hpp) on random sizes
+// and values, NaN and inf, and degenerate structures (low rank, duplicate and zero columns, scaled
+// rows and columns, feasible right-hand sides), warm and cold, one solver reused across inputs
+// (warm starts carry over). Contract (nnls.hpp), checked here in long double
+// (tests/contact/nnls_kkt.hpp):
 //   * non-finite A or b, or eps < 0 or not finite: kInvalidInput and x = 0, nothing else;
 //   * otherwise x >= 0 and finite, the reported objective is f(x) (inf only beyond the double
 //     range, and then the status is kOutOfRange), and kConverged means the KKT error in the

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "common/alloc_counter.hpp"
-#include "mcpc/math/so3.hpp"
 #include "mcpc/hal/dummy_robot.hpp"
 #include "mcpc/hal/limb.hpp"
 #include "mcpc/hal/validator.hpp"
+#include "mcpc/math/so3.hpp"
 
 using mcpc::DummyRobot;
 using mcpc::HalLayout;

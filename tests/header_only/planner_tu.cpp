@@ -16,7 +16,8 @@ double planned_com_x(int steps) {
   ref.com = {0.1, 0.0, 0.95};
   PlannerOutput out;
   for (int k = 0; k < steps; ++k) {
-    while (planner.needs_reference()) planner.push_reference(ref);
+    while (planner.needs_reference())
+      planner.push_reference(ref);
     out = planner.step();
   }
   return out.planned.com.x();

@@ -2,8 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "common/alloc_counter.hpp"
-#include "mcpc/math/so3.hpp"
 #include "mcpc/hal/validator.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
 using mcpc::CentroidalPlantParams;

@@ -2,8 +2,8 @@
 // Adding, removing and re-posing contacts between control cycles allocates nothing.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <vector>
 

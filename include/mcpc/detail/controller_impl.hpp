@@ -23,8 +23,8 @@ double nan_probe(const Eigen::MatrixBase<Derived>& m) noexcept {
 
 // Integrates one period with the acceleration varying linearly from a0 to a1 (the shape of the
 // planner's constant-jerk step, so an unchanged projection reproduces r^p exactly).
-MCPC_INLINE void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a, const Vector3d& a1,
-                                   double dt) noexcept {
+MCPC_INLINE void integrate_linear_acceleration(Vector3d& p, Vector3d& v, Vector3d& a,
+                                               const Vector3d& a1, double dt) noexcept {
   p += v * dt + (a / 3.0 + a1 / 6.0) * dt * dt;
   v += 0.5 * (a + a1) * dt;
   a = a1;
@@ -188,8 +188,8 @@ MCPC_INLINE const char* Controller::check(const ControllerInput& in) noexcept {
   return nullptr;
 }
 
-MCPC_INLINE const ControllerOutput& Controller::update(const ControllerInput& in,
-                                           const CentroidalReferenceSource& references) noexcept {
+MCPC_INLINE const ControllerOutput& Controller::update(
+    const ControllerInput& in, const CentroidalReferenceSource& references) noexcept {
   const Clock::time_point t_start = Clock::now();
   if (!initialized_) {
     out_.status = ControllerStatus::kNotInitialized;

@@ -1,6 +1,6 @@
 #pragma once
-#include "mcpc/whole_body_controller.hpp"
 #include "mcpc/detail/timing.hpp"
+#include "mcpc/whole_body_controller.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -29,7 +29,8 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   return p;
 }
 
-MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name, const char* field, int limb) {
+MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name, const char* field,
+                        int limb) {
   if (name.empty()) return -1;
   const int f = model.find_frame(name);
   if (f < 0) {
@@ -104,8 +105,9 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
   }
 }
 
-MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& model, const HalLayout& layout,
-                                         const WholeBodyControllerParams& params)
+MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& model,
+                                                     const HalLayout& layout,
+                                                     const WholeBodyControllerParams& params)
     : model_(&model),
       layout_((layout.validate(), layout)),
       params_(with_period(params)),
@@ -181,7 +183,8 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
   cin_.limbs.fill(ControllerLimbInput{});
 }
 
-MCPC_INLINE const char* WholeBodyController::check_input(const WholeBodyInput& input) const noexcept {
+MCPC_INLINE const char* WholeBodyController::check_input(
+    const WholeBodyInput& input) const noexcept {
   if (input.contacts == nullptr) return "input.contacts is null";
   if (input.contacts->empty()) return "input.contacts is empty (C^d must hold a contact)";
   for (int l = 0; l < num_limbs_; ++l) {
@@ -205,7 +208,7 @@ MCPC_INLINE const char* WholeBodyController::check_input(const WholeBodyInput& i
 }
 
 MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
-                                          const WholeBodyInput& input) noexcept {
+                                                      const WholeBodyInput& input) noexcept {
   for (int j = 0; j < model_->num_joints(); ++j) {
     joints_(j) = s.joint_positions[static_cast<std::size_t>(j)];
   }
@@ -321,8 +324,9 @@ MCPC_INLINE void WholeBodyController::update_footholds(const WholeBodyInput& inp
   }
 }
 
-MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors, const WholeBodyInput& input,
-                                double t0, const Eigen::VectorXd& commanded_joints) noexcept {
+MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors,
+                                            const WholeBodyInput& input, double t0,
+                                            const Eigen::VectorXd& commanded_joints) noexcept {
   initialized_ = false;
   out_.status = WholeBodyStatus::kNotInitialized;
   if (!std::isfinite(t0)) {

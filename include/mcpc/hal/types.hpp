@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "mcpc/math/types.hpp"
 #include "mcpc/hal/limb.hpp"
+#include "mcpc/math/types.hpp"
 
 namespace mcpc {
 

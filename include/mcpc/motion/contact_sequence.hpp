@@ -12,17 +12,17 @@
 // allocate nothing; before a successful finalize() they report no contact.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/motion/contact_spec.hpp"
 #include "mcpc/motion/swing_trajectory.hpp"
-#include "mcpc/hal/limb.hpp"
 
 namespace mcpc::motion {
 

@@ -7,8 +7,8 @@
 // it to the wrench-distribution types (vertex positions and per-vertex frames are given here).
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>

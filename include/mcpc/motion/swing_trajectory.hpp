@@ -14,8 +14,8 @@
 // velocity is continuous with the (static) contacts before and after the swing.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/pose.hpp"

@@ -32,10 +32,10 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/hal/robot_interface.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/mujoco/sensor_noise.hpp"
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/hal/robot_interface.hpp"
 
 namespace mcpc::sim {
 

@@ -35,8 +35,8 @@
 #include <string>
 #include <vector>
 
-#include "mcpc/motion/motion_file.hpp"
 #include "mcpc/hal/limb.hpp"
+#include "mcpc/motion/motion_file.hpp"
 
 namespace mcpc::sim {
 

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/hal/types.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/hal/types.hpp"
 
 namespace mcpc::sim {
 

@@ -8,8 +8,8 @@
 // (pinocchio's LOCAL_WORLD_ALIGNED). Six-vectors are [linear; angular] as w = [force; moment].
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>

@@ -12,8 +12,8 @@
 // Joint i moves body i + 1, so joint i has velocity index kBaseDof + i.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <cstddef>

@@ -16,14 +16,14 @@
 // and allocation-free after construction.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Geometry>
 #include <string>
 
-#include "mcpc/robot/configuration.hpp"
 #include "mcpc/hal/centroidal_state.hpp"
+#include "mcpc/robot/configuration.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"

@@ -26,8 +26,8 @@
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>

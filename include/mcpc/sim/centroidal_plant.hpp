@@ -28,9 +28,9 @@
 #include <limits>
 #include <random>
 
-#include "mcpc/math/types.hpp"
 #include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/hal/limb.hpp"
+#include "mcpc/math/types.hpp"
 
 namespace mcpc {
 

@@ -24,9 +24,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/hal/centroidal_state.hpp"
 
 namespace mcpc {
 

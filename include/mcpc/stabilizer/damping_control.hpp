@@ -27,14 +27,14 @@
 // displacement state is kept, so the compliance pose does not jump.
 #pragma once
 
-#include "mcpc/detail/inline.hpp"
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 #include <limits>
 
-#include "mcpc/math/types.hpp"
 #include "mcpc/hal/limb.hpp"
+#include "mcpc/math/types.hpp"
 
 namespace mcpc {
 

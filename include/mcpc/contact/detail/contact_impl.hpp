@@ -1,12 +1,12 @@
 #pragma once
 #include "mcpc/contact/contact.hpp"
 
-#include "mcpc/contact/detail/format.hpp"
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include "mcpc/contact/detail/format.hpp"
 
 #include "mcpc/contact/nnls.hpp"
 
@@ -16,7 +16,8 @@ namespace detail {
 
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] MCPC_INLINE void fail(const char* type, const std::string& field, const std::string& what) {
+[[noreturn]] MCPC_INLINE void fail(const char* type, const std::string& field,
+                                   const std::string& what) {
   throw std::invalid_argument(std::string(type) + "." + field + " is invalid: " + what);
 }
 
@@ -25,7 +26,7 @@ MCPC_INLINE std::string vec(const Vector3d& v) {
 }
 
 MCPC_INLINE void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
-                  double friction, int ridges) {
+                              double friction, int ridges) {
   if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
     fail(type, "capacity.max_vertices",
          std::to_string(cap.max_vertices) + " (must be in [1, " +
@@ -133,8 +134,8 @@ MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margin) {
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(double mu,
-                                                                                     int ridges) {
+MCPC_INLINE Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyramid(
+    double mu, int ridges) {
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> out(3, ridges);
   for (int k = 0; k < ridges; ++k) {
     const double t = 2.0 * kPi * k / ridges;
@@ -143,8 +144,8 @@ MCPC_INLINE Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> 
   return out;
 }
 
-MCPC_INLINE void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame, double mu,
-                             int ridges) {
+MCPC_INLINE void Contact::append_pyramid(Contact& c, const Vector3d& p, const Matrix3d& frame,
+                                         double mu, int ridges) {
   const auto rho = friction_pyramid(mu, ridges);
   const Eigen::Index first = c.local_.cols();
   c.local_.conservativeResize(6, first + ridges);
@@ -228,7 +229,7 @@ MCPC_INLINE bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& pos
 }
 
 MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
-                               Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
+                                           Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
   const double ax = position_.x() - moment_point.x();
   const double ay = position_.y() - moment_point.y();
   const double az = position_.z() - moment_point.z();
@@ -246,7 +247,8 @@ MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
   }
 }
 
-MCPC_INLINE Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+MCPC_INLINE Vector6d
+Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
   Vector6d w = Vector6d::Zero();
   const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
   for (Eigen::Index j = 0; j < n; ++j)
@@ -254,7 +256,8 @@ MCPC_INLINE Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorX
   return w;
 }
 
-MCPC_INLINE Vector6d Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
+MCPC_INLINE Vector6d
+Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
   return local_to_world(local_wrench(lambda));
 }
 
@@ -270,7 +273,8 @@ MCPC_INLINE Vector6d Contact::world_to_local(const Vector6d& world) const noexce
   return w;
 }
 
-MCPC_INLINE double Contact::cone_distance(const Vector6d& local_wrench, NnlsSolver& solver) const noexcept {
+MCPC_INLINE double Contact::cone_distance(const Vector6d& local_wrench,
+                                          NnlsSolver& solver) const noexcept {
   const int n = num_generators();
   if (n == 0 || solver.params().max_rows < 6 || solver.params().max_cols < n ||
       !local_wrench.allFinite()) {

@@ -41,7 +41,7 @@ MCPC_INLINE bool ContactSet::remove(LimbId limb) noexcept {
 }
 
 MCPC_INLINE bool ContactSet::set_pose(LimbId limb, const Matrix3d& rotation,
-                          const Vector3d& position) noexcept {
+                                      const Vector3d& position) noexcept {
   Contact* c = find(limb);
   return c != nullptr && c->set_pose(rotation, position);
 }

@@ -123,7 +123,7 @@ MCPC_INLINE int NnlsSolver::max_iterations(int cols) const noexcept {
 }
 
 MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
-                             bool warm_start) noexcept {
+                                         bool warm_start) noexcept {
   NnlsResult result;
   const Eigen::Index m = a.rows();
   const Eigen::Index n = a.cols();
@@ -371,7 +371,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
 // kkt = max_j violation_j / (n_j s) with violation |G_j| where x_j > 0 and max(0, -G_j) where
 // x_j = 0. One pass A x (support only) and one A^T r.
 
-MCPC_INLINE NnlsSolver::Check NnlsSolver::check(const MatRef& a, const VecRef& b, double eps) noexcept {
+MCPC_INLINE NnlsSolver::Check NnlsSolver::check(const MatRef& a, const VecRef& b,
+                                                double eps) noexcept {
   if (rows_ == 6) return check_impl<6>(a, b, eps);
   return check_impl<0>(a, b, eps);
 }
@@ -461,7 +462,7 @@ NnlsSolver::Check NnlsSolver::check_impl(const MatRef& a, const VecRef& b, doubl
 // cols) ldexp calls: only for these rare problems.
 
 MCPC_INLINE NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const VecRef& b, double eps,
-                                           int eb) noexcept {
+                                                       int eb) noexcept {
   const int m = rows_;
   const int n = cols_;
   double bmax = 0.0;
@@ -539,7 +540,8 @@ MCPC_INLINE NnlsSolver::Check NnlsSolver::check_caller(const MatRef& a, const Ve
 // |A_P x - b|^2 + eps |x|^2): Householder QR with column pivoting of C = [A_P^T; sqrt(eps) I]
 // (K = k + rows rows, rows columns) after sorting its rows by decreasing norm, then
 // R^T u = Pi_c^T b and [x_P; t] = Pi_r^T Q [u; 0].
-MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept {
+MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, double eps,
+                                           int k) noexcept {
   const int m = rows_;
   const int rows = k + m;
   int* const perm = rperm_.data();
@@ -641,7 +643,7 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
 }
 
 MCPC_INLINE NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& b, double eps,
-                                     int cap) noexcept {
+                                                 int cap) noexcept {
   NnlsResult result;
   result.status = NnlsStatus::kIterationLimit;
   const int m = rows_;
@@ -875,7 +877,7 @@ MCPC_INLINE void NnlsSolver::qr_solve(const VecRef& b) noexcept {
 }
 
 MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm,
-                                           int cap) noexcept {
+                                                       int cap) noexcept {
   NnlsResult result;
   const int m = rows_;
   const int n = cols_;
@@ -1449,8 +1451,8 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
   return ratio;
 }
 
-MCPC_INLINE NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
-                                         int cap) noexcept {
+MCPC_INLINE NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecRef& b, double eps,
+                                                     bool warm, int cap) noexcept {
   if (rows_ == 6) return solve_regularized_impl<6>(a, b, eps, warm, cap);
   return solve_regularized_impl<0>(a, b, eps, warm, cap);
 }

@@ -1,11 +1,11 @@
 #pragma once
 #include "mcpc/contact/wrench_distribution.hpp"
 
-#include "mcpc/contact/detail/format.hpp"
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include "mcpc/contact/detail/format.hpp"
 
 namespace mcpc::contact {
 
@@ -130,9 +130,9 @@ MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) n
   solution_.lambda.head(solution_.num_columns).setZero();
 }
 
-MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(const ContactSet& contacts,
-                                                 const Vector6d& desired_wrench,
-                                                 const Vector3d& moment_point) noexcept {
+MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
+    const ContactSet& contacts, const Vector6d& desired_wrench,
+    const Vector3d& moment_point) noexcept {
   WrenchSolution& sol = solution_;
   sol.desired = desired_wrench;
   sol.moment_point = moment_point;

@@ -33,7 +33,7 @@ const std::vector<LimbPhase> kNoPhases;
 using namespace detail;
 
 MCPC_INLINE void ContactSequence::add_contact_phase(int limb, double start, double end,
-                                        const ContactSpec& contact) {
+                                                    const ContactSpec& contact) {
   check_limb(limb);
   LimbPhase p;
   p.kind = PhaseKind::kContact;
@@ -45,7 +45,7 @@ MCPC_INLINE void ContactSequence::add_contact_phase(int limb, double start, doub
 }
 
 MCPC_INLINE void ContactSequence::add_swing_phase(int limb, double start, double end,
-                                      const SwingParams& swing) {
+                                                  const SwingParams& swing) {
   check_limb(limb);
   LimbPhase p;
   p.kind = PhaseKind::kSwing;
@@ -234,7 +234,8 @@ MCPC_INLINE const std::vector<LimbPhase>& ContactSequence::phases(int limb) cons
 
 MCPC_INLINE std::vector<double> ContactSequence::switch_times() const { return boundaries_; }
 
-MCPC_INLINE const SwingTrajectory* ContactSequence::swing_trajectory(int limb, int index) const noexcept {
+MCPC_INLINE const SwingTrajectory* ContactSequence::swing_trajectory(int limb,
+                                                                     int index) const noexcept {
   if (!finalized_ || limb < 0 || limb >= kMaxLimbs || index < 0) return nullptr;
   const auto& ph = phases_[static_cast<size_t>(limb)];
   if (index >= static_cast<int>(ph.size())) return nullptr;

@@ -141,8 +141,9 @@ MCPC_INLINE void ContactSpec::validate() const {
   }
 }
 
-MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y, double friction,
-                                   double inner_margin, double centre_x, double centre_y) {
+MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y,
+                                               double friction, double inner_margin,
+                                               double centre_x, double centre_y) {
   if (!(size_x > 0.0) || !std::isfinite(size_x)) fail("size_x", str(size_x), "must be > 0");
   if (!(size_y > 0.0) || !std::isfinite(size_y)) fail("size_y", str(size_y), "must be > 0");
   ContactSpec c;
@@ -162,8 +163,8 @@ MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, 
   return c;
 }
 
-MCPC_INLINE ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, int points_around,
-                               double friction) {
+MCPC_INLINE ContactSpec make_grasp_contact(const Pose& pose, double radius, double width,
+                                           int points_around, double friction) {
   if (!(radius > 0.0) || !std::isfinite(radius)) fail("radius", str(radius), "must be > 0");
   if (!(width >= 0.0) || !std::isfinite(width)) fail("width", str(width), "must be >= 0");
   if (points_around < 3 || 2 * points_around > kMaxContactVertices) {

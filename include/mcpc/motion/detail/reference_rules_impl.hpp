@@ -41,8 +41,9 @@ MCPC_INLINE void ReferenceRuleParams::validate() const {
   }
 }
 
-MCPC_INLINE bool ReferenceTimeline::com_rule(const ContactSet& contacts, const ReferenceRuleParams& params,
-                                 bool hand_swinging, Vector3d& com) noexcept {
+MCPC_INLINE bool ReferenceTimeline::com_rule(const ContactSet& contacts,
+                                             const ReferenceRuleParams& params, bool hand_swinging,
+                                             Vector3d& com) noexcept {
   if (contacts.count == 0) return false;
   int n_feet = 0;
   Vector3d feet = Vector3d::Zero();
@@ -93,7 +94,7 @@ MCPC_INLINE bool ReferenceTimeline::com_rule(const ContactSet& contacts, const R
 }
 
 MCPC_INLINE ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
-                                     const ReferenceRuleParams& params)
+                                                 const ReferenceRuleParams& params)
     : params_(params) {
   params_.validate();
   if (!sequence.finalized()) {

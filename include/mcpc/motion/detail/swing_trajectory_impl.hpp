@@ -25,7 +25,8 @@ MCPC_INLINE void SwingParams::validate() const {
 }
 
 MCPC_INLINE SwingTrajectory::SwingTrajectory(const robot::Pose& start, const robot::Pose& target,
-                                 double t_start, double t_end, const SwingParams& params)
+                                             double t_start, double t_end,
+                                             const SwingParams& params)
     : start_(start), target_(target), t_start_(t_start), t_end_(t_end) {
   params.validate();
   if (!(t_end > t_start) || !std::isfinite(t_start) || !std::isfinite(t_end)) {

@@ -126,7 +126,8 @@ MCPC_INLINE void CentroidalPlanner::build_phase_tables() {
   }
 }
 
-MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(int axis) const {
+MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(
+    int axis) const {
   const bool linear = axis < 3;
   AxisController::Params p;
   p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
@@ -139,7 +140,8 @@ MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_pa
   return p;
 }
 
-MCPC_INLINE CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double inertia) const {
+MCPC_INLINE CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis,
+                                                                           double inertia) const {
   // The Riccati solver only knows matrices; name the planner fields that made them.
   try {
     return AxisController(triple_integrator(inertia), axis_params(axis));

@@ -93,7 +93,7 @@ MCPC_INLINE Pose Kinematics::frame_pose(int f) const noexcept {
 }
 
 MCPC_INLINE void Kinematics::point_jacobian(int b, const Vector3d& x,
-                                Eigen::Ref<Matrix6Xd> jac) const noexcept {
+                                            Eigen::Ref<Matrix6Xd> jac) const noexcept {
   jac.setZero();
   jac.block<3, 3>(0, 0).setIdentity();
   jac.block<3, 3>(0, 3) = -so3::hat(x - base_position_);
@@ -184,7 +184,8 @@ MCPC_INLINE void Kinematics::centroidal_momentum_matrix(Eigen::Ref<Matrix6Xd> cm
   }
 }
 
-MCPC_INLINE Vector6d Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
+MCPC_INLINE Vector6d
+Kinematics::centroidal_momentum(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
   // Sum over bodies of [m v_c; m (c - g) x v_c + I^w omega], with each body's angular velocity
   // and CoM velocity accumulated along its chain to the base: O(n depth), no matrix, and
   // independent of the composite-inertia computation of centroidal_momentum_matrix().

@@ -19,7 +19,7 @@ MCPC_INLINE void StateEstimatorParams::validate() const {
 }
 
 MCPC_INLINE KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,
-                                                 const StateEstimatorParams& params)
+                                                             const StateEstimatorParams& params)
     : model_(&model),
       params_((params.validate(), params)),
       kin_(model),

@@ -137,7 +137,8 @@ MCPC_INLINE int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
   return add_task(t);
 }
 
-MCPC_INLINE int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia) {
+MCPC_INLINE int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight,
+                                                       const Vector3d& base_inertia) {
   if (!(params_.dt > 0.0)) {
     throw std::invalid_argument(
         "WholeBodyIk: an angular momentum task needs WholeBodyIkParams::dt > 0 (the control "
@@ -182,7 +183,8 @@ MCPC_INLINE void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexc
 MCPC_INLINE void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
   tasks_[static_cast<std::size_t>(task)].enabled = enabled;
 }
-MCPC_INLINE void WholeBodyIk::set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
+MCPC_INLINE void WholeBodyIk::set_posture(
+    const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
   if (q_nominal.size() != q_nominal_.size() || !q_nominal.allFinite()) return;
   q_nominal_ = q_nominal;
 }

@@ -14,7 +14,8 @@ namespace mcpc {
 
 namespace detail {
 
-MCPC_INLINE void check_elements(const Vector6d& v, const std::string& name, bool strictly_positive) {
+MCPC_INLINE void check_elements(const Vector6d& v, const std::string& name,
+                                bool strictly_positive) {
   for (int i = 0; i < 6; ++i) {
     const double x = v[i];
     const bool ok = std::isfinite(x) && (strictly_positive ? x > 0.0 : x >= 0.0);
@@ -37,7 +38,8 @@ MCPC_INLINE bool finite_input(const DampingLimbInput& l) noexcept {
          l.desired_wrench.allFinite();
 }
 
-MCPC_INLINE void write_pose(const DampingLimbInput& in, const Vector6d& dr, DampingLimbOutput& out) noexcept {
+MCPC_INLINE void write_pose(const DampingLimbInput& in, const Vector6d& dr,
+                            DampingLimbOutput& out) noexcept {
   out.displacement = dr;
   out.displacement_world.head<3>() = in.desired_rotation * dr.head<3>();
   out.displacement_world.tail<3>() = in.desired_rotation * dr.tail<3>();
@@ -96,7 +98,7 @@ MCPC_INLINE void DampingControl::reset() noexcept {
 }
 
 MCPC_INLINE DampingGains DampingControl::effective_gains(int limb, bool in_contact,
-                                             int num_contacts) const noexcept {
+                                                         int num_contacts) const noexcept {
   const DampingLimbParams& p = params_.limbs[static_cast<std::size_t>(limb)];
   if (!in_contact) return p.non_contact;
   DampingGains g = p.contact;
@@ -108,7 +110,8 @@ MCPC_INLINE DampingGains DampingControl::effective_gains(int limb, bool in_conta
   return g;
 }
 
-MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in, DampingOutput& out) noexcept {
+MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in,
+                                                 DampingOutput& out) noexcept {
   const int n = params_.num_limbs;
   out.status = DampingStatus::kOk;
   out.failed_limb = -1;
