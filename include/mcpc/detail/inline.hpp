@@ -9,6 +9,18 @@
 // mcpc_core_compiled, which the tests, benchmarks, examples and tools link so that the core is
 // compiled once rather than in every test file). Every translation unit of a program must agree:
 // mixing the two modes in one program is not supported.
+//
+// Cost: a translation unit that includes the umbrella header analyses the whole core (about
+// 2.5 CPU minutes here with -fsyntax-only, more with -O3 code for the solver and the controller).
+// An integrator with many such files can do as the build tree does: define
+// MCPC_SEPARATE_COMPILATION for the whole program and compile each detail/*_impl.hpp once (a .cpp
+// that includes it), but then link none of the installed compiled components (mcpc::io,
+// mcpc::sim, mcpc::mujoco are built header-only and would bring weak copies of the same code).
+//
+// The helpers of the impl headers are in <namespace>::detail, which a using-directive makes
+// visible in their namespace (the function bodies call them unqualified). A consumer's own
+// unqualified function of the same name and signature, after `using namespace mcpc`, can then be
+// ambiguous: qualify the call.
 #pragma once
 
 #ifdef MCPC_SEPARATE_COMPILATION
