@@ -247,7 +247,8 @@ py::dict scenario(const mcpc::motion::Motion& motion, bool trajectory_only, doub
   Array t = zeros(n), margin = zeros(n), total_us = zeros(n);
   py::array_t<unsigned> mask(n);
   py::array_t<int> status(n);
-  Array limb_desired = zeros(n, 6 * mcpc::kMaxLimbs), limb_actual = zeros(n, 6 * mcpc::kMaxLimbs);
+  const auto limbs = static_cast<py::ssize_t>(mcpc::kMaxLimbs);
+  Array limb_desired({n, limbs, py::ssize_t{6}}), limb_actual({n, limbs, py::ssize_t{6}});
   for (py::ssize_t i = 0; i < n; ++i) {
     const S& s = log[static_cast<std::size_t>(i)];
     t.mutable_data()[i] = s.t;
@@ -264,8 +265,6 @@ py::dict scenario(const mcpc::motion::Motion& motion, bool trajectory_only, doub
       }
     }
   }
-  limb_desired.resize({n, static_cast<py::ssize_t>(mcpc::kMaxLimbs), py::ssize_t{6}});
-  limb_actual.resize({n, static_cast<py::ssize_t>(mcpc::kMaxLimbs), py::ssize_t{6}});
   py::dict logs;
   logs["t"] = t;
   logs["com_ref"] = log3(log, [](const S& s) { return s.com_ref; });
