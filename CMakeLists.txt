@@ -48,31 +48,11 @@ target_include_directories(mcpc_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURC
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(mcpc_core INTERFACE Eigen3::Eigen)
 
-# ---- mcpc::io: URDF loading (urdfdom) and YAML motion files (yaml-cpp) -----------------------
-add_library(mcpc_io STATIC ${PROJECT_SOURCE_DIR}/src/io/urdf_loader.cpp
-                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp)
-add_library(mcpc::io ALIAS mcpc_io)
-set_target_properties(mcpc_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
-target_link_libraries(mcpc_io PUBLIC mcpc_core PRIVATE urdfdom::urdfdom_model yaml-cpp
-                      $<BUILD_INTERFACE:mcpc_warnings>)
-
-# ---- mcpc::sim: the centroidal plant and the scenario simulation -----------------------------
-add_library(mcpc_sim STATIC ${PROJECT_SOURCE_DIR}/src/sim/centroidal_plant.cpp
-                            ${PROJECT_SOURCE_DIR}/src/sim/scenario_simulation.cpp)
-add_library(mcpc::sim ALIAS mcpc_sim)
-set_target_properties(mcpc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)
-target_link_libraries(mcpc_sim PUBLIC mcpc_core PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
-
-# ---- mcpc::mcpc: everything but MuJoCo (core + io + sim) -------------------------------------
-add_library(mcpc INTERFACE)
-add_library(mcpc::mcpc ALIAS mcpc)
-set_target_properties(mcpc PROPERTIES EXPORT_NAME mcpc)
-target_link_libraries(mcpc INTERFACE mcpc_core mcpc_io mcpc_sim)
-
-# ---- build tree only: the core compiled once (MCPC_SEPARATE_COMPILATION) ---------------------
-# The tests, benchmarks, examples and tools link mcpc_dev, so the core's definitions are compiled
-# once here (one translation unit per impl header) instead of in every test file. What is
-# installed is header-only; tests/core_header_only and the consumer tests build that way.
+# ---- mcpc::core_compiled: the same core compiled once (MCPC_SEPARATE_COMPILATION) -------------
+# The compiled components below (and whatever links them) use the core this way: their files and
+# their consumers' files then declare the core only, instead of each analysing and compiling all
+# of it again (minutes per file). One translation unit per impl header; part of the core
+# component (libmcpc_core_compiled.a, Eigen only). mcpc::core alone stays header-only.
 file(GLOB_RECURSE MCPC_IMPL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mcpc/*_impl.hpp)
 set(MCPC_CORE_TUS)
 foreach(impl ${MCPC_IMPL_HEADERS})
@@ -83,11 +63,32 @@ foreach(impl ${MCPC_IMPL_HEADERS})
   list(APPEND MCPC_CORE_TUS ${tu})
 endforeach()
 add_library(mcpc_core_compiled STATIC ${MCPC_CORE_TUS})
-set_target_properties(mcpc_core_compiled PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(mcpc::core_compiled ALIAS mcpc_core_compiled)
+set_target_properties(mcpc_core_compiled PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                                    EXPORT_NAME core_compiled)
 target_compile_definitions(mcpc_core_compiled PUBLIC MCPC_SEPARATE_COMPILATION)
-target_link_libraries(mcpc_core_compiled PUBLIC mcpc_core PRIVATE mcpc_warnings)
-add_library(mcpc_dev INTERFACE)
-target_link_libraries(mcpc_dev INTERFACE mcpc_core_compiled mcpc_io mcpc_sim)
+target_link_libraries(mcpc_core_compiled PUBLIC mcpc_core PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- mcpc::io: URDF loading (urdfdom) and YAML motion files (yaml-cpp) -----------------------
+add_library(mcpc_io STATIC ${PROJECT_SOURCE_DIR}/src/io/urdf_loader.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp)
+add_library(mcpc::io ALIAS mcpc_io)
+set_target_properties(mcpc_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
+target_link_libraries(mcpc_io PUBLIC mcpc_core_compiled PRIVATE urdfdom::urdfdom_model yaml-cpp
+                      $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- mcpc::sim: the centroidal plant and the scenario simulation -----------------------------
+add_library(mcpc_sim STATIC ${PROJECT_SOURCE_DIR}/src/sim/centroidal_plant.cpp
+                            ${PROJECT_SOURCE_DIR}/src/sim/scenario_simulation.cpp)
+add_library(mcpc::sim ALIAS mcpc_sim)
+set_target_properties(mcpc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)
+target_link_libraries(mcpc_sim PUBLIC mcpc_core_compiled PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+
+# ---- mcpc::mcpc: everything but MuJoCo (core + io + sim) -------------------------------------
+add_library(mcpc INTERFACE)
+add_library(mcpc::mcpc ALIAS mcpc)
+set_target_properties(mcpc PROPERTIES EXPORT_NAME mcpc)
+target_link_libraries(mcpc INTERFACE mcpc_io mcpc_sim)
 
 # ---- optional MuJoCo backend: mcpc::mujoco (robot, scenes; renderer with OSMesa and libpng) ---
 set(MCPC_HAS_MUJOCO OFF)
@@ -107,7 +108,7 @@ if(mujoco_FOUND)
     COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models\"")
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
-  target_link_libraries(mcpc_mujoco PUBLIC mcpc_core mcpc_io mcpc_sim mujoco::mujoco
+  target_link_libraries(mcpc_mujoco PUBLIC mcpc_io mcpc_sim mujoco::mujoco
                         PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
   find_library(MCPC_OSMESA_LIBRARY OSMesa)
   find_path(MCPC_OSMESA_INCLUDE_DIR GL/osmesa.h)
@@ -161,7 +162,11 @@ else()
   list(APPEND MCPC_HEADER_EXCLUDES PATTERN "mujoco" EXCLUDE)
 endif()
 foreach(component ${MCPC_COMPONENTS})
-  install(TARGETS mcpc_${component} EXPORT mcpc-${component}-targets
+  set(targets mcpc_${component})
+  if(component STREQUAL "core")
+    list(APPEND targets mcpc_core_compiled)
+  endif()
+  install(TARGETS ${targets} EXPORT mcpc-${component}-targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT mcpc-${component}-targets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})

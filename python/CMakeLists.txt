@@ -16,7 +16,7 @@ endif()
 pybind11_add_module(mcpc_python MODULE mcpc_python.cpp)
 set_target_properties(mcpc_python PROPERTIES OUTPUT_NAME mcpc
                                              LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(mcpc_python PRIVATE mcpc_dev mcpc_warnings)
+target_link_libraries(mcpc_python PRIVATE mcpc::mcpc mcpc_warnings)
 if(TARGET mcpc_mujoco)
   target_link_libraries(mcpc_python PRIVATE mcpc_mujoco)
   target_compile_definitions(mcpc_python PRIVATE MCPC_PYTHON_HUMANOID=1)

@@ -4,14 +4,14 @@ include(GoogleTest)
 # Test support: heap-allocation counter (replaces malloc & co. in the executables that link it).
 add_library(mcpc_test_support STATIC common/alloc_counter.cpp)
 target_include_directories(mcpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mcpc_test_support PUBLIC mcpc_dev PRIVATE mcpc_warnings)
+target_link_libraries(mcpc_test_support PUBLIC mcpc::mcpc PRIVATE mcpc_warnings)
 
 # mcpc_add_gtest(<name> SOURCES <files...> [LIBS <targets...>])
 # One gtest executable per module; MCPC_SOURCE_DIR points at the repository (for fixtures).
 function(mcpc_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE mcpc_dev mcpc_test_support GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
                         mcpc_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)

@@ -11,7 +11,7 @@ foreach(target ${MCPC_FUZZ_TARGETS})
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_include_directories(fuzz_${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(fuzz_${target} PRIVATE mcpc_dev mcpc_warnings)
+  target_link_libraries(fuzz_${target} PRIVATE mcpc::mcpc mcpc_warnings)
   # -runs=0: execute every corpus input once, then stop.
   add_test(NAME fuzz_replay_${target}
            COMMAND fuzz_${target} -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})

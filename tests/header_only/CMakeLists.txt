@@ -1,4 +1,4 @@
-# The core as integrators get it: header-only (mcpc::core, no MCPC_SEPARATE_COMPILATION), two
+# The core as mcpc::core gives it: header-only (no MCPC_SEPARATE_COMPILATION), two
 # translation units including every core header, linked into one program (a definition that is
 # not inline, or two impl headers defining one helper, fails to compile or link here).
 add_executable(test_header_only test_header_only.cpp planner_tu.cpp)

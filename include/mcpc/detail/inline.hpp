@@ -5,18 +5,17 @@
 // include the headers and link Eigen (CMake target mcpc::core).
 //
 // With MCPC_SEPARATE_COMPILATION defined, the public headers declare only, MCPC_INLINE is empty,
-// and one translation unit per impl header compiles the definitions (the build tree's
-// mcpc_core_compiled, which the tests, benchmarks, examples and tools link so that the core is
-// compiled once rather than in every test file).
+// and one translation unit per impl header compiles the definitions: the library
+// mcpc::core_compiled (libmcpc_core_compiled.a). The compiled components mcpc::io, mcpc::sim and
+// mcpc::mujoco, and so mcpc::mcpc, link it and pass the definition on to their users: a program
+// using them has the core compiled once, not analysed and compiled again in each of its files.
+// Only a program that links mcpc::core alone is header-only. Every file of a program must be in
+// the same mode (the CMake targets see to it; by hand, -DMCPC_SEPARATE_COMPILATION everywhere
+// and -lmcpc_core_compiled, as `pkg-config --cflags --libs mcpc` gives).
 //
-// Cost: a translation unit that includes the umbrella header analyses the whole core (about
-// 2.5 CPU minutes here with -fsyntax-only, more with -O3 code for the solver and the controller).
-// An integrator with many such files can do as the build tree does: define
-// MCPC_SEPARATE_COMPILATION in every file and compile each detail/*_impl.hpp once (a .cpp that
-// includes it). The build tree links that with mcpc_io, mcpc_sim and mcpc_mujoco, which are
-// compiled header-only like the installed ones: their weak (inline) copies of core functions
-// yield to the strong definitions at link time (ELF); both are the same code from the same
-// headers and flags. Built with other flags, keep to one mode.
+// Cost of header-only: a file that includes the umbrella header analyses the whole core (about
+// 2.5 CPU minutes with -fsyntax-only on the shared 2-core development machine, more with -O3
+// code for the solver and the controller); include only the headers a file needs.
 //
 // The helpers of the impl headers are in <namespace>::detail, which a using-directive makes
 // visible in their namespace (the function bodies call them unqualified). A consumer's own
