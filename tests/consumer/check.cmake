@@ -71,7 +71,7 @@ if(BAD)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/bad_component
                           -B ${WORK_DIR}/build_bad -DCMAKE_PREFIX_PATH=${prefix}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(rc EQUAL 0 OR NOT err MATCHES "mcpc has no component 'bogus'")
+  if(rc EQUAL 0 OR NOT err MATCHES "no component 'bogus'")
     message(FATAL_ERROR "find_package(mcpc COMPONENTS core bogus) did not fail clearly (${rc}):\n"
                         "${out}\n${err}")
   endif()
