@@ -22,6 +22,9 @@ struct Case {
   double tracking_quoted;
   double tracking_digit;  ///< the last digit of the quoted figure [m]
   bool walking_zmp;       ///< flat-ground walking: check the ZMPs against the support polygon
+  /// Largest projection residual |w^p - G lambda| / |w^p| of the run (eq. 9), as
+  /// docs/controller.md quotes it to 0.001; 0 where it says "below 1e-3".
+  double projection_quoted;
 };
 
 class Scenario : public ::testing::TestWithParam<Case> {};
@@ -62,20 +65,35 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
     EXPECT_LT(r.min_zmp_projected_margin, 0.05);  // computed: finite, not the initial +inf
     EXPECT_GT(r.min_zmp_planned_margin, 0.0);
   }
+  // What the contacts could not produce of the plan: w^p - w^p' = w-bar^p - w-bar^p' (the m g of
+  // both cancels), relative to w^p (default W = I).
+  double projection = 0.0;
+  const double mg = mcpc::CentroidalPlannerParams{}.mass * mcpc::kGravity;
+  for (const auto& s : r.log) {
+    mcpc::Vector6d wp = s.planned_wrench;
+    wp(2) += mg;
+    projection = std::max(projection, (s.planned_wrench - s.projected_wrench).norm() / wp.norm());
+  }
+  if (c.projection_quoted > 0.0) {
+    EXPECT_GE(projection, c.projection_quoted - 0.0005);
+    EXPECT_LT(projection, c.projection_quoted + 0.0005);
+  } else {
+    EXPECT_LT(projection, 1e-3);
+  }
   RecordProperty("max_tracking_error_mm", std::to_string(1e3 * r.max_tracking_error));
   RecordProperty("median_total_us", std::to_string(r.median_times.total));
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
-                         ::testing::Values(Case{"walk_flat", 0.4e-3, 0.1e-3, true},
-                                           Case{"walk_stairs", 0.5e-3, 0.1e-3, false},
-                                           Case{"walk_ramp", 0.4e-3, 0.1e-3, false},
-                                           Case{"scaffold_wall", 0.4e-3, 0.1e-3, false},
-                                           Case{"handrail_stairs", 0.6e-3, 0.1e-3, false},
-                                           Case{"ladder", 0.3e-3, 0.1e-3, false},
-                                           Case{"hands_support_swing", 37e-3, 1e-3, false},
-                                           Case{"moving_floors", 0.0, 0.1e-3, false},
-                                           Case{"cartwheel", 0.0, 0.0, false}),
+                         ::testing::Values(Case{"walk_flat", 0.4e-3, 0.1e-3, true, 0.005},
+                                           Case{"walk_stairs", 0.5e-3, 0.1e-3, false, 0.0},
+                                           Case{"walk_ramp", 0.4e-3, 0.1e-3, false, 0.005},
+                                           Case{"scaffold_wall", 0.4e-3, 0.1e-3, false, 0.0},
+                                           Case{"handrail_stairs", 0.6e-3, 0.1e-3, false, 0.0},
+                                           Case{"ladder", 0.3e-3, 0.1e-3, false, 0.0},
+                                           Case{"hands_support_swing", 37e-3, 1e-3, false, 0.090},
+                                           Case{"moving_floors", 0.0, 0.1e-3, false, 0.0},
+                                           Case{"cartwheel", 0.0, 0.0, false, 0.137}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 // Fig. 4 (D): how far the free rigid-body plant pitches while the palms alone carry it, as the
