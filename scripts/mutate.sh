@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Mutation check of the test suite: does a test fail when the code is wrong?
 #
-#   scripts/mutate.sh [--subset] [--only ID[,ID...]] [--list FILE] [--keep] [--check]
+#   scripts/mutate.sh [--subset] [--only ID[,ID...]] [--list FILE] [--keep] [--check] [--resume]
 #
 # Reads a list of mutations (default tests/mutations.txt; the format is described at its top),
 # copies the source tree to a scratch directory, and for each mutation: applies it to the copy,
@@ -15,6 +15,8 @@
 #   --list     another mutation list
 #   --keep     keep going after the baseline fails (to see which tests fail unmutated)
 #   --check    only check the list (fields, files, every pattern found exactly once)
+#   --resume   keep the results of an interrupted run in the scratch directory and run only the
+#              mutations it has no result for
 #
 # Environment: MCPC_MUTATE_DIR scratch directory (default ${TMPDIR:-/tmp}/mcpc-mutate; reused
 # between runs, so a second run only rebuilds what changed), MCPC_MUTATE_JOBS build and test
@@ -30,12 +32,14 @@ list="$root/tests/mutations.txt"
 subset=0
 keep=0
 check=0
+resume=0
 only=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --subset) subset=1 ;;
     --keep) keep=1 ;;
     --check) check=1 ;;
+    --resume) resume=1 ;;
     --only)
       [ $# -ge 2 ] || { echo "mutate.sh: --only needs a list of ids" >&2; exit 2; }
       only=",$2,"
@@ -47,7 +51,7 @@ while [ $# -gt 0 ]; do
       shift
       ;;
     -h | --help)
-      sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     *)
@@ -195,7 +199,7 @@ trap 'restore; exit 130' INT TERM
 killed=0 survived=0 broken=0
 survivors=() broken_ids=()
 results="$scratch/results.txt"
-: >"$results"
+[ "$resume" = 1 ] && [ -f "$results" ] || : >"$results"
 # Mutations of a .cpp first: each rebuilds one object, while a header rebuilds every object that
 # includes it, so the cheap ones report first.
 order=()
@@ -203,6 +207,17 @@ for ((i = 0; i < n; i++)); do [[ "${files[$i]}" == *.cpp ]] && order+=("$i"); do
 for ((i = 0; i < n; i++)); do [[ "${files[$i]}" != *.cpp ]] && order+=("$i"); done
 for i in "${order[@]}"; do
   id="${ids[$i]}"
+  if [ "$resume" = 1 ] && previous=$(grep -E "^$id +(killed|SURVIVED) " "$results"); then
+    echo "$previous (earlier run)"
+    case "$previous" in
+      *SURVIVED*)
+        survived=$((survived + 1))
+        survivors+=("$id")
+        ;;
+      *) killed=$((killed + 1)) ;;
+    esac
+    continue
+  fi
   file="${files[$i]}"
   log="$logs/$id.log"
   : >"$log"
