@@ -249,6 +249,10 @@ TEST(WrenchDistribution, IterationLimitReturnsAFeasibleConsistentWrench) {
     EXPECT_LT((s.contacts[i].world_wrench(a.lambda_of(cw)) - cw.world).norm(), 1e-9 * w.norm());
   }
   EXPECT_LT((a.resultant - (w - a.residual)).norm(), 1e-9 * w.norm());
+  // The fraction left over, |residual| / |w| (W = I): here a sizeable one, so that it is the
+  // ratio of the norms that is reported and not, say, of their squares.
+  EXPECT_GT(a.relative_residual, 0.1);
+  EXPECT_NEAR(a.relative_residual, a.residual.norm() / w.norm(), 1e-12);
   const double eps = capped.regularization;
   auto objective = [&](const WrenchSolution& x) {
     return x.residual.squaredNorm() + eps * x.lambda.head(x.num_columns).squaredNorm();

@@ -112,6 +112,43 @@ TEST(Controller, SetMassBehavesAsAControllerBuiltForThatMass) {
   EXPECT_THROW(retuned.set_mass(-1.0), std::invalid_argument);
 }
 
+// r^d integrates the projected acceleration over each period as the planner integrates its
+// constant-jerk step: p += v dt + (a / 3 + a1 / 6) dt^2, v += (a + a1) / 2 dt (the acceleration
+// linear from a to a1). Each cycle the plan starts from r^d, so when the projection reproduces the
+// plan (a feasible CoM step inside the support), r^d after the cycle is r^p after it, up to the
+// regularization's bias on the acceleration (eps g = 1e-5 m/s^2: 1e-5 dt^2 / 2 = 2e-11 m per
+// cycle, 2e-8 m/s). Integrating with a constant acceleration instead (p += v dt + a dt^2 / 2)
+// would be off by the jerk times dt^3 / 6 = 1.3e-9 m per m/s^3 of jerk.
+TEST(Controller, DesiredStateIsThePlanWhenTheProjectionChangesNothing) {
+  class Step final : public mcpc::CentroidalReferenceSource {
+   public:
+    mcpc::CentroidalReference reference(double t) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = kCentre + Vector3d(t > 0.5 ? 0.03 : 0.0, t > 0.8 ? -0.02 : 0.0, 0.0);
+      return r;
+    }
+  } step;
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(3.0), 0.0, set);
+  Controller c;
+  c.reset(at(kCentre));
+  ControllerInput in = input_for(set, at(kCentre));
+  const double dt = c.params().planner.control_dt;
+  double largest_jerk = 0.0;
+  Vector3d previous_acc = Vector3d::Zero();
+  for (int k = 0; k < 1000; ++k) {
+    const ControllerOutput& o = c.update(in, step);
+    ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
+    EXPECT_LT((o.desired.com - o.planned.com).norm(), 1e-10) << k;
+    EXPECT_LT((o.desired.com_velocity - o.planned.com_vel).norm(), 1e-7) << k;
+    largest_jerk = std::max(largest_jerk, (o.planned.com_acc - previous_acc).norm() / dt);
+    previous_acc = o.planned.com_acc;
+    in.actual = o.desired;
+  }
+  // The plan does jerk enough for the integration rule to show (> 10 x the bound).
+  EXPECT_GT(largest_jerk * dt * dt * dt / 6.0, 1e-9);
+}
+
 // The moment point of the distribution (eq. 13): c^a (the paper's choice) or c^d. With the robot
 // 1 cm off its desired CoM the two differ by (c^a - c^d) x f ~ 10 N m. A feasible w-bar^d is
 // reproduced about the chosen point up to the regularization's bias (eps m g = 1e-3 N, N m).

@@ -241,6 +241,51 @@ TEST(CentroidalPlanner, MatchesGenericPreviewController) {
   }
 }
 
+// The wrench rows are skipped while no nonzero wrench sample is in the window (the paper's
+// wrench reference is zero). A wrench pulse that is already in the window, but no longer its
+// newest part, must still count: the jerk equals the generic controller's while the pulse
+// (0.05-0.15 s) passes through the 2 s horizon, and after it has left.
+TEST(CentroidalPlanner, WrenchPulseInsideTheWindowIsNotSkipped) {
+  mcpc::CentroidalPlannerParams p;
+  p.control_dt = p.horizon_dt;  // on the grid: the generic controller sees the same samples
+  CentroidalPlanner planner(p);
+  const RefFn ref = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(0.0, 0.0, 0.9);
+    if (t > 0.0512 && t < 0.1512) r.wrench << 20.0, -10.0, 50.0, 2.0, -1.0, 0.5;
+    return r;
+  };
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.9)));
+  double largest_wrench_effect = 0.0;
+  for (int k = 0; k < 60; ++k) {  // the pulse is in the window, then behind it (k > 30)
+    while (planner.needs_reference())
+      planner.push_reference(ref(planner.next_reference_time()));
+    const CentroidalPlanState x = planner.state();
+    const double t = planner.time();
+    const PlannerOutput o = planner.step();
+    for (int a = 0; a < 6; ++a) {
+      mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
+      for (int i = 1; i <= p.horizon_steps; ++i) {
+        const CentroidalReference r = ref(t + i * p.horizon_dt);
+        refs(0, i - 1) = a < 3 ? r.com(a) : r.euler(a - 3);
+        refs(1, i - 1) = r.wrench(a);
+      }
+      const Eigen::Vector3d xa =
+          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
+                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const auto& c = planner.axis_controller(a);
+      const double u = c.control(xa, refs)(0);
+      ASSERT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
+      double wrench_part = 0.0;  // sum_i F_i(wrench) y_ref,wrench[k + i]
+      for (int i = 1; i <= p.horizon_steps; ++i)
+        wrench_part += c.preview_gain(i)(0, 1) * refs(1, i - 1);
+      largest_wrench_effect = std::max(largest_wrench_effect, std::abs(wrench_part));
+    }
+  }
+  // The pulse matters (F_1 alone is 1.9 per N for the CoM axes): skipping it would show.
+  EXPECT_GT(largest_wrench_effect, 1.0);
+}
+
 // Numerics must not depend on where the robot stands: the same scenario 1000 m away gives the
 // same plan. Difference relative to the size of the motion (stricter than relative to 1000 m).
 TEST(CentroidalPlanner, TranslationInvariance) {
