@@ -237,7 +237,7 @@ for i in "${order[@]}"; do
   fi
   restore
   failed=$(grep -E '\((Failed|Timeout|Subprocess aborted|SEGFAULT|Exception)\)' "$log" |
-    sed -E 's/^ *[0-9]+ - ([^ ]+).*/\1/' | head -n 3 | tr '\n' ' ' || true)
+    sed -E 's/^[[:space:]]*[0-9]+ - ([^ ]+).*/\1/' | head -n 3 | tr '\n' ' ' || true)
   case "$result" in
     killed) killed=$((killed + 1)) ;;
     SURVIVED)
