@@ -349,6 +349,10 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
         break;
     }
   }
+  // Free hands hold their rest pose in the body frame: the last cycle's desired CoM and
+  // orientation (MotionInput::set_body_frame).
+  const CentroidalState& body = wbc_->controller_output().desired;
+  impl_->input.set_body_frame(body.com, body.rotation);
   const WholeBodyOutput& o =
       wbc_->update(sensors_, impl_->input.update(t_), impl_->input.references());
   robot_->write(o.command);

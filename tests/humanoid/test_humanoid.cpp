@@ -1,6 +1,6 @@
 // The full-body closed loop on the mcpc humanoid in MuJoCo, the controller seeing only encoders,
-// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks, the
-// moving floors and the ladder, a push, the state estimate against ground truth, the F/T
+// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks and
+// multi-contact motions (Fig. 4A-E), a push, the state estimate against ground truth, the F/T
 // compensation standing still and the loop's heap allocations.
 #include <gtest/gtest.h>
 
@@ -160,6 +160,31 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
 // that touches while out of C^d does so in the last or first 0.15 s of a swing (where the
 // minimum-jerk timing has covered 95 % of the path: landing early or leaving late) within 3 cm
 // of that phase's contact pose, and nothing ever pushes a foot down (a toe under a rung).
+// Limbs [first, last] touch only their planned contacts: a limb that touches while out of C^d
+// does so within `slack` of one of its contact phases (landing early, leaving late) and within
+// `reach` of that phase's contact pose; nothing ever pushes a foot down (a toe under a rung).
+void expect_touches_only_planned_contacts(const motion::Motion& m, const sim::HumanoidRunResult& r,
+                                          int first, int last, double slack, double reach) {
+  for (int l = first; l <= last; ++l) {
+    const auto& phases = m.sequence.phases(l);
+    for (const sim::HumanoidSample& s : r.log) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      const Vector3d& f = s.limb_force_true[li];
+      if (is_foot(l)) {
+        EXPECT_GE(f.z(), -1.0) << limb_name(l) << " pushed down at " << s.t;
+      }
+      if ((s.contact_mask >> l & 1u) != 0u || f.norm() < 1.0) continue;
+      double best = 1e9;
+      for (const motion::LimbPhase& ph : phases) {
+        if (ph.kind != motion::PhaseKind::kContact) continue;
+        if (s.t < ph.start - slack || s.t > ph.end + slack) continue;
+        best = std::min(best, (s.limb_true[li] - ph.contact.pose.position).norm());
+      }
+      EXPECT_LE(best, reach) << limb_name(l) << " touched off its contacts at " << s.t;
+    }
+  }
+}
+
 TEST(Humanoid, ClimbsTheLadder) {
   const motion::Motion m = motion::load_motion_file(motion_path("ladder"));
   sim::HumanoidSimOptions opt;
@@ -169,23 +194,22 @@ TEST(Humanoid, ClimbsTheLadder) {
   EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
   EXPECT_EQ(r.grasp_slips, 0);
   EXPECT_EQ(r.grasp_misses, 0);
-  constexpr double kSlack = 0.15, kReach = 0.03;
-  for (int l = 0; l < 2; ++l) {
-    const auto& phases = m.sequence.phases(l);
-    for (const sim::HumanoidSample& s : r.log) {
-      const std::size_t li = static_cast<std::size_t>(l);
-      const Vector3d& f = s.limb_force_true[li];
-      EXPECT_GE(f.z(), -1.0) << limb_name(l) << " pushed down at " << s.t;
-      if ((s.contact_mask >> l & 1u) != 0u || f.norm() < 1.0) continue;
-      double best = 1e9;
-      for (const motion::LimbPhase& ph : phases) {
-        if (ph.kind != motion::PhaseKind::kContact) continue;
-        if (s.t < ph.start - kSlack || s.t > ph.end + kSlack) continue;
-        best = std::min(best, (s.limb_true[li] - ph.contact.pose.position).norm());
-      }
-      EXPECT_LE(best, kReach) << limb_name(l) << " touched off its rungs at " << s.t;
-    }
-  }
+  expect_touches_only_planned_contacts(m, r, 0, 1, 0.15, 0.03);
+}
+
+// Fig. 4A on the humanoid: seven steps up 25 deg scaffold boards, the left hand on the left wall
+// (re-placed along it once), then the right hand on the right wall; hand K_d 1000. The issue's
+// criteria (no fall, tilt <= 5 deg, final CoM within 5 cm, hands and feet touching only their
+// planned contacts: out of C^d within 0.15 s of a phase, where the minimum-jerk timing has
+// covered 95 % of the path, and within 3 cm of its pose). Both hands carried load on their
+// walls.
+TEST(Humanoid, StepsUpScaffoldBoardsWithHandsOnTheWalls) {
+  const motion::Motion m = motion::load_motion_file(motion_path("scaffold_wall"));
+  const sim::HumanoidRunResult r = run("scaffold_wall");
+  expect_walks(r);
+  EXPECT_GT(r.peak_normal_force[2], 20.0);
+  EXPECT_GT(r.peak_normal_force[3], 20.0);
+  expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
 }
 
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {

@@ -1,6 +1,7 @@
 // MotionInput, the per-cycle input of the whole-body controller: a free hand approaches its
-// first contact from its rest pose and backs off after its last one, continuously and without
-// allocating; grasp targets are flagged; a moving environment can be known or nominal only.
+// first contact from its rest pose, backs off after its last one and returns to the rest pose
+// (held in the body frame), continuously and without allocating; grasp targets are flagged; a
+// moving environment can be known or nominal only.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,11 +49,16 @@ class MotionInputTest : public ::testing::Test {
 };
 
 TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
-  const LimbApproachParams a = in_.approach_params();
+  LimbApproachParams a;
+  a.approach_time = 1.0;  // the window starts after the motion's start (0.5 s)
+  in_.set_approach_params(a);
   const motion::ContactSpec& wall = motion_.sequence.phases(2)[0].contact;
   const Vector3d n = wall.pose.rotation.col(2);  // into the hand
-  // Before the window: no target; at its start: the rest pose at the reference.
-  EXPECT_FALSE(in_.update(0.4).limbs[2].active);
+  // Before the window: the rest pose (no body frame set: at the reference); at its start too.
+  const WholeBodyLimbTarget before = in_.update(0.4).limbs[2];
+  ASSERT_TRUE(before.active);
+  EXPECT_LT((before.position - (in_.timeline().sample(0.4).com + rest_pose(0.3).position)).norm(),
+            1e-9);
   const double t_a = 1.5 - a.approach_time;
   const WholeBodyLimbTarget start = in_.update(t_a + 1e-9).limbs[2];
   ASSERT_TRUE(start.active);
@@ -78,11 +84,78 @@ TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
   // Minimum jerk: peak speed 1.875 d / T over each stage; with d <= 0.6 m, T = 0.75 s and 2 ms
   // steps a step stays below 1.875 * 0.6 / 0.75 * 0.002 = 3 mm.
   EXPECT_LT(max_step, 3e-3);
-  // After the contact: backs off along the normal over retreat_time, then free.
-  const WholeBodyLimbTarget off = in_.update(2.5 + a.retreat_time - 1e-6).limbs[2];
+  // After the contact: backs off along the normal over retreat_time, then returns to the rest
+  // pose over return_time, continuously, and holds it.
+  const double t_r = 2.5 + a.retreat_time;
+  const WholeBodyLimbTarget off = in_.update(t_r - 1e-6).limbs[2];
   ASSERT_TRUE(off.active);
   EXPECT_LT((off.position - (wall.pose.position + a.clearance * n)).norm(), 1e-6);
-  EXPECT_FALSE(in_.update(2.5 + a.retreat_time + 0.01).limbs[2].active);
+  last = off.position;
+  Matrix3d last_r = off.rotation;
+  max_step = 0.0;
+  double max_turn = 0.0;
+  for (double t = t_r; t < t_r + a.return_time + 0.1; t += 0.002) {
+    const WholeBodyLimbTarget& x = in_.update(t).limbs[2];
+    ASSERT_TRUE(x.active);
+    max_step = std::max(max_step, (x.position - last).norm());
+    max_turn = std::max(max_turn, so3::log(x.rotation * last_r.transpose()).norm());
+    last = x.position;
+    last_r = x.rotation;
+  }
+  // Minimum jerk over return_time (0.6 s): d <= 0.6 m and angles <= pi give steps below
+  // 1.875 * 0.6 / 0.6 * 0.002 = 3.75 mm and 1.875 * pi / 0.6 * 0.002 = 20 mrad.
+  EXPECT_LT(max_step, 3.75e-3);
+  EXPECT_LT(max_turn, 0.02);
+  const double t_end = t_r + a.return_time + 0.2;
+  const WholeBodyLimbTarget rest = in_.update(t_end).limbs[2];
+  ASSERT_TRUE(rest.active);
+  EXPECT_FALSE(rest.grasp);
+  EXPECT_LT((rest.position - (in_.timeline().sample(t_end).com + rest_pose(0.3).position)).norm(),
+            1e-9);
+  EXPECT_LT((rest.rotation - rest_pose(0.3).rotation).norm(), 1e-9);
+  // Without hold_rest the hand is free after the retreat (and before the approach).
+  a.hold_rest = false;
+  in_.set_approach_params(a);
+  EXPECT_FALSE(in_.update(t_end).limbs[2].active);
+  EXPECT_FALSE(in_.update(0.4).limbs[2].active);
+}
+
+// The rest pose is held in the body frame once one is given: it moves and turns with it.
+TEST_F(MotionInputTest, RestPoseIsHeldInTheBodyFrame) {
+  const Vector3d c(0.3, -0.1, 0.8);
+  const Matrix3d r = so3::exp(Vector3d(0.05, -0.1, 0.4));
+  in_.set_body_frame(c, r);
+  const WholeBodyLimbTarget& x = in_.update(3.5).limbs[2];
+  ASSERT_TRUE(x.active);
+  EXPECT_LT((x.position - (c + r * rest_pose(0.3).position)).norm(), 1e-12);
+  EXPECT_LT((x.rotation - r * rest_pose(0.3).rotation).norm(), 1e-12);
+}
+
+// A hand that leaves a bar backs off with its grasp frame, then returns to the rest pose of its
+// end frame: the first end-frame target is where the end frame is when the grasp frame is at the
+// back-off pose (the two frames' fixed offset, taken from the rest poses).
+TEST_F(MotionInputTest, ReturnFromABarStartsWhereTheEndFrameIs) {
+  robot::Pose grasp_rel;  // the grasp frame 0.1 m along the end frame's x, turned about its z
+  grasp_rel.rotation = so3::exp(Vector3d(0.0, 0.0, 0.5));
+  grasp_rel.position = Vector3d(0.1, 0.0, 0.0);
+  const robot::Pose end = rest_pose(-0.3);
+  robot::Pose grasp;
+  grasp.rotation = end.rotation * grasp_rel.rotation;
+  grasp.position = end.position + end.rotation * grasp_rel.position;
+  in_.set_rest_pose(3, end, grasp);
+  const motion::ContactSpec& bar = motion_.sequence.phases(3)[0].contact;
+  const double t_r = 1.0 + in_.approach_params().retreat_time;
+  const WholeBodyLimbTarget x = in_.update(t_r + 1e-9).limbs[3];
+  ASSERT_TRUE(x.active);
+  EXPECT_FALSE(x.grasp);
+  const Matrix3d back_r = bar.pose.rotation;
+  const Vector3d back_p =
+      bar.pose.position + in_.approach_params().clearance * bar.pose.rotation.col(2);
+  // end = grasp * grasp_rel^-1
+  const Matrix3d want_r = back_r * grasp_rel.rotation.transpose();
+  const Vector3d want_p = back_p - want_r * grasp_rel.position;
+  EXPECT_LT((x.position - want_p).norm(), 1e-6);
+  EXPECT_LT((x.rotation - want_r).norm(), 1e-6);
 }
 
 TEST_F(MotionInputTest, GraspTargetsAreFlaggedAndBarsAreLeftAlongTheirZ) {

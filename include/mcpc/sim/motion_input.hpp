@@ -21,18 +21,38 @@ namespace mcpc::sim {
 
 /// How a limb with no target reaches its first contact and leaves its last one (full body only;
 /// the centroidal plan does not see it). A limb that is free before a contact phase gets an
-/// approach: from its rest pose (MotionInput::set_rest_pose, held relative to the reference CoM
-/// and base orientation) to a pre-contact pose `clearance` off the contact (along the surface
-/// normal, or for a bar from the bar into the palm: z of the contact frame) over the first
-/// 3/4 of the window (turning to the contact's orientation in the first half of it, away from
-/// the surface), then straight onto the contact; all minimum-jerk. After a contact
-/// phase followed by nothing, the limb backs off by `clearance` over retreat_time, then is free.
-/// A first contact closer to the motion's start than approach_time starts ready: the limb is at
-/// its pre-contact pose from the start (the initial posture of a run puts it there).
+/// approach: from its rest pose (MotionInput::set_rest_pose, held in the body frame, below) to a
+/// pre-contact pose `clearance` off the contact (along the surface normal, or for a bar from the
+/// bar into the palm: z of the contact frame) over the first 3/4 of the window (turning to the
+/// contact's orientation in the first half of it, away from the surface), then straight onto the
+/// contact; all minimum-jerk. After a contact phase followed by nothing, the limb backs off by
+/// `clearance` over retreat_time. A first contact closer to the motion's start than
+/// approach_time starts ready: the limb is at its pre-contact pose from the start (the initial
+/// posture of a run puts it there).
+///
+/// approach_time is 2 s (it was 1 s): the hand of scaffold_wall that goes to the right wall
+/// turns half a turn about its arm (hanging, the palm faces the thigh; on the wall it faces
+/// out), in 3/8 of the window. In 0.375 s the arm's reaction yawed the humanoid on the 25 deg
+/// boards, where holding the body on the slope already takes tan 25 deg = 0.47 of mu = 0.6: the
+/// soles chattered (0 <-> 3.8 kN between cycles) and slid, and the hand hit the wall early (fall
+/// at 5.5 s). 1.25 s still falls (8.5 s), 1.5 s and 2 s pass.
+///
+/// A limb that has a contact somewhere in the motion is never left without a target: while it is
+/// free (before its approach, after its retreat) it holds its rest pose, and after a retreat it
+/// returns there over return_time (minimum jerk). The rest pose is held in the body frame
+/// (set_body_frame: the controller's desired CoM and base orientation), so a free hand moves with
+/// the body and the IK's CoM task cannot use that arm to shift the CoM (the reference c^ref, the
+/// earlier frame, jumps at every contact switch). With no target after the retreat, the released
+/// left hand of scaffold_wall moved with the arm the CoM task used, the body shifted 5.5 cm
+/// toward the wall over the left foot and the fingers touched the wall (6.6 s; 10.3 s with the
+/// approach from the body frame, a sole off its board). Limbs without any contact (the hands of
+/// a walk) keep no target.
 struct LimbApproachParams {
-  double approach_time = 1.0;  ///< approach window before the contact phase [s]
+  double approach_time = 2.0;  ///< approach window before the contact phase [s]
   double retreat_time = 0.4;   ///< back-off after a contact phase that no swing follows [s]
   double clearance = 0.08;     ///< pre-contact / back-off distance [m]
+  double return_time = 0.6;    ///< from the back-off pose to the rest pose [s]
+  bool hold_rest = true;       ///< false: a free limb has no target (the posture moves it)
 };
 
 /// Distribution weights of the contacts (contact::Contact::set_weight; not in the paper): a
@@ -57,8 +77,9 @@ class MotionInput {
       : motion_(&motion), timeline_(motion.make_timeline()), set_(kMaxLimbs) {
     for (int l = 0; l < kMaxLimbs; ++l) {
       for (const motion::LimbPhase& ph : motion.sequence.phases(l)) {
-        if (ph.kind == motion::PhaseKind::kContact)
-          contacts_[&ph.contact] = to_contact(ph.contact, l);
+        if (ph.kind != motion::PhaseKind::kContact) continue;
+        contacts_[&ph.contact] = to_contact(ph.contact, l);
+        if (l < kNumStandardLimbs) has_contact_[static_cast<std::size_t>(l)] = true;
       }
     }
     references_.timeline = &timeline_;
@@ -110,6 +131,14 @@ class MotionInput {
     rest_end_[li] = end_in_reference;
     rest_grasp_[li] = grasp_in_reference;
     rest_set_[li] = true;
+  }
+  /// The body frame in which rest poses are held (origin: CoM [m], axes: base orientation, both
+  /// world), e.g. the controller's desired CoM and orientation of the last cycle; call before
+  /// update(). Until it is set, the reference (c^ref, R(alpha^ref)) is used.
+  void set_body_frame(const Vector3d& com, const Matrix3d& rotation) noexcept {
+    body_com_ = com;
+    body_rotation_ = rotation;
+    body_frame_set_ = true;
   }
   void set_approach_params(const LimbApproachParams& p) noexcept { approach_ = p; }
   void set_weight_params(const ContactWeightParams& p) noexcept { weights_ = p; }
@@ -205,17 +234,51 @@ class MotionInput {
       lt.rotation = from.rotation;
       lt.position = from.position + min_jerk((t - prev->end) / approach_.retreat_time) *
                                         approach_.clearance * away(from);
+      return;
+    }
+    if (!approach_.hold_rest || !has_contact_[static_cast<std::size_t>(l)]) return;
+    // Free: at the rest pose (in the body frame), reached from the back-off pose after a retreat.
+    lt.active = true;
+    lt.grasp = false;
+    const robot::Pose rest = rest_at(l, t, false);
+    lt.rotation = rest.rotation;
+    lt.position = rest.position;
+    if (prev != nullptr && t < retreat_end + approach_.return_time) {
+      const robot::Pose c = prev->contact.pose_at(prev->end);
+      const bool grasp = prev->contact.kind == motion::ContactKind::kGrasp;
+      // The back-off pose of the frame the retreat moved (the grasp frame for a bar), carried to
+      // the end frame by the rest poses' offset between the two frames.
+      robot::Pose from{c.rotation, c.position + approach_.clearance * away(c)};
+      if (grasp) {
+        const std::size_t li = static_cast<std::size_t>(l);
+        const Matrix3d grasp_to_end = rest_grasp_[li].rotation.transpose() * rest_end_[li].rotation;
+        from.position += from.rotation * (rest_grasp_[li].rotation.transpose() *
+                                          (rest_end_[li].position - rest_grasp_[li].position));
+        from.rotation = from.rotation * grasp_to_end;
+      }
+      const double s = min_jerk((t - retreat_end) / approach_.return_time);
+      lt.position = (1.0 - s) * from.position + s * rest.position;
+      lt.rotation =
+          from.rotation * so3::exp(s * so3::log(from.rotation.transpose() * rest.rotation));
     }
   }
 
   robot::Pose rest_at(int l, double t, bool grasp) const noexcept {
-    const CentroidalReference r = timeline_.sample(t);
-    const Matrix3d rot = so3::from_euler_zyx(r.euler);
+    Vector3d com;
+    Matrix3d rot;
+    if (body_frame_set_) {
+      com = body_com_;
+      rot = body_rotation_;
+    } else {
+      const CentroidalReference r = timeline_.sample(t);
+      com = r.com;
+      rot = so3::from_euler_zyx(r.euler);
+    }
     const robot::Pose& rel =
         grasp ? rest_grasp_[static_cast<std::size_t>(l)] : rest_end_[static_cast<std::size_t>(l)];
     robot::Pose p;
     p.rotation = rot * rel.rotation;
-    p.position = r.com + rot * rel.position;
+    p.position = com + rot * rel.position;
     return p;
   }
 
@@ -225,6 +288,10 @@ class MotionInput {
   ContactWeightParams weights_;
   std::array<robot::Pose, kNumStandardLimbs> rest_end_{}, rest_grasp_{};
   std::array<bool, kNumStandardLimbs> rest_set_{};
+  std::array<bool, kNumStandardLimbs> has_contact_{};
+  Vector3d body_com_ = Vector3d::Zero();
+  Matrix3d body_rotation_ = Matrix3d::Identity();
+  bool body_frame_set_ = false;
   bool environment_motion_known_ = true;
   std::unordered_map<const motion::ContactSpec*, contact::Contact> contacts_;
   contact::ContactSet set_;
