@@ -324,7 +324,7 @@ class Parser {
     check_keys(n, p,
                {"rule", "vertical_offset", "inward_offset", "ladder_centre", "ladder_forward",
                 "ladder_behind", "ladder_forward_offset", "ladder_offset_on_hand_swing_only",
-                "extend_hands_only_reference", "euler_keyframes"});
+                "euler_keyframes"});
     const std::string rule = text(n, p, "rule", "support_centre");
     if (rule == "support_centre") {
       r.horizontal = HorizontalRule::kSupportCentre;
@@ -347,8 +347,6 @@ class Parser {
     r.ladder_forward_offset = number(n, p, "ladder_forward_offset", r.ladder_forward_offset);
     r.ladder_offset_on_hand_swing_only =
         boolean(n, p, "ladder_offset_on_hand_swing_only", r.ladder_offset_on_hand_swing_only);
-    r.extend_hands_only_reference =
-        boolean(n, p, "extend_hands_only_reference", r.extend_hands_only_reference);
     if (const YAML::Node ks = n["euler_keyframes"]) {
       const std::string kp = "reference.euler_keyframes";
       if (!ks.IsSequence()) fail(ks, kp, "must be a list of {t, rpy_deg} maps");

@@ -102,7 +102,6 @@ ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
   starts_.insert(starts_.end(), b.begin(), b.end());
   coms_.assign(starts_.size(), Vector3d::Zero());
   std::vector<bool> ok(starts_.size(), false);
-  std::vector<bool> no_foot(starts_.size(), false);
   for (size_t k = 0; k < starts_.size(); ++k) {
     double t;
     if (k == 0) {
@@ -123,21 +122,6 @@ ReferenceTimeline::ReferenceTimeline(const ContactSequence& sequence,
     const bool foot_contact =
         set.has(to_index(Limb::kLeftFoot)) || set.has(to_index(Limb::kRightFoot));
     if (ok[k] && !foot_contact && k > 0 && ok[k - 1]) coms_[k].z() = coms_[k - 1].z();
-    no_foot[k] = ok[k] && !foot_contact;
-  }
-  // Hands only (Fig. 4D on the humanoid): the intervals just before and just after take that
-  // interval's horizontal reference, so the CoM is where the hands alone can hold it when the
-  // feet leave, and stays there until they are down again.
-  if (params_.extend_hands_only_reference) {
-    const std::vector<Vector3d> rule = coms_;
-    for (size_t k = 0; k < coms_.size(); ++k) {
-      if (!ok[k] || no_foot[k]) continue;
-      if (k + 1 < coms_.size() && no_foot[k + 1]) {
-        coms_[k].head<2>() = rule[k + 1].head<2>();
-      } else if (k > 0 && no_foot[k - 1]) {
-        coms_[k].head<2>() = rule[k - 1].head<2>();
-      }
-    }
   }
   // Yaw of the feet in contact: circular mean of their headings, unwrapped, held without feet.
   yaws_.assign(starts_.size(), 0.0);

@@ -167,27 +167,26 @@ const char* kEveryKey =
     "  ladder_behind: 0.0\n"                                                                  // 11
     "  ladder_forward_offset: 0.0\n"                                                          // 12
     "  ladder_offset_on_hand_swing_only: false\n"                                             // 13
-    "  extend_hands_only_reference: false\n"                                                  // 14
-    "  euler_keyframes:\n"                                                                    // 15
-    "    - {t: 0, rpy_deg: [0, 0, 0]}\n"                                                      // 16
-    "    - {t: 1, rpy: [0, 0, 0]}\n"                                                          // 17
-    "contacts:\n"                                                                             // 18
+    "  euler_keyframes:\n"                                                                    // 14
+    "    - {t: 0, rpy_deg: [0, 0, 0]}\n"                                                      // 15
+    "    - {t: 1, rpy: [0, 0, 0]}\n"                                                          // 16
+    "contacts:\n"                                                                             // 17
     "  a: {position: [0, 0.1, 0], rpy: [0, 0, 0], mu: 0.6, margin: 0.01, size: [0.24, 0.14], "  //
-    "centre: [0, 0]}\n"                                                                        // 19
+    "centre: [0, 0]}\n"                                                                        // 18
     "  b: {kind: surface, position: [0, -0.1, 0], rpy_deg: [0, 0, 0], vertices: [[-0.1, "      //
-    "-0.05], [0.1, -0.05], [0.1, 0.05], [-0.1, 0.05]]}\n"                                      // 20
+    "-0.05], [0.1, -0.05], [0.1, 0.05], [-0.1, 0.05]]}\n"                                      // 19
     "  bar: {kind: grasp, position: [0.3, 0.3, 1], radius: 0.02, width: 0.08, "                //
     "points_around: 4, moving: {translation: [0, 0, 0.01], rotation_deg: [0, 0, 1], period: "  //
-    "2, phase_deg: 0}}\n"                                                                      // 21
-    "limbs:\n"                                                                                 // 22
-    "  left_foot:\n"                                                                           // 23
-    "    - {start: 0, end: 2, contact: a}\n"                                                   // 24
-    "  right_foot:\n"                                                                          // 25
-    "    - {start: 0, end: 1, contact: b}\n"                                                   // 26
-    "    - {start: 1, end: 1.5, swing: {height: 0.05, mid_offset: [0, 0, 0]}}\n"               // 27
-    "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0]}}\n"                        // 28
-    "  left_hand:\n"                                                                           // 29
-    "    - {start: 0, end: 2, contact: bar}\n";                                                // 30
+    "2, phase_deg: 0}}\n"                                                                      // 20
+    "limbs:\n"                                                                                 // 21
+    "  left_foot:\n"                                                                           // 22
+    "    - {start: 0, end: 2, contact: a}\n"                                                   // 23
+    "  right_foot:\n"                                                                          // 24
+    "    - {start: 0, end: 1, contact: b}\n"                                                   // 25
+    "    - {start: 1, end: 1.5, swing: {height: 0.05, mid_offset: [0, 0, 0]}}\n"               // 26
+    "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0]}}\n"                        // 27
+    "  left_hand:\n"                                                                           // 28
+    "    - {start: 0, end: 2, contact: bar}\n";                                                // 29
 
 TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
   ASSERT_NO_THROW(load_motion_string(kEveryKey, "keys.yaml"));
@@ -222,61 +221,60 @@ TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
       {11, "0.0", "x", 11, "reference.ladder_behind"},
       {12, "0.0", "x", 12, "reference.ladder_forward_offset"},
       {13, "false", "2", 13, "reference.ladder_offset_on_hand_swing_only"},
-      {14, "false", "x", 14, "reference.extend_hands_only_reference"},
-      {16, "{t: 0, ", "{", 16, "reference.euler_keyframes[0].t"},
-      {16, "[0, 0, 0]", "[0, 0]", 16, "reference.euler_keyframes[0].rpy_deg"},
-      {16, "t: 0", "tt: 0", 16, "reference.euler_keyframes[0].tt"},
-      {17, "t: 1", "t: 0", 17, "reference.euler_keyframes[1].t"},
-      {17, "[0, 0, 0]", "[0, 0, x]", 17, "reference.euler_keyframes[1].rpy"},
-      {19, "position: [0, 0.1, 0]", "position: [0, 0.1]", 19, "contacts.a.position"},
-      {19, "rpy: [0, 0, 0]", "rpy: [0, 0, .nan]", 19, "contacts.a.rpy"},
-      {19, "mu: 0.6", "mu: -0.6", 19, "contacts.a.mu"},
-      {19, "margin: 0.01", "margin: -0.01", 19, "contacts.a.margin"},
-      {19, "margin: 0.01", "margin: 0.2", 19, "contacts.a.margin"},  // wider than the sole
-      {19, "size: [0.24, 0.14]", "size: [0.24, 0]", 19, "contacts.a.size"},
-      {19, "centre: [0, 0]", "centre: [0]", 19, "contacts.a.centre"},
-      {19, "centre: [0, 0]", "kind: glue", 19, "contacts.a.kind"},
-      {19, "centre: [0, 0]", "center: [0, 0]", 19, "contacts.a.center"},
-      {20, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0, 0], rpy: [0, 0, 0]", 20, "contacts.b.rpy"},
-      {20, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0]", 20, "contacts.b.rpy_deg"},
-      {20, ", [0.1, 0.05], [-0.1, 0.05]]", "]", 20, "contacts.b.vertices"},  // 2 points
-      {20, "[0.1, 0.05], [-0.1, 0.05]", "[-0.1, 0.05], [0.1, 0.05]", 20,
+      {15, "{t: 0, ", "{", 15, "reference.euler_keyframes[0].t"},
+      {15, "[0, 0, 0]", "[0, 0]", 15, "reference.euler_keyframes[0].rpy_deg"},
+      {15, "t: 0", "tt: 0", 15, "reference.euler_keyframes[0].tt"},
+      {16, "t: 1", "t: 0", 16, "reference.euler_keyframes[1].t"},
+      {16, "[0, 0, 0]", "[0, 0, x]", 16, "reference.euler_keyframes[1].rpy"},
+      {18, "position: [0, 0.1, 0]", "position: [0, 0.1]", 18, "contacts.a.position"},
+      {18, "rpy: [0, 0, 0]", "rpy: [0, 0, .nan]", 18, "contacts.a.rpy"},
+      {18, "mu: 0.6", "mu: -0.6", 18, "contacts.a.mu"},
+      {18, "margin: 0.01", "margin: -0.01", 18, "contacts.a.margin"},
+      {18, "margin: 0.01", "margin: 0.2", 18, "contacts.a.margin"},  // wider than the sole
+      {18, "size: [0.24, 0.14]", "size: [0.24, 0]", 18, "contacts.a.size"},
+      {18, "centre: [0, 0]", "centre: [0]", 18, "contacts.a.centre"},
+      {18, "centre: [0, 0]", "kind: glue", 18, "contacts.a.kind"},
+      {18, "centre: [0, 0]", "center: [0, 0]", 18, "contacts.a.center"},
+      {19, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0, 0], rpy: [0, 0, 0]", 19, "contacts.b.rpy"},
+      {19, "rpy_deg: [0, 0, 0]", "rpy_deg: [0, 0]", 19, "contacts.b.rpy_deg"},
+      {19, ", [0.1, 0.05], [-0.1, 0.05]]", "]", 19, "contacts.b.vertices"},  // 2 points
+      {19, "[0.1, 0.05], [-0.1, 0.05]", "[-0.1, 0.05], [0.1, 0.05]", 19,
        "contacts.b.vertices"},  // not convex
-      {20, "[[-0.1, -0.05]", "[[-0.1]", 20, "contacts.b.vertices"},
-      {20, "rpy_deg: [0, 0, 0]", "size: [0.1, 0.1]", 20, "contacts.b.size"},
-      {21, "radius: 0.02", "radius: 0", 21, "contacts.bar.radius"},
-      {21, "width: 0.08", "width: -0.08", 21, "contacts.bar.width"},
-      {21, "points_around: 4", "points_around: 3.5", 21, "contacts.bar.points_around"},
-      {21, "translation: [0, 0, 0.01]", "translation: [0, 0]", 21,
+      {19, "[[-0.1, -0.05]", "[[-0.1]", 19, "contacts.b.vertices"},
+      {19, "rpy_deg: [0, 0, 0]", "size: [0.1, 0.1]", 19, "contacts.b.size"},
+      {20, "radius: 0.02", "radius: 0", 20, "contacts.bar.radius"},
+      {20, "width: 0.08", "width: -0.08", 20, "contacts.bar.width"},
+      {20, "points_around: 4", "points_around: 3.5", 20, "contacts.bar.points_around"},
+      {20, "translation: [0, 0, 0.01]", "translation: [0, 0]", 20,
        "contacts.bar.moving.translation"},
-      {21, "translation: [0, 0, 0.01]", "translation: [0, 0, 1e308]", 21,
+      {20, "translation: [0, 0, 0.01]", "translation: [0, 0, 1e308]", 20,
        "contacts.bar.moving.translation"},  // |p| + |A| overflows
-      {21, "rotation_deg: [0, 0, 1]", "rotation_deg: [0, 0, 200]", 21,
+      {20, "rotation_deg: [0, 0, 1]", "rotation_deg: [0, 0, 200]", 20,
        "contacts.bar.moving.rotation_deg"},
-      {21, "period: 2", "period: 0", 21, "contacts.bar.moving.period"},
-      {21, "phase_deg: 0", "phase_deg: x", 21, "contacts.bar.moving.phase_deg"},
-      {21, "phase_deg: 0", "phase: 0", 21, "contacts.bar.moving.phase"},
-      {21, "moving: {translation: [0, 0, 0.01], rotation_deg: [0, 0, 1], period: 2, phase_deg: 0}",
-       "moving: 1", 21, "contacts.bar.moving"},
-      {23, "left_foot", "left_knee", 23, "limbs.left_knee"},
-      {24, "start: 0, ", "", 24, "limbs.left_foot[0].start"},
-      {24, "end: 2", "end: soon", 24, "limbs.left_foot[0].end"},
-      {24, "contact: a", "contact: zz", 24, "limbs.left_foot[0].contact"},
-      {24, "contact: a", "contact: a, swing: true", 24, "limbs.left_foot[0]"},
-      {24, "contact: a", "contact: a, until: 3", 24, "limbs.left_foot[0].until"},
-      {25, "right_foot", "left_foot", 25, "limbs.left_foot"},  // a second left_foot
-      {26, "{start: 0, end: 1, contact: b}", "3", 26, "limbs.right_foot[0]"},
-      {27, "{height: 0.05, mid_offset: [0, 0, 0]}", "yes", 27, "limbs.right_foot[1].swing"},
-      {27, "height: 0.05", "height: -0.05", 27, "limbs.right_foot[1].swing.height"},
-      {27, "mid_offset: [0, 0, 0]", "mid_offset: [0, 0]", 27,
+      {20, "period: 2", "period: 0", 20, "contacts.bar.moving.period"},
+      {20, "phase_deg: 0", "phase_deg: x", 20, "contacts.bar.moving.phase_deg"},
+      {20, "phase_deg: 0", "phase: 0", 20, "contacts.bar.moving.phase"},
+      {20, "moving: {translation: [0, 0, 0.01], rotation_deg: [0, 0, 1], period: 2, phase_deg: 0}",
+       "moving: 1", 20, "contacts.bar.moving"},
+      {22, "left_foot", "left_knee", 22, "limbs.left_knee"},
+      {23, "start: 0, ", "", 23, "limbs.left_foot[0].start"},
+      {23, "end: 2", "end: soon", 23, "limbs.left_foot[0].end"},
+      {23, "contact: a", "contact: zz", 23, "limbs.left_foot[0].contact"},
+      {23, "contact: a", "contact: a, swing: true", 23, "limbs.left_foot[0]"},
+      {23, "contact: a", "contact: a, until: 3", 23, "limbs.left_foot[0].until"},
+      {24, "right_foot", "left_foot", 24, "limbs.left_foot"},  // a second left_foot
+      {25, "{start: 0, end: 1, contact: b}", "3", 25, "limbs.right_foot[0]"},
+      {26, "{height: 0.05, mid_offset: [0, 0, 0]}", "yes", 26, "limbs.right_foot[1].swing"},
+      {26, "height: 0.05", "height: -0.05", 26, "limbs.right_foot[1].swing.height"},
+      {26, "mid_offset: [0, 0, 0]", "mid_offset: [0, 0]", 26,
        "limbs.right_foot[1].swing.mid_offset"},
-      {27, "height: 0.05", "apex: 0.05", 27, "limbs.right_foot[1].swing.apex"},
-      {27, "start: 1, end: 1.5", "start: 0.9, end: 1.5", 27, "limbs.right_foot[1]"},  // overlap
-      {28, "position: [0.2, -0.1, 0]", "position: [0.2, -0.1]", 28,
+      {26, "height: 0.05", "apex: 0.05", 26, "limbs.right_foot[1].swing.apex"},
+      {26, "start: 1, end: 1.5", "start: 0.9, end: 1.5", 26, "limbs.right_foot[1]"},  // overlap
+      {27, "position: [0.2, -0.1, 0]", "position: [0.2, -0.1]", 27,
        "limbs.right_foot[2].contact.position"},
-      {28, "position: [0.2, -0.1, 0]}", "position: [0.2, -0.1, 0], mu: 0}", 28,
+      {27, "position: [0.2, -0.1, 0]}", "position: [0.2, -0.1, 0], mu: 0}", 27,
        "limbs.right_foot[2].contact.mu"},
-      {30, "contact: bar", "contact: {kind: grasp, position: [0, 0, 1], width: -1}", 30,
+      {29, "contact: bar", "contact: {kind: grasp, position: [0, 0, 1], width: -1}", 29,
        "limbs.left_hand[0].contact.width"},
   };
   for (const Row& row : rows) {

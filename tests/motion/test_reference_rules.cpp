@@ -140,34 +140,6 @@ TEST(ReferenceRules, NoFootInContactHoldsTheHeight) {
   EXPECT_TRUE(tl.sample(2.0).com.isApprox(Vector3d(0.25, 0.0, 0.95)));
 }
 
-TEST(ReferenceRules, ExtendHandsOnlyReferenceHoldsTheCoMOverTheHandsAroundTheSwing) {
-  // Feet at x = 0, hands at x = 0.125 from 0.5 s, both feet swung to x = 0.25 over 1.0-1.6 s,
-  // the left hand released at 2.0 s. With the option, the intervals before (0.5-1.0 s) and after
-  // (1.6-2.0 s) the hands-only one take the hands' centre; the first one (feet only) and the one
-  // after the release keep the feet's; the heights stay the feet's throughout.
-  ContactSequence s;
-  for (const Limb f : {Limb::kLeftFoot, Limb::kRightFoot}) {
-    const double y = f == Limb::kLeftFoot ? 0.1 : -0.1;
-    s.add_contact_phase(f, 0.0, 1.0, surface(0, y, 0));
-    s.add_swing_phase(f, 1.0, 1.6);
-    s.add_contact_phase(f, 1.6, 2.5, surface(0.25, y, 0));
-  }
-  s.add_contact_phase(Limb::kLeftHand, 0.5, 2.0, surface(0.125, 0.3, 0.5));
-  s.add_contact_phase(Limb::kRightHand, 0.5, 2.5, surface(0.125, -0.3, 0.5));
-  s.finalize();
-  ReferenceRuleParams p;
-  const ReferenceTimeline plain(s, p);
-  EXPECT_TRUE(plain.sample(0.7).com.isApprox(Vector3d(0.0, 0.0, 0.95)));
-  EXPECT_TRUE(plain.sample(1.8).com.isApprox(Vector3d(0.25, 0.0, 0.95)));
-  p.extend_hands_only_reference = true;
-  const ReferenceTimeline tl(s, p);
-  EXPECT_TRUE(tl.sample(0.2).com.isApprox(Vector3d(0.0, 0.0, 0.95)));
-  EXPECT_TRUE(tl.sample(0.7).com.isApprox(Vector3d(0.125, 0.0, 0.95)));
-  EXPECT_TRUE(tl.sample(1.3).com.isApprox(Vector3d(0.125, 0.0, 0.95)));
-  EXPECT_TRUE(tl.sample(1.8).com.isApprox(Vector3d(0.125, 0.0, 0.95)));
-  EXPECT_TRUE(tl.sample(2.2).com.isApprox(Vector3d(0.25, 0.0, 0.95)));
-}
-
 TEST(ReferenceRules, EulerKeyframesInterpolate) {
   const ContactSequence s = stair_step();
   ReferenceRuleParams p;

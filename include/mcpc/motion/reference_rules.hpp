@@ -15,8 +15,6 @@
 //   pitch moment "during the hand contact transitions"; with ladder_offset_on_hand_swing_only
 //   it is applied only while a hand swings, otherwise always (default; the paper's sentence
 //   reads both ways).
-// - extend_hands_only_reference (Fig. 4D on the humanoid, not in the paper): the intervals just
-//   before and after one with no foot in contact take its horizontal reference.
 // Vertical (all motions): vertical_offset + the mean height of the feet in contact. When no foot
 // is in contact the previous segment's height is held (the paper's rule is undefined there; a
 // segment with no earlier one uses the mean height of all contacts).
@@ -57,12 +55,6 @@ struct ReferenceRuleParams {
   double ladder_behind = 0.4;          ///< kLadder: distance behind the ladder centre [m]
   double ladder_forward_offset = 0.1;  ///< kLadder: forward offset [m]
   bool ladder_offset_on_hand_swing_only = false;
-  /// The intervals just before and just after one with no foot in contact (the hands alone
-  /// carry the robot: both feet swinging, Fig. 4D) take that interval's horizontal CoM
-  /// reference (before wins when an interval is both), so the CoM is over the hands before the
-  /// feet leave and until they are down. Not in the paper: with its rule, switched with the
-  /// contacts, the CoM was still on its way when the feet left and the plan was not feasible.
-  bool extend_hands_only_reference = false;
   /// Orientation reference keyframes (time-sorted); empty = zero roll and pitch (the paper's
   /// rule) and the yaw of yaw_from_feet.
   std::vector<EulerKeyframe> euler_keyframes;
