@@ -337,38 +337,72 @@ def ladder(hand_y=0.2, foot_y=0.15, out=None):
     m.write(out)
 
 
-def hands_support_swing():
+def hands_support_swing(support_height=0.8, vertical_offset=0.85, lean=1.5, hand_lead=0.125,
+                        fingers="back", swing_height=0.06, flight=0.6, out=None):
+    # Fig. 4D made for the mcpc humanoid (docs/whole_body.md, "Fig. 4D on the humanoid"); the
+    # paper's geometry is support_height=0.5, vertical_offset=0.95, hands 0.3 m ahead of the
+    # feet, landing 0.05 m behind them. Its arms (0.59 m from the shoulder to a palm pressed
+    # flat) do not reach supports 500 mm up from a 0.95 m CoM height (shoulders 1.49 m up): the
+    # supports are 0.8 m up, the CoM 0.85 m, 5 cm above the palms, with the torso upright.
+    # The feet swing from hand_lead behind the hands to stride - hand_lead ahead of them (the
+    # legs reach 0.125 m either way, not 0.3 m back with the CoM over the hands).
     m = Motion("hands_support_swing",
-               "Fig. 4D: both hands on 500 mm high supports, both feet swung forward together "
-               "(twice), the hands re-placed in between")
-    m.header = ["defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.06}",
-                "reference: {rule: support_centre, vertical_offset: 0.95}"]
-    palm = dict(size=[0.12, 0.1], margin=0.005)
-    lf = [foot(m, "lf%d" % k, 0.25 * k, FOOT_Y) for k in range(3)]
-    rf = [foot(m, "rf%d" % k, 0.25 * k, -FOOT_Y) for k in range(3)]
-    lh = [m.contact("lh%d" % k, [0.3 + 0.25 * k, 0.3, 0.5], **palm) for k in range(3)]
-    rh = [m.contact("rh%d" % k, [0.3 + 0.25 * k, -0.3, 0.5], **palm) for k in range(3)]
-    t = 1.0
+               "Fig. 4D: both hands on %d mm high supports, both feet swung forward together "
+               "(twice), the hands re-placed in between" % round(1000 * support_height))
+    m.header = ["defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: %s}"
+                % fmt(swing_height),
+                "reference: {rule: support_centre, vertical_offset: %s}" % fmt(vertical_offset)]
+    # Palms flat on the supports. The polygon is the palm plate's (0.09 x 0.14 m, the long side
+    # along the fingers), not a wider one the hand cannot press on. The fingers point back: the
+    # palm centre is 0.11 m from the wrist axes along the hand, so the wrists, and the
+    # shoulders over them, are ahead of the palms and the CoM over the palms leans the torso a
+    # little forward. Measured with Table II's hand K_d: pointing forward, the torso leaned back
+    # to the waist's limit, the elbows took the weight bent and the wrists saturated (a fall at
+    # 6.3 s; tilt 7.4 deg with arm, wrist and waist servos of 10000, 4000, 15000 N m/rad);
+    # pointing outward (the contact frame's identity: the palm frame's y runs along the left
+    # hand's fingers, against the right one's) the polygon is 8 cm deep along x (a fall at
+    # 5.6 s); pointing back, no fall, 3.2 deg.
+    palm = dict(size=[0.08, 0.13], margin=0.005)
+    stride = 0.25
+    lf = [foot(m, "lf%d" % k, stride * k, FOOT_Y) for k in range(3)]
+    rf = [foot(m, "rf%d" % k, stride * k, -FOOT_Y) for k in range(3)]
+    rl, rr = {"out": ((0, 0, 0), (0, 0, 0)), "forward": ((0, 0, -90), (0, 0, 90)),
+              "back": ((0, 0, 90), (0, 0, -90))}[fingers]
+    lh = [m.contact("lh%d" % k, [hand_lead + stride * k, 0.3, support_height], rl, **palm)
+          for k in range(2)]
+    rh = [m.contact("rh%d" % k, [hand_lead + stride * k, -0.3, support_height], rr, **palm)
+          for k in range(2)]
+    # 0-0.5 s standing, the hands going down onto the supports (they start ready, 8 cm above);
+    # `lean` s on all four; both feet swung `stride` forward in `flight` s; 0.6 s on all
+    # four; the hands re-placed one after the other; lean and swing again; 0.4 s on all four.
+    # The reference rule is the paper's: the CoM reference is the feet's centre while a foot is
+    # down and the hands' while none is, so the preview moves the CoM from behind the palms at
+    # lift-off (7 cm ahead of the feet) over them to their front at touchdown (18 cm), inside
+    # their polygons (6.5-18.5 cm) throughout. On the free rigid body the plan is feasible
+    # (0.37 mm, 0.17 mrad of pitch); with the paper's geometry it was not (37 mm, 0.82 rad).
+    t_hands = 0.5
+    t = t_hands + lean
+    since = {"left_foot": 0.0, "right_foot": 0.0}
+    hand_since = {"left_hand": t_hands, "right_hand": t_hands}
     for k in range(2):
         for limb, names in (("left_foot", lf), ("right_foot", rf)):  # both feet at once
-            m.hold(limb, 0.0 if k == 0 else t_land, t, names[k])
-        for limb in ("left_foot", "right_foot"):
-            m.swing(limb, t, t + 0.6, None)
-        t_land = t + 0.6
-        t = t_land + 0.6
+            m.hold(limb, since[limb], t, names[k])
+            m.swing(limb, t, t + flight, None)
+            since[limb] = t + flight
+        t += flight + 0.6
         if k == 0:
-            m.hold("left_hand", 0.0, t, lh[0])
-            m.swing("left_hand", t, t + 0.5, 0.05)
-            m.hold("right_hand", 0.0, t + 0.7, rh[0])
-            m.swing("right_hand", t + 0.7, t + 1.2, 0.05)
-            lh_since, rh_since = t + 0.5, t + 1.2
-            t += 1.6
+            for limb, names in (("left_hand", lh), ("right_hand", rh)):
+                m.hold(limb, hand_since[limb], t, names[0])
+                m.swing(limb, t, t + 0.5, 0.05)
+                hand_since[limb] = t + 0.5
+                t += 0.7
+            t += lean - 0.2
     t_end = t + 0.4
-    m.hold("left_foot", t_land, t_end, lf[2])
-    m.hold("right_foot", t_land, t_end, rf[2])
-    m.hold("left_hand", lh_since, t_end, lh[1])
-    m.hold("right_hand", rh_since, t_end, rh[1])
-    m.write()
+    for limb, names in (("left_hand", lh), ("right_hand", rh)):
+        m.hold(limb, hand_since[limb], t_end, names[1])
+    for limb, names in (("left_foot", lf), ("right_foot", rf)):
+        m.hold(limb, since[limb], t_end, names[2])
+    m.write(out)
 
 
 def moving_floors():

@@ -212,6 +212,39 @@ TEST(Humanoid, StepsUpScaffoldBoardsWithHandsOnTheWalls) {
   expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
 }
 
+// Fig. 4D on the humanoid: both feet swung 0.25 m forward together, twice, while the two palms
+// alone carry the robot on 800 mm supports (the humanoid's arms do not reach the paper's 500 mm
+// from a standing CoM height; docs/whole_body.md), the hands re-placed in between; the ladder's
+// hand K_d. The criteria (no fall, tilt <= 5 deg, final CoM within 5 cm, hands and feet
+// touching only their planned contacts, as for the ladder), and the palms carried the robot:
+// from 0.1 s after the feet leave to 0.2 s before they land nothing touches the feet and the
+// hands' vertical force averages m (g + dv_z / T) over that T = 0.3 s, within 10 % of m g for a
+// CoM whose vertical velocity changes by less than 0.1 g T = 0.29 m/s.
+TEST(Humanoid, SwingsBothFeetForwardOnTheHandsAlone) {
+  const motion::Motion m = motion::load_motion_file(motion_path("hands_support_swing"));
+  const sim::HumanoidRunResult r = run("hands_support_swing");
+  expect_walks(r);
+  expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
+  const double mg = 105.0 * kGravity;
+  int flights = 0;
+  for (const motion::LimbPhase& ph : m.sequence.phases(0)) {
+    if (ph.kind != motion::PhaseKind::kSwing) continue;
+    ++flights;
+    double sum = 0.0;
+    int n = 0;
+    for (const sim::HumanoidSample& s : r.log) {
+      if (s.t < ph.start + 0.1 || s.t > ph.end - 0.2) continue;
+      EXPECT_EQ(s.contact_mask & 3u, 0u) << s.t;  // both feet swing together
+      EXPECT_LT(s.limb_force_true[0].norm() + s.limb_force_true[1].norm(), 1.0) << s.t;
+      sum += s.limb_force_true[2].z() + s.limb_force_true[3].z();
+      ++n;
+    }
+    ASSERT_GT(n, 100);
+    EXPECT_NEAR(sum / n, mg, 0.1 * mg) << "swing at " << ph.start;
+  }
+  EXPECT_EQ(flights, 2);
+}
+
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
   const motion::Motion m = motion::load_motion_file(motion_path("moving_floors"));
   sim::HumanoidSimOptions opt;

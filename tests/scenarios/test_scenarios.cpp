@@ -14,11 +14,12 @@ namespace {
 struct Case {
   const char* name;
   /// max |c^a - c^d| over the run on the ideal plant [m], as the README's table quotes it (to
-  /// 0.1 mm; 1 mm for Fig. 4D): the run must give the quoted figure, [quoted - half a digit,
-  /// quoted + half a digit). Only the discrete feedback loop separates c^a from c^d there
-  /// (0.3-0.6 mm). Fig. 4 (D) is the exception: while both feet swing, two 12 x 10 cm palms carry
-  /// the robot, the plan is not feasible (the projection changes it by ~30 N) and the free
-  /// rigid-body plant pitches up to 0.82 rad before the feet land again: 37 mm.
+  /// 0.1 mm): the run must give the quoted figure, [quoted - half a digit, quoted + half a
+  /// digit). Only the discrete feedback loop separates c^a from c^d there (0.3-0.6 mm). Fig. 4
+  /// (D) too, with the humanoid's geometry (hands 0.125 m ahead of the feet, palms 13 cm deep
+  /// along x: the CoM stays over them while both feet swing); with the earlier one (hands 0.3 m
+  /// ahead, 10 cm deep) the plan was not feasible while the palms alone carried the robot and
+  /// the free rigid-body plant pitched 0.82 rad: 37 mm.
   double tracking_quoted;
   double tracking_digit;  ///< the last digit of the quoted figure [m]
   bool walking_zmp;       ///< flat-ground walking: check the ZMPs against the support polygon
@@ -73,13 +74,15 @@ INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
                                            Case{"scaffold_wall", 0.4e-3, 0.1e-3, false},
                                            Case{"handrail_stairs", 0.6e-3, 0.1e-3, false},
                                            Case{"ladder", 0.3e-3, 0.1e-3, false},
-                                           Case{"hands_support_swing", 37e-3, 1e-3, false},
+                                           Case{"hands_support_swing", 0.4e-3, 0.1e-3, false},
                                            Case{"moving_floors", 0.0, 0.1e-3, false},
                                            Case{"cartwheel", 0.0, 0.0, false}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-// Fig. 4 (D): how far the free rigid-body plant pitches while the palms alone carry it, as the
-// README quotes it (0.82 rad).
+// Fig. 4 (D): the plan is feasible while the palms alone carry the robot (the CoM passes over
+// them), so the free rigid-body plant stays level: it pitches only by what the discrete loop
+// leaves (0.17 mrad), where the earlier geometry (hands 0.3 m ahead of the feet, the CoM still on
+// its way to them when the feet left) pitched it 0.82 rad.
 TEST(Scenario, HandsSupportSwingPitch) {
   const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
       std::string(MCPC_SOURCE_DIR) + "/examples/motions/hands_support_swing.yaml");
@@ -88,8 +91,7 @@ TEST(Scenario, HandsSupportSwingPitch) {
   double peak = 0.0;
   for (const auto& s : r.log)
     peak = std::max(peak, std::abs(s.euler_actual.y()));
-  EXPECT_GE(peak, 0.815);
-  EXPECT_LT(peak, 0.825);
+  EXPECT_LT(peak, 1e-3);
 }
 
 // The cartwheel (Fig. 8, centroidal generation only) turns the base a full revolution: the roll

@@ -90,6 +90,12 @@ TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
   const WholeBodyLimbTarget off = in_.update(t_r - 1e-6).limbs[2];
   ASSERT_TRUE(off.active);
   EXPECT_LT((off.position - (wall.pose.position + a.clearance * n)).norm(), 1e-6);
+  // Half-way back: clearance further out along the normal than the straight path.
+  const WholeBodyLimbTarget mid = in_.update(t_r + 0.5 * a.return_time).limbs[2];
+  const Vector3d straight =
+      0.5 * (off.position + in_.timeline().sample(t_r + 0.5 * a.return_time).com +
+             rest_pose(0.3).position);
+  EXPECT_NEAR((mid.position - straight).dot(n), a.clearance, 1e-6);
   last = off.position;
   Matrix3d last_r = off.rotation;
   max_step = 0.0;
@@ -102,9 +108,10 @@ TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
     last = x.position;
     last_r = x.rotation;
   }
-  // Minimum jerk over return_time (0.6 s): d <= 0.6 m and angles <= pi give steps below
-  // 1.875 * 0.6 / 0.6 * 0.002 = 3.75 mm and 1.875 * pi / 0.6 * 0.002 = 20 mrad.
-  EXPECT_LT(max_step, 3.75e-3);
+  // Minimum jerk over return_time (0.6 s), the arc 4 s (1 - s) clearance on top: d <= 0.6 m and
+  // angles <= pi give steps below 1.875 (0.6 + 4 x 0.08) / 0.6 * 0.002 = 5.75 mm and
+  // 1.875 * pi / 0.6 * 0.002 = 20 mrad.
+  EXPECT_LT(max_step, 5.75e-3);
   EXPECT_LT(max_turn, 0.02);
   const double t_end = t_r + a.return_time + 0.2;
   const WholeBodyLimbTarget rest = in_.update(t_end).limbs[2];

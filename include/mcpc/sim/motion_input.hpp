@@ -39,7 +39,8 @@ namespace mcpc::sim {
 ///
 /// A limb that has a contact somewhere in the motion is never left without a target: while it is
 /// free (before its approach, after its retreat) it holds its rest pose, and after a retreat it
-/// returns there over return_time (minimum jerk). The rest pose is held in the body frame
+/// returns there over return_time (minimum jerk, the path arcing away from the surface it left by
+/// `clearance` at mid-way). The rest pose is held in the body frame
 /// (set_body_frame: the controller's desired CoM and base orientation), so a free hand moves with
 /// the body and the IK's CoM task cannot use that arm to shift the CoM (the reference c^ref, the
 /// earlier frame, jumps at every contact switch). With no target after the retreat, the released
@@ -256,8 +257,11 @@ class MotionInput {
                                           (rest_end_[li].position - rest_grasp_[li].position));
         from.rotation = from.rotation * grasp_to_end;
       }
+      // The path arcs away from the surface it left (by the clearance at mid-way): straight, the
+      // hand that let go of a support at hip height swept its edge (hands_support_swing).
       const double s = min_jerk((t - retreat_end) / approach_.return_time);
-      lt.position = (1.0 - s) * from.position + s * rest.position;
+      lt.position = (1.0 - s) * from.position + s * rest.position +
+                    4.0 * s * (1.0 - s) * approach_.clearance * away(c);
       lt.rotation =
           from.rotation * so3::exp(s * so3::log(from.rotation.transpose() * rest.rotation));
     }
