@@ -337,15 +337,16 @@ def ladder(hand_y=0.2, foot_y=0.15, out=None):
     m.write(out)
 
 
-def hands_support_swing(support_height=0.8, vertical_offset=0.85, lean=1.5, hand_lead=0.125,
+def hands_support_swing(support_height=0.5, vertical_offset=0.6, lean=1.5, hand_lead=0.125,
                         fingers="back", swing_height=0.06, flight=0.6, out=None):
-    # Fig. 4D made for the mcpc humanoid (docs/whole_body.md, "Fig. 4D on the humanoid"); the
-    # paper's geometry is support_height=0.5, vertical_offset=0.95, hands 0.3 m ahead of the
-    # feet, landing 0.05 m behind them. Its arms (0.59 m from the shoulder to a palm pressed
-    # flat) do not reach supports 500 mm up from a 0.95 m CoM height (shoulders 1.49 m up): the
-    # supports are 0.8 m up, the CoM 0.85 m, 5 cm above the palms, with the torso upright.
-    # The feet swing from hand_lead behind the hands to stride - hand_lead ahead of them (the
-    # legs reach 0.125 m either way, not 0.3 m back with the CoM over the hands).
+    # Fig. 4D made for the mcpc humanoid (docs/mujoco.md, "The hand supports (Fig. 4D) on the
+    # humanoid"); the supports are the paper's, 500 mm up. Earlier: the CoM 0.95 m over the
+    # feet, the hands 0.3 m ahead of them, the feet landing 0.05 m behind the hands. The arm
+    # reaches 0.59 m below the shoulder with the palm flat and the shoulders are 0.54 m over
+    # the CoM: from 0.95 m no posture reached the supports (0.20 m short); the CoM is 0.6 m up,
+    # 0.1 m above the palms, in a deep crouch. The feet swing from hand_lead behind the hands to
+    # stride - hand_lead ahead of them (swing-through: the legs reach 0.125 m either way, not
+    # 0.3 m back with the CoM over the hands).
     m = Motion("hands_support_swing",
                "Fig. 4D: both hands on %d mm high supports, both feet swung forward together "
                "(twice), the hands re-placed in between" % round(1000 * support_height))
@@ -356,12 +357,10 @@ def hands_support_swing(support_height=0.8, vertical_offset=0.85, lean=1.5, hand
     # along the fingers), not a wider one the hand cannot press on. The fingers point back: the
     # palm centre is 0.11 m from the wrist axes along the hand, so the wrists, and the
     # shoulders over them, are ahead of the palms and the CoM over the palms leans the torso a
-    # little forward. Measured with Table II's hand K_d: pointing forward, the torso leaned back
-    # to the waist's limit, the elbows took the weight bent and the wrists saturated (a fall at
-    # 6.3 s; tilt 7.4 deg with arm, wrist and waist servos of 10000, 4000, 15000 N m/rad);
-    # pointing outward (the contact frame's identity: the palm frame's y runs along the left
-    # hand's fingers, against the right one's) the polygon is 8 cm deep along x (a fall at
-    # 5.6 s); pointing back, no fall, 3.2 deg.
+    # little forward. Pointing forward, the torso leaned back toward the waist's limit, the
+    # elbows took the weight bent and the wrists saturated (a fall at 4.1 s); pointing outward
+    # (the contact frame's identity: the palm frame's y runs along the left hand's fingers,
+    # against the right one's) the polygon is 8 cm deep along x (a fall at 3.0 s).
     palm = dict(size=[0.08, 0.13], margin=0.005)
     stride = 0.25
     lf = [foot(m, "lf%d" % k, stride * k, FOOT_Y) for k in range(3)]

@@ -106,8 +106,8 @@ WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
   } else if (name == "hands_support_swing") {
     // The palms carry the whole robot while both feet swing (515 N each), more than the ladder's
     // grips: the ladder's hand K_d 50000. With Table II's 10000 the palm targets drift under the
-    // force errors of the swing, the body rocks on its arms and the feet land 3-4 cm ahead of
-    // their contacts (tilt 4.5 deg, final CoM 27 mm; 2.5 deg and 7.6 mm with 50000).
+    // force errors of the swing, the body rocks more on its arms and the feet touch down up to
+    // 3 cm ahead of their contacts (tilt 4.1 deg; with 50000: 3.4 deg, 2 cm).
     p.controller.damping = DampingControlParams::ladder();
   } else if (name == "scaffold_wall" || name == "moving_floors") {
     // Hand K_d 1000, the paper's value for hands on a wall (Sec. V); on the moving walls of

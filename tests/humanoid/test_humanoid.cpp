@@ -213,8 +213,8 @@ TEST(Humanoid, StepsUpScaffoldBoardsWithHandsOnTheWalls) {
 }
 
 // Fig. 4D on the humanoid: both feet swung 0.25 m forward together, twice, while the two palms
-// alone carry the robot on 800 mm supports (the humanoid's arms do not reach the paper's 500 mm
-// from a standing CoM height; docs/whole_body.md), the hands re-placed in between; the ladder's
+// alone carry the robot on the paper's 500 mm supports (the CoM 0.6 m up in a deep crouch, the
+// hands 0.125 m ahead of the feet; docs/mujoco.md), the hands re-placed in between; the ladder's
 // hand K_d. The criteria (no fall, tilt <= 5 deg, final CoM within 5 cm, hands and feet
 // touching only their planned contacts, as for the ladder), and the palms carried the robot:
 // from 0.1 s after the feet leave to 0.2 s before they land nothing touches the feet and the
