@@ -1,6 +1,6 @@
 // The full-body closed loop on the mcpc humanoid in MuJoCo, the controller seeing only encoders,
-// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks, the
-// moving floors and the ladder, a push, the state estimate against ground truth, the F/T
+// F/T sensors and the IMU (mcpc::sim::run_humanoid, what mcpc-sim runs): the paper's walks and
+// multi-contact motions (Fig. 4A-E), a push, the state estimate against ground truth, the F/T
 // compensation standing still and the loop's heap allocations.
 #include <gtest/gtest.h>
 
@@ -160,6 +160,31 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
 // that touches while out of C^d does so in the last or first 0.15 s of a swing (where the
 // minimum-jerk timing has covered 95 % of the path: landing early or leaving late) within 3 cm
 // of that phase's contact pose, and nothing ever pushes a foot down (a toe under a rung).
+// Limbs [first, last] touch only their planned contacts: a limb that touches while out of C^d
+// does so within `slack` of one of its contact phases (landing early, leaving late) and within
+// `reach` of that phase's contact pose; nothing ever pushes a foot down (a toe under a rung).
+void expect_touches_only_planned_contacts(const motion::Motion& m, const sim::HumanoidRunResult& r,
+                                          int first, int last, double slack, double reach) {
+  for (int l = first; l <= last; ++l) {
+    const auto& phases = m.sequence.phases(l);
+    for (const sim::HumanoidSample& s : r.log) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      const Vector3d& f = s.limb_force_true[li];
+      if (is_foot(l)) {
+        EXPECT_GE(f.z(), -1.0) << limb_name(l) << " pushed down at " << s.t;
+      }
+      if ((s.contact_mask >> l & 1u) != 0u || f.norm() < 1.0) continue;
+      double best = 1e9;
+      for (const motion::LimbPhase& ph : phases) {
+        if (ph.kind != motion::PhaseKind::kContact) continue;
+        if (s.t < ph.start - slack || s.t > ph.end + slack) continue;
+        best = std::min(best, (s.limb_true[li] - ph.contact.pose.position).norm());
+      }
+      EXPECT_LE(best, reach) << limb_name(l) << " touched off its contacts at " << s.t;
+    }
+  }
+}
+
 TEST(Humanoid, ClimbsTheLadder) {
   const motion::Motion m = motion::load_motion_file(motion_path("ladder"));
   sim::HumanoidSimOptions opt;
@@ -169,23 +194,55 @@ TEST(Humanoid, ClimbsTheLadder) {
   EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
   EXPECT_EQ(r.grasp_slips, 0);
   EXPECT_EQ(r.grasp_misses, 0);
-  constexpr double kSlack = 0.15, kReach = 0.03;
-  for (int l = 0; l < 2; ++l) {
-    const auto& phases = m.sequence.phases(l);
+  expect_touches_only_planned_contacts(m, r, 0, 1, 0.15, 0.03);
+}
+
+// Fig. 4A on the humanoid: seven steps up 25 deg scaffold boards, the left hand on the left wall
+// (re-placed along it once), then the right hand on the right wall; hand K_d 1000. The issue's
+// criteria (no fall, tilt <= 5 deg, final CoM within 5 cm, hands and feet touching only their
+// planned contacts: out of C^d within 0.15 s of a phase, where the minimum-jerk timing has
+// covered 95 % of the path, and within 3 cm of its pose). Both hands carried load on their
+// walls.
+TEST(Humanoid, StepsUpScaffoldBoardsWithHandsOnTheWalls) {
+  const motion::Motion m = motion::load_motion_file(motion_path("scaffold_wall"));
+  const sim::HumanoidRunResult r = run("scaffold_wall");
+  expect_walks(r);
+  EXPECT_GT(r.peak_normal_force[2], 20.0);
+  EXPECT_GT(r.peak_normal_force[3], 20.0);
+  expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
+}
+
+// Fig. 4D on the humanoid: both feet swung 0.25 m forward together, twice, while the two palms
+// alone carry the robot on the paper's 500 mm supports (the CoM 0.6 m up in a deep crouch, the
+// hands 0.125 m ahead of the feet; docs/mujoco.md), the hands re-placed in between; the ladder's
+// hand K_d. The criteria (no fall, tilt <= 5 deg, final CoM within 5 cm, hands and feet
+// touching only their planned contacts, as for the ladder), and the palms carried the robot:
+// from 0.1 s after the feet leave to 0.2 s before they land nothing touches the feet and the
+// hands' vertical force averages m (g + dv_z / T) over that T = 0.3 s, within 10 % of m g for a
+// CoM whose vertical velocity changes by less than 0.1 g T = 0.29 m/s.
+TEST(Humanoid, SwingsBothFeetForwardOnTheHandsAlone) {
+  const motion::Motion m = motion::load_motion_file(motion_path("hands_support_swing"));
+  const sim::HumanoidRunResult r = run("hands_support_swing");
+  expect_walks(r);
+  expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
+  const double mg = 105.0 * kGravity;
+  int flights = 0;
+  for (const motion::LimbPhase& ph : m.sequence.phases(0)) {
+    if (ph.kind != motion::PhaseKind::kSwing) continue;
+    ++flights;
+    double sum = 0.0;
+    int n = 0;
     for (const sim::HumanoidSample& s : r.log) {
-      const std::size_t li = static_cast<std::size_t>(l);
-      const Vector3d& f = s.limb_force_true[li];
-      EXPECT_GE(f.z(), -1.0) << limb_name(l) << " pushed down at " << s.t;
-      if ((s.contact_mask >> l & 1u) != 0u || f.norm() < 1.0) continue;
-      double best = 1e9;
-      for (const motion::LimbPhase& ph : phases) {
-        if (ph.kind != motion::PhaseKind::kContact) continue;
-        if (s.t < ph.start - kSlack || s.t > ph.end + kSlack) continue;
-        best = std::min(best, (s.limb_true[li] - ph.contact.pose.position).norm());
-      }
-      EXPECT_LE(best, kReach) << limb_name(l) << " touched off its rungs at " << s.t;
+      if (s.t < ph.start + 0.1 || s.t > ph.end - 0.2) continue;
+      EXPECT_EQ(s.contact_mask & 3u, 0u) << s.t;  // both feet swing together
+      EXPECT_LT(s.limb_force_true[0].norm() + s.limb_force_true[1].norm(), 1.0) << s.t;
+      sum += s.limb_force_true[2].z() + s.limb_force_true[3].z();
+      ++n;
     }
+    ASSERT_GT(n, 100);
+    EXPECT_NEAR(sum / n, mg, 0.1 * mg) << "swing at " << ph.start;
   }
+  EXPECT_EQ(flights, 2);
 }
 
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
