@@ -10,3 +10,10 @@ if(TARGET mcpc_mujoco)
     "MCPC_SCRIPT_DIRS=\"${PROJECT_SOURCE_DIR}/scripts:${CMAKE_INSTALL_FULL_DATADIR}/mcpc/scripts\"")
   install(TARGETS mcpc-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+
+# mcpc-latency: per-stage latency of Controller::update() (p50 / p99 / p99.9 / max, --repeat).
+# The paper's contact sets A, B, C come from the test sources (header only).
+add_executable(mcpc-latency mcpc_latency.cpp)
+target_link_libraries(mcpc-latency PRIVATE mcpc::mcpc mcpc_warnings)
+target_include_directories(mcpc-latency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+install(TARGETS mcpc-latency RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

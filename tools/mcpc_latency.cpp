@@ -1,0 +1,462 @@
+// mcpc-latency: the real-time latency of Controller::update() per stage, as JSON.
+//
+//   mcpc-latency [--scene A|B|C]... [--motion FILE]... [--cycles N] [--repeat R] [--dt S]
+//                [--mlockall] [--cpu K] [--fifo PRIO] [--max-ratio X] [--max-us U]
+//
+// Each run drives one Controller through a deterministic sequence of cycles: a paper contact
+// set (A: scaffold + wall, B: stairs + handrails, C: ladder; tests/contact/paper_contact_sets.hpp)
+// with a CoM reference that steps 2 cm every 0.8 s, or a motion file (contact switches, swing
+// limbs, the motion's reference rules) under the paper's options for it
+// (sim::paper_scenario_options). The robot is a perfect follower: the "actual" state is the
+// previous r^d and each limb's F/T reading is its previous desired wrench, so every cycle's input
+// is a function of the previous output alone and a replay from reset() repeats it bit for bit.
+//
+// --repeat R replays the sequence R times (reset() before each) and takes, per cycle and stage,
+// the minimum over the replays: the operating system's interruptions (preemption, interrupts,
+// page faults) rarely hit the same cycle twice, so what remains is the algorithm's own cost,
+// including its first cycle after reset() and every contact switch.
+//
+// Output (stdout): {"tool", "realtime": {what was asked and what the system granted},
+// "runs": [{"name", "cycles", "repeat", "deterministic", "not_ok", "stages": {stage: {"p50",
+// "p99", "p999", "max", "max_cycle"}}, "worst_over_median"}]}, times in microseconds; "update"
+// is measured around the call, the other stages are ControllerOutput::times.
+// Exit codes: 0 ok, 1 a run failed (unreadable motion, reset refused), 2 bad arguments,
+// 3 a bound given by --max-ratio (worst "update" cycle / its median) or --max-us was exceeded.
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contact/paper_contact_sets.hpp"
+#include "mcpc/controller.hpp"
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/sim/motion_input.hpp"
+#include "mcpc/sim/scenario_simulation.hpp"
+#include "mcpc/version.hpp"
+
+namespace {
+
+using namespace mcpc;
+using Clock = std::chrono::steady_clock;
+
+const char* kUsage =
+    "usage: mcpc-latency [--scene A|B|C]... [--motion FILE]... [options]\n"
+    "  --scene S      a paper contact set, A (scaffold + wall), B (stairs + handrails) or\n"
+    "                 C (ladder); CoM reference stepping 2 cm every 0.8 s (default: A, B, C)\n"
+    "  --motion FILE  a motion file (examples/motions/*.yaml) with its paper options\n"
+    "  --cycles N     cycles per run (default: 5000 for a scene, the motion + 1 s for a motion)\n"
+    "  --repeat R     replay each run R times from reset(); per cycle the minimum (default 1)\n"
+    "  --dt S         control period [s], <= 0.005 (default 0.002, Sec. V-A)\n"
+    "  --mlockall     lock all memory (mlockall MCL_CURRENT | MCL_FUTURE)\n"
+    "  --cpu K        pin the process to CPU K\n"
+    "  --fifo PRIO    run SCHED_FIFO at priority PRIO (1-99)\n"
+    "  --max-ratio X  exit 3 if a run's worst update() exceeds X times its median\n"
+    "  --max-us U     exit 3 if a run's worst update() exceeds U microseconds\n"
+    "Prints JSON: p50 / p99 / p99.9 / max per stage [us]; a refused real-time request is\n"
+    "reported on stderr and under \"realtime\" and the run goes on without it.\n";
+
+int usage_error(const std::string& why) {
+  std::fprintf(stderr, "mcpc-latency: %s\n%s", why.c_str(), kUsage);
+  return 2;
+}
+
+bool parse_double(const char* text, double& out) {
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(text, &end);
+  return errno == 0 && end != text && *end == '\0' && std::isfinite(out);
+}
+
+bool parse_int(const char* text, long lo, long hi, long& out) {
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtol(text, &end, 10);
+  return errno == 0 && end != text && *end == '\0' && out >= lo && out <= hi;
+}
+
+// The stages reported, in this order: "update" timed here, the others by the controller.
+constexpr int kStages = 8;
+const char* const kStageNames[kStages] = {"update",   "reference",    "preview", "projection",
+                                          "feedback", "distribution", "damping", "total"};
+
+void record(const ControllerOutput& o, double update_us, double* row) {
+  row[0] = update_us;
+  row[1] = o.times.reference;
+  row[2] = o.times.preview;
+  row[3] = o.times.projection;
+  row[4] = o.times.feedback;
+  row[5] = o.times.distribution;
+  row[6] = o.times.damping;
+  row[7] = o.times.total;
+}
+
+// One deterministic sequence of controller inputs; reset() starts it over.
+class Workload {
+ public:
+  virtual ~Workload() = default;
+  virtual const std::string& name() const = 0;
+  virtual int default_cycles() const = 0;
+  /// Starts over; false if the controller refused the initial state.
+  virtual bool reset() = 0;
+  /// Prepares cycle k's input (not timed), runs update() (timed into row), returns its status.
+  virtual ControllerStatus cycle(int k, double* row) = 0;
+  /// A digest of the last output (to check that replays are identical).
+  virtual double digest() const = 0;
+};
+
+double output_digest(const ControllerOutput& o) {
+  return o.desired.com.sum() + o.desired.euler.sum() + o.desired_wrench.sum() +
+         o.distributed_wrench.sum() + o.limbs[0].compliance_position.sum();
+}
+
+class StepReference final : public CentroidalReferenceSource {
+ public:
+  explicit StepReference(const Vector3d& com) : com_(com) {}
+  CentroidalReference reference(double t) const noexcept override {
+    CentroidalReference r;
+    r.com = com_ + Vector3d(0.02 * static_cast<double>(static_cast<long>(t / 0.8) % 2), 0.0, 0.0);
+    return r;
+  }
+
+ private:
+  Vector3d com_;
+};
+
+class SceneWorkload final : public Workload {
+ public:
+  SceneWorkload(char which, double dt)
+      : scene_(which == 'A'   ? contact::scenes::scene_a()
+               : which == 'B' ? contact::scenes::scene_b()
+                              : contact::scenes::scene_c()),
+        name_(std::string(1, which)),
+        controller_(params(dt)),
+        ref_(scene_.com) {
+    in_.contacts = &scene_.contacts;
+    for (int i = 0; i < scene_.contacts.size(); ++i) {
+      const contact::Contact& c = scene_.contacts[i];
+      ControllerLimbInput& li = in_.limbs[static_cast<std::size_t>(c.limb())];
+      li.desired_position = c.position();
+      li.desired_rotation = c.rotation();
+    }
+  }
+  const std::string& name() const override { return name_; }
+  int default_cycles() const override { return 5000; }
+  bool reset() override {
+    const CentroidalState init = CentroidalState::from_euler(scene_.com, Vector3d::Zero(),
+                                                             Vector3d::Zero(), Vector3d::Zero());
+    for (ControllerLimbInput& li : in_.limbs)
+      li.measured_wrench.setZero();
+    return controller_.reset(init);
+  }
+  ControllerStatus cycle(int, double* row) override {
+    const ControllerOutput& prev = controller_.output();
+    in_.actual = prev.desired;
+    for (int l = 0; l < kMaxLimbs; ++l) {
+      in_.limbs[static_cast<std::size_t>(l)].measured_wrench =
+          prev.limbs[static_cast<std::size_t>(l)].desired_wrench_local;
+    }
+    const Clock::time_point a = Clock::now();
+    const ControllerOutput& o = controller_.update(in_, ref_);
+    const Clock::time_point b = Clock::now();
+    record(o, std::chrono::duration<double, std::micro>(b - a).count(), row);
+    return o.status;
+  }
+  double digest() const override { return output_digest(controller_.output()); }
+
+ private:
+  static ControllerParams params(double dt) {
+    ControllerParams p;
+    p.planner.control_dt = dt;
+    return p;
+  }
+  contact::scenes::PaperScene scene_;
+  std::string name_;
+  Controller controller_;
+  StepReference ref_;
+  ControllerInput in_;
+};
+
+class MotionWorkload final : public Workload {
+ public:
+  MotionWorkload(const std::string& path, double dt)
+      : motion_(motion::load_motion_file(path)),
+        input_(motion_),
+        controller_(params(motion_.name, dt)),
+        dt_(dt) {
+    name_ = motion_.name;
+  }
+  const std::string& name() const override { return name_; }
+  int default_cycles() const override {
+    return static_cast<int>(std::ceil((input_.end_time() + 1.0 - input_.start_time()) / dt_));
+  }
+  bool reset() override {
+    const double t0 = input_.start_time();
+    const CentroidalReference r0 = input_.timeline().sample(t0);
+    const CentroidalState init =
+        CentroidalState::from_euler(r0.com, Vector3d::Zero(), r0.euler, Vector3d::Zero());
+    in_ = ControllerInput{};
+    in_.contacts = &input_.contacts();
+    return controller_.reset(init, t0);
+  }
+  ControllerStatus cycle(int k, double* row) override {
+    const double t = input_.start_time() + static_cast<double>(k) * dt_;
+    const WholeBodyInput& wi = input_.update(t);
+    const ControllerOutput& prev = controller_.output();
+    in_.actual = prev.desired;
+    for (int l = 0; l < kMaxLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (wi.limbs[li].active) {  // a limb without a target keeps its last pose
+        in_.limbs[li].desired_position = wi.limbs[li].position;
+        in_.limbs[li].desired_rotation = wi.limbs[li].rotation;
+      }
+      in_.limbs[li].measured_wrench = prev.limbs[li].desired_wrench_local;
+    }
+    const Clock::time_point a = Clock::now();
+    const ControllerOutput& o = controller_.update(in_, input_.references());
+    const Clock::time_point b = Clock::now();
+    record(o, std::chrono::duration<double, std::micro>(b - a).count(), row);
+    return o.status;
+  }
+  double digest() const override { return output_digest(controller_.output()); }
+
+ private:
+  static ControllerParams params(const std::string& name, double dt) {
+    ControllerParams p = sim::paper_scenario_options(name).controller;
+    p.planner.control_dt = dt;
+    return p;
+  }
+  motion::Motion motion_;
+  sim::MotionInput input_;
+  Controller controller_;
+  ControllerInput in_;
+  double dt_;
+  std::string name_;
+};
+
+// Nearest-rank percentile of sorted values.
+double percentile(const std::vector<double>& sorted, double p) {
+  const std::size_t n = sorted.size();
+  std::size_t i = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(n)));
+  i = std::min(n, std::max<std::size_t>(i, 1)) - 1;
+  return sorted[i];
+}
+
+struct RealtimeRequest {
+  bool mlock = false;
+  long cpu = -1;
+  long fifo = 0;
+};
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// Applies what was asked; returns the "realtime" JSON object and warns on stderr per refusal.
+std::string apply_realtime(const RealtimeRequest& rq) {
+  std::string js = "{";
+  auto item = [&js](const char* key, bool asked, bool ok, const std::string& detail) {
+    if (js.size() > 1) js += ", ";
+    js += std::string("\"") + key + "\": {\"requested\": " + (asked ? "true" : "false");
+    if (asked) {
+      js += std::string(", \"granted\": ") + (ok ? "true" : "false");
+      if (!ok) {
+        js += ", \"error\": " + json_string(detail);
+        std::fprintf(stderr, "mcpc-latency: %s refused: %s (continuing without it)\n", key,
+                     detail.c_str());
+      }
+    }
+    js += "}";
+  };
+  if (rq.mlock) {
+    const bool ok = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    item("mlockall", true, ok, ok ? "" : std::strerror(errno));
+  } else {
+    item("mlockall", false, false, "");
+  }
+  if (rq.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<int>(rq.cpu), &set);
+    const bool ok = sched_setaffinity(0, sizeof(set), &set) == 0;
+    item("cpu", true, ok, ok ? "" : std::strerror(errno));
+  } else {
+    item("cpu", false, false, "");
+  }
+  if (rq.fifo > 0) {
+    sched_param sp{};
+    sp.sched_priority = static_cast<int>(rq.fifo);
+    const bool ok = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    item("sched_fifo", true, ok, ok ? "" : std::strerror(errno));
+  } else {
+    item("sched_fifo", false, false, "");
+  }
+  return js + "}";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char> scenes;
+  std::vector<std::string> motions;
+  long cycles = 0, repeat = 1;
+  double dt = 0.002, max_ratio = 0.0, max_us = 0.0;
+  RealtimeRequest rq;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--mlockall") {
+      rq.mlock = true;
+      continue;
+    }
+    const bool takes_value = a == "--scene" || a == "--motion" || a == "--cycles" ||
+                             a == "--repeat" || a == "--dt" || a == "--cpu" || a == "--fifo" ||
+                             a == "--max-ratio" || a == "--max-us";
+    if (!takes_value) return usage_error("unknown argument '" + a + "'");
+    if (i + 1 >= argc) return usage_error(a + " needs a value");
+    const char* v = argv[++i];
+    const std::string bad = std::string("invalid value '") + v + "' for " + a;
+    if (a == "--scene") {
+      if (std::strlen(v) != 1 || std::strchr("ABC", v[0]) == nullptr) {
+        return usage_error(bad + " (A, B or C)");
+      }
+      scenes.push_back(v[0]);
+    } else if (a == "--motion") {
+      motions.emplace_back(v);
+    } else if (a == "--cycles") {
+      if (!parse_int(v, 1, 100000000, cycles)) return usage_error(bad + " (1 to 1e8)");
+    } else if (a == "--repeat") {
+      if (!parse_int(v, 1, 100000, repeat)) return usage_error(bad + " (1 to 1e5)");
+    } else if (a == "--cpu") {
+      if (!parse_int(v, 0, CPU_SETSIZE - 1, rq.cpu)) return usage_error(bad + " (a CPU number)");
+    } else if (a == "--fifo") {
+      if (!parse_int(v, 1, 99, rq.fifo)) return usage_error(bad + " (1 to 99)");
+    } else {
+      double x = 0.0;
+      if (!parse_double(v, x) || !(x > 0.0)) return usage_error(bad + " (a number > 0)");
+      if (a == "--dt") {
+        if (!(x <= 0.005)) return usage_error(bad + " (at most the horizon period 0.005 s)");
+        dt = x;
+      } else if (a == "--max-ratio") {
+        max_ratio = x;
+      } else {
+        max_us = x;
+      }
+    }
+  }
+  if (scenes.empty() && motions.empty()) scenes = {'A', 'B', 'C'};
+
+  // Build every workload first (allocates, may throw), then go real-time.
+  std::vector<std::unique_ptr<Workload>> work;
+  try {
+    for (const char s : scenes)
+      work.push_back(std::make_unique<SceneWorkload>(s, dt));
+    for (const std::string& m : motions)
+      work.push_back(std::make_unique<MotionWorkload>(m, dt));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcpc-latency: %s\n", e.what());
+    return 1;
+  }
+  const std::string realtime = apply_realtime(rq);
+
+  bool bound_exceeded = false;
+  std::string runs;
+  for (const auto& w : work) {
+    const int n = cycles > 0 ? static_cast<int>(cycles) : w->default_cycles();
+    // best[k * kStages + s]: minimum over the replays of stage s in cycle k.
+    std::vector<double> best(static_cast<std::size_t>(n) * kStages,
+                             std::numeric_limits<double>::infinity());
+    std::vector<double> row(kStages);
+    std::vector<double> digest(static_cast<std::size_t>(n));
+    bool deterministic = true;
+    int not_ok = 0;
+    for (long r = 0; r < repeat; ++r) {
+      if (!w->reset()) {
+        std::fprintf(stderr, "mcpc-latency: %s: reset() refused the initial state\n",
+                     w->name().c_str());
+        return 1;
+      }
+      for (int k = 0; k < n; ++k) {
+        const ControllerStatus st = w->cycle(k, row.data());
+        if (r == 0) not_ok += st == ControllerStatus::kOk ? 0 : 1;
+        double* b = &best[static_cast<std::size_t>(k) * kStages];
+        for (int s = 0; s < kStages; ++s)
+          b[s] = std::min(b[s], row[static_cast<std::size_t>(s)]);
+        const double d = w->digest();
+        if (r == 0) {
+          digest[static_cast<std::size_t>(k)] = d;
+        } else if (!(d == digest[static_cast<std::size_t>(k)])) {
+          deterministic = false;
+        }
+      }
+    }
+    std::string stages;
+    double update_p50 = 0.0, update_max = 0.0;
+    std::vector<double> v(static_cast<std::size_t>(n));
+    for (int s = 0; s < kStages; ++s) {
+      int max_cycle = 0;
+      for (int k = 0; k < n; ++k) {
+        v[static_cast<std::size_t>(k)] = best[static_cast<std::size_t>(k) * kStages + s];
+        if (v[static_cast<std::size_t>(k)] > v[static_cast<std::size_t>(max_cycle)]) max_cycle = k;
+      }
+      std::sort(v.begin(), v.end());
+      const double p50 = percentile(v, 50.0), mx = v.back();
+      if (s == 0) {
+        update_p50 = p50;
+        update_max = mx;
+      }
+      char buf[256];
+      std::snprintf(buf, sizeof(buf),
+                    "%s\"%s\": {\"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f, "
+                    "\"max_cycle\": %d}",
+                    s == 0 ? "" : ", ", kStageNames[s], p50, percentile(v, 99.0),
+                    percentile(v, 99.9), mx, max_cycle);
+      stages += buf;
+    }
+    const double ratio = update_max / update_p50;
+    const bool over =
+        (max_ratio > 0.0 && ratio > max_ratio) || (max_us > 0.0 && update_max > max_us);
+    if (over) {
+      std::fprintf(stderr, "mcpc-latency: %s: worst update() %.2f us = %.2f x the median %.2f us\n",
+                   w->name().c_str(), update_max, ratio, update_p50);
+    }
+    bound_exceeded = bound_exceeded || over;
+    char head[512];
+    std::snprintf(head, sizeof(head),
+                  "%s    {\"name\": %s, \"cycles\": %d, \"repeat\": %ld, \"dt\": %g, "
+                  "\"deterministic\": %s, \"not_ok\": %d, \"worst_over_median\": %.3f,\n"
+                  "     \"stages\": {",
+                  runs.empty() ? "" : ",\n", json_string(w->name()).c_str(), n, repeat, dt,
+                  deterministic ? "true" : "false", not_ok, ratio);
+    runs += head + stages + "}}";
+  }
+  std::printf(
+      "{\"tool\": \"mcpc-latency\", \"version\": \"%s\",\n \"realtime\": %s,\n \"runs\": "
+      "[\n%s\n]}\n",
+      mcpc::version(), realtime.c_str(), runs.c_str());
+  return bound_exceeded ? 3 : 0;
+}
