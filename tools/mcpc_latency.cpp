@@ -1,7 +1,7 @@
 // mcpc-latency: the real-time latency of Controller::update() per stage, as JSON.
 //
 //   mcpc-latency [--scene A|B|C]... [--motion FILE]... [--cycles N] [--repeat R] [--dt S]
-//                [--mlockall] [--cpu K] [--fifo PRIO] [--max-ratio X] [--max-us U]
+//                [--mlockall] [--cpu K] [--fifo PRIO] [--max-ratio X] [--max-us U] [--trace P]
 //
 // Each run drives one Controller through a deterministic sequence of cycles: a paper contact
 // set (A: scaffold + wall, B: stairs + handrails, C: ladder; tests/contact/paper_contact_sets.hpp)
@@ -61,6 +61,8 @@ const char* kUsage =
     "  --fifo PRIO    run SCHED_FIFO at priority PRIO (1-99)\n"
     "  --max-ratio X  exit 3 if a run's worst update() exceeds X times its median\n"
     "  --max-us U     exit 3 if a run's worst update() exceeds U microseconds\n"
+    "  --trace PREFIX write PREFIX_<run>.csv: per cycle the (minimum) stage times, the number of\n"
+    "                 contacts and the solvers' iterations\n"
     "Prints JSON: p50 / p99 / p99.9 / max per stage [us]; a refused real-time request is\n"
     "reported on stderr and under \"realtime\" and the run goes on without it.\n";
 
@@ -88,6 +90,9 @@ constexpr int kStages = 8;
 const char* const kStageNames[kStages] = {"update",   "reference",    "preview", "projection",
                                           "feedback", "distribution", "damping", "total"};
 
+// Per cycle, besides the stage times: what the cycle did (for --trace).
+constexpr int kExtra = 3;  // contacts, projection iterations, distribution iterations
+
 void record(const ControllerOutput& o, double update_us, double* row) {
   row[0] = update_us;
   row[1] = o.times.reference;
@@ -97,6 +102,9 @@ void record(const ControllerOutput& o, double update_us, double* row) {
   row[5] = o.times.distribution;
   row[6] = o.times.damping;
   row[7] = o.times.total;
+  row[8] = o.num_contacts;
+  row[9] = o.projection_iterations;
+  row[10] = o.distribution_iterations;
 }
 
 // One deterministic sequence of controller inputs; reset() starts it over.
@@ -322,6 +330,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> motions;
   long cycles = 0, repeat = 1;
   double dt = 0.002, max_ratio = 0.0, max_us = 0.0;
+  std::string trace;
   RealtimeRequest rq;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -335,7 +344,7 @@ int main(int argc, char** argv) {
     }
     const bool takes_value = a == "--scene" || a == "--motion" || a == "--cycles" ||
                              a == "--repeat" || a == "--dt" || a == "--cpu" || a == "--fifo" ||
-                             a == "--max-ratio" || a == "--max-us";
+                             a == "--max-ratio" || a == "--max-us" || a == "--trace";
     if (!takes_value) return usage_error("unknown argument '" + a + "'");
     if (i + 1 >= argc) return usage_error(a + " needs a value");
     const char* v = argv[++i];
@@ -347,6 +356,8 @@ int main(int argc, char** argv) {
       scenes.push_back(v[0]);
     } else if (a == "--motion") {
       motions.emplace_back(v);
+    } else if (a == "--trace") {
+      trace = v;
     } else if (a == "--cycles") {
       if (!parse_int(v, 1, 100000000, cycles)) return usage_error(bad + " (1 to 1e8)");
     } else if (a == "--repeat") {
@@ -390,7 +401,8 @@ int main(int argc, char** argv) {
     // best[k * kStages + s]: minimum over the replays of stage s in cycle k.
     std::vector<double> best(static_cast<std::size_t>(n) * kStages,
                              std::numeric_limits<double>::infinity());
-    std::vector<double> row(kStages);
+    std::vector<double> row(kStages + kExtra);
+    std::vector<double> extra(static_cast<std::size_t>(n) * kExtra);
     std::vector<double> digest(static_cast<std::size_t>(n));
     bool deterministic = true;
     int not_ok = 0;
@@ -409,10 +421,35 @@ int main(int argc, char** argv) {
         const double d = w->digest();
         if (r == 0) {
           digest[static_cast<std::size_t>(k)] = d;
+          for (int e = 0; e < kExtra; ++e)
+            extra[static_cast<std::size_t>(k) * kExtra + e] =
+                row[static_cast<std::size_t>(kStages + e)];
         } else if (!(d == digest[static_cast<std::size_t>(k)])) {
           deterministic = false;
         }
       }
+    }
+    if (!trace.empty()) {
+      const std::string path = trace + "_" + w->name() + ".csv";
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      if (f == nullptr) {
+        std::fprintf(stderr, "mcpc-latency: cannot write %s: %s\n", path.c_str(),
+                     std::strerror(errno));
+        return 1;
+      }
+      std::fprintf(f, "cycle");
+      for (const char* s : kStageNames)
+        std::fprintf(f, ",%s_us", s);
+      std::fprintf(f, ",contacts,projection_iterations,distribution_iterations\n");
+      for (int k = 0; k < n; ++k) {
+        std::fprintf(f, "%d", k);
+        for (int s = 0; s < kStages; ++s)
+          std::fprintf(f, ",%.3f", best[static_cast<std::size_t>(k) * kStages + s]);
+        for (int e = 0; e < kExtra; ++e)
+          std::fprintf(f, ",%g", extra[static_cast<std::size_t>(k) * kExtra + e]);
+        std::fprintf(f, "\n");
+      }
+      std::fclose(f);
     }
     std::string stages;
     double update_p50 = 0.0, update_max = 0.0;

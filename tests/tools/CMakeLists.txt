@@ -5,3 +5,12 @@ if(TARGET mcpc-gains)
                    -DFIXTURE=${PROJECT_SOURCE_DIR}/tests/fixtures/math/dare_cases.txt
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_gains.cmake)
 endif()
+
+# mcpc-latency command-line contract: JSON keys, ordered percentiles, deterministic replays,
+# exit codes 0 / 1 / 2 / 3, and a coarse guard on the --repeat worst case.
+if(TARGET mcpc-latency)
+  add_test(NAME mcpc_latency_cli
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-latency>
+                   -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_latency.cmake)
+endif()

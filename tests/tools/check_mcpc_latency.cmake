@@ -1,0 +1,93 @@
+# Runs mcpc-latency like a user would and checks its JSON (CMake's string(JSON) parses it).
+function(expect_exit code)
+  execute_process(COMMAND ${EXE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL code)
+    message(FATAL_ERROR "mcpc-latency ${ARGN}: exit ${rc}, expected ${code}\n${out}${err}")
+  endif()
+  if(code EQUAL 2 AND NOT err MATCHES "usage: mcpc-latency")
+    message(FATAL_ERROR "mcpc-latency ${ARGN}: no usage message on stderr:\n${err}")
+  endif()
+  set(last_out "${out}" PARENT_SCOPE)
+  set(last_err "${err}" PARENT_SCOPE)
+endfunction()
+
+# One run's checks: sizes, every stage's percentiles in order, identical replays, no bad cycle.
+function(check_run json index name cycles repeat)
+  string(JSON got_name GET "${json}" runs ${index} name)
+  string(JSON got_cycles GET "${json}" runs ${index} cycles)
+  string(JSON got_repeat GET "${json}" runs ${index} repeat)
+  string(JSON deterministic GET "${json}" runs ${index} deterministic)
+  string(JSON not_ok GET "${json}" runs ${index} not_ok)
+  if(NOT got_name STREQUAL name OR NOT got_cycles EQUAL cycles OR NOT got_repeat EQUAL repeat)
+    message(FATAL_ERROR "run ${index}: ${got_name} ${got_cycles} x ${got_repeat}, expected "
+                        "${name} ${cycles} x ${repeat}")
+  endif()
+  # A replay from reset() must repeat the first one bit for bit, or the per-cycle minimum would
+  # compare different work.
+  if(NOT deterministic STREQUAL "ON" OR NOT not_ok EQUAL 0)
+    message(FATAL_ERROR "run ${name}: deterministic ${deterministic}, not_ok ${not_ok}")
+  endif()
+  foreach(stage update reference preview projection feedback distribution damping total)
+    set(prev 0)
+    foreach(key p50 p99 p999 max)
+      string(JSON v GET "${json}" runs ${index} stages ${stage} ${key})
+      if(v LESS prev)
+        message(FATAL_ERROR "run ${name}: ${stage}.${key} = ${v} below the previous percentile")
+      endif()
+      set(prev ${v})
+    endforeach()
+    string(JSON at GET "${json}" runs ${index} stages ${stage} max_cycle)
+    if(at LESS 0 OR NOT at LESS cycles)
+      message(FATAL_ERROR "run ${name}: ${stage}.max_cycle = ${at} outside [0, ${cycles})")
+    endif()
+  endforeach()
+  # The controller's own total cannot exceed the time measured around the call (per cycle, so
+  # also for the medians of the per-cycle minima).
+  string(JSON total GET "${json}" runs ${index} stages total p50)
+  string(JSON update GET "${json}" runs ${index} stages update p50)
+  if(total GREATER update)
+    message(FATAL_ERROR "run ${name}: total p50 ${total} > update p50 ${update}")
+  endif()
+endfunction()
+
+expect_exit(0 --scene A --scene C --cycles 400 --repeat 2)
+string(JSON nruns LENGTH "${last_out}" runs)
+if(NOT nruns EQUAL 2)
+  message(FATAL_ERROR "expected 2 runs, got ${nruns}:\n${last_out}")
+endif()
+check_run("${last_out}" 0 A 400 2)
+check_run("${last_out}" 1 C 400 2)
+string(JSON mlock GET "${last_out}" realtime mlockall requested)
+if(NOT mlock STREQUAL "OFF")
+  message(FATAL_ERROR "mlockall reported as requested without --mlockall")
+endif()
+
+# A motion file: 1.5 s of walk_flat includes the first contact switches.
+expect_exit(0 --motion ${MOTION} --cycles 750 --repeat 2)
+check_run("${last_out}" 0 walk_flat 750 2)
+
+# Real-time requests are granted or reported, never fatal.
+expect_exit(0 --scene B --cycles 50 --mlockall --cpu 0)
+string(JSON granted GET "${last_out}" realtime mlockall granted)
+if(NOT granted AND NOT last_err MATCHES "mlockall refused")
+  message(FATAL_ERROR "mlockall not granted and not reported on stderr:\n${last_err}")
+endif()
+
+# Bounds: nothing runs in a nanosecond, so --max-us 0.001 must fail with exit 3.
+expect_exit(3 --scene A --cycles 50 --max-us 0.001)
+
+# Coarse guard on the algorithm's worst case (README "Latency": <= 3 x the median on an idle
+# machine). With --repeat 5 each cycle is its minimum over five replays, which removes most of a
+# shared machine's preemptions; 10 x still catches the first cycle after reset() pulling the
+# whole horizon (about 6 x) or a contact switch starting both solvers cold.
+expect_exit(0 --scene C --cycles 1000 --repeat 5 --max-ratio 10)
+
+expect_exit(2 --bogus)
+expect_exit(2 --scene D)
+expect_exit(2 --cycles 0)
+expect_exit(2 --repeat)
+expect_exit(2 --dt 0.01)
+expect_exit(2 --fifo 100)
+expect_exit(0 --help)
+expect_exit(1 --motion /nonexistent/motion.yaml)
+message(STATUS "mcpc-latency: contract checked")
