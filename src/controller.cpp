@@ -144,6 +144,15 @@ bool Controller::reset(const CentroidalState& initial, double t0) noexcept {
   return true;
 }
 
+bool Controller::reset(const CentroidalState& initial, const CentroidalReferenceSource& references,
+                       double t0) noexcept {
+  if (!reset(initial, t0)) return false;
+  while (planner_.needs_reference()) {
+    planner_.push_reference(references.reference(planner_.next_reference_time()));
+  }
+  return true;
+}
+
 const char* Controller::check(const ControllerInput& in) noexcept {
   // Static texts, one per limb slot, so the message names the limb.
   static constexpr const char* kPose[kMaxLimbs] = {

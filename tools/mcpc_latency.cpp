@@ -163,7 +163,7 @@ class SceneWorkload final : public Workload {
                                                              Vector3d::Zero(), Vector3d::Zero());
     for (ControllerLimbInput& li : in_.limbs)
       li.measured_wrench.setZero();
-    return controller_.reset(init);
+    return controller_.reset(init, ref_);
   }
   ControllerStatus cycle(int, double* row) override {
     const ControllerOutput& prev = controller_.output();
@@ -213,7 +213,7 @@ class MotionWorkload final : public Workload {
         CentroidalState::from_euler(r0.com, Vector3d::Zero(), r0.euler, Vector3d::Zero());
     in_ = ControllerInput{};
     in_.contacts = &input_.contacts();
-    return controller_.reset(init, t0);
+    return controller_.reset(init, input_.references(), t0);
   }
   ControllerStatus cycle(int k, double* row) override {
     const double t = input_.start_time() + static_cast<double>(k) * dt_;

@@ -168,6 +168,13 @@ class Controller {
   /// finite: a NaN CoM made every later update degraded, t0 = NaN gave kOk with time NaN, and
   /// Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N force.
   bool reset(const CentroidalState& initial, double t0 = 0.0) noexcept;
+  /// The same, and pulls the whole horizon from `references` now (N_h + 1 samples), so the first
+  /// update() costs what every other one does: with the reset above it pulls them itself (401
+  /// samples at Table I's N_h = 400, 15-25 us for a motion file's rules, several times a normal
+  /// cycle). The samples and so every output are the same as with the reset above. noexcept,
+  /// no allocation as long as the source's reference() allocates nothing.
+  bool reset(const CentroidalState& initial, const CentroidalReferenceSource& references,
+             double t0 = 0.0) noexcept;
 
   /// One control period (params().planner.control_dt). noexcept, allocation-free.
   const ControllerOutput& update(const ControllerInput& input,

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -454,6 +455,58 @@ TEST(Controller, UpdateAllocatesNothing) {
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+// reset() with the reference source pulls the whole horizon (N_h + 1 samples) without
+// allocating, so the first update() pulls only what every later cycle does; and since the
+// samples are the same, every output matches that of the reset() that leaves them to update().
+TEST(Controller, ResetWithReferencesPrefillsTheHorizon) {
+  class Counting final : public mcpc::CentroidalReferenceSource {
+   public:
+    explicit Counting(const Vector3d& c) : c_(c) {}
+    mcpc::CentroidalReference reference(double t) const noexcept override {
+      ++calls;
+      mcpc::CentroidalReference r;
+      r.com = c_ + Vector3d(0.03 * std::sin(3.0 * t), 0.02 * std::cos(2.0 * t), 0.0);
+      return r;
+    }
+    mutable int calls = 0;
+
+   private:
+    Vector3d c_;
+  };
+  const auto b = scenes::scene_b();
+  const Counting lazy_ref(b.com), eager_ref(b.com);
+  Controller lazy, eager;
+  const int n_h = eager.params().planner.horizon_steps;
+  ASSERT_TRUE(lazy.reset(at(b.com), 0.3));
+  {
+    mcpc::test::AllocationScope scope;
+    ASSERT_TRUE(eager.reset(at(b.com), eager_ref, 0.3));
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  EXPECT_EQ(eager_ref.calls, n_h + 1);
+  ControllerInput in = input_for(b.contacts, at(b.com));
+  for (int k = 0; k < 300; ++k) {
+    const int before = eager_ref.calls;
+    const ControllerOutput& ol = lazy.update(in, lazy_ref);
+    const ControllerOutput& oe = eager.update(in, eager_ref);
+    // 2 ms control period, 5 ms horizon grid: at most one new sample per cycle.
+    EXPECT_LE(eager_ref.calls - before, 1) << "cycle " << k;
+    ASSERT_EQ(oe.status, ControllerStatus::kOk) << oe.message;
+    EXPECT_EQ(ol.desired.com, oe.desired.com) << "cycle " << k;
+    EXPECT_EQ(ol.desired_wrench, oe.desired_wrench) << "cycle " << k;
+    EXPECT_EQ(ol.distributed_wrench, oe.distributed_wrench) << "cycle " << k;
+    in.actual = oe.desired;
+  }
+  EXPECT_EQ(lazy_ref.calls, eager_ref.calls);
+  // A refused initial state pulls nothing and leaves the controller uninitialized.
+  const int calls = eager_ref.calls;
+  CentroidalState bad = at(b.com);
+  bad.com.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(eager.reset(bad, eager_ref, 0.0));
+  EXPECT_EQ(eager_ref.calls, calls);
+  EXPECT_EQ(eager.update(in, eager_ref).status, ControllerStatus::kNotInitialized);
 }
 
 // Coarse guard only (the machine is shared): one update of the ladder scene (C), the paper's
