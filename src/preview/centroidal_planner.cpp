@@ -86,8 +86,8 @@ void CentroidalPlannerParams::validate() const {
 
 CentroidalPlanner::CentroidalPlanner(const Params& params)
     : params_((params.validate(), params)), ring_(params.horizon_steps + 1) {
-  fp_.setZero(6, params_.horizon_steps);
-  fw_.setZero(6, params_.horizon_steps);
+  fp_.resize(kSlots, params_.horizon_steps);  // every entry is written by build_gains()
+  fw_.resize(kSlots, params_.horizon_steps);
   const auto ctrl = discretize_zoh(triple_integrator(1.0), params_.control_dt);
   a_ctrl_ = ctrl.a;
   b_ctrl_ = ctrl.b;
@@ -98,8 +98,8 @@ CentroidalPlanner::CentroidalPlanner(const Params& params)
     if (std::abs(p * ratio - std::round(p * ratio)) < kGridEps * p) phases_ = p;
   }
   if (phases_ > 0) {
-    gp_.setZero(6 * phases_, params_.horizon_steps + 1);
-    gw_.setZero(6 * phases_, params_.horizon_steps + 1);
+    gp_.resize(kSlots * phases_, params_.horizon_steps + 1);  // written by build_phase_tables()
+    gw_.resize(kSlots * phases_, params_.horizon_steps + 1);
   }
   build_gains();
   reset(CentroidalPlanState{});
@@ -113,14 +113,22 @@ void CentroidalPlanner::build_phase_tables() {
     double s = p * ratio - std::floor(p * ratio + kGridEps);
     if (s < kGridEps) s = 0.0;
     // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j (F_0 = F_{N+1} = 0).
-    auto gp = gp_.middleRows<6>(6 * p);
-    auto gw = gw_.middleRows<6>(6 * p);
-    gp.leftCols(n) = (1.0 - s) * fp_;
-    gp.col(n).setZero();
-    gp.rightCols(n) += s * fp_;
-    gw.leftCols(n) = (1.0 - s) * fw_;
-    gw.col(n).setZero();
-    gw.rightCols(n) += s * fw_;
+    // One write per entry (the fresh table is written once, not read back).
+    const double w1 = 1.0 - s;
+    for (int slot = 0; slot < kSlots; ++slot) {
+      const double* fp = fp_.row(slot).data();
+      const double* fw = fw_.row(slot).data();
+      double* gp = gp_.row(kSlots * p + slot).data();
+      double* gw = gw_.row(kSlots * p + slot).data();
+      gp[0] = w1 * fp[0];
+      gw[0] = w1 * fw[0];
+      for (int j = 1; j < n; ++j) {
+        gp[j] = w1 * fp[j] + s * fp[j - 1];
+        gw[j] = w1 * fw[j] + s * fw[j - 1];
+      }
+      gp[n] = 0.0 + s * fp[n - 1];
+      gw[n] = 0.0 + s * fw[n - 1];
+    }
   }
 }
 
@@ -162,50 +170,53 @@ CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis, double 
 
 void CentroidalPlanner::build_gains() {
   axes_.clear();
-  axes_.reserve(6);
-  for (int a = 0; a < 6; ++a) {
-    axes_.push_back(make_axis(a, a < 3 ? params_.mass : params_.inertia(a - 3)));
-    copy_gains(a);
+  axes_.reserve(kSlots);
+  // Slot 0 serves the CoM axes x, y, z (axis 0's parameters are theirs), slots 1-3 the angles.
+  for (int slot = 0; slot < kSlots; ++slot) {
+    axes_.push_back(
+        make_axis(slot == 0 ? 0 : slot + 2, slot == 0 ? params_.mass : params_.inertia(slot - 1)));
+    copy_gains(slot);
   }
   build_phase_tables();
 }
 
-void CentroidalPlanner::copy_gains(int axis) {
-  const AxisController& c = axes_[static_cast<size_t>(axis)];
-  k_gain_.row(axis) = c.feedback_gain();
+void CentroidalPlanner::copy_gains(int slot) {
+  const AxisController& c = axes_[static_cast<size_t>(slot)];
+  if (slot == 0) {
+    for (int a = 0; a < 3; ++a)
+      k_gain_.row(a) = c.feedback_gain();
+  } else {
+    k_gain_.row(slot + 2) = c.feedback_gain();
+  }
   const auto& f = c.preview_gains();  // [F_1 ... F_N], each 1 x 2 = [position, wrench]
   for (int i = 0; i < params_.horizon_steps; ++i) {
-    fp_(axis, i) = f(0, 2 * i);
-    fw_(axis, i) = f(0, 2 * i + 1);
+    fp_(slot, i) = f(0, 2 * i);
+    fw_(slot, i) = f(0, 2 * i + 1);
   }
 }
 
 void CentroidalPlanner::set_mass(double mass) {
   require_positive("mass", mass);
-  // All three axes or none: a failing axis leaves the planner as it was.
-  std::vector<AxisController> next;
-  next.reserve(3);
-  for (int a = 0; a < 3; ++a)
-    next.push_back(make_axis(a, mass));
+  // The three CoM axes share one controller: a failure leaves the planner as it was.
+  AxisController next = make_axis(0, mass);
   params_.mass = mass;
-  for (int a = 0; a < 3; ++a) {
-    axes_[static_cast<size_t>(a)] = std::move(next[static_cast<size_t>(a)]);
-    copy_gains(a);
-  }
+  axes_[0] = std::move(next);
+  copy_gains(0);
   build_phase_tables();
 }
 
 void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
   for (int i = 0; i < 3; ++i)
     require_positive("inertia", inertia(i));
+  // All three axes or none: a failing axis leaves the planner as it was.
   std::vector<AxisController> next;
   next.reserve(3);
   for (int a = 3; a < 6; ++a)
     next.push_back(make_axis(a, inertia(a - 3)));
   params_.inertia = inertia;
-  for (int a = 3; a < 6; ++a) {
-    axes_[static_cast<size_t>(a)] = std::move(next[static_cast<size_t>(a - 3)]);
-    copy_gains(a);
+  for (int slot = 1; slot < kSlots; ++slot) {
+    axes_[static_cast<size_t>(slot)] = std::move(next[static_cast<size_t>(slot - 1)]);
+    copy_gains(slot);
   }
   build_phase_tables();
 }
@@ -309,17 +320,20 @@ PlannerOutput CentroidalPlanner::step() noexcept {
   const bool use_wrench = last_nonzero_wrench_ >= grid_index() + 1;
   Vector6d u;
   using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
+  // Gain slot of axis a: the CoM axes share slot 0.
+  auto slot = [](int a) { return a < 3 ? 0 : a - 2; };
   if (phases_ > 0) {
     const int p = static_cast<int>(k_ % phases_);
     for (int a = 0; a < 6; ++a) {
-      double ff = Row(gp_.row(6 * p + a).data(), n + 1).dot(Row(ring_.row(a), n + 1));
-      if (use_wrench) ff += Row(gw_.row(6 * p + a).data(), n + 1).dot(Row(ring_.row(6 + a), n + 1));
+      const int row = kSlots * p + slot(a);
+      double ff = Row(gp_.row(row).data(), n + 1).dot(Row(ring_.row(a), n + 1));
+      if (use_wrench) ff += Row(gw_.row(row).data(), n + 1).dot(Row(ring_.row(6 + a), n + 1));
       u(a) = ff - k_gain_.row(a).dot(x_.col(a));
     }
   } else {
     for (int a = 0; a < 6; ++a) {
-      const Row fp(fp_.row(a).data(), n);
-      const Row fw(fw_.row(a).data(), n);
+      const Row fp(fp_.row(slot(a)).data(), n);
+      const Row fw(fw_.row(slot(a)).data(), n);
       const double* yp = ring_.row(a);
       const double* yw = ring_.row(6 + a);
       double ff = fp.dot(Row(yp, n));

@@ -76,11 +76,12 @@ endif()
 # Bounds: nothing runs in a nanosecond, so --max-us 0.001 must fail with exit 3.
 expect_exit(3 --scene A --cycles 50 --max-us 0.001)
 
-# Coarse guard on the algorithm's worst case (README "Latency": <= 3 x the median on an idle
-# machine). With --repeat 5 each cycle is its minimum over five replays, which removes most of a
-# shared machine's preemptions; 10 x still catches the first cycle after reset() pulling the
-# whole horizon (about 6 x) or a contact switch starting both solvers cold.
-expect_exit(0 --scene C --cycles 1000 --repeat 5 --max-ratio 10)
+# Coarse guard on the algorithm's worst case (README "Latency": about 2 x the median). With
+# --repeat 5 each cycle is its minimum over five replays, which removes most of a shared
+# machine's preemptions, and a loaded machine slows the median as much as the worst cycle; 6 x
+# still catches a first cycle after reset() that samples the whole horizon itself (the ladder
+# scene C: 4.1 x before reset() took the reference source, 2.2 x since).
+expect_exit(0 --scene C --cycles 1000 --repeat 5 --max-ratio 6)
 
 expect_exit(2 --bogus)
 expect_exit(2 --scene D)

@@ -48,7 +48,7 @@ struct CentroidalPlannerParams {
   double control_dt = 0.002;        ///< control period [s] (Sec. V-A: 2 ms)
   DareOptions dare = {};            ///< Riccati solver options
   /// Precompute per-phase interpolated gains when control_dt / horizon_dt repeats with a period
-  /// of at most 16 cycles (halves the step time; costs 2 x 6 x period x (N_h + 1) doubles).
+  /// of at most 16 cycles (halves the step time; costs 2 x 4 x period x (N_h + 1) doubles).
   bool phase_tables = true;
 
   /// Throws std::invalid_argument naming the first invalid field and its value.
@@ -145,8 +145,11 @@ class CentroidalPlanner {
   void set_inertia(const Vector3d& inertia);
 
   const Params& params() const noexcept { return params_; }
-  /// The preview controller of axis i: 0-2 CoM x, y, z; 3-5 roll, pitch, yaw.
-  const AxisController& axis_controller(int i) const { return axes_.at(static_cast<size_t>(i)); }
+  /// The preview controller of axis i: 0-2 CoM x, y, z; 3-5 roll, pitch, yaw. The three CoM
+  /// axes share one (same mass, same weights). Throws std::out_of_range outside 0-5.
+  const AxisController& axis_controller(int i) const {
+    return axes_.at(static_cast<size_t>(i >= 0 && i < 3 ? 0 : (i >= 3 && i < 6 ? i - 2 : 99)));
+  }
 
  private:
   static constexpr int kRows = 12;  // 0-5: positions (CoM rel. anchor, Euler), 6-11: wrench
@@ -155,7 +158,7 @@ class CentroidalPlanner {
   // fields and their values when the Riccati equation has no usable solution.
   AxisController make_axis(int axis, double inertia) const;
   void build_gains();
-  void copy_gains(int axis);
+  void copy_gains(int slot);
   void build_phase_tables();
   Eigen::Index grid_index() const noexcept;
   double grid_fraction() const noexcept;
@@ -163,14 +166,17 @@ class CentroidalPlanner {
     return grid_index() + params_.horizon_steps + 1;
   }
 
+  // Gains are stored per slot: 0 = the three CoM axes (the same system and weights, hence the
+  // same gains: one Riccati solve and one gain row instead of three), 1-3 = roll, pitch, yaw.
+  static constexpr int kSlots = 4;
   Params params_;
-  std::vector<AxisController> axes_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
+  std::vector<AxisController> axes_;                                   // one per slot
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
+  Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
   // When control_dt / horizon_dt is a ratio with a small period P (2 ms / 5 ms: P = 5), the grid
   // fraction s cycles through P values, and the interpolated law folds into one gain row per
-  // phase over the N + 1 window samples: row 6 p + a = (1 - s_p) F_{j+1} + s_p F_j. One dot per
-  // row and cycle instead of two. phases_ == 0 means no such period: interpolate at runtime.
+  // phase over the N + 1 window samples: row 4 p + slot = (1 - s_p) F_{j+1} + s_p F_j. One dot
+  // per row and cycle instead of two. phases_ == 0 means no such period: interpolate at runtime.
   int phases_ = 0;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gp_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gw_;

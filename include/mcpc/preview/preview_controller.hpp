@@ -74,18 +74,56 @@ class PreviewController {
     const Eigen::LLT<Eigen::Matrix<double, Nu, Nu>> s_llt(s);
     FeedbackGain k = s_llt.solve(d.b.transpose() * res.p * d.a);
     const Eigen::Matrix<double, Nx, Nx> ac_t = (d.a - d.b * k).transpose();
-    Eigen::Matrix<double, Nx, Ny> x = d.c.transpose() * params_.q;  // (A_c')^(i-1) C'Q
     const Eigen::Matrix<double, Nu, Nx> sb = s_llt.solve(d.b.transpose());
+    // F_i = S^-1 B' (A_c')^(i-1) C'Q, computed as F_i = H_i C'Q with the Nu x Nx row recursion
+    // H_1 = S^-1 B', H_{i+1} = H_i A_c' (the same products as X_{i+1} = A_c' X_i, associated the
+    // other way). It is a chain of N dependent steps: written on plain arrays so that H stays in
+    // registers (Eigen's aliasing-safe x = A x went through the stack on every step, which made
+    // this loop ~80 cycles per step, most of the planner's construction).
+    const Eigen::Matrix<double, Nx, Ny> cq = d.c.transpose() * params_.q;
     const int n = params_.horizon;
-    for (int i = 1; i <= n; ++i) {
-      if (i == n && params_.terminal) {
-        const Eigen::Matrix<double, Nx, Nx> tail =
-            (Eigen::Matrix<double, Nx, Nx>::Identity() - ac_t).inverse();
-        f_.template middleCols<Ny>((i - 1) * Ny) = sb * tail * x;
-      } else {
-        f_.template middleCols<Ny>((i - 1) * Ny) = sb * x;
+    double h[Nu][Nx], hn[Nu][Nx], ac[Nx][Nx], cqa[Nx][Ny];
+    for (int r = 0; r < Nu; ++r)
+      for (int c = 0; c < Nx; ++c)
+        h[r][c] = sb(r, c);
+    for (int r = 0; r < Nx; ++r) {
+      for (int c = 0; c < Nx; ++c)
+        ac[r][c] = ac_t(r, c);
+      for (int c = 0; c < Ny; ++c)
+        cqa[r][c] = cq(r, c);
+    }
+    double* f = f_.data();  // column-major Nu x (Ny N): F_i(r, c) at ((i - 1) Ny + c) Nu + r
+    const int last = params_.terminal ? n - 1 : n;
+    for (int i = 0; i < last; ++i) {
+      for (int r = 0; r < Nu; ++r) {
+        for (int c = 0; c < Ny; ++c) {
+          double acc = 0.0;
+          for (int j = 0; j < Nx; ++j)
+            acc += h[r][j] * cqa[j][c];
+          f[(i * Ny + c) * Nu + r] = acc;
+        }
       }
-      x = ac_t * x;
+      for (int r = 0; r < Nu; ++r) {
+        for (int c = 0; c < Nx; ++c) {
+          double acc = 0.0;
+          for (int j = 0; j < Nx; ++j)
+            acc += h[r][j] * ac[j][c];
+          hn[r][c] = acc;
+        }
+      }
+      for (int r = 0; r < Nu; ++r)
+        for (int c = 0; c < Nx; ++c)
+          h[r][c] = hn[r][c];
+    }
+    if (params_.terminal) {
+      // F_N = S^-1 B' (A_c')^(N-1) (I - A_c')^-1 C'Q: (A_c')^(N-1) commutes with (I - A_c')^-1.
+      Eigen::Matrix<double, Nu, Nx> hm;
+      for (int r = 0; r < Nu; ++r)
+        for (int c = 0; c < Nx; ++c)
+          hm(r, c) = h[r][c];
+      const Eigen::Matrix<double, Nx, Nx> tail =
+          (Eigen::Matrix<double, Nx, Nx>::Identity() - ac_t).inverse();
+      f_.template middleCols<Ny>((n - 1) * Ny) = hm * tail * cq;
     }
     sys_ = d;
     k_ = k;
