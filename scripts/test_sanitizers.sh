@@ -26,8 +26,10 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 start=$(date +%s)
 # -O1 (the sanitizers' recommendation): -O2 takes 7 times longer on the fixed-size Kronecker code
 # of the Riccati tests (167 s against 24 s for test_dare.cpp) for little run-time gain here.
+# -gline-tables-only: the sanitizers' reports need file and line, not full debug info (which
+# costs compile and link time on the Eigen-heavy tests).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
   -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=OFF \
   -DMCPC_WITH_MUJOCO="$([ "${MCPC_ASAN_MUJOCO:-0}" = "1" ] && echo ON || echo OFF)" "$@" >/dev/null
