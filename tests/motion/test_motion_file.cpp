@@ -351,7 +351,10 @@ TEST_P(Scenario, LoadsValidatesAndIsReasonable) {
   EXPECT_GT(m.sequence.end_time() - m.sequence.start_time(), 3.0);
   EXPECT_LT(m.sequence.end_time() - m.sequence.start_time(), 14.0);
   const ReferenceTimeline tl = m.make_timeline();
-  // Every reference is finite and the CoM stays 0.75-1.1 m over the lowest foot in contact.
+  // Every reference is finite and the CoM stays 0.75-1.1 m over the lowest foot in contact;
+  // Fig. 4D crouches to 0.6 m, 0.1 m over its 500 mm hand supports (docs/mujoco.md), so 0.55 m
+  // there.
+  const double low = std::string(GetParam()) == "hands_support_swing" ? 0.55 : 0.75;
   for (double t = m.sequence.start_time(); t <= m.sequence.end_time(); t += 0.01) {
     const mcpc::CentroidalReference r = tl.sample(t);
     ASSERT_TRUE(r.com.allFinite());
@@ -363,7 +366,7 @@ TEST_P(Scenario, LoadsValidatesAndIsReasonable) {
       if (mcpc::is_foot(a.limb)) lowest = std::min(lowest, a.pose.position.z());
     }
     if (lowest > 1e8) continue;  // no foot in contact: the height is held (tested elsewhere)
-    EXPECT_GT(r.com.z() - lowest, 0.75) << GetParam() << " t = " << t;
+    EXPECT_GT(r.com.z() - lowest, low) << GetParam() << " t = " << t;
     EXPECT_LT(r.com.z() - lowest, 1.1) << GetParam() << " t = " << t;
     for (int l = 0; l < mcpc::kMaxLimbs; ++l) {
       ASSERT_TRUE(m.sequence.limb_target(l, t).sample.pose.position.allFinite());
