@@ -91,6 +91,25 @@ std::string construction_error(const mcpc::CentroidalPlannerParams& p) {
   }
   return "";
 }
+
+// Axis a's state (position, velocity, acceleration) of the plan x.
+Eigen::Vector3d axis_state(const CentroidalPlanState& x, int a) {
+  return a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
+               : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+}
+
+// Axis a's references (position row, wrench row) on the grid after t, as the generic
+// PreviewController takes them.
+mcpc::PreviewController<3, 1, 2>::References grid_references(
+    const RefFn& ref, double t, int a, const mcpc::CentroidalPlannerParams& p) {
+  mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
+  for (int i = 1; i <= p.horizon_steps; ++i) {
+    const CentroidalReference r = ref(t + i * p.horizon_dt);
+    refs(0, i - 1) = a < 3 ? r.com(a) : r.euler(a - 3);
+    refs(1, i - 1) = r.wrench(a);
+  }
+  return refs;
+}
 }  // namespace
 
 // R = 1e-60 or 1e-300 next to Table I's Q is beyond double precision: the Riccati iterate has a
@@ -226,15 +245,8 @@ TEST(CentroidalPlanner, MatchesGenericPreviewController) {
     const PlannerOutput o = planner.step();
     for (int a = 0; a < 6; ++a) {
       const auto& c = planner.axis_controller(a);
-      mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
-      for (int i = 1; i <= p.horizon_steps; ++i) {
-        const CentroidalReference r = ref(t + i * p.horizon_dt);
-        refs(0, i - 1) = a < 3 ? r.com(a) : r.euler(a - 3);
-        refs(1, i - 1) = r.wrench(a);
-      }
-      const Eigen::Vector3d xa =
-          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
-                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const auto refs = grid_references(ref, t, a, p);
+      const Eigen::Vector3d xa = axis_state(x, a);
       const double u = c.control(xa, refs)(0);
       EXPECT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
     }
@@ -264,15 +276,8 @@ TEST(CentroidalPlanner, WrenchPulseInsideTheWindowIsNotSkipped) {
     const double t = planner.time();
     const PlannerOutput o = planner.step();
     for (int a = 0; a < 6; ++a) {
-      mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
-      for (int i = 1; i <= p.horizon_steps; ++i) {
-        const CentroidalReference r = ref(t + i * p.horizon_dt);
-        refs(0, i - 1) = a < 3 ? r.com(a) : r.euler(a - 3);
-        refs(1, i - 1) = r.wrench(a);
-      }
-      const Eigen::Vector3d xa =
-          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
-                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const auto refs = grid_references(ref, t, a, p);
+      const Eigen::Vector3d xa = axis_state(x, a);
       const auto& c = planner.axis_controller(a);
       const double u = c.control(xa, refs)(0);
       ASSERT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
@@ -396,9 +401,7 @@ TEST(CentroidalPlanner, OffGridMatchesGenericControllerWithInterpolatedReference
         refs(0, i - 1) = (1 - s) * y0 + s * y1;
         refs(1, i - 1) = (1 - s) * r0.wrench(a) + s * r1.wrench(a);
       }
-      const Eigen::Vector3d xa =
-          a < 3 ? Eigen::Vector3d(x.com(a), x.com_vel(a), x.com_acc(a))
-                : Eigen::Vector3d(x.euler(a - 3), x.euler_rate(a - 3), x.euler_acc(a - 3));
+      const Eigen::Vector3d xa = axis_state(x, a);
       const double u = planner.axis_controller(a).control(xa, refs)(0);
       ASSERT_NEAR(o.jerk(a), u, 1e-9 * std::max(1.0, std::abs(u))) << "axis " << a << " k " << k;
     }
