@@ -14,14 +14,18 @@ namespace {
 struct Case {
   const char* name;
   /// max |c^a - c^d| over the run on the ideal plant [m], as the README's table quotes it (to
-  /// 0.1 mm; 1 mm for Fig. 4D): the run must give the quoted figure, [quoted - half a digit,
-  /// quoted + half a digit). Only the discrete feedback loop separates c^a from c^d there
-  /// (0.3-0.6 mm). Fig. 4 (D) is the exception: while both feet swing, two 12 x 10 cm palms carry
-  /// the robot, the plan is not feasible (the projection changes it by ~30 N) and the free
-  /// rigid-body plant pitches up to 0.82 rad before the feet land again: 37 mm.
+  /// 0.1 mm): the run must give the quoted figure, [quoted - half a digit, quoted + half a
+  /// digit). Only the discrete feedback loop separates c^a from c^d there (0.3-0.6 mm). Fig. 4
+  /// (D) too, with the humanoid's geometry (hands 0.125 m ahead of the feet, palms 13 cm deep
+  /// along x: the CoM stays over them while both feet swing); with the earlier one (hands 0.3 m
+  /// ahead, 10 cm deep) the plan was not feasible while the palms alone carried the robot and
+  /// the free rigid-body plant pitched 0.82 rad: 37 mm.
   double tracking_quoted;
   double tracking_digit;  ///< the last digit of the quoted figure [m]
   bool walking_zmp;       ///< flat-ground walking: check the ZMPs against the support polygon
+  /// Largest projection residual |w^p - G lambda| / |w^p| of the run (eq. 9), as
+  /// docs/controller.md quotes it to 0.001; 0 where it says "below 1e-3".
+  double projection_quoted;
 };
 
 class Scenario : public ::testing::TestWithParam<Case> {};
@@ -62,24 +66,41 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
     EXPECT_LT(r.min_zmp_projected_margin, 0.05);  // computed: finite, not the initial +inf
     EXPECT_GT(r.min_zmp_planned_margin, 0.0);
   }
+  // What the contacts could not produce of the plan: w^p - w^p' = w-bar^p - w-bar^p' (the m g of
+  // both cancels), relative to w^p (default W = I).
+  double projection = 0.0;
+  const double mg = mcpc::CentroidalPlannerParams{}.mass * mcpc::kGravity;
+  for (const auto& s : r.log) {
+    mcpc::Vector6d wp = s.planned_wrench;
+    wp(2) += mg;
+    projection = std::max(projection, (s.planned_wrench - s.projected_wrench).norm() / wp.norm());
+  }
+  if (c.projection_quoted > 0.0) {
+    EXPECT_GE(projection, c.projection_quoted - 0.0005);
+    EXPECT_LT(projection, c.projection_quoted + 0.0005);
+  } else {
+    EXPECT_LT(projection, 1e-3);
+  }
   RecordProperty("max_tracking_error_mm", std::to_string(1e3 * r.max_tracking_error));
   RecordProperty("median_total_us", std::to_string(r.median_times.total));
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, Scenario,
-                         ::testing::Values(Case{"walk_flat", 0.4e-3, 0.1e-3, true},
-                                           Case{"walk_stairs", 0.5e-3, 0.1e-3, false},
-                                           Case{"walk_ramp", 0.4e-3, 0.1e-3, false},
-                                           Case{"scaffold_wall", 0.4e-3, 0.1e-3, false},
-                                           Case{"handrail_stairs", 0.6e-3, 0.1e-3, false},
-                                           Case{"ladder", 0.3e-3, 0.1e-3, false},
-                                           Case{"hands_support_swing", 37e-3, 1e-3, false},
-                                           Case{"moving_floors", 0.0, 0.1e-3, false},
-                                           Case{"cartwheel", 0.0, 0.0, false}),
+                         ::testing::Values(Case{"walk_flat", 0.4e-3, 0.1e-3, true, 0.005},
+                                           Case{"walk_stairs", 0.5e-3, 0.1e-3, false, 0.0},
+                                           Case{"walk_ramp", 0.4e-3, 0.1e-3, false, 0.005},
+                                           Case{"scaffold_wall", 0.4e-3, 0.1e-3, false, 0.0},
+                                           Case{"handrail_stairs", 0.6e-3, 0.1e-3, false, 0.0},
+                                           Case{"ladder", 0.3e-3, 0.1e-3, false, 0.0},
+                                           Case{"hands_support_swing", 0.4e-3, 0.1e-3, false, 0.0},
+                                           Case{"moving_floors", 0.0, 0.1e-3, false, 0.0},
+                                           Case{"cartwheel", 0.0, 0.0, false, 0.137}),
                          [](const auto& info) { return std::string(info.param.name); });
 
-// Fig. 4 (D): how far the free rigid-body plant pitches while the palms alone carry it, as the
-// README quotes it (0.82 rad).
+// Fig. 4 (D): the plan is feasible while the palms alone carry the robot (the CoM passes over
+// them), so the free rigid-body plant stays level: it pitches only by what the discrete loop
+// leaves (0.17 mrad), where the earlier geometry (hands 0.3 m ahead of the feet, the CoM still on
+// its way to them when the feet left) pitched it 0.82 rad.
 TEST(Scenario, HandsSupportSwingPitch) {
   const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
       std::string(MCPC_SOURCE_DIR) + "/examples/motions/hands_support_swing.yaml");
@@ -88,8 +109,7 @@ TEST(Scenario, HandsSupportSwingPitch) {
   double peak = 0.0;
   for (const auto& s : r.log)
     peak = std::max(peak, std::abs(s.euler_actual.y()));
-  EXPECT_GE(peak, 0.815);
-  EXPECT_LT(peak, 0.825);
+  EXPECT_LT(peak, 1e-3);
 }
 
 // The cartwheel (Fig. 8, centroidal generation only) turns the base a full revolution: the roll
