@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   if (argc < 3) return 2;
   const mcpc::motion::Motion motion = mcpc::motion::load_motion_file(argv[1]);
   const auto model = mcpc::robot::RobotModel::from_urdf_file(argv[2]);
-  mcpc::sim::CentroidalPlant plant;
+  mcpc::CentroidalPlant plant;
   const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
   plant.reset(mcpc::CentroidalState::from_euler({0.0, 0.0, 1.0}, zero, zero, zero));
   for (int k = 0; k < 500; ++k)

@@ -142,7 +142,8 @@ MCPC_INLINE bool Controller::reset(const CentroidalState& initial, double t0) no
 }
 
 MCPC_INLINE bool Controller::reset(const CentroidalState& initial,
-                                   const CentroidalReferenceSource& references, double t0) noexcept {
+                                   const CentroidalReferenceSource& references,
+                                   double t0) noexcept {
   if (!reset(initial, t0)) return false;
   while (planner_.needs_reference()) {
     planner_.push_reference(references.reference(planner_.next_reference_time()));
