@@ -103,9 +103,10 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
-  # it exists (a build tree), else the installed share/mcpc/models (MCPC_MODEL_DIR overrides).
+  # it exists (a build tree), else the installed share/mcpc/models, then /usr/share/mcpc/models
+  # (the .deb's prefix); MCPC_MODEL_DIR overrides them.
   set_source_files_properties(${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp PROPERTIES
-    COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models\"")
+    COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models:/usr/share/mcpc/models\"")
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc_io mcpc_sim mujoco::mujoco

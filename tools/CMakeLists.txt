@@ -7,7 +7,7 @@ if(TARGET mcpc_mujoco)
   add_executable(mcpc-sim mcpc_sim.cpp)
   target_link_libraries(mcpc-sim PRIVATE mcpc::mujoco mcpc_warnings)
   target_compile_definitions(mcpc-sim PRIVATE
-    "MCPC_SCRIPT_DIRS=\"${PROJECT_SOURCE_DIR}/scripts:${CMAKE_INSTALL_FULL_DATADIR}/mcpc/scripts\"")
+    "MCPC_SCRIPT_DIRS=\"${PROJECT_SOURCE_DIR}/scripts:${CMAKE_INSTALL_FULL_DATADIR}/mcpc/scripts:/usr/share/mcpc/scripts\"")
   install(TARGETS mcpc-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

@@ -95,7 +95,18 @@ std::string default_model_dir() {
   if (const char* env = std::getenv("MCPC_MODEL_DIR")) return env;
   const std::string source = MCPC_SOURCE_MODEL_DIR;
   if (!source.empty() && file_exists(source + "/mcpc_humanoid.urdf")) return source;
-  return MCPC_INSTALLED_MODEL_DIR;
+  // ':'-separated: the install prefix this library was configured with, then the .deb's /usr
+  // (cpack installs under /usr whatever CMAKE_INSTALL_PREFIX said at build time).
+  const std::string installed = MCPC_INSTALLED_MODEL_DIR;
+  std::string first;
+  for (std::size_t begin = 0; begin <= installed.size();) {
+    const std::size_t end = std::min(installed.find(':', begin), installed.size());
+    const std::string dir = installed.substr(begin, end - begin);
+    if (first.empty()) first = dir;
+    if (!dir.empty() && file_exists(dir + "/mcpc_humanoid.urdf")) return dir;
+    begin = end + 1;
+  }
+  return first;
 }
 
 WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
