@@ -15,15 +15,16 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/hal/centroidal_state.hpp"
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
-#include "mcpc/robot/hal_limb.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"
 
@@ -212,3 +213,7 @@ class Controller {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/detail/controller_impl.hpp"
+#endif

@@ -18,6 +18,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>
@@ -26,8 +27,8 @@
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/controller.hpp"
-#include "mcpc/robot/hal_types.hpp"
-#include "mcpc/robot/hal_validator.hpp"
+#include "mcpc/hal/types.hpp"
+#include "mcpc/hal/validator.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_model.hpp"
 #include "mcpc/robot/state_estimator.hpp"
@@ -257,3 +258,7 @@ class WholeBodyController {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/detail/whole_body_controller_impl.hpp"
+#endif

@@ -14,6 +14,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -171,3 +172,7 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxRidgesPerVertex> friction_pyr
                                                                                      int ridges);
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/contact_impl.hpp"
+#endif

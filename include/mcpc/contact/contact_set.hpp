@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <vector>
 
@@ -51,3 +52,7 @@ class ContactSet {
 };
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/contact_set_impl.hpp"
+#endif

@@ -83,6 +83,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -244,3 +245,7 @@ class NnlsSolver {
 };
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/nnls_impl.hpp"
+#endif

@@ -25,6 +25,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -157,3 +158,7 @@ using WrenchProjector = ContactWrenchSolver;
 using WrenchDistributor = ContactWrenchSolver;
 
 }  // namespace mcpc::contact
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/contact/detail/wrench_distribution_impl.hpp"
+#endif

@@ -13,15 +13,16 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/motion/contact_spec.hpp"
 #include "mcpc/motion/swing_trajectory.hpp"
-#include "mcpc/robot/hal_limb.hpp"
 
 namespace mcpc::motion {
 
@@ -157,3 +158,7 @@ class ContactSequence {
 };
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/contact_sequence_impl.hpp"
+#endif

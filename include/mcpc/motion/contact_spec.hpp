@@ -8,6 +8,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>
@@ -103,3 +104,7 @@ ContactSpec make_grasp_contact(const Pose& pose, double radius, double width, in
                                double friction = 0.6);
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/contact_spec_impl.hpp"
+#endif

@@ -28,6 +28,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -113,3 +114,7 @@ void fill_references(Planner& planner, const ReferenceTimeline& timeline) noexce
 }
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/reference_rules_impl.hpp"
+#endif

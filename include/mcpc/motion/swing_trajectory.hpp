@@ -15,6 +15,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/pose.hpp"
@@ -70,3 +71,7 @@ class SwingTrajectory {
 };
 
 }  // namespace mcpc::motion
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/motion/detail/swing_trajectory_impl.hpp"
+#endif

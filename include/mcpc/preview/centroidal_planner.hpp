@@ -19,6 +19,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -196,3 +197,7 @@ class CentroidalPlanner {
 };
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/preview/detail/centroidal_planner_impl.hpp"
+#endif

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -79,3 +80,7 @@ class Kinematics {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/kinematics_impl.hpp"
+#endif

@@ -13,6 +13,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <cstddef>
@@ -152,3 +153,7 @@ class RobotModel {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/robot_model_impl.hpp"
+#endif

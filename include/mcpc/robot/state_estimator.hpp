@@ -17,12 +17,13 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Geometry>
 #include <string>
 
+#include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/robot/hal_centroidal_state.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
@@ -76,3 +77,7 @@ class KinematicStateEstimator {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/state_estimator_impl.hpp"
+#endif

@@ -27,6 +27,7 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
@@ -183,3 +184,7 @@ class WholeBodyIk {
 };
 
 }  // namespace mcpc::robot
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/robot/detail/whole_body_ik_impl.hpp"
+#endif

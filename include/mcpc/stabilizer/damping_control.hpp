@@ -28,12 +28,13 @@
 #pragma once
 
 #include "mcpc/abi.hpp"
+#include "mcpc/detail/inline.hpp"
 
 #include <array>
 #include <limits>
 
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/hal_limb.hpp"
 
 namespace mcpc {
 
@@ -209,3 +210,7 @@ inline Vector6d limb_wrench_to_world_frame(const Vector6d& w_limb, const Vector3
 }
 
 }  // namespace mcpc
+
+#ifndef MCPC_SEPARATE_COMPILATION
+#include "mcpc/stabilizer/detail/damping_control_impl.hpp"
+#endif

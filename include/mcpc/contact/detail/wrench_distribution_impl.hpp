@@ -1,0 +1,248 @@
+#pragma once
+#include "mcpc/contact/wrench_distribution.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include "mcpc/contact/detail/format.hpp"
+
+namespace mcpc::contact {
+
+namespace detail {
+
+[[noreturn]] MCPC_INLINE void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("ContactWrenchSolverParams." + field + " is invalid: " + what);
+}
+
+MCPC_INLINE NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
+  p.validate();
+  NnlsParams np;
+  np.max_rows = 6 + penalty_rows * p.max_contacts;
+  np.max_cols = p.max_generators;
+  np.max_iterations = p.max_iterations;
+  return np;
+}
+
+MCPC_INLINE int count_penalty_rows(const ContactWrenchSolverParams& p) {
+  int q = 0;
+  for (int k = 0; k < 6; ++k)
+    q += p.local_penalty(k) > 0.0 ? 1 : 0;
+  return q;
+}
+
+}  // namespace detail
+using namespace detail;
+
+MCPC_INLINE void ContactWrenchSolverParams::validate() const {
+  const ContactWrenchSolverParams& p = *this;
+  // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
+  if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {
+    fail("max_contacts", std::to_string(p.max_contacts) + " (must be in [1, " +
+                             std::to_string(kMaxContacts) + "])");
+  }
+  if (p.max_generators < 1 || p.max_generators > kMaxSolverGenerators) {
+    fail("max_generators", std::to_string(p.max_generators) + " (must be in [1, " +
+                               std::to_string(kMaxSolverGenerators) + "])");
+  }
+  if (!std::isfinite(p.regularization) || p.regularization < 0.0) {
+    fail("regularization", num(p.regularization) + " (must be finite and >= 0)");
+  }
+  for (int k = 0; k < 6; ++k) {
+    if (!std::isfinite(p.wrench_weight(k)) || !(p.wrench_weight(k) > 0.0)) {
+      fail("wrench_weight", "entry " + std::to_string(k) + " = " + num(p.wrench_weight(k)) +
+                                " (must be finite and > 0)");
+    }
+    if (!std::isfinite(p.local_penalty(k)) || p.local_penalty(k) < 0.0) {
+      fail("local_penalty", "entry " + std::to_string(k) + " = " + num(p.local_penalty(k)) +
+                                " (must be finite and >= 0)");
+    }
+  }
+  if (p.max_iterations < 0) {
+    fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
+  }
+  // The NNLS workspace bounds its rows (kNnlsMaxRowsLimit): 6 + one row per penalized local
+  // component and contact.
+  const int penalty_rows = count_penalty_rows(p);
+  if (penalty_rows > 0 && p.max_contacts > (kNnlsMaxRowsLimit - 6) / penalty_rows) {
+    fail("max_contacts",
+         std::to_string(p.max_contacts) + " (6 + " + std::to_string(penalty_rows) +
+             " penalty rows x max_contacts must be <= " + std::to_string(kNnlsMaxRowsLimit) + ")");
+  }
+}
+
+MCPC_INLINE const char* to_string(WrenchStatus status) noexcept {
+  switch (status) {
+    case WrenchStatus::kConverged:
+      return "converged";
+    case WrenchStatus::kInaccurate:
+      return "inaccurate";
+    case WrenchStatus::kIterationLimit:
+      return "iteration limit";
+    case WrenchStatus::kNoContact:
+      return "no contact";
+    case WrenchStatus::kInvalidInput:
+      return "invalid input";
+    case WrenchStatus::kCapacityExceeded:
+      return "capacity exceeded";
+  }
+  return "unknown";
+}
+
+MCPC_INLINE const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
+  for (int i = 0; i < num_contacts; ++i) {
+    if (contacts[static_cast<std::size_t>(i)].limb == limb) {
+      return &contacts[static_cast<std::size_t>(i)];
+    }
+  }
+  return nullptr;
+}
+
+MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverParams& params)
+    : params_(params), nnls_(nnls_params(params, count_penalty_rows(params))) {
+  penalty_rows_ = 0;
+  for (int k = 0; k < 6; ++k) {
+    if (params.local_penalty(k) > 0.0) penalty_index_[penalty_rows_++] = k;
+  }
+  const int max_rows = 6 + penalty_rows_ * params.max_contacts;
+  a_ = Eigen::MatrixXd::Zero(max_rows, params.max_generators);
+  b_ = Eigen::VectorXd::Zero(max_rows);
+  layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
+  layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
+  column_scale_.assign(static_cast<std::size_t>(params.max_contacts), 1.0);
+  solution_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
+  solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
+}
+
+MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
+  solution_.status = status;
+  solution_.iterations = 0;
+  solution_.kkt_error = 0.0;
+  solution_.warm_started = false;
+  solution_.resultant.setZero();
+  solution_.residual = solution_.desired;
+  solution_.relative_residual = solution_.desired.isZero(0.0) ? 0.0 : 1.0;
+  for (int i = 0; i < solution_.num_contacts; ++i) {
+    ContactWrench& cw = solution_.contacts[static_cast<std::size_t>(i)];
+    cw.world.setZero();
+    cw.local.setZero();
+  }
+  solution_.lambda.head(solution_.num_columns).setZero();
+}
+
+MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
+    const ContactSet& contacts, const Vector6d& desired_wrench,
+    const Vector3d& moment_point) noexcept {
+  WrenchSolution& sol = solution_;
+  sol.desired = desired_wrench;
+  sol.moment_point = moment_point;
+  const int nc = contacts.size();
+  int n = 0;
+  for (int i = 0; i < nc; ++i)
+    n += contacts[i].num_generators();
+  const bool fits = nc <= params_.max_contacts && n <= params_.max_generators;
+  sol.num_contacts = fits ? nc : 0;
+  sol.num_columns = fits ? n : 0;
+  rows_ = 6 + penalty_rows_ * sol.num_contacts;
+  // The least-squares objective squares the wrench: beyond ~1e154 N it overflows and the NNLS
+  // has nothing finite to minimize (a 1e300 m/s velocity error made the feedback ask for 7e302 N).
+  double w2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    w2 += params_.wrench_weight(k) * desired_wrench(k) * desired_wrench(k);
+  if (!fits || !std::isfinite(w2) || !moment_point.allFinite()) {
+    zero_contact_wrench(fits ? WrenchStatus::kInvalidInput : WrenchStatus::kCapacityExceeded);
+    layout_size_ = -1;
+    return sol;
+  }
+  if (nc == 0 || n == 0) {
+    zero_contact_wrench(WrenchStatus::kNoContact);
+    return sol;
+  }
+
+  // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
+  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in.
+  bool same_layout = layout_size_ == nc;
+  int col = 0;
+  const int m = rows_;
+  const int w0 = m - 6;  // first wrench row
+  if (penalty_rows_ > 0) a_.block(0, 0, w0, n).setZero();
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = contacts[i];
+    const int ni = c.num_generators();
+    ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    cw.limb = c.limb();
+    cw.first_column = col;
+    cw.num_columns = ni;
+    c.world_generators(moment_point, a_.block(w0, col, 6, ni));
+    // Distribution weight w_i: the NNLS solves for lambda' = sqrt(w_i) lambda_i with the
+    // columns scaled by 1 / sqrt(w_i), so eps ||lambda'||^2 = eps sum_i w_i ||lambda_i||^2 while
+    // the fit and the penalty rows see the same lambda_i.
+    const double scale = c.weight() == 1.0 ? 1.0 : 1.0 / std::sqrt(c.weight());
+    column_scale_[static_cast<std::size_t>(i)] = scale;
+    if (scale != 1.0) a_.block(w0, col, 6, ni) *= scale;
+    for (int p = 0; p < penalty_rows_; ++p) {
+      const int k = penalty_index_[p];
+      a_.block(penalty_rows_ * i + p, col, 1, ni) =
+          (scale * std::sqrt(params_.local_penalty(k))) * c.local_generators().row(k);
+    }
+    if (same_layout && (layout_limb_[static_cast<std::size_t>(i)] != c.limb() ||
+                        layout_cols_[static_cast<std::size_t>(i)] != ni)) {
+      same_layout = false;
+    }
+    layout_limb_[static_cast<std::size_t>(i)] = c.limb();
+    layout_cols_[static_cast<std::size_t>(i)] = ni;
+    col += ni;
+  }
+  layout_size_ = nc;
+  b_.head(m).setZero();
+  for (int k = 0; k < 6; ++k) {
+    const double sw = std::sqrt(params_.wrench_weight(k));
+    if (sw != 1.0) a_.block(w0 + k, 0, 1, n) *= sw;
+    b_(w0 + k) = sw * desired_wrench(k);
+  }
+
+  const NnlsResult r =
+      nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, same_layout);
+  sol.iterations = r.iterations;
+  sol.kkt_error = r.kkt_error;
+  sol.warm_started = r.warm_started;
+  if (r.status == NnlsStatus::kInvalidInput) {  // not reachable with finite input; be safe
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    return sol;
+  }
+  // kOutOfRange (an objective beyond DBL_MAX) is not reachable from here either (|w| is bounded
+  // above); it would be an uncertified lambda, like kInaccurate.
+  sol.status = r.status == NnlsStatus::kConverged        ? WrenchStatus::kConverged
+               : r.status == NnlsStatus::kIterationLimit ? WrenchStatus::kIterationLimit
+                                                         : WrenchStatus::kInaccurate;
+  sol.lambda.head(n) = nnls_.x();
+  for (int i = 0; i < nc; ++i) {
+    const double scale = column_scale_[static_cast<std::size_t>(i)];
+    const ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    if (scale != 1.0) sol.lambda.segment(cw.first_column, cw.num_columns) *= scale;
+  }
+
+  // eq. (14) per contact, and the resultant about the moment point.
+  sol.resultant.setZero();
+  for (int i = 0; i < nc; ++i) {
+    const Contact& c = contacts[i];
+    ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
+    cw.local = c.local_wrench(sol.lambda.segment(cw.first_column, cw.num_columns));
+    cw.world = c.local_to_world(cw.local);
+    sol.resultant.head<3>() += cw.world.head<3>();
+    sol.resultant.tail<3>() +=
+        cw.world.tail<3>() + (c.position() - moment_point).cross(cw.world.head<3>());
+  }
+  if (!sol.resultant.allFinite()) {  // a non-finite lambda shows in the resultant: never pass it on
+    zero_contact_wrench(WrenchStatus::kInvalidInput);
+    return sol;
+  }
+  sol.residual = desired_wrench - sol.resultant;
+  double r2 = 0.0;
+  for (int k = 0; k < 6; ++k)
+    r2 += params_.wrench_weight(k) * sol.residual(k) * sol.residual(k);
+  sol.relative_residual = w2 > 0.0 ? std::sqrt(r2 / w2) : 0.0;
+  return sol;
+}
+
+}  // namespace mcpc::contact

@@ -1,0 +1,367 @@
+#pragma once
+#include "mcpc/preview/centroidal_planner.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "mcpc/math/lti.hpp"
+
+namespace mcpc {
+
+namespace detail {
+
+template <typename T>
+[[noreturn]] void invalid(const char* field, const T& value, const std::string& why = "") {
+  std::ostringstream os;
+  os << "CentroidalPlannerParams: invalid " << field << " = " << value << why;
+  throw std::invalid_argument(os.str());
+}
+
+// Shortest text that reads back as the same double ("1e-60", "0.0005").
+MCPC_INLINE std::string shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+MCPC_INLINE void require_positive(const char* field, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) invalid(field, v);
+}
+
+MCPC_INLINE void require_non_negative(const char* field, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) invalid(field, v);
+}
+
+// Grid positions closer than this (in horizon periods) to an integer count as on the grid, so
+// that 0.002 s / 0.005 s rounding does not produce fractions of 1e-16.
+constexpr double kGridEps = 1e-9;
+
+}  // namespace detail
+using namespace detail;
+
+MCPC_INLINE void CentroidalPlannerParams::validate() const {
+  require_positive("mass", mass);
+  require_positive("inertia.x", inertia.x());
+  require_positive("inertia.y", inertia.y());
+  require_positive("inertia.z", inertia.z());
+  // Without a position weight the cost does not see the position and velocity at all: those
+  // modes are unobservable at lambda = 1 and the Riccati equation has no stabilizing solution
+  // (the plan would never converge to the reference).
+  if (!(q_linear_position > 0.0) || !std::isfinite(q_linear_position)) {
+    invalid("q_linear_position", q_linear_position,
+            " (must be > 0 and finite: without a CoM position weight the plan never converges "
+            "to the reference)");
+  }
+  require_non_negative("q_linear_wrench", q_linear_wrench);
+  require_positive("r_linear", r_linear);
+  if (!(q_angular_position > 0.0) || !std::isfinite(q_angular_position)) {
+    invalid("q_angular_position", q_angular_position,
+            " (must be > 0 and finite: without an orientation weight the plan never converges "
+            "to the reference)");
+  }
+  require_non_negative("q_angular_wrench", q_angular_wrench);
+  require_positive("r_angular", r_angular);
+  require_positive("horizon_dt", horizon_dt);
+  require_positive("control_dt", control_dt);
+  // The gains are optimal for a jerk held over horizon_dt; held longer, the same feedback
+  // overshoots (Table I's linear axis: closed-loop spectral radius 0.9914 at control_dt =
+  // horizon_dt, 1.017 at 2 horizon_dt). Below horizon_dt every sample is interpolated.
+  if (!(control_dt <= horizon_dt)) {
+    std::ostringstream os;
+    os << " (must be <= horizon_dt = " << horizon_dt
+       << ": the preview gains are computed for a jerk held over horizon_dt, and held longer "
+          "they destabilize the plan)";
+    invalid("control_dt", control_dt, os.str());
+  }
+  if (horizon_steps < 1 || horizon_steps > 100000) invalid("horizon_steps", horizon_steps);
+  if (dare.max_iterations < 1) invalid("dare.max_iterations", dare.max_iterations);
+  if (!(dare.tolerance > 0.0) || !(dare.tolerance <= kDareMaxTolerance)) {
+    invalid("dare.tolerance", dare.tolerance,
+            " (must be in (0, 1e-3]: doubling stopped at a relative change tol leaves an error "
+            "of about tol^2, which must stay below the 1e-6 residual a solution is accepted "
+            "with)");
+  }
+}
+
+MCPC_INLINE CentroidalPlanner::CentroidalPlanner(const Params& params)
+    : params_((params.validate(), params)), ring_(params.horizon_steps + 1) {
+  fp_.resize(kSlots, params_.horizon_steps);  // every entry is written by build_gains()
+  fw_.resize(kSlots, params_.horizon_steps);
+  const auto ctrl = discretize_zoh(triple_integrator(1.0), params_.control_dt);
+  a_ctrl_ = ctrl.a;
+  b_ctrl_ = ctrl.b;
+  // Smallest period P <= kMaxPhases with P * control_dt / horizon_dt an integer.
+  constexpr int kMaxPhases = 16;
+  const double ratio = params_.control_dt / params_.horizon_dt;
+  for (int p = 1; p <= kMaxPhases && phases_ == 0 && params_.phase_tables; ++p) {
+    if (std::abs(p * ratio - std::round(p * ratio)) < kGridEps * p) phases_ = p;
+  }
+  if (phases_ > 0) {
+    gp_.resize(kSlots * phases_, params_.horizon_steps + 1);  // written by build_phase_tables()
+    gw_.resize(kSlots * phases_, params_.horizon_steps + 1);
+  }
+  build_gains();
+  reset(CentroidalPlanState{});
+}
+
+MCPC_INLINE void CentroidalPlanner::build_phase_tables() {
+  if (phases_ == 0) return;
+  const int n = params_.horizon_steps;
+  const double ratio = params_.control_dt / params_.horizon_dt;
+  for (int p = 0; p < phases_; ++p) {
+    double s = p * ratio - std::floor(p * ratio + kGridEps);
+    if (s < kGridEps) s = 0.0;
+    // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j (F_0 = F_{N+1} = 0).
+    // One write per entry (the fresh table is written once, not read back).
+    const double w1 = 1.0 - s;
+    for (int slot = 0; slot < kSlots; ++slot) {
+      const double* fp = fp_.row(slot).data();
+      const double* fw = fw_.row(slot).data();
+      double* gp = gp_.row(kSlots * p + slot).data();
+      double* gw = gw_.row(kSlots * p + slot).data();
+      gp[0] = w1 * fp[0];
+      gw[0] = w1 * fw[0];
+      for (int j = 1; j < n; ++j) {
+        gp[j] = w1 * fp[j] + s * fp[j - 1];
+        gw[j] = w1 * fw[j] + s * fw[j - 1];
+      }
+      gp[n] = 0.0 + s * fp[n - 1];
+      gw[n] = 0.0 + s * fw[n - 1];
+    }
+  }
+}
+
+MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(
+    int axis) const {
+  const bool linear = axis < 3;
+  AxisController::Params p;
+  p.q = Eigen::Vector2d(linear ? params_.q_linear_position : params_.q_angular_position,
+                        linear ? params_.q_linear_wrench : params_.q_angular_wrench)
+            .asDiagonal();
+  p.r << (linear ? params_.r_linear : params_.r_angular);
+  p.dt = params_.horizon_dt;
+  p.horizon = params_.horizon_steps;
+  p.dare = params_.dare;
+  return p;
+}
+
+MCPC_INLINE CentroidalPlanner::AxisController CentroidalPlanner::make_axis(int axis,
+                                                                           double inertia) const {
+  // The Riccati solver only knows matrices; name the planner fields that made them.
+  try {
+    return AxisController(triple_integrator(inertia), axis_params(axis));
+  } catch (const std::invalid_argument& e) {
+    std::string os =
+        "CentroidalPlannerParams: no usable preview gains for axis " + std::to_string(axis) + " (";
+    if (axis < 3) {
+      os += "mass = " + shortest(inertia) +
+            ", q_linear_position = " + shortest(params_.q_linear_position) +
+            ", q_linear_wrench = " + shortest(params_.q_linear_wrench) +
+            ", r_linear = " + shortest(params_.r_linear);
+    } else {
+      os += std::string("inertia.") + "xyz"[axis - 3] + " = " + shortest(inertia) +
+            ", q_angular_position = " + shortest(params_.q_angular_position) +
+            ", q_angular_wrench = " + shortest(params_.q_angular_wrench) +
+            ", r_angular = " + shortest(params_.r_angular);
+    }
+    os += ", horizon_dt = " + shortest(params_.horizon_dt) + "): " + e.what();
+    throw std::invalid_argument(os);
+  }
+}
+
+MCPC_INLINE void CentroidalPlanner::build_gains() {
+  axes_.clear();
+  axes_.reserve(kSlots);
+  // Slot 0 serves the CoM axes x, y, z (axis 0's parameters are theirs), slots 1-3 the angles.
+  for (int slot = 0; slot < kSlots; ++slot) {
+    axes_.push_back(
+        make_axis(slot == 0 ? 0 : slot + 2, slot == 0 ? params_.mass : params_.inertia(slot - 1)));
+    copy_gains(slot);
+  }
+  build_phase_tables();
+}
+
+MCPC_INLINE void CentroidalPlanner::copy_gains(int slot) {
+  const AxisController& c = axes_[static_cast<size_t>(slot)];
+  if (slot == 0) {
+    for (int a = 0; a < 3; ++a)
+      k_gain_.row(a) = c.feedback_gain();
+  } else {
+    k_gain_.row(slot + 2) = c.feedback_gain();
+  }
+  const auto& f = c.preview_gains();  // [F_1 ... F_N], each 1 x 2 = [position, wrench]
+  for (int i = 0; i < params_.horizon_steps; ++i) {
+    fp_(slot, i) = f(0, 2 * i);
+    fw_(slot, i) = f(0, 2 * i + 1);
+  }
+}
+
+MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
+  require_positive("mass", mass);
+  // The three CoM axes share one controller: a failure leaves the planner as it was.
+  AxisController next = make_axis(0, mass);
+  params_.mass = mass;
+  axes_[0] = std::move(next);
+  copy_gains(0);
+  build_phase_tables();
+}
+
+MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
+  for (int i = 0; i < 3; ++i)
+    require_positive("inertia", inertia(i));
+  // All three axes or none: a failing axis leaves the planner as it was.
+  std::vector<AxisController> next;
+  next.reserve(3);
+  for (int a = 3; a < 6; ++a)
+    next.push_back(make_axis(a, inertia(a - 3)));
+  params_.inertia = inertia;
+  for (int slot = 1; slot < kSlots; ++slot) {
+    axes_[static_cast<size_t>(slot)] = std::move(next[static_cast<size_t>(slot - 1)]);
+    copy_gains(slot);
+  }
+  build_phase_tables();
+}
+
+MCPC_INLINE bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
+  if (!std::isfinite(t0) || !initial.com.allFinite() || !initial.com_vel.allFinite() ||
+      !initial.com_acc.allFinite() || !initial.euler.allFinite() ||
+      !initial.euler_rate.allFinite() || !initial.euler_acc.allFinite()) {
+    return false;
+  }
+  anchor_ = initial.com;
+  t0_ = t0;
+  k_ = 0;
+  next_index_ = 1;
+  last_nonzero_wrench_ = -1;
+  invalid_since_step_ = false;
+  newest_substituted_ = false;
+  ring_.clear();
+  set_state(initial);
+  return true;
+}
+
+MCPC_INLINE void CentroidalPlanner::set_state(const CentroidalPlanState& s) noexcept {
+  x_.block<1, 3>(0, 0) = (s.com - anchor_).transpose();
+  x_.block<1, 3>(1, 0) = s.com_vel.transpose();
+  x_.block<1, 3>(2, 0) = s.com_acc.transpose();
+  x_.block<1, 3>(0, 3) = s.euler.transpose();
+  x_.block<1, 3>(1, 3) = s.euler_rate.transpose();
+  x_.block<1, 3>(2, 3) = s.euler_acc.transpose();
+}
+
+MCPC_INLINE CentroidalPlanState CentroidalPlanner::state() const noexcept {
+  CentroidalPlanState s;
+  s.com = anchor_ + x_.block<1, 3>(0, 0).transpose();
+  s.com_vel = x_.block<1, 3>(1, 0).transpose();
+  s.com_acc = x_.block<1, 3>(2, 0).transpose();
+  s.euler = x_.block<1, 3>(0, 3).transpose();
+  s.euler_rate = x_.block<1, 3>(1, 3).transpose();
+  s.euler_acc = x_.block<1, 3>(2, 3).transpose();
+  return s;
+}
+
+MCPC_INLINE Eigen::Index CentroidalPlanner::grid_index() const noexcept {
+  const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
+  return static_cast<Eigen::Index>(std::floor(pos + kGridEps));
+}
+
+MCPC_INLINE double CentroidalPlanner::grid_fraction() const noexcept {
+  const double pos = static_cast<double>(k_) * params_.control_dt / params_.horizon_dt;
+  const double s = pos - static_cast<double>(grid_index());
+  return s < kGridEps ? 0.0 : s;
+}
+
+MCPC_INLINE CentroidalReference CentroidalPlanner::hold_sample() const noexcept {
+  CentroidalReference hold;
+  if (ring_.size() > 0) {
+    const auto s = ring_.newest();
+    hold.com = anchor_ + s.segment<3>(0);
+    hold.euler = s.segment<3>(3);
+    hold.wrench = s.segment<6>(6);
+  } else {
+    const CentroidalPlanState now = state();
+    hold.com = now.com;
+    hold.euler = now.euler;
+  }
+  return hold;
+}
+
+MCPC_INLINE bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
+  if (next_index_ > window_last_index()) return false;
+  const bool finite = in.com.allFinite() && in.euler.allFinite() && in.wrench.allFinite();
+  const CentroidalReference ref = finite ? in : hold_sample();
+  invalid_since_step_ = invalid_since_step_ || !finite;
+  newest_substituted_ = !finite;
+  Eigen::Matrix<double, kRows, 1> s;
+  s.segment<3>(0) = ref.com - anchor_;
+  s.segment<3>(3) = ref.euler;
+  s.segment<6>(6) = ref.wrench;
+  if (!ref.wrench.isZero(0.0)) last_nonzero_wrench_ = next_index_;
+  ring_.push(s);
+  ++next_index_;
+  return finite;
+}
+
+MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
+  PlannerOutput out;
+  if (needs_reference()) {
+    // Hold the newest sample (or the current plan if there is none) rather than read stale data.
+    out.status = PlannerStatus::kReferenceStarved;
+    const CentroidalReference hold = hold_sample();
+    while (needs_reference())
+      push_reference(hold);
+  }
+  // With control_dt < horizon_dt most cycles pull no sample: flagging only the cycles that
+  // pushed a bad one called 60 of 100 cycles of an always-NaN source kOk.
+  if (invalid_since_step_ || newest_substituted_) out.status = PlannerStatus::kInvalidReference;
+  invalid_since_step_ = false;
+  // The ring now holds samples g+1 .. g+N+1; sample g+i is column i-1.
+  const int n = params_.horizon_steps;
+  const double s = grid_fraction();
+  const bool use_wrench = last_nonzero_wrench_ >= grid_index() + 1;
+  Vector6d u;
+  using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
+  // Gain slot of axis a: the CoM axes share slot 0.
+  auto slot = [](int a) { return a < 3 ? 0 : a - 2; };
+  if (phases_ > 0) {
+    const int p = static_cast<int>(k_ % phases_);
+    for (int a = 0; a < 6; ++a) {
+      const int row = kSlots * p + slot(a);
+      double ff = Row(gp_.row(row).data(), n + 1).dot(Row(ring_.row(a), n + 1));
+      if (use_wrench) ff += Row(gw_.row(row).data(), n + 1).dot(Row(ring_.row(6 + a), n + 1));
+      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
+    }
+  } else {
+    for (int a = 0; a < 6; ++a) {
+      const Row fp(fp_.row(slot(a)).data(), n);
+      const Row fw(fw_.row(slot(a)).data(), n);
+      const double* yp = ring_.row(a);
+      const double* yw = ring_.row(6 + a);
+      double ff = fp.dot(Row(yp, n));
+      if (use_wrench) ff += fw.dot(Row(yw, n));
+      if (s > 0.0) {
+        double ff1 = fp.dot(Row(yp + 1, n));
+        if (use_wrench) ff1 += fw.dot(Row(yw + 1, n));
+        ff = (1.0 - s) * ff + s * ff1;
+      }
+      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
+    }
+  }
+  for (int a = 0; a < 6; ++a)
+    x_.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
+  ++k_;
+
+  out.time = time();
+  out.planned = state();
+  out.jerk = u;
+  out.resultant_wrench.head<3>() = params_.mass * out.planned.com_acc;
+  out.resultant_wrench.tail<3>() = params_.inertia.cwiseProduct(out.planned.euler_acc);
+  out.contact_wrench = out.resultant_wrench;
+  out.contact_wrench.head<3>() += params_.mass * gravity_up();
+  return out;
+}
+
+}  // namespace mcpc

@@ -1,0 +1,494 @@
+// Whole-body IK: bounded, Levenberg-Marquardt-damped weighted least squares (see the header).
+#pragma once
+#include "mcpc/robot/whole_body_ik.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "mcpc/math/so3.hpp"
+
+namespace mcpc::robot {
+
+namespace detail {
+
+template <class T>
+[[noreturn]] void bad_param(const char* field, T value) {
+  std::ostringstream s;
+  s << "WholeBodyIkParams::" << field << " = " << value << " is invalid";
+  throw std::invalid_argument(s.str());
+}
+
+MCPC_INLINE void validate(const WholeBodyIkParams& p) {
+  if (p.max_iterations < 1) bad_param("max_iterations", p.max_iterations);
+  // An infinite tolerance would make every solve converged without moving.
+  if (!(p.position_tolerance > 0.0) || !std::isfinite(p.position_tolerance)) {
+    bad_param("position_tolerance", p.position_tolerance);
+  }
+  if (!(p.orientation_tolerance > 0.0) || !std::isfinite(p.orientation_tolerance)) {
+    bad_param("orientation_tolerance", p.orientation_tolerance);
+  }
+  if (!(p.damping > 0.0) || !std::isfinite(p.damping)) bad_param("damping", p.damping);
+  if (!(p.posture_gain >= 0.0 && p.posture_gain <= 1.0)) bad_param("posture_gain", p.posture_gain);
+  if (!(p.dt >= 0.0) || !std::isfinite(p.dt)) bad_param("dt", p.dt);
+  if (p.max_limit_passes < 1) bad_param("max_limit_passes", p.max_limit_passes);
+  if (!(p.stall_ratio >= 0.0 && p.stall_ratio < 1.0)) bad_param("stall_ratio", p.stall_ratio);
+  // Bounded before the task list is reserved from it (INT_MAX reserved ~100 GB).
+  if (p.max_tasks < 1 || p.max_tasks > kMaxIkTasks) bad_param("max_tasks", p.max_tasks);
+}
+
+MCPC_INLINE void check_weight(const Vector6d& w, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!(w(i) >= 0.0) || !std::isfinite(w(i))) {
+      std::ostringstream s;
+      s << "WholeBodyIk: task weight " << w.head(n).transpose() << " must be finite and >= 0";
+      throw std::invalid_argument(s.str());
+    }
+  }
+}
+
+}  // namespace detail
+using namespace detail;
+
+MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
+    : model_(&model),
+      params_((validate(params), params)),
+      kin_(model),
+      nv_(model.num_velocities()),
+      j6_(6, model.num_velocities()),
+      j3_(3, model.num_velocities()),
+      cmm_(6, model.num_velocities()),
+      dv_(Eigen::VectorXd::Zero(model.num_velocities())),
+      q_start_(model.num_joints()),
+      h_(nv_, nv_),
+      l_(nv_, nv_),
+      rhs_(nv_),
+      rhs_m_(nv_),
+      dq_(nv_),
+      z_(nv_),
+      lo_(nv_),
+      hi_(nv_),
+      q_nominal_(model.neutral_joints()),
+      q_lo_(model.num_joints()),
+      q_hi_(model.num_joints()),
+      fixed_(static_cast<std::size_t>(nv_), 0) {
+  tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
+}
+
+MCPC_INLINE int WholeBodyIk::add_task(Task t) {
+  if (num_tasks() >= params_.max_tasks) {
+    std::ostringstream s;
+    s << "WholeBodyIk: more than max_tasks = " << params_.max_tasks << " tasks";
+    throw std::invalid_argument(s.str());
+  }
+  if (t.type == IkTaskType::kCom || t.type == IkTaskType::kAngularMomentum) {
+    for (int i = 0; i < nv_; ++i)
+      t.support.push_back(i);
+  } else if (t.type == IkTaskType::kBaseOrientation) {
+    t.support = {3, 4, 5};
+  } else {
+    // Base, then the joints of the frame's body and its ancestors in increasing index order.
+    for (int i = 0; i < kBaseDof; ++i)
+      t.support.push_back(i);
+    std::vector<int> chain;
+    for (int b = model_->frame(t.frame).body; b > 0; b = model_->body(b).parent) {
+      chain.push_back(kBaseDof + b - 1);
+    }
+    t.support.insert(t.support.end(), chain.rbegin(), chain.rend());
+  }
+  t.jac.setZero(6, static_cast<Eigen::Index>(t.support.size()));
+  tasks_.push_back(std::move(t));
+  return num_tasks() - 1;
+}
+
+MCPC_INLINE int WholeBodyIk::add_com_task(const Vector3d& weight) {
+  Task t;
+  t.type = IkTaskType::kCom;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  t.target.position = kin_.com();
+  return add_task(t);
+}
+
+MCPC_INLINE int WholeBodyIk::add_base_orientation_task(const Vector3d& weight) {
+  Task t;
+  t.type = IkTaskType::kBaseOrientation;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  return add_task(t);
+}
+
+MCPC_INLINE int WholeBodyIk::add_frame_task(int frame, const Vector6d& weight) {
+  if (frame < 0 || frame >= model_->num_frames()) {
+    throw std::invalid_argument("WholeBodyIk: frame index " + std::to_string(frame) +
+                                " out of range");
+  }
+  Task t;
+  t.type = IkTaskType::kFrame;
+  t.frame = frame;
+  t.rows = 6;
+  t.weight = weight;
+  check_weight(t.weight, 6);
+  t.target = kin_.frame_pose(frame);
+  return add_task(t);
+}
+
+MCPC_INLINE int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight,
+                                                       const Vector3d& base_inertia) {
+  if (!(params_.dt > 0.0)) {
+    throw std::invalid_argument(
+        "WholeBodyIk: an angular momentum task needs WholeBodyIkParams::dt > 0 (the control "
+        "period over which a solve's step is the robot's motion)");
+  }
+  if (!base_inertia.allFinite() || (base_inertia.array() < 0.0).any()) {
+    std::ostringstream s;
+    s << "WholeBodyIk: angular momentum task base_inertia " << base_inertia.transpose()
+      << " must be finite and >= 0";
+    throw std::invalid_argument(s.str());
+  }
+  Task t;
+  t.type = IkTaskType::kAngularMomentum;
+  t.rows = 3;
+  t.weight.head<3>() = weight;
+  check_weight(t.weight, 3);
+  t.target.position.setZero();
+  t.inertia = base_inertia;
+  const int id = add_task(t);
+  has_momentum_task_ = true;
+  return id;
+}
+
+MCPC_INLINE void WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.position = l;
+}
+
+MCPC_INLINE void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target = target;
+}
+MCPC_INLINE void WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.position = p;
+}
+MCPC_INLINE void WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
+  tasks_[static_cast<std::size_t>(task)].target.rotation = r;
+}
+MCPC_INLINE void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
+  Task& t = tasks_[static_cast<std::size_t>(task)];
+  for (int i = 0; i < t.rows; ++i)
+    t.weight(i) = std::isfinite(weight(i)) ? std::max(0.0, weight(i)) : 0.0;
+}
+MCPC_INLINE void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
+  tasks_[static_cast<std::size_t>(task)].enabled = enabled;
+}
+MCPC_INLINE void WholeBodyIk::set_posture(
+    const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
+  if (q_nominal.size() != q_nominal_.size() || !q_nominal.allFinite()) return;
+  q_nominal_ = q_nominal;
+}
+MCPC_INLINE void WholeBodyIk::set_posture_gain(double gain) noexcept {
+  params_.posture_gain = std::min(1.0, std::max(0.0, gain));
+}
+
+namespace detail {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// In-place Cholesky factorization (lower triangle, row-major, dot-product form whose inner
+/// loops run over contiguous memory). Returns false when the matrix is not positive definite.
+MCPC_INLINE bool cholesky(RowMatrix& a, int n) noexcept {
+  for (int j = 0; j < n; ++j) {
+    const double d = a(j, j) - a.row(j).head(j).squaredNorm();
+    if (!(d > 0.0)) return false;
+    const double ljj = std::sqrt(d);
+    a(j, j) = ljj;
+    const double inv = 1.0 / ljj;
+    for (int i = j + 1; i < n; ++i) {
+      // Contiguous row segments: Eigen's dot uses several accumulators (vectorized).
+      a(i, j) = (a(i, j) - a.row(i).head(j).dot(a.row(j).head(j))) * inv;
+    }
+  }
+  return true;
+}
+
+/// Solves L L^T x = b in place (L from cholesky()).
+MCPC_INLINE void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
+  for (int i = 0; i < n; ++i)
+    x(i) = (x(i) - l.row(i).head(i).dot(x.head(i))) / l(i, i);
+  for (int i = n - 1; i >= 0; --i) {
+    double s = x(i);
+    for (int k = i + 1; k < n; ++k)
+      s -= l(k, i) * x(k);
+    x(i) = s / l(i, i);
+  }
+}
+
+}  // namespace detail
+using namespace detail;
+
+MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
+  res.max_position_error = 0.0;
+  res.max_orientation_error = 0.0;
+  res.worst_task = -1;
+  double worst = 0.0;
+  double e_sq = 0.0;
+  const double ptol = params_.position_tolerance, rtol = params_.orientation_tolerance;
+  for (std::size_t k = 0; k < tasks_.size(); ++k) {
+    Task& t = tasks_[k];
+    Vector6d e = Vector6d::Zero();
+    if (t.type == IkTaskType::kAngularMomentum) {
+      // Soft task: error and weighted right-hand side only (not in E, the tolerances or the
+      // worst task). (I_all dv - I_model omega) / dt at the current linearization point.
+      if (!t.enabled) {
+        t.rhs.setZero();
+        t.error.setZero();
+        continue;
+      }
+      const Vector3d l =
+          kin_.centroidal_momentum(dv_).tail<3>() - t.inertia.cwiseProduct(dv_.segment<3>(3));
+      e.head<3>() = t.target.position - l / params_.dt;
+      for (int i = 0; i < 3; ++i)
+        t.rhs(i) = std::sqrt(t.weight(i)) * e(i);
+      t.error = e;
+      continue;
+    }
+    if (t.type == IkTaskType::kCom) {
+      e.head<3>() = t.target.position - kin_.com();
+    } else if (t.type == IkTaskType::kBaseOrientation) {
+      e.head<3>() = so3::log(t.target.rotation * kin_.body_pose(0).rotation.transpose());
+    } else {
+      const Pose x = kin_.frame_pose(t.frame);
+      const Matrix3d rt = t.target.rotation.transpose();
+      e.head<3>() = rt * (t.target.position - x.position);
+      e.tail<3>() = rt * so3::log(t.target.rotation * x.rotation.transpose());
+    }
+    for (int i = 0; i < t.rows; ++i) {
+      const double w = t.enabled ? t.weight(i) : 0.0;
+      if (w == 0.0) e(i) = 0.0;
+      t.rhs(i) = std::sqrt(w) * e(i);
+      e_sq += w * e(i) * e(i);
+      // CoM rows are positions; base-orientation rows and rows 3..5 of frames are rotations.
+      const bool rotational = t.type == IkTaskType::kBaseOrientation || i >= 3;
+      const double err = std::abs(e(i));
+      if (rotational) {
+        res.max_orientation_error = std::max(res.max_orientation_error, err);
+      } else {
+        res.max_position_error = std::max(res.max_position_error, err);
+      }
+      const double rel = err / (rotational ? rtol : ptol);
+      if (rel > worst) {
+        worst = rel;
+        res.worst_task = static_cast<int>(k);
+      }
+    }
+    t.error = e;
+  }
+  return 0.5 * e_sq;
+}
+
+MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
+  // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
+  // each task contributing only on its support (limb chains touch 12-16 of the 35 columns).
+  for (int i = 0; i < nv_; ++i) {
+    h_.row(i).head(i + 1).setZero();
+    h_(i, i) = lambda;
+  }
+  rhs_ = lambda * z_;
+  for (Task& t : tasks_) {
+    if (!t.enabled) continue;
+    const Eigen::Index ns = t.jac.cols();
+    if (t.type == IkTaskType::kAngularMomentum) {
+      if (!soft) continue;  // soft tasks act in the first step only, like the posture
+      // Dense task: (I_all - [0 I_model 0]) / dt, one rank-3 update.
+      kin_.centroidal_momentum_matrix(cmm_);
+      j3_ = cmm_.bottomRows<3>();
+      for (int r = 0; r < 3; ++r)
+        j3_(r, 3 + r) -= t.inertia(r);
+      for (int r = 0; r < 3; ++r)
+        j3_.row(r) *= std::sqrt(t.weight(r)) / params_.dt;
+      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
+      continue;
+    }
+    if (t.type == IkTaskType::kCom) {
+      // Dense task: one rank-3 update of the whole lower triangle.
+      kin_.com_jacobian(j3_);
+      for (int r = 0; r < 3; ++r)
+        j3_.row(r) *= std::sqrt(t.weight(r));
+      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
+      continue;
+    }
+    if (t.type == IkTaskType::kBaseOrientation) {
+      t.jac.setZero();
+      for (int r = 0; r < 3; ++r)
+        t.jac(r, r) = std::sqrt(t.weight(r));
+    } else {
+      kin_.frame_jacobian(t.frame, j6_);
+      const Matrix3d rt = t.target.rotation.transpose();
+      for (Eigen::Index c = 0; c < ns; ++c) {
+        const auto col = j6_.col(t.support[static_cast<std::size_t>(c)]);
+        t.jac.block<3, 1>(0, c).noalias() = rt * col.head<3>();
+        t.jac.block<3, 1>(3, c).noalias() = rt * col.tail<3>();
+      }
+      for (int r = 0; r < 6; ++r)
+        t.jac.row(r) *= std::sqrt(t.weight(r));
+    }
+    for (Eigen::Index a = 0; a < ns; ++a) {
+      const int ia = t.support[static_cast<std::size_t>(a)];
+      const auto ca = t.jac.col(a);
+      rhs_(ia) += ca.dot(t.rhs);
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        h_(ia, t.support[static_cast<std::size_t>(b)]) += ca.dot(t.jac.col(b));
+      }
+    }
+  }
+}
+
+MCPC_INLINE bool WholeBodyIk::bounded_step() noexcept {
+  std::fill(fixed_.begin(), fixed_.end(), 0);
+  bool any_fixed = false;
+  for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
+    // Fixed variables: drop their rows/columns, move their known contribution to the right side.
+    rhs_m_ = rhs_;
+    for (int i = 0; i < nv_; ++i)
+      l_.row(i).head(i + 1) = h_.row(i).head(i + 1);
+    for (int i = kBaseDof; i < nv_; ++i) {
+      if (!fixed_[static_cast<std::size_t>(i)]) continue;
+      const double d = dq_(i);
+      for (int r = 0; r < i; ++r)
+        rhs_m_(r) -= h_(i, r) * d;
+      for (int r = i + 1; r < nv_; ++r)
+        rhs_m_(r) -= h_(r, i) * d;
+    }
+    for (int i = kBaseDof; i < nv_; ++i) {
+      if (!fixed_[static_cast<std::size_t>(i)]) continue;
+      l_.row(i).head(i).setZero();
+      for (int r = i + 1; r < nv_; ++r)
+        l_(r, i) = 0.0;
+      l_(i, i) = 1.0;
+      rhs_m_(i) = dq_(i);
+    }
+    if (!cholesky(l_, nv_)) {  // cannot happen with lambda > 0 unless values are NaN
+      dq_.setZero();
+      return any_fixed;
+    }
+    dq_ = rhs_m_;
+    cholesky_solve(l_, nv_, dq_);
+    bool violated = false;
+    for (int i = kBaseDof; i < nv_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (fixed_[k]) continue;
+      if (dq_(i) < lo_(i)) {
+        fixed_[k] = 1;
+        dq_(i) = lo_(i);
+        violated = true;
+      } else if (dq_(i) > hi_(i)) {
+        fixed_[k] = 1;
+        dq_(i) = hi_(i);
+        violated = true;
+      }
+    }
+    any_fixed = any_fixed || violated;
+    if (!violated) break;
+    if (pass + 1 == params_.max_limit_passes) {
+      // Out of passes: clip the remaining free joints (keeps the limits, loses optimality).
+      for (int i = kBaseDof; i < nv_; ++i)
+        dq_(i) = std::min(hi_(i), std::max(lo_(i), dq_(i)));
+    }
+  }
+  return any_fixed;
+}
+
+MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
+  IkResult res;
+  const int nj = model_->num_joints();
+  if (q.joints.size() != nj || !q.joints.allFinite() || !q.base_position.allFinite() ||
+      !q.base_rotation.allFinite()) {
+    res.status = IkStatus::kInvalidInput;
+    return res;
+  }
+  // Absolute joint bounds of this solve: position limits, and velocity limits over dt.
+  for (int j = 0; j < nj; ++j) {
+    const Joint& jt = model_->joint(j);
+    double lo = jt.lower, hi = jt.upper;
+    if (params_.dt > 0.0 && std::isfinite(jt.velocity)) {
+      const double dmax = jt.velocity * params_.dt;
+      lo = std::max(lo, q.joints(j) - dmax);
+      hi = std::min(hi, q.joints(j) + dmax);
+      if (lo > hi) {  // started outside the limits: move toward them at the velocity limit
+        lo = hi = q.joints(j) < jt.lower ? q.joints(j) + dmax : q.joints(j) - dmax;
+      }
+    }
+    q_lo_(j) = lo;
+    q_hi_(j) = hi;
+  }
+  double e_prev = std::numeric_limits<double>::infinity();
+  int stalled = 0;
+  bool momentum = false;
+  if (has_momentum_task_) {
+    for (const Task& t : tasks_)
+      momentum = momentum || (t.type == IkTaskType::kAngularMomentum && t.enabled);
+    q_start_.base_position = q.base_position;
+    q_start_.base_rotation = q.base_rotation;
+    q_start_.joints = q.joints;
+  }
+  for (int it = 0;; ++it) {
+    kin_.update(q);
+    if (momentum) {  // the step of this solve so far, q (-) q_start
+      dv_.head<3>() = q.base_position - q_start_.base_position;
+      dv_.segment<3>(3) = so3::log(q.base_rotation * q_start_.base_rotation.transpose());
+      dv_.tail(nj) = q.joints - q_start_.joints;
+    }
+    const double e = errors(res);
+    if (!std::isfinite(e)) {  // NaN or infinite targets or weights
+      res.status = IkStatus::kInvalidInput;
+      break;
+    }
+    // The posture acts in the first step of each solve only (see the header); that step is
+    // taken even when the tasks are already met, unless the posture error is negligible too.
+    // An enabled angular momentum task (a soft task) likewise always gets the first step.
+    const bool posture_step = it == 0 && params_.posture_gain > 0.0 &&
+                              (q_nominal_ - q.joints).cwiseAbs().maxCoeff() * params_.posture_gain >
+                                  params_.orientation_tolerance;
+    const bool soft_step = posture_step || (it == 0 && momentum);
+    if (!soft_step && res.max_position_error <= params_.position_tolerance &&
+        res.max_orientation_error <= params_.orientation_tolerance) {
+      res.status = IkStatus::kConverged;
+      break;
+    }
+    if (e > (1.0 - params_.stall_ratio) * e_prev) {
+      if (++stalled >= 2) {
+        res.status = IkStatus::kUnreachable;
+        break;
+      }
+    } else {
+      stalled = 0;
+    }
+    if (it == params_.max_iterations) {
+      res.status = IkStatus::kMaxIterations;
+      break;
+    }
+    e_prev = e;
+    res.iterations = it + 1;
+    z_.head<kBaseDof>().setZero();
+    for (int j = 0; j < nj; ++j) {
+      const int i = kBaseDof + j;
+      z_(i) = posture_step ? params_.posture_gain * (q_nominal_(j) - q.joints(j)) : 0.0;
+      lo_(i) = q_lo_(j) - q.joints(j);
+      hi_(i) = q_hi_(j) - q.joints(j);
+    }
+    assemble(e + params_.damping, soft_step);
+    res.limits_active = bounded_step();
+    q.base_position += dq_.head<3>();
+    q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;
+    q.joints += dq_.tail(nj);
+  }
+  // Keep the base rotation orthonormal over many control cycles (each step multiplies by exp()).
+  q.base_rotation = Eigen::Quaterniond(q.base_rotation).normalized().toRotationMatrix();
+  return res;
+}
+
+}  // namespace mcpc::robot
