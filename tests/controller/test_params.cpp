@@ -3,7 +3,7 @@
 // ControllerParams, the member it sits in). One table per parameter type; a row is the field as
 // a caller writes it, the change, and the words the message must contain.
 //
-// Not in the tables: booleans (every value is valid), ControllerParams.planner.phase_tables
+// Not in the tables: booleans (every value is valid), ControllerParams.planner.reuse_feedforward
 // (likewise), the estimator's and the IK's dt and the IK's max_tasks inside
 // WholeBodyControllerParams (the whole-body controller sets them from the control period and
 // its task count; they are checked in the tables of the components themselves).

@@ -352,20 +352,55 @@ TEST(CentroidalPlanner, ControlPeriodOffTheHorizonGrid) {
   EXPECT_LT((o2.back().planned.com - (start + step)).norm(), 1e-5);
 }
 
-// The per-phase gain tables and the runtime interpolation are the same law.
-TEST(CentroidalPlanner, PhaseTablesMatchRuntimeInterpolation) {
+// Reusing the feed-forward sums within a horizon interval, and carrying the next window's sum
+// into the next interval, is the same law as recomputing both sums every cycle.
+TEST(CentroidalPlanner, ReusedFeedforwardMatchesRecomputingIt) {
+  // 2 ms (fractions 0, .4, .8, .2, .6), on the grid (no second sum is ever formed, so none may be
+  // carried), 1 ms and 1.5 ms (a period of 10 cycles). The wrench reference starts at 0.7 s, so
+  // its sums are first formed in the middle of the run.
+  for (const double dt : {0.002, 0.005, 0.001, 0.0015}) {
+    mcpc::CentroidalPlannerParams with, without;
+    with.control_dt = without.control_dt = dt;
+    without.reuse_feedforward = false;
+    CentroidalPlanner a(with), b(without);
+    const RefFn ref = [](double t) {
+      CentroidalReference r;
+      r.com = Vector3d(0.2 * std::sin(3 * t), 0.1 * (t > 0.9013), 0.9);
+      r.euler = Vector3d(0.0, 0.1 * std::sin(t), 0.0);
+      r.wrench(2) = t > 0.7 ? 10.0 * std::cos(t) : 0.0;
+      return r;
+    };
+    const auto oa = run(a, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
+    const auto ob = run(b, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
+    for (size_t k = 0; k < oa.size(); ++k) {
+      ASSERT_LT((oa[k].jerk - ob[k].jerk).norm(), 1e-9 * std::max(1.0, ob[k].jerk.norm()))
+          << "control_dt " << dt << ", cycle " << k;
+    }
+  }
+}
+
+// reset() inside the first horizon interval, where the grid index of the new run equals that of
+// the sums already formed: they belong to other references and another anchor and must not be
+// reused. The planner must plan as one that forms every sum afresh (to rounding, as above).
+TEST(CentroidalPlanner, ResetDropsTheFeedforwardSums) {
   mcpc::CentroidalPlannerParams with, without;
-  without.phase_tables = false;
+  without.reuse_feedforward = false;
   CentroidalPlanner a(with), b(without);
-  const RefFn ref = [](double t) {
+  const RefFn first = [](double) {
     CentroidalReference r;
-    r.com = Vector3d(0.2 * std::sin(3 * t), 0.1 * (t > 0.9013), 0.9);
-    r.euler = Vector3d(0.0, 0.1 * std::sin(t), 0.0);
-    r.wrench(2) = 10.0 * std::cos(t);
+    r.com = Vector3d(0.3, 0.0, 0.9);
     return r;
   };
-  const auto oa = run(a, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
-  const auto ob = run(b, standing(Vector3d(0, 0, 0.9)), ref, 1.5);
+  const RefFn second = [](double t) {
+    CentroidalReference r;
+    r.com = Vector3d(-0.1, 0.05 * t, 0.85);
+    r.euler = Vector3d(0.05, 0.0, 0.0);
+    return r;
+  };
+  run(a, standing(Vector3d(0, 0, 0.9)), first, 0.004);  // 2 cycles: both sums of grid 0 formed
+  run(b, standing(Vector3d(0, 0, 0.9)), first, 0.004);
+  const auto oa = run(a, standing(Vector3d(1.0, 2.0, 0.95)), second, 0.5);
+  const auto ob = run(b, standing(Vector3d(1.0, 2.0, 0.95)), second, 0.5);
   for (size_t k = 0; k < oa.size(); ++k) {
     ASSERT_LT((oa[k].jerk - ob[k].jerk).norm(), 1e-9 * std::max(1.0, ob[k].jerk.norm())) << k;
   }
@@ -507,7 +542,8 @@ TEST(CentroidalPlanner, SetMassRecomputesTheGains) {
 namespace {
 // The jerks of `steps` cycles from rest at (0, 0, 0.95) under a reference that moves every axis
 // and has a wrench part (so the wrench gains count too).
-std::vector<mcpc::Vector6d> jerks_of(CentroidalPlanner& planner, int steps) {
+// `steps` more cycles from where the planner is (no reset).
+std::vector<mcpc::Vector6d> more_jerks(CentroidalPlanner& planner, int steps) {
   const RefFn ref = [](double t) {
     CentroidalReference r;
     r.com = Vector3d(0.1 * (t > 0.3013), 0.05 * std::sin(4 * t), 0.95 - 0.02 * (t > 0.5517));
@@ -515,7 +551,6 @@ std::vector<mcpc::Vector6d> jerks_of(CentroidalPlanner& planner, int steps) {
     r.wrench << 5.0 * std::cos(t), 0, -2.0, 0.3 * t, 0, 0.1;
     return r;
   };
-  planner.reset(standing(Vector3d(0.0, 0.0, 0.95)));
   std::vector<mcpc::Vector6d> out;
   for (int k = 0; k < steps; ++k) {
     while (planner.needs_reference())
@@ -524,18 +559,55 @@ std::vector<mcpc::Vector6d> jerks_of(CentroidalPlanner& planner, int steps) {
   }
   return out;
 }
+std::vector<mcpc::Vector6d> jerks_of(CentroidalPlanner& planner, int steps) {
+  planner.reset(standing(Vector3d(0.0, 0.0, 0.95)));
+  return more_jerks(planner, steps);
+}
 }  // namespace
 
+// A retune in the middle of a horizon interval, when the feed-forward sums of the current
+// window (and of the next) are already formed with the old gains: from the next cycle on, the
+// planner that reuses sums must plan as the one that forms them afresh every cycle. Both run
+// the same operations on the same data except the summation points, so the jerks agree to
+// rounding: 1e-9 relative to the jerk (the sums are ~1e3 terms of double precision). A planner
+// that carried an old sum on would be off by the change of the gains, which the second check
+// shows is many orders larger.
+TEST(CentroidalPlanner, RetuneInsideAHorizonIntervalDropsTheSumsOfTheOldGains) {
+  for (const bool mass : {true, false}) {
+    mcpc::CentroidalPlannerParams reuse, fresh;
+    fresh.reuse_feedforward = false;
+    CentroidalPlanner a(reuse), b(fresh), old_gains(reuse);
+    // 7 cycles of 2 ms: grid index 2 at fraction 0.8, both sums of that window formed.
+    jerks_of(a, 7);
+    jerks_of(b, 7);
+    jerks_of(old_gains, 7);
+    if (mass) {
+      a.set_mass(130.0);
+      b.set_mass(130.0);
+    } else {
+      a.set_inertia(Vector3d(18.0, 16.0, 4.5));
+      b.set_inertia(Vector3d(18.0, 16.0, 4.5));
+    }
+    const auto ja = more_jerks(a, 300), jb = more_jerks(b, 300), jo = more_jerks(old_gains, 300);
+    double effect = 0.0;
+    for (size_t k = 0; k < ja.size(); ++k) {
+      ASSERT_LT((ja[k] - jb[k]).norm(), 1e-9 * std::max(1.0, jb[k].norm()))
+          << (mass ? "set_mass" : "set_inertia") << ", cycle " << k;
+      effect = std::max(effect, (jb[k] - jo[k]).norm());
+    }
+    EXPECT_GT(effect, 1e-3) << (mass ? "set_mass" : "set_inertia");
+  }
+}
+
 // set_mass() and set_inertia() must re-tune what step() runs on, not only the axis controllers:
-// step() reads its own copies of K and F (and, with 2 ms over 5 ms, per-phase tables folded from
-// F). After the call the planner must plan exactly as one built with the new values: the same
-// gains, tables and references go through the same operations, so the jerks are equal to the
-// last bit. Checked with and without the phase tables, mass and inertia separately (set_inertia
-// after set_mass would rebuild the tables and hide a set_mass that forgot to).
+// step() reads its own copies of K and F. After the call the planner must plan exactly as one
+// built with the new values: the same gains and references go through the same operations, so
+// the jerks are equal to the last bit. Checked with and without reused feed-forward sums, mass
+// and inertia separately.
 TEST(CentroidalPlanner, SetMassAndSetInertiaRetuneWhatStepUses) {
   for (const bool tables : {true, false}) {
     mcpc::CentroidalPlannerParams base;
-    base.phase_tables = tables;
+    base.reuse_feedforward = tables;
     mcpc::CentroidalPlannerParams heavy = base, stiff = base;
     heavy.mass = 130.0;
     stiff.inertia = Vector3d(18.0, 16.0, 4.5);

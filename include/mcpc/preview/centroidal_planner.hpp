@@ -48,9 +48,11 @@ struct CentroidalPlannerParams {
   int horizon_steps = 400;          ///< N_h: previewed samples, 2.0 s / Delta tau (Table I)
   double control_dt = 0.002;        ///< control period [s] (Sec. V-A: 2 ms)
   DareOptions dare = {};            ///< Riccati solver options
-  /// Precompute per-phase interpolated gains when control_dt / horizon_dt repeats with a period
-  /// of at most 16 cycles (halves the step time; costs 2 x 4 x period x (N_h + 1) doubles).
-  bool phase_tables = true;
+  /// Reuse the feed-forward sums sum_i F_i y_{g+i} of one horizon interval in every control
+  /// cycle that falls in it, and carry the sum over the next window into the next interval
+  /// (the window moves by one sample). With 2 ms / 5 ms a cycle costs 2/5 of the six dot
+  /// products of length N_h on average instead of all of them. false: recompute every cycle.
+  bool reuse_feedforward = true;
 
   /// Throws std::invalid_argument naming the first invalid field and its value.
   void validate() const;
@@ -160,7 +162,6 @@ class CentroidalPlanner {
   AxisController make_axis(int axis, double inertia) const;
   void build_gains();
   void copy_gains(int slot);
-  void build_phase_tables();
   Eigen::Index grid_index() const noexcept;
   double grid_fraction() const noexcept;
   Eigen::Index window_last_index() const noexcept {
@@ -174,13 +175,23 @@ class CentroidalPlanner {
   std::vector<AxisController> axes_;                                   // one per slot
   Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
   Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
-  // When control_dt / horizon_dt is a ratio with a small period P (2 ms / 5 ms: P = 5), the grid
-  // fraction s cycles through P values, and the interpolated law folds into one gain row per
-  // phase over the N + 1 window samples: row 4 p + slot = (1 - s_p) F_{j+1} + s_p F_j. One dot
-  // per row and cycle instead of two. phases_ == 0 means no such period: interpolate at runtime.
-  int phases_ = 0;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gp_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> gw_;
+  // Feed-forward sums of one kind (positions or wrenches) at grid index `grid`: d0(a) = F_a . the
+  // window's samples g+1 .. g+N (the law at grid fraction 0), d1(a) = F_a . samples g+2 .. g+N+1
+  // (fraction 1). The d1 of grid g is the d0 of grid g + 1: the same gains over the same samples.
+  struct WindowSums {
+    Eigen::Index grid = -2;  // -2: nothing cached (gains changed, reset)
+    bool has0 = false;
+    bool has1 = false;
+    Vector6d d0 = Vector6d::Zero();
+    Vector6d d1 = Vector6d::Zero();
+  };
+  // Feed-forward of the six axes at grid index g and fraction s from the ring rows
+  // first_row .. first_row + 5 and the gains f, through `sums` (the sum of Eq. 5).
+  Vector6d feedforward(WindowSums& sums, int first_row,
+                       const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>& f,
+                       Eigen::Index g, double s) noexcept;
+  WindowSums position_sums_;
+  WindowSums wrench_sums_;
   Eigen::Matrix<double, 6, 3> k_gain_;
   Eigen::Matrix3d a_ctrl_;  // triple integrator over control_dt
   Eigen::Vector3d b_ctrl_;

@@ -93,45 +93,8 @@ MCPC_INLINE CentroidalPlanner::CentroidalPlanner(const Params& params)
   const auto ctrl = discretize_zoh(triple_integrator(1.0), params_.control_dt);
   a_ctrl_ = ctrl.a;
   b_ctrl_ = ctrl.b;
-  // Smallest period P <= kMaxPhases with P * control_dt / horizon_dt an integer.
-  constexpr int kMaxPhases = 16;
-  const double ratio = params_.control_dt / params_.horizon_dt;
-  for (int p = 1; p <= kMaxPhases && phases_ == 0 && params_.phase_tables; ++p) {
-    if (std::abs(p * ratio - std::round(p * ratio)) < kGridEps * p) phases_ = p;
-  }
-  if (phases_ > 0) {
-    gp_.resize(kSlots * phases_, params_.horizon_steps + 1);  // written by build_phase_tables()
-    gw_.resize(kSlots * phases_, params_.horizon_steps + 1);
-  }
   build_gains();
   reset(CentroidalPlanState{});
-}
-
-MCPC_INLINE void CentroidalPlanner::build_phase_tables() {
-  if (phases_ == 0) return;
-  const int n = params_.horizon_steps;
-  const double ratio = params_.control_dt / params_.horizon_dt;
-  for (int p = 0; p < phases_; ++p) {
-    double s = p * ratio - std::floor(p * ratio + kGridEps);
-    if (s < kGridEps) s = 0.0;
-    // Window column j holds sample g + 1 + j: weight (1 - s) F_{j+1} + s F_j (F_0 = F_{N+1} = 0).
-    // One write per entry (the fresh table is written once, not read back).
-    const double w1 = 1.0 - s;
-    for (int slot = 0; slot < kSlots; ++slot) {
-      const double* fp = fp_.row(slot).data();
-      const double* fw = fw_.row(slot).data();
-      double* gp = gp_.row(kSlots * p + slot).data();
-      double* gw = gw_.row(kSlots * p + slot).data();
-      gp[0] = w1 * fp[0];
-      gw[0] = w1 * fw[0];
-      for (int j = 1; j < n; ++j) {
-        gp[j] = w1 * fp[j] + s * fp[j - 1];
-        gw[j] = w1 * fw[j] + s * fw[j - 1];
-      }
-      gp[n] = 0.0 + s * fp[n - 1];
-      gw[n] = 0.0 + s * fw[n - 1];
-    }
-  }
 }
 
 MCPC_INLINE CentroidalPlanner::AxisController::Params CentroidalPlanner::axis_params(
@@ -181,7 +144,6 @@ MCPC_INLINE void CentroidalPlanner::build_gains() {
         make_axis(slot == 0 ? 0 : slot + 2, slot == 0 ? params_.mass : params_.inertia(slot - 1)));
     copy_gains(slot);
   }
-  build_phase_tables();
 }
 
 MCPC_INLINE void CentroidalPlanner::copy_gains(int slot) {
@@ -197,6 +159,9 @@ MCPC_INLINE void CentroidalPlanner::copy_gains(int slot) {
     fp_(slot, i) = f(0, 2 * i);
     fw_(slot, i) = f(0, 2 * i + 1);
   }
+  // Sums formed with the old gains must not be carried on.
+  position_sums_ = WindowSums{};
+  wrench_sums_ = WindowSums{};
 }
 
 MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
@@ -206,7 +171,6 @@ MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
   params_.mass = mass;
   axes_[0] = std::move(next);
   copy_gains(0);
-  build_phase_tables();
 }
 
 MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
@@ -222,7 +186,6 @@ MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
     axes_[static_cast<size_t>(slot)] = std::move(next[static_cast<size_t>(slot - 1)]);
     copy_gains(slot);
   }
-  build_phase_tables();
 }
 
 MCPC_INLINE bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
@@ -234,6 +197,8 @@ MCPC_INLINE bool CentroidalPlanner::reset(const CentroidalPlanState& initial, do
   anchor_ = initial.com;
   t0_ = t0;
   k_ = 0;
+  position_sums_ = WindowSums{};
+  wrench_sums_ = WindowSums{};
   next_index_ = 1;
   last_nonzero_wrench_ = -1;
   invalid_since_step_ = false;
@@ -305,6 +270,38 @@ MCPC_INLINE bool CentroidalPlanner::push_reference(const CentroidalReference& in
   return finite;
 }
 
+MCPC_INLINE Vector6d
+CentroidalPlanner::feedforward(WindowSums& sums, int first_row,
+                               const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>& f,
+                               Eigen::Index g, double s) noexcept {
+  // The sum of Eq. (5) off the grid: the reference at t + i dtau lies a fraction s past sample
+  // g + i, so
+  // the feed-forward is (1 - s) d0 + s d1 (the law interpolated between the two grid samples).
+  if (!params_.reuse_feedforward) sums.grid = -2;
+  if (sums.grid != g) {
+    const bool carry = sums.grid == g - 1 && sums.has1;  // the window moved by one sample
+    if (carry) sums.d0 = sums.d1;
+    sums.has0 = carry;
+    sums.has1 = false;
+    sums.grid = g;
+  }
+  using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
+  const int n = params_.horizon_steps;
+  auto slot = [](int a) { return a < 3 ? 0 : a - 2; };  // the CoM axes share slot 0
+  if (!sums.has0) {
+    for (int a = 0; a < 6; ++a)
+      sums.d0(a) = Row(f.row(slot(a)).data(), n).dot(Row(ring_.row(first_row + a), n));
+    sums.has0 = true;
+  }
+  if (s == 0.0) return sums.d0;
+  if (!sums.has1) {
+    for (int a = 0; a < 6; ++a)
+      sums.d1(a) = Row(f.row(slot(a)).data(), n).dot(Row(ring_.row(first_row + a) + 1, n));
+    sums.has1 = true;
+  }
+  return (1.0 - s) * sums.d0 + s * sums.d1;
+}
+
 MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
   PlannerOutput out;
   if (needs_reference()) {
@@ -319,37 +316,13 @@ MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
   if (invalid_since_step_ || newest_substituted_) out.status = PlannerStatus::kInvalidReference;
   invalid_since_step_ = false;
   // The ring now holds samples g+1 .. g+N+1; sample g+i is column i-1.
-  const int n = params_.horizon_steps;
+  const Eigen::Index g = grid_index();
   const double s = grid_fraction();
-  const bool use_wrench = last_nonzero_wrench_ >= grid_index() + 1;
-  Vector6d u;
-  using Row = Eigen::Map<const Eigen::Matrix<double, 1, Eigen::Dynamic>>;
-  // Gain slot of axis a: the CoM axes share slot 0.
-  auto slot = [](int a) { return a < 3 ? 0 : a - 2; };
-  if (phases_ > 0) {
-    const int p = static_cast<int>(k_ % phases_);
-    for (int a = 0; a < 6; ++a) {
-      const int row = kSlots * p + slot(a);
-      double ff = Row(gp_.row(row).data(), n + 1).dot(Row(ring_.row(a), n + 1));
-      if (use_wrench) ff += Row(gw_.row(row).data(), n + 1).dot(Row(ring_.row(6 + a), n + 1));
-      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
-    }
-  } else {
-    for (int a = 0; a < 6; ++a) {
-      const Row fp(fp_.row(slot(a)).data(), n);
-      const Row fw(fw_.row(slot(a)).data(), n);
-      const double* yp = ring_.row(a);
-      const double* yw = ring_.row(6 + a);
-      double ff = fp.dot(Row(yp, n));
-      if (use_wrench) ff += fw.dot(Row(yw, n));
-      if (s > 0.0) {
-        double ff1 = fp.dot(Row(yp + 1, n));
-        if (use_wrench) ff1 += fw.dot(Row(yw + 1, n));
-        ff = (1.0 - s) * ff + s * ff1;
-      }
-      u(a) = ff - k_gain_.row(a).dot(x_.col(a));
-    }
-  }
+  const bool use_wrench = last_nonzero_wrench_ >= g + 1;
+  Vector6d u = feedforward(position_sums_, 0, fp_, g, s);
+  if (use_wrench) u += feedforward(wrench_sums_, 6, fw_, g, s);
+  for (int a = 0; a < 6; ++a)  // state feedback, k_gain_ has a row per axis
+    u(a) -= k_gain_.row(a).dot(x_.col(a));
   for (int a = 0; a < 6; ++a)
     x_.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
   ++k_;
