@@ -31,7 +31,8 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 /// A (rows, cols) float64 array (cols = 0: shape (rows,)), zero-filled.
 Array zeros(py::ssize_t rows, py::ssize_t cols = 0) {
-  Array a = cols > 0 ? Array({rows, cols}) : Array({rows});
+  Array a = cols > 0 ? Array(std::vector<py::ssize_t>{rows, cols})
+                     : Array(std::vector<py::ssize_t>{rows});
   std::fill(a.mutable_data(), a.mutable_data() + a.size(), 0.0);
   return a;
 }

@@ -2,6 +2,7 @@
 # Mutation check of the test suite: does a test fail when the code is wrong?
 #
 #   scripts/mutate.sh [--subset] [--only ID[,ID...]] [--list FILE] [--keep] [--check] [--resume]
+#                     [--in-place BUILD_DIR]
 #
 # Reads a list of mutations (default tests/mutations.txt; the format is described at its top),
 # copies the source tree to a scratch directory, and for each mutation: applies it to the copy,
@@ -17,6 +18,11 @@
 #   --check    only check the list (fields, files, every pattern found exactly once)
 #   --resume   keep the results of an interrupted run in the scratch directory and run only the
 #              mutations it has no result for
+#   --in-place mutate the source tree itself and build in BUILD_DIR (configured and built from
+#              it already), no scratch copy: what CI does after its own build, so the subset
+#              costs a few recompiled objects instead of a second build. Each file is restored
+#              from a saved copy (also on INT/TERM), with a fresh time stamp, so the next build
+#              of BUILD_DIR recompiles what a mutation touched.
 #
 # Environment: MCPC_MUTATE_DIR scratch directory (default ${TMPDIR:-/tmp}/mcpc-mutate; reused
 # between runs, so a second run only rebuilds what changed), MCPC_MUTATE_JOBS build and test
@@ -34,12 +40,19 @@ keep=0
 check=0
 resume=0
 only=""
+in_place=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --subset) subset=1 ;;
     --keep) keep=1 ;;
     --check) check=1 ;;
     --resume) resume=1 ;;
+    --in-place)
+      [ $# -ge 2 ] || { echo "mutate.sh: --in-place needs a build directory" >&2; exit 2; }
+      in_place="$(cd "$2" && pwd)" || exit 2
+      [ -f "$in_place/CMakeCache.txt" ] || { echo "mutate.sh: $2 is not a configured build" >&2; exit 2; }
+      shift
+      ;;
     --only)
       [ $# -ge 2 ] || { echo "mutate.sh: --only needs a list of ids" >&2; exit 2; }
       only=",$2,"
@@ -68,7 +81,12 @@ jobs="${MCPC_MUTATE_JOBS:-2}"
 timeout="${MCPC_MUTATE_TIMEOUT:-900}"
 tree="$scratch/tree"
 build="$tree/build"
+if [ -n "$in_place" ]; then
+  tree="$root"
+  build="$in_place"
+fi
 logs="$scratch/logs"
+saved="$scratch/saved" # in-place: the unmutated file
 mkdir -p "$tree" "$logs"
 
 # ---- the list: id | tags | file | find | replace | targets | tests -------------------------
@@ -141,7 +159,7 @@ sync_tree() {
   fi
   mv "$scratch/files.new" "$scratch/files.old"
 }
-sync_tree
+[ -n "$in_place" ] || sync_tree
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
   generator=()
@@ -189,7 +207,11 @@ fi
 current=""
 restore() {
   if [ -n "$current" ]; then
-    cp "$root/$current" "$tree/$current" # fresh time stamp: the next build sees the change
+    if [ -n "$in_place" ]; then
+      cp "$saved" "$tree/$current"
+    else
+      cp "$root/$current" "$tree/$current" # fresh time stamp: the next build sees the change
+    fi
     current=""
   fi
 }
@@ -222,11 +244,14 @@ for i in "${order[@]}"; do
   log="$logs/$id.log"
   : >"$log"
   start=$(date +%s)
+  [ -z "$in_place" ] || cp "$tree/$file" "$saved"
   current="$file"
   MUT_FIND="${finds[$i]}" MUT_REPL="${repls[$i]}" perl -0777 -i -pe \
     'my $f = $ENV{MUT_FIND}; my $r = $ENV{MUT_REPL}; my $k = index($_, $f);
      substr($_, $k, length($f)) = $r if $k >= 0;' "$tree/$file"
-  if cmp -s "$root/$file" "$tree/$file"; then
+  original="$root/$file"
+  [ -z "$in_place" ] || original="$saved"
+  if cmp -s "$original" "$tree/$file"; then
     result="not-applied"
   elif ! build_targets "${targets[$i]}" "$log"; then
     result="build-error"

@@ -26,12 +26,14 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 start=$(date +%s)
 # -O1 (the sanitizers' recommendation): -O2 takes 7 times longer on the fixed-size Kronecker code
 # of the Riccati tests (167 s against 24 s for test_dare.cpp) for little run-time gain here.
+# No Python module: a sanitized extension cannot be loaded into Debian's unsanitized python3
+# (undefined __ubsan_* symbols); the gcc stage runs the Python tests.
 # -gline-tables-only: the sanitizers' reports need file and line, not full debug info (which
 # costs compile and link time on the Eigen-heavy tests).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
-  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=OFF \
+  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=ON -DMCPC_WITH_PYTHON=OFF \
   -DMCPC_WITH_MUJOCO="$([ "${MCPC_ASAN_MUJOCO:-0}" = "1" ] && echo ON || echo OFF)" "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
 cd "$build"

@@ -38,7 +38,8 @@ endif()
 # library to 16) and with -mavx2 under AddressSanitizer and UBSan (a layout or allocator mismatch
 # is a crash or an ASan report); the core alone (Eigen only); the components (and an unknown one
 # refused); pkg-config without CMake; and the Debian package from cpack, unpacked into a scratch
-# root, with the Python tests run on its module. Variant: name|flags|key=value options of check.cmake.
+# root, with the Python tests run on its module. Each installs into its own scratch prefix, so
+# they run in parallel under ctest -j. Variant: name|flags|key=value options of check.cmake.
 foreach(variant IN ITEMS "find_package||" "march_native|-march=native|"
                 "avx2_asan|-mavx2 -fsanitize=address,undefined -fno-sanitize-recover=all|"
                 "core||PROJECTS=core" "components||PROJECTS=components,BAD=ON"
@@ -61,7 +62,6 @@ foreach(variant IN ITEMS "find_package||" "march_native|-march=native|"
                    -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-${name} -DCXX=${CMAKE_CXX_COMPILER}
                    "-DCONSUMER_FLAGS=${flags}" ${defines}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
-  set_tests_properties(consumer_${name} PROPERTIES RESOURCE_LOCK consumer_install)
 endforeach()
 
 find_program(MCPC_CLANG_FORMAT clang-format)

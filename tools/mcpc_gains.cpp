@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
                             {"--horizon", &horizon, true},    {"--q-pos", &q_pos, true},
                             {"--q-wrench", &q_wrench, false}, {"--r-jerk", &r_jerk, true}};
   if (argc == 1) return usage_error("missing arguments");
-  for (int i = 1; i < argc; ++i) {
+  for (int i = 1; i < argc; i += 2) {  // an option and its value
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::fputs(kUsage, stdout);
       return 0;
@@ -75,7 +75,6 @@ int main(int argc, char** argv) {
     }
     *opt->value = v;
     if (opt->value == &inertia) have_inertia = true;
-    ++i;
   }
   if (!have_inertia) return usage_error("--inertia is required");
   const double steps = std::round(horizon / dt);

@@ -251,7 +251,13 @@ class SensorValidator {
     c.index = index;
     const int n = std::snprintf(c.text.data(), c.text.size(), "%s: ", to_string(f));
     if (n > 0 && static_cast<std::size_t>(n) < c.text.size()) {
-      std::snprintf(c.text.data() + n, c.text.size() - static_cast<std::size_t>(n), fmt, args...);
+      char* rest = c.text.data() + n;
+      const std::size_t room = c.text.size() - static_cast<std::size_t>(n);
+      if constexpr (sizeof...(Args) == 0) {
+        std::snprintf(rest, room, "%s", fmt);  // a message without fields is not a format
+      } else {
+        std::snprintf(rest, room, fmt, args...);
+      }
     }
     return c;
   }
