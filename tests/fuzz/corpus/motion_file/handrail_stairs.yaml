@@ -3,16 +3,18 @@
 name: handrail_stairs
 description: "Fig. 4B: climbing four 150 mm steps grasping handrails, CoM offset inward by 50 mm in single support"
 defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.1, grasp_radius: 0.02, grasp_width: 0.08, grasp_points: 4}
-reference: {rule: handrail_inward, inward_offset: 0.05, vertical_offset: 0.95}
+reference: {rule: handrail_inward, inward_offset: 0.05, vertical_offset: 0.9}
 contacts:
   lf0: {position: [0, 0.1, 0]}
   rf0: {position: [0, -0.1, 0]}
-  lh0: {position: [0.15, 0.4, 0.85], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  rh0: {position: [0.15, -0.4, 0.85], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh1: {position: [0.6, 0.4, 1.075], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  rh1: {position: [0.6, -0.4, 1.075], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh2: {position: [1.2, 0.4, 1.375], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  rh2: {position: [1.2, -0.4, 1.375], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh0: {position: [0.15, 0.4, 1], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh0: {position: [0.15, -0.4, 1], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh1: {position: [0.45, 0.4, 1.15], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh1: {position: [0.45, -0.4, 1.15], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh2: {position: [0.75, 0.4, 1.3], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh2: {position: [0.75, -0.4, 1.3], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh3: {position: [1.05, 0.4, 1.45], rpy_deg: [-26.5651, 0, 90], kind: grasp}
+  rh3: {position: [1.05, -0.4, 1.45], rpy_deg: [26.5651, 0, -90], kind: grasp}
   rf1: {position: [0.3, -0.1, 0.15]}
   lf1: {position: [0.3, 0.1, 0.15]}
   rf2: {position: [0.6, -0.1, 0.3]}
@@ -27,30 +29,34 @@ limbs:
     - {start: 1.9, end: 2.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 2.6, end: 5, contact: lf1}
     - {start: 5, end: 5.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 5.7, end: 6.8, contact: lf2}
-    - {start: 6.8, end: 7.5, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 7.5, end: 9.9, contact: lf3}
-    - {start: 9.9, end: 10.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 10.6, end: 11.6, contact: lf4}
+    - {start: 5.7, end: 8.1, contact: lf2}
+    - {start: 8.1, end: 8.8, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 8.8, end: 11.2, contact: lf3}
+    - {start: 11.2, end: 11.9, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 11.9, end: 12.9, contact: lf4}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
     - {start: 1, end: 1.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
     - {start: 1.7, end: 4.1, contact: rf1}
     - {start: 4.1, end: 4.8, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 4.8, end: 5.9, contact: rf2}
-    - {start: 5.9, end: 6.6, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 6.6, end: 9, contact: rf3}
-    - {start: 9, end: 9.7, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 9.7, end: 11.6, contact: rf4}
+    - {start: 4.8, end: 7.2, contact: rf2}
+    - {start: 7.2, end: 7.9, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 7.9, end: 10.3, contact: rf3}
+    - {start: 10.3, end: 11, swing: {height: 0.2, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 11, end: 12.9, contact: rf4}
   left_hand:
     - {start: 0, end: 2.8, contact: lh0}
     - {start: 2.8, end: 3.3, swing: {height: 0.05}}
-    - {start: 3.3, end: 7.7, contact: lh1}
-    - {start: 7.7, end: 8.2, swing: {height: 0.05}}
-    - {start: 8.2, end: 11.6, contact: lh2}
+    - {start: 3.3, end: 5.9, contact: lh1}
+    - {start: 5.9, end: 6.4, swing: {height: 0.05}}
+    - {start: 6.4, end: 9, contact: lh2}
+    - {start: 9, end: 9.5, swing: {height: 0.05}}
+    - {start: 9.5, end: 12.9, contact: lh3}
   right_hand:
     - {start: 0, end: 3.4, contact: rh0}
     - {start: 3.4, end: 3.9, swing: {height: 0.05}}
-    - {start: 3.9, end: 8.3, contact: rh1}
-    - {start: 8.3, end: 8.8, swing: {height: 0.05}}
-    - {start: 8.8, end: 11.6, contact: rh2}
+    - {start: 3.9, end: 6.5, contact: rh1}
+    - {start: 6.5, end: 7, swing: {height: 0.05}}
+    - {start: 7, end: 9.6, contact: rh2}
+    - {start: 9.6, end: 10.1, swing: {height: 0.05}}
+    - {start: 10.1, end: 12.9, contact: rh3}

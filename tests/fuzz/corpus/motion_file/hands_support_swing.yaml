@@ -3,7 +3,7 @@
 name: hands_support_swing
 description: "Fig. 4D: both hands on 500 mm high supports, both feet swung forward together (twice), the hands re-placed in between"
 defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.06}
-reference: {rule: support_centre, vertical_offset: 0.95}
+reference: {rule: support_centre, vertical_offset: 0.6}
 contacts:
   lf0: {position: [0, 0.1, 0]}
   lf1: {position: [0.25, 0.1, 0]}
@@ -11,30 +11,28 @@ contacts:
   rf0: {position: [0, -0.1, 0]}
   rf1: {position: [0.25, -0.1, 0]}
   rf2: {position: [0.5, -0.1, 0]}
-  lh0: {position: [0.3, 0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
-  lh1: {position: [0.55, 0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
-  lh2: {position: [0.8, 0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
-  rh0: {position: [0.3, -0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
-  rh1: {position: [0.55, -0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
-  rh2: {position: [0.8, -0.3, 0.5], size: [0.12, 0.1], margin: 0.005}
+  lh0: {position: [0.125, 0.3, 0.5], rpy_deg: [0, 0, 90], size: [0.08, 0.13], margin: 0.005}
+  lh1: {position: [0.375, 0.3, 0.5], rpy_deg: [0, 0, 90], size: [0.08, 0.13], margin: 0.005}
+  rh0: {position: [0.125, -0.3, 0.5], rpy_deg: [0, 0, -90], size: [0.08, 0.13], margin: 0.005}
+  rh1: {position: [0.375, -0.3, 0.5], rpy_deg: [0, 0, -90], size: [0.08, 0.13], margin: 0.005}
 limbs:
   left_foot:
-    - {start: 0, end: 1, contact: lf0}
-    - {start: 1, end: 1.6, swing: true}
-    - {start: 1.6, end: 3.8, contact: lf1}
-    - {start: 3.8, end: 4.4, swing: true}
-    - {start: 4.4, end: 5.4, contact: lf2}
+    - {start: 0, end: 2, contact: lf0}
+    - {start: 2, end: 2.6, swing: true}
+    - {start: 2.6, end: 5.9, contact: lf1}
+    - {start: 5.9, end: 6.5, swing: true}
+    - {start: 6.5, end: 7.5, contact: lf2}
   right_foot:
-    - {start: 0, end: 1, contact: rf0}
-    - {start: 1, end: 1.6, swing: true}
-    - {start: 1.6, end: 3.8, contact: rf1}
-    - {start: 3.8, end: 4.4, swing: true}
-    - {start: 4.4, end: 5.4, contact: rf2}
+    - {start: 0, end: 2, contact: rf0}
+    - {start: 2, end: 2.6, swing: true}
+    - {start: 2.6, end: 5.9, contact: rf1}
+    - {start: 5.9, end: 6.5, swing: true}
+    - {start: 6.5, end: 7.5, contact: rf2}
   left_hand:
-    - {start: 0, end: 2.2, contact: lh0}
-    - {start: 2.2, end: 2.7, swing: {height: 0.05}}
-    - {start: 2.7, end: 5.4, contact: lh1}
+    - {start: 0.5, end: 3.2, contact: lh0}
+    - {start: 3.2, end: 3.7, swing: {height: 0.05}}
+    - {start: 3.7, end: 7.5, contact: lh1}
   right_hand:
-    - {start: 0, end: 2.9, contact: rh0}
-    - {start: 2.9, end: 3.4, swing: {height: 0.05}}
-    - {start: 3.4, end: 5.4, contact: rh1}
+    - {start: 0.5, end: 3.9, contact: rh0}
+    - {start: 3.9, end: 4.4, swing: {height: 0.05}}
+    - {start: 4.4, end: 7.5, contact: rh1}

@@ -5,40 +5,40 @@ description: "Fig. 4C: climbing a vertical ladder (200 mm rung spacing, 75 mm ru
 defaults: {mu: 0.6, margin: 0.005, size: [0.24, 0.14], swing_height: 0.05, grasp_radius: 0.02, grasp_width: 0.08, grasp_points: 4}
 reference: {rule: ladder, ladder_centre: [0.3, 0], ladder_forward: [1, 0], ladder_behind: 0.4, ladder_forward_offset: 0.1, vertical_offset: 0.85}
 contacts:
-  lf0: {position: [0.05, 0.1, 0]}
-  rf0: {position: [0.05, -0.1, 0]}
+  lf0: {position: [0.05, 0.15, 0]}
+  rf0: {position: [0.05, -0.15, 0]}
   lh6: {position: [0.3, 0.2, 1.2], kind: grasp}
   rh6: {position: [0.3, -0.2, 1.2], kind: grasp}
-  rf1: {position: [0.2175, -0.1, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
-  lf1: {position: [0.2175, 0.1, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
+  rf1: {position: [0.2175, -0.15, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
+  lf1: {position: [0.2175, 0.15, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
   rh7: {position: [0.3, -0.2, 1.4], kind: grasp}
   lh7: {position: [0.3, 0.2, 1.4], kind: grasp}
-  rf2: {position: [0.2175, -0.1, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
-  lf2: {position: [0.2175, 0.1, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
+  rf2: {position: [0.2175, -0.15, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
+  lf2: {position: [0.2175, 0.15, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
   rh8: {position: [0.3, -0.2, 1.6], kind: grasp}
   lh8: {position: [0.3, 0.2, 1.6], kind: grasp}
 limbs:
   left_foot:
     - {start: 0, end: 2.1, contact: lf0}
-    - {start: 2.1, end: 2.9, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 2.1, end: 2.9, swing: {height: 0.05, mid_offset: [-0.2, 0, 0.05]}}
     - {start: 2.9, end: 6.5, contact: lf1}
-    - {start: 6.5, end: 7.3, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 6.5, end: 7.3, swing: {height: 0.05, mid_offset: [-0.2, 0, 0.05]}}
     - {start: 7.3, end: 10.5, contact: lf2}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
-    - {start: 1, end: 1.8, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 1, end: 1.8, swing: {height: 0.05, mid_offset: [-0.2, 0, 0.05]}}
     - {start: 1.8, end: 5.4, contact: rf1}
-    - {start: 5.4, end: 6.2, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 5.4, end: 6.2, swing: {height: 0.05, mid_offset: [-0.2, 0, 0.05]}}
     - {start: 6.2, end: 10.5, contact: rf2}
   left_hand:
     - {start: 0, end: 4.3, contact: lh6}
-    - {start: 4.3, end: 5.1, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 4.3, end: 5.1, swing: {height: 0.05, mid_offset: [-0.25, 0, 0.05]}}
     - {start: 5.1, end: 8.7, contact: lh7}
-    - {start: 8.7, end: 9.5, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 8.7, end: 9.5, swing: {height: 0.05, mid_offset: [-0.25, 0, 0.05]}}
     - {start: 9.5, end: 10.5, contact: lh8}
   right_hand:
     - {start: 0, end: 3.2, contact: rh6}
-    - {start: 3.2, end: 4, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 3.2, end: 4, swing: {height: 0.05, mid_offset: [-0.25, 0, 0.05]}}
     - {start: 4, end: 7.6, contact: rh7}
-    - {start: 7.6, end: 8.4, swing: {height: 0.05, mid_offset: [-0.1, 0, 0.05]}}
+    - {start: 7.6, end: 8.4, swing: {height: 0.05, mid_offset: [-0.25, 0, 0.05]}}
     - {start: 8.4, end: 10.5, contact: rh8}

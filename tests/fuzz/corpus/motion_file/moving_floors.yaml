@@ -7,8 +7,8 @@ reference: {rule: support_centre, vertical_offset: 0.95}
 contacts:
   lf0: {position: [0, 0.12, 0], moving: {translation: [0.02, 0, 0], rotation_deg: [2, 0, 0], period: 2}}
   rf0: {position: [0, -0.12, 0], moving: {translation: [0, 0, 0.02], rotation_deg: [0, 2, 0], period: 2.5, phase_deg: 90}}
-  lh0: {position: [0.2, 0.5, 1.1], rpy_deg: [90, 0, 0], moving: {translation: [0, 0.02, 0], rotation_deg: [0, 0, 2], period: 3}, size: [0.1, 0.1], margin: 0.005}
-  rh0: {position: [0.2, -0.5, 1.1], rpy_deg: [-90, 0, 0], moving: {translation: [0.02, 0, 0.02], rotation_deg: [2, 0, 0], period: 2, phase_deg: 180}, size: [0.1, 0.1], margin: 0.005}
+  lh0: {position: [0.2, 0.5, 1.1], rpy_deg: [-90, 0, 180], moving: {translation: [0, 0.02, 0], rotation_deg: [0, 0, 2], period: 3}, size: [0.1, 0.1], margin: 0.005}
+  rh0: {position: [0.2, -0.5, 1.1], rpy_deg: [90, 0, 180], moving: {translation: [0.02, 0, 0.02], rotation_deg: [2, 0, 0], period: 2, phase_deg: 180}, size: [0.1, 0.1], margin: 0.005}
 limbs:
   left_foot:
     - {start: 0, end: 6, contact: lf0}

@@ -15,18 +15,18 @@ contacts:
   lf3: {position: [0.9, 0.1, 0.36]}
 limbs:
   left_foot:
-    - {start: 0, end: 2.1, contact: lf0}
-    - {start: 2.1, end: 2.8, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 2.8, end: 4.3, contact: lf1}
-    - {start: 4.3, end: 5, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 5, end: 6.5, contact: lf2}
-    - {start: 6.5, end: 7.2, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 7.2, end: 8.2, contact: lf3}
+    - {start: 0, end: 2.5, contact: lf0}
+    - {start: 2.5, end: 3.2, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 3.2, end: 5.5, contact: lf1}
+    - {start: 5.5, end: 6.2, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 6.2, end: 8.5, contact: lf2}
+    - {start: 8.5, end: 9.2, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 9.2, end: 10.2, contact: lf3}
   right_foot:
     - {start: 0, end: 1, contact: rf0}
     - {start: 1, end: 1.7, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 1.7, end: 3.2, contact: rf1}
-    - {start: 3.2, end: 3.9, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 3.9, end: 5.4, contact: rf2}
-    - {start: 5.4, end: 6.1, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
-    - {start: 6.1, end: 8.2, contact: rf3}
+    - {start: 1.7, end: 4, contact: rf1}
+    - {start: 4, end: 4.7, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 4.7, end: 7, contact: rf2}
+    - {start: 7, end: 7.7, swing: {height: 0.15, mid_offset: [-0.05, 0, 0.05]}}
+    - {start: 7.7, end: 10.2, contact: rf3}
