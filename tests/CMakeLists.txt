@@ -68,3 +68,8 @@ find_program(MCPC_CLANG_FORMAT clang-format)
 if(MCPC_CLANG_FORMAT)
   add_test(NAME clang_format_clean COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 endif()
+
+# Every line of the mutation list still names exactly one place of the code: a refactoring that
+# moves a pattern must move its mutation too (scripts/mutate.sh runs the list itself).
+add_test(NAME mutation_list_matches_the_code
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/mutate.sh --check)
