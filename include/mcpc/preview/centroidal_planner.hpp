@@ -172,9 +172,10 @@ class CentroidalPlanner {
   // same gains: one Riccati solve and one gain row instead of three), 1-3 = roll, pitch, yaw.
   static constexpr int kSlots = 4;
   Params params_;
-  std::vector<AxisController> axes_;                                   // one per slot
-  Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fp_;  // position preview gains
-  Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor> fw_;  // wrench preview gains
+  std::vector<AxisController> axes_;  // one per slot
+  using SlotGains = Eigen::Matrix<double, kSlots, Eigen::Dynamic, Eigen::RowMajor>;
+  SlotGains fp_;  // position preview gains
+  SlotGains fw_;  // wrench preview gains
   // Feed-forward sums of one kind (positions or wrenches) at grid index `grid`: d0(a) = F_a . the
   // window's samples g+1 .. g+N (the law at grid fraction 0), d1(a) = F_a . samples g+2 .. g+N+1
   // (fraction 1). The d1 of grid g is the d0 of grid g + 1: the same gains over the same samples.
@@ -187,9 +188,8 @@ class CentroidalPlanner {
   };
   // Feed-forward of the six axes at grid index g and fraction s from the ring rows
   // first_row .. first_row + 5 and the gains f, through `sums` (the sum of Eq. 5).
-  Vector6d feedforward(WindowSums& sums, int first_row,
-                       const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>& f,
-                       Eigen::Index g, double s) noexcept;
+  Vector6d feedforward(WindowSums& sums, int first_row, const SlotGains& f, Eigen::Index g,
+                       double s) noexcept;
   WindowSums position_sums_;
   WindowSums wrench_sums_;
   Eigen::Matrix<double, 6, 3> k_gain_;

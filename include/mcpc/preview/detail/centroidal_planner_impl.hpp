@@ -270,10 +270,9 @@ MCPC_INLINE bool CentroidalPlanner::push_reference(const CentroidalReference& in
   return finite;
 }
 
-MCPC_INLINE Vector6d
-CentroidalPlanner::feedforward(WindowSums& sums, int first_row,
-                               const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>& f,
-                               Eigen::Index g, double s) noexcept {
+MCPC_INLINE Vector6d CentroidalPlanner::feedforward(WindowSums& sums, int first_row,
+                                                    const SlotGains& f, Eigen::Index g,
+                                                    double s) noexcept {
   // The sum of Eq. (5) off the grid: the reference at t + i dtau lies a fraction s past sample
   // g + i, so
   // the feed-forward is (1 - s) d0 + s d1 (the law interpolated between the two grid samples).
