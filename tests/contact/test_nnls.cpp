@@ -12,7 +12,9 @@
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/contact/nnls.hpp"
+#include "mcpc/contact/wrench_distribution.hpp"
 #include "nnls_kkt.hpp"
+#include "paper_contact_sets.hpp"
 
 namespace {
 
@@ -603,6 +605,53 @@ TEST(Nnls, CapacityLimitsNameTheField) {
     }
   }
   EXPECT_NO_THROW(NnlsSolver(NnlsParams{256, 8192, 0}));
+}
+
+// The regularized fast path (dual Newton method on the 6x6 Gram matrix) must certify the paper's
+// contact problems by itself: the stable fallback is correct too, but costs several times more,
+// so a fast path that silently hands every solve to it (a wrong Gram entry, a support mask
+// ignored) is a real-time defect that the results alone would not show. The problems are those
+// ContactWrenchSolver builds for (A), (B), (C) over 300 cycles of a varying wrench that leaves
+// the cones now and then, solved warm and cold at the library's eps = 1e-6; each x is checked in
+// long double.
+TEST(Nnls, FastPathCertifiesThePaperContactProblemsWithoutTheFallback) {
+  using namespace mcpc::contact;
+  for (const char which : {'A', 'B', 'C'}) {
+    scenes::PaperScene s = which == 'A'   ? scenes::scene_a()
+                           : which == 'B' ? scenes::scene_b()
+                                          : scenes::scene_c();
+    ContactWrenchSolver builder;
+    NnlsSolver warm(NnlsParams{6, 512, 0});
+    NnlsSolver cold(NnlsParams{6, 512, 0});
+    const double eps = ContactWrenchSolverParams{}.regularization;
+    int warm_iterations = 0;
+    for (int k = 0; k < 300; ++k) {
+      const double t = 0.01 * k;
+      const mcpc::Vector3d accel(3.0 * std::sin(2.0 * t), 2.0 * std::cos(3.0 * t),
+                                 12.0 * std::sin(1.3 * t));  // below -g now and then: no cone
+      const mcpc::Vector3d moment(40.0 * std::sin(1.1 * t), 60.0 * std::cos(0.7 * t),
+                                  10.0 * std::sin(0.5 * t));
+      const mcpc::Vector3d point =
+          s.com + mcpc::Vector3d(0.02 * std::sin(t), 0.02 * std::cos(t), 0.0);
+      builder.solve(s.contacts, scenes::support_wrench(accel, moment), point);
+      const MatrixXd a = builder.last_matrix();
+      const VectorXd b = builder.last_rhs();
+      ASSERT_EQ(a.rows(), 6);
+      for (NnlsSolver* solver : {&warm, &cold}) {
+        const NnlsResult r = solver->solve(a, b, eps, solver == &warm);
+        ASSERT_EQ(r.status, NnlsStatus::kConverged) << which << " cycle " << k;
+        EXPECT_FALSE(r.fallback) << which << " cycle " << k
+                                 << (solver == &warm ? " warm" : " cold");
+        const mcpc::test::KktReport rep = mcpc::test::evaluate_kkt(a, b, eps, solver->x());
+        EXPECT_LE(rep.kkt, static_cast<long double>(kNnlsKktTolerance)) << which << " cycle " << k;
+        if (solver == &warm) warm_iterations += r.iterations;
+      }
+      EXPECT_LE((warm.x() - cold.x()).norm(), 1e-8 * std::max(cold.x().norm(), 1e-12))
+          << which << " cycle " << k;
+    }
+    // Consecutive cycles change little: most warm solves are one Newton step.
+    EXPECT_LT(warm_iterations, 2 * 300) << which;
+  }
 }
 
 TEST(Nnls, SolveAllocatesNothing) {

@@ -43,6 +43,126 @@ constexpr double kUnitRoundoff = 0x1p-53;
 // underflows. Such problems are certified in the caller's units (check_caller).
 constexpr double kTinyColumnSq = 0x1p-400;
 
+// Squared column norms of A (rows x cols, leading dimension lda) into sq, their maximum into
+// a_max2 and their minimum into a_min2; returns whether every entry is finite. A squared norm that
+// is not finite (NaN, or inf from a non-finite entry or from finite entries beyond ~1.3e154) sends
+// that column to an exact test of its entries, so the common case costs one flag per column. N =
+// rows at compile time (6: two-lane arithmetic) or 0.
+template <int N>
+bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* sq, double& a_max2,
+                 double& a_min2) noexcept {
+  const int m = N > 0 ? N : rows;
+  auto one = [&](const double* c) {
+    if constexpr (N == 6) {
+      using In = Eigen::Map<const Eigen::Matrix<double, 2, 1>>;
+      const Eigen::Matrix<double, 2, 1> v =
+          In(c).cwiseAbs2() + In(c + 2).cwiseAbs2() + In(c + 4).cwiseAbs2();
+      return v(0) + v(1);
+    } else {
+      double s = 0.0;
+      for (int i = 0; i < m; ++i)
+        s += c[i] * c[i];
+      return s;
+    }
+  };
+  double max0 = 0.0, max1 = 0.0;  // two chains of maxima and minima
+  double min0 = std::numeric_limits<double>::infinity(), min1 = min0;
+  bool bad = false;
+  int j = 0;
+  for (; j + 1 < cols; j += 2) {
+    const double s0 = one(a + j * lda);
+    const double s1 = one(a + (j + 1) * lda);
+    sq[j] = s0;
+    sq[j + 1] = s1;
+    bad |=
+        !(s0 <= std::numeric_limits<double>::max()) | !(s1 <= std::numeric_limits<double>::max());
+    max0 = std::max(max0, s0);
+    max1 = std::max(max1, s1);
+    min0 = std::min(min0, s0);
+    min1 = std::min(min1, s1);
+  }
+  if (j < cols) {
+    sq[j] = one(a + j * lda);
+    bad |= !(sq[j] <= std::numeric_limits<double>::max());
+    max0 = std::max(max0, sq[j]);
+    min0 = std::min(min0, sq[j]);
+  }
+  a_max2 = std::max(max0, max1);
+  a_min2 = std::min(min0, min1);
+  if (!bad) return true;
+  a_max2 = std::numeric_limits<double>::infinity();  // NaN norms are not in the maximum
+  for (j = 0; j < cols; ++j) {
+    if (sq[j] <= std::numeric_limits<double>::max()) continue;
+    const double* c = a + j * lda;
+    for (int i = 0; i < m; ++i) {
+      if (!std::isfinite(c[i])) return false;
+    }
+  }
+  return true;
+}
+
+// M = eps I + sum over the columns j with p[j] != 0 of a_j a_j^T, for 6 rows (the lower triangle
+// of M is written, column-major with leading dimension ldm). Register-blocked: twelve two-lane
+// accumulators hold the lower triangle (three entries above the diagonal ride along in lanes),
+// so the columns stream through without a load or store of M per term, and a 0/1 factor on each
+// column replaces a branch on the support (which the predictor cannot learn when it changes).
+// About 27 two-lane operations per column against 42 scalar ones and 21 stores.
+MCPC_INLINE void gram6(const double* a, Eigen::Index lda, const unsigned char* p, int n, double eps,
+                       double* m, Eigen::Index ldm) noexcept {
+  using V2 = Eigen::Matrix<double, 2, 1>;
+  using In = Eigen::Map<const V2>;
+  V2 m0a = V2::Zero(), m0b = V2::Zero(), m0c = V2::Zero();
+  V2 m1a = V2::Zero(), m1b = V2::Zero(), m1c = V2::Zero();
+  V2 m2b = V2::Zero(), m2c = V2::Zero(), m3b = V2::Zero(), m3c = V2::Zero();
+  V2 m4c = V2::Zero(), m5c = V2::Zero();
+  for (int j = 0; j < n; ++j) {
+    const double* c = a + j * lda;
+    const double w = p[j] != 0 ? 1.0 : 0.0;
+    const V2 c01 = w * In(c);
+    const V2 c23 = w * In(c + 2);
+    const V2 c45 = w * In(c + 4);
+    m0a += c[0] * c01;
+    m0b += c[0] * c23;
+    m0c += c[0] * c45;
+    m1a += c[1] * c01;
+    m1b += c[1] * c23;
+    m1c += c[1] * c45;
+    m2b += c[2] * c23;
+    m2c += c[2] * c45;
+    m3b += c[3] * c23;
+    m3c += c[3] * c45;
+    m4c += c[4] * c45;
+    m5c += c[5] * c45;
+  }
+  double* k0 = m;
+  double* k1 = m + ldm;
+  double* k2 = m + 2 * ldm;
+  double* k3 = m + 3 * ldm;
+  double* k4 = m + 4 * ldm;
+  double* k5 = m + 5 * ldm;
+  k0[0] = m0a(0) + eps;
+  k0[1] = m0a(1);
+  k0[2] = m0b(0);
+  k0[3] = m0b(1);
+  k0[4] = m0c(0);
+  k0[5] = m0c(1);
+  k1[1] = m1a(1) + eps;
+  k1[2] = m1b(0);
+  k1[3] = m1b(1);
+  k1[4] = m1c(0);
+  k1[5] = m1c(1);
+  k2[2] = m2b(0) + eps;
+  k2[3] = m2b(1);
+  k2[4] = m2c(0);
+  k2[5] = m2c(1);
+  k3[3] = m3b(1) + eps;
+  k3[4] = m3c(0);
+  k3[5] = m3c(1);
+  k4[4] = m4c(0) + eps;
+  k4[5] = m4c(1);
+  k5[5] = m5c(1) + eps;
+}
+
 // The condition f(x) <= (1 + tol) |b|^2 (never worse than x = 0) for the true f, from the
 // computed objective and a bound gamma_s of the rounding of the computed residual: the true |r|
 // is within gamma_s of the computed one, so the true f is at most (sqrt(f) + gamma_s)^2 (to a
@@ -139,19 +259,11 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   // One pass over A: finiteness (x * 0 is NaN exactly for non-finite x; branch-free, unlike
   // Eigen's allFinite, which dominated the warm solve) and the squared column norms.
   double a_max2 = 0.0;
-  bool finite = true;
-  const double* col = a.data();
-  for (Eigen::Index j = 0; j < n; ++j, col += a.outerStride()) {
-    double sq = 0.0;
-    double zero = 0.0;  // per-column chains, so columns overlap in the pipeline
-    for (Eigen::Index i = 0; i < m; ++i) {
-      sq += col[i] * col[i];
-      zero += col[i] * 0.0;
-    }
-    finite &= zero == 0.0;
-    col_sq_(j) = sq;
-    a_max2 = std::max(a_max2, sq);
-  }
+  double a_min2 = 0.0;  // smallest squared column norm (the scan for tiny columns below)
+  bool finite = m == 6 ? column_pass<6>(a.data(), a.outerStride(), 6, static_cast<int>(n),
+                                        col_sq_.data(), a_max2, a_min2)
+                       : column_pass<0>(a.data(), a.outerStride(), static_cast<int>(m),
+                                        static_cast<int>(n), col_sq_.data(), a_max2, a_min2);
   double b2 = 0.0;
   for (Eigen::Index i = 0; i < m; ++i) {
     finite &= std::isfinite(b(i));
@@ -208,6 +320,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     ea = std::ilogb(amax) + 1;  // max |a_ij| 2^-ea in [1/2, 1)
     eb = std::ilogb(bmax) + 1;
     a_max2 = 0.0;
+    a_min2 = std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < n; ++j) {
       double sq = 0.0;
       for (Eigen::Index i = 0; i < m; ++i) {
@@ -217,6 +330,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
       }
       col_sq_(j) = sq;
       a_max2 = std::max(a_max2, sq);
+      a_min2 = std::min(a_min2, sq);
     }
     b2 = 0.0;
     for (Eigen::Index i = 0; i < m; ++i) {
@@ -243,9 +357,12 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
     result.kkt_error = kkt;
     int count = 0;
+    const double* const xs = x_.data();
+    unsigned char* const ps = passive_.data();
     for (Eigen::Index j = 0; j < n; ++j) {
-      passive_[static_cast<std::size_t>(j)] = x_(j) > 0.0 ? 1 : 0;
-      count += passive_[static_cast<std::size_t>(j)];
+      const unsigned char p = xs[j] > 0.0 ? 1 : 0;
+      ps[j] = p;
+      count += p;
     }
     result.passive = count;
     warm_cols_ = cols_;
@@ -283,7 +400,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   // handled (G_j = 0 with eps = 0, x_j = 0), a non-zero one sends the final check to the caller's
   // units. Rare (a comparison per column); the caller's column, since scaling may have zeroed it.
   bool recheck = false;
-  for (Eigen::Index j = 0; j < n && !recheck; ++j) {
+  for (Eigen::Index j = 0; j < n && !recheck && a_min2 + eps_w < kTinyColumnSq; ++j) {
     if (col_sq_(j) + eps_w < kTinyColumnSq) {
       for (Eigen::Index i = 0; i < m; ++i)
         recheck |= a(i, j) != 0.0;
@@ -1104,6 +1221,10 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
   };
   auto rebuild_gram = [&]() {
+    if constexpr (N == 6) {
+      gram6(A, lda, P, n, eps, M, ldm);
+      return;
+    }
     for (int k = 0; k < m; ++k) {
       for (int i = k; i < m; ++i)
         M[k * ldm + i] = i == k ? eps : 0.0;
@@ -1247,18 +1368,39 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       }
     }
     if (consistent) {
-      double x_max = 0.0, x2 = 0.0;
       int* const support = plist_.data();  // the support, compacted (for the certificate)
       int k = 0;
-      for (int j = 0; j < n; ++j) {  // bitwise &: no branch on the unpredictable support
+      // Two interleaved sums and maxima: one chain of n dependent additions cost more than the
+      // rest of the loop.
+      double x_max0 = 0.0, x_max1 = 0.0, x2_0 = 0.0, x2_1 = 0.0;
+      int j = 0;
+      for (; j + 1 < n; j += 2) {  // bitwise &: no branch on the unpredictable support
+        const double v0 = sf[j];
+        const double v1 = sf[j + 1];
+        const double xj0 = ((P[j] != 0) & (v0 > 0.0)) ? v0 : 0.0;
+        const double xj1 = ((P[j + 1] != 0) & (v1 > 0.0)) ? v1 : 0.0;
+        x[j] = xj0;
+        x[j + 1] = xj1;
+        x_max0 = std::max(x_max0, xj0);
+        x_max1 = std::max(x_max1, xj1);
+        x2_0 += xj0 * xj0;
+        x2_1 += xj1 * xj1;
+        support[k] = j;
+        k += xj0 > 0.0 ? 1 : 0;
+        support[k] = j + 1;
+        k += xj1 > 0.0 ? 1 : 0;
+      }
+      for (; j < n; ++j) {
         const double v = sf[j];
         const double xj = ((P[j] != 0) & (v > 0.0)) ? v : 0.0;
         x[j] = xj;
-        x_max = std::max(x_max, xj);
-        x2 += xj * xj;
+        x_max0 = std::max(x_max0, xj);
+        x2_0 += xj * xj;
         support[k] = j;
         k += xj > 0.0 ? 1 : 0;
       }
+      const double x_max = std::max(x_max0, x_max1);
+      const double x2 = x2_0 + x2_1;
       // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps, large
       // when eps is small and the residual is not, e.g. with penalty rows): refine when that
       // could exceed 1e-12 of the solution.
@@ -1280,14 +1422,28 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         constexpr int kRows = N > 0 ? N : Eigen::Dynamic;
         constexpr int kMaxRows = N > 0 ? N : kNnlsMaxRowsLimit;
         using Col = Eigen::Map<const Eigen::Matrix<double, kRows, 1>>;
-        Eigen::Matrix<double, kRows, 1, 0, kMaxRows, 1> rr = b.head(m);
-        double xd2 = 0.0;
+        // Two partial residuals and sums (independent chains), joined at the end.
+        using RowVec = Eigen::Matrix<double, kRows, 1, 0, kMaxRows, 1>;
+        RowVec rr = b.head(m);
+        RowVec rr1 = RowVec::Zero(m);
+        double xd2 = 0.0, xd2_1 = 0.0;
         const double* const cs = col_sq_.data();
-        for (int i = 0; i < k; ++i) {
-          const int j = support[i];
-          rr.noalias() -= x[j] * Col(col(j), m);
-          xd2 += (cs[j] + eps) * x[j] * x[j];
+        int i = 0;
+        for (; i + 1 < k; i += 2) {
+          const int j0 = support[i];
+          const int j1 = support[i + 1];
+          rr.noalias() -= x[j0] * Col(col(j0), m);
+          rr1.noalias() -= x[j1] * Col(col(j1), m);
+          xd2 += (cs[j0] + eps) * x[j0] * x[j0];
+          xd2_1 += (cs[j1] + eps) * x[j1] * x[j1];
         }
+        if (i < k) {
+          const int j0 = support[i];
+          rr.noalias() -= x[j0] * Col(col(j0), m);
+          xd2 += (cs[j0] + eps) * x[j0] * x[j0];
+        }
+        rr += rr1;
+        xd2 += xd2_1;
         double d2 = 0.0;
         for (int i = 0; i < m; ++i)
           d2 += (rr(i) - eps * yf[i]) * (rr(i) - eps * yf[i]);
