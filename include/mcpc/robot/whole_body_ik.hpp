@@ -174,6 +174,7 @@ class WholeBodyIk {
   int nv_;
   Matrix6Xd j6_;
   Matrix3Xd j3_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> j3t_;  // j3_ transposed (the dense rank-3 updates)
   Matrix6Xd cmm_;       // centroidal momentum matrix workspace (angular momentum tasks)
   Eigen::VectorXd dv_;  // q (-) q_start of the current solve
   Configuration q_start_;

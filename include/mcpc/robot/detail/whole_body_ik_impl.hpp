@@ -59,6 +59,7 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       nv_(model.num_velocities()),
       j6_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
+      j3t_(model.num_velocities(), 3),
       cmm_(6, model.num_velocities()),
       dv_(Eigen::VectorXd::Zero(model.num_velocities())),
       q_start_(model.num_joints()),
@@ -217,11 +218,26 @@ MCPC_INLINE bool cholesky(RowMatrix& a, int n) noexcept {
 MCPC_INLINE void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
   for (int i = 0; i < n; ++i)
     x(i) = (x(i) - l.row(i).head(i).dot(x.head(i))) / l(i, i);
+  // L^T x = y column by column of L^T, i.e. row by row of L: each finished x(i) is removed from
+  // the entries above it with one contiguous axpy (the row-oriented form walks columns of the
+  // row-major L, a stride of the full row per term).
   for (int i = n - 1; i >= 0; --i) {
-    double s = x(i);
-    for (int k = i + 1; k < n; ++k)
-      s -= l(k, i) * x(k);
-    x(i) = s / l(i, i);
+    x(i) /= l(i, i);
+    x.head(i) -= x(i) * l.row(i).head(i).transpose();
+  }
+}
+
+/// h += j^T j on the lower triangle (h row-major nv x nv, j 3 x nv): the rank-3 update of a
+/// dense task, row by row with contiguous axpys (Eigen's rankUpdate packs both operands for its
+/// general kernel, which cost more than the update at this size).
+MCPC_INLINE void rank3_update(RowMatrix& h, const Eigen::Matrix<double, 3, Eigen::Dynamic>& j,
+                              Eigen::Matrix<double, Eigen::Dynamic, 3>& jt) noexcept {
+  const Eigen::Index n = j.cols();
+  jt.topRows(n) = j.transpose();  // columns of j^T are contiguous
+  for (Eigen::Index i = 0; i < n; ++i) {
+    h.row(i).head(i + 1) += jt(i, 0) * jt.col(0).head(i + 1).transpose() +
+                            jt(i, 1) * jt.col(1).head(i + 1).transpose() +
+                            jt(i, 2) * jt.col(2).head(i + 1).transpose();
   }
 }
 
@@ -308,7 +324,7 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
         j3_(r, 3 + r) -= t.inertia(r);
       for (int r = 0; r < 3; ++r)
         j3_.row(r) *= std::sqrt(t.weight(r)) / params_.dt;
-      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rank3_update(h_, j3_, j3t_);
       rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
       continue;
     }
@@ -317,7 +333,7 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
       kin_.com_jacobian(j3_);
       for (int r = 0; r < 3; ++r)
         j3_.row(r) *= std::sqrt(t.weight(r));
-      h_.selfadjointView<Eigen::Lower>().rankUpdate(j3_.transpose());
+      rank3_update(h_, j3_, j3t_);
       rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
       continue;
     }
