@@ -13,7 +13,13 @@ endif()
 
 # mcpc-latency: per-stage latency of Controller::update() (p50 / p99 / p99.9 / max, --repeat).
 # The paper's contact sets A, B, C come from the test sources (header only).
+# With MuJoCo it also times WholeBodyController on the humanoid (--whole-body).
 add_executable(mcpc-latency mcpc_latency.cpp)
-target_link_libraries(mcpc-latency PRIVATE mcpc::mcpc mcpc_warnings)
+if(TARGET mcpc_mujoco)
+  target_link_libraries(mcpc-latency PRIVATE mcpc::mujoco mcpc_warnings)
+  target_compile_definitions(mcpc-latency PRIVATE MCPC_LATENCY_MUJOCO)
+else()
+  target_link_libraries(mcpc-latency PRIVATE mcpc::mcpc mcpc_warnings)
+endif()
 target_include_directories(mcpc-latency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 install(TARGETS mcpc-latency RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

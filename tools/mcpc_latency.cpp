@@ -1,7 +1,8 @@
 // mcpc-latency: the real-time latency of Controller::update() per stage, as JSON.
 //
-//   mcpc-latency [--scene A|B|C]... [--motion FILE]... [--cycles N] [--repeat R] [--dt S]
-//                [--mlockall] [--cpu K] [--fifo PRIO] [--max-ratio X] [--max-us U] [--trace P]
+//   mcpc-latency [--scene A|B|C]... [--motion FILE]... [--whole-body FILE]... [--cycles N]
+//                [--repeat R] [--dt S] [--mlockall] [--cpu K] [--fifo PRIO] [--max-ratio X]
+//                [--max-us U] [--trace P]
 //
 // Each run drives one Controller through a deterministic sequence of cycles: a paper contact
 // set (A: scaffold + wall, B: stairs + handrails, C: ladder; tests/contact/paper_contact_sets.hpp)
@@ -11,6 +12,13 @@
 // previous r^d and each limb's F/T reading is its previous desired wrench, so every cycle's input
 // is a function of the previous output alone and a replay from reset() repeats it bit for bit.
 //
+// --whole-body FILE times WholeBodyController::update() instead, the whole Fig. 1 loop from the
+// sensors to the joint commands, on the humanoid in MuJoCo running the motion file (the closed
+// loop of mcpc-sim, with the paper's presets; built only with MuJoCo). A replay rebuilds the
+// simulation and resets the controller (not timed); MuJoCo is deterministic, so the readings,
+// and so the cycles, repeat too. Its stages are the controller's own (validation, estimation,
+// controller, ik, total) and the centroidal pipeline's inside "controller".
+//
 // --repeat R replays the sequence R times (reset() before each) and takes, per cycle and stage,
 // the minimum over the replays: the operating system's interruptions (preemption, interrupts,
 // page faults) rarely hit the same cycle twice, so what remains is the algorithm's own cost,
@@ -19,7 +27,8 @@
 // Output (stdout): {"tool", "realtime": {what was asked and what the system granted},
 // "runs": [{"name", "cycles", "repeat", "deterministic", "not_ok", "stages": {stage: {"p50",
 // "p99", "p999", "max", "max_cycle"}}, "worst_over_median"}]}, times in microseconds; "update"
-// is measured around the call, the other stages are ControllerOutput::times.
+// is measured around the call, the other stages are ControllerOutput::times (and
+// WholeBodyOutput::times for --whole-body).
 // Exit codes: 0 ok, 1 a run failed (unreadable motion, reset refused), 2 bad arguments,
 // 3 a bound given by --max-ratio (worst "update" cycle / its median) or --max-us was exceeded.
 #include <sched.h>
@@ -42,6 +51,9 @@
 #include "mcpc/sim/motion_input.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 #include "mcpc/version.hpp"
+#ifdef MCPC_LATENCY_MUJOCO
+#include "mcpc/mujoco/humanoid_simulation.hpp"
+#endif
 
 namespace {
 
@@ -53,6 +65,8 @@ const char* kUsage =
     "  --scene S      a paper contact set, A (scaffold + wall), B (stairs + handrails) or\n"
     "                 C (ladder); CoM reference stepping 2 cm every 0.8 s (default: A, B, C)\n"
     "  --motion FILE  a motion file (examples/motions/*.yaml) with its paper options\n"
+    "  --whole-body FILE  WholeBodyController::update() on the humanoid in MuJoCo running the\n"
+    "                 motion file (sensors to joint commands; needs a build with MuJoCo)\n"
     "  --cycles N     cycles per run (default: 5000 for a scene, the motion + 1 s for a motion)\n"
     "  --repeat R     replay each run R times from reset(); per cycle the minimum (default 1)\n"
     "  --dt S         control period [s], <= 0.005 (default 0.002, Sec. V-A)\n"
@@ -85,26 +99,41 @@ bool parse_int(const char* text, long lo, long hi, long& out) {
   return errno == 0 && end != text && *end == '\0' && out >= lo && out <= hi;
 }
 
-// The stages reported, in this order: "update" timed here, the others by the controller.
-constexpr int kStages = 8;
-const char* const kStageNames[kStages] = {"update",   "reference",    "preview", "projection",
-                                          "feedback", "distribution", "damping", "total"};
+// The stages of a Controller run, in this order: "update" timed here, the others by the
+// controller.
+const std::vector<const char*> kControllerStages = {
+    "update", "reference", "preview", "projection", "feedback", "distribution", "damping", "total"};
+// A WholeBodyController run: "update" (WholeBodyOutput::times.total), its other stages, then the
+// centroidal pipeline's ControllerOutput::times (part of "controller").
+const std::vector<const char*> kWholeBodyStages = {
+    "update",  "validation", "estimation", "controller",   "ik",     "reference",
+    "preview", "projection", "feedback",   "distribution", "damping"};
 
 // Per cycle, besides the stage times: what the cycle did (for --trace).
-constexpr int kExtra = 3;  // contacts, projection iterations, distribution iterations
+constexpr int kExtra = 4;  // contacts, projection, distribution and IK iterations
+const char* const kExtraNames =
+    "contacts,projection_iterations,distribution_iterations,"
+    "ik_iterations";
 
+// The controller's stage times into row[first...], its counts into extra[0..2].
+void record_controller(const ControllerOutput& o, double* row, double* extra) {
+  row[0] = o.times.reference;
+  row[1] = o.times.preview;
+  row[2] = o.times.projection;
+  row[3] = o.times.feedback;
+  row[4] = o.times.distribution;
+  row[5] = o.times.damping;
+  extra[0] = o.num_contacts;
+  extra[1] = o.projection_iterations;
+  extra[2] = o.distribution_iterations;
+  extra[3] = 0.0;
+}
+
+// row = [update, the controller's six stages, total], then the kExtra counts.
 void record(const ControllerOutput& o, double update_us, double* row) {
   row[0] = update_us;
-  row[1] = o.times.reference;
-  row[2] = o.times.preview;
-  row[3] = o.times.projection;
-  row[4] = o.times.feedback;
-  row[5] = o.times.distribution;
-  row[6] = o.times.damping;
+  record_controller(o, row + 1, row + 8);
   row[7] = o.times.total;
-  row[8] = o.num_contacts;
-  row[9] = o.projection_iterations;
-  row[10] = o.distribution_iterations;
 }
 
 // One deterministic sequence of controller inputs; reset() starts it over.
@@ -113,10 +142,13 @@ class Workload {
   virtual ~Workload() = default;
   virtual const std::string& name() const = 0;
   virtual int default_cycles() const = 0;
+  /// The stages a cycle reports (row[0 .. size), then kExtra counts).
+  virtual const std::vector<const char*>& stages() const { return kControllerStages; }
   /// Starts over; false if the controller refused the initial state.
   virtual bool reset() = 0;
-  /// Prepares cycle k's input (not timed), runs update() (timed into row), returns its status.
-  virtual ControllerStatus cycle(int k, double* row) = 0;
+  /// Prepares cycle k's input (not timed), runs update() (timed into row), returns whether its
+  /// status was ok.
+  virtual bool cycle(int k, double* row) = 0;
   /// A digest of the last output (to check that replays are identical).
   virtual double digest() const = 0;
 };
@@ -165,7 +197,7 @@ class SceneWorkload final : public Workload {
       li.measured_wrench.setZero();
     return controller_.reset(init, ref_);
   }
-  ControllerStatus cycle(int, double* row) override {
+  bool cycle(int, double* row) override {
     const ControllerOutput& prev = controller_.output();
     in_.actual = prev.desired;
     for (int l = 0; l < kMaxLimbs; ++l) {
@@ -176,7 +208,7 @@ class SceneWorkload final : public Workload {
     const ControllerOutput& o = controller_.update(in_, ref_);
     const Clock::time_point b = Clock::now();
     record(o, std::chrono::duration<double, std::micro>(b - a).count(), row);
-    return o.status;
+    return o.status == ControllerStatus::kOk;
   }
   double digest() const override { return output_digest(controller_.output()); }
 
@@ -215,7 +247,7 @@ class MotionWorkload final : public Workload {
     in_.contacts = &input_.contacts();
     return controller_.reset(init, input_.references(), t0);
   }
-  ControllerStatus cycle(int k, double* row) override {
+  bool cycle(int k, double* row) override {
     const double t = input_.start_time() + static_cast<double>(k) * dt_;
     const WholeBodyInput& wi = input_.update(t);
     const ControllerOutput& prev = controller_.output();
@@ -232,7 +264,7 @@ class MotionWorkload final : public Workload {
     const ControllerOutput& o = controller_.update(in_, input_.references());
     const Clock::time_point b = Clock::now();
     record(o, std::chrono::duration<double, std::micro>(b - a).count(), row);
-    return o.status;
+    return o.status == ControllerStatus::kOk;
   }
   double digest() const override { return output_digest(controller_.output()); }
 
@@ -249,6 +281,60 @@ class MotionWorkload final : public Workload {
   double dt_;
   std::string name_;
 };
+
+#ifdef MCPC_LATENCY_MUJOCO
+// The humanoid in MuJoCo under WholeBodyController (sim::HumanoidLoop, as mcpc-sim runs it).
+class WholeBodyWorkload final : public Workload {
+ public:
+  WholeBodyWorkload(const std::string& path, double dt) : motion_(motion::load_motion_file(path)) {
+    name_ = "whole_body:" + motion_.name;
+    options_.controller = sim::humanoid_controller_params(motion_.name);
+    options_.controller.controller.planner.control_dt = dt;
+    dt_ = dt;
+    loop_ = std::make_unique<sim::HumanoidLoop>(motion_, options_);  // throws like mcpc-sim
+    end_ = motion_.sequence.end_time();
+  }
+  const std::string& name() const override { return name_; }
+  int default_cycles() const override {
+    return static_cast<int>(std::ceil((end_ + 1.0 - loop_->start_time()) / dt_));
+  }
+  const std::vector<const char*>& stages() const override { return kWholeBodyStages; }
+  bool reset() override {
+    loop_.reset();
+    loop_ = std::make_unique<sim::HumanoidLoop>(motion_, options_);
+    return loop_->controller().output().status != WholeBodyStatus::kNotInitialized;
+  }
+  bool cycle(int, double* row) override {
+    // step() also reads the sensors, writes the commands and advances the physics, so "update"
+    // is the controller's own total (WholeBodyOutput::times.total), not the time around step().
+    const WholeBodyOutput& o = loop_->step();
+    row[0] = o.times.total;
+    row[1] = o.times.validation;
+    row[2] = o.times.estimation;
+    row[3] = o.times.controller;
+    row[4] = o.times.ik;
+    const ControllerOutput& c = loop_->controller().controller_output();
+    record_controller(c, row + 5, row + 11);
+    row[11 + 3] = o.ik.iterations;
+    return o.status == WholeBodyStatus::kOk;
+  }
+  double digest() const override {
+    const WholeBodyOutput& o = loop_->controller().output();
+    double d = output_digest(loop_->controller().controller_output());
+    for (const double v : o.command.positions)
+      d += v;
+    return d;
+  }
+
+ private:
+  motion::Motion motion_;
+  sim::HumanoidSimOptions options_;
+  std::unique_ptr<sim::HumanoidLoop> loop_;
+  std::string name_;
+  double dt_ = 0.002;
+  double end_ = 0.0;
+};
+#endif
 
 // Nearest-rank percentile of sorted values.
 double percentile(const std::vector<double>& sorted, double p) {
@@ -327,7 +413,7 @@ std::string apply_realtime(const RealtimeRequest& rq) {
 
 int main(int argc, char** argv) {
   std::vector<char> scenes;
-  std::vector<std::string> motions;
+  std::vector<std::string> motions, whole_body;
   long cycles = 0, repeat = 1;
   double dt = 0.002, max_ratio = 0.0, max_us = 0.0;
   std::string trace;
@@ -342,9 +428,10 @@ int main(int argc, char** argv) {
       rq.mlock = true;
       continue;
     }
-    const bool takes_value = a == "--scene" || a == "--motion" || a == "--cycles" ||
-                             a == "--repeat" || a == "--dt" || a == "--cpu" || a == "--fifo" ||
-                             a == "--max-ratio" || a == "--max-us" || a == "--trace";
+    const bool takes_value = a == "--scene" || a == "--motion" || a == "--whole-body" ||
+                             a == "--cycles" || a == "--repeat" || a == "--dt" || a == "--cpu" ||
+                             a == "--fifo" || a == "--max-ratio" || a == "--max-us" ||
+                             a == "--trace";
     if (!takes_value) return usage_error("unknown argument '" + a + "'");
     if (i + 1 >= argc) return usage_error(a + " needs a value");
     const char* v = argv[++i];
@@ -356,6 +443,13 @@ int main(int argc, char** argv) {
       scenes.push_back(v[0]);
     } else if (a == "--motion") {
       motions.emplace_back(v);
+    } else if (a == "--whole-body") {
+#ifdef MCPC_LATENCY_MUJOCO
+      whole_body.emplace_back(v);
+#else
+      std::fprintf(stderr, "mcpc-latency: --whole-body needs a build with MuJoCo (mcpc::mujoco)\n");
+      return 2;
+#endif
     } else if (a == "--trace") {
       trace = v;
     } else if (a == "--cycles") {
@@ -379,7 +473,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (scenes.empty() && motions.empty()) scenes = {'A', 'B', 'C'};
+  if (scenes.empty() && motions.empty() && whole_body.empty()) scenes = {'A', 'B', 'C'};
 
   // Build every workload first (allocates, may throw), then go real-time.
   std::vector<std::unique_ptr<Workload>> work;
@@ -388,6 +482,10 @@ int main(int argc, char** argv) {
       work.push_back(std::make_unique<SceneWorkload>(s, dt));
     for (const std::string& m : motions)
       work.push_back(std::make_unique<MotionWorkload>(m, dt));
+#ifdef MCPC_LATENCY_MUJOCO
+    for (const std::string& m : whole_body)
+      work.push_back(std::make_unique<WholeBodyWorkload>(m, dt));
+#endif
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcpc-latency: %s\n", e.what());
     return 1;
@@ -398,6 +496,8 @@ int main(int argc, char** argv) {
   std::string runs;
   for (const auto& w : work) {
     const int n = cycles > 0 ? static_cast<int>(cycles) : w->default_cycles();
+    const std::vector<const char*>& names = w->stages();
+    const int kStages = static_cast<int>(names.size());
     // best[k * kStages + s]: minimum over the replays of stage s in cycle k.
     std::vector<double> best(static_cast<std::size_t>(n) * kStages,
                              std::numeric_limits<double>::infinity());
@@ -413,8 +513,8 @@ int main(int argc, char** argv) {
         return 1;
       }
       for (int k = 0; k < n; ++k) {
-        const ControllerStatus st = w->cycle(k, row.data());
-        if (r == 0) not_ok += st == ControllerStatus::kOk ? 0 : 1;
+        const bool ok = w->cycle(k, row.data());
+        if (r == 0) not_ok += ok ? 0 : 1;
         double* b = &best[static_cast<std::size_t>(k) * kStages];
         for (int s = 0; s < kStages; ++s)
           b[s] = std::min(b[s], row[static_cast<std::size_t>(s)]);
@@ -438,9 +538,9 @@ int main(int argc, char** argv) {
         return 1;
       }
       std::fprintf(f, "cycle");
-      for (const char* s : kStageNames)
+      for (const char* s : names)
         std::fprintf(f, ",%s_us", s);
-      std::fprintf(f, ",contacts,projection_iterations,distribution_iterations\n");
+      std::fprintf(f, ",%s\n", kExtraNames);
       for (int k = 0; k < n; ++k) {
         std::fprintf(f, "%d", k);
         for (int s = 0; s < kStages; ++s)
@@ -470,8 +570,8 @@ int main(int argc, char** argv) {
       std::snprintf(buf, sizeof(buf),
                     "%s\"%s\": {\"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f, "
                     "\"max_cycle\": %d}",
-                    s == 0 ? "" : ", ", kStageNames[s], p50, percentile(v, 99.0),
-                    percentile(v, 99.9), mx, max_cycle);
+                    s == 0 ? "" : ", ", names[static_cast<std::size_t>(s)], p50,
+                    percentile(v, 99.0), percentile(v, 99.9), mx, max_cycle);
       stages += buf;
     }
     const double ratio = update_max / update_p50;

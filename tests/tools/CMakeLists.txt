@@ -9,8 +9,14 @@ endif()
 # mcpc-latency command-line contract: JSON keys, ordered percentiles, deterministic replays,
 # exit codes 0 / 1 / 2 / 3, and a coarse guard on the --repeat worst case.
 if(TARGET mcpc-latency)
+  if(TARGET mcpc_mujoco)
+    set(mcpc_latency_whole_body ON)
+  else()
+    set(mcpc_latency_whole_body OFF)
+  endif()
   add_test(NAME mcpc_latency_cli
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-latency>
+                   -DWHOLE_BODY=${mcpc_latency_whole_body}
                    -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_latency.cmake)
 endif()

@@ -1,3 +1,4 @@
+cmake_policy(SET CMP0057 NEW)  # if(... IN_LIST ...)
 # Runs mcpc-latency like a user would and checks its JSON (CMake's string(JSON) parses it).
 function(expect_exit code)
   execute_process(COMMAND ${EXE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -12,7 +13,11 @@ function(expect_exit code)
 endfunction()
 
 # One run's checks: sizes, every stage's percentiles in order, identical replays, no bad cycle.
+# STAGES: the stage names to check (default: Controller's).
 function(check_run json index name cycles repeat)
+  if(NOT DEFINED STAGES)
+    set(STAGES update reference preview projection feedback distribution damping total)
+  endif()
   string(JSON got_name GET "${json}" runs ${index} name)
   string(JSON got_cycles GET "${json}" runs ${index} cycles)
   string(JSON got_repeat GET "${json}" runs ${index} repeat)
@@ -27,7 +32,7 @@ function(check_run json index name cycles repeat)
   if(NOT deterministic STREQUAL "ON" OR NOT not_ok EQUAL 0)
     message(FATAL_ERROR "run ${name}: deterministic ${deterministic}, not_ok ${not_ok}")
   endif()
-  foreach(stage update reference preview projection feedback distribution damping total)
+  foreach(stage ${STAGES})
     set(prev 0)
     foreach(key p50 p99 p999 max)
       string(JSON v GET "${json}" runs ${index} stages ${stage} ${key})
@@ -41,13 +46,18 @@ function(check_run json index name cycles repeat)
       message(FATAL_ERROR "run ${name}: ${stage}.max_cycle = ${at} outside [0, ${cycles})")
     endif()
   endforeach()
-  # The controller's own total cannot exceed the time measured around the call (per cycle, so
-  # also for the medians of the per-cycle minima).
-  string(JSON total GET "${json}" runs ${index} stages total p50)
+  # A part cannot take longer than the whole it is timed in (per cycle, so also for the medians
+  # of the per-cycle minima): the controller's own total within the time around the call, and
+  # for a whole-body run the centroidal pipeline and the IK within update().
   string(JSON update GET "${json}" runs ${index} stages update p50)
-  if(total GREATER update)
-    message(FATAL_ERROR "run ${name}: total p50 ${total} > update p50 ${update}")
-  endif()
+  foreach(part total controller ik)
+    if(part IN_LIST STAGES)
+      string(JSON v GET "${json}" runs ${index} stages ${part} p50)
+      if(v GREATER update)
+        message(FATAL_ERROR "run ${name}: ${part} p50 ${v} > update p50 ${update}")
+      endif()
+    endif()
+  endforeach()
 endfunction()
 
 expect_exit(0 --scene A --scene C --cycles 400 --repeat 2)
@@ -82,6 +92,19 @@ expect_exit(3 --scene A --cycles 50 --max-us 0.001)
 # still catches a first cycle after reset() that samples the whole horizon itself (the ladder
 # scene C: 4.1 x before reset() took the reference source, 2.2 x since).
 expect_exit(0 --scene C --cycles 1000 --repeat 5 --max-ratio 6)
+
+# WholeBodyController on the humanoid in MuJoCo (builds with MuJoCo only): 1.5 s of walk_flat
+# from the simulated sensors, two replays of the whole simulation.
+if(WHOLE_BODY)
+  expect_exit(0 --whole-body ${MOTION} --cycles 750 --repeat 2)
+  set(STAGES update validation estimation controller ik reference preview projection feedback
+             distribution damping)
+  check_run("${last_out}" 0 whole_body:walk_flat 750 2)
+  unset(STAGES)
+  expect_exit(1 --whole-body /nonexistent/motion.yaml)
+else()
+  expect_exit(2 --whole-body ${MOTION})
+endif()
 
 expect_exit(2 --bogus)
 expect_exit(2 --scene D)
