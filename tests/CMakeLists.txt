@@ -17,12 +17,17 @@ function(mcpc_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
 endfunction()
 
-# Every module directory with its own CMakeLists.txt is a test module.
+# Every module directory with its own CMakeLists.txt is a test module, except those listed in
+# MCPC_SKIP_TEST_MODULES (the sanitizer stage of CI skips header_only, see
+# scripts/test_sanitizers.sh).
+set(MCPC_SKIP_TEST_MODULES "" CACHE STRING "Test module directories under tests/ not to build")
 file(GLOB MCPC_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${MCPC_TEST_DIRS})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     get_filename_component(sub ${dir} NAME)
-    if(NOT sub STREQUAL "consumer" AND NOT sub STREQUAL "bench" AND NOT sub STREQUAL "fuzz")
+    if(sub IN_LIST MCPC_SKIP_TEST_MODULES)
+      message(STATUS "mcpc: test module ${sub} skipped (MCPC_SKIP_TEST_MODULES)")
+    elseif(NOT sub STREQUAL "consumer" AND NOT sub STREQUAL "bench" AND NOT sub STREQUAL "fuzz")
       add_subdirectory(${sub})
     endif()
   endif()

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -32,6 +33,35 @@ TEST(So3, ExpIsARotation) {
     const Matrix3d r = so3::exp(random_axis_angle(rng, M_PI));
     EXPECT_LT((r * r.transpose() - Matrix3d::Identity()).norm(), 1e-14);
     EXPECT_NEAR(r.determinant(), 1.0, 1e-14);
+  }
+}
+
+// exp() against Rodrigues' formula in long double (sinl, cosl; 64-bit mantissa) on both sides of
+// the 0.25 rad switch from the Taylor series to sin and cos. Each entry of R is a sum of three
+// terms of size <= 1 rounded a few times in double: 4 eps (measured 0.5 eps).
+TEST(So3, ExpMatchesRodriguesInLongDouble) {
+  std::mt19937 rng(4);
+  for (double max_angle : {1e-6, 1e-3, 0.1, 0.2499, 0.2501, 0.4, 2.0}) {
+    for (int i = 0; i < 300; ++i) {
+      const Vector3d a = random_axis_angle(rng, max_angle);
+      const Matrix3d r = so3::exp(a);
+      const long double t = std::sqrt(static_cast<long double>(a.squaredNorm()));
+      const long double s = t > 0.0L ? sinl(t) / t : 1.0L;
+      const long double c = t > 1e-4L ? (1.0L - cosl(t)) / (t * t) : 0.5L - t * t / 24.0L;
+      const long double k[3][3] = {
+          {0.0L, -a.z(), a.y()}, {a.z(), 0.0L, -a.x()}, {-a.y(), a.x(), 0.0L}};
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col) {
+          long double kk = 0.0L;
+          for (int m = 0; m < 3; ++m)
+            kk += k[row][m] * k[m][col];
+          const long double ref = (row == col ? 1.0L : 0.0L) + s * k[row][col] + c * kk;
+          EXPECT_LT(std::fabs(static_cast<double>(ref - r(row, col))),
+                    4.0 * std::numeric_limits<double>::epsilon())
+              << "angle " << a.norm() << " entry " << row << col;
+        }
+      }
+    }
   }
 }
 

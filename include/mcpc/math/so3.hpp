@@ -31,9 +31,15 @@ inline Matrix3d exp(const Vector3d& a) noexcept {
   const double t2 = a.squaredNorm();
   double s;  // sin(t) / t
   double c;  // (1 - cos(t)) / t^2
-  if (t2 < 1e-8) {
-    s = 1.0 - t2 / 6.0;
-    c = 0.5 - t2 / 24.0;
+  if (t2 < 0.0625) {
+    // |a| < 0.25 rad (the increments of the damping control and the IK): Taylor series to t^10
+    // in Horner form instead of sin and cos. The first omitted terms, t^12 / 13! and t^12 / 14!,
+    // are below 1e-17 of s and c here, inside their rounding.
+    s = 1.0 -
+        t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0))));
+    c = 0.5 *
+        (1.0 - t2 / 12.0 *
+                   (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0 * (1.0 - t2 / 132.0)))));
   } else {
     const double t = std::sqrt(t2);
     s = std::sin(t) / t;

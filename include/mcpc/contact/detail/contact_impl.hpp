@@ -249,11 +249,16 @@ MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
 
 MCPC_INLINE Vector6d
 Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
-  Vector6d w = Vector6d::Zero();
+  // Two interleaved sums: one accumulator made a chain of n dependent additions.
+  Vector6d w0 = Vector6d::Zero(), w1 = Vector6d::Zero();
   const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
-  for (Eigen::Index j = 0; j < n; ++j)
-    w += local_.col(j) * lambda(j);
-  return w;
+  Eigen::Index j = 0;
+  for (; j + 1 < n; j += 2) {
+    w0 += local_.col(j) * lambda(j);
+    w1 += local_.col(j + 1) * lambda(j + 1);
+  }
+  if (j < n) w0 += local_.col(j) * lambda(j);
+  return w0 + w1;
 }
 
 MCPC_INLINE Vector6d
