@@ -200,7 +200,13 @@ TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
 // same count and the same columns per contact but another limb in the second slot (right foot
 // lifted, left hand placed with a palm of the same 4 x 4 generators) must start cold; its
 // solution is then the one a fresh solver finds, and the next solve on the same layout is warm.
-TEST(WrenchDistribution, SameCountOtherLimbsStartsCold) {
+// A contact switch keeps the warm start of the contacts that stay: here the left foot stays and
+// the right foot is replaced by the left hand (same column count, so a layout compared by counts
+// alone would hand the hand the foot's support). The switched solve is warm and converges to the
+// lambda of a fresh cold solve (the regularized problem is strictly convex: one minimizer, to
+// the KKT tolerance). (This wrench asks the hand for more than its cone gives: both need over ten
+// steps, the seed saves nothing here; SwappedContactsKeepTheirOwnSupport shows what it saves.)
+TEST(WrenchDistribution, SwitchKeepsTheWarmStartOfTheContactsThatStay) {
   scenes::PaperScene b = scenes::scene_b();
   ContactSet feet(4), foot_hand(4);
   feet.add(*b.contacts.find(limb::kLeftFoot));
@@ -213,14 +219,44 @@ TEST(WrenchDistribution, SameCountOtherLimbsStartsCold) {
   ASSERT_EQ(solver.solve(feet, w, b.com).status, WrenchStatus::kConverged);
   ASSERT_TRUE(solver.solve(feet, w, b.com).warm_started);  // same layout: warm
   const WrenchSolution& switched = solver.solve(foot_hand, w, b.com);
-  EXPECT_FALSE(switched.warm_started);
+  EXPECT_TRUE(switched.warm_started);
+  const Eigen::VectorXd lambda = switched.lambda.head(switched.num_columns);
   const WrenchSolution& reference = fresh.solve(foot_hand, w, b.com);
   ASSERT_EQ(switched.status, WrenchStatus::kConverged);
-  // A cold start runs the same steps from the same (empty) passive set: the same lambda.
-  EXPECT_EQ(switched.lambda.head(switched.num_columns),
-            reference.lambda.head(reference.num_columns));
-  EXPECT_EQ(switched.find(limb::kLeftHand)->world, reference.find(limb::kLeftHand)->world);
+  ASSERT_FALSE(reference.warm_started);
+  EXPECT_LE((lambda - reference.lambda.head(reference.num_columns)).norm(),
+            1e-8 * reference.lambda.head(reference.num_columns).norm());
   EXPECT_TRUE(solver.solve(foot_hand, w, b.com).warm_started);
+  // After reset_warm_start() nothing is carried over, not even across a switch.
+  solver.reset_warm_start();
+  EXPECT_FALSE(solver.solve(feet, w, b.com).warm_started);
+}
+
+// The same two feet listed in the other order: each keeps its own support (mapped by limb, not by
+// position), so with a wrench that loads them differently the first solve after the swap is one
+// Newton step, like a solve of an unchanged layout. Positional reuse would hand each foot the
+// other's support and need more steps.
+TEST(WrenchDistribution, SwappedContactsKeepTheirOwnSupport) {
+  scenes::PaperScene b = scenes::scene_b();
+  ContactSet lr(4), rl(4);
+  lr.add(*b.contacts.find(limb::kLeftFoot));
+  lr.add(*b.contacts.find(limb::kRightFoot));
+  rl.add(*b.contacts.find(limb::kRightFoot));
+  rl.add(*b.contacts.find(limb::kLeftFoot));
+  // Lateral force and a roll moment: one foot's outer edge, the other's inner edge.
+  const Vector6d w = scenes::support_wrench(Vector3d(0.0, 2.5, 0.0), Vector3d(40.0, 5.0, 0.0));
+  ContactWrenchSolver solver, fresh;
+  ASSERT_EQ(solver.solve(lr, w, b.com).status, WrenchStatus::kConverged);
+  ASSERT_EQ(solver.solve(lr, w, b.com).iterations, 1);
+  const WrenchSolution& swapped = solver.solve(rl, w, b.com);
+  ASSERT_EQ(swapped.status, WrenchStatus::kConverged);
+  EXPECT_TRUE(swapped.warm_started);
+  EXPECT_EQ(swapped.iterations, 1);
+  const Eigen::VectorXd lambda = swapped.lambda.head(swapped.num_columns);
+  const WrenchSolution& reference = fresh.solve(rl, w, b.com);
+  ASSERT_GT(reference.iterations, 1);  // the problem needs more than one step from cold
+  EXPECT_LE((lambda - reference.lambda.head(reference.num_columns)).norm(),
+            1e-8 * reference.lambda.head(reference.num_columns).norm());
 }
 
 // An NNLS iteration cap too small for the problem (1 Lawson-Hanson iteration, eps = 0, for the 96

@@ -155,6 +155,12 @@ class NnlsSolver {
   /// Forget the passive set (the next solve starts cold).
   void reset_warm_start() noexcept { warm_cols_ = -1; }
 
+  /// The next solve with warm_start and x.size() columns starts from the support of x (x_j > 0:
+  /// passive), as if the previous solve had returned x: a warm start carried across a change of
+  /// the columns (a contact switch maps the old solution onto the new layout). Entries beyond
+  /// max_cols are ignored. The solution itself is not changed by a seed, only the path to it.
+  void set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept;
+
   const NnlsParams& params() const noexcept { return params_; }
 
  private:

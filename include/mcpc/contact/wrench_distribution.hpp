@@ -120,14 +120,21 @@ class ContactWrenchSolver {
 
   /// eq. (9)/(13): desired resultant wrench w = [f [N]; n [Nm] about moment_point] -> lambda,
   /// the projected resultant G lambda (moment about moment_point) and per-contact wrenches
-  /// (eq. 14). noexcept, allocation-free; warm-starts when the contact layout (limbs and column
-  /// counts) is unchanged from the previous call.
+  /// (eq. 14). noexcept, allocation-free. Warm-starts from the previous call's solution: as it
+  /// is when the contact layout (limbs and column counts, in order) is unchanged; across a
+  /// contact switch, each contact that stays (same limb and column count) starts from its own
+  /// previous support and a new contact from all its columns, so a switch costs about the Newton
+  /// steps of the contacts that changed, not a cold start (warm_started tells which happened).
   const WrenchSolution& solve(const ContactSet& contacts, const Vector6d& desired_wrench,
                               const Vector3d& moment_point) noexcept;
 
   const WrenchSolution& solution() const noexcept { return solution_; }
   const ContactWrenchSolverParams& params() const noexcept { return params_; }
-  void reset_warm_start() noexcept { nnls_.reset_warm_start(); }
+  /// The next solve starts cold (no previous support, not even across a switch).
+  void reset_warm_start() noexcept {
+    nnls_.reset_warm_start();
+    layout_size_ = -1;
+  }
 
   /// The assembled problem of the last solve, for inspection and tests: rows
   /// [blockdiag(sqrt(S) L_i); sqrt(W) G], right-hand side [0; sqrt(W) w] (penalty rows first).
@@ -149,7 +156,8 @@ class ContactWrenchSolver {
   std::vector<LimbId> layout_limb_;
   std::vector<int> layout_cols_;
   std::vector<double> column_scale_;  // 1 / sqrt(Contact::weight()) per contact of the solve
-  int layout_size_ = -1;
+  int layout_size_ = -1;  // contacts of the previous solve's layout (-1: none to start from)
+  Eigen::VectorXd seed_;  // a switch's warm start: the old solution on the new layout
   WrenchSolution solution_;
 };
 

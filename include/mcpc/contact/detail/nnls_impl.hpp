@@ -238,6 +238,13 @@ MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   plist_.assign(static_cast<std::size_t>(n), 0);
 }
 
+MCPC_INLINE void NnlsSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept {
+  const int n = static_cast<int>(std::min<Eigen::Index>(x.size(), params_.max_cols));
+  for (int j = 0; j < n; ++j)
+    passive_[static_cast<std::size_t>(j)] = x(j) > 0.0 ? 1 : 0;
+  warm_cols_ = n;
+}
+
 MCPC_INLINE int NnlsSolver::max_iterations(int cols) const noexcept {
   return params_.max_iterations > 0 ? params_.max_iterations : 3 * cols + 20;
 }
@@ -1513,16 +1520,23 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       best_x_.head(n) = z_.head(n);
     }
     if (iter + 1 >= cap) break;
-    // New passive set P(y) = {a_j^T y > 0}: one rank-one update of M per column that changed.
+    // New passive set P(y) = {a_j^T y > 0}: one rank-one update of M per column that changed,
+    // or (6 rows, more than a third of the columns changed: a cold start's first steps) one
+    // rebuild, which streams all columns through registers at less than the cost of that many
+    // read-modify-write updates of M.
+    int changed = 0;
+    for (int j = 0; j < n; ++j)
+      changed += (s[j] > 0.0 ? 1 : 0) != P[j] ? 1 : 0;
+    const bool rebuild = (iter + 1) % 16 == 0 || (N == 6 && 3 * changed > n);
     for (int j = 0; j < n; ++j) {
       const unsigned char p = s[j] > 0.0 ? 1 : 0;
       if (p != P[j]) {
-        gram(j, p ? 1.0 : -1.0);
+        if (!rebuild) gram(j, p ? 1.0 : -1.0);
         P[j] = p;
       }
     }
-    // Periodically rebuild M from scratch so rank-one cancellation cannot accumulate.
-    if ((iter + 1) % 16 == 0) rebuild_gram();
+    // Also periodically rebuilt from scratch so rank-one cancellation cannot accumulate.
+    if (rebuild) rebuild_gram();
   }
   if (result.status != NnlsStatus::kConverged) {
     if (have_y) {

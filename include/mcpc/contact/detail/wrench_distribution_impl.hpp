@@ -112,6 +112,7 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
   column_scale_.assign(static_cast<std::size_t>(params.max_contacts), 1.0);
   solution_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
   solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
+  seed_ = Eigen::VectorXd::Zero(params.max_generators);
 }
 
 MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
@@ -159,9 +160,43 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     return sol;
   }
 
+  // Warm start. The same layout: the NNLS keeps its passive set. A switch: the previous lambda
+  // (still in sol.lambda, in the old layout) is mapped contact by contact onto the new columns,
+  // a contact that stays (same limb, same column count) keeping its own support and a new one
+  // starting with all its columns passive (the Newton step drops those that pull).
+  bool same_layout = layout_size_ == nc;
+  for (int i = 0; i < nc && same_layout; ++i) {
+    same_layout = layout_limb_[static_cast<std::size_t>(i)] == contacts[i].limb() &&
+                  layout_cols_[static_cast<std::size_t>(i)] == contacts[i].num_generators();
+  }
+  bool seeded = false;
+  if (!same_layout && layout_size_ > 0) {
+    int col = 0;
+    for (int i = 0; i < nc; ++i) {
+      const int ni = contacts[i].num_generators();
+      int old_col = 0;
+      int found = -1;
+      for (int k = 0; k < layout_size_ && found < 0; ++k) {
+        const std::size_t kk = static_cast<std::size_t>(k);
+        if (layout_limb_[kk] == contacts[i].limb() && layout_cols_[kk] == ni) {
+          found = old_col;
+        } else {
+          old_col += layout_cols_[kk];
+        }
+      }
+      if (found >= 0) {
+        seed_.segment(col, ni) = sol.lambda.segment(found, ni);
+        seeded = true;
+      } else {
+        seed_.segment(col, ni).setOnes();
+      }
+      col += ni;
+    }
+    if (seeded) nnls_.set_warm_start(seed_.head(n));
+  }
+
   // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
   // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in.
-  bool same_layout = layout_size_ == nc;
   int col = 0;
   const int m = rows_;
   const int w0 = m - 6;  // first wrench row
@@ -185,10 +220,6 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
       a_.block(penalty_rows_ * i + p, col, 1, ni) =
           (scale * std::sqrt(params_.local_penalty(k))) * c.local_generators().row(k);
     }
-    if (same_layout && (layout_limb_[static_cast<std::size_t>(i)] != c.limb() ||
-                        layout_cols_[static_cast<std::size_t>(i)] != ni)) {
-      same_layout = false;
-    }
     layout_limb_[static_cast<std::size_t>(i)] = c.limb();
     layout_cols_[static_cast<std::size_t>(i)] = ni;
     col += ni;
@@ -201,8 +232,8 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     b_(w0 + k) = sw * desired_wrench(k);
   }
 
-  const NnlsResult r =
-      nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, same_layout);
+  const NnlsResult r = nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization,
+                                   same_layout || seeded);
   sol.iterations = r.iterations;
   sol.kkt_error = r.kkt_error;
   sol.warm_started = r.warm_started;
