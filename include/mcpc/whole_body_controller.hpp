@@ -52,7 +52,14 @@ struct WholeBodyLimbFrames {
 struct WholeBodyControllerParams {
   ControllerParams controller;  ///< the centroidal pipeline; controller.planner.control_dt = period
   robot::StateEstimatorParams estimator;  ///< estimator.dt is set to the control period
-  robot::WholeBodyIkParams ik;            ///< ik.dt is set to the control period (velocity limits)
+  /// ik.dt is set to the control period (velocity limits) and ik.max_iterations to
+  /// ik_max_iterations.
+  robot::WholeBodyIkParams ik;
+  /// IK steps per cycle (>= 1), in place of the IK's offline 30: in the loop the IK starts each
+  /// cycle from the last command and converges in 1-3 steps; a cycle that needs more (a target at
+  /// the edge of reach) took up to 30 steps of ~15 us (0.47 ms, mcpc-latency --whole-body on the
+  /// ladder). Capped, the rest is taken in the next cycles and the cycle reports kDegraded.
+  int ik_max_iterations = 8;
   SensorValidatorParams validator;
   /// Per limb (mcpc::Limb order): left foot, right foot, left hand, right hand.
   std::array<WholeBodyLimbFrames, kNumStandardLimbs> limbs = {{

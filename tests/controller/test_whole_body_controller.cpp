@@ -279,6 +279,42 @@ TEST(WholeBodyController, ConfigurationErrorsNameTheProblem) {
   WholeBodyControllerParams bad;
   bad.foothold_time_constant = 0.0;
   EXPECT_THROW(WholeBodyController(m, humanoid_layout(), bad), std::invalid_argument);
+  WholeBodyControllerParams no_steps;
+  no_steps.ik_max_iterations = 0;
+  try {
+    WholeBodyController wbc(m, humanoid_layout(), no_steps);
+    ADD_FAILURE() << "ik_max_iterations = 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ik_max_iterations"), std::string::npos) << e.what();
+  }
+}
+
+// The IK's steps per cycle are capped (WholeBodyControllerParams::ik_max_iterations, 8 by
+// default against the IK's offline 30): a cycle whose targets the IK cannot meet in that many
+// steps ends there with kDegraded and goes on from its command in the next cycles, so the IK's
+// worst case is bounded. Here a left-foot target 0.3 m above the foot (beyond what the joint
+// velocity limits allow in a few cycles) with a cap of 2.
+TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
+  Standing st;
+  WholeBodyControllerParams p;
+  EXPECT_EQ(p.ik_max_iterations, 8);
+  p.ik_max_iterations = 2;
+  WholeBodyController wbc(st.m, humanoid_layout(), p);
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  WholeBodyInput in = st.in;
+  in.limbs[2].active = false;
+  in.limbs[0].position.z() += 0.3;
+  int capped = 0;
+  for (int k = 1; k <= 20; ++k) {
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
+    EXPECT_LE(o.ik.iterations, 2) << "cycle " << k;
+    if (o.ik.status == robot::IkStatus::kMaxIterations) {
+      ++capped;
+      EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << o.message;
+    }
+  }
+  EXPECT_GT(capped, 0);
 }
 
 TEST(WholeBodyController, UpdateAllocatesNothing) {

@@ -21,6 +21,7 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   p.validate();
   p.estimator.dt = p.controller.planner.control_dt;
   p.ik.dt = p.controller.planner.control_dt;
+  p.ik.max_iterations = p.ik_max_iterations;
   // CoM, base orientation, and one task per limb frame (end and grasp).
   int tasks = 3;  // + the angular momentum task
   for (const WholeBodyLimbFrames& f : p.limbs)
@@ -69,6 +70,10 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
   if (!(activation_time_constant > 0.0) || !std::isfinite(activation_time_constant)) {
     throw std::invalid_argument("WholeBodyControllerParams.activation_time_constant = " +
                                 std::to_string(activation_time_constant) + " must be > 0 [s]");
+  }
+  if (ik_max_iterations < 1) {
+    throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
+                                std::to_string(ik_max_iterations) + " must be >= 1");
   }
   if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
     throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
