@@ -74,8 +74,8 @@ bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* 
     const double s1 = one(a + (j + 1) * lda);
     sq[j] = s0;
     sq[j + 1] = s1;
-    bad |=
-        !(s0 <= std::numeric_limits<double>::max()) | !(s1 <= std::numeric_limits<double>::max());
+    bad |= !(s0 <= std::numeric_limits<double>::max());
+    bad |= !(s1 <= std::numeric_limits<double>::max());
     max0 = std::max(max0, s0);
     max1 = std::max(max1, s1);
     min0 = std::min(min0, s0);
