@@ -654,6 +654,28 @@ TEST(Nnls, FastPathCertifiesThePaperContactProblemsWithoutTheFallback) {
   }
 }
 
+// The closed form of a dominant regularization (eps > 2^60 max |a_j|^2: x = max(0, A^T b) / eps)
+// with entries of x below the double range: x_j = 2.6e-467 rounds to 0, and the violation of a
+// zero x_j is |a_j| / sqrt(eps), up to 2^-30, not the closed form's bound (fuzz_nnls found it
+// reported as kConverged with a KKT error of 4e-16 where the true one was 6.6e-10). What is
+// returned must be certified in the caller's units (long double check here), and x feasible.
+TEST(Nnls, DominantRegularizationWithAnUnderflowingXIsCertifiedAsReturned) {
+  MatrixXd a(1, 7);
+  a << 658.34323809116131, 1924.6590090251989, -3.7612324199215012e-175, 1939.0372140680861,
+      6.5736159631651929e+140, -600.07861634874189, 2724.5758804308039;
+  VectorXd b(1);
+  b << 3.9657820549183663e-308;
+  const double eps = 1e300;
+  NnlsSolver solver(NnlsParams{1, 7, 0});
+  const NnlsResult r = solver.solve(a, b, eps, false);
+  const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, solver.x());
+  EXPECT_GE(solver.x().minCoeff(), 0.0);
+  EXPECT_TRUE(solver.x().allFinite());
+  // The returned x (0, the minimizer rounded) cannot be certified: kInaccurate.
+  EXPECT_GT(k.kkt, static_cast<long double>(kNnlsKktTolerance));
+  EXPECT_EQ(r.status, NnlsStatus::kInaccurate) << to_string(r.status);
+}
+
 TEST(Nnls, SolveAllocatesNothing) {
   std::mt19937 rng(13);
   std::normal_distribution<double> nd(0.0, 1.0);

@@ -384,11 +384,13 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     const double em = std::frexp(eps, &ee);  // eps = em 2^ee
     double t = 0.0;
     bool overflow = false;
+    bool underflow = false;
     for (Eigen::Index j = 0; j < n; ++j) {
       const double c = aw.col(j).dot(bw);
       if (c > 0.0) {
         x_(j) = std::ldexp(c / em, eb + ea - ee);
         overflow |= !std::isfinite(x_(j));
+        underflow |= x_(j) < std::numeric_limits<double>::min();
         t += c * c / em;
       }
     }
@@ -397,6 +399,14 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     if (overflow) {  // x is not representable
       x_.head(n).setZero();
       return finish(NnlsStatus::kOutOfRange, b2, std::numeric_limits<double>::infinity());
+    }
+    if (underflow) {
+      // An entry below the normal range (0 at worst) has lost the relative precision the bound
+      // below assumes: its violation is up to |a_j| / sqrt(eps) <= 2^-30, above the tolerance
+      // (fuzz_nnls: x_j = 2.6e-467 rounded to 0). Certify what is returned, in the caller's
+      // units (see Range in nnls.hpp); without a representable minimizer that is kInaccurate.
+      const Check cc = check_caller(a, b, eps, eb);
+      return finish(cc.ok ? NnlsStatus::kConverged : NnlsStatus::kInaccurate, cc.objective, cc.kkt);
     }
     // KKT error <= cols max_j |a_j|^2 / eps + rounding (file comment).
     const double bound = std::ldexp(static_cast<double>(n) * a_max2 / em, 2 * ea - ee);
