@@ -75,7 +75,12 @@
 //     stable, so columns of A of very different norms are each solved to their own accuracy).
 //     O((k + rows) rows^2) per step; used only when the fast path cannot certify its answer.
 //   - eps > 2^60 max_j |a_j|^2 (the regularization dominates by 18 decades): x = max(0, A^T b) /
-//     eps, exact to rounding (its KKT error is <= cols max|a_j|^2 / eps < 1e-16).
+//     eps, exact to rounding (its KKT error is <= cols max|a_j|^2 / eps < 1e-16) while every
+//     entry is in the normal range; an entry that underflows (a tiny b against a huge eps) is
+//     certified as returned, in the caller's units, and is kInaccurate when it cannot be.
+//
+// Warm start across a change of the columns: set_warm_start(x) seeds the next solve with the
+// support of x (the contact layer maps the previous solution onto a new contact layout).
 //
 // Both fast paths keep the passive set of the last solve for a warm start (consecutive control
 // cycles change little). Capacity is fixed at construction; solve() is noexcept and allocates
