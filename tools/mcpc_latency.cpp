@@ -447,8 +447,7 @@ int main(int argc, char** argv) {
 #ifdef MCPC_LATENCY_MUJOCO
       whole_body.emplace_back(v);
 #else
-      std::fprintf(stderr, "mcpc-latency: --whole-body needs a build with MuJoCo (mcpc::mujoco)\n");
-      return 2;
+      return usage_error("--whole-body needs a build with MuJoCo (mcpc::mujoco)");
 #endif
     } else if (a == "--trace") {
       trace = v;
