@@ -82,6 +82,12 @@
 // Warm start across a change of the columns: set_warm_start(x) seeds the next solve with the
 // support of x (the contact layer maps the previous solution onto a new contact layout).
 //
+// Kernels: the 6-row problems (a plain wrench) run their O(cols) passes - column norms, Gram
+// matrix, A^T y, the support and the certificate's residual - through AVX2 + FMA forms when the
+// CPU has them (detected at construction; NnlsParams::simd = false keeps the portable forms, for
+// results that are bit-identical on every x86-64 CPU). The library itself is compiled for the
+// baseline instruction set (detail/nnls_kernels.hpp).
+//
 // Both fast paths keep the passive set of the last solve for a warm start (consecutive control
 // cycles change little). Capacity is fixed at construction; solve() is noexcept and allocates
 // nothing.
@@ -105,6 +111,10 @@ struct NnlsParams {
   int max_rows = 6;        ///< Largest number of rows of A, in [1, 256] (6 for a wrench).
   int max_cols = 512;      ///< Largest number of columns of A, in [1, 8192] (pyramid ridges).
   int max_iterations = 0;  ///< Cap per stage (a solve runs at most two); 0: 3 cols + 20.
+  /// 6-row problems: use the AVX2 + FMA kernels when the CPU has them (x86-64, detected at
+  /// construction; about twice as fast on the Gram matrix). false: the portable kernels only,
+  /// whose rounding is the same on every CPU (bit-identical results across machines).
+  bool simd = true;
 };
 
 /// Relative tolerance of the KKT conditions that kConverged guarantees (see the file comment).
@@ -212,6 +222,7 @@ class NnlsSolver {
   int rows_ = 0;
   int cols_ = 0;
   int warm_cols_ = -1;      // column count the stored passive set belongs to; -1: none
+  bool simd_ = false;       // params_.simd and the CPU has AVX2 + FMA
   double a_max2_ = 0.0;     // largest squared column norm of the working A
   double b2_ = 0.0;         // |b|^2 of the working b
   double cert_kkt_ = -1.0;  // Newton method: upper bound of the KKT error of its x (-1: none)

@@ -54,6 +54,9 @@ struct ContactWrenchSolverParams {
   /// Footnote 1: diagonal weights on each contact's wrench in its local frame [f; n]; 0 = off.
   Vector6d local_penalty = Vector6d::Zero();
   int max_iterations = 0;  ///< NNLS iteration cap; 0 = automatic (3 x columns + 20).
+  /// NnlsParams::simd: the AVX2 + FMA kernels of the 6-row NNLS where the CPU has them; false for
+  /// results that are bit-identical on every x86-64 CPU.
+  bool simd = true;
 
   /// Throws std::invalid_argument naming the field and the value (the solver calls it first).
   void validate() const;
@@ -150,6 +153,8 @@ class ContactWrenchSolver {
   NnlsSolver nnls_;
   int penalty_rows_ = 0;  // rows of S per contact (nonzero local_penalty entries)
   int penalty_index_[6] = {0, 0, 0, 0, 0, 0};
+  double sqrt_penalty_[6] = {0, 0, 0, 0, 0, 0};             // sqrt(local_penalty) per penalty row
+  double sqrt_weight_[6] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};  // sqrt(wrench_weight)
   int rows_ = 6;
   Eigen::MatrixXd a_;
   Eigen::VectorXd b_;

@@ -1,9 +1,11 @@
 #pragma once
+#include "mcpc/contact/detail/nnls_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -48,10 +50,26 @@ constexpr double kTinyColumnSq = 0x1p-400;
 // is not finite (NaN, or inf from a non-finite entry or from finite entries beyond ~1.3e154) sends
 // that column to an exact test of its entries, so the common case costs one flag per column. N =
 // rows at compile time (6: two-lane arithmetic) or 0.
+// simd: column_norms6_avx2 for the norms (6 rows only).
 template <int N>
 bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* sq, double& a_max2,
-                 double& a_min2) noexcept {
+                 double& a_min2, [[maybe_unused]] bool simd) noexcept {
   const int m = N > 0 ? N : rows;
+#if MCPC_NNLS_AVX2
+  if constexpr (N == 6) {
+    if (simd) {
+      if (column_norms6_avx2(a, lda, cols, sq, a_max2, a_min2)) return true;
+      a_max2 = std::numeric_limits<double>::infinity();  // as below
+      for (int j = 0; j < cols; ++j) {
+        if (sq[j] <= std::numeric_limits<double>::max()) continue;
+        for (int i = 0; i < 6; ++i) {
+          if (!std::isfinite(a[j * lda + i])) return false;
+        }
+      }
+      return true;
+    }
+  }
+#endif
   auto one = [&](const double* c) {
     if constexpr (N == 6) {
       using In = Eigen::Map<const Eigen::Matrix<double, 2, 1>>;
@@ -99,68 +117,6 @@ bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* 
     }
   }
   return true;
-}
-
-// M = eps I + sum over the columns j with p[j] != 0 of a_j a_j^T, for 6 rows (the lower triangle
-// of M is written, column-major with leading dimension ldm). Register-blocked: twelve two-lane
-// accumulators hold the lower triangle (three entries above the diagonal ride along in lanes),
-// so the columns stream through without a load or store of M per term, and a 0/1 factor on each
-// column replaces a branch on the support (which the predictor cannot learn when it changes).
-// About 27 two-lane operations per column against 42 scalar ones and 21 stores.
-MCPC_INLINE void gram6(const double* a, Eigen::Index lda, const unsigned char* p, int n, double eps,
-                       double* m, Eigen::Index ldm) noexcept {
-  using V2 = Eigen::Matrix<double, 2, 1>;
-  using In = Eigen::Map<const V2>;
-  V2 m0a = V2::Zero(), m0b = V2::Zero(), m0c = V2::Zero();
-  V2 m1a = V2::Zero(), m1b = V2::Zero(), m1c = V2::Zero();
-  V2 m2b = V2::Zero(), m2c = V2::Zero(), m3b = V2::Zero(), m3c = V2::Zero();
-  V2 m4c = V2::Zero(), m5c = V2::Zero();
-  for (int j = 0; j < n; ++j) {
-    const double* c = a + j * lda;
-    const double w = p[j] != 0 ? 1.0 : 0.0;
-    const V2 c01 = w * In(c);
-    const V2 c23 = w * In(c + 2);
-    const V2 c45 = w * In(c + 4);
-    m0a += c[0] * c01;
-    m0b += c[0] * c23;
-    m0c += c[0] * c45;
-    m1a += c[1] * c01;
-    m1b += c[1] * c23;
-    m1c += c[1] * c45;
-    m2b += c[2] * c23;
-    m2c += c[2] * c45;
-    m3b += c[3] * c23;
-    m3c += c[3] * c45;
-    m4c += c[4] * c45;
-    m5c += c[5] * c45;
-  }
-  double* k0 = m;
-  double* k1 = m + ldm;
-  double* k2 = m + 2 * ldm;
-  double* k3 = m + 3 * ldm;
-  double* k4 = m + 4 * ldm;
-  double* k5 = m + 5 * ldm;
-  k0[0] = m0a(0) + eps;
-  k0[1] = m0a(1);
-  k0[2] = m0b(0);
-  k0[3] = m0b(1);
-  k0[4] = m0c(0);
-  k0[5] = m0c(1);
-  k1[1] = m1a(1) + eps;
-  k1[2] = m1b(0);
-  k1[3] = m1b(1);
-  k1[4] = m1c(0);
-  k1[5] = m1c(1);
-  k2[2] = m2b(0) + eps;
-  k2[3] = m2b(1);
-  k2[4] = m2c(0);
-  k2[5] = m2c(1);
-  k3[3] = m3b(1) + eps;
-  k3[4] = m3c(0);
-  k3[5] = m3c(1);
-  k4[4] = m4c(0) + eps;
-  k4[5] = m4c(1);
-  k5[5] = m5c(1) + eps;
 }
 
 // The condition f(x) <= (1 + tol) |b|^2 (never worse than x = 0) for the true f, from the
@@ -236,6 +192,7 @@ MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   rperm_.assign(static_cast<std::size_t>(n + m), 0);
   cperm_.assign(static_cast<std::size_t>(m), 0);
   plist_.assign(static_cast<std::size_t>(n), 0);
+  simd_ = params.simd && cpu_has_avx2_fma();
 }
 
 MCPC_INLINE void NnlsSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept {
@@ -268,9 +225,9 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   double a_max2 = 0.0;
   double a_min2 = 0.0;  // smallest squared column norm (the scan for tiny columns below)
   bool finite = m == 6 ? column_pass<6>(a.data(), a.outerStride(), 6, static_cast<int>(n),
-                                        col_sq_.data(), a_max2, a_min2)
+                                        col_sq_.data(), a_max2, a_min2, simd_)
                        : column_pass<0>(a.data(), a.outerStride(), static_cast<int>(m),
-                                        static_cast<int>(n), col_sq_.data(), a_max2, a_min2);
+                                        static_cast<int>(n), col_sq_.data(), a_max2, a_min2, false);
   double b2 = 0.0;
   for (Eigen::Index i = 0; i < m; ++i) {
     finite &= std::isfinite(b(i));
@@ -363,15 +320,12 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     // is reported as such (never kConverged with f = inf).
     result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
     result.kkt_error = kkt;
-    int count = 0;
-    const double* const xs = x_.data();
-    unsigned char* const ps = passive_.data();
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const unsigned char p = xs[j] > 0.0 ? 1 : 0;
-      ps[j] = p;
-      count += p;
-    }
-    result.passive = count;
+#if MCPC_NNLS_AVX2
+    result.passive = simd_ ? positive_flags_avx2(x_.data(), static_cast<int>(n), passive_.data())
+                           : positive_flags(x_.data(), static_cast<int>(n), passive_.data());
+#else
+    result.passive = positive_flags(x_.data(), static_cast<int>(n), passive_.data());
+#endif
     warm_cols_ = cols_;
     return result;
   };
@@ -1239,6 +1193,12 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   };
   auto rebuild_gram = [&]() {
     if constexpr (N == 6) {
+#if MCPC_NNLS_AVX2
+      if (simd_) {
+        gram6_avx2(A, lda, P, n, eps, M, ldm);
+        return;
+      }
+#endif
       gram6(A, lda, P, n, eps, M, ldm);
       return;
     }
@@ -1250,6 +1210,9 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       if (P[j]) gram(j, 1.0);
     }
   };
+  // Reciprocals of the diagonal of L: the substitutions multiply (a division per row was on the
+  // critical path of both triangular solves).
+  double inv_diag[kNnlsMaxRowsLimit];
   auto factor = [&]() {  // L L^T = M, M >= eps I is positive definite
     if (sparse) {        // envelope: first non-zero of each row of M (fill-in stays inside)
       for (int k = 0; k < m; ++k) {
@@ -1268,6 +1231,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       const double lkk = std::sqrt(std::max(dk, floor));
       L[k * ldm + k] = lkk;
       const double inv = 1.0 / lkk;
+      inv_diag[k] = inv;
       for (int i = k + 1; i < m; ++i) {
         if (first(i) > k) {  // outside the envelope of row i
           L[k * ldm + i] = 0.0;
@@ -1285,17 +1249,27 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       double sum = w[i];
       for (int p = first(i); p < i; ++p)
         sum -= L[p * ldm + i] * w[p];
-      w[i] = sum / L[i * ldm + i];
+      w[i] = sum * inv_diag[i];
     }
     for (int i = m - 1; i >= 0; --i) {
       double sum = w[i];
       for (int p = i + 1; p < m; ++p) {
         if (first(p) <= i) sum -= L[i * ldm + p] * w[p];
       }
-      w[i] = sum / L[i * ldm + i];
+      w[i] = sum * inv_diag[i];
     }
   };
   auto at_times = [&](const double* w, double* out) {  // out = A^T w
+    if constexpr (N == 6) {
+#if MCPC_NNLS_AVX2
+      if (simd_) {
+        at_times6_avx2(A, lda, n, w, out);
+        return;
+      }
+#endif
+      at_times6(A, lda, n, w, out);
+      return;
+    }
     if (sparse) {
       for (int j = 0; j < n; ++j) {
         const double* c = col(j);
@@ -1316,13 +1290,6 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         acc += c[i] * w[i];
       out[j] = acc;
     }
-  };
-  auto col_sq = [&](int j) {
-    const double* c = col(j);
-    double acc = 0.0;
-    for (int i = 0; i < m; ++i)
-      acc += c[i] * c[i];
-    return acc;
   };
   auto dual = [&](const double* yy, const double* ss) {  // phi(y)
     double q = 0.0;
@@ -1376,48 +1343,21 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int i = 0; i < m; ++i)
       y2 += yf[i] * yf[i];
     const double tol2 = kSignTol * kSignTol * y2;
-    bool consistent = true;
-    for (int j = 0; j < n; ++j) {
-      const bool pos = sf[j] > 0.0;
-      if (pos != static_cast<bool>(P[j]) && sf[j] * sf[j] > tol2 * col_sq(j)) {
-        consistent = false;
-        break;
-      }
-    }
+#if MCPC_NNLS_AVX2
+    const bool consistent = simd_ ? signs_consistent_avx2(sf, P, col_sq_.data(), tol2, n)
+                                  : signs_consistent(sf, P, col_sq_.data(), tol2, n);
+#else
+    const bool consistent = signs_consistent(sf, P, col_sq_.data(), tol2, n);
+#endif
     if (consistent) {
       int* const support = plist_.data();  // the support, compacted (for the certificate)
-      int k = 0;
-      // Two interleaved sums and maxima: one chain of n dependent additions cost more than the
-      // rest of the loop.
-      double x_max0 = 0.0, x_max1 = 0.0, x2_0 = 0.0, x2_1 = 0.0;
-      int j = 0;
-      for (; j + 1 < n; j += 2) {  // bitwise &: no branch on the unpredictable support
-        const double v0 = sf[j];
-        const double v1 = sf[j + 1];
-        const double xj0 = ((P[j] != 0) & (v0 > 0.0)) ? v0 : 0.0;
-        const double xj1 = ((P[j + 1] != 0) & (v1 > 0.0)) ? v1 : 0.0;
-        x[j] = xj0;
-        x[j + 1] = xj1;
-        x_max0 = std::max(x_max0, xj0);
-        x_max1 = std::max(x_max1, xj1);
-        x2_0 += xj0 * xj0;
-        x2_1 += xj1 * xj1;
-        support[k] = j;
-        k += xj0 > 0.0 ? 1 : 0;
-        support[k] = j + 1;
-        k += xj1 > 0.0 ? 1 : 0;
-      }
-      for (; j < n; ++j) {
-        const double v = sf[j];
-        const double xj = ((P[j] != 0) & (v > 0.0)) ? v : 0.0;
-        x[j] = xj;
-        x_max0 = std::max(x_max0, xj);
-        x2_0 += xj * xj;
-        support[k] = j;
-        k += xj > 0.0 ? 1 : 0;
-      }
-      const double x_max = std::max(x_max0, x_max1);
-      const double x2 = x2_0 + x2_1;
+      double x_max = 0.0, x2 = 0.0;
+#if MCPC_NNLS_AVX2
+      const int k = simd_ ? compact_support_avx2(sf, P, n, x, support, x_max, x2)
+                          : compact_support(sf, P, n, x, support, x_max, x2);
+#else
+      const int k = compact_support(sf, P, n, x, support, x_max, x2);
+#endif
       // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps, large
       // when eps is small and the residual is not, e.g. with penalty rows): refine when that
       // could exceed 1e-12 of the solution.
@@ -1442,25 +1382,37 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         // Two partial residuals and sums (independent chains), joined at the end.
         using RowVec = Eigen::Matrix<double, kRows, 1, 0, kMaxRows, 1>;
         RowVec rr = b.head(m);
-        RowVec rr1 = RowVec::Zero(m);
-        double xd2 = 0.0, xd2_1 = 0.0;
+        double xd2 = 0.0;
         const double* const cs = col_sq_.data();
-        int i = 0;
-        for (; i + 1 < k; i += 2) {
-          const int j0 = support[i];
-          const int j1 = support[i + 1];
-          rr.noalias() -= x[j0] * Col(col(j0), m);
-          rr1.noalias() -= x[j1] * Col(col(j1), m);
-          xd2 += (cs[j0] + eps) * x[j0] * x[j0];
-          xd2_1 += (cs[j1] + eps) * x[j1] * x[j1];
+        if constexpr (N == 6) {
+#if MCPC_NNLS_AVX2
+          if (simd_) {
+            support_residual6_avx2(A, lda, support, k, x, cs, eps, B, rr.data(), xd2);
+          } else
+#endif
+          {
+            support_residual6(A, lda, support, k, x, cs, eps, B, rr.data(), xd2);
+          }
+        } else {
+          RowVec rr1 = RowVec::Zero(m);
+          double xd2_1 = 0.0;
+          int i = 0;
+          for (; i + 1 < k; i += 2) {
+            const int j0 = support[i];
+            const int j1 = support[i + 1];
+            rr.noalias() -= x[j0] * Col(col(j0), m);
+            rr1.noalias() -= x[j1] * Col(col(j1), m);
+            xd2 += (cs[j0] + eps) * x[j0] * x[j0];
+            xd2_1 += (cs[j1] + eps) * x[j1] * x[j1];
+          }
+          if (i < k) {
+            const int j0 = support[i];
+            rr.noalias() -= x[j0] * Col(col(j0), m);
+            xd2 += (cs[j0] + eps) * x[j0] * x[j0];
+          }
+          rr += rr1;
+          xd2 += xd2_1;
         }
-        if (i < k) {
-          const int j0 = support[i];
-          rr.noalias() -= x[j0] * Col(col(j0), m);
-          xd2 += (cs[j0] + eps) * x[j0] * x[j0];
-        }
-        rr += rr1;
-        xd2 += xd2_1;
         double d2 = 0.0;
         for (int i = 0; i < m; ++i)
           d2 += (rr(i) - eps * yf[i]) * (rr(i) - eps * yf[i]);

@@ -21,6 +21,7 @@ MCPC_INLINE NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penal
   np.max_rows = 6 + penalty_rows * p.max_contacts;
   np.max_cols = p.max_generators;
   np.max_iterations = p.max_iterations;
+  np.simd = p.simd;
   return np;
 }
 
@@ -102,7 +103,11 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
     : params_(params), nnls_(nnls_params(params, count_penalty_rows(params))) {
   penalty_rows_ = 0;
   for (int k = 0; k < 6; ++k) {
-    if (params.local_penalty(k) > 0.0) penalty_index_[penalty_rows_++] = k;
+    if (params.local_penalty(k) > 0.0) {
+      sqrt_penalty_[penalty_rows_] = std::sqrt(params.local_penalty(k));
+      penalty_index_[penalty_rows_++] = k;
+    }
+    sqrt_weight_[k] = std::sqrt(params.wrench_weight(k));
   }
   const int max_rows = 6 + penalty_rows_ * params.max_contacts;
   a_ = Eigen::MatrixXd::Zero(max_rows, params.max_generators);
@@ -218,7 +223,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     for (int p = 0; p < penalty_rows_; ++p) {
       const int k = penalty_index_[p];
       a_.block(penalty_rows_ * i + p, col, 1, ni) =
-          (scale * std::sqrt(params_.local_penalty(k))) * c.local_generators().row(k);
+          (scale * sqrt_penalty_[p]) * c.local_generators().row(k);
     }
     layout_limb_[static_cast<std::size_t>(i)] = c.limb();
     layout_cols_[static_cast<std::size_t>(i)] = ni;
@@ -227,7 +232,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   layout_size_ = nc;
   b_.head(m).setZero();
   for (int k = 0; k < 6; ++k) {
-    const double sw = std::sqrt(params_.wrench_weight(k));
+    const double sw = sqrt_weight_[k];
     if (sw != 1.0) a_.block(w0 + k, 0, 1, n) *= sw;
     b_(w0 + k) = sw * desired_wrench(k);
   }
