@@ -1,8 +1,8 @@
-// The 6-row NNLS kernels (include/mcpc/contact/detail/nnls_kernels.hpp): each AVX2 + FMA form
-// against its portable form on random data, and the whole solver run both ways
-// (NnlsParams::simd) on random and on the paper's contact problems, checked with the independent
-// long-double KKT evaluation. On a CPU without AVX2 + FMA the AVX2 comparisons are skipped and
-// both solver runs take the portable path.
+// The 6-row NNLS kernels (include/mcpc/contact/detail/nnls_kernels.hpp) and the wrench layer's
+// (contact_kernels.hpp): each AVX2 + FMA form against its portable form on random data, and the
+// solvers run both ways (NnlsParams::simd, ContactWrenchSolverParams::simd) on random and on the
+// paper's contact problems, checked with the independent long-double KKT evaluation. On a CPU
+// without AVX2 + FMA the AVX2 comparisons are skipped and both solver runs take the portable path.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/detail/nnls_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
@@ -61,7 +62,7 @@ Data random_data(std::mt19937& rng, int n, int pad) {
 
 bool have_avx2() { return k::cpu_has_avx2_fma(); }
 
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
 // Both forms of the Gram matrix: every lower-triangle entry within the rounding of two sums of
 // n + 1 terms (gamma_(n+1) times the sum of the absolute terms, for each form).
 TEST(NnlsKernels, Gram6Avx2MatchesPortable) {
@@ -249,7 +250,70 @@ TEST(NnlsKernels, SupportResidualAvx2MatchesPortable) {
     EXPECT_NEAR(xd2, e, 4.0 * (count + 2) * kU * e);
   }
 }
+
+// eq. (8) and eq. (14) kernels: each output within the rounding of its few terms.
+TEST(NnlsKernels, ContactKernelsAvx2MatchPortable) {
+  if (!have_avx2()) GTEST_SKIP() << "no AVX2 + FMA";
+  std::mt19937 rng(51);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (const int n : kCounts) {
+    const MatrixXd g = MatrixXd::NullaryExpr(6, n, [&]() { return 100.0 * nd(rng); });
+    const mcpc::Vector3d d(nd(rng), nd(rng), nd(rng));
+    MatrixXd o1 = MatrixXd::Constant(7, n, 3.0), o2 = o1;  // leading dimension 7
+    k::shift_moments(g.data(), n, d.data(), o1.data(), 7);
+    k::shift_moments_avx2(g.data(), n, d.data(), o2.data(), 7);
+    for (int j = 0; j < n; ++j) {
+      const mcpc::Vector3d f = g.col(j).head<3>();
+      const mcpc::Vector3d tau = g.col(j).tail<3>() + d.cross(f);
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(o1(i, j), f(i));
+        EXPECT_EQ(o2(i, j), f(i));
+        const double scale = std::abs(g(3 + i, j)) + 2.0 * d.norm() * f.norm();
+        EXPECT_NEAR(o1(3 + i, j), tau(i), 4.0 * kU * scale) << "n " << n << " column " << j;
+        EXPECT_NEAR(o2(3 + i, j), tau(i), 4.0 * kU * scale) << "n " << n << " column " << j;
+      }
+      EXPECT_EQ(o2(6, j), 3.0);
+    }
+    const VectorXd lambda = VectorXd::NullaryExpr(n, [&]() { return std::abs(nd(rng)); });
+    double w1[6], w2[6];
+    k::weighted_sum6(g.data(), n, lambda.data(), w1);
+    k::weighted_sum6_avx2(g.data(), n, lambda.data(), w2);
+    for (int i = 0; i < 6; ++i) {
+      const double exact = n > 0 ? g.row(i).dot(lambda) : 0.0;
+      const double scale = n > 0 ? g.row(i).cwiseAbs().dot(lambda) : 0.0;
+      EXPECT_NEAR(w1[i], exact, 2.0 * (n + 1) * kU * scale) << "n " << n << " row " << i;
+      EXPECT_NEAR(w2[i], exact, 2.0 * (n + 1) * kU * scale) << "n " << n << " row " << i;
+    }
+  }
+}
 #endif
+
+// The wrench layer, both ways, on the ladder (C): both converge, and their resultants and
+// contact wrenches agree within what the NNLS tolerance allows at the scale of the problem.
+TEST(NnlsKernels, WrenchSolverAgreesWithAndWithoutSimd) {
+  using namespace mcpc::contact;
+  scenes::PaperScene s = scenes::scene_c();
+  ContactWrenchSolverParams fast, portable;
+  fast.simd = true;
+  portable.simd = false;
+  ContactWrenchSolver a(fast), b(portable);
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.01 * k;
+    const mcpc::Vector3d accel(0.3 * std::sin(2.0 * t), 0.2 * std::sin(3.0 * t), 0.5);
+    const mcpc::Vector3d moment(4.0 * std::sin(1.1 * t), 6.0 * std::cos(0.7 * t), 1.0);
+    const mcpc::Vector6d w = scenes::support_wrench(accel, moment);
+    const WrenchSolution& sa = a.solve(s.contacts, w, s.com);
+    const WrenchSolution& sb = b.solve(s.contacts, w, s.com);
+    ASSERT_EQ(sa.status, WrenchStatus::kConverged) << k;
+    ASSERT_EQ(sb.status, WrenchStatus::kConverged) << k;
+    EXPECT_LE((sa.resultant - sb.resultant).norm(), 1e-8 * w.norm()) << k;
+    for (int i = 0; i < sa.num_contacts; ++i) {
+      const auto ia = static_cast<std::size_t>(i);
+      EXPECT_LE((sa.contacts[ia].world - sb.contacts[ia].world).norm(), 1e-6 * w.norm())
+          << k << " contact " << i;
+    }
+  }
+}
 
 // The solver, both ways: simd = false must take the portable kernels and simd = true the AVX2
 // ones where the CPU has them; both certify the same problems, and their solutions agree within
@@ -316,6 +380,36 @@ TEST_P(NnlsBothKernels, PaperContactProblemsTakeTheFastPath) {
       const mcpc::test::KktReport rep = mcpc::test::evaluate_kkt(a, b, eps, warm.x());
       EXPECT_LE(rep.kkt, static_cast<long double>(kNnlsKktTolerance)) << which << " cycle " << k;
       EXPECT_EQ(r.passive, (warm.x().array() > 0.0).count()) << which << " cycle " << k;
+    }
+  }
+}
+
+// Non-finite entries make the input invalid in either form, in 6-row problems and in others (the
+// column pass of every row count); finite entries whose squared norms overflow (1e200) do not.
+TEST_P(NnlsBothKernels, NonFiniteEntriesAreInvalidInputFiniteHugeOnesAreNot) {
+  NnlsParams p{9, 40, 0};
+  p.simd = GetParam();
+  NnlsSolver solver(p);
+  std::mt19937 rng(41);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (const int rows : {6, 9}) {
+    for (const int cols : {1, 2, 5, 40}) {
+      const MatrixXd a0 = MatrixXd::NullaryExpr(rows, cols, [&]() { return nd(rng); });
+      const VectorXd b = VectorXd::NullaryExpr(rows, [&]() { return nd(rng); });
+      for (int j = 0; j < cols; j += 3) {
+        for (const double bad :
+             {std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::infinity()}) {
+          MatrixXd a = a0;
+          a((j * 5) % rows, j) = bad;
+          EXPECT_EQ(solver.solve(a, b, 1e-3, false).status, NnlsStatus::kInvalidInput)
+              << rows << " x " << cols << " column " << j << " value " << bad;
+        }
+        MatrixXd a = a0;
+        a((j * 5) % rows, j) = 1e200;
+        const NnlsResult r = solver.solve(a, b, 1e-3, false);
+        EXPECT_NE(r.status, NnlsStatus::kInvalidInput) << rows << " x " << cols << " column " << j;
+        EXPECT_TRUE(solver.x().allFinite());
+      }
     }
   }
 }

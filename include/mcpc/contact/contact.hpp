@@ -124,12 +124,15 @@ class Contact {
   /// eq. (8): G_i in world axes with moments about `moment_point` (world) [m], written into
   /// `out` (6 x num_generators). Moments are formed relative to the contact origin, never the
   /// world origin, so the numerics do not depend on where the robot stands.
-  /// `out` may be a 6-row block of a larger matrix.
-  void world_generators(const Vector3d& moment_point,
-                        Eigen::Ref<Eigen::MatrixXd> out) const noexcept;
+  /// `out` may be a 6-row block of a larger matrix. simd: the AVX2 + FMA form where the CPU has
+  /// it (the same values to rounding; ContactWrenchSolverParams::simd).
+  void world_generators(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out,
+                        bool simd = false) const noexcept;
 
-  /// eq. (14) in the contact frame: [force [N]; moment about the contact origin [Nm]].
-  Vector6d local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept;
+  /// eq. (14) in the contact frame: [force [N]; moment about the contact origin [Nm]]. simd: as
+  /// for world_generators().
+  Vector6d local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                        bool simd = false) const noexcept;
   /// eq. (14) in world axes: [force [N]; moment about the contact origin [Nm]].
   Vector6d world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept;
   /// Convert a local wrench to world axes (same reference point, the contact origin).

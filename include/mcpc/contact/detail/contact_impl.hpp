@@ -8,6 +8,7 @@
 #include <string>
 #include "mcpc/contact/detail/format.hpp"
 
+#include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
 
 namespace mcpc::contact {
@@ -229,36 +230,31 @@ MCPC_INLINE bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& pos
 }
 
 MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
-                                           Eigen::Ref<Eigen::MatrixXd> out) const noexcept {
-  const double ax = position_.x() - moment_point.x();
-  const double ay = position_.y() - moment_point.y();
-  const double az = position_.z() - moment_point.z();
-  const Eigen::Index n = world_.cols();
-  const double* src = world_.data();
-  for (Eigen::Index j = 0; j < n; ++j, src += 6) {
-    double* dst = out.data() + j * out.outerStride();
-    const double fx = src[0], fy = src[1], fz = src[2];
-    dst[0] = fx;
-    dst[1] = fy;
-    dst[2] = fz;
-    dst[3] = src[3] + ay * fz - az * fy;  // + (p - c) x f
-    dst[4] = src[4] + az * fx - ax * fz;
-    dst[5] = src[5] + ax * fy - ay * fx;
+                                           Eigen::Ref<Eigen::MatrixXd> out,
+                                           [[maybe_unused]] bool simd) const noexcept {
+  const Vector3d d = position_ - moment_point;  // moments + (p - c) x f
+  const int n = static_cast<int>(world_.cols());
+#if MCPC_AVX2
+  if (simd && cpu_has_avx2_fma()) {
+    shift_moments_avx2(world_.data(), n, d.data(), out.data(), out.outerStride());
+    return;
   }
+#endif
+  shift_moments(world_.data(), n, d.data(), out.data(), out.outerStride());
 }
 
-MCPC_INLINE Vector6d
-Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noexcept {
-  // Two interleaved sums: one accumulator made a chain of n dependent additions.
-  Vector6d w0 = Vector6d::Zero(), w1 = Vector6d::Zero();
-  const Eigen::Index n = std::min<Eigen::Index>(local_.cols(), lambda.size());
-  Eigen::Index j = 0;
-  for (; j + 1 < n; j += 2) {
-    w0 += local_.col(j) * lambda(j);
-    w1 += local_.col(j + 1) * lambda(j + 1);
+MCPC_INLINE Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda,
+                                           [[maybe_unused]] bool simd) const noexcept {
+  const int n = static_cast<int>(std::min<Eigen::Index>(local_.cols(), lambda.size()));
+  Vector6d w;
+#if MCPC_AVX2
+  if (simd && cpu_has_avx2_fma()) {
+    weighted_sum6_avx2(local_.data(), n, lambda.data(), w.data());
+    return w;
   }
-  if (j < n) w0 += local_.col(j) * lambda(j);
-  return w0 + w1;
+#endif
+  weighted_sum6(local_.data(), n, lambda.data(), w.data());
+  return w;
 }
 
 MCPC_INLINE Vector6d

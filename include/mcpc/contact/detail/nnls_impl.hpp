@@ -55,7 +55,7 @@ template <int N>
 bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* sq, double& a_max2,
                  double& a_min2, [[maybe_unused]] bool simd) noexcept {
   const int m = N > 0 ? N : rows;
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
   if constexpr (N == 6) {
     if (simd) {
       if (column_norms6_avx2(a, lda, cols, sq, a_max2, a_min2)) return true;
@@ -320,7 +320,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     // is reported as such (never kConverged with f = inf).
     result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
     result.kkt_error = kkt;
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
     result.passive = simd_ ? positive_flags_avx2(x_.data(), static_cast<int>(n), passive_.data())
                            : positive_flags(x_.data(), static_cast<int>(n), passive_.data());
 #else
@@ -1193,7 +1193,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   };
   auto rebuild_gram = [&]() {
     if constexpr (N == 6) {
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
       if (simd_) {
         gram6_avx2(A, lda, P, n, eps, M, ldm);
         return;
@@ -1210,11 +1210,15 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       if (P[j]) gram(j, 1.0);
     }
   };
-  // Reciprocals of the diagonal of L: the substitutions multiply (a division per row was on the
-  // critical path of both triangular solves).
+  // Reciprocals of D (below): the solves multiply (a division per row was on the critical path
+  // of the triangular solves).
   double inv_diag[kNnlsMaxRowsLimit];
-  auto factor = [&]() {  // L L^T = M, M >= eps I is positive definite
-    if (sparse) {        // envelope: first non-zero of each row of M (fill-in stays inside)
+  // L D L^T = M (M >= eps I is positive definite): L unit lower triangular, stored below the
+  // diagonal of l_, D on it. Without square roots: the pivots' chain of a square root and a
+  // division each was a third of a warm solve's Newton step; a division is left.
+  double tk[kNnlsMaxRowsLimit];  // D_p L_kp of the current row k
+  auto factor = [&]() {
+    if (sparse) {  // envelope: first non-zero of each row of M (fill-in stays inside)
       for (int k = 0; k < m; ++k) {
         int p = 0;
         while (p < k && M[p * ldm + k] == 0.0)
@@ -1225,12 +1229,14 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int k = 0; k < m; ++k) {
       const int sk = first(k);
       double dk = M[k * ldm + k];
-      for (int p = sk; p < k; ++p)
-        dk -= L[p * ldm + k] * L[p * ldm + k];
+      for (int p = sk; p < k; ++p) {
+        tk[p] = L[p * ldm + p] * L[p * ldm + k];
+        dk -= tk[p] * L[p * ldm + k];
+      }
       const double floor = 1e-14 * M[k * ldm + k] + std::numeric_limits<double>::min();
-      const double lkk = std::sqrt(std::max(dk, floor));
-      L[k * ldm + k] = lkk;
-      const double inv = 1.0 / lkk;
+      const double dd = std::max(dk, floor);
+      L[k * ldm + k] = dd;
+      const double inv = 1.0 / dd;
       inv_diag[k] = inv;
       for (int i = k + 1; i < m; ++i) {
         if (first(i) > k) {  // outside the envelope of row i
@@ -1239,29 +1245,31 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         }
         double sum = M[k * ldm + i];
         for (int p = std::max(sk, first(i)); p < k; ++p)
-          sum -= L[p * ldm + i] * L[p * ldm + k];
+          sum -= L[p * ldm + i] * tk[p];
         L[k * ldm + i] = sum * inv;
       }
     }
   };
-  auto chol_solve = [&](double* w) {  // w = M^-1 w
+  auto chol_solve = [&](double* w) {  // w = M^-1 w = L^-T D^-1 L^-1 w
     for (int i = 0; i < m; ++i) {
       double sum = w[i];
       for (int p = first(i); p < i; ++p)
         sum -= L[p * ldm + i] * w[p];
-      w[i] = sum * inv_diag[i];
+      w[i] = sum;
     }
+    for (int i = 0; i < m; ++i)
+      w[i] *= inv_diag[i];
     for (int i = m - 1; i >= 0; --i) {
       double sum = w[i];
       for (int p = i + 1; p < m; ++p) {
         if (first(p) <= i) sum -= L[i * ldm + p] * w[p];
       }
-      w[i] = sum * inv_diag[i];
+      w[i] = sum;
     }
   };
   auto at_times = [&](const double* w, double* out) {  // out = A^T w
     if constexpr (N == 6) {
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
       if (simd_) {
         at_times6_avx2(A, lda, n, w, out);
         return;
@@ -1343,7 +1351,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int i = 0; i < m; ++i)
       y2 += yf[i] * yf[i];
     const double tol2 = kSignTol * kSignTol * y2;
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
     const bool consistent = simd_ ? signs_consistent_avx2(sf, P, col_sq_.data(), tol2, n)
                                   : signs_consistent(sf, P, col_sq_.data(), tol2, n);
 #else
@@ -1352,7 +1360,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     if (consistent) {
       int* const support = plist_.data();  // the support, compacted (for the certificate)
       double x_max = 0.0, x2 = 0.0;
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
       const int k = simd_ ? compact_support_avx2(sf, P, n, x, support, x_max, x2)
                           : compact_support(sf, P, n, x, support, x_max, x2);
 #else
@@ -1385,7 +1393,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         double xd2 = 0.0;
         const double* const cs = col_sq_.data();
         if constexpr (N == 6) {
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
           if (simd_) {
             support_residual6_avx2(A, lda, support, k, x, cs, eps, B, rr.data(), xd2);
           } else
@@ -1444,12 +1452,12 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       // Armijo backtracking on phi along the Newton direction d; A^T y is linear in y.
       for (int i = 0; i < m; ++i)
         d[i] = yf[i] - y[i];
-      double dmd = 0.0;  // d^T M d = |L^T d|^2 = -grad phi . d
+      double dmd = 0.0;  // d^T M d = sum_k D_k (L^T d)_k^2 = -grad phi . d
       for (int k = 0; k < m; ++k) {
-        double acc = 0.0;
-        for (int i = k; i < m; ++i)
+        double acc = d[k];
+        for (int i = k + 1; i < m; ++i)
           acc += L[k * ldm + i] * d[i];
-        dmd += acc * acc;
+        dmd += L[k * ldm + k] * acc * acc;
       }
       const double phi0 = dual(y, s);
       for (int j = 0; j < n; ++j)
@@ -1526,7 +1534,6 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
   const Eigen::Index ldm = m_.rows();
   unsigned char* const P = passive_.data();
   // M must belong to the support of x: drop columns kept in P only by the sign tolerance.
-  bool changed = false;
   for (int j = 0; j < n; ++j) {
     if (P[j] && !(x_(j) > 0.0)) {
       const double* c = A + j * lda;
@@ -1535,10 +1542,11 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
           M[k * ldm + i] -= c[k] * c[i];
       }
       P[j] = 0;
-      changed = true;
     }
   }
-  if (changed) factor();
+  // The Newton method leaves an L D L^T factor in l_; the correction below needs the Cholesky
+  // factor of M as it now is (solve_in_place).
+  factor();
   double* const r = resid_.data();
   double* const v = tmp_.data();
   for (int i = 0; i < m; ++i) {

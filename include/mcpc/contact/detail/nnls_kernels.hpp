@@ -19,27 +19,11 @@
 #include <cstring>
 #include <limits>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
-    !defined(MCPC_NO_SIMD_DISPATCH)
-#define MCPC_NNLS_AVX2 1
-#include <immintrin.h>
-#define MCPC_TARGET_AVX2 __attribute__((target("avx2,fma")))
-#else
-#define MCPC_NNLS_AVX2 0
-#endif
+#include "mcpc/detail/simd.hpp"
 
 namespace mcpc::contact::detail {
 
-/// Whether the AVX2 + FMA kernels can run here (x86-64 CPU with both, and an OS that saves the
-/// AVX registers; the compiler's CPU check tests both). Computed once.
-inline bool cpu_has_avx2_fma() noexcept {
-#if MCPC_NNLS_AVX2
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return ok;
-#else
-  return false;
-#endif
-}
+using mcpc::detail::cpu_has_avx2_fma;
 
 // ---- Portable forms ------------------------------------------------------------------------
 
@@ -117,12 +101,6 @@ inline void at_times6(const double* a, Eigen::Index lda, int n, const double* w,
     out[j] = acc;
   }
 }
-
-#if defined(__GNUC__) || defined(__clang__)
-#define MCPC_NOINLINE __attribute__((noinline))
-#else
-#define MCPC_NOINLINE
-#endif
 
 /// Whether the passive set p agrees with the signs of s = A^T y: no column with
 /// (s_j > 0) != p_j whose |s_j| exceeds sqrt(tol2 |a_j|^2) (cs: squared column norms). One
@@ -225,7 +203,7 @@ inline void support_residual6(const double* a, Eigen::Index lda, const int* supp
   xd2 = d0 + d1;
 }
 
-#if MCPC_NNLS_AVX2
+#if MCPC_AVX2
 // ---- AVX2 + FMA forms (call only when cpu_has_avx2_fma()) ----------------------------------
 
 /// gram6() with four-lane fused multiply-adds, 6 per column against 24 multiplies and adds.

@@ -213,7 +213,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     cw.limb = c.limb();
     cw.first_column = col;
     cw.num_columns = ni;
-    c.world_generators(moment_point, a_.block(w0, col, 6, ni));
+    c.world_generators(moment_point, a_.block(w0, col, 6, ni), params_.simd);
     // Distribution weight w_i: the NNLS solves for lambda' = sqrt(w_i) lambda_i with the
     // columns scaled by 1 / sqrt(w_i), so eps ||lambda'||^2 = eps sum_i w_i ||lambda_i||^2 while
     // the fit and the penalty rows see the same lambda_i.
@@ -263,7 +263,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   for (int i = 0; i < nc; ++i) {
     const Contact& c = contacts[i];
     ContactWrench& cw = sol.contacts[static_cast<std::size_t>(i)];
-    cw.local = c.local_wrench(sol.lambda.segment(cw.first_column, cw.num_columns));
+    cw.local = c.local_wrench(sol.lambda.segment(cw.first_column, cw.num_columns), params_.simd);
     cw.world = c.local_to_world(cw.local);
     sol.resultant.head<3>() += cw.world.head<3>();
     sol.resultant.tail<3>() +=
