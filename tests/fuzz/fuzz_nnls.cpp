@@ -2,7 +2,7 @@
 // and values, NaN and inf, and degenerate structures (low rank, duplicate and zero columns, scaled
 // rows and columns, feasible right-hand sides), warm and cold, one solver reused across inputs
 // (warm starts carry over). Contract (nnls.hpp), checked here in long double
-// (tests/contact/nnls_kkt.hpp):
+// (tests/contact/nnls_kkt.hpp), for both kernel sets (NnlsParams::simd):
 //   * non-finite A or b, or eps < 0 or not finite: kInvalidInput and x = 0, nothing else;
 //   * otherwise x >= 0 and finite, the reported objective is f(x) (inf only beyond the double
 //     range, and then the status is kOutOfRange), and kConverged means the KKT error in the
@@ -36,10 +36,56 @@ constexpr int kMaxCols = 64;
   std::abort();
 }
 
+// Solves with one solver and checks the contract; aborts on a violation.
+void check(mcpc::contact::NnlsSolver& solver, const MatrixXd& a, const VectorXd& b, double eps,
+           bool warm) {
+  const int rows = static_cast<int>(a.rows());
+  const int cols = static_cast<int>(a.cols());
+  const NnlsResult r = solver.solve(a, b, eps, warm);
+  const bool finite_input = a.allFinite() && b.allFinite() && std::isfinite(eps) && eps >= 0.0;
+  const VectorXd x = solver.x();
+  if (!finite_input) {
+    if (r.status != NnlsStatus::kInvalidInput) fail("invalid input not reported", r, eps);
+    if (x.size() > 0 && x.cwiseAbs().maxCoeff() != 0.0) fail("x not zero on invalid input", r, 0);
+    return;
+  }
+  if (r.status == NnlsStatus::kInvalidInput) fail("valid input reported invalid", r, eps);
+  for (int j = 0; j < cols; ++j) {
+    if (!(x(j) >= 0.0) || !std::isfinite(x(j))) fail("x negative or not finite", r, x(j));
+  }
+  const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, x);
+  // The reported objective is f(x) to the rounding of its evaluation (nnls_kkt.hpp), inf when
+  // f surely exceeds DBL_MAX, and an infinite objective is kOutOfRange, never kConverged.
+  const long double f = k.objective;
+  if (!mcpc::test::objective_matches(r.objective, k, rows, cols)) {
+    fail("reported objective is not f(x)", r, static_cast<double>(f));
+  }
+  if (std::isinf(r.objective) != (r.status == NnlsStatus::kOutOfRange) &&
+      !(r.status == NnlsStatus::kOutOfRange && x.squaredNorm() == 0.0)) {
+    fail("infinite objective and kOutOfRange do not go together", r, static_cast<double>(f));
+  }
+  if (r.status == NnlsStatus::kConverged) {
+    if (!(k.kkt <= mcpc::contact::kNnlsKktTolerance)) {
+      fail("kConverged with a KKT error above the tolerance", r, static_cast<double>(k.kkt));
+    }
+    long double b2 = 0.0L;
+    for (int i = 0; i < rows; ++i)
+      b2 += static_cast<long double>(b(i)) * b(i);
+    if (f > b2 * (1.0L + 2.0L * mcpc::contact::kNnlsKktTolerance)) {
+      fail("kConverged with f(x) > |b|^2", r, static_cast<double>(f / b2));
+    }
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static mcpc::contact::NnlsSolver solver(mcpc::contact::NnlsParams{kMaxRows, kMaxCols, 0});
+  static mcpc::contact::NnlsSolver fast(mcpc::contact::NnlsParams{kMaxRows, kMaxCols, 0});
+  static mcpc::contact::NnlsSolver portable([] {
+    mcpc::contact::NnlsParams p{kMaxRows, kMaxCols, 0};
+    p.simd = false;
+    return p;
+  }());
   mcpc::fuzz::FuzzInput in(data, size);
   const int rows = in.integer(1, in.flag() ? kMaxRows : 6);
   const int cols = in.integer(0, kMaxCols);
@@ -115,39 +161,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const bool warm = in.flag();
 
-  const NnlsResult r = solver.solve(a, b, eps, warm);
-  const bool finite_input = a.allFinite() && b.allFinite() && std::isfinite(eps) && eps >= 0.0;
-  const VectorXd x = solver.x();
-  if (!finite_input) {
-    if (r.status != NnlsStatus::kInvalidInput) fail("invalid input not reported", r, eps);
-    if (x.size() > 0 && x.cwiseAbs().maxCoeff() != 0.0) fail("x not zero on invalid input", r, 0);
-    return 0;
-  }
-  if (r.status == NnlsStatus::kInvalidInput) fail("valid input reported invalid", r, eps);
-  for (int j = 0; j < cols; ++j) {
-    if (!(x(j) >= 0.0) || !std::isfinite(x(j))) fail("x negative or not finite", r, x(j));
-  }
-  const mcpc::test::KktReport k = mcpc::test::evaluate_kkt(a, b, eps, x);
-  // The reported objective is f(x) to the rounding of its evaluation (nnls_kkt.hpp), inf when
-  // f surely exceeds DBL_MAX, and an infinite objective is kOutOfRange, never kConverged.
-  const long double f = k.objective;
-  if (!mcpc::test::objective_matches(r.objective, k, rows, cols)) {
-    fail("reported objective is not f(x)", r, static_cast<double>(f));
-  }
-  if (std::isinf(r.objective) != (r.status == NnlsStatus::kOutOfRange) &&
-      !(r.status == NnlsStatus::kOutOfRange && x.squaredNorm() == 0.0)) {
-    fail("infinite objective and kOutOfRange do not go together", r, static_cast<double>(f));
-  }
-  if (r.status == NnlsStatus::kConverged) {
-    if (!(k.kkt <= mcpc::contact::kNnlsKktTolerance)) {
-      fail("kConverged with a KKT error above the tolerance", r, static_cast<double>(k.kkt));
-    }
-    long double b2 = 0.0L;
-    for (int i = 0; i < rows; ++i)
-      b2 += static_cast<long double>(b(i)) * b(i);
-    if (f > b2 * (1.0L + 2.0L * mcpc::contact::kNnlsKktTolerance)) {
-      fail("kConverged with f(x) > |b|^2", r, static_cast<double>(f / b2));
-    }
-  }
+  // The same problem for the AVX2 kernels (where the CPU has them) and the portable ones, each
+  // solver with its own warm start.
+  check(fast, a, b, eps, warm);
+  check(portable, a, b, eps, warm);
   return 0;
 }
