@@ -37,6 +37,7 @@
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
+#include "mcpc/robot/tree_solver.hpp"
 
 namespace mcpc::robot {
 
@@ -144,7 +145,6 @@ class WholeBodyIk {
   const WholeBodyIkParams& params() const noexcept { return params_; }
 
  private:
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   struct Task {
     IkTaskType type = IkTaskType::kFrame;
     int frame = -1;
@@ -161,8 +161,10 @@ class WholeBodyIk {
   int add_task(Task t);
   /// Task errors at the current kinematics; returns E = 1/2 sum e^T W e.
   double errors(IkResult& res) noexcept;
-  /// Weighted task Jacobians on their supports, and the normal equations h_ (lower), rhs_;
-  /// `soft`: include the angular momentum tasks (the first step of a solve).
+  /// Weighted task Jacobians on their supports, and the normal equations h = h_ + u_ u_^T, rhs_
+  /// (h_: the sparse tasks, the damping and the posture in the tree storage of tree_; u_: the
+  /// dense tasks' weighted Jacobians transposed); `soft`: include the angular momentum tasks (the
+  /// first step of a solve).
   void assemble(double lambda, bool soft) noexcept;
   /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
   bool bounded_step() noexcept;
@@ -174,13 +176,18 @@ class WholeBodyIk {
   int nv_;
   Matrix6Xd j6_;
   Matrix3Xd j3_;
-  Eigen::Matrix<double, Eigen::Dynamic, 3> j3t_;  // j3_ transposed (the dense rank-3 updates)
   Matrix6Xd cmm_;       // centroidal momentum matrix workspace (angular momentum tasks)
   Eigen::VectorXd dv_;  // q (-) q_start of the current solve
   Configuration q_start_;
   bool has_momentum_task_ = false;
-  RowMatrix h_, l_;  // normal matrix (lower triangle) and its Cholesky factor
-  Eigen::VectorXd rhs_, rhs_m_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
+  // Normal matrix h_ + u_ u_^T: h_ the lower triangle in tree_'s compact storage (entries of a
+  // velocity and its ancestors: the limb tasks touch only their chain and the base), u_ nv x 3
+  // per dense task (CoM, angular momentum; nu_ columns in use by the last assemble()).
+  TreeLowRankSolver tree_;
+  Eigen::VectorXd h_;
+  Eigen::MatrixXd u_;
+  int nu_ = 0;
+  Eigen::VectorXd rhs_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
 };
 

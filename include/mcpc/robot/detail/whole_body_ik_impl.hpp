@@ -49,6 +49,20 @@ MCPC_INLINE void check_weight(const Vector6d& w, int n) {
   }
 }
 
+/// Parent of each velocity index in the tree of the normal matrix's sparsity: the six base
+/// velocities form a chain (their block is dense), a joint's parent is its parent body's joint or
+/// the last base velocity (every limb task couples its chain with the whole base).
+MCPC_INLINE std::vector<int> velocity_parents(const RobotModel& m) {
+  std::vector<int> parent(static_cast<std::size_t>(m.num_velocities()));
+  for (int i = 0; i < kBaseDof; ++i)
+    parent[static_cast<std::size_t>(i)] = i - 1;
+  for (int b = 1; b < m.num_bodies(); ++b) {
+    const int p = m.body(b).parent;
+    parent[static_cast<std::size_t>(kBaseDof + b - 1)] = p == 0 ? kBaseDof - 1 : kBaseDof + p - 1;
+  }
+  return parent;
+}
+
 }  // namespace detail
 using namespace detail;
 
@@ -59,14 +73,13 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       nv_(model.num_velocities()),
       j6_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
-      j3t_(model.num_velocities(), 3),
       cmm_(6, model.num_velocities()),
       dv_(Eigen::VectorXd::Zero(model.num_velocities())),
       q_start_(model.num_joints()),
-      h_(nv_, nv_),
-      l_(nv_, nv_),
+      tree_(velocity_parents(model), 0),
+      h_(tree_.nonzeros()),
+      u_(nv_, 0),
       rhs_(nv_),
-      rhs_m_(nv_),
       dq_(nv_),
       z_(nv_),
       lo_(nv_),
@@ -100,6 +113,19 @@ MCPC_INLINE int WholeBodyIk::add_task(Task t) {
     t.support.insert(t.support.end(), chain.rbegin(), chain.rend());
   }
   t.jac.setZero(6, static_cast<Eigen::Index>(t.support.size()));
+  const bool dense = t.type == IkTaskType::kCom || t.type == IkTaskType::kAngularMomentum;
+  for (std::size_t a = 1; a < t.support.size() && !dense; ++a) {  // assemble() relies on it
+    if (tree_.depth(t.support[a]) != tree_.depth(t.support[a - 1]) + 1 ||
+        !tree_.in_pattern(t.support[a], t.support[a - 1])) {
+      throw std::logic_error("WholeBodyIk: a task support is not a chain of the velocity tree");
+    }
+  }
+  if (dense) {
+    // Three more columns of u_ (and of the solver's workspaces).
+    const Eigen::Index rank = u_.cols() + 3;
+    tree_ = TreeLowRankSolver(velocity_parents(*model_), static_cast<int>(rank));
+    u_.resize(nv_, rank);
+  }
   tasks_.push_back(std::move(t));
   return num_tasks() - 1;
 }
@@ -193,57 +219,6 @@ MCPC_INLINE void WholeBodyIk::set_posture_gain(double gain) noexcept {
   params_.posture_gain = std::min(1.0, std::max(0.0, gain));
 }
 
-namespace detail {
-
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-/// In-place Cholesky factorization (lower triangle, row-major, dot-product form whose inner
-/// loops run over contiguous memory). Returns false when the matrix is not positive definite.
-MCPC_INLINE bool cholesky(RowMatrix& a, int n) noexcept {
-  for (int j = 0; j < n; ++j) {
-    const double d = a(j, j) - a.row(j).head(j).squaredNorm();
-    if (!(d > 0.0)) return false;
-    const double ljj = std::sqrt(d);
-    a(j, j) = ljj;
-    const double inv = 1.0 / ljj;
-    for (int i = j + 1; i < n; ++i) {
-      // Contiguous row segments: Eigen's dot uses several accumulators (vectorized).
-      a(i, j) = (a(i, j) - a.row(i).head(j).dot(a.row(j).head(j))) * inv;
-    }
-  }
-  return true;
-}
-
-/// Solves L L^T x = b in place (L from cholesky()).
-MCPC_INLINE void cholesky_solve(const RowMatrix& l, int n, Eigen::VectorXd& x) noexcept {
-  for (int i = 0; i < n; ++i)
-    x(i) = (x(i) - l.row(i).head(i).dot(x.head(i))) / l(i, i);
-  // L^T x = y column by column of L^T, i.e. row by row of L: each finished x(i) is removed from
-  // the entries above it with one contiguous axpy (the row-oriented form walks columns of the
-  // row-major L, a stride of the full row per term).
-  for (int i = n - 1; i >= 0; --i) {
-    x(i) /= l(i, i);
-    x.head(i) -= x(i) * l.row(i).head(i).transpose();
-  }
-}
-
-/// h += j^T j on the lower triangle (h row-major nv x nv, j 3 x nv): the rank-3 update of a
-/// dense task, row by row with contiguous axpys (Eigen's rankUpdate packs both operands for its
-/// general kernel, which cost more than the update at this size).
-MCPC_INLINE void rank3_update(RowMatrix& h, const Eigen::Matrix<double, 3, Eigen::Dynamic>& j,
-                              Eigen::Matrix<double, Eigen::Dynamic, 3>& jt) noexcept {
-  const Eigen::Index n = j.cols();
-  jt.topRows(n) = j.transpose();  // columns of j^T are contiguous
-  for (Eigen::Index i = 0; i < n; ++i) {
-    h.row(i).head(i + 1) += jt(i, 0) * jt.col(0).head(i + 1).transpose() +
-                            jt(i, 1) * jt.col(1).head(i + 1).transpose() +
-                            jt(i, 2) * jt.col(2).head(i + 1).transpose();
-  }
-}
-
-}  // namespace detail
-using namespace detail;
-
 MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
   res.max_position_error = 0.0;
   res.max_orientation_error = 0.0;
@@ -306,34 +281,37 @@ MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
 
 MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
-  // each task contributing only on its support (limb chains touch 12-16 of the 35 columns).
-  for (int i = 0; i < nv_; ++i) {
-    h_.row(i).head(i + 1).setZero();
-    h_(i, i) = lambda;
-  }
+  // each sparse task contributing only on its support (limb chains touch 12-16 of the 35
+  // columns), the dense tasks as columns of u_.
+  h_.setZero();
+  for (int i = 0; i < nv_; ++i)
+    h_(tree_.diagonal(i)) = lambda;
+  nu_ = 0;
   rhs_ = lambda * z_;
   for (Task& t : tasks_) {
     if (!t.enabled) continue;
     const Eigen::Index ns = t.jac.cols();
     if (t.type == IkTaskType::kAngularMomentum) {
       if (!soft) continue;  // soft tasks act in the first step only, like the posture
-      // Dense task: (I_all - [0 I_model 0]) / dt, one rank-3 update.
+      // Dense task: (I_all - [0 I_model 0]) / dt, three columns of u_.
       kin_.centroidal_momentum_matrix(cmm_);
       j3_ = cmm_.bottomRows<3>();
       for (int r = 0; r < 3; ++r)
         j3_(r, 3 + r) -= t.inertia(r);
       for (int r = 0; r < 3; ++r)
         j3_.row(r) *= std::sqrt(t.weight(r)) / params_.dt;
-      rank3_update(h_, j3_, j3t_);
+      u_.middleCols<3>(nu_) = j3_.transpose();
+      nu_ += 3;
       rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
       continue;
     }
     if (t.type == IkTaskType::kCom) {
-      // Dense task: one rank-3 update of the whole lower triangle.
+      // Dense task: three columns of u_.
       kin_.com_jacobian(j3_);
       for (int r = 0; r < 3; ++r)
         j3_.row(r) *= std::sqrt(t.weight(r));
-      rank3_update(h_, j3_, j3t_);
+      u_.middleCols<3>(nu_) = j3_.transpose();
+      nu_ += 3;
       rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
       continue;
     }
@@ -352,13 +330,16 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
       for (int r = 0; r < 6; ++r)
         t.jac.row(r) *= std::sqrt(t.weight(r));
     }
+    // The support is a chain (base rotation; base, then the frame's ancestors in order): in row
+    // support[a] of the tree storage, support[0..a] are consecutive entries.
+    const int first = t.support[0];
     for (Eigen::Index a = 0; a < ns; ++a) {
       const int ia = t.support[static_cast<std::size_t>(a)];
       const auto ca = t.jac.col(a);
       rhs_(ia) += ca.dot(t.rhs);
-      for (Eigen::Index b = 0; b <= a; ++b) {
-        h_(ia, t.support[static_cast<std::size_t>(b)]) += ca.dot(t.jac.col(b));
-      }
+      double* const row = h_.data() + tree_.index(ia, first);
+      for (Eigen::Index b = 0; b <= a; ++b)
+        row[b] += ca.dot(t.jac.col(b));
     }
   }
 }
@@ -367,32 +348,12 @@ MCPC_INLINE bool WholeBodyIk::bounded_step() noexcept {
   std::fill(fixed_.begin(), fixed_.end(), 0);
   bool any_fixed = false;
   for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
-    // Fixed variables: drop their rows/columns, move their known contribution to the right side.
-    rhs_m_ = rhs_;
-    for (int i = 0; i < nv_; ++i)
-      l_.row(i).head(i + 1) = h_.row(i).head(i + 1);
-    for (int i = kBaseDof; i < nv_; ++i) {
-      if (!fixed_[static_cast<std::size_t>(i)]) continue;
-      const double d = dq_(i);
-      for (int r = 0; r < i; ++r)
-        rhs_m_(r) -= h_(i, r) * d;
-      for (int r = i + 1; r < nv_; ++r)
-        rhs_m_(r) -= h_(r, i) * d;
-    }
-    for (int i = kBaseDof; i < nv_; ++i) {
-      if (!fixed_[static_cast<std::size_t>(i)]) continue;
-      l_.row(i).head(i).setZero();
-      for (int r = i + 1; r < nv_; ++r)
-        l_(r, i) = 0.0;
-      l_(i, i) = 1.0;
-      rhs_m_(i) = dq_(i);
-    }
-    if (!cholesky(l_, nv_)) {  // cannot happen with lambda > 0 unless values are NaN
+    // Fixed variables keep their value in dq_ (rows and columns dropped by the solver).
+    if (!tree_.solve(h_, u_.leftCols(nu_), fixed_, rhs_, dq_)) {
+      // Cannot happen with lambda > 0 unless values are NaN.
       dq_.setZero();
       return any_fixed;
     }
-    dq_ = rhs_m_;
-    cholesky_solve(l_, nv_, dq_);
     bool violated = false;
     for (int i = kBaseDof; i < nv_; ++i) {
       const auto k = static_cast<std::size_t>(i);

@@ -1,0 +1,366 @@
+// Tree-sparse LTL factorization with a low-rank (Woodbury) term (see the header).
+#pragma once
+#include "mcpc/robot/tree_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace mcpc::robot {
+
+MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent, int max_rank)
+    : n_(static_cast<int>(parent.size())),
+      depth_(parent.size()),
+      off_(parent.size() + 1, 0),
+      vb_(static_cast<Eigen::Index>(parent.size()), std::max(0, max_rank) + 1),
+      c_(std::max(0, max_rank), std::max(0, max_rank)),
+      cv_(std::max(0, max_rank)),
+      r_(static_cast<Eigen::Index>(parent.size())),
+      dinv_(static_cast<Eigen::Index>(parent.size())),
+      ux_(std::max(0, max_rank)) {
+  for (int i = 0; i < n_; ++i) {
+    const int p = parent[static_cast<std::size_t>(i)];
+    if (p < -1 || p >= i) {
+      throw std::invalid_argument("TreeLowRankSolver: parent " + std::to_string(p) +
+                                  " of variable " + std::to_string(i) + " is not in [-1, i)");
+    }
+    const auto k = static_cast<std::size_t>(i);
+    depth_[k] = p < 0 ? 1 : depth_[static_cast<std::size_t>(p)] + 1;
+    off_[k + 1] = off_[k] + depth_[k];
+  }
+  // Row i: its ancestors from the root down, then i (so that an ancestor's row is a prefix).
+  col_.resize(static_cast<std::size_t>(nonzeros()));
+  for (int i = 0; i < n_; ++i) {
+    int pos = off_[static_cast<std::size_t>(i) + 1];
+    for (int j = i; j >= 0; j = parent[static_cast<std::size_t>(j)])
+      col_[static_cast<std::size_t>(--pos)] = j;
+  }
+  l_.resize(nonzeros());
+  // Column structure of L (the strict lower entries by column, rows in increasing order).
+  tptr_.assign(parent.size() + 1, 0);
+  for (int k = 0; k < n_; ++k) {
+    for (int q = off_[static_cast<std::size_t>(k)]; q + 1 < off_[static_cast<std::size_t>(k) + 1];
+         ++q)
+      ++tptr_[static_cast<std::size_t>(col_[static_cast<std::size_t>(q)]) + 1];
+  }
+  for (int j = 0; j < n_; ++j)
+    tptr_[static_cast<std::size_t>(j) + 1] += tptr_[static_cast<std::size_t>(j)];
+  std::vector<int> next(tptr_.begin(), tptr_.end() - 1);
+  trow_.resize(static_cast<std::size_t>(tptr_.back()));
+  tpos_.resize(trow_.size());
+  for (int k = 0; k < n_; ++k) {
+    for (int q = off_[static_cast<std::size_t>(k)]; q + 1 < off_[static_cast<std::size_t>(k) + 1];
+         ++q) {
+      const auto t = static_cast<std::size_t>(
+          next[static_cast<std::size_t>(col_[static_cast<std::size_t>(q)])]++);
+      trow_[t] = k;
+      tpos_[t] = q;
+    }
+  }
+  lt_.resize(static_cast<Eigen::Index>(trow_.size()));
+  // Leaves-first processing order by height (longest path down to a leaf), ties by index: the
+  // nodes of one height are independent (no ancestor of each other), so the dependency chains
+  // of sqrt and division of parallel limbs overlap instead of running one after the other.
+  std::vector<int> height(parent.size(), 0);
+  for (int i = n_ - 1; i >= 0; --i) {
+    const int p = parent[static_cast<std::size_t>(i)];
+    if (p >= 0) {
+      height[static_cast<std::size_t>(p)] =
+          std::max(height[static_cast<std::size_t>(p)], height[static_cast<std::size_t>(i)] + 1);
+    }
+  }
+  order_.resize(parent.size());
+  for (int i = 0; i < n_; ++i)
+    order_[static_cast<std::size_t>(i)] = n_ - 1 - i;
+  std::stable_sort(order_.begin(), order_.end(), [&height](int x, int y) {
+    return height[static_cast<std::size_t>(x)] < height[static_cast<std::size_t>(y)];
+  });
+  root_chain_ = n_ >= kChain;
+  for (int i = 0; i < kChain && root_chain_; ++i)
+    root_chain_ = parent[static_cast<std::size_t>(i)] == i - 1;
+}
+
+MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
+  // From the leaves to the root: finish row k of L, then remove its outer product from the rows
+  // of its ancestors. Row k's entries at positions 0..p are the columns of ancestor col_(p)'s
+  // row, so each update is one contiguous axpy on a prefix (no fill-in). Plain loops: Eigen's
+  // expressions on these 1-16 entry segments cost more in set-up than in arithmetic.
+  //
+  // When variables 0..5 are a chain from the root (the floating base), every row below them
+  // starts with the same six columns: their updates of the base block are summed in a fixed-size
+  // 6 x 6 accumulator and applied once, before row 5 is finished (one unrolled outer product per
+  // row instead of six short axpys).
+  double* const l = l_.data();
+  const int* const off = off_.data();
+  const int* const col = col_.data();
+  Eigen::Matrix<double, kChain, kChain> acc;
+  if (root_chain_) acc.setZero();
+  for (const int k : order_) {
+    const int o = off[k];
+    const int d = off[k + 1] - o;
+    double* const row = l + o;
+    if (root_chain_ && k == kChain - 1) {
+      for (int p = 0; p < kChain; ++p) {
+        for (int q = 0; q <= p; ++q)
+          l[off[p] + q] -= acc(p, q);
+      }
+    }
+    const double dkk = row[d - 1];
+    if (!(dkk > 0.0) || !std::isfinite(dkk)) return false;
+    const double lkk = std::sqrt(dkk);
+    row[d - 1] = lkk;
+    const double inv = 1.0 / lkk;
+    dinv_(k) = inv;
+    for (int p = 0; p + 1 < d; ++p)
+      row[p] *= inv;
+    int p0 = 0;
+    if (root_chain_ && d > kChain && col[o + kChain - 1] == kChain - 1) {
+      const Eigen::Map<const Eigen::Matrix<double, kChain, 1>> r(row);
+      acc.noalias() += r * r.transpose();
+      p0 = kChain;
+    }
+    for (int p = p0; p + 1 < d; ++p) {
+      double* __restrict const anc = l + off[col[o + p]];  // ancestor at depth p + 1
+      const double* __restrict const src = row;
+      const double f = src[p];
+      for (int q = 0; q <= p; ++q)
+        anc[q] -= f * src[q];
+    }
+  }
+  for (int t = 0; t < static_cast<int>(tpos_.size()); ++t)
+    lt_(t) = l[tpos_[static_cast<std::size_t>(t)]];
+  return true;
+}
+
+namespace detail {
+
+/// v := L^-T v for C right-hand sides (v row-major n x ld, columns 0..C-1). L^T is upper
+/// triangular with (L^T)_jk = L_kj, k a descendant of j: row j of v is finished from its
+/// descendants' rows (column j of L, stored contiguously in lt), a gather into C accumulators
+/// instead of scattered read-modify-writes into the ancestors.
+template <int C>
+void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* ptr, const int* row,
+                   const double* dinv, double* v, int ld) noexcept {
+  for (const int j : order) {
+    double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
+    double s[C];
+    for (int c = 0; c < C; ++c)
+      s[c] = vj[c];
+    for (int t = ptr[j]; t < ptr[j + 1]; ++t) {
+      const double* const vk = v + static_cast<std::ptrdiff_t>(row[t]) * ld;
+      const double f = lt[t];
+      for (int c = 0; c < C; ++c)
+        s[c] -= f * vk[c];
+    }
+    for (int c = 0; c < C; ++c)
+      vj[c] = s[c] * dinv[j];
+  }
+}
+
+}  // namespace detail
+
+MCPC_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols) const noexcept {
+  const double* const lt = lt_.data();
+  const int* const ptr = tptr_.data();
+  const int* const row = trow_.data();
+  const double* const dinv = dinv_.data();
+  switch (cols) {  // one dense task (+ the right side), two, none
+    case 4:
+      detail::tree_solve_lt<4>(order_, lt, ptr, row, dinv, v, ld);
+      return;
+    case 7:
+      detail::tree_solve_lt<7>(order_, lt, ptr, row, dinv, v, ld);
+      return;
+    case 1:
+      detail::tree_solve_lt<1>(order_, lt, ptr, row, dinv, v, ld);
+      return;
+    default:
+      for (int c = 0; c < cols; ++c)
+        detail::tree_solve_lt<1>(order_, lt, ptr, row, dinv, v + c, ld);
+  }
+}
+
+MCPC_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
+  // Forward substitution over each row's ancestors, from the root (order_ reversed); two
+  // accumulators halve the chain of dependent additions.
+  const double* const l = l_.data();
+  const int* const off = off_.data();
+  const int* const col = col_.data();
+  for (auto it = order_.rbegin(); it != order_.rend(); ++it) {
+    const int k = *it;
+    const int o = off[k];
+    const int e = off[k + 1] - 1;  // diagonal
+    double s0 = v[k], s1 = 0.0;
+    int q = o;
+    for (; q + 1 < e; q += 2) {
+      s0 -= l[q] * v[col[q]];
+      s1 -= l[q + 1] * v[col[q + 1]];
+    }
+    if (q < e) s0 -= l[q] * v[col[q]];
+    v[k] = (s0 + s1) * dinv_(k);
+  }
+}
+
+MCPC_INLINE void TreeLowRankSolver::finish(double* y, int ld, int m) noexcept {
+  // y := L^-1 (y - W (I + W^T W)^-1 W^T y), y = L^-T v (W in columns 0..m-1 of vb_).
+  if (m > 0) {
+    double* const cv = cv_.data();
+    for (int c = 0; c < m; ++c)
+      cv[c] = 0.0;
+    for (int k = 0; k < n_; ++k) {
+      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * vb_.cols();
+      const double yk = y[static_cast<std::ptrdiff_t>(k) * ld];
+      for (int c = 0; c < m; ++c)
+        cv[c] += wk[c] * yk;
+    }
+    for (int i = 0; i < m; ++i) {
+      double t = cv[i];
+      for (int j = 0; j < i; ++j)
+        t -= c_(i, j) * cv[j];
+      cv[i] = t / c_(i, i);
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double t = cv[i];
+      for (int j = i + 1; j < m; ++j)
+        t -= c_(j, i) * cv[j];
+      cv[i] = t / c_(i, i);
+    }
+    for (int k = 0; k < n_; ++k) {
+      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * vb_.cols();
+      double t = 0.0;
+      for (int c = 0; c < m; ++c)
+        t += wk[c] * cv[c];
+      y[static_cast<std::ptrdiff_t>(k) * ld] -= t;
+    }
+  }
+  if (ld == 1) {
+    solve_l(y);
+  } else {
+    for (int k = 0; k < n_; ++k)
+      r_(k) = y[static_cast<std::ptrdiff_t>(k) * ld];
+    solve_l(r_.data());
+  }
+}
+
+MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& u,
+                                          const std::vector<char>& fixed, const Eigen::VectorXd& b,
+                                          Eigen::VectorXd& x) noexcept {
+  const int m = static_cast<int>(u.cols());
+  const int ld = static_cast<int>(vb_.cols());
+  bool any_fixed = false;
+  for (int i = 0; i < n_; ++i)
+    any_fixed = any_fixed || fixed[static_cast<std::size_t>(i)] != 0;
+  // vb_ = [U_f | r]: U with the fixed rows zeroed, r the right side of the free variables.
+  for (int i = 0; i < n_; ++i) {
+    double* const vi = vb_.data() + static_cast<std::ptrdiff_t>(i) * ld;
+    const bool fi = fixed[static_cast<std::size_t>(i)] != 0;
+    for (int c = 0; c < m; ++c)
+      vi[c] = fi ? 0.0 : u(i, c);
+    vi[m] = b(i);
+  }
+  if (!any_fixed) {
+    l_ = a;
+  } else {
+    // Known contributions of the fixed variables to the free rows move to the right side:
+    // r_f = b_f - A_fx x_x - U_f U_x^T x_x; fixed rows and columns become the identity.
+    ux_.head(m).setZero();
+    for (int i = 0; i < n_; ++i) {
+      if (fixed[static_cast<std::size_t>(i)]) ux_.head(m) += x(i) * u.row(i).transpose();
+    }
+    for (int i = 0; i < n_; ++i)
+      vb_(i, m) -= u.row(i).dot(ux_.head(m));
+    for (int k = 0; k < n_; ++k) {
+      const int o = off_[static_cast<std::size_t>(k)];
+      const int d = depth_[static_cast<std::size_t>(k)];
+      const bool fk = fixed[static_cast<std::size_t>(k)] != 0;
+      for (int p = 0; p + 1 < d; ++p) {
+        const int j = col_[static_cast<std::size_t>(o + p)];
+        const bool fj = fixed[static_cast<std::size_t>(j)] != 0;
+        if (fj && !fk) vb_(k, m) -= a(o + p) * x(j);
+        if (fk && !fj) vb_(j, m) -= a(o + p) * x(k);
+        l_(o + p) = fk || fj ? 0.0 : a(o + p);
+      }
+      l_(o + d - 1) = fk ? 1.0 : a(o + d - 1);
+    }
+    for (int i = 0; i < n_; ++i) {
+      if (fixed[static_cast<std::size_t>(i)]) vb_(i, m) = x(i);
+    }
+  }
+  if (!factor()) return false;
+  solve_lt(vb_.data(), ld, m + 1);  // W = L^-T U_f and y = L^-T r together
+  if (m > 0) {
+    // I + W^T W (lower) and its Cholesky factor.
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j <= i; ++j)
+        c_(i, j) = i == j ? 1.0 : 0.0;
+    }
+    for (int k = 0; k < n_; ++k) {
+      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * ld;
+      for (int i = 0; i < m; ++i) {
+        for (int j = 0; j <= i; ++j)
+          c_(i, j) += wk[i] * wk[j];
+      }
+    }
+    for (int j = 0; j < m; ++j) {
+      double d = c_(j, j);
+      for (int q = 0; q < j; ++q)
+        d -= c_(j, q) * c_(j, q);
+      if (!(d > 0.0) || !std::isfinite(d)) return false;
+      c_(j, j) = std::sqrt(d);
+      for (int i = j + 1; i < m; ++i) {
+        double t = c_(i, j);
+        for (int q = 0; q < j; ++q)
+          t -= c_(i, q) * c_(j, q);
+        c_(i, j) = t / c_(j, j);
+      }
+    }
+  }
+  finish(vb_.data() + m, ld, m);  // into r_ (ld > 1) or in place
+  if (ld == 1) {
+    x = vb_.col(0);
+  } else {
+    x = r_;
+  }
+  if (m > 0) {
+    // One step of iterative refinement of the m x m system C c = W^T y (C = I + W^T W) that
+    // finish() solved: since L^T W = U_f and x = L^-1 (y - W c), its residual is
+    // W^T y - C c = U_f^T x - c, which through x is accurate where C (condition number 1e9 and
+    // more where A is weak: damping 1e-9 under CoM weights 10) is not; the correction of c,
+    // e = C^-1 (c - U_f^T x), changes x by L^-1 W e.
+    double* const e = ux_.data();
+    for (int c = 0; c < m; ++c)
+      e[c] = cv_(c);
+    for (int k = 0; k < n_; ++k) {
+      if (fixed[static_cast<std::size_t>(k)]) continue;
+      const double xk = x(k);
+      for (int c = 0; c < m; ++c)
+        e[c] -= u(k, c) * xk;
+    }
+    for (int i = 0; i < m; ++i) {
+      double t = e[i];
+      for (int j = 0; j < i; ++j)
+        t -= c_(i, j) * e[j];
+      e[i] = t / c_(i, i);
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double t = e[i];
+      for (int j = i + 1; j < m; ++j)
+        t -= c_(j, i) * e[j];
+      e[i] = t / c_(i, i);
+    }
+    for (int k = 0; k < n_; ++k) {
+      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * ld;
+      double t = 0.0;
+      for (int c = 0; c < m; ++c)
+        t += wk[c] * e[c];
+      r_(k) = t;
+    }
+    solve_l(r_.data());
+    x += r_;
+  }
+  return x.allFinite();
+}
+
+}  // namespace mcpc::robot
