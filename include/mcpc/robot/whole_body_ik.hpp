@@ -175,6 +175,7 @@ class WholeBodyIk {
   std::vector<Task> tasks_;
   int nv_;
   Matrix6Xd j6_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> jr_;  // a task's jac, row-major
   Matrix3Xd j3_;
   Matrix6Xd cmm_;       // centroidal momentum matrix workspace (angular momentum tasks)
   Eigen::VectorXd dv_;  // q (-) q_start of the current solve

@@ -291,16 +291,19 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
   if (!factor()) return false;
   solve_lt(vb_.data(), ld, m + 1);  // W = L^-T U_f and y = L^-T r together
   if (m > 0) {
-    // I + W^T W (lower) and its Cholesky factor.
+    // I + W^T W (lower) and its Cholesky factor; each entry summed in a register (a sum into
+    // c_ would chain through memory).
     for (int i = 0; i < m; ++i) {
-      for (int j = 0; j <= i; ++j)
-        c_(i, j) = i == j ? 1.0 : 0.0;
-    }
-    for (int k = 0; k < n_; ++k) {
-      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * ld;
-      for (int i = 0; i < m; ++i) {
-        for (int j = 0; j <= i; ++j)
-          c_(i, j) += wk[i] * wk[j];
+      for (int j = 0; j <= i; ++j) {
+        const double* wk = vb_.data();
+        double t0 = 0.0, t1 = 0.0;
+        int k = 0;
+        for (; k + 1 < n_; k += 2, wk += 2 * ld) {
+          t0 += wk[i] * wk[j];
+          t1 += wk[ld + i] * wk[ld + j];
+        }
+        if (k < n_) t0 += wk[i] * wk[j];
+        c_(i, j) = (i == j ? 1.0 : 0.0) + t0 + t1;
       }
     }
     for (int j = 0; j < m; ++j) {

@@ -72,6 +72,7 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       kin_(model),
       nv_(model.num_velocities()),
       j6_(6, model.num_velocities()),
+      jr_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
       cmm_(6, model.num_velocities()),
       dv_(Eigen::VectorXd::Zero(model.num_velocities())),
@@ -331,15 +332,23 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
         t.jac.row(r) *= std::sqrt(t.weight(r));
     }
     // The support is a chain (base rotation; base, then the frame's ancestors in order): in row
-    // support[a] of the tree storage, support[0..a] are consecutive entries.
+    // support[a] of the tree storage, support[0..a] are consecutive entries. Each row segment
+    // gets sum_r J(r, a) J(r, 0..a): six axpys over contiguous rows of a row-major copy of J
+    // (no horizontal sums, unlike one 6-dot per entry).
+    jr_.leftCols(ns) = t.jac;
+    const double* const j0 = jr_.data();
+    const Eigen::Index ld = jr_.cols();
     const int first = t.support[0];
     for (Eigen::Index a = 0; a < ns; ++a) {
       const int ia = t.support[static_cast<std::size_t>(a)];
       const auto ca = t.jac.col(a);
       rhs_(ia) += ca.dot(t.rhs);
-      double* const row = h_.data() + tree_.index(ia, first);
-      for (Eigen::Index b = 0; b <= a; ++b)
-        row[b] += ca.dot(t.jac.col(b));
+      double* __restrict const row = h_.data() + tree_.index(ia, first);
+      const double c0 = ca(0), c1 = ca(1), c2 = ca(2), c3 = ca(3), c4 = ca(4), c5 = ca(5);
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        row[b] += c0 * j0[b] + c1 * j0[ld + b] + c2 * j0[2 * ld + b] + c3 * j0[3 * ld + b] +
+                  c4 * j0[4 * ld + b] + c5 * j0[5 * ld + b];
+      }
     }
   }
 }
