@@ -13,8 +13,8 @@
 // Where A is weak but U U^T strong (the IK's damping 1e-9 where no limb task acts, under CoM
 // weights 10) C has a condition number of 1e9 and more, and the plain Woodbury form has a
 // backward error of 1e-9. One step of iterative refinement of C c = W^T y, with the residual
-// U^T x - c formed through x (exact identity: L^T W = U), brings it back to the dense
-// Cholesky's (about 1e-16); it costs one more sparse triangular solve.
+// W^T z - c formed through z = y - W c, brings it back to the dense Cholesky's (about 1e-16);
+// it costs two products with W and two m x m solves.
 //
 // Variables can be held fixed at given values (the IK's joints at their bounds): their rows and
 // columns are replaced by the identity and their known contribution moves to the right side,
@@ -69,10 +69,6 @@ class TreeLowRankSolver {
   /// v := L^-T v for `cols` columns of the row-major v (leading dimension ld); v := L^-1 v.
   void solve_lt(double* v, int ld, int cols) const noexcept;
   void solve_l(double* v) const noexcept;
-  /// y := L^-1 (I + W W^T)^-1 y for y = L^-T v (stride ld; the result goes to r_ if ld > 1),
-  /// i.e. completes v := (A_f + U_f U_f^T)^-1 v.
-  void finish(double* y, int ld, int m) noexcept;
-
   static constexpr int kChain = 6;  // size of the root chain handled as one block (the base)
   int n_ = 0;
   bool root_chain_ = false;  // variables 0..kChain-1 are a chain from a root
@@ -85,10 +81,10 @@ class TreeLowRankSolver {
   Eigen::VectorXd lt_;    // L's strict lower entries by column
   RowMatrix vb_;          // n x (max_rank + 1): [U_f | r], then [W | y] = L^-T [U_f | r]
   RowMatrix c_;           // Cholesky factor of I + W^T W (m x m, lower)
-  Eigen::VectorXd cv_;    // m: W^T y, then (I + W^T W)^-1 W^T y
-  Eigen::VectorXd r_;     // the solution, then the refinement residual and correction
+  Eigen::VectorXd cv_;    // m: c = C^-1 W^T y
+  Eigen::VectorXd r_;     // z = y - W c (refined), then x = L^-1 z
   Eigen::VectorXd dinv_;  // 1 / L_kk
-  Eigen::VectorXd ux_;    // m: U_f^T x, and U^T x of the fixed variables
+  Eigen::VectorXd ux_;    // m: U^T x of the fixed variables, then the correction of c
 };
 
 }  // namespace mcpc::robot

@@ -202,47 +202,6 @@ MCPC_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
   }
 }
 
-MCPC_INLINE void TreeLowRankSolver::finish(double* y, int ld, int m) noexcept {
-  // y := L^-1 (y - W (I + W^T W)^-1 W^T y), y = L^-T v (W in columns 0..m-1 of vb_).
-  if (m > 0) {
-    double* const cv = cv_.data();
-    for (int c = 0; c < m; ++c)
-      cv[c] = 0.0;
-    for (int k = 0; k < n_; ++k) {
-      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * vb_.cols();
-      const double yk = y[static_cast<std::ptrdiff_t>(k) * ld];
-      for (int c = 0; c < m; ++c)
-        cv[c] += wk[c] * yk;
-    }
-    for (int i = 0; i < m; ++i) {
-      double t = cv[i];
-      for (int j = 0; j < i; ++j)
-        t -= c_(i, j) * cv[j];
-      cv[i] = t / c_(i, i);
-    }
-    for (int i = m - 1; i >= 0; --i) {
-      double t = cv[i];
-      for (int j = i + 1; j < m; ++j)
-        t -= c_(j, i) * cv[j];
-      cv[i] = t / c_(i, i);
-    }
-    for (int k = 0; k < n_; ++k) {
-      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * vb_.cols();
-      double t = 0.0;
-      for (int c = 0; c < m; ++c)
-        t += wk[c] * cv[c];
-      y[static_cast<std::ptrdiff_t>(k) * ld] -= t;
-    }
-  }
-  if (ld == 1) {
-    solve_l(y);
-  } else {
-    for (int k = 0; k < n_; ++k)
-      r_(k) = y[static_cast<std::ptrdiff_t>(k) * ld];
-    solve_l(r_.data());
-  }
-}
-
 MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
                                           const Eigen::Ref<const Eigen::MatrixXd>& u,
                                           const std::vector<char>& fixed, const Eigen::VectorXd& b,
@@ -320,49 +279,59 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
       }
     }
   }
-  finish(vb_.data() + m, ld, m);  // into r_ (ld > 1) or in place
-  if (ld == 1) {
-    x = vb_.col(0);
-  } else {
-    x = r_;
-  }
+  // z = y - W c with c = C^-1 W^T y, and x = L^-1 z. Where C is ill-conditioned (condition
+  // number 1e9 and more where A is weak: damping 1e-9 under CoM weights 10) c is inaccurate, and
+  // this plain Woodbury form has a backward error of 1e-9; one step of iterative refinement of
+  // C c = W^T y, with the residual W^T y - C c = W^T z - c formed through z, and the correction
+  // e = C^-1 (c - W^T z) applied as z += W e, brings it back to the dense Cholesky's.
+  double* const z = r_.data();
+  for (int k = 0; k < n_; ++k)
+    z[k] = vb_(k, m);
   if (m > 0) {
-    // One step of iterative refinement of the m x m system C c = W^T y (C = I + W^T W) that
-    // finish() solved: since L^T W = U_f and x = L^-1 (y - W c), its residual is
-    // W^T y - C c = U_f^T x - c, which through x is accurate where C (condition number 1e9 and
-    // more where A is weak: damping 1e-9 under CoM weights 10) is not; the correction of c,
-    // e = C^-1 (c - U_f^T x), changes x by L^-1 W e.
+    const double* const w = vb_.data();  // W in columns 0..m-1 (row stride ld)
+    double* const c = cv_.data();
     double* const e = ux_.data();
-    for (int c = 0; c < m; ++c)
-      e[c] = cv_(c);
-    for (int k = 0; k < n_; ++k) {
-      if (fixed[static_cast<std::size_t>(k)]) continue;
-      const double xk = x(k);
-      for (int c = 0; c < m; ++c)
-        e[c] -= u(k, c) * xk;
-    }
-    for (int i = 0; i < m; ++i) {
-      double t = e[i];
-      for (int j = 0; j < i; ++j)
-        t -= c_(i, j) * e[j];
-      e[i] = t / c_(i, i);
-    }
-    for (int i = m - 1; i >= 0; --i) {
-      double t = e[i];
-      for (int j = i + 1; j < m; ++j)
-        t -= c_(j, i) * e[j];
-      e[i] = t / c_(i, i);
-    }
-    for (int k = 0; k < n_; ++k) {
-      const double* const wk = vb_.data() + static_cast<std::ptrdiff_t>(k) * ld;
-      double t = 0.0;
-      for (int c = 0; c < m; ++c)
-        t += wk[c] * e[c];
-      r_(k) = t;
-    }
-    solve_l(r_.data());
-    x += r_;
+    const auto c_solve = [this, m](double* v) {  // v := C^-1 v
+      for (int i = 0; i < m; ++i) {
+        double t = v[i];
+        for (int j = 0; j < i; ++j)
+          t -= c_(i, j) * v[j];
+        v[i] = t / c_(i, i);
+      }
+      for (int i = m - 1; i >= 0; --i) {
+        double t = v[i];
+        for (int j = i + 1; j < m; ++j)
+          t -= c_(j, i) * v[j];
+        v[i] = t / c_(i, i);
+      }
+    };
+    const auto wt_z = [this, w, z, ld, m](double* out) {  // out := W^T z
+      for (int q = 0; q < m; ++q)
+        out[q] = 0.0;
+      for (int k = 0; k < n_; ++k) {
+        for (int q = 0; q < m; ++q)
+          out[q] += w[k * ld + q] * z[k];
+      }
+    };
+    const auto z_add_w = [this, w, z, ld, m](const double* v, double sign) {  // z += sign W v
+      for (int k = 0; k < n_; ++k) {
+        double t = 0.0;
+        for (int q = 0; q < m; ++q)
+          t += w[k * ld + q] * v[q];
+        z[k] += sign * t;
+      }
+    };
+    wt_z(c);
+    c_solve(c);
+    z_add_w(c, -1.0);
+    wt_z(e);
+    for (int q = 0; q < m; ++q)
+      e[q] = c[q] - e[q];
+    c_solve(e);
+    z_add_w(e, 1.0);
   }
+  solve_l(z);
+  x = r_;
   return x.allFinite();
 }
 
