@@ -7,6 +7,8 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "humanoid.hpp"
@@ -192,6 +194,64 @@ TEST(Kinematics, PrismaticAndContinuousJointsMatchFiniteDifferences) {
     const Eigen::VectorXd v =
         (Eigen::VectorXd(7) << 0.1, -0.2, 0.3, 0.5, -0.4, 0.7, 1.3).finished();
     EXPECT_LT((kin.centroidal_momentum(v) - cmm * v).cwiseAbs().maxCoeff(), 1e-12) << type;
+  }
+}
+
+// update() rotates two columns of the parent's rotation for a joint about a coordinate axis of
+// an unrotated placement, and multiplies matrices otherwise: every kind against the plain
+// composition parent * placement * exp(axis q) (the humanoid: x, y and z axes; the fixture with
+// its shoulder's placement rotated and its axis skewed or on x or z).
+TEST(Kinematics, ForwardKinematicsEqualsPoseComposition) {
+  const auto check = [](const RobotModel& m, const Configuration& q, const std::string& name) {
+    Kinematics kin(m);
+    kin.update(q);
+    std::vector<Pose> x(static_cast<std::size_t>(m.num_bodies()));
+    x[0].rotation = q.base_rotation;
+    x[0].position = q.base_position;
+    Vector3d mc = m.body(0).mass * x[0].act(m.body(0).com);
+    for (int b = 1; b < m.num_bodies(); ++b) {
+      const Body& body = m.body(b);
+      Pose joint;
+      if (body.type == JointType::kRevolute) {
+        joint.rotation = so3::exp(q.joints(b - 1) * body.axis);
+      } else {
+        joint.position = q.joints(b - 1) * body.axis;
+      }
+      x[static_cast<std::size_t>(b)] =
+          x[static_cast<std::size_t>(body.parent)] * body.placement * joint;
+      const Pose& xb = x[static_cast<std::size_t>(b)];
+      const Pose& got = kin.body_pose(b);
+      EXPECT_LT((got.rotation - xb.rotation).cwiseAbs().maxCoeff(), 1e-12) << name << " body " << b;
+      EXPECT_LT((got.position - xb.position).cwiseAbs().maxCoeff(), 1e-12) << name << " body " << b;
+      mc += body.mass * xb.act(body.com);
+    }
+    EXPECT_LT((kin.com() - mc / m.total_mass()).cwiseAbs().maxCoeff(), 1e-12) << name;
+  };
+  std::mt19937 rng(21);
+  for (int k = 0; k < 3; ++k)
+    check(humanoid(), test::random_configuration(humanoid(), rng), "humanoid");
+  std::ifstream in(test::robot_fixture("two_link.urdf"));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string xml = buf.str();
+  const std::string origin = R"(<origin xyz="0 0.2 0" rpy="0 0 0"/>)";
+  const std::string axis = R"(<axis xyz="0 1 0"/>)";
+  const char* variants[][2] = {{"0.3 -0.2 0.5", "0 0.6 0.8"},
+                               {"0 0 0", "0 0.6 0.8"},
+                               {"0.3 -0.2 0.5", "1 0 0"},
+                               {"0 0 0", "1 0 0"},
+                               {"0 0 0", "0 0 1"}};
+  for (const auto& v : variants) {
+    std::string s = xml;
+    s.replace(s.find(origin), origin.size(),
+              std::string(R"(<origin xyz="0 0.2 0" rpy=")") + v[0] + "\"/>");
+    s.replace(s.find(axis), axis.size(), std::string(R"(<axis xyz=")") + v[1] + "\"/>");
+    const RobotModel m = RobotModel::from_urdf_string(s);
+    Configuration q(1);
+    q.base_position = Vector3d(0.3, -0.2, 0.9);
+    q.base_rotation = so3::exp(Vector3d(0.4, -0.3, 1.2));
+    q.joints(0) = 0.37;
+    check(m, q, std::string("rpy ") + v[0] + ", axis " + v[1]);
   }
 }
 

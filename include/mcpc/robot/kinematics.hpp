@@ -75,6 +75,12 @@ class Kinematics {
   std::vector<double> subtree_mass_;    // constant
   std::vector<Vector3d> subtree_mc_;    // sum of m c over the subtree (world)
   std::vector<Matrix3d> subtree_irot_;  // sum of I^w - m hat(c)^2 over the subtree (workspace)
+  // Per body: the axis index 0..2 of a revolute joint about a coordinate axis of an unrotated
+  // placement (update() then rotates two columns of the parent's rotation in place of two
+  // 3 x 3 products), kIdentityPlacement for another joint with an unrotated placement, else
+  // kGeneralJoint.
+  static constexpr signed char kIdentityPlacement = -1, kGeneralJoint = -2;
+  std::vector<signed char> joint_kind_;
   Vector3d com_ = Vector3d::Zero();
   Vector3d base_position_ = Vector3d::Zero();
 };

@@ -44,7 +44,17 @@ MCPC_INLINE Kinematics::Kinematics(const RobotModel& model)
       com_world_(static_cast<std::size_t>(nb_), Vector3d::Zero()),
       subtree_mass_(static_cast<std::size_t>(nb_), 0.0),
       subtree_mc_(static_cast<std::size_t>(nb_), Vector3d::Zero()),
-      subtree_irot_(static_cast<std::size_t>(nb_), Matrix3d::Zero()) {
+      subtree_irot_(static_cast<std::size_t>(nb_), Matrix3d::Zero()),
+      joint_kind_(static_cast<std::size_t>(nb_), kGeneralJoint) {
+  for (int b = 1; b < nb_; ++b) {
+    const Body& body = model.body(b);
+    if (body.placement.rotation != Matrix3d::Identity()) continue;
+    signed char kind = kIdentityPlacement;
+    for (int k = 0; k < 3 && body.type == JointType::kRevolute; ++k) {
+      if (body.axis == Vector3d::Unit(k)) kind = static_cast<signed char>(k);
+    }
+    joint_kind_[static_cast<std::size_t>(b)] = kind;
+  }
   for (int b = nb_ - 1; b >= 0; --b) {
     const auto i = static_cast<std::size_t>(b);
     subtree_mass_[i] += model.body(b).mass;
@@ -66,10 +76,31 @@ MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
     const Body& body = model_->body(b);
     const Pose& parent = pose_[static_cast<std::size_t>(body.parent)];
     Pose& x = pose_[i];
-    const Matrix3d r_joint = parent.rotation * body.placement.rotation;  // joint frame at q = 0
     x.position.noalias() = parent.rotation * body.placement.position;
     x.position += parent.position;
     const double qj = q.joints(b - 1);
+    const signed char kind = joint_kind_[i];
+    if (kind >= 0) {
+      // Joint frame = parent frame at q = 0, revolute about its coordinate axis `kind`: the axis
+      // is a column of the parent's rotation and the rotation changes only the other two columns
+      // (12 products instead of two 3 x 3 matrix products).
+      const Matrix3d& r = parent.rotation;
+      const double s = std::sin(qj), c = std::cos(qj);
+      const int k1 = (kind + 1) % 3, k2 = (kind + 2) % 3;  // R_k(t) e_k1 = c e_k1 + s e_k2
+      axis_world_[i] = r.col(kind);
+      x.rotation.col(kind) = r.col(kind);
+      x.rotation.col(k1) = c * r.col(k1) + s * r.col(k2);
+      x.rotation.col(k2) = c * r.col(k2) - s * r.col(k1);
+      com_world_[i] = x.act(body.com);
+      subtree_mc_[i] = body.mass * com_world_[i];
+      continue;
+    }
+    Matrix3d r_joint;  // joint frame at q = 0
+    if (kind == kIdentityPlacement) {
+      r_joint = parent.rotation;
+    } else {
+      r_joint.noalias() = parent.rotation * body.placement.rotation;
+    }
     axis_world_[i].noalias() = r_joint * body.axis;
     if (body.type == JointType::kRevolute) {
       x.rotation.noalias() = r_joint * axis_rotation(body.axis, qj);
