@@ -89,6 +89,87 @@ TEST(WholeBodyIk, ReachesReachableTargetsToOneMicron) {
   }
 }
 
+// One step against the damped Gauss-Newton step formed here from Kinematics' Jacobians as dense
+// normal equations: (sum J^T W J + lambda 1) dq = sum J^T W e, lambda = E + damping, for every
+// task type with unequal weights (a zero axis too) and targets rotated off the start. The IK
+// builds the frame tasks' Jacobians itself on their supports and solves with the tree solver.
+TEST(WholeBodyIk, OneStepIsTheDampedGaussNewtonStep) {
+  const RobotModel& m = humanoid();
+  const int nv = m.num_velocities();
+  WholeBodyIkParams p;
+  p.max_iterations = 1;
+  p.posture_gain = 0.0;
+  WholeBodyIk ik(m, p);
+  const Vector3d w_com(10.0, 20.0, 5.0), w_base(3.0, 7.0, 11.0);
+  ik.add_com_task(w_com);
+  ik.add_base_orientation_task(w_base);
+  const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+  Vector6d w[4];
+  w[0] << 100.0, 90.0, 80.0, 70.0, 60.0, 50.0;
+  w[1] << 50.0, 100.0, 0.0, 30.0, 20.0, 10.0;
+  w[2] << 40.0, 30.0, 20.0, 10.0, 5.0, 1.0;
+  w[3] << 1.0, 2.0, 3.0, 4.0, 5.0, 6.0;
+  for (int i = 0; i < 4; ++i)
+    ik.add_frame_task(m.frame_index(frames[i]), w[i]);
+  std::mt19937 rng(33);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto rnd = [&u, &rng](double s) { return Vector3d(s * u(rng), s * u(rng), s * u(rng)); };
+  const Configuration q0 = crouch(m);
+  Kinematics kin(m);
+  kin.update(q0);
+  const Vector3d com_t = kin.com() + rnd(0.01);
+  const Matrix3d base_t = so3::exp(rnd(0.05)) * q0.base_rotation;
+  ik.set_target_position(0, com_t);
+  ik.set_target_rotation(1, base_t);
+  Pose target[4];
+  for (int i = 0; i < 4; ++i) {
+    target[i] = kin.frame_pose(m.frame_index(frames[i]));
+    target[i].position += rnd(0.02);
+    target[i].rotation = so3::exp(rnd(0.1)) * target[i].rotation;
+    ik.set_target(2 + i, target[i]);
+  }
+  // Dense normal equations.
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(nv, nv);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nv);
+  double e_half = 0.0;
+  const auto add = [&](const Eigen::MatrixXd& jac, const Eigen::VectorXd& e,
+                       const Eigen::VectorXd& wt) {
+    h += jac.transpose() * wt.asDiagonal() * jac;
+    g += jac.transpose() * wt.asDiagonal() * e;
+    e_half += 0.5 * e.dot(wt.asDiagonal() * e);
+  };
+  Matrix3Xd jc(3, nv);
+  kin.com_jacobian(jc);
+  add(jc, com_t - kin.com(), w_com);
+  Eigen::MatrixXd jb = Eigen::MatrixXd::Zero(3, nv);
+  jb.middleCols<3>(3).setIdentity();
+  add(jb, so3::log(base_t * q0.base_rotation.transpose()), w_base);
+  Matrix6Xd jf(6, nv);
+  for (int i = 0; i < 4; ++i) {
+    const Pose x = kin.frame_pose(m.frame_index(frames[i]));
+    kin.frame_jacobian(m.frame_index(frames[i]), jf);
+    const Matrix3d rt = target[i].rotation.transpose();
+    Eigen::MatrixXd jt(6, nv);
+    jt.topRows<3>() = rt * jf.topRows<3>();
+    jt.bottomRows<3>() = rt * jf.bottomRows<3>();
+    Vector6d e;
+    e.head<3>() = rt * (target[i].position - x.position);
+    e.tail<3>() = rt * so3::log(target[i].rotation * x.rotation.transpose());
+    add(jt, e, w[i]);
+  }
+  h.diagonal().array() += e_half + p.damping;
+  const Eigen::VectorXd dq = h.ldlt().solve(g);
+  Configuration q = q0;
+  const IkResult r = ik.solve(q);
+  ASSERT_EQ(r.iterations, 1);
+  EXPECT_FALSE(r.limits_active);
+  EXPECT_LT((q.base_position - (q0.base_position + dq.head<3>())).cwiseAbs().maxCoeff(), 1e-9);
+  const Matrix3d rb = so3::exp(dq.segment<3>(3)) * q0.base_rotation;
+  EXPECT_LT((q.base_rotation - rb).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((q.joints - (q0.joints + dq.tail(m.num_joints()))).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(dq.cwiseAbs().maxCoeff(), 1e-3);  // a real step
+}
+
 TEST(WholeBodyIk, CrouchMovesCoMAndHandsFromTheNominalPosture) {
   // The control use: from the crouch, shift the CoM 5 cm forward and 3 cm down, raise the hands.
   const RobotModel& m = humanoid();

@@ -37,6 +37,10 @@ class Kinematics {
 
   /// World pose of body b.
   const Pose& body_pose(int b) const noexcept { return pose_[static_cast<std::size_t>(b)]; }
+  /// World axis (unit) of the joint of body b >= 1.
+  const Vector3d& joint_axis(int b) const noexcept {
+    return axis_world_[static_cast<std::size_t>(b)];
+  }
   /// World pose of frame f.
   Pose frame_pose(int f) const noexcept;
 

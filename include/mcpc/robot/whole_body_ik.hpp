@@ -156,7 +156,6 @@ class WholeBodyIk {
     Vector6d error = Vector6d::Zero();    // selected-axis error (unweighted)
     Vector6d rhs = Vector6d::Zero();      // weighted error sqrt(W) e
     std::vector<int> support;             // velocity indices where the Jacobian can be non-zero
-    Matrix6Xd jac;  // weighted Jacobian on the support (6 x support; rows >= `rows` stay 0)
   };
   int add_task(Task t);
   /// Task errors at the current kinematics; returns E = 1/2 sum e^T W e.
@@ -174,8 +173,8 @@ class WholeBodyIk {
   Kinematics kin_;
   std::vector<Task> tasks_;
   int nv_;
-  Matrix6Xd j6_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> jr_;  // a task's jac, row-major
+  // A frame task's weighted Jacobian on its support, row-major 6 x support (raw row stride).
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> jr_;
   Matrix3Xd j3_;
   Matrix6Xd cmm_;       // centroidal momentum matrix workspace (angular momentum tasks)
   Eigen::VectorXd dv_;  // q (-) q_start of the current solve

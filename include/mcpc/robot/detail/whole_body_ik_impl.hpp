@@ -71,7 +71,6 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       params_((validate(params), params)),
       kin_(model),
       nv_(model.num_velocities()),
-      j6_(6, model.num_velocities()),
       jr_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
       cmm_(6, model.num_velocities()),
@@ -113,7 +112,6 @@ MCPC_INLINE int WholeBodyIk::add_task(Task t) {
     }
     t.support.insert(t.support.end(), chain.rbegin(), chain.rend());
   }
-  t.jac.setZero(6, static_cast<Eigen::Index>(t.support.size()));
   const bool dense = t.type == IkTaskType::kCom || t.type == IkTaskType::kAngularMomentum;
   for (std::size_t a = 1; a < t.support.size() && !dense; ++a) {  // assemble() relies on it
     if (tree_.depth(t.support[a]) != tree_.depth(t.support[a - 1]) + 1 ||
@@ -291,7 +289,7 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   rhs_ = lambda * z_;
   for (Task& t : tasks_) {
     if (!t.enabled) continue;
-    const Eigen::Index ns = t.jac.cols();
+    const auto ns = static_cast<Eigen::Index>(t.support.size());
     if (t.type == IkTaskType::kAngularMomentum) {
       if (!soft) continue;  // soft tasks act in the first step only, like the posture
       // Dense task: (I_all - [0 I_model 0]) / dt, three columns of u_.
@@ -317,34 +315,63 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
       continue;
     }
     if (t.type == IkTaskType::kBaseOrientation) {
-      t.jac.setZero();
-      for (int r = 0; r < 3; ++r)
-        t.jac(r, r) = std::sqrt(t.weight(r));
-    } else {
-      kin_.frame_jacobian(t.frame, j6_);
-      const Matrix3d rt = t.target.rotation.transpose();
-      for (Eigen::Index c = 0; c < ns; ++c) {
-        const auto col = j6_.col(t.support[static_cast<std::size_t>(c)]);
-        t.jac.block<3, 1>(0, c).noalias() = rt * col.head<3>();
-        t.jac.block<3, 1>(3, c).noalias() = rt * col.tail<3>();
+      // J = [0 sqrt(W) 0] on the base rotation: diagonal entries only.
+      for (int r = 0; r < 3; ++r) {
+        const double sw = std::sqrt(t.weight(r));
+        h_(tree_.diagonal(3 + r)) += sw * sw;
+        rhs_(3 + r) += sw * t.rhs(r);
       }
-      for (int r = 0; r < 6; ++r)
-        t.jac.row(r) *= std::sqrt(t.weight(r));
+      continue;
     }
-    // The support is a chain (base rotation; base, then the frame's ancestors in order): in row
-    // support[a] of the tree storage, support[0..a] are consecutive entries. Each row segment
-    // gets sum_r J(r, a) J(r, 0..a): six axpys over contiguous rows of a row-major copy of J
-    // (no horizontal sums, unlike one 6-dot per entry).
-    jr_.leftCols(ns) = t.jac;
-    const double* const j0 = jr_.data();
-    const Eigen::Index ld = jr_.cols();
+    // Frame task: the weighted Jacobian in the target frame, sqrt(W) R_t^T J (J as in
+    // Kinematics::frame_jacobian), built on the support only and straight into the row-major
+    // 6 x ns buffer jr_ (row stride ld = ns): columns [A e_k; 0] for the base translation,
+    // [A (e_k x d); B e_k] for the base rotation (d = frame origin p - base origin) and
+    // [A (u x (p - o)); B u] (revolute) or [A u; 0] (prismatic) for a joint with world axis u
+    // and origin o, where A = wl and B = wa are sqrt(W) R_t^T of the linear and angular rows.
+    const Frame& fr = model_->frame(t.frame);
+    const Pose& xb = kin_.body_pose(fr.body);
+    Vector3d p = xb.rotation * fr.placement.position;
+    p += xb.position;
+    Matrix3d wl, wa;
+    for (int r = 0; r < 3; ++r) {
+      wl.row(r) = std::sqrt(t.weight(r)) * t.target.rotation.col(r).transpose();
+      wa.row(r) = std::sqrt(t.weight(3 + r)) * t.target.rotation.col(r).transpose();
+    }
+    double* const j0 = jr_.data();
+    const Eigen::Index ld = ns;
+    const auto put = [j0, ld](Eigen::Index c, const Vector3d& lin, const Vector3d& ang) {
+      for (int r = 0; r < 3; ++r) {
+        j0[r * ld + c] = lin(r);
+        j0[(3 + r) * ld + c] = ang(r);
+      }
+    };
+    const Vector3d d = p - kin_.body_pose(0).position;
+    for (int k = 0; k < 3; ++k) {
+      put(k, wl.col(k), Vector3d::Zero());
+      put(3 + k, wl * Vector3d::Unit(k).cross(d), wa.col(k));
+    }
+    for (Eigen::Index c = kBaseDof; c < ns; ++c) {
+      const int body = t.support[static_cast<std::size_t>(c)] - kBaseDof + 1;
+      const Vector3d& axis = kin_.joint_axis(body);
+      if (model_->body(body).type == JointType::kRevolute) {
+        put(c, wl * axis.cross(p - kin_.body_pose(body).position), wa * axis);
+      } else {
+        put(c, wl * axis, Vector3d::Zero());
+      }
+    }
+    // The support is a chain (the base, then the frame's ancestors in order): in row support[a]
+    // of the tree storage, support[0..a] are consecutive entries. Each row segment gets
+    // sum_r J(r, a) J(r, 0..a): six axpys over contiguous rows of J (no horizontal sums, unlike
+    // one 6-dot per entry).
     const int first = t.support[0];
     for (Eigen::Index a = 0; a < ns; ++a) {
       const int ia = t.support[static_cast<std::size_t>(a)];
-      const auto ca = t.jac.col(a);
-      rhs_(ia) += ca.dot(t.rhs);
+      const double c0 = j0[a], c1 = j0[ld + a], c2 = j0[2 * ld + a], c3 = j0[3 * ld + a],
+                   c4 = j0[4 * ld + a], c5 = j0[5 * ld + a];
+      rhs_(ia) += c0 * t.rhs(0) + c1 * t.rhs(1) + c2 * t.rhs(2) + c3 * t.rhs(3) + c4 * t.rhs(4) +
+                  c5 * t.rhs(5);
       double* __restrict const row = h_.data() + tree_.index(ia, first);
-      const double c0 = ca(0), c1 = ca(1), c2 = ca(2), c3 = ca(3), c4 = ca(4), c5 = ca(5);
       for (Eigen::Index b = 0; b <= a; ++b) {
         row[b] += c0 * j0[b] + c1 * j0[ld + b] + c2 * j0[2 * ld + b] + c3 * j0[3 * ld + b] +
                   c4 * j0[4 * ld + b] + c5 * j0[5 * ld + b];
