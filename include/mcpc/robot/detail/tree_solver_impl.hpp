@@ -138,23 +138,38 @@ namespace detail {
 /// v := L^-T v for C right-hand sides (v row-major n x ld, columns 0..C-1). L^T is upper
 /// triangular with (L^T)_jk = L_kj, k a descendant of j: row j of v is finished from its
 /// descendants' rows (column j of L, stored contiguously in lt), a gather into C accumulators
-/// instead of scattered read-modify-writes into the ancestors.
+/// instead of scattered read-modify-writes into the ancestors. Two sets of accumulators (even
+/// and odd entries of the column) halve the chain of dependent subtractions: the base's columns
+/// have 29 entries each, and a single chain made this loop latency-bound.
 template <int C>
 void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* ptr, const int* row,
                    const double* dinv, double* v, int ld) noexcept {
   for (const int j : order) {
     double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
-    double s[C];
-    for (int c = 0; c < C; ++c)
+    double s[C], s1[C];
+    for (int c = 0; c < C; ++c) {
       s[c] = vj[c];
-    for (int t = ptr[j]; t < ptr[j + 1]; ++t) {
+      s1[c] = 0.0;
+    }
+    int t = ptr[j];
+    const int end = ptr[j + 1];
+    for (; t + 1 < end; t += 2) {
+      const double* const vk = v + static_cast<std::ptrdiff_t>(row[t]) * ld;
+      const double* const vk1 = v + static_cast<std::ptrdiff_t>(row[t + 1]) * ld;
+      const double f = lt[t], f1 = lt[t + 1];
+      for (int c = 0; c < C; ++c) {
+        s[c] -= f * vk[c];
+        s1[c] -= f1 * vk1[c];
+      }
+    }
+    if (t < end) {
       const double* const vk = v + static_cast<std::ptrdiff_t>(row[t]) * ld;
       const double f = lt[t];
       for (int c = 0; c < C; ++c)
         s[c] -= f * vk[c];
     }
     for (int c = 0; c < C; ++c)
-      vj[c] = s[c] * dinv[j];
+      vj[c] = (s[c] + s1[c]) * dinv[j];
   }
 }
 
@@ -250,10 +265,10 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
   if (!factor()) return false;
   solve_lt(vb_.data(), ld, m + 1);  // W = L^-T U_f and y = L^-T r together
   if (m > 0) {
-    // I + W^T W (lower) and its Cholesky factor; each entry summed in a register (a sum into
-    // c_ would chain through memory).
-    for (int i = 0; i < m; ++i) {
-      for (int j = 0; j <= i; ++j) {
+    // I + W^T W (lower) and its Cholesky factor, and W^T y (row m of [W y]^T W) into cv_; each
+    // entry summed in a register (a sum into c_ would chain through memory).
+    for (int i = 0; i <= m; ++i) {
+      for (int j = 0; j <= std::min(i, m - 1); ++j) {
         const double* wk = vb_.data();
         double t0 = 0.0, t1 = 0.0;
         int k = 0;
@@ -262,7 +277,11 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
           t1 += wk[ld + i] * wk[ld + j];
         }
         if (k < n_) t0 += wk[i] * wk[j];
-        c_(i, j) = (i == j ? 1.0 : 0.0) + t0 + t1;
+        if (i < m) {
+          c_(i, j) = (i == j ? 1.0 : 0.0) + t0 + t1;
+        } else {
+          cv_(j) = t0 + t1;
+        }
       }
     }
     for (int j = 0; j < m; ++j) {
@@ -305,14 +324,6 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
         v[i] = t / c_(i, i);
       }
     };
-    const auto wt_z = [this, w, z, ld, m](double* out) {  // out := W^T z
-      for (int q = 0; q < m; ++q)
-        out[q] = 0.0;
-      for (int k = 0; k < n_; ++k) {
-        for (int q = 0; q < m; ++q)
-          out[q] += w[k * ld + q] * z[k];
-      }
-    };
     const auto z_add_w = [this, w, z, ld, m](const double* v, double sign) {  // z += sign W v
       for (int k = 0; k < n_; ++k) {
         double t = 0.0;
@@ -321,10 +332,19 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
         z[k] += sign * t;
       }
     };
-    wt_z(c);
-    c_solve(c);
-    z_add_w(c, -1.0);
-    wt_z(e);
+    c_solve(c);  // c = W^T y on entry
+    // z -= W c and e = W^T z, in one pass over the rows.
+    for (int q = 0; q < m; ++q)
+      e[q] = 0.0;
+    for (int k = 0; k < n_; ++k) {
+      const double* const wk = w + static_cast<std::ptrdiff_t>(k) * ld;
+      double t = 0.0;
+      for (int q = 0; q < m; ++q)
+        t += wk[q] * c[q];
+      z[k] -= t;
+      for (int q = 0; q < m; ++q)
+        e[q] += wk[q] * z[k];
+    }
     for (int q = 0; q < m; ++q)
       e[q] = c[q] - e[q];
     c_solve(e);
