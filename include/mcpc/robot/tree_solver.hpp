@@ -75,10 +75,9 @@ class TreeLowRankSolver {
   std::vector<int> depth_, off_, col_;
   std::vector<int> order_;  // leaves-first elimination order (each node after its descendants)
   // Column structure of L's strict lower triangle: column j's entries are t in
-  // [tptr_[j], tptr_[j+1]), in row trow_[t], stored at l_(tpos_[t]) and copied to lt_(t).
+  // [tptr_[j], tptr_[j+1]), in row trow_[t], stored at l_(tpos_[t]).
   std::vector<int> tptr_, trow_, tpos_;
   Eigen::VectorXd l_;     // compact factor L (A of the free variables on entry to factor())
-  Eigen::VectorXd lt_;    // L's strict lower entries by column
   RowMatrix vb_;          // n x (max_rank + 1): [U_f | r], then [W | y] = L^-T [U_f | r]
   RowMatrix c_;           // Cholesky factor of I + W^T W (m x m, lower)
   Eigen::VectorXd cv_;    // m: c = C^-1 W^T y

@@ -58,7 +58,6 @@ MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent,
       tpos_[t] = q;
     }
   }
-  lt_.resize(static_cast<Eigen::Index>(trow_.size()));
   // Leaves-first processing order by height (longest path down to a leaf), ties by index: the
   // nodes of one height are independent (no ancestor of each other), so the dependency chains
   // of sqrt and division of parallel limbs overlap instead of running one after the other.
@@ -128,8 +127,6 @@ MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
         anc[q] -= f * src[q];
     }
   }
-  for (int t = 0; t < static_cast<int>(tpos_.size()); ++t)
-    lt_(t) = l[tpos_[static_cast<std::size_t>(t)]];
   return true;
 }
 
@@ -137,13 +134,14 @@ namespace detail {
 
 /// v := L^-T v for C right-hand sides (v row-major n x ld, columns 0..C-1). L^T is upper
 /// triangular with (L^T)_jk = L_kj, k a descendant of j: row j of v is finished from its
-/// descendants' rows (column j of L, stored contiguously in lt), a gather into C accumulators
-/// instead of scattered read-modify-writes into the ancestors. Two sets of accumulators (even
-/// and odd entries of the column) halve the chain of dependent subtractions: the base's columns
-/// have 29 entries each, and a single chain made this loop latency-bound.
+/// descendants' rows (column j of L: entries l[pos[t]], t in [ptr[j], ptr[j+1]), read in place
+/// instead of copied by column after the factorization, which cost as much as this loop), a
+/// gather into C accumulators instead of scattered read-modify-writes into the ancestors. Two sets
+/// of accumulators (even and odd entries of the column) halve the chain of dependent subtractions:
+/// the base's columns have 29 entries each, and a single chain made this loop latency-bound.
 template <int C>
-void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* ptr, const int* row,
-                   const double* dinv, double* v, int ld) noexcept {
+void tree_solve_lt(const std::vector<int>& order, const double* l, const int* pos, const int* ptr,
+                   const int* row, const double* dinv, double* v, int ld) noexcept {
   for (const int j : order) {
     double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
     double s[C], s1[C];
@@ -156,7 +154,7 @@ void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* p
     for (; t + 1 < end; t += 2) {
       const double* const vk = v + static_cast<std::ptrdiff_t>(row[t]) * ld;
       const double* const vk1 = v + static_cast<std::ptrdiff_t>(row[t + 1]) * ld;
-      const double f = lt[t], f1 = lt[t + 1];
+      const double f = l[pos[t]], f1 = l[pos[t + 1]];
       for (int c = 0; c < C; ++c) {
         s[c] -= f * vk[c];
         s1[c] -= f1 * vk1[c];
@@ -164,7 +162,7 @@ void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* p
     }
     if (t < end) {
       const double* const vk = v + static_cast<std::ptrdiff_t>(row[t]) * ld;
-      const double f = lt[t];
+      const double f = l[pos[t]];
       for (int c = 0; c < C; ++c)
         s[c] -= f * vk[c];
     }
@@ -176,23 +174,24 @@ void tree_solve_lt(const std::vector<int>& order, const double* lt, const int* p
 }  // namespace detail
 
 MCPC_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols) const noexcept {
-  const double* const lt = lt_.data();
+  const double* const l = l_.data();
+  const int* const pos = tpos_.data();
   const int* const ptr = tptr_.data();
   const int* const row = trow_.data();
   const double* const dinv = dinv_.data();
   switch (cols) {  // one dense task (+ the right side), two, none
     case 4:
-      detail::tree_solve_lt<4>(order_, lt, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<4>(order_, l, pos, ptr, row, dinv, v, ld);
       return;
     case 7:
-      detail::tree_solve_lt<7>(order_, lt, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<7>(order_, l, pos, ptr, row, dinv, v, ld);
       return;
     case 1:
-      detail::tree_solve_lt<1>(order_, lt, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<1>(order_, l, pos, ptr, row, dinv, v, ld);
       return;
     default:
       for (int c = 0; c < cols; ++c)
-        detail::tree_solve_lt<1>(order_, lt, ptr, row, dinv, v + c, ld);
+        detail::tree_solve_lt<1>(order_, l, pos, ptr, row, dinv, v + c, ld);
   }
 }
 
