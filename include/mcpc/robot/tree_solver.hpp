@@ -72,6 +72,8 @@ class TreeLowRankSolver {
   static constexpr int kChain = 6;  // size of the root chain handled as one block (the base)
   int n_ = 0;
   bool root_chain_ = false;  // variables 0..kChain-1 are a chain from a root
+  std::vector<int>
+      below_chain_;  // rows whose first kChain columns are 0..kChain-1 (if root_chain_)
   std::vector<int> depth_, off_, col_;
   std::vector<int> order_;  // leaves-first elimination order (each node after its descendants)
   // Column structure of L's strict lower triangle: column j's entries are t in

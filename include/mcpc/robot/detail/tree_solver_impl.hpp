@@ -78,6 +78,12 @@ MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent,
   root_chain_ = n_ >= kChain;
   for (int i = 0; i < kChain && root_chain_; ++i)
     root_chain_ = parent[static_cast<std::size_t>(i)] == i - 1;
+  for (int k = kChain; k < n_ && root_chain_; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (depth_[i] > kChain && col_[static_cast<std::size_t>(off_[i] + kChain - 1)] == kChain - 1) {
+      below_chain_.push_back(k);
+    }
+  }
 }
 
 MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
@@ -87,23 +93,58 @@ MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
   // expressions on these 1-16 entry segments cost more in set-up than in arithmetic.
   //
   // When variables 0..5 are a chain from the root (the floating base), every row below them
-  // starts with the same six columns: their updates of the base block are summed in a fixed-size
-  // 6 x 6 accumulator and applied once, before row 5 is finished (one unrolled outer product per
-  // row instead of six short axpys).
+  // starts with the same six columns: their updates of the base block (sum of r r^T, r the row's
+  // first six entries, final once the row is finished) are summed in one pass over those rows
+  // when row 5 is reached, which comes after all of them (one outer product per row instead of
+  // six short axpys). The pass keeps the lower triangle in twelve two-wide accumulators (pairs
+  // of columns 01, 23, 45), which fit the sixteen SSE registers; a 6 x 6 accumulator updated
+  // row by row amid the other work lived on the stack, a load and a store per entry and row.
   double* const l = l_.data();
   const int* const off = off_.data();
   const int* const col = col_.data();
-  Eigen::Matrix<double, kChain, kChain> acc;
-  if (root_chain_) acc.setZero();
   for (const int k : order_) {
     const int o = off[k];
     const int d = off[k + 1] - o;
     double* const row = l + o;
     if (root_chain_ && k == kChain - 1) {
-      for (int p = 0; p < kChain; ++p) {
-        for (int q = 0; q <= p; ++q)
-          l[off[p] + q] -= acc(p, q);
+      using V2 = Eigen::Vector2d;
+      V2 a0 = V2::Zero(), a1 = V2::Zero(), a2 = V2::Zero(), a3 = V2::Zero(), a4 = V2::Zero(),
+         a5 = V2::Zero(), a6 = V2::Zero(), a7 = V2::Zero(), a8 = V2::Zero(), a9 = V2::Zero(),
+         a10 = V2::Zero(), a11 = V2::Zero();
+      for (const int b : below_chain_) {
+        const double* const r = l + off[b];
+        const V2 r01 = Eigen::Map<const V2>(r), r23 = Eigen::Map<const V2>(r + 2),
+                 r45 = Eigen::Map<const V2>(r + 4);
+        a0 += r[0] * r01;
+        a1 += r[1] * r01;
+        a2 += r[2] * r01;
+        a3 += r[2] * r23;
+        a4 += r[3] * r01;
+        a5 += r[3] * r23;
+        a6 += r[4] * r01;
+        a7 += r[4] * r23;
+        a8 += r[4] * r45;
+        a9 += r[5] * r01;
+        a10 += r[5] * r23;
+        a11 += r[5] * r45;
       }
+      // Lower triangle of row p: (p, 0..p) from the pairs (upper halves of a0, a3 and a8 unused).
+      const auto sub = [l, off](int p, int q, const V2& a, int n) {
+        for (int i = 0; i < n; ++i)
+          l[off[p] + q + i] -= a(i);
+      };
+      sub(0, 0, a0, 1);
+      sub(1, 0, a1, 2);
+      sub(2, 0, a2, 2);
+      sub(2, 2, a3, 1);
+      sub(3, 0, a4, 2);
+      sub(3, 2, a5, 2);
+      sub(4, 0, a6, 2);
+      sub(4, 2, a7, 2);
+      sub(4, 4, a8, 1);
+      sub(5, 0, a9, 2);
+      sub(5, 2, a10, 2);
+      sub(5, 4, a11, 2);
     }
     const double dkk = row[d - 1];
     if (!(dkk > 0.0) || !std::isfinite(dkk)) return false;
@@ -114,11 +155,7 @@ MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
     for (int p = 0; p + 1 < d; ++p)
       row[p] *= inv;
     int p0 = 0;
-    if (root_chain_ && d > kChain && col[o + kChain - 1] == kChain - 1) {
-      const Eigen::Map<const Eigen::Matrix<double, kChain, 1>> r(row);
-      acc.noalias() += r * r.transpose();
-      p0 = kChain;
-    }
+    if (root_chain_ && d > kChain && col[o + kChain - 1] == kChain - 1) p0 = kChain;
     for (int p = p0; p + 1 < d; ++p) {
       double* __restrict const anc = l + off[col[o + p]];  // ancestor at depth p + 1
       const double* __restrict const src = row;
