@@ -305,13 +305,22 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
       continue;
     }
     if (t.type == IkTaskType::kCom) {
-      // Dense task: three columns of u_.
+      // Dense task: three columns of u_ (sqrt(W) J)^T, and its part of the right side, in one
+      // pass over J's columns.
       kin_.com_jacobian(j3_);
-      for (int r = 0; r < 3; ++r)
-        j3_.row(r) *= std::sqrt(t.weight(r));
-      u_.middleCols<3>(nu_) = j3_.transpose();
+      const double s0 = std::sqrt(t.weight(0)), s1 = std::sqrt(t.weight(1)),
+                   s2 = std::sqrt(t.weight(2));
+      double* const u0 = u_.col(nu_).data();
+      double* const u1 = u_.col(nu_ + 1).data();
+      double* const u2 = u_.col(nu_ + 2).data();
+      for (int c = 0; c < nv_; ++c) {
+        const double v0 = s0 * j3_(0, c), v1 = s1 * j3_(1, c), v2 = s2 * j3_(2, c);
+        u0[c] = v0;
+        u1[c] = v1;
+        u2[c] = v2;
+        rhs_(c) += v0 * t.rhs(0) + v1 * t.rhs(1) + v2 * t.rhs(2);
+      }
       nu_ += 3;
-      rhs_.noalias() += j3_.transpose() * t.rhs.head<3>();
       continue;
     }
     if (t.type == IkTaskType::kBaseOrientation) {
