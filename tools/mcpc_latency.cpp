@@ -195,7 +195,8 @@ class SceneWorkload final : public Workload {
                                                              Vector3d::Zero(), Vector3d::Zero());
     for (ControllerLimbInput& li : in_.limbs)
       li.measured_wrench.setZero();
-    return controller_.reset(init, ref_);
+    // The horizon and both solvers' warm starts prepared outside the loop, as an integrator does.
+    return controller_.reset(init, ref_) && controller_.warm_start(scene_.contacts);
   }
   bool cycle(int, double* row) override {
     const ControllerOutput& prev = controller_.output();
@@ -245,7 +246,9 @@ class MotionWorkload final : public Workload {
         CentroidalState::from_euler(r0.com, Vector3d::Zero(), r0.euler, Vector3d::Zero());
     in_ = ControllerInput{};
     in_.contacts = &input_.contacts();
-    return controller_.reset(init, input_.references(), t0);
+    input_.update(t0);  // C^d at t0 (update() is a function of t: cycle 0 sees the same)
+    return controller_.reset(init, input_.references(), t0) &&
+           controller_.warm_start(input_.contacts());
   }
   bool cycle(int k, double* row) override {
     const double t = input_.start_time() + static_cast<double>(k) * dt_;

@@ -177,6 +177,17 @@ class Controller {
   bool reset(const CentroidalState& initial, const CentroidalReferenceSource& references,
              double t0 = 0.0) noexcept;
 
+  /// After a reset: solves the projection once, outside the loop, for the wrench that holds the
+  /// reset state still (m g upward, no moment, about its CoM) on `contacts`, the contact set of
+  /// the first update(). Its solver then starts that update() from this support instead of cold
+  /// (the distribution starts from the projection's support whenever its layout is new): on the
+  /// ladder set C one Newton step instead of 3, and the first cycle costs what the others do
+  /// instead of about 3 x as much. Every output stays the same to the solver's tolerance (a warm
+  /// start changes the path, not the solution); projection() shows this solve until the first
+  /// update(). Returns whether it converged; false, and nothing done, when the controller is not
+  /// initialized. noexcept, allocation-free.
+  bool warm_start(const contact::ContactSet& contacts) noexcept;
+
   /// One control period (params().planner.control_dt). noexcept, allocation-free.
   const ControllerOutput& update(const ControllerInput& input,
                                  const CentroidalReferenceSource& references) noexcept;

@@ -232,6 +232,43 @@ TEST(WrenchDistribution, SwitchKeepsTheWarmStartOfTheContactsThatStay) {
   EXPECT_FALSE(solver.solve(feet, w, b.com).warm_started);
 }
 
+// warm_start_from(): a solver whose last layout was another one (the ladder's two hands only)
+// starts from another solver's solution on the new set (here its own projection of a nearby
+// wrench): the solve is warm, one Newton step where its own mapped seed (the feet new, all their
+// columns passive) and a cold start take more, and the lambda is a fresh cold solve's to the KKT
+// tolerance. same_layout() tells when this is needed. A solution without columns is ignored.
+TEST(WrenchDistribution, WarmStartFromAnotherSolversSolution) {
+  scenes::PaperScene c = scenes::scene_c();
+  ContactSet hands(4);
+  hands.add(*c.contacts.find(limb::kLeftHand));
+  hands.add(*c.contacts.find(limb::kRightHand));
+  const Vector6d wp = scenes::support_wrench(Vector3d(3.0, 0.0, 0.0), Vector3d(0.0, 4.0, 0.0));
+  const Vector6d wd = scenes::support_wrench(Vector3d(3.2, 0.1, 0.0), Vector3d(0.0, 4.1, 0.0));
+  ContactWrenchSolver projector, seeded, mapped, fresh;
+  const WrenchSolution& proj = projector.solve(c.contacts, wp, c.com);
+  ASSERT_EQ(proj.status, WrenchStatus::kConverged);
+  for (ContactWrenchSolver* s : {&seeded, &mapped}) {
+    s->solve(hands, scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero()), c.com);
+    EXPECT_TRUE(s->same_layout(hands));
+    EXPECT_FALSE(s->same_layout(c.contacts));
+  }
+  seeded.warm_start_from(WrenchSolution{});  // nothing to start from: ignored
+  EXPECT_FALSE(seeded.same_layout(c.contacts));
+  seeded.warm_start_from(proj);
+  EXPECT_TRUE(seeded.same_layout(c.contacts));
+  const WrenchSolution& a = seeded.solve(c.contacts, wd, c.com);
+  const WrenchSolution& b = mapped.solve(c.contacts, wd, c.com);
+  const WrenchSolution& r = fresh.solve(c.contacts, wd, c.com);
+  ASSERT_EQ(a.status, WrenchStatus::kConverged);
+  ASSERT_EQ(r.status, WrenchStatus::kConverged);
+  EXPECT_TRUE(a.warm_started);
+  EXPECT_EQ(a.iterations, 1);
+  EXPECT_GT(b.iterations, a.iterations);
+  EXPECT_GT(r.iterations, a.iterations);
+  EXPECT_LE((a.lambda.head(a.num_columns) - r.lambda.head(r.num_columns)).norm(),
+            1e-8 * r.lambda.head(r.num_columns).norm());
+}
+
 // The same two feet listed in the other order: each keeps its own support (mapped by limb, not by
 // position), so with a wrench that loads them differently the first solve after the swap is one
 // Newton step, like a solve of an unchanged layout. Positional reuse would hand each foot the

@@ -524,6 +524,55 @@ TEST(Controller, UpdateFitsTheControlPeriod) {
   EXPECT_LT(us[250], 2000.0);
 }
 
+// warm_start() after reset: the first update of each paper contact set starts both solvers from
+// the support of the static wrench, so they take one Newton step (the projection's cold start
+// takes 3 on the ladder C), and every output is the one of the cold start: both end on the same
+// support, where the Newton step is a direct solve, so they agree to rounding (1e-9 of m g for
+// the wrenches). Before reset() warm_start() refuses.
+TEST(Controller, WarmStartMakesTheFirstUpdateWarmWithTheSameOutput) {
+  Controller never;
+  const auto cc0 = scenes::scene_c();
+  EXPECT_FALSE(never.warm_start(cc0.contacts));
+  int scene = 0;
+  for (const auto& sc : {scenes::scene_a(), scenes::scene_b(), scenes::scene_c()}) {
+    const bool ladder = scene++ == 2;
+    const ConstantReference ref(sc.com + Vector3d(0.01, 0.0, 0.0));  // a step, like a motion
+    const ControllerInput in = input_for(sc.contacts, at(sc.com));
+    Controller cold, warm;
+    ASSERT_TRUE(cold.reset(at(sc.com)));
+    ASSERT_TRUE(warm.reset(at(sc.com)));
+    EXPECT_TRUE(warm.warm_start(sc.contacts));
+    const double mg = cold.params().planner.mass * 9.81;
+    for (int k = 0; k < 3; ++k) {
+      const ControllerOutput& a = cold.update(in, ref);
+      const ControllerOutput& b = warm.update(in, ref);
+      ASSERT_EQ(a.status, ControllerStatus::kOk);
+      ASSERT_EQ(b.status, ControllerStatus::kOk);
+      if (k == 0) {
+        // A and B cold already take one step; the ladder's cold start takes three.
+        if (ladder) {
+          EXPECT_GT(cold.projection().iterations, 1);
+          // Without warm_start() the distribution still starts from this cycle's projection
+          // (a new layout for it: warm_start_from), one step.
+          EXPECT_TRUE(cold.distribution().warm_started);
+          EXPECT_EQ(cold.distribution().iterations, 1);
+        }
+        EXPECT_TRUE(warm.projection().warm_started);
+        EXPECT_TRUE(warm.distribution().warm_started);
+        EXPECT_EQ(warm.projection().iterations, 1);
+        EXPECT_EQ(warm.distribution().iterations, 1);
+      }
+      EXPECT_LT((a.desired.com - b.desired.com).norm(), 1e-12);
+      for (int l = 0; l < mcpc::kMaxLimbs; ++l) {
+        const std::size_t li = static_cast<std::size_t>(l);
+        EXPECT_LT((a.limbs[li].desired_wrench_world - b.limbs[li].desired_wrench_world).norm(),
+                  1e-9 * mg)
+            << "limb " << l << " cycle " << k;
+      }
+    }
+  }
+}
+
 // A non-finite reference sample (a motion-layer bug) must not make the desired CoM fall: the
 // planner holds the newest valid sample, and the cycle is flagged as degraded.
 TEST(Controller, NonFiniteReferenceDoesNotDropTheCoM) {

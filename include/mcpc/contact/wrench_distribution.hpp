@@ -139,6 +139,15 @@ class ContactWrenchSolver {
     layout_size_ = -1;
   }
 
+  /// Whether the last solve's contact layout (limbs and column counts, in order) is that of
+  /// `contacts`: the next solve then warm-starts as it is, without a switch.
+  bool same_layout(const ContactSet& contacts) const noexcept;
+  /// The next solve starts from the support of `other`, a solution of another solver (e.g. this
+  /// cycle's projection for the distribution at a contact switch), as if this solver had
+  /// returned it: on the same contact set the solve is then warm. Ignored when `other` holds no
+  /// solution or exceeds this solver's capacity. Only the path changes, not the solution.
+  void warm_start_from(const WrenchSolution& other) noexcept;
+
   /// The assembled problem of the last solve, for inspection and tests: rows
   /// [blockdiag(sqrt(S) L_i); sqrt(W) G], right-hand side [0; sqrt(W) w] (penalty rows first).
   Eigen::Ref<const Eigen::MatrixXd> last_matrix() const noexcept {

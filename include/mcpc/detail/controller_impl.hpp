@@ -151,6 +151,16 @@ MCPC_INLINE bool Controller::reset(const CentroidalState& initial,
   return true;
 }
 
+MCPC_INLINE bool Controller::warm_start(const contact::ContactSet& contacts) noexcept {
+  if (!initialized_) return false;
+  Vector6d w = Vector6d::Zero();
+  w(2) = params_.planner.mass * kGravity;
+  // The distribution needs no solve of its own: on a new layout update() seeds it from the
+  // projection of the same cycle.
+  return projector_.solve(contacts, w, out_.desired.com).status ==
+         contact::WrenchStatus::kConverged;
+}
+
 MCPC_INLINE const char* Controller::check(const ControllerInput& in) noexcept {
   // Static texts, one per limb slot, so the message names the limb.
   static constexpr const char* kPose[kMaxLimbs] = {
@@ -288,6 +298,10 @@ MCPC_INLINE const ControllerOutput& Controller::update(
   const Vector3d point = params_.distribute_about_actual_com ? in.actual.com : r_d.com;
   Vector6d w_d = fb.desired_resultant_wrench;
   w_d(2) += mg;
+  // At a contact switch the distribution starts from the support the projection has just found
+  // on the new contacts (the same set, nearly the same wrench) instead of mapping its own last
+  // one: 1-2 Newton steps instead of 3-5 on the ladder's switches.
+  if (!distributor_.same_layout(contacts)) distributor_.warm_start_from(proj);
   const contact::WrenchSolution& dist = distributor_.solve(contacts, w_d, point);
   const Clock::time_point t_dist = Clock::now();
 

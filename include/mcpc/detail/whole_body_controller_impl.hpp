@@ -367,6 +367,7 @@ MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors,
   estimate(sensors, input);
   out_.actual.com_velocity.setZero();
   controller_.reset(out_.actual, t0);
+  controller_.warm_start(*input.contacts);  // the first update()'s solvers start warm
   q_cmd_ = estimator_.configuration();
   if (commanded_joints.size() == model_->num_joints() && commanded_joints.allFinite()) {
     q_cmd_.joints = commanded_joints;

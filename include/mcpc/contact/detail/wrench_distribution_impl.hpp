@@ -136,6 +136,34 @@ MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) n
   solution_.lambda.head(solution_.num_columns).setZero();
 }
 
+MCPC_INLINE bool ContactWrenchSolver::same_layout(const ContactSet& contacts) const noexcept {
+  if (layout_size_ != contacts.size()) return false;
+  for (int i = 0; i < layout_size_; ++i) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    if (layout_limb_[ii] != contacts[i].limb() || layout_cols_[ii] != contacts[i].num_generators())
+      return false;
+  }
+  return true;
+}
+
+MCPC_INLINE void ContactWrenchSolver::warm_start_from(const WrenchSolution& other) noexcept {
+  const int nc = other.num_contacts;
+  const int n = other.num_columns;
+  if (nc <= 0 || n <= 0 || nc > params_.max_contacts || n > params_.max_generators ||
+      other.lambda.size() < n || static_cast<int>(other.contacts.size()) < nc) {
+    return;
+  }
+  for (int i = 0; i < nc; ++i) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    layout_limb_[ii] = other.contacts[ii].limb;
+    layout_cols_[ii] = other.contacts[ii].num_columns;
+  }
+  layout_size_ = nc;
+  // The solution's lambda has the support of the NNLS's variables (the weight scaling is > 0).
+  solution_.lambda.head(n) = other.lambda.head(n);
+  nnls_.set_warm_start(other.lambda.head(n));
+}
+
 MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     const ContactSet& contacts, const Vector6d& desired_wrench,
     const Vector3d& moment_point) noexcept {
