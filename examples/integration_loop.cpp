@@ -45,6 +45,7 @@ int main() {
     std::fprintf(stderr, "%s\n", controller.output().message);
     return 1;
   }
+  controller.warm_start(contacts);  // outside the loop: the first update() starts warm
   mcpc::ControllerInput in;
   in.contacts = &contacts;
   std::array<mcpc::LimbWrenchCommand, mcpc::kMaxLimbs> wrenches{};
