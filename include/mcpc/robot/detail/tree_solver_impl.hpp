@@ -275,12 +275,15 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
   } else {
     // Known contributions of the fixed variables to the free rows move to the right side:
     // r_f = b_f - A_fx x_x - U_f U_x^T x_x; fixed rows and columns become the identity.
-    ux_.head(m).setZero();
-    for (int i = 0; i < n_; ++i) {
-      if (fixed[static_cast<std::size_t>(i)]) ux_.head(m) += x(i) * u.row(i).transpose();
+    // (Without dense columns u may have no storage: u.row(i) of a null pointer is undefined.)
+    if (m > 0) {
+      ux_.head(m).setZero();
+      for (int i = 0; i < n_; ++i) {
+        if (fixed[static_cast<std::size_t>(i)]) ux_.head(m) += x(i) * u.row(i).transpose();
+      }
+      for (int i = 0; i < n_; ++i)
+        vb_(i, m) -= u.row(i).dot(ux_.head(m));
     }
-    for (int i = 0; i < n_; ++i)
-      vb_(i, m) -= u.row(i).dot(ux_.head(m));
     for (int k = 0; k < n_; ++k) {
       const int o = off_[static_cast<std::size_t>(k)];
       const int d = depth_[static_cast<std::size_t>(k)];
