@@ -197,13 +197,9 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   // (still in sol.lambda, in the old layout) is mapped contact by contact onto the new columns,
   // a contact that stays (same limb, same column count) keeping its own support and a new one
   // starting with all its columns passive (the Newton step drops those that pull).
-  bool same_layout = layout_size_ == nc;
-  for (int i = 0; i < nc && same_layout; ++i) {
-    same_layout = layout_limb_[static_cast<std::size_t>(i)] == contacts[i].limb() &&
-                  layout_cols_[static_cast<std::size_t>(i)] == contacts[i].num_generators();
-  }
+  const bool unchanged = same_layout(contacts);
   bool seeded = false;
-  if (!same_layout && layout_size_ > 0) {
+  if (!unchanged && layout_size_ > 0) {
     int col = 0;
     for (int i = 0; i < nc; ++i) {
       const int ni = contacts[i].num_generators();
@@ -265,8 +261,8 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     b_(w0 + k) = sw * desired_wrench(k);
   }
 
-  const NnlsResult r = nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization,
-                                   same_layout || seeded);
+  const NnlsResult r =
+      nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, unchanged || seeded);
   sol.iterations = r.iterations;
   sol.kkt_error = r.kkt_error;
   sol.warm_started = r.warm_started;
