@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
   const double dt = params.controller.planner.control_dt;  // 2 ms
   double t = motion_input.start_time();
   robot.read(sensors);
-  if (!controller.reset(sensors, motion_input.update(t), t, crouch_joints)) {
+  if (!controller.reset(sensors, motion_input.update(t), t, motion_input.references(),
+                        crouch_joints)) {
     std::fprintf(stderr, "reset: %s\n", controller.output().message);
     return 1;
   }

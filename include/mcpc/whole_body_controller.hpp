@@ -199,6 +199,13 @@ class WholeBodyController {
   /// uninitialized) when the readings or the input cannot be used; message() says why.
   bool reset(const SensorReadings& sensors, const WholeBodyInput& input, double t0,
              const Eigen::VectorXd& commanded_joints = Eigen::VectorXd()) noexcept;
+  /// The same, and pulls the planner's whole horizon from `references` now (Controller::reset
+  /// with a source): the first update() then pulls one sample like every other cycle instead of
+  /// N_h + 1 (401 at Table I's N_h, about 20 us of walk_flat's first cycle). Every output is the
+  /// same as with the reset above. noexcept; no allocation as long as the source allocates none.
+  bool reset(const SensorReadings& sensors, const WholeBodyInput& input, double t0,
+             const CentroidalReferenceSource& references,
+             const Eigen::VectorXd& commanded_joints = Eigen::VectorXd()) noexcept;
 
   /// One control period. noexcept, allocation-free.
   const WholeBodyOutput& update(const SensorReadings& sensors, const WholeBodyInput& input,
@@ -217,6 +224,10 @@ class WholeBodyController {
   int limb_frame(int limb) const noexcept { return end_frame_[static_cast<std::size_t>(limb)]; }
 
  private:
+  /// Both reset()s: `references` may be null (the horizon is then pulled by the first update).
+  bool reset_from(const SensorReadings& sensors, const WholeBodyInput& input, double t0,
+                  const CentroidalReferenceSource* references,
+                  const Eigen::VectorXd& commanded_joints) noexcept;
   /// F/T compensation and r^a; returns nullptr or the reason it failed.
   const char* estimate(const SensorReadings& sensors, const WholeBodyInput& input) noexcept;
   /// Footholds of the limbs of C^d after a new estimate (touchdown detection).

@@ -309,7 +309,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   wbc_ = std::make_unique<WholeBodyController>(model, robot_->layout(), params_);
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
-  if (!wbc_->reset(sensors_, impl_->input.update(t0_), t0_, q0.joints)) {
+  if (!wbc_->reset(sensors_, impl_->input.update(t0_), t0_, impl_->input.references(), q0.joints)) {
     throw std::runtime_error(std::string("WholeBodyController::reset: ") + wbc_->output().message);
   }
 }

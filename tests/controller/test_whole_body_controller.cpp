@@ -244,6 +244,61 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
             WholeBodyStatus::kOk);
 }
 
+// reset() with the reference source pulls the planner's horizon (N_h + 1 samples) without
+// allocating, so the first update() pulls at most one sample like every later cycle; the samples
+// being the same, every command and wrench matches that of the reset() that leaves them to the
+// first update(), bit for bit.
+TEST(WholeBodyController, ResetWithReferencesPrefillsTheHorizon) {
+  class Counting final : public CentroidalReferenceSource {
+   public:
+    explicit Counting(const Vector3d& c) : c_(c) {}
+    CentroidalReference reference(double t) const noexcept override {
+      ++calls;
+      CentroidalReference r;
+      r.com = c_ + Vector3d(0.01 * std::sin(3.0 * t), 0.005 * std::cos(2.0 * t), 0.0);
+      return r;
+    }
+    mutable int calls = 0;
+
+   private:
+    Vector3d c_;
+  };
+  Standing st;
+  WholeBodyController lazy(st.m, humanoid_layout()), eager(st.m, humanoid_layout());
+  const SensorReadings s0 = synthesize(st.m, st.q, st.env, 0.0);
+  ASSERT_TRUE(lazy.reset(s0, st.in, 0.0)) << lazy.output().message;
+  const Counting lazy_ref(lazy.output().actual.com), eager_ref(lazy.output().actual.com);
+  {
+    test::AllocationScope scope;
+    ASSERT_TRUE(eager.reset(s0, st.in, 0.0, eager_ref)) << eager.output().message;
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  const int n_h = eager.controller().params().planner.horizon_steps;
+  EXPECT_EQ(eager_ref.calls, n_h + 1);
+  EXPECT_EQ(lazy_ref.calls, 0);
+  for (int k = 1; k <= 50; ++k) {
+    const SensorReadings s = synthesize(st.m, st.q, st.env, 0.002 * k);
+    const int before = eager_ref.calls;
+    const WholeBodyOutput& ol = lazy.update(s, st.in, lazy_ref);
+    const WholeBodyOutput& oe = eager.update(s, st.in, eager_ref);
+    EXPECT_LE(eager_ref.calls - before, 1) << "cycle " << k;  // 2 ms cycle, 5 ms grid
+    ASSERT_NE(oe.status, WholeBodyStatus::kHolding) << oe.message;
+    EXPECT_EQ(ol.status, oe.status) << "cycle " << k;
+    EXPECT_EQ(ol.command.positions, oe.command.positions) << "cycle " << k;
+    EXPECT_EQ(lazy.controller_output().distributed_wrench,
+              eager.controller_output().distributed_wrench)
+        << "cycle " << k;
+  }
+  EXPECT_EQ(lazy_ref.calls, eager_ref.calls);
+  // A refused reset pulls nothing and leaves the controller uninitialized.
+  const int calls = eager_ref.calls;
+  WholeBodyInput bad = st.in;
+  bad.contacts = nullptr;
+  EXPECT_FALSE(eager.reset(s0, bad, 0.0, eager_ref));
+  EXPECT_EQ(eager_ref.calls, calls);
+  EXPECT_EQ(eager.output().status, WholeBodyStatus::kNotInitialized);
+}
+
 TEST(WholeBodyController, HoldsOnBadInputAndRejectsBadResets) {
   Standing st;
   WholeBodyController wbc(st.m, humanoid_layout());

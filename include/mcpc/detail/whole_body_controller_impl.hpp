@@ -332,6 +332,20 @@ MCPC_INLINE void WholeBodyController::update_footholds(const WholeBodyInput& inp
 MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors,
                                             const WholeBodyInput& input, double t0,
                                             const Eigen::VectorXd& commanded_joints) noexcept {
+  return reset_from(sensors, input, t0, nullptr, commanded_joints);
+}
+
+MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors,
+                                            const WholeBodyInput& input, double t0,
+                                            const CentroidalReferenceSource& references,
+                                            const Eigen::VectorXd& commanded_joints) noexcept {
+  return reset_from(sensors, input, t0, &references, commanded_joints);
+}
+
+MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
+                                                 const WholeBodyInput& input, double t0,
+                                                 const CentroidalReferenceSource* references,
+                                                 const Eigen::VectorXd& commanded_joints) noexcept {
   initialized_ = false;
   out_.status = WholeBodyStatus::kNotInitialized;
   if (!std::isfinite(t0)) {
@@ -366,7 +380,12 @@ MCPC_INLINE bool WholeBodyController::reset(const SensorReadings& sensors,
   estimator_.reset();  // the first update() differentiates from this estimate, not from zero
   estimate(sensors, input);
   out_.actual.com_velocity.setZero();
-  controller_.reset(out_.actual, t0);
+  const bool started = references ? controller_.reset(out_.actual, *references, t0)
+                                  : controller_.reset(out_.actual, t0);
+  if (!started) {
+    out_.message = controller_.output().message;
+    return false;
+  }
   controller_.warm_start(*input.contacts);  // the first update()'s solvers start warm
   q_cmd_ = estimator_.configuration();
   if (commanded_joints.size() == model_->num_joints() && commanded_joints.allFinite()) {
