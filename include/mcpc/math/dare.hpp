@@ -268,4 +268,13 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
   return out;
 }
 
+#ifdef MCPC_SEPARATE_COMPILATION
+// Compiled once in mcpc::core_compiled (math/detail/dare_impl.hpp): the planner's size.
+extern template DareResult<3> solve_dare<3, 1>(const Eigen::Matrix<double, 3, 3>&,
+                                               const Eigen::Matrix<double, 3, 1>&,
+                                               const Eigen::Matrix<double, 3, 3>&,
+                                               const Eigen::Matrix<double, 1, 1>&,
+                                               const DareOptions&) noexcept;
+#endif
+
 }  // namespace mcpc
