@@ -13,7 +13,9 @@ if(NOT pybind11_FOUND)
   message(STATUS "mcpc: pybind11 not found (pybind11-dev), the Python module is not built")
   return()
 endif()
-pybind11_add_module(mcpc_python MODULE mcpc_python.cpp)
+# NO_EXTRAS: without pybind11's -flto (an LTO link of the module on every build, serial, for a
+# binding layer whose calls go into the already optimized libraries) and without stripping.
+pybind11_add_module(mcpc_python MODULE NO_EXTRAS mcpc_python.cpp)
 set_target_properties(mcpc_python PROPERTIES OUTPUT_NAME mcpc
                                              LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(mcpc_python PRIVATE mcpc::mcpc mcpc_warnings)

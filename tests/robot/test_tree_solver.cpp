@@ -11,22 +11,13 @@
 
 #include "humanoid.hpp"
 #include "mcpc/robot/tree_solver.hpp"
+#include "mcpc/robot/whole_body_ik.hpp"
 
 namespace mcpc::robot {
 namespace {
 
-// The IK's tree: the base velocities as a chain, each joint below its parent body's joint.
-std::vector<int> humanoid_parents() {
-  const RobotModel& m = test::humanoid();
-  std::vector<int> p(static_cast<std::size_t>(m.num_velocities()));
-  for (int i = 0; i < kBaseDof; ++i)
-    p[static_cast<std::size_t>(i)] = i - 1;
-  for (int b = 1; b < m.num_bodies(); ++b) {
-    const int q = m.body(b).parent;
-    p[static_cast<std::size_t>(kBaseDof + b - 1)] = q == 0 ? kBaseDof - 1 : kBaseDof + q - 1;
-  }
-  return p;
-}
+// The IK's tree (velocity_parents(), whole_body_ik.hpp).
+std::vector<int> humanoid_parents() { return velocity_parents(test::humanoid()); }
 
 std::vector<int> random_forest(int n, std::mt19937& rng) {
   std::vector<int> p(static_cast<std::size_t>(n));

@@ -78,6 +78,12 @@ struct IkResult {
   bool limits_active = false;          ///< some joint was held at a bound in the last step
 };
 
+/// Parent of each velocity index (6 base + one per joint) in the tree of the IK's normal matrix
+/// sparsity (TreeLowRankSolver): the six base velocities form a chain (their block is dense), a
+/// joint's parent is its parent body's joint, or the last base velocity for a joint of the base
+/// body (every limb task couples its chain with the whole base).
+std::vector<int> velocity_parents(const RobotModel& model);
+
 class WholeBodyIk {
  public:
   /// Keeps a reference to `model` (must outlive this). Throws std::invalid_argument on invalid

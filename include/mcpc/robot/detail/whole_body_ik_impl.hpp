@@ -49,9 +49,9 @@ MCPC_INLINE void check_weight(const Vector6d& w, int n) {
   }
 }
 
-/// Parent of each velocity index in the tree of the normal matrix's sparsity: the six base
-/// velocities form a chain (their block is dense), a joint's parent is its parent body's joint or
-/// the last base velocity (every limb task couples its chain with the whole base).
+}  // namespace detail
+using namespace detail;
+
 MCPC_INLINE std::vector<int> velocity_parents(const RobotModel& m) {
   std::vector<int> parent(static_cast<std::size_t>(m.num_velocities()));
   for (int i = 0; i < kBaseDof; ++i)
@@ -62,9 +62,6 @@ MCPC_INLINE std::vector<int> velocity_parents(const RobotModel& m) {
   }
   return parent;
 }
-
-}  // namespace detail
-using namespace detail;
 
 MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
     : model_(&model),
