@@ -14,6 +14,12 @@
 #   ClosedLoop.PushRecoverySweep  a sweep of 60 closed-loop simulations: 2.5 s natively, ~200 s
 #                          under ASan + UBSan; the closed-loop code it runs is exercised by the
 #                          other ClosedLoop tests, which stay in.
+#   tests/math/test_dare.cpp  (not built: MCPC_SKIP_TEST_FILES) the Riccati solver's accuracy
+#                          against scipy and 60-digit solutions at three sizes: 109 s of clang with
+#                          the sanitizers, a sixth of this stage's compile, for fixed-size code
+#                          without heap or pointer arithmetic of its own. The solver still runs
+#                          instrumented: fuzz_dare replays its corpus through it and test_preview
+#                          builds planners (the 3 x 1 size); the gcc stage runs test_dare.
 #   tests/header_only      (not built: MCPC_SKIP_TEST_MODULES) compiles the whole core twice in
 #                          header-only mode to check that mode links and agrees with the compiled
 #                          one; the code it runs is the same the other tests run instrumented, and
@@ -38,6 +44,7 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPI
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
   -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=ON -DMCPC_WITH_PYTHON=OFF -DMCPC_SKIP_TEST_MODULES=header_only \
+  -DMCPC_SKIP_TEST_FILES=test_dare \
   -DMCPC_WITH_MUJOCO="$([ "${MCPC_ASAN_MUJOCO:-0}" = "1" ] && echo ON || echo OFF)" "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
 cd "$build"

@@ -8,9 +8,21 @@ target_link_libraries(mcpc_test_support PUBLIC mcpc::mcpc PRIVATE mcpc_warnings)
 
 # mcpc_add_gtest(<name> SOURCES <files...> [LIBS <targets...>])
 # One gtest executable per module; MCPC_SOURCE_DIR points at the repository (for fixtures).
+# Sources whose name (without extension) is in MCPC_SKIP_TEST_FILES are left out (the sanitizer
+# stage of CI skips test_dare, see scripts/test_sanitizers.sh).
+set(MCPC_SKIP_TEST_FILES "" CACHE STRING "Test source files (names without extension) not to build")
 function(mcpc_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+  set(sources)
+  foreach(src ${ARG_SOURCES})
+    get_filename_component(stem ${src} NAME_WE)
+    if(stem IN_LIST MCPC_SKIP_TEST_FILES)
+      message(STATUS "mcpc: test file ${src} of ${name} skipped (MCPC_SKIP_TEST_FILES)")
+    else()
+      list(APPEND sources ${src})
+    endif()
+  endforeach()
+  add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
                         mcpc_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
