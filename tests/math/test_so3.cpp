@@ -84,6 +84,37 @@ TEST(So3, LogInvertsExp) {
   }
 }
 
+// The small-angle series of log() (sin(t) < kLogSeriesSin, no atan2) against the atan2 formula
+// t / sin(t) vee(R) in long double, on the same (rounded) matrices, at angles on both sides of
+// the switch: the series is exact to below 4e-18 relative there, so both agree to the rounding
+// of the double evaluation, a few eps relative (log(exp(a)) = a cannot test this: exp() rounds
+// each entry to an absolute eps, which at 1e-3 rad is 1e-13 of the angle).
+TEST(So3, LogSeriesMatchesTheAtan2FormulaAcrossTheSwitch) {
+  std::mt19937 rng(4);
+  const double t_switch = std::asin(so3::kLogSeriesSin);
+  for (double f : {1e-6, 0.1, 0.5, 0.9, 0.999, 0.99999, 1.00001, 1.001, 1.1, 2.0, 10.0}) {
+    for (int i = 0; i < 200; ++i) {
+      const Vector3d a = random_axis_angle(rng, 1.0).normalized() * (f * t_switch);
+      const Matrix3d r = so3::exp(a);
+      long double w[3] = {0.5L * (static_cast<long double>(r(2, 1)) - r(1, 2)),
+                          0.5L * (static_cast<long double>(r(0, 2)) - r(2, 0)),
+                          0.5L * (static_cast<long double>(r(1, 0)) - r(0, 1))};
+      const long double sin_t = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+      const long double cos_t =
+          0.5L * (static_cast<long double>(r(0, 0)) + r(1, 1) + r(2, 2) - 1.0L);
+      const long double ratio = std::atan2(sin_t, cos_t) / sin_t;
+      const Vector3d got = so3::log(r);
+      double err2 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double d = static_cast<double>(got(k) - ratio * w[k]);
+        err2 += d * d;
+      }
+      EXPECT_LT(std::sqrt(err2), 4.0 * std::numeric_limits<double>::epsilon() * a.norm())
+          << "angle " << a.norm() << " (switch at " << t_switch << ")";
+    }
+  }
+}
+
 TEST(So3, EulerZyxRoundTripAndConvention) {
   // Pure yaw of 90 deg maps x to y.
   const Matrix3d yaw = so3::from_euler_zyx(Vector3d(0, 0, M_PI / 2));

@@ -201,9 +201,12 @@ TEST(Kinematics, PrismaticAndContinuousJointsMatchFiniteDifferences) {
 // an unrotated placement, and multiplies matrices otherwise: every kind against the plain
 // composition parent * placement * exp(axis q) (the humanoid: x, y and z axes; the fixture with
 // its shoulder's placement rotated and its axis skewed or on x or z).
+// Both forms of update(): the AVX2 + FMA one (batched sin and cos, when the CPU has them) and the
+// portable one, each against the composition of the placements and so3::exp joint rotations.
 TEST(Kinematics, ForwardKinematicsEqualsPoseComposition) {
-  const auto check = [](const RobotModel& m, const Configuration& q, const std::string& name) {
-    Kinematics kin(m);
+  const auto check_form = [](const RobotModel& m, const Configuration& q, const std::string& name,
+                             bool simd) {
+    Kinematics kin(m, simd);
     kin.update(q);
     std::vector<Pose> x(static_cast<std::size_t>(m.num_bodies()));
     x[0].rotation = q.base_rotation;
@@ -227,9 +230,20 @@ TEST(Kinematics, ForwardKinematicsEqualsPoseComposition) {
     }
     EXPECT_LT((kin.com() - mc / m.total_mass()).cwiseAbs().maxCoeff(), 1e-12) << name;
   };
+  const auto check = [&check_form](const RobotModel& m, const Configuration& q,
+                                   const std::string& name) {
+    check_form(m, q, name + " (AVX2 form)", true);
+    check_form(m, q, name + " (portable form)", false);
+  };
   std::mt19937 rng(21);
   for (int k = 0; k < 3; ++k)
     check(humanoid(), test::random_configuration(humanoid(), rng), "humanoid");
+  // Joint angles beyond the AVX2 reduction's range (continuous joints turned many times) go
+  // through the C library: the same poses.
+  Configuration far = test::random_configuration(humanoid(), rng);
+  far.joints(0) += 2.0e6;
+  far.joints(humanoid().num_joints() - 1) -= 5.0e6;
+  check(humanoid(), far, "humanoid, angles of 1e6 rad");
   std::ifstream in(test::robot_fixture("two_link.urdf"));
   std::stringstream buf;
   buf << in.rdbuf();

@@ -113,12 +113,13 @@ double backward_error(const Eigen::MatrixXd& h, const std::vector<char>& fixed,
 // forward_tol: bound on |x - x_dense| / |x_dense| (only meaningful when H is well conditioned);
 // backward: x must be about as backward stable as the dense solution (within a factor 10, or
 // 1e-13: without the refinement step of the m x m system the tiny-damping case reaches 1e-9).
+// simd: the AVX2 + FMA form of solve() (when the CPU has it) or the portable one.
 void check_against_dense(const std::vector<int>& parent, double lambda, double u_scale,
-                         double forward_tol, unsigned seed) {
+                         double forward_tol, unsigned seed, bool simd) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
   std::bernoulli_distribution fix(0.2);
-  TreeLowRankSolver s(parent, 6);
+  TreeLowRankSolver s(parent, 6, simd);
   const int n = s.size();
   for (int trial = 0; trial < 40; ++trial) {
     const int m = 3 * (trial % 3);  // no dense task, CoM-like, CoM and angular momentum
@@ -169,22 +170,27 @@ TEST(TreeLowRankSolver, PatternOfTheHumanoid) {
   EXPECT_FALSE(s.in_pattern(std::max(l_knee, r_knee), std::min(l_knee, r_knee)));
 }
 
+// Each test runs both forms of solve(): the AVX2 + FMA one and the portable one (the same
+// source, compiled for each instruction set).
 TEST(TreeLowRankSolver, MatchesDenseCholeskyOnTheHumanoidTree) {
-  check_against_dense(humanoid_parents(), 1.0, 3.0, 1e-12, 1);
+  for (bool simd : {true, false})
+    check_against_dense(humanoid_parents(), 1.0, 3.0, 1e-12, 1, simd);
 }
 
 TEST(TreeLowRankSolver, MatchesDenseCholeskyWhenTheDampingIsTiny) {
   // lambda = 1e-9 (the IK's damping at convergence): A is nearly singular where no sparse task
   // acts, the dense columns are strong there; the refinement step keeps the backward error at
   // the dense Cholesky's (the plain Woodbury form alone: 1e-9).
-  check_against_dense(humanoid_parents(), 1e-9, 3.0, 0.0, 2);
+  for (bool simd : {true, false})
+    check_against_dense(humanoid_parents(), 1e-9, 3.0, 0.0, 2, simd);
 }
 
 TEST(TreeLowRankSolver, MatchesDenseCholeskyOnRandomForests) {
   std::mt19937 rng(3);
   for (int t = 0; t < 10; ++t) {
     const std::vector<int> parent = random_forest(1 + 7 * t, rng);
-    check_against_dense(parent, 1e-3, 1.0, 1e-10, 10 + static_cast<unsigned>(t));
+    for (bool simd : {true, false})
+      check_against_dense(parent, 1e-3, 1.0, 1e-10, 10 + static_cast<unsigned>(t), simd);
   }
 }
 

@@ -53,11 +53,16 @@ void expect_within_limits(const RobotModel& m, const Configuration& q) {
   }
 }
 
-TEST(WholeBodyIk, ReachesReachableTargetsToOneMicron) {
+// simd: the AVX2 + FMA forms of the kinematics, the assembly and the tree solver, or the portable
+// ones (WholeBodyIkParams::simd); the tests below that check results against independent
+// references run both.
+void reaches_reachable_targets(bool simd) {
   const RobotModel& m = humanoid();
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0.0, 1.0);
-  IkSetup s;
+  WholeBodyIkParams params;
+  params.simd = simd;
+  IkSetup s(params);
   Kinematics check(m);
   const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
   for (int trial = 0; trial < 20; ++trial) {
@@ -89,16 +94,22 @@ TEST(WholeBodyIk, ReachesReachableTargetsToOneMicron) {
   }
 }
 
+TEST(WholeBodyIk, ReachesReachableTargetsToOneMicron) {
+  reaches_reachable_targets(true);
+  reaches_reachable_targets(false);
+}
+
 // One step against the damped Gauss-Newton step formed here from Kinematics' Jacobians as dense
 // normal equations: (sum J^T W J + lambda 1) dq = sum J^T W e, lambda = E + damping, for every
 // task type with unequal weights (a zero axis too) and targets rotated off the start. The IK
 // builds the frame tasks' Jacobians itself on their supports and solves with the tree solver.
-TEST(WholeBodyIk, OneStepIsTheDampedGaussNewtonStep) {
+void one_step_is_the_damped_gauss_newton_step(bool simd) {
   const RobotModel& m = humanoid();
   const int nv = m.num_velocities();
   WholeBodyIkParams p;
   p.max_iterations = 1;
   p.posture_gain = 0.0;
+  p.simd = simd;
   WholeBodyIk ik(m, p);
   const Vector3d w_com(10.0, 20.0, 5.0), w_base(3.0, 7.0, 11.0);
   ik.add_com_task(w_com);
@@ -168,6 +179,11 @@ TEST(WholeBodyIk, OneStepIsTheDampedGaussNewtonStep) {
   EXPECT_LT((q.base_rotation - rb).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((q.joints - (q0.joints + dq.tail(m.num_joints()))).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_GT(dq.cwiseAbs().maxCoeff(), 1e-3);  // a real step
+}
+
+TEST(WholeBodyIk, OneStepIsTheDampedGaussNewtonStep) {
+  one_step_is_the_damped_gauss_newton_step(true);
+  one_step_is_the_damped_gauss_newton_step(false);
 }
 
 TEST(WholeBodyIk, CrouchMovesCoMAndHandsFromTheNominalPosture) {

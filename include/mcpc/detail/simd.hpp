@@ -18,8 +18,13 @@
 
 #if defined(__GNUC__) || defined(__clang__)
 #define MCPC_NOINLINE __attribute__((noinline))
+// Inlined into each caller, an MCPC_TARGET_AVX2 one included: a loop written once is then
+// compiled for both instruction sets (the AVX2 caller's copy contracts products and sums into
+// fused multiply-adds).
+#define MCPC_ALWAYS_INLINE __attribute__((always_inline)) inline
 #else
 #define MCPC_NOINLINE
+#define MCPC_ALWAYS_INLINE inline
 #endif
 
 namespace mcpc::detail {

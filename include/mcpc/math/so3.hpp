@@ -49,14 +49,23 @@ inline Matrix3d exp(const Vector3d& a) noexcept {
   return Matrix3d::Identity() + s * k + c * k * k;
 }
 
+/// Below this sin(angle) (and an angle under pi / 2), log() sums a series instead of atan2.
+inline constexpr double kLogSeriesSin = 1e-2;
+
 /// log(R): axis-angle vector [rad] of a rotation matrix, angle in [0, pi]; eq. (11b), (15), (16b).
 /// Accurate near identity (series) and near pi (axis from the symmetric part).
 inline Vector3d log(const Matrix3d& r) noexcept {
   const Vector3d w = vee(r);  // sin(t) * axis
   const double sin_t = w.norm();
   const double cos_t = std::max(-1.0, std::min(1.0, 0.5 * (r.trace() - 1.0)));
+  if (sin_t < kLogSeriesSin && cos_t > 0.0) {
+    // t < 0.01 rad (the IK's and the stabilizer's errors): t / sin(t) = asin(s) / s = 1 + s^2/6
+    // + 3 s^4/40 + 5 s^6/112 + ..., without atan2; the first omitted term, 35 s^8/1152, is below
+    // 4e-18 here.
+    const double s2 = sin_t * sin_t;
+    return (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0)))) * w;
+  }
   const double t = std::atan2(sin_t, cos_t);
-  if (t < 1e-6) return (1.0 + t * t / 6.0) * w;
   if (cos_t > -0.9) return (t / sin_t) * w;
   // Near pi, sin(t) carries no precision: use B = (R + R^T)/2 - cos(t) I = (1 - cos(t)) n n^T.
   const Matrix3d b = 0.5 * (r + r.transpose()) - cos_t * Matrix3d::Identity();

@@ -27,7 +27,10 @@ using Matrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 class Kinematics {
  public:
   /// Keeps a reference to `model`, which must outlive this object.
-  explicit Kinematics(const RobotModel& model);
+  /// `simd`: use the AVX2 + FMA forms of update() when the CPU has them (detected here; about
+  /// 15 % faster); false keeps the portable forms, whose rounding is the same on every x86-64
+  /// CPU (see mcpc/detail/simd.hpp).
+  explicit Kinematics(const RobotModel& model, bool simd = true);
 
   const RobotModel& model() const noexcept { return *model_; }
 
@@ -70,6 +73,9 @@ class Kinematics {
 
  private:
   void subtree_composites() noexcept;
+  // The body of update(), inlined into its portable and its AVX2 + FMA form (update_avx2).
+  void forward_pass(const Configuration& q) noexcept;
+  void update_avx2(const Configuration& q) noexcept;
 
   const RobotModel* model_;
   int nb_;
@@ -85,6 +91,8 @@ class Kinematics {
   // kGeneralJoint.
   static constexpr signed char kIdentityPlacement = -1, kGeneralJoint = -2;
   std::vector<signed char> joint_kind_;
+  std::vector<double> sin_, cos_;  // per joint: sin and cos of its angle (update() workspace)
+  bool simd_ = false;              // update() through update_avx2 (AVX2 sin, cos and FMA)
   Vector3d com_ = Vector3d::Zero();
   Vector3d base_position_ = Vector3d::Zero();
 };

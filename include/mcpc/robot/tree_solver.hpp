@@ -34,8 +34,9 @@ class TreeLowRankSolver {
   TreeLowRankSolver() = default;
   /// parent[i] < i is the parent of variable i, -1 for a root; max_rank >= 0 bounds the number
   /// of columns of U. Allocates every workspace (solve() allocates nothing). Throws
-  /// std::invalid_argument when a parent is not in [-1, i).
-  TreeLowRankSolver(const std::vector<int>& parent, int max_rank);
+  /// std::invalid_argument when a parent is not in [-1, i). `simd`: solve() in its AVX2 + FMA
+  /// form when the CPU has them (false: the portable form, the same rounding on every CPU).
+  TreeLowRankSolver(const std::vector<int>& parent, int max_rank, bool simd = true);
 
   int size() const noexcept { return n_; }
   int max_rank() const noexcept { return static_cast<int>(vb_.cols()) - 1; }
@@ -69,6 +70,13 @@ class TreeLowRankSolver {
   /// v := L^-T v for `cols` columns of the row-major v (leading dimension ld); v := L^-1 v.
   void solve_lt(double* v, int ld, int cols) const noexcept;
   void solve_l(double* v) const noexcept;
+  // solve()'s body, inlined (with the three above) into its portable and AVX2 + FMA forms.
+  bool solve_body(const Eigen::VectorXd& a, const Eigen::Ref<const Eigen::MatrixXd>& u,
+                  const std::vector<char>& fixed, const Eigen::VectorXd& b,
+                  Eigen::VectorXd& x) noexcept;
+  bool solve_avx2(const Eigen::VectorXd& a, const Eigen::Ref<const Eigen::MatrixXd>& u,
+                  const std::vector<char>& fixed, const Eigen::VectorXd& b,
+                  Eigen::VectorXd& x) noexcept;
   static constexpr int kChain = 6;  // size of the root chain handled as one block (the base)
   int n_ = 0;
   bool root_chain_ = false;  // variables 0..kChain-1 are a chain from a root
@@ -86,6 +94,7 @@ class TreeLowRankSolver {
   Eigen::VectorXd r_;     // z = y - W c (refined), then x = L^-1 z
   Eigen::VectorXd dinv_;  // 1 / L_kk
   Eigen::VectorXd ux_;    // m: U^T x of the fixed variables, then the correction of c
+  bool simd_ = false;     // solve() through solve_avx2 (the CPU has AVX2 and FMA)
 };
 
 }  // namespace mcpc::robot

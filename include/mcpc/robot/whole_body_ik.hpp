@@ -58,6 +58,10 @@ struct WholeBodyIkParams {
   /// a row with an unmet task ends the solve with kUnreachable.
   double stall_ratio = 1e-4;
   int max_tasks = 8;  ///< capacity of tasks (fixed at construction), in [1, kMaxIkTasks]
+  /// Use the AVX2 + FMA forms of the kinematics, the assembly and the tree solver when the CPU
+  /// has them (detected at construction; about 15 % faster); false: the portable forms only,
+  /// whose rounding is the same on every x86-64 CPU (bit-identical results across machines).
+  bool simd = true;
 };
 
 enum class IkTaskType { kCom, kBaseOrientation, kFrame, kAngularMomentum };
@@ -171,6 +175,9 @@ class WholeBodyIk {
   /// dense tasks' weighted Jacobians transposed); `soft`: include the angular momentum tasks (the
   /// first step of a solve).
   void assemble(double lambda, bool soft) noexcept;
+  // assemble()'s body, inlined into its portable and AVX2 + FMA forms.
+  void assemble_body(double lambda, bool soft) noexcept;
+  void assemble_avx2(double lambda, bool soft) noexcept;
   /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
   bool bounded_step() noexcept;
 
@@ -195,6 +202,7 @@ class WholeBodyIk {
   int nu_ = 0;
   Eigen::VectorXd rhs_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
+  bool simd_ = false;  // assemble() through assemble_avx2 (the CPU has AVX2 and FMA)
 };
 
 }  // namespace mcpc::robot

@@ -5,15 +5,16 @@
 
 #include <cmath>
 
+#include "mcpc/math/detail/sincos_kernels.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::robot {
 
 namespace detail {
 
-/// Rotation by angle t about the unit axis a (Rodrigues), specialised for the coordinate axes.
-inline Matrix3d axis_rotation(const Vector3d& a, double t) noexcept {
-  const double s = std::sin(t), c = std::cos(t);
+/// Rotation by the angle t of sin s and cos c about the unit axis a (Rodrigues), specialised for
+/// the coordinate axes.
+inline Matrix3d axis_rotation(const Vector3d& a, double s, double c) noexcept {
   if (a.x() == 1.0) {
     Matrix3d r;
     r << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
@@ -36,7 +37,7 @@ inline Matrix3d axis_rotation(const Vector3d& a, double t) noexcept {
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE Kinematics::Kinematics(const RobotModel& model)
+MCPC_INLINE Kinematics::Kinematics(const RobotModel& model, bool simd)
     : model_(&model),
       nb_(model.num_bodies()),
       pose_(static_cast<std::size_t>(nb_)),
@@ -45,7 +46,10 @@ MCPC_INLINE Kinematics::Kinematics(const RobotModel& model)
       subtree_mass_(static_cast<std::size_t>(nb_), 0.0),
       subtree_mc_(static_cast<std::size_t>(nb_), Vector3d::Zero()),
       subtree_irot_(static_cast<std::size_t>(nb_), Matrix3d::Zero()),
-      joint_kind_(static_cast<std::size_t>(nb_), kGeneralJoint) {
+      joint_kind_(static_cast<std::size_t>(nb_), kGeneralJoint),
+      sin_(static_cast<std::size_t>(model.num_joints()), 0.0),
+      cos_(static_cast<std::size_t>(model.num_joints()), 1.0),
+      simd_(simd && mcpc::detail::cpu_has_avx2_fma()) {
   for (int b = 1; b < nb_; ++b) {
     const Body& body = model.body(b);
     if (body.placement.rotation != Matrix3d::Identity()) continue;
@@ -64,13 +68,15 @@ MCPC_INLINE Kinematics::Kinematics(const RobotModel& model)
   update(model.neutral_configuration());
 }
 
-MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
+MCPC_ALWAYS_INLINE void Kinematics::forward_pass(const Configuration& q) noexcept {
   base_position_ = q.base_position;
   pose_[0].rotation = q.base_rotation;
   pose_[0].position = q.base_position;
   const Body& base = model_->body(0);
   com_world_[0] = pose_[0].act(base.com);
   subtree_mc_[0] = base.mass * com_world_[0];
+  // All joints' sin and cos first, in one pass (four at a time with AVX2).
+  math::detail::sincos_many(q.joints.data(), nb_ - 1, sin_.data(), cos_.data(), simd_);
   for (int b = 1; b < nb_; ++b) {
     const auto i = static_cast<std::size_t>(b);
     const Body& body = model_->body(b);
@@ -85,7 +91,7 @@ MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
       // is a column of the parent's rotation and the rotation changes only the other two columns
       // (12 products instead of two 3 x 3 matrix products).
       const Matrix3d& r = parent.rotation;
-      const double s = std::sin(qj), c = std::cos(qj);
+      const double s = sin_[i - 1], c = cos_[i - 1];
       const int k1 = (kind + 1) % 3, k2 = (kind + 2) % 3;  // R_k(t) e_k1 = c e_k1 + s e_k2
       axis_world_[i] = r.col(kind);
       x.rotation.col(kind) = r.col(kind);
@@ -103,7 +109,7 @@ MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
     }
     axis_world_[i].noalias() = r_joint * body.axis;
     if (body.type == JointType::kRevolute) {
-      x.rotation.noalias() = r_joint * axis_rotation(body.axis, qj);
+      x.rotation.noalias() = r_joint * axis_rotation(body.axis, sin_[i - 1], cos_[i - 1]);
     } else {
       x.rotation = r_joint;
       x.position += qj * axis_world_[i];
@@ -116,6 +122,22 @@ MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
         subtree_mc_[static_cast<std::size_t>(b)];
   }
   com_ = subtree_mc_[0] / subtree_mass_[0];
+}
+
+#if MCPC_AVX2
+MCPC_TARGET_AVX2 MCPC_INLINE void Kinematics::update_avx2(const Configuration& q) noexcept {
+  forward_pass(q);
+}
+#else
+MCPC_INLINE void Kinematics::update_avx2(const Configuration& q) noexcept { forward_pass(q); }
+#endif
+
+MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
+  if (simd_) {
+    update_avx2(q);
+  } else {
+    forward_pass(q);
+  }
 }
 
 MCPC_INLINE Pose Kinematics::frame_pose(int f) const noexcept {

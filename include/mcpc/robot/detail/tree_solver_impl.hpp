@@ -2,6 +2,8 @@
 #pragma once
 #include "mcpc/robot/tree_solver.hpp"
 
+#include "mcpc/detail/simd.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -9,7 +11,8 @@
 
 namespace mcpc::robot {
 
-MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent, int max_rank)
+MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent, int max_rank,
+                                                 bool simd)
     : n_(static_cast<int>(parent.size())),
       depth_(parent.size()),
       off_(parent.size() + 1, 0),
@@ -18,7 +21,8 @@ MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent,
       cv_(std::max(0, max_rank)),
       r_(static_cast<Eigen::Index>(parent.size())),
       dinv_(static_cast<Eigen::Index>(parent.size())),
-      ux_(std::max(0, max_rank)) {
+      ux_(std::max(0, max_rank)),
+      simd_(simd && mcpc::detail::cpu_has_avx2_fma()) {
   for (int i = 0; i < n_; ++i) {
     const int p = parent[static_cast<std::size_t>(i)];
     if (p < -1 || p >= i) {
@@ -86,7 +90,7 @@ MCPC_INLINE TreeLowRankSolver::TreeLowRankSolver(const std::vector<int>& parent,
   }
 }
 
-MCPC_INLINE bool TreeLowRankSolver::factor() noexcept {
+MCPC_ALWAYS_INLINE bool TreeLowRankSolver::factor() noexcept {
   // From the leaves to the root: finish row k of L, then remove its outer product from the rows
   // of its ancestors. Row k's entries at positions 0..p are the columns of ancestor col_(p)'s
   // row, so each update is one contiguous axpy on a prefix (no fill-in). Plain loops: Eigen's
@@ -177,8 +181,34 @@ namespace detail {
 /// of accumulators (even and odd entries of the column) halve the chain of dependent subtractions:
 /// the base's columns have 29 entries each, and a single chain made this loop latency-bound.
 template <int C>
-void tree_solve_lt(const std::vector<int>& order, const double* l, const int* pos, const int* ptr,
-                   const int* row, const double* dinv, double* v, int ld) noexcept {
+MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const double* l,
+                                      const int* pos, const int* ptr, const int* row,
+                                      const double* dinv, double* v, int ld) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  if constexpr (C == 4) {
+    // The four right sides of a row as one vector (GCC/Clang vector extension: four lanes in the
+    // AVX2 form, two pairs in the portable one); the loop below left them four scalar chains.
+    typedef double V4 __attribute__((vector_size(32), aligned(8)));
+    for (const int j : order) {
+      double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
+      V4 s0 = *reinterpret_cast<const V4*>(vj), s1 = {0.0, 0.0, 0.0, 0.0};
+      int t = ptr[j];
+      const int end = ptr[j + 1];
+      for (; t + 1 < end; t += 2) {
+        s0 -=
+            l[pos[t]] * *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t]) * ld);
+        s1 -= l[pos[t + 1]] *
+              *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t + 1]) * ld);
+      }
+      if (t < end) {
+        s0 -=
+            l[pos[t]] * *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t]) * ld);
+      }
+      *reinterpret_cast<V4*>(vj) = (s0 + s1) * dinv[j];
+    }
+    return;
+  }
+#endif
   for (const int j : order) {
     double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
     double s[C], s1[C];
@@ -210,7 +240,7 @@ void tree_solve_lt(const std::vector<int>& order, const double* l, const int* po
 
 }  // namespace detail
 
-MCPC_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols) const noexcept {
+MCPC_ALWAYS_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols) const noexcept {
   const double* const l = l_.data();
   const int* const pos = tpos_.data();
   const int* const ptr = tptr_.data();
@@ -232,7 +262,7 @@ MCPC_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols) const 
   }
 }
 
-MCPC_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
+MCPC_ALWAYS_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
   // Forward substitution over each row's ancestors, from the root (order_ reversed); two
   // accumulators halve the chain of dependent additions.
   const double* const l = l_.data();
@@ -253,10 +283,11 @@ MCPC_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
   }
 }
 
-MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
-                                          const Eigen::Ref<const Eigen::MatrixXd>& u,
-                                          const std::vector<char>& fixed, const Eigen::VectorXd& b,
-                                          Eigen::VectorXd& x) noexcept {
+MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
+                                                      const Eigen::Ref<const Eigen::MatrixXd>& u,
+                                                      const std::vector<char>& fixed,
+                                                      const Eigen::VectorXd& b,
+                                                      Eigen::VectorXd& x) noexcept {
   const int m = static_cast<int>(u.cols());
   const int ld = static_cast<int>(vb_.cols());
   bool any_fixed = false;
@@ -392,6 +423,24 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
   solve_l(z);
   x = r_;
   return x.allFinite();
+}
+
+MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& u,
+                                          const std::vector<char>& fixed, const Eigen::VectorXd& b,
+                                          Eigen::VectorXd& x) noexcept {
+  return simd_ ? solve_avx2(a, u, fixed, b, x) : solve_body(a, u, fixed, b, x);
+}
+
+#if MCPC_AVX2
+MCPC_TARGET_AVX2
+#endif
+MCPC_INLINE bool TreeLowRankSolver::solve_avx2(const Eigen::VectorXd& a,
+                                               const Eigen::Ref<const Eigen::MatrixXd>& u,
+                                               const std::vector<char>& fixed,
+                                               const Eigen::VectorXd& b,
+                                               Eigen::VectorXd& x) noexcept {
+  return solve_body(a, u, fixed, b, x);
 }
 
 }  // namespace mcpc::robot

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/detail/simd.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::robot {
@@ -66,14 +67,14 @@ MCPC_INLINE std::vector<int> velocity_parents(const RobotModel& m) {
 MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
     : model_(&model),
       params_((validate(params), params)),
-      kin_(model),
+      kin_(model, params.simd),
       nv_(model.num_velocities()),
       jr_(6, model.num_velocities()),
       j3_(3, model.num_velocities()),
       cmm_(6, model.num_velocities()),
       dv_(Eigen::VectorXd::Zero(model.num_velocities())),
       q_start_(model.num_joints()),
-      tree_(velocity_parents(model), 0),
+      tree_(velocity_parents(model), 0, params.simd),
       h_(tree_.nonzeros()),
       u_(nv_, 0),
       rhs_(nv_),
@@ -84,7 +85,8 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       q_nominal_(model.neutral_joints()),
       q_lo_(model.num_joints()),
       q_hi_(model.num_joints()),
-      fixed_(static_cast<std::size_t>(nv_), 0) {
+      fixed_(static_cast<std::size_t>(nv_), 0),
+      simd_(params.simd && mcpc::detail::cpu_has_avx2_fma()) {
   tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
 }
 
@@ -119,7 +121,7 @@ MCPC_INLINE int WholeBodyIk::add_task(Task t) {
   if (dense) {
     // Three more columns of u_ (and of the solver's workspaces).
     const Eigen::Index rank = u_.cols() + 3;
-    tree_ = TreeLowRankSolver(velocity_parents(*model_), static_cast<int>(rank));
+    tree_ = TreeLowRankSolver(velocity_parents(*model_), static_cast<int>(rank), params_.simd);
     u_.resize(nv_, rank);
   }
   tasks_.push_back(std::move(t));
@@ -275,7 +277,7 @@ MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
   return 0.5 * e_sq;
 }
 
-MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
+MCPC_ALWAYS_INLINE void WholeBodyIk::assemble_body(double lambda, bool soft) noexcept {
   // h = sum_k J_k^T W_k J_k + lambda 1 (lower triangle), rhs = sum_k J_k^T W_k e_k + lambda z,
   // each sparse task contributing only on its support (limb chains touch 12-16 of the 35
   // columns), the dense tasks as columns of u_.
@@ -383,6 +385,21 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
                   c4 * j0[4 * ld + b] + c5 * j0[5 * ld + b];
       }
     }
+  }
+}
+
+#if MCPC_AVX2
+MCPC_TARGET_AVX2
+#endif
+MCPC_INLINE void WholeBodyIk::assemble_avx2(double lambda, bool soft) noexcept {
+  assemble_body(lambda, soft);
+}
+
+MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
+  if (simd_) {
+    assemble_avx2(lambda, soft);
+  } else {
+    assemble_body(lambda, soft);
   }
 }
 
