@@ -4,6 +4,7 @@
 // non-positive-definite and NaN input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -119,32 +120,37 @@ void check_against_dense(const std::vector<int>& parent, double lambda, double u
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
   std::bernoulli_distribution fix(0.2);
-  TreeLowRankSolver s(parent, 6, simd);
-  const int n = s.size();
-  for (int trial = 0; trial < 40; ++trial) {
-    const int m = 3 * (trial % 3);  // no dense task, CoM-like, CoM and angular momentum
-    const Problem p = random_problem(s, parent, m, lambda, u_scale, rng);
-    std::vector<char> fixed(static_cast<std::size_t>(n), 0);
-    Eigen::VectorXd b(n), x(n);
-    for (int i = 0; i < n; ++i) {
-      b(i) = g(rng);
-      x(i) = g(rng);
-      if (trial % 2 == 1) fixed[static_cast<std::size_t>(i)] = fix(rng) ? 1 : 0;
-    }
-    const Eigen::VectorXd x_fixed = x;
-    const Dense want = reference(p, fixed, b, x_fixed);
-    ASSERT_TRUE(s.solve(p.a, p.u, fixed, b, x)) << "trial " << trial;
-    for (int i = 0; i < n; ++i) {
-      if (fixed[static_cast<std::size_t>(i)]) {
-        ASSERT_EQ(x(i), x_fixed(i)) << "fixed " << i;
+  // Capacity for two dense tasks, and for one (the IK with a CoM task: its own kernel for the
+  // rank-3 capacitance matrix).
+  for (int max_rank : {6, 3}) {
+    TreeLowRankSolver s(parent, max_rank, simd);
+    const int n = s.size();
+    for (int trial = 0; trial < 40; ++trial) {
+      // no dense task, CoM-like, CoM and angular momentum
+      const int m = std::min(max_rank, 3 * (trial % 3));
+      const Problem p = random_problem(s, parent, m, lambda, u_scale, rng);
+      std::vector<char> fixed(static_cast<std::size_t>(n), 0);
+      Eigen::VectorXd b(n), x(n);
+      for (int i = 0; i < n; ++i) {
+        b(i) = g(rng);
+        x(i) = g(rng);
+        if (trial % 2 == 1) fixed[static_cast<std::size_t>(i)] = fix(rng) ? 1 : 0;
       }
+      const Eigen::VectorXd x_fixed = x;
+      const Dense want = reference(p, fixed, b, x_fixed);
+      ASSERT_TRUE(s.solve(p.a, p.u, fixed, b, x)) << "trial " << trial;
+      for (int i = 0; i < n; ++i) {
+        if (fixed[static_cast<std::size_t>(i)]) {
+          ASSERT_EQ(x(i), x_fixed(i)) << "fixed " << i;
+        }
+      }
+      if (forward_tol > 0.0) {
+        EXPECT_LE((x - want.x).norm(), forward_tol * want.x.norm()) << "trial " << trial;
+      }
+      const double be = backward_error(want.h, fixed, b, x);
+      const double be_dense = backward_error(want.h, fixed, b, want.x);
+      EXPECT_LE(be, std::max(10.0 * be_dense, 1e-13)) << "trial " << trial << " m " << m;
     }
-    if (forward_tol > 0.0) {
-      EXPECT_LE((x - want.x).norm(), forward_tol * want.x.norm()) << "trial " << trial;
-    }
-    const double be = backward_error(want.h, fixed, b, x);
-    const double be_dense = backward_error(want.h, fixed, b, want.x);
-    EXPECT_LE(be, std::max(10.0 * be_dense, 1e-13)) << "trial " << trial << " m " << m;
   }
 }
 

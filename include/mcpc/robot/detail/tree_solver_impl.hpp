@@ -337,7 +337,29 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
   if (m > 0) {
     // I + W^T W (lower) and its Cholesky factor, and W^T y (row m of [W y]^T W) into cv_; each
     // entry summed in a register (a sum into c_ would chain through memory).
-    for (int i = 0; i <= m; ++i) {
+    bool done = false;
+#if defined(__GNUC__) || defined(__clang__)
+    if (m == 3 && ld == 4) {
+      // One dense task (the CoM): one pass over the rows [w0 w1 w2 y], three vector sums of
+      // row * row_j (j = 0, 1, 2) hold every entry, in place of nine strided dot products.
+      typedef double V4 __attribute__((vector_size(32), aligned(8)));
+      V4 acc[3] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
+      const double* wk = vb_.data();
+      for (int k = 0; k < n_; ++k, wk += 4) {
+        const V4 row = *reinterpret_cast<const V4*>(wk);
+        acc[0] += row * wk[0];
+        acc[1] += row * wk[1];
+        acc[2] += row * wk[2];
+      }
+      for (int j = 0; j < 3; ++j) {
+        for (int i = j; i < 3; ++i)
+          c_(i, j) = (i == j ? 1.0 : 0.0) + acc[j][i];
+        cv_(j) = acc[j][3];
+      }
+      done = true;
+    }
+#endif
+    for (int i = 0; i <= m && !done; ++i) {
       for (int j = 0; j <= std::min(i, m - 1); ++j) {
         const double* wk = vb_.data();
         double t0 = 0.0, t1 = 0.0;
