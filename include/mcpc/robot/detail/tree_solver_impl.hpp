@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -188,23 +189,27 @@ MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const doubl
   if constexpr (C == 4) {
     // The four right sides of a row as one vector (GCC/Clang vector extension: four lanes in the
     // AVX2 form, two pairs in the portable one); the loop below left them four scalar chains.
-    typedef double V4 __attribute__((vector_size(32), aligned(8)));
+    // Loads and stores through memcpy (one instruction each; no alignment or aliasing
+    // assumption about the rows of v).
+    typedef double V4 __attribute__((vector_size(32)));
     for (const int j : order) {
       double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
-      V4 s0 = *reinterpret_cast<const V4*>(vj), s1 = {0.0, 0.0, 0.0, 0.0};
+      V4 s0, s1 = {0.0, 0.0, 0.0, 0.0}, r0, r1;
+      std::memcpy(&s0, vj, sizeof s0);
       int t = ptr[j];
       const int end = ptr[j + 1];
       for (; t + 1 < end; t += 2) {
-        s0 -=
-            l[pos[t]] * *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t]) * ld);
-        s1 -= l[pos[t + 1]] *
-              *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t + 1]) * ld);
+        std::memcpy(&r0, v + static_cast<std::ptrdiff_t>(row[t]) * ld, sizeof r0);
+        std::memcpy(&r1, v + static_cast<std::ptrdiff_t>(row[t + 1]) * ld, sizeof r1);
+        s0 -= l[pos[t]] * r0;
+        s1 -= l[pos[t + 1]] * r1;
       }
       if (t < end) {
-        s0 -=
-            l[pos[t]] * *reinterpret_cast<const V4*>(v + static_cast<std::ptrdiff_t>(row[t]) * ld);
+        std::memcpy(&r0, v + static_cast<std::ptrdiff_t>(row[t]) * ld, sizeof r0);
+        s0 -= l[pos[t]] * r0;
       }
-      *reinterpret_cast<V4*>(vj) = (s0 + s1) * dinv[j];
+      s0 = (s0 + s1) * dinv[j];
+      std::memcpy(vj, &s0, sizeof s0);
     }
     return;
   }
@@ -342,11 +347,12 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
     if (m == 3 && ld == 4) {
       // One dense task (the CoM): one pass over the rows [w0 w1 w2 y], three vector sums of
       // row * row_j (j = 0, 1, 2) hold every entry, in place of nine strided dot products.
-      typedef double V4 __attribute__((vector_size(32), aligned(8)));
+      typedef double V4 __attribute__((vector_size(32)));
       V4 acc[3] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
       const double* wk = vb_.data();
       for (int k = 0; k < n_; ++k, wk += 4) {
-        const V4 row = *reinterpret_cast<const V4*>(wk);
+        V4 row;
+        std::memcpy(&row, wk, sizeof row);
         acc[0] += row * wk[0];
         acc[1] += row * wk[1];
         acc[2] += row * wk[2];
