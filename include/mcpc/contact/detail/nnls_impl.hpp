@@ -1259,9 +1259,12 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
     for (int i = 0; i < m; ++i)
       w[i] *= inv_diag[i];
+    // Back substitution with the entries taken from the last row down, so that w[i + 1], the
+    // value finished last, enters the sum last: one multiply-add per row on the critical path
+    // instead of a chain of m - 1 - i.
     for (int i = m - 1; i >= 0; --i) {
       double sum = w[i];
-      for (int p = i + 1; p < m; ++p) {
+      for (int p = m - 1; p > i; --p) {
         if (first(p) <= i) sum -= L[i * ldm + p] * w[p];
       }
       w[i] = sum;
