@@ -34,6 +34,15 @@ inline void sincos_portable(const double* x, int n, double* s, double* c) noexce
 #if MCPC_AVX2
 namespace avx2 {
 
+/// c[0] t^(N-1) + c[1] t^(N-2) + ... + c[N-1] in four lanes (Horner's rule).
+template <int N>
+MCPC_TARGET_AVX2 inline __m256d horner(const double (&c)[N], __m256d t) noexcept {
+  __m256d p = _mm256_set1_pd(c[0]);
+  for (int i = 1; i < N; ++i)
+    p = _mm256_fmadd_pd(p, t, _mm256_set1_pd(c[i]));
+  return p;
+}
+
 /// Four lanes of sin and cos; lanes with |x| > kSinCosReducedLimit or not finite are wrong here
 /// and redone by the caller.
 MCPC_TARGET_AVX2 inline void sincos4(__m256d x, __m256d& sin_x, __m256d& cos_x) noexcept {
@@ -48,25 +57,22 @@ MCPC_TARGET_AVX2 inline void sincos4(__m256d x, __m256d& sin_x, __m256d& cos_x) 
   r = _mm256_fnmadd_pd(k, _mm256_set1_pd(kP2), r);
   r = _mm256_fnmadd_pd(k, _mm256_set1_pd(kP3), r);
   const __m256d r2 = _mm256_mul_pd(r, r);
-  // sin r = r + r^3 (-1/3! + r^2 (1/5! - ... + r^2 / 17!)), Horner from the top.
-  __m256d ps = _mm256_set1_pd(1.0 / 355687428096000.0);                  // 1/17!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(-1.0 / 1307674368000.0));  // 1/15!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(1.0 / 6227020800.0));      // 1/13!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(-1.0 / 39916800.0));       // 1/11!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(1.0 / 362880.0));          // 1/9!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(-1.0 / 5040.0));           // 1/7!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(1.0 / 120.0));             // 1/5!
-  ps = _mm256_fmadd_pd(ps, r2, _mm256_set1_pd(-1.0 / 6.0));              // 1/3!
-  const __m256d sp = _mm256_fmadd_pd(_mm256_mul_pd(ps, r2), r, r);
-  // cos r = (1 - r^2/2) + r^4 (1/4! - r^2 (1/6! - ... + r^2 / 16!)); 1 - r^2/2 >= 0.69 is formed
-  // with its rounding error added back, so the sum keeps the last bit.
-  __m256d pc = _mm256_set1_pd(1.0 / 20922789888000.0);                 // 1/16!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(-1.0 / 87178291200.0));  // 1/14!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(1.0 / 479001600.0));     // 1/12!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(-1.0 / 3628800.0));      // 1/10!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(1.0 / 40320.0));         // 1/8!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(-1.0 / 720.0));          // 1/6!
-  pc = _mm256_fmadd_pd(pc, r2, _mm256_set1_pd(1.0 / 24.0));            // 1/4!
+  // sin r = r + r^3 (-1/3! + r^2 (1/5! - ... + r^2 / 17!)) and cos r = (1 - r^2/2) + r^4 (1/4! -
+  // r^2 (1/6! - ... + r^2 / 16!)), the brackets by Horner's rule in r^2 from the top; 1 - r^2/2
+  // >= 0.69 is formed with its rounding error added back, so the sum keeps the last bit.
+  static constexpr double kSin[8] = {1.0 / 355687428096000.0,
+                                     -1.0 / 1307674368000.0,
+                                     1.0 / 6227020800.0,
+                                     -1.0 / 39916800.0,
+                                     1.0 / 362880.0,
+                                     -1.0 / 5040.0,
+                                     1.0 / 120.0,
+                                     -1.0 / 6.0};  // 1/17! .. -1/3!
+  static constexpr double kCos[7] = {
+      1.0 / 20922789888000.0, -1.0 / 87178291200.0, 1.0 / 479001600.0, -1.0 / 3628800.0,
+      1.0 / 40320.0,          -1.0 / 720.0,         1.0 / 24.0};  // 1/16! .. 1/4!
+  const __m256d sp = _mm256_fmadd_pd(_mm256_mul_pd(horner(kSin, r2), r2), r, r);
+  const __m256d pc = horner(kCos, r2);
   const __m256d one = _mm256_set1_pd(1.0);
   const __m256d hr = _mm256_mul_pd(_mm256_set1_pd(0.5), r2);  // exact up to its own rounding
   const __m256d w = _mm256_sub_pd(one, hr);
@@ -89,29 +95,27 @@ MCPC_TARGET_AVX2 inline void sincos4(__m256d x, __m256d& sin_x, __m256d& cos_x) 
   cos_x = _mm256_xor_pd(_mm256_blendv_pd(cp, sp, odd), cos_neg);
 }
 
-/// sincos_portable() four angles at a time (the last one to three through a masked load).
+/// sincos_portable() four angles at a time.
 MCPC_TARGET_AVX2 inline void sincos(const double* x, int n, double* s, double* c) noexcept {
   const __m256d limit = _mm256_set1_pd(kSinCosReducedLimit);
   const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   int bad = 0;  // !(|x| <= limit) in some lane: beyond the reduction's range, infinite or NaN
-  int i = 0;
-  for (; i + 4 <= n; i += 4) {
-    const __m256d v = _mm256_loadu_pd(x + i);
+  for (int i = 0; i < n; i += 4) {
+    // A full vector, or the last one to three angles through a masked load and store.
+    const int lanes = n - i < 4 ? n - i : 4;
+    const __m256i mask =
+        _mm256_setr_epi64x(-1, lanes > 1 ? -1 : 0, lanes > 2 ? -1 : 0, lanes > 3 ? -1 : 0);
+    const __m256d v = lanes == 4 ? _mm256_loadu_pd(x + i) : _mm256_maskload_pd(x + i, mask);
     __m256d sv, cv;
     sincos4(v, sv, cv);
     bad |= _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(v, abs_mask), limit, _CMP_NLE_UQ));
-    _mm256_storeu_pd(s + i, sv);
-    _mm256_storeu_pd(c + i, cv);
-  }
-  if (i < n) {
-    const int lanes = n - i;
-    const __m256i mask = _mm256_setr_epi64x(-1, lanes > 1 ? -1 : 0, lanes > 2 ? -1 : 0, 0);
-    const __m256d v = _mm256_maskload_pd(x + i, mask);
-    __m256d sv, cv;
-    sincos4(v, sv, cv);
-    bad |= _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(v, abs_mask), limit, _CMP_NLE_UQ));
-    _mm256_maskstore_pd(s + i, mask, sv);
-    _mm256_maskstore_pd(c + i, mask, cv);
+    if (lanes == 4) {
+      _mm256_storeu_pd(s + i, sv);
+      _mm256_storeu_pd(c + i, cv);
+    } else {
+      _mm256_maskstore_pd(s + i, mask, sv);
+      _mm256_maskstore_pd(c + i, mask, cv);
+    }
   }
   if (bad != 0) {  // rare: redo the lanes the reduction cannot take
     for (int j = 0; j < n; ++j) {

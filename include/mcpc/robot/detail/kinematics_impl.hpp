@@ -124,13 +124,10 @@ MCPC_ALWAYS_INLINE void Kinematics::forward_pass(const Configuration& q) noexcep
   com_ = subtree_mc_[0] / subtree_mass_[0];
 }
 
-#if MCPC_AVX2
+// MCPC_TARGET_AVX2 is empty without the dispatch (simd_ is then false and this is not called).
 MCPC_TARGET_AVX2 MCPC_INLINE void Kinematics::update_avx2(const Configuration& q) noexcept {
   forward_pass(q);
 }
-#else
-MCPC_INLINE void Kinematics::update_avx2(const Configuration& q) noexcept { forward_pass(q); }
-#endif
 
 MCPC_INLINE void Kinematics::update(const Configuration& q) noexcept {
   if (simd_) {

@@ -174,6 +174,13 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::factor() noexcept {
 
 namespace detail {
 
+#if defined(__GNUC__) || defined(__clang__)
+/// Four doubles as one GCC/Clang vector: four lanes in the AVX2 forms, two pairs in the portable
+/// ones. Loaded and stored through memcpy (one instruction each; no alignment or aliasing
+/// assumption about the rows of the workspaces).
+typedef double V4 __attribute__((vector_size(32)));
+#endif
+
 /// v := L^-T v for C right-hand sides (v row-major n x ld, columns 0..C-1). L^T is upper
 /// triangular with (L^T)_jk = L_kj, k a descendant of j: row j of v is finished from its
 /// descendants' rows (column j of L: entries l[pos[t]], t in [ptr[j], ptr[j+1]), read in place
@@ -187,11 +194,8 @@ MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const doubl
                                       const double* dinv, double* v, int ld) noexcept {
 #if defined(__GNUC__) || defined(__clang__)
   if constexpr (C == 4) {
-    // The four right sides of a row as one vector (GCC/Clang vector extension: four lanes in the
-    // AVX2 form, two pairs in the portable one); the loop below left them four scalar chains.
-    // Loads and stores through memcpy (one instruction each; no alignment or aliasing
-    // assumption about the rows of v).
-    typedef double V4 __attribute__((vector_size(32)));
+    // The four right sides of a row as one vector (V4); the loop below left them four scalar
+    // chains.
     for (const int j : order) {
       double* const vj = v + static_cast<std::ptrdiff_t>(j) * ld;
       V4 s0, s1 = {0.0, 0.0, 0.0, 0.0}, r0, r1;
@@ -347,7 +351,7 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
     if (m == 3 && ld == 4) {
       // One dense task (the CoM): one pass over the rows [w0 w1 w2 y], three vector sums of
       // row * row_j (j = 0, 1, 2) hold every entry, in place of nine strided dot products.
-      typedef double V4 __attribute__((vector_size(32)));
+      using detail::V4;
       V4 acc[3] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
       const double* wk = vb_.data();
       for (int k = 0; k < n_; ++k, wk += 4) {
@@ -460,14 +464,9 @@ MCPC_INLINE bool TreeLowRankSolver::solve(const Eigen::VectorXd& a,
   return simd_ ? solve_avx2(a, u, fixed, b, x) : solve_body(a, u, fixed, b, x);
 }
 
-#if MCPC_AVX2
-MCPC_TARGET_AVX2
-#endif
-MCPC_INLINE bool TreeLowRankSolver::solve_avx2(const Eigen::VectorXd& a,
-                                               const Eigen::Ref<const Eigen::MatrixXd>& u,
-                                               const std::vector<char>& fixed,
-                                               const Eigen::VectorXd& b,
-                                               Eigen::VectorXd& x) noexcept {
+MCPC_TARGET_AVX2 MCPC_INLINE bool TreeLowRankSolver::solve_avx2(
+    const Eigen::VectorXd& a, const Eigen::Ref<const Eigen::MatrixXd>& u,
+    const std::vector<char>& fixed, const Eigen::VectorXd& b, Eigen::VectorXd& x) noexcept {
   return solve_body(a, u, fixed, b, x);
 }
 

@@ -388,10 +388,7 @@ MCPC_ALWAYS_INLINE void WholeBodyIk::assemble_body(double lambda, bool soft) noe
   }
 }
 
-#if MCPC_AVX2
-MCPC_TARGET_AVX2
-#endif
-MCPC_INLINE void WholeBodyIk::assemble_avx2(double lambda, bool soft) noexcept {
+MCPC_TARGET_AVX2 MCPC_INLINE void WholeBodyIk::assemble_avx2(double lambda, bool soft) noexcept {
   assemble_body(lambda, soft);
 }
 
