@@ -1,1 +1,1 @@
-mcpc_add_gtest(test_contact SOURCES test_nnls.cpp test_nnls_families.cpp test_wrench_families.cpp test_contact_model.cpp test_wrench_distribution.cpp test_nnls_kernels.cpp)
+mcpc_add_gtest(test_contact SOURCES test_nnls.cpp test_nnls_families.cpp test_wrench_families.cpp test_contact_model.cpp test_wrench_distribution.cpp test_nnls_kernels.cpp test_nnls_rows.cpp)

@@ -251,29 +251,14 @@ TEST(NnlsKernels, SupportResidualAvx2MatchesPortable) {
   }
 }
 
-// eq. (8) and eq. (14) kernels: each output within the rounding of its few terms.
+// The eq. (14) kernel: each output within the rounding of its few terms (eq. (8) over rows:
+// test_nnls_rows.cpp).
 TEST(NnlsKernels, ContactKernelsAvx2MatchPortable) {
   if (!have_avx2()) GTEST_SKIP() << "no AVX2 + FMA";
   std::mt19937 rng(51);
   std::normal_distribution<double> nd(0.0, 1.0);
   for (const int n : kCounts) {
     const MatrixXd g = MatrixXd::NullaryExpr(6, n, [&]() { return 100.0 * nd(rng); });
-    const mcpc::Vector3d d(nd(rng), nd(rng), nd(rng));
-    MatrixXd o1 = MatrixXd::Constant(7, n, 3.0), o2 = o1;  // leading dimension 7
-    k::shift_moments(g.data(), n, d.data(), o1.data(), 7);
-    k::shift_moments_avx2(g.data(), n, d.data(), o2.data(), 7);
-    for (int j = 0; j < n; ++j) {
-      const mcpc::Vector3d f = g.col(j).head<3>();
-      const mcpc::Vector3d tau = g.col(j).tail<3>() + d.cross(f);
-      for (int i = 0; i < 3; ++i) {
-        EXPECT_EQ(o1(i, j), f(i));
-        EXPECT_EQ(o2(i, j), f(i));
-        const double scale = std::abs(g(3 + i, j)) + 2.0 * d.norm() * f.norm();
-        EXPECT_NEAR(o1(3 + i, j), tau(i), 4.0 * kU * scale) << "n " << n << " column " << j;
-        EXPECT_NEAR(o2(3 + i, j), tau(i), 4.0 * kU * scale) << "n " << n << " column " << j;
-      }
-      EXPECT_EQ(o2(6, j), 3.0);
-    }
     const VectorXd lambda = VectorXd::NullaryExpr(n, [&]() { return std::abs(nd(rng)); });
     double w1[6], w2[6];
     k::weighted_sum6(g.data(), n, lambda.data(), w1);

@@ -128,6 +128,10 @@ class Contact {
   /// it (the same values to rounding; ContactWrenchSolverParams::simd).
   void world_generators(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out,
                         bool simd = false) const noexcept;
+  /// The same G_i transposed: `out` is num_generators x 6 (each row of G_i contiguous, the
+  /// layout of NnlsSolver::solve_transposed), e.g. a block of a larger matrix.
+  void world_generators_transposed(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out,
+                                   bool simd = false) const noexcept;
 
   /// eq. (14) in the contact frame: [force [N]; moment about the contact origin [Nm]]. simd: as
   /// for world_generators().
@@ -161,7 +165,11 @@ class Contact {
   Vector3d position_ = Vector3d::Zero();
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxContactVertices> vertices_;
   Generators local_;  // contact frame
-  Generators world_;  // rotated to world axes, moment still about the contact origin
+  // local_ transposed (n x 6, each row of G_i contiguous), for set_pose().
+  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxContactGenerators, 6> local_rows_;
+  // Rotated to world axes, moment still about the contact origin; stored transposed (n x 6):
+  // the shift of eq. (8) then runs over contiguous rows of G_i.
+  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxContactGenerators, 6> world_;
 };
 
 /// Friction pyramid ridges in a frame whose z is the normal: (mu cos t_k, mu sin t_k, 1),

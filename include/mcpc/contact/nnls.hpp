@@ -164,6 +164,17 @@ class NnlsSolver {
                    const Eigen::Ref<const Eigen::VectorXd>& b, double eps = 0.0,
                    bool warm_start = true) noexcept;
 
+  /// The same problem with A given by its transpose: `at` is cols x rows (A^T), so each row of A
+  /// is contiguous. For a plain wrench (6 rows) in the regularized regime (the wrench layer's
+  /// default) the Newton method then works on the rows: the column norms and A^T y are vertical
+  /// sums of four columns at a time instead of horizontal ones per column (about 20 % of a warm
+  /// 6 x 96 solve). Other shapes and regimes, and a solve the Newton method cannot certify, go
+  /// through a column copy of A and solve(), with the same guarantee. The same conditions as
+  /// solve() for noexcept and allocation-free operation.
+  NnlsResult solve_transposed(const Eigen::Ref<const Eigen::MatrixXd>& at,
+                              const Eigen::Ref<const Eigen::VectorXd>& b, double eps = 0.0,
+                              bool warm_start = true) noexcept;
+
   /// The solution of the last solve (size cols).
   Eigen::Ref<const Eigen::VectorXd> x() const noexcept { return x_.head(cols_); }
 
@@ -188,6 +199,20 @@ class NnlsSolver {
     bool ok = false;         // kkt <= tol / 2, f(x) <= (1 + tol) |b|^2, finite
   };
 
+  // The end of a solve: x_'s passive flags and the result in the caller's units (objective_w in
+  // units of 2^(2 eb)).
+  NnlsResult finish(NnlsResult result, NnlsStatus status, double objective_w, double kkt,
+                    int eb) noexcept;
+  // After the first stage of solve() (stage): its certificate or the exact check, the stable
+  // fallback if neither passes, the return to the caller's units (a, b, eps as given; aw, bw,
+  // eps_w the working data, scaled by 2^-ea and 2^-eb when scale) and the final status.
+  NnlsResult conclude(const MatRef& a, const VecRef& b, double eps, const MatRef& aw,
+                      const VecRef& bw, double eps_w, int ea, int eb, bool scale, bool recheck,
+                      bool need_fallback, int cap, const NnlsResult& stage,
+                      NnlsResult result) noexcept;
+  // A^T (rows x cols at `rows`, leading dimension ldr) into ac_ as columns.
+  void columns_from_rows(const double* rows, Eigen::Index ldr, int m, int n) noexcept;
+
   NnlsResult solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm, int cap) noexcept;
   NnlsResult solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
                                int cap) noexcept;
@@ -209,9 +234,12 @@ class NnlsSolver {
   void stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept;
 
   // Regularized helpers (N = compile-time row count, 0 = dynamic).
+  // rows != nullptr (6 rows only): A by rows there (leading dimension ldr), `a` then refers to
+  // ac_, filled from the rows only where a column is needed (the refinement, which is rare).
   template <int N>
   NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps, bool warm,
-                                    int cap) noexcept;
+                                    int cap, const double* rows = nullptr,
+                                    Eigen::Index ldr = 0) noexcept;
   template <int N>
   double refine_impl(const MatRef& a, const VecRef& b, double eps, double max_ratio) noexcept;
   void factor() noexcept;                                             // l_ = chol(M)
@@ -254,8 +282,10 @@ class NnlsSolver {
   Eigen::VectorXd tmp_;
   int k_ = 0;  // LH: number of passive columns in the QR
 
-  Eigen::MatrixXd as_;  // A scaled by a power of two (max_rows x max_cols), when needed
-  Eigen::VectorXd bs_;  // b scaled likewise
+  Eigen::MatrixXd as_;     // A scaled by a power of two (max_rows x max_cols), when needed
+  Eigen::VectorXd bs_;     // b scaled likewise
+  Eigen::MatrixXd ac_;     // solve_transposed: A as columns (max_rows x max_cols), when needed
+  bool ac_ready_ = false;  // ac_ holds the current A (solve_transposed)
 
   // Stable fallback workspace.
   Eigen::MatrixXd cq_;      // (max_cols + max_rows) x max_rows: rows-sorted [A_P^T; sqrt(eps) I]

@@ -150,9 +150,8 @@ class ContactWrenchSolver {
 
   /// The assembled problem of the last solve, for inspection and tests: rows
   /// [blockdiag(sqrt(S) L_i); sqrt(W) G], right-hand side [0; sqrt(W) w] (penalty rows first).
-  Eigen::Ref<const Eigen::MatrixXd> last_matrix() const noexcept {
-    return a_.topLeftCorner(rows_, solution_.num_columns);
-  }
+  /// A copy (allocates): without penalty rows the solver holds A transposed.
+  Eigen::MatrixXd last_matrix() const;
   Eigen::Ref<const Eigen::VectorXd> last_rhs() const noexcept { return b_.head(rows_); }
 
  private:
@@ -165,6 +164,8 @@ class ContactWrenchSolver {
   double sqrt_penalty_[6] = {0, 0, 0, 0, 0, 0};             // sqrt(local_penalty) per penalty row
   double sqrt_weight_[6] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};  // sqrt(wrench_weight)
   int rows_ = 6;
+  // The NNLS matrix: without penalty rows A^T (max_generators x 6, for the NNLS's row form),
+  // with them A (rows x max_generators).
   Eigen::MatrixXd a_;
   Eigen::VectorXd b_;
   std::vector<LimbId> layout_limb_;

@@ -182,6 +182,7 @@ MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
     c.vertices_.col(j) = v[j];
     append_pyramid(c, v[j], Matrix3d::Identity(), params.friction, params.ridges);
   }
+  c.local_rows_ = c.local_.transpose();
   c.set_pose(Matrix3d::Identity(), Vector3d::Zero());
   return c;
 }
@@ -214,6 +215,7 @@ MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
     append_pyramid(c, params.vertices[j].position, params.vertices[j].rotation, params.friction,
                    params.ridges);
   }
+  c.local_rows_ = c.local_.transpose();
   c.set_pose(Matrix3d::Identity(), Vector3d::Zero());
   return c;
 }
@@ -222,10 +224,16 @@ MCPC_INLINE bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& pos
   if (!rotation.allFinite() || !position.allFinite()) return false;
   rotation_ = rotation;
   position_ = position;
-  const Eigen::Index n = local_.cols();
-  world_.resize(6, n);
-  world_.topRows<3>().noalias() = rotation * local_.topRows<3>();
-  world_.bottomRows<3>().noalias() = rotation * local_.bottomRows<3>();
+  world_.resize(local_.cols(), 6);
+  // Row i of the rotated forces (moments) is sum_k R_ik times row k of the local ones: each a
+  // contiguous vector operation over the n generators.
+  for (int h = 0; h < 6; h += 3) {
+    for (int i = 0; i < 3; ++i) {
+      world_.col(h + i) = rotation(i, 0) * local_rows_.col(h) +
+                          rotation(i, 1) * local_rows_.col(h + 1) +
+                          rotation(i, 2) * local_rows_.col(h + 2);
+    }
+  }
   return true;
 }
 
@@ -233,14 +241,24 @@ MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
                                            Eigen::Ref<Eigen::MatrixXd> out,
                                            [[maybe_unused]] bool simd) const noexcept {
   const Vector3d d = position_ - moment_point;  // moments + (p - c) x f
-  const int n = static_cast<int>(world_.cols());
+  shift_moments_to_columns(world_.data(), world_.outerStride(), static_cast<int>(world_.rows()),
+                           d.data(), out.data(), out.outerStride());
+}
+
+MCPC_INLINE void Contact::world_generators_transposed(const Vector3d& moment_point,
+                                                      Eigen::Ref<Eigen::MatrixXd> out,
+                                                      [[maybe_unused]] bool simd) const noexcept {
+  const Vector3d d = position_ - moment_point;
+  const int n = static_cast<int>(world_.rows());
 #if MCPC_AVX2
   if (simd && cpu_has_avx2_fma()) {
-    shift_moments_avx2(world_.data(), n, d.data(), out.data(), out.outerStride());
+    shift_moments_rows_avx2(world_.data(), world_.outerStride(), n, d.data(), out.data(),
+                            out.outerStride());
     return;
   }
 #endif
-  shift_moments(world_.data(), n, d.data(), out.data(), out.outerStride());
+  shift_moments_rows(world_.data(), world_.outerStride(), n, d.data(), out.data(),
+                     out.outerStride());
 }
 
 MCPC_INLINE Vector6d Contact::local_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda,

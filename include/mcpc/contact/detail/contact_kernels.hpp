@@ -1,10 +1,13 @@
-// Kernels of the wrench layer over a contact's generator columns (6 rows, stored contiguously):
-// the moment shift of eq. (8) and the weighted sum of eq. (14), each in a portable form and an
-// AVX2 + FMA form chosen at run time (see mcpc/detail/simd.hpp). The two forms differ by
-// rounding only. Plain `inline`: internal, included by the contact implementation and the tests.
+// Kernels of the wrench layer over a contact's 6-row generators: the moment shift of eq. (8) over
+// generators stored by rows (each of the six rows contiguous: the layout the 6-row NNLS works on,
+// see nnls_row_kernels.hpp), and the weighted sum of eq. (14) over columns (6 per column,
+// contiguous), each in a portable form and an AVX2 + FMA form chosen at run time (see
+// mcpc/detail/simd.hpp). The two forms differ by rounding only. Plain `inline`: internal,
+// included by the contact implementation and the tests.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "mcpc/detail/simd.hpp"
 
@@ -12,21 +15,47 @@ namespace mcpc::contact::detail {
 
 using mcpc::detail::cpu_has_avx2_fma;
 
-/// eq. (8) for n columns src_j = [f_j; tau_j] (contiguous, 6 per column): out_j = [f_j; tau_j +
-/// d x f_j] (out: leading dimension ldo), d [m] the lever arm from the new moment point to the
-/// contact origin.
-inline void shift_moments(const double* src, int n, const double* d, double* out,
-                          Eigen::Index ldo) noexcept {
+/// eq. (8) for n columns src_j = [f_j; tau_j] stored by rows (entry (i, j) at src[i * lds + j]):
+/// out_j = [f_j; tau_j + d x f_j], written by rows (leading dimension ldo), d [m] the lever arm
+/// from the new moment point to the contact origin.
+inline void shift_moments_rows(const double* src, Eigen::Index lds, int n, const double* d,
+                               double* out, Eigen::Index ldo) noexcept {
   const double ax = d[0], ay = d[1], az = d[2];
-  for (int j = 0; j < n; ++j, src += 6) {
+  const double* fx = src;
+  const double* fy = src + lds;
+  const double* fz = src + 2 * lds;
+  for (int i = 0; i < 3; ++i) {
+    const double* s = src + i * lds;
+    double* o = out + i * ldo;
+    for (int j = 0; j < n; ++j)
+      o[j] = s[j];
+  }
+  double* o3 = out + 3 * ldo;
+  double* o4 = out + 4 * ldo;
+  double* o5 = out + 5 * ldo;
+  const double* s3 = src + 3 * lds;
+  const double* s4 = src + 4 * lds;
+  const double* s5 = src + 5 * lds;
+  for (int j = 0; j < n; ++j) {
+    o3[j] = s3[j] + (ay * fz[j] - az * fy[j]);
+    o4[j] = s4[j] + (az * fx[j] - ax * fz[j]);
+    o5[j] = s5[j] + (ax * fy[j] - ay * fx[j]);
+  }
+}
+
+/// The same shift written as columns (6 x n, leading dimension ldo) from the rows of src.
+inline void shift_moments_to_columns(const double* src, Eigen::Index lds, int n, const double* d,
+                                     double* out, Eigen::Index ldo) noexcept {
+  const double ax = d[0], ay = d[1], az = d[2];
+  for (int j = 0; j < n; ++j) {
     double* dst = out + j * ldo;
-    const double fx = src[0], fy = src[1], fz = src[2];
+    const double fx = src[j], fy = src[lds + j], fz = src[2 * lds + j];
     dst[0] = fx;
     dst[1] = fy;
     dst[2] = fz;
-    dst[3] = src[3] + ay * fz - az * fy;
-    dst[4] = src[4] + az * fx - ax * fz;
-    dst[5] = src[5] + ax * fy - ay * fx;
+    dst[3] = src[3 * lds + j] + (ay * fz - az * fy);
+    dst[4] = src[4 * lds + j] + (az * fx - ax * fz);
+    dst[5] = src[5 * lds + j] + (ax * fy - ay * fx);
   }
 }
 
@@ -46,28 +75,54 @@ inline void weighted_sum6(const double* g, int n, const double* lambda, double* 
 }
 
 #if MCPC_AVX2
-/// shift_moments() without shuffles: out rows 0..3 = src rows 0..3 + (0, 0, 0, ay fz - az fy)
-/// and rows 4..5 = src rows 4..5 + (az fx - ax fz, ax fy - ay fx), each term a constant vector
-/// times a broadcast force component: 5 FMAs per column against 6 multiplies and 6 adds.
-MCPC_TARGET_AVX2 inline void shift_moments_avx2(const double* src, int n, const double* d,
-                                                double* out, Eigen::Index ldo) noexcept {
-  const double ax = d[0], ay = d[1], az = d[2];
-  const __m256d ly = _mm256_set_pd(-az, 0.0, 0.0, 0.0);  // lane 3 of the fy term
-  const __m256d lz = _mm256_set_pd(ay, 0.0, 0.0, 0.0);   // lane 3 of the fz term
-  const __m128d hx = _mm_set_pd(-ay, az);                // (az, -ay) for fx
-  const __m128d hy = _mm_set_pd(ax, 0.0);                // (0, ax) for fy
-  const __m128d hz = _mm_set_pd(0.0, -ax);               // (-ax, 0) for fz
-  for (int j = 0; j < n; ++j, src += 6) {
-    double* dst = out + j * ldo;
-    const __m256d fy4 = _mm256_broadcast_sd(src + 1);
-    const __m256d fz4 = _mm256_broadcast_sd(src + 2);
-    const __m256d lo = _mm256_fmadd_pd(lz, fz4, _mm256_fmadd_pd(ly, fy4, _mm256_loadu_pd(src)));
-    const __m128d fx2 = _mm_loaddup_pd(src);
-    const __m128d hi = _mm_fmadd_pd(hz, _mm256_castpd256_pd128(fz4),
-                                    _mm_fmadd_pd(hy, _mm256_castpd256_pd128(fy4),
-                                                 _mm_fmadd_pd(hx, fx2, _mm_loadu_pd(src + 4))));
-    _mm256_storeu_pd(dst, lo);
-    _mm_storeu_pd(dst + 4, hi);
+/// shift_moments_rows() four columns at a time (the last n mod 4 through a lane mask).
+MCPC_TARGET_AVX2 inline void shift_moments_rows_avx2(const double* src, Eigen::Index lds, int n,
+                                                     const double* d, double* out,
+                                                     Eigen::Index ldo) noexcept {
+  const __m256d ax = _mm256_set1_pd(d[0]), ay = _mm256_set1_pd(d[1]), az = _mm256_set1_pd(d[2]);
+  auto block = [&](int j, auto load, auto store) MCPC_TARGET_AVX2 {
+    const __m256d fx = load(src + j), fy = load(src + lds + j), fz = load(src + 2 * lds + j);
+    store(out + j, fx);
+    store(out + ldo + j, fy);
+    store(out + 2 * ldo + j, fz);
+    // s + (a f - b g) with the difference rounded once: fmsub(a, f, b g), then the add.
+    const __m256d m3 = _mm256_fmsub_pd(ay, fz, _mm256_mul_pd(az, fy));
+    const __m256d m4 = _mm256_fmsub_pd(az, fx, _mm256_mul_pd(ax, fz));
+    const __m256d m5 = _mm256_fmsub_pd(ax, fy, _mm256_mul_pd(ay, fx));
+    store(out + 3 * ldo + j, _mm256_add_pd(load(src + 3 * lds + j), m3));
+    store(out + 4 * ldo + j, _mm256_add_pd(load(src + 4 * lds + j), m4));
+    store(out + 5 * ldo + j, _mm256_add_pd(load(src + 5 * lds + j), m5));
+  };
+  struct Load {
+    MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
+      return _mm256_loadu_pd(q);
+    }
+  };
+  struct Store {
+    MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept {
+      _mm256_storeu_pd(q, v);
+    }
+  };
+  struct MaskedLoad {
+    __m256i mask;
+    MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
+      return _mm256_maskload_pd(q, mask);
+    }
+  };
+  struct MaskedStore {
+    __m256i mask;
+    MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept {
+      _mm256_maskstore_pd(q, mask, v);
+    }
+  };
+  int j = 0;
+  for (; j + 3 < n; j += 4)
+    block(j, Load{}, Store{});
+  if (j < n) {
+    alignas(32) static constexpr std::int64_t kHead[4][4] = {
+        {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}};
+    const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(kHead[n - j]));
+    block(j, MaskedLoad{mask}, MaskedStore{mask});
   }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 #include "mcpc/contact/detail/nnls_kernels.hpp"
+#include "mcpc/contact/detail/nnls_row_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
 
 #include <algorithm>
@@ -185,6 +186,7 @@ MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   dir_ = Eigen::VectorXd::Zero(m);
   tmp_ = Eigen::VectorXd::Zero(m);
   as_ = Eigen::MatrixXd::Zero(m, n);
+  ac_ = Eigen::MatrixXd::Zero(m, n);
   bs_ = Eigen::VectorXd::Zero(m);
   cq_ = Eigen::MatrixXd::Zero(n + m, m);
   hbeta_ = Eigen::VectorXd::Zero(m);
@@ -315,19 +317,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   b2_ = b2;
 
   auto finish = [&](NnlsStatus status, double objective_w, double kkt) {
-    result.objective = std::ldexp(objective_w, 2 * eb);
-    // Whatever the stage certified in working units, an objective the caller cannot represent
-    // is reported as such (never kConverged with f = inf).
-    result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
-    result.kkt_error = kkt;
-#if MCPC_AVX2
-    result.passive = simd_ ? positive_flags_avx2(x_.data(), static_cast<int>(n), passive_.data())
-                           : positive_flags(x_.data(), static_cast<int>(n), passive_.data());
-#else
-    result.passive = positive_flags(x_.data(), static_cast<int>(n), passive_.data());
-#endif
-    warm_cols_ = cols_;
-    return result;
+    return this->finish(result, status, objective_w, kkt, eb);
   };
 
   if (eps_w >= kDominantRelativeEps * a_max2) {
@@ -400,6 +390,37 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   } else {
     stage = solve_regularized(aw, bw, eps_w, warm, cap);
   }
+  return conclude(a, b, eps, aw, bw, eps_w, ea, eb, scale, recheck, need_fallback, cap, stage,
+                  result);
+}
+
+MCPC_INLINE NnlsResult NnlsSolver::finish(NnlsResult result, NnlsStatus status, double objective_w,
+                                          double kkt, int eb) noexcept {
+  const int n = cols_;
+  result.objective = std::ldexp(objective_w, 2 * eb);
+  // Whatever the stage certified in working units, an objective the caller cannot represent
+  // is reported as such (never kConverged with f = inf).
+  result.status = std::isfinite(result.objective) ? status : NnlsStatus::kOutOfRange;
+  result.kkt_error = kkt;
+#if MCPC_AVX2
+  result.passive = simd_ ? positive_flags_avx2(x_.data(), n, passive_.data())
+                         : positive_flags(x_.data(), n, passive_.data());
+#else
+  result.passive = positive_flags(x_.data(), n, passive_.data());
+#endif
+  warm_cols_ = cols_;
+  return result;
+}
+
+MCPC_INLINE NnlsResult NnlsSolver::conclude(const MatRef& a, const VecRef& b, double eps,
+                                            const MatRef& aw, const VecRef& bw, double eps_w,
+                                            int ea, int eb, bool scale, bool recheck,
+                                            bool need_fallback, int cap, const NnlsResult& stage,
+                                            NnlsResult result) noexcept {
+  const Eigen::Index n = cols_;
+  auto finish = [&](NnlsStatus status, double objective_w, double kkt) {
+    return this->finish(result, status, objective_w, kkt, eb);
+  };
   int iterations = stage.iterations;
   bool capped = stage.status == NnlsStatus::kIterationLimit;
   Check c;
@@ -441,7 +462,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     }
     if (overflow) {  // the minimizer is not representable in double
       x_.head(n).setZero();
-      return finish(NnlsStatus::kOutOfRange, b2, std::numeric_limits<double>::infinity());
+      return finish(NnlsStatus::kOutOfRange, b2_, std::numeric_limits<double>::infinity());
     }
     // Entries rounded to subnormals or 0: certify what is returned, not what was computed.
     recheck |= underflow;
@@ -451,6 +472,83 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
                             : capped ? NnlsStatus::kIterationLimit
                                      : NnlsStatus::kInaccurate;
   return finish(status, c.objective, c.kkt);
+}
+
+MCPC_INLINE void NnlsSolver::columns_from_rows(const double* rows, Eigen::Index ldr, int m,
+                                               int n) noexcept {
+  for (int i = 0; i < m; ++i) {
+    const double* row = rows + i * ldr;
+    for (int j = 0; j < n; ++j)
+      ac_(i, j) = row[j];
+  }
+  ac_ready_ = true;
+}
+
+MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecRef& b, double eps,
+                                                    bool warm_start) noexcept {
+  const Eigen::Index m = at.cols();
+  const Eigen::Index n = at.rows();
+  if (m < 1 || m > params_.max_rows || n > params_.max_cols || b.size() != m) {
+    return solve(ac_.topLeftCorner(0, 0), b, eps, warm_start);  // the same kInvalidInput
+  }
+  const int mi = static_cast<int>(m);
+  const int ni = static_cast<int>(n);
+  auto by_columns = [&]() {
+    columns_from_rows(at.data(), at.outerStride(), mi, ni);
+    return solve(ac_.topLeftCorner(m, n), b, eps, warm_start);
+  };
+  if (m != 6 || n == 0) return by_columns();
+  // The column norms from the rows. The Newton method on the rows takes the problems that
+  // solve() would give it directly: finite, inside the working window (no scaling), eps in its
+  // range and no column too small for the working-unit check. Everything else is rare and takes
+  // the columns (which repeats this pass).
+  double a_max2 = 0.0;
+  double a_min2 = 0.0;
+#if MCPC_AVX2
+  const bool norms_ok =
+      simd_ ? row_norms6_avx2(at.data(), at.outerStride(), ni, col_sq_.data(), a_max2, a_min2)
+            : row_norms6(at.data(), at.outerStride(), ni, col_sq_.data(), a_max2, a_min2);
+#else
+  const bool norms_ok = row_norms6(at.data(), at.outerStride(), ni, col_sq_.data(), a_max2, a_min2);
+#endif
+  double b2 = 0.0;
+  bool finite = true;
+  for (int i = 0; i < 6; ++i) {
+    finite &= std::isfinite(b(i));
+    b2 += b(i) * b(i);
+  }
+  const bool newton = norms_ok && finite && std::isfinite(eps) && eps > 0.0 &&
+                      a_max2 >= kWindowLow && a_max2 <= kWindowHigh && b2 >= kWindowLow &&
+                      b2 <= kWindowHigh && eps < kDominantRelativeEps * a_max2 &&
+                      !(eps < kMinRelativeEps * a_max2) && !(a_min2 + eps < kTinyColumnSq);
+  if (!newton) return by_columns();
+
+  rows_ = 6;
+  cols_ = ni;
+  cert_kkt_ = -1.0;
+  ac_ready_ = false;
+  const bool warm = warm_start && warm_cols_ == cols_;
+  if (!warm) {
+    for (int j = 0; j < ni; ++j)
+      passive_[static_cast<std::size_t>(j)] = 0;
+  }
+  NnlsResult result;
+  result.warm_started = warm;
+  a_max2_ = a_max2;
+  b2_ = b2;
+  const int cap = max_iterations(ni);
+  const MatRef ac = ac_.topLeftCorner(6, n);  // filled from the rows where needed
+  const NnlsResult stage =
+      solve_regularized_impl<6>(ac, b, eps, warm, cap, at.data(), at.outerStride());
+  if (stage.status == NnlsStatus::kConverged && cert_kkt_ >= 0.0 &&
+      std::isfinite(cert_objective_) && cert_kkt_ <= kAcceptTol &&
+      not_worse_than_zero(cert_objective_, cert_rounding_, b2_)) {
+    result.iterations = stage.iterations;
+    return finish(result, NnlsStatus::kConverged, cert_objective_, cert_kkt_, 0);
+  }
+  // Not certified by the Newton method: the exact check and the fallback, on the columns.
+  if (!ac_ready_) columns_from_rows(at.data(), at.outerStride(), 6, ni);
+  return conclude(ac, b, eps, ac, b, eps, 0, 0, false, false, false, cap, stage, result);
 }
 
 // ---- KKT check -------------------------------------------------------------------------------
@@ -1109,8 +1207,12 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
 
 template <int N>
 NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, double eps,
-                                              bool warm, int cap) noexcept {
+                                              bool warm, int cap, const double* rows,
+                                              Eigen::Index ldr) noexcept {
   NnlsResult result;
+  // A by rows (solve_transposed): the kernels over rows; `a` (ac_) is filled from them only for
+  // the refinement.
+  const double* const R = N == 6 ? rows : nullptr;
   cert_kkt_ = -1.0;
   const int m = N > 0 ? N : rows_;
   const int n = cols_;
@@ -1165,7 +1267,13 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
   }
   auto gram = [&](int j, double sign) {  // M += sign a_j a_j^T (lower triangle)
+    double gathered[N == 6 ? 6 : 1];
     const double* c = col(j);
+    if (N == 6 && R != nullptr) {
+      for (int i = 0; i < 6; ++i)
+        gathered[i] = R[i * ldr + j];
+      c = gathered;
+    }
     if (sparse) {
       const int* rj = runs + 4 * j;
       for (int k = rj[0]; k < rj[1]; ++k) {  // columns of run 1: rows of run 1 (>= k), run 2
@@ -1193,6 +1301,16 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   };
   auto rebuild_gram = [&]() {
     if constexpr (N == 6) {
+      if (R != nullptr) {
+#if MCPC_AVX2
+        if (simd_) {
+          gram6_rows_avx2(R, ldr, P, n, eps, M, ldm);
+          return;
+        }
+#endif
+        gram6_rows(R, ldr, P, n, eps, M, ldm);
+        return;
+      }
 #if MCPC_AVX2
       if (simd_) {
         gram6_avx2(A, lda, P, n, eps, M, ldm);
@@ -1272,6 +1390,16 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   };
   auto at_times = [&](const double* w, double* out) {  // out = A^T w
     if constexpr (N == 6) {
+      if (R != nullptr) {
+#if MCPC_AVX2
+        if (simd_) {
+          at_times6_rows_avx2(R, ldr, n, w, out);
+          return;
+        }
+#endif
+        at_times6_rows(R, ldr, n, w, out);
+        return;
+      }
 #if MCPC_AVX2
       if (simd_) {
         at_times6_avx2(A, lda, n, w, out);
@@ -1318,6 +1446,18 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     for (int i = 0; i < m; ++i)
       r[i] = B[i];
     double x2 = 0.0;
+    if (N == 6 && R != nullptr) {
+      for (int j = 0; j < n; ++j) {
+        if (!(xx[j] > 0.0)) continue;
+        for (int i = 0; i < 6; ++i)
+          r[i] -= R[i * ldr + j] * xx[j];
+        x2 += xx[j] * xx[j];
+      }
+      double r2 = 0.0;
+      for (int i = 0; i < 6; ++i)
+        r2 += r[i] * r[i];
+      return r2 + eps * x2;
+    }
     for (int j = 0; j < n; ++j) {
       if (!(xx[j] > 0.0)) continue;
       const double* c = col(j);
@@ -1363,17 +1503,22 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     if (consistent) {
       int* const support = plist_.data();  // the support, compacted (for the certificate)
       double x_max = 0.0, x2 = 0.0;
+      // By rows the support is not listed (the residual runs over all columns).
 #if MCPC_AVX2
-      const int k = simd_ ? compact_support_avx2(sf, P, n, x, support, x_max, x2)
-                          : compact_support(sf, P, n, x, support, x_max, x2);
+      const int k = R != nullptr ? (simd_ ? positive_part_avx2(sf, P, n, x, x_max, x2)
+                                          : positive_part(sf, P, n, x, x_max, x2))
+                    : simd_      ? compact_support_avx2(sf, P, n, x, support, x_max, x2)
+                                 : compact_support(sf, P, n, x, support, x_max, x2);
 #else
-      const int k = compact_support(sf, P, n, x, support, x_max, x2);
+      const int k = R != nullptr ? positive_part(sf, P, n, x, x_max, x2)
+                                 : compact_support(sf, P, n, x, support, x_max, x2);
 #endif
       // x = A^T y carries an absolute error ~ 1e-16 |a| |y| (|y| = |residual| / eps, large
       // when eps is small and the residual is not, e.g. with penalty rows): refine when that
       // could exceed 1e-12 of the solution.
       if (y2 * a_max2_ > 1e8 * x_max * x_max) {
         // Iterative refinement converges linearly (rate ~ cond * 1e-16); a few steps at most.
+        if (R != nullptr && !ac_ready_) columns_from_rows(R, ldr, 6, n);
         double last = std::numeric_limits<double>::infinity();
         for (int step = 0; step < 4; ++step) {
           const double ratio = refine_impl<N>(a, b, eps, last);
@@ -1396,9 +1541,19 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         double xd2 = 0.0;
         const double* const cs = col_sq_.data();
         if constexpr (N == 6) {
+          // By rows: over all columns, x being 0 off the support (an exact 0 adds no rounding,
+          // so the bound gamma_(k+1) below holds for this order of the sums too).
 #if MCPC_AVX2
-          if (simd_) {
+          if (R != nullptr && simd_) {
+            residual6_rows_avx2(R, ldr, n, x, cs, eps, B, rr.data(), xd2);
+          } else if (R != nullptr) {
+            residual6_rows(R, ldr, n, x, cs, eps, B, rr.data(), xd2);
+          } else if (simd_) {
             support_residual6_avx2(A, lda, support, k, x, cs, eps, B, rr.data(), xd2);
+          } else
+#else
+          if (R != nullptr) {
+            residual6_rows(R, ldr, n, x, cs, eps, B, rr.data(), xd2);
           } else
 #endif
           {

@@ -110,7 +110,8 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
     sqrt_weight_[k] = std::sqrt(params.wrench_weight(k));
   }
   const int max_rows = 6 + penalty_rows_ * params.max_contacts;
-  a_ = Eigen::MatrixXd::Zero(max_rows, params.max_generators);
+  a_ = penalty_rows_ == 0 ? Eigen::MatrixXd::Zero(params.max_generators, 6)
+                          : Eigen::MatrixXd::Zero(max_rows, params.max_generators);
   b_ = Eigen::VectorXd::Zero(max_rows);
   layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
   layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
@@ -134,6 +135,12 @@ MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) n
     cw.local.setZero();
   }
   solution_.lambda.head(solution_.num_columns).setZero();
+}
+
+MCPC_INLINE Eigen::MatrixXd ContactWrenchSolver::last_matrix() const {
+  const int n = solution_.num_columns;
+  if (penalty_rows_ == 0) return a_.topRows(n).transpose();
+  return a_.topLeftCorner(rows_, n);
 }
 
 MCPC_INLINE bool ContactWrenchSolver::same_layout(const ContactSet& contacts) const noexcept {
@@ -225,11 +232,14 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   }
 
   // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
-  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in.
+  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in. Without
+  // penalty rows, A is assembled transposed (one row of A per column of a_), the layout of the
+  // NNLS's row kernels.
+  const bool transposed = penalty_rows_ == 0;
   int col = 0;
   const int m = rows_;
   const int w0 = m - 6;  // first wrench row
-  if (penalty_rows_ > 0) a_.block(0, 0, w0, n).setZero();
+  if (!transposed) a_.block(0, 0, w0, n).setZero();
   for (int i = 0; i < nc; ++i) {
     const Contact& c = contacts[i];
     const int ni = c.num_generators();
@@ -237,17 +247,22 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     cw.limb = c.limb();
     cw.first_column = col;
     cw.num_columns = ni;
-    c.world_generators(moment_point, a_.block(w0, col, 6, ni), params_.simd);
     // Distribution weight w_i: the NNLS solves for lambda' = sqrt(w_i) lambda_i with the
     // columns scaled by 1 / sqrt(w_i), so eps ||lambda'||^2 = eps sum_i w_i ||lambda_i||^2 while
     // the fit and the penalty rows see the same lambda_i.
     const double scale = c.weight() == 1.0 ? 1.0 : 1.0 / std::sqrt(c.weight());
     column_scale_[static_cast<std::size_t>(i)] = scale;
-    if (scale != 1.0) a_.block(w0, col, 6, ni) *= scale;
-    for (int p = 0; p < penalty_rows_; ++p) {
-      const int k = penalty_index_[p];
-      a_.block(penalty_rows_ * i + p, col, 1, ni) =
-          (scale * sqrt_penalty_[p]) * c.local_generators().row(k);
+    if (transposed) {
+      c.world_generators_transposed(moment_point, a_.block(col, 0, ni, 6), params_.simd);
+      if (scale != 1.0) a_.block(col, 0, ni, 6) *= scale;
+    } else {
+      c.world_generators(moment_point, a_.block(w0, col, 6, ni), params_.simd);
+      if (scale != 1.0) a_.block(w0, col, 6, ni) *= scale;
+      for (int p = 0; p < penalty_rows_; ++p) {
+        const int k = penalty_index_[p];
+        a_.block(penalty_rows_ * i + p, col, 1, ni) =
+            (scale * sqrt_penalty_[p]) * c.local_generators().row(k);
+      }
     }
     layout_limb_[static_cast<std::size_t>(i)] = c.limb();
     layout_cols_[static_cast<std::size_t>(i)] = ni;
@@ -257,12 +272,20 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   b_.head(m).setZero();
   for (int k = 0; k < 6; ++k) {
     const double sw = sqrt_weight_[k];
-    if (sw != 1.0) a_.block(w0 + k, 0, 1, n) *= sw;
+    if (sw != 1.0) {
+      if (transposed) {
+        a_.col(k).head(n) *= sw;
+      } else {
+        a_.block(w0 + k, 0, 1, n) *= sw;
+      }
+    }
     b_(w0 + k) = sw * desired_wrench(k);
   }
 
+  const bool warm = unchanged || seeded;
   const NnlsResult r =
-      nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, unchanged || seeded);
+      transposed ? nnls_.solve_transposed(a_.topRows(n), b_.head(m), params_.regularization, warm)
+                 : nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, warm);
   sol.iterations = r.iterations;
   sol.kkt_error = r.kkt_error;
   sol.warm_started = r.warm_started;
