@@ -489,7 +489,10 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
   const Eigen::Index m = at.cols();
   const Eigen::Index n = at.rows();
   if (m < 1 || m > params_.max_rows || n > params_.max_cols || b.size() != m) {
-    return solve(ac_.topLeftCorner(0, 0), b, eps, warm_start);  // the same kInvalidInput
+    rows_ = 0;
+    cols_ = 0;
+    warm_cols_ = -1;
+    return NnlsResult{};  // kInvalidInput, as solve()
   }
   const int mi = static_cast<int>(m);
   const int ni = static_cast<int>(n);
