@@ -689,6 +689,15 @@ TEST(Nnls, SolveAllocatesNothing) {
     solver.solve(big.leftCols(40), b, eps, true);  // block: binds without a copy
     EXPECT_EQ(scope.count(), 0u) << "eps " << eps;
   }
+  // By rows (A^T, and a block of it), on the row path (eps > 0) and through the column copy.
+  const MatrixXd big_t = big.transpose();
+  for (const double eps : {0.0, 1e-6}) {
+    mcpc::test::AllocationScope scope;
+    solver.solve_transposed(big_t, b, eps, false);
+    solver.solve_transposed(big_t, b, eps, true);
+    solver.solve_transposed(big_t.topRows(40), b, eps, true);
+    EXPECT_EQ(scope.count(), 0u) << "transposed, eps " << eps;
+  }
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ std::vector<bool> forms() {
 TEST(NnlsRowKernels, NormsAndProductsMatchTheirDefinitions) {
   std::mt19937 rng(11);
   std::normal_distribution<double> nd(0.0, 1.0);
-  for (const bool avx2 : forms()) {
+  for ([[maybe_unused]] const bool avx2 : forms()) {
     for (const int n : kCounts) {
       for (const int pad : {0, 3}) {
         const Rows r = random_rows(rng, n, pad);
@@ -135,7 +135,7 @@ TEST(NnlsRowKernels, NormsAndProductsMatchTheirDefinitions) {
 // A NaN or an overflowing squared norm in any lane of a full or partial block is reported, and
 // is in neither the maximum nor the minimum.
 TEST(NnlsRowKernels, NormsReportNonFiniteColumns) {
-  for (const bool avx2 : forms()) {
+  for ([[maybe_unused]] const bool avx2 : forms()) {
     for (const int n : {1, 3, 4, 7, 9}) {
       for (int bad = 0; bad < n; ++bad) {
         for (const double v : {std::numeric_limits<double>::quiet_NaN(), 1e200}) {
@@ -166,7 +166,7 @@ TEST(NnlsRowKernels, NormsReportNonFiniteColumns) {
 // rows past 6 of its storage untouched.
 TEST(NnlsRowKernels, GramMatrixMatchesItsDefinition) {
   std::mt19937 rng(13);
-  for (const bool avx2 : forms()) {
+  for ([[maybe_unused]] const bool avx2 : forms()) {
     for (const int n : kCounts) {
       const Rows r = random_rows(rng, n, 5);
       const std::vector<unsigned char> p = random_flags(rng, n);
@@ -210,7 +210,7 @@ TEST(NnlsRowKernels, GramMatrixMatchesItsDefinition) {
 TEST(NnlsRowKernels, ResidualAndPositivePartMatchTheirDefinitions) {
   std::mt19937 rng(17);
   std::normal_distribution<double> nd(0.0, 1.0);
-  for (const bool avx2 : forms()) {
+  for ([[maybe_unused]] const bool avx2 : forms()) {
     for (const int n : kCounts) {
       const Rows r = random_rows(rng, n, 2);
       const std::vector<unsigned char> p = random_flags(rng, n);
@@ -275,7 +275,7 @@ TEST(NnlsRowKernels, ResidualAndPositivePartMatchTheirDefinitions) {
 TEST(NnlsRowKernels, MomentShiftOverRowsMatchesEquation8) {
   std::mt19937 rng(19);
   std::normal_distribution<double> nd(0.0, 1.0);
-  for (const bool avx2 : forms()) {
+  for ([[maybe_unused]] const bool avx2 : forms()) {
     for (const int n : kCounts) {
       const MatrixXd g = MatrixXd::NullaryExpr(6, n, [&]() { return 100.0 * nd(rng); });
       const MatrixXd src = g.transpose();  // n x 6
@@ -321,47 +321,72 @@ TEST_P(NnlsTransposed, AgreesWithTheColumnSolveOnEveryPath) {
   std::mt19937 rng(simd ? 23 : 29);
   std::normal_distribution<double> nd(0.0, 1.0);
   std::uniform_int_distribution<int> cols(1, 130);
+  std::uniform_int_distribution<int> coin(0, 1);
   NnlsParams p{9, 130, 0};
   p.simd = simd;
   NnlsSolver by_rows(p), by_cols(p);
-  int newton = 0;
-  for (int t = 0; t < 1500; ++t) {
-    const int kind = t % 10;
+  // A Newton stage capped at 2 steps leaves many solves uncertified on the rows: those take the
+  // columns (the exact check, the stable fallback).
+  NnlsParams capped = p;
+  capped.max_iterations = 2;
+  NnlsSolver capped_rows(capped), capped_cols(capped);
+  int on_rows = 0, newton_kinds = 0, capped_fallbacks = 0;
+  for (int t = 0; t < 3000; ++t) {
+    const int kind = t % 12;
     const int m = kind == 9 ? 9 : 6;
     const int n = cols(rng);
+    // Kinds 5 and 6: A and b far outside the working window with eps in the Newton method's
+    // range relative to A (these must be scaled, through the columns); 10: b alone outside it.
     const double a_scale = kind == 5 ? 1e-130 : kind == 6 ? 1e130 : 1.0;
+    const double b_scale = kind == 5 ? 1e-120 : kind == 6 ? 1e140 : kind == 10 ? 1e-150 : 1.0;
     MatrixXd a = MatrixXd::NullaryExpr(m, n, [&]() { return a_scale * nd(rng); });
     if (kind == 7) a.col(n / 2).setZero();
-    if (kind == 8) a(t % m, n - 1) = t % 20 < 10 ? std::numeric_limits<double>::quiet_NaN() : 1e300;
-    const VectorXd b = VectorXd::NullaryExpr(m, [&]() { return 3.0 * nd(rng); });
+    if (kind == 8) a(t % m, n - 1) = t % 24 < 12 ? std::numeric_limits<double>::quiet_NaN() : 1e300;
+    const VectorXd b = VectorXd::NullaryExpr(m, [&]() { return 3.0 * b_scale * nd(rng); });
+    const double relative = std::pow(10.0, -8.0 * std::abs(nd(rng)) / 3.0);
     const double eps = kind == 1   ? 0.0
                        : kind == 2 ? 1e-13
                        : kind == 3 ? 1e25
                        : kind == 4 ? 1e-300
-                                   : std::pow(10.0, -8.0 * std::abs(nd(rng)) / 3.0);
-    newton += kind == 0 ? 1 : 0;
+                                   : relative * a_scale * a_scale;
+    const bool newton = kind == 0 || kind == 7 || kind == 11;
+    newton_kinds += newton ? 1 : 0;
     const bool warm = t % 3 != 0;
     const MatrixXd at = a.transpose();
-    const NnlsResult r1 = by_rows.solve_transposed(at, b, eps, warm);
-    const NnlsResult r2 = by_cols.solve(a, b, eps, warm);
+    const bool cap = kind == 11 && coin(rng) == 1;
+    NnlsSolver& rows_solver = cap ? capped_rows : by_rows;
+    NnlsSolver& cols_solver = cap ? capped_cols : by_cols;
+    const NnlsResult r1 = rows_solver.solve_transposed(at, b, eps, warm);
+    const NnlsResult r2 = cols_solver.solve(a, b, eps, warm);
     const std::string at_t = "problem " + std::to_string(t) + " kind " + std::to_string(kind);
     ASSERT_EQ(r1.status, r2.status) << at_t;
+    EXPECT_FALSE(r2.by_rows) << at_t;
+    // Only the Newton method's kinds can be certified on the rows; the others never are.
+    if (!newton) {
+      EXPECT_FALSE(r1.by_rows) << at_t;
+    }
+    on_rows += r1.by_rows ? 1 : 0;
+    capped_fallbacks += cap && !r1.by_rows ? 1 : 0;
     if (r1.status != NnlsStatus::kConverged) continue;
-    const mcpc::test::KktReport k1 = mcpc::test::evaluate_kkt(a, b, eps, by_rows.x());
-    const mcpc::test::KktReport k2 = mcpc::test::evaluate_kkt(a, b, eps, by_cols.x());
+    const mcpc::test::KktReport k1 = mcpc::test::evaluate_kkt(a, b, eps, rows_solver.x());
+    const mcpc::test::KktReport k2 = mcpc::test::evaluate_kkt(a, b, eps, cols_solver.x());
     EXPECT_LE(k1.kkt, static_cast<long double>(kNnlsKktTolerance)) << at_t;
-    EXPECT_EQ(r1.passive, (by_rows.x().array() > 0.0).count()) << at_t;
-    const VectorXd dx = by_rows.x() - by_cols.x();
+    EXPECT_EQ(r1.passive, (rows_solver.x().array() > 0.0).count()) << at_t;
+    const VectorXd dx = rows_solver.x() - cols_solver.x();
     const long double dist = (a * dx).squaredNorm() + eps * dx.squaredNorm();
     EXPECT_LE(dist, 2.0L * (k1.kkt * k1.scale + k2.kkt * k2.scale) * (k1.scale + k2.scale) +
                         1e-28L * k1.scale * k1.scale)
         << at_t;
   }
-  EXPECT_GT(newton, 100);
+  // Most of the Newton method's problems are certified on the rows, and some capped ones are
+  // not (they took the columns).
+  EXPECT_GT(on_rows, newton_kinds / 2);
+  EXPECT_GT(capped_fallbacks, 10);
 }
 
 // The wrench layer's problems (the paper's contact sets A, B, C over 200 cycles, warm): the
-// transposed form takes the Newton method's certificate (no fallback) and meets the tolerance.
+// transposed form is certified on the rows (no column copy, no fallback) and meets the
+// tolerance.
 TEST_P(NnlsTransposed, PaperContactProblemsAreCertifiedOnTheRows) {
   using namespace mcpc::contact;
   for (const char which : {'A', 'B', 'C'}) {
@@ -386,6 +411,7 @@ TEST_P(NnlsTransposed, PaperContactProblemsAreCertifiedOnTheRows) {
       const NnlsResult r = warm.solve_transposed(at, b, eps, true);
       ASSERT_EQ(r.status, NnlsStatus::kConverged) << which << " cycle " << c;
       EXPECT_FALSE(r.fallback) << which << " cycle " << c;
+      EXPECT_TRUE(r.by_rows) << which << " cycle " << c;
       const mcpc::test::KktReport rep = mcpc::test::evaluate_kkt(a, b, eps, warm.x());
       EXPECT_LE(rep.kkt, static_cast<long double>(kNnlsKktTolerance)) << which << " cycle " << c;
     }

@@ -1,4 +1,5 @@
-// libFuzzer target: NnlsSolver::solve (include/mcpc/contact/detail/nnls_impl.hpp) on random sizes
+// libFuzzer target: NnlsSolver::solve and solve_transposed (A given as A^T; the 6-row Newton
+// method on the rows) (include/mcpc/contact/detail/nnls_impl.hpp) on random sizes
 // and values, NaN and inf, and degenerate structures (low rank, duplicate and zero columns, scaled
 // rows and columns, feasible right-hand sides), warm and cold, one solver reused across inputs
 // (warm starts carry over). Contract (nnls.hpp), checked here in long double
@@ -36,12 +37,15 @@ constexpr int kMaxCols = 64;
   std::abort();
 }
 
-// Solves with one solver and checks the contract; aborts on a violation.
+// Solves with one solver (through A^T when `transposed`) and checks the contract; aborts on a
+// violation.
 void check(mcpc::contact::NnlsSolver& solver, const MatrixXd& a, const VectorXd& b, double eps,
-           bool warm) {
+           bool warm, bool transposed) {
   const int rows = static_cast<int>(a.rows());
   const int cols = static_cast<int>(a.cols());
-  const NnlsResult r = solver.solve(a, b, eps, warm);
+  const MatrixXd at = transposed ? MatrixXd(a.transpose()) : MatrixXd();
+  const NnlsResult r =
+      transposed ? solver.solve_transposed(at, b, eps, warm) : solver.solve(a, b, eps, warm);
   const bool finite_input = a.allFinite() && b.allFinite() && std::isfinite(eps) && eps >= 0.0;
   const VectorXd x = solver.x();
   if (!finite_input) {
@@ -86,6 +90,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     p.simd = false;
     return p;
   }());
+  static mcpc::contact::NnlsSolver fast_t = fast;
+  static mcpc::contact::NnlsSolver portable_t = portable;
   mcpc::fuzz::FuzzInput in(data, size);
   const int rows = in.integer(1, in.flag() ? kMaxRows : 6);
   const int cols = in.integer(0, kMaxCols);
@@ -161,9 +167,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const bool warm = in.flag();
 
-  // The same problem for the AVX2 kernels (where the CPU has them) and the portable ones, each
-  // solver with its own warm start.
-  check(fast, a, b, eps, warm);
-  check(portable, a, b, eps, warm);
+  // The same problem for the AVX2 kernels (where the CPU has them) and the portable ones, by
+  // columns and by rows, each solver with its own warm start.
+  check(fast, a, b, eps, warm, false);
+  check(portable, a, b, eps, warm, false);
+  check(fast_t, a, b, eps, warm, true);
+  check(portable_t, a, b, eps, warm, true);
   return 0;
 }

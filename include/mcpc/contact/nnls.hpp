@@ -145,6 +145,9 @@ struct NnlsResult {
   double kkt_error = 0.0;
   bool warm_started = false;
   bool fallback = false;  ///< The stable fallback ran (the fast path could not certify x).
+  /// solve_transposed: the Newton method ran on the rows of A and certified x there (no column
+  /// copy of A was made).
+  bool by_rows = false;
 };
 
 /// Workspace and solver for min ||A x - b||^2 + eps ||x||^2, x >= 0. One instance per use (its
@@ -282,9 +285,11 @@ class NnlsSolver {
   Eigen::VectorXd tmp_;
   int k_ = 0;  // LH: number of passive columns in the QR
 
-  Eigen::MatrixXd as_;     // A scaled by a power of two (max_rows x max_cols), when needed
-  Eigen::VectorXd bs_;     // b scaled likewise
-  Eigen::MatrixXd ac_;     // solve_transposed: A as columns (max_rows x max_cols), when needed
+  Eigen::MatrixXd as_;  // A scaled by a power of two (max_rows x max_cols), when needed
+  Eigen::VectorXd bs_;  // b scaled likewise
+  // solve_transposed: A as columns (max_rows x max_cols; for the paths without a row form, any
+  // row count), filled only when needed.
+  Eigen::MatrixXd ac_;
   bool ac_ready_ = false;  // ac_ holds the current A (solve_transposed)
 
   // Stable fallback workspace.

@@ -520,6 +520,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
     finite &= std::isfinite(b(i));
     b2 += b(i) * b(i);
   }
+  // (The last condition is implied by the others, eps >= 1e-10 a_max2 >= 1e-10 2^-200; kept so
+  // that the row path never depends on that arithmetic.)
   const bool newton = norms_ok && finite && std::isfinite(eps) && eps > 0.0 &&
                       a_max2 >= kWindowLow && a_max2 <= kWindowHigh && b2 >= kWindowLow &&
                       b2 <= kWindowHigh && eps < kDominantRelativeEps * a_max2 &&
@@ -547,6 +549,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
       std::isfinite(cert_objective_) && cert_kkt_ <= kAcceptTol &&
       not_worse_than_zero(cert_objective_, cert_rounding_, b2_)) {
     result.iterations = stage.iterations;
+    result.by_rows = true;
     return finish(result, NnlsStatus::kConverged, cert_objective_, cert_kkt_, 0);
   }
   // Not certified by the Newton method: the exact check and the fallback, on the columns.
