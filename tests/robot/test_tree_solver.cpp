@@ -191,6 +191,39 @@ TEST(TreeLowRankSolver, MatchesDenseCholeskyWhenTheDampingIsTiny) {
     check_against_dense(humanoid_parents(), 1e-9, 3.0, 0.0, 2, simd);
 }
 
+TEST(TreeLowRankSolver, RefinementKeepsTheRankThreeCaseBackwardStable) {
+  // One dense task (the IK's CoM: the rank-3 path) whose columns are nearly dependent (1e-6
+  // apart), under the tiny damping: C = I + W^T W then has a condition number near 1e12, and
+  // the plain Woodbury form loses the backward error of the dense Cholesky by orders of
+  // magnitude; the refinement step brings it back (the bound of check_against_dense).
+  const std::vector<int> parent = humanoid_parents();
+  for (const bool simd : {true, false}) {
+    for (const int max_rank : {3, 6}) {
+      TreeLowRankSolver s(parent, max_rank, simd);
+      const int n = s.size();
+      std::mt19937 rng(77);
+      std::normal_distribution<double> g(0.0, 1.0);
+      for (int trial = 0; trial < 20; ++trial) {
+        Problem p = random_problem(s, parent, 3, 1e-9, 3.0, rng);
+        for (int i = 0; i < n; ++i) {
+          p.u(i, 1) = p.u(i, 0) * (1.0 + 1e-6 * g(rng));
+          p.u(i, 2) = 0.5 * (p.u(i, 0) + p.u(i, 1)) + 1e-6 * g(rng);
+        }
+        const std::vector<char> none(static_cast<std::size_t>(n), 0);
+        Eigen::VectorXd b(n), x(n);
+        for (int i = 0; i < n; ++i)
+          b(i) = g(rng);
+        const Dense want = reference(p, none, b, x);
+        ASSERT_TRUE(s.solve(p.a, p.u, none, b, x)) << "trial " << trial;
+        const double be = backward_error(want.h, none, b, x);
+        const double be_dense = backward_error(want.h, none, b, want.x);
+        EXPECT_LE(be, std::max(10.0 * be_dense, 1e-13))
+            << "trial " << trial << " simd " << simd << " max_rank " << max_rank;
+      }
+    }
+  }
+}
+
 TEST(TreeLowRankSolver, MatchesDenseCholeskyOnRandomForests) {
   std::mt19937 rng(3);
   for (int t = 0; t < 10; ++t) {

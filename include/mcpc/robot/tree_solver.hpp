@@ -4,12 +4,17 @@
 // tasks couple only the joints of one chain and the base), and U U^T (U n x m, m small) holds the
 // dense tasks (CoM, angular momentum: rank 3 each).
 //
-// A = L^T L is factored from the leaves to the root (Featherstone's LTL factorization), which
-// creates no fill-in: L has A's pattern, 341 entries for the 35-DoF humanoid instead of the 630
-// of a dense triangle, and a quarter of the dense Cholesky's flops. The dense part enters
-// through the Woodbury identity in its symmetric form: with W = L^-T U,
-//   (A + U U^T)^-1 = L^-1 (I + W W^T)^-1 L^-T,  (I + W W^T)^-1 = I - W C^-1 W^T,  C = I + W^T W,
-// i.e. sparse triangular solves with m + 1 right sides, one more, and an m x m Cholesky of C.
+// A = L^T D L (L unit lower triangular, D diagonal) is factored from the leaves to the root
+// (Featherstone's LTL factorization, here without square roots: their latency was paid at every
+// level of the chain from the leaves to the root), which creates no fill-in: L has A's pattern,
+// 341 entries for the 35-DoF humanoid instead of the 630 of a dense triangle, and a quarter of
+// the dense Cholesky's flops. The dense part enters through the Woodbury identity in its
+// symmetric form: with L_c = D^1/2 L (the L^T L factor) and W = L_c^-T U = D^-1/2 W',
+// W' = L^-T U,
+//   (A + U U^T)^-1 = L_c^-1 (I + W W^T)^-1 L_c^-T,  (I + W W^T)^-1 = I - W C^-1 W^T,
+//   C = I + W^T W = I + W'^T D^-1 W',
+// i.e. unit triangular solves with m + 1 right sides, one more, the D^-1 weights in the m x m
+// products, and an m x m Cholesky of C.
 // Where A is weak but U U^T strong (the IK's damping 1e-9 where no limb task acts, under CoM
 // weights 10) C has a condition number of 1e9 and more, and the plain Woodbury form has a
 // backward error of 1e-9. One step of iterative refinement of C c = W^T y, with the residual
@@ -65,9 +70,11 @@ class TreeLowRankSolver {
 
  private:
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  /// In place: l = L with A = L^T L (lower triangle of A on input); false if not positive definite.
+  /// In place: l = L (strict lower part) and D (diagonal) with A = L^T D L (lower triangle of A on
+  /// input); false if not positive definite.
   bool factor() noexcept;
-  /// v := L^-T v for `cols` columns of the row-major v (leading dimension ld); v := L^-1 v.
+  /// v := L^-T v for `cols` columns of the row-major v (leading dimension ld); v := L^-1 v (L
+  /// unit).
   void solve_lt(double* v, int ld, int cols) const noexcept;
   void solve_l(double* v) const noexcept;
   // solve()'s body, inlined (with the three above) into its portable and AVX2 + FMA forms.
@@ -87,12 +94,12 @@ class TreeLowRankSolver {
   // Column structure of L's strict lower triangle: column j's entries are t in
   // [tptr_[j], tptr_[j+1]), in row trow_[t], stored at l_(tpos_[t]).
   std::vector<int> tptr_, trow_, tpos_;
-  Eigen::VectorXd l_;     // compact factor L (A of the free variables on entry to factor())
-  RowMatrix vb_;          // n x (max_rank + 1): [U_f | r], then [W | y] = L^-T [U_f | r]
+  Eigen::VectorXd l_;     // compact L and D (A of the free variables on entry to factor())
+  RowMatrix vb_;          // n x (max_rank + 1): [U_f | r], then [W' | y'] = L^-T [U_f | r]
   RowMatrix c_;           // Cholesky factor of I + W^T W (m x m, lower)
   Eigen::VectorXd cv_;    // m: c = C^-1 W^T y
-  Eigen::VectorXd r_;     // z = y - W c (refined), then x = L^-1 z
-  Eigen::VectorXd dinv_;  // 1 / L_kk
+  Eigen::VectorXd r_;     // z' = y' - W' c (refined), then x = L^-1 D^-1 z'
+  Eigen::VectorXd dinv_;  // 1 / D_k
   Eigen::VectorXd ux_;    // m: U^T x of the fixed variables, then the correction of c
   bool simd_ = false;     // solve() through solve_avx2 (the CPU has AVX2 and FMA)
 };

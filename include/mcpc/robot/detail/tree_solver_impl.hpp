@@ -1,4 +1,4 @@
-// Tree-sparse LTL factorization with a low-rank (Woodbury) term (see the header).
+// Tree-sparse L^T D L factorization with a low-rank (Woodbury) term (see the header).
 #pragma once
 #include "mcpc/robot/tree_solver.hpp"
 
@@ -118,8 +118,9 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::factor() noexcept {
          a10 = V2::Zero(), a11 = V2::Zero();
       for (const int b : below_chain_) {
         const double* const r = l + off[b];
-        const V2 r01 = Eigen::Map<const V2>(r), r23 = Eigen::Map<const V2>(r + 2),
-                 r45 = Eigen::Map<const V2>(r + 4);
+        const double db = r[off[b + 1] - off[b] - 1];  // D_b, on the diagonal of row b
+        const V2 r01 = db * Eigen::Map<const V2>(r), r23 = db * Eigen::Map<const V2>(r + 2),
+                 r45 = db * Eigen::Map<const V2>(r + 4);
         a0 += r[0] * r01;
         a1 += r[1] * r01;
         a2 += r[2] * r01;
@@ -151,11 +152,12 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::factor() noexcept {
       sub(5, 2, a10, 2);
       sub(5, 4, a11, 2);
     }
+    // Row k of L is row k of the updated A over D_k (its diagonal, kept in place of L's unit
+    // one); without the square root of the L^T L form, whose latency the chain from the
+    // leaves to the root paid at every level.
     const double dkk = row[d - 1];
     if (!(dkk > 0.0) || !std::isfinite(dkk)) return false;
-    const double lkk = std::sqrt(dkk);
-    row[d - 1] = lkk;
-    const double inv = 1.0 / lkk;
+    const double inv = 1.0 / dkk;
     dinv_(k) = inv;
     for (int p = 0; p + 1 < d; ++p)
       row[p] *= inv;
@@ -164,7 +166,7 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::factor() noexcept {
     for (int p = p0; p + 1 < d; ++p) {
       double* __restrict const anc = l + off[col[o + p]];  // ancestor at depth p + 1
       const double* __restrict const src = row;
-      const double f = src[p];
+      const double f = dkk * src[p];  // D_k L_kp
       for (int q = 0; q <= p; ++q)
         anc[q] -= f * src[q];
     }
@@ -190,8 +192,8 @@ typedef double V4 __attribute__((vector_size(32)));
 /// the base's columns have 29 entries each, and a single chain made this loop latency-bound.
 template <int C>
 MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const double* l,
-                                      const int* pos, const int* ptr, const int* row,
-                                      const double* dinv, double* v, int ld) noexcept {
+                                      const int* pos, const int* ptr, const int* row, double* v,
+                                      int ld) noexcept {
 #if defined(__GNUC__) || defined(__clang__)
   if constexpr (C == 4) {
     // The four right sides of a row as one vector (V4); the loop below left them four scalar
@@ -212,7 +214,7 @@ MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const doubl
         std::memcpy(&r0, v + static_cast<std::ptrdiff_t>(row[t]) * ld, sizeof r0);
         s0 -= l[pos[t]] * r0;
       }
-      s0 = (s0 + s1) * dinv[j];
+      s0 = s0 + s1;
       std::memcpy(vj, &s0, sizeof s0);
     }
     return;
@@ -243,7 +245,7 @@ MCPC_ALWAYS_INLINE void tree_solve_lt(const std::vector<int>& order, const doubl
         s[c] -= f * vk[c];
     }
     for (int c = 0; c < C; ++c)
-      vj[c] = (s[c] + s1[c]) * dinv[j];
+      vj[c] = s[c] + s1[c];
   }
 }
 
@@ -254,20 +256,19 @@ MCPC_ALWAYS_INLINE void TreeLowRankSolver::solve_lt(double* v, int ld, int cols)
   const int* const pos = tpos_.data();
   const int* const ptr = tptr_.data();
   const int* const row = trow_.data();
-  const double* const dinv = dinv_.data();
   switch (cols) {  // one dense task (+ the right side), two, none
     case 4:
-      detail::tree_solve_lt<4>(order_, l, pos, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<4>(order_, l, pos, ptr, row, v, ld);
       return;
     case 7:
-      detail::tree_solve_lt<7>(order_, l, pos, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<7>(order_, l, pos, ptr, row, v, ld);
       return;
     case 1:
-      detail::tree_solve_lt<1>(order_, l, pos, ptr, row, dinv, v, ld);
+      detail::tree_solve_lt<1>(order_, l, pos, ptr, row, v, ld);
       return;
     default:
       for (int c = 0; c < cols; ++c)
-        detail::tree_solve_lt<1>(order_, l, pos, ptr, row, dinv, v + c, ld);
+        detail::tree_solve_lt<1>(order_, l, pos, ptr, row, v + c, ld);
   }
 }
 
@@ -288,7 +289,7 @@ MCPC_ALWAYS_INLINE void TreeLowRankSolver::solve_l(double* v) const noexcept {
       s1 -= l[q + 1] * v[col[q + 1]];
     }
     if (q < e) s0 -= l[q] * v[col[q]];
-    v[k] = (s0 + s1) * dinv_(k);
+    v[k] = s0 + s1;
   }
 }
 
@@ -342,9 +343,10 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
     }
   }
   if (!factor()) return false;
-  solve_lt(vb_.data(), ld, m + 1);  // W = L^-T U_f and y = L^-T r together
+  solve_lt(vb_.data(), ld, m + 1);  // W' = L^-T U_f and y' = L^-T r together
   if (m > 0) {
-    // I + W^T W (lower) and its Cholesky factor, and W^T y (row m of [W y]^T W) into cv_; each
+    // C = I + W^T W = I + W'^T D^-1 W' (lower) and its Cholesky factor, and W^T y = W'^T D^-1 y'
+    // into cv_ (the header: W = D^-1/2 W', y = D^-1/2 y'); each
     // entry summed in a register (a sum into c_ would chain through memory).
     bool done = false;
 #if defined(__GNUC__) || defined(__clang__)
@@ -354,12 +356,14 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
       using detail::V4;
       V4 acc[3] = {{0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0}};
       const double* wk = vb_.data();
+      const double* const dinv = dinv_.data();
       for (int k = 0; k < n_; ++k, wk += 4) {
         V4 row;
         std::memcpy(&row, wk, sizeof row);
-        acc[0] += row * wk[0];
-        acc[1] += row * wk[1];
-        acc[2] += row * wk[2];
+        const double dk = dinv[k];
+        acc[0] += row * (wk[0] * dk);
+        acc[1] += row * (wk[1] * dk);
+        acc[2] += row * (wk[2] * dk);
       }
       for (int j = 0; j < 3; ++j) {
         for (int i = j; i < 3; ++i)
@@ -375,10 +379,10 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
         double t0 = 0.0, t1 = 0.0;
         int k = 0;
         for (; k + 1 < n_; k += 2, wk += 2 * ld) {
-          t0 += wk[i] * wk[j];
-          t1 += wk[ld + i] * wk[ld + j];
+          t0 += wk[i] * wk[j] * dinv_(k);
+          t1 += wk[ld + i] * wk[ld + j] * dinv_(k + 1);
         }
-        if (k < n_) t0 += wk[i] * wk[j];
+        if (k < n_) t0 += wk[i] * wk[j] * dinv_(k);
         if (i < m) {
           c_(i, j) = (i == j ? 1.0 : 0.0) + t0 + t1;
         } else {
@@ -400,11 +404,12 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
       }
     }
   }
-  // z = y - W c with c = C^-1 W^T y, and x = L^-1 z. Where C is ill-conditioned (condition
-  // number 1e9 and more where A is weak: damping 1e-9 under CoM weights 10) c is inaccurate, and
-  // this plain Woodbury form has a backward error of 1e-9; one step of iterative refinement of
-  // C c = W^T y, with the residual W^T y - C c = W^T z - c formed through z, and the correction
-  // e = C^-1 (c - W^T z) applied as z += W e, brings it back to the dense Cholesky's.
+  // z = y - W c with c = C^-1 W^T y, and x = L_c^-1 z; in terms of W' and y', z = D^-1/2 z' with
+  // z' = y' - W' c, and x = L^-1 D^-1 z' (the D^-1 weights below). Where C is ill-conditioned
+  // (condition number 1e9 and more where A is weak: damping 1e-9 under CoM weights 10) c is
+  // inaccurate, and this plain Woodbury form has a backward error of 1e-9; one step of iterative
+  // refinement of C c = W^T y, with the residual W^T y - C c = W^T z - c formed through z, and the
+  // correction e = C^-1 (c - W^T z) applied as z += W e, brings it back to the dense Cholesky's.
   double* const z = r_.data();
   for (int k = 0; k < n_; ++k)
     z[k] = vb_(k, m);
@@ -435,23 +440,68 @@ MCPC_ALWAYS_INLINE bool TreeLowRankSolver::solve_body(const Eigen::VectorXd& a,
       }
     };
     c_solve(c);  // c = W^T y on entry
-    // z -= W c and e = W^T z, in one pass over the rows.
-    for (int q = 0; q < m; ++q)
-      e[q] = 0.0;
-    for (int k = 0; k < n_; ++k) {
-      const double* const wk = w + static_cast<std::ptrdiff_t>(k) * ld;
-      double t = 0.0;
+    if (m == 3) {
+      // One dense task (the CoM): the same two passes with the rank known, the sums in
+      // registers and W^T z in two interleaved sets (even and odd rows), since one set made a
+      // chain of n dependent multiply-adds per entry.
+      const double c0 = c[0], c1 = c[1], c2 = c[2];
+      double ea0 = 0.0, ea1 = 0.0, ea2 = 0.0, eb0 = 0.0, eb1 = 0.0, eb2 = 0.0;
+      int k = 0;
+      for (; k + 1 < n_; k += 2) {
+        const double* const wa = w + static_cast<std::ptrdiff_t>(k) * ld;
+        const double* const wb = wa + ld;
+        const double za = z[k] - (wa[0] * c0 + wa[1] * c1 + wa[2] * c2);
+        const double zb = z[k + 1] - (wb[0] * c0 + wb[1] * c1 + wb[2] * c2);
+        z[k] = za;
+        z[k + 1] = zb;
+        const double sa = za * dinv_(k), sb = zb * dinv_(k + 1);
+        ea0 += wa[0] * sa;
+        ea1 += wa[1] * sa;
+        ea2 += wa[2] * sa;
+        eb0 += wb[0] * sb;
+        eb1 += wb[1] * sb;
+        eb2 += wb[2] * sb;
+      }
+      if (k < n_) {
+        const double* const wa = w + static_cast<std::ptrdiff_t>(k) * ld;
+        const double za = z[k] - (wa[0] * c0 + wa[1] * c1 + wa[2] * c2);
+        z[k] = za;
+        const double sa = za * dinv_(k);
+        ea0 += wa[0] * sa;
+        ea1 += wa[1] * sa;
+        ea2 += wa[2] * sa;
+      }
+      e[0] = c0 - (ea0 + eb0);
+      e[1] = c1 - (ea1 + eb1);
+      e[2] = c2 - (ea2 + eb2);
+      c_solve(e);
+      const double e0 = e[0], e1 = e[1], e2 = e[2];
+      for (k = 0; k < n_; ++k) {
+        const double* const wk = w + static_cast<std::ptrdiff_t>(k) * ld;
+        z[k] += wk[0] * e0 + wk[1] * e1 + wk[2] * e2;
+      }
+    } else {
+      // z -= W c and e = W^T z, in one pass over the rows.
       for (int q = 0; q < m; ++q)
-        t += wk[q] * c[q];
-      z[k] -= t;
+        e[q] = 0.0;
+      for (int k = 0; k < n_; ++k) {
+        const double* const wk = w + static_cast<std::ptrdiff_t>(k) * ld;
+        double t = 0.0;
+        for (int q = 0; q < m; ++q)
+          t += wk[q] * c[q];
+        z[k] -= t;
+        const double sk = z[k] * dinv_(k);
+        for (int q = 0; q < m; ++q)
+          e[q] += wk[q] * sk;
+      }
       for (int q = 0; q < m; ++q)
-        e[q] += wk[q] * z[k];
+        e[q] = c[q] - e[q];
+      c_solve(e);
+      z_add_w(e, 1.0);
     }
-    for (int q = 0; q < m; ++q)
-      e[q] = c[q] - e[q];
-    c_solve(e);
-    z_add_w(e, 1.0);
   }
+  for (int k = 0; k < n_; ++k)
+    z[k] *= dinv_(k);
   solve_l(z);
   x = r_;
   return x.allFinite();
