@@ -271,7 +271,8 @@ TEST(NnlsRowKernels, ResidualAndPositivePartMatchTheirDefinitions) {
 }
 
 // eq. (8) over rows: forces copied exactly, moments tau + d x f within the rounding of their
-// three terms; the columns form the same; nothing written past the n columns.
+// three terms; the columns form (from the same rows, transposed in registers) the same; nothing
+// written past the n columns.
 TEST(NnlsRowKernels, MomentShiftOverRowsMatchesEquation8) {
   std::mt19937 rng(19);
   std::normal_distribution<double> nd(0.0, 1.0);
@@ -291,7 +292,15 @@ TEST(NnlsRowKernels, MomentShiftOverRowsMatchesEquation8) {
       k::shift_moments_rows(src.data(), n, n, d.data(), out.data(), n + 1);
 #endif
       MatrixXd cols = MatrixXd::Constant(7, n, kSentinel);
+#if MCPC_AVX2
+      if (avx2) {
+        k::shift_moments_to_columns_avx2(src.data(), n, n, d.data(), cols.data(), 7);
+      } else {
+        k::shift_moments_to_columns(src.data(), n, n, d.data(), cols.data(), 7);
+      }
+#else
       k::shift_moments_to_columns(src.data(), n, n, d.data(), cols.data(), 7);
+#endif
       for (int j = 0; j < n; ++j) {
         const mcpc::Vector3d f = g.col(j).head<3>();
         const mcpc::Vector3d tau = g.col(j).tail<3>() + d.cross(f);

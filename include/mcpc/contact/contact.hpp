@@ -124,8 +124,8 @@ class Contact {
   /// eq. (8): G_i in world axes with moments about `moment_point` (world) [m], written into
   /// `out` (6 x num_generators). Moments are formed relative to the contact origin, never the
   /// world origin, so the numerics do not depend on where the robot stands.
-  /// `out` may be a 6-row block of a larger matrix. `simd` is ignored (kept for the API): this
-  /// column form has only a portable loop; the wrench layer's hot path uses the transposed form.
+  /// `out` may be a 6-row block of a larger matrix. simd: the AVX2 + FMA form where the CPU has
+  /// it (the same values to rounding; ContactWrenchSolverParams::simd).
   void world_generators(const Vector3d& moment_point, Eigen::Ref<Eigen::MatrixXd> out,
                         bool simd = false) const noexcept;
   /// The same G_i transposed: `out` is num_generators x 6 (each row of G_i contiguous, the

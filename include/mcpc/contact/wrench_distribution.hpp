@@ -164,9 +164,9 @@ class ContactWrenchSolver {
   double sqrt_penalty_[6] = {0, 0, 0, 0, 0, 0};             // sqrt(local_penalty) per penalty row
   double sqrt_weight_[6] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};  // sqrt(wrench_weight)
   int rows_ = 6;
-  // The NNLS matrix: without penalty rows A^T (max_generators x 6, for the NNLS's row form),
-  // with them A (rows x max_generators).
+  // The NNLS matrix: A^T (for the NNLS's row form: regularized, no penalty rows) or A.
   Eigen::MatrixXd a_;
+  bool transposed_ = false;  // a_ holds A^T (fixed at construction)
   Eigen::VectorXd b_;
   std::vector<LimbId> layout_limb_;
   std::vector<int> layout_cols_;

@@ -241,8 +241,16 @@ MCPC_INLINE void Contact::world_generators(const Vector3d& moment_point,
                                            Eigen::Ref<Eigen::MatrixXd> out,
                                            [[maybe_unused]] bool simd) const noexcept {
   const Vector3d d = position_ - moment_point;  // moments + (p - c) x f
-  shift_moments_to_columns(world_.data(), world_.outerStride(), static_cast<int>(world_.rows()),
-                           d.data(), out.data(), out.outerStride());
+  const int n = static_cast<int>(world_.rows());
+#if MCPC_AVX2
+  if (simd && cpu_has_avx2_fma()) {
+    shift_moments_to_columns_avx2(world_.data(), world_.outerStride(), n, d.data(), out.data(),
+                                  out.outerStride());
+    return;
+  }
+#endif
+  shift_moments_to_columns(world_.data(), world_.outerStride(), n, d.data(), out.data(),
+                           out.outerStride());
 }
 
 MCPC_INLINE void Contact::world_generators_transposed(const Vector3d& moment_point,

@@ -126,6 +126,42 @@ MCPC_TARGET_AVX2 inline void shift_moments_rows_avx2(const double* src, Eigen::I
   }
 }
 
+/// shift_moments_to_columns() four columns at a time: the shift over rows as in
+/// shift_moments_rows_avx2(), then a 6 x 4 transpose in registers (rows 0..3 as a 4 x 4 block,
+/// rows 4 and 5 as pairs); the last n mod 4 columns by the portable loop.
+MCPC_TARGET_AVX2 inline void shift_moments_to_columns_avx2(const double* src, Eigen::Index lds,
+                                                           int n, const double* d, double* out,
+                                                           Eigen::Index ldo) noexcept {
+  const __m256d ax = _mm256_set1_pd(d[0]), ay = _mm256_set1_pd(d[1]), az = _mm256_set1_pd(d[2]);
+  int j = 0;
+  for (; j + 3 < n; j += 4) {
+    const __m256d fx = _mm256_loadu_pd(src + j), fy = _mm256_loadu_pd(src + lds + j),
+                  fz = _mm256_loadu_pd(src + 2 * lds + j);
+    const __m256d m3 = _mm256_add_pd(_mm256_loadu_pd(src + 3 * lds + j),
+                                     _mm256_fmsub_pd(ay, fz, _mm256_mul_pd(az, fy)));
+    const __m256d m4 = _mm256_add_pd(_mm256_loadu_pd(src + 4 * lds + j),
+                                     _mm256_fmsub_pd(az, fx, _mm256_mul_pd(ax, fz)));
+    const __m256d m5 = _mm256_add_pd(_mm256_loadu_pd(src + 5 * lds + j),
+                                     _mm256_fmsub_pd(ax, fy, _mm256_mul_pd(ay, fx)));
+    const __m256d t0 = _mm256_unpacklo_pd(fx, fy), t1 = _mm256_unpackhi_pd(fx, fy);
+    const __m256d t2 = _mm256_unpacklo_pd(fz, m3), t3 = _mm256_unpackhi_pd(fz, m3);
+    const __m256d u0 = _mm256_unpacklo_pd(m4, m5), u1 = _mm256_unpackhi_pd(m4, m5);
+    double* const c0 = out + j * ldo;
+    double* const c1 = c0 + ldo;
+    double* const c2 = c1 + ldo;
+    double* const c3 = c2 + ldo;
+    _mm256_storeu_pd(c0, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_storeu_pd(c1, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_storeu_pd(c2, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_storeu_pd(c3, _mm256_permute2f128_pd(t1, t3, 0x31));
+    _mm_storeu_pd(c0 + 4, _mm256_castpd256_pd128(u0));
+    _mm_storeu_pd(c1 + 4, _mm256_castpd256_pd128(u1));
+    _mm_storeu_pd(c2 + 4, _mm256_extractf128_pd(u0, 1));
+    _mm_storeu_pd(c3 + 4, _mm256_extractf128_pd(u1, 1));
+  }
+  if (j < n) shift_moments_to_columns(src + j, lds, n - j, d, out + j * ldo, ldo);
+}
+
 /// weighted_sum6() with fused multiply-adds (rows 0..3 four-lane, 4..5 two-lane).
 MCPC_TARGET_AVX2 inline void weighted_sum6_avx2(const double* g, int n, const double* lambda,
                                                 double* w) noexcept {

@@ -110,8 +110,12 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
     sqrt_weight_[k] = std::sqrt(params.wrench_weight(k));
   }
   const int max_rows = 6 + penalty_rows_ * params.max_contacts;
-  a_ = penalty_rows_ == 0 ? Eigen::MatrixXd::Zero(params.max_generators, 6)
-                          : Eigen::MatrixXd::Zero(max_rows, params.max_generators);
+  // Without penalty rows and with the regularization on (the Newton method, which has a row
+  // form) A is assembled transposed, one row of A per column of a_ (the NNLS's row kernels);
+  // otherwise by columns (Lawson-Hanson and the penalty rows work on columns).
+  transposed_ = penalty_rows_ == 0 && params.regularization > 0.0;
+  a_ = transposed_ ? Eigen::MatrixXd::Zero(params.max_generators, 6)
+                   : Eigen::MatrixXd::Zero(max_rows, params.max_generators);
   b_ = Eigen::VectorXd::Zero(max_rows);
   layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
   layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
@@ -139,7 +143,7 @@ MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) n
 
 MCPC_INLINE Eigen::MatrixXd ContactWrenchSolver::last_matrix() const {
   const int n = solution_.num_columns;
-  if (penalty_rows_ == 0) return a_.topRows(n).transpose();
+  if (transposed_) return a_.topRows(n).transpose();
   return a_.topLeftCorner(rows_, n);
 }
 
@@ -232,14 +236,13 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   }
 
   // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
-  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in. Without
-  // penalty rows, A is assembled transposed (one row of A per column of a_), the layout of the
-  // NNLS's row kernels.
-  const bool transposed = penalty_rows_ == 0;
+  // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in (or A^T,
+  // see the constructor).
+  const bool transposed = transposed_;
   int col = 0;
   const int m = rows_;
-  const int w0 = m - 6;  // first wrench row
-  if (!transposed) a_.block(0, 0, w0, n).setZero();
+  const int w0 = m - 6;                                    // first wrench row
+  if (penalty_rows_ > 0) a_.block(0, 0, w0, n).setZero();  // (w0 = 0 rows: a loop over n)
   for (int i = 0; i < nc; ++i) {
     const Contact& c = contacts[i];
     const int ni = c.num_generators();
