@@ -338,6 +338,8 @@ TEST_P(NnlsBothKernels, RegularizedSixRowProblemsAreCertified) {
   }
 }
 
+// The paper's contact problems, warm, by columns and by rows: both certified by the Newton
+// method (no fallback), the row form on the rows.
 TEST_P(NnlsBothKernels, PaperContactProblemsTakeTheFastPath) {
   using namespace mcpc::contact;
   const bool simd = GetParam();
@@ -348,7 +350,7 @@ TEST_P(NnlsBothKernels, PaperContactProblemsTakeTheFastPath) {
     ContactWrenchSolver builder;
     NnlsParams p{6, 512, 0};
     p.simd = simd;
-    NnlsSolver warm(p);
+    NnlsSolver warm(p), rows(p);  // rows: the same problems through A^T (solve_transposed)
     const double eps = ContactWrenchSolverParams{}.regularization;
     for (int k = 0; k < 200; ++k) {
       const double t = 0.01 * k;
@@ -365,6 +367,15 @@ TEST_P(NnlsBothKernels, PaperContactProblemsTakeTheFastPath) {
       const mcpc::test::KktReport rep = mcpc::test::evaluate_kkt(a, b, eps, warm.x());
       EXPECT_LE(rep.kkt, static_cast<long double>(kNnlsKktTolerance)) << which << " cycle " << k;
       EXPECT_EQ(r.passive, (warm.x().array() > 0.0).count()) << which << " cycle " << k;
+      // By rows: certified there (no column copy, no fallback).
+      const MatrixXd at = a.transpose();
+      const NnlsResult rr = rows.solve_transposed(at, b, eps, true);
+      ASSERT_EQ(rr.status, NnlsStatus::kConverged) << which << " cycle " << k;
+      EXPECT_FALSE(rr.fallback) << which << " cycle " << k;
+      EXPECT_TRUE(rr.by_rows) << which << " cycle " << k;
+      const mcpc::test::KktReport rep_rows = mcpc::test::evaluate_kkt(a, b, eps, rows.x());
+      EXPECT_LE(rep_rows.kkt, static_cast<long double>(kNnlsKktTolerance))
+          << which << " cycle " << k;
     }
   }
 }

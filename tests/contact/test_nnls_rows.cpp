@@ -15,9 +15,8 @@
 #include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/detail/nnls_row_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
-#include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/math/types.hpp"
 #include "nnls_kkt.hpp"
-#include "paper_contact_sets.hpp"
 
 namespace {
 
@@ -393,39 +392,8 @@ TEST_P(NnlsTransposed, AgreesWithTheColumnSolveOnEveryPath) {
   EXPECT_GT(capped_fallbacks, 10);
 }
 
-// The wrench layer's problems (the paper's contact sets A, B, C over 200 cycles, warm): the
-// transposed form is certified on the rows (no column copy, no fallback) and meets the
-// tolerance.
-TEST_P(NnlsTransposed, PaperContactProblemsAreCertifiedOnTheRows) {
-  using namespace mcpc::contact;
-  for (const char which : {'A', 'B', 'C'}) {
-    scenes::PaperScene s = which == 'A'   ? scenes::scene_a()
-                           : which == 'B' ? scenes::scene_b()
-                                          : scenes::scene_c();
-    ContactWrenchSolver builder;
-    NnlsParams p{6, 512, 0};
-    p.simd = GetParam();
-    NnlsSolver warm(p);
-    const double eps = ContactWrenchSolverParams{}.regularization;
-    for (int c = 0; c < 200; ++c) {
-      const double t = 0.01 * c;
-      const mcpc::Vector3d accel(3.0 * std::sin(2.0 * t), 2.0 * std::cos(3.0 * t),
-                                 12.0 * std::sin(1.3 * t));
-      const mcpc::Vector3d moment(40.0 * std::sin(1.1 * t), 60.0 * std::cos(0.7 * t),
-                                  10.0 * std::sin(0.5 * t));
-      builder.solve(s.contacts, scenes::support_wrench(accel, moment), s.com);
-      const MatrixXd a = builder.last_matrix();
-      const VectorXd b = builder.last_rhs();
-      const MatrixXd at = a.transpose();
-      const NnlsResult r = warm.solve_transposed(at, b, eps, true);
-      ASSERT_EQ(r.status, NnlsStatus::kConverged) << which << " cycle " << c;
-      EXPECT_FALSE(r.fallback) << which << " cycle " << c;
-      EXPECT_TRUE(r.by_rows) << which << " cycle " << c;
-      const mcpc::test::KktReport rep = mcpc::test::evaluate_kkt(a, b, eps, warm.x());
-      EXPECT_LE(rep.kkt, static_cast<long double>(kNnlsKktTolerance)) << which << " cycle " << c;
-    }
-  }
-}
+// The paper's contact problems by rows: NnlsBothKernels.PaperContactProblemsTakeTheFastPath
+// (test_nnls_kernels.cpp).
 
 // Capacities and shapes outside the solver's are invalid input, as for solve().
 TEST(NnlsTransposedShapes, OutOfCapacityIsInvalidInput) {

@@ -40,4 +40,36 @@ inline bool cpu_has_avx2_fma() noexcept {
 #endif
 }
 
+#if MCPC_AVX2
+namespace avx2 {
+// Four consecutive doubles: all four, or the first r (1..3) through a lane mask (masked lanes
+// are neither read nor written, so an array needs no padding past its end). Functors, so that
+// one loop body written as a generic lambda serves the full blocks and the tail.
+alignas(32) inline constexpr long long kHeadMask[4][4] = {
+    {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}};
+/// The mask of the first r lanes (r = 1..3).
+MCPC_TARGET_AVX2 inline __m256i head_mask(int r) noexcept {
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(kHeadMask[r]));
+}
+struct Load4 {
+  MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept { return _mm256_loadu_pd(q); }
+};
+struct LoadHead {
+  __m256i mask;
+  MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
+    return _mm256_maskload_pd(q, mask);
+  }
+};
+struct Store4 {
+  MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept { _mm256_storeu_pd(q, v); }
+};
+struct StoreHead {
+  __m256i mask;
+  MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept {
+    _mm256_maskstore_pd(q, mask, v);
+  }
+};
+}  // namespace avx2
+#endif
+
 }  // namespace mcpc::detail

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 
 #include "mcpc/detail/simd.hpp"
 
@@ -93,36 +92,12 @@ MCPC_TARGET_AVX2 inline void shift_moments_rows_avx2(const double* src, Eigen::I
     store(out + 4 * ldo + j, _mm256_add_pd(load(src + 4 * lds + j), m4));
     store(out + 5 * ldo + j, _mm256_add_pd(load(src + 5 * lds + j), m5));
   };
-  struct Load {
-    MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
-      return _mm256_loadu_pd(q);
-    }
-  };
-  struct Store {
-    MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept {
-      _mm256_storeu_pd(q, v);
-    }
-  };
-  struct MaskedLoad {
-    __m256i mask;
-    MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
-      return _mm256_maskload_pd(q, mask);
-    }
-  };
-  struct MaskedStore {
-    __m256i mask;
-    MCPC_TARGET_AVX2 void operator()(double* q, __m256d v) const noexcept {
-      _mm256_maskstore_pd(q, mask, v);
-    }
-  };
   int j = 0;
   for (; j + 3 < n; j += 4)
-    block(j, Load{}, Store{});
+    block(j, mcpc::detail::avx2::Load4{}, mcpc::detail::avx2::Store4{});
   if (j < n) {
-    alignas(32) static constexpr std::int64_t kHead[4][4] = {
-        {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}};
-    const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(kHead[n - j]));
-    block(j, MaskedLoad{mask}, MaskedStore{mask});
+    const __m256i mask = mcpc::detail::avx2::head_mask(n - j);
+    block(j, mcpc::detail::avx2::LoadHead{mask}, mcpc::detail::avx2::StoreHead{mask});
   }
 }
 

@@ -119,10 +119,11 @@ inline bool signs_consistent(const double* s, const unsigned char* p, const doub
 /// x_j = s_j where p_j != 0 and s_j > 0, else 0; the indices of the non-zero x_j into support
 /// (in order); returns their count, with max_j x_j and sum_j x_j^2. A bit mask selects x_j
 /// (the conditional form compiled to branches on the support, which the predictor cannot learn)
-/// and two interleaved chains carry the maximum and the sum. Not inlined: inside the Newton
-/// method the compiler kept its accumulators in memory (a store-to-load chain per column).
-MCPC_NOINLINE inline int compact_support(const double* s, const unsigned char* p, int n, double* x,
-                                         int* support, double& x_max, double& x2) noexcept {
+/// and two interleaved chains carry the maximum and the sum. kList = false: the same without the
+/// list (support unused), for the row kernels, whose residual runs over all columns.
+template <bool kList>
+MCPC_ALWAYS_INLINE int keep_positive(const double* s, const unsigned char* p, int n, double* x,
+                                     int* support, double& x_max, double& x2) noexcept {
   auto keep = [&](int j) {
     const double v = s[j];
     const std::uint64_t mask = 0u - static_cast<std::uint64_t>(static_cast<unsigned>(p[j] != 0) &
@@ -146,9 +147,9 @@ MCPC_NOINLINE inline int compact_support(const double* s, const unsigned char* p
     max1 = std::max(max1, x1);
     sum0 += x0 * x0;
     sum1 += x1 * x1;
-    support[k] = j;
+    if constexpr (kList) support[k] = j;
     k += static_cast<int>(x0 > 0.0);
-    support[k] = j + 1;
+    if constexpr (kList) support[k] = j + 1;
     k += static_cast<int>(x1 > 0.0);
   }
   if (j < n) {
@@ -156,12 +157,26 @@ MCPC_NOINLINE inline int compact_support(const double* s, const unsigned char* p
     x[j] = x0;
     max0 = std::max(max0, x0);
     sum0 += x0 * x0;
-    support[k] = j;
+    if constexpr (kList) support[k] = j;
     k += static_cast<int>(x0 > 0.0);
   }
   x_max = std::max(max0, max1);
   x2 = sum0 + sum1;
   return k;
+}
+
+/// keep_positive() with the list. Not inlined: inside the Newton method the compiler kept its
+/// accumulators in memory (a store-to-load chain per column).
+MCPC_NOINLINE inline int compact_support(const double* s, const unsigned char* p, int n, double* x,
+                                         int* support, double& x_max, double& x2) noexcept {
+  return keep_positive<true>(s, p, n, x, support, x_max, x2);
+}
+
+/// keep_positive() without the list (the row kernels; its store addresses made a chain through
+/// the count).
+MCPC_NOINLINE inline int positive_part(const double* s, const unsigned char* p, int n, double* x,
+                                       double& x_max, double& x2) noexcept {
+  return keep_positive<false>(s, p, n, x, nullptr, x_max, x2);
 }
 
 /// p_j = (x_j > 0) for the n entries of x; returns their count.
@@ -365,11 +380,12 @@ MCPC_TARGET_AVX2 inline bool signs_consistent_avx2(const double* s, const unsign
   return _mm256_movemask_pd(bad) == 0 && signs_consistent(s + j, p + j, cs + j, tol2, n - j);
 }
 
-/// compact_support() four columns at a time: the kept lanes' mask picks the positions to store
-/// from a table (four indices are written at support + k, k <= j, inside the n entries).
-MCPC_TARGET_AVX2 inline int compact_support_avx2(const double* s, const unsigned char* p, int n,
-                                                 double* x, int* support, double& x_max,
-                                                 double& x2) noexcept {
+/// keep_positive() four columns at a time: with the list, the kept lanes' mask picks the positions
+/// to store from a table (four indices are written at support + k, k <= j, inside the n entries).
+template <bool kList>
+MCPC_TARGET_AVX2 MCPC_ALWAYS_INLINE int keep_positive_avx2(const double* s, const unsigned char* p,
+                                                           int n, double* x, int* support,
+                                                           double& x_max, double& x2) noexcept {
   const __m256d zero = _mm256_setzero_pd();
   __m256d vmax = zero, vsum = zero;
   int k = 0;
@@ -382,21 +398,40 @@ MCPC_TARGET_AVX2 inline int compact_support_avx2(const double* s, const unsigned
     vmax = _mm256_max_pd(xv, vmax);
     vsum = _mm256_fmadd_pd(xv, xv, vsum);
     const int mask = _mm256_movemask_pd(keep);
-    const __m128i idx = _mm_add_epi32(
-        _mm_set1_epi32(j), _mm_load_si128(reinterpret_cast<const __m128i*>(avx2::kCompress[mask])));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(support + k), idx);
+    if constexpr (kList) {
+      const __m128i idx =
+          _mm_add_epi32(_mm_set1_epi32(j),
+                        _mm_load_si128(reinterpret_cast<const __m128i*>(avx2::kCompress[mask])));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(support + k), idx);
+    }
     k += avx2::kBits[mask];
   }
   alignas(32) double hm[4], hs[4];
   _mm256_store_pd(hm, vmax);
   _mm256_store_pd(hs, vsum);
   double tail_max = 0.0, tail2 = 0.0;
-  const int kt = compact_support(s + j, p + j, n - j, x + j, support + k, tail_max, tail2);
-  for (int i = 0; i < kt; ++i)
-    support[k + i] += j;
+  const int kt = keep_positive<kList>(s + j, p + j, n - j, x + j, kList ? support + k : nullptr,
+                                      tail_max, tail2);
+  if constexpr (kList) {
+    for (int i = 0; i < kt; ++i)
+      support[k + i] += j;
+  }
   x_max = std::max(std::max(std::max(hm[0], hm[1]), std::max(hm[2], hm[3])), tail_max);
   x2 = (hs[0] + hs[1]) + (hs[2] + hs[3]) + tail2;
   return k + kt;
+}
+
+/// compact_support() four columns at a time.
+MCPC_TARGET_AVX2 inline int compact_support_avx2(const double* s, const unsigned char* p, int n,
+                                                 double* x, int* support, double& x_max,
+                                                 double& x2) noexcept {
+  return keep_positive_avx2<true>(s, p, n, x, support, x_max, x2);
+}
+
+/// positive_part() four columns at a time.
+MCPC_TARGET_AVX2 inline int positive_part_avx2(const double* s, const unsigned char* p, int n,
+                                               double* x, double& x_max, double& x2) noexcept {
+  return keep_positive_avx2<false>(s, p, n, x, nullptr, x_max, x2);
 }
 
 /// positive_flags() four entries at a time (the four flag bytes from a table).

@@ -13,7 +13,6 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -107,37 +106,13 @@ inline void residual6_rows(const double* at, Eigen::Index ldt, int n, const doub
   xd2 = d;
 }
 
-/// x_j = s_j where p_j != 0 and s_j > 0, else 0, for the n entries; returns their count, with
-/// max_j x_j and sum_j x_j^2: compact_support() without the list of indices, which the row
-/// kernels do not need (its store addresses made a chain through the count).
-inline int positive_part(const double* s, const unsigned char* p, int n, double* x, double& x_max,
-                         double& x2) noexcept {
-  double hi = 0.0, sum = 0.0;
-  int k = 0;
-  for (int j = 0; j < n; ++j) {
-    const double v = s[j];
-    const bool keep = p[j] != 0 && v > 0.0;
-    const double xj = keep ? v : 0.0;
-    x[j] = xj;
-    hi = std::max(hi, xj);
-    sum += xj * xj;
-    k += keep ? 1 : 0;
-  }
-  x_max = hi;
-  x2 = sum;
-  return k;
-}
-
 #if MCPC_AVX2
 // ---- AVX2 + FMA forms (call only when cpu_has_avx2_fma()) ----------------------------------
 
 namespace avx2 {
-// Lane masks for the first r lanes of a vector (r = 0..3; r = 0 is never used).
-alignas(32) inline constexpr std::int64_t kHead[4][4] = {
-    {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}};
-MCPC_TARGET_AVX2 inline __m256i head_mask(int r) noexcept {
-  return _mm256_load_si256(reinterpret_cast<const __m256i*>(kHead[r]));
-}
+using mcpc::detail::avx2::head_mask;
+using Full = mcpc::detail::avx2::Load4;
+using Part = mcpc::detail::avx2::LoadHead;
 // The sum of the four lanes of each of a, b, c, d, as the lanes of one vector.
 MCPC_TARGET_AVX2 inline __m256d sum4x4(__m256d a, __m256d b, __m256d c, __m256d d) noexcept {
   const __m256d ab = _mm256_hadd_pd(a, b);                  // a01 b01 a23 b23
@@ -146,16 +121,6 @@ MCPC_TARGET_AVX2 inline __m256d sum4x4(__m256d a, __m256d b, __m256d c, __m256d 
   const __m256d hi = _mm256_permute2f128_pd(ab, cd, 0x31);  // a23 b23 c23 d23
   return _mm256_add_pd(lo, hi);
 }
-// Loads of four columns of a row: all four, or the first few through a lane mask.
-struct Full {
-  MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept { return _mm256_loadu_pd(q); }
-};
-struct Part {
-  __m256i mask;
-  MCPC_TARGET_AVX2 __m256d operator()(const double* q) const noexcept {
-    return _mm256_maskload_pd(q, mask);
-  }
-};
 // All bits set in the lanes whose flag p[0..live) is non-zero (live <= 4).
 MCPC_TARGET_AVX2 inline __m256d flag_lanes(const unsigned char* p, int live) noexcept {
   unsigned char b[4] = {0, 0, 0, 0};
@@ -171,32 +136,6 @@ MCPC_TARGET_AVX2 inline double sum4(__m256d v) noexcept {
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
 }
 }  // namespace avx2
-
-/// positive_part() four entries at a time.
-MCPC_TARGET_AVX2 inline int positive_part_avx2(const double* s, const unsigned char* p, int n,
-                                               double* x, double& x_max, double& x2) noexcept {
-  const __m256d zero = _mm256_setzero_pd();
-  __m256d vmax = zero, vsum = zero;
-  int k = 0;
-  int j = 0;
-  for (; j + 3 < n; j += 4) {
-    const __m256d v = _mm256_loadu_pd(s + j);
-    const __m256d keep = _mm256_and_pd(avx2::flags4(p + j), _mm256_cmp_pd(v, zero, _CMP_GT_OQ));
-    const __m256d xv = _mm256_and_pd(v, keep);
-    _mm256_storeu_pd(x + j, xv);
-    vmax = _mm256_max_pd(xv, vmax);
-    vsum = _mm256_fmadd_pd(xv, xv, vsum);
-    k += avx2::kBits[_mm256_movemask_pd(keep)];
-  }
-  alignas(32) double hm[4], hs[4];
-  _mm256_store_pd(hm, vmax);
-  _mm256_store_pd(hs, vsum);
-  double tail_max = 0.0, tail2 = 0.0;
-  k += positive_part(s + j, p + j, n - j, x + j, tail_max, tail2);
-  x_max = std::max(std::max(std::max(hm[0], hm[1]), std::max(hm[2], hm[3])), tail_max);
-  x2 = (hs[0] + hs[1]) + (hs[2] + hs[3]) + tail2;
-  return k;
-}
 
 /// row_norms6() four columns at a time.
 MCPC_TARGET_AVX2 inline bool row_norms6_avx2(const double* at, Eigen::Index ldt, int n, double* sq,
@@ -302,6 +241,8 @@ MCPC_TARGET_AVX2 inline void gram6_rows_avx2(const double* at, Eigen::Index ldt,
     if (full < n) {
       block(full, avx2::flag_lanes(p + full, n - full), avx2::Part{avx2::head_mask(n - full)});
     }
+    // One store per accumulator: gathered into an array and stored in a loop, they were
+    // spilled (this pass about 20 % longer in the profile).
     _mm256_store_pd(r[0], a00);
     _mm256_store_pd(r[1], a10);
     _mm256_store_pd(r[2], a20);

@@ -111,7 +111,7 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
   }
   const int max_rows = 6 + penalty_rows_ * params.max_contacts;
   // Without penalty rows and with the regularization on (the Newton method, which has a row
-  // form) A is assembled transposed, one row of A per column of a_ (the NNLS's row kernels);
+  // form) A is assembled transposed_, one row of A per column of a_ (the NNLS's row kernels);
   // otherwise by columns (Lawson-Hanson and the penalty rows work on columns).
   transposed_ = penalty_rows_ == 0 && params.regularization > 0.0;
   a_ = transposed_ ? Eigen::MatrixXd::Zero(params.max_generators, 6)
@@ -238,7 +238,6 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   // Assemble [blockdiag(sqrt(S) L_i); sqrt(W) G] and [0; sqrt(W) w]: the penalty rows come
   // first so that the NNLS Gram matrix is an arrow matrix whose Cholesky has no fill-in (or A^T,
   // see the constructor).
-  const bool transposed = transposed_;
   int col = 0;
   const int m = rows_;
   const int w0 = m - 6;                                    // first wrench row
@@ -255,7 +254,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
     // the fit and the penalty rows see the same lambda_i.
     const double scale = c.weight() == 1.0 ? 1.0 : 1.0 / std::sqrt(c.weight());
     column_scale_[static_cast<std::size_t>(i)] = scale;
-    if (transposed) {
+    if (transposed_) {
       c.world_generators_transposed(moment_point, a_.block(col, 0, ni, 6), params_.simd);
       if (scale != 1.0) a_.block(col, 0, ni, 6) *= scale;
     } else {
@@ -276,7 +275,7 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
   for (int k = 0; k < 6; ++k) {
     const double sw = sqrt_weight_[k];
     if (sw != 1.0) {
-      if (transposed) {
+      if (transposed_) {
         a_.col(k).head(n) *= sw;
       } else {
         a_.block(w0 + k, 0, 1, n) *= sw;
@@ -287,8 +286,8 @@ MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
 
   const bool warm = unchanged || seeded;
   const NnlsResult r =
-      transposed ? nnls_.solve_transposed(a_.topRows(n), b_.head(m), params_.regularization, warm)
-                 : nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, warm);
+      transposed_ ? nnls_.solve_transposed(a_.topRows(n), b_.head(m), params_.regularization, warm)
+                  : nnls_.solve(a_.topLeftCorner(m, n), b_.head(m), params_.regularization, warm);
   sol.iterations = r.iterations;
   sol.kkt_error = r.kkt_error;
   sol.warm_started = r.warm_started;
