@@ -79,6 +79,7 @@ target_link_libraries(mcpc_io PUBLIC mcpc_core_compiled PRIVATE urdfdom::urdfdom
 
 # ---- mcpc::sim: the centroidal plant and the scenario simulation -----------------------------
 add_library(mcpc_sim STATIC ${PROJECT_SOURCE_DIR}/src/sim/centroidal_plant.cpp
+                            ${PROJECT_SOURCE_DIR}/src/sim/child_process.cpp
                             ${PROJECT_SOURCE_DIR}/src/sim/scenario_simulation.cpp)
 add_library(mcpc::sim ALIAS mcpc_sim)
 set_target_properties(mcpc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)

@@ -6,6 +6,10 @@
 //
 // Exit status: 0 the motion ended standing, 1 the robot fell, 2 bad input (the message names the
 // file, line and key, or the flag).
+//
+// The output files are named after the motion file (its name without the folder and extension,
+// characters outside [A-Za-z0-9_.-] replaced by '_'), never after the motion's `name:`, so no
+// input chooses a path outside --out; the plot script runs without a shell.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -19,6 +23,7 @@
 
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
+#include "mcpc/sim/child_process.hpp"
 
 #ifndef MCPC_SCRIPT_DIRS
 #define MCPC_SCRIPT_DIRS ""
@@ -32,13 +37,14 @@ constexpr const char* kUsage =
     "                [--no-plots] [--knows-moving] [--fault KIND,T,D[,INDEX,MAGNITUDE]]\n"
     "                [--angular-momentum-task]\n"
     "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
-    "  --out DIR        write DIR/<motion>.csv, <motion>.png (plots), <motion>_filmstrip.png\n"
+    "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
+    "                   <stem> is MOTION's file name without its extension\n"
     "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
     "  --mass-error E   the controller plans with (1 + E) times the robot's mass\n"
     "  --noise          F/T, IMU and encoder noise and bias (docs/mujoco.md)\n"
     "  --no-feedback    centroidal feedback off (eq. 11: dw = 0)\n"
     "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
-    "  --video          also write DIR/<motion>.mp4 (ffmpeg)\n"
+    "  --video          also write DIR/<stem>.mp4 (ffmpeg)\n"
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
     "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles\n"
@@ -205,7 +211,17 @@ int main(int argc, char** argv) {
                  std::strerror(errno));
     return 2;
   }
-  const std::string base = out_dir + "/" + motion.name;
+  // Fail before the run, not after it, when the output cannot be written.
+  const std::string base = out_dir + "/" + mcpc::sim::output_file_stem(motion_path);
+  {
+    std::FILE* probe = std::fopen((base + ".csv").c_str(), "w");
+    if (!probe) {
+      std::fprintf(stderr, "mcpc-sim: --out: cannot write '%s.csv': %s\n", base.c_str(),
+                   std::strerror(errno));
+      return 2;
+    }
+    std::fclose(probe);
+  }
   opt.controller = mcpc::sim::humanoid_controller_params(motion.name);
   opt.controller.controller.feedback_enabled = feedback;
   if (momentum_task) {
@@ -232,11 +248,13 @@ int main(int argc, char** argv) {
     if (script.empty()) {
       std::fprintf(stderr, "mcpc-sim: plot_humanoid.py not found, no plots written\n");
     } else {
-      const std::string cmd =
-          "/usr/bin/python3 '" + script + "' '" + base + ".csv' '" + base + ".png' >/dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0) {
-        std::fprintf(stderr, "mcpc-sim: plotting failed (needs Debian's python3-matplotlib): %s\n",
-                     cmd.c_str());
+      const std::vector<std::string> cmd = {"/usr/bin/python3", script, base + ".csv",
+                                            base + ".png"};
+      if (mcpc::sim::run_command(cmd) != 0) {
+        std::fprintf(stderr,
+                     "mcpc-sim: plotting failed (needs Debian's python3-matplotlib): "
+                     "/usr/bin/python3 %s %s.csv %s.png\n",
+                     script.c_str(), base.c_str(), base.c_str());
       }
     }
   }

@@ -222,20 +222,32 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
         "ffmpeg); cannot write " +
         path);
   }
-  std::string quoted = "'";
-  for (char c : path)
-    quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  quoted += "'";
   char fps_text[32];
   std::snprintf(fps_text, sizeof(fps_text), "%.6g", fps);
-  // yuv420p needs even sizes: pad by one pixel when odd.
-  const std::string command =
-      "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pixel_format "
-      "rgb24 -video_size " +
-      std::to_string(width) + "x" + std::to_string(height) + " -framerate " + fps_text +
-      " -i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -pix_fmt yuv420p " + quoted;
-  pipe_ = popen(command.c_str(), "w");
-  if (!pipe_) throw std::runtime_error("VideoWriter: cannot start ffmpeg for " + path);
+  // No shell: the path reaches ffmpeg as one argument whatever it contains, and through the file:
+  // protocol, so a path like "-x" or "pipe:1" is a file name, not an option or a protocol. yuv420p
+  // needs even sizes: pad by one pixel when odd.
+  pipe_ = std::make_unique<CommandPipe>(
+      std::vector<std::string>{"ffmpeg",
+                               "-hide_banner",
+                               "-loglevel",
+                               "error",
+                               "-y",
+                               "-f",
+                               "rawvideo",
+                               "-pixel_format",
+                               "rgb24",
+                               "-video_size",
+                               std::to_string(width) + "x" + std::to_string(height),
+                               "-framerate",
+                               fps_text,
+                               "-i",
+                               "-",
+                               "-vf",
+                               "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                               "-pix_fmt",
+                               "yuv420p",
+                               "file:" + path});
 }
 
 VideoWriter::~VideoWriter() {
@@ -253,7 +265,7 @@ void VideoWriter::write(const Image& frame) {
                                 " x " + std::to_string(frame.height) + ", the video " +
                                 std::to_string(width_) + " x " + std::to_string(height_));
   }
-  if (std::fwrite(frame.rgb.data(), 1, frame.rgb.size(), pipe_) != frame.rgb.size()) {
+  if (!pipe_->write(frame.rgb.data(), frame.rgb.size())) {
     throw std::runtime_error("VideoWriter::write: ffmpeg stopped reading (" + path_ + ")");
   }
   ++frames_;
@@ -261,8 +273,8 @@ void VideoWriter::write(const Image& frame) {
 
 void VideoWriter::close() {
   if (!pipe_) return;
-  const int status = pclose(pipe_);
-  pipe_ = nullptr;
+  const int status = pipe_->close();
+  pipe_.reset();
   if (status != 0) {
     throw std::runtime_error("VideoWriter: ffmpeg failed (status " + std::to_string(status) +
                              ") writing " + path_);

@@ -20,3 +20,13 @@ if(TARGET mcpc-latency)
                    -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_latency.cmake)
 endif()
+
+# mcpc-sim against hostile motion names and file names (issue 30, item 1): no shell, no path
+# outside --out, an unwritable --out refused before the run.
+if(TARGET mcpc-sim)
+  add_test(NAME mcpc_sim_hostile_names
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-sim>
+                   -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/hostile_names
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_sim_names.cmake)
+endif()

@@ -10,11 +10,13 @@
 #include <mujoco/mujoco.h>
 
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "mcpc/math/types.hpp"
+#include "mcpc/sim/child_process.hpp"
 
 struct osmesa_context;  // GL/osmesa.h: typedef struct osmesa_context* OSMesaContext
 
@@ -167,7 +169,7 @@ class VideoWriter {
  private:
   std::string path_;
   int width_, height_;
-  std::FILE* pipe_ = nullptr;
+  std::unique_ptr<CommandPipe> pipe_;
   int frames_ = 0;
 };
 
