@@ -102,7 +102,9 @@ if(mujoco_FOUND)
   add_library(mcpc_mujoco STATIC ${PROJECT_SOURCE_DIR}/src/mujoco/mujoco_robot.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
-                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp)
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
   # it exists (a build tree), else the installed share/mcpc/models, then /usr/share/mcpc/models
   # (the .deb's prefix); MCPC_MODEL_DIR overrides them.

@@ -348,8 +348,12 @@ py::dict humanoid(const mcpc::motion::Motion& motion, double duration, bool sens
   logs["status"] = status;
   py::dict d;
   d["name"] = r.name;
+  d["outcome"] = mcpc::sim::to_string(mcpc::sim::humanoid_outcome(r));
   d["fell"] = r.fell;
   d["fall_reason"] = r.fall_reason;
+  d["diverged"] = r.diverged;
+  d["diverged_reason"] = r.diverged_reason;
+  d["reached_end"] = r.reached_end;
   d["max_tilt_deg"] = r.max_tilt_deg;
   d["final_com_error"] = r.final_com_error;
   d["max_com_error"] = r.max_com_error;

@@ -41,7 +41,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -67,9 +69,10 @@ const char* kUsage =
     "  --motion FILE  a motion file (examples/motions/*.yaml) with its paper options\n"
     "  --whole-body FILE  WholeBodyController::update() on the humanoid in MuJoCo running the\n"
     "                 motion file (sensors to joint commands; needs a build with MuJoCo)\n"
-    "  --cycles N     cycles per run (default: 5000 for a scene, the motion + 1 s for a motion)\n"
+    "  --cycles N     cycles per run, 1 to 1e7 (default: 5000 for a scene, the motion + 1 s for\n"
+    "                 a motion)\n"
     "  --repeat R     replay each run R times from reset(); per cycle the minimum (default 1)\n"
-    "  --dt S         control period [s], <= 0.005 (default 0.002, Sec. V-A)\n"
+    "  --dt S         control period [s], 1e-4 to 0.005 (default 0.002, Sec. V-A)\n"
     "  --mlockall     lock all memory (mlockall MCL_CURRENT | MCL_FUTURE)\n"
     "  --cpu K        pin the process to CPU K\n"
     "  --fifo PRIO    run SCHED_FIFO at priority PRIO (1-99)\n"
@@ -455,7 +458,9 @@ int main(int argc, char** argv) {
     } else if (a == "--trace") {
       trace = v;
     } else if (a == "--cycles") {
-      if (!parse_int(v, 1, 100000000, cycles)) return usage_error(bad + " (1 to 1e8)");
+      // About 100 B per cycle are kept (the per-cycle minima, digests and extras): 1e7 cycles
+      // need about 1 GB.
+      if (!parse_int(v, 1, 10000000, cycles)) return usage_error(bad + " (1 to 1e7)");
     } else if (a == "--repeat") {
       if (!parse_int(v, 1, 100000, repeat)) return usage_error(bad + " (1 to 1e5)");
     } else if (a == "--cpu") {
@@ -466,7 +471,10 @@ int main(int argc, char** argv) {
       double x = 0.0;
       if (!parse_double(v, x) || !(x > 0.0)) return usage_error(bad + " (a number > 0)");
       if (a == "--dt") {
-        if (!(x <= 0.005)) return usage_error(bad + " (at most the horizon period 0.005 s)");
+        if (!(x >= 1e-4 && x <= 0.005)) {
+          return usage_error(bad +
+                             " (1e-4 to 0.005 s: at most the horizon period, at most 10 kHz)");
+        }
         dt = x;
       } else if (a == "--max-ratio") {
         max_ratio = x;
@@ -501,11 +509,16 @@ int main(int argc, char** argv) {
     const std::vector<const char*>& names = w->stages();
     const int kStages = static_cast<int>(names.size());
     // best[k * kStages + s]: minimum over the replays of stage s in cycle k.
-    std::vector<double> best(static_cast<std::size_t>(n) * kStages,
-                             std::numeric_limits<double>::infinity());
-    std::vector<double> row(kStages + kExtra);
-    std::vector<double> extra(static_cast<std::size_t>(n) * kExtra);
-    std::vector<double> digest(static_cast<std::size_t>(n));
+    std::vector<double> best, row(kStages + kExtra), extra, digest;
+    try {
+      best.assign(static_cast<std::size_t>(n) * kStages, std::numeric_limits<double>::infinity());
+      extra.assign(static_cast<std::size_t>(n) * kExtra, 0.0);
+      digest.assign(static_cast<std::size_t>(n), 0.0);
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "mcpc-latency: --cycles %d: not enough memory for the per-cycle times\n",
+                   n);
+      return 2;
+    }
     bool deterministic = true;
     int not_ok = 0;
     for (long r = 0; r < repeat; ++r) {

@@ -4,8 +4,10 @@
 //   mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise] [--no-feedback]
 //            [--duration S] [--video] [--seed N] [--model-dir DIR] [--no-plots]
 //
-// Exit status: 0 the motion ended standing, 1 the robot fell, 2 bad input (the message names the
-// file, line and key, or the flag).
+// Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
+// |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
+// message names the file, line and key, or the flag), 3 standing but the motion was not
+// performed, 4 the simulation diverged. stdout holds only the JSON summary.
 //
 // The output files are named after the motion file (its name without the folder and extension,
 // characters outside [A-Za-z0-9_.-] replaced by '_'), never after the motion's `name:`, so no
@@ -14,6 +16,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -50,7 +53,10 @@ constexpr const char* kUsage =
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles\n"
     "  --angular-momentum-task  IK angular momentum task on (paper Sec. V-F)\n"
     "  --angular-momentum-weight W  the task with weight W [1/(kg m^2/s)^2]\n"
-    "  exit status: 0 standing at the end, 1 fell, 2 bad input\n";
+    "  --com-tolerance M  largest final |c - c^ref| of a performed motion [m] (default 0.05)\n"
+    "  exit status: 0 performed, 1 fell, 2 bad input, 3 standing but not performed (CoM\n"
+    "               too far from the reference at the end, or a figure not finite),\n"
+    "               4 the simulation diverged\n";
 
 [[noreturn]] void bad(const std::string& what) {
   std::fprintf(stderr, "mcpc-sim: %s\n%s", what.c_str(), kUsage);
@@ -118,7 +124,7 @@ int main(int argc, char** argv) {
   std::string motion_path, out_dir = "out";
   mcpc::sim::HumanoidSimOptions opt;
   bool video = false, plots = true, feedback = true, momentum_task = false;
-  double momentum_weight = 0.0;
+  double momentum_weight = 0.0, com_tolerance = 0.05;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -133,6 +139,7 @@ int main(int argc, char** argv) {
     } else if (a == "--push") {
       const std::vector<double> p = numbers(a, value(), 3);
       if (p[0] < 0.0) bad("--push: the time must be >= 0 s");
+      if (std::hypot(p[1], p[2]) > opt.kMaxPush) bad("--push: at most 10 m/s");
       opt.push_time = p[0];
       opt.push = mcpc::Vector3d(p[1], p[2], 0.0);
     } else if (a == "--mass-error") {
@@ -176,7 +183,7 @@ int main(int argc, char** argv) {
       opt.controller_knows_environment_motion = true;
     } else if (a == "--duration") {
       opt.duration = number(a, value());
-      if (!(opt.duration > 0.0 && opt.duration <= 3600.0))
+      if (!(opt.duration > 0.0 && opt.duration <= opt.kMaxDuration))
         bad("--duration: must be in (0, 3600] s");
     } else if (a == "--video") {
       video = true;
@@ -187,6 +194,9 @@ int main(int argc, char** argv) {
       opt.seed = static_cast<std::uint64_t>(s);
     } else if (a == "--model-dir") {
       opt.model_dir = value();
+    } else if (a == "--com-tolerance") {
+      com_tolerance = number(a, value());
+      if (!(com_tolerance > 0.0)) bad("--com-tolerance: must be > 0 m");
     } else if (a == "--no-plots") {
       plots = false;
     } else if (!a.empty() && a[0] == '-') {
@@ -242,7 +252,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mcpc-sim: %s\n", e.what());
     return 2;
   }
-  std::printf("%s\n", mcpc::sim::humanoid_summary_json(r).c_str());
+  std::printf("%s\n", mcpc::sim::humanoid_summary_json(r, com_tolerance).c_str());
   if (plots) {
     const std::string script = find_plot_script();
     if (script.empty()) {
@@ -259,5 +269,15 @@ int main(int argc, char** argv) {
     }
   }
   std::fflush(stdout);
-  return r.fell ? 1 : 0;
+  switch (mcpc::sim::humanoid_outcome(r, com_tolerance)) {
+    case mcpc::sim::HumanoidOutcome::kPerformed:
+      return 0;
+    case mcpc::sim::HumanoidOutcome::kFell:
+      return 1;
+    case mcpc::sim::HumanoidOutcome::kNotPerformed:
+      return 3;
+    case mcpc::sim::HumanoidOutcome::kDiverged:
+      return 4;
+  }
+  return 4;
 }

@@ -44,6 +44,12 @@ bool file_exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
+// max over a run in which a NaN, once seen, stays: a non-finite figure is never a pass.
+void max_keeping_nan(double& m, double v) {
+  if (std::isnan(m)) return;
+  if (!(v <= m)) m = v;
+}
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
@@ -148,6 +154,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
                                 "' is centroidal-only (trajectory generation, e.g. the cartwheel "
                                 "of Fig. 8): it has no full-body execution");
   }
+  opt.validate();
   const std::string urdf = opt.model_dir + "/mcpc_humanoid.urdf";
   if (!file_exists(urdf)) {
     throw std::runtime_error("humanoid model not found: " + urdf +
@@ -160,6 +167,13 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   lo.imu_frames = {params_.estimator.imu_frame};
   model_ = std::make_unique<robot::RobotModel>(robot::RobotModel::from_urdf_file(urdf, lo));
   const robot::RobotModel& model = *model_;
+  {
+    std::array<bool, kNumStandardLimbs> has_ft{};
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      has_ft[static_cast<std::size_t>(l)] = !params_.limbs[static_cast<std::size_t>(l)].ft.empty();
+    }
+    opt.validate_for(motion, model.num_joints(), has_ft);
+  }
 
   const motion::ContactSequence& seq = motion.sequence;
   const motion::ReferenceTimeline& timeline = impl_->input.timeline();
@@ -325,15 +339,6 @@ const motion::ReferenceTimeline& HumanoidLoop::timeline() const noexcept {
   return impl_->input.timeline();
 }
 
-SensorFault::Kind sensor_fault_kind(const std::string& name) {
-  if (name == "ft_spike") return SensorFault::Kind::kFtSpike;
-  if (name == "imu_nan") return SensorFault::Kind::kImuNan;
-  if (name == "frozen_encoder") return SensorFault::Kind::kFrozenEncoder;
-  if (name == "dropped_cycles") return SensorFault::Kind::kDroppedCycles;
-  throw std::invalid_argument("unknown sensor fault '" + name +
-                              "' (ft_spike, imu_nan, frozen_encoder, dropped_cycles)");
-}
-
 const WholeBodyOutput& HumanoidLoop::step() noexcept {
   if (options_.push_time >= 0.0 && !pushed_ && t_ >= options_.push_time - 1e-9) {
     robot_->apply_push(options_.push);
@@ -419,9 +424,13 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   }
   HumanoidRunResult res;
   res.name = motion.name;
-  const double end = opt.duration > 0.0 ? t0 + opt.duration : seq.end_time() + 1.5;
+  // The duration is bounded (HumanoidSimOptions::kMaxDuration), the log by max_log_samples.
+  const double end = opt.end_time(motion);
   const int steps = static_cast<int>(std::ceil((end - t0) / dt - 1e-9));
-  res.log.reserve(static_cast<std::size_t>(steps));
+  res.log_every = static_cast<int>((static_cast<std::size_t>(steps) + opt.max_log_samples - 1) /
+                                   opt.max_log_samples);
+  res.log_every = std::max(1, res.log_every);
+  res.log.reserve(static_cast<std::size_t>(steps / res.log_every + 1));
   std::vector<double> update_us;
   update_us.reserve(static_cast<std::size_t>(steps));
   std::array<double, kNumStandardLimbs> wrench_sq{};
@@ -575,10 +584,10 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       const double normal = grasp ? f.norm() : f.dot(c->rotation().col(2));
       res.peak_normal_force[li] = std::max(res.peak_normal_force[li], normal);
     }
-    res.max_tilt_deg = std::max(res.max_tilt_deg, s.tilt_deg);
-    res.max_com_error = std::max(res.max_com_error, (gt.com - co.desired.com).norm());
-    res.max_estimate_error = std::max(res.max_estimate_error, (o.actual.com - gt.com).norm());
-    res.log.push_back(s);
+    max_keeping_nan(res.max_tilt_deg, s.tilt_deg);
+    max_keeping_nan(res.max_com_error, (gt.com - co.desired.com).norm());
+    max_keeping_nan(res.max_estimate_error, (o.actual.com - gt.com).norm());
+    if (k % res.log_every == 0) res.log.push_back(s);
 
 #ifdef MCPC_MUJOCO_RENDERER
     const CameraView& view = camera.update(gt.com, dt);
@@ -593,6 +602,19 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
 
     // Falls: anything but the allowed limb geoms touching the environment, a hand touching
     // while it has no contact in C^d, or a tilt beyond fall_tilt_deg.
+    // A diverged simulation (MuJoCo resets the state on a bad qacc) ends the run at once: what
+    // follows is not the robot's motion.
+    if (gt.physics_warnings > 0 || !gt.com.allFinite() || !gt.base_rotation.allFinite()) {
+      res.diverged = true;
+      res.diverged_reason =
+          gt.physics_warnings > 0
+              ? std::to_string(gt.physics_warnings) + " MuJoCo warning(s)" +
+                    (robot.last_warning().empty() ? std::string() : ": " + robot.last_warning())
+              : std::string("the simulated state is not finite");
+      res.diverged_time = s.t;
+      ++k;
+      break;
+    }
     std::string why;
     if (gt.foreign_contacts > 0) {
       why = std::string("'") + gt.first_foreign_geom + "' touched the environment";
@@ -617,7 +639,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
         why = "a hand missed its bar";
       }
     }
-    if (why.empty() && s.tilt_deg > opt.fall_tilt_deg) {
+    if (why.empty() && !(s.tilt_deg <= opt.fall_tilt_deg)) {  // NaN is a fall
       why = "base tilted " + std::to_string(s.tilt_deg) + " deg";
     }
     if (!why.empty()) {
@@ -628,6 +650,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       break;
     }
   }
+  res.reached_end = k == steps && !res.fell && !res.diverged;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.sim_time = k * dt;
@@ -667,107 +690,6 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   if (video) video->close();
 #endif
   return res;
-}
-
-void write_humanoid_csv(const HumanoidRunResult& r, const std::string& path) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write " + path);
-  f << "t";
-  for (const char* v : {"com_ref", "com_planned", "com_desired", "com_estimated", "com_true",
-                        "euler_true", "zmp_planned", "zmp_desired", "zmp_measured"}) {
-    for (const char* a : {"x", "y", "z"})
-      f << "," << v << "_" << a;
-  }
-  f << ",tilt_deg,contact_mask,status";
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    for (const char* kind : {"desired", "measured"}) {
-      for (const char* a : {"fx", "fy", "fz", "nx", "ny", "nz"}) {
-        f << "," << limb_name(l) << "_" << kind << "_" << a;
-      }
-    }
-  }
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    for (const char* kind : {"target", "true", "compliance", "force_true"}) {
-      for (const char* a : {"x", "y", "z"})
-        f << "," << limb_name(l) << "_" << kind << "_" << a;
-    }
-  }
-  f << ",us_validation,us_estimation,us_controller,us_ik,us_total\n";
-  f.precision(9);
-  for (const HumanoidSample& s : r.log) {
-    f << s.t;
-    for (const Vector3d* v :
-         {&s.com_ref, &s.com_planned, &s.com_desired, &s.com_estimated, &s.com_true, &s.euler_true,
-          &s.zmp_planned, &s.zmp_desired, &s.zmp_measured}) {
-      f << "," << v->x() << "," << v->y() << "," << v->z();
-    }
-    f << "," << s.tilt_deg << "," << s.contact_mask << "," << static_cast<int>(s.status);
-    for (int l = 0; l < kNumStandardLimbs; ++l) {
-      for (const Vector6d* w : {&s.limb_desired[static_cast<std::size_t>(l)],
-                                &s.limb_measured[static_cast<std::size_t>(l)]}) {
-        for (int i = 0; i < 6; ++i)
-          f << "," << (*w)(i);
-      }
-    }
-    for (int l = 0; l < kNumStandardLimbs; ++l) {
-      for (const Vector3d* v :
-           {&s.limb_target[static_cast<std::size_t>(l)], &s.limb_true[static_cast<std::size_t>(l)],
-            &s.limb_compliance[static_cast<std::size_t>(l)],
-            &s.limb_force_true[static_cast<std::size_t>(l)]}) {
-        f << "," << v->x() << "," << v->y() << "," << v->z();
-      }
-    }
-    f << "," << s.times.validation << "," << s.times.estimation << "," << s.times.controller << ","
-      << s.times.ik << "," << s.times.total << "\n";
-  }
-  if (!f) throw std::runtime_error("error writing " + path);
-}
-
-std::string humanoid_summary_json(const HumanoidRunResult& r) {
-  std::ostringstream os;
-  os.precision(6);
-  auto esc = [](const std::string& s) {
-    std::string o;
-    for (char c : s) {
-      if (c == '"' || c == '\\') o += '\\';
-      o += c;
-    }
-    return o;
-  };
-  os << "{\"motion\": \"" << esc(r.name) << "\", \"fell\": " << (r.fell ? "true" : "false");
-  if (r.fell)
-    os << ", \"fall_reason\": \"" << esc(r.fall_reason) << "\", \"fall_time\": " << r.fall_time;
-  os << ", \"max_tilt_deg\": " << r.max_tilt_deg << ", \"final_com_error\": " << r.final_com_error
-     << ", \"max_com_error\": " << r.max_com_error
-     << ", \"max_estimate_error\": " << r.max_estimate_error << ", \"wrench_rms\": {";
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    os << (l ? ", " : "") << "\"" << limb_name(l)
-       << "\": " << r.wrench_rms[static_cast<std::size_t>(l)];
-  }
-  os << "}, \"realtime_factor\": " << r.realtime_factor
-     << ", \"update_us\": {\"p50\": " << r.update_p50 << ", \"p99\": " << r.update_p99
-     << ", \"max\": " << r.update_max << "}, \"sim_time\": " << r.sim_time
-     << ", \"not_ok_cycles\": " << r.not_ok << ", \"holding_cycles\": " << r.holding
-     << ", \"peak_normal_force\": {";
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    os << (l ? ", " : "") << "\"" << limb_name(l)
-       << "\": " << r.peak_normal_force[static_cast<std::size_t>(l)];
-  }
-  os << "}, \"fault\": {\"degraded_cycles\": " << r.fault_degraded
-     << ", \"holding_cycles\": " << r.fault_holding << ", \"first_message\": \""
-     << esc(r.fault_message) << "\"}";
-  os << ", \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
-     << ", \"missed\": " << r.grasp_misses
-     << ", \"max_release_force\": " << r.max_grasp_release_force << "}";
-  os << ", \"angular_momentum\": {\"base_vs_model\": " << r.momentum_base_error
-     << ", \"all_vs_model\": " << r.momentum_all_error
-     << ", \"all_vs_model_commanded\": " << r.momentum_commanded_error
-     << ", \"model_vs_euler_rate\": " << r.momentum_euler_error << "}";
-  os << ", \"projection_error\": {\"planned_force\": " << r.planned_projection_force
-     << ", \"planned_moment\": " << r.planned_projection_moment
-     << ", \"desired_force\": " << r.desired_projection_force
-     << ", \"desired_moment\": " << r.desired_projection_moment << "}}";
-  return os.str();
 }
 
 }  // namespace mcpc::sim

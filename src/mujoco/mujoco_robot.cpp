@@ -2,6 +2,7 @@
 #include "mcpc/mujoco/mujoco_robot.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <set>
 #include <stdexcept>
@@ -79,8 +80,19 @@ robot::Configuration GroundTruth::configuration() const {
   return q;
 }
 
+namespace {
+
+// MuJoCo's default warning handler prints to stdout and appends to MUJOCO_LOG.TXT in the working
+// folder; a tool whose stdout is JSON wants neither. This one prints to stderr only.
+void warning_to_stderr(const char* message) {
+  std::fprintf(stderr, "MuJoCo warning: %s\n", message);
+}
+
+}  // namespace
+
 MujocoRobot::MujocoRobot(const MujocoRobotParams& params) : params_(params) {
   params_.validate();
+  if (mju_user_warning == nullptr) mju_user_warning = &warning_to_stderr;
   load_model();
   try {
     map_model();
@@ -631,6 +643,13 @@ JointCommands MujocoRobot::keyframe_command(const std::string& key) const {
     cmd.positions[i] = ctrl[actuator_[i]];
   }
   return cmd;
+}
+
+std::string MujocoRobot::last_warning() const {
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (d_->warning[i].number > 0) return mju_warningText(i, d_->warning[i].lastinfo);
+  }
+  return "";
 }
 
 }  // namespace mcpc::sim

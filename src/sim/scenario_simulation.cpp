@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -147,7 +148,23 @@ ScenarioOptions paper_scenario_options(const std::string& name) {
   return opt;
 }
 
+void ScenarioOptions::validate() const {
+  auto reject = [](const char* field, double v, const char* rule) {
+    std::ostringstream os;
+    os << "ScenarioOptions." << field << " = " << v << ": must be " << rule;
+    throw std::invalid_argument(os.str());
+  };
+  if (!std::isfinite(extra_time) || extra_time < 0.0 || extra_time > kMaxExtraTime) {
+    reject("extra_time", extra_time, "in [0, 3600] [s]");
+  }
+  if (!std::isfinite(push_time)) reject("push_time", push_time, "finite [s] (< 0: no push)");
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(push(i))) reject("push", push(i), "finite [m/s]");
+  }
+}
+
 ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions& opt) {
+  opt.validate();
   const motion::ContactSequence& seq = motion.sequence;
   const motion::ReferenceTimeline timeline = motion.make_timeline();
   const TimelineReference refs(timeline);

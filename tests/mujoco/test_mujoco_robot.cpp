@@ -355,6 +355,31 @@ TEST(MujocoRobot, PushChangesTheComVelocityByExactlyDv) {
   EXPECT_LT((after.com - before.com).norm(), 1e-15);
 }
 
+// A diverging simulation is reported through the ground truth and last_warning(), and MuJoCo's
+// warning goes to stderr: not to stdout (mcpc-sim's JSON) and not into MUJOCO_LOG.TXT.
+TEST(MujocoRobot, DivergenceIsReportedOnStderrOnly) {
+  MujocoRobot robot(test::humanoid_params());
+  test::stand_in_crouch(robot, 0.1);
+  EXPECT_EQ(robot.ground_truth().physics_warnings, 0);
+  EXPECT_EQ(robot.last_warning(), "");
+  std::remove("MUJOCO_LOG.TXT");
+  robot.apply_push(Vector3d(1e11, 0.0, 0.0));  // |qvel| above mjMAXVAL: MuJoCo resets the state
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  test::hold(robot, robot.keyframe_command("crouch"), 0.01);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_GT(robot.ground_truth().physics_warnings, 0);
+  EXPECT_NE(robot.last_warning(), "");
+  EXPECT_EQ(out, "");
+  EXPECT_NE(err.find("MuJoCo warning"), std::string::npos) << err;
+  std::FILE* log = std::fopen("MUJOCO_LOG.TXT", "r");
+  EXPECT_EQ(log, nullptr);
+  if (log) std::fclose(log);
+  robot.reset(robot.keyframe_configuration("crouch"));
+  EXPECT_EQ(robot.ground_truth().physics_warnings, 0);
+}
+
 TEST(MujocoRobot, ExternalWrenchChangesTheMomentumByItsImpulse) {
   // In the air (2 m up, no contact) the CoM obeys m c'' = F + m g exactly up to the
   // discretization of the CoM Jacobian (joints held still by the servos).

@@ -30,3 +30,12 @@ if(TARGET mcpc-sim)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/hostile_names
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_sim_names.cmake)
 endif()
+
+# mcpc-sim's exit codes, pure-JSON stdout and bounded inputs (issue 30, items 5 and 9).
+if(TARGET mcpc-sim)
+  add_test(NAME mcpc_sim_outcomes
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-sim>
+                   -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sim_outcomes
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_sim_outcomes.cmake)
+endif()

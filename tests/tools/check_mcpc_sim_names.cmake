@@ -1,6 +1,7 @@
 # mcpc-sim with hostile motion names and file names: no command runs, nothing is written outside
 # --out, the output files are named after the motion file, and an unwritable --out fails before
 # the run (exit 2). Run as: cmake -DEXE=... -DMOTION=walk_flat.yaml -DWORK=dir -P this-file.
+cmake_minimum_required(VERSION 3.16)
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}/in")
 file(READ "${MOTION}" original)

@@ -52,6 +52,9 @@ struct SensorFault {
 SensorFault::Kind sensor_fault_kind(const std::string& name);
 
 struct HumanoidSimOptions {
+  static constexpr double kMaxDuration = 3600.0;  ///< longest run [s]
+  static constexpr double kMaxPush = 10.0;        ///< largest push [m/s]
+
   std::string model_dir = default_model_dir();
   double physics_dt = 0.001;  ///< [s]; must divide the control period
   /// The whole-body controller; `humanoid_controller_params(motion)` gives the paper's presets.
@@ -86,12 +89,40 @@ struct HumanoidSimOptions {
   int filmstrip_frames = 6;
   std::string video_path;
   int video_fps = 30;
+  /// The log keeps at most this many cycles (about 1.4 kB each): a longer run logs every k-th
+  /// cycle (HumanoidRunResult::log_every), so memory stays bounded whatever the duration.
+  std::size_t max_log_samples = 50000;
+
+  /// Throws std::invalid_argument naming the field and the value
+  /// ("HumanoidSimOptions.<field> = <value>: must be <rule>") for non-finite or out-of-range
+  /// values: duration in (0, kMaxDuration] or < 0, |push| <= kMaxPush, ...
+  void validate() const;
+  /// validate(), and what only the motion and the robot decide: a push or a fault inside the run,
+  /// a fault's limb with an F/T sensor (`has_ft`) or its joint below `num_joints`.
+  void validate_for(const motion::Motion& motion, int num_joints,
+                    const std::array<bool, kNumStandardLimbs>& has_ft) const;
+  /// The run's last time [s]: the motion's start + duration, or its end + 1.5 s.
+  double end_time(const motion::Motion& motion) const;
 };
 
 /// The paper's controller settings for a motion (by name, like paper_scenario_options): Tables
 /// I-III; the ladder feedback and hand damping for "ladder"; the wall-walking hand damping for
 /// "scaffold_wall".
 WholeBodyControllerParams humanoid_controller_params(const std::string& motion_name);
+
+/// What a run shows, from the best to the worst (mcpc-sim's exit status follows it).
+enum class HumanoidOutcome : int {
+  kPerformed,     ///< no fall, the whole run, final |c - c^ref| within the tolerance, all finite
+  kFell,          ///< a fall (HumanoidRunResult::fall_reason)
+  kNotPerformed,  ///< standing, but the CoM ended too far from the reference or a figure is NaN
+  kDiverged,      ///< the simulation diverged (HumanoidRunResult::diverged_reason)
+};
+const char* to_string(HumanoidOutcome outcome) noexcept;
+
+/// The outcome of `r`, with `com_tolerance` [m] the largest final |c - c^ref| of a performed motion
+/// (0.05 m: the README's pass criterion).
+struct HumanoidRunResult;
+HumanoidOutcome humanoid_outcome(const HumanoidRunResult& r, double com_tolerance = 0.05) noexcept;
 
 /// One control cycle of the log.
 struct HumanoidSample {
@@ -122,6 +153,13 @@ struct HumanoidRunResult {
   bool fell = false;
   std::string fall_reason;  ///< empty, or what touched / how far it tilted
   double fall_time = 0.0;   ///< [s]
+  /// The physics stopped being trustworthy (a MuJoCo warning: bad qacc, a full contact buffer,
+  /// ...; or a non-finite state): the run stopped there and its figures mean nothing.
+  bool diverged = false;
+  std::string diverged_reason;
+  double diverged_time = 0.0;  ///< [s]
+  bool reached_end = false;    ///< the run lasted its whole duration (no fall, no divergence)
+  int log_every = 1;           ///< the log holds every log_every-th cycle
   double max_tilt_deg = 0.0;
   double final_com_error = 0.0;     ///< |c^true - c^ref| at the end [m]
   double max_com_error = 0.0;       ///< max |c^true - c^d| [m]
@@ -213,7 +251,9 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
 /// The log as CSV (header row names the columns). Throws std::runtime_error on I/O errors.
 void write_humanoid_csv(const HumanoidRunResult& result, const std::string& path);
 
-/// The summary as one JSON object (the keys of mcpc-sim's output).
-std::string humanoid_summary_json(const HumanoidRunResult& result);
+/// The summary as one JSON object (the keys of mcpc-sim's output, docs/mujoco.md): valid JSON
+/// whatever the motion's name holds, null for a non-finite figure, "outcome" from
+/// humanoid_outcome(result, com_tolerance).
+std::string humanoid_summary_json(const HumanoidRunResult& result, double com_tolerance = 0.05);
 
 }  // namespace mcpc::sim

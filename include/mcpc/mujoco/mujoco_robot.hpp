@@ -184,6 +184,10 @@ class MujocoRobot final : public RobotInterface {
   Vector6d weld_wrench(int eq) const noexcept;
 
   /// EVALUATION ONLY: never feed this to a controller.
+  /// The text of the first kind of MuJoCo warning raised since the last reset ("" if none).
+  /// The robot installs a MuJoCo warning handler that prints to stderr (not stdout, and no
+  /// MUJOCO_LOG.TXT) unless the program set its own mju_user_warning first.
+  std::string last_warning() const;
   const GroundTruth& ground_truth() const noexcept { return truth_; }
   double time() const noexcept;  ///< simulation time [s]
   const MujocoRobotParams& params() const noexcept { return params_; }

@@ -39,7 +39,12 @@ struct ScenarioOptions {
   /// When true (or for a motion marked centroidal_only, the cartwheel), the "actual" state is the
   /// desired one: centroidal trajectory generation only, no plant.
   bool trajectory_only = false;
-  double extra_time = 1.0;  ///< simulated time after the motion's end [s]
+  double extra_time = 1.0;                         ///< simulated time after the motion's end [s]
+  static constexpr double kMaxExtraTime = 3600.0;  ///< [s]
+
+  /// Throws std::invalid_argument ("ScenarioOptions.<field> = <value>: must be <rule>") for a
+  /// non-finite push or push time, or extra_time outside [0, kMaxExtraTime].
+  void validate() const;
 };
 
 /// The options the paper uses for a scenario (by motion file name, e.g. "ladder"): Table I-III
