@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
-# The version is written once, in include/mcpc/version.hpp.
-file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/mcpc/version.hpp MCPC_VERSION_LINE
+# The version is written once, in include/mcpc/config/version.hpp.
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/include/mcpc/config/version.hpp MCPC_VERSION_LINE
      REGEX "^#define MCPC_VERSION_STRING \"[0-9]+\\.[0-9]+\\.[0-9]+\"$")
 string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" MCPC_VERSION "${MCPC_VERSION_LINE}")
 project(mcpc VERSION ${MCPC_VERSION} LANGUAGES CXX
@@ -35,13 +35,13 @@ target_compile_options(mcpc_warnings INTERFACE -Wall -Wextra -Wpedantic
 # ---- mcpc::core: the real-time core, header-only (Eigen only) ---------------------------------
 # Math, preview, contact, stabilizer, the controller pipelines, HAL, motion, kinematics, IK and
 # state estimation: include/mcpc/ (definitions in include/mcpc/**/detail/*_impl.hpp, see
-# include/mcpc/detail/inline.hpp).
+# include/mcpc/config/inline.hpp).
 add_library(mcpc_core INTERFACE)
 add_library(mcpc::core ALIAS mcpc_core)
 set_target_properties(mcpc_core PROPERTIES EXPORT_NAME core)
 target_compile_features(mcpc_core INTERFACE cxx_std_17)
 # One Eigen alignment bound for the library and every consumer, whatever their -march: see
-# include/mcpc/abi.hpp (a consumer built with -march=native crashed without it).
+# include/mcpc/config/abi.hpp (a consumer built with -march=native crashed without it).
 target_compile_definitions(mcpc_core INTERFACE EIGEN_MAX_ALIGN_BYTES=16
                                                EIGEN_MALLOC_ALREADY_ALIGNED=0)
 target_include_directories(mcpc_core INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/config/version.hpp"
 #include "mcpc/contact/contact.hpp"
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
-#include "mcpc/version.hpp"
 #ifdef MCPC_PYTHON_HUMANOID
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #endif

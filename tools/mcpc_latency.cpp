@@ -46,11 +46,11 @@
 #include <vector>
 
 #include "contact/paper_contact_sets.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/config/version.hpp"
+#include "mcpc/control/controller.hpp"
+#include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion_file.hpp"
-#include "mcpc/sim/motion_input.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
-#include "mcpc/version.hpp"
 #ifdef MCPC_LATENCY_MUJOCO
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #endif

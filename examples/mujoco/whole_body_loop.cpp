@@ -5,10 +5,10 @@
 //
 //   build/examples/whole_body_loop [MOTION.yaml]
 #include <cstdio>
+#include <mcpc/control/motion_input.hpp>
 #include <mcpc/mcpc.hpp>
 #include <mcpc/mujoco/mujoco_robot.hpp>
 #include <mcpc/mujoco/scene.hpp>
-#include <mcpc/sim/motion_input.hpp>
 #include <string>
 
 int main(int argc, char** argv) {

@@ -21,9 +21,9 @@
 #ifdef MCPC_MUJOCO_RENDERER
 #include "mcpc/mujoco/renderer.hpp"
 #endif
+#include "mcpc/control/motion_input.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
-#include "mcpc/sim/motion_input.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 
 #ifndef MCPC_SOURCE_MODEL_DIR

@@ -20,15 +20,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class TimelineReference final : public CentroidalReferenceSource {
- public:
-  explicit TimelineReference(const motion::ReferenceTimeline& timeline) : timeline_(timeline) {}
-  CentroidalReference reference(double t) const noexcept override { return timeline_.sample(t); }
-
- private:
-  const motion::ReferenceTimeline& timeline_;
-};
-
 double cross2(const Vector3d& o, const Vector3d& a, const Vector3d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
@@ -57,36 +48,6 @@ double median(std::vector<double> v) {
 }
 
 }  // namespace
-
-contact::Contact to_contact(const motion::ContactSpec& spec, int limb, int ridges) {
-  contact::Contact c;
-  if (spec.kind == motion::ContactKind::kSurface) {
-    contact::SurfaceContactParams p;
-    p.limb = limb;
-    for (int i = 0; i < spec.num_vertices; ++i) {
-      p.vertices.push_back(spec.vertex_frames[static_cast<std::size_t>(i)].position);
-    }
-    p.friction = spec.friction;
-    p.ridges = ridges;
-    p.inner_margin = spec.inner_margin;
-    c = contact::Contact::surface(p);
-  } else {
-    contact::GraspContactParams p;
-    p.limb = limb;
-    for (int i = 0; i < spec.num_vertices; ++i) {
-      const auto& f = spec.vertex_frames[static_cast<std::size_t>(i)];
-      contact::GraspVertex v;
-      v.position = f.position;
-      v.rotation = f.rotation;
-      p.vertices.push_back(v);
-    }
-    p.friction = spec.friction;
-    p.ridges = ridges;
-    c = contact::Contact::grasp(p);
-  }
-  c.set_pose(spec.pose.rotation, spec.pose.position);
-  return c;
-}
 
 Vector3d zmp_on_plane(const Vector6d& w, const Vector3d& point, double height) noexcept {
   const Vector3d f = w.head<3>(), n = w.tail<3>();
@@ -150,7 +111,7 @@ ScenarioOptions paper_scenario_options(const std::string& name) {
 ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions& opt) {
   const motion::ContactSequence& seq = motion.sequence;
   const motion::ReferenceTimeline timeline = motion.make_timeline();
-  const TimelineReference refs(timeline);
+  const motion::TimelineReference refs(timeline);
   const bool trajectory_only = opt.trajectory_only || motion.centroidal_only;
 
   // Every contact of the motion, converted once.

@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "../contact/paper_contact_sets.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
 
 namespace {
 

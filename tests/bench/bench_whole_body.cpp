@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "controller/synthetic_humanoid.hpp"
-#include "mcpc/whole_body_controller.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 
 namespace {
 

@@ -7,11 +7,11 @@
 // code and the compiled components shows up as a crash or an ASan report.
 #include <cmath>
 #include <cstdio>
+#include <mcpc/config/version.hpp>
 #include <mcpc/contact/contact_set.hpp>
 #include <mcpc/contact/wrench_distribution.hpp>
-#include <mcpc/controller.hpp>
+#include <mcpc/control/controller.hpp>
 #include <mcpc/preview/centroidal_planner.hpp>
-#include <mcpc/version.hpp>
 #include <memory>
 
 namespace {

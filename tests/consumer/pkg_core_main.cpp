@@ -5,9 +5,9 @@
 // with gcc 12, and consumer_core already builds the whole pipeline header-only.
 #include <cmath>
 #include <cstdio>
+#include <mcpc/config/version.hpp>
 #include <mcpc/contact/contact_set.hpp>
 #include <mcpc/contact/wrench_distribution.hpp>
-#include <mcpc/version.hpp>
 
 int main() {
   mcpc::contact::ContactSet contacts(2);

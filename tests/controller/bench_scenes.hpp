@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"

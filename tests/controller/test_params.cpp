@@ -16,10 +16,10 @@
 
 #include "controller/synthetic_humanoid.hpp"
 #include "mcpc/contact/nnls.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/robot/state_estimator.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
-#include "mcpc/whole_body_controller.hpp"
 #include "robot/humanoid.hpp"
 
 namespace mcpc {

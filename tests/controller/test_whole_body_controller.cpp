@@ -10,8 +10,8 @@
 #include "common/alloc_counter.hpp"
 #include "controller/synthetic_humanoid.hpp"
 #include "mcpc/contact/contact.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/math/so3.hpp"
-#include "mcpc/whole_body_controller.hpp"
 #include "robot/humanoid.hpp"
 
 namespace mcpc {

@@ -1,9 +1,9 @@
-// libFuzzer target: Controller::update (include/mcpc/detail/controller_impl.hpp) with random
-// contact sets (surface and grasp contacts: single vertex, collinear, mu from 0 to large, poses
-// near and far), wrench readings, actual states, limb targets and references, over a few cycles
-// with contacts switching between cycles. One controller (default parameters) is reset for every
-// input. Contract (controller.hpp): update() is noexcept and allocation-free, holds everything on
-// invalid input, and its output is meaningful when the status is kOk. Checked:
+// libFuzzer target: Controller::update (include/mcpc/control/detail/controller_impl.hpp) with
+// random contact sets (surface and grasp contacts: single vertex, collinear, mu from 0 to large,
+// poses near and far), wrench readings, actual states, limb targets and references, over a few
+// cycles with contacts switching between cycles. One controller (default parameters) is reset for
+// every input. Contract (controller.hpp): update() is noexcept and allocation-free, holds
+// everything on invalid input, and its output is meaningful when the status is kOk. Checked:
 //   * no crash, hang, leak or undefined behaviour (the sanitizers);
 //   * kInvalidInput advances nothing (time unchanged);
 //   * for "sane" inputs (finite, bounded, rotations orthonormal) a kOk output is finite.
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "fuzz_input.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace {

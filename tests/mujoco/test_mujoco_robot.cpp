@@ -233,7 +233,7 @@ TEST(MujocoRobot, NoiseIsAppliedAroundTheTruthWithTheConfiguredStatistics) {
   p.seed = 5;
   MujocoRobot robot(p);
   test::stand_in_crouch(robot, 0.2);
-  // n samples: bounds of 4.5 standard errors (see test_sensor_noise.cpp).
+  // n samples: bounds of 4.5 standard errors (see tests/sim/test_sensor_noise.cpp).
   const int n = 1000;
   double sum_gyro = 0, sum2_gyro = 0, sum_fz = 0, sum2_fz = 0, sum_enc = 0, sum2_enc = 0;
   SensorReadings r(robot.layout());

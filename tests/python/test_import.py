@@ -8,7 +8,7 @@ import mcpc
 
 
 def test_version_is_the_projects():
-    header = (pathlib.Path(os.environ["MCPC_SOURCE_DIR"]) / "include/mcpc/version.hpp").read_text()
+    header = (pathlib.Path(os.environ["MCPC_SOURCE_DIR"]) / "include/mcpc/config/version.hpp").read_text()
     expected = re.search(r'#define MCPC_VERSION_STRING "([0-9.]+)"', header).group(1)
     assert mcpc.__version__ == expected
 

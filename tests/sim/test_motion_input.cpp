@@ -7,8 +7,9 @@
 #include <cmath>
 
 #include "common/alloc_counter.hpp"
+#include "mcpc/control/motion_input.hpp"
 #include "mcpc/math/so3.hpp"
-#include "mcpc/sim/motion_input.hpp"
+#include "mcpc/motion/motion_file.hpp"
 
 namespace mcpc::sim {
 namespace {

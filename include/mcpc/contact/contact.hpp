@@ -13,8 +13,8 @@
 // once in the contact frame; set_pose() only rotates them (a moving floor costs 2 small products).
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>

@@ -2,8 +2,8 @@
 // Adding, removing and re-posing contacts between control cycles allocates nothing.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <vector>
 

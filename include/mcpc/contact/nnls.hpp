@@ -93,8 +93,8 @@
 // nothing.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <cstdint>

@@ -4,10 +4,10 @@
 // Orientation is carried three ways because the paper uses all three: the rotation matrix R (for
 // log(R^d R^a^T) in eq. 11b), the ZYX Euler angles alpha (the planner's state, eq. 7) and their
 // rates alpha-dot (the D term of eq. 11b). The angular velocity omega is the physical rate of
-// R; the paper approximates omega ~ alpha-dot (Sec. V-F), the exact map is below.
+// R; the paper approximates omega ~ alpha-dot (Sec. V-F), the exact map is in math/so3.hpp.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <cmath>
 
@@ -15,39 +15,6 @@
 #include "mcpc/math/types.hpp"
 
 namespace mcpc {
-
-/// Matrix E(alpha) with omega_world = E(alpha) * alpha_dot for ZYX Euler angles
-/// alpha = [roll, pitch, yaw] and R = Rz(yaw) Ry(pitch) Rx(roll) (so3::from_euler_zyx).
-/// This is the paper's K_Euler (Sec. III-A-4), which the planner neglects. det E = cos(pitch).
-inline Matrix3d euler_zyx_rate_matrix(const Vector3d& alpha) noexcept {
-  const double cp = std::cos(alpha.y()), sp = std::sin(alpha.y());
-  const double cy = std::cos(alpha.z()), sy = std::sin(alpha.z());
-  Matrix3d e;
-  e << cy * cp, -sy, 0.0,  //
-      sy * cp, cy, 0.0,    //
-      -sp, 0.0, 1.0;
-  return e;
-}
-
-/// World-frame angular velocity [rad/s] from ZYX Euler angles [rad] and their rates [rad/s].
-inline Vector3d euler_zyx_rates_to_angular_velocity(const Vector3d& alpha,
-                                                    const Vector3d& alpha_dot) noexcept {
-  return euler_zyx_rate_matrix(alpha) * alpha_dot;
-}
-
-/// ZYX Euler rates [rad/s] from the world-frame angular velocity [rad/s]: alpha_dot = E^-1 omega.
-/// Singular at |pitch| = pi/2: there cos(pitch) is clamped to +-1e-9 (result finite but large).
-inline Vector3d angular_velocity_to_euler_zyx_rates(const Vector3d& alpha,
-                                                    const Vector3d& omega) noexcept {
-  double cp = std::cos(alpha.y());
-  const double sp = std::sin(alpha.y());
-  const double cy = std::cos(alpha.z()), sy = std::sin(alpha.z());
-  if (std::abs(cp) < 1e-9) cp = cp < 0.0 ? -1e-9 : 1e-9;
-  const double roll_rate = (cy * omega.x() + sy * omega.y()) / cp;
-  const double pitch_rate = -sy * omega.x() + cy * omega.y();
-  const double yaw_rate = omega.z() + sp * roll_rate;
-  return Vector3d(roll_rate, pitch_rate, yaw_rate);
-}
 
 /// Centroidal state of the robot, all in the world frame (z up).
 /// The fields are redundant (rotation / euler, euler_rate / angular_velocity); use the factories

@@ -1,7 +1,7 @@
 // A RobotInterface for tests: readings are set by the test, commands are recorded.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <cstddef>
 

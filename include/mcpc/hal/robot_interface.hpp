@@ -2,7 +2,7 @@
 // one write per control cycle, both noexcept and allocation-free.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include "mcpc/hal/types.hpp"
 

@@ -3,7 +3,7 @@
 // commands). Everything is fixed-size plain data: copying a reading never allocates.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Geometry>
 #include <array>

@@ -3,7 +3,7 @@
 // allocating.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <array>
 #include <cmath>

@@ -10,7 +10,7 @@
 // throws or, for fixed-size matrices, allocates.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>

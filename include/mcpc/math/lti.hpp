@@ -1,7 +1,7 @@
 // Linear time-invariant systems: exact zero-order-hold discretization.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>

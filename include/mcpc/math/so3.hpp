@@ -1,11 +1,12 @@
-// Rotations: skew matrices, the exponential and logarithm maps of SO(3), and ZYX Euler angles.
+// Rotations: skew matrices, the exponential and logarithm maps of SO(3), ZYX Euler angles and
+// their rates.
 //
 // The paper uses log(R) in the orientation feedback (eq. 11b) and in damping control (eq. 15,
 // 16b), exp(a x) in eq. (16b), and ZYX Euler angles alpha for the orientation axes of the preview
 // planner (eq. 7, Sec. V-F). All functions here are noexcept, allocation-free and header-only.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -116,3 +117,40 @@ inline Vector3d to_euler_zyx(const Matrix3d& r) noexcept {
 }
 
 }  // namespace mcpc::so3
+
+namespace mcpc {
+
+/// Matrix E(alpha) with omega_world = E(alpha) * alpha_dot for ZYX Euler angles
+/// alpha = [roll, pitch, yaw] and R = Rz(yaw) Ry(pitch) Rx(roll) (so3::from_euler_zyx).
+/// This is the paper's K_Euler (Sec. III-A-4), which the planner neglects. det E = cos(pitch).
+inline Matrix3d euler_zyx_rate_matrix(const Vector3d& alpha) noexcept {
+  const double cp = std::cos(alpha.y()), sp = std::sin(alpha.y());
+  const double cy = std::cos(alpha.z()), sy = std::sin(alpha.z());
+  Matrix3d e;
+  e << cy * cp, -sy, 0.0,  //
+      sy * cp, cy, 0.0,    //
+      -sp, 0.0, 1.0;
+  return e;
+}
+
+/// World-frame angular velocity [rad/s] from ZYX Euler angles [rad] and their rates [rad/s].
+inline Vector3d euler_zyx_rates_to_angular_velocity(const Vector3d& alpha,
+                                                    const Vector3d& alpha_dot) noexcept {
+  return euler_zyx_rate_matrix(alpha) * alpha_dot;
+}
+
+/// ZYX Euler rates [rad/s] from the world-frame angular velocity [rad/s]: alpha_dot = E^-1 omega.
+/// Singular at |pitch| = pi/2: there cos(pitch) is clamped to +-1e-9 (result finite but large).
+inline Vector3d angular_velocity_to_euler_zyx_rates(const Vector3d& alpha,
+                                                    const Vector3d& omega) noexcept {
+  double cp = std::cos(alpha.y());
+  const double sp = std::sin(alpha.y());
+  const double cy = std::cos(alpha.z()), sy = std::sin(alpha.z());
+  if (std::abs(cp) < 1e-9) cp = cp < 0.0 ? -1e-9 : 1e-9;
+  const double roll_rate = (cy * omega.x() + sy * omega.y()) / cp;
+  const double pitch_rate = -sy * omega.x() + cy * omega.y();
+  const double yaw_rate = omega.z() + sp * roll_rate;
+  return Vector3d(roll_rate, pitch_rate, yaw_rate);
+}
+
+}  // namespace mcpc

@@ -1,7 +1,7 @@
 // Common fixed-size types and physical constants.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 

@@ -12,8 +12,8 @@
 // allocate nothing; before a successful finalize() they report no contact.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <array>
 #include <stdexcept>

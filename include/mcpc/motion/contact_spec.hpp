@@ -7,8 +7,8 @@
 // it to the wrench-distribution types (vertex positions and per-vertex frames are given here).
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>
@@ -16,8 +16,8 @@
 #include <string>
 #include <utility>
 
+#include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/pose.hpp"
 
 namespace mcpc::motion {
 

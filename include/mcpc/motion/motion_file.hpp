@@ -2,14 +2,13 @@
 // docs/motion.md). Parsing lives in src/io/motion_file.cpp; yaml-cpp is not exposed.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <cstddef>
 #include <stdexcept>
 #include <string>
 
-#include "mcpc/motion/contact_sequence.hpp"
-#include "mcpc/motion/reference_rules.hpp"
+#include "mcpc/motion/motion.hpp"
 
 namespace mcpc::motion {
 
@@ -31,18 +30,6 @@ class MotionFileError : public std::runtime_error {
  private:
   int line_;
   std::string key_;
-};
-
-/// A loaded motion: the finalized contact sequence and the reference rule parameters.
-struct Motion {
-  std::string name;
-  std::string description;
-  ContactSequence sequence;       ///< finalized
-  ReferenceRuleParams reference;  ///< validated
-  /// True when only centroidal trajectory generation is meant (the cartwheel, Fig. 8).
-  bool centroidal_only = false;
-  /// Builds the reference timeline of this motion (allocates).
-  ReferenceTimeline make_timeline() const { return ReferenceTimeline(sequence, reference); }
 };
 
 /// Loads a motion file. Throws MotionFileError (line and key) on any error, including an

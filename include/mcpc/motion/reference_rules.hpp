@@ -27,14 +27,15 @@
 // yaw reference would twist the legs past their limits after a few steps.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
 
 #include "mcpc/motion/contact_sequence.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
+#include "mcpc/preview/reference_source.hpp"
 
 namespace mcpc::motion {
 
@@ -101,6 +102,17 @@ class ReferenceTimeline {
   std::vector<double> starts_;
   std::vector<Vector3d> coms_;
   std::vector<double> yaws_;
+};
+
+/// The timeline as the controllers' reference source. Keeps a reference to `timeline`, which
+/// must outlive it.
+class TimelineReference final : public CentroidalReferenceSource {
+ public:
+  explicit TimelineReference(const ReferenceTimeline& timeline) : timeline_(timeline) {}
+  CentroidalReference reference(double t) const noexcept override { return timeline_.sample(t); }
+
+ private:
+  const ReferenceTimeline& timeline_;
 };
 
 /// Pushes every sample the planner needs now: the caller loop of centroidal_planner.hpp.

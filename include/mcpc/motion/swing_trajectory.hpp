@@ -14,11 +14,11 @@
 // velocity is continuous with the (static) contacts before and after the swing.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
+#include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/robot/pose.hpp"
 
 namespace mcpc::motion {
 

@@ -5,7 +5,7 @@
 // (it logs into vectors); the controller it drives is.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <array>
 #include <cstdint>
@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/control/motion_input.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/robot/robot_model.hpp"
-#include "mcpc/sim/motion_input.hpp"
-#include "mcpc/whole_body_controller.hpp"
 
 namespace mcpc::sim {
 

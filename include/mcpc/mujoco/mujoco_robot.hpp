@@ -34,8 +34,8 @@
 
 #include "mcpc/hal/robot_interface.hpp"
 #include "mcpc/math/types.hpp"
-#include "mcpc/mujoco/sensor_noise.hpp"
 #include "mcpc/robot/configuration.hpp"
+#include "mcpc/sim/sensor_noise.hpp"
 
 namespace mcpc::sim {
 

@@ -18,8 +18,8 @@
 //   origin); shift it with shift_moment() if another point is wanted.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>

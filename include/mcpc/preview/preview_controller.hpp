@@ -14,7 +14,7 @@
 // Gains are computed once (constructor, set_system); control() is noexcept and allocation-free.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 #include <sstream>

@@ -7,7 +7,7 @@
 // samples each cycle, 22 us in Table IV). Storage is row-major so a row is contiguous.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 #include <stdexcept>

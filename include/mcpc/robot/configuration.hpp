@@ -8,7 +8,7 @@
 // the same linear part but the angular velocity in the BASE frame: omega_mujoco = R_b^T omega_b.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 

@@ -8,15 +8,15 @@
 // (pinocchio's LOCAL_WORLD_ALIGNED). Six-vectors are [linear; angular] as w = [force; moment].
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
 
+#include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
 namespace mcpc::robot {
@@ -29,7 +29,7 @@ class Kinematics {
   /// Keeps a reference to `model`, which must outlive this object.
   /// `simd`: use the AVX2 + FMA forms of update() when the CPU has them (detected here; about
   /// 15 % faster); false keeps the portable forms, whose rounding is the same on every x86-64
-  /// CPU (see mcpc/detail/simd.hpp).
+  /// CPU (see mcpc/config/simd.hpp).
   explicit Kinematics(const RobotModel& model, bool simd = true);
 
   const RobotModel& model() const noexcept { return *model_; }

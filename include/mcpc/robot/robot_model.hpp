@@ -12,8 +12,8 @@
 // Joint i moves body i + 1, so joint i has velocity index kBaseDof + i.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <cstddef>
@@ -22,9 +22,9 @@
 #include <string_view>
 #include <vector>
 
+#include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/configuration.hpp"
-#include "mcpc/robot/pose.hpp"
 
 namespace mcpc::robot {
 

@@ -16,16 +16,16 @@
 // and allocation-free after construction.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Geometry>
 #include <string>
 
 #include "mcpc/hal/centroidal_state.hpp"
+#include "mcpc/math/pose.hpp"
 #include "mcpc/robot/configuration.hpp"
 #include "mcpc/robot/kinematics.hpp"
-#include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
 namespace mcpc::robot {

@@ -26,16 +26,16 @@
 // Velocity convention of the step: v of configuration.hpp (base angular part in world).
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <vector>
 
+#include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/robot/configuration.hpp"
 #include "mcpc/robot/kinematics.hpp"
-#include "mcpc/robot/pose.hpp"
 #include "mcpc/robot/robot_model.hpp"
 #include "mcpc/robot/tree_solver.hpp"
 

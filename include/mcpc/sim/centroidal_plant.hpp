@@ -20,7 +20,7 @@
 //     measured limb wrenches (what the F/T sensors read).
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Geometry>
 #include <array>

@@ -12,7 +12,7 @@
 //          joint-position-controlled robot would read.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <array>
 

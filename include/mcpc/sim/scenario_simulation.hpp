@@ -8,21 +8,18 @@
 // Not real-time code (it logs into vectors); the controller it drives is.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <string>
 #include <vector>
 
 #include "mcpc/contact/contact.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/motion/to_contact.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 
 namespace mcpc::sim {
-
-/// The wrench-distribution contact of a motion contact (vertices, margin, mu; `ridges` pyramid
-/// edges per vertex), posed at the spec's nominal pose. Throws std::invalid_argument.
-contact::Contact to_contact(const motion::ContactSpec& spec, int limb, int ridges = 4);
 
 /// ZMP [m] of a wrench [f; n] (moment about `point`) on the horizontal plane z = height:
 /// the point of that plane about which the horizontal moment vanishes. NaN if f_z <= 0.

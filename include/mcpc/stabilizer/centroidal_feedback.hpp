@@ -18,7 +18,7 @@
 // (alpha^d, alpha-dot^d) via CentroidalState::from_euler.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <cmath>
 #include <stdexcept>

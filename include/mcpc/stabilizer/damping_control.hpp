@@ -27,8 +27,8 @@
 // displacement state is kept, so the compliance pose does not jump.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <array>
 #include <limits>

@@ -7,7 +7,7 @@
 // reasonable choice, which is what the paper's Table III roughly does).
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <cmath>
 #include <stdexcept>

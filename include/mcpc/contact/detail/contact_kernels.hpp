@@ -2,13 +2,13 @@
 // generators stored by rows (each of the six rows contiguous: the layout the 6-row NNLS works on,
 // see nnls_row_kernels.hpp), and the weighted sum of eq. (14) over columns (6 per column,
 // contiguous), each in a portable form and an AVX2 + FMA form chosen at run time (see
-// mcpc/detail/simd.hpp). The two forms differ by rounding only. Plain `inline`: internal,
+// mcpc/config/simd.hpp). The two forms differ by rounding only. Plain `inline`: internal,
 // included by the contact implementation and the tests.
 #pragma once
 
 #include <Eigen/Core>
 
-#include "mcpc/detail/simd.hpp"
+#include "mcpc/config/simd.hpp"
 
 namespace mcpc::contact::detail {
 

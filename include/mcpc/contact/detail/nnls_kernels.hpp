@@ -19,7 +19,7 @@
 #include <cstring>
 #include <limits>
 
-#include "mcpc/detail/simd.hpp"
+#include "mcpc/config/simd.hpp"
 
 namespace mcpc::contact::detail {
 

@@ -16,8 +16,8 @@
 #include <cstring>
 #include <limits>
 
+#include "mcpc/config/simd.hpp"
 #include "mcpc/contact/detail/nnls_kernels.hpp"
-#include "mcpc/detail/simd.hpp"
 
 namespace mcpc::contact::detail {
 

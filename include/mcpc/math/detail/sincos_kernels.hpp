@@ -1,6 +1,6 @@
 // sin and cos of many angles at once, for the forward kinematics (one angle per joint, every
 // update): an AVX2 + FMA form, four angles per instruction, chosen at run time (see
-// mcpc/detail/simd.hpp), and the portable form, std::sin and std::cos per angle.
+// mcpc/config/simd.hpp), and the portable form, std::sin and std::cos per angle.
 //
 // The AVX2 form: x = k pi/2 + r with k = round(2 x / pi) and r in [-pi/4, pi/4] (Cody-Waite:
 // pi/2 split into three parts of 33, 33 and 53 bits, so k times the first two is exact for
@@ -16,7 +16,7 @@
 
 #include <cmath>
 
-#include "mcpc/detail/simd.hpp"
+#include "mcpc/config/simd.hpp"
 
 namespace mcpc::math::detail {
 

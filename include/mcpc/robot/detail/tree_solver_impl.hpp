@@ -2,7 +2,7 @@
 #pragma once
 #include "mcpc/robot/tree_solver.hpp"
 
-#include "mcpc/detail/simd.hpp"
+#include "mcpc/config/simd.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mcpc/detail/simd.hpp"
+#include "mcpc/config/simd.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::robot {

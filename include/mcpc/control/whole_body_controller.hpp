@@ -17,8 +17,8 @@
 // controller input it could not use, or an IK failure).
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
 #include <array>
@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "mcpc/contact/contact_set.hpp"
-#include "mcpc/controller.hpp"
+#include "mcpc/control/controller.hpp"
 #include "mcpc/hal/types.hpp"
 #include "mcpc/hal/validator.hpp"
 #include "mcpc/robot/kinematics.hpp"
@@ -278,5 +278,5 @@ class WholeBodyController {
 }  // namespace mcpc
 
 #ifndef MCPC_SEPARATE_COMPILATION
-#include "mcpc/detail/whole_body_controller_impl.hpp"
+#include "mcpc/control/detail/whole_body_controller_impl.hpp"
 #endif

@@ -14,8 +14,8 @@
 // is ever non-finite: a cycle whose results would be is rolled back and reported as degraded.
 #pragma once
 
-#include "mcpc/abi.hpp"
-#include "mcpc/detail/inline.hpp"
+#include "mcpc/config/abi.hpp"
+#include "mcpc/config/inline.hpp"
 
 #include <array>
 
@@ -25,19 +25,11 @@
 #include "mcpc/hal/limb.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
+#include "mcpc/preview/reference_source.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
 #include "mcpc/stabilizer/damping_control.hpp"
 
 namespace mcpc {
-
-/// Where the planner's horizon samples come from (the motion layer implements it).
-class CentroidalReferenceSource {
- public:
-  virtual ~CentroidalReferenceSource() = default;
-  /// The reference at time t [s]; called for every newly visible horizon sample. Must be
-  /// noexcept and allocation-free to keep update() so.
-  virtual CentroidalReference reference(double t) const noexcept = 0;
-};
 
 /// Every parameter of the pipeline; defaults are the paper's (Tables I-III, Sec. IV-B).
 struct ControllerParams {
@@ -226,5 +218,5 @@ class Controller {
 }  // namespace mcpc
 
 #ifndef MCPC_SEPARATE_COMPILATION
-#include "mcpc/detail/controller_impl.hpp"
+#include "mcpc/control/detail/controller_impl.hpp"
 #endif

@@ -1,6 +1,6 @@
 #pragma once
-#include "mcpc/detail/timing.hpp"
-#include "mcpc/whole_body_controller.hpp"
+#include "mcpc/control/detail/timing.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -4,7 +4,7 @@
 // update(t) is noexcept and allocates nothing, so it can run in the control loop.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <algorithm>
 #include <array>
@@ -12,10 +12,11 @@
 #include <unordered_map>
 
 #include "mcpc/contact/contact_set.hpp"
+#include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/math/so3.hpp"
-#include "mcpc/motion/motion_file.hpp"
-#include "mcpc/sim/scenario_simulation.hpp"
-#include "mcpc/whole_body_controller.hpp"
+#include "mcpc/motion/motion.hpp"
+#include "mcpc/motion/reference_rules.hpp"
+#include "mcpc/motion/to_contact.hpp"
 
 namespace mcpc::sim {
 
@@ -75,7 +76,10 @@ class MotionInput {
  public:
   /// Keeps a reference to `motion` (must outlive this); converts its contacts (allocates).
   explicit MotionInput(const motion::Motion& motion)
-      : motion_(&motion), timeline_(motion.make_timeline()), set_(kMaxLimbs) {
+      : motion_(&motion),
+        timeline_(motion.make_timeline()),
+        set_(kMaxLimbs),
+        references_(timeline_) {
     for (int l = 0; l < kMaxLimbs; ++l) {
       for (const motion::LimbPhase& ph : motion.sequence.phases(l)) {
         if (ph.kind != motion::PhaseKind::kContact) continue;
@@ -83,7 +87,6 @@ class MotionInput {
         if (l < kNumStandardLimbs) has_contact_[static_cast<std::size_t>(l)] = true;
       }
     }
-    references_.timeline = &timeline_;
     input_.contacts = &set_;
   }
   MotionInput(const MotionInput&) = delete;
@@ -178,10 +181,6 @@ class MotionInput {
   double end_time() const noexcept { return motion_->sequence.end_time(); }
 
  private:
-  struct Reference final : CentroidalReferenceSource {
-    const motion::ReferenceTimeline* timeline = nullptr;
-    CentroidalReference reference(double t) const noexcept override { return timeline->sample(t); }
-  };
   static double min_jerk(double tau) noexcept {
     tau = tau < 0.0 ? 0.0 : (tau > 1.0 ? 1.0 : tau);
     return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
@@ -300,7 +299,7 @@ class MotionInput {
   std::unordered_map<const motion::ContactSpec*, contact::Contact> contacts_;
   contact::ContactSet set_;
   WholeBodyInput input_;
-  Reference references_;
+  motion::TimelineReference references_;
   unsigned mask_ = 0;
 };
 

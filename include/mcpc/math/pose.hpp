@@ -1,7 +1,7 @@
 // Rigid transform (rotation + position) used for link, frame and task poses.
 #pragma once
 
-#include "mcpc/abi.hpp"
+#include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
 

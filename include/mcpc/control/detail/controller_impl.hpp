@@ -1,6 +1,6 @@
 #pragma once
-#include "mcpc/controller.hpp"
-#include "mcpc/detail/timing.hpp"
+#include "mcpc/control/controller.hpp"
+#include "mcpc/control/detail/timing.hpp"
 
 #include <chrono>
 #include <cmath>

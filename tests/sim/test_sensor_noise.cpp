@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "common/alloc_counter.hpp"
-#include "mcpc/mujoco/sensor_noise.hpp"
+#include "mcpc/sim/sensor_noise.hpp"
 
 namespace mcpc::sim {
 namespace {
