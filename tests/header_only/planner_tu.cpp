@@ -1,6 +1,15 @@
 // Second translation unit of test_header_only: the umbrella header again, and the planner.
 #include "mcpc/mcpc.hpp"
 
+// The old paths of moved headers forward to the new ones for one release.
+#include "mcpc/abi.hpp"
+#include "mcpc/controller.hpp"
+#include "mcpc/mujoco/sensor_noise.hpp"
+#include "mcpc/robot/pose.hpp"
+#include "mcpc/sim/motion_input.hpp"
+#include "mcpc/version.hpp"
+#include "mcpc/whole_body_controller.hpp"
+
 #ifndef MCPC_HEADER_ONLY
 #error "test_header_only must build the core header-only"
 #endif
