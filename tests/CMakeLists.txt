@@ -90,3 +90,15 @@ endif()
 # moves a pattern must move its mutation too (scripts/mutate.sh runs the list itself).
 add_test(NAME mutation_list_matches_the_code
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/mutate.sh --check)
+
+# Folders are layers: every header of include/mcpc includes only its own folder and the layers
+# below it (the table in scripts/check_layers.py); the self-test plants violations it must report.
+# (Standard library only: any python3 runs it.)
+find_program(MCPC_SYSTEM_PYTHON python3 HINTS /usr/bin)
+if(MCPC_SYSTEM_PYTHON)
+  add_test(NAME include_layers
+           COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                   ${PROJECT_SOURCE_DIR})
+  add_test(NAME include_layers_self_test
+           COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+endif()
