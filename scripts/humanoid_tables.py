@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The README's full-body tables, regenerated with mcpc-sim (paper Sec. V, Fig. 4, Sec. V-F, V-G).
+"""The full-body tables of docs/results.md, regenerated with mcpc-sim (paper Sec. V, Fig. 4, Sec. V-F, V-G).
 
 usage: /usr/bin/python3 scripts/humanoid_tables.py [BUILD_DIR] [OUT_DIR] [--jobs N]
 
@@ -25,7 +25,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-parser = argparse.ArgumentParser(description="full-body tables of the README")
+parser = argparse.ArgumentParser(description="full-body tables of docs/results.md")
 parser.add_argument("build", nargs="?", default=os.path.join(ROOT, "build"))
 parser.add_argument("out", nargs="?", default=os.path.join(ROOT, "out", "humanoid"))
 parser.add_argument("--jobs", type=int, default=2, help="simulations at a time")

@@ -101,4 +101,11 @@ if(MCPC_SYSTEM_PYTHON)
                    ${PROJECT_SOURCE_DIR})
   add_test(NAME include_layers_self_test
            COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+  # Every relative link of README.md, CHANGELOG.md and docs/ resolves (files and headings), and the
+  # README stays a front page (at most 220 lines).
+  add_test(NAME docs_links
+           COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py
+                   ${PROJECT_SOURCE_DIR})
+  add_test(NAME docs_links_self_test
+           COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --self-test)
 endif()
