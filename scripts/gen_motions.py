@@ -87,6 +87,9 @@ class Motion:
             if limb in self.limbs:
                 lines.append("  %s:" % limb)
                 lines += ["    " + p for p in self.limbs[limb]]
+        if hasattr(out, "write"):  # a stream (scripts/transform_motion.py)
+            out.write("\n".join(lines) + "\n")
+            return
         path = out or os.path.join(OUT, self.name + ".yaml")
         with open(path, "w") as f:
             f.write("\n".join(lines) + "\n")
@@ -278,16 +281,20 @@ def handrail_stairs(rail_height=1.0, vertical_offset=0.90, ds=0.2, out=None):
     m.write(out)
 
 
-def ladder(hand_y=0.2, foot_y=0.15, out=None):
+def ladder(hand_y=0.2, foot_y=0.15, spacing=0.2, rungs=2, out=None):
     # Feet 0.3 m apart on the rungs (not the 0.2 m of walking): while one hand moves, the other
     # pulls ~300 N towards the ladder 0.2 m off the centre line and the feet's friction holds
     # that yaw moment. With 0.2 m the left toe slid 2.9 and 3.2 cm on its rungs (the plan asked
     # it for the full mu = 0.6), the estimate anchored on it drifted 4.4 cm and the CoM ended
     # 3.6 cm from the reference; with 0.3 m: 1.0 and 1.1 cm, 1.1 cm, 5 mm.
-    x_ladder, spacing = 0.3, 0.2
+    # spacing and rungs: the shipped file is the paper's 200 mm ladder climbed by two rungs;
+    # scripts/transform_motion.py --ladder writes others (docs/results.md).
+    x_ladder = 0.3
+    words = {2: "two", 3: "three", 4: "four"}
     m = Motion("ladder",
-               "Fig. 4C: climbing a vertical ladder (200 mm rung spacing, 75 mm rung depth) by two "
-               "rungs: toe contacts on the rungs, grasped rungs for the hands")
+               "Fig. 4C: climbing a vertical ladder (%d mm rung spacing, 75 mm rung depth) by %s "
+               "rungs: toe contacts on the rungs, grasped rungs for the hands"
+               % (round(1000 * spacing), words.get(rungs, str(rungs))))
     m.header = ["defaults: {mu: 0.6, margin: 0.005, size: [0.24, 0.14], swing_height: 0.05,"
                 " grasp_radius: 0.02, grasp_width: 0.08, grasp_points: 4}",
                 "reference: {rule: ladder, ladder_centre: [%s, 0], ladder_forward: [1, 0],"
@@ -308,16 +315,18 @@ def ladder(hand_y=0.2, foot_y=0.15, out=None):
     def grip(name, y, rung):  # rung axis along the world y axis: identity grasp frame
         return m.contact(name, [x_ladder, y, spacing * rung], kind="grasp")
 
+    # The hands start on the rung nearest 1.2 m up (the sixth of the 200 mm ladder).
+    h0 = int(round(1.2 / spacing))
     cur = {"left_foot": "lf0", "right_foot": "rf0",
-           "left_hand": grip("lh6", hand_y, 6), "right_hand": grip("rh6", -hand_y, 6)}
+           "left_hand": grip("lh%d" % h0, hand_y, h0), "right_hand": grip("rh%d" % h0, -hand_y, h0)}
     since = dict.fromkeys(cur, 0.0)
     t, swing, settle = 1.0, 0.8, 0.3
     order = []
-    for k in range(1, 3):
+    for k in range(1, rungs + 1):
         order += [("right_foot", toe("rf%d" % k, -foot_y, k)),
                   ("left_foot", toe("lf%d" % k, foot_y, k)),
-                  ("right_hand", grip("rh%d" % (6 + k), -hand_y, 6 + k)),
-                  ("left_hand", grip("lh%d" % (6 + k), hand_y, 6 + k))]
+                  ("right_hand", grip("rh%d" % (h0 + k), -hand_y, h0 + k)),
+                  ("left_hand", grip("lh%d" % (h0 + k), hand_y, h0 + k))]
     # Swings leave and meet the rungs along z and go back at mid-swing (3/4 of the offset) to
     # pass under the next rung. A toe (the front 75 mm of the sole on a 75 mm rung) goes back
     # 0.15 m: the sole clears the next rung by 5 cm (with 0.1 m its toe struck the rung from
