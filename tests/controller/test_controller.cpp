@@ -509,6 +509,62 @@ TEST(Controller, ResetWithReferencesPrefillsTheHorizon) {
   EXPECT_EQ(eager.update(in, eager_ref).status, ControllerStatus::kNotInitialized);
 }
 
+// A heading near +-180 deg: the estimate's Euler angles are principal values (yaw in (-pi, pi]),
+// a reference's yaw need not be (the feet's heading, unwrapped). The robot facing -pi + 1e-3
+// against a reference of pi - 1e-3 is 2 mrad from its reference heading; the planner tracked the
+// numbers and planned a whole turn about the vertical (the ladder turned by 180 deg fell at
+// 0.27 s with a grip torn off). With both resets the plan must be the one of a controller
+// started from the same rotation written on the reference's branch (yaw pi + 1e-3): the same
+// desired orientations to round-off, and so within 2 mrad and its overshoot of the start.
+TEST(Controller, EulerBranchOfTheReferenceAtReset) {
+  class Heading final : public mcpc::CentroidalReferenceSource {
+   public:
+    Heading(const Vector3d& c, double yaw) : c_(c), yaw_(yaw) {}
+    mcpc::CentroidalReference reference(double) const noexcept override {
+      mcpc::CentroidalReference r;
+      r.com = c_;
+      r.euler = Vector3d(0.0, 0.0, yaw_);
+      return r;
+    }
+
+   private:
+    Vector3d c_;
+    double yaw_;
+  };
+  const auto b = scenes::scene_b();
+  const double pi = 3.14159265358979323846;
+  for (const double sign : {1.0, -1.0}) {
+    const Heading ref(b.com, sign * (pi - 1e-3));
+    auto facing = [&](double yaw) {
+      return CentroidalState::from_euler(b.com, Vector3d::Zero(), Vector3d(0.0, 0.0, yaw),
+                                         Vector3d::Zero());
+    };
+    const CentroidalState principal = facing(-sign * (pi - 1e-3));
+    const CentroidalState same_branch = facing(sign * (pi + 1e-3));
+    ASSERT_LT((principal.rotation - same_branch.rotation).norm(), 1e-12);
+    for (const bool eager : {false, true}) {
+      Controller c, expected;
+      ASSERT_TRUE(eager ? c.reset(principal, ref, 0.0) : c.reset(principal, 0.0));
+      ASSERT_TRUE(expected.reset(same_branch, ref, 0.0));
+      ControllerInput in = input_for(b.contacts, principal);
+      ControllerInput in_expected = input_for(b.contacts, same_branch);
+      double worst = 0.0, turned = 0.0;
+      for (int k = 0; k < 1000; ++k) {  // 2 s, the whole horizon
+        const ControllerOutput& o = c.update(in, ref);
+        const ControllerOutput& e = expected.update(in_expected, ref);
+        ASSERT_EQ(o.status, e.status) << o.message;
+        worst = std::max(worst, (o.desired.rotation - e.desired.rotation).norm());
+        turned = std::max(
+            turned, mcpc::so3::log(o.desired.rotation * principal.rotation.transpose()).norm());
+        in.actual = o.desired;
+        in_expected.actual = e.desired;
+      }
+      EXPECT_LT(worst, 1e-9) << "sign " << sign << " eager " << eager;
+      EXPECT_LT(turned, 2.0 * 2e-3) << "sign " << sign << " eager " << eager;
+    }
+  }
+}
+
 // Coarse guard only (the machine is shared): one update of the ladder scene (C), the paper's
 // heaviest, stays well inside the paper's 2 ms control period. Benchmarks measure the real time.
 TEST(Controller, UpdateFitsTheControlPeriod) {

@@ -196,6 +196,11 @@ class Controller {
 
  private:
   const char* check(const ControllerInput& input) noexcept;
+  /// Pulls the samples the planner needs; the first after a reset also puts the planner's Euler
+  /// angles on the branch of that sample (each angle moved by a multiple of 2 pi, the same
+  /// rotation): a heading near +-180 deg read as -pi + e against a reference of pi - e made the
+  /// plan turn the robot a whole turn about the vertical.
+  void pull_references(const CentroidalReferenceSource& references) noexcept;
 
   ControllerParams params_;
   CentroidalPlanner planner_;
@@ -209,6 +214,8 @@ class Controller {
   Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]
   ControllerOutput out_;
   bool initialized_ = false;
+  bool align_euler_ = false;  // the next pulled sample sets the Euler branch (reset)
+  double reset_time_ = 0.0;
   const char* not_initialized_ = "reset() not called";  // why update() refuses to run
   // The last desired limb rotation that passed so3::is_rotation, per limb (NaN: none): a contact
   // limb's R^d stays the same, so the check is a comparison on most cycles.

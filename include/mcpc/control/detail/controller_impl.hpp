@@ -126,6 +126,8 @@ MCPC_INLINE bool Controller::reset(const CentroidalState& initial, double t0) no
   s.euler = initial.euler;
   s.euler_rate = initial.euler_rate;
   planner_.reset(s, t0);
+  reset_time_ = t0;
+  align_euler_ = true;
   desired_ = s;
   com_integral_.setZero();
   damping_.reset();
@@ -145,10 +147,30 @@ MCPC_INLINE bool Controller::reset(const CentroidalState& initial,
                                    const CentroidalReferenceSource& references,
                                    double t0) noexcept {
   if (!reset(initial, t0)) return false;
-  while (planner_.needs_reference()) {
-    planner_.push_reference(references.reference(planner_.next_reference_time()));
-  }
+  pull_references(references);
   return true;
+}
+
+MCPC_INLINE void Controller::pull_references(const CentroidalReferenceSource& references) noexcept {
+  while (planner_.needs_reference()) {
+    const CentroidalReference r = references.reference(planner_.next_reference_time());
+    if (align_euler_) {
+      align_euler_ = false;
+      constexpr double kTurn = 2.0 * 3.14159265358979323846;
+      Vector3d shift = Vector3d::Zero();
+      for (int i = 0; i < 3; ++i) {
+        const double turns = std::round((r.euler(i) - desired_.euler(i)) / kTurn);
+        if (std::isfinite(turns)) shift(i) = kTurn * turns;
+      }
+      if (!shift.isZero()) {
+        desired_.euler += shift;
+        out_.planned.euler += shift;
+        out_.desired.euler += shift;
+        planner_.reset(desired_, reset_time_);  // the same first sample time: r is still it
+      }
+    }
+    planner_.push_reference(r);
+  }
 }
 
 MCPC_INLINE bool Controller::warm_start(const contact::ContactSet& contacts) noexcept {
@@ -227,9 +249,7 @@ MCPC_INLINE const ControllerOutput& Controller::update(
   const contact::ContactSet& contacts = *in.contacts;
 
   // 1. Newly visible horizon samples.
-  while (planner_.needs_reference()) {
-    planner_.push_reference(references.reference(planner_.next_reference_time()));
-  }
+  pull_references(references);
   const Clock::time_point t_ref = Clock::now();
 
   // 2. Preview control, eq. (5): r^p and w^p (moment about c^p).
