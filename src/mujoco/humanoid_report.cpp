@@ -189,7 +189,8 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
      << ", \"first_message\": " << json_string(r.fault_message) << "}";
   os << ", \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
      << ", \"missed\": " << r.grasp_misses
-     << ", \"max_release_force\": " << num(r.max_grasp_release_force) << "}";
+     << ", \"max_release_force\": " << num(r.max_grasp_release_force)
+     << ", \"max_engage_distance\": " << num(r.max_grasp_engage_distance) << "}";
   os << ", \"angular_momentum\": {\"base_vs_model\": " << num(r.momentum_base_error)
      << ", \"all_vs_model\": " << num(r.momentum_all_error)
      << ", \"all_vs_model_commanded\": " << num(r.momentum_commanded_error)

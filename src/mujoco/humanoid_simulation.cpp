@@ -669,6 +669,9 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       if (e.kind == GraspEvent::Kind::kReleased) {
         res.max_grasp_release_force = std::max(res.max_grasp_release_force, e.force);
       }
+      if (e.kind == GraspEvent::Kind::kEngaged) {
+        res.max_grasp_engage_distance = std::max(res.max_grasp_engage_distance, e.distance);
+      }
     }
   }
   if (k > 0) {

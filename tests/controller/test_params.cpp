@@ -326,6 +326,14 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
     rows.push_back({"activation_time_constant",
                     [v](P& p) { p.activation_time_constant = v; },
                     {wbc + ".activation_time_constant"}});
+    rows.push_back({"grasp_placement_time_constant",
+                    [v](P& p) { p.grasp_placement_time_constant = v; },
+                    {wbc + ".grasp_placement_time_constant"}});
+  }
+  for (const double v : {-1e-3, kNaN, kInf}) {
+    rows.push_back({"max_grasp_placement",
+                    [v](P& p) { p.max_grasp_placement = v; },
+                    {wbc + ".max_grasp_placement"}});
   }
   for (int i = 0; i < 3; ++i) {
     for (const double v : {-1.0, kNaN, kInf}) {

@@ -206,6 +206,78 @@ TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
   EXPECT_LT(so3::log(end.rotation * in.limbs[2].rotation.transpose()).norm(), 0.5 * 0.0025 + 1e-4);
 }
 
+// The leg servos give under load: the real ankles pitch `delta` = 0.02 rad beyond their
+// command, so the real robot stands on its soles pitched forward of the IK's, and a hand placed
+// by the IK lands where the real base carries the IK's point: T_real T_cmd^-1 x (centimetres
+// for a hand 1.2 m above the ankles; the body's own shift by the feedback changes the figure,
+// the test computes it from its ground truth). With a grasp target the IK aims on the measured
+// base (grasp placement): the real hand ends on the target to the IK's tolerance (after 2 s the
+// lags of 0.1-0.15 s have decayed to e^-13) and the commanded one off it by that offset. With
+// max_grasp_placement = 0, or a surface target (the palm's), the commanded hand is on the
+// target and the real one misses by exactly the offset.
+TEST(WholeBodyController, AGraspTargetIsReachedOnTheMeasuredBase) {
+  Standing st;
+  const robot::RobotModel& m = st.m;
+  const double delta = 0.02;
+  const int ankles[2] = {m.joint_index("l_ankle_p"), m.joint_index("r_ankle_p")};
+  const int sole = m.frame_index("l_sole");
+  robot::Kinematics kin(m);
+  kin.update(st.q);
+  const robot::Pose sole0 = kin.frame_pose(sole);
+  // The real robot for a commanded one: ankles deflected, base placed so the left sole stays
+  // where it stands (both legs deflect alike, so the right one stays too).
+  auto real = [&](const robot::Configuration& cmd) {
+    robot::Configuration q = cmd;
+    for (int j : ankles)
+      q.joints(j) += delta;
+    q.base_position.setZero();
+    q.base_rotation.setIdentity();
+    kin.update(q);
+    const robot::Pose s = kin.frame_pose(sole);  // in the base frame
+    q.base_rotation = sole0.rotation * s.rotation.transpose();
+    q.base_position = sole0.position - q.base_rotation * s.position;
+    return q;
+  };
+  for (const bool placement : {true, false}) {
+    for (const bool is_grasp : {true, false}) {
+      WholeBodyControllerParams p;
+      if (!placement) p.max_grasp_placement = 0.0;
+      WholeBodyController wbc(m, humanoid_layout(), p);
+      robot::Configuration q = real(st.q);
+      ASSERT_TRUE(wbc.reset(synthesize(m, q, st.env, 0.0), st.in, 0.0, st.q.joints));
+      const Hold hold(wbc.output().actual.com);
+      const int frame = m.frame_index(is_grasp ? "l_grasp" : "l_palm");
+      kin.update(st.q);
+      const robot::Pose start = kin.frame_pose(frame);
+      WholeBodyInput in = st.in;
+      in.limbs[2] = {true, start.position + Vector3d(0.05, 0.0, 0.05), start.rotation, is_grasp};
+      for (int k = 1; k <= 1000; ++k) {
+        wbc.update(synthesize(m, q, st.env, 0.002 * k), in, hold);
+        q = real(wbc.commanded_configuration());
+      }
+      const robot::Configuration& cmd = wbc.commanded_configuration();
+      const Vector3d x = in.limbs[2].position;
+      const Vector3d offset =
+          q.base_position +
+          q.base_rotation * (cmd.base_rotation.transpose() * (x - cmd.base_position)) - x;
+      ASSERT_GT(offset.norm(), 0.005);  // the deflection matters
+      kin.update(q);
+      const Vector3d real_miss = kin.frame_pose(frame).position - x;
+      kin.update(cmd);
+      const Vector3d commanded_miss = kin.frame_pose(frame).position - x;
+      const std::string what = std::string("placement ") + (placement ? "on" : "off") +
+                               (is_grasp ? ", grasp" : ", surface");
+      if (placement && is_grasp) {
+        EXPECT_LT(real_miss.norm(), 1e-3) << what;
+        EXPECT_LT((commanded_miss + offset).norm(), 1e-3) << what;
+      } else {
+        EXPECT_LT(commanded_miss.norm(), 1e-3) << what;
+        EXPECT_LT((real_miss - offset).norm(), 1e-3) << what;
+      }
+    }
+  }
+}
+
 TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
   Standing st;
   WholeBodyControllerParams p;

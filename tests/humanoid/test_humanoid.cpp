@@ -194,6 +194,14 @@ TEST(Humanoid, ClimbsTheLadder) {
   EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
   EXPECT_EQ(r.grasp_slips, 0);
   EXPECT_EQ(r.grasp_misses, 0);
+  // The hands take their rungs well inside the grip's 3 cm capture distance. With the grasp
+  // target mapped from the estimated base into the IK's (grasp placement), what is left is the
+  // swinging arm's own sag under its weight (about 7.5 kg, 0.25 m ahead of the shoulder, on
+  // 1500 N m/rad servos: 12 mrad, 7 mm at the 0.55 m reach; the elbow and the wrist add about
+  // 1 mm) and the estimate's error. Before the placement a hand stopped 30.0 mm from its rung,
+  // the body 25 mm and 24 mrad behind the IK's, and any change of 0.01 deg or 3 % of the timing
+  // made it miss (issue 28).
+  EXPECT_LE(r.max_grasp_engage_distance, 0.008 + r.max_estimate_error);
   expect_touches_only_planned_contacts(m, r, 0, 1, 0.15, 0.03);
 }
 

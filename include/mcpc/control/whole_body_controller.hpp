@@ -108,6 +108,19 @@ struct WholeBodyControllerParams {
   /// the hand, and the IK's compromise drove the knees at their velocity limit (scaffold_wall,
   /// 4.9 s: the feet chattered on the boards and slid).
   double activation_time_constant = 0.15;
+  /// Grasp placement: while a limb's target is a grasp (WholeBodyLimbTarget::grasp) and no
+  /// contact holds the limb yet (a hand reaching for a bar, or in C^d before touchdown), its IK
+  /// target x is moved to where the IK's own base must put it for the robot's measured base to
+  /// reach x: by d = p_b + R_b R_c^T (x - p_c) - x (p_c, R_c the IK's base, p_b, R_b the
+  /// estimate's: IMU, encoders, anchor), followed as a first-order lag of this time constant
+  /// [s]. The two bases differ by the servos' deflection under load: while a ladder hand moves,
+  /// the other arm, the waist and the legs give 20-60 mrad, the robot's base sits 25 mm behind
+  /// and 24 mrad back from the IK's, and the hand stopped 30 mm from its rung, the grip's capture
+  /// distance. A surface contact needs no such aim (the limb's foothold is where it lands); a
+  /// grip does. After touchdown d fades with foothold_time_constant (the foothold takes over).
+  double grasp_placement_time_constant = 0.1;
+  /// Bound of |d| [m]; 0 turns the grasp placement off.
+  double max_grasp_placement = 0.05;
   /// Rejected sensor readings in a row that are bridged with the previous estimate (kDegraded)
   /// before the controller holds its last command (kHolding).
   int max_bridged_readings = 10;
@@ -268,6 +281,7 @@ class WholeBodyController {
   std::array<bool, kNumStandardLimbs> touched_{};
   std::array<Vector3d, kNumStandardLimbs> ik_offset_{};  // o of foothold_time_constant
   std::array<bool, kNumStandardLimbs> was_active_{};     // target active in the last cycle
+  std::array<Vector3d, kNumStandardLimbs> placement_{};  // d of grasp_placement (world)
   // Offsets of activation_time_constant: position [m] and rotation vector [rad] (world).
   std::array<Vector3d, kNumStandardLimbs> start_offset_p_{}, start_offset_r_{};
   ControllerInput cin_;

@@ -182,6 +182,9 @@ struct HumanoidRunResult {
   std::array<double, kNumStandardLimbs> peak_normal_force{};
   int grasps = 0, grasp_slips = 0, grasp_misses = 0;  ///< engaged / slipped / missed grasps
   double max_grasp_release_force = 0.0;  ///< largest grip force at a planned release [N]
+  /// Largest distance of a hand's grasp site from its bar's contact frame when its grip engaged
+  /// [m] (GraspOptions::capture_distance is the limit; a grip that starts held counts 0).
+  double max_grasp_engage_distance = 0.0;
   /// Paper Sec. V-F, means over the run from the ground truth (q, qdot of MuJoCo) [kg m^2/s]:
   /// |I_base w - I w|, |I_all qdot - I w| and |I w - I alphadot|, with w the base angular
   /// velocity (world), I_all the angular rows of the centroidal momentum matrix, I_base its base

@@ -71,6 +71,14 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.activation_time_constant = " +
                                 std::to_string(activation_time_constant) + " must be > 0 [s]");
   }
+  if (!finite_positive(grasp_placement_time_constant)) {
+    throw std::invalid_argument("WholeBodyControllerParams.grasp_placement_time_constant = " +
+                                std::to_string(grasp_placement_time_constant) + " must be > 0 [s]");
+  }
+  if (!(max_grasp_placement >= 0.0) || !std::isfinite(max_grasp_placement)) {
+    throw std::invalid_argument("WholeBodyControllerParams.max_grasp_placement = " +
+                                std::to_string(max_grasp_placement) + " must be >= 0 [m]");
+  }
   if (ik_max_iterations < 1) {
     throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
                                 std::to_string(ik_max_iterations) + " must be >= 1");
@@ -362,6 +370,7 @@ MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
     foothold_[li].setZero();
     touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
     ik_offset_[li].setZero();
+    placement_[li].setZero();
     was_active_[li] = input.limbs[li].active;
     start_offset_p_[li].setZero();
     start_offset_r_[li].setZero();
@@ -509,6 +518,28 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
   }
 
+  // Grasp placement (grasp_placement_time_constant): a grasp target in the IK's world.
+  const double follow = 1.0 - std::exp(-params_.controller.planner.control_dt /
+                                       params_.grasp_placement_time_constant);
+  const robot::Configuration& q_est = estimator_.configuration();
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool held = input.contacts->find(l) != nullptr && touched_[li];
+    if (!input.limbs[li].active || !input.limbs[li].grasp || params_.max_grasp_placement <= 0.0) {
+      placement_[li].setZero();
+    } else if (held) {
+      placement_[li] *= 1.0 - blend;
+    } else {
+      const Vector3d x = co.limbs[li].compliance_position + ik_offset_[li];
+      const Vector3d d =
+          q_est.base_position +
+          q_est.base_rotation * (q_cmd_.base_rotation.transpose() * (x - q_cmd_.base_position)) - x;
+      placement_[li] += follow * (d - placement_[li]);
+      const double n = placement_[li].norm();
+      if (n > params_.max_grasp_placement) placement_[li] *= params_.max_grasp_placement / n;
+    }
+  }
+
   // Targets that appear start at the commanded limb pose (activation_time_constant).
   const double fade =
       std::exp(-params_.controller.planner.control_dt / params_.activation_time_constant);
@@ -548,7 +579,8 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
                                       : params_.swing_weight);
     robot::Pose target;
     // In contact the compliance displacement is applied at the foothold, where the limb is.
-    target.position = co.limbs[li].compliance_position + ik_offset_[li] + start_offset_p_[li];
+    target.position =
+        co.limbs[li].compliance_position + ik_offset_[li] + start_offset_p_[li] - placement_[li];
     target.rotation = so3::exp(start_offset_r_[li]) * co.limbs[li].compliance_rotation;
     ik_.set_target(task, target);
   }
