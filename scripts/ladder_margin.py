@@ -27,9 +27,10 @@ def stands(sim, motion, extra):
     with tempfile.TemporaryDirectory() as d:
         r = subprocess.run([sim, motion, "--out", d, "--no-plots"] + extra, capture_output=True,
                            text=True)
-    if r.returncode not in (0, 1):
+    if r.returncode not in (0, 1, 3, 4):  # mcpc-sim: 2 is bad input
         raise SystemExit(r.stderr)
-    return not json.loads(r.stdout)["fell"]
+    d = json.loads(r.stdout)
+    return not d["fell"] and not d.get("diverged", False)
 
 
 def bisect(ok, lo, hi, steps):
