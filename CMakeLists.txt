@@ -71,7 +71,9 @@ target_link_libraries(mcpc_core_compiled PUBLIC mcpc_core PRIVATE $<BUILD_INTERF
 
 # ---- mcpc::io: URDF loading (urdfdom) and YAML motion files (yaml-cpp) -----------------------
 add_library(mcpc_io STATIC ${PROJECT_SOURCE_DIR}/src/io/urdf_loader.cpp
-                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp)
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/robot_description.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_fit.cpp)
 add_library(mcpc::io ALIAS mcpc_io)
 set_target_properties(mcpc_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
 target_link_libraries(mcpc_io PUBLIC mcpc_core_compiled PRIVATE urdfdom::urdfdom_model yaml-cpp
@@ -179,7 +181,7 @@ install(TARGETS mcpc EXPORT mcpc-targets)
 install(EXPORT mcpc-targets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${MCPC_HEADER_EXCLUDES})
 # The humanoid, the paper's motion files and the plot scripts, for mcpc-sim and the examples.
-install(DIRECTORY examples/models examples/motions DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
+install(DIRECTORY examples/models examples/motions examples/robots DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
 install(PROGRAMS scripts/plot_humanoid.py scripts/plot_scenario.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc/scripts)
 configure_package_config_file(cmake/mcpcConfig.cmake.in ${PROJECT_BINARY_DIR}/mcpcConfig.cmake

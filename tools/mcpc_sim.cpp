@@ -1,8 +1,9 @@
 // mcpc-sim: runs a motion file full body on the mcpc humanoid in MuJoCo, the controller seeing only
 // encoders, F/T sensors and the IMU, and prints one JSON object with the run's figures.
 //
-//   mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise] [--no-feedback]
-//            [--duration S] [--video] [--seed N] [--model-dir DIR] [--no-plots]
+//   mcpc-sim [--robot ROBOT.yaml] MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E]
+//            [--noise] [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]
+//            [--no-plots]
 //
 // Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
 // |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
@@ -35,11 +36,12 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
-    "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
-    "                [--no-plots] [--knows-moving] [--fault KIND,T,D[,INDEX,MAGNITUDE]]\n"
-    "                [--angular-momentum-task]\n"
-    "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
+    "usage: mcpc-sim [--robot ROBOT.yaml] MOTION.yaml [--out DIR] [--push T,VX,VY]\n"
+    "                [--mass-error E] [--noise] [--no-feedback] [--duration S] [--video]\n"
+    "                [--seed N] [--model-dir DIR] [--no-plots] [--knows-moving]\n"
+    "                [--fault KIND,T,D[,INDEX,MAGNITUDE]] [--angular-momentum-task]\n"
+    "  Runs MOTION full body on a robot in MuJoCo and prints a JSON summary.\n"
+    "  --robot FILE     robot description (docs/robots.md; default: the mcpc humanoid)\n"
     "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
     "                   <stem> is MOTION's file name without its extension\n"
     "  --push T,VX,VY   change the CoM velocity by (VX, VY) m/s at time T s\n"
@@ -192,6 +194,8 @@ int main(int argc, char** argv) {
       if (s < 0 || s != static_cast<double>(static_cast<long long>(s)))
         bad("--seed: a non-negative integer");
       opt.seed = static_cast<std::uint64_t>(s);
+    } else if (a == "--robot") {
+      opt.robot = value();
     } else if (a == "--model-dir") {
       opt.model_dir = value();
     } else if (a == "--com-tolerance") {

@@ -532,8 +532,19 @@ class UrdfLoader {
       urdf::LinkConstSharedPtr link;
       int body;      // body this link belongs to (-1: it starts a new body)
       Pose in_body;  // link frame in that body's frame
+      int parent_frame;
     };
-    std::vector<Item> stack{{root, -1, Pose{}}};
+    std::vector<Item> stack{{root, -1, Pose{}, -1}};
+    std::vector<bool> lock_used(opt.locked_joints.size(), false);
+    auto locked = [&](const std::string& name) -> const LockedJoint* {
+      for (std::size_t k = 0; k < opt.locked_joints.size(); ++k) {
+        if (opt.locked_joints[k].name == name) {
+          lock_used[k] = true;
+          return &opt.locked_joints[k];
+        }
+      }
+      return nullptr;
+    };
     std::vector<LinkInertial> inertials;
     while (!stack.empty()) {
       Item it = stack.back();
@@ -547,7 +558,30 @@ class UrdfLoader {
       const urdf::JointConstSharedPtr pj = link.parent_joint;
       int body = it.body;
       Pose in_body = it.in_body;
-      if (!pj) {  // root: the floating base
+      const LockedJoint* lock = pj ? locked(pj->name) : nullptr;
+      if (lock != nullptr) {
+        if (pj->type == urdf::Joint::FIXED) {
+          fail(lines.joint(pj->name) + ": is fixed already and cannot be locked");
+        }
+        Vector3d axis(pj->axis.x, pj->axis.y, pj->axis.z);
+        if (!finite(axis) || axis.norm() < 1e-9) fail(lines.joint(pj->name) + ": zero axis");
+        axis.normalize();
+        const bool bounded = pj->type != urdf::Joint::CONTINUOUS && pj->limits;
+        if (!std::isfinite(lock->value) ||
+            (bounded && (lock->value < pj->limits->lower || lock->value > pj->limits->upper))) {
+          std::ostringstream s;
+          s << lines.joint(pj->name) << ": locked at " << lock->value << ", outside its limits";
+          if (bounded) s << " [" << pj->limits->lower << ", " << pj->limits->upper << "]";
+          fail(s.str());
+        }
+        Pose motion;
+        if (pj->type == urdf::Joint::PRISMATIC) {
+          motion.position = lock->value * axis;
+        } else {
+          motion.rotation = Eigen::AngleAxisd(lock->value, axis).toRotationMatrix();
+        }
+        in_body = in_body * motion;  // stays in the parent's body like a fixed joint
+      } else if (!pj) {              // root: the floating base
         body = 0;
         m.bodies_.push_back(Body{});
         m.body_names_.push_back(link.name);
@@ -604,6 +638,8 @@ class UrdfLoader {
       f.name = link.name;
       f.body = body;
       f.placement = in_body;
+      f.parent = it.parent_frame;
+      const int frame_index = static_cast<int>(m.frames_.size());
       const LinkInertial li = read_inertial(link, opt, lines.link(link.name));
       f.has_inertial = li.present;
       f.mass = li.mass;
@@ -621,7 +657,7 @@ class UrdfLoader {
         const urdf::LinkConstSharedPtr child = urdf_model->getLink(cj->child_link_name);
         if (!child) fail(lines.joint(cj->name) + ": unknown child link");
         const Pose origin = to_pose(cj->parent_to_joint_origin_transform, lines.joint(cj->name));
-        stack.push_back(Item{child, body, in_body * origin});
+        stack.push_back(Item{child, body, in_body * origin, frame_index});
       }
     }
     // Per-body checks.
@@ -650,6 +686,27 @@ class UrdfLoader {
         << opt.expected_total_mass << " kg (tolerance " << 100.0 * opt.total_mass_tolerance
         << " %)";
       fail(s.str());
+    }
+    for (std::size_t k = 0; k < opt.locked_joints.size(); ++k) {
+      if (!lock_used[k]) fail("locked joint '" + opt.locked_joints[k].name + "' is not a joint");
+    }
+    for (const ExtraFrame& e : opt.extra_frames) {
+      if (m.find_frame(e.name) >= 0) {
+        fail("extra frame '" + e.name + "' is already a frame (a URDF link or an extra frame)");
+      }
+      const int p = m.find_frame(e.parent);
+      if (p < 0) fail("extra frame '" + e.name + "': unknown parent frame '" + e.parent + "'");
+      if (!e.pose.position.allFinite() || !e.pose.rotation.allFinite() ||
+          (e.pose.rotation.transpose() * e.pose.rotation - Matrix3d::Identity()).norm() > 1e-9 ||
+          e.pose.rotation.determinant() < 0.0) {
+        fail("extra frame '" + e.name + "': pose is not finite or not a rotation");
+      }
+      Frame f;
+      f.name = e.name;
+      f.body = m.frames_[static_cast<std::size_t>(p)].body;
+      f.placement = m.frames_[static_cast<std::size_t>(p)].placement * e.pose;
+      f.parent = p;
+      m.frames_.push_back(f);
     }
     auto add_sensors = [&](const std::vector<std::string>& names, SensorType type) {
       for (const std::string& n : names) {

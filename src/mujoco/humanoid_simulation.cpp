@@ -24,6 +24,7 @@
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
+#include "mcpc/sim/robot_motion_fit.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 
 #ifndef MCPC_SOURCE_MODEL_DIR
@@ -57,24 +58,98 @@ double percentile(std::vector<double> v, double p) {
   return v[k];
 }
 
-// The nominal crouch of the mcpc humanoid (the MJCF keyframe), used as the IK posture.
-Eigen::VectorXd crouch(const robot::RobotModel& m) {
-  Eigen::VectorXd q = m.neutral_joints();
-  const std::pair<const char*, double> values[] = {{"hip_p", -0.42},
-                                                   {"knee_p", 0.84},
-                                                   {"ankle_p", -0.42},
-                                                   {"shoulder_p", 0.15},
-                                                   {"elbow_p", -0.6}};
-  for (const char* side : {"l_", "r_"}) {
-    for (const auto& [name, v] : values) {
-      const int j = m.find_joint(std::string(side) + name);
-      if (j >= 0) q(j) = v;
+// The description file of a run: the options' robot, else the humanoid's beside its models.
+std::string robot_file(const HumanoidSimOptions& opt) {
+  opt.validate();  // the options first: they need no file
+  if (!opt.robot.empty()) return opt.robot;
+  const std::string path = opt.model_dir + "/../robots/mcpc_humanoid.yaml";
+  if (!file_exists(path)) {
+    throw std::runtime_error("humanoid description not found: " + path +
+                             " (set MCPC_MODEL_DIR to the folder of mcpc_humanoid.urdf, or give "
+                             "a robot description)");
+  }
+  return path;
+}
+
+// What the controller takes from the robot: the limb frames and payloads, the IMU frame, the
+// planner's inertia, and the gains scaled by the one rule of docs/robots.md (x m / 105 kg:
+// forces and moments of a robot of another mass in proportion, the same motion per unit weight).
+void apply_robot(const robot::DescribedRobot& r, WholeBodyControllerParams& p) {
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    WholeBodyLimbFrames& f = p.limbs[static_cast<std::size_t>(l)];
+    const robot::LimbDescription& ld = r.description().limbs[static_cast<std::size_t>(l)];
+    f = WholeBodyLimbFrames{};
+    if (!ld.present) continue;
+    f.end = r.end_frame(l);
+    f.ft = r.ft_frame(l);
+    f.payload = r.payload(l);
+    f.grasp = r.grasp_frame(l);
+  }
+  p.estimator.imu_frame = r.imu_frame();
+  p.controller.planner.inertia = r.planner_inertia();
+  const double s = r.gain_scale();
+  if (s != 1.0) {
+    p.controller.feedback.kp *= s;
+    p.controller.feedback.kd *= s;
+    for (DampingLimbParams& g : p.controller.damping.limbs) {
+      for (DampingGains* phase : {&g.contact, &g.non_contact}) {
+        phase->kd *= s;
+        phase->ks *= s;
+      }
+    }
+    p.validator.max_force *= s;
+    p.validator.max_moment *= s;
+  }
+}
+
+// The MuJoCo names of a described robot's model.
+struct RobotMujocoNames {
+  std::string mjcf, asset_dir, contact_class, imu_site;
+  std::array<std::string, kNumStandardLimbs> ft_sites, grasp_bodies, grasp_sites;
+  std::array<std::vector<std::string>, kNumStandardLimbs> limb_geoms;
+  double hinge_half_width = 0.04;
+};
+
+RobotMujocoNames mujoco_names(const robot::DescribedRobot& r) {
+  const robot::RobotDescription& d = r.description();
+  const robot::MujocoDescription& m = d.mujoco;
+  RobotMujocoNames n;
+  if (m.model.empty()) {
+    r.fail(m.at.line > 0 ? m.at : robot::DescriptionKey{0, "mujoco.model"},
+           "missing: this build runs robots with their own MJCF only");
+  }
+  n.mjcf = m.model;
+  const std::size_t slash = m.model.find_last_of('/');
+  n.asset_dir = slash == std::string::npos ? "." : m.model.substr(0, slash);
+  n.contact_class = m.contact_class;
+  n.imu_site = m.imu_site.empty() ? r.imu_frame() : m.imu_site;
+  bool width_set = false;
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const robot::LimbDescription& ld = d.limbs[li];
+    if (!ld.present) continue;
+    n.ft_sites[li] = m.ft_sites[li].empty() ? r.ft_frame(l) : m.ft_sites[li];
+    n.grasp_sites[li] = m.grasp_sites[li].empty() ? r.grasp_frame(l) : m.grasp_sites[li];
+    n.grasp_bodies[li] = ld.grasp.present ? m.grasp_bodies[li] : "";
+    n.limb_geoms[li] = m.limb_geoms[li];
+    if (ld.grasp.present) {
+      if (n.grasp_bodies[li].empty()) {
+        r.fail(m.at, std::string("grasp_bodies.") + limb_name(l) +
+                         " missing: the body of your MJCF that holds a grasped bar");
+      }
+      const double half = 0.5 * ld.grasp_width;
+      if (width_set && half != n.hinge_half_width) {
+        r.fail(ld.grasp.at, "the hands' grasp widths differ (the simulated grip has one width)");
+      }
+      n.hinge_half_width = half;
+      width_set = true;
+    }
+    if (n.limb_geoms[li].empty()) {
+      r.fail(m.at, std::string("limb_geoms.") + limb_name(l) +
+                       " missing: the geoms of your MJCF with which the limb touches the world");
     }
   }
-  const int ls = m.find_joint("l_shoulder_r"), rs = m.find_joint("r_shoulder_r");
-  if (ls >= 0) q(ls) = 0.2;
-  if (rs >= 0) q(rs) = -0.2;
-  return q.cwiseMax(Eigen::VectorXd::Constant(q.size(), -1e9));
+  return n;
 }
 
 }  // namespace
@@ -136,7 +211,9 @@ WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
 }
 
 struct HumanoidLoop::Impl {
-  explicit Impl(const motion::Motion& m) : input(m) {}
+  Impl(const motion::Motion& m, const motion::MotionFit& fit)
+      : fitted(motion::fit_motion(m, fit)), input(fitted) {}
+  motion::Motion fitted;  // the motion fitted to the robot (MotionInput keeps a reference)
   MotionInput input;
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
@@ -144,29 +221,24 @@ struct HumanoidLoop::Impl {
 
 const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
 
-HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOptions& opt)
-    : motion_(&motion),
+HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSimOptions& opt)
+    : motion_(&input_motion),
       options_(opt),
       params_(opt.controller),
-      impl_(std::make_unique<Impl>(motion)) {
+      described_(std::make_unique<robot::DescribedRobot>(
+          robot::DescribedRobot::from_file(robot_file(opt)))),
+      model_(described_->shared_model()),
+      impl_(std::make_unique<Impl>(input_motion, robot_motion_fit(*described_))) {
+  motion_ = &impl_->fitted;
+  const motion::Motion& motion = *motion_;
   if (motion.centroidal_only) {
     throw std::invalid_argument("motion '" + motion.name +
                                 "' is centroidal-only (trajectory generation, e.g. the cartwheel "
                                 "of Fig. 8): it has no full-body execution");
   }
-  opt.validate();
-  const std::string urdf = opt.model_dir + "/mcpc_humanoid.urdf";
-  if (!file_exists(urdf)) {
-    throw std::runtime_error("humanoid model not found: " + urdf +
-                             " (set MCPC_MODEL_DIR to the folder of mcpc_humanoid.urdf)");
-  }
-  robot::LoadOptions lo;
-  for (const WholeBodyLimbFrames& f : params_.limbs) {
-    if (!f.ft.empty()) lo.force_torque_frames.push_back(f.ft);
-  }
-  lo.imu_frames = {params_.estimator.imu_frame};
-  model_ = std::make_unique<robot::RobotModel>(robot::RobotModel::from_urdf_file(urdf, lo));
+  const robot::DescribedRobot& described = *described_;
   const robot::RobotModel& model = *model_;
+  apply_robot(described, params_);
   {
     std::array<bool, kNumStandardLimbs> has_ft{};
     for (int l = 0; l < kNumStandardLimbs; ++l) {
@@ -181,7 +253,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   t0_ = t_ = seq.start_time();
   params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
 
-  const Eigen::VectorXd posture = crouch(model);
+  const Eigen::VectorXd posture = described.posture();
 
   // Rest poses of free limbs (where an approach starts): the crouch's limb frames relative to
   // its CoM and base orientation.
@@ -275,20 +347,25 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   if (params_.posture.size() == 0) params_.posture = q0.joints;
 
   // The robot in its scene.
+  const RobotMujocoNames names = mujoco_names(described);
   MujocoRobotParams rp;
   SceneOptions so;
-  so.robot_mjcf = opt.model_dir + "/mcpc_humanoid_robot.xml";
+  so.robot_mjcf = names.mjcf;
   so.grasp_hinge = opt.grasp_hinge;
+  so.contact_class = names.contact_class;
+  so.grasp_bodies = names.grasp_bodies;
+  so.torsional_friction = described.description().contact.friction[1];
+  so.rolling_friction = described.description().contact.friction[2];
   const Scene scene = make_scene(motion, so);
   rp.scene_xml = scene.xml;
-  rp.asset_dir = opt.model_dir;
+  rp.asset_dir = names.asset_dir;
   rp.physics_dt = opt.physics_dt;
   rp.control_dt = dt_;
   for (int j = 0; j < model.num_joints(); ++j)
     rp.joint_names.push_back(model.joint(j).name);
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    rp.ft_sites[static_cast<std::size_t>(l)] = params_.limbs[static_cast<std::size_t>(l)].ft;
-  }
+  rp.ft_sites = names.ft_sites;
+  rp.imu_site = names.imu_site;
+  rp.limb_geoms = names.limb_geoms;
   rp.seed = opt.seed;
   if (opt.sensor_noise) realistic_sensor_noise(rp);
   robot_ = std::make_unique<MujocoRobot>(rp);
@@ -309,6 +386,8 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
     GraspOptions go;
     go.capture_distance = opt.grasp_capture_distance;
     go.force_limit = opt.grasp_force_limit;
+    go.grasp_sites = names.grasp_sites;
+    go.hinge_half_width = names.hinge_half_width;
     impl_->grasps = std::make_unique<GraspManager>(motion, *robot_, go);
     impl_->grasps->update(t0_);  // bars held from the start
   }
@@ -392,7 +471,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   const motion::ReferenceTimeline& timeline = loop.timeline();
   const contact::ContactSet& set = loop.contacts();
   const WholeBodyInput& in = loop.input();
-  const motion::ContactSequence& seq = motion.sequence;
+  const motion::ContactSequence& seq = loop.motion().sequence;  // fitted to the robot
   const double dt = params.controller.planner.control_dt;
   const double t0 = loop.start_time();
 

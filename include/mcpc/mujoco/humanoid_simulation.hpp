@@ -16,6 +16,7 @@
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/robot/robot_description.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
 namespace mcpc::sim {
@@ -56,6 +57,11 @@ struct HumanoidSimOptions {
   static constexpr double kMaxPush = 10.0;        ///< largest push [m/s]
 
   std::string model_dir = default_model_dir();
+  /// The robot: a robot description file (docs/robots.md); empty: the mcpc humanoid's,
+  /// `model_dir`/../robots/mcpc_humanoid.yaml. Its frames, posture, planner inertia, gain scale,
+  /// motion fit and MuJoCo model replace the humanoid's; `controller.limbs` and
+  /// `controller.estimator.imu_frame` are taken from it.
+  std::string robot;
   double physics_dt = 0.001;  ///< [s]; must divide the control period
   /// The whole-body controller; `humanoid_controller_params(motion)` gives the paper's presets.
   WholeBodyControllerParams controller;
@@ -223,6 +229,9 @@ class HumanoidLoop {
   const contact::ContactSet& contacts() const noexcept;
   unsigned contact_mask() const noexcept;
   const motion::ReferenceTimeline& timeline() const noexcept;
+  /// The motion as it runs: the input fitted to the robot (DescribedRobot::motion_fit()).
+  const motion::Motion& motion() const noexcept { return *motion_; }
+  const robot::DescribedRobot& robot_description() const noexcept { return *described_; }
   const WholeBodyControllerParams& params() const noexcept { return params_; }
   /// The simulated grips (nullptr when the motion has no grasp).
   const GraspManager* grasps() const noexcept;
@@ -233,7 +242,8 @@ class HumanoidLoop {
   const motion::Motion* motion_;
   HumanoidSimOptions options_;
   WholeBodyControllerParams params_;
-  std::unique_ptr<robot::RobotModel> model_;
+  std::unique_ptr<robot::DescribedRobot> described_;
+  std::shared_ptr<const robot::RobotModel> model_;
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<MujocoRobot> robot_;
   std::unique_ptr<WholeBodyController> wbc_;

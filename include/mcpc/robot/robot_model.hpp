@@ -59,6 +59,9 @@ struct Frame {
   std::string name;
   int body = 0;
   Pose placement;  ///< body frame -> this frame
+  /// The frame of the parent URDF link (or, for LoadOptions::extra_frames, the frame it is
+  /// attached to); -1 for the root link.
+  int parent = -1;
   bool has_inertial = false;
   double mass = 0.0;                    ///< [kg] of this URDF link alone
   Vector3d com = Vector3d::Zero();      ///< [m] in this frame
@@ -82,6 +85,20 @@ inline constexpr int kMaxUrdfDepth = 64;
 /// read only up to this, so /dev/zero or a runaway file cannot exhaust memory.
 inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;
 
+/// A frame added to the model at a fixed pose in an existing frame (e.g. a sole centre defined
+/// in a robot description rather than in the URDF).
+struct ExtraFrame {
+  std::string name;    ///< must not be a URDF link or another extra frame
+  std::string parent;  ///< an existing frame (URDF link or an earlier extra frame)
+  Pose pose;           ///< parent frame -> this frame
+};
+
+/// A movable joint made rigid at a position (the RobotModel then has no such joint).
+struct LockedJoint {
+  std::string name;    ///< a revolute, continuous or prismatic joint of the URDF
+  double value = 0.0;  ///< [rad] or [m], within the joint's limits
+};
+
 /// Options of the URDF loader (its Params). All checks throw std::invalid_argument naming the
 /// offending link, joint, frame or value.
 struct LoadOptions {
@@ -93,6 +110,10 @@ struct LoadOptions {
   std::vector<std::string> force_torque_frames;
   /// Names of the frames carrying IMUs (must exist).
   std::vector<std::string> imu_frames;
+  /// Frames added after the URDF's links, in order (sensor frames may name them).
+  std::vector<ExtraFrame> extra_frames;
+  /// Joints treated as fixed at the given position (their links join the parent's body).
+  std::vector<LockedJoint> locked_joints;
   /// Smallest admissible body mass [kg] and principal inertia [kg m^2].
   double min_body_mass = 1e-6;
   double min_principal_inertia = 1e-12;

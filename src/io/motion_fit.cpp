@@ -1,0 +1,121 @@
+// Motions fitted to a robot's size (mcpc/motion/motion_fit.hpp).
+#include "mcpc/motion/motion_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace mcpc::motion {
+namespace {
+
+struct Rect {
+  double x0, x1, y0, y1;
+};
+
+Rect bounds(const std::vector<Eigen::Vector2d>& p) {
+  Rect r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+         std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const Eigen::Vector2d& v : p) {
+    r.x0 = std::min(r.x0, v.x());
+    r.x1 = std::max(r.x1, v.x());
+    r.y0 = std::min(r.y0, v.y());
+    r.y1 = std::max(r.y1, v.y());
+  }
+  return r;
+}
+
+// The contact's polygon equals the centred reference sole (any vertex order).
+bool is_reference_sole(const ContactSpec& c, double hx, double hy) {
+  if (c.num_vertices != 4) return false;
+  for (int k = 0; k < 4; ++k) {
+    const Vector3d& v = c.vertex_frames[static_cast<std::size_t>(k)].position;
+    if (std::abs(std::abs(v.x()) - hx) > 1e-9 || std::abs(std::abs(v.y()) - hy) > 1e-9) {
+      return false;
+    }
+  }
+  return true;
+}
+
+ContactSpec fit_foot(const ContactSpec& in, const MotionFit& fit) {
+  ContactSpec c = in;
+  c.pose.position.y() *= fit.foot_y_scale;
+  if (fit.sole.empty() || c.kind != ContactKind::kSurface) return c;
+  const double hx = 0.5 * fit.reference_sole_length, hy = 0.5 * fit.reference_sole_width;
+  const Rect robot = bounds(fit.sole);
+  if (is_reference_sole(in, hx, hy)) {
+    c.num_vertices = static_cast<int>(fit.sole.size());
+    for (std::size_t k = 0; k < fit.sole.size(); ++k) {
+      c.vertex_frames[k] = robot::Pose{};
+      c.vertex_frames[k].position = Vector3d(fit.sole[k].x(), fit.sole[k].y(), 0.0);
+    }
+    return c;
+  }
+  // A part of the sole: against the same edge along x (front half: the toe), spanning the same
+  // share of the width; the polygon stays in the world and the sole frame moves.
+  double cx = 0.0;
+  for (int k = 0; k < in.num_vertices; ++k)
+    cx += in.vertex_frames[static_cast<std::size_t>(k)].position.x() / in.num_vertices;
+  const double dx = cx >= 0.0 ? robot.x1 - hx : robot.x0 + hx;
+  const double ky = (robot.y1 - robot.y0) / (2.0 * hy);
+  for (int k = 0; k < in.num_vertices; ++k) {
+    Vector3d& v = c.vertex_frames[static_cast<std::size_t>(k)].position;
+    v.x() += dx;
+    v.y() = robot.y0 + (v.y() + hy) * ky;
+  }
+  c.pose.position -= c.pose.rotation * Vector3d(dx, 0.0, 0.0);
+  return c;
+}
+
+ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit) {
+  ContactSpec c = in;
+  c.pose.position.z() += fit.hand_z_offset;
+  const double y = c.pose.position.y();
+  if (y != 0.0) c.pose.position.y() += std::copysign(fit.hand_y_offset, y);
+  return c;
+}
+
+}  // namespace
+
+bool MotionFit::identity() const noexcept {
+  if (com_offset != 0.0 || foot_y_scale != 1.0 || hand_z_offset != 0.0 || hand_y_offset != 0.0) {
+    return false;
+  }
+  if (sole.empty()) return true;
+  const double hx = 0.5 * reference_sole_length, hy = 0.5 * reference_sole_width;
+  if (sole.size() != 4) return false;
+  for (const Eigen::Vector2d& v : sole) {
+    if (std::abs(v.x()) != hx || std::abs(v.y()) != hy) return false;
+  }
+  return true;
+}
+
+Motion fit_motion(const Motion& motion, const MotionFit& fit) {
+  if (fit.identity()) return motion;
+  Motion out;
+  out.name = motion.name;
+  out.description = motion.description;
+  out.centroidal_only = motion.centroidal_only;
+  out.reference = motion.reference;
+  out.reference.vertical_offset += fit.com_offset;
+  for (int limb = 0; limb < kMaxLimbs; ++limb) {
+    for (const LimbPhase& p : motion.sequence.phases(limb)) {
+      if (p.kind == PhaseKind::kContact) {
+        const ContactSpec c = is_foot(limb)   ? fit_foot(p.contact, fit)
+                              : is_hand(limb) ? fit_hand(p.contact, fit)
+                                              : p.contact;
+        out.sequence.add_contact_phase(limb, p.start, p.end, c);
+      } else if (p.kind == PhaseKind::kSwing) {
+        out.sequence.add_swing_phase(limb, p.start, p.end, p.swing);
+      }
+    }
+  }
+  try {
+    out.sequence.finalize();
+    out.reference.validate();
+  } catch (const std::invalid_argument& e) {
+    throw MotionFileError(motion.name + ": fitted to the robot: " + e.what(), 0, "");
+  }
+  return out;
+}
+
+}  // namespace mcpc::motion
