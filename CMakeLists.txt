@@ -106,7 +106,8 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
-                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp)
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/robot_mjcf.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
   # it exists (a build tree), else the installed share/mcpc/models, then /usr/share/mcpc/models
   # (the .deb's prefix); MCPC_MODEL_DIR overrides them.
@@ -115,7 +116,7 @@ if(mujoco_FOUND)
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc_io mcpc_sim mujoco::mujoco
-                        PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+                        PRIVATE urdfdom::urdfdom_model $<BUILD_INTERFACE:mcpc_warnings>)
   find_library(MCPC_OSMESA_LIBRARY OSMesa)
   find_path(MCPC_OSMESA_INCLUDE_DIR GL/osmesa.h)
   find_package(PNG QUIET)

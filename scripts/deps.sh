@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages mcpc needs to build, test (clang-14 and libFuzzer: the sanitizer
-# stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests.
+# stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests;
+# dart-doc for the Atlas v3 URDF and meshes (examples/robots/atlas_v3.yaml).
 # Uses sudo when not root; does nothing when everything is already installed.
 set -euo pipefail
 packages=(
@@ -12,6 +13,7 @@ packages=(
   python3-numpy python3-scipy python3-matplotlib
   pybind11-dev python3-dev python3-pytest
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  dart-doc
 )
 missing=()
 for p in "${packages[@]}"; do

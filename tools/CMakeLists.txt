@@ -23,3 +23,10 @@ else()
 endif()
 target_include_directories(mcpc-latency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 install(TARGETS mcpc-latency RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# mcpc-robot: robot descriptions (check, and the generated MJCF; needs mcpc::mujoco).
+if(TARGET mcpc_mujoco)
+  add_executable(mcpc-robot mcpc_robot.cpp)
+  target_link_libraries(mcpc-robot PRIVATE mcpc::mujoco mcpc_warnings)
+  install(TARGETS mcpc-robot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -22,6 +22,7 @@
 #include "mcpc/mujoco/renderer.hpp"
 #endif
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
 #include "mcpc/sim/robot_motion_fit.hpp"
@@ -104,7 +105,7 @@ void apply_robot(const robot::DescribedRobot& r, WholeBodyControllerParams& p) {
 
 // The MuJoCo names of a described robot's model.
 struct RobotMujocoNames {
-  std::string mjcf, asset_dir, contact_class, imu_site;
+  std::string mjcf, mjcf_text, asset_dir, contact_class, imu_site;
   std::array<std::string, kNumStandardLimbs> ft_sites, grasp_bodies, grasp_sites;
   std::array<std::vector<std::string>, kNumStandardLimbs> limb_geoms;
   double hinge_half_width = 0.04;
@@ -114,9 +115,32 @@ RobotMujocoNames mujoco_names(const robot::DescribedRobot& r) {
   const robot::RobotDescription& d = r.description();
   const robot::MujocoDescription& m = d.mujoco;
   RobotMujocoNames n;
-  if (m.model.empty()) {
-    r.fail(m.at.line > 0 ? m.at : robot::DescriptionKey{0, "mujoco.model"},
-           "missing: this build runs robots with their own MJCF only");
+  if (m.model.empty()) {  // generated from the URDF and the description
+    RobotMjcf g = make_robot_mjcf(r);
+    n.mjcf_text = std::move(g.xml);
+    n.asset_dir = ".";
+    n.contact_class = g.contact_class;
+    n.imu_site = g.imu_site;
+    n.ft_sites = g.ft_sites;
+    n.grasp_sites = g.grasp_sites;
+    n.grasp_bodies = g.grasp_bodies;
+    n.limb_geoms = g.limb_geoms;
+    bool width_set = false;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const robot::LimbDescription& ld = d.limbs[static_cast<std::size_t>(l)];
+      if (ld.grasp.present) {
+        if (width_set && 0.5 * ld.grasp_width != n.hinge_half_width) {
+          r.fail(ld.grasp.at, "the hands' grasp widths differ (the simulated grip has one width)");
+        }
+        n.hinge_half_width = 0.5 * ld.grasp_width;
+        width_set = true;
+      }
+      if (ld.present && n.limb_geoms[static_cast<std::size_t>(l)].empty()) {
+        r.fail(ld.end.at, std::string("limbs.") + limb_name(l) +
+                              ".contact missing: the generated model's collision box of the limb");
+      }
+    }
+    return n;
   }
   n.mjcf = m.model;
   const std::size_t slash = m.model.find_last_of('/');
@@ -351,6 +375,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   MujocoRobotParams rp;
   SceneOptions so;
   so.robot_mjcf = names.mjcf;
+  so.robot_mjcf_text = names.mjcf_text;
   so.grasp_hinge = opt.grasp_hinge;
   so.contact_class = names.contact_class;
   so.grasp_bodies = names.grasp_bodies;

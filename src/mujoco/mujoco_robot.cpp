@@ -52,11 +52,6 @@ void MujocoRobotParams::validate() const {
                                   "] = " + quoted(joint_names[j]) + " is empty or repeated");
     }
   }
-  for (std::size_t l = 0; l < ft_sites.size(); ++l) {
-    if (ft_sites[l].empty()) {
-      throw std::invalid_argument("MujocoRobotParams.ft_sites[" + std::to_string(l) + "] is empty");
-    }
-  }
   if (imu_site.empty()) throw std::invalid_argument("MujocoRobotParams.imu_site is empty");
   if (!std::isfinite(mass_scale) || mass_scale <= 0.0) {
     throw std::invalid_argument("MujocoRobotParams.mass_scale = " + std::to_string(mass_scale) +
@@ -214,6 +209,9 @@ void MujocoRobot::map_model() {
   };
   for (std::size_t l = 0; l < ft_site_.size(); ++l) {
     const std::string& name = params_.ft_sites[l];
+    ft_site_[l] = force_adr_[l] = torque_adr_[l] = -1;  // "": no sensor, the reading stays zero
+    ft_body_[l] = root_body_;
+    if (name.empty()) continue;
     ft_site_[l] = find_robot_site(name);
     ft_body_[l] = m_->site_bodyid[ft_site_[l]];
     force_adr_[l] = find_sensor(mjSENS_FORCE, ft_site_[l], "force", name);
@@ -241,6 +239,10 @@ void MujocoRobot::map_model() {
       }
       geom_class_[static_cast<std::size_t>(g)] = static_cast<int>(l);
     }
+    limb_body_[l] =
+        params_.limb_geoms[l].empty()
+            ? root_body_
+            : m_->geom_bodyid[mj_name2id(m_, mjOBJ_GEOM, params_.limb_geoms[l][0].c_str())];
   }
 
   // Grasp welds: weld or connect equalities whose body1 carries a limb geom (the hand) belong to
@@ -463,7 +465,7 @@ void MujocoRobot::update_truth_and_sample() noexcept {
     const double sign = robot_is_2 ? 1.0 : -1.0;
     const Vector3d f = sign * (frame_t * vec3(local));
     const Vector3d n = sign * (frame_t * vec3(local + 3));
-    const Vector3d site = vec3(d_->site_xpos + 3 * ft_site_[static_cast<std::size_t>(limb)]);
+    const Vector3d site = limb_point(limb);
     Vector6d& w = t.limb_contact_wrench[static_cast<std::size_t>(limb)];
     w.head<3>() += f;
     w.tail<3>() += n + (vec3(con.pos) - site).cross(f);
@@ -494,6 +496,7 @@ void MujocoRobot::update_truth_and_sample() noexcept {
     s.joint_positions[i] = t.joint_positions[i];
   }
   for (std::size_t l = 0; l < ft_site_.size(); ++l) {
+    if (force_adr_[l] < 0) continue;
     s.ft[l].force = -vec3(d_->sensordata + force_adr_[l]);    // HAL = -(parent on child)
     s.ft[l].moment = -vec3(d_->sensordata + torque_adr_[l]);  // same cut, same point
   }
@@ -501,6 +504,12 @@ void MujocoRobot::update_truth_and_sample() noexcept {
   s.imu.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   s.imu.angular_velocity = vec3(d_->sensordata + gyro_adr_);
   s.imu.linear_acceleration = vec3(d_->sensordata + acc_adr_);
+}
+
+Vector3d MujocoRobot::limb_point(int limb) const noexcept {
+  const int site = ft_site_[static_cast<std::size_t>(limb)];
+  if (site >= 0) return vec3(d_->site_xpos + 3 * site);
+  return vec3(d_->xpos + 3 * limb_body_[static_cast<std::size_t>(limb)]);
 }
 
 int MujocoRobot::find_weld(const std::string& name) const noexcept {
@@ -610,7 +619,7 @@ Vector6d MujocoRobot::weld_wrench(int eq) const noexcept {
       Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
   const Vector3d p_b = vec3(d_->qpos + root_qpos_);
   const int limb = weld_limb_[static_cast<std::size_t>(eq)];
-  const Vector3d site = vec3(d_->site_xpos + 3 * ft_site_[static_cast<std::size_t>(limb)]);
+  const Vector3d site = limb_point(limb);
   w.head<3>() = f;
   w.tail<3>() = r_b * tau_b - (site - p_b).cross(f);  // moment about the limb's F/T site
   return w;

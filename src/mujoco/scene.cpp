@@ -138,12 +138,15 @@ double reach(const Surface& s) {
   return s.spec->motion.translation_amplitude.norm() + s.spec->motion.rotation_amplitude.norm() * r;
 }
 
-std::string read_robot_body(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("SceneOptions.robot_mjcf = '" + path + "' cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+std::string read_robot_body(const std::string& path, const std::string& given) {
+  std::string text = given;
+  if (text.empty()) {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument("SceneOptions.robot_mjcf = '" + path + "' cannot be read");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
   const std::size_t open = text.find("<mujoco");
   const std::size_t open_end = open == std::string::npos ? open : text.find('>', open);
   const std::size_t close = text.rfind("</mujoco>");
@@ -191,7 +194,9 @@ void SceneOptions::validate() const {
           (allow_zero ? " must be finite and >= 0" : " must be finite and > 0"));
     }
   };
-  if (robot_mjcf.empty()) throw std::invalid_argument("SceneOptions.robot_mjcf is empty");
+  if (robot_mjcf.empty() && robot_mjcf_text.empty()) {
+    throw std::invalid_argument("SceneOptions.robot_mjcf and .robot_mjcf_text are both empty");
+  }
   check("support_margin", support_margin, true);
   check("slab_thickness", slab_thickness, false);
   check("wall_thickness", wall_thickness, false);
@@ -225,7 +230,7 @@ void SceneOptions::validate() const {
 
 Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
   options.validate();
-  const std::string robot = read_robot_body(options.robot_mjcf);
+  const std::string robot = read_robot_body(options.robot_mjcf, options.robot_mjcf_text);
   const motion::ContactSequence& seq = motion.sequence;
 
   // Unique contacts (static ones deduplicated by pose and polygon; moving ones per phase).

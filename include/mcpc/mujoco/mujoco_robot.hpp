@@ -51,7 +51,8 @@ struct MujocoRobotParams {
   /// position servo (`general` actuator with affine bias, ctrl = target) of the same name.
   std::vector<std::string> joint_names;
   /// F/T sites in limb order (mcpc::Limb): left foot, right foot, left hand, right hand. Each site
-  /// needs a MuJoCo `force` and a `torque` sensor.
+  /// needs a MuJoCo `force` and a `torque` sensor; "" = the limb has no sensor (its reading
+  /// stays zero).
   std::array<std::string, kNumStandardLimbs> ft_sites = {"l_ankle_ft", "r_ankle_ft", "l_wrist_ft",
                                                          "r_wrist_ft"};
   /// Reported in layout(): each sensor's pose in its limb-end frame (the caller fills it from its
@@ -89,7 +90,8 @@ struct GroundTruth {
   Vector3d com_velocity = Vector3d::Zero();           ///< [m/s]
   Vector3d angular_momentum = Vector3d::Zero();       ///< about the CoM [kg m^2/s]
   /// Per limb: [force; moment] the environment exerts on that limb's allowed geoms, summed over
-  /// their contacts, world axes, moment about the limb's F/T site origin [N, N m].
+  /// their contacts, world axes, moment about the limb's F/T site origin (without a sensor: the
+  /// origin of the body of its first limb geom) [N, N m].
   std::array<Vector6d, kMaxLimbs> limb_contact_wrench{};
   std::array<int, kMaxLimbs> limb_contacts{};  ///< active contacts per limb
   /// Per limb: the part of limb_contact_wrench transmitted by engaged grasp welds (same axes and
@@ -208,6 +210,7 @@ class MujocoRobot final : public RobotInterface {
   void map_model();
   void physics_step(bool first) noexcept;  // first physics step of a cycle
   void update_truth_and_sample() noexcept;
+  Vector3d limb_point(int limb) const noexcept;  // F/T site (or limb body) origin, world
   int keyframe_id(const std::string& key) const;
 
   MujocoRobotParams params_;
@@ -222,6 +225,7 @@ class MujocoRobot final : public RobotInterface {
   int root_dof_ = 0;
   std::vector<int> joint_qpos_, joint_dof_, actuator_;
   std::array<int, kNumStandardLimbs> ft_site_{}, ft_body_{}, force_adr_{}, torque_adr_{};
+  std::array<int, kNumStandardLimbs> limb_body_{};  // body of the limb's first geom (or root)
   int imu_site_ = -1, imu_quat_adr_ = -1, gyro_adr_ = -1, acc_adr_ = -1;
   // Per geom: limb index, kRobotOther for other robot geoms, kEnvironment otherwise.
   std::vector<int> geom_class_;

@@ -44,6 +44,9 @@ struct SceneOptions {
   /// Robot-only MJCF embedded in the scene (e.g. examples/models/mcpc_humanoid_robot.xml). Its
   /// relative file references (meshes, includes) resolve against the scene's asset_dir.
   std::string robot_mjcf;
+  /// The robot-only MJCF as text (e.g. make_robot_mjcf()); used instead of robot_mjcf when
+  /// non-empty.
+  std::string robot_mjcf_text;
   double support_margin = 0.04;      ///< support / plate beyond the contact polygon [m]
   double slab_thickness = 0.05;      ///< support with another support below it [m]
   double wall_thickness = 0.03;      ///< plate behind a non-support surface contact [m]

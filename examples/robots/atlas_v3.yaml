@@ -1,0 +1,51 @@
+# Atlas v3 (Boston Dynamics, DRC 2013-2015), from Debian's dart-doc package: the URDF as it is
+# shipped, nothing corrected (docs/robots.md, "Atlas v3"). Format: docs/robots.md.
+name: atlas_v3
+urdf: /usr/share/doc/dart/data/sdf/atlas/atlas_v3_no_head.urdf
+
+limbs:
+  left_foot:
+    # The sole: a flat 0.263 x 0.130 m rectangle 0.081 m below the ankle axes, its centre
+    # 0.048 m ahead of them (the l_foot mesh's lowest face).
+    end: {link: l_foot, position: [0.048, 0, -0.081], name: l_sole}
+    contact: {size: [0.263, 0.130]}
+    ft: {link: l_foot, payload: subtree}   # at the ankle roll axis: the foot (2.05 kg) below it
+  right_foot:
+    end: {link: r_foot, position: [0.048, 0, -0.081], name: r_sole}
+    contact: {size: [0.263, 0.130]}
+    ft: {link: r_foot, payload: subtree}
+  left_hand:
+    # The hand is a mount (a 0.134 x 0.160 x 0.077 m block along +y of l_hand, no fingers): the
+    # palm is its -z face, the grasp frame on a bar held across it.
+    end: {link: l_hand, position: [0, 0.06, -0.035], rpy_deg: [0, 0, 0], name: l_palm}
+    contact: {size: [0.10, 0.12]}
+    ft: {link: l_hand, payload: subtree}   # at the wrist flexion axis: the hand (2.51 kg)
+    grasp: {link: l_hand, position: [0, 0.06, -0.06], rpy_deg: [0, 0, 0], name: l_grasp, width: 0.08}
+  right_hand:
+    end: {link: r_hand, position: [0, -0.06, -0.035], rpy_deg: [0, 0, 0], name: r_palm}
+    contact: {size: [0.10, 0.12]}
+    ft: {link: r_hand, payload: subtree}
+    grasp: {link: r_hand, position: [0, -0.06, -0.06], rpy_deg: [0, 0, 0], name: r_grasp, width: 0.08}
+
+imu: {link: pelvis, name: pelvis_imu}
+
+posture:
+  joints:
+    l_arm_shx: -1.3
+    r_arm_shx: 1.3
+    l_arm_ely: 0.3
+    r_arm_ely: 0.3
+    l_arm_elx: 0.5
+    r_arm_elx: -0.5
+    l_arm_wry: 0.3
+    r_arm_wry: 0.3
+  crouch:
+    com_height: 1.06
+    direction: {l_leg_hpy: -0.5, l_leg_kny: 1, l_leg_aky: -0.5,
+                r_leg_hpy: -0.5, r_leg_kny: 1, r_leg_aky: -0.5}
+
+servos:
+  - {joints: ["l_leg_*", "r_leg_*"], like: leg}
+  - {joints: ["back_*"], like: waist}
+  - {joints: ["*_arm_sh*", "*_arm_el*"], like: arm}
+  - {joints: ["*_arm_wr*"], like: wrist}
