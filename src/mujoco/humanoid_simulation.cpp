@@ -21,6 +21,7 @@
 #ifdef MCPC_MUJOCO_RENDERER
 #include "mcpc/mujoco/renderer.hpp"
 #endif
+#include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/mujoco/scene.hpp"
@@ -70,37 +71,6 @@ std::string robot_file(const HumanoidSimOptions& opt) {
                              "a robot description)");
   }
   return path;
-}
-
-// What the controller takes from the robot: the limb frames and payloads, the IMU frame, the
-// planner's inertia, and the gains scaled by the one rule of docs/robots.md (x m / 105 kg:
-// forces and moments of a robot of another mass in proportion, the same motion per unit weight).
-void apply_robot(const robot::DescribedRobot& r, WholeBodyControllerParams& p) {
-  for (int l = 0; l < kNumStandardLimbs; ++l) {
-    WholeBodyLimbFrames& f = p.limbs[static_cast<std::size_t>(l)];
-    const robot::LimbDescription& ld = r.description().limbs[static_cast<std::size_t>(l)];
-    f = WholeBodyLimbFrames{};
-    if (!ld.present) continue;
-    f.end = r.end_frame(l);
-    f.ft = r.ft_frame(l);
-    f.payload = r.payload(l);
-    f.grasp = r.grasp_frame(l);
-  }
-  p.estimator.imu_frame = r.imu_frame();
-  p.controller.planner.inertia = r.planner_inertia();
-  const double s = r.gain_scale();
-  if (s != 1.0) {
-    p.controller.feedback.kp *= s;
-    p.controller.feedback.kd *= s;
-    for (DampingLimbParams& g : p.controller.damping.limbs) {
-      for (DampingGains* phase : {&g.contact, &g.non_contact}) {
-        phase->kd *= s;
-        phase->ks *= s;
-      }
-    }
-    p.validator.max_force *= s;
-    p.validator.max_moment *= s;
-  }
 }
 
 // The MuJoCo names of a described robot's model.
@@ -262,7 +232,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   }
   const robot::DescribedRobot& described = *described_;
   const robot::RobotModel& model = *model_;
-  apply_robot(described, params_);
+  apply_robot_description(described, params_);
   {
     std::array<bool, kNumStandardLimbs> has_ft{};
     for (int l = 0; l < kNumStandardLimbs; ++l) {

@@ -363,6 +363,9 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
     rows.push_back({"limbs" + idx(l) + ".payload",
                     [l](P& p) { p.limbs[l].payload = {"nope"}; },
                     {at + ".payload", "nope"}});
+    rows.push_back({"limbs" + idx(l) + ".payload (a frame without mass)",
+                    [l](P& p) { p.limbs[l].payload = {l < 2 ? "l_ankle_ft" : "l_palm"}; },
+                    {at + ".payload", l < 2 ? "l_ankle_ft" : "l_palm", "no mass"}});
     rows.push_back({"limbs" + idx(l) + ".ft (empty, with payload frames)",
                     [l](P& p) { p.limbs[l].ft.clear(); },
                     {at, "payload"}});

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "mcpc/control/described_robot.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/motion/motion_fit.hpp"
 #include "mcpc/robot/kinematics.hpp"
@@ -306,6 +307,45 @@ TEST(RobotDescription, ServoClassesScaleWithTheMass) {
   EXPECT_EQ(v.kd, 7.0);  // an explicit value overrides the class
   EXPECT_EQ(v.armature, s * 1.2);
   EXPECT_EQ(v.damping, s * 20.0);
+}
+
+TEST(RobotDescription, TheControllerTakesFramesInertiaAndTheGainRule) {
+  const DescribedRobot r(parse(kBase));
+  WholeBodyControllerParams p;
+  apply_robot_description(r, p);
+  EXPECT_EQ(p.limbs[0].end, "lsole");
+  EXPECT_EQ(p.limbs[0].ft, "l_ankle_ft");
+  EXPECT_EQ(p.limbs[0].payload, std::vector<std::string>{"l_sole"});
+  EXPECT_EQ(p.limbs[2].grasp, "left_hand_grasp");
+  EXPECT_EQ(p.limbs[2].ft, "");   // no sensor in the description
+  EXPECT_EQ(p.limbs[3].end, "");  // no right hand
+  EXPECT_EQ(p.estimator.imu_frame, "body_imu");
+  EXPECT_EQ(p.controller.planner.mass, r.model().total_mass());
+  // No planner.inertia in the file: the composite inertia in the posture.
+  EXPECT_EQ(p.controller.planner.inertia, r.composite_inertia().diagonal());
+  // The humanoid's URDF: 105.000 kg, s = 1, the paper's gains as they are.
+  const WholeBodyControllerParams paper;
+  EXPECT_EQ(p.controller.feedback.kp, paper.controller.feedback.kp);
+  EXPECT_EQ(p.validator.max_force, paper.validator.max_force);
+  // Another mass: everything sized by force scales with it.
+  WholeBodyControllerParams q = WholeBodyControllerParams{};
+  q.controller.feedback = CentroidalFeedbackParams::ladder();
+  scale_gains(q, 1.4);
+  EXPECT_EQ(q.controller.feedback.kp, 1.4 * CentroidalFeedbackParams::ladder().kp);
+  EXPECT_EQ(q.controller.feedback.kd, 1.4 * CentroidalFeedbackParams::ladder().kd);
+  EXPECT_EQ(q.controller.damping.limbs[2].contact.kd, 1.4 * DampingGains::contact_phase().kd);
+  EXPECT_EQ(q.controller.damping.limbs[0].non_contact.ks,
+            1.4 * DampingGains::non_contact_phase().ks);
+  EXPECT_EQ(q.controller.damping.limbs[0].contact.kf, DampingGains::contact_phase().kf);
+  EXPECT_EQ(q.validator.max_force, 1.4 * paper.validator.max_force);
+  EXPECT_EQ(q.validator.max_moment, 1.4 * paper.validator.max_moment);
+  // The humanoid's own file gives a controller that resolves every frame.
+  const DescribedRobot h = DescribedRobot::from_file(kRobots + "/mcpc_humanoid.yaml");
+  WholeBodyControllerParams ph;
+  apply_robot_description(h, ph);
+  HalLayout layout;
+  layout.num_joints = h.model().num_joints();
+  EXPECT_NO_THROW(WholeBodyController(h.model(), layout, ph));
 }
 
 TEST(RobotDescription, GlobMatches) {

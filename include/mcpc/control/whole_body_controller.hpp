@@ -41,7 +41,8 @@ struct WholeBodyLimbFrames {
   std::string end;  ///< limb-end (contact) frame: the frame p^d, R^d and the IK task refer to
   std::string ft;   ///< frame of the 6-axis F/T sensor
   /// Frames whose mass lies between the sensor and the environment (distal to the sensor): their
-  /// weight is removed from the reading. URDF links with inertials (Frame::has_inertial).
+  /// weight is removed from the reading. URDF links with mass (Frame::has_inertial, mass > 0): a
+  /// frame without mass is an error at construction.
   std::vector<std::string> payload;
   /// Frame a grasp target refers to (origin on the held bar's axis, y along it: the ContactSpec
   /// grasp convention); "" = the limb does not grasp (a grasp target then uses `end`).

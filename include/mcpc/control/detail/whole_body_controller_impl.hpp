@@ -173,7 +173,13 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
     payload_mass_[li] = 0.0;
     for (const std::string& name : f.payload) {
       const int pf = resolve(model, name, "payload", l);
-      if (!model.frame(pf).has_inertial) continue;  // massless frame: nothing to compensate
+      // A frame without mass compensates nothing: naming one is a mistake (a sole or sensor
+      // frame instead of the links below the sensor), not a zero to add.
+      if (!model.frame(pf).has_inertial || !(model.frame(pf).mass > 0.0)) {
+        throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(l) +
+                                    "].payload: frame '" + name +
+                                    "' has no mass (name the links with mass below the sensor)");
+      }
       payload_frames_[li].push_back(pf);
       payload_mass_[li] += model.frame(pf).mass;
     }
