@@ -71,7 +71,9 @@ target_link_libraries(mcpc_core_compiled PUBLIC mcpc_core PRIVATE $<BUILD_INTERF
 
 # ---- mcpc::io: URDF loading (urdfdom) and YAML motion files (yaml-cpp) -----------------------
 add_library(mcpc_io STATIC ${PROJECT_SOURCE_DIR}/src/io/urdf_loader.cpp
-                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp)
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_file.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/robot_description.cpp
+                           ${PROJECT_SOURCE_DIR}/src/io/motion_fit.cpp)
 add_library(mcpc::io ALIAS mcpc_io)
 set_target_properties(mcpc_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
 target_link_libraries(mcpc_io PUBLIC mcpc_core_compiled PRIVATE urdfdom::urdfdom_model yaml-cpp
@@ -104,7 +106,8 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
-                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp)
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/robot_mjcf.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
   # it exists (a build tree), else the installed share/mcpc/models, then /usr/share/mcpc/models
   # (the .deb's prefix); MCPC_MODEL_DIR overrides them.
@@ -113,7 +116,7 @@ if(mujoco_FOUND)
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc_io mcpc_sim mujoco::mujoco
-                        PRIVATE $<BUILD_INTERFACE:mcpc_warnings>)
+                        PRIVATE urdfdom::urdfdom_model $<BUILD_INTERFACE:mcpc_warnings>)
   find_library(MCPC_OSMESA_LIBRARY OSMesa)
   find_path(MCPC_OSMESA_INCLUDE_DIR GL/osmesa.h)
   find_package(PNG QUIET)
@@ -179,7 +182,7 @@ install(TARGETS mcpc EXPORT mcpc-targets)
 install(EXPORT mcpc-targets NAMESPACE mcpc:: DESTINATION ${MCPC_CMAKE_DIR})
 install(DIRECTORY include/mcpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${MCPC_HEADER_EXCLUDES})
 # The humanoid, the paper's motion files and the plot scripts, for mcpc-sim and the examples.
-install(DIRECTORY examples/models examples/motions DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
+install(DIRECTORY examples/models examples/motions examples/robots DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc)
 install(PROGRAMS scripts/plot_humanoid.py scripts/plot_scenario.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/mcpc/scripts)
 configure_package_config_file(cmake/mcpcConfig.cmake.in ${PROJECT_BINARY_DIR}/mcpcConfig.cmake
