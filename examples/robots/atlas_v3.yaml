@@ -15,21 +15,29 @@ limbs:
     contact: {size: [0.263, 0.130]}
     ft: {link: r_foot, payload: subtree}
   left_hand:
-    # The hand is a mount (a 0.134 x 0.160 x 0.077 m block along +y of l_hand, no fingers): the
-    # palm is its -z face, the grasp frame on a bar held across it.
-    end: {link: l_hand, position: [0, 0.06, -0.035], rpy_deg: [0, 0, 0], name: l_palm}
-    contact: {size: [0.10, 0.12]}
+    # The hand is a mount (a 0.134 x 0.160 x 0.077 m block reaching 0.125 m along +y of l_hand,
+    # no fingers): the palm is its -z face (facing out when the arm hangs in the posture), the
+    # grasp frame on a bar held across it, 3 cm out, x along the block (the "fingers").
+    end: {link: l_hand, position: [0, 0.045, -0.035], name: l_palm}
+    contact: {size: [0.12, 0.14]}
     ft: {link: l_hand, payload: subtree}   # at the wrist flexion axis: the hand (2.51 kg)
-    grasp: {link: l_hand, position: [0, 0.06, -0.06], rpy_deg: [0, 0, 0], name: l_grasp, width: 0.08}
+    grasp: {link: l_hand, position: [0, 0.045, -0.065], rpy_deg: [0, 0, 90], name: l_grasp,
+            width: 0.08}
   right_hand:
-    end: {link: r_hand, position: [0, -0.06, -0.035], rpy_deg: [0, 0, 0], name: r_palm}
-    contact: {size: [0.10, 0.12]}
+    end: {link: r_hand, position: [0, -0.045, -0.035], name: r_palm}
+    contact: {size: [0.12, 0.14]}
     ft: {link: r_hand, payload: subtree}
-    grasp: {link: r_hand, position: [0, -0.06, -0.06], rpy_deg: [0, 0, 0], name: r_grasp, width: 0.08}
+    grasp: {link: r_hand, position: [0, -0.045, -0.065], rpy_deg: [0, 0, -90], name: r_grasp,
+            width: 0.08}
 
 imu: {link: pelvis, name: pelvis_imu}
 
 posture:
+  # Arms down at the sides (shoulder roll), elbows a little bent, forearms rolled a quarter turn
+  # (palms facing out): off the limits the URDF's zero pose sits on (kny, elx, ely, wry). With the
+  # upper arms rolled a quarter turn instead (ely 1.57, elbows bending forward) or the arms closer
+  # to the body (shx -+1.45) walk_ramp ends 4 cm off: the free arms the IK moves for the CoM then
+  # swing more.
   joints:
     l_arm_shx: -1.3
     r_arm_shx: 1.3
@@ -37,8 +45,11 @@ posture:
     r_arm_ely: 0.3
     l_arm_elx: 0.5
     r_arm_elx: -0.5
-    l_arm_wry: 0.3
-    r_arm_wry: 0.3
+    l_arm_wry: 1.57
+    r_arm_wry: 1.57
+  # CoM 1.06 m over the soles (knees 0.55 rad): the URDF's knee effort is 220 N m, and a single
+  # stance at 1.0 m (knee about 1 rad) needs about 260 N m: walk_flat sagged and fell at 3.5 s;
+  # at 1.03 m walk_flat tilts 4.3 deg and walk_stairs falls.
   crouch:
     com_height: 1.06
     direction: {l_leg_hpy: -0.5, l_leg_kny: 1, l_leg_aky: -0.5,

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -295,7 +296,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   robot::WholeBodyIk ik(model, ikp);
   ik.set_target_position(ik.add_com_task(Vector3d::Constant(10.0)), r0.com);
   ik.set_target_rotation(ik.add_base_orientation_task(Vector3d::Constant(10.0)), base0);
-  std::array<int, kNumStandardLimbs> task{};
+  std::array<int, kNumStandardLimbs> task{}, task_frame{};
   std::array<robot::Pose, kNumStandardLimbs> from{};
   task.fill(-1);
   for (int l = 0; l < kNumStandardLimbs; ++l) {
@@ -305,33 +306,107 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     const bool grasp = in0.limbs[li].grasp && !frames.grasp.empty();
     const int f = model.frame_index(grasp ? frames.grasp : frames.end);
     task[li] = ik.add_frame_task(f, Vector6d::Constant(100.0));
+    task_frame[li] = f;
     const robot::Pose& c = grasp ? crouch_grasp[li] : crouch_end[li];
     from[li].rotation = base0 * c.rotation;
     from[li].position = q0.base_position + base0 * c.position;
   }
   ik.set_posture(posture);
   constexpr int kStages = 10;
-  robot::IkResult ir;
-  for (int k = 1; k <= kStages; ++k) {
-    const double s = static_cast<double>(k) / kStages;
+  auto homotopy = [&](robot::Configuration& q,
+                      const std::array<robot::Pose, kNumStandardLimbs>& a) {
+    robot::IkResult r;
+    for (int k = 1; k <= kStages; ++k) {
+      const double s = static_cast<double>(k) / kStages;
+      for (int l = 0; l < kNumStandardLimbs; ++l) {
+        const std::size_t li = static_cast<std::size_t>(l);
+        if (task[li] < 0) continue;
+        robot::Pose target;
+        target.position = (1.0 - s) * a[li].position + s * in0.limbs[li].position;
+        target.rotation =
+            a[li].rotation *
+            so3::exp(s * so3::log(a[li].rotation.transpose() * in0.limbs[li].rotation));
+        ik.set_target(task[li], target);
+      }
+      r = ik.solve(q);
+    }
+    return r;
+  };
+  const robot::Configuration q_start = q0;
+  robot::IkResult ir = homotopy(q0, from);
+  // A hand the homotopy leaves in a local minimum (joint limits on the way: Atlas's arms have
+  // one-sided elbow and forearm ranges) starts again from random joint positions of its own
+  // chain (the joints no other limb shares), the same seeds every run.
+  constexpr int kRetries = 32;
+  if (ir.status != robot::IkStatus::kConverged) {
+    std::vector<int> own[kNumStandardLimbs];
+    std::vector<int> uses(static_cast<std::size_t>(model.num_joints()), 0);
+    auto chain = [&](int frame) {
+      std::vector<int> joints;
+      for (int b = model.frame(frame).body; b > 0; b = model.body(b).parent)
+        joints.push_back(b - 1);  // joint i moves body i + 1
+      return joints;
+    };
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const WholeBodyLimbFrames& frames = params_.limbs[static_cast<std::size_t>(l)];
+      if (frames.end.empty()) continue;
+      for (int j : chain(model.frame_index(frames.end)))
+        ++uses[static_cast<std::size_t>(j)];
+    }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
-      if (task[li] < 0) continue;
-      robot::Pose target;
-      target.position = (1.0 - s) * from[li].position + s * in0.limbs[li].position;
-      target.rotation =
-          from[li].rotation *
-          so3::exp(s * so3::log(from[li].rotation.transpose() * in0.limbs[li].rotation));
-      ik.set_target(task[li], target);
+      if (task[li] < 0 || !is_hand(l)) continue;
+      for (int j : chain(model.frame_index(params_.limbs[li].end))) {
+        if (uses[static_cast<std::size_t>(j)] == 1) own[li].push_back(j);
+      }
     }
-    ir = ik.solve(q0);
+    robot::Kinematics kin(model);
+    robot::IkResult best = ir;
+    robot::Configuration best_q = q0;
+    for (int seed = 1; seed <= kRetries && ir.status != robot::IkStatus::kConverged; ++seed) {
+      std::mt19937 rng(static_cast<unsigned>(seed));
+      robot::Configuration q = q_start;
+      for (const std::vector<int>& joints : own) {
+        for (int j : joints) {
+          const robot::Joint& jt = model.joint(j);
+          const double lo = std::isfinite(jt.lower) ? jt.lower : -M_PI;
+          const double hi = std::isfinite(jt.upper) ? jt.upper : M_PI;
+          q.joints(j) = std::uniform_real_distribution<double>(lo, hi)(rng);
+        }
+      }
+      kin.update(q);
+      std::array<robot::Pose, kNumStandardLimbs> a = from;
+      for (int l = 0; l < kNumStandardLimbs; ++l) {
+        const std::size_t li = static_cast<std::size_t>(l);
+        if (own[li].empty()) continue;
+        a[li] = kin.frame_pose(task_frame[li]);
+      }
+      ir = homotopy(q, a);
+      if (ir.status == robot::IkStatus::kConverged) q0 = q;
+      if (ir.max_position_error < best.max_position_error) {
+        best = ir;
+        best_q = q;
+      }
+    }
+    if (ir.status != robot::IkStatus::kConverged) {
+      ir = best;
+      q0 = best_q;
+    }
   }
   if (ir.status != robot::IkStatus::kConverged) {
+    std::string worst = "the CoM";
+    if (ir.worst_task == 1) worst = "the base orientation";
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      if (ir.worst_task >= 0 && task[static_cast<std::size_t>(l)] == ir.worst_task) {
+        worst = limb_name(l);
+      }
+    }
     throw std::invalid_argument("motion '" + motion.name +
                                 "': no initial posture reaches the first contacts and CoM "
                                 "reference (IK error " +
                                 std::to_string(ir.max_position_error) + " m, " +
-                                std::to_string(ir.max_orientation_error) + " rad)");
+                                std::to_string(ir.max_orientation_error) + " rad, worst: " + worst +
+                                ")");
   }
 
   // The IK's nominal posture: the one the robot starts in (the crouch, with the limbs that start
