@@ -39,3 +39,13 @@ if(TARGET mcpc-sim)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sim_outcomes
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_sim_outcomes.cmake)
 endif()
+
+# mcpc-robot: check and mjcf on the shipped descriptions, exit 2 naming the key otherwise.
+if(TARGET mcpc-robot)
+  add_test(NAME mcpc_robot_cli
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-robot>
+                   -DROBOTS=${PROJECT_SOURCE_DIR}/examples/robots
+                   -DURDF=${PROJECT_SOURCE_DIR}/examples/models/mcpc_humanoid.urdf
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mcpc_robot
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_robot.cmake)
+endif()

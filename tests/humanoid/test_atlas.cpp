@@ -1,0 +1,86 @@
+// Atlas v3 (Debian's dart-doc URDF, examples/robots/atlas_v3.yaml) in the full-body closed loop:
+// its MuJoCo model generated from the URDF and the description, the controller taking its frames,
+// posture, inertia and gains from the description and seeing only encoders, F/T and IMU.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/humanoid_simulation.hpp"
+
+namespace mcpc {
+namespace {
+
+const std::string kAtlas = std::string(MCPC_SOURCE_DIR) + "/examples/robots/atlas_v3.yaml";
+
+#define REQUIRE_ATLAS()                                                               \
+  do {                                                                                \
+    if (!std::ifstream("/usr/share/doc/dart/data/sdf/atlas/atlas_v3_no_head.urdf")) { \
+      GTEST_SKIP() << "Atlas v3 needs Debian's dart-doc (scripts/deps.sh)";           \
+    }                                                                                 \
+  } while (false)
+
+sim::HumanoidSimOptions atlas(const motion::Motion& m) {
+  sim::HumanoidSimOptions opt;
+  opt.robot = kAtlas;
+  opt.controller = sim::humanoid_controller_params(m.name);
+  return opt;
+}
+
+// The humanoid's standing motion, fitted to Atlas by its description (feet 0.178 m apart, its
+// soles, CoM 1.06 m).
+constexpr const char* kStand = R"(
+name: stand
+defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
+reference: {rule: support_centre, vertical_offset: 0.95}
+contacts:
+  lf0: {position: [0, 0.1, 0]}
+  rf0: {position: [0, -0.1, 0]}
+limbs:
+  left_foot:
+    - {start: 0, end: 3, contact: lf0}
+  right_foot:
+    - {start: 0, end: 3, contact: rf0}
+)";
+
+TEST(Atlas, StandsWithItsFeetCarryingItsWeight) {
+  REQUIRE_ATLAS();
+  const motion::Motion m = motion::load_motion_string(kStand, "stand");
+  sim::HumanoidSimOptions opt = atlas(m);
+  opt.duration = 2.0;
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  EXPECT_FALSE(r.fell) << r.fall_reason;
+  EXPECT_LT(r.max_tilt_deg, 1.0);
+  EXPECT_LT(r.final_com_error, 0.005);
+  EXPECT_EQ(r.not_ok, 0);
+  // The measured foot wrenches, the feet's weight (2 x 2.05 kg, payload: subtree) removed, sum to
+  // the weight within 1 % (at rest after 2 s; without the compensation they would miss 2.8 %).
+  ASSERT_FALSE(r.log.empty());
+  const sim::HumanoidSample& s = r.log.back();
+  const double fz = s.limb_measured[0](2) + s.limb_measured[1](2);
+  const double mg = 146.554 * kGravity;
+  EXPECT_NEAR(fz, mg, 0.01 * mg);
+  EXPECT_GT(2 * 2.05 * kGravity, 0.02 * mg);
+}
+
+// walk_flat fitted to Atlas: the issue's criteria (no fall, tilt <= 5 deg, final CoM within 5 cm),
+// no cycle holding; measured 0.91 deg and 1.3 mm.
+TEST(Atlas, WalksOnFlatGround) {
+  REQUIRE_ATLAS();
+  const motion::Motion m =
+      motion::load_motion_file(std::string(MCPC_SOURCE_DIR) + "/examples/motions/walk_flat.yaml");
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, atlas(m));
+  EXPECT_FALSE(r.fell) << r.fall_reason << " at " << r.fall_time << " s";
+  EXPECT_LE(r.max_tilt_deg, 5.0);
+  EXPECT_LE(r.final_com_error, 0.05);
+  EXPECT_EQ(r.holding, 0);
+  if (std::getenv("MCPC_SANITIZED") == nullptr) {
+    EXPECT_LT(r.update_p99, 100.0);
+  }
+  std::printf("[ atlas    ] %s\n", sim::humanoid_summary_json(r).c_str());
+}
+
+}  // namespace
+}  // namespace mcpc
