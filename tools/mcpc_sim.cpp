@@ -3,6 +3,7 @@
 //
 //   mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise] [--no-feedback]
 //            [--duration S] [--video] [--seed N] [--model-dir DIR] [--no-plots]
+//            [--terrain SEED,HEIGHT,TILT] [--no-damping]
 //
 // Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
 // |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
@@ -38,7 +39,7 @@ constexpr const char* kUsage =
     "usage: mcpc-sim MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E] [--noise]\n"
     "                [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]\n"
     "                [--no-plots] [--knows-moving] [--fault KIND,T,D[,INDEX,MAGNITUDE]]\n"
-    "                [--angular-momentum-task]\n"
+    "                [--angular-momentum-task] [--terrain SEED,HEIGHT,TILT] [--no-damping]\n"
     "  Runs MOTION full body on the mcpc humanoid in MuJoCo and prints a JSON summary.\n"
     "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
     "                   <stem> is MOTION's file name without its extension\n"
@@ -46,6 +47,10 @@ constexpr const char* kUsage =
     "  --mass-error E   the controller plans with (1 + E) times the robot's mass\n"
     "  --noise          F/T, IMU and encoder noise and bias (docs/mujoco.md)\n"
     "  --no-feedback    centroidal feedback off (eq. 11: dw = 0)\n"
+    "  --no-damping     damping control off (eq. 15: K_f = 0 for every limb, p^c = p^d)\n"
+    "  --terrain S,H,T  uneven floors the controller does not know: every foothold support\n"
+    "                   but the first ones raised or lowered by up to H m and tilted by up to\n"
+    "                   T deg, drawn from seed S (docs/mujoco.md, \"Uneven floors\")\n"
     "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
     "  --video          also write DIR/<stem>.mp4 (ffmpeg)\n"
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
@@ -123,7 +128,7 @@ std::string find_plot_script() {
 int main(int argc, char** argv) {
   std::string motion_path, out_dir = "out";
   mcpc::sim::HumanoidSimOptions opt;
-  bool video = false, plots = true, feedback = true, momentum_task = false;
+  bool video = false, plots = true, feedback = true, damping = true, momentum_task = false;
   double momentum_weight = 0.0, com_tolerance = 0.05;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -150,6 +155,20 @@ int main(int argc, char** argv) {
       opt.sensor_noise = true;
     } else if (a == "--no-feedback") {
       feedback = false;
+    } else if (a == "--no-damping") {
+      damping = false;
+    } else if (a == "--terrain") {
+      const std::vector<double> p = numbers(a, value(), 3);
+      if (p[0] < 0 || p[0] > 9e15 || p[0] != static_cast<double>(static_cast<long long>(p[0])))
+        bad("--terrain: SEED must be a non-negative integer");
+      opt.terrain.seed = static_cast<std::uint64_t>(p[0]);
+      opt.terrain.height = p[1];
+      opt.terrain.tilt_deg = p[2];
+      try {
+        opt.terrain.validate("--terrain");
+      } catch (const std::invalid_argument& e) {
+        bad(e.what());
+      }
     } else if (a == "--fault") {
       const std::string v = value();
       const std::size_t comma = v.find(',');
@@ -234,6 +253,12 @@ int main(int argc, char** argv) {
   }
   opt.controller = mcpc::sim::humanoid_controller_params(motion.name);
   opt.controller.controller.feedback_enabled = feedback;
+  if (!damping) {  // eq. (15) with K_f = 0: the displacement stays at zero, p^c = p^d
+    for (mcpc::DampingLimbParams& l : opt.controller.controller.damping.limbs) {
+      l.contact.kf.setZero();
+      l.non_contact.kf.setZero();
+    }
+  }
   if (momentum_task) {
     opt.controller.angular_momentum_weight =
         momentum_weight > 0.0 ? mcpc::Vector3d::Constant(momentum_weight)

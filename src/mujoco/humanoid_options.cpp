@@ -58,6 +58,7 @@ void HumanoidSimOptions::validate() const {
         "in [1, 100]");
   check(video_fps >= 1 && video_fps <= 240, "video_fps", video_fps, "in [1, 240]");
   check(max_log_samples >= 1, "max_log_samples", static_cast<double>(max_log_samples), ">= 1");
+  terrain.validate("HumanoidSimOptions.terrain");
   if (fault.kind != SensorFault::Kind::kNone) {
     check(std::isfinite(fault.time) && fault.time >= 0.0, "fault.time", fault.time, ">= 0 [s]");
     check(std::isfinite(fault.duration) && fault.duration > 0.0, "fault.duration", fault.duration,

@@ -279,6 +279,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& motion, const HumanoidSimOption
   SceneOptions so;
   so.robot_mjcf = opt.model_dir + "/mcpc_humanoid_robot.xml";
   so.grasp_hinge = opt.grasp_hinge;
+  so.terrain = opt.terrain;
   const Scene scene = make_scene(motion, so);
   rp.scene_xml = scene.xml;
   rp.asset_dir = opt.model_dir;

@@ -6,7 +6,9 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -138,6 +140,84 @@ double reach(const Surface& s) {
   return s.spec->motion.translation_amplitude.norm() + s.spec->motion.rotation_amplitude.norm() * r;
 }
 
+/// SceneOptions::terrain (terrain.hpp): the boards of foothold supports and their rigid motions.
+std::vector<SceneTerrainBoard> terrain_boards(const motion::Motion& motion,
+                                              const std::vector<Surface>& surfaces,
+                                              const TerrainOptions& terrain) {
+  const motion::ContactSequence& seq = motion.sequence;
+  const std::size_t n = surfaces.size();
+  std::vector<Polygon> polygon(n);  // nominal footprints
+  for (std::size_t i = 0; i < n; ++i) {
+    const ContactSpec& c = *surfaces[i].spec;
+    for (int k = 0; k < c.num_vertices; ++k) {
+      const Vector3d w = c.pose.act(c.vertex_frames[static_cast<std::size_t>(k)].position);
+      polygon[i].emplace_back(w.x(), w.y());
+    }
+  }
+  auto board_surface = [&](std::size_t i) { return surfaces[i].support && !surfaces[i].moving; };
+  // Boards: static supports joined when coplanar with overlapping polygons (union-find).
+  std::vector<std::size_t> root(n);
+  for (std::size_t i = 0; i < n; ++i)
+    root[i] = i;
+  auto find = [&](std::size_t i) {
+    while (root[i] != i)
+      i = root[i] = root[root[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (board_surface(i) && board_surface(j) && coplanar(*surfaces[i].spec, *surfaces[j].spec) &&
+          overlap(polygon[i], polygon[j])) {
+        root[find(j)] = find(i);
+      }
+    }
+  }
+  // What keeps a board where it is.
+  std::vector<char> foot(n, 0), fixed(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!board_surface(i)) continue;
+    const std::size_t r = find(i);
+    const Surface& s = surfaces[i];
+    foot[r] = foot[r] || is_foot(s.limb);
+    for (int limb = 0; limb < kMaxLimbs; ++limb) {  // under a contact of the start
+      const motion::PhaseInfo p = seq.phase(limb, seq.start_time());
+      if (p.kind == PhaseKind::kContact && p.contact && same_contact(*p.contact, *s.spec)) {
+        fixed[r] = 1;
+      }
+    }
+    for (std::size_t j = 0; j < n; ++j) {  // stacked over or under another support (rungs)
+      if (j != i && surfaces[j].support && !coplanar(*s.spec, *surfaces[j].spec) &&
+          overlap(polygon[i], polygon[j])) {
+        fixed[r] = 1;
+      }
+    }
+  }
+  std::vector<SceneTerrainBoard> boards;
+  std::uint64_t draw = 0;
+  auto uniform = [&]() {  // SplitMix64 stream of `seed`, in [0, 1)
+    const std::uint64_t bits = detail::split_mix(terrain.seed + 0x9E3779B97F4A7C15ULL * draw++);
+    return static_cast<double>(bits >> 11) * 0x1.0p-53;
+  };
+  for (std::size_t r = 0; r < n; ++r) {
+    if (!board_surface(r) || find(r) != r || !foot[r] || fixed[r]) continue;
+    SceneTerrainBoard b;
+    for (std::size_t i = r; i < n; ++i) {
+      if (!board_surface(i) || find(i) != r) continue;
+      b.contacts.push_back({surfaces[i].limb, surfaces[i].phase});
+      b.centre += surfaces[i].spec->nominal_centre();
+    }
+    b.centre /= static_cast<double>(b.contacts.size());
+    b.raise = terrain.height * (2.0 * uniform() - 1.0);
+    b.tilt = terrain.tilt_deg * M_PI / 180.0 * (2.0 * uniform() - 1.0);
+    const double azimuth = M_PI * uniform();
+    b.axis = Vector3d(std::cos(azimuth), std::sin(azimuth), 0.0);
+    b.transform.rotation = Eigen::AngleAxisd(b.tilt, b.axis).toRotationMatrix();
+    b.transform.position = b.centre + b.raise * Vector3d::UnitZ() - b.transform.rotation * b.centre;
+    boards.push_back(std::move(b));
+  }
+  return boards;
+}
+
 std::string read_robot_body(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("SceneOptions.robot_mjcf = '" + path + "' cannot be read");
@@ -221,6 +301,24 @@ void SceneOptions::validate() const {
     throw std::invalid_argument("SceneOptions.env_group = " + std::to_string(env_group) +
                                 " outside [0, 5]");
   }
+  terrain.validate();
+}
+
+void TerrainOptions::validate(const std::string& owner) const {
+  if (!(std::isfinite(height) && height >= 0.0 && height <= kMaxHeight)) {
+    throw std::invalid_argument(owner + ".height = " + num(height) + ": must be in [0, " +
+                                num(kMaxHeight) + "] [m]");
+  }
+  if (!(std::isfinite(tilt_deg) && tilt_deg >= 0.0 && tilt_deg <= kMaxTiltDeg)) {
+    throw std::invalid_argument(owner + ".tilt_deg = " + num(tilt_deg) + ": must be in [0, " +
+                                num(kMaxTiltDeg) + "] [deg]");
+  }
+}
+
+motion::ContactSpec SceneTerrainBoard::apply(const motion::ContactSpec& nominal) const {
+  motion::ContactSpec c = nominal;
+  c.pose = transform * nominal.pose;
+  return c;
 }
 
 Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
@@ -255,10 +353,32 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
         s.x1 = std::max(s.x1, v.x());
         s.y0 = std::min(s.y0, v.y());
         s.y1 = std::max(s.y1, v.y());
-        const Vector3d w = c.pose.act(v);
-        s.footprint.emplace_back(w.x(), w.y());
       }
       surfaces.push_back(s);
+    }
+  }
+
+  // Uneven floors: the foothold supports moved, board by board; from here on every rule below
+  // sees the moved contacts (margins, slabs, floor), the motion keeps the nominal ones.
+  std::vector<SceneTerrainBoard> boards;
+  std::deque<ContactSpec> moved;  // stable addresses for Surface::spec
+  if (options.terrain.enabled()) {
+    boards = terrain_boards(motion, surfaces, options.terrain);
+    for (const SceneTerrainBoard& b : boards) {
+      for (const std::array<int, 2>& lp : b.contacts) {
+        for (Surface& s : surfaces) {
+          if (s.limb != lp[0] || s.phase != lp[1]) continue;
+          moved.push_back(b.apply(*s.spec));
+          s.spec = &moved.back();
+        }
+      }
+    }
+  }
+  for (Surface& s : surfaces) {
+    for (int k = 0; k < s.spec->num_vertices; ++k) {
+      const Vector3d w =
+          s.spec->pose.act(s.spec->vertex_frames[static_cast<std::size_t>(k)].position);
+      s.footprint.emplace_back(w.x(), w.y());
     }
   }
 
@@ -330,6 +450,7 @@ Scene make_scene(const motion::Motion& motion, const SceneOptions& options) {
 
   Scene scene;
   scene.floor_height = floor_z;
+  scene.terrain = std::move(boards);
   std::ostringstream env;
   auto env_attributes = [&](const ContactSpec& c) {
     std::string a;

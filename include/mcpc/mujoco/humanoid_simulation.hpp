@@ -16,6 +16,7 @@
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/terrain.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
 namespace mcpc::sim {
@@ -84,6 +85,9 @@ struct HumanoidSimOptions {
   /// Moving environments (PeriodicMotion): the scene moves in any case; the controller gets only
   /// the nominal contact poses (false, the paper's Fig. 4E) or the moving ones (true).
   bool controller_knows_environment_motion = false;
+  /// Uneven floors (SceneOptions::terrain, docs/mujoco.md): the scene's foothold supports moved
+  /// at random, the controller keeping the motion's nominal contacts. Off by default.
+  TerrainOptions terrain;
   /// Optional pictures: a filmstrip PNG of `filmstrip_frames` frames, and an mp4.
   std::string filmstrip_path;
   int filmstrip_frames = 6;

@@ -37,6 +37,7 @@
 
 #include "mcpc/hal/limb.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/terrain.hpp"
 
 namespace mcpc::sim {
 
@@ -74,6 +75,9 @@ struct SceneOptions {
   /// and friction carries what stands on it (a mocap body's friction would not).
   double moving_mass = 500.0;
   std::array<double, 2> moving_solref = {0.004, 1.0};
+  /// Uneven floors: the foothold supports raised, lowered and tilted at random (terrain.hpp);
+  /// the motion's contacts stay as they are. Off by default.
+  TerrainOptions terrain;
 
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const;
@@ -99,11 +103,28 @@ struct SceneGraspWeld {
   std::string name;  ///< MJCF equality name
 };
 
+/// A board of SceneOptions::terrain: foothold supports moved together by one rigid motion.
+struct SceneTerrainBoard {
+  /// The contacts on it, (limb, phase) of each distinct contact's first use.
+  std::vector<std::array<int, 2>> contacts;
+  Vector3d centre = Vector3d::Zero();  ///< nominal centre: mean of the contacts' centres [m]
+  double raise = 0.0;                  ///< dz of the centre [m]
+  double tilt = 0.0;                   ///< theta [rad] (signed) about `axis`
+  Vector3d axis = Vector3d::UnitX();   ///< horizontal unit axis through the centre
+  /// The rigid motion, world: x -> centre + raise e_z + R (x - centre), R = exp(tilt axis).
+  robot::Pose transform;
+  /// The nominal contact moved with its board.
+  motion::ContactSpec apply(const motion::ContactSpec& nominal) const;
+};
+
 struct Scene {
   std::string xml;            ///< MJCF text (load with MujocoRobotParams::scene_xml)
   double floor_height = 0.0;  ///< [m]
   std::vector<SceneElement> elements;
   std::vector<SceneGraspWeld> grasp_welds;
+  /// The boards SceneOptions::terrain moved (empty without a terrain); contacts on no board are
+  /// where the motion says.
+  std::vector<SceneTerrainBoard> terrain;
 };
 
 /// Name of the weld equality of grasp phase `phase` of `limb` ("mcpc_grasp_l<limb>_p<phase>").
