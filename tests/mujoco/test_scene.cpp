@@ -4,7 +4,10 @@
 // humanoid stands on a generated floor.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <tuple>
 
 #include "common/alloc_counter.hpp"
 #include "mcpc/mujoco/scene.hpp"
@@ -418,6 +421,169 @@ TEST(Scene, GraspPhasesGetInactiveWeldsFromTheHandToTheBar) {
     ASSERT_GE(eq, 0) << w.name;
     EXPECT_FALSE(welded_robot.weld_is_hinge(eq));
     EXPECT_EQ(welded_robot.model()->eq_type[eq], mjEQ_WELD);
+  }
+}
+
+/// The MJCF text of the geom named `name` in a scene.
+std::string geom_text(const Scene& scene, const std::string& name) {
+  const std::size_t at = scene.xml.find("<geom name=\"" + name + "\"");
+  if (at == std::string::npos) return "";
+  return scene.xml.substr(at, scene.xml.find("/>", at) - at);
+}
+
+/// The board of `scene` that carries contact `c` of the motion (nullptr: none).
+const SceneTerrainBoard* board_of(const motion::Motion& motion, const Scene& scene,
+                                  const ContactSpec& c) {
+  for (const SceneTerrainBoard& b : scene.terrain) {
+    for (const std::array<int, 2>& lp : b.contacts) {
+      const ContactSpec& member =
+          motion.sequence.phases(lp[0])[static_cast<std::size_t>(lp[1])].contact;
+      if (member.pose.position == c.pose.position && member.pose.rotation == c.pose.rotation) {
+        return &b;
+      }
+    }
+  }
+  return nullptr;
+}
+
+TEST(Scene, TerrainMovesOnlyTheFootholdSupportsWithinItsBounds) {
+  SceneOptions o = options();
+  o.terrain.seed = 11;
+  o.terrain.height = 0.03;
+  o.terrain.tilt_deg = 4.0;
+  const double max_tilt = o.terrain.tilt_deg * M_PI / 180.0;
+  int boards = 0;
+  for (const char* name : {"walk_flat", "walk_stairs", "walk_ramp", "handrail_stairs", "ladder",
+                           "scaffold_wall", "hands_support_swing", "moving_floors"}) {
+    const motion::Motion motion = load(name);
+    const Scene nominal = make_scene(motion, options());
+    const LoadedScene s(motion, o);
+    const Scene& moved = s.scene();
+    // The motion, and so the controller, keeps its nominal contacts.
+    const motion::Motion fresh = load(name);
+    const std::vector<const ContactSpec*> now = contacts_of(motion, false),
+                                          before = contacts_of(fresh, false);
+    ASSERT_EQ(now.size(), before.size());
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      EXPECT_EQ(now[i]->pose.position, before[i]->pose.position) << name;
+      EXPECT_EQ(now[i]->pose.rotation, before[i]->pose.rotation) << name;
+    }
+    // The same elements; walls and bars exactly as without the terrain.
+    ASSERT_EQ(moved.elements.size(), nominal.elements.size()) << name;
+    for (std::size_t i = 0; i < moved.elements.size(); ++i) {
+      const SceneElement& e = moved.elements[i];
+      EXPECT_EQ(e.name, nominal.elements[i].name) << name;
+      EXPECT_EQ(e.kind, nominal.elements[i].kind) << name << " " << e.name;
+      if (e.kind == SceneElement::Kind::kPlate || e.kind == SceneElement::Kind::kBar) {
+        EXPECT_EQ(geom_text(moved, e.name), geom_text(nominal, e.name)) << name;
+        EXPECT_FALSE(geom_text(moved, e.name).empty()) << name << " " << e.name;
+      }
+    }
+    EXPECT_EQ(moved.grasp_welds.size(), nominal.grasp_welds.size()) << name;
+    EXPECT_LE(moved.floor_height, nominal.floor_height) << name;
+    // Boards: foothold supports of no contact at the start, moved within the bounds.
+    const double t0 = motion.sequence.start_time();
+    for (const SceneTerrainBoard& b : moved.terrain) {
+      ++boards;
+      EXPECT_LE(std::abs(b.raise), o.terrain.height) << name;
+      EXPECT_LE(std::abs(b.tilt), max_tilt) << name;
+      EXPECT_NEAR(b.axis.norm(), 1.0, 1e-12) << name;
+      EXPECT_EQ(b.axis.z(), 0.0) << name;  // horizontal
+      Vector3d centre = Vector3d::Zero();
+      bool foot = false;
+      for (const std::array<int, 2>& lp : b.contacts) {
+        const motion::LimbPhase& ph =
+            motion.sequence.phases(lp[0])[static_cast<std::size_t>(lp[1])];
+        ASSERT_EQ(ph.kind, PhaseKind::kContact);
+        EXPECT_EQ(ph.contact.kind, ContactKind::kSurface) << name;
+        EXPECT_TRUE(ph.contact.motion.is_static()) << name;
+        EXPECT_GT(ph.start, t0) << name << ": a board under a contact of the start";
+        foot = foot || is_foot(lp[0]);
+        centre += ph.contact.nominal_centre() / static_cast<double>(b.contacts.size());
+      }
+      EXPECT_TRUE(foot) << name;
+      EXPECT_LT((b.centre - centre).norm(), 1e-12) << name;
+      // The rigid motion: the centre raised by `raise`, turned by `tilt` about `axis`.
+      EXPECT_LT((b.transform.act(b.centre) - b.centre - b.raise * Vector3d::UnitZ()).norm(), 1e-12);
+      EXPECT_LT(
+          (b.transform.rotation - Eigen::AngleAxisd(b.tilt, b.axis).toRotationMatrix()).norm(),
+          1e-12);
+    }
+    // Every surface contact lies on the environment: moved with its board, or where it was.
+    for (const ContactSpec* c : contacts_of(motion, false)) {
+      if (c->kind != ContactKind::kSurface) continue;
+      const SceneTerrainBoard* b = board_of(motion, moved, *c);
+      const ContactSpec on = b ? b->apply(*c) : *c;
+      if (b) {
+        // A contact at r from its board's centre rises by at most height + r sin(tilt).
+        const double r = (c->nominal_centre() - b->centre).norm();
+        EXPECT_LE(std::abs(on.nominal_centre().z() - c->nominal_centre().z()),
+                  o.terrain.height + r * std::sin(max_tilt) + 1e-12)
+            << name;
+      }
+      const Vector3d n = on.pose.rotation.col(2);
+      int geom = -1;
+      const Vector3d from = on.nominal_centre() + 0.03 * n;
+      const double d = s.ray(from, -n, &geom);
+      ASSERT_GE(geom, 0) << name;
+      EXPECT_NEAR(d, 0.03, 1e-3) << name << " at " << c->nominal_centre().transpose();
+      if (c->motion.is_static()) {
+        const Vector3d normal =
+            face_normal(s.robot().model(), s.robot().data(), geom, from - d * n);
+        EXPECT_GT(normal.dot(n), std::cos(1e-6))
+            << name << " at " << c->nominal_centre().transpose();
+      }
+    }
+  }
+  EXPECT_GT(boards, 10);
+
+  // walk_flat: the right foot's half step (rf1, 0.15 m ahead of rf0) lands within rf0's sole, on
+  // the board of the start, which stays; lf6 and lf8 (the closing half step) share one board;
+  // lf2, rf3, lf4, rf5 and rf7 have one each.
+  const motion::Motion flat = load("walk_flat");
+  const Scene scene = make_scene(flat, o);
+  ASSERT_EQ(scene.terrain.size(), 6u);
+  int shared = 0;
+  for (const SceneTerrainBoard& b : scene.terrain) {
+    shared += b.contacts.size() == 2u;
+    for (const std::array<int, 2>& lp : b.contacts)
+      EXPECT_FALSE(lp[0] == 1 && lp[1] == 2) << "rf1 moved";
+  }
+  EXPECT_EQ(shared, 1);
+  // The draws are spread over the bounds, not stuck at 0.
+  double max_raise = 0.0, max_angle = 0.0;
+  for (const SceneTerrainBoard& b : scene.terrain) {
+    max_raise = std::max(max_raise, std::abs(b.raise));
+    max_angle = std::max(max_angle, std::abs(b.tilt));
+  }
+  EXPECT_GT(max_raise, 0.3 * o.terrain.height);
+  EXPECT_GT(max_angle, 0.3 * max_tilt);
+  // Deterministic for a seed; another seed, another floor; without a terrain, the nominal scene.
+  EXPECT_EQ(make_scene(flat, o).xml, scene.xml);
+  SceneOptions other = o;
+  other.terrain.seed = 12;
+  EXPECT_NE(make_scene(flat, other).xml, scene.xml);
+  EXPECT_EQ(make_scene(flat, options()).xml, make_scene_xml(flat, options()));
+  EXPECT_TRUE(make_scene(flat, options()).terrain.empty());
+}
+
+TEST(Scene, InvalidTerrainNamesTheField) {
+  const motion::Motion motion = load("walk_flat");
+  for (const auto& [height, tilt, field] :
+       {std::make_tuple(-0.01, 0.0, "terrain.height"), std::make_tuple(0.3, 0.0, "terrain.height"),
+        std::make_tuple(std::nan(""), 0.0, "terrain.height"),
+        std::make_tuple(0.0, -1.0, "terrain.tilt_deg"),
+        std::make_tuple(0.0, 31.0, "terrain.tilt_deg")}) {
+    SceneOptions o = options();
+    o.terrain.height = height;
+    o.terrain.tilt_deg = tilt;
+    try {
+      make_scene(motion, o);
+      FAIL() << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("SceneOptions.") + field), std::string::npos)
+          << e.what();
+    }
   }
 }
 
