@@ -426,6 +426,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   so.grasp_bodies = names.grasp_bodies;
   so.torsional_friction = described.description().contact.friction[1];
   so.rolling_friction = described.description().contact.friction[2];
+  so.terrain = opt.terrain;
   const Scene scene = make_scene(motion, so);
   rp.scene_xml = scene.xml;
   rp.asset_dir = names.asset_dir;
