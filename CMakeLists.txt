@@ -53,6 +53,8 @@ target_link_libraries(mcpc_core INTERFACE Eigen3::Eigen)
 # their consumers' files then declare the core only, instead of each analysing and compiling all
 # of it again (minutes per file). One translation unit per impl header; part of the core
 # component (libmcpc_core_compiled.a, Eigen only). mcpc::core alone stays header-only.
+# A part of an impl header (detail/X_impl_<part>.hpp, e.g. the NNLS stages) is not matched: it
+# is compiled in the translation unit of the X_impl.hpp that includes it, and errors elsewhere.
 file(GLOB_RECURSE MCPC_IMPL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mcpc/*_impl.hpp)
 set(MCPC_CORE_TUS)
 foreach(impl ${MCPC_IMPL_HEADERS})
