@@ -196,11 +196,41 @@ class NnlsSolver {
   using MatRef = Eigen::Ref<const Eigen::MatrixXd>;
   using VecRef = Eigen::Ref<const Eigen::VectorXd>;
 
-  struct Check {
-    double kkt = 0.0;        // measured scaled KKT error
-    double objective = 0.0;  // f(x) (working units)
-    bool ok = false;         // kkt <= tol / 2, f(x) <= (1 + tol) |b|^2, finite
+  // The workspace: what the stages share, then one struct per stage for what only that stage uses
+  // (each sized at construction by its resize(max_rows, max_cols), in the stage's file).
+  // Sizes: m = max_rows, n = max_cols.
+
+  // ---- Shared by the stages ---------------------------------------------------------------------
+  NnlsParams params_;
+  int rows_ = 0;
+  int cols_ = 0;
+  int warm_cols_ = -1;   // column count the stored passive set belongs to; -1: none
+  bool simd_ = false;    // params_.simd and the CPU has AVX2 + FMA
+  double a_max2_ = 0.0;  // largest squared column norm of the working A
+  double b2_ = 0.0;      // |b|^2 of the working b
+  Eigen::VectorXd x_;    // solution (n)
+  // Scratch of every stage (n): the passive LS solution (indexed like x or like the stage's list
+  // of passive columns), A^T r or A^T y, A^T y_full, the best feasible point seen.
+  Eigen::VectorXd z_;
+  Eigen::VectorXd grad_;
+  Eigen::VectorXd s_step_;
+  Eigen::VectorXd best_x_;
+  Eigen::VectorXd col_sq_;  // squared column norms of the working A (n)
+  Eigen::VectorXd col_norm_;
+  std::vector<unsigned char> passive_;  // membership flags (n), the warm start
+  Eigen::VectorXd resid_;               // residual (m)
+
+  // ---- Entry and scaling (nnls_impl_scaling.hpp) ------------------------------------------------
+  struct ScalingWorkspace {
+    Eigen::MatrixXd as;  // A scaled by a power of two (m x n), when needed
+    Eigen::VectorXd bs;  // b scaled likewise (m)
+    // solve_transposed: A as columns (m x n; for the paths without a row form, any row count),
+    // filled only when needed.
+    Eigen::MatrixXd ac;
+    bool ac_ready = false;  // ac holds the current A (solve_transposed)
+    void resize(int rows, int cols);
   };
+  ScalingWorkspace scaling_;
 
   // The end of a solve: x_'s passive flags and the result in the caller's units (objective_w in
   // units of 2^(2 eb)).
@@ -213,13 +243,24 @@ class NnlsSolver {
                       const VecRef& bw, double eps_w, int ea, int eb, bool scale, bool recheck,
                       bool need_fallback, int cap, const NnlsResult& stage,
                       NnlsResult result) noexcept;
-  // A^T (rows x cols at `rows`, leading dimension ldr) into ac_ as columns.
+  // A^T (rows x cols at `rows`, leading dimension ldr) into scaling_.ac as columns.
   void columns_from_rows(const double* rows, Eigen::Index ldr, int m, int n) noexcept;
+  int max_iterations(int cols) const noexcept;
 
-  NnlsResult solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm, int cap) noexcept;
-  NnlsResult solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
-                               int cap) noexcept;
-  NnlsResult solve_stacked(const MatRef& a, const VecRef& b, double eps, int cap) noexcept;
+  // ---- Certificate (nnls_impl_certificate.hpp) --------------------------------------------------
+  struct Check {
+    double kkt = 0.0;        // measured scaled KKT error
+    double objective = 0.0;  // f(x) (working units)
+    bool ok = false;         // kkt <= tol / 2, f(x) <= (1 + tol) |b|^2, finite
+  };
+  // The Newton method's certificate of its x, read by conclude() and solve_transposed().
+  struct Certificate {
+    double kkt = -1.0;  // upper bound of the KKT error (-1: none)
+    double objective = 0.0;
+    double rounding = 0.0;  // bound of the rounding of the residual (gamma s)
+  };
+  Certificate cert_;
+
   Check check(const MatRef& a, const VecRef& b, double eps) noexcept;
   // The same conditions for x_ in the caller's units (a, b, eps as given), each column scaled by
   // its own power of two; objective in units of 2^(2 eb) (the working units of b).
@@ -227,78 +268,72 @@ class NnlsSolver {
   template <int N>
   Check check_impl(const MatRef& a, const VecRef& b, double eps) noexcept;
 
-  // Lawson-Hanson helpers (thin QR of the passive columns).
+  // ---- Stable fallback (nnls_impl_stacked.hpp) --------------------------------------------------
+  struct StackedWorkspace {
+    Eigen::MatrixXd cq;                   // (n + m) x m: rows-sorted [A_P^T; sqrt(eps) I]
+    Eigen::VectorXd hbeta;                // Householder scalars (m)
+    Eigen::VectorXd wv;                   // (n + m)
+    std::vector<int> rperm;               // sorted position -> row of [A_P^T; sqrt(eps) I] (n + m)
+    std::vector<int> cperm;               // pivoted position -> column (row of A) (m)
+    std::vector<int> plist;               // passive columns (n)
+    std::vector<int> saved;               // the passive columns before a trial step (n)
+    std::vector<unsigned char> rejected;  // columns skipped until P changes (n)
+    void resize(int rows, int cols);
+  };
+  StackedWorkspace stacked_;
+
+  NnlsResult solve_stacked(const MatRef& a, const VecRef& b, double eps, int cap) noexcept;
+  // Minimum-norm solve of [A_P, sqrt(eps) I] [x; t] = b for the k columns listed in
+  // stacked_.plist, result in z_ (indexed like plist).
+  void stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept;
+
+  // ---- Lawson-Hanson (nnls_impl_lawson_hanson.hpp) ----------------------------------------------
+  struct LawsonHansonWorkspace {
+    Eigen::MatrixXd q;       // rows x k orthonormal basis of the passive columns (m x m)
+    Eigen::MatrixXd r;       // k x k upper triangular (m x m)
+    Eigen::VectorXd qtb;     // Q^T b, Q^T v (m)
+    Eigen::VectorXd v;       // the column being appended (m)
+    std::vector<int> order;  // passive columns in QR order (m)
+    std::vector<unsigned char> rejected;  // dependent columns skipped until P changes (n)
+    int k = 0;                            // number of passive columns in the QR
+    void resize(int rows, int cols);
+  };
+  LawsonHansonWorkspace lh_;
+
+  NnlsResult solve_lawson_hanson(const MatRef& a, const VecRef& b, bool warm, int cap) noexcept;
+  // Thin QR of the passive columns.
   bool qr_append(const MatRef& a, int col) noexcept;
   void qr_remove(int position) noexcept;
   void qr_solve(const VecRef& b) noexcept;  // z_ of the passive columns
 
-  // Stable fallback: minimum-norm solve of [A_P, sqrt(eps) I] [x; t] = b for the k columns
-  // listed in plist_, result in z_ (indexed like plist_).
-  void stacked_solve(const MatRef& a, const VecRef& b, double eps, int k) noexcept;
+  // ---- Newton (nnls_impl_newton.hpp) ------------------------------------------------------------
+  struct NewtonWorkspace {
+    Eigen::MatrixXd m;       // Gram matrix eps I + A_P A_P^T (lower triangle) (m x m)
+    Eigen::MatrixXd l;       // its factor: L D L^T in the Newton method, Cholesky in the refinement
+    Eigen::VectorXd y;       // current dual point (m)
+    Eigen::VectorXd y_full;  // Newton point (m)
+    Eigen::VectorXd dir;     // y_full - y (m)
+    Eigen::VectorXd v;       // refinement: A_P g (m)
+    std::vector<int> runs;   // dynamic rows: 2 non-zero row runs per column (4 n)
+    std::vector<int> support;  // the support, compacted (n)
+    void resize(int rows, int cols);
+  };
+  NewtonWorkspace newton_;
 
-  // Regularized helpers (N = compile-time row count, 0 = dynamic).
+  NnlsResult solve_regularized(const MatRef& a, const VecRef& b, double eps, bool warm,
+                               int cap) noexcept;
+  // N = compile-time row count, 0 = dynamic.
   // rows != nullptr (6 rows only): A by rows there (leading dimension ldr), `a` then refers to
-  // ac_, filled from the rows only where a column is needed (the refinement, which is rare).
+  // scaling_.ac, filled from the rows only where a column is needed (the refinement, which is
+  // rare).
   template <int N>
   NnlsResult solve_regularized_impl(const MatRef& a, const VecRef& b, double eps, bool warm,
                                     int cap, const double* rows = nullptr,
                                     Eigen::Index ldr = 0) noexcept;
   template <int N>
   double refine_impl(const MatRef& a, const VecRef& b, double eps, double max_ratio) noexcept;
-  void factor() noexcept;                                             // l_ = chol(M)
+  void factor() noexcept;                                             // newton_.l = chol(M)
   void solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const noexcept;  // v = M^-1 v
-  int max_iterations(int cols) const noexcept;
-
-  NnlsParams params_;
-  int rows_ = 0;
-  int cols_ = 0;
-  int warm_cols_ = -1;      // column count the stored passive set belongs to; -1: none
-  bool simd_ = false;       // params_.simd and the CPU has AVX2 + FMA
-  double a_max2_ = 0.0;     // largest squared column norm of the working A
-  double b2_ = 0.0;         // |b|^2 of the working b
-  double cert_kkt_ = -1.0;  // Newton method: upper bound of the KKT error of its x (-1: none)
-  double cert_objective_ = 0.0;
-  double cert_rounding_ = 0.0;  // its bound of the rounding of the residual (gamma s)
-
-  Eigen::VectorXd x_;       // solution (max_cols)
-  Eigen::VectorXd z_;       // passive LS solution, indexed like x or like order_ (max_cols)
-  Eigen::VectorXd grad_;    // A^T r or A^T y (max_cols)
-  Eigen::VectorXd s_step_;  // A^T y_full (max_cols)
-  Eigen::VectorXd best_x_;  // best feasible point seen (max_cols)
-  Eigen::VectorXd col_sq_;  // squared column norms of the working A (max_cols)
-  Eigen::VectorXd col_norm_;
-  std::vector<unsigned char> passive_;   // membership flags (max_cols)
-  std::vector<unsigned char> rejected_;  // LH: dependent columns skipped until P changes
-  std::vector<int> order_;               // LH: passive columns in QR order
-  std::vector<int> runs_;                // regularized, dynamic rows: 2 non-zero row runs / column
-
-  Eigen::MatrixXd q_;  // LH: rows x k orthonormal basis (max_rows^2)
-  Eigen::MatrixXd r_;  // LH: k x k upper triangular (max_rows^2)
-  Eigen::VectorXd qtb_;
-  Eigen::VectorXd resid_;  // rows
-
-  Eigen::MatrixXd m_;  // regularized: Gram matrix eps I + A_P A_P^T (lower triangle)
-  Eigen::MatrixXd l_;  // its Cholesky factor
-  Eigen::VectorXd y_;  // current dual point
-  Eigen::VectorXd y_full_;
-  Eigen::VectorXd dir_;
-  Eigen::VectorXd tmp_;
-  int k_ = 0;  // LH: number of passive columns in the QR
-
-  Eigen::MatrixXd as_;  // A scaled by a power of two (max_rows x max_cols), when needed
-  Eigen::VectorXd bs_;  // b scaled likewise
-  // solve_transposed: A as columns (max_rows x max_cols; for the paths without a row form, any
-  // row count), filled only when needed.
-  Eigen::MatrixXd ac_;
-  bool ac_ready_ = false;  // ac_ holds the current A (solve_transposed)
-
-  // Stable fallback workspace.
-  Eigen::MatrixXd cq_;      // (max_cols + max_rows) x max_rows: rows-sorted [A_P^T; sqrt(eps) I]
-  Eigen::VectorXd hbeta_;   // Householder scalars (max_rows)
-  Eigen::VectorXd wv_;      // (max_cols + max_rows)
-  std::vector<int> rperm_;  // sorted position -> row of [A_P^T; sqrt(eps) I]
-  std::vector<int> cperm_;  // pivoted position -> column (row of A)
-  std::vector<int> plist_;  // passive columns of the stacked Lawson-Hanson (max_cols)
 };
 
 }  // namespace mcpc::contact

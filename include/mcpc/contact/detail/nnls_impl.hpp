@@ -90,28 +90,12 @@ MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
   col_sq_ = Eigen::VectorXd::Zero(n);
   col_norm_ = Eigen::VectorXd::Zero(n);
   passive_.assign(static_cast<std::size_t>(n), 0);
-  runs_.assign(4 * static_cast<std::size_t>(n), 0);
-  rejected_.assign(static_cast<std::size_t>(n), 0);
-  order_.assign(static_cast<std::size_t>(m), 0);
-  q_ = Eigen::MatrixXd::Zero(m, m);
-  r_ = Eigen::MatrixXd::Zero(m, m);
-  qtb_ = Eigen::VectorXd::Zero(m);
+  // The hot buffers first, the large ones of the rare paths last (the order of main's solver).
+  lh_.resize(m, n);
   resid_ = Eigen::VectorXd::Zero(m);
-  m_ = Eigen::MatrixXd::Zero(m, m);
-  l_ = Eigen::MatrixXd::Zero(m, m);
-  y_ = Eigen::VectorXd::Zero(m);
-  y_full_ = Eigen::VectorXd::Zero(m);
-  dir_ = Eigen::VectorXd::Zero(m);
-  tmp_ = Eigen::VectorXd::Zero(m);
-  as_ = Eigen::MatrixXd::Zero(m, n);
-  ac_ = Eigen::MatrixXd::Zero(m, n);
-  bs_ = Eigen::VectorXd::Zero(m);
-  cq_ = Eigen::MatrixXd::Zero(n + m, m);
-  hbeta_ = Eigen::VectorXd::Zero(m);
-  wv_ = Eigen::VectorXd::Zero(n + m);
-  rperm_.assign(static_cast<std::size_t>(n + m), 0);
-  cperm_.assign(static_cast<std::size_t>(m), 0);
-  plist_.assign(static_cast<std::size_t>(n), 0);
+  newton_.resize(m, n);
+  scaling_.resize(m, n);
+  stacked_.resize(m, n);
   simd_ = params.simd && cpu_has_avx2_fma();
 }
 

@@ -20,73 +20,82 @@ constexpr double kDependenceTol = 1e-11;
 
 }  // namespace detail
 
+MCPC_INLINE void NnlsSolver::LawsonHansonWorkspace::resize(int rows, int cols) {
+  rejected.assign(static_cast<std::size_t>(cols), 0);
+  order.assign(static_cast<std::size_t>(rows), 0);
+  q = Eigen::MatrixXd::Zero(rows, rows);
+  r = Eigen::MatrixXd::Zero(rows, rows);
+  qtb = Eigen::VectorXd::Zero(rows);
+  v = Eigen::VectorXd::Zero(rows);
+}
+
 MCPC_INLINE bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
   const int m = rows_;
-  const int k = k_;
+  const int k = lh_.k;
   const double norm0 = col_norm_(col);
   if (k >= m || !(norm0 > 0.0)) return false;
-  auto v = tmp_.head(m);
+  auto v = lh_.v.head(m);
   v = a.col(col);
-  auto rc = r_.col(k).head(k);
+  auto rc = lh_.r.col(k).head(k);
   rc.setZero();
   // Classical Gram-Schmidt, twice ("twice is enough"), keeps Q orthonormal to rounding.
   for (int pass = 0; pass < 2 && k > 0; ++pass) {
-    auto c = qtb_.head(k);
-    c.noalias() = q_.topLeftCorner(m, k).transpose() * v;
-    v.noalias() -= q_.topLeftCorner(m, k) * c;
+    auto c = lh_.qtb.head(k);
+    c.noalias() = lh_.q.topLeftCorner(m, k).transpose() * v;
+    v.noalias() -= lh_.q.topLeftCorner(m, k) * c;
     rc += c;
   }
   const double rho = v.norm();
   if (!(rho > kDependenceTol * norm0)) return false;
-  q_.col(k).head(m) = v / rho;
-  r_(k, k) = rho;
-  order_[k] = col;
-  ++k_;
+  lh_.q.col(k).head(m) = v / rho;
+  lh_.r(k, k) = rho;
+  lh_.order[k] = col;
+  ++lh_.k;
   return true;
 }
 
 MCPC_INLINE void NnlsSolver::qr_remove(int position) noexcept {
   const int m = rows_;
-  const int k = k_;
+  const int k = lh_.k;
   for (int c = position; c < k - 1; ++c) {
-    order_[c] = order_[c + 1];
-    r_.col(c).head(c + 2) = r_.col(c + 1).head(c + 2);
+    lh_.order[c] = lh_.order[c + 1];
+    lh_.r.col(c).head(c + 2) = lh_.r.col(c + 1).head(c + 2);
   }
   // R is now upper Hessenberg from `position`; Givens rotations restore the triangle.
   for (int c = position; c < k - 1; ++c) {
-    const double p = r_(c, c);
-    const double q = r_(c + 1, c);
+    const double p = lh_.r(c, c);
+    const double q = lh_.r(c + 1, c);
     const double h = std::hypot(p, q);
     if (h == 0.0) continue;
     const double cs = p / h;
     const double sn = q / h;
     for (int cc = c; cc < k - 1; ++cc) {
-      const double t1 = r_(c, cc);
-      const double t2 = r_(c + 1, cc);
-      r_(c, cc) = cs * t1 + sn * t2;
-      r_(c + 1, cc) = -sn * t1 + cs * t2;
+      const double t1 = lh_.r(c, cc);
+      const double t2 = lh_.r(c + 1, cc);
+      lh_.r(c, cc) = cs * t1 + sn * t2;
+      lh_.r(c + 1, cc) = -sn * t1 + cs * t2;
     }
-    r_(c + 1, c) = 0.0;
+    lh_.r(c + 1, c) = 0.0;
     for (int i = 0; i < m; ++i) {
-      const double q1 = q_(i, c);
-      const double q2 = q_(i, c + 1);
-      q_(i, c) = cs * q1 + sn * q2;
-      q_(i, c + 1) = -sn * q1 + cs * q2;
+      const double q1 = lh_.q(i, c);
+      const double q2 = lh_.q(i, c + 1);
+      lh_.q(i, c) = cs * q1 + sn * q2;
+      lh_.q(i, c + 1) = -sn * q1 + cs * q2;
     }
   }
-  --k_;
+  --lh_.k;
 }
 
 MCPC_INLINE void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   const int m = rows_;
-  const int k = k_;
-  auto c = qtb_.head(k);
-  c.noalias() = q_.topLeftCorner(m, k).transpose() * b;
+  const int k = lh_.k;
+  auto c = lh_.qtb.head(k);
+  c.noalias() = lh_.q.topLeftCorner(m, k).transpose() * b;
   for (int i = k - 1; i >= 0; --i) {
     double sum = c(i);
     for (int jj = i + 1; jj < k; ++jj)
-      sum -= r_(i, jj) * z_(jj);
-    z_(i) = sum / r_(i, i);
+      sum -= lh_.r(i, jj) * z_(jj);
+    z_(i) = sum / lh_.r(i, i);
   }
 }
 
@@ -97,10 +106,10 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
   const int n = cols_;
   x_.head(n).setZero();
   for (int jj = 0; jj < n; ++jj)
-    rejected_[static_cast<std::size_t>(jj)] = 0;
+    lh_.rejected[static_cast<std::size_t>(jj)] = 0;
   for (int j = 0; j < n; ++j)
     col_norm_(j) = std::sqrt(col_sq_(j));
-  k_ = 0;
+  lh_.k = 0;
   const double b_norm = b.norm();
   if (b_norm == 0.0) {
     result.status = NnlsStatus::kConverged;
@@ -113,28 +122,28 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
     for (int j = 0; j < n; ++j) {
       if (passive_[j]) passive_[j] = qr_append(a, j) ? 1 : 0;
     }
-    for (int guard = 0; guard <= m && k_ > 0; ++guard) {
+    for (int guard = 0; guard <= m && lh_.k > 0; ++guard) {
       qr_solve(b);
       bool dropped = false;
-      for (int i = k_ - 1; i >= 0; --i) {
+      for (int i = lh_.k - 1; i >= 0; --i) {
         if (!(z_(i) > 0.0)) {
-          passive_[order_[i]] = 0;
+          passive_[lh_.order[i]] = 0;
           qr_remove(i);
           dropped = true;
         }
       }
       if (!dropped) break;
     }
-    if (k_ > 0) qr_solve(b);
-    for (int i = 0; i < k_; ++i)
-      x_(order_[i]) = std::max(z_(i), 0.0);
+    if (lh_.k > 0) qr_solve(b);
+    for (int i = 0; i < lh_.k; ++i)
+      x_(lh_.order[i]) = std::max(z_(i), 0.0);
   }
 
   auto resid = resid_.head(m);
   auto update_residual = [&]() {
     resid = b;
-    for (int i = 0; i < k_; ++i)
-      resid -= a.col(order_[i]) * x_(order_[i]);
+    for (int i = 0; i < lh_.k; ++i)
+      resid -= a.col(lh_.order[i]) * x_(lh_.order[i]);
   };
   update_residual();
 
@@ -149,7 +158,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
       int best = -1;
       double best_g = 0.0;
       for (int j = 0; j < n; ++j) {
-        if (passive_[j] || rejected_[j]) continue;
+        if (passive_[j] || lh_.rejected[j]) continue;
         if (g(j) > kGradTol * col_norm_(j) * b_norm && g(j) > best_g) {
           best_g = g(j);
           best = j;
@@ -160,14 +169,14 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
         entered = best;
         break;
       }
-      rejected_[best] = 1;
+      lh_.rejected[best] = 1;
     }
     if (entered < 0) {
       result.status = NnlsStatus::kConverged;
       break;
     }
     if (iter >= cap) {
-      qr_remove(k_ - 1);  // undo the tentative append; x stays the best (monotone) iterate
+      qr_remove(lh_.k - 1);  // undo the tentative append; x stays the best (monotone) iterate
       break;
     }
     ++iter;
@@ -177,19 +186,19 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
     bool first = true;
     for (int guard = 0; guard <= m + 1; ++guard) {
       qr_solve(b);
-      if (first && !(z_(k_ - 1) > 0.0)) {
+      if (first && !(z_(lh_.k - 1) > 0.0)) {
         // Rounding made the entering column useless: reject it until P changes.
         passive_[entered] = 0;
-        rejected_[entered] = 1;
-        qr_remove(k_ - 1);
+        lh_.rejected[entered] = 1;
+        qr_remove(lh_.k - 1);
         break;
       }
       first = false;
       double alpha = 2.0;
       int blocking = -1;
-      for (int i = 0; i < k_; ++i) {
+      for (int i = 0; i < lh_.k; ++i) {
         if (!(z_(i) > 0.0)) {
-          const double xi = x_(order_[i]);
+          const double xi = x_(lh_.order[i]);
           const double t = xi / (xi - z_(i));
           if (t < alpha) {
             alpha = t;
@@ -198,19 +207,19 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
         }
       }
       if (blocking < 0) {
-        for (int i = 0; i < k_; ++i)
-          x_(order_[i]) = z_(i);
+        for (int i = 0; i < lh_.k; ++i)
+          x_(lh_.order[i]) = z_(i);
         for (int jj = 0; jj < n; ++jj)
-          rejected_[static_cast<std::size_t>(jj)] = 0;
+          lh_.rejected[static_cast<std::size_t>(jj)] = 0;
         break;
       }
-      for (int i = 0; i < k_; ++i) {
-        const int j = order_[i];
+      for (int i = 0; i < lh_.k; ++i) {
+        const int j = lh_.order[i];
         x_(j) += alpha * (z_(i) - x_(j));
       }
       // Remove the blocking column and every other one that reached zero (to rounding).
-      for (int i = k_ - 1; i >= 0; --i) {
-        const int j = order_[i];
+      for (int i = lh_.k - 1; i >= 0; --i) {
+        const int j = lh_.order[i];
         if (i == blocking || x_(j) <= 0.0) {
           x_(j) = 0.0;
           passive_[j] = 0;
@@ -218,8 +227,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
         }
       }
       for (int jj = 0; jj < n; ++jj)
-        rejected_[static_cast<std::size_t>(jj)] = 0;
-      if (k_ == 0) break;
+        lh_.rejected[static_cast<std::size_t>(jj)] = 0;
+      if (lh_.k == 0) break;
     }
     update_residual();
   }

@@ -18,6 +18,17 @@ constexpr int kMaxLineSearch = 60;
 
 }  // namespace detail
 
+MCPC_INLINE void NnlsSolver::NewtonWorkspace::resize(int rows, int cols) {
+  m = Eigen::MatrixXd::Zero(rows, rows);
+  l = Eigen::MatrixXd::Zero(rows, rows);
+  y = Eigen::VectorXd::Zero(rows);
+  y_full = Eigen::VectorXd::Zero(rows);
+  dir = Eigen::VectorXd::Zero(rows);
+  v = Eigen::VectorXd::Zero(rows);
+  runs.assign(4 * static_cast<std::size_t>(cols), 0);
+  support.assign(static_cast<std::size_t>(cols), 0);
+}
+
 // ---- Regularized: semismooth Newton on the rows-dimensional dual (Woodbury) -----------------
 //
 // Templated on the row count so the 6-row case (a plain wrench) runs fully unrolled kernels;
@@ -28,21 +39,21 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
                                               bool warm, int cap, const double* rows,
                                               Eigen::Index ldr) noexcept {
   NnlsResult result;
-  // A by rows (solve_transposed): the kernels over rows; `a` (ac_) is filled from them only for
-  // the refinement.
+  // A by rows (solve_transposed): the kernels over rows; `a` (scaling_.ac) is filled from them only
+  // for the refinement.
   const double* const R = N == 6 ? rows : nullptr;
-  cert_kkt_ = -1.0;
+  cert_.kkt = -1.0;
   const int m = N > 0 ? N : rows_;
   const int n = cols_;
   const double* const A = a.data();
   const Eigen::Index lda = a.outerStride();
   const double* const B = b.data();
-  double* const M = m_.data();
-  double* const L = l_.data();
-  const Eigen::Index ldm = m_.rows();
-  double* const y = y_.data();
-  double* const yf = y_full_.data();
-  double* const d = dir_.data();
+  double* const M = newton_.m.data();
+  double* const L = newton_.l.data();
+  const Eigen::Index ldm = newton_.m.rows();
+  double* const y = newton_.y.data();
+  double* const yf = newton_.y_full.data();
+  double* const d = newton_.dir.data();
   double* const r = resid_.data();
   double* const s = grad_.data();
   double* const sf = s_step_.data();
@@ -60,7 +71,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   int start[64] = {0};
   auto first = [&](int k) { return sparse ? start[k] : 0; };  // envelope start of row k
   // Each column's non-zeros lie in two row runs [r0, r1) and [r2, r3) (exact: rows outside are 0).
-  int* const runs = runs_.data();
+  int* const runs = newton_.runs.data();
   if (sparse) {
     for (int j = 0; j < n; ++j) {
       const double* c = col(j);
@@ -150,7 +161,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
   // of the triangular solves).
   double inv_diag[kNnlsMaxRowsLimit];
   // L D L^T = M (M >= eps I is positive definite): L unit lower triangular, stored below the
-  // diagonal of l_, D on it. Without square roots: the pivots' chain of a square root and a
+  // diagonal of newton_.l, D on it. Without square roots: the pivots' chain of a square root and a
   // division each was a third of a warm solve's Newton step; a division is left.
   double tk[kNnlsMaxRowsLimit];  // D_p L_kp of the current row k
   auto factor = [&]() {
@@ -319,7 +330,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     const bool consistent = signs_consistent(sf, P, col_sq_.data(), tol2, n);
 #endif
     if (consistent) {
-      int* const support = plist_.data();  // the support, compacted (for the certificate)
+      int* const support = newton_.support.data();  // the support, compacted (for the certificate)
       double x_max = 0.0, x2 = 0.0;
       // By rows the support is not listed (the residual runs over all columns).
 #if MCPC_AVX2
@@ -336,7 +347,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       // could exceed 1e-12 of the solution.
       if (y2 * a_max2_ > 1e8 * x_max * x_max) {
         // Iterative refinement converges linearly (rate ~ cond * 1e-16); a few steps at most.
-        if (R != nullptr && !ac_ready_) columns_from_rows(R, ldr, 6, n);
+        if (R != nullptr && !scaling_.ac_ready) columns_from_rows(R, ldr, 6, n);
         double last = std::numeric_limits<double>::infinity();
         for (int step = 0; step < 4; ++step) {
           const double ratio = refine_impl<N>(a, b, eps, last);
@@ -405,15 +416,15 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
         const double gm = m * u / (1.0 - m * u);
         const double gn = (k + 1) * u / (1.0 - (k + 1) * u);
         const double s_lb = std::sqrt(b2_) + std::sqrt(xd2);
-        cert_kkt_ = s_lb > 0.0 ? (std::sqrt(d2) + eps * (gm + kSignTol + 2.0 * u) * std::sqrt(y2) +
+        cert_.kkt = s_lb > 0.0 ? (std::sqrt(d2) + eps * (gm + kSignTol + 2.0 * u) * std::sqrt(y2) +
                                   2.0 * u * std::sqrt(r2)) /
                                          s_lb +
                                      gn
                                : 0.0;
-        cert_objective_ = r2 + eps * x2;
+        cert_.objective = r2 + eps * x2;
         // Upper bound of the rounding of rr: gamma_(k+1) times s <= |b| + sqrt(k) sqrt(xd2).
-        cert_rounding_ = gn * (std::sqrt(b2_) + std::sqrt(k * xd2));
-        result.objective = cert_objective_;
+        cert_.rounding = gn * (std::sqrt(b2_) + std::sqrt(k * xd2));
+        result.objective = cert_.objective;
       }
       result.status = NnlsStatus::kConverged;
       break;
@@ -506,8 +517,8 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
   const int n = cols_;
   const double* const A = a.data();
   const Eigen::Index lda = a.outerStride();
-  double* const M = m_.data();
-  const Eigen::Index ldm = m_.rows();
+  double* const M = newton_.m.data();
+  const Eigen::Index ldm = newton_.m.rows();
   unsigned char* const P = passive_.data();
   // M must belong to the support of x: drop columns kept in P only by the sign tolerance.
   for (int j = 0; j < n; ++j) {
@@ -520,11 +531,11 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
       P[j] = 0;
     }
   }
-  // The Newton method leaves an L D L^T factor in l_; the correction below needs the Cholesky
-  // factor of M as it now is (solve_in_place).
+  // The Newton method leaves an L D L^T factor in newton_.l; the correction below needs the
+  // Cholesky factor of M as it now is (solve_in_place).
   factor();
   double* const r = resid_.data();
-  double* const v = tmp_.data();
+  double* const v = newton_.v.data();
   for (int i = 0; i < m; ++i) {
     r[i] = b(i);
     v[i] = 0.0;
@@ -545,7 +556,7 @@ double NnlsSolver::refine_impl(const MatRef& a, const VecRef& b, double eps,
     for (int i = 0; i < m; ++i)
       v[i] += c[i] * g;
   }
-  solve_in_place(tmp_.head(m));
+  solve_in_place(newton_.v.head(m));
   double dx2 = 0.0, x2 = 0.0;
   for (int j = 0; j < n; ++j) {
     if (!P[j]) continue;
@@ -576,17 +587,17 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_regularized(const MatRef& a, const VecR
 MCPC_INLINE void NnlsSolver::factor() noexcept {
   const int m = rows_;
   for (int j = 0; j < m; ++j) {
-    double d = m_(j, j);
+    double d = newton_.m(j, j);
     for (int k = 0; k < j; ++k)
-      d -= l_(j, k) * l_(j, k);
-    const double floor = 1e-14 * m_(j, j) + std::numeric_limits<double>::min();
+      d -= newton_.l(j, k) * newton_.l(j, k);
+    const double floor = 1e-14 * newton_.m(j, j) + std::numeric_limits<double>::min();
     const double ljj = std::sqrt(std::max(d, floor));
-    l_(j, j) = ljj;
+    newton_.l(j, j) = ljj;
     for (int i = j + 1; i < m; ++i) {
-      double s = m_(i, j);
+      double s = newton_.m(i, j);
       for (int k = 0; k < j; ++k)
-        s -= l_(i, k) * l_(j, k);
-      l_(i, j) = s / ljj;
+        s -= newton_.l(i, k) * newton_.l(j, k);
+      newton_.l(i, j) = s / ljj;
     }
   }
 }
@@ -596,14 +607,14 @@ MCPC_INLINE void NnlsSolver::solve_in_place(Eigen::Ref<Eigen::VectorXd> v) const
   for (int i = 0; i < m; ++i) {  // L u = v
     double s = v(i);
     for (int k = 0; k < i; ++k)
-      s -= l_(i, k) * v(k);
-    v(i) = s / l_(i, i);
+      s -= newton_.l(i, k) * v(k);
+    v(i) = s / newton_.l(i, i);
   }
   for (int i = m - 1; i >= 0; --i) {  // L^T y = u
     double s = v(i);
     for (int k = i + 1; k < m; ++k)
-      s -= l_(k, i) * v(k);
-    v(i) = s / l_(i, i);
+      s -= newton_.l(k, i) * v(k);
+    v(i) = s / newton_.l(i, i);
   }
 }
 

@@ -103,6 +103,12 @@ bool column_pass(const double* a, Eigen::Index lda, int rows, int cols, double* 
 
 }  // namespace detail
 
+MCPC_INLINE void NnlsSolver::ScalingWorkspace::resize(int rows, int cols) {
+  as = Eigen::MatrixXd::Zero(rows, cols);
+  ac = Eigen::MatrixXd::Zero(rows, cols);
+  bs = Eigen::VectorXd::Zero(rows);
+}
+
 MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, double eps,
                                          bool warm_start) noexcept {
   NnlsResult result;
@@ -116,7 +122,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
   }
   rows_ = static_cast<int>(m);
   cols_ = static_cast<int>(n);
-  cert_kkt_ = -1.0;
+  cert_.kkt = -1.0;
   // One pass over A: finiteness (x * 0 is NaN exactly for non-finite x; branch-free, unlike
   // Eigen's allFinite, which dominated the warm solve) and the squared column norms.
   double a_max2 = 0.0;
@@ -186,7 +192,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
       double sq = 0.0;
       for (Eigen::Index i = 0; i < m; ++i) {
         const double v = std::ldexp(a(i, j), -ea);
-        as_(i, j) = v;
+        scaling_.as(i, j) = v;
         sq += v * v;
       }
       col_sq_(j) = sq;
@@ -195,8 +201,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     }
     b2 = 0.0;
     for (Eigen::Index i = 0; i < m; ++i) {
-      bs_(i) = std::ldexp(b(i), -eb);
-      b2 += bs_(i) * bs_(i);
+      scaling_.bs(i) = std::ldexp(b(i), -eb);
+      b2 += scaling_.bs(i) * scaling_.bs(i);
     }
   }
   if (n == 0) {
@@ -205,8 +211,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve(const MatRef& a, const VecRef& b, doubl
     warm_cols_ = cols_;
     return result;
   }
-  const MatRef aw = scale ? MatRef(as_.topLeftCorner(m, n)) : a;
-  const VecRef bw = scale ? VecRef(bs_.head(m)) : b;
+  const MatRef aw = scale ? MatRef(scaling_.as.topLeftCorner(m, n)) : a;
+  const VecRef bw = scale ? VecRef(scaling_.bs.head(m)) : b;
   const double eps_w = scale ? std::ldexp(eps, -2 * ea) : eps;  // may be 0 or inf
   a_max2_ = a_max2;
   b2_ = b2;
@@ -319,12 +325,12 @@ MCPC_INLINE NnlsResult NnlsSolver::conclude(const MatRef& a, const VecRef& b, do
   int iterations = stage.iterations;
   bool capped = stage.status == NnlsStatus::kIterationLimit;
   Check c;
-  if (stage.status == NnlsStatus::kConverged && cert_kkt_ >= 0.0 && !need_fallback) {
+  if (stage.status == NnlsStatus::kConverged && cert_.kkt >= 0.0 && !need_fallback) {
     // The Newton method's certificate (an upper bound of the KKT error, see there).
-    c.kkt = cert_kkt_;
-    c.objective = cert_objective_;
+    c.kkt = cert_.kkt;
+    c.objective = cert_.objective;
     c.ok = std::isfinite(c.objective) && c.kkt <= kAcceptTol &&
-           not_worse_than_zero(c.objective, cert_rounding_, b2_);
+           not_worse_than_zero(c.objective, cert_.rounding, b2_);
   }
   if (!c.ok) c = check(aw, bw, eps_w);
   if ((!c.ok || need_fallback) && eps_w > 0.0) {
@@ -374,9 +380,9 @@ MCPC_INLINE void NnlsSolver::columns_from_rows(const double* rows, Eigen::Index 
   for (int i = 0; i < m; ++i) {
     const double* row = rows + i * ldr;
     for (int j = 0; j < n; ++j)
-      ac_(i, j) = row[j];
+      scaling_.ac(i, j) = row[j];
   }
-  ac_ready_ = true;
+  scaling_.ac_ready = true;
 }
 
 MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecRef& b, double eps,
@@ -393,7 +399,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
   const int ni = static_cast<int>(n);
   auto by_columns = [&]() {
     columns_from_rows(at.data(), at.outerStride(), mi, ni);
-    return solve(ac_.topLeftCorner(m, n), b, eps, warm_start);
+    return solve(scaling_.ac.topLeftCorner(m, n), b, eps, warm_start);
   };
   if (m != 6 || n == 0) return by_columns();
   // The column norms from the rows. The Newton method on the rows takes the problems that
@@ -425,8 +431,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
 
   rows_ = 6;
   cols_ = ni;
-  cert_kkt_ = -1.0;
-  ac_ready_ = false;
+  cert_.kkt = -1.0;
+  scaling_.ac_ready = false;
   const bool warm = warm_start && warm_cols_ == cols_;
   if (!warm) {
     for (int j = 0; j < ni; ++j)
@@ -437,18 +443,18 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_transposed(const MatRef& at, const VecR
   a_max2_ = a_max2;
   b2_ = b2;
   const int cap = max_iterations(ni);
-  const MatRef ac = ac_.topLeftCorner(6, n);  // filled from the rows where needed
+  const MatRef ac = scaling_.ac.topLeftCorner(6, n);  // filled from the rows where needed
   const NnlsResult stage =
       solve_regularized_impl<6>(ac, b, eps, warm, cap, at.data(), at.outerStride());
-  if (stage.status == NnlsStatus::kConverged && cert_kkt_ >= 0.0 &&
-      std::isfinite(cert_objective_) && cert_kkt_ <= kAcceptTol &&
-      not_worse_than_zero(cert_objective_, cert_rounding_, b2_)) {
+  if (stage.status == NnlsStatus::kConverged && cert_.kkt >= 0.0 &&
+      std::isfinite(cert_.objective) && cert_.kkt <= kAcceptTol &&
+      not_worse_than_zero(cert_.objective, cert_.rounding, b2_)) {
     result.iterations = stage.iterations;
     result.by_rows = true;
-    return finish(result, NnlsStatus::kConverged, cert_objective_, cert_kkt_, 0);
+    return finish(result, NnlsStatus::kConverged, cert_.objective, cert_.kkt, 0);
   }
   // Not certified by the Newton method: the exact check and the fallback, on the columns.
-  if (!ac_ready_) columns_from_rows(at.data(), at.outerStride(), 6, ni);
+  if (!scaling_.ac_ready) columns_from_rows(at.data(), at.outerStride(), 6, ni);
   return conclude(ac, b, eps, ac, b, eps, 0, 0, false, false, false, cap, stage, result);
 }
 

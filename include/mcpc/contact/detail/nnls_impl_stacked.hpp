@@ -11,6 +11,17 @@ namespace mcpc::contact {
 
 // ---- Stable fallback: Lawson-Hanson on [A; sqrt(eps) I] ---------------------------------------
 
+MCPC_INLINE void NnlsSolver::StackedWorkspace::resize(int rows, int cols) {
+  cq = Eigen::MatrixXd::Zero(cols + rows, rows);
+  hbeta = Eigen::VectorXd::Zero(rows);
+  wv = Eigen::VectorXd::Zero(cols + rows);
+  rperm.assign(static_cast<std::size_t>(cols + rows), 0);
+  cperm.assign(static_cast<std::size_t>(rows), 0);
+  plist.assign(static_cast<std::size_t>(cols), 0);
+  saved.assign(static_cast<std::size_t>(cols), 0);
+  rejected.assign(static_cast<std::size_t>(cols), 0);
+}
+
 // Minimum-norm solution of [A_P, sqrt(eps) I] [x_P; t] = b (so x_P minimizes
 // |A_P x - b|^2 + eps |x|^2): Householder QR with column pivoting of C = [A_P^T; sqrt(eps) I]
 // (K = k + rows rows, rows columns) after sorting its rows by decreasing norm, then
@@ -19,16 +30,16 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
                                            int k) noexcept {
   const int m = rows_;
   const int rows = k + m;
-  int* const perm = rperm_.data();
-  int* const cp = cperm_.data();
+  int* const perm = stacked_.rperm.data();
+  int* const cp = stacked_.cperm.data();
   for (int i = 0; i < rows; ++i)
     perm[i] = i;
   const double* const cs = col_sq_.data();
-  const int* const pl = plist_.data();
+  const int* const pl = stacked_.plist.data();
   auto key = [&](int i) { return i < k ? cs[pl[i]] : eps; };
   std::sort(perm, perm + rows, [&](int p, int q) { return key(p) > key(q); });
-  double* const C = cq_.data();
-  const Eigen::Index ldc = cq_.rows();
+  double* const C = stacked_.cq.data();
+  const Eigen::Index ldc = stacked_.cq.rows();
   const double se = std::sqrt(eps);
   for (int pos = 0; pos < rows; ++pos) {
     const int i = perm[pos];
@@ -67,7 +78,7 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
     for (int r = c + 1; r < rows; ++r)
       tail2 += v[r] * v[r];
     if (tail2 == 0.0) {
-      hbeta_(c) = 0.0;
+      stacked_.hbeta(c) = 0.0;
       continue;
     }
     const double norm = std::sqrt(alpha * alpha + tail2);
@@ -77,7 +88,7 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
     for (int r = c + 1; r < rows; ++r)
       v[r] *= inv;
     v[c] = beta;
-    hbeta_(c) = tau;
+    stacked_.hbeta(c) = tau;
     for (int cc = c + 1; cc < m; ++cc) {
       double* w = C + cc * ldc;
       double dot = w[c];
@@ -89,7 +100,7 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
         w[r] -= dot * v[r];
     }
   }
-  double* const w = wv_.data();
+  double* const w = stacked_.wv.data();
   for (int i = 0; i < m; ++i) {  // R^T u = Pi_c^T b (R upper triangular in the first m rows)
     double sum = b(cp[i]);
     for (int l = 0; l < i; ++l)
@@ -100,7 +111,7 @@ MCPC_INLINE void NnlsSolver::stacked_solve(const MatRef& a, const VecRef& b, dou
   for (int r = m; r < rows; ++r)
     w[r] = 0.0;
   for (int c = m - 1; c >= 0; --c) {  // w = Q [u; 0] = H_0 ... H_(m-1) [u; 0]
-    const double tau = hbeta_(c);
+    const double tau = stacked_.hbeta(c);
     if (tau == 0.0) continue;
     const double* v = C + c * ldc;
     double dot = w[c];
@@ -124,8 +135,8 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& 
   const int m = rows_;
   const int n = cols_;
   unsigned char* const passive = passive_.data();
-  unsigned char* const rejected = rejected_.data();
-  int* const pl = plist_.data();
+  unsigned char* const rejected = stacked_.rejected.data();
+  int* const pl = stacked_.plist.data();
   for (int j = 0; j < n; ++j) {
     col_norm_(j) = std::sqrt(col_sq_(j) + eps);
     rejected[j] = 0;
@@ -204,7 +215,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& 
   };
   const double b_norm = b.norm();
   auto r = resid_.head(m);
-  int* const saved = runs_.data();  // scratch: the support before a trial step
+  int* const saved = stacked_.saved.data();  // scratch: the support before a trial step
   auto saved_x = s_step_.head(n);
   auto objective = [&]() {
     r = b;
