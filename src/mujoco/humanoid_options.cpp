@@ -27,8 +27,10 @@ SensorFault::Kind sensor_fault_kind(const std::string& name) {
   if (name == "imu_nan") return SensorFault::Kind::kImuNan;
   if (name == "frozen_encoder") return SensorFault::Kind::kFrozenEncoder;
   if (name == "dropped_cycles") return SensorFault::Kind::kDroppedCycles;
+  if (name == "encoder_bias") return SensorFault::Kind::kEncoderBias;
   throw std::invalid_argument("unknown sensor fault '" + name +
-                              "' (ft_spike, imu_nan, frozen_encoder, dropped_cycles)");
+                              "' (ft_spike, imu_nan, frozen_encoder, dropped_cycles, "
+                              "encoder_bias)");
 }
 
 void HumanoidSimOptions::validate() const {
@@ -62,7 +64,8 @@ void HumanoidSimOptions::validate() const {
     check(std::isfinite(fault.time) && fault.time >= 0.0, "fault.time", fault.time, ">= 0 [s]");
     check(std::isfinite(fault.duration) && fault.duration > 0.0, "fault.duration", fault.duration,
           "> 0 [s]");
-    check(std::isfinite(fault.magnitude), "fault.magnitude", fault.magnitude, "finite [N]");
+    check(std::isfinite(fault.magnitude), "fault.magnitude", fault.magnitude,
+          "finite ([N] F/T spike, [rad] encoder bias)");
     check(fault.index >= 0, "fault.index", fault.index, ">= 0");
   }
 }
@@ -88,7 +91,8 @@ void HumanoidSimOptions::validate_for(const motion::Motion& motion, int num_join
                     has_ft[static_cast<std::size_t>(std::max(0, fault.index))];
     check(ok, "fault.index", fault.index,
           "a limb with an F/T sensor (0 left foot, 1 right foot, 2 left hand, 3 right hand)");
-  } else if (fault.kind == SensorFault::Kind::kFrozenEncoder) {
+  } else if (fault.kind == SensorFault::Kind::kFrozenEncoder ||
+             fault.kind == SensorFault::Kind::kEncoderBias) {
     check(fault.index < num_joints, "fault.index", fault.index,
           "a joint index below " + std::to_string(num_joints));
   }

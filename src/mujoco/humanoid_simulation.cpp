@@ -367,6 +367,9 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
           sensors_.joint_positions[i] = frozen_value_;
         }
         break;
+      case SensorFault::Kind::kEncoderBias:
+        if (i < sensors_.joint_positions.size()) sensors_.joint_positions[i] += f.magnitude;
+        break;
       default:
         break;
     }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "common/alloc_counter.hpp"
@@ -242,6 +243,142 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
   t += 0.002;
   EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
             WholeBodyStatus::kOk);
+}
+
+// Issue 30, item 2: one reading whose stamp is far in the future but finite (1e300, +10 s, just
+// past max_stamp_gap) is bridged like any rejected reading, and the good readings after it are
+// kOk again at once: the bad stamp never becomes the reference (it did, and every later reading
+// was "not increasing" for good: kHolding, which only a new controller left).
+TEST(WholeBodyController, AFutureStampDoesNotLockTheController) {
+  Standing st;
+  for (const double ahead : {1e300, 10.0, 0.0501}) {
+    WholeBodyController wbc(st.m, humanoid_layout());
+    ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+    const Hold hold(wbc.output().actual.com);
+    double t = 0.0;
+    for (int k = 0; k < 5; ++k) {
+      t += 0.002;
+      ASSERT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
+                WholeBodyStatus::kOk);
+    }
+    const WholeBodyOutput& bad = wbc.update(synthesize(st.m, st.q, st.env, t + ahead), st.in, hold);
+    EXPECT_EQ(bad.status, WholeBodyStatus::kDegraded) << ahead;
+    EXPECT_EQ(bad.sensors.fault, SensorFault::kStampGapTooLarge) << ahead;
+    for (int k = 0; k < 20; ++k) {
+      t += 0.002;
+      const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold);
+      ASSERT_EQ(o.status, WholeBodyStatus::kOk) << ahead << " cycle " << k << ": " << o.message;
+    }
+  }
+}
+
+// reset() starts a new time base: after a driver clock restart (0 after 0.998) the reset on the
+// first reading of the new clock succeeds and the loop runs kOk from there; the same after a bad
+// stamp, and reset() on a reading the first update() gets again.
+TEST(WholeBodyController, ResetStartsANewTimeBase) {
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  for (int k = 1; k <= 499; ++k) {
+    ASSERT_EQ(wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), st.in, hold).status,
+              WholeBodyStatus::kOk);
+  }
+  const SensorReadings restart = synthesize(st.m, st.q, st.env, 0.0);  // the clock restarted
+  ASSERT_TRUE(wbc.reset(restart, st.in, 0.0)) << wbc.output().message;
+  EXPECT_EQ(wbc.update(restart, st.in, hold).status, WholeBodyStatus::kOk) << wbc.output().message;
+  for (int k = 1; k <= 20; ++k) {
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), st.in, hold);
+    ASSERT_EQ(o.status, WholeBodyStatus::kOk) << k << ": " << o.message;
+  }
+  // A reset on a reading stamped 1e300 sets the time base there; the next reset on the real
+  // clock replaces it.
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 1e300), st.in, 0.0));
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.1), st.in, 0.0));
+  EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, 0.102), st.in, hold).status,
+            WholeBodyStatus::kOk);
+}
+
+// Issue 30, item 3: the command's stamp is always finite and increasing: on a cycle whose
+// reading has a NaN, infinite, repeated or far-future stamp (bridged, kDegraded) it is the
+// previous command's plus one control period, never the reading's.
+TEST(WholeBodyController, ABridgedCommandNeverCarriesABadStamp) {
+  Standing st;
+  const double dt = WholeBodyControllerParams{}.controller.planner.control_dt;
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity(), 1e300, 0.0}) {
+    WholeBodyController wbc(st.m, humanoid_layout());
+    ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+    const Hold hold(wbc.output().actual.com);
+    double t = 0.0;
+    for (int k = 0; k < 5; ++k) {
+      t += dt;
+      wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold);
+    }
+    const double before = wbc.output().command.stamp;
+    EXPECT_EQ(before, t);
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, bad), st.in, hold);
+    EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << bad;
+    EXPECT_TRUE(std::isfinite(o.command.stamp)) << bad;
+    EXPECT_EQ(o.command.stamp, before + dt) << bad;
+    t += 2.0 * dt;
+    EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).command.stamp, t);
+  }
+}
+
+// Issue 30, item 4: a one-cycle IMU attitude jump of 180 deg is an implausible reading (bridged,
+// kDegraded naming the IMU), not an IK failure; the robot tipped 20 deg about its feet, as the
+// encoders and the IMU show it, is r^a diverging from r^d: kDegraded, never kOk.
+TEST(WholeBodyController, AFallingEstimateIsNeverOk) {
+  Standing st;
+  WholeBodyController wbc(st.m, humanoid_layout());
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  double t = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    t += 0.002;
+    ASSERT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
+              WholeBodyStatus::kOk);
+  }
+  for (const Vector3d& axis : {Vector3d(1, 0, 0), Vector3d(0, 1, 0), Vector3d(0, 0, 1)}) {
+    t += 0.002;
+    SensorReadings flip = synthesize(st.m, st.q, st.env, t);
+    flip.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, axis)) * flip.imu.orientation;
+    const WholeBodyOutput& o = wbc.update(flip, st.in, hold);
+    EXPECT_EQ(o.status, WholeBodyStatus::kDegraded);
+    EXPECT_EQ(o.sensors.fault, SensorFault::kImuOrientationJump) << o.message;
+    EXPECT_NE(std::string(o.message).find("IMU"), std::string::npos) << o.message;
+    t += 0.002;
+    EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
+              WholeBodyStatus::kOk)
+        << wbc.output().message;
+  }
+  // Tipping forward about the toes (the soles' front edge, 0.12 m ahead of the ankles) as a
+  // rigid body, 1 deg per cycle: the IMU and the encoders agree, every reading is plausible, and
+  // the estimated CoM moves away from c^d. Once it is 0.2 m off (max_com_divergence, 12 deg at
+  // the CoM's 0.95 m) or the attitude 0.3 rad (17 deg) off, no cycle is kOk.
+  const ControllerParams cp;
+  robot::Kinematics kin(st.m);
+  kin.update(st.q);
+  const Vector3d toe = kin.frame_pose(st.m.frame_index("l_sole")).position + Vector3d(0.12, 0, 0);
+  int diverged = 0;
+  for (int deg = 1; deg <= 40; ++deg) {
+    const Matrix3d r = Eigen::AngleAxisd(deg * M_PI / 180.0, Vector3d::UnitY()).toRotationMatrix();
+    robot::Configuration q = st.q;
+    q.base_rotation = r * st.q.base_rotation;
+    q.base_position = toe + r * (st.q.base_position - toe);
+    t += 0.002;
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, q, st.env, t), st.in, hold);
+    const ControllerOutput& co = wbc.controller_output();
+    const double dc = (o.actual.com - co.desired.com).norm();
+    const double da = so3::log(co.desired.rotation * o.actual.rotation.transpose()).norm();
+    ASSERT_TRUE(o.sensors.ok()) << deg << ": " << o.sensors.message();
+    if (dc > cp.max_com_divergence || da > cp.max_attitude_divergence) {
+      ++diverged;
+      EXPECT_NE(o.status, WholeBodyStatus::kOk) << deg << " deg, |dc| " << dc << " m";
+      EXPECT_NE(std::string(o.message).find("diverges"), std::string::npos) << o.message;
+    }
+  }
+  EXPECT_GT(diverged, 20);  // from about 12 deg on
 }
 
 // reset() with the reference source pulls the planner's horizon (N_h + 1 samples) without

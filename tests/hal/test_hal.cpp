@@ -185,6 +185,100 @@ TEST(SensorValidator, StampChecks) {
   EXPECT_TRUE(v.check(good_readings(l, 0.5)).ok());
 }
 
+// Issue 30, item 2: a stamp far in the future but finite (1e300, +10 s, just past the gap) is
+// rejected and does not become the reference, so the good readings after it are accepted; a
+// gap the next reading confirms (it follows the rejected stamp) is a real clock jump: one fault,
+// then the new time base (the late-packet case of StampChecks).
+TEST(SensorValidator, AFutureStampDoesNotBecomeTheReference) {
+  const HalLayout l = layout6();
+  for (const double ahead : {1e300, 10.0, 0.0501, 1e6}) {
+    SensorValidator v(l);
+    double t = 1.0;
+    ASSERT_TRUE(v.check(good_readings(l, t)).ok());
+    EXPECT_EQ(v.check(good_readings(l, t + ahead)).fault, SensorFault::kStampGapTooLarge) << ahead;
+    for (int k = 0; k < 5; ++k) {
+      t += 0.002;
+      const auto c = v.check(good_readings(l, t));
+      EXPECT_TRUE(c.ok()) << ahead << " cycle " << k << ": " << c.message();
+    }
+  }
+  // Two bad stamps that do not follow each other within the gap never confirm one another.
+  SensorValidator v(l);
+  ASSERT_TRUE(v.check(good_readings(l, 1.0)).ok());
+  EXPECT_EQ(v.check(good_readings(l, 1e300)).fault, SensorFault::kStampGapTooLarge);
+  EXPECT_EQ(v.check(good_readings(l, 2e300)).fault, SensorFault::kStampGapTooLarge);
+  EXPECT_EQ(v.check(good_readings(l, 1e300)).fault, SensorFault::kStampGapTooLarge);
+  EXPECT_TRUE(v.check(good_readings(l, 1.004)).ok());
+  // A real jump of 10 s: the reading after it follows it, and the stream goes on from there.
+  EXPECT_EQ(v.check(good_readings(l, 11.0)).fault, SensorFault::kStampGapTooLarge);
+  EXPECT_TRUE(v.check(good_readings(l, 11.002)).ok());
+  EXPECT_EQ(v.check(good_readings(l, 1.006)).fault, SensorFault::kStampNotIncreasing);
+}
+
+// restart() starts a new time base: after a driver clock restart (0 after 0.998) or after a
+// reference that only bad stamps could reach, the first reading is accepted, and its stamp may
+// come once more (the reading a controller resets on can be its first cycle's).
+TEST(SensorValidator, RestartStartsANewTimeBase) {
+  const HalLayout l = layout6();
+  SensorValidator v(l);
+  for (int k = 0; k <= 499; ++k)
+    ASSERT_TRUE(v.check(good_readings(l, 0.002 * k)).ok());
+  EXPECT_EQ(v.check(good_readings(l, 0.0)).fault, SensorFault::kStampNotIncreasing);
+  EXPECT_TRUE(v.restart(good_readings(l, 0.0)).ok());
+  EXPECT_TRUE(v.check(good_readings(l, 0.0)).ok());  // the same reading once more
+  EXPECT_EQ(v.check(good_readings(l, 0.0)).fault, SensorFault::kStampNotIncreasing);  // not twice
+  EXPECT_TRUE(v.check(good_readings(l, 0.002)).ok());
+  // A rejected reading does not start a time base, and restart() reports why.
+  SensorReadings bad = good_readings(l, 5.0);
+  bad.joint_positions[1] = kNaN;
+  EXPECT_EQ(v.restart(bad).fault, SensorFault::kJointNonFinite);
+  EXPECT_EQ(v.restart(good_readings(l, kNaN)).fault, SensorFault::kStampNonFinite);
+  EXPECT_TRUE(v.check(good_readings(l, 7.0)).ok());  // nothing to compare with
+}
+
+// Issue 30, item 4: an IMU attitude that moves farther than max_angular_velocity allows over the
+// time since the last accepted reading (plus attitude_tolerance) is an implausible reading, not a
+// motion: a one-cycle flip of 180 deg, or of 10 deg, is rejected; a rotation at 90 % of the rate
+// bound is not; after a long gap the bound grows with the time.
+TEST(SensorValidator, RejectsAnImuAttitudeJump) {
+  const HalLayout l = layout6();
+  const mcpc::SensorValidatorParams p;
+  const double dt = 0.002;
+  for (const double jump : {M_PI, 0.5 * M_PI, 10.0 * M_PI / 180.0}) {
+    for (const Vector3d& axis : {Vector3d(1, 0, 0), Vector3d(0, 0, 1), Vector3d(1, 1, 0)}) {
+      SensorValidator v(l);
+      ASSERT_TRUE(v.check(good_readings(l, 1.0)).ok());
+      SensorReadings r = good_readings(l, 1.0 + dt);
+      r.imu.orientation =
+          Eigen::Quaterniond(Eigen::AngleAxisd(jump, axis.normalized())) * r.imu.orientation;
+      const auto c = v.check(r);
+      EXPECT_EQ(c.fault, SensorFault::kImuOrientationJump) << jump << ": " << c.message();
+      EXPECT_TRUE(contains(c.message(), "IMU attitude moved")) << c.message();
+      // The stamp was accepted, the attitude reference was not: the good reading after it is.
+      EXPECT_TRUE(mcpc::stamp_accepted(c.fault));
+      EXPECT_TRUE(v.check(good_readings(l, 1.0 + 2.0 * dt)).ok()) << jump;
+    }
+  }
+  // Turning at 0.9 max_angular_velocity about a tilted axis for 100 cycles: every reading is
+  // plausible, and so is the attitude after a 0.2 s gap in the stream.
+  SensorValidator v(l);
+  const Vector3d axis = Vector3d(0.3, -0.5, 1.0).normalized();
+  const double rate = 0.9 * p.max_angular_velocity;
+  for (int k = 0; k < 100; ++k) {
+    SensorReadings r = good_readings(l, dt * k);
+    r.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(rate * dt * k, axis));
+    const auto c = v.check(r);
+    ASSERT_TRUE(c.ok()) << k << ": " << c.message();
+  }
+  SensorReadings late = good_readings(l, dt * 199);  // confirmed by the next one below
+  late.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(rate * dt * 199, axis));
+  EXPECT_EQ(v.check(late).fault, SensorFault::kStampGapTooLarge);
+  late.stamp = dt * 200;
+  late.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(rate * dt * 200, axis));
+  const auto c = v.check(late);
+  EXPECT_TRUE(c.ok()) << c.message();
+}
+
 TEST(SensorValidator, ConfigurableLimitsAndValidation) {
   const HalLayout l = layout6();
   mcpc::SensorValidatorParams p;

@@ -60,6 +60,23 @@ struct ControllerParams {
   /// plan falling off a sole edge passes 0.25 within about 0.3 s. 1 disables the check (the
   /// ratio never exceeds 1). Not in the paper.
   double max_projection_residual = 0.25;
+  /// Largest |c^a - c^d| of a kOk cycle [m] (docs/whole_body.md, "What kOk promises"). Beyond it
+  /// the cycle is kDegraded: the estimate shows the robot off its plan (falling, or a biased
+  /// encoder or IMU making it look so). 0.2 m is where the P term of eq. (11) with the stiffest
+  /// gains the paper uses (the ladder's K_PL = 3000 N/m) asks for 0.6 m g (105 kg: 618 N) of
+  /// corrective force, all the friction mu = 0.6 contacts have: beyond it the feedback cannot
+  /// be realized, whatever the gains. The shipped motions in MuJoCo stay below 0.03 m, 0.08 m with
+  /// sensor noise; a humanoid tipping about its feet (CoM 0.95 m up) passes 0.2 m at 12 deg.
+  /// +inf disables the check.
+  double max_com_divergence = 0.2;
+  /// Largest angle of R^d R^a^T of a kOk cycle [rad]; beyond it kDegraded. With the limbs of
+  /// C^d held at their contact poses, a base attitude off R^d by theta means the robot turned
+  /// rigidly on its contacts: a 0.24 m sole tilted by 0.3 rad (17 deg) stands on its edge, 7 cm
+  /// of it in the air, and the contact polygons the distribution uses no longer exist. Catches
+  /// what the CoM bound does not see (a turn about the vertical; an IMU error of the attitude
+  /// alone). The shipped motions in MuJoCo stay below 0.06 rad, 0.09 rad with sensor noise.
+  /// +inf disables the check.
+  double max_attitude_divergence = 0.3;
 
   /// Throws std::invalid_argument naming the field (delegates to the components).
   void validate() const;

@@ -99,7 +99,10 @@ struct SensorReadings {
 
 /// Everything the controller sends in one cycle.
 struct JointCommands {
-  double stamp = 0.0;  ///< time the command was computed for [s]
+  /// Time the command was computed for [s]: the stamp of the readings it answers (the
+  /// WholeBodyController: the previous command's plus one period when a reading's stamp was
+  /// rejected, so it is always finite).
+  double stamp = 0.0;
   int num_joints = 0;
   std::array<double, kMaxJoints> positions{};  ///< joint position targets [rad] (or [m])
 

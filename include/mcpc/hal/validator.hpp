@@ -36,6 +36,10 @@ enum class SensorFault : int {
   kImuAngularVelocityTooLarge,
   kImuAccelerationNonFinite,
   kImuAccelerationTooLarge,
+  /// The IMU attitude moved farther from the last accepted one than max_angular_velocity allows
+  /// over the time between them (plus attitude_tolerance): a frame flip, a reset of the IMU's
+  /// filter, a corrupted packet.
+  kImuOrientationJump,
 };
 
 /// Static name of a fault.
@@ -77,13 +81,27 @@ constexpr const char* to_string(SensorFault f) noexcept {
       return "IMU acceleration not finite";
     case SensorFault::kImuAccelerationTooLarge:
       return "IMU acceleration too large";
+    case SensorFault::kImuOrientationJump:
+      return "IMU orientation jump";
   }
   return "unknown";
 }
 
+/// Whether `f` leaves the reading's stamp accepted: every stamp check passed (the stamp became
+/// the validator's reference), whatever failed after it. False for the stamp faults and a
+/// layout mismatch (checked before the stamp).
+constexpr bool stamp_accepted(SensorFault f) noexcept {
+  return f != SensorFault::kLayoutMismatch && f != SensorFault::kStampNonFinite &&
+         f != SensorFault::kStampNotIncreasing && f != SensorFault::kStampGapTooLarge &&
+         f != SensorFault::kStampStale;
+}
+
 /// Plausibility limits. Defaults suit a ~100 kg humanoid (HRP-5P class); tune per robot.
 struct SensorValidatorParams {
-  /// Largest accepted stamp increment [s]; +inf disables the check.
+  /// Largest accepted stamp increment [s]; +inf disables the check. A reading beyond it is
+  /// rejected and does not become the reference; the next reading confirms the gap (it is
+  /// accepted when it follows the rejected one by at most max_stamp_gap) or shows that the
+  /// rejected stamp was wrong (it follows the reference).
   double max_stamp_gap = 0.05;
   /// Largest accepted |now - stamp| in check(r, now) [s] (readings older, or from the future).
   double max_stamp_age = 0.02;
@@ -95,6 +113,12 @@ struct SensorValidatorParams {
   double quaternion_norm_tolerance = 1e-3;  ///< accepted | |q| - 1 |
   double max_angular_velocity = 20.0;       ///< |gyro| [rad/s]
   double max_linear_acceleration = 200.0;   ///< |accelerometer| [m/s^2]
+  /// The IMU attitude may differ from the last accepted reading's by at most
+  /// max_angular_velocity (t - t_last) + attitude_tolerance [rad]: a body whose rate is bounded
+  /// cannot turn faster. The tolerance covers the attitude noise of two readings and a filter's
+  /// small corrections (the simulated IMU's 2 mrad noise moves it up to 12 mrad per cycle);
+  /// 0.05 rad is far below any real fault's jump (a flipped frame: pi). +inf disables the check.
+  double attitude_tolerance = 0.05;
 
   static std::array<double, kMaxJoints> filled(double v) noexcept {
     std::array<double, kMaxJoints> a{};
@@ -117,6 +141,7 @@ struct SensorValidatorParams {
     positive("quaternion_norm_tolerance", quaternion_norm_tolerance);
     positive("max_angular_velocity", max_angular_velocity);
     positive("max_linear_acceleration", max_linear_acceleration);
+    positive("attitude_tolerance", attitude_tolerance);
     for (int i = 0; i < num_joints; ++i) {
       const double lo = joint_lower[static_cast<std::size_t>(i)];
       const double hi = joint_upper[static_cast<std::size_t>(i)];
@@ -139,7 +164,7 @@ struct SensorCheck {
   const char* message() const noexcept { return text[0] != '\0' ? text.data() : "ok"; }
 };
 
-/// Stateful validator (it remembers the last accepted stamp).
+/// Stateful validator (it remembers the last accepted stamp and IMU attitude).
 class SensorValidator {
  public:
   /// Throws std::invalid_argument for an invalid layout or params.
@@ -171,20 +196,30 @@ class SensorValidator {
     if (!std::isfinite(r.stamp))
       return fail(c, SensorFault::kStampNonFinite, -1, "stamp %g", r.stamp);
     if (has_stamp_) {
-      if (!(r.stamp > last_stamp_)) {
+      const bool repeat = repeat_allowed_ && r.stamp == last_stamp_;
+      if (!(r.stamp > last_stamp_) && !repeat) {
         return fail(c, SensorFault::kStampNotIncreasing, -1, "stamp %.9g <= previous %.9g", r.stamp,
                     last_stamp_);
       }
       if (r.stamp - last_stamp_ > params_.max_stamp_gap) {
-        // The stamp itself is sane: accept it as the new reference so that one late packet
-        // produces one fault, not a fault on every following cycle.
-        const double prev = last_stamp_;
-        last_stamp_ = r.stamp;
-        return fail(c, SensorFault::kStampGapTooLarge, -1, "stamp gap %g s > %g s", r.stamp - prev,
-                    params_.max_stamp_gap);
+        // A rejected stamp never becomes the reference (one stamp of 1e300 made every later
+        // reading "not increasing"). It is remembered: when the next reading follows it within
+        // the gap, the clock really jumped (a late packet: one fault, then the new time base).
+        const bool confirmed = has_pending_ && r.stamp > pending_stamp_ &&
+                               r.stamp - pending_stamp_ <= params_.max_stamp_gap;
+        if (!confirmed) {
+          const double gap = r.stamp - last_stamp_;
+          has_pending_ = true;
+          pending_stamp_ = r.stamp;
+          return fail(c, SensorFault::kStampGapTooLarge, -1, "stamp gap %g s > %g s", gap,
+                      params_.max_stamp_gap);
+        }
       }
     }
+    if (has_stamp_) attitude_elapsed_ += r.stamp - last_stamp_;
     has_stamp_ = true;
+    has_pending_ = false;
+    repeat_allowed_ = false;
     last_stamp_ = r.stamp;
 
     for (int i = 0; i < r.num_joints; ++i) {
@@ -235,11 +270,45 @@ class SensorValidator {
       return fail(c, SensorFault::kImuAccelerationTooLarge, -1, "IMU |a| = %g m/s^2 > %g",
                   imu.linear_acceleration.norm(), params_.max_linear_acceleration);
     }
+    const Eigen::Quaterniond q = imu.orientation.normalized();
+    if (has_attitude_) {
+      // Angle of the rotation between the two attitudes (q and -q are the same attitude).
+      const Eigen::Quaterniond d = attitude_.conjugate() * q;
+      const double angle = 2.0 * std::atan2(d.vec().norm(), std::abs(d.w()));
+      const double limit =
+          params_.max_angular_velocity * attitude_elapsed_ + params_.attitude_tolerance;
+      if (!(angle <= limit)) {
+        return fail(c, SensorFault::kImuOrientationJump, -1,
+                    "IMU attitude moved %.3g rad in %.3g s (limit %.3g rad)", angle,
+                    attitude_elapsed_, limit);
+      }
+    }
+    has_attitude_ = true;
+    attitude_ = q;
+    attitude_elapsed_ = 0.0;
     return c;
   }
 
-  /// Forgets the last stamp (e.g. after a driver restart).
-  void reset() noexcept { has_stamp_ = false; }
+  /// Forgets the last stamp and attitude (e.g. after a driver restart): the next reading starts
+  /// a new time base.
+  void reset() noexcept {
+    has_stamp_ = false;
+    has_pending_ = false;
+    repeat_allowed_ = false;
+    has_attitude_ = false;
+    attitude_elapsed_ = 0.0;
+  }
+
+  /// A new time base at `r`: reset(), then check(r); when r is accepted, the next check() may
+  /// see r's stamp once more (a controller reset on r may get the same reading in its first
+  /// cycle). A driver clock that restarted (0 after 0.998) or a reference lost to bad stamps is
+  /// recovered this way. noexcept, no allocation.
+  SensorCheck restart(const SensorReadings& r) noexcept {
+    reset();
+    const SensorCheck c = check(r);
+    repeat_allowed_ = c.ok();
+    return c;
+  }
 
   const SensorValidatorParams& params() const noexcept { return params_; }
 
@@ -265,7 +334,13 @@ class SensorValidator {
   HalLayout layout_;
   SensorValidatorParams params_;
   bool has_stamp_ = false;
-  double last_stamp_ = 0.0;
+  double last_stamp_ = 0.0;   // the reference: the newest accepted stamp
+  bool has_pending_ = false;  // a stamp rejected for its gap, to be confirmed or not
+  double pending_stamp_ = 0.0;
+  bool repeat_allowed_ = false;  // after restart(): the next stamp may equal the reference
+  bool has_attitude_ = false;    // IMU attitude of the last accepted reading
+  Eigen::Quaterniond attitude_ = Eigen::Quaterniond::Identity();
+  double attitude_elapsed_ = 0.0;  // stamp time since attitude_ was accepted [s]
 };
 
 }  // namespace mcpc

@@ -40,15 +40,17 @@ struct SensorFault {
     kImuNan,         ///< every IMU channel NaN
     kFrozenEncoder,  ///< joint `index` reports its value at the fault's start
     kDroppedCycles,  ///< RobotInterface::read returns kNotReady: the previous readings stay
+    kEncoderBias,    ///< joint `index` reports its value plus `magnitude` rad
   };
   Kind kind = Kind::kNone;
   double time = 0.0;      ///< start [s] (motion time)
   double duration = 0.0;  ///< [s]; cycles whose time lies in [time, time + duration)
-  int index = 0;          ///< limb (F/T spike) or HAL joint (frozen encoder)
+  int index = 0;          ///< limb (F/T spike) or HAL joint (frozen encoder, encoder bias)
   double magnitude = 0.0;
 };
 
-/// "ft_spike", "imu_nan", "frozen_encoder", "dropped_cycles" (throws std::invalid_argument).
+/// "ft_spike", "imu_nan", "frozen_encoder", "dropped_cycles", "encoder_bias" (throws
+/// std::invalid_argument).
 SensorFault::Kind sensor_fault_kind(const std::string& name);
 
 struct HumanoidSimOptions {

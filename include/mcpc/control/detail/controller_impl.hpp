@@ -72,6 +72,14 @@ MCPC_INLINE void ControllerParams::validate() const {
     throw std::invalid_argument("ControllerParams: invalid com_integral_limit = " +
                                 std::to_string(com_integral_limit));
   }
+  if (!(max_com_divergence > 0.0)) {
+    throw std::invalid_argument("ControllerParams: invalid max_com_divergence = " +
+                                std::to_string(max_com_divergence) + " (must be > 0 [m])");
+  }
+  if (!(max_attitude_divergence > 0.0)) {
+    throw std::invalid_argument("ControllerParams: invalid max_attitude_divergence = " +
+                                std::to_string(max_attitude_divergence) + " (must be > 0 [rad])");
+  }
   if (!(max_projection_residual > 0.0) || !(max_projection_residual <= 1.0)) {
     throw std::invalid_argument(
         "ControllerParams: invalid max_projection_residual = " +
@@ -404,9 +412,24 @@ MCPC_INLINE const ControllerOutput& Controller::update(
   out_.projection_iterations = proj.iterations;
   out_.distribution_iterations = dist.iterations;
 
+  // r^a against r^d (ControllerParams::max_com_divergence, max_attitude_divergence): the
+  // estimate of a robot that is falling, or whose encoders or IMU are off, is not a kOk cycle
+  // even though every stage ran. First: nothing else matters as much.
+  const bool com_diverged = !((in.actual.com - r_d.com).norm() <= params_.max_com_divergence);
+  const bool attitude_diverged = !(so3::log(r_d.rotation * in.actual.rotation.transpose()).norm() <=
+                                   params_.max_attitude_divergence);
+
   // The first problem in pipeline order, each status with its own text.
   const char* problem = nullptr;
-  if (plan.status == PlannerStatus::kInvalidReference) {
+  if (com_diverged) {
+    problem =
+        "r^a diverges from r^d: |c^a - c^d| > max_com_divergence (the robot is falling, or an "
+        "encoder or the IMU is off)";
+  } else if (attitude_diverged) {
+    problem =
+        "r^a diverges from r^d: base attitude off R^d by more than max_attitude_divergence (the "
+        "robot turned on its contacts, or the IMU is off)";
+  } else if (plan.status == PlannerStatus::kInvalidReference) {
     problem = "planner: non-finite reference sample replaced by the newest valid one";
   } else if (plan.status != PlannerStatus::kOk) {
     problem = "planner: reference starved (newest sample held)";
@@ -424,6 +447,10 @@ MCPC_INLINE const ControllerOutput& Controller::update(
         "max_projection_residual of w^p), r^d held";
   } else if (proj.status == WrenchStatus::kIterationLimit) {
     problem = "projection (eq. 9): iteration limit, the best feasible wrench is used";
+  } else if (proj.status == WrenchStatus::kInaccurate) {
+    problem =
+        "projection (eq. 9): the solver could not certify its solution (precision exhausted: "
+        "badly scaled weights?), the best feasible wrench is used";
   } else if (dist.status == WrenchStatus::kCapacityExceeded) {
     problem =
         "distribution (eq. 13): the contact set exceeds distribution.max_contacts or "
@@ -434,6 +461,10 @@ MCPC_INLINE const ControllerOutput& Controller::update(
         "limb wrenches";
   } else if (dist.status == WrenchStatus::kIterationLimit) {
     problem = "distribution (eq. 13): iteration limit, the best feasible wrenches are used";
+  } else if (dist.status == WrenchStatus::kInaccurate) {
+    problem =
+        "distribution (eq. 13): the solver could not certify its solution (precision "
+        "exhausted: badly scaled weights?), the best feasible wrenches are used";
   } else if (fb.status != FeedbackStatus::kOk) {
     problem = "feedback: non-finite input";
   } else if (damping_status == DampingStatus::kNonFiniteResult) {

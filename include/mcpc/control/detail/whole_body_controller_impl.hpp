@@ -366,8 +366,9 @@ MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
     start_offset_p_[li].setZero();
     start_offset_r_[li].setZero();
   }
-  SensorValidator fresh = validator_;  // the first update() may see the same reading again
-  out_.sensors = fresh.check(sensors);
+  // A new time base (a driver clock restarted from 0 after 0.998, or a reference lost to bad
+  // stamps, must not fail the reset); the first update() may see the same reading again.
+  out_.sensors = validator_.restart(sensors);
   if (!out_.sensors.ok()) {
     out_.message = out_.sensors.message();
     return false;
@@ -568,7 +569,11 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
   for (int j = 0; j < model_->num_joints(); ++j) {
     out_.command.positions[static_cast<std::size_t>(j)] = q_cmd_.joints(j);
   }
-  out_.command.stamp = sensors.stamp;
+  // The reading's stamp when the validator accepted it; otherwise (NaN, not increasing, a gap,
+  // a layout mismatch) the controller's own clock: one period after the last command.
+  out_.command.stamp = stamp_accepted(out_.sensors.fault)
+                           ? sensors.stamp
+                           : out_.command.stamp + params_.controller.planner.control_dt;
   out_.status = degraded != nullptr ? WholeBodyStatus::kDegraded : WholeBodyStatus::kOk;
   out_.message = degraded != nullptr ? degraded : "ok";
   out_.times.total = micros(t_start, Clock::now());
