@@ -232,7 +232,7 @@ Array log6(const std::vector<mcpc::sim::ScenarioSample>& log, Get get) {
 
 py::dict scenario(const mcpc::motion::Motion& motion, bool trajectory_only, double push_time,
                   const py::object& push, double extra_time) {
-  mcpc::sim::ScenarioOptions o = mcpc::sim::paper_scenario_options(motion.name);
+  mcpc::sim::ScenarioOptions o = mcpc::sim::paper_scenario_options(motion);
   o.trajectory_only = trajectory_only;
   o.push_time = push_time;
   if (!push.is_none()) o.push = vec3(push.cast<Array>(), "push");
@@ -308,7 +308,7 @@ py::dict humanoid(const mcpc::motion::Motion& motion, double duration, bool sens
                   double push_time, const py::object& push, const std::string& model_dir) {
   mcpc::sim::HumanoidSimOptions o;
   if (!model_dir.empty()) o.model_dir = model_dir;
-  o.controller = mcpc::sim::humanoid_controller_params(motion.name);
+  o.controller = mcpc::sim::humanoid_controller_params(motion);
   o.duration = duration;
   o.sensor_noise = sensor_noise;
   o.push_time = push_time;

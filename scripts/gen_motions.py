@@ -192,7 +192,9 @@ def scaffold_wall():
     m = Motion("scaffold_wall",
                "Fig. 4A: stepping on 25 deg inclined scaffold boards, the left hand on a vertical "
                "wall (then the right hand on the opposite wall), as in Fig. 5")
-    m.header = ["defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.08}",
+    # Sec. V: hand K_d 1000 for walking with the hands on a wall (the paper's exception).
+    m.header = ["controller: {preset: wall}",
+                "defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.08}",
                 "reference: {rule: support_centre, vertical_offset: 0.95}"]
     tan = math.tan(math.radians(angle))
     rpy = (0, -angle, 0)
@@ -295,7 +297,9 @@ def ladder(hand_y=0.2, foot_y=0.15, spacing=0.2, rungs=2, out=None):
                "Fig. 4C: climbing a vertical ladder (%d mm rung spacing, 75 mm rung depth) by %s "
                "rungs: toe contacts on the rungs, grasped rungs for the hands"
                % (round(1000 * spacing), words.get(rungs, str(rungs))))
-    m.header = ["defaults: {mu: 0.6, margin: 0.005, size: [0.24, 0.14], swing_height: 0.05,"
+    # Sec. V: the ladder's centroidal feedback (Table III note) and hand K_d 50000.
+    m.header = ["controller: {preset: ladder}",
+                "defaults: {mu: 0.6, margin: 0.005, size: [0.24, 0.14], swing_height: 0.05,"
                 " grasp_radius: 0.02, grasp_width: 0.08, grasp_points: 4}",
                 "reference: {rule: ladder, ladder_centre: [%s, 0], ladder_forward: [1, 0],"
                 " ladder_behind: 0.4, ladder_forward_offset: 0.1, vertical_offset: 0.85}"
@@ -359,7 +363,13 @@ def hands_support_swing(support_height=0.5, vertical_offset=0.6, lean=1.5, hand_
     m = Motion("hands_support_swing",
                "Fig. 4D: both hands on %d mm high supports, both feet swung forward together "
                "(twice), the hands re-placed in between" % round(1000 * support_height))
-    m.header = ["defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: %s}"
+    # Hand K_d 50000, the ladder's (a departure: the paper names the walls and the ladder). The
+    # palms carry 515 N each while the feet swing; with Table II's 10000 the humanoid stands
+    # (tilt 4.13 deg, final CoM 7.2 mm) but the palm targets drift under the swing's force
+    # errors, the body rocks on its arms, a foot touches down 3.07 cm from its contact and a
+    # palm peaks at 1112 N (50000: 3.40 deg, 4.0 mm, 2 cm, 691 N).
+    m.header = ["controller: {hand_contact_kd: 50000}",
+                "defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: %s}"
                 % fmt(swing_height),
                 "reference: {rule: support_centre, vertical_offset: %s}" % fmt(vertical_offset)]
     # Palms flat on the supports. The polygon is the palm plate's (0.09 x 0.14 m, the long side
@@ -417,7 +427,11 @@ def moving_floors():
     m = Motion("moving_floors",
                "Fig. 4E: balancing on two floors and two walls moving periodically by 20 mm and "
                "2 deg")
-    m.header = ["defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}",
+    # The hands are on walls: the paper's wall hand K_d 1000 (Sec. V). With Table II's 10000 the
+    # humanoid stays up but tilts 5.3 deg (4.3 with 1000): a hand complies at 0.01 m/s per
+    # 100 N of force error, slow for walls moving 20 mm at 2-3 s periods.
+    m.header = ["controller: {preset: wall}",
+                "defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}",
                 "reference: {rule: support_centre, vertical_offset: 0.95}"]
     palm = dict(size=[0.1, 0.1], margin=0.005)
     m.contact("lf0", [0, 0.12, 0], moving={"translation": [0.02, 0, 0],

@@ -234,7 +234,7 @@ class MotionWorkload final : public Workload {
   MotionWorkload(const std::string& path, double dt)
       : motion_(motion::load_motion_file(path)),
         input_(motion_),
-        controller_(params(motion_.name, dt)),
+        controller_(params(motion_, dt)),
         dt_(dt) {
     name_ = motion_.name;
   }
@@ -275,8 +275,8 @@ class MotionWorkload final : public Workload {
   double digest() const override { return output_digest(controller_.output()); }
 
  private:
-  static ControllerParams params(const std::string& name, double dt) {
-    ControllerParams p = sim::paper_scenario_options(name).controller;
+  static ControllerParams params(const motion::Motion& motion, double dt) {
+    ControllerParams p = sim::paper_scenario_options(motion).controller;
     p.planner.control_dt = dt;
     return p;
   }
@@ -294,7 +294,7 @@ class WholeBodyWorkload final : public Workload {
  public:
   WholeBodyWorkload(const std::string& path, double dt) : motion_(motion::load_motion_file(path)) {
     name_ = "whole_body:" + motion_.name;
-    options_.controller = sim::humanoid_controller_params(motion_.name);
+    options_.controller = sim::humanoid_controller_params(motion_);
     options_.controller.controller.planner.control_dt = dt;
     dt_ = dt;
     loop_ = std::make_unique<sim::HumanoidLoop>(motion_, options_);  // throws like mcpc-sim

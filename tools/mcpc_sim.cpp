@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
     }
     std::fclose(probe);
   }
-  opt.controller = mcpc::sim::humanoid_controller_params(motion.name);
+  opt.controller = mcpc::sim::humanoid_controller_params(motion);
   opt.controller.controller.feedback_enabled = feedback;
   if (!damping) {  // eq. (15) with K_f = 0: the displacement stays at zero, p^c = p^d
     for (mcpc::DampingLimbParams& l : opt.controller.controller.damping.limbs) {

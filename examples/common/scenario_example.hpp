@@ -13,14 +13,15 @@
 
 namespace mcpc::examples {
 
-/// Runs scenario `name` with the paper's options for it (sim::paper_scenario_options).
+/// Runs the motion file examples/motions/`name`.yaml (or argv[2]) with the options its file
+/// declares (sim::paper_scenario_options).
 inline int run(int argc, char** argv, const std::string& name) {
-  const sim::ScenarioOptions opt = sim::paper_scenario_options(name);
   const std::string out_dir = argc > 1 ? argv[1] : ".";
   const std::string file =
       argc > 2 ? argv[2] : std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + name + ".yaml";
   try {
     const motion::Motion m = motion::load_motion_file(file);
+    const sim::ScenarioOptions opt = sim::paper_scenario_options(m);
     std::filesystem::create_directories(out_dir);
     const sim::ScenarioResult r = sim::run_scenario(m, opt);
     const std::string csv = out_dir + "/" + name + ".csv";

@@ -2,6 +2,7 @@
 # Units: metres, seconds, degrees (keys ending in _deg). Format: docs/motion.md
 name: hands_support_swing
 description: "Fig. 4D: both hands on 500 mm high supports, both feet swung forward together (twice), the hands re-placed in between"
+controller: {hand_contact_kd: 50000}
 defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.06}
 reference: {rule: support_centre, vertical_offset: 0.6}
 contacts:

@@ -2,6 +2,7 @@
 # Units: metres, seconds, degrees (keys ending in _deg). Format: docs/motion.md
 name: ladder
 description: "Fig. 4C: climbing a vertical ladder (200 mm rung spacing, 75 mm rung depth) by two rungs: toe contacts on the rungs, grasped rungs for the hands"
+controller: {preset: ladder}
 defaults: {mu: 0.6, margin: 0.005, size: [0.24, 0.14], swing_height: 0.05, grasp_radius: 0.02, grasp_width: 0.08, grasp_points: 4}
 reference: {rule: ladder, ladder_centre: [0.3, 0], ladder_forward: [1, 0], ladder_behind: 0.4, ladder_forward_offset: 0.1, vertical_offset: 0.85}
 contacts:

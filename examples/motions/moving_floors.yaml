@@ -2,6 +2,7 @@
 # Units: metres, seconds, degrees (keys ending in _deg). Format: docs/motion.md
 name: moving_floors
 description: "Fig. 4E: balancing on two floors and two walls moving periodically by 20 mm and 2 deg"
+controller: {preset: wall}
 defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
 reference: {rule: support_centre, vertical_offset: 0.95}
 contacts:

@@ -2,6 +2,7 @@
 # Units: metres, seconds, degrees (keys ending in _deg). Format: docs/motion.md
 name: scaffold_wall
 description: "Fig. 4A: stepping on 25 deg inclined scaffold boards, the left hand on a vertical wall (then the right hand on the opposite wall), as in Fig. 5"
+controller: {preset: wall}
 defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14], swing_height: 0.08}
 reference: {rule: support_centre, vertical_offset: 0.95}
 contacts:

@@ -376,16 +376,48 @@ class Parser {
     return r;
   }
 
+  // ---- controller settings ----------------------------------------------------------------
+  ControllerSettings controller(const YAML::Node& n) const {
+    ControllerSettings c;
+    if (!n) return c;
+    const std::string p = "controller";
+    require_map(n, p);
+    check_keys(n, p, {"preset", "hand_contact_kd", "feedback_kp", "feedback_kd"});
+    const std::string preset = text(n, p, "preset", "default");
+    if (preset == "default") {
+      c.preset = ControllerSettings::Preset::kDefault;
+    } else if (preset == "ladder") {
+      c.preset = ControllerSettings::Preset::kLadder;
+    } else if (preset == "wall") {
+      c.preset = ControllerSettings::Preset::kWall;
+    } else {
+      fail(n["preset"], "controller.preset",
+           "must be default, ladder or wall, got '" + preset + "'");
+    }
+    if (n["hand_contact_kd"]) c.hand_contact_kd = positive(n, p, "hand_contact_kd", 0.0);
+    for (const char* key : {"feedback_kp", "feedback_kd"}) {
+      if (!n[key]) continue;
+      const Vector6d g = vec<6>(n, p, key, Vector6d::Zero());
+      if ((g.array() < 0.0).any()) fail(n[key], join(p, key), "gains must be >= 0");
+      std::array<double, 6>& out =
+          std::string(key) == "feedback_kp" ? c.feedback_kp : c.feedback_kd;
+      for (int i = 0; i < 6; ++i)
+        out[static_cast<std::size_t>(i)] = g(i);
+    }
+    return c;
+  }
+
   // ---- the whole file ---------------------------------------------------------------------
   Motion motion(const YAML::Node& root) const {
     if (!root.IsMap()) fail(root, "(root)", "a motion file is a map");
-    check_keys(
-        root, "",
-        {"name", "description", "centroidal_only", "defaults", "reference", "contacts", "limbs"});
+    check_keys(root, "",
+               {"name", "description", "centroidal_only", "controller", "defaults", "reference",
+                "contacts", "limbs"});
     Motion m;
     m.name = text(root, "", "name", "");
     m.description = text(root, "", "description", "");
     m.centroidal_only = boolean(root, "", "centroidal_only", false);
+    m.controller = controller(root["controller"]);
     const Defaults d = defaults(root["defaults"]);
     m.reference = reference(root["reference"]);
 

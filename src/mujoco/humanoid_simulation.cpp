@@ -185,23 +185,9 @@ std::string default_model_dir() {
   return first;
 }
 
-WholeBodyControllerParams humanoid_controller_params(const std::string& name) {
+WholeBodyControllerParams humanoid_controller_params(const motion::Motion& motion) {
   WholeBodyControllerParams p;
-  if (name == "ladder") {
-    p.controller.feedback = CentroidalFeedbackParams::ladder();  // Sec. V
-    p.controller.damping = DampingControlParams::ladder();       // hand K_d 50000
-  } else if (name == "hands_support_swing") {
-    // The palms carry the whole robot while both feet swing (515 N each), more than the ladder's
-    // grips: the ladder's hand K_d 50000. With Table II's 10000 the palm targets drift under the
-    // force errors of the swing, the body rocks more on its arms and the feet touch down up to
-    // 3 cm ahead of their contacts (tilt 4.1 deg; with 50000: 3.4 deg, 2 cm).
-    p.controller.damping = DampingControlParams::ladder();
-  } else if (name == "scaffold_wall" || name == "moving_floors") {
-    // Hand K_d 1000, the paper's value for hands on a wall (Sec. V); on the moving walls of
-    // Fig. 4E, Table II's 10000 lets a hand comply at 0.01 m/s per 100 N, slower than walls
-    // moving 20 mm at 3 s periods, and the humanoid falls (3.5 s).
-    p.controller.damping = DampingControlParams::wall_walking();
-  }
+  apply_controller_settings(motion.controller, p.controller);
   return p;
 }
 

@@ -12,6 +12,7 @@
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/nnls.hpp"
+#include "mcpc/control/motion_input.hpp"
 #include "mcpc/hal/validator.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
@@ -93,14 +94,9 @@ double signed_distance_to_hull(const std::vector<Vector3d>& points, const Vector
   return d;
 }
 
-ScenarioOptions paper_scenario_options(const std::string& name) {
+ScenarioOptions paper_scenario_options(const motion::Motion& motion) {
   ScenarioOptions opt;
-  if (name == "ladder") {
-    opt.controller.feedback = CentroidalFeedbackParams::ladder();  // Sec. V
-    opt.controller.damping = DampingControlParams::ladder();       // hand K_d 50000
-  } else if (name == "scaffold_wall") {
-    opt.controller.damping = DampingControlParams::wall_walking();  // hand K_d 1000
-  }
+  apply_controller_settings(motion.controller, opt.controller);
   if (opt.controller.feedback.kp.tail<3>().isZero()) {
     const CentroidalFeedbackParams ladder = CentroidalFeedbackParams::ladder();
     opt.controller.feedback.kp.tail<3>() = ladder.kp.tail<3>();

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   const mcpc::motion::Motion motion = mcpc::motion::load_motion_file(argv[1]);
   const auto model = mcpc::robot::RobotModel::from_urdf_file(argv[2]);
   const mcpc::sim::ScenarioResult r =
-      mcpc::sim::run_scenario(motion, mcpc::sim::paper_scenario_options(motion.name));
+      mcpc::sim::run_scenario(motion, mcpc::sim::paper_scenario_options(motion));
   // The bounds of tests/scenarios (RunsToTheEndInsideTheCones): every cycle kOk, and 1 s after
   // the motion's end the CoM is on its reference to 1 cm.
   const bool ok = model.num_joints() > 0 && model.find_frame("l_sole") >= 0 && r.steps > 1000 &&

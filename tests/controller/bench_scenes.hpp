@@ -68,7 +68,7 @@ inline void contacts_at(const motion::Motion& m, double t, contact::ContactSet& 
 /// Controller parameters of the closed-loop tests: the paper's, with orientation feedback for the
 /// rigid-body plant (see sim::paper_scenario_options) and optionally the CoM integral term.
 inline ControllerParams bench_params(bool with_integral) {
-  ControllerParams p = sim::paper_scenario_options("").controller;
+  ControllerParams p = sim::paper_scenario_options(motion::Motion{}).controller;
   if (with_integral) p.com_integral_gain = Vector3d::Constant(2000.0);
   return p;
 }

@@ -33,7 +33,7 @@ void expect_walks(const sim::HumanoidRunResult& r) {
 
 sim::HumanoidRunResult run(const std::string& name, sim::HumanoidSimOptions opt = {}) {
   const motion::Motion m = motion::load_motion_file(motion_path(name));
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   return sim::run_humanoid(m, opt);
 }
 
@@ -138,7 +138,7 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
   opt.duration = 4.0;  // three steps
   const sim::HumanoidRunResult without = run("walk_flat", opt);
   const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   opt.controller.angular_momentum_weight =
       WholeBodyControllerParams::angular_momentum_task_weight();
   const sim::HumanoidRunResult with = sim::run_humanoid(m, opt);
@@ -188,7 +188,7 @@ void expect_touches_only_planned_contacts(const motion::Motion& m, const sim::Hu
 TEST(Humanoid, ClimbsTheLadder) {
   const motion::Motion m = motion::load_motion_file(motion_path("ladder"));
   sim::HumanoidSimOptions opt;
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
   expect_walks(r);
   EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
@@ -256,7 +256,7 @@ TEST(Humanoid, SwingsBothFeetForwardOnTheHandsAlone) {
 TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
   const motion::Motion m = motion::load_motion_file(motion_path("moving_floors"));
   sim::HumanoidSimOptions opt;
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   sim::HumanoidLoop loop(m, opt);
   for (int k = 0; k < 10; ++k)
     loop.step();
@@ -307,7 +307,7 @@ TEST(Humanoid, ClosedLoopAllocatesNothing) {
   // HAL write, physics): no heap allocation per cycle, walking through contact switches.
   const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
   sim::HumanoidSimOptions opt;
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   sim::HumanoidLoop loop(m, opt);
   for (int k = 0; k < 10; ++k)
     loop.step();  // first cycles (the planner pulls its horizon)

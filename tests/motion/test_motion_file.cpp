@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 
@@ -186,7 +187,9 @@ const char* kEveryKey =
     "    - {start: 1, end: 1.5, swing: {height: 0.05, mid_offset: [0, 0, 0]}}\n"               // 26
     "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0]}}\n"                        // 27
     "  left_hand:\n"                                                                           // 28
-    "    - {start: 0, end: 2, contact: bar}\n";                                                // 29
+    "    - {start: 0, end: 2, contact: bar}\n"                                                 // 29
+    "controller: {preset: ladder, hand_contact_kd: 50000, feedback_kp: [1, 2, 3, 4, 5, 6], "   //
+    "feedback_kd: [6, 5, 4, 3, 2, 1]}\n";                                                      // 30
 
 TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
   ASSERT_NO_THROW(load_motion_string(kEveryKey, "keys.yaml"));
@@ -276,6 +279,13 @@ TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
        "limbs.right_foot[2].contact.mu"},
       {29, "contact: bar", "contact: {kind: grasp, position: [0, 0, 1], width: -1}", 29,
        "limbs.left_hand[0].contact.width"},
+      {30, "preset: ladder", "preset: climbing", 30, "controller.preset"},
+      {30, "preset: ladder", "presets: ladder", 30, "controller.presets"},
+      {30, "hand_contact_kd: 50000", "hand_contact_kd: 0", 30, "controller.hand_contact_kd"},
+      {30, "hand_contact_kd: 50000", "hand_contact_kd: .nan", 30, "controller.hand_contact_kd"},
+      {30, "[1, 2, 3, 4, 5, 6]", "[1, 2, 3]", 30, "controller.feedback_kp"},
+      {30, "[6, 5, 4, 3, 2, 1]", "[6, 5, 4, 3, 2, -1]", 30, "controller.feedback_kd"},
+      {30, "{preset: ladder, ", "ladder # {", 30, "controller"},
   };
   for (const Row& row : rows) {
     std::string yaml = kEveryKey;
@@ -309,6 +319,62 @@ TEST(MotionFile, EveryKeyErrorNamesFileLineAndKey) {
   } catch (const MotionFileError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(path + ":4: defaults.mu: ", 0), 0u) << e.what();
   }
+}
+
+// The `controller` key: what a motion asks of its controller (the paper's exceptions, Sec. V),
+// read from the file, never from the motion's name. apply_controller_settings applies the preset
+// first, then every explicit gain.
+TEST(MotionFile, ControllerSettingsComeFromTheFileNotTheName) {
+  using mcpc::motion::ControllerSettings;
+  const Motion every = load_motion_string(kEveryKey, "keys.yaml");
+  EXPECT_EQ(every.controller.preset, ControllerSettings::Preset::kLadder);
+  EXPECT_EQ(every.controller.hand_contact_kd, 50000.0);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(every.controller.feedback_kp[static_cast<std::size_t>(i)], i + 1.0);
+    EXPECT_EQ(every.controller.feedback_kd[static_cast<std::size_t>(i)], 6.0 - i);
+  }
+  auto params_of = [](const Motion& m) {
+    mcpc::ControllerParams p;
+    mcpc::sim::apply_controller_settings(m.controller, p);
+    return p;
+  };
+  const mcpc::ControllerParams table = params_of(load_motion_string(kMinimal));  // no key
+  const mcpc::ControllerParams defaults;
+  EXPECT_EQ(table.feedback.kp, defaults.feedback.kp);
+  EXPECT_EQ(table.feedback.kd, defaults.feedback.kd);
+  const int hand = mcpc::to_index(mcpc::Limb::kLeftHand);
+  const int foot = mcpc::to_index(mcpc::Limb::kLeftFoot);
+  auto hand_kd = [&](const mcpc::ControllerParams& p, int limb) {
+    return p.damping.limbs[static_cast<std::size_t>(limb)].contact.kd(0);
+  };
+  EXPECT_EQ(hand_kd(table, hand), hand_kd(defaults, hand));
+  // A preset alone: the paper's ladder set; named anything.
+  auto named_as = [](const std::string& name, const std::string& extra) {
+    std::string yaml = std::string(kMinimal) + extra;
+    return yaml.replace(0, std::strlen("name: minimal"), "name: " + name);
+  };
+  for (const char* name : {"ladder", "climb", "scaffold_wall"}) {
+    const mcpc::ControllerParams p =
+        params_of(load_motion_string(named_as(name, "controller: {preset: ladder}\n")));
+    EXPECT_EQ(p.feedback.kp, mcpc::CentroidalFeedbackParams::ladder().kp) << name;
+    EXPECT_EQ(p.feedback.kd, mcpc::CentroidalFeedbackParams::ladder().kd) << name;
+    EXPECT_EQ(hand_kd(p, hand), 50000.0) << name;
+    EXPECT_EQ(hand_kd(p, foot), hand_kd(defaults, foot)) << name;  // the feet keep Table II
+  }
+  // A motion named "ladder" that declares nothing gets Tables I-III.
+  const mcpc::ControllerParams named = params_of(load_motion_string(named_as("ladder", "")));
+  EXPECT_EQ(named.feedback.kp, defaults.feedback.kp);
+  EXPECT_EQ(hand_kd(named, hand), hand_kd(defaults, hand));
+  const mcpc::ControllerParams wall =
+      params_of(load_motion_string(std::string(kMinimal) + "controller: {preset: wall}\n"));
+  EXPECT_EQ(hand_kd(wall, hand), 1000.0);
+  EXPECT_EQ(wall.feedback.kp, defaults.feedback.kp);
+  // Explicit gains win over the preset's.
+  const mcpc::ControllerParams p = params_of(every);
+  EXPECT_EQ(hand_kd(p, hand), 50000.0);
+  EXPECT_EQ(p.feedback.kp(5), 6.0);
+  EXPECT_EQ(p.feedback.kd(0), 6.0);
+  p.validate();
 }
 
 // Files are bounded before parsing: a 40 MB file with a 20 M-element list under an unknown key

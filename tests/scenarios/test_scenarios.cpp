@@ -1,5 +1,6 @@
 // Every paper scenario (examples/motions/*.yaml) runs through the pipeline on the centroidal
-// closed-loop plant to the end, with the options the examples use (sim::paper_scenario_options).
+// closed-loop plant to the end, with the options the examples use (sim::paper_scenario_options:
+// what each file declares).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -35,7 +36,7 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
   const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
       std::string(MCPC_SOURCE_DIR) + "/examples/motions/" + c.name + ".yaml");
   const mcpc::sim::ScenarioResult r =
-      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(c.name));
+      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(m));
   EXPECT_EQ(r.not_ok, 0) << "cycles with a degraded or invalid status";
   EXPECT_EQ(r.sensor_faults, 0) << "HAL readings that failed validation";
   if (!m.centroidal_only) {
@@ -105,7 +106,7 @@ TEST(Scenario, HandsSupportSwingPitch) {
   const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
       std::string(MCPC_SOURCE_DIR) + "/examples/motions/hands_support_swing.yaml");
   const mcpc::sim::ScenarioResult r =
-      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options("hands_support_swing"));
+      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(m));
   double peak = 0.0;
   for (const auto& s : r.log)
     peak = std::max(peak, std::abs(s.euler_actual.y()));
@@ -121,7 +122,7 @@ TEST(Scenario, CartwheelTurnsOneRevolution) {
   const mcpc::motion::Motion m = mcpc::motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
                                                                 "/examples/motions/cartwheel.yaml");
   const mcpc::sim::ScenarioResult r =
-      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options("cartwheel"));
+      mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(m));
   double peak = 0.0;
   for (const auto& s : r.log)
     peak = std::max(peak, (s.euler_planned - s.euler_ref).norm());

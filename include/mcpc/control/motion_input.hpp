@@ -20,6 +20,28 @@
 
 namespace mcpc::sim {
 
+/// A motion's controller settings (motion::ControllerSettings, the motion file's `controller`
+/// key) applied to the pipeline's parameters: first the preset (kLadder: the ladder's centroidal
+/// feedback and hand K_d, kWall: the wall's hand K_d, kDefault: nothing), then every gain the
+/// motion gives explicitly. Nothing here looks at the motion's name.
+inline void apply_controller_settings(const motion::ControllerSettings& s, ControllerParams& p) {
+  using Preset = motion::ControllerSettings::Preset;
+  const std::size_t hand = static_cast<std::size_t>(to_index(Limb::kLeftHand));
+  if (s.preset == Preset::kLadder) {
+    p.feedback = CentroidalFeedbackParams::ladder();
+    p.damping.set_hand_contact_linear_kd(DampingControlParams::ladder().limbs[hand].contact.kd(0));
+  } else if (s.preset == Preset::kWall) {
+    p.damping.set_hand_contact_linear_kd(
+        DampingControlParams::wall_walking().limbs[hand].contact.kd(0));
+  }
+  if (std::isfinite(s.hand_contact_kd)) p.damping.set_hand_contact_linear_kd(s.hand_contact_kd);
+  for (int i = 0; i < 6; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (std::isfinite(s.feedback_kp[k])) p.feedback.kp(i) = s.feedback_kp[k];
+    if (std::isfinite(s.feedback_kd[k])) p.feedback.kd(i) = s.feedback_kd[k];
+  }
+}
+
 /// How a limb with no target reaches its first contact and leaves its last one (full body only;
 /// the centroidal plan does not see it). A limb that is free before a contact phase gets an
 /// approach: from its rest pose (MotionInput::set_rest_pose, held in the body frame, below) to a

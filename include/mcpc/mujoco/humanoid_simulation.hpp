@@ -66,7 +66,7 @@ struct HumanoidSimOptions {
   /// `controller.estimator.imu_frame` are taken from it.
   std::string robot;
   double physics_dt = 0.001;  ///< [s]; must divide the control period
-  /// The whole-body controller; `humanoid_controller_params(motion)` gives the paper's presets.
+  /// The whole-body controller; `humanoid_controller_params(motion)` applies the motion's settings.
   WholeBodyControllerParams controller;
   double push_time = -1.0;           ///< [s]; < 0: no push
   Vector3d push = Vector3d::Zero();  ///< CoM velocity change [m/s] applied at push_time
@@ -117,10 +117,10 @@ struct HumanoidSimOptions {
   double end_time(const motion::Motion& motion) const;
 };
 
-/// The paper's controller settings for a motion (by name, like paper_scenario_options): Tables
-/// I-III; the ladder feedback and hand damping for "ladder"; the wall-walking hand damping for
-/// "scaffold_wall".
-WholeBodyControllerParams humanoid_controller_params(const std::string& motion_name);
+/// The controller settings for a motion on the humanoid: Tables I-III, with what the motion
+/// declares in its file (motion::Motion::controller: the paper's ladder and wall exceptions, or
+/// explicit gains; sim::apply_controller_settings). The motion's name plays no part.
+WholeBodyControllerParams humanoid_controller_params(const motion::Motion& motion);
 
 /// What a run shows, from the best to the worst (mcpc-sim's exit status follows it).
 enum class HumanoidOutcome : int {

@@ -44,12 +44,13 @@ struct ScenarioOptions {
   void validate() const;
 };
 
-/// The options the paper uses for a scenario (by motion file name, e.g. "ladder"): Table I-III
-/// defaults; the ladder feedback and hand damping for "ladder"; the wall-walking hand damping for
-/// "scaffold_wall". Because the centroidal plant is a free rigid body, nothing but the feedback
-/// holds its orientation (on the robot the IK's base-orientation task does, with Table III's
-/// K_PA = K_DA = 0), so every scenario with zero angular gains gets the ladder set's 1000 / 333.
-ScenarioOptions paper_scenario_options(const std::string& name);
+/// The options the paper uses for a motion: Tables I-III with what the motion declares in its
+/// file (motion::Motion::controller: the ladder's feedback and hand damping, the wall's hand
+/// damping, explicit gains; sim::apply_controller_settings), never anything keyed to its name.
+/// Because the centroidal plant is a free rigid body, nothing but the feedback holds its
+/// orientation (on the robot the IK's base-orientation task does, with Table III's
+/// K_PA = K_DA = 0), so a motion whose angular gains are zero gets the ladder set's 1000 / 333.
+ScenarioOptions paper_scenario_options(const motion::Motion& motion);
 
 /// Eigen's fixed-size types are not zeroed by value-initialization ({}): use this for arrays.
 inline std::array<Vector6d, kMaxLimbs> zero_wrenches() noexcept {
