@@ -12,7 +12,7 @@ target_link_libraries(mcpc_test_support PUBLIC mcpc::mcpc PRIVATE mcpc_warnings)
 # stage of CI skips test_dare, see scripts/test_sanitizers.sh).
 set(MCPC_SKIP_TEST_FILES "" CACHE STRING "Test source files (names without extension) not to build")
 function(mcpc_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   set(sources)
   foreach(src ${ARG_SOURCES})
     get_filename_component(stem ${src} NAME_WE)
@@ -26,7 +26,11 @@ function(mcpc_add_gtest name)
   target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
                         mcpc_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+  if(ARG_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+  endif()
 endfunction()
 
 # Every module directory with its own CMakeLists.txt is a test module, except those listed in

@@ -2,4 +2,9 @@
 # MuJoCo.
 if(TARGET mcpc_mujoco)
   mcpc_add_gtest(test_humanoid SOURCES test_humanoid.cpp test_atlas.cpp LIBS mcpc::mujoco)
+  # Turned, moved, retimed and renamed motions (issue 28): one test per motion, 3 full-body runs
+  # each, about 10 s each on an idle core; independent, so ctest -j runs them side by side
+  # (ctest -L invariance to run them alone).
+  mcpc_add_gtest(test_humanoid_invariance SOURCES test_invariance.cpp LIBS mcpc::mujoco
+                 LABELS "invariance;full_body")
 endif()
