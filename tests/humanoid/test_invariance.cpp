@@ -182,7 +182,10 @@ TEST(Invariance, LadderAndTheNameChangesNothing) {
   ASSERT_EQ(a.log.size(), b.log.size());
   for (std::size_t k = 0; k < a.log.size(); ++k) {
     ASSERT_EQ(a.log[k].com_true, b.log[k].com_true) << "cycle " << k;
-    ASSERT_EQ(a.log[k].limb_measured, b.log[k].limb_measured) << "cycle " << k;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      ASSERT_EQ(a.log[k].limb_measured[li], b.log[k].limb_measured[li]) << "cycle " << k;
+    }
   }
   EXPECT_EQ(a.max_tilt_deg, b.max_tilt_deg);
   EXPECT_EQ(a.final_com_error, b.final_com_error);
