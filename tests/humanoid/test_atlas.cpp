@@ -25,7 +25,7 @@ const std::string kAtlas = std::string(MCPC_SOURCE_DIR) + "/examples/robots/atla
 sim::HumanoidSimOptions atlas(const motion::Motion& m) {
   sim::HumanoidSimOptions opt;
   opt.robot = kAtlas;
-  opt.controller = sim::humanoid_controller_params(m.name);
+  opt.controller = sim::humanoid_controller_params(m);
   return opt;
 }
 
