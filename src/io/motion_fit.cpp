@@ -95,6 +95,7 @@ Motion fit_motion(const Motion& motion, const MotionFit& fit) {
   out.name = motion.name;
   out.description = motion.description;
   out.centroidal_only = motion.centroidal_only;
+  out.controller = motion.controller;
   out.reference = motion.reference;
   out.reference.vertical_offset += fit.com_offset;
   for (int limb = 0; limb < kMaxLimbs; ++limb) {
