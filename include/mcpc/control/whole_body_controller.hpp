@@ -101,6 +101,13 @@ struct WholeBodyControllerParams {
   /// after touchdown, 0 otherwise) as a first-order lag of this time constant [s], so the IK's
   /// world moves to the real one without a jump at touchdown or lift-off.
   double foothold_time_constant = 0.1;
+  /// Early touchdown: a foot out of C^d that has been unloaded and then measures more than
+  /// touchdown_force_fraction m g (a floor higher than planned) is not driven on into what it
+  /// touched: its IK target keeps its swing path but passes the plane of the touch (through the
+  /// target of that cycle, normal to the target's z axis) by at most this depth [m]. A landing on
+  /// time touches 1-3 mm before the path ends (servo lag, contact penetration); the depth leaves
+  /// those as they were. >= 0; infinity: off (docs/whole_body.md).
+  double early_touchdown_depth = 0.005;
   /// A limb target that appears (inactive -> active: a hand that starts its approach) starts
   /// where the commanded limb is: the IK target is the input target plus the offset of the
   /// commanded pose from it at that cycle, decaying with this time constant [s]. Without it the
@@ -267,7 +274,14 @@ class WholeBodyController {
   std::array<Vector3d, kNumStandardLimbs> foothold_{};
   std::array<bool, kNumStandardLimbs> touched_{};
   std::array<Vector3d, kNumStandardLimbs> ik_offset_{};  // o of foothold_time_constant
-  std::array<bool, kNumStandardLimbs> was_active_{};     // target active in the last cycle
+  // Early touchdown of a foot out of C^d (early_touchdown_depth): kIdle until it is unloaded,
+  // kArmed until it measures a touch, then kTouched with the plane it must not pass.
+  enum class EarlyTouch : unsigned char { kIdle, kArmed, kTouched };
+  std::array<EarlyTouch, kNumStandardLimbs> early_touch_{};
+  std::array<double, kNumStandardLimbs> unloaded_time_{};  // [s] below the touchdown force
+  static constexpr double kEarlyTouchArmTime = 0.1;        // [s]
+  std::array<Vector3d, kNumStandardLimbs> touch_point_{}, touch_normal_{};
+  std::array<bool, kNumStandardLimbs> was_active_{};  // target active in the last cycle
   // Offsets of activation_time_constant: position [m] and rotation vector [rad] (world).
   std::array<Vector3d, kNumStandardLimbs> start_offset_p_{}, start_offset_r_{};
   ControllerInput cin_;

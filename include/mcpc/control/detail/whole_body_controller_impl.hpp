@@ -75,6 +75,10 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
                                 std::to_string(ik_max_iterations) + " must be >= 1");
   }
+  if (!(early_touchdown_depth >= 0.0)) {  // NaN fails too; infinity turns it off
+    throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_depth = " +
+                                std::to_string(early_touchdown_depth) + " must be >= 0 [m]");
+  }
   if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
     throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
                                 std::to_string(foothold_time_constant) + " must be > 0 [s]");
@@ -261,32 +265,52 @@ MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
   // foothold) with the weight of its measured force, so the anchor moves continuously as the load
   // shifts between limbs. A limb that has not touched yet does not vote (when none has, all vote
   // equally at their planned positions).
+  // A foot out of C^d that touched down early (early_touchdown_depth) votes too, at the point
+  // where it touched: when the load moves onto it before its contact phase, the support foot
+  // it leaves may lift or slide.
   const contact::ContactSet& contacts = *input.contacts;
+  std::array<int, kNumStandardLimbs> voter{};
+  std::array<Vector3d, kNumStandardLimbs> voter_at{};
+  int n = 0;
   bool any_touched = false;
-  for (int i = 0; i < contacts.size(); ++i) {
-    any_touched = any_touched || touched_[static_cast<std::size_t>(contacts[i].limb())];
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (contacts.find(l) != nullptr) {
+      any_touched = any_touched || touched_[li];
+    } else if (early_touch_[li] == EarlyTouch::kTouched) {
+      any_touched = true;
+    }
+  }
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (contacts.find(l) != nullptr) {
+      if (any_touched && !touched_[li]) continue;
+      // The foothold moves with its contact (moving floors): p^d plus the offset of touchdown.
+      voter_at[static_cast<std::size_t>(n)] =
+          input.limbs[li].position + (any_touched ? foothold_[li] : Vector3d::Zero());
+    } else if (early_touch_[li] == EarlyTouch::kTouched) {
+      voter_at[static_cast<std::size_t>(n)] = touch_point_[li];
+    } else {
+      continue;
+    }
+    voter[static_cast<std::size_t>(n++)] = l;
   }
   double total = 0.0;
-  int voters = 0;
-  for (int i = 0; i < contacts.size(); ++i) {
-    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
-    if (any_touched && !touched_[li]) continue;
-    total += out_.measured_wrench[li].head<3>().norm();
-    ++voters;
+  for (int k = 0; k < n; ++k) {
+    total += out_.measured_wrench[static_cast<std::size_t>(voter[static_cast<std::size_t>(k)])]
+                 .head<3>()
+                 .norm();
   }
   const double floor = params_.anchor_min_force_fraction * model_->total_mass() * kGravity;
-  const double extra = total < floor ? (floor - total) / voters : 0.0;
+  const double extra = total < floor ? (floor - total) / n : 0.0;
   Vector3d p_b = Vector3d::Zero();
   double sum = 0.0;
   int anchor = -1;
-  for (int i = 0; i < contacts.size(); ++i) {
-    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
-    if (any_touched && !touched_[li]) continue;
+  for (int k = 0; k < n; ++k) {
+    const std::size_t li = static_cast<std::size_t>(voter[static_cast<std::size_t>(k)]);
     const double w = out_.measured_wrench[li].head<3>().norm() + extra;
     const Vector3d end_b = kin_.frame_pose(frame_[li]).position;
-    // The foothold moves with its contact (moving floors): p^d plus the offset found at touchdown.
-    const Vector3d at = input.limbs[li].position + (any_touched ? foothold_[li] : Vector3d::Zero());
-    p_b += w * (at - r_b * end_b);
+    p_b += w * (voter_at[static_cast<std::size_t>(k)] - r_b * end_b);
     sum += w;
     if (anchor < 0) anchor = frame_[li];
   }
@@ -362,6 +386,8 @@ MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
     foothold_[li].setZero();
     touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
     ik_offset_[li].setZero();
+    early_touch_[li] = EarlyTouch::kIdle;
+    unloaded_time_[li] = 0.0;
     was_active_[li] = input.limbs[li].active;
     start_offset_p_[li].setZero();
     start_offset_r_[li].setZero();
@@ -507,6 +533,44 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     const bool contact = input.contacts->find(l) != nullptr;
     const Vector3d goal = contact && touched_[li] ? foothold_[li] : Vector3d::Zero();
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
+  }
+
+  // Early touchdown: a foot that lands before its contact phase (a floor higher than planned)
+  // would otherwise be driven on into it by position control (K_f = 0 out of contact, Table II)
+  // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
+  // side of the plane of the touch; the offset that does so is where the foothold blend starts
+  // when the contact phase begins, so nothing jumps.
+  const double touch_force = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool swing = std::isfinite(params_.early_touchdown_depth) && is_foot(l) &&
+                       input.limbs[li].active && !input.limbs[li].grasp &&
+                       input.contacts->find(l) == nullptr;
+    const Vector3d f = out_.measured_wrench_world[li].head<3>();
+    if (!swing) {
+      early_touch_[li] = EarlyTouch::kIdle;
+      unloaded_time_[li] = 0.0;
+      continue;
+    }
+    const Vector3d path = co.limbs[li].compliance_position + start_offset_p_[li];
+    if (early_touch_[li] == EarlyTouch::kIdle) {
+      // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
+      // are not taken for a landing.
+      unloaded_time_[li] =
+          f.norm() < touch_force ? unloaded_time_[li] + params_.controller.planner.control_dt : 0.0;
+      if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
+    } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
+      early_touch_[li] = EarlyTouch::kTouched;
+      // Where the foot is (the estimate), not its target, which leads it by the servo's lag.
+      const robot::Configuration& q = estimator_.configuration();
+      touch_point_[li] = q.base_position + q.base_rotation * kin_.frame_pose(frame_[li]).position;
+      touch_normal_[li] = input.limbs[li].rotation.col(2);
+    }
+    if (early_touch_[li] == EarlyTouch::kTouched) {
+      const double beyond =
+          (touch_point_[li] - path).dot(touch_normal_[li]) - params_.early_touchdown_depth;
+      ik_offset_[li] = std::max(0.0, beyond) * touch_normal_[li];
+    }
   }
 
   // Targets that appear start at the commanded limb pose (activation_time_constant).
