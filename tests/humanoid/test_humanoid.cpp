@@ -4,6 +4,8 @@
 // compensation standing still and the loop's heap allocations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -56,6 +58,59 @@ TEST(Humanoid, WalksOnFlatGround) {
 TEST(Humanoid, WalksUpStairs) { expect_walks(run("walk_stairs")); }
 
 TEST(Humanoid, WalksUpARamp) { expect_walks(run("walk_ramp")); }
+
+// Uneven floors the controller does not know (SceneOptions::terrain, docs/mujoco.md): walk_flat
+// on boards raised or lowered by up to 2 cm and tilted by up to 3 deg (seed 1). It walks by the
+// issue's criteria; in the middle of every contact phase on a moved board the controller's limb
+// target is still the motion's nominal contact while the true sole stands on the moved board.
+TEST(Humanoid, WalksOnUnevenFloorsItDoesNotKnow) {
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  sim::HumanoidSimOptions opt;
+  opt.terrain.seed = 1;
+  opt.terrain.height = 0.02;
+  opt.terrain.tilt_deg = 3.0;
+  opt.controller = sim::humanoid_controller_params(m.name);
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  expect_walks(r);
+  sim::SceneOptions so;
+  so.robot_mjcf = opt.model_dir + "/mcpc_humanoid_robot.xml";
+  so.terrain = opt.terrain;
+  const sim::Scene scene = sim::make_scene(m, so);
+  ASSERT_FALSE(scene.terrain.empty());
+  ASSERT_EQ(r.log_every, 1);
+  double largest_move = 0.0;
+  int checked = 0;
+  for (const sim::SceneTerrainBoard& b : scene.terrain) {
+    for (const std::array<int, 2>& lp : b.contacts) {
+      const motion::LimbPhase& ph = m.sequence.phases(lp[0])[static_cast<std::size_t>(lp[1])];
+      const motion::ContactSpec moved = b.apply(ph.contact);
+      const double t = 0.5 * (ph.start + ph.end);
+      const auto at = std::min_element(
+          r.log.begin(), r.log.end(),
+          [&](const auto& a, const auto& c) { return std::abs(a.t - t) < std::abs(c.t - t); });
+      ASSERT_NE(at, r.log.end());
+      const std::size_t li = static_cast<std::size_t>(lp[0]);
+      // The controller plans with the nominal contact...
+      EXPECT_LT((at->limb_target[li] - ph.contact.pose.position).norm(), 1e-12) << lp[0];
+      // ...and the sole (its frame is the contact frame) stands on the moved board: on its
+      // plane within what a level sole resting on the edge of a board tilted by the largest
+      // tilt would leave, half its length times sin(3 deg) = 6.3 mm, and within the board's
+      // margin (support_margin, 4 cm) of the moved contact.
+      const double rocking = 0.12 * std::sin(opt.terrain.tilt_deg * M_PI / 180.0);
+      const Vector3d n = moved.pose.rotation.col(2);
+      EXPECT_LT(std::abs(n.dot(at->limb_true[li] - moved.pose.position)), rocking)
+          << "limb " << lp[0] << " phase " << lp[1];
+      EXPECT_LT((at->limb_true[li] - moved.pose.position).norm(), 0.04) << lp[0];
+      largest_move =
+          std::max(largest_move, std::abs(moved.pose.position.z() - ph.contact.pose.position.z()));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 7);  // lf2, rf3, lf4, rf5, lf6 + lf8 on one board, rf7
+  // Some board moved farther than twice the plane tolerance: standing on the nominal plane
+  // there would fail.
+  EXPECT_GT(largest_move, 2.0 * 0.12 * std::sin(opt.terrain.tilt_deg * M_PI / 180.0));
+}
 
 TEST(Humanoid, SurvivesAForwardPushStanding) {
   // 0.25 m/s forward while standing in double support (the motion's first second): the
