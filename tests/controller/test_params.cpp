@@ -319,6 +319,11 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
                     [v](P& p) { p.touchdown_force_fraction = v; },
                     {wbc + ".touchdown_force_fraction"}});
   }
+  for (const double v : {-0.001, kNaN}) {  // infinity is allowed: off
+    rows.push_back({"early_touchdown_depth",
+                    [v](P& p) { p.early_touchdown_depth = v; },
+                    {wbc + ".early_touchdown_depth"}});
+  }
   for (const double v : {0.0, kNaN, kInf}) {
     rows.push_back({"foothold_time_constant",
                     [v](P& p) { p.foothold_time_constant = v; },

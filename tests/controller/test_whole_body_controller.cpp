@@ -4,8 +4,11 @@
 // tests/mujoco/.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <utility>
 
 #include "common/alloc_counter.hpp"
 #include "controller/synthetic_humanoid.hpp"
@@ -167,6 +170,54 @@ TEST(WholeBodyController, TouchdownTakesTheMeasuredFoothold) {
     wbc.update(synthesize(st.m, st.q, env, 0.002 * k), both, hold);
   }
   EXPECT_NEAR(wbc.estimated_configuration().base_position.x(), start, 1e-9);
+}
+
+TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor) {
+  // The right foot swings (out of C^d) above a floor higher than planned: its target descends
+  // 2 cm below where the foot is while the foot measures 300 N. Unloaded for 0.12 s before
+  // (more than the 0.1 s that arm the detection), the touch holds the commanded foot within
+  // early_touchdown_depth of the touch plane; with the detection off it follows the target.
+  Standing st;
+  const double mg = st.m.total_mass() * kGravity;
+  contact::ContactSet left(8);
+  left.add(st.set[0]);
+  WholeBodyInput in = st.in;
+  in.contacts = &left;
+  in.limbs[1].active = true;  // swinging
+  const Vector3d foot = in.limbs[1].position;
+  const int sole = st.m.frame_index(kEnd[1]);
+  auto commanded_sole_z = [&](const WholeBodyController& w) {
+    robot::Kinematics kin(st.m);
+    kin.update(w.commanded_configuration());
+    return kin.frame_pose(sole).position.z();
+  };
+  // (detection on, cycles unloaded before the force): held; off: followed; a force 0.04 s after
+  // the lift-off (a scuff of the sole leaving the floor) is no touchdown: followed.
+  for (const auto& [detect, unloaded] : {std::pair{true, 60}, {false, 60}, {true, 20}}) {
+    WholeBodyControllerParams p;
+    if (!detect) p.early_touchdown_depth = std::numeric_limits<double>::infinity();
+    WholeBodyController wbc(st.m, humanoid_layout(), p);
+    std::array<Vector6d, 4> env = st.env;
+    env[0](2) = mg;
+    env[1](2) = 0.0;
+    ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
+    const Hold hold(wbc.output().actual.com);
+    int k = 1;
+    for (; k <= unloaded; ++k)
+      wbc.update(synthesize(st.m, st.q, env, 0.002 * k), in, hold);
+    env[1](2) = 300.0;
+    env[0](2) = mg - 300.0;
+    WholeBodyInput down = in;
+    for (const int end = k + 200; k < end; ++k) {
+      const double s = std::min(1.0, (k - unloaded) / 100.0);
+      down.limbs[1].position = foot - Vector3d(0.0, 0.0, 0.02 * s);
+      const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), down, hold);
+      ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
+    }
+    // The IK meets a reachable sole target to well below 1 mm after 100 cycles at rest.
+    const double expected = foot.z() - (detect && unloaded >= 50 ? p.early_touchdown_depth : 0.02);
+    EXPECT_NEAR(commanded_sole_z(wbc), expected, 5e-4) << detect << " " << unloaded;
+  }
 }
 
 TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
