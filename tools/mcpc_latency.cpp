@@ -51,6 +51,7 @@
 #include "mcpc/config/version.hpp"
 #include "mcpc/control/controller.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/math/stats.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 #ifdef MCPC_LATENCY_MUJOCO
@@ -342,14 +343,6 @@ class WholeBodyWorkload final : public Workload {
 };
 #endif
 
-// Nearest-rank percentile of sorted values.
-double percentile(const std::vector<double>& sorted, double p) {
-  const std::size_t n = sorted.size();
-  std::size_t i = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(n)));
-  i = std::min(n, std::max<std::size_t>(i, 1)) - 1;
-  return sorted[i];
-}
-
 struct RealtimeRequest {
   bool mlock = false;
   long cpu = -1;
@@ -575,8 +568,11 @@ int main(int argc, char** argv) {
         v[static_cast<std::size_t>(k)] = best[static_cast<std::size_t>(k) * kStages + s];
         if (v[static_cast<std::size_t>(k)] > v[static_cast<std::size_t>(max_cycle)]) max_cycle = k;
       }
-      std::sort(v.begin(), v.end());
-      const double p50 = percentile(v, 50.0), mx = v.back();
+      // Nearest rank (numpy's method="inverted_cdf"); p = 100: the maximum.
+      const auto pct = [&](double p) {
+        return math::percentile(v, p, math::PercentileMethod::kNearestRank);
+      };
+      const double p50 = pct(50.0), mx = pct(100.0);
       if (s == 0) {
         update_p50 = p50;
         update_max = mx;
@@ -585,8 +581,8 @@ int main(int argc, char** argv) {
       std::snprintf(buf, sizeof(buf),
                     "%s\"%s\": {\"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f, "
                     "\"max_cycle\": %d}",
-                    s == 0 ? "" : ", ", names[static_cast<std::size_t>(s)], p50,
-                    percentile(v, 99.0), percentile(v, 99.9), mx, max_cycle);
+                    s == 0 ? "" : ", ", names[static_cast<std::size_t>(s)], p50, pct(99.0),
+                    pct(99.9), mx, max_cycle);
       stages += buf;
     }
     const double ratio = update_max / update_p50;

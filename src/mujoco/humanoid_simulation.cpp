@@ -24,6 +24,7 @@
 #endif
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/math/stats.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
@@ -52,13 +53,6 @@ bool file_exists(const std::string& p) {
 void max_keeping_nan(double& m, double v) {
   if (std::isnan(m)) return;
   if (!(v <= m)) m = v;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
 }
 
 // The description file of a run: the options' robot, else the humanoid's beside its models.
@@ -824,8 +818,13 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     res.desired_projection_force = sum_df / n;
     res.desired_projection_moment = sum_dm / n;
   }
-  res.update_p50 = percentile(update_us, 0.5);
-  res.update_p99 = percentile(update_us, 0.99);
+  const auto update_percentile = [&](double p) {
+    return update_us.empty()
+               ? 0.0
+               : math::percentile(update_us, p, math::PercentileMethod::kNearestIndex);
+  };
+  res.update_p50 = update_percentile(50.0);
+  res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
 #ifdef MCPC_MUJOCO_RENDERER
   if (film.size() > 0) film.write_png(opt.filmstrip_path);

@@ -14,6 +14,7 @@
 #include "mcpc/contact/nnls.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/hal/validator.hpp"
+#include "mcpc/math/stats.hpp"
 #include "mcpc/sim/centroidal_plant_robot.hpp"
 
 namespace mcpc::sim {
@@ -40,13 +41,6 @@ StageTimes from_stages(const std::array<double, 7>& a) {
   t.damping = a[5];
   t.total = a[6];
   return t;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 }  // namespace
@@ -317,7 +311,7 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
   }
   std::array<double, 7> med{}, mx{};
   for (std::size_t i = 0; i < 7; ++i) {
-    med[i] = median(times[i]);
+    med[i] = times[i].empty() ? 0.0 : math::median(times[i]);
     mx[i] = times[i].empty() ? 0.0 : *std::max_element(times[i].begin(), times[i].end());
   }
   res.median_times = from_stages(med);

@@ -9,6 +9,7 @@
 #include "common/alloc_counter.hpp"
 #include "contact/paper_contact_sets.hpp"
 #include "controller/bench_scenes.hpp"
+#include "mcpc/math/stats.hpp"
 
 using mcpc::CentroidalState;
 using mcpc::Controller;
@@ -576,8 +577,7 @@ TEST(Controller, UpdateFitsTheControlPeriod) {
   std::vector<double> us;
   for (int k = 0; k < 500; ++k)
     us.push_back(c.update(in, ref).times.total);
-  std::nth_element(us.begin(), us.begin() + 250, us.end());
-  EXPECT_LT(us[250], 2000.0);
+  EXPECT_LT(mcpc::math::median(us), 2000.0);  // NaN fails
 }
 
 // warm_start() after reset: the first update of each paper contact set starts both solvers from
