@@ -36,9 +36,47 @@ bool is_reference_sole(const ContactSpec& c, double hx, double hy) {
   return true;
 }
 
-ContactSpec fit_foot(const ContactSpec& in, const MotionFit& fit) {
+// The motion's own frame: origin between the feet where the motion starts, x along their mean
+// heading (the soles' x axes projected on the ground), z up. Fitting in it makes the fit
+// independent of where the motion is in the world: fit(turn(m)) == turn(fit(m)).
+struct StanceFrame {
+  Vector3d origin = Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // world <- stance, a turn about z
+
+  Vector3d to_local(const Vector3d& w) const { return rotation.transpose() * (w - origin); }
+  Vector3d to_world(const Vector3d& l) const { return rotation * l + origin; }
+};
+
+StanceFrame stance_frame(const Motion& m) {
+  // The feet's first contacts (the initial stance: every paper motion starts on both feet).
+  Vector3d sum = Vector3d::Zero();
+  Eigen::Vector2d heading = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (int limb = 0; limb < kMaxLimbs; ++limb) {
+    if (!is_foot(limb)) continue;
+    for (const LimbPhase& p : m.sequence.phases(limb)) {
+      if (p.kind != PhaseKind::kContact) continue;
+      sum += p.contact.pose.position;
+      heading += p.contact.pose.rotation.col(0).head<2>();
+      ++n;
+      break;
+    }
+  }
+  StanceFrame f;
+  if (n == 0) return f;  // no foot ever in contact: the world's frame
+  f.origin = sum / n;
+  if (heading.norm() > 1e-9) {
+    const double yaw = std::atan2(heading.y(), heading.x());
+    f.rotation = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
+  }
+  return f;
+}
+
+ContactSpec fit_foot(const ContactSpec& in, const MotionFit& fit, const StanceFrame& s) {
   ContactSpec c = in;
-  c.pose.position.y() *= fit.foot_y_scale;
+  Vector3d local = s.to_local(c.pose.position);
+  local.y() *= fit.foot_y_scale;
+  c.pose.position = s.to_world(local);
   if (fit.sole.empty() || c.kind != ContactKind::kSurface) return c;
   const double hx = 0.5 * fit.reference_sole_length, hy = 0.5 * fit.reference_sole_width;
   const Rect robot = bounds(fit.sole);
@@ -66,18 +104,22 @@ ContactSpec fit_foot(const ContactSpec& in, const MotionFit& fit) {
   return c;
 }
 
-ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit) {
+ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit, const StanceFrame& s) {
   ContactSpec c = in;
-  c.pose.position.z() += fit.hand_z_offset;
-  const double y = c.pose.position.y();
-  if (y != 0.0) c.pose.position.y() += std::copysign(fit.hand_y_offset, y);
+  Vector3d local = s.to_local(c.pose.position);
+  local.z() += fit.hand_z_offset;
+  local.x() += fit.hand_x_offset;
+  // Away from the motion's middle plane; a hand on it (within rounding of a turned motion) stays.
+  if (std::abs(local.y()) > 1e-9) local.y() += std::copysign(fit.hand_y_offset, local.y());
+  c.pose.position = s.to_world(local);
   return c;
 }
 
 }  // namespace
 
 bool MotionFit::identity() const noexcept {
-  if (com_offset != 0.0 || foot_y_scale != 1.0 || hand_z_offset != 0.0 || hand_y_offset != 0.0) {
+  if (com_offset != 0.0 || foot_y_scale != 1.0 || hand_z_offset != 0.0 || hand_y_offset != 0.0 ||
+      hand_x_offset != 0.0) {
     return false;
   }
   if (sole.empty()) return true;
@@ -98,11 +140,12 @@ Motion fit_motion(const Motion& motion, const MotionFit& fit) {
   out.controller = motion.controller;
   out.reference = motion.reference;
   out.reference.vertical_offset += fit.com_offset;
+  const StanceFrame stance = stance_frame(motion);
   for (int limb = 0; limb < kMaxLimbs; ++limb) {
     for (const LimbPhase& p : motion.sequence.phases(limb)) {
       if (p.kind == PhaseKind::kContact) {
-        const ContactSpec c = is_foot(limb)   ? fit_foot(p.contact, fit)
-                              : is_hand(limb) ? fit_hand(p.contact, fit)
+        const ContactSpec c = is_foot(limb)   ? fit_foot(p.contact, fit, stance)
+                              : is_hand(limb) ? fit_hand(p.contact, fit, stance)
                                               : p.contact;
         out.sequence.add_contact_phase(limb, p.start, p.end, c);
       } else if (p.kind == PhaseKind::kSwing) {

@@ -441,7 +441,8 @@ class Reader {
   void motion_fit(const YAML::Node& n, RobotDescription& d) const {
     require_map(n, "motion_fit");
     check_keys(n, "motion_fit",
-               {"com_height", "foot_spacing", "hand_height_offset", "hand_lateral_offset"});
+               {"com_height", "foot_spacing", "hand_height_offset", "hand_lateral_offset",
+                "hand_forward_offset"});
     MotionFitDescription& f = d.motion_fit;
     f.at = key_of(n, "motion_fit");
     if (n["com_height"]) f.com_height = positive(n, "motion_fit", "com_height", 0.0);
@@ -450,6 +451,7 @@ class Reader {
       f.hand_height_offset = number(n, "motion_fit", "hand_height_offset", 0.0);
     }
     f.hand_lateral_offset = number(n, "motion_fit", "hand_lateral_offset", 0.0);
+    f.hand_forward_offset = number(n, "motion_fit", "hand_forward_offset", 0.0);
   }
 
   RobotDescription document(const YAML::Node& root) const {

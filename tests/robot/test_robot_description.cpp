@@ -437,4 +437,82 @@ TEST(MotionFit, TheIdentityFitChangesNothing) {
   }
 }
 
+// A motion turned about the vertical and moved (scripts/transform_motion.py) fits as the motion
+// fitted then turned and moved: the fit works in the motion's stance frame, not the world's.
+motion::Motion turned(const motion::Motion& m, double yaw, const Vector3d& move) {
+  const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
+  motion::Motion out = m;
+  out.sequence = motion::ContactSequence();
+  for (int l = 0; l < kMaxLimbs; ++l) {
+    for (const motion::LimbPhase& p : m.sequence.phases(l)) {
+      if (p.kind == motion::PhaseKind::kContact) {
+        motion::ContactSpec c = p.contact;
+        c.pose.position = rz * c.pose.position + move;
+        c.pose.rotation = rz * c.pose.rotation;
+        out.sequence.add_contact_phase(l, p.start, p.end, c);
+      } else if (p.kind == motion::PhaseKind::kSwing) {
+        motion::SwingParams w = p.swing;
+        w.mid_offset = rz * w.mid_offset;
+        out.sequence.add_swing_phase(l, p.start, p.end, w);
+      }
+    }
+  }
+  out.sequence.finalize();
+  return out;
+}
+
+TEST(MotionFit, TurnedAndMovedMotionsFitTheSame) {
+  motion::MotionFit fit;
+  fit.com_offset = 0.11;
+  fit.foot_y_scale = 0.89;
+  fit.hand_z_offset = 0.05;
+  fit.hand_y_offset = 0.1;
+  fit.hand_x_offset = -0.15;
+  fit.sole = {{-0.0835, -0.065}, {0.1795, -0.065}, {0.1795, 0.065}, {-0.0835, 0.065}};
+  // Positions 100 m from the origin carry ~1.4e-14 m of rounding per operation; a few dozen
+  // operations stay far below 1e-11 m. A world-frame fit errs by centimetres (foot_y_scale
+  // about the wrong line, hand offsets along the wrong axes).
+  constexpr double kTol = 1e-11;
+  const Vector3d move(100.0, -100.0, 0.0);
+  for (const char* name : {"walk_flat", "walk_stairs", "ladder", "handrail_stairs", "scaffold_wall",
+                           "hands_support_swing", "moving_floors"}) {
+    const motion::Motion m = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                      "/examples/motions/" + name + ".yaml");
+    for (const double deg : {30.0, 137.0}) {
+      SCOPED_TRACE(std::string(name) + " turned " + std::to_string(deg) + " deg");
+      const double yaw = deg * M_PI / 180.0;
+      const motion::Motion a = motion::fit_motion(turned(m, yaw, move), fit);
+      const motion::Motion b = turned(motion::fit_motion(m, fit), yaw, move);
+      const motion::Motion f = motion::fit_motion(m, fit);
+      EXPECT_EQ(a.reference.vertical_offset, b.reference.vertical_offset);
+      int hands_moved = 0;
+      for (int l = 0; l < kNumStandardLimbs; ++l) {
+        const auto& pa = a.sequence.phases(l);
+        const auto& pb = b.sequence.phases(l);
+        ASSERT_EQ(pa.size(), pb.size());
+        for (std::size_t p = 0; p < pa.size(); ++p) {
+          if (pa[p].kind != motion::PhaseKind::kContact) continue;
+          const motion::ContactSpec& ca = pa[p].contact;
+          const motion::ContactSpec& cb = pb[p].contact;
+          EXPECT_LT((ca.pose.position - cb.pose.position).norm(), kTol) << limb_name(l) << " " << p;
+          EXPECT_LT((ca.pose.rotation - cb.pose.rotation).norm(), 1e-13);
+          ASSERT_EQ(ca.num_vertices, cb.num_vertices);
+          for (int k = 0; k < ca.num_vertices; ++k) {
+            const auto ki = static_cast<std::size_t>(k);
+            EXPECT_LT((ca.vertex_frames[ki].position - cb.vertex_frames[ki].position).norm(), kTol);
+          }
+          // The fit did something to check: a hand moved by the offsets.
+          const motion::ContactSpec& c0 = m.sequence.phases(l)[p].contact;
+          const motion::ContactSpec& c1 = f.sequence.phases(l)[p].contact;
+          if (is_hand(l) && (c1.pose.position - c0.pose.position).norm() > 0.1) ++hands_moved;
+        }
+      }
+      const bool has_hands = !m.sequence.phases(2).empty() || !m.sequence.phases(3).empty();
+      if (has_hands) {
+        EXPECT_GT(hands_moved, 0);
+      }
+    }
+  }
+}
+
 }  // namespace

@@ -2,15 +2,19 @@
 // robot"). The paper's motion files are written for the mcpc humanoid: CoM 0.95 m over the soles
 // (reference vertical_offset), feet 0.2 m apart, 0.24 x 0.14 m soles, hand contacts where its
 // arms reach. fit_motion() moves what belongs to the robot and keeps what belongs to the
-// environment (stair heights and treads, ramp and board slopes, rung spacing and depth):
+// environment (stair heights and treads, ramp and board slopes, rung spacing and depth). Sideways
+// and forward are the motion's own, not the world's: its stance frame has its origin on the ground
+// between the feet's first contacts and its x axis along their mean heading (the soles' x axes on
+// the ground), so a motion turned or moved in the world fits the same (fit(turn(m)) ==
+// turn(fit(m))):
 // - the reference's vertical offset moves by com_offset (the robot's CoM height minus 0.95 m);
-// - foot contacts: y scales by foot_y_scale (feet at +-0.1 m become +-foot_spacing / 2); a
-//   polygon equal to the reference sole becomes the robot's sole polygon; a partial one (the
-//   75 mm toe strip on a ladder rung) keeps its size along x and stays where it is in the world,
-//   against the same sole edge, the sole frame moving instead; along y it spans the robot's sole
-//   as it spanned the reference one;
-// - hand contacts (surfaces and grasps) move up by hand_z_offset and away from the middle
-//   (y = 0) by hand_y_offset.
+// - foot contacts: their sideways coordinate in the stance frame scales by foot_y_scale (feet at
+//   +-0.1 m become +-foot_spacing / 2); a polygon equal to the reference sole becomes the robot's
+//   sole polygon; a partial one (the 75 mm toe strip on a ladder rung) keeps its size along the
+//   sole's x and stays where it is in the world, against the same sole edge, the sole frame moving
+//   instead; along y it spans the robot's sole as it spanned the reference one;
+// - hand contacts (surfaces and grasps) move up by hand_z_offset, away from the stance frame's
+//   middle plane by hand_y_offset and forward along its x axis by hand_x_offset.
 #pragma once
 
 #include "mcpc/config/abi.hpp"
@@ -24,9 +28,10 @@ namespace mcpc::motion {
 
 struct MotionFit {
   double com_offset = 0.0;     ///< added to the reference rule's vertical_offset [m]
-  double foot_y_scale = 1.0;   ///< foot contacts' world y is multiplied by it [-]
-  double hand_z_offset = 0.0;  ///< added to hand contacts' world z [m]
-  double hand_y_offset = 0.0;  ///< hand contacts move this far away from y = 0 [m]
+  double foot_y_scale = 1.0;   ///< foot contacts' sideways coordinate is multiplied by it [-]
+  double hand_z_offset = 0.0;  ///< added to hand contacts' height [m]
+  double hand_y_offset = 0.0;  ///< hand contacts move this far away from the middle plane [m]
+  double hand_x_offset = 0.0;  ///< hand contacts move this far forward [m]
   /// Reference sole (centred rectangle, the motions' foot polygon) [m].
   double reference_sole_length = 0.24, reference_sole_width = 0.14;
   /// The robot's sole polygon in its sole frame, counter-clockwise; empty: foot polygons stay.

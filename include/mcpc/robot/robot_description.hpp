@@ -164,6 +164,8 @@ struct MotionFitDescription {
   double hand_height_offset = std::numeric_limits<double>::quiet_NaN();
   /// Lateral shift of the hand contacts away from the middle [m] (default 0).
   double hand_lateral_offset = 0.0;
+  /// Shift of the hand contacts forward, along the motion's heading [m] (default 0).
+  double hand_forward_offset = 0.0;
   DescriptionKey at;
 };
 

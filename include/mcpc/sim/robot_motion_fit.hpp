@@ -14,6 +14,7 @@ inline motion::MotionFit robot_motion_fit(const robot::DescribedRobot& r) {
   f.foot_y_scale = r.fit_foot_spacing() / robot::kMotionFootSpacing;
   f.hand_z_offset = r.fit_hand_height_offset();
   f.hand_y_offset = r.description().motion_fit.hand_lateral_offset;
+  f.hand_x_offset = r.description().motion_fit.hand_forward_offset;
   f.reference_sole_length = robot::kMotionSoleLength;
   f.reference_sole_width = robot::kMotionSoleWidth;
   f.sole = r.description().limbs[0].contact;
