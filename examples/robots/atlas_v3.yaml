@@ -55,6 +55,14 @@ posture:
     direction: {l_leg_hpy: -0.5, l_leg_kny: 1, l_leg_aky: -0.5,
                 r_leg_hpy: -0.5, r_leg_kny: 1, r_leg_aky: -0.5}
 
+# The paper's motions are written for the mcpc humanoid: its CoM 0.95 m high (Atlas walks at
+# 1.06 m: +0.11 for the reference), its feet 0.2 m apart (Atlas: 0.178, the posture's). Its hand
+# contacts sit where a 7-DoF arm with a 3-axis wrist reaches; Atlas's 6-DoF arms with a 2-axis wrist
+# and its arms held out (the posture) reach walls and supports 0.15 m further back and 0.1 m
+# further out, at the humanoid's heights (without the shift moving_floors finds no initial posture:
+# the CoM 6.7 cm off with both palms on the walls).
+motion_fit: {hand_forward_offset: -0.15, hand_height_offset: 0, hand_lateral_offset: 0.1}
+
 servos:
   - {joints: ["l_leg_*", "r_leg_*"], like: leg}
   - {joints: ["back_*"], like: waist}

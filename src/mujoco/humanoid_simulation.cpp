@@ -322,8 +322,9 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   robot::IkResult ir = homotopy(q0, from);
   // A hand the homotopy leaves in a local minimum (joint limits on the way: Atlas's arms have
   // one-sided elbow and forearm ranges) starts again from random joint positions of its own
-  // chain (the joints no other limb shares), the same seeds every run.
-  constexpr int kRetries = 32;
+  // chain (the joints no other limb shares), the same seeds every run: the hands are put on their
+  // targets first with the base held, and the whole body follows from there.
+  constexpr int kRetries = 128;
   if (ir.status != robot::IkStatus::kConverged) {
     std::vector<int> own[kNumStandardLimbs];
     std::vector<int> uses(static_cast<std::size_t>(model.num_joints()), 0);
@@ -347,6 +348,24 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
       }
     }
     robot::Kinematics kin(model);
+    // The hands alone first (the base free to move but upright), so that the whole-body solve
+    // starts with them on their targets and moves the feet and the CoM to theirs.
+    robot::WholeBodyIkParams hp = ikp;
+    hp.max_tasks = 1 + kNumStandardLimbs;
+    robot::WholeBodyIk hands(model, hp);
+    hands.set_target_rotation(hands.add_base_orientation_task(Vector3d::Constant(10.0)), base0);
+    std::array<int, kNumStandardLimbs> hand_task{};
+    hand_task.fill(-1);
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (own[li].empty()) continue;
+      hand_task[li] = hands.add_frame_task(task_frame[li], Vector6d::Constant(100.0));
+      robot::Pose target;
+      target.position = in0.limbs[li].position;
+      target.rotation = in0.limbs[li].rotation;
+      hands.set_target(hand_task[li], target);
+    }
+    hands.set_posture(posture);
     robot::IkResult best = ir;
     robot::Configuration best_q = q0;
     for (int seed = 1; seed <= kRetries && ir.status != robot::IkStatus::kConverged; ++seed) {
@@ -360,12 +379,12 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
           q.joints(j) = std::uniform_real_distribution<double>(lo, hi)(rng);
         }
       }
+      if (hands.solve(q).status != robot::IkStatus::kConverged) continue;
       kin.update(q);
       std::array<robot::Pose, kNumStandardLimbs> a = from;
       for (int l = 0; l < kNumStandardLimbs; ++l) {
         const std::size_t li = static_cast<std::size_t>(l);
-        if (own[li].empty()) continue;
-        a[li] = kin.frame_pose(task_frame[li]);
+        if (task[li] >= 0) a[li] = kin.frame_pose(task_frame[li]);
       }
       ir = homotopy(q, a);
       if (ir.status == robot::IkStatus::kConverged) q0 = q;
