@@ -22,6 +22,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/keep_max.hpp"
+
 namespace mcpc::test {
 
 struct KktReport {
@@ -74,7 +76,7 @@ inline KktReport evaluate_kkt(const Eigen::MatrixXd& a, const Eigen::VectorXd& b
     for (Eigen::Index i = 0; i < m; ++i)
       g += static_cast<ld>(a(i, j)) * r(i);
     const ld v = x(j) > 0.0 ? std::abs(g) : std::max(0.0L, -g);
-    worst = std::max(worst, v / (norm(j) * s));
+    mcpc::test::keep_max(worst, v / (norm(j) * s));
   }
   rep.kkt = worst;
   return rep;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/keep_max.hpp"
 #include "mcpc/contact/nnls.hpp"
 #include "nnls_kkt.hpp"
 
@@ -110,8 +111,8 @@ void compare(const Problem& p, const VectorXd& x, const KktReport& mine, const V
   EXPECT_LE(d2, 2.0L * (mine.kkt * mine.scale + kz * ref.scale) * ss + slack)
       << p.name << " far from " << which;
   if (ss > 0.0L) {
-    agg.objective = std::max(agg.objective, static_cast<double>(std::abs(df) / (ss * ss)));
-    agg.fitted = std::max(agg.fitted, static_cast<double>(std::sqrt(d2) / ss));
+    mcpc::test::keep_max(agg.objective, static_cast<double>(std::abs(df) / (ss * ss)));
+    mcpc::test::keep_max(agg.fitted, static_cast<double>(std::sqrt(d2) / ss));
   }
 }
 
@@ -222,7 +223,7 @@ TEST(NnlsFamilies, ConvergedAlwaysMeansKktOnRandomAdversarialProblems) {
     ++converged;
     const KktReport k = evaluate_kkt(a, b, eps, solver.x());
     ASSERT_LE(k.kkt, kNnlsKktTolerance) << "problem " << t << " kind " << kind << " eps " << eps;
-    worst = std::max(worst, static_cast<double>(k.kkt));
+    mcpc::test::keep_max(worst, static_cast<double>(k.kkt));
   }
   std::printf("[ random ] %d / %d converged, worst KKT error of the converged %.2e\n", converged,
               total, worst);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/keep_max.hpp"
 #include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/detail/nnls_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -120,7 +121,7 @@ TEST(NnlsKernels, ProductsAndNormsAvx2MatchPortable) {
     double emax = 0.0, emin = std::numeric_limits<double>::infinity();
     for (int j = 0; j < n; ++j) {
       EXPECT_NEAR(sq(j), d.cs(j), 7.0 * kU * d.cs(j)) << "n " << n << " column " << j;
-      emax = std::max(emax, sq(j));
+      mcpc::test::keep_max(emax, sq(j));
       emin = std::min(emin, sq(j));
     }
     EXPECT_EQ(max2, emax);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/keep_max.hpp"
 #include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/detail/nnls_row_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -98,7 +99,7 @@ TEST(NnlsRowKernels, NormsAndProductsMatchTheirDefinitions) {
           for (int i = 0; i < 6; ++i)
             e += static_cast<ld>(r.a(i, j)) * r.a(i, j);
           EXPECT_NEAR(sq(j), static_cast<double>(e), gamma(6) * static_cast<double>(e)) << at;
-          emax = std::max(emax, sq(j));
+          mcpc::test::keep_max(emax, sq(j));
           emin = std::min(emin, sq(j));
         }
         EXPECT_EQ(max2, emax) << at;
@@ -230,7 +231,7 @@ TEST(NnlsRowKernels, ResidualAndPositivePartMatchTheirDefinitions) {
         const bool keep = p[static_cast<std::size_t>(j)] != 0 && s(j) > 0.0;
         EXPECT_EQ(x(j), keep ? s(j) : 0.0) << "n " << n << " entry " << j;
         expected += keep ? 1 : 0;
-        emax = std::max(emax, x(j));
+        mcpc::test::keep_max(emax, x(j));
         e2 += static_cast<ld>(x(j)) * x(j);
       }
       EXPECT_EQ(kept, expected) << "n " << n;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/keep_max.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
 #include "nnls_kkt.hpp"
 
@@ -152,9 +153,9 @@ TEST(WrenchFamilies, DegenerateContactSetsMeetKktAndAgreeWithScipy) {
       const ld d2 = 2.0L * (mine.kkt * mine.scale + ref.kkt * ref.scale) * ss + slack;
       const Vector6d dw = (sol.resultant - k.resultant_ref).cwiseProduct(k.weight.cwiseSqrt());
       EXPECT_LE(static_cast<ld>(dw.norm()), std::sqrt(d2) + 1e-15L * ss);
-      worst_kkt = std::max(worst_kkt, static_cast<double>(mine.kkt));
-      worst_resultant = std::max(worst_resultant, dw.norm() / static_cast<double>(ss));
-      worst_objective = std::max(worst_objective, static_cast<double>(std::abs(df) / (ss * ss)));
+      mcpc::test::keep_max(worst_kkt, static_cast<double>(mine.kkt));
+      mcpc::test::keep_max(worst_resultant, dw.norm() / static_cast<double>(ss));
+      mcpc::test::keep_max(worst_objective, static_cast<double>(std::abs(df) / (ss * ss)));
     }
   }
   std::printf(

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "contact/paper_contact_sets.hpp"
 #include "controller/bench_scenes.hpp"
 #include "mcpc/math/stats.hpp"
@@ -170,8 +171,8 @@ TEST(Controller, HighFrictionStandingStillStaysStill) {
     for (int k = 0; k < 1000; ++k) {  // 2 s
       const ControllerOutput& o = c.update(in, ref);
       ASSERT_EQ(o.status, ControllerStatus::kOk) << "mu = " << mu << ": " << o.message;
-      worst_residual = std::max(worst_residual, c.projection().residual.norm());
-      worst_drift = std::max(worst_drift, (o.desired.com - com).norm());
+      mcpc::test::keep_max(worst_residual, c.projection().residual.norm());
+      mcpc::test::keep_max(worst_drift, (o.desired.com - com).norm());
       in.actual = o.desired;
     }
     // Feasible wrench, ridges with unit normal components: the regularized fit misses m g by
@@ -222,7 +223,7 @@ TEST(Controller, InfeasibleReferenceIsReportedAndRDoesNotRunAway) {
       } else {
         EXPECT_LE(c.projection().relative_residual, c.params().max_projection_residual);
       }
-      farthest = std::max(farthest, (o.desired.com - centre).norm());
+      mcpc::test::keep_max(farthest, (o.desired.com - centre).norm());
       in.actual = o.desired;
     }
     EXPECT_GT(degraded, 0);
@@ -358,7 +359,7 @@ TEST(Controller, HugeFiniteReferenceNeitherDropsRdNorSaysOk) {
         ASSERT_TRUE(output_finite(o)) << o.message;
         // The first 0.5 s the horizon (2 s) already sees the huge samples: not one cycle from
         // then on may claim kOk while r^d leaves the contacts.
-        farthest = std::max(farthest, (o.desired.com - centre).norm());
+        mcpc::test::keep_max(farthest, (o.desired.com - centre).norm());
         if (o.status == ControllerStatus::kOk && farthest > 1.0) ++ok_while_huge;
         if (o.desired.all_finite()) in.actual = o.desired;
       }
@@ -554,7 +555,7 @@ TEST(Controller, EulerBranchOfTheReferenceAtReset) {
         const ControllerOutput& o = c.update(in, ref);
         const ControllerOutput& e = expected.update(in_expected, ref);
         ASSERT_EQ(o.status, e.status) << o.message;
-        worst = std::max(worst, (o.desired.rotation - e.desired.rotation).norm());
+        mcpc::test::keep_max(worst, (o.desired.rotation - e.desired.rotation).norm());
         turned = std::max(
             turned, mcpc::so3::log(o.desired.rotation * principal.rotation.transpose()).norm());
         in.actual = o.desired;
@@ -652,7 +653,7 @@ TEST(Controller, NonFiniteReferenceDoesNotDropTheCoM) {
   for (int k = 0; k < 1000; ++k) {
     const ControllerOutput& o = c.update(in, glitch);
     degraded += o.status == ControllerStatus::kDegraded;
-    worst = std::max(worst, (o.desired.com - com).norm());
+    mcpc::test::keep_max(worst, (o.desired.com - com).norm());
   }
   EXPECT_EQ(degraded, 1);
   EXPECT_LT(worst, 1e-6);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "controller/bench_scenes.hpp"
 
 using mcpc::CentroidalState;
@@ -141,7 +142,7 @@ TEST(Controller, DesiredStateIsThePlanWhenTheProjectionChangesNothing) {
     ASSERT_EQ(o.status, ControllerStatus::kOk) << o.message;
     EXPECT_LT((o.desired.com - o.planned.com).norm(), 1e-10) << k;
     EXPECT_LT((o.desired.com_velocity - o.planned.com_vel).norm(), 1e-7) << k;
-    largest_jerk = std::max(largest_jerk, (o.planned.com_acc - previous_acc).norm() / dt);
+    mcpc::test::keep_max(largest_jerk, (o.planned.com_acc - previous_acc).norm() / dt);
     previous_acc = o.planned.com_acc;
     in.actual = o.desired;
   }

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "controller/synthetic_humanoid.hpp"
 #include "mcpc/contact/contact.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
@@ -129,7 +130,7 @@ TEST(WholeBodyController, AnchorMovesContinuouslyWhenTheLoadShifts) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), st.in, hold);
     ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
     const double x = wbc.estimated_configuration().base_position.x();
-    largest_step = std::max(largest_step, std::abs(x - previous));
+    mcpc::test::keep_max(largest_step, std::abs(x - previous));
     previous = x;
   }
   // Both feet touched at reset, so the right foot votes at its planned position: the estimate
@@ -246,7 +247,7 @@ TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
     wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
     kin.update(wbc.commanded_configuration());
     const Vector3d p = kin.frame_pose(palm).position;
-    max_step = std::max(max_step, (p - prev).norm());
+    mcpc::test::keep_max(max_step, (p - prev).norm());
     prev = p;
   }
   EXPECT_LT(max_step, 0.1 * 0.002 / tau * 1.05);
@@ -344,6 +345,7 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
         << wbc.output().message;
   }
   const JointCommands before = wbc.output().command;
+  JointCommands bridged = before;
   for (int k = 1; k <= 8; ++k) {  // a burst of NaN from the IMU
     t += 0.002;
     SensorReadings s = synthesize(st.m, st.q, st.env, t);
@@ -358,9 +360,14 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
     }
     EXPECT_FALSE(o.sensors.ok());
     for (int j = 0; j < st.m.num_joints(); ++j) {
-      // Standing still, the command hardly moves while bridged and does not move while held.
-      EXPECT_NEAR(o.command.positions[j], before.positions[j], k <= 5 ? 1e-3 : 1e-3) << j;
+      // Standing still, the command hardly moves while bridged (1 mrad) and, held, stays the
+      // last bridged one exactly.
+      EXPECT_NEAR(o.command.positions[j], before.positions[j], 1e-3) << j;
+      if (k > 5) {
+        EXPECT_EQ(o.command.positions[j], bridged.positions[j]) << j << " at " << k;
+      }
     }
+    if (k <= 5) bridged = o.command;
   }
   t += 0.002;
   EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,

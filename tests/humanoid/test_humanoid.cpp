@@ -11,10 +11,12 @@
 #include <string>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 #include "mcpc/mujoco/scene.hpp"
+#include "mcpc/robot/robot_description.hpp"
 
 namespace mcpc {
 namespace {
@@ -101,8 +103,8 @@ TEST(Humanoid, WalksOnUnevenFloorsItDoesNotKnow) {
       EXPECT_LT(std::abs(n.dot(at->limb_true[li] - moved.pose.position)), rocking)
           << "limb " << lp[0] << " phase " << lp[1];
       EXPECT_LT((at->limb_true[li] - moved.pose.position).norm(), 0.04) << lp[0];
-      largest_move =
-          std::max(largest_move, std::abs(moved.pose.position.z() - ph.contact.pose.position.z()));
+      mcpc::test::keep_max(largest_move,
+                           std::abs(moved.pose.position.z() - ph.contact.pose.position.z()));
       ++checked;
     }
   }
@@ -149,10 +151,15 @@ TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
   ASSERT_FALSE(r.log.empty());
   const sim::HumanoidSample& s = r.log.back();
   const double fz = s.limb_measured[0](2) + s.limb_measured[1](2);  // soles are horizontal
-  const double mg = 105.0 * kGravity;
+  const robot::DescribedRobot robot =
+      robot::DescribedRobot::from_file(opt.model_dir + "/../robots/mcpc_humanoid.yaml");
+  const double mg = robot.model().total_mass() * kGravity;
   EXPECT_NEAR(fz, mg, 0.01 * mg);
-  // Without the payload compensation the sum would miss the two sole plates' weight, 1.1 %.
-  EXPECT_GT(2 * 0.6 * kGravity, 0.01 * mg);
+  // Without the compensation the sensors above the sole plates would carry m g less the plates'
+  // weight (1.1 % of m g): the sum is nearer m g than that.
+  const double payload = (robot.payload_mass(0) + robot.payload_mass(1)) * kGravity;
+  EXPECT_GT(payload, 0.01 * mg);
+  EXPECT_LT(std::abs(fz - mg), std::abs(fz - (mg - payload)));
 }
 
 // Fig. 4E on the humanoid: feet on two floors and hands on two walls, all four moving by 20 mm

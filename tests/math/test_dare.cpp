@@ -9,6 +9,7 @@
 
 #include "common/alloc_counter.hpp"
 #include "common/fixture_reader.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/dare.hpp"
 
 using mcpc::DareStatus;
@@ -98,9 +99,9 @@ void check_case(const mcpc::test::FixtureCase& c) {
   const double scipy_p = (p_ref - p_exact).norm() / p_exact.norm();
   const double scipy_k = (k_ref - k_exact).norm() / k_exact.norm();
   EXPECT_LT((res.p - p_ref).norm() / p_ref.norm(), scipy_p + stein * 8.0 * kEps) << c.name;
-  g_worst_p = std::max(g_worst_p, (res.p - p_ref).norm() / p_ref.norm());
+  mcpc::test::keep_max(g_worst_p, (res.p - p_ref).norm() / p_ref.norm());
   EXPECT_LT((k - k_ref).norm() / k_ref.norm(), scipy_k + 2e-14) << c.name;
-  g_worst_k = std::max(g_worst_k, (k - k_ref).norm() / k_ref.norm());
+  mcpc::test::keep_max(g_worst_k, (k - k_ref).norm() / k_ref.norm());
   // The residual the solver reports is the same quantity evaluated in double: rounding-sized too.
   EXPECT_LT(res.residual, 8.0 * kEps) << c.name;
   EXPECT_LT(res.spectral_radius, 1.0) << c.name;

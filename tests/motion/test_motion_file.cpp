@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/keep_max.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
@@ -549,7 +550,8 @@ TEST(MotionFile, WalkFlatPlannedZmpStaysInTheSupportRegion) {
     double best = -1e9;  // signed distance inside the region [m] (sampled sweep, 1 mm steps)
     for (int i = 0; i <= 200; ++i) {
       const Vector3d c = a + (b - a) * (i / 200.0);
-      best = std::max(best, std::min(0.12 - std::abs(zx - c.x()), 0.07 - std::abs(zy - c.y())));
+      mcpc::test::keep_max(best,
+                           std::min(0.12 - std::abs(zx - c.x()), 0.07 - std::abs(zy - c.y())));
     }
     worst = std::min(worst, best);
   }

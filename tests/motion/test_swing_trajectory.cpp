@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/motion/swing_trajectory.hpp"
 
@@ -61,7 +62,7 @@ TEST(SwingTrajectory, VelocityMatchesFiniteDifferencesAndIsContinuous) {
     if (t > 1.0 + h && t < 1.8 - h) {  // inside: the clamp would bias the differences
       EXPECT_LT((x.linear_acceleration - fa).norm(), 1e-5) << "t = " << t;
     }
-    max_jump = std::max(max_jump, (x.linear_velocity - prev).norm());
+    mcpc::test::keep_max(max_jump, (x.linear_velocity - prev).norm());
     prev = x.linear_velocity;
   }
   // Continuity: consecutive samples 0.82 ms apart differ by at most |a|max dt (|a| < 15 m/s^2).

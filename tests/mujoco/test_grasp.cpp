@@ -9,6 +9,7 @@
 #include <string>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/scene.hpp"
@@ -187,10 +188,10 @@ GripMoments grip_moments(bool hinge) {
         w.tail<3>() + (Vector3d(p[0], p[1], p[2]) - f.site_position()).cross(w.head<3>());
     const Vector3d axis = r_site.col(1);  // the hand's grip axis: its pivots lie on it
     g.about = std::max(g.about, std::abs(axis.dot(n)));
-    g.across = std::max(g.across, (n - axis.dot(n) * axis).norm());
-    g.force = std::max(g.force, w.head<3>().norm());
-    g.turn =
-        std::max(g.turn, std::abs(r_engaged.col(1).dot(so3::log(r_site * r_engaged.transpose()))));
+    mcpc::test::keep_max(g.across, (n - axis.dot(n) * axis).norm());
+    mcpc::test::keep_max(g.force, w.head<3>().norm());
+    mcpc::test::keep_max(g.turn,
+                         std::abs(r_engaged.col(1).dot(so3::log(r_site * r_engaged.transpose()))));
   }
   return g;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mujoco_test_util.hpp"
 
@@ -188,7 +189,7 @@ TEST(MujocoRobot, ReadingsDescribeTheReportedState) {
     EXPECT_LT((r.imu.orientation.toRotationMatrix() - pose.rotation).norm(), 1e-9) << k;
     EXPECT_LT((vec3(robot.data()->site_xpos + 3 * site) - pose.position).norm(), 1e-9) << k;
     EXPECT_LT((gt.com - kin.com()).norm(), 1e-9) << k;
-    max_rate = std::max(max_rate, r.imu.angular_velocity.norm());
+    mcpc::test::keep_max(max_rate, r.imu.angular_velocity.norm());
   }
   EXPECT_GT(max_rate, 0.5);  // the check above is sensitive to a one-step lag
 }

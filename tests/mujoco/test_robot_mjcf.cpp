@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "common/keep_max.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
@@ -338,7 +339,7 @@ TEST(RobotMjcf, AtlasStandsInItsPosture) {
   for (int k = 0; k < 1500; ++k) {
     robot.write(hold);
     robot.advance();
-    drift = std::max(drift, (robot.ground_truth().base_position - p0).norm());
+    mcpc::test::keep_max(drift, (robot.ground_truth().base_position - p0).norm());
   }
   const sim::GroundTruth& gt = robot.ground_truth();
   EXPECT_EQ(gt.physics_warnings, 0);

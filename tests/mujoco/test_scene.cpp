@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mujoco_test_util.hpp"
 
@@ -553,8 +554,8 @@ TEST(Scene, TerrainMovesOnlyTheFootholdSupportsWithinItsBounds) {
   // The draws are spread over the bounds, not stuck at 0.
   double max_raise = 0.0, max_angle = 0.0;
   for (const SceneTerrainBoard& b : scene.terrain) {
-    max_raise = std::max(max_raise, std::abs(b.raise));
-    max_angle = std::max(max_angle, std::abs(b.tilt));
+    mcpc::test::keep_max(max_raise, std::abs(b.raise));
+    mcpc::test::keep_max(max_angle, std::abs(b.tilt));
   }
   EXPECT_GT(max_raise, 0.3 * o.terrain.height);
   EXPECT_GT(max_angle, 0.3 * max_tilt);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 
 using mcpc::CentroidalPlanner;
@@ -33,6 +34,24 @@ std::vector<PlannerOutput> run(CentroidalPlanner& planner, const CentroidalPlanS
     EXPECT_EQ(out.back().status, PlannerStatus::kOk);
   }
   return out;
+}
+
+// Component i of the planned resultant wrench at output k is the mass (or inertia) `m` times the
+// acceleration that moves the plan: the central difference of the planned velocities around k.
+// Within each control period the acceleration changes at the rate of that period's jerk, so the
+// central difference is within max |jerk| dt / 2 of c''(k) (m/s^2 or rad/s^2).
+void expect_wrench_moves_the_plan(const std::vector<PlannerOutput>& out, std::size_t k, int i,
+                                  double m, double dt) {
+  ASSERT_TRUE(k >= 1 && k + 1 < out.size());
+  const auto vel = [&](std::size_t n) {
+    return i < 3 ? out[n].planned.com_vel(i) : out[n].planned.euler_rate(i - 3);
+  };
+  const double acc = (vel(k + 1) - vel(k - 1)) / (2.0 * dt);
+  double jerk = 0.0;
+  for (std::size_t n = k - 1; n <= k + 1; ++n)
+    mcpc::test::keep_max(jerk, std::abs(out[n].jerk(i)));
+  ASSERT_GT(std::abs(acc), 10.0 * jerk * dt);  // the check tells a wrong wrench from rounding
+  EXPECT_NEAR(out[k].resultant_wrench(i), m * acc, m * jerk * dt / 2.0 + 1e-9) << "component " << i;
 }
 
 CentroidalPlanState standing(const Vector3d& com) {
@@ -189,7 +208,7 @@ TEST(CentroidalPlanner, CoMStepResponse) {
   EXPECT_LT(last.com_vel.norm(), 1e-5);
   double max_x = -1e9, min_z = 1e9;
   for (const auto& o : out) {
-    max_x = std::max(max_x, o.planned.com.x());
+    mcpc::test::keep_max(max_x, o.planned.com.x());
     min_z = std::min(min_z, o.planned.com.z());
   }
   EXPECT_LT(max_x - (start.x() + step.x()), 0.05 * std::abs(step.x()));
@@ -197,10 +216,12 @@ TEST(CentroidalPlanner, CoMStepResponse) {
   // Preview: the CoM starts moving before the reference steps at t = 1 s.
   const auto before = out[static_cast<size_t>(std::lround(0.9 / 0.002))].planned.com.x();
   EXPECT_GT(before, 1e-3);
-  // Outputs are consistent with the state: w-bar = [m c''; I alpha''], w^p = w-bar + [m g; 0].
+  // The wrench is the one the planned motion needs: w-bar = [m c''; I alpha''], w^p = w-bar +
+  // [m g; 0], with c'' taken from the planned velocities (see expect_wrench_moves_the_plan).
+  expect_wrench_moves_the_plan(out, 600, 0, 105.0, planner.params().control_dt);
+  expect_wrench_moves_the_plan(out, 600, 2, 105.0, planner.params().control_dt);
   const auto& o = out[600];
-  EXPECT_NEAR(o.resultant_wrench(0), 105.0 * o.planned.com_acc.x(), 1e-9);
-  EXPECT_NEAR(o.contact_wrench(2), 105.0 * (o.planned.com_acc.z() + mcpc::kGravity), 1e-9);
+  EXPECT_NEAR(o.contact_wrench(2), o.resultant_wrench(2) + 105.0 * mcpc::kGravity, 1e-9);
 }
 
 TEST(CentroidalPlanner, OrientationStepResponse) {
@@ -219,8 +240,7 @@ TEST(CentroidalPlanner, OrientationStepResponse) {
       EXPECT_LT(std::abs(o.planned.euler(i)), 1.05 * std::abs(target(i)) + 1e-12);
     }
   }
-  const auto& o = out[600];
-  EXPECT_NEAR(o.resultant_wrench(5), 3.5 * o.planned.euler_acc.z(), 1e-9);
+  expect_wrench_moves_the_plan(out, 600, 5, 3.5, planner.params().control_dt);
 }
 
 // The planner's specialised evaluation (ring buffer, row-major gains, skipped zero wrench rows)
@@ -284,7 +304,7 @@ TEST(CentroidalPlanner, WrenchPulseInsideTheWindowIsNotSkipped) {
       double wrench_part = 0.0;  // sum_i F_i(wrench) y_ref,wrench[k + i]
       for (int i = 1; i <= p.horizon_steps; ++i)
         wrench_part += c.preview_gain(i)(0, 1) * refs(1, i - 1);
-      largest_wrench_effect = std::max(largest_wrench_effect, std::abs(wrench_part));
+      mcpc::test::keep_max(largest_wrench_effect, std::abs(wrench_part));
     }
   }
   // The pulse matters (F_1 alone is 1.9 per N for the CoM axes): skipping it would show.
@@ -311,11 +331,11 @@ TEST(CentroidalPlanner, TranslationInvariance) {
   const auto ob = run(b, standing(Vector3d(0, 0, 0.95) + shift), shifted, 4.0);
   double motion = 0.0, diff = 0.0, wrench = 0.0, wdiff = 0.0;
   for (size_t k = 0; k < oa.size(); ++k) {
-    motion = std::max(motion, (oa[k].planned.com - Vector3d(0, 0, 0.95)).norm());
-    diff = std::max(diff, (ob[k].planned.com - shift - oa[k].planned.com).norm());
-    diff = std::max(diff, (ob[k].planned.com_vel - oa[k].planned.com_vel).norm());
-    wrench = std::max(wrench, oa[k].contact_wrench.norm());
-    wdiff = std::max(wdiff, (ob[k].contact_wrench - oa[k].contact_wrench).norm());
+    mcpc::test::keep_max(motion, (oa[k].planned.com - Vector3d(0, 0, 0.95)).norm());
+    mcpc::test::keep_max(diff, (ob[k].planned.com - shift - oa[k].planned.com).norm());
+    mcpc::test::keep_max(diff, (ob[k].planned.com_vel - oa[k].planned.com_vel).norm());
+    mcpc::test::keep_max(wrench, oa[k].contact_wrench.norm());
+    mcpc::test::keep_max(wdiff, (ob[k].contact_wrench - oa[k].contact_wrench).norm());
   }
   ASSERT_GT(motion, 0.1);
   EXPECT_LT(diff / motion, 1e-9);
@@ -336,15 +356,15 @@ TEST(CentroidalPlanner, ControlPeriodOffTheHorizonGrid) {
   double max_diff = 0.0;
   for (size_t k = 0; k < os.size(); ++k) {  // common times: every 5 ms = 5 fast, 2.5 2ms steps
     const size_t kf = 5 * (k + 1) - 1;
-    max_diff = std::max(max_diff, (of[kf].planned.com - os[k].planned.com).norm());
+    mcpc::test::keep_max(max_diff, (of[kf].planned.com - os[k].planned.com).norm());
     if ((k + 1) % 2 == 0) {
       const size_t k2 = 5 * (k + 1) / 2 - 1;
-      max_diff = std::max(max_diff, (o2[k2].planned.com - os[k].planned.com).norm());
+      mcpc::test::keep_max(max_diff, (o2[k2].planned.com - os[k].planned.com).norm());
     }
   }
   double peak_vel = 0.0;
   for (const auto& o : o2)
-    peak_vel = std::max(peak_vel, o.planned.com_vel.norm());
+    mcpc::test::keep_max(peak_vel, o.planned.com_vel.norm());
   // A reference quantized to the 5 ms grid instead of interpolated shifts the step by up to 5 ms,
   // i.e. up to peak_vel * 5 ms of position; the interpolated plans must agree 5x better.
   EXPECT_LT(max_diff, 0.2 * peak_vel * 0.005);
@@ -593,7 +613,7 @@ TEST(CentroidalPlanner, RetuneInsideAHorizonIntervalDropsTheSumsOfTheOldGains) {
     for (size_t k = 0; k < ja.size(); ++k) {
       ASSERT_LT((ja[k] - jb[k]).norm(), 1e-9 * std::max(1.0, jb[k].norm()))
           << (mass ? "set_mass" : "set_inertia") << ", cycle " << k;
-      effect = std::max(effect, (jb[k] - jo[k]).norm());
+      mcpc::test::keep_max(effect, (jb[k] - jo[k]).norm());
     }
     EXPECT_GT(effect, 1e-3) << (mass ? "set_mass" : "set_inertia");
   }
@@ -622,8 +642,8 @@ TEST(CentroidalPlanner, SetMassAndSetInertiaRetuneWhatStepUses) {
     for (size_t k = 0; k < a.size(); ++k) {
       ASSERT_EQ(a[k], b[k]) << "set_mass, tables " << tables << ", step " << k;
       ASSERT_EQ(c[k], d[k]) << "set_inertia, tables " << tables << ", step " << k;
-      mass_effect = std::max(mass_effect, (b[k] - e[k]).head<3>().norm());
-      inertia_effect = std::max(inertia_effect, (d[k] - e[k]).tail<3>().norm());
+      mcpc::test::keep_max(mass_effect, (b[k] - e[k]).head<3>().norm());
+      mcpc::test::keep_max(inertia_effect, (d[k] - e[k]).tail<3>().norm());
     }
     // The comparison discriminates: the new values change the plan of their axes.
     EXPECT_GT(mass_effect, 1e-3);

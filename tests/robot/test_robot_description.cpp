@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/keep_max.hpp"
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/motion/motion_fit.hpp"
@@ -393,14 +394,14 @@ TEST(MotionFit, MovesTheRobotsPartsAndKeepsTheEnvironment) {
       for (int k = 0; k < c1.num_vertices; ++k) {
         const Vector3d v = c1.vertex_frames[static_cast<std::size_t>(k)].position;
         x0 = std::min(x0, v.x());
-        x1 = std::max(x1, v.x());
+        mcpc::test::keep_max(x1, v.x());
         y0 = std::min(y0, v.y());
-        y1 = std::max(y1, v.y());
+        mcpc::test::keep_max(y1, v.y());
       }
       for (int k = 0; k < c0.num_vertices; ++k) {
         const Vector3d v = c0.pose.act(c0.vertex_frames[static_cast<std::size_t>(k)].position);
         w0 = std::min(w0, v.x());
-        w1 = std::max(w1, v.x());
+        mcpc::test::keep_max(w1, v.x());
       }
       EXPECT_NEAR(y0, -0.065, 1e-15);
       EXPECT_NEAR(y1, 0.065, 1e-15);

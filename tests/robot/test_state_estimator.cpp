@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/state_estimator.hpp"
@@ -150,7 +151,7 @@ TEST(StateEstimator, AngularVelocityIsTheBasesNotTheImuLinks) {
     ASSERT_TRUE(raw.ok());
     if (k == 0) continue;  // no history yet: the waist is taken as still
     EXPECT_LT((s.angular_velocity - w_base).norm(), 2e-3) << k;
-    worst_gyro_only = std::max(worst_gyro_only, (r_imu * gyro - w_base).norm());
+    mcpc::test::keep_max(worst_gyro_only, (r_imu * gyro - w_base).norm());
   }
   EXPECT_GT(worst_gyro_only, 0.5);  // what the gyro alone would have reported
   EXPECT_LT((last_filtered - w_base).norm(), 1e-2);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/keep_max.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
 
@@ -74,7 +75,7 @@ TEST_P(Scenario, RunsToTheEndInsideTheCones) {
   for (const auto& s : r.log) {
     mcpc::Vector6d wp = s.planned_wrench;
     wp(2) += mg;
-    projection = std::max(projection, (s.planned_wrench - s.projected_wrench).norm() / wp.norm());
+    mcpc::test::keep_max(projection, (s.planned_wrench - s.projected_wrench).norm() / wp.norm());
   }
   if (c.projection_quoted > 0.0) {
     EXPECT_GE(projection, c.projection_quoted - 0.0005);
@@ -109,7 +110,7 @@ TEST(Scenario, HandsSupportSwingPitch) {
       mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(m));
   double peak = 0.0;
   for (const auto& s : r.log)
-    peak = std::max(peak, std::abs(s.euler_actual.y()));
+    mcpc::test::keep_max(peak, std::abs(s.euler_actual.y()));
   EXPECT_LT(peak, 1e-3);
 }
 
@@ -125,7 +126,7 @@ TEST(Scenario, CartwheelTurnsOneRevolution) {
       mcpc::sim::run_scenario(m, mcpc::sim::paper_scenario_options(m));
   double peak = 0.0;
   for (const auto& s : r.log)
-    peak = std::max(peak, (s.euler_planned - s.euler_ref).norm());
+    mcpc::test::keep_max(peak, (s.euler_planned - s.euler_ref).norm());
   EXPECT_GE(peak, 0.405);
   EXPECT_LT(peak, 0.415);
   const auto& last = r.log.back();

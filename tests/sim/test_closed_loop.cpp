@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/closed_loop_noise.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
@@ -111,8 +112,8 @@ TEST(ClosedLoop, StaysStableWithRealisticErrors) {
   double max_pos = 0.0, max_rot = 0.0;
   for (int chunk = 0; chunk < 50; ++chunk) {
     const CentroidalState s = run(plant, fb, desired, pp.mass, 0.1);
-    max_pos = std::max(max_pos, (s.com - Vector3d(0.0, 0.0, 0.9 - sag)).norm());
-    max_rot = std::max(max_rot, so3::log(s.rotation).norm());
+    mcpc::test::keep_max(max_pos, (s.com - Vector3d(0.0, 0.0, 0.9 - sag)).norm());
+    mcpc::test::keep_max(max_rot, so3::log(s.rotation).norm());
   }
   EXPECT_LT(max_pos, 4.0 * std::sqrt(pos_var));
   EXPECT_LT(max_rot, 4.0 * std::sqrt(rot_var));
@@ -144,7 +145,7 @@ AttitudeRun regulate_attitude(double pitch, mcpc::AngularDamping mode) {
   for (int k = 0; k < 2500; ++k) {
     const CentroidalState& a = plant.measured_state();
     const auto r = fb.compute(d, a, Vector6d::Zero());
-    out.max_moment = std::max(out.max_moment, r.delta_wrench.tail<3>().norm());
+    mcpc::test::keep_max(out.max_moment, r.delta_wrench.tail<3>().norm());
     mcpc::LimbWrenchCommand c;
     c.active = true;
     c.point = a.com;

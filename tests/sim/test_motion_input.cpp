@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/motion/motion_file.hpp"
@@ -76,7 +77,7 @@ TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
   double max_step = 0.0;
   for (double t = t_a + 0.002; t < 1.5; t += 0.002) {
     const WholeBodyLimbTarget& x = in_.update(t).limbs[2];
-    max_step = std::max(max_step, (x.position - last).norm());
+    mcpc::test::keep_max(max_step, (x.position - last).norm());
     last = x.position;
   }
   const WholeBodyLimbTarget on = in_.update(1.5).limbs[2];
@@ -104,8 +105,8 @@ TEST_F(MotionInputTest, FreeHandApproachesFromRestAndBacksOffAfterItsContact) {
   for (double t = t_r; t < t_r + a.return_time + 0.1; t += 0.002) {
     const WholeBodyLimbTarget& x = in_.update(t).limbs[2];
     ASSERT_TRUE(x.active);
-    max_step = std::max(max_step, (x.position - last).norm());
-    max_turn = std::max(max_turn, so3::log(x.rotation * last_r.transpose()).norm());
+    mcpc::test::keep_max(max_step, (x.position - last).norm());
+    mcpc::test::keep_max(max_turn, so3::log(x.rotation * last_r.transpose()).norm());
     last = x.position;
     last_r = x.rotation;
   }
