@@ -136,7 +136,20 @@ const char* to_string(HumanoidOutcome outcome) noexcept;
 struct HumanoidRunResult;
 HumanoidOutcome humanoid_outcome(const HumanoidRunResult& r, double com_tolerance = 0.05) noexcept;
 
-/// One control cycle of the log.
+namespace detail {
+/// An array of zero vectors (Eigen's default constructor leaves them uninitialized, also in a
+/// value-initialized std::array).
+template <class V, std::size_t N>
+std::array<V, N> zero_array() {
+  std::array<V, N> a;
+  for (V& v : a)
+    v.setZero();
+  return a;
+}
+}  // namespace detail
+
+/// One control cycle of the log (every field zero until written; limb slots past the robot's
+/// limbs stay zero).
 struct HumanoidSample {
   double t = 0.0;
   Vector3d com_ref = Vector3d::Zero(), com_planned = Vector3d::Zero();
@@ -149,13 +162,19 @@ struct HumanoidSample {
   Vector3d zmp_planned = Vector3d::Zero(), zmp_desired = Vector3d::Zero();
   Vector3d zmp_measured = Vector3d::Zero();
   unsigned contact_mask = 0;
-  std::array<Vector3d, kNumStandardLimbs> limb_target{};  ///< p^d [m]
-  std::array<Vector3d, kNumStandardLimbs> limb_true{};    ///< limb-end position, ground truth [m]
-  std::array<Vector3d, kNumStandardLimbs> limb_compliance{};  ///< p^c - p^d (damping) [m]
-  std::array<Vector6d, kMaxLimbs> limb_desired{};             ///< w_i^d, limb-end frame
-  std::array<Vector6d, kMaxLimbs> limb_measured{};            ///< w_i^a, limb-end frame
+  std::array<Vector3d, kNumStandardLimbs> limb_target =
+      detail::zero_array<Vector3d, kNumStandardLimbs>();  ///< p^d [m]
+  std::array<Vector3d, kNumStandardLimbs> limb_true =
+      detail::zero_array<Vector3d, kNumStandardLimbs>();  ///< limb-end position, ground truth [m]
+  std::array<Vector3d, kNumStandardLimbs> limb_compliance =
+      detail::zero_array<Vector3d, kNumStandardLimbs>();  ///< p^c - p^d (damping) [m]
+  std::array<Vector6d, kMaxLimbs> limb_desired =
+      detail::zero_array<Vector6d, kMaxLimbs>();  ///< w_i^d, limb-end frame
+  std::array<Vector6d, kMaxLimbs> limb_measured =
+      detail::zero_array<Vector6d, kMaxLimbs>();  ///< w_i^a, limb-end frame
   /// Force of the environment on each limb (contacts and grasp welds), world [N], ground truth.
-  std::array<Vector3d, kNumStandardLimbs> limb_force_true{};
+  std::array<Vector3d, kNumStandardLimbs> limb_force_true =
+      detail::zero_array<Vector3d, kNumStandardLimbs>();
   WholeBodyStatus status = WholeBodyStatus::kOk;
   WholeBodyStageTimes times;
 };
