@@ -14,6 +14,10 @@ option(MCPC_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(MCPC_WITH_MUJOCO "Build the MuJoCo backend (mcpc::mujoco) when find_package(mujoco) succeeds"
        ON)
 option(MCPC_WITH_PYTHON "Build the Python module (pybind11) when pybind11 and Python are found" ON)
+# The full-body tests (and the Python module's) exist only with their dependencies: without them
+# they are not skipped but absent. scripts/build.sh turns this on, so the README's test command
+# stops at configure instead of running a smaller suite in silence.
+option(MCPC_REQUIRE_ALL "Fail at configure when MuJoCo or pybind11 is not found" OFF)
 option(MCPC_BUILD_FUZZERS "Build the libFuzzer targets under tests/fuzz (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -100,6 +104,10 @@ set(MCPC_HAS_MUJOCO OFF)
 set(MCPC_MUJOCO_RENDERER OFF)
 if(MCPC_WITH_MUJOCO)
   find_package(mujoco QUIET)  # Debian's libmujoco-dev also needs libqhull-dev and libgl-dev
+endif()
+if(MCPC_REQUIRE_ALL AND NOT mujoco_FOUND)
+  message(FATAL_ERROR "mcpc: MCPC_REQUIRE_ALL and MuJoCo not found (scripts/deps.sh installs "
+                      "libmujoco-dev, libqhull-dev, libgl-dev; or MCPC_WITH_MUJOCO=OFF)")
 endif()
 if(mujoco_FOUND)
   set(MCPC_HAS_MUJOCO ON)

@@ -13,7 +13,18 @@ stage "packages"
 "$root/scripts/build.sh"
 stage "build"
 cd "${MCPC_BUILD_DIR:-$root/build}"
-ctest --output-on-failure -j "$(nproc)"
+ctest --output-on-failure -j "$(nproc)" | tee ctest.log
+# A skipped test (GTEST_SKIP: no AVX2, a missing package) is not a pass: count them, and fail
+# unless MCPC_ALLOW_SKIPS=1 (a machine that cannot run them, said so by its user).
+skipped=$(grep -c -E '\*\*\*Skipped|Not Run \(Skipped\)' ctest.log || true)
+echo "test.sh: $skipped tests skipped"
+if [ "$skipped" != "0" ]; then
+  grep -E '\*\*\*Skipped|Not Run \(Skipped\)' ctest.log || true
+  if [ "${MCPC_ALLOW_SKIPS:-0}" != "1" ]; then
+    echo "test.sh: skipped tests fail the run (MCPC_ALLOW_SKIPS=1 accepts them)" >&2
+    exit 1
+  fi
+fi
 stage "ctest"
 # A few mutations (tests/mutations.txt, tagged ci) applied in place to this build: each must make
 # its tests fail. The whole list: scripts/mutate.sh (about an hour).

@@ -26,10 +26,15 @@ function(mcpc_add_gtest name)
   target_link_libraries(${name} PRIVATE mcpc::mcpc mcpc_test_support GTest::gtest GTest::gtest_main
                         mcpc_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MCPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # A test that calls GTEST_SKIP (no AVX2, no Atlas, no OSMesa...) shows in ctest as skipped, not
+  # as passed, and scripts/test.sh counts it (and fails unless MCPC_ALLOW_SKIPS=1).
+  set(skip_regex "\\[  SKIPPED \\]")
   if(ARG_LABELS)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS "${ARG_LABELS}")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
+                         PROPERTIES LABELS "${ARG_LABELS}" SKIP_REGULAR_EXPRESSION "${skip_regex}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
+                         PROPERTIES SKIP_REGULAR_EXPRESSION "${skip_regex}")
   endif()
 endfunction()
 
