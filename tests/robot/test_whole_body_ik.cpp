@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "humanoid.hpp"
@@ -462,6 +464,138 @@ TEST(WholeBodyIk, InvalidInputLeavesTheConfigurationUnchanged) {
   Configuration short_q(3);
   EXPECT_EQ(s.ik.solve(short_q).status, IkStatus::kInvalidInput);
   EXPECT_EQ(s.ik.solve(q).status, IkStatus::kConverged);
+}
+
+// Issue 30, item 6: a weight that is NaN, infinite or negative is refused by set_weight()
+// (false), and solve() reports kInvalidInput with q unchanged while that task is enabled (a NaN
+// weight used to become 0, and the solve "converged" 0.1 m from the target); a valid weight set
+// afterwards makes the task count again.
+TEST(WholeBodyIk, RejectsAnInvalidWeight) {
+  const RobotModel& m = humanoid();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double bad : {nan, inf, -inf, -1.0}) {
+    IkSetup s;
+    const Configuration q0 = crouch(m);
+    s.targets_from(q0);
+    Kinematics kin(m);
+    kin.update(q0);
+    Pose lh = kin.frame_pose(m.frame_index("l_palm"));
+    lh.position.x() += 0.1;
+    s.ik.set_target(s.limbs[2], lh);
+    Vector6d w = w6(100.0, 100.0);
+    w(0) = bad;  // the axis of the 0.1 m error
+    EXPECT_FALSE(s.ik.set_weight(s.limbs[2], w)) << bad;
+    Configuration q = q0;
+    EXPECT_EQ(s.ik.solve(q).status, IkStatus::kInvalidInput) << bad;
+    EXPECT_EQ(q.joints, q0.joints);
+    EXPECT_EQ(q.base_position, q0.base_position);
+    // Disabled, the task and its weight do not matter; enabled with a valid weight, it is met.
+    s.ik.set_enabled(s.limbs[2], false);
+    EXPECT_EQ(s.ik.solve(q).status, IkStatus::kConverged) << bad;
+    s.ik.set_enabled(s.limbs[2], true);
+    EXPECT_EQ(s.ik.solve(q).status, IkStatus::kInvalidInput) << bad;
+    EXPECT_TRUE(s.ik.set_weight(s.limbs[2], w6(100.0, 100.0)));
+    EXPECT_EQ(s.ik.solve(q).status, IkStatus::kConverged) << bad;
+    kin.update(q);
+    EXPECT_LT((kin.frame_pose(m.frame_index("l_palm")).position - lh.position).norm(), kReach);
+    // The CoM task's three weights likewise.
+    EXPECT_FALSE(s.ik.set_weight(s.com, (Vector6d() << 10, bad, 10, 0, 0, 0).finished()));
+    EXPECT_EQ(s.ik.solve(q).status, IkStatus::kInvalidInput) << bad;
+  }
+}
+
+// Issue 30, item 6: the runtime calls check the task index (noexcept, so no precondition): an
+// index add_*_task() did not return changes nothing and returns false; the getters give a NaN
+// error and IkTaskType::kNone. The solve is then what it was.
+TEST(WholeBodyIk, ChecksTheTaskIndex) {
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  const Configuration q0 = crouch(m);
+  s.targets_from(q0);
+  const int n = s.ik.num_tasks();
+  for (const int bad :
+       {-1, n, n + 1, std::numeric_limits<int>::max(), std::numeric_limits<int>::min()}) {
+    Pose far;
+    far.position = Vector3d(5.0, 0.0, 0.0);
+    EXPECT_FALSE(s.ik.set_target(bad, far)) << bad;
+    EXPECT_FALSE(s.ik.set_target_position(bad, far.position)) << bad;
+    EXPECT_FALSE(s.ik.set_target_rotation(bad, Matrix3d::Zero())) << bad;
+    EXPECT_FALSE(s.ik.set_weight(bad, Vector6d::Ones())) << bad;
+    EXPECT_FALSE(s.ik.set_enabled(bad, false)) << bad;
+    EXPECT_FALSE(s.ik.set_angular_momentum_target(bad, Vector3d::Ones())) << bad;
+    EXPECT_TRUE(s.ik.task_error(bad).array().isNaN().all()) << bad;
+    EXPECT_EQ(s.ik.task_type(bad), IkTaskType::kNone) << bad;
+    EXPECT_EQ(s.ik.reach_bound(bad, 0), std::numeric_limits<double>::infinity()) << bad;
+  }
+  EXPECT_EQ(s.ik.num_tasks(), n);
+  EXPECT_TRUE(s.ik.set_enabled(s.com, true));
+  Configuration q = q0;
+  EXPECT_EQ(s.ik.solve(q).status, IkStatus::kConverged);
+  EXPECT_LT((q.joints - q0.joints).norm(), 1e-9);
+}
+
+// reach_bound() is a bound: over random configurations (joints anywhere in their limits, the
+// base anywhere) no two task points are farther apart than it says, by an independent forward
+// kinematics; and it is not vacuous: a sole and a palm of the 1.6 m humanoid at most about its
+// arm span plus a leg apart (under 3 m), the CoM within 1.5 m of a sole.
+TEST(WholeBodyIk, ReachBoundHoldsInEveryConfiguration) {
+  const RobotModel& m = humanoid();
+  IkSetup s;
+  std::mt19937 rng(3);
+  Kinematics kin(m);
+  const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+  double closest = std::numeric_limits<double>::infinity();  // smallest margin seen [m]
+  for (int trial = 0; trial < 2000; ++trial) {
+    kin.update(test::random_configuration(m, rng));
+    std::vector<Vector3d> points = {kin.com()};
+    for (const char* f : frames)
+      points.push_back(kin.frame_pose(m.frame_index(f)).position);
+    const std::vector<int> tasks = {s.com, s.limbs[0], s.limbs[1], s.limbs[2], s.limbs[3]};
+    for (std::size_t a = 0; a < tasks.size(); ++a) {
+      for (std::size_t b = a + 1; b < tasks.size(); ++b) {
+        const double d = (points[a] - points[b]).norm();
+        const double bound = s.ik.reach_bound(tasks[a], tasks[b]);
+        ASSERT_LE(d, bound) << a << " " << b;
+        closest = std::min(closest, bound - d);
+      }
+    }
+  }
+  EXPECT_LT(s.ik.reach_bound(s.limbs[0], s.limbs[2]), 3.0);
+  EXPECT_LT(s.ik.reach_bound(s.com, s.limbs[0]), 1.5);
+  EXPECT_EQ(s.ik.reach_bound(s.com, s.base), std::numeric_limits<double>::infinity());
+  EXPECT_GT(closest, 0.0);
+}
+
+// Issue 30, item 6: targets farther apart than the robot can ever hold its points (a hand 5 m
+// from the feet, the CoM 5 m away) end the solve as kUnreachable, with or without the iteration
+// cap of the loop (8), not as kMaxIterations (the damped steps still make progress toward the
+// least-squares compromise, so the stall test alone ended at the cap); a far but reachable
+// target under the cap stays kMaxIterations (IterationCapEndsWithMaxIterations).
+TEST(WholeBodyIk, TargetsBeyondTheRobotsReachAreUnreachable) {
+  const RobotModel& m = humanoid();
+  for (const int cap : {30, 8, 2}) {
+    for (const Vector3d& d : {Vector3d(5, 0, 0), Vector3d(0, -5, 0), Vector3d(0, 0, 5),
+                              Vector3d(3, 3, 3), Vector3d(1e6, 0, 0)}) {
+      WholeBodyIkParams p;
+      p.max_iterations = cap;
+      IkSetup s(p);
+      const Configuration q0 = crouch(m);
+      s.targets_from(q0);
+      Kinematics kin(m);
+      kin.update(q0);
+      Pose lh = kin.frame_pose(m.frame_index("l_palm"));
+      lh.position += d;
+      s.ik.set_target(s.limbs[2], lh);
+      Configuration q = q0;
+      EXPECT_EQ(s.ik.solve(q).status, IkStatus::kUnreachable) << cap << " hand " << d.transpose();
+      s.targets_from(q0);
+      s.ik.set_target_position(s.com, kin.com() + d);
+      q = q0;
+      EXPECT_EQ(s.ik.solve(q).status, IkStatus::kUnreachable) << cap << " CoM " << d.transpose();
+      EXPECT_TRUE(q.joints.allFinite());
+    }
+  }
 }
 
 TEST(WholeBodyIk, RejectsInvalidParams) {

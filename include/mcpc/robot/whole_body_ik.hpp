@@ -30,6 +30,7 @@
 #include "mcpc/config/inline.hpp"
 
 #include <Eigen/Dense>
+#include <limits>
 #include <vector>
 
 #include "mcpc/math/pose.hpp"
@@ -64,13 +65,24 @@ struct WholeBodyIkParams {
   bool simd = true;
 };
 
-enum class IkTaskType { kCom, kBaseOrientation, kFrame, kAngularMomentum };
+enum class IkTaskType {
+  kCom,
+  kBaseOrientation,
+  kFrame,
+  kAngularMomentum,
+  kNone  ///< task_type() of an index that names no task
+};
 
 enum class IkStatus {
-  kConverged,      ///< every task within tolerance
-  kUnreachable,    ///< no more progress while some task is outside tolerance (reach or limits)
-  kMaxIterations,  ///< iteration cap reached while still progressing
-  kInvalidInput    ///< wrong joint count, or NaN/inf in q or a target: q left unchanged
+  kConverged,  ///< every task within tolerance
+  /// Some task cannot be met: no more progress while a task is outside tolerance (reach or
+  /// limits), or, at the iteration cap, two position targets farther apart than the kinematic
+  /// tree can ever hold the two points (WholeBodyIk::reach_bound): a proof, not a guess.
+  kUnreachable,
+  kMaxIterations,  ///< iteration cap reached while still progressing (and no such proof)
+  /// Wrong joint count, or NaN/inf in q, a target or an enabled task's weight (a weight
+  /// set_weight() rejected): q left unchanged
+  kInvalidInput
 };
 
 struct IkResult {
@@ -118,17 +130,34 @@ class WholeBodyIk {
   /// task: handrail_stairs with all four limbs held then left the IK unconverged and fell.
   /// Throws std::invalid_argument when params.dt is 0 or base_inertia is not finite and >= 0.
   int add_angular_momentum_task(const Vector3d& weight, const Vector3d& base_inertia);
-  /// Target L_target of an angular momentum task [kg m^2/s], world.
-  void set_angular_momentum_target(int task, const Vector3d& l) noexcept;
   int num_tasks() const noexcept { return static_cast<int>(tasks_.size()); }
 
   // ---- runtime (noexcept, allocation-free) ----------------------------------------------------
-  /// Target pose: CoM tasks use the position, base-orientation tasks the rotation.
-  void set_target(int task, const Pose& target) noexcept;
-  void set_target_position(int task, const Vector3d& p) noexcept;
-  void set_target_rotation(int task, const Matrix3d& r) noexcept;
-  void set_weight(int task, const Vector6d& weight) noexcept;
-  void set_enabled(int task, bool enabled) noexcept;
+  // Every call taking a task index checks it: an index that add_*_task() did not return
+  // (negative, or >= num_tasks()) changes nothing and the call returns false (a bool, not a
+  // precondition: a noexcept real-time call must not have undefined behaviour for a bad index).
+  /// Target L_target of an angular momentum task [kg m^2/s], world.
+  bool set_angular_momentum_target(int task, const Vector3d& l) noexcept;
+  /// Target pose: CoM tasks use the position, base-orientation tasks the rotation. Not checked
+  /// for finiteness here: solve() reports a non-finite target as kInvalidInput.
+  bool set_target(int task, const Pose& target) noexcept;
+  bool set_target_position(int task, const Vector3d& p) noexcept;
+  bool set_target_rotation(int task, const Matrix3d& r) noexcept;
+  /// The task's weights (its first 3 entries for the 3-row tasks). Returns false for a weight
+  /// that is negative or not finite, and then stores it as NaN: solve() reports kInvalidInput
+  /// while the task is enabled, until a valid weight is set (a NaN weight used to become 0 and
+  /// the solve "converged" 0.1 m from the target).
+  bool set_weight(int task, const Vector6d& weight) noexcept;
+  bool set_enabled(int task, bool enabled) noexcept;
+  /// Upper bound [m] on the distance the kinematic tree can put between the points two tasks
+  /// place (a frame task's frame origin, a CoM task's CoM) whatever the joints and the base:
+  /// the sum, along the tree path between them, of each joint's lever (a revolute joint moves a
+  /// point on a circle about its axis, a prismatic one along its range), the CoM as the mass
+  /// average of its bodies' bounds. +inf when either task places no point (orientation and
+  /// angular momentum tasks) or an index is out of range. solve() uses it at the iteration cap:
+  /// two enabled tasks with full position weights whose targets are farther apart than this
+  /// (plus their tolerances) cannot both be met, so the status is kUnreachable.
+  double reach_bound(int task_a, int task_b) const noexcept;
   /// Nominal joint positions of the posture task (default: the model's neutral joints).
   /// Ignored unless it has num_joints() entries.
   void set_posture(const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept;
@@ -140,12 +169,14 @@ class WholeBodyIk {
 
   /// Error of a task after the last solve(), on its selected axes (position part in [m],
   /// orientation part in [rad]; target frame for frame tasks, world for the others; [kg m^2/s]
-  /// for an angular momentum task, at the configuration before the last step).
+  /// for an angular momentum task, at the configuration before the last step). A NaN vector
+  /// for an index out of range.
   const Vector6d& task_error(int task) const noexcept {
-    return tasks_[static_cast<std::size_t>(task)].error;
+    return valid(task) ? tasks_[static_cast<std::size_t>(task)].error : no_task_error_;
   }
+  /// The task's type; kNone for an index out of range.
   IkTaskType task_type(int task) const noexcept {
-    return tasks_[static_cast<std::size_t>(task)].type;
+    return valid(task) ? tasks_[static_cast<std::size_t>(task)].type : IkTaskType::kNone;
   }
   /// Kinematics at the configuration of the last solve()'s final iterate, or of the last
   /// update_kinematics().
@@ -168,6 +199,17 @@ class WholeBodyIk {
     std::vector<int> support;             // velocity indices where the Jacobian can be non-zero
   };
   int add_task(Task t);
+  bool valid(int task) const noexcept { return task >= 0 && task < num_tasks(); }
+  /// Whether task `t` pins a point in all three directions (a CoM task, or a frame task, with
+  /// every position weight > 0 and the task enabled).
+  bool pins_point(const Task& t) const noexcept;
+  /// Whether two targets are farther apart than reach_bound() allows (see kUnreachable).
+  bool out_of_reach() const noexcept;
+  /// Bound of reach_bound() between the point `p` of body `bp` and the point `q` of body `bq`
+  /// (each in its body's frame).
+  double point_bound(int bp, const Vector3d& p, int bq, const Vector3d& q) const;
+  /// A task's reach bound to every body's CoM point mass-averaged, or to a frame point.
+  double task_bound(const Task& a, const Task& b) const;
   /// Task errors at the current kinematics; returns E = 1/2 sum e^T W e.
   double errors(IkResult& res) noexcept;
   /// Weighted task Jacobians on their supports, and the normal equations h = h_ + u_ u_^T, rhs_
@@ -203,6 +245,9 @@ class WholeBodyIk {
   Eigen::VectorXd rhs_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
   bool simd_ = false;  // assemble() through assemble_avx2 (the CPU has AVX2 and FMA)
+  // reach_bound() of every pair of tasks, max_tasks x max_tasks (+inf: no bound).
+  Eigen::MatrixXd reach_;
+  Vector6d no_task_error_ = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 }  // namespace mcpc::robot

@@ -88,6 +88,72 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       fixed_(static_cast<std::size_t>(nv_), 0),
       simd_(params.simd && mcpc::detail::cpu_has_avx2_fma()) {
   tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
+  reach_.setConstant(params_.max_tasks, params_.max_tasks, std::numeric_limits<double>::infinity());
+}
+
+MCPC_INLINE double WholeBodyIk::point_bound(int bp, const Vector3d& p, int bq,
+                                            const Vector3d& q) const {
+  // Each point as a ball (centre, radius) in the frame of the body it is carried to: through
+  // the joint of body b a point x of b moves on a circle about the axis a (revolute: the ball
+  // about (a.x) a of radius |x - (a.x) a| holds it) or along a over the joint's range
+  // (prismatic), then b's placement maps it into the parent's frame. Up to the two points'
+  // common ancestor body, where both balls are fixed: the distance of the centres plus the radii.
+  Vector3d cp = p, cq = q;
+  double rp = 0.0, rq = 0.0;
+  auto up = [this](int& b, Vector3d& c, double& r) {
+    const Body& body = model_->body(b);
+    if (body.type == JointType::kRevolute) {
+      const Vector3d on_axis = body.axis.dot(c) * body.axis;
+      r += (c - on_axis).norm();
+      c = on_axis;
+    } else {
+      const Joint& j = model_->joint(b - 1);
+      r += 0.5 * (j.upper - j.lower);  // +inf without limits: no bound
+      c += 0.5 * (j.upper + j.lower) * body.axis;
+    }
+    c = body.placement.act(c);
+    b = body.parent;
+  };
+  while (bp != bq) {  // parents have lower indices than their children
+    if (bp > bq) {
+      up(bp, cp, rp);
+    } else {
+      up(bq, cq, rq);
+    }
+  }
+  const double d = (cp - cq).norm() + rp + rq;
+  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+}
+
+MCPC_INLINE double WholeBodyIk::task_bound(const Task& a, const Task& b) const {
+  const bool a_com = a.type == IkTaskType::kCom, b_com = b.type == IkTaskType::kCom;
+  if ((!a_com && a.type != IkTaskType::kFrame) || (!b_com && b.type != IkTaskType::kFrame)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  if (a_com && b_com) return 0.0;  // the same point
+  if (a_com || b_com) {
+    // |c - p| <= sum_i (m_i / M) |c_i - p| for the CoM c = sum_i m_i c_i / M.
+    const Frame& f = model_->frame(a_com ? b.frame : a.frame);
+    double sum = 0.0;
+    for (int i = 0; i < model_->num_bodies(); ++i) {
+      const Body& body = model_->body(i);
+      sum += body.mass * point_bound(i, body.com, f.body, f.placement.position);
+    }
+    return sum / model_->total_mass();
+  }
+  const Frame& fa = model_->frame(a.frame);
+  const Frame& fb = model_->frame(b.frame);
+  return point_bound(fa.body, fa.placement.position, fb.body, fb.placement.position);
+}
+
+MCPC_INLINE double WholeBodyIk::reach_bound(int task_a, int task_b) const noexcept {
+  if (!valid(task_a) || !valid(task_b)) return std::numeric_limits<double>::infinity();
+  return reach_(task_a, task_b);
+}
+
+MCPC_INLINE bool WholeBodyIk::pins_point(const Task& t) const noexcept {
+  if (!t.enabled || (t.type != IkTaskType::kCom && t.type != IkTaskType::kFrame)) return false;
+  return t.weight(0) > 0.0 && t.weight(1) > 0.0 && t.weight(2) > 0.0;
 }
 
 MCPC_INLINE int WholeBodyIk::add_task(Task t) {
@@ -125,7 +191,12 @@ MCPC_INLINE int WholeBodyIk::add_task(Task t) {
     u_.resize(nv_, rank);
   }
   tasks_.push_back(std::move(t));
-  return num_tasks() - 1;
+  const int id = num_tasks() - 1;
+  for (int k = 0; k <= id; ++k) {
+    reach_(id, k) = reach_(k, id) =
+        task_bound(tasks_[static_cast<std::size_t>(id)], tasks_[static_cast<std::size_t>(k)]);
+  }
+  return id;
 }
 
 MCPC_INLINE int WholeBodyIk::add_com_task(const Vector3d& weight) {
@@ -187,26 +258,42 @@ MCPC_INLINE int WholeBodyIk::add_angular_momentum_task(const Vector3d& weight,
   return id;
 }
 
-MCPC_INLINE void WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_angular_momentum_target(int task, const Vector3d& l) noexcept {
+  if (!valid(task)) return false;
   tasks_[static_cast<std::size_t>(task)].target.position = l;
+  return true;
 }
 
-MCPC_INLINE void WholeBodyIk::set_target(int task, const Pose& target) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_target(int task, const Pose& target) noexcept {
+  if (!valid(task)) return false;
   tasks_[static_cast<std::size_t>(task)].target = target;
+  return true;
 }
-MCPC_INLINE void WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_target_position(int task, const Vector3d& p) noexcept {
+  if (!valid(task)) return false;
   tasks_[static_cast<std::size_t>(task)].target.position = p;
+  return true;
 }
-MCPC_INLINE void WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_target_rotation(int task, const Matrix3d& r) noexcept {
+  if (!valid(task)) return false;
   tasks_[static_cast<std::size_t>(task)].target.rotation = r;
+  return true;
 }
-MCPC_INLINE void WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_weight(int task, const Vector6d& weight) noexcept {
+  if (!valid(task)) return false;
   Task& t = tasks_[static_cast<std::size_t>(task)];
-  for (int i = 0; i < t.rows; ++i)
-    t.weight(i) = std::isfinite(weight(i)) ? std::max(0.0, weight(i)) : 0.0;
+  bool ok = true;
+  for (int i = 0; i < t.rows; ++i) {
+    const bool good = weight(i) >= 0.0 && std::isfinite(weight(i));
+    t.weight(i) = good ? weight(i) : std::numeric_limits<double>::quiet_NaN();
+    ok = ok && good;
+  }
+  return ok;
 }
-MCPC_INLINE void WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
+MCPC_INLINE bool WholeBodyIk::set_enabled(int task, bool enabled) noexcept {
+  if (!valid(task)) return false;
   tasks_[static_cast<std::size_t>(task)].enabled = enabled;
+  return true;
 }
 MCPC_INLINE void WholeBodyIk::set_posture(
     const Eigen::Ref<const Eigen::VectorXd>& q_nominal) noexcept {
@@ -234,6 +321,9 @@ MCPC_INLINE double WholeBodyIk::errors(IkResult& res) noexcept {
         t.rhs.setZero();
         t.error.setZero();
         continue;
+      }
+      if (!t.weight.head<3>().allFinite()) {  // a weight set_weight() refused: kInvalidInput
+        e_sq = std::numeric_limits<double>::quiet_NaN();
       }
       const Vector3d l =
           kin_.centroidal_momentum(dv_).tail<3>() - t.inertia.cwiseProduct(dv_.segment<3>(3));
@@ -435,6 +525,22 @@ MCPC_INLINE bool WholeBodyIk::bounded_step() noexcept {
   return any_fixed;
 }
 
+MCPC_INLINE bool WholeBodyIk::out_of_reach() const noexcept {
+  // Two points the tree holds at most reach_(a, b) apart cannot both be within the tolerance of
+  // targets farther apart than that (per axis: sqrt(3) tolerance in distance, for each).
+  const double slack = 2.0 * std::sqrt(3.0) * params_.position_tolerance;
+  for (int a = 0; a < num_tasks(); ++a) {
+    const Task& ta = tasks_[static_cast<std::size_t>(a)];
+    if (!pins_point(ta)) continue;
+    for (int b = a + 1; b < num_tasks(); ++b) {
+      const Task& tb = tasks_[static_cast<std::size_t>(b)];
+      if (!pins_point(tb)) continue;
+      if ((ta.target.position - tb.target.position).norm() > reach_(a, b) + slack) return true;
+    }
+  }
+  return false;
+}
+
 MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
   IkResult res;
   const int nj = model_->num_joints();
@@ -501,7 +607,7 @@ MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
       stalled = 0;
     }
     if (it == params_.max_iterations) {
-      res.status = IkStatus::kMaxIterations;
+      res.status = out_of_reach() ? IkStatus::kUnreachable : IkStatus::kMaxIterations;
       break;
     }
     e_prev = e;
