@@ -179,6 +179,48 @@ TEST(StateEstimator, RejectsBadInputAndConfiguration) {
   EXPECT_FALSE(est.ok());
 }
 
+// Issue 30, item 6: a quaternion whose norm overflows (finite coefficients of 1e200: the norm is
+// +inf, and normalizing it gave zero, i.e. an identity attitude, ok) or is far from 1 is
+// rejected; so is an update whose result is not finite (anchors of +-1e306: the CoM difference
+// over 2 ms overflows to -inf m/s, ok). The last good estimate and configuration stay, ok() is
+// false; a quaternion of norm 1.5 is an attitude (normalized).
+TEST(StateEstimator, RejectsOverflowingQuaternionsAndResults) {
+  const auto& model = mcpc::test::humanoid();
+  KinematicStateEstimator est(model);
+  const Eigen::VectorXd joints = model.neutral_joints();
+  const int sole = model.find_frame("l_sole");
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 0).normalized()));
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
+  ASSERT_TRUE(est.ok());
+  const mcpc::CentroidalState good = est.state();
+  const Configuration good_q = est.configuration();
+  for (const double scale : {1e200, 1e160, 1e-200, 2.5, 0.4}) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(tilt.coeffs() * scale));
+    est.update(joints, q, Vector3d::Zero(), sole, Vector3d(0.1, 0.0, 0.0));
+    EXPECT_FALSE(est.ok()) << scale;
+    EXPECT_EQ(est.state().rotation, good.rotation) << scale;
+    EXPECT_EQ(est.state().com, good.com) << scale;
+    EXPECT_EQ(est.configuration().base_position, good_q.base_position) << scale;
+  }
+  est.update(joints, Eigen::Quaterniond(Eigen::Vector4d(tilt.coeffs() * 1.5)), Vector3d::Zero(),
+             sole, Vector3d::Zero());
+  ASSERT_TRUE(est.ok());
+  EXPECT_LT((est.state().rotation - good.rotation).norm(), 1e-12);
+  // Extreme anchors: each gives a finite CoM (105 kg x 1e306 m), their difference over dt not.
+  est.reset();
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(1e306, 0.0, 0.0));
+  ASSERT_TRUE(est.ok());
+  const mcpc::CentroidalState far = est.state();
+  const Vector3d far_base = est.configuration().base_position;
+  EXPECT_TRUE(far.all_finite());
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(-1e306, 0.0, 0.0));
+  EXPECT_FALSE(est.ok());
+  EXPECT_TRUE(est.state().all_finite());
+  EXPECT_EQ(est.state().com, far.com);
+  EXPECT_EQ(est.configuration().base_position, far_base);
+}
+
 TEST(StateEstimator, UpdateAllocatesNothing) {
   const auto& model = mcpc::test::humanoid();
   KinematicStateEstimator est(model);

@@ -30,6 +30,10 @@
 
 namespace mcpc::robot {
 
+/// The IMU quaternion's accepted norm: a unit quaternion up to drift (it is normalized).
+inline constexpr double kMinQuaternionNorm = 0.5;
+inline constexpr double kMaxQuaternionNorm = 2.0;
+
 struct StateEstimatorParams {
   std::string imu_frame = "imu";  ///< model frame of the IMU
   double dt = 0.002;              ///< period of update() [s]
@@ -48,8 +52,11 @@ class KinematicStateEstimator {
   /// One estimate. `joints`: encoder positions (model joint order) [rad]; `imu_orientation`: IMU
   /// frame -> world; `gyro`: angular velocity in the IMU frame [rad/s]; `anchor_frame`: a model
   /// frame in contact (e.g. the support sole) whose world position is `anchor_world` [m].
-  /// Returns the state (also kept in state()); on non-finite input or a bad frame index the
-  /// previous estimate is returned unchanged and ok() is false until the next good update.
+  /// Returns the state (also kept in state()). On non-finite input, a bad frame index, a
+  /// quaternion whose norm is outside [kMinQuaternionNorm, kMaxQuaternionNorm] (an overflowing
+  /// norm too), or a result that would not be finite (an anchor so far out that the CoM's
+  /// difference overflows), the previous estimate (state() and configuration()) is returned
+  /// unchanged and ok() is false until the next good update.
   const CentroidalState& update(const Eigen::Ref<const Eigen::VectorXd>& joints,
                                 const Eigen::Quaterniond& imu_orientation, const Vector3d& gyro,
                                 int anchor_frame, const Vector3d& anchor_world) noexcept;
@@ -68,6 +75,7 @@ class KinematicStateEstimator {
   Kinematics kin_;
   int imu_frame_;
   Configuration q_;
+  Configuration trial_;  // the update's configuration until its result is known to be finite
   CentroidalState state_;
   Vector3d previous_com_ = Vector3d::Zero();
   Matrix3d previous_imu_in_base_ = Matrix3d::Identity();  // R_rel of the last good update
