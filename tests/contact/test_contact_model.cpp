@@ -218,6 +218,38 @@ TEST(Contact, SetPoseRejectsNonFinite) {
   EXPECT_EQ(c.position(), Vector3d(1, 2, 3));
 }
 
+// Issue 30, item 6: a matrix that is no rotation (zero, a reflection, a scaling, a shear, a
+// rotation off by 1e-3) is refused like a non-finite one, and the contact keeps its pose and its
+// generators: the wrench solver still carries the weight on it. (Accepted, such a "rotation" made
+// solve_wrench report converged with zero force.) Orthonormal to rounding is accepted.
+TEST(Contact, SetPoseRejectsMatricesThatAreNoRotation) {
+  const Matrix3d tilt = so3::exp(Vector3d(0.2, -0.1, 0.3));
+  Matrix3d shear = Matrix3d::Identity();
+  shear(0, 1) = 0.5;
+  const Matrix3d bad[] = {Matrix3d::Zero(),
+                          Vector3d(1.0, 1.0, -1.0).asDiagonal(),
+                          -Matrix3d::Identity(),
+                          2.0 * tilt,
+                          0.5 * Matrix3d::Identity(),
+                          shear,
+                          tilt + 1e-3 * Matrix3d::Ones()};
+  for (const Matrix3d& r : bad) {
+    Contact c = Contact::surface(foot_params());
+    ASSERT_TRUE(c.set_pose(tilt, Vector3d(1, 2, 3)));
+    EXPECT_FALSE(c.set_pose(r, Vector3d::Zero())) << r;
+    EXPECT_EQ(c.rotation(), tilt);
+    EXPECT_EQ(c.position(), Vector3d(1, 2, 3));
+    // The generators still those of the tilted pose: the normal force is along tilt's z.
+    Eigen::MatrixXd g(6, c.num_generators());
+    c.world_generators(Vector3d(1, 2, 3), g);
+    for (int k = 0; k < c.num_generators(); ++k)
+      EXPECT_NEAR(g.col(k).head<3>().dot(tilt.col(2)), 1.0, 1e-12) << k;
+  }
+  Contact c = Contact::surface(foot_params());
+  Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Vector3d(1, 1, 1).normalized()));
+  EXPECT_TRUE(c.set_pose(q.toRotationMatrix(), Vector3d::Zero()));
+}
+
 TEST(Contact, SurfaceCannotPullGraspCan) {
   const Contact foot = Contact::surface(foot_params());
   Vector6d push = Vector6d::Zero();

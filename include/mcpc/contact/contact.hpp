@@ -88,8 +88,10 @@ class Contact {
   static Contact surface(const SurfaceContactParams& params);
   static Contact grasp(const GraspContactParams& params);
 
-  /// World pose of the contact frame: rotation (contact -> world) and origin [m]. Non-finite
-  /// input is ignored and false returned. Cost: rotating the generators once.
+  /// World pose of the contact frame: rotation (contact -> world) and origin [m]. Returns false
+  /// and changes nothing for a non-finite input or a matrix that is no rotation (so3::is_rotation:
+  /// orthonormal to 1e-6 and determinant +1; a zero, reflected or scaled matrix gave generators
+  /// that made solve_wrench report converged with zero force). Cost: rotating the generators once.
   bool set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept;
 
   LimbId limb() const noexcept { return limb_; }

@@ -10,6 +10,7 @@
 
 #include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
+#include "mcpc/math/so3.hpp"
 
 namespace mcpc::contact {
 
@@ -221,7 +222,7 @@ MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
 }
 
 MCPC_INLINE bool Contact::set_pose(const Matrix3d& rotation, const Vector3d& position) noexcept {
-  if (!rotation.allFinite() || !position.allFinite()) return false;
+  if (!position.allFinite() || !so3::is_rotation(rotation)) return false;  // NaN: not a rotation
   rotation_ = rotation;
   position_ = position;
   world_.resize(local_.cols(), 6);
