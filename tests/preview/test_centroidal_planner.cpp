@@ -511,6 +511,92 @@ TEST(CentroidalPlanner, InvalidReferenceIsReportedWhileTheNewestSampleIsASubstit
   EXPECT_GE(ok, 10 - 2);
 }
 
+// Issue 30, item 6: finite samples whose preview sums overflow (1e308 m, and 1e308 rad of yaw)
+// gave a NaN plan with kOk, and samples a little smaller (the last ones in the window) a plan of
+// 1e308 m with kOk. A sample beyond kMaxPlanMagnitude is invalid: replaced by the newest valid one
+// (kInvalidReference while the newest is such a substitute), so the plan here stays where it
+// started, every output finite. Just inside the bound (1e149) a sample is used and the plan
+// follows it (1e143 m, a plan the controller's projection refuses), but never beyond the range
+// and never to a non-finite value: a step that would leave it is held (kOutOfRange).
+TEST(CentroidalPlanner, OverflowingReferencesNeverGiveANonFinitePlan) {
+  auto finite = [](const PlannerOutput& o) {
+    return o.planned.com.allFinite() && o.planned.com_vel.allFinite() &&
+           o.planned.com_acc.allFinite() && o.planned.euler.allFinite() &&
+           o.planned.euler_rate.allFinite() && o.planned.euler_acc.allFinite() &&
+           o.contact_wrench.allFinite() && o.resultant_wrench.allFinite() && o.jerk.allFinite();
+  };
+  for (const double value : {1e308, -1e308, 1e151, 1e149}) {
+    for (const int axis : {0, 2, 3, 5, 6, 8}) {
+      SCOPED_TRACE(testing::Message() << "value " << value << " axis " << axis);
+      CentroidalPlanner planner;
+      const Vector3d c0(0.1, 0.0, 0.9);
+      planner.reset(standing(c0));
+      CentroidalReference huge;
+      huge.com = c0;
+      if (axis < 3) {
+        huge.com(axis) = value;
+      } else if (axis < 6) {
+        huge.euler(axis - 3) = value;
+      } else {
+        huge.wrench(axis - 6) = value;
+      }
+      CentroidalReference good;
+      good.com = c0;
+      const int n_h = planner.params().horizon_steps;
+      int invalid = 0, out_of_range = 0;
+      for (int k = 0; k < 3 * n_h; ++k) {
+        while (planner.needs_reference())  // huge samples until 0.25 s, then good ones
+          planner.push_reference(planner.next_reference_time() < 0.25 ? huge : good);
+        const PlannerOutput o = planner.step();
+        ASSERT_TRUE(finite(o)) << k;
+        const CentroidalPlanState& x = o.planned;
+        ASSERT_LE(std::max({(x.com - c0).cwiseAbs().maxCoeff(), x.com_vel.cwiseAbs().maxCoeff(),
+                            x.com_acc.cwiseAbs().maxCoeff(), x.euler.cwiseAbs().maxCoeff(),
+                            x.euler_rate.cwiseAbs().maxCoeff(), x.euler_acc.cwiseAbs().maxCoeff()}),
+                  mcpc::kMaxPlanMagnitude)
+            << k;
+        invalid += o.status == PlannerStatus::kInvalidReference;
+        out_of_range += o.status == PlannerStatus::kOutOfRange;
+        if (std::abs(value) > mcpc::kMaxPlanMagnitude) {
+          // Every sample the plan used is c0: it stays there.
+          EXPECT_LT((x.com - c0).norm(), 1e-9) << k;
+          EXPECT_LT(x.euler.norm(), 1e-9) << k;
+        }
+      }
+      if (std::abs(value) > mcpc::kMaxPlanMagnitude) {
+        EXPECT_GE(invalid, 1);  // the cycle that pushed them
+        EXPECT_EQ(out_of_range, 0);
+      } else {
+        EXPECT_EQ(invalid, 0);
+      }
+    }
+  }
+}
+
+// The step's own range check: a state beyond kMaxPlanMagnitude set through set_state() (as the
+// controller does with r^d) is not stepped from: kOutOfRange, the state held, outputs finite. And
+// reset() refuses a state beyond the range.
+TEST(CentroidalPlanner, AStepLeavingThePlanRangeIsNotTaken) {
+  CentroidalPlanner planner;
+  const Vector3d c0(0.0, 0.0, 0.9);
+  planner.reset(standing(c0));
+  CentroidalReference good;
+  good.com = c0;
+  CentroidalPlanState s = standing(c0);
+  s.com_vel.x() = 0.9 * mcpc::kMaxPlanMagnitude;  // the feedback -K x leaves the range
+  planner.set_state(s);
+  while (planner.needs_reference())
+    planner.push_reference(good);
+  const PlannerOutput o = planner.step();
+  EXPECT_EQ(o.status, PlannerStatus::kOutOfRange);
+  EXPECT_EQ(o.planned.com_vel, s.com_vel);
+  EXPECT_TRUE(o.contact_wrench.allFinite() && o.jerk.allFinite());
+  EXPECT_TRUE(planner.reset(s));  // within the range: a state to start from
+  s.com_vel.x() = 2.0 * mcpc::kMaxPlanMagnitude;
+  EXPECT_FALSE(planner.reset(s));
+  EXPECT_EQ(planner.state().com_vel.x(), 0.9 * mcpc::kMaxPlanMagnitude);  // unchanged
+}
+
 TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));

@@ -82,7 +82,20 @@ enum class PlannerStatus {
   /// such a substitute (the source still returns invalid samples): the newest valid one took its
   /// place.
   kInvalidReference,
+  /// The step's result would be non-finite or beyond kMaxPlanMagnitude (a state set far out with
+  /// set_state(), gains too large for the samples): the step is not taken, the planned state is
+  /// held (time advances).
+  kOutOfRange,
 };
+
+/// Largest magnitude of an entry of a reference sample (CoM relative to the anchor [m], Euler
+/// angles [rad], wrench [N, N m]) and of the planned state. A sample beyond it is invalid, replaced
+/// like a NaN one (kInvalidReference): finite references of 1e308 m overflowed the preview sums
+/// into a NaN plan, and references a little smaller into a plan of 1e308 m, both with kOk. A step
+/// whose result would leave it is not taken (kOutOfRange). 1e150 keeps finite every square the
+/// later stages form (the wrench solvers' |w|^2 overflows beyond about 1e154); no robot's
+/// reference comes within a hundred orders of magnitude of it.
+inline constexpr double kMaxPlanMagnitude = 1e150;
 
 struct PlannerOutput {
   PlannerStatus status = PlannerStatus::kOk;
@@ -115,7 +128,8 @@ class CentroidalPlanner {
 
   /// Starts a new plan at time t0 [s] from `initial`; the reference ring is emptied, so the
   /// caller then pushes the horizon (see needs_reference()). The CoM becomes the anchor.
-  /// Returns false and changes nothing if `initial` or t0 is not finite.
+  /// Returns false and changes nothing if `initial` or t0 is not finite, or an entry of
+  /// `initial` other than its CoM is beyond kMaxPlanMagnitude.
   bool reset(const CentroidalPlanState& initial, double t0 = 0.0) noexcept;
 
   /// True while the ring lacks a sample the next step() will look at.
@@ -123,7 +137,8 @@ class CentroidalPlanner {
   /// Time [s] of the sample push_reference() expects next.
   double next_reference_time() const noexcept { return t0_ + next_index_ * params_.horizon_dt; }
   /// Appends the sample for next_reference_time(). Returns false (and ignores the sample) when
-  /// the ring is already full up to the horizon's end. A non-finite sample is replaced by the
+  /// the ring is already full up to the horizon's end. A non-finite sample (or one with an entry
+  /// beyond kMaxPlanMagnitude, relative to the anchor for the CoM) is replaced by the
   /// newest valid one (the current plan if there is none), false is returned and step() reports
   /// kInvalidReference until a valid sample is pushed after it, so one bad sample can neither
   /// poison the horizon nor stall the caller's push loop, and a source that keeps returning bad
@@ -132,7 +147,8 @@ class CentroidalPlanner {
   bool push_reference(const CentroidalReference& ref) noexcept;
 
   /// One control period: jerk from eq. (5) per axis, exact integration over control_dt.
-  /// noexcept, no allocation, bounded time (12 to 24 dot products of length N_h).
+  /// noexcept, no allocation, bounded time (12 to 24 dot products of length N_h). Never returns
+  /// a plan that is non-finite or beyond kMaxPlanMagnitude (kOutOfRange).
   PlannerOutput step() noexcept;
 
   /// Replaces the planned state (e.g. with r^d integrated from the projected wrench, eq. 10).

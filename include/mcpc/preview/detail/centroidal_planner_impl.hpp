@@ -35,6 +35,12 @@ MCPC_INLINE void require_non_negative(const char* field, double v) {
   if (!(v >= 0.0) || !std::isfinite(v)) invalid(field, v);
 }
 
+// Every entry finite and within kMaxPlanMagnitude (maxCoeff alone may skip a NaN).
+template <typename Derived>
+bool within_plan_range(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return m.allFinite() && m.cwiseAbs().maxCoeff() <= kMaxPlanMagnitude;
+}
+
 // Grid positions closer than this (in horizon periods) to an integer count as on the grid, so
 // that 0.002 s / 0.005 s rounding does not produce fractions of 1e-16.
 constexpr double kGridEps = 1e-9;
@@ -189,9 +195,9 @@ MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
 }
 
 MCPC_INLINE bool CentroidalPlanner::reset(const CentroidalPlanState& initial, double t0) noexcept {
-  if (!std::isfinite(t0) || !initial.com.allFinite() || !initial.com_vel.allFinite() ||
-      !initial.com_acc.allFinite() || !initial.euler.allFinite() ||
-      !initial.euler_rate.allFinite() || !initial.euler_acc.allFinite()) {
+  if (!std::isfinite(t0) || !initial.com.allFinite() || !within_plan_range(initial.com_vel) ||
+      !within_plan_range(initial.com_acc) || !within_plan_range(initial.euler) ||
+      !within_plan_range(initial.euler_rate) || !within_plan_range(initial.euler_acc)) {
     return false;
   }
   anchor_ = initial.com;
@@ -256,7 +262,8 @@ MCPC_INLINE CentroidalReference CentroidalPlanner::hold_sample() const noexcept 
 
 MCPC_INLINE bool CentroidalPlanner::push_reference(const CentroidalReference& in) noexcept {
   if (next_index_ > window_last_index()) return false;
-  const bool finite = in.com.allFinite() && in.euler.allFinite() && in.wrench.allFinite();
+  const bool finite = within_plan_range(in.com - anchor_) && within_plan_range(in.euler) &&
+                      within_plan_range(in.wrench);
   const CentroidalReference ref = finite ? in : hold_sample();
   invalid_since_step_ = invalid_since_step_ || !finite;
   newest_substituted_ = !finite;
@@ -322,13 +329,25 @@ MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
   if (use_wrench) u += feedforward(wrench_sums_, 6, fw_, g, s);
   for (int a = 0; a < 6; ++a)  // state feedback, k_gain_ has a row per axis
     u(a) -= k_gain_.row(a).dot(x_.col(a));
+  Eigen::Matrix<double, 3, 6> next;
   for (int a = 0; a < 6; ++a)
-    x_.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
+    next.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
   ++k_;
+  // A step whose state or wrench would leave kMaxPlanMagnitude (or not be finite) is not taken.
+  const Vector3d wrench_lin = params_.mass * next.block<1, 3>(2, 0).transpose();
+  const Vector3d wrench_ang = params_.inertia.cwiseProduct(next.block<1, 3>(2, 3).transpose());
+  const bool in_range = within_plan_range(u) && within_plan_range(next) &&
+                        within_plan_range(wrench_lin) && within_plan_range(wrench_ang);
+  if (in_range) {
+    x_ = next;
+    out.jerk = u;
+  } else {
+    out.status = PlannerStatus::kOutOfRange;
+    out.jerk.setZero();
+  }
 
   out.time = time();
   out.planned = state();
-  out.jerk = u;
   out.resultant_wrench.head<3>() = params_.mass * out.planned.com_acc;
   out.resultant_wrench.tail<3>() = params_.inertia.cwiseProduct(out.planned.euler_acc);
   out.contact_wrench = out.resultant_wrench;
