@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "common/alloc_counter.hpp"
 #include "controller/synthetic_humanoid.hpp"
@@ -550,6 +552,92 @@ TEST(WholeBodyController, ConfigurationErrorsNameTheProblem) {
     ADD_FAILURE() << "ik_max_iterations = 0 accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ik_max_iterations"), std::string::npos) << e.what();
+  }
+}
+
+// Issue 30, item 8: configurations that constructed although they cannot work (walk_flat fell,
+// 154 deg, with the feet's F/T frames swapped) throw std::invalid_argument naming the field and
+// the frame: a limb's F/T frame lies between the base and its end (and its grasp frame), its
+// payloads are distal to that sensor and named once, limbs do not share ends, and the IMU is on
+// the trunk. The defaults pass.
+TEST(WholeBodyController, LimbFramesMustFitTheKinematicTree) {
+  const robot::RobotModel& m = test::humanoid();
+  EXPECT_NO_THROW(WholeBodyController(m, humanoid_layout()));
+  struct Case {
+    const char* what;
+    void (*edit)(WholeBodyControllerParams&);
+    const char* field;
+    const char* frame;
+  };
+  const Case cases[] = {
+      {"feet F/T swapped",
+       [](WholeBodyControllerParams& p) { std::swap(p.limbs[0].ft, p.limbs[1].ft); }, "limbs[0].ft",
+       "r_ankle_ft"},
+      {"hands F/T swapped",
+       [](WholeBodyControllerParams& p) { std::swap(p.limbs[2].ft, p.limbs[3].ft); }, "limbs[2].ft",
+       "r_wrist_ft"},
+      {"F/T below the end", [](WholeBodyControllerParams& p) { p.limbs[2].ft = "l_grasp"; },
+       "limbs[2].ft", "l_grasp"},
+      {"F/T on the base", [](WholeBodyControllerParams& p) { p.limbs[0].ft = "pelvis"; },
+       "limbs[0].ft", "pelvis"},
+      {"two limbs, one end", [](WholeBodyControllerParams& p) { p.limbs[3].end = "l_palm"; },
+       "limbs[3].end", "l_palm"},
+      {"an end on another's chain",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[1].end = "l_ankle_r_link";
+         p.limbs[1].ft = "";
+         p.limbs[1].payload.clear();
+       },
+       "limbs[1].end", "l_ankle_r_link"},
+      {"payload named twice",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[2].payload = {"l_hand", "l_hand"};
+       },
+       "limbs[2].payload", "l_hand"},
+      {"payload in two limbs",
+       [](WholeBodyControllerParams& p) { p.limbs[3].payload = {"l_hand"}; }, "limbs[3].payload",
+       "l_hand"},
+      {"foot payload naming the hands",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[0].payload = {"l_hand", "r_hand"};
+       },
+       "limbs[0].payload", "l_hand"},
+      {"payload above the sensor",
+       [](WholeBodyControllerParams& p) { p.limbs[0].payload = {"l_knee_p_link"}; },
+       "limbs[0].payload", "l_knee_p_link"},
+      {"payload without a sensor",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[2].ft = "";
+         p.limbs[2].payload = {"l_palm"};  // massless: ignored before, named now
+       },
+       "limbs[2].payload", "l_palm"},
+      {"grasp on the other hand",
+       [](WholeBodyControllerParams& p) { p.limbs[2].grasp = "r_grasp"; }, "limbs[2].", "r_grasp"},
+      {"IMU on a sole", [](WholeBodyControllerParams& p) { p.estimator.imu_frame = "l_sole"; },
+       "estimator.imu_frame", "l_sole"},
+      {"IMU on a forearm",
+       [](WholeBodyControllerParams& p) { p.estimator.imu_frame = "r_elbow_p_link"; },
+       "estimator.imu_frame", "r_elbow_p_link"},
+  };
+  for (const Case& c : cases) {
+    WholeBodyControllerParams p;
+    c.edit(p);
+    try {
+      WholeBodyController wbc(m, humanoid_layout(), p);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.field), std::string::npos) << c.what << ": " << what;
+      EXPECT_NE(what.find(std::string("'") + c.frame + "'"), std::string::npos)
+          << c.what << ": " << what;
+    }
+  }
+  // The trunk is any link a single limb does not hang from: an IMU on the pelvis, the chest or
+  // a waist link is accepted; so is a sensor on the end's own link.
+  for (const char* imu : {"pelvis", "chest", "waist_p_link", "imu"}) {
+    WholeBodyControllerParams p;
+    p.estimator.imu_frame = imu;
+    EXPECT_NO_THROW(WholeBodyController(m, humanoid_layout(), p)) << imu;
   }
 }
 

@@ -103,6 +103,32 @@ TEST(RobotModel, HumanoidStructure) {
     EXPECT_LT(m.body(b).parent, b);
 }
 
+// Frame::parent is the URDF link tree, also inside a body (the F/T link and the sole below it are
+// lumped into the ankle's body): what frame_on_chain() and the whole-body controller's limb checks
+// (issue 30, item 8) use to tell what is distal to a sensor.
+TEST(RobotModel, FramesKeepTheLinkTree) {
+  const RobotModel& m = test::humanoid();
+  EXPECT_EQ(m.frame(0).parent, -1);  // the root link
+  for (int f = 1; f < m.num_frames(); ++f) {
+    ASSERT_GE(m.frame(f).parent, 0) << m.frame(f).name;
+    EXPECT_LT(m.frame(f).parent, f) << m.frame(f).name;  // parents first
+  }
+  const int ft = m.frame_index("l_ankle_ft"), sole = m.frame_index("l_sole");
+  EXPECT_EQ(m.frame(sole).parent, ft);
+  EXPECT_EQ(m.frame(ft).parent, m.frame_index("l_ankle_r_link"));
+  EXPECT_EQ(m.frame(ft).body, m.frame(sole).body);  // one body, ordered by the tree
+  EXPECT_TRUE(m.frame_on_chain(ft, sole));
+  EXPECT_FALSE(m.frame_on_chain(sole, ft));
+  EXPECT_TRUE(m.frame_on_chain(sole, sole));
+  EXPECT_TRUE(m.frame_on_chain(0, m.frame_index("r_palm")));
+  EXPECT_TRUE(m.frame_on_chain(m.frame_index("chest"), m.frame_index("l_grasp")));
+  EXPECT_FALSE(m.frame_on_chain(m.frame_index("chest"), sole));
+  EXPECT_FALSE(m.frame_on_chain(m.frame_index("r_ankle_ft"), sole));
+  EXPECT_FALSE(m.frame_on_chain(m.frame_index("l_palm"), m.frame_index("l_grasp")));  // siblings
+  EXPECT_FALSE(m.frame_on_chain(-1, sole));
+  EXPECT_FALSE(m.frame_on_chain(ft, m.num_frames()));
+}
+
 TEST(RobotModel, RejectsMalformedUrdfs) {
   const std::string ok = fixture();
   EXPECT_NO_THROW((void)RobotModel::from_urdf_string(ok));

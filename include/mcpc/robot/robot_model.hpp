@@ -151,6 +151,11 @@ class RobotModel {
   int find_joint(std::string_view name) const noexcept;
   int find_body(std::string_view name) const noexcept;
   int find_sensor(std::string_view name) const noexcept;
+  /// Whether `ancestor` is `frame` itself or lies on the chain from the root link to `frame` in
+  /// the URDF link tree (Frame::parent): what is distal to a frame is its descendants. False for
+  /// indices out of range.
+  bool frame_on_chain(int ancestor, int frame) const noexcept;
+
   /// Index lookups that throw std::invalid_argument("unknown frame 'x'") for unknown names.
   int frame_index(std::string_view name) const;
   int joint_index(std::string_view name) const;

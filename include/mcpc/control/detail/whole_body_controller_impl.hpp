@@ -30,6 +30,113 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   return p;
 }
 
+[[noreturn]] MCPC_INLINE void bad_limb_frame(int limb, const char* field, const std::string& name,
+                                             const std::string& why) {
+  throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(limb) + "]." +
+                              field + " = '" + name + "' " + why);
+}
+
+// The frames of the limbs against the model's link tree (any robot passes through here): every
+// limb has its own end, not on another's chain; a limb's F/T frame lies between the base and its
+// end (and its grasp frame); its payloads are distal to that sensor (or the sensor's own link) and
+// belong to no other limb; the IMU is on the trunk, not on a limb. Throws std::invalid_argument
+// naming the field and the frame.
+MCPC_INLINE void check_limb_frames(const robot::RobotModel& m, const WholeBodyControllerParams& p,
+                                   const std::array<int, kNumStandardLimbs>& end,
+                                   const std::array<int, kNumStandardLimbs>& ft,
+                                   const std::array<int, kNumStandardLimbs>& grasp, int imu) {
+  auto at = [](const std::array<int, kNumStandardLimbs>& a, int l) {
+    return a[static_cast<std::size_t>(l)];
+  };
+  auto name = [&m](int f) { return "'" + m.frame(f).name + "'"; };
+  // Ends: distinct, none on the chain of another.
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    if (at(end, l) < 0) continue;
+    for (int k = 0; k < l; ++k) {
+      if (at(end, k) < 0) continue;
+      if (at(end, k) == at(end, l)) {
+        bad_limb_frame(l, "end", m.frame(at(end, l)).name,
+                       "is also limbs[" + std::to_string(k) + "].end: limbs do not share ends");
+      }
+      if (m.frame_on_chain(at(end, k), at(end, l)) || m.frame_on_chain(at(end, l), at(end, k))) {
+        bad_limb_frame(l, "end", m.frame(at(end, l)).name,
+                       "and limbs[" + std::to_string(k) + "].end " + name(at(end, k)) +
+                           " lie on one chain: one limb would be part of the other");
+      }
+    }
+  }
+  // The part of the tree each limb alone hangs from: up from its end while the parent link
+  // carries no other limb's end and is not the root.
+  std::array<int, kNumStandardLimbs> branch{};
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    int top = at(end, l);
+    while (top >= 0) {
+      const int parent = m.frame(top).parent;
+      bool shared = parent <= 0;  // the root link (or the end is the root)
+      for (int k = 0; k < kNumStandardLimbs && !shared; ++k) {
+        shared = k != l && at(end, k) >= 0 && m.frame_on_chain(parent, at(end, k));
+      }
+      if (shared) break;
+      top = parent;
+    }
+    branch[static_cast<std::size_t>(l)] = top;
+  }
+  std::vector<int> payloads;  // every limb's, to find one named twice
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const WholeBodyLimbFrames& f = p.limbs[static_cast<std::size_t>(l)];
+    const int e = at(end, l), s = at(ft, l), g = at(grasp, l);
+    if (s >= 0) {
+      if (e >= 0 && (s == 0 || !m.frame_on_chain(s, e))) {
+        bad_limb_frame(l, "ft", f.ft,
+                       "is not between the base and limbs[" + std::to_string(l) + "].end " +
+                           name(e) + " (a limb's F/T sensor lies on its chain; swapped limbs?)");
+      }
+      if (g >= 0 && !m.frame_on_chain(s, g)) {
+        bad_limb_frame(l, "ft", f.ft,
+                       "is not between the base and limbs[" + std::to_string(l) + "].grasp " +
+                           name(g) + " (the grasp frame's wrench is what this sensor measures)");
+      }
+      for (int k = 0; k < l; ++k) {
+        if (at(ft, k) == s) {
+          bad_limb_frame(l, "ft", f.ft, "is also limbs[" + std::to_string(k) + "].ft");
+        }
+      }
+    }
+    if (g >= 0 && e >= 0 && !m.frame_on_chain(branch[static_cast<std::size_t>(l)], g)) {
+      bad_limb_frame(l, "grasp", f.grasp,
+                     "is not on limbs[" + std::to_string(l) + "] (below " +
+                         name(branch[static_cast<std::size_t>(l)]) + ")");
+    }
+    for (const std::string& pname : f.payload) {
+      const int pf = m.find_frame(pname);  // resolved (known) by the caller
+      if (s < 0) {
+        bad_limb_frame(l, "payload", pname,
+                       "is given without an F/T frame (a payload is what lies beyond the sensor)");
+      }
+      if (!m.frame_on_chain(s, pf)) {
+        bad_limb_frame(l, "payload", pname,
+                       "is not distal to limbs[" + std::to_string(l) + "].ft '" + f.ft +
+                           "': the sensor does not carry its weight");
+      }
+      if (std::find(payloads.begin(), payloads.end(), pf) != payloads.end()) {
+        bad_limb_frame(l, "payload", pname, "is named twice (in this limb or another's)");
+      }
+      payloads.push_back(pf);
+    }
+  }
+  // The IMU: on the trunk, not on the part of the tree a single limb hangs from.
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const int top = branch[static_cast<std::size_t>(l)];
+    if (top > 0 && m.frame_on_chain(top, imu)) {  // an end on the root link hangs no branch
+      throw std::invalid_argument("WholeBodyControllerParams.estimator.imu_frame = '" +
+                                  p.estimator.imu_frame + "' lies on limbs[" + std::to_string(l) +
+                                  "] (at or below " + name(top) + ", which only limbs[" +
+                                  std::to_string(l) + "].end " + name(at(end, l)) +
+                                  " hangs from): the IMU must be on the trunk");
+    }
+  }
+}
+
 MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name, const char* field,
                         int limb) {
   if (name.empty()) return -1;
@@ -191,11 +298,8 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
       payload_frames_[li].push_back(pf);
       payload_mass_[li] += model.frame(pf).mass;
     }
-    if (ft_frame_[li] < 0 && !payload_frames_[li].empty()) {
-      throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(l) +
-                                  "]: payload frames given without an F/T frame");
-    }
   }
+  check_limb_frames(model, params_, end_frame_, ft_frame_, grasp_frame_, imu_frame_);
   out_.command = JointCommands(layout_);
   out_.measured_wrench.fill(Vector6d::Zero());
   out_.measured_wrench_world.fill(Vector6d::Zero());

@@ -35,6 +35,16 @@ MCPC_INLINE int RobotModel::find_sensor(std::string_view name) const noexcept {
   return find_by_name(sensors_, name, [](const Sensor& s) -> const std::string& { return s.name; });
 }
 
+MCPC_INLINE bool RobotModel::frame_on_chain(int ancestor, int frame) const noexcept {
+  if (ancestor < 0 || ancestor >= num_frames() || frame < 0 || frame >= num_frames()) return false;
+  // Parents have lower indices than their children: the walk ends at the root (-1) or below
+  // `ancestor`.
+  for (int f = frame; f >= ancestor; f = frames_[static_cast<std::size_t>(f)].parent) {
+    if (f == ancestor) return true;
+  }
+  return false;
+}
+
 MCPC_INLINE int RobotModel::frame_index(std::string_view name) const {
   const int i = find_frame(name);
   if (i < 0) throw std::invalid_argument("RobotModel: unknown frame '" + std::string(name) + "'");
