@@ -9,6 +9,7 @@
 #include "common/alloc_counter.hpp"
 #include "contact/paper_contact_sets.hpp"
 #include "controller/bench_scenes.hpp"
+#include "mcpc/math/so3.hpp"
 
 using mcpc::CentroidalState;
 using mcpc::Controller;
@@ -16,6 +17,7 @@ using mcpc::ControllerInput;
 using mcpc::ControllerOutput;
 using mcpc::ControllerParams;
 using mcpc::ControllerStatus;
+using mcpc::Matrix3d;
 using mcpc::Vector3d;
 using mcpc::Vector6d;
 namespace scenes = mcpc::contact::scenes;
@@ -368,9 +370,78 @@ TEST(Controller, HugeFiniteReferenceNeitherDropsRdNorSaysOk) {
   }
 }
 
+// Issue 30, item 4: kOk promises that r^a is within max_com_divergence (0.2 m) of c^d and
+// max_attitude_divergence (0.3 rad) of R^d. An estimate off by more along any axis is kDegraded
+// with its own message (every stage ran: the outputs are finite); just inside both bounds is kOk.
+TEST(Controller, AnEstimateOffTheDesiredStateIsNotOk) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  const ControllerParams p;
+  for (int axis = 0; axis < 6; ++axis) {
+    for (const double sign : {1.0, -1.0}) {
+      for (const double f : {0.95, 1.05}) {
+        Controller c(p);
+        c.reset(at(com));
+        CentroidalState actual = at(com);
+        if (axis < 3) {
+          actual.com(axis) += sign * f * p.max_com_divergence;
+        } else {
+          const Matrix3d r =
+              mcpc::so3::exp(sign * f * p.max_attitude_divergence * Vector3d::Unit(axis - 3));
+          actual = CentroidalState::from_rotation(com, Vector3d::Zero(), r, Vector3d::Zero());
+        }
+        const ControllerOutput& o = c.update(input_for(set, actual), ref);
+        SCOPED_TRACE(testing::Message()
+                     << "axis " << axis << " x" << sign * f << ": " << o.message);
+        EXPECT_TRUE(output_finite(o));
+        if (f < 1.0) {
+          EXPECT_EQ(o.status, ControllerStatus::kOk);
+        } else {
+          EXPECT_EQ(o.status, ControllerStatus::kDegraded);
+          EXPECT_NE(std::string(o.message).find("diverges"), std::string::npos);
+          EXPECT_NE(std::string(o.message).find(axis < 3 ? "max_com_divergence"
+                                                         : "max_attitude_divergence"),
+                    std::string::npos);
+        }
+      }
+    }
+  }
+  ControllerParams bad;
+  bad.max_com_divergence = 0.0;
+  EXPECT_THROW(Controller{bad}, std::invalid_argument);
+  bad = ControllerParams{};
+  bad.max_attitude_divergence = std::nan("");
+  EXPECT_THROW(Controller{bad}, std::invalid_argument);
+}
+
+// Issue 30, item 7: a projection the solver cannot certify (WrenchStatus::kInaccurate, here from a
+// lateral-force weight of 1e55: BadlyScaledWeightsGiveInaccurate) made a kOk cycle. It is
+// kDegraded with its own message; the residual check is off (max_projection_residual = 1) so that
+// it is this status and not the infeasible plan (residual 0.6) that the message reports.
+TEST(Controller, AnInaccurateProjectionIsNotAnOkCycle) {
+  mcpc::contact::ContactSet set(8);
+  mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
+  const Vector3d com(0.02, 0.0, 0.95);
+  const ConstantReference ref(com);
+  ControllerParams p;
+  p.projection.simd = p.distribution.simd = false;  // the same rounding on every CPU
+  p.projection.wrench_weight(1) = 1e55;
+  p.max_projection_residual = 1.0;
+  Controller c(p);
+  c.reset(at(com));
+  const ControllerOutput& o = c.update(input_for(set, at(com)), ref);
+  ASSERT_EQ(o.projection_status, mcpc::contact::WrenchStatus::kInaccurate);
+  EXPECT_EQ(o.status, ControllerStatus::kDegraded);
+  EXPECT_NE(std::string(o.message).find("could not certify"), std::string::npos) << o.message;
+  EXPECT_TRUE(output_finite(o));
+}
+
 // reset() accepted any state: a NaN CoM made every later update kDegraded with a NaN r^d, t0 = NaN
 // gave kOk with time NaN, Euler angles of 1e300 beside an identity rotation gave kOk with a 3e300 N
-// force. A state the controller cannot start from is refused and says why.
+// force, and a CoM velocity of 1e200 m/s (which the planner refuses, issue 30 item 6) was started
+// from anyway. A state the controller cannot start from is refused and says why.
 TEST(Controller, ResetRefusesAStateItCannotStartFrom) {
   mcpc::contact::ContactSet set(8);
   mcpc::test::contacts_at(mcpc::test::standing(2.0), 0.0, set);
@@ -395,6 +466,9 @@ TEST(Controller, ResetRefusesAStateItCannotStartFrom) {
   s = at(com);
   s.euler_rate = Vector3d(0.5, 0.0, 0.0);  // angular_velocity left at zero
   cases.push_back({s, 0.0, "angular_velocity"});
+  s = at(com);
+  s.com_velocity.x() = 1e200;  // finite, and consistent, but beyond the planner's range
+  cases.push_back({s, 0.0, "kMaxPlanMagnitude"});
   for (const Case& k : cases) {
     Controller c;
     c.reset(at(com));  // running, then reset with a bad state

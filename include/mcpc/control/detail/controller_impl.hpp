@@ -133,7 +133,14 @@ MCPC_INLINE bool Controller::reset(const CentroidalState& initial, double t0) no
   s.com_vel = initial.com_velocity;
   s.euler = initial.euler;
   s.euler_rate = initial.euler_rate;
-  planner_.reset(s, t0);
+  if (!planner_.reset(s, t0)) {  // beyond kMaxPlanMagnitude (a velocity of 1e200 m/s)
+    why = "reset(): the planner refused the initial state (beyond kMaxPlanMagnitude)";
+    initialized_ = false;
+    not_initialized_ = why;
+    out_.status = ControllerStatus::kNotInitialized;
+    out_.message = why;
+    return false;
+  }
   reset_time_ = t0;
   align_euler_ = true;
   desired_ = s;
@@ -451,6 +458,8 @@ MCPC_INLINE const ControllerOutput& Controller::update(
         "robot turned on its contacts, or the IMU is off)";
   } else if (plan.status == PlannerStatus::kInvalidReference) {
     problem = "planner: non-finite reference sample replaced by the newest valid one";
+  } else if (plan.status == PlannerStatus::kOutOfRange) {
+    problem = "planner: the step would leave kMaxPlanMagnitude (or not be finite), r^p held";
   } else if (plan.status != PlannerStatus::kOk) {
     problem = "planner: reference starved (newest sample held)";
   } else if (proj.status == WrenchStatus::kNoContact) {
