@@ -42,6 +42,12 @@ StageTimes from_stages(const std::array<double, 7>& a) {
   return t;
 }
 
+// A running maximum that NaN sticks to (std::max(m, NaN) is m: a NaN sample vanished).
+void max_keeping_nan(double& m, double v) {
+  if (std::isnan(m)) return;
+  if (std::isnan(v) || v > m) m = v;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -50,6 +56,12 @@ double median(std::vector<double> v) {
 }
 
 }  // namespace
+
+double relative_cone_distance(const contact::Contact& c, const Vector6d& local,
+                              contact::NnlsSolver& solver) noexcept {
+  if (!local.allFinite()) return kNaN;
+  return c.cone_distance(local, solver) / std::max(1.0, local.norm());
+}
 
 Vector3d zmp_on_plane(const Vector6d& w, const Vector3d& point, double height) noexcept {
   const Vector3d f = w.head<3>(), n = w.tail<3>();
@@ -225,10 +237,8 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
         const contact::Contact& c = set[i];
         const Vector6d applied = shift_moment(plant.applied_wrench(c.limb()),
                                               plant.command(c.limb()).point, c.position());
-        const Vector6d local = c.world_to_local(applied);
-        const double d = c.cone_distance(local, cone_solver);
-        res.max_cone_distance_rel =
-            std::max(res.max_cone_distance_rel, d / std::max(1.0, local.norm()));
+        max_keeping_nan(res.max_cone_distance_rel,
+                        relative_cone_distance(c, c.world_to_local(applied), cone_solver));
       }
     }
     const CentroidalState actual = trajectory_only ? tracked : plant.true_state();
@@ -244,8 +254,7 @@ ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions&
     s.projected_wrench = out.projected_wrench;
     s.desired_wrench = out.desired_wrench;
     s.contact_mask = active.mask;
-    res.max_tracking_error =
-        std::max(res.max_tracking_error, (actual.com - out.desired.com).norm());
+    max_keeping_nan(res.max_tracking_error, (actual.com - out.desired.com).norm());
 
     // ZMPs on the feet's plane when the feet in contact are horizontal and coplanar.
     hull_margin.clear();

@@ -334,6 +334,37 @@ TEST(WrenchDistribution, IterationLimitReturnsAFeasibleConsistentWrench) {
   EXPECT_LE(objective(a), w.squaredNorm());
 }
 
+// Issue 30, item 7: kInaccurate is a status a solve can end with, not dead code. Two soles
+// carrying the weight, with a lateral-force weight of 1e55 against 1 on the rest (W spans 55
+// decades, the regularization 1e-6): the NNLS cannot certify the KKT conditions in double
+// precision. What it returns is still a feasible, consistent wrench: lambda >= 0 and finite, the
+// resultant G lambda.
+TEST(WrenchDistribution, BadlyScaledWeightsGiveInaccurate) {
+  ContactWrenchSolverParams p;
+  p.simd = false;  // the portable kernels: the same rounding on every x86-64 CPU
+  p.wrench_weight(1) = 1e55;
+  ContactWrenchSolver solver(p);
+  ContactSet feet(4);
+  for (int l = 0; l < 2; ++l) {
+    SurfaceContactParams sp;
+    sp.limb = l;
+    sp.vertices = {{0.1, 0.05, 0}, {-0.1, 0.05, 0}, {-0.1, -0.05, 0}, {0.1, -0.05, 0}};
+    Contact c = Contact::surface(sp);
+    c.set_pose(Matrix3d::Identity(), Vector3d(0.0, l == 0 ? 0.1 : -0.1, 0.0));
+    feet.add(c);
+  }
+  const Vector3d point(0.0, 0.0, 0.9);
+  const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
+  const WrenchSolution& a = solver.solve(feet, w, point);
+  ASSERT_EQ(a.status, WrenchStatus::kInaccurate) << to_string(a.status);
+  EXPECT_STREQ(to_string(a.status), "inaccurate");
+  EXPECT_GT(a.kkt_error, kNnlsKktTolerance);
+  EXPECT_TRUE(a.lambda.head(a.num_columns).allFinite());
+  EXPECT_GE(a.lambda.head(a.num_columns).minCoeff(), 0.0);
+  const Eigen::MatrixXd g = full_g(feet, point);
+  EXPECT_LT((g * a.lambda.head(a.num_columns) - a.resultant).norm(), 1e-9 * w.norm());
+}
+
 TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
   scenes::PaperScene s = scenes::scene_b();
   ContactSet feet(4);

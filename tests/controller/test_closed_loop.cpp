@@ -3,9 +3,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
 
 #include "common/closed_loop_noise.hpp"
 #include "controller/bench_scenes.hpp"
+#include "mcpc/contact/nnls.hpp"
 
 using mcpc::CentroidalPlantParams;
 using mcpc::Vector3d;
@@ -88,6 +91,40 @@ TEST(ClosedLoop, ThreePhasesWithPushRealisticPlant) {
   EXPECT_LT(final_tilt(r), 4.0 * std::sqrt(tilt_var));
   EXPECT_LT(r.max_cone_distance_rel, kConeTolRel);
   RecordProperty("final_com_error_m", std::to_string(r.final_reference_error));
+}
+
+// Issue 30, item 7: max_cone_distance_rel is a measurement that can fail. On moving_floors the
+// floors and walls turn (2 deg amplitude, periods 2-3 s: at most 2 deg x 2 pi / 2 s = 0.11 rad/s)
+// while the plant's wrench lag (tau = 0.05 s) applies a weighted mean of commands issued in the
+// contacts' earlier orientations, on average tau ago: the applied wrench is outside the current
+// cone by about omega tau |w| = 0.0055 |w| at most. Measured 0.0040, far above the 1e-9 the ideal
+// plant leaves (kConeTolRel). And the per-wrench figure itself: 0 inside, |w| / max(1, |w|) for a
+// pull (the cone's nearest point is 0), NaN for a non-finite wrench, which the run's maximum keeps.
+TEST(ClosedLoop, ConeDistanceSeesWrenchesOutsideTheCones) {
+  const mcpc::motion::Motion m = mcpc::motion::load_motion_file(
+      std::string(MCPC_SOURCE_DIR) + "/examples/motions/moving_floors.yaml");
+  ScenarioOptions opt = mcpc::sim::paper_scenario_options(m);
+  opt.plant.wrench_lag = 0.05;
+  const ScenarioResult r = mcpc::sim::run_scenario(m, opt);
+  const double omega_max = 2.0 * M_PI / 180.0 * 2.0 * M_PI / 2.0;
+  EXPECT_GT(r.max_cone_distance_rel, 1e3 * kConeTolRel);
+  EXPECT_LT(r.max_cone_distance_rel, omega_max * opt.plant.wrench_lag);
+
+  mcpc::contact::SurfaceContactParams sp;
+  sp.vertices = {{0.1, 0.05, 0}, {-0.1, 0.05, 0}, {-0.1, -0.05, 0}, {0.1, -0.05, 0}};
+  const mcpc::contact::Contact foot = mcpc::contact::Contact::surface(sp);
+  mcpc::contact::NnlsSolver solver(mcpc::contact::NnlsParams{6, 256, 0});
+  mcpc::Vector6d w = mcpc::Vector6d::Zero();
+  w(2) = 500.0;
+  EXPECT_LT(mcpc::sim::relative_cone_distance(foot, w, solver), 1e-12);
+  w(2) = -500.0;
+  EXPECT_NEAR(mcpc::sim::relative_cone_distance(foot, w, solver), 1.0, 1e-12);
+  w(2) = -0.5;
+  EXPECT_NEAR(mcpc::sim::relative_cone_distance(foot, w, solver), 0.5, 1e-12);
+  w(2) = std::numeric_limits<double>::infinity();  // inf / inf was NaN, and max() dropped it
+  EXPECT_TRUE(std::isnan(mcpc::sim::relative_cone_distance(foot, w, solver)));
+  w(2) = std::nan("");
+  EXPECT_TRUE(std::isnan(mcpc::sim::relative_cone_distance(foot, w, solver)));
 }
 
 // Without the feedback the plan runs open loop: the push is never corrected.

@@ -209,6 +209,14 @@ std::vector<Row<ControllerParams>> controller_rows() {
                     [=](P& p) { p.max_projection_residual = v; },
                     {"ControllerParams", "max_projection_residual"}});
   }
+  for (const double v : {0.0, -0.1, kNaN}) {
+    rows.push_back({"max_com_divergence",
+                    [=](P& p) { p.max_com_divergence = v; },
+                    {"ControllerParams", "max_com_divergence"}});
+    rows.push_back({"max_attitude_divergence",
+                    [=](P& p) { p.max_attitude_divergence = v; },
+                    {"ControllerParams", "max_attitude_divergence"}});
+  }
   return rows;
 }
 
@@ -400,7 +408,7 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
   const std::string sv = "SensorValidatorParams.";
   for (const char* field :
        {"max_stamp_gap", "max_stamp_age", "max_force", "max_moment", "quaternion_norm_tolerance",
-        "max_angular_velocity", "max_linear_acceleration"}) {
+        "max_angular_velocity", "max_linear_acceleration", "attitude_tolerance"}) {
     const std::string f = field;
     rows.push_back({"validator." + f,
                     [f](P& p) {
@@ -411,6 +419,7 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
                                   : f == "max_moment"                ? &v.max_moment
                                   : f == "quaternion_norm_tolerance" ? &v.quaternion_norm_tolerance
                                   : f == "max_angular_velocity"      ? &v.max_angular_velocity
+                                  : f == "attitude_tolerance"        ? &v.attitude_tolerance
                                                                      : &v.max_linear_acceleration;
                       *x = 0.0;
                     },

@@ -25,6 +25,13 @@ namespace mcpc::sim {
 /// the point of that plane about which the horizontal moment vanishes. NaN if f_z <= 0.
 Vector3d zmp_on_plane(const Vector6d& wrench, const Vector3d& point, double height) noexcept;
 
+/// Distance of the wrench `local` a contact applies (its frame, moment about its origin) to the
+/// contact's cone, relative to max(1 N, |local|) [-]: what ScenarioResult::max_cone_distance_rel
+/// takes the maximum of. NaN for a non-finite wrench (it is in no cone). `solver` as for
+/// Contact::cone_distance.
+double relative_cone_distance(const contact::Contact& c, const Vector6d& local,
+                              contact::NnlsSolver& solver) noexcept;
+
 /// Signed distance [m] of point (x, y) to the convex hull of `points` (x, y): positive inside.
 double signed_distance_to_hull(const std::vector<Vector3d>& points, const Vector3d& p);
 
@@ -87,11 +94,12 @@ struct ScenarioSample {
 struct ScenarioResult {
   std::string name;
   int steps = 0;
-  int not_ok = 0;                         ///< cycles whose status was not kOk
-  int sensor_faults = 0;                  ///< cycles whose HAL readings failed validation
-  double max_tracking_error = 0.0;        ///< max |c^a - c^d| [m]
-  double final_reference_error = 0.0;     ///< |c^a - c^ref| at the end [m]
-  double max_cone_distance_rel = 0.0;     ///< worst applied-wrench distance to its cone / |w|
+  int not_ok = 0;                      ///< cycles whose status was not kOk
+  int sensor_faults = 0;               ///< cycles whose HAL readings failed validation
+  double max_tracking_error = 0.0;     ///< max |c^a - c^d| [m] (NaN if any cycle's is NaN)
+  double final_reference_error = 0.0;  ///< |c^a - c^ref| at the end [m]
+  /// Worst relative_cone_distance() of an applied wrench over the run (NaN if any is NaN).
+  double max_cone_distance_rel = 0.0;
   double min_zmp_projected_margin = 0.0;  ///< min signed distance (see ScenarioSample)
   double min_zmp_planned_margin = 0.0;
   StageTimes median_times, max_times;  ///< per stage over the run [us]
