@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "mcpc/contact/contact.hpp"
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/math/so3.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/sim/scenario_simulation.hpp"
@@ -124,6 +126,25 @@ mcpc::CentroidalPlannerParams planner_params(const py::kwargs& kw) {
   return p;
 }
 
+// A vector or matrix for an error message: [a, b, c] or [[a, b], [c, d]].
+template <typename Derived>
+std::string text(const Eigen::MatrixBase<Derived>& m) {
+  std::ostringstream os;
+  os.precision(17);
+  const bool rows = m.rows() > 1 && m.cols() > 1;
+  os << '[';
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    if (rows) os << (r > 0 ? ", [" : "[");
+    for (Eigen::Index k = 0; k < m.cols(); ++k) {
+      if (k > 0 || (!rows && r > 0)) os << ", ";
+      os << m(r, k);
+    }
+    if (rows) os << ']';
+  }
+  os << ']';
+  return os.str();
+}
+
 /// The planner (eq. 3-7) from `initial_com` at rest, following references sampled on the
 /// horizon grid (row i at t = i * horizon_dt; the last row is held after the end), for `steps`
 /// control periods. Returns the logs as arrays.
@@ -140,7 +161,10 @@ py::dict plan(const Array& reference_com, int steps, const Array& initial_com,
   mcpc::CentroidalPlanner planner(planner_params(kw));  // validates, throws ValueError
   mcpc::CentroidalPlanState start;
   start.com = vec3(initial_com, "initial_com");
-  planner.reset(start);
+  if (!planner.reset(start)) {
+    throw std::invalid_argument("plan: initial_com = " + text(start.com) +
+                                " must be finite (the planner refused it)");
+  }
   Array t = zeros(steps), com = zeros(steps, 3), com_vel = zeros(steps, 3),
         com_acc = zeros(steps, 3), euler = zeros(steps, 3), wrench = zeros(steps, 6),
         contact = zeros(steps, 6), jerk = zeros(steps, 6);
@@ -424,7 +448,14 @@ PYBIND11_MODULE(mcpc, m) {
                                                     : mat3(rotation.cast<Array>(), "rotation");
         const mcpc::Vector3d o =
             position.is_none() ? mcpc::Vector3d::Zero() : vec3(position.cast<Array>(), "position");
-        c.set_pose(r, o);
+        if (!o.allFinite()) {
+          throw std::invalid_argument("surface_contact: position = " + text(o) + " must be finite");
+        }
+        if (!mcpc::so3::is_rotation(r) || !c.set_pose(r, o)) {
+          throw std::invalid_argument("surface_contact: rotation = " + text(r) +
+                                      " is not a rotation matrix (orthonormal to 1e-6, "
+                                      "determinant +1)");
+        }
         return c;
       },
       py::arg("limb"), py::arg("vertices"), py::arg("friction") = 0.6,

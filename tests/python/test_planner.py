@@ -70,3 +70,29 @@ def test_bad_parameters_raise_value_error():
         mcpc.plan(np.zeros((1, 3)), 1, np.zeros(3), mass=-1.0)
     with pytest.raises(ValueError, match="unknown planner parameter"):
         mcpc.plan(np.zeros((1, 3)), 1, np.zeros(3), masss=100.0)
+
+
+def test_a_refused_initial_com_raises():
+    # Issue 30, item 6: the planner refuses a non-finite initial state (reset() returns false);
+    # plan() used to ignore that and run from zero with an ok status.
+    for bad in (np.nan, np.inf, -np.inf):
+        with pytest.raises(ValueError, match="initial_com = "):
+            mcpc.plan(np.zeros((1, 3)), 5, np.array([0.0, bad, 0.9]))
+
+
+def test_an_overflowing_reference_is_never_an_ok_nan_plan():
+    # Issue 30, item 6: finite references whose preview sums overflow (1e308 m) gave a NaN plan
+    # with status ok. Samples beyond kMaxPlanMagnitude (1e150) are replaced by the newest valid
+    # one and flagged (status 2, kInvalidReference) while the newest is such a substitute: here
+    # from the first step on (the 2 s horizon reaches them, and they never end), the plan
+    # finite and at rest where it started.
+    ref = np.zeros((200, 3))
+    ref[:, 2] = 0.9
+    ref[100:, 0] = 1e308
+    ref[100:, 1] = -1e308
+    py = mcpc.plan(ref, 100, np.array([0.0, 0.0, 0.9]))
+    for key in ("com", "com_vel", "com_acc", "contact_wrench", "jerk"):
+        assert np.all(np.isfinite(py[key])), key
+    assert np.all(py["status"] == 2), np.unique(py["status"])
+    np.testing.assert_allclose(py["com"], np.broadcast_to([0.0, 0.0, 0.9], py["com"].shape),
+                               atol=1e-12)

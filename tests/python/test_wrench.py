@@ -1,6 +1,7 @@
 # The contact wrench solver (eq. 9/13) through the module, checked with numpy: equilibrium with
 # the desired wrench, per-contact wrenches inside their friction cones, and an infeasible pull.
 import numpy as np
+import pytest
 
 import mcpc
 
@@ -53,3 +54,21 @@ def test_a_pull_is_infeasible_and_gives_no_force():
     s = mcpc.solve_wrench(feet(), desired, np.array([0.0, 0.0, 0.9]))
     assert np.linalg.norm(s["resultant"]) < 1e-6 * 500.0
     assert abs(s["relative_residual"] - 1.0) < 1e-6
+
+
+def test_a_pose_that_is_no_rotation_or_not_finite_raises():
+    # Issue 30, item 6: a NaN position was dropped silently, and zero, reflected or scaled
+    # "rotations" were accepted (solve_wrench then reported converged with zero force).
+    good = np.eye(3)
+    reflected = np.diag([1.0, 1.0, -1.0])
+    for rot, pos, field in ((good, np.array([np.nan, 0.0, 0.0]), "position"),
+                            (good, np.array([0.0, np.inf, 0.0]), "position"),
+                            (np.zeros((3, 3)), np.zeros(3), "rotation"),
+                            (reflected, np.zeros(3), "rotation"),
+                            (2.0 * good, np.zeros(3), "rotation"),
+                            (good + 1e-3, np.zeros(3), "rotation")):
+        with pytest.raises(ValueError, match="surface_contact: " + field + " = "):
+            mcpc.surface_contact(mcpc.LEFT_FOOT, SOLE, MU, rot, pos)
+    # A rotation to rounding is a pose.
+    c = mcpc.surface_contact(mcpc.LEFT_FOOT, SOLE, MU, reflected @ reflected, np.zeros(3))
+    assert c is not None
