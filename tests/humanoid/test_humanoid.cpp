@@ -302,6 +302,41 @@ TEST(Humanoid, FlagsAFrozenKneeEncoderAndKeepsWalking) {
   EXPECT_NE(r.fault_message.find("encoder"), std::string::npos) << r.fault_message;
 }
 
+// Issue 30, item 4: a 0.25 rad bias on the left knee encoder (below max_joint_tracking_error, so
+// no encoder check fires) tips the humanoid over on walk_flat; 256 cycles said kOk with the IMU
+// tilted beyond 30 deg and the estimated CoM far below c^d. kOk promises that the cycle's own
+// estimate is on the plan (docs/whole_body.md): no kOk cycle has |c^a - c^d| above
+// max_com_divergence (0.2 m), and none the base tilted beyond the fall threshold of 30 deg (the
+// attitude bound, 0.3 rad = 17 deg from R^d, leaves 13 deg for the IMU's agreement with the
+// ground truth, exact here, and for R^d's own tilt).
+TEST(Humanoid, NoOkCycleWhileABiasedEncoderTipsTheRobotOver) {
+  sim::HumanoidSimOptions opt;
+  opt.fault.kind = sim::SensorFault::Kind::kEncoderBias;
+  opt.fault.time = 0.5;
+  opt.fault.duration = 100.0;  // to the end of the run
+  opt.fault.index = 3;         // l_knee_p in the HAL order
+  opt.fault.magnitude = 0.25;
+  const sim::HumanoidRunResult r = run("walk_flat", opt);
+  ASSERT_EQ(r.log_every, 1);
+  const double max_com = opt.controller.controller.max_com_divergence;
+  int ok = 0, ok_far = 0, ok_tilted = 0, far = 0;
+  for (const sim::HumanoidSample& s : r.log) {
+    const bool diverged = (s.com_estimated - s.com_desired).norm() > max_com;
+    far += diverged;
+    if (s.status != WholeBodyStatus::kOk) continue;
+    ++ok;
+    ok_far += diverged;
+    ok_tilted += s.tilt_deg > opt.fall_tilt_deg;
+  }
+  EXPECT_TRUE(r.fell || r.max_tilt_deg > opt.fall_tilt_deg) << r.fall_reason;  // the issue's run
+  EXPECT_GT(far, 100);  // the estimate does leave the plan
+  EXPECT_GT(ok, 100);   // and the cycles before it are kOk
+  EXPECT_EQ(ok_far, 0);
+  EXPECT_EQ(ok_tilted, 0);
+  std::printf("[ humanoid ] biased knee: %d kOk cycles, %d with |c^a - c^d| > %g m\n", ok, far,
+              max_com);
+}
+
 TEST(Humanoid, ClosedLoopAllocatesNothing) {
   // The robot loop as an integrator runs it (HAL read, C^d and targets, WholeBodyController,
   // HAL write, physics): no heap allocation per cycle, walking through contact switches.
