@@ -12,9 +12,11 @@
 #include <exception>
 #include <fstream>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mcpc/control/described_robot.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_description.hpp"
@@ -204,6 +206,25 @@ int check(const std::string& path) {
       r.fail(d.posture_at.empty() ? d.limbs[0].end.at : d.posture_at.front(),
              "the posture's CoM lies outside the support of the two soles");
     }
+  }
+  // The whole-body controller's own checks of the limb frames against the link tree (an F/T
+  // frame between the base and its end, payloads distal to it and named once, no shared ends, the
+  // IMU on the trunk): a description it would refuse is not consistent.
+  {
+    mcpc::WholeBodyControllerParams wp;
+    mcpc::apply_robot_description(r, wp);
+    int driven = 0;  // the leading limbs the description has (the controller drives those)
+    while (driven < mcpc::kNumStandardLimbs && d.limbs[static_cast<std::size_t>(driven)].present)
+      ++driven;
+    wp.controller.damping.num_limbs = driven;
+    mcpc::HalLayout layout;
+    layout.num_joints = m.num_joints();
+    try {
+      const mcpc::WholeBodyController wbc(m, layout, wp);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(path + ": " + e.what());
+    }
+    std::printf("  limb frames fit the link tree (%d limbs)\n", driven);
   }
   if (d.mujoco.model.empty()) {
     const mcpc::sim::RobotMjcf g = mcpc::sim::make_robot_mjcf(r);  // throws at the key

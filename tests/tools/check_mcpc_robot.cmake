@@ -68,6 +68,28 @@ imu: {link: imu}
 ")
 run(2 out err ${EXE} check ${WORK}/unknown.yaml)
 expect_in("${err}" "unknown.yaml:3: limbs.right_foot.end.link: 'r_soul' is not a link")
+# The whole-body controller's limb-frame checks (issue 30, item 8): left and right F/T frames
+# swapped, and an IMU on a sole, are inconsistent (walk_flat fell, 154 deg, with the first).
+file(WRITE ${WORK}/swapped.yaml "name: swapped
+urdf: ${URDF}
+limbs: {left_foot: {end: {link: l_sole}, contact: {size: [0.24, 0.14]},
+                    ft: {link: r_ankle_ft, payload: [r_sole]}},
+        right_foot: {end: {link: r_sole}, contact: {size: [0.24, 0.14]},
+                     ft: {link: l_ankle_ft, payload: [l_sole]}}}
+imu: {link: imu}
+mujoco: {model: x.xml, limb_geoms: {left_foot: [a], right_foot: [b]}}
+")
+run(2 out err ${EXE} check ${WORK}/swapped.yaml)
+expect_in("${err}" "swapped.yaml: WholeBodyControllerParams.limbs[0].ft = 'r_ankle_ft' is not between")
+file(WRITE ${WORK}/imu_on_sole.yaml "name: imu_on_sole
+urdf: ${URDF}
+limbs: {left_foot: {end: {link: l_sole}, contact: {size: [0.24, 0.14]}},
+        right_foot: {end: {link: r_sole}, contact: {size: [0.24, 0.14]}}}
+imu: {link: l_sole}
+mujoco: {model: x.xml, limb_geoms: {left_foot: [a], right_foot: [b]}}
+")
+run(2 out err ${EXE} check ${WORK}/imu_on_sole.yaml)
+expect_in("${err}" "WholeBodyControllerParams.estimator.imu_frame = 'l_sole' lies on limbs[0]")
 # Usage.
 run(2 out err ${EXE})
 run(2 out err ${EXE} check)
