@@ -109,12 +109,17 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp
-                                 ${PROJECT_SOURCE_DIR}/src/mujoco/robot_mjcf.cpp)
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/robot_mjcf.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/replay.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when
   # it exists (a build tree), else the installed share/mcpc/models, then /usr/share/mcpc/models
   # (the .deb's prefix); MCPC_MODEL_DIR overrides them.
   set_source_files_properties(${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp PROPERTIES
     COMPILE_DEFINITIONS "MCPC_SOURCE_MODEL_DIR=\"${PROJECT_SOURCE_DIR}/examples/models\";MCPC_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mcpc/models:/usr/share/mcpc/models\"")
+  # Where write_replay() finds the built viewer (viewer.js, index.html: viewer/CMakeLists.txt):
+  # the build tree's, then the installed share/mcpc/viewer; MCPC_VIEWER_DIR overrides them.
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/mujoco/replay.cpp PROPERTIES
+    COMPILE_DEFINITIONS "MCPC_VIEWER_DIRS=\"${PROJECT_BINARY_DIR}/viewer:${CMAKE_INSTALL_FULL_DATADIR}/mcpc/viewer:/usr/share/mcpc/viewer\"")
   add_library(mcpc::mujoco ALIAS mcpc_mujoco)
   set_target_properties(mcpc_mujoco PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME mujoco)
   target_link_libraries(mcpc_mujoco PUBLIC mcpc_io mcpc_sim mujoco::mujoco

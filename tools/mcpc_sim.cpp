@@ -3,7 +3,7 @@
 //
 //   mcpc-sim [--robot ROBOT.yaml] MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E]
 //            [--noise] [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]
-//            [--no-plots] [--terrain SEED,HEIGHT,TILT] [--no-damping]
+//            [--no-plots] [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]
 //
 // Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
 // |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
@@ -27,6 +27,7 @@
 
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
+#include "mcpc/mujoco/replay.hpp"
 #include "mcpc/sim/child_process.hpp"
 
 #ifndef MCPC_SCRIPT_DIRS
@@ -40,7 +41,8 @@ constexpr const char* kUsage =
     "                [--mass-error E] [--noise] [--no-feedback] [--duration S] [--video]\n"
     "                [--seed N] [--model-dir DIR] [--no-plots] [--knows-moving]\n"
     "                [--fault KIND,T,D[,INDEX,MAGNITUDE]] [--angular-momentum-task]\n"
-    "                [--terrain SEED,HEIGHT,TILT] [--no-damping]\n"
+    "                [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]\n"
+    "                [--html-rate HZ]\n"
     "  Runs MOTION full body on a robot in MuJoCo and prints a JSON summary.\n"
     "  --robot FILE     robot description (docs/robots.md; default: the mcpc humanoid)\n"
     "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
@@ -55,6 +57,9 @@ constexpr const char* kUsage =
     "                   T deg, drawn from seed S (docs/mujoco.md, \"Uneven floors\")\n"
     "  --duration S     simulated time from the motion's start [s] (default: its end + 1.5 s)\n"
     "  --video          also write DIR/<stem>.mp4 (ffmpeg)\n"
+    "  --html DIR       write a browser replay of the run into DIR: open DIR/index.html from\n"
+    "                   disk (docs/viewer.md)\n"
+    "  --html-rate HZ   frames per second of the replay (default 50)\n"
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
     "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles,\n"
@@ -129,7 +134,8 @@ std::string find_plot_script() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string motion_path, out_dir = "out";
+  std::string motion_path, out_dir = "out", html_dir;
+  double html_rate = 50.0;
   mcpc::sim::HumanoidSimOptions opt;
   bool video = false, plots = true, feedback = true, damping = true, momentum_task = false;
   double momentum_weight = 0.0, com_tolerance = 0.05;
@@ -207,6 +213,12 @@ int main(int argc, char** argv) {
       opt.duration = number(a, value());
       if (!(opt.duration > 0.0 && opt.duration <= opt.kMaxDuration))
         bad("--duration: must be in (0, 3600] s");
+    } else if (a == "--html") {
+      html_dir = value();
+      if (html_dir.empty()) bad("--html: needs a folder");
+    } else if (a == "--html-rate") {
+      html_rate = number(a, value());
+      if (!(html_rate > 0.0 && html_rate <= 1000.0)) bad("--html-rate: must be in (0, 1000] Hz");
     } else if (a == "--video") {
       video = true;
     } else if (a == "--seed") {
@@ -270,6 +282,17 @@ int main(int argc, char** argv) {
                               : mcpc::WholeBodyControllerParams::angular_momentum_task_weight();
   }
   opt.filmstrip_path = base + "_filmstrip.png";
+  std::string viewer_dir;
+  if (!html_dir.empty()) {
+    viewer_dir = mcpc::sim::default_viewer_dir();
+    if (viewer_dir.empty()) {  // before the run, not after it
+      std::fprintf(stderr,
+                   "mcpc-sim: --html: the viewer is not built (viewer/: needs node and npm, "
+                   "docs/viewer.md; or set MCPC_VIEWER_DIR)\n");
+      return 2;
+    }
+    opt.replay_rate = html_rate;
+  }
   if (video) opt.video_path = base + ".mp4";
   mcpc::sim::HumanoidRunResult r;
   try {
@@ -282,7 +305,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mcpc-sim: %s\n", e.what());
     return 2;
   }
-  std::printf("%s\n", mcpc::sim::humanoid_summary_json(r, com_tolerance).c_str());
+  const std::string summary = mcpc::sim::humanoid_summary_json(r, com_tolerance);
+  std::printf("%s\n", summary.c_str());
+  if (r.replay) {
+    try {
+      mcpc::sim::write_replay(*r.replay, html_dir, mcpc::sim::output_file_stem(motion_path),
+                              summary, viewer_dir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mcpc-sim: --html: %s\n", e.what());
+      return 2;
+    }
+  }
   if (plots) {
     const std::string script = find_plot_script();
     if (script.empty()) {

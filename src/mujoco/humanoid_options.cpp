@@ -59,6 +59,8 @@ void HumanoidSimOptions::validate() const {
   check(filmstrip_frames >= 1 && filmstrip_frames <= 100, "filmstrip_frames", filmstrip_frames,
         "in [1, 100]");
   check(video_fps >= 1 && video_fps <= 240, "video_fps", video_fps, "in [1, 240]");
+  check(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate", replay_rate,
+        ">= 0 (0: no replay)");
   check(max_log_samples >= 1, "max_log_samples", static_cast<double>(max_log_samples), ">= 1");
   terrain.validate("HumanoidSimOptions.terrain");
   if (fault.kind != SensorFault::Kind::kNone) {

@@ -19,6 +19,7 @@
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
+#include "mcpc/mujoco/replay.hpp"
 #ifdef MCPC_MUJOCO_RENDERER
 #include "mcpc/mujoco/renderer.hpp"
 #endif
@@ -600,6 +601,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   const int frame_every = std::max(1, static_cast<int>(std::lround(1.0 / (opt.video_fps * dt))));
   const int film_every = std::max(1, steps / std::max(1, opt.filmstrip_frames - 1));
 #endif
+  std::unique_ptr<ReplayRecorder> replay;
   const auto wall0 = std::chrono::steady_clock::now();
   int k = 0;
   for (; k < steps; ++k) {
@@ -740,6 +742,33 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     max_keeping_nan(res.max_com_error, (gt.com - co.desired.com).norm());
     max_keeping_nan(res.max_estimate_error, (o.actual.com - gt.com).norm());
     if (k % res.log_every == 0) res.log.push_back(s);
+    if (opt.replay_rate > 0.0) {
+      const robot::Configuration q_true = gt.configuration();
+      if (!replay) {  // after a step: the MuJoCo state and the ground truth agree
+        replay = std::make_unique<ReplayRecorder>(std::make_shared<robot::RobotModel>(model),
+                                                  end_frames, seq, robot.model(), robot.data(),
+                                                  q_true, opt.replay_rate, dt);
+      }
+      ReplayRecorder::Cycle c;
+      c.t = s.t;
+      c.q = &q_true;
+      c.kin = &truth_kin;
+      c.d = robot.data();
+      c.com_true = s.com_true;
+      c.com_desired = s.com_desired;
+      c.com_planned = s.com_planned;
+      c.com_ref = s.com_ref;
+      c.zmp_measured = s.zmp_measured;
+      for (std::size_t l = 0; l < kNumStandardLimbs; ++l) {  // slots 4-7 are not set
+        c.measured[l] = s.limb_measured[l];
+        c.desired[l] = s.limb_desired[l];
+      }
+      c.contact_mask = s.contact_mask;
+      c.status = s.status;
+      c.times = s.times;
+      c.tilt_deg = s.tilt_deg;
+      replay->cycle(c);
+    }
 
 #ifdef MCPC_MUJOCO_RENDERER
     const CameraView& view = camera.update(gt.com, dt);
@@ -803,6 +832,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     }
   }
   res.reached_end = k == steps && !res.fell && !res.diverged;
+  if (replay) res.replay = replay->log();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.sim_time = k * dt;

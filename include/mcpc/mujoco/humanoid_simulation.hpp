@@ -104,6 +104,9 @@ struct HumanoidSimOptions {
   /// The log keeps at most this many cycles (about 1.4 kB each): a longer run logs every k-th
   /// cycle (HumanoidRunResult::log_every), so memory stays bounded whatever the duration.
   std::size_t max_log_samples = 50000;
+  /// Frames per second of a browser replay (HumanoidRunResult::replay, mcpc/mujoco/replay.hpp,
+  /// docs/viewer.md), rounded to a whole number of control periods; 0: none.
+  double replay_rate = 0.0;
 
   /// Throws std::invalid_argument naming the field and the value
   /// ("HumanoidSimOptions.<field> = <value>: must be <rule>") for non-finite or out-of-range
@@ -160,6 +163,8 @@ struct HumanoidSample {
   WholeBodyStageTimes times;
 };
 
+struct ReplayLog;
+
 struct HumanoidRunResult {
   std::string name;
   bool fell = false;
@@ -209,6 +214,8 @@ struct HumanoidRunResult {
   double planned_projection_force = 0.0, planned_projection_moment = 0.0;
   double desired_projection_force = 0.0, desired_projection_moment = 0.0;
   std::vector<HumanoidSample> log;
+  /// The browser replay's recording (HumanoidSimOptions::replay_rate > 0), else nullptr.
+  std::shared_ptr<const ReplayLog> replay;
 };
 
 class MujocoRobot;
