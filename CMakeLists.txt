@@ -158,6 +158,9 @@ if(MCPC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The browser replay's viewer and its tests (after tools: mcpc-sim depends on the bundle).
+add_subdirectory(viewer)
+
 if(MCPC_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()

@@ -45,7 +45,8 @@ function start() {
     `${replay.nj} joints, ${geometry.geoms.length} geoms`;
 
   const clock = new Clock(t0, t1);
-  const view = new ReplayScene($('view'), replay, geometry);
+  const query = new URLSearchParams(window.location.search);
+  const view = new ReplayScene($('view'), replay, geometry, { antialias: query.get('antialias') === '1' });
   let dirty = true;
   const seek = (t) => {
     clock.seek(t);
@@ -160,6 +161,9 @@ function start() {
     drawnPoses: () => view.drawnPoses(),
     contactStates: () => view.contacts.filter((k) => k.grp.visible).map((k) => ({ limb: k.c.limb, start: k.c.start, state: k.state })),
     plotCounts: () => plots.counts(),
+    maskAt: (t) => f.contact_mask[nearestFrame(f.t, t)],
+    // Whether a contact phase starts or ends within `window` seconds of t.
+    nearSwitch: (t, window) => replay.contacts.some((c) => Math.abs(c.start - t) < window || Math.abs(c.end - t) < window),
     startStats: () => { stats.on = true; stats.intervals = []; stats.draw = []; stats.last = 0; },
     stopStats: () => { stats.on = false; return { intervals: stats.intervals.slice(), draw: stats.draw.slice() }; },
     renderer: () => {

@@ -58,7 +58,7 @@ export class Plots {
         cursor: { sync: { key: 'mcpc' }, drag: { x: false, y: false } },
         legend: { show: true, live: false },
         scales: { x: { time: false } },
-        axes: [{ size: 28 }, { size: 52 }],
+        axes: [{ size: 28 }, { size: 62 }],
         series: [{ label: 't [s]' }, ...d.series.map(([label, stroke, width, dash]) => ({ label, stroke, width, dash, spanGaps: false }))],
       };
       const chart = new uPlot(opts, [t, ...d.series.map((s) => s[4])], box);

@@ -81,9 +81,10 @@ function contactPose(c, t) {
 }
 
 export class ReplayScene {
-  constructor(canvasParent, replay, geometry) {
+  constructor(canvasParent, replay, geometry, { antialias = false } = {}) {
     this.replay = replay;
-    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // Multisampling costs most of a software-rendered frame: off unless asked (?antialias=1).
+    this.renderer = new WebGLRenderer({ antialias, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(1);
     canvasParent.appendChild(this.renderer.domElement);
     this.scene = new Scene();
@@ -173,6 +174,8 @@ export class ReplayScene {
     this.trail = new Line(trail, new LineBasicMaterial({ color: 0x6a3d9a }));
     this.scene.add(this.trail);
 
+    this.seqStart = Math.min(...replay.contacts.map((c) => c.start));
+    this.seqEnd = Math.max(...replay.contacts.map((c) => c.end));
     this.poses = null;
     const c0 = replay.frames.com_true;
     this.camera.position.set(c0[0] + 1.9, c0[1] - 2.5, c0[2] + 0.7);
@@ -200,13 +203,15 @@ export class ReplayScene {
       const at = (k) => f.scene_pose[w * i + 7 * s + k];
       matrixOf([at(0), at(1), at(2)], quatToMatrix(at(3), at(4), at(5), at(6)), this.sceneGroups[s].matrix);
     });
-    // Contact phases: held (t in [start, end)), the limb's next one, or one already left.
+    // Contact phases: held (t in [start, end); the first ones are held before the motion, the
+    // last ones after it, as ContactSequence does), the limb's next one, or one already left.
     const nextStart = new Array(r.limbs.length).fill(Infinity);
     for (const c of r.contacts) if (c.start > t) nextStart[c.limb] = Math.min(nextStart[c.limb], c.start);
     let ground = Infinity;
     for (const k of this.contacts) {
       const { c } = k;
-      const state = t >= c.start && t < c.end ? 'active' : c.start === nextStart[c.limb] ? 'next' : c.end <= t ? 'past' : null;
+      const held = (t >= c.start || c.start <= this.seqStart) && (t < c.end || c.end >= this.seqEnd);
+      const state = held ? 'active' : c.start === nextStart[c.limb] ? 'next' : c.end <= t ? 'past' : null;
       k.grp.visible = state === 'active' || state === 'next';
       if (!k.grp.visible) continue;
       k.material.color.setHex(PHASE_COLOURS[state]);
@@ -244,10 +249,11 @@ export class ReplayScene {
     if (this.follow) {
       const dx = c[0] - this.controls.target.x;
       const dy = c[1] - this.controls.target.y;
-      this.controls.target.x += dx;
-      this.controls.target.y += dy;
+      const dz = c[2] - 0.2 - this.controls.target.z;
+      this.controls.target.set(c[0], c[1], c[2] - 0.2);
       this.camera.position.x += dx;
       this.camera.position.y += dy;
+      this.camera.position.z += dz;
       this.controls.update();
     }
   }
