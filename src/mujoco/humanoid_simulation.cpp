@@ -748,6 +748,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
         replay = std::make_unique<ReplayRecorder>(std::make_shared<robot::RobotModel>(model),
                                                   end_frames, seq, robot.model(), robot.data(),
                                                   q_true, opt.replay_rate, dt);
+        replay->set_robot_name(loop.robot_description().description().name);
       }
       ReplayRecorder::Cycle c;
       c.t = s.t;

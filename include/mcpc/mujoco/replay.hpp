@@ -42,7 +42,7 @@ struct ReplayMesh {
 /// Everything a replay shows, recorded during a run at ReplayLog::rate frames per second.
 struct ReplayLog {
   double rate = 0.0;  ///< frames per second of the recording
-  std::string robot;  ///< RobotModel::name()
+  std::string robot;  ///< the robot description's name
   std::shared_ptr<const robot::RobotModel> model;
   std::array<int, kNumStandardLimbs> limb_frames{};  ///< limb-end frames of the model
   std::vector<ReplayGeom> geoms;
@@ -97,6 +97,9 @@ class ReplayRecorder {
     double tilt_deg = 0.0;
   };
   void cycle(const Cycle& c);
+
+  /// The robot's name in the replay (default: the URDF's, RobotModel::name()).
+  void set_robot_name(const std::string& name) { log_->robot = name; }
 
   std::shared_ptr<const ReplayLog> log() const { return log_; }
 
