@@ -35,8 +35,8 @@ int main() {
   mcpc::SensorValidator validator(robot.layout());
   mcpc::SensorReadings sensors(robot.layout());
   mcpc::contact::ContactSet contacts(8);  // C^d, kept up to date by your motion layer
-  contacts.add(sole(mcpc::contact::limb::kLeftFoot, 0.1));
-  contacts.add(sole(mcpc::contact::limb::kRightFoot, -0.1));
+  contacts.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.1));
+  contacts.add(sole(mcpc::to_index(mcpc::Limb::kRightFoot), -0.1));
   Sway motion;
   const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
   const auto start = mcpc::CentroidalState::from_euler({0.02, 0, 0.95}, zero, zero, zero);

@@ -398,10 +398,10 @@ PYBIND11_MODULE(mcpc, m) {
       "(Murooka et al., RA-L 2022). Units: SI (m, s, N, N m, rad); arrays are float64.";
   m.attr("__version__") = mcpc::version();
   m.attr("GRAVITY") = mcpc::kGravity;
-  m.attr("LEFT_FOOT") = mcpc::contact::limb::kLeftFoot;
-  m.attr("RIGHT_FOOT") = mcpc::contact::limb::kRightFoot;
-  m.attr("LEFT_HAND") = mcpc::contact::limb::kLeftHand;
-  m.attr("RIGHT_HAND") = mcpc::contact::limb::kRightHand;
+  m.attr("LEFT_FOOT") = mcpc::to_index(mcpc::Limb::kLeftFoot);
+  m.attr("RIGHT_FOOT") = mcpc::to_index(mcpc::Limb::kRightFoot);
+  m.attr("LEFT_HAND") = mcpc::to_index(mcpc::Limb::kLeftHand);
+  m.attr("RIGHT_HAND") = mcpc::to_index(mcpc::Limb::kRightHand);
   m.attr("HAS_HUMANOID") =
 #ifdef MCPC_PYTHON_HUMANOID
       true;

@@ -6,10 +6,11 @@
 
 The layers, lowest first (a folder's detail/ belongs to the folder):
 
-    config <- math <- hal, preview, contact <- stabilizer, robot, motion <- control <- sim <- mujoco
+    config <- math <- hal <- preview, contact <- stabilizer, robot, motion <- control <- sim <- mujoco
 
 A header may include headers of its own folder and of any lower layer; folders of one layer do not
-include each other. mujoco sits above sim because the MuJoCo backend uses sim's sensor noise and
+include each other. hal sits below preview and contact because its limbs (hal/limb.hpp) are the one
+limb vocabulary that contacts are tagged with. mujoco sits above sim because the MuJoCo backend uses sim's sensor noise and
 motion input, and sim (the backend-free simulation) must not need MuJoCo. The umbrella header
 mcpc/mcpc.hpp may include everything. A header whose first line carries the marker
 "mcpc-forwarding-header" is a deprecated path kept for one release: it is exempt, but it must
@@ -26,7 +27,8 @@ import tempfile
 LAYERS = [
     ["config"],
     ["math"],
-    ["hal", "preview", "contact"],
+    ["hal"],
+    ["preview", "contact"],
     ["stabilizer", "robot", "motion"],
     ["control"],
     ["sim"],

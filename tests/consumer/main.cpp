@@ -65,8 +65,8 @@ int main() {
     auto heap = std::make_unique<mcpc::Controller>();
     mcpc::Controller controller;
     mcpc::contact::ContactSet feet(4);
-    feet.add(sole(mcpc::contact::limb::kLeftFoot, 0.1));
-    feet.add(sole(mcpc::contact::limb::kRightFoot, -0.1));
+    feet.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.1));
+    feet.add(sole(mcpc::to_index(mcpc::Limb::kRightFoot), -0.1));
     const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
     const auto init = mcpc::CentroidalState::from_euler({0.0, 0.0, 0.95}, zero, zero, zero);
     controller.reset(init);

@@ -77,12 +77,13 @@ struct PaperScene {
 /// (A) two feet (one on a 25 degree scaffold board) + one hand flat on a vertical wall.
 inline PaperScene scene_a() {
   PaperScene s;
-  Contact lf = sole(limb::kLeftFoot);
+  Contact lf = sole(to_index(Limb::kLeftFoot));
   lf.set_pose(so3::from_euler_zyx(Vector3d(0.0, -25.0 * 3.14159265358979323846 / 180.0, 0.0)),
               Vector3d(0.25, 0.1, 0.1));
-  Contact rf = sole(limb::kRightFoot);
+  Contact rf = sole(to_index(Limb::kRightFoot));
   rf.set_pose(Matrix3d::Identity(), Vector3d(0.0, -0.1, 0.0));
-  Contact lh = palm(limb::kLeftHand);  // wall at y = 0.5, normal -y (pushes the robot to -y)
+  Contact lh =
+      palm(to_index(Limb::kLeftHand));  // wall at y = 0.5, normal -y (pushes the robot to -y)
   lh.set_pose(so3::from_euler_zyx(Vector3d(3.14159265358979323846 / 2.0, 0.0, 0.0)),
               Vector3d(0.1, 0.5, 1.1));
   s.contacts.add(lf);
@@ -95,13 +96,13 @@ inline PaperScene scene_a() {
 /// (B) two feet on stairs (150 mm steps) + two hands on the handrails.
 inline PaperScene scene_b() {
   PaperScene s;
-  Contact lf = sole(limb::kLeftFoot);
+  Contact lf = sole(to_index(Limb::kLeftFoot));
   lf.set_pose(Matrix3d::Identity(), Vector3d(0.3, 0.1, 0.15));
-  Contact rf = sole(limb::kRightFoot);
+  Contact rf = sole(to_index(Limb::kRightFoot));
   rf.set_pose(Matrix3d::Identity(), Vector3d(0.0, -0.1, 0.0));
-  Contact lh = palm(limb::kLeftHand);
+  Contact lh = palm(to_index(Limb::kLeftHand));
   lh.set_pose(Matrix3d::Identity(), Vector3d(0.25, 0.35, 0.95));
-  Contact rh = palm(limb::kRightHand);
+  Contact rh = palm(to_index(Limb::kRightHand));
   rh.set_pose(Matrix3d::Identity(), Vector3d(0.1, -0.35, 0.85));
   s.contacts.add(lf);
   s.contacts.add(rf);
@@ -114,13 +115,13 @@ inline PaperScene scene_b() {
 /// (C) vertical ladder, 200 mm rungs: toes on two rungs + both hands grasping rungs.
 inline PaperScene scene_c() {
   PaperScene s;
-  Contact lf = toe_on_rung(limb::kLeftFoot);
+  Contact lf = toe_on_rung(to_index(Limb::kLeftFoot));
   lf.set_pose(Matrix3d::Identity(), Vector3d(0.0, 0.12, 0.4));
-  Contact rf = toe_on_rung(limb::kRightFoot);
+  Contact rf = toe_on_rung(to_index(Limb::kRightFoot));
   rf.set_pose(Matrix3d::Identity(), Vector3d(0.0, -0.12, 0.2));
-  Contact lh = rung_grasp(limb::kLeftHand);
+  Contact lh = rung_grasp(to_index(Limb::kLeftHand));
   lh.set_pose(Matrix3d::Identity(), Vector3d(0.0, 0.2, 1.6));
-  Contact rh = rung_grasp(limb::kRightHand);
+  Contact rh = rung_grasp(to_index(Limb::kRightHand));
   rh.set_pose(Matrix3d::Identity(), Vector3d(0.0, -0.2, 1.4));
   s.contacts.add(lf);
   s.contacts.add(rf);

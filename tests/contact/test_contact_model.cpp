@@ -277,7 +277,7 @@ TEST(Contact, SurfaceCannotPullGraspCan) {
   tilt(4) = -0.08 * 300.0;
   EXPECT_TRUE(foot.contains(tilt, 1e-6));
 
-  const Contact hand = scenes::rung_grasp(limb::kLeftHand);
+  const Contact hand = scenes::rung_grasp(to_index(Limb::kLeftHand));
   for (int axis = 0; axis < 3; ++axis) {
     for (const double sign : {1.0, -1.0}) {
       Vector6d f = Vector6d::Zero();
@@ -318,9 +318,9 @@ TEST(Contact, ConeDistanceIsZeroInsideAndExactForARay) {
 }
 
 TEST(ContactSet, AddRemoveReposeWithoutAllocation) {
-  const Contact lf = scenes::sole(limb::kLeftFoot);
-  const Contact rf = scenes::sole(limb::kRightFoot);
-  const Contact lh = scenes::rung_grasp(limb::kLeftHand);
+  const Contact lf = scenes::sole(to_index(Limb::kLeftFoot));
+  const Contact rf = scenes::sole(to_index(Limb::kRightFoot));
+  const Contact lh = scenes::rung_grasp(to_index(Limb::kLeftHand));
   ContactSet set(3);
   {
     mcpc::test::AllocationScope scope;
@@ -328,21 +328,22 @@ TEST(ContactSet, AddRemoveReposeWithoutAllocation) {
     EXPECT_TRUE(set.add(rf));
     EXPECT_FALSE(set.add(rf));  // one contact per limb
     EXPECT_TRUE(set.add(lh));
-    EXPECT_TRUE(set.set_pose(limb::kRightFoot, Matrix3d::Identity(), Vector3d(0, -0.1, 0.02)));
+    EXPECT_TRUE(
+        set.set_pose(to_index(Limb::kRightFoot), Matrix3d::Identity(), Vector3d(0, -0.1, 0.02)));
     EXPECT_FALSE(set.set_pose(7, Matrix3d::Identity(), Vector3d::Zero()));
-    EXPECT_TRUE(set.remove(limb::kLeftFoot));
-    EXPECT_FALSE(set.remove(limb::kLeftFoot));
+    EXPECT_TRUE(set.remove(to_index(Limb::kLeftFoot)));
+    EXPECT_FALSE(set.remove(to_index(Limb::kLeftFoot)));
     EXPECT_TRUE(set.set(lf));
     EXPECT_EQ(scope.count(), 0u);
   }
   EXPECT_EQ(set.size(), 3);
-  EXPECT_FALSE(set.add(scenes::palm(limb::kRightHand)));  // full
-  EXPECT_EQ(set[0].limb(), limb::kRightFoot);             // order of the others kept
-  EXPECT_EQ(set[1].limb(), limb::kLeftHand);
-  EXPECT_EQ(set[2].limb(), limb::kLeftFoot);
-  ASSERT_NE(set.find(limb::kRightFoot), nullptr);
-  EXPECT_NEAR(set.find(limb::kRightFoot)->position().z(), 0.02, 0.0);
-  EXPECT_EQ(set.find(limb::kRightHand), nullptr);
+  EXPECT_FALSE(set.add(scenes::palm(to_index(Limb::kRightHand))));  // full
+  EXPECT_EQ(set[0].limb(), to_index(Limb::kRightFoot));             // order of the others kept
+  EXPECT_EQ(set[1].limb(), to_index(Limb::kLeftHand));
+  EXPECT_EQ(set[2].limb(), to_index(Limb::kLeftFoot));
+  ASSERT_NE(set.find(to_index(Limb::kRightFoot)), nullptr);
+  EXPECT_NEAR(set.find(to_index(Limb::kRightFoot))->position().z(), 0.02, 0.0);
+  EXPECT_EQ(set.find(to_index(Limb::kRightHand)), nullptr);
   EXPECT_EQ(set.num_generators(), 16 + 16 + 32);
   set.clear();
   EXPECT_TRUE(set.empty());

@@ -98,8 +98,8 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
   pull(2) = -400.0;  // the environment pulling the robot down
   // Feet only (surface contacts): the best they can do is no force at all.
   ContactSet feet(8);
-  feet.add(*c.contacts.find(limb::kLeftFoot));
-  feet.add(*c.contacts.find(limb::kRightFoot));
+  feet.add(*c.contacts.find(to_index(Limb::kLeftFoot)));
+  feet.add(*c.contacts.find(to_index(Limb::kRightFoot)));
   for (const double eps : {0.0, 1e-6}) {
     ContactWrenchSolverParams p;
     p.regularization = eps;
@@ -114,8 +114,8 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
     EXPECT_LE(sf.relative_residual, 1.0);
     // Hands grasping rungs pull the robot down exactly.
     ContactSet hands(8);
-    hands.add(*c.contacts.find(limb::kLeftHand));
-    hands.add(*c.contacts.find(limb::kRightHand));
+    hands.add(*c.contacts.find(to_index(Limb::kLeftHand)));
+    hands.add(*c.contacts.find(to_index(Limb::kRightHand)));
     const WrenchSolution& sh = solver.solve(hands, pull, c.com);
     ASSERT_EQ(sh.status, WrenchStatus::kConverged);
     EXPECT_LE(sh.residual.norm(), eps == 0.0 ? 1e-10 * pull.norm() : 1e-3 * pull.norm());
@@ -173,7 +173,8 @@ TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
   int warm_iters = 0, cold_iters = 0;
   for (int k = 0; k < 400; ++k) {
     const double t = 0.002 * k;
-    s.contacts.set_pose(limb::kLeftFoot, r0, p0 + Vector3d(0, 0, 0.02 * std::sin(20.0 * t)));
+    s.contacts.set_pose(to_index(Limb::kLeftFoot), r0,
+                        p0 + Vector3d(0, 0, 0.02 * std::sin(20.0 * t)));
     // Large swings so the wrench leaves the cone and the active set changes.
     const Vector6d w = scenes::support_wrench(
         Vector3d(3.0 * std::sin(5.0 * t), 2.0 * std::cos(4.0 * t), 4.0 * std::sin(3.0 * t)),
@@ -209,10 +210,10 @@ TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
 TEST(WrenchDistribution, SwitchKeepsTheWarmStartOfTheContactsThatStay) {
   scenes::PaperScene b = scenes::scene_b();
   ContactSet feet(4), foot_hand(4);
-  feet.add(*b.contacts.find(limb::kLeftFoot));
-  feet.add(*b.contacts.find(limb::kRightFoot));
-  foot_hand.add(*b.contacts.find(limb::kLeftFoot));
-  foot_hand.add(*b.contacts.find(limb::kLeftHand));
+  feet.add(*b.contacts.find(to_index(Limb::kLeftFoot)));
+  feet.add(*b.contacts.find(to_index(Limb::kRightFoot)));
+  foot_hand.add(*b.contacts.find(to_index(Limb::kLeftFoot)));
+  foot_hand.add(*b.contacts.find(to_index(Limb::kLeftHand)));
   ASSERT_EQ(feet[1].num_generators(), foot_hand[1].num_generators());
   const Vector6d w = scenes::support_wrench(Vector3d(5.0, 0.0, 0.0), Vector3d(0.0, 10.0, 0.0));
   ContactWrenchSolver solver, fresh;
@@ -240,8 +241,8 @@ TEST(WrenchDistribution, SwitchKeepsTheWarmStartOfTheContactsThatStay) {
 TEST(WrenchDistribution, WarmStartFromAnotherSolversSolution) {
   scenes::PaperScene c = scenes::scene_c();
   ContactSet hands(4);
-  hands.add(*c.contacts.find(limb::kLeftHand));
-  hands.add(*c.contacts.find(limb::kRightHand));
+  hands.add(*c.contacts.find(to_index(Limb::kLeftHand)));
+  hands.add(*c.contacts.find(to_index(Limb::kRightHand)));
   const Vector6d wp = scenes::support_wrench(Vector3d(3.0, 0.0, 0.0), Vector3d(0.0, 4.0, 0.0));
   const Vector6d wd = scenes::support_wrench(Vector3d(3.2, 0.1, 0.0), Vector3d(0.0, 4.1, 0.0));
   ContactWrenchSolver projector, seeded, mapped, fresh;
@@ -276,10 +277,10 @@ TEST(WrenchDistribution, WarmStartFromAnotherSolversSolution) {
 TEST(WrenchDistribution, SwappedContactsKeepTheirOwnSupport) {
   scenes::PaperScene b = scenes::scene_b();
   ContactSet lr(4), rl(4);
-  lr.add(*b.contacts.find(limb::kLeftFoot));
-  lr.add(*b.contacts.find(limb::kRightFoot));
-  rl.add(*b.contacts.find(limb::kRightFoot));
-  rl.add(*b.contacts.find(limb::kLeftFoot));
+  lr.add(*b.contacts.find(to_index(Limb::kLeftFoot)));
+  lr.add(*b.contacts.find(to_index(Limb::kRightFoot)));
+  rl.add(*b.contacts.find(to_index(Limb::kRightFoot)));
+  rl.add(*b.contacts.find(to_index(Limb::kLeftFoot)));
   // Lateral force and a roll moment: one foot's outer edge, the other's inner edge.
   const Vector6d w = scenes::support_wrench(Vector3d(0.0, 2.5, 0.0), Vector3d(40.0, 5.0, 0.0));
   ContactWrenchSolver solver, fresh;
@@ -368,8 +369,8 @@ TEST(WrenchDistribution, BadlyScaledWeightsGiveInaccurate) {
 TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
   scenes::PaperScene s = scenes::scene_b();
   ContactSet feet(4);
-  feet.add(*s.contacts.find(limb::kLeftFoot));
-  feet.add(*s.contacts.find(limb::kRightFoot));
+  feet.add(*s.contacts.find(to_index(Limb::kLeftFoot)));
+  feet.add(*s.contacts.find(to_index(Limb::kRightFoot)));
   const Vector3d mid = 0.5 * (feet[0].position() + feet[1].position()) + Vector3d(0.02, 0, 0.8);
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
   ContactWrenchSolver exact(unregularized());
@@ -400,26 +401,26 @@ TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
 TEST(WrenchDistribution, ContactWeightsShiftTheLoadWithTheSameResultant) {
   scenes::PaperScene s = scenes::scene_b();
   ContactSet feet(4);
-  feet.add(*s.contacts.find(limb::kLeftFoot));
-  feet.add(*s.contacts.find(limb::kRightFoot));
+  feet.add(*s.contacts.find(to_index(Limb::kLeftFoot)));
+  feet.add(*s.contacts.find(to_index(Limb::kRightFoot)));
   const Vector3d mid = 0.5 * (feet[0].position() + feet[1].position()) + Vector3d(0, 0, 0.8);
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
   ContactWrenchSolver solver;
   const WrenchSolution even = solver.solve(feet, w, mid);
   ASSERT_EQ(even.status, WrenchStatus::kConverged);
-  const double fl0 = even.find(limb::kLeftFoot)->world(2);
-  const double fr0 = even.find(limb::kRightFoot)->world(2);
-  ASSERT_TRUE(feet.set_weight(limb::kLeftFoot, 10.0));
-  EXPECT_FALSE(feet.set_weight(limb::kLeftFoot, 0.0));   // out of range: unchanged
-  EXPECT_FALSE(feet.set_weight(limb::kLeftHand, 10.0));  // no such contact
-  EXPECT_EQ(feet.find(limb::kLeftFoot)->weight(), 10.0);
+  const double fl0 = even.find(to_index(Limb::kLeftFoot))->world(2);
+  const double fr0 = even.find(to_index(Limb::kRightFoot))->world(2);
+  ASSERT_TRUE(feet.set_weight(to_index(Limb::kLeftFoot), 10.0));
+  EXPECT_FALSE(feet.set_weight(to_index(Limb::kLeftFoot), 0.0));   // out of range: unchanged
+  EXPECT_FALSE(feet.set_weight(to_index(Limb::kLeftHand), 10.0));  // no such contact
+  EXPECT_EQ(feet.find(to_index(Limb::kLeftFoot))->weight(), 10.0);
   const WrenchSolution& weighted = solver.solve(feet, w, mid);
   ASSERT_EQ(weighted.status, WrenchStatus::kConverged);
   expect_consistent(feet, weighted);
   EXPECT_LE(weighted.residual.norm(), 1e-3 * w.norm());
   EXPECT_LE((weighted.resultant - even.resultant).norm(), 1e-3 * w.norm());
-  const double fl = weighted.find(limb::kLeftFoot)->world(2);
-  const double fr = weighted.find(limb::kRightFoot)->world(2);
+  const double fl = weighted.find(to_index(Limb::kLeftFoot))->world(2);
+  const double fr = weighted.find(to_index(Limb::kRightFoot))->world(2);
   EXPECT_LT(fl, 0.75 * fl0);  // measured: the left share drops from 48 % to 31 %
   EXPECT_NEAR(fl + fr, fl0 + fr0, 1e-3 * w.norm());
   // Against the plain NNLS on [G_l / sqrt(w), G_r; sqrt(eps) I] (lambda_l = lambda'_l / sqrt(w)).
@@ -606,12 +607,12 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   // Degenerate geometry: collinear vertices and mu = 0 still solve (dependent columns).
   ContactSet degenerate(4);
   SurfaceContactParams line;
-  line.limb = limb::kLeftFoot;
+  line.limb = to_index(Limb::kLeftFoot);
   line.vertices = {Vector3d(-0.1, 0, 0), Vector3d(0, 0, 0), Vector3d(0.1, 0, 0)};
   line.friction = 0.0;
   degenerate.add(Contact::surface(line));
   SurfaceContactParams pt;
-  pt.limb = limb::kRightFoot;
+  pt.limb = to_index(Limb::kRightFoot);
   pt.vertices = {Vector3d::Zero()};
   Contact point = Contact::surface(pt);
   point.set_pose(Matrix3d::Identity(), Vector3d(0, -0.2, 0));
@@ -653,13 +654,13 @@ TEST(WrenchDistribution, ControlCycleAllocatesNothing) {
   pen.local_penalty << 0, 0, 0, 1e-3, 1e-3, 1e-4;
   ContactWrenchSolver penalized(pen);
   ContactWrenchSolver exact(unregularized());
-  const Contact spare = *s.contacts.find(limb::kRightHand);
+  const Contact spare = *s.contacts.find(to_index(Limb::kRightHand));
   projector.solve(s.contacts, scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero()), s.com);
   mcpc::test::AllocationScope scope;
   for (int k = 0; k < 50; ++k) {
-    s.contacts.set_pose(limb::kLeftFoot, Matrix3d::Identity(),
+    s.contacts.set_pose(to_index(Limb::kLeftFoot), Matrix3d::Identity(),
                         Vector3d(0.0, 0.12, 0.4 + 0.001 * k));
-    if (k == 20) s.contacts.remove(limb::kRightHand);  // contact switch
+    if (k == 20) s.contacts.remove(to_index(Limb::kRightHand));  // contact switch
     if (k == 30) s.contacts.add(spare);
     const Vector6d wp = scenes::support_wrench(Vector3d(0.1 * k, 0, 0), Vector3d(0, 1.0, 0));
     const WrenchSolution& p = projector.solve(s.contacts, wp, s.com);
@@ -667,7 +668,7 @@ TEST(WrenchDistribution, ControlCycleAllocatesNothing) {
     const WrenchSolution& d = distributor.solve(s.contacts, wd, s.com + Vector3d(0.01, 0, 0));
     penalized.solve(s.contacts, wd, s.com);
     exact.solve(s.contacts, wd, s.com);
-    ASSERT_NE(d.find(limb::kLeftFoot), nullptr);
+    ASSERT_NE(d.find(to_index(Limb::kLeftFoot)), nullptr);
   }
   EXPECT_EQ(scope.count(), 0u);
 }

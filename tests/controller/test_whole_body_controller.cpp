@@ -717,7 +717,7 @@ TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
   for (int k = 1; k <= 20; ++k) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
     EXPECT_LE(o.ik.iterations, 2) << "cycle " << k;
-    if (o.ik.status == robot::IkStatus::kMaxIterations) {
+    if (o.ik.status == robot::IkStatus::kIterationLimit) {
       ++capped;
       EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << o.message;
     }

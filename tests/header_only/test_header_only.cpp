@@ -27,8 +27,8 @@ TEST(HeaderOnly, PlannerReachesTheStep) { EXPECT_NEAR(mcpc::test::planned_com_x(
 // equilibrium with gravity (eq. 13 with w^d = [0; 0; m g; 0; 0; 0] about the CoM over the feet).
 TEST(HeaderOnly, WrenchSolverBalancesTheWeight) {
   mcpc::contact::ContactSet feet(4);
-  feet.add(sole(mcpc::contact::limb::kLeftFoot, 0.1));
-  feet.add(sole(mcpc::contact::limb::kRightFoot, -0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kRightFoot), -0.1));
   mcpc::contact::ContactWrenchSolver solver;
   mcpc::Vector6d w = mcpc::Vector6d::Zero();
   w(2) = 105.0 * mcpc::kGravity;

@@ -364,7 +364,7 @@ TEST(WholeBodyIk, PostureConvergesAtTheGeometricRateWhereNoTaskActs) {
 }
 
 // The iteration cap: a solve still making progress when it reaches max_iterations ends with
-// kMaxIterations after exactly that many steps. From the crouch a hand target 18 cm away takes
+// kIterationLimit after exactly that many steps. From the crouch a hand target 18 cm away takes
 // several damped Gauss-Newton steps (CrouchMovesCoMAndHandsFromTheNominalPosture: < 15), so two
 // cannot meet 1e-7, but each lowers the error.
 TEST(WholeBodyIk, IterationCapEndsWithMaxIterations) {
@@ -381,7 +381,7 @@ TEST(WholeBodyIk, IterationCapEndsWithMaxIterations) {
   s.ik.set_target(s.limbs[2], lh);
   Configuration q = q0;
   const IkResult r = s.ik.solve(q);
-  EXPECT_EQ(r.status, IkStatus::kMaxIterations);
+  EXPECT_EQ(r.status, IkStatus::kIterationLimit);
   EXPECT_EQ(r.iterations, 2);
   EXPECT_GT(r.max_position_error, p.position_tolerance);
   EXPECT_LT(r.max_position_error, 0.18);
@@ -569,9 +569,9 @@ TEST(WholeBodyIk, ReachBoundHoldsInEveryConfiguration) {
 
 // Issue 30, item 6: targets farther apart than the robot can ever hold its points (a hand 5 m
 // from the feet, the CoM 5 m away) end the solve as kUnreachable, with or without the iteration
-// cap of the loop (8), not as kMaxIterations (the damped steps still make progress toward the
+// cap of the loop (8), not as kIterationLimit (the damped steps still make progress toward the
 // least-squares compromise, so the stall test alone ended at the cap); a far but reachable
-// target under the cap stays kMaxIterations (IterationCapEndsWithMaxIterations).
+// target under the cap stays kIterationLimit (IterationCapEndsWithMaxIterations).
 TEST(WholeBodyIk, TargetsBeyondTheRobotsReachAreUnreachable) {
   const RobotModel& m = humanoid();
   for (const int cap : {30, 8, 2}) {

@@ -19,6 +19,7 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "mcpc/hal/limb.hpp"
 #include "mcpc/math/types.hpp"
 
 namespace mcpc::contact {
@@ -30,16 +31,27 @@ inline constexpr int kMaxContactVertices = 16;
 inline constexpr int kMaxRidgesPerVertex = 8;
 inline constexpr int kMaxContactGenerators = kMaxContactVertices * kMaxRidgesPerVertex;
 
-/// Which limb a contact belongs to. Plain int so applications can add their own ids.
+/// Which limb a contact belongs to: the limb index of mcpc::Limb (hal/limb.hpp),
+/// to_index(Limb::k...) for the four standard limbs; a plain int so applications can add their own
+/// ids (up to kMaxLimbs).
 using LimbId = int;
+/// The names of the four standard limbs before 0.2 (one limb vocabulary now: mcpc::Limb).
 namespace limb {
-inline constexpr LimbId kLeftFoot = 0;
-inline constexpr LimbId kRightFoot = 1;
-inline constexpr LimbId kLeftHand = 2;
-inline constexpr LimbId kRightHand = 3;
+[[deprecated("use to_index(Limb::kLeftFoot)")]] inline constexpr LimbId kLeftFoot =
+    to_index(Limb::kLeftFoot);
+[[deprecated("use to_index(Limb::kRightFoot)")]] inline constexpr LimbId kRightFoot =
+    to_index(Limb::kRightFoot);
+[[deprecated("use to_index(Limb::kLeftHand)")]] inline constexpr LimbId kLeftHand =
+    to_index(Limb::kLeftHand);
+[[deprecated("use to_index(Limb::kRightHand)")]] inline constexpr LimbId kRightHand =
+    to_index(Limb::kRightHand);
 }  // namespace limb
 
-enum class ContactKind { kSurface, kGrasp };
+/// What a contact is (motion::ContactKind is this enum too).
+enum class ContactKind : int {
+  kSurface,  ///< unilateral contact on a plane: a convex polygon, friction pyramids at its vertices
+  kGrasp,    ///< grasp of a bar: one pyramid frame per point, the pyramids facing each other
+};
 
 /// Configured capacity of one contact (<= the hard limits above).
 struct ContactCapacity {
@@ -49,7 +61,7 @@ struct ContactCapacity {
 
 /// Surface contact: convex polygon in the contact frame (z = normal pointing into the robot).
 struct SurfaceContactParams {
-  LimbId limb = limb::kLeftFoot;
+  LimbId limb = to_index(Limb::kLeftFoot);
   std::vector<Vector3d> vertices;  ///< Polygon vertices in the contact frame [m], in order; z = 0.
   double friction = 0.6;           ///< Friction coefficient mu [-] (paper: 0.6 everywhere).
   int ridges = 4;                  ///< Ridges per vertex (friction pyramid edges) [-].
@@ -66,7 +78,7 @@ struct GraspVertex {
 
 /// Grasp contact: one pyramid frame per vertex.
 struct GraspContactParams {
-  LimbId limb = limb::kLeftHand;
+  LimbId limb = to_index(Limb::kLeftHand);
   std::vector<GraspVertex> vertices;
   double friction = 0.6;  ///< Friction coefficient mu [-].
   int ridges = 4;         ///< Ridges per vertex [-].

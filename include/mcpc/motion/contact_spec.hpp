@@ -16,6 +16,7 @@
 #include <string>
 #include <utility>
 
+#include "mcpc/contact/contact.hpp"
 #include "mcpc/math/pose.hpp"
 #include "mcpc/math/types.hpp"
 
@@ -26,10 +27,10 @@ using robot::Pose;
 /// Maximum number of contact points (polygon vertices or grasp points) of one contact.
 inline constexpr int kMaxContactVertices = 8;
 
-enum class ContactKind : int {
-  kSurface,  ///< unilateral contact on a plane: polygon vertices in the contact frame (z = 0)
-  kGrasp,    ///< grasp of a rung or handrail bar: one frame per contact point, z = its normal
-};
+/// The contact layer's kind (one enum for both layers): kSurface, a unilateral contact on a plane
+/// (polygon vertices in the contact frame, z = 0); kGrasp, a grasp of a rung or handrail bar (one
+/// frame per contact point, z = its normal).
+using ContactKind = contact::ContactKind;
 
 /// Periodic motion of the environment under a contact (Fig. 4E: floors and walls moving by
 /// +-20 mm and +-2 deg). With s = sin(2 pi t / period + phase) the contact pose at time t is

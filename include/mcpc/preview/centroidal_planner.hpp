@@ -88,6 +88,21 @@ enum class PlannerStatus {
   kOutOfRange,
 };
 
+/// "ok", "reference starved", "invalid reference", "out of range" ("unknown" otherwise).
+constexpr const char* to_string(PlannerStatus s) noexcept {
+  switch (s) {
+    case PlannerStatus::kOk:
+      return "ok";
+    case PlannerStatus::kReferenceStarved:
+      return "reference starved";
+    case PlannerStatus::kInvalidReference:
+      return "invalid reference";
+    case PlannerStatus::kOutOfRange:
+      return "out of range";
+  }
+  return "unknown";
+}
+
 /// Largest magnitude of an entry of a reference sample (CoM relative to the anchor [m], Euler
 /// angles [rad], wrench [N, N m]) and of the planned state. A sample beyond it is invalid, replaced
 /// like a NaN one (kInvalidReference): finite references of 1e308 m overflowed the preview sums

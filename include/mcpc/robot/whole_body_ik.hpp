@@ -79,14 +79,31 @@ enum class IkStatus {
   /// limits), or, at the iteration cap, two position targets farther apart than the kinematic
   /// tree can ever hold the two points (WholeBodyIk::reach_bound): a proof, not a guess.
   kUnreachable,
-  kMaxIterations,  ///< iteration cap reached while still progressing (and no such proof)
+  kIterationLimit,  ///< iteration cap reached while still progressing (and no such proof)
   /// Wrong joint count, or NaN/inf in q, a target or an enabled task's weight (a weight
   /// set_weight() rejected): q left unchanged
-  kInvalidInput
+  kInvalidInput,
+  /// The name of kIterationLimit before 0.2 (every solver's cap is kIterationLimit now).
+  kMaxIterations [[deprecated("use IkStatus::kIterationLimit")]] = kIterationLimit,
 };
 
+/// "converged", "unreachable", "iteration limit", "invalid input" ("unknown" otherwise).
+constexpr const char* to_string(IkStatus s) noexcept {
+  switch (s) {
+    case IkStatus::kConverged:
+      return "converged";
+    case IkStatus::kUnreachable:
+      return "unreachable";
+    case IkStatus::kIterationLimit:
+      return "iteration limit";
+    case IkStatus::kInvalidInput:
+      return "invalid input";
+  }
+  return "unknown";
+}
+
 struct IkResult {
-  IkStatus status = IkStatus::kMaxIterations;
+  IkStatus status = IkStatus::kIterationLimit;
   int iterations = 0;                  ///< steps taken
   double max_position_error = 0.0;     ///< [m] over all selected position axes
   double max_orientation_error = 0.0;  ///< [rad] over all selected orientation axes

@@ -90,6 +90,17 @@ enum class PlantStatus : int {
   kInvalidArgument,  ///< limb index out of range, non-finite command or dt <= 0: nothing changed
 };
 
+/// "ok", "invalid argument" ("unknown" otherwise).
+constexpr const char* to_string(PlantStatus s) noexcept {
+  switch (s) {
+    case PlantStatus::kOk:
+      return "ok";
+    case PlantStatus::kInvalidArgument:
+      return "invalid argument";
+  }
+  return "unknown";
+}
+
 /// The simulated body. All runtime calls are noexcept and allocation-free.
 class CentroidalPlant {
  public:

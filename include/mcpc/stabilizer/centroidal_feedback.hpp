@@ -81,6 +81,17 @@ enum class FeedbackStatus : int {
   kNonFiniteInput,  ///< some input was NaN/inf: dw = 0 and w_bar^d = w_bar^p' (if finite, else 0)
 };
 
+/// "ok", "non-finite input" ("unknown" otherwise).
+constexpr const char* to_string(FeedbackStatus s) noexcept {
+  switch (s) {
+    case FeedbackStatus::kOk:
+      return "ok";
+    case FeedbackStatus::kNonFiniteInput:
+      return "non-finite input";
+  }
+  return "unknown";
+}
+
 struct CentroidalFeedbackResult {
   FeedbackStatus status = FeedbackStatus::kOk;
   Vector6d delta_wrench = Vector6d::Zero();              ///< dw of eq. (11) [N; N m]

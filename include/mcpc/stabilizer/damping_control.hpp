@@ -136,6 +136,24 @@ enum class DampingStatus : int {
   kNonFiniteResult,
 };
 
+/// "ok", "invalid time step", "non-finite input", "invalid rotation", "non-finite result"
+/// ("unknown" otherwise).
+constexpr const char* to_string(DampingStatus s) noexcept {
+  switch (s) {
+    case DampingStatus::kOk:
+      return "ok";
+    case DampingStatus::kInvalidTimeStep:
+      return "invalid time step";
+    case DampingStatus::kNonFiniteInput:
+      return "non-finite input";
+    case DampingStatus::kInvalidRotation:
+      return "invalid rotation";
+    case DampingStatus::kNonFiniteResult:
+      return "non-finite result";
+  }
+  return "unknown";
+}
+
 /// Input of all limbs (the first params.num_limbs entries are used).
 struct DampingInput {
   double dt = 0.0;  ///< control period [s]

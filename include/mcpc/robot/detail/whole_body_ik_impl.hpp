@@ -607,7 +607,7 @@ MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
       stalled = 0;
     }
     if (it == params_.max_iterations) {
-      res.status = out_of_reach() ? IkStatus::kUnreachable : IkStatus::kMaxIterations;
+      res.status = out_of_reach() ? IkStatus::kUnreachable : IkStatus::kIterationLimit;
       break;
     }
     e_prev = e;
