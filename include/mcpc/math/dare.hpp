@@ -14,8 +14,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <complex>
 #include <limits>
+
+#include "mcpc/math/detail/small_dense.hpp"
 
 namespace mcpc {
 
@@ -78,18 +79,34 @@ struct DareResult {
   bool ok() const noexcept { return status == DareStatus::kConverged; }
 };
 
-/// Spectral radius max |lambda_i(M)|.
+/// Spectral radius max |lambda_i(M)| (NaN when M has a non-finite entry or the eigenvalue
+/// iteration fails). Fixed sizes use detail::dense::small_spectral_radius (balancing, Hessenberg
+/// reduction and Francis QR on plain arrays: the algorithm of Eigen's EigenSolver at a fraction
+/// of its compile time, see math/detail/small_dense.hpp); dynamic sizes use Eigen::EigenSolver.
 template <typename Derived>
 double spectral_radius(const Eigen::MatrixBase<Derived>& m) noexcept {
   using Plain = typename Derived::PlainObject;
-  Eigen::EigenSolver<Plain> es(m.eval(), false);
-  if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
-  return es.eigenvalues().cwiseAbs().maxCoeff();
+  constexpr int kRows = Plain::RowsAtCompileTime;
+  if constexpr (kRows != Eigen::Dynamic && kRows == Plain::ColsAtCompileTime) {
+    const Plain a = m.eval();
+    double h[kRows][kRows];
+    for (int i = 0; i < kRows; ++i)
+      for (int j = 0; j < kRows; ++j)
+        h[i][j] = a(i, j);
+    return detail::dense::small_spectral_radius<kRows>(h);
+  } else {
+    Eigen::EigenSolver<Plain> es(m.eval(), false);
+    if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+    return es.eigenvalues().cwiseAbs().maxCoeff();
+  }
 }
 
 /// True when every mode of A that (A, B) cannot reach has |lambda| < 1 - margin.
 /// Kalman decomposition: the controllable subspace is the range of [B, AB, ..., A^{N-1} B] (rank
-/// from its SVD, relative threshold rank_tol); with U_u an orthonormal basis of its complement,
+/// from its singular values, relative threshold rank_tol, by the one-sided Jacobi SVD of
+/// math/detail/small_dense.hpp: the same decomposition as Eigen's JacobiSVD, backward stable and
+/// at least as accurate, at a fraction of its compile time; a Krylov matrix that overflows is
+/// not stabilizable); with U_u an orthonormal basis of its complement,
 /// the uncontrollable dynamics are U_u' A U_u, whose spectrum equals that of P_u A P_u (P_u the
 /// projector onto the complement) apart from zeros, which keeps every matrix fixed-size.
 ///
@@ -102,35 +119,80 @@ double spectral_radius(const Eigen::MatrixBase<Derived>& m) noexcept {
 template <int N, int M>
 bool is_stabilizable(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b,
                      double rank_tol = 1e-10, double margin = 1e-9) noexcept {
-  Eigen::Matrix<double, N, N * M> krylov;
-  Eigen::Matrix<double, N, N * M> krylov_abs;
-  Eigen::Matrix<double, N, M> block = b;
-  Eigen::Matrix<double, N, M> block_abs = b.cwiseAbs();
-  const Eigen::Matrix<double, N, N> a_abs = a.cwiseAbs();
+  // Plain arrays: krylov[i][k M + j] = (A^k B)(i, j), the same with |A|, |B| in krylov_abs.
+  double krylov[N][N * M], krylov_abs[N][N * M];
   for (int i = 0; i < N; ++i) {
-    krylov.template middleCols<M>(i * M) = block;
-    krylov_abs.template middleCols<M>(i * M) = block_abs;
-    block = a * block;
-    block_abs = a_abs * block_abs;
-  }
-  Eigen::Matrix<double, N, 1> scale;  // state i is measured in units of scale(i)
-  for (int i = 0; i < N; ++i) {
-    const double s = krylov_abs.row(i).stableNorm();
-    scale(i) = (s > 0.0 && std::isfinite(s)) ? s : 1.0;
-  }
-  krylov = scale.cwiseInverse().asDiagonal() * krylov;
-  const Eigen::Matrix<double, N, N> a_scaled =
-      scale.cwiseInverse().asDiagonal() * a * scale.asDiagonal();
-  Eigen::JacobiSVD<Eigen::Matrix<double, N, N * M>> svd(krylov, Eigen::ComputeFullU);
-  const auto& s = svd.singularValues();
-  const double smax = s.size() > 0 ? s(0) : 0.0;
-  Eigen::Matrix<double, N, N> proj = Eigen::Matrix<double, N, N>::Identity();
-  for (int i = 0; i < s.size(); ++i) {
-    if (smax > 0.0 && s(i) > rank_tol * smax) {
-      proj -= svd.matrixU().col(i) * svd.matrixU().col(i).transpose();
+    for (int j = 0; j < M; ++j) {
+      krylov[i][j] = b(i, j);
+      krylov_abs[i][j] = std::abs(b(i, j));
     }
   }
-  const double rho = spectral_radius(proj * a_scaled * proj);
+  for (int k = 1; k < N; ++k) {
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < M; ++j) {
+        double v = 0.0, v_abs = 0.0;
+        for (int l = 0; l < N; ++l) {
+          v += a(i, l) * krylov[l][(k - 1) * M + j];
+          v_abs += std::abs(a(i, l)) * krylov_abs[l][(k - 1) * M + j];
+        }
+        krylov[i][k * M + j] = v;
+        krylov_abs[i][k * M + j] = v_abs;
+      }
+    }
+  }
+  double scale[N];  // state i is measured in units of scale[i]
+  for (int i = 0; i < N; ++i) {
+    double big = 0.0;  // the 2-norm of row i of krylov_abs, scaled against overflow
+    for (int k = 0; k < N * M; ++k)
+      big = std::fmax(big, krylov_abs[i][k]);
+    double s = big;
+    if (big > 0.0 && std::isfinite(big)) {
+      double sum = 0.0;
+      for (int k = 0; k < N * M; ++k)
+        sum += (krylov_abs[i][k] / big) * (krylov_abs[i][k] / big);
+      s = big * std::sqrt(sum);
+    }
+    scale[i] = (s > 0.0 && std::isfinite(s)) ? s : 1.0;
+    for (int k = 0; k < N * M; ++k)
+      krylov[i][k] /= scale[i];
+  }
+  // Left singular vectors of the scaled Krylov matrix; a Krylov matrix that overflowed (non-finite
+  // entries) or an SVD that failed gives no rank decision: not stabilizable.
+  double u[N][N], sigma[N];
+  if (!detail::dense::small_left_singular<N, N * M>(krylov, u, sigma)) return false;
+  double smax = 0.0;
+  for (int i = 0; i < N; ++i)
+    smax = std::fmax(smax, sigma[i]);
+  // proj = I - sum of u_k u_k' over the singular values above rank_tol * smax.
+  double proj[N][N];
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j)
+      proj[i][j] = i == j ? 1.0 : 0.0;
+  for (int k = 0; k < N; ++k) {
+    if (!(smax > 0.0 && sigma[k] > rank_tol * smax)) continue;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j)
+        proj[i][j] -= u[i][k] * u[j][k];
+  }
+  // proj * (diag(scale)^-1 A diag(scale)) * proj
+  double pa[N][N], uncontrollable[N][N];
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) {
+      double v = 0.0;
+      for (int l = 0; l < N; ++l)
+        v += proj[i][l] * (a(l, j) * scale[j] / scale[l]);
+      pa[i][j] = v;
+    }
+  }
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) {
+      double v = 0.0;
+      for (int l = 0; l < N; ++l)
+        v += pa[i][l] * proj[l][j];
+      uncontrollable[i][j] = v;
+    }
+  }
+  const double rho = detail::dense::small_spectral_radius<N>(uncontrollable);
   return std::isfinite(rho) && rho < 1.0 - margin;
 }
 
@@ -140,8 +202,12 @@ template <int N, int M>
 DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, M>& b,
                          const Eigen::Matrix<double, N, N>& q, const Eigen::Matrix<double, M, M>& r,
                          const DareOptions& options = {}) noexcept {
-  using MatN = Eigen::Matrix<double, N, N>;
-  using MatM = Eigen::Matrix<double, M, M>;
+  // The arithmetic is on plain fixed-size arrays (math/detail/small_dense.hpp): the same
+  // operations as with Eigen's matrices, at a fraction of the compile time.
+  using detail::dense::SmallMat;
+  namespace dense = detail::dense;
+  using MatN = SmallMat<N, N>;
+  using MatM = SmallMat<M, M>;
   DareResult<N> out;
   out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
   auto fail = [&out](DareStatus s, const char* why) {
@@ -154,23 +220,33 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
     return fail(DareStatus::kInvalidInput,
                 "options: max_iterations >= 1 and tolerance in (0, 1e-3] needed");
   }
-  if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
+  const MatN am = dense::small_from<N, N>(a);
+  const SmallMat<N, M> bm = dense::small_from<N, M>(b);
+  const MatN qm = dense::small_from<N, N>(q);
+  const MatM rm = dense::small_from<M, M>(r);
+  if (!dense::small_all_finite(am) || !dense::small_all_finite(bm) ||
+      !dense::small_all_finite(qm) || !dense::small_all_finite(rm)) {
     return fail(DareStatus::kInvalidInput, "A, B, Q or R has a non-finite entry");
   }
-  const double rn = r.norm();
-  if ((r - r.transpose()).norm() > 1e-12 * rn) {
+  const MatN at = dense::small_transpose(am);
+  const SmallMat<M, N> bt = dense::small_transpose(bm);
+  const double rn = dense::small_norm(rm);
+  if (dense::small_norm(rm - dense::small_transpose(rm)) > 1e-12 * rn) {
     return fail(DareStatus::kInvalidInput, "R is not symmetric");
   }
-  Eigen::LLT<MatM> r_llt(r);
-  if (r_llt.info() != Eigen::Success || !(r.diagonal().minCoeff() > 0.0)) {
+  MatM r_chol;
+  bool r_diagonal_positive = true;
+  for (int i = 0; i < M; ++i)
+    r_diagonal_positive = r_diagonal_positive && rm(i, i) > 0.0;
+  if (!dense::small_cholesky(rm, r_chol) || !r_diagonal_positive) {
     return fail(DareStatus::kInvalidInput, "R is not positive definite");
   }
-  const double qn = q.norm();
-  if ((q - q.transpose()).norm() > 1e-12 * qn) {
+  const double qn = dense::small_norm(qm);
+  if (dense::small_norm(qm - dense::small_transpose(qm)) > 1e-12 * qn) {
     return fail(DareStatus::kInvalidInput, "Q is not symmetric");
   }
-  Eigen::SelfAdjointEigenSolver<MatN> q_eig(q, Eigen::EigenvaluesOnly);
-  if (q_eig.info() != Eigen::Success || q_eig.eigenvalues().minCoeff() < -1e-12 * qn) {
+  MatN q_work = qm;
+  if (!(dense::small_symmetric_min_eigenvalue<N>(q_work.v) >= -1e-12 * qn)) {
     return fail(DareStatus::kInvalidInput, "Q is not positive semidefinite");
   }
   if (!is_stabilizable<N, M>(a, b)) {
@@ -183,27 +259,45 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
 
   // Doubling: A_{k+1} = A_k W^-1 A_k, G_{k+1} = G_k + A_k W^-1 G_k A_k', H_{k+1} = H_k + A_k' H_k
   // W^-1 A_k with W = I + G_k H_k; H_k increases monotonically to P.
-  MatN ak = a;
-  MatN gk = b * r_llt.solve(b.transpose());
-  MatN hk = q;
+  const MatN identity = dense::small_identity<N>();
+  MatN ak = am;
+  MatN gk = bm * dense::small_cholesky_solve(r_chol, bt);
+  MatN hk = qm;
   bool converged = false;
   int it = 0;
   while (it < options.max_iterations) {
     ++it;
-    const MatN w = MatN::Identity() + gk * hk;
-    Eigen::PartialPivLU<MatN> lu(w);
-    const MatN w_a = lu.solve(ak);
-    const MatN w_g = lu.solve(gk);
-    const MatN h_next = hk + ak.transpose() * hk * w_a;
-    const MatN g_next = gk + ak * w_g * ak.transpose();
-    ak = (ak * w_a).eval();
-    if (!h_next.allFinite() || !g_next.allFinite() || !ak.allFinite()) {
+    // W^-1 [A_k, G_k] by one LU factorization (partial pivoting) of W.
+    MatN lu = identity + gk * hk;
+    double rhs[N][2 * N];
+    int perm[N];
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        rhs[i][j] = ak(i, j);
+        rhs[i][N + j] = gk(i, j);
+      }
+    }
+    dense::small_lu<N>(lu.v, perm);
+    dense::small_lu_solve<N, 2 * N>(lu.v, perm, rhs);
+    MatN w_a, w_g;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        w_a(i, j) = rhs[i][j];
+        w_g(i, j) = rhs[i][N + j];
+      }
+    }
+    const MatN ak_t = dense::small_transpose(ak);
+    const MatN h_next = hk + ak_t * hk * w_a;
+    const MatN g_next = gk + ak * w_g * ak_t;
+    ak = ak * w_a;
+    if (!dense::small_all_finite(h_next) || !dense::small_all_finite(g_next) ||
+        !dense::small_all_finite(ak)) {
       return fail(DareStatus::kNumericalFailure, "non-finite value in the doubling iteration");
     }
-    const double change = (h_next - hk).norm();
-    hk = 0.5 * (h_next + h_next.transpose());
-    gk = 0.5 * (g_next + g_next.transpose());
-    if (change <= options.tolerance * hk.norm()) {
+    const double change = dense::small_norm(h_next - hk);
+    hk = dense::small_symmetric_part(h_next);
+    gk = dense::small_symmetric_part(g_next);
+    if (change <= options.tolerance * dense::small_norm(hk)) {
       converged = true;
       break;
     }
@@ -212,36 +306,61 @@ DareResult<N> solve_dare(const Eigen::Matrix<double, N, N>& a, const Eigen::Matr
   // cond(W) ~ 1e8), so the iterate is accurate to ~1e-10 only. Newton steps on the residual
   // (Hewer 1971) restore full accuracy: with A_c from the current P, solve the Stein equation
   // A_c' dP A_c - dP = -Res(P) (Kronecker form, N^2 x N^2) and keep dP while it helps.
-  auto residual_of = [&](const MatN& p, Eigen::Matrix<double, M, N>& k) {
-    const MatM s = r + b.transpose() * p * b;
-    k = s.llt().solve(b.transpose() * p * a);
-    return MatN(a.transpose() * p * a + q - a.transpose() * p * b * k - p);
+  // Res(P) = A'PA + Q - A'PB K - P with K = (R + B'PB)^-1 B'PA; a non-positive R + B'PB (not
+  // possible for R > 0 and P >= 0 but for rounding) makes it NaN.
+  auto residual_of = [&](const MatN& p, SmallMat<M, N>& k) {
+    const SmallMat<M, N> btp = bt * p;
+    MatM s_chol;
+    if (!dense::small_cholesky(rm + btp * bm, s_chol)) {
+      for (int i = 0; i < M; ++i)
+        for (int j = 0; j < N; ++j)
+          k(i, j) = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      k = dense::small_cholesky_solve(s_chol, btp * am);
+    }
+    const MatN atp = at * p;
+    return MatN(atp * am + qm - atp * bm * k - p);
   };
-  Eigen::Matrix<double, M, N> k;
+  SmallMat<M, N> k;
   MatN res = residual_of(hk, k);
   for (int newton = 0; newton < 3 && converged; ++newton) {
-    const MatN ac = a - b * k;
-    Eigen::Matrix<double, N * N, N * N> stein;
+    const MatN ac = am - bm * k;
+    // vec(dP) (column-major) solves (I - A_c' (x) A_c') vec(dP) = vec(Res): block (i, j) of the
+    // Kronecker product is A_c(j, i) A_c'.
+    double stein[N * N][N * N], dp[N * N][1];
+    int perm[N * N];
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j)
-        stein.template block<N, N>(i * N, j * N) = ac(j, i) * ac.transpose();
-    stein = Eigen::Matrix<double, N * N, N * N>::Identity() - stein;
-    Eigen::Matrix<double, N * N, 1> rhs =
-        Eigen::Map<const Eigen::Matrix<double, N * N, 1>>(res.data());
-    const Eigen::Matrix<double, N * N, 1> dp_vec = stein.partialPivLu().solve(rhs);
-    MatN p_new = hk + Eigen::Map<const MatN>(dp_vec.data());
-    p_new = 0.5 * (p_new + p_new.transpose()).eval();
-    Eigen::Matrix<double, M, N> k_new;
+        for (int r2 = 0; r2 < N; ++r2)
+          for (int c2 = 0; c2 < N; ++c2)
+            stein[i * N + r2][j * N + c2] =
+                (i * N + r2 == j * N + c2 ? 1.0 : 0.0) - ac(j, i) * ac(c2, r2);
+    for (int i = 0; i < N * N; ++i)
+      dp[i][0] = res(i % N, i / N);
+    dense::small_lu<N * N>(stein, perm);
+    dense::small_lu_solve<N * N, 1>(stein, perm, dp);
+    MatN p_new = hk;
+    for (int i = 0; i < N * N; ++i)
+      p_new(i % N, i / N) += dp[i][0];
+    p_new = dense::small_symmetric_part(p_new);
+    SmallMat<M, N> k_new;
     const MatN res_new = residual_of(p_new, k_new);
-    if (!res_new.allFinite() || !(res_new.norm() < res.norm())) break;
+    if (!dense::small_all_finite(res_new) ||
+        !(dense::small_norm(res_new) < dense::small_norm(res))) {
+      break;
+    }
     hk = p_new;
     k = k_new;
     res = res_new;
   }
-  out.p = hk;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j)
+      out.p(i, j) = hk(i, j);
   out.iterations = it;
-  out.residual = res.norm() / std::max(hk.norm(), std::numeric_limits<double>::min());
-  out.spectral_radius = spectral_radius(a - b * k);
+  out.residual =
+      dense::small_norm(res) / std::max(dense::small_norm(hk), std::numeric_limits<double>::min());
+  MatN closed_loop = am - bm * k;
+  out.spectral_radius = dense::small_spectral_radius<N>(closed_loop.v);
   if (!std::isfinite(out.residual) || !std::isfinite(out.spectral_radius)) {
     out.p.setConstant(std::numeric_limits<double>::quiet_NaN());
     return fail(DareStatus::kNumericalFailure, "non-finite residual or closed-loop spectrum");
