@@ -6,6 +6,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "mcpc/math/detail/small_dense.hpp"
+
 namespace mcpc {
 
 /// Matrix exponential by scaling and squaring with a Taylor series.
@@ -49,15 +51,28 @@ struct DiscreteLti {
 
 /// Exact zero-order-hold discretization with period dt [s]:
 /// A_d = exp(A dt), B_d = int_0^dt exp(A s) ds B, from the exponential of [[A, B], [0, 0]] dt.
+///
+/// On plain arrays (detail::dense::small_expm, the algorithm of matrix_exp above): the planner
+/// discretizes in every translation unit that includes it (header-only), and the Eigen
+/// expressions of a fixed-size (Nx + Nu) x (Nx + Nu) exponential cost about half a second of g++
+/// time there.
 template <int Nx, int Nu, int Ny>
 DiscreteLti<Nx, Nu, Ny> discretize_zoh(const ContinuousLti<Nx, Nu, Ny>& sys, double dt) {
-  Eigen::Matrix<double, Nx + Nu, Nx + Nu> m = Eigen::Matrix<double, Nx + Nu, Nx + Nu>::Zero();
-  m.template topLeftCorner<Nx, Nx>() = sys.a * dt;
-  m.template topRightCorner<Nx, Nu>() = sys.b * dt;
-  const Eigen::Matrix<double, Nx + Nu, Nx + Nu> e = matrix_exp(m);
+  constexpr int kN = Nx + Nu;
+  detail::dense::SmallMat<kN, kN> m;
+  for (int i = 0; i < kN; ++i) {
+    for (int j = 0; j < kN; ++j) {
+      m.v[i][j] = i >= Nx ? 0.0 : (j < Nx ? sys.a(i, j) : sys.b(i, j - Nx)) * dt;
+    }
+  }
+  const detail::dense::SmallMat<kN, kN> e = detail::dense::small_expm(m);
   DiscreteLti<Nx, Nu, Ny> d;
-  d.a = e.template topLeftCorner<Nx, Nx>();
-  d.b = e.template topRightCorner<Nx, Nu>();
+  for (int i = 0; i < Nx; ++i) {
+    for (int j = 0; j < Nx; ++j)
+      d.a(i, j) = e.v[i][j];
+    for (int j = 0; j < Nu; ++j)
+      d.b(i, j) = e.v[i][Nx + j];
+  }
   d.c = sys.c;
   d.dt = dt;
   return d;

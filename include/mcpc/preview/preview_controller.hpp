@@ -63,35 +63,41 @@ class PreviewController {
   /// Recomputes every gain for a new continuous system (e.g. a new mass), same dt and horizon.
   /// Not for the control loop: it solves a Riccati equation and N small products.
   void set_system(const ContinuousLti<Nx, Nu, Ny>& sys) {
+    // The set-up is on plain fixed-size arrays (math/detail/small_dense.hpp), the same
+    // operations in the same order as the Eigen expressions they replace: the planner builds its
+    // axes in every translation unit that includes it (header-only mode), and the Eigen
+    // products, LLT and inverse here cost about 3 s of g++ time per unit.
+    namespace dense = detail::dense;
+    using dense::SmallMat;
     const DiscreteLti<Nx, Nu, Ny> d = discretize_zoh(sys, params_.dt);
-    const Eigen::Matrix<double, Nx, Nx> q_state = d.c.transpose() * params_.q * d.c;
+    const SmallMat<Nx, Nx> a = dense::small_from<Nx, Nx>(d.a);
+    const SmallMat<Nx, Nu> b = dense::small_from<Nx, Nu>(d.b);
+    const SmallMat<Nu, Nx> bt = dense::small_transpose(b);
+    const SmallMat<Nx, Ny> cq = dense::small_transpose(dense::small_from<Ny, Nx>(d.c)) *
+                                dense::small_from<Ny, Ny>(params_.q);  // C'Q
+    const SmallMat<Nu, Nu> rm = dense::small_from<Nu, Nu>(params_.r);
+    Eigen::Matrix<double, Nx, Nx> q_state;
+    dense::small_to(cq * dense::small_from<Ny, Nx>(d.c), q_state);
     const DareResult<Nx> res = solve_dare<Nx, Nu>(d.a, d.b, q_state, params_.r, params_.dare);
     if (!res.ok()) {
       throw std::invalid_argument(std::string("PreviewController: Riccati equation: ") +
                                   res.message);
     }
-    const Eigen::Matrix<double, Nu, Nu> s = params_.r + d.b.transpose() * res.p * d.b;
-    const Eigen::LLT<Eigen::Matrix<double, Nu, Nu>> s_llt(s);
-    FeedbackGain k = s_llt.solve(d.b.transpose() * res.p * d.a);
-    const Eigen::Matrix<double, Nx, Nx> ac_t = (d.a - d.b * k).transpose();
-    const Eigen::Matrix<double, Nu, Nx> sb = s_llt.solve(d.b.transpose());
+    const SmallMat<Nx, Nx> p = dense::small_from<Nx, Nx>(res.p);
+    const SmallMat<Nu, Nx> btp = bt * p;
+    SmallMat<Nu, Nu> s_chol;  // S = R + B'PB > 0 for R > 0 and P >= 0 (solve_dare checked both)
+    if (!dense::small_cholesky(rm + btp * b, s_chol)) {
+      throw std::invalid_argument("PreviewController: R + B'PB is not positive definite");
+    }
+    const SmallMat<Nu, Nx> k = dense::small_cholesky_solve(s_chol, btp * a);
+    const SmallMat<Nx, Nx> ac_t = dense::small_transpose(a - b * k);
     // F_i = S^-1 B' (A_c')^(i-1) C'Q, computed as F_i = H_i C'Q with the Nu x Nx row recursion
     // H_1 = S^-1 B', H_{i+1} = H_i A_c' (the same products as X_{i+1} = A_c' X_i, associated the
     // other way). It is a chain of N dependent steps: written on plain arrays so that H stays in
     // registers (Eigen's aliasing-safe x = A x went through the stack on every step, which made
     // this loop ~80 cycles per step, most of the planner's construction).
-    const Eigen::Matrix<double, Nx, Ny> cq = d.c.transpose() * params_.q;
+    SmallMat<Nu, Nx> h = dense::small_cholesky_solve(s_chol, bt);
     const int n = params_.horizon;
-    double h[Nu][Nx], hn[Nu][Nx], ac[Nx][Nx], cqa[Nx][Ny];
-    for (int r = 0; r < Nu; ++r)
-      for (int c = 0; c < Nx; ++c)
-        h[r][c] = sb(r, c);
-    for (int r = 0; r < Nx; ++r) {
-      for (int c = 0; c < Nx; ++c)
-        ac[r][c] = ac_t(r, c);
-      for (int c = 0; c < Ny; ++c)
-        cqa[r][c] = cq(r, c);
-    }
     double* f = f_.data();  // column-major Nu x (Ny N): F_i(r, c) at ((i - 1) Ny + c) Nu + r
     const int last = params_.terminal ? n - 1 : n;
     for (int i = 0; i < last; ++i) {
@@ -99,36 +105,24 @@ class PreviewController {
         for (int c = 0; c < Ny; ++c) {
           double acc = 0.0;
           for (int j = 0; j < Nx; ++j)
-            acc += h[r][j] * cqa[j][c];
+            acc += h.v[r][j] * cq.v[j][c];
           f[(i * Ny + c) * Nu + r] = acc;
         }
       }
-      for (int r = 0; r < Nu; ++r) {
-        for (int c = 0; c < Nx; ++c) {
-          double acc = 0.0;
-          for (int j = 0; j < Nx; ++j)
-            acc += h[r][j] * ac[j][c];
-          hn[r][c] = acc;
-        }
-      }
-      for (int r = 0; r < Nu; ++r)
-        for (int c = 0; c < Nx; ++c)
-          h[r][c] = hn[r][c];
+      h = h * ac_t;
     }
     if (params_.terminal) {
       // F_N = S^-1 B' (A_c')^(N-1) (I - A_c')^-1 C'Q: (A_c')^(N-1) commutes with (I - A_c')^-1.
-      Eigen::Matrix<double, Nu, Nx> hm;
+      const SmallMat<Nx, Nx> tail = dense::small_inverse(dense::small_identity<Nx>() - ac_t);
+      const SmallMat<Nu, Ny> fn = (h * tail) * cq;
       for (int r = 0; r < Nu; ++r)
-        for (int c = 0; c < Nx; ++c)
-          hm(r, c) = h[r][c];
-      const Eigen::Matrix<double, Nx, Nx> tail =
-          (Eigen::Matrix<double, Nx, Nx>::Identity() - ac_t).inverse();
-      f_.template middleCols<Ny>((n - 1) * Ny) = hm * tail * cq;
+        for (int c = 0; c < Ny; ++c)
+          f[((n - 1) * Ny + c) * Nu + r] = fn.v[r][c];
     }
     sys_ = d;
-    k_ = k;
+    dense::small_to(k, k_);
     dare_ = res;
-    closed_loop_ = ac_t.transpose();
+    dense::small_to(dense::small_transpose(ac_t), closed_loop_);
   }
 
   /// u[k] = -K x[k] + sum_{i=1..N} F_i y_ref[k+i] (eq. 5); refs.col(i-1) = y_ref[k+i], at least
