@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages mcpc needs to build, test (clang-14 and libFuzzer: the sanitizer
 # stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests;
-# dart-doc for the Atlas v3 URDF and meshes (examples/robots/atlas_v3.yaml).
+# dart-doc for the Atlas v3 URDF and meshes (examples/robots/atlas_v3.yaml); GNU time for the
+# compile-budget tests (tests/compile_budget).
 # Uses sudo when not root; does nothing when everything is already installed.
 set -euo pipefail
 packages=(
-  build-essential cmake git pkg-config clang-format
+  build-essential cmake git pkg-config clang-format time
   libeigen3-dev liburdfdom-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev

@@ -24,6 +24,8 @@
 #                          header-only mode to check that mode links and agrees with the compiled
 #                          one; the code it runs is the same the other tests run instrumented, and
 #                          the gcc stage checks the mode. It was the longest compile of this stage.
+#   tests/compile_budget   (not added: MCPC_SKIP_TEST_MODULES) times a header-only compile with
+#                          gcc's budget; nothing in it runs instrumented. The gcc stage runs it.
 # The MuJoCo backend and the full-body humanoid runs (tests/mujoco, tests/humanoid) are left out
 # by default (-DMCPC_WITH_MUJOCO=OFF) to keep CI within its 30 minutes: they add about 4 minutes
 # of build and 2 of tests under the sanitizers. MCPC_ASAN_MUJOCO=1 includes them (measured clean:
@@ -43,7 +45,7 @@ start=$(date +%s)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DMCPC_BUILD_BENCHMARKS=OFF -DMCPC_BUILD_EXAMPLES=OFF \
-  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=ON -DMCPC_WITH_PYTHON=OFF -DMCPC_SKIP_TEST_MODULES=header_only \
+  -DMCPC_BUILD_FUZZERS=ON -DMCPC_WERROR=ON -DMCPC_WITH_PYTHON=OFF "-DMCPC_SKIP_TEST_MODULES=header_only;compile_budget" \
   -DMCPC_SKIP_TEST_FILES=test_dare \
   -DMCPC_WITH_MUJOCO="$([ "${MCPC_ASAN_MUJOCO:-0}" = "1" ] && echo ON || echo OFF)" "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
