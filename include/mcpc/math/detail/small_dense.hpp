@@ -1,13 +1,14 @@
-// Small fixed-size dense linear algebra on plain arrays for the Riccati solver (math/dare.hpp):
-// products, LU and Cholesky solves, the symmetric eigenvalues of the PSD test, the closed-loop
-// spectral radius and the singular vectors of the Kalman rank tests.
+// Small fixed-size dense linear algebra on plain arrays for the Riccati solver (math/dare.hpp)
+// and the preview gains' set-up (preview/preview_controller.hpp, math/lti.hpp): products, LU and
+// Cholesky solves, the inverse, the matrix exponential, the symmetric eigenvalues of the PSD
+// test, the closed-loop spectral radius and the singular vectors of the Kalman rank tests.
 //
 // Written without Eigen's expression templates because the solver is compiled wherever the
-// planner is (header-only mode, mcpc::core): instantiating it with Eigen's solvers cost about
-// 30 s of g++ time and 1.3 GB per translation unit (Eigen::EigenSolver about 10 s, the JacobiSVD
-// of the 3 x 9 detectability Krylov matrix 7 s, SelfAdjointEigenSolver, PartialPivLU and the
-// fixed-size product expressions the rest); these loops cost about a second. They are the same
-// algorithms, not approximations:
+// planner is (header-only mode, mcpc::core): a unit with one solve_dare<3, 1> call took 45 s of
+// g++ 12 time at -O2 and 1.3 GB with Eigen's EigenSolver, JacobiSVD, SelfAdjointEigenSolver,
+// PartialPivLU and LLT (measured on a loaded machine); with these loops it takes 2.1 s and 0.23
+// GB, 0.7 s more than a unit with Eigen/Dense alone (docs/performance.md, "Compile time"). They
+// are the same algorithms, not approximations:
 //
 // - small_spectral_radius: exact power-of-2 balancing (Parlett and Reinsch 1969), Householder
 //   reduction to Hessenberg form, then the Francis double-shift QR iteration to the real Schur
