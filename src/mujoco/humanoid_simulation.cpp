@@ -24,6 +24,7 @@
 #endif
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/math/stats.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
@@ -52,13 +53,6 @@ bool file_exists(const std::string& p) {
 void max_keeping_nan(double& m, double v) {
   if (std::isnan(m)) return;
   if (!(v <= m)) m = v;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
 }
 
 // The description file of a run: the options' robot, else the humanoid's beside its models.
@@ -322,8 +316,9 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   robot::IkResult ir = homotopy(q0, from);
   // A hand the homotopy leaves in a local minimum (joint limits on the way: Atlas's arms have
   // one-sided elbow and forearm ranges) starts again from random joint positions of its own
-  // chain (the joints no other limb shares), the same seeds every run.
-  constexpr int kRetries = 32;
+  // chain (the joints no other limb shares), the same seeds every run: the hands are put on their
+  // targets first with the base held, and the whole body follows from there.
+  constexpr int kRetries = 128;
   if (ir.status != robot::IkStatus::kConverged) {
     std::vector<int> own[kNumStandardLimbs];
     std::vector<int> uses(static_cast<std::size_t>(model.num_joints()), 0);
@@ -347,6 +342,24 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
       }
     }
     robot::Kinematics kin(model);
+    // The hands alone first (the base free to move but upright), so that the whole-body solve
+    // starts with them on their targets and moves the feet and the CoM to theirs.
+    robot::WholeBodyIkParams hp = ikp;
+    hp.max_tasks = 1 + kNumStandardLimbs;
+    robot::WholeBodyIk hands(model, hp);
+    hands.set_target_rotation(hands.add_base_orientation_task(Vector3d::Constant(10.0)), base0);
+    std::array<int, kNumStandardLimbs> hand_task{};
+    hand_task.fill(-1);
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (own[li].empty()) continue;
+      hand_task[li] = hands.add_frame_task(task_frame[li], Vector6d::Constant(100.0));
+      robot::Pose target;
+      target.position = in0.limbs[li].position;
+      target.rotation = in0.limbs[li].rotation;
+      hands.set_target(hand_task[li], target);
+    }
+    hands.set_posture(posture);
     robot::IkResult best = ir;
     robot::Configuration best_q = q0;
     for (int seed = 1; seed <= kRetries && ir.status != robot::IkStatus::kConverged; ++seed) {
@@ -360,12 +373,12 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
           q.joints(j) = std::uniform_real_distribution<double>(lo, hi)(rng);
         }
       }
+      if (hands.solve(q).status != robot::IkStatus::kConverged) continue;
       kin.update(q);
       std::array<robot::Pose, kNumStandardLimbs> a = from;
       for (int l = 0; l < kNumStandardLimbs; ++l) {
         const std::size_t li = static_cast<std::size_t>(l);
-        if (own[li].empty()) continue;
-        a[li] = kin.frame_pose(task_frame[li]);
+        if (task[li] >= 0) a[li] = kin.frame_pose(task_frame[li]);
       }
       ir = homotopy(q, a);
       if (ir.status == robot::IkStatus::kConverged) q0 = q;
@@ -824,8 +837,13 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     res.desired_projection_force = sum_df / n;
     res.desired_projection_moment = sum_dm / n;
   }
-  res.update_p50 = percentile(update_us, 0.5);
-  res.update_p99 = percentile(update_us, 0.99);
+  const auto update_percentile = [&](double p) {
+    return update_us.empty()
+               ? 0.0
+               : math::percentile(update_us, p, math::PercentileMethod::kNearestIndex);
+  };
+  res.update_p50 = update_percentile(50.0);
+  res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
 #ifdef MCPC_MUJOCO_RENDERER
   if (film.size() > 0) film.write_png(opt.filmstrip_path);

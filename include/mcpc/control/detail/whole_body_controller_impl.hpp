@@ -30,6 +30,113 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   return p;
 }
 
+[[noreturn]] MCPC_INLINE void bad_limb_frame(int limb, const char* field, const std::string& name,
+                                             const std::string& why) {
+  throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(limb) + "]." +
+                              field + " = '" + name + "' " + why);
+}
+
+// The frames of the limbs against the model's link tree (any robot passes through here): every
+// limb has its own end, not on another's chain; a limb's F/T frame lies between the base and its
+// end (and its grasp frame); its payloads are distal to that sensor (or the sensor's own link) and
+// belong to no other limb; the IMU is on the trunk, not on a limb. Throws std::invalid_argument
+// naming the field and the frame.
+MCPC_INLINE void check_limb_frames(const robot::RobotModel& m, const WholeBodyControllerParams& p,
+                                   const std::array<int, kNumStandardLimbs>& end,
+                                   const std::array<int, kNumStandardLimbs>& ft,
+                                   const std::array<int, kNumStandardLimbs>& grasp, int imu) {
+  auto at = [](const std::array<int, kNumStandardLimbs>& a, int l) {
+    return a[static_cast<std::size_t>(l)];
+  };
+  auto name = [&m](int f) { return "'" + m.frame(f).name + "'"; };
+  // Ends: distinct, none on the chain of another.
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    if (at(end, l) < 0) continue;
+    for (int k = 0; k < l; ++k) {
+      if (at(end, k) < 0) continue;
+      if (at(end, k) == at(end, l)) {
+        bad_limb_frame(l, "end", m.frame(at(end, l)).name,
+                       "is also limbs[" + std::to_string(k) + "].end: limbs do not share ends");
+      }
+      if (m.frame_on_chain(at(end, k), at(end, l)) || m.frame_on_chain(at(end, l), at(end, k))) {
+        bad_limb_frame(l, "end", m.frame(at(end, l)).name,
+                       "and limbs[" + std::to_string(k) + "].end " + name(at(end, k)) +
+                           " lie on one chain: one limb would be part of the other");
+      }
+    }
+  }
+  // The part of the tree each limb alone hangs from: up from its end while the parent link
+  // carries no other limb's end and is not the root.
+  std::array<int, kNumStandardLimbs> branch{};
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    int top = at(end, l);
+    while (top >= 0) {
+      const int parent = m.frame(top).parent;
+      bool shared = parent <= 0;  // the root link (or the end is the root)
+      for (int k = 0; k < kNumStandardLimbs && !shared; ++k) {
+        shared = k != l && at(end, k) >= 0 && m.frame_on_chain(parent, at(end, k));
+      }
+      if (shared) break;
+      top = parent;
+    }
+    branch[static_cast<std::size_t>(l)] = top;
+  }
+  std::vector<int> payloads;  // every limb's, to find one named twice
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const WholeBodyLimbFrames& f = p.limbs[static_cast<std::size_t>(l)];
+    const int e = at(end, l), s = at(ft, l), g = at(grasp, l);
+    if (s >= 0) {
+      if (e >= 0 && (s == 0 || !m.frame_on_chain(s, e))) {
+        bad_limb_frame(l, "ft", f.ft,
+                       "is not between the base and limbs[" + std::to_string(l) + "].end " +
+                           name(e) + " (a limb's F/T sensor lies on its chain; swapped limbs?)");
+      }
+      if (g >= 0 && !m.frame_on_chain(s, g)) {
+        bad_limb_frame(l, "ft", f.ft,
+                       "is not between the base and limbs[" + std::to_string(l) + "].grasp " +
+                           name(g) + " (the grasp frame's wrench is what this sensor measures)");
+      }
+      for (int k = 0; k < l; ++k) {
+        if (at(ft, k) == s) {
+          bad_limb_frame(l, "ft", f.ft, "is also limbs[" + std::to_string(k) + "].ft");
+        }
+      }
+    }
+    if (g >= 0 && e >= 0 && !m.frame_on_chain(branch[static_cast<std::size_t>(l)], g)) {
+      bad_limb_frame(l, "grasp", f.grasp,
+                     "is not on limbs[" + std::to_string(l) + "] (below " +
+                         name(branch[static_cast<std::size_t>(l)]) + ")");
+    }
+    for (const std::string& pname : f.payload) {
+      const int pf = m.find_frame(pname);  // resolved (known) by the caller
+      if (s < 0) {
+        bad_limb_frame(l, "payload", pname,
+                       "is given without an F/T frame (a payload is what lies beyond the sensor)");
+      }
+      if (!m.frame_on_chain(s, pf)) {
+        bad_limb_frame(l, "payload", pname,
+                       "is not distal to limbs[" + std::to_string(l) + "].ft '" + f.ft +
+                           "': the sensor does not carry its weight");
+      }
+      if (std::find(payloads.begin(), payloads.end(), pf) != payloads.end()) {
+        bad_limb_frame(l, "payload", pname, "is named twice (in this limb or another's)");
+      }
+      payloads.push_back(pf);
+    }
+  }
+  // The IMU: on the trunk, not on the part of the tree a single limb hangs from.
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const int top = branch[static_cast<std::size_t>(l)];
+    if (top > 0 && m.frame_on_chain(top, imu)) {  // an end on the root link hangs no branch
+      throw std::invalid_argument("WholeBodyControllerParams.estimator.imu_frame = '" +
+                                  p.estimator.imu_frame + "' lies on limbs[" + std::to_string(l) +
+                                  "] (at or below " + name(top) + ", which only limbs[" +
+                                  std::to_string(l) + "].end " + name(at(end, l)) +
+                                  " hangs from): the IMU must be on the trunk");
+    }
+  }
+}
+
 MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name, const char* field,
                         int limb) {
   if (name.empty()) return -1;
@@ -82,6 +189,10 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
   if (ik_max_iterations < 1) {
     throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
                                 std::to_string(ik_max_iterations) + " must be >= 1");
+  }
+  if (!(early_touchdown_depth >= 0.0)) {  // NaN fails too; infinity turns it off
+    throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_depth = " +
+                                std::to_string(early_touchdown_depth) + " must be >= 0 [m]");
   }
   if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
     throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
@@ -191,11 +302,8 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
       payload_frames_[li].push_back(pf);
       payload_mass_[li] += model.frame(pf).mass;
     }
-    if (ft_frame_[li] < 0 && !payload_frames_[li].empty()) {
-      throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(l) +
-                                  "]: payload frames given without an F/T frame");
-    }
   }
+  check_limb_frames(model, params_, end_frame_, ft_frame_, grasp_frame_, imu_frame_);
   out_.command = JointCommands(layout_);
   out_.measured_wrench.fill(Vector6d::Zero());
   out_.measured_wrench_world.fill(Vector6d::Zero());
@@ -275,32 +383,52 @@ MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
   // foothold) with the weight of its measured force, so the anchor moves continuously as the load
   // shifts between limbs. A limb that has not touched yet does not vote (when none has, all vote
   // equally at their planned positions).
+  // A foot out of C^d that touched down early (early_touchdown_depth) votes too, at the point
+  // where it touched: when the load moves onto it before its contact phase, the support foot
+  // it leaves may lift or slide.
   const contact::ContactSet& contacts = *input.contacts;
+  std::array<int, kNumStandardLimbs> voter{};
+  std::array<Vector3d, kNumStandardLimbs> voter_at{};
+  int n = 0;
   bool any_touched = false;
-  for (int i = 0; i < contacts.size(); ++i) {
-    any_touched = any_touched || touched_[static_cast<std::size_t>(contacts[i].limb())];
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (contacts.find(l) != nullptr) {
+      any_touched = any_touched || touched_[li];
+    } else if (early_touch_[li] == EarlyTouch::kTouched) {
+      any_touched = true;
+    }
+  }
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    if (contacts.find(l) != nullptr) {
+      if (any_touched && !touched_[li]) continue;
+      // The foothold moves with its contact (moving floors): p^d plus the offset of touchdown.
+      voter_at[static_cast<std::size_t>(n)] =
+          input.limbs[li].position + (any_touched ? foothold_[li] : Vector3d::Zero());
+    } else if (early_touch_[li] == EarlyTouch::kTouched) {
+      voter_at[static_cast<std::size_t>(n)] = touch_point_[li];
+    } else {
+      continue;
+    }
+    voter[static_cast<std::size_t>(n++)] = l;
   }
   double total = 0.0;
-  int voters = 0;
-  for (int i = 0; i < contacts.size(); ++i) {
-    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
-    if (any_touched && !touched_[li]) continue;
-    total += out_.measured_wrench[li].head<3>().norm();
-    ++voters;
+  for (int k = 0; k < n; ++k) {
+    total += out_.measured_wrench[static_cast<std::size_t>(voter[static_cast<std::size_t>(k)])]
+                 .head<3>()
+                 .norm();
   }
   const double floor = params_.anchor_min_force_fraction * model_->total_mass() * kGravity;
-  const double extra = total < floor ? (floor - total) / voters : 0.0;
+  const double extra = total < floor ? (floor - total) / n : 0.0;
   Vector3d p_b = Vector3d::Zero();
   double sum = 0.0;
   int anchor = -1;
-  for (int i = 0; i < contacts.size(); ++i) {
-    const std::size_t li = static_cast<std::size_t>(contacts[i].limb());
-    if (any_touched && !touched_[li]) continue;
+  for (int k = 0; k < n; ++k) {
+    const std::size_t li = static_cast<std::size_t>(voter[static_cast<std::size_t>(k)]);
     const double w = out_.measured_wrench[li].head<3>().norm() + extra;
     const Vector3d end_b = kin_.frame_pose(frame_[li]).position;
-    // The foothold moves with its contact (moving floors): p^d plus the offset found at touchdown.
-    const Vector3d at = input.limbs[li].position + (any_touched ? foothold_[li] : Vector3d::Zero());
-    p_b += w * (at - r_b * end_b);
+    p_b += w * (voter_at[static_cast<std::size_t>(k)] - r_b * end_b);
     sum += w;
     if (anchor < 0) anchor = frame_[li];
   }
@@ -377,6 +505,8 @@ MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
     touched_[li] = l < num_limbs_ && input.contacts->find(l) != nullptr;
     ik_offset_[li].setZero();
     placement_[li].setZero();
+    early_touch_[li] = EarlyTouch::kIdle;
+    unloaded_time_[li] = 0.0;
     was_active_[li] = input.limbs[li].active;
     start_offset_p_[li].setZero();
     start_offset_r_[li].setZero();
@@ -544,6 +674,44 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
       placement_[li] += follow * (d - placement_[li]);
       const double n = placement_[li].norm();
       if (n > params_.max_grasp_placement) placement_[li] *= params_.max_grasp_placement / n;
+    }
+  }
+
+  // Early touchdown: a foot that lands before its contact phase (a floor higher than planned)
+  // would otherwise be driven on into it by position control (K_f = 0 out of contact, Table II)
+  // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
+  // side of the plane of the touch; the offset that does so is where the foothold blend starts
+  // when the contact phase begins, so nothing jumps.
+  const double touch_force = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  for (int l = 0; l < num_limbs_; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const bool swing = std::isfinite(params_.early_touchdown_depth) && is_foot(l) &&
+                       input.limbs[li].active && !input.limbs[li].grasp &&
+                       input.contacts->find(l) == nullptr;
+    const Vector3d f = out_.measured_wrench_world[li].head<3>();
+    if (!swing) {
+      early_touch_[li] = EarlyTouch::kIdle;
+      unloaded_time_[li] = 0.0;
+      continue;
+    }
+    const Vector3d path = co.limbs[li].compliance_position + start_offset_p_[li];
+    if (early_touch_[li] == EarlyTouch::kIdle) {
+      // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
+      // are not taken for a landing.
+      unloaded_time_[li] =
+          f.norm() < touch_force ? unloaded_time_[li] + params_.controller.planner.control_dt : 0.0;
+      if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
+    } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
+      early_touch_[li] = EarlyTouch::kTouched;
+      // Where the foot is (the estimate), not its target, which leads it by the servo's lag.
+      const robot::Configuration& q = estimator_.configuration();
+      touch_point_[li] = q.base_position + q.base_rotation * kin_.frame_pose(frame_[li]).position;
+      touch_normal_[li] = input.limbs[li].rotation.col(2);
+    }
+    if (early_touch_[li] == EarlyTouch::kTouched) {
+      const double beyond =
+          (touch_point_[li] - path).dot(touch_normal_[li]) - params_.early_touchdown_depth;
+      ik_offset_[li] = std::max(0.0, beyond) * touch_normal_[li];
     }
   }
 
