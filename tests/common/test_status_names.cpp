@@ -65,13 +65,14 @@ TEST(StatusNames, EveryEnumeratorHasItsOwnName) {
   expect_names({PlannerStatus::kOk, PlannerStatus::kReferenceStarved,
                 PlannerStatus::kInvalidReference, PlannerStatus::kOutOfRange},
                "PlannerStatus");
-  expect_names({NnlsStatus::kConverged, NnlsStatus::kInaccurate, NnlsStatus::kIterationLimit,
-                NnlsStatus::kInvalidInput, NnlsStatus::kOutOfRange},
+  expect_names({contact::NnlsStatus::kConverged, contact::NnlsStatus::kInaccurate,
+                contact::NnlsStatus::kIterationLimit, contact::NnlsStatus::kInvalidInput,
+                contact::NnlsStatus::kOutOfRange},
                "NnlsStatus");
-  expect_names(
-      {WrenchStatus::kConverged, WrenchStatus::kInaccurate, WrenchStatus::kIterationLimit,
-       WrenchStatus::kNoContact, WrenchStatus::kInvalidInput, WrenchStatus::kCapacityExceeded},
-      "WrenchStatus");
+  expect_names({contact::WrenchStatus::kConverged, contact::WrenchStatus::kInaccurate,
+                contact::WrenchStatus::kIterationLimit, contact::WrenchStatus::kNoContact,
+                contact::WrenchStatus::kInvalidInput, contact::WrenchStatus::kCapacityExceeded},
+               "WrenchStatus");
   expect_names({FeedbackStatus::kOk, FeedbackStatus::kNonFiniteInput}, "FeedbackStatus");
   expect_names({DampingStatus::kOk, DampingStatus::kInvalidTimeStep, DampingStatus::kNonFiniteInput,
                 DampingStatus::kInvalidRotation, DampingStatus::kNonFiniteResult},
@@ -94,8 +95,10 @@ TEST(StatusNames, TheIterationCapIsKIterationLimitEverywhere) {
 #pragma GCC diagnostic ignored "-Wdeprecated-declarations"
   EXPECT_EQ(robot::IkStatus::kMaxIterations, robot::IkStatus::kIterationLimit);
 #pragma GCC diagnostic pop
-  EXPECT_STREQ(to_string(robot::IkStatus::kIterationLimit), to_string(NnlsStatus::kIterationLimit));
-  EXPECT_STREQ(to_string(DareStatus::kIterationLimit), to_string(WrenchStatus::kIterationLimit));
+  EXPECT_STREQ(to_string(robot::IkStatus::kIterationLimit),
+               to_string(contact::NnlsStatus::kIterationLimit));
+  EXPECT_STREQ(to_string(DareStatus::kIterationLimit),
+               to_string(contact::WrenchStatus::kIterationLimit));
 }
 
 }  // namespace

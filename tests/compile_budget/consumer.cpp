@@ -45,8 +45,8 @@ int run_whole_body(const mcpc::robot::RobotModel& model, const mcpc::HalLayout& 
                    const mcpc::SensorReadings& sensors, int cycles) {
   mcpc::WholeBodyController wbc(model, layout);
   mcpc::contact::ContactSet feet(4);
-  feet.add(sole(mcpc::contact::limb::kLeftFoot, 0.1));
-  feet.add(sole(mcpc::contact::limb::kRightFoot, -0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kRightFoot), -0.1));
   mcpc::WholeBodyInput in;
   in.contacts = &feet;
   const Hold hold;
@@ -73,7 +73,7 @@ int main() {
     out = planner.step();
   }
   mcpc::contact::ContactSet one(2);
-  one.add(sole(mcpc::contact::limb::kLeftFoot, 0.0));
+  one.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.0));
   mcpc::contact::ContactWrenchSolver projector;
   const auto& w = projector.solve(one, out.contact_wrench, out.planned.com);
   bool ok = std::abs(out.planned.com.x() - 0.1) < 1e-4 &&
@@ -81,8 +81,8 @@ int main() {
 
   mcpc::Controller controller;
   mcpc::contact::ContactSet feet(4);
-  feet.add(sole(mcpc::contact::limb::kLeftFoot, 0.1));
-  feet.add(sole(mcpc::contact::limb::kRightFoot, -0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.1));
+  feet.add(sole(mcpc::to_index(mcpc::Limb::kRightFoot), -0.1));
   const mcpc::Vector3d zero = mcpc::Vector3d::Zero();
   const auto init = mcpc::CentroidalState::from_euler({0.0, 0.0, 0.95}, zero, zero, zero);
   controller.reset(init);

@@ -34,7 +34,7 @@ inline const char* to_string(DareStatus s) noexcept {
     case DareStatus::kConverged:
       return "converged";
     case DareStatus::kIterationLimit:
-      return "iteration limit reached";
+      return "iteration limit";
     case DareStatus::kInvalidInput:
       return "invalid input";
     case DareStatus::kNotStabilizable:
