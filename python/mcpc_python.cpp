@@ -329,12 +329,30 @@ py::dict scenario(const mcpc::motion::Motion& motion, bool trajectory_only, doub
 
 #ifdef MCPC_PYTHON_HUMANOID
 py::dict humanoid(const mcpc::motion::Motion& motion, double duration, bool sensor_noise,
-                  double push_time, const py::object& push, const std::string& model_dir) {
+                  double push_time, const py::object& push, const std::string& model_dir,
+                  const std::string& robot, double mass_error, std::uint64_t seed,
+                  std::uint64_t terrain_seed, double terrain_height, double terrain_tilt_deg,
+                  bool feedback, bool damping) {
   mcpc::sim::HumanoidSimOptions o;
   if (!model_dir.empty()) o.model_dir = model_dir;
+  o.robot = robot;
   o.controller = mcpc::sim::humanoid_controller_params(motion);
+  // The stabilizer off as mcpc-sim's --no-feedback / --no-damping: eq. (11) without feedback,
+  // eq. (15) with K_f = 0 (the displacement stays at zero, p^c = p^d).
+  o.controller.controller.feedback_enabled = feedback;
+  if (!damping) {
+    for (mcpc::DampingLimbParams& l : o.controller.controller.damping.limbs) {
+      l.contact.kf.setZero();
+      l.non_contact.kf.setZero();
+    }
+  }
   o.duration = duration;
   o.sensor_noise = sensor_noise;
+  o.seed = seed;
+  o.mass_error = mass_error;
+  o.terrain.seed = terrain_seed;
+  o.terrain.height = terrain_height;
+  o.terrain.tilt_deg = terrain_tilt_deg;
   o.push_time = push_time;
   if (!push.is_none()) o.push = vec3(push.cast<Array>(), "push");
   mcpc::sim::HumanoidRunResult r;
@@ -501,10 +519,16 @@ PYBIND11_MODULE(mcpc, m) {
 #ifdef MCPC_PYTHON_HUMANOID
   m.def("run_humanoid", &humanoid, py::arg("motion"), py::arg("duration") = -1.0,
         py::arg("sensor_noise") = false, py::arg("push_time") = -1.0, py::arg("push") = py::none(),
-        py::arg("model_dir") = "",
+        py::arg("model_dir") = "", py::arg("robot") = "", py::arg("mass_error") = 0.0,
+        py::arg("seed") = 1, py::arg("terrain_seed") = 0, py::arg("terrain_height") = 0.0,
+        py::arg("terrain_tilt_deg") = 0.0, py::arg("feedback") = true, py::arg("damping") = true,
         "Runs the motion full body on the humanoid in MuJoCo (sim::run_humanoid): the controller "
-        "sees only encoders, F/T and IMU. Returns the summary (fell, max_com_error, ...) and "
-        "'log' with the ground truth for evaluation.");
+        "sees only encoders, F/T and IMU. robot: a robot description file (docs/robots.md; empty: "
+        "the mcpc humanoid); mass_error: the controller plans with (1 + mass_error) m; seed: the "
+        "sensor noise's; terrain_*: uneven floor (HumanoidSimOptions::terrain); feedback / damping "
+        "false: the stabilizer's eq. (11) feedback / eq. (15) damping off, as mcpc-sim's "
+        "--no-feedback / --no-damping. Invalid options raise ValueError naming the field. Returns "
+        "the summary (fell, max_com_error, ...) and 'log' with the ground truth for evaluation.");
 #endif
   py::register_exception<mcpc::motion::MotionFileError>(m, "MotionFileError", PyExc_ValueError);
 }
