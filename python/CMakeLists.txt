@@ -30,3 +30,21 @@ endif()
 set(MCPC_PYTHON_INSTALL_DIR lib/python3/dist-packages)
 install(TARGETS mcpc_python LIBRARY DESTINATION ${MCPC_PYTHON_INSTALL_DIR})
 message(STATUS "mcpc: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+
+# The sweep runner (docs/sweeps.md): the pure-Python package mcpc_sweep beside the module, and
+# its CLI mcpc-sweep (in <build>/tools for the build tree, <prefix>/bin installed).
+file(GLOB MCPC_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mcpc_sweep/*.py)
+foreach(source ${MCPC_SWEEP_SOURCES})
+  get_filename_component(name ${source} NAME)
+  configure_file(${source} ${PROJECT_BINARY_DIR}/python/mcpc_sweep/${name} COPYONLY)
+endforeach()
+install(FILES ${MCPC_SWEEP_SOURCES} DESTINATION ${MCPC_PYTHON_INSTALL_DIR}/mcpc_sweep)
+set(MCPC_SWEEP_PATH ${PROJECT_BINARY_DIR}/python)
+configure_file(${PROJECT_SOURCE_DIR}/tools/mcpc-sweep.in ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
+               @ONLY FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ
+               GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+set(MCPC_SWEEP_PATH ${CMAKE_INSTALL_PREFIX}/${MCPC_PYTHON_INSTALL_DIR})
+configure_file(${PROJECT_SOURCE_DIR}/tools/mcpc-sweep.in
+               ${CMAKE_CURRENT_BINARY_DIR}/install/mcpc-sweep @ONLY)
+install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/install/mcpc-sweep
+        DESTINATION ${CMAKE_INSTALL_BINDIR})

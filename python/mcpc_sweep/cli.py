@@ -1,0 +1,81 @@
+"""mcpc-sweep: runs a sweep spec (docs/sweeps.md) into a table, or plots a table.
+
+usage: mcpc-sweep SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS]
+                            [--retry-failed] [--max-runs N] [--dry-run] [--quiet]
+       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE]
+
+Exit status: 0 done (whatever the runs' outcomes), 2 a bad spec or command line.
+"""
+import argparse
+import json
+import os
+import sys
+
+
+def _run(argv):
+    p = argparse.ArgumentParser(prog="mcpc-sweep", description="Runs a sweep spec (docs/sweeps.md).")
+    p.add_argument("spec")
+    p.add_argument("--out", help="the table (default: SPEC's name with .csv, here)")
+    p.add_argument("--workers", type=int, help="local worker processes (default os.cpu_count())")
+    p.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:8786) instead")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="redo the table's crashed and timed-out runs")
+    p.add_argument("--max-runs", type=int, help="run at most N of the runs left")
+    p.add_argument("--dry-run", action="store_true", help="check the spec, count its runs")
+    p.add_argument("--quiet", action="store_true", help="no line per run on stderr")
+    a = p.parse_args(argv)
+    from . import SpecError, engine, expand, load_spec, sweep
+
+    engine.pin_threads()
+    try:
+        spec = load_spec(a.spec)
+    except (SpecError, OSError) as e:
+        print(f"mcpc-sweep: {a.spec}: {e}", file=sys.stderr)
+        return 2
+    out = a.out or os.path.splitext(os.path.basename(a.spec))[0] + ".csv"
+    if a.dry_run:
+        print(json.dumps({"spec": a.spec, "runs": len(expand(spec)), "out": out}))
+        return 0
+    if a.workers is not None and a.workers < 1:
+        print("mcpc-sweep: --workers: must be >= 1", file=sys.stderr)
+        return 2
+
+    def progress(rec):
+        if not a.quiet:
+            print(f"run {rec['run']} {rec['status']} {rec['wall_s']:.2f} s"
+                  + (f": {rec['error']}" if rec["error"] else ""), file=sys.stderr)
+
+    try:
+        summary = sweep(spec, out, workers=a.workers, scheduler=a.scheduler,
+                        retry_failed=a.retry_failed, max_runs=a.max_runs, progress=progress)
+    except ValueError as e:  # a table of another spec
+        print(f"mcpc-sweep: {e}", file=sys.stderr)
+        return 2
+    summary["out"] = out
+    print(json.dumps(summary))
+    return 0
+
+
+def _plot(argv):
+    p = argparse.ArgumentParser(prog="mcpc-sweep plot",
+                                description="Polar map of the survived push per direction.")
+    p.add_argument("table")
+    p.add_argument("out")
+    p.add_argument("--title")
+    a = p.parse_args(argv)
+    from .plot import polar_map
+
+    try:
+        b = polar_map(a.table, a.out, a.title)
+    except (ValueError, OSError) as e:
+        print(f"mcpc-sweep plot: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps({"out": a.out, "boundaries": b}))
+    return 0
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "plot":
+        return _plot(argv[1:])
+    return _run(argv)

@@ -1,0 +1,79 @@
+"""Robustness maps from a sweep's table (matplotlib, Debian's python3-matplotlib)."""
+import math
+
+from .table import number, read_rows
+
+PUSH_AXES = ("push_speed", "push_direction_deg")
+
+
+def survived(row):
+    """A run counts as survived when it ran (status ok) and its outcome is performed."""
+    if row.get("status") != "ok":
+        return False
+    if "survived" in row:
+        return row["survived"] == "1"
+    return row.get("outcome") == "performed"
+
+
+def boundaries(rows):
+    """The survived-push boundary: for each series (the rows' values of the parameters other
+    than push_speed and push_direction_deg that vary) and each direction, the largest push speed
+    below which every run of the sweep survived (0 if the smallest already fell; NaN if a run
+    at or below it did not finish). Returns {series label: [(direction_deg, boundary), ...]}."""
+    if not rows:
+        return {}
+    params = [c for c in _param_columns(rows[0]) if c not in PUSH_AXES]
+    varying = [c for c in params if len({r[c] for r in rows}) > 1]
+    groups = {}
+    for r in rows:
+        label = ", ".join(f"{c}={r[c]}" for c in varying) or "all runs"
+        d = number(r["push_direction_deg"])
+        groups.setdefault(label, {}).setdefault(d, []).append(r)
+    out = {}
+    for label, by_dir in groups.items():
+        pts = []
+        for d in sorted(by_dir):
+            best = 0.0
+            for r in sorted(by_dir[d], key=lambda r: number(r["push_speed"])):
+                if r["status"] in ("crashed", "timeout"):
+                    best = math.nan
+                    break
+                if not survived(r):
+                    break
+                best = number(r["push_speed"])
+            pts.append((d, best))
+        out[label] = pts
+    return out
+
+
+def _param_columns(row):
+    cols = list(row)
+    return cols[2:cols.index("status")]  # robot, motion, the axes (spec.Spec.columns)
+
+
+def polar_map(table_path, out_png, title=None):
+    """Writes the polar map of the survived-push boundary per direction (one line per series,
+    e.g. per push time and stabilizer setting) of the table's runs. Returns boundaries()."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = read_rows(table_path)
+    for c in ("push_speed", "push_direction_deg"):
+        if rows and c not in rows[0]:
+            raise ValueError(f"{table_path}: no column {c} (a push sweep has axes.{c})")
+    b = boundaries(rows)
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="polar")
+    for label, pts in b.items():
+        th = [math.radians(d) for d, _ in pts] + [math.radians(pts[0][0])]
+        r = [v for _, v in pts] + [pts[0][1]]
+        ax.plot(th, r, marker="o", markersize=3, label=label)
+    ax.set_theta_zero_location("N")  # forward (+x) up, +y (left) to the left
+    ax.set_title(title or "survived push [m/s] by direction (0 = forward, 90 = left)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+    return b
