@@ -223,5 +223,6 @@ set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev (>= 3.3), liburdfdom-dev, libyam
 if(MCPC_HAS_MUJOCO)
   string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", libmujoco-dev")
 endif()
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-numpy")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS
+    "python3-numpy, python3-yaml, python3-matplotlib, python3-distributed")
 include(CPack)

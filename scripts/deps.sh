@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages mcpc needs to build, test (clang-14 and libFuzzer: the sanitizer
-# stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests;
+# stage and tests/fuzz), benchmark and plot, and the Python module (pybind11) with its tests and
+# its sweep runner (PyYAML, Dask distributed: docs/sweeps.md);
 # dart-doc for the Atlas v3 URDF and meshes (examples/robots/atlas_v3.yaml).
 # Uses sudo when not root; does nothing when everything is already installed.
 set -euo pipefail
@@ -11,7 +12,7 @@ packages=(
   libmujoco-dev libqhull-dev libgl-dev
   libosmesa6-dev libpng-dev ffmpeg
   python3-numpy python3-scipy python3-matplotlib
-  pybind11-dev python3-dev python3-pytest
+  pybind11-dev python3-dev python3-pytest python3-yaml python3-distributed
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
   dart-doc
 )

@@ -27,7 +27,7 @@ def boundaries(rows):
     groups = {}
     for r in rows:
         label = ", ".join(f"{c}={r[c]}" for c in varying) or "all runs"
-        d = number(r["push_direction_deg"])
+        d = number(r.get("push_direction_deg", "0"))  # absent: the default, forward
         groups.setdefault(label, {}).setdefault(d, []).append(r)
     out = {}
     for label, by_dir in groups.items():
@@ -60,9 +60,8 @@ def polar_map(table_path, out_png, title=None):
     import matplotlib.pyplot as plt
 
     rows = read_rows(table_path)
-    for c in ("push_speed", "push_direction_deg"):
-        if rows and c not in rows[0]:
-            raise ValueError(f"{table_path}: no column {c} (a push sweep has axes.{c})")
+    if not rows or "push_speed" not in rows[0]:
+        raise ValueError(f"{table_path}: no runs with a push_speed column (axes.push_speed)")
     b = boundaries(rows)
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="polar")

@@ -220,9 +220,10 @@ def parse_spec(spec, base):
                 kind = AXES[k]
             else:
                 _fail(key, f"unknown axis (known: {', '.join(AXES)}, controller.<key>)")
-            if section == "fixed":
-                raw = [raw]
-            axes[k] = _axis_values(key, kind, raw, method == "random")
+            if section == "fixed":  # one value, as it is (a list is a controller gain vector)
+                axes[k] = ("values", [raw_value(key, kind, raw, None)])
+            else:
+                axes[k] = _axis_values(key, kind, raw, method == "random")
             if kind is None and axes[k][0] != "values":
                 _fail(key, "controller parameters take values")
             if k == "push_speed" and axes[k][0] == "values":

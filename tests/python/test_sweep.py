@@ -1,0 +1,217 @@
+# The sweep runner (mcpc_sweep, docs/sweeps.md): spec errors name the key; a crashed, killed,
+# hung or failing run is recorded as such and the sweep goes on; a sweep resumes where its table
+# ends; the same spec on a Dask LocalCluster of 2 workers gives the local pool's table bitwise.
+import faulthandler
+import math
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import mcpc
+import mcpc_sweep
+from mcpc_sweep import engine, table
+from mcpc_sweep.plot import boundaries
+
+
+def spec_dict(motions, **extra):
+    d = {"motions": [str(motions / "walk_flat.yaml")],
+         "axes": {"push_time": [1.0], "push_speed": [0.1, 0.2]}}
+    d.update(extra)
+    return d
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"pushes": 3}, "pushes"),
+    ({"motions": []}, "motions"),
+    ({"motions": ["no_such_motion.yaml"]}, "motions[0]"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1, -0.2]}}, "axes.push_speed[1]"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1], "gravity": [9]}}, "axes.gravity"),
+    ({"axes": {"push_speed": [0.1]}}, "axes.push_speed"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1], "mass_error": [0.1, float("nan")]}},
+     "axes.mass_error[1]"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1], "noise_seed": [-1]}},
+     "axes.noise_seed[0]"),
+    ({"axes": {"push_time": [1.0], "push_speed": {"uniform": [0, 1]}}}, "axes.push_speed.uniform"),
+    ({"axes": {"push_time": [1.0], "push_speed": {"linspace": [0, 1]}}},
+     "axes.push_speed.linspace"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1], "stabilizer": [True],
+               "feedback": [False]}}, "axes.feedback"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1],
+               "controller.feedback_kp": [[1, 2, 3]]}}, "axes.controller.feedback_kp[0]"),
+    ({"axes": {"push_time": [1.0], "push_speed": [0.1], "controller.no_such_gain": [1.0]}},
+     "axes.controller.no_such_gain[0]"),
+    ({"sampling": {"method": "random"}}, "sampling.samples"),
+    ({"sampling": {"method": "latin"}}, "sampling.method"),
+    ({"sampling": {"method": "grid", "seeds": 1}}, "sampling.seeds"),
+    ({"metrics": ["fell", "courage"]}, "metrics[1]"),
+    ({"fixed": {"duration": "long"}}, "fixed.duration"),
+    ({"timeout": 0}, "timeout"),
+])
+def test_spec_errors_name_the_key(motions, change, key):
+    d = spec_dict(motions)
+    d.update(change)
+    with pytest.raises(mcpc_sweep.SpecError) as e:
+        mcpc_sweep.parse_spec(d, str(motions))
+    assert str(e.value).startswith(key + ": "), str(e.value)
+
+
+def test_spec_grid_and_random(motions):
+    d = spec_dict(motions, axes={"push_time": [1.0, 2.0], "push_speed": {"linspace": [0, 0.3, 4]},
+                                 "push_direction_deg": [0, 90, 180]})
+    runs = mcpc_sweep.expand(mcpc_sweep.parse_spec(d, str(motions)))
+    assert len(runs) == 2 * 4 * 3
+    assert len({r["key"] for r in runs}) == len(runs)
+    assert [r["params"]["push_speed"] for r in runs[:12:3]] == pytest.approx([0, 0.1, 0.2, 0.3])
+    d = spec_dict(motions, axes={"push_time": [1.0], "push_speed": {"uniform": [0, 0.5]}},
+                  sampling={"method": "random", "samples": 5, "seed": 4})
+    a = mcpc_sweep.expand(mcpc_sweep.parse_spec(d, str(motions)))
+    b = mcpc_sweep.expand(mcpc_sweep.parse_spec(d, str(motions)))
+    assert [r["params"] for r in a] == [r["params"] for r in b]  # the seed decides the samples
+    assert all(0 <= r["params"]["push_speed"] < 0.5 for r in a)
+    assert len({r["params"]["push_speed"] for r in a}) == 5
+    d["sampling"]["seed"] = 5
+    c = mcpc_sweep.expand(mcpc_sweep.parse_spec(d, str(motions)))
+    assert [r["params"] for r in a] != [r["params"] for r in c]
+
+
+def test_humanoid_kwargs():
+    kw = engine.humanoid_kwargs({"push_time": 1.5, "push_speed": 0.2, "push_direction_deg": 90.0,
+                                 "noise_seed": 7, "stabilizer": False})
+    assert kw["push_time"] == 1.5
+    assert kw["push"] == pytest.approx([0.0, 0.2, 0.0], abs=1e-15)
+    assert kw["seed"] == 7 and kw["sensor_noise"] is True
+    assert kw["feedback"] is False and kw["damping"] is False
+
+
+def fake_run(case):
+    """A run function standing in for run_humanoid: by push_speed, it aborts (0.2), is killed
+    (0.3), raises (0.4), hangs (0.5), exits without a result (0.6) or returns a NaN metric."""
+    v = case["params"]["push_speed"]
+    if v == 0.2:
+        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))  # no core file
+        faulthandler.disable()  # no traceback on stderr (pytest enables it)
+        os.abort()
+    if v == 0.3:
+        os.kill(os.getpid(), signal.SIGKILL)
+    if v == 0.4:
+        raise ValueError("HumanoidSimOptions.push_time = 9: after the run")
+    if v == 0.5:
+        time.sleep(30)
+    if v == 0.6:
+        os._exit(3)
+    return {"outcome": "performed", "survived": True, "max_tilt_deg": math.nan,
+            "final_com_error": v / 3}
+
+
+def fake_spec(motions, speeds):
+    d = spec_dict(motions, axes={"push_time": [1.0], "push_speed": speeds},
+                  metrics=["outcome", "survived", "max_tilt_deg", "final_com_error"], timeout=2)
+    return mcpc_sweep.parse_spec(d, str(motions))
+
+
+def test_crashed_runs_are_recorded_and_the_sweep_goes_on(motions, tmp_path):
+    out = tmp_path / "t.csv"
+    speeds = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]
+    s = mcpc_sweep.sweep(fake_spec(motions, speeds), str(out), workers=2, fn=fake_run)
+    assert s["done"] == 7
+    rows = {float(r["push_speed"]): r for r in table.read_rows(str(out))}
+    assert sorted(rows) == speeds
+    assert (rows[0.2]["status"], rows[0.2]["error"]) == ("crashed", "killed by signal SIGABRT")
+    assert (rows[0.3]["status"], rows[0.3]["error"]) == ("crashed", "killed by signal SIGKILL")
+    assert rows[0.4]["status"] == "error" and "push_time = 9" in rows[0.4]["error"]
+    assert rows[0.5]["status"] == "timeout"
+    assert float(rows[0.5]["wall_s"]) == pytest.approx(2.0, abs=1.0)
+    assert rows[0.6]["status"] == "crashed" and "exit status 3" in rows[0.6]["error"]
+    for v in (0.2, 0.3, 0.4, 0.5, 0.6):  # no metric for a run without a result
+        assert rows[v]["outcome"] == "" and rows[v]["final_com_error"] == ""
+    for v in (0.1, 0.7):  # the runs around them finished; NaN stays NaN
+        r = rows[v]
+        assert r["status"] == "ok" and r["survived"] == "1" and r["max_tilt_deg"] == "nan"
+        assert float(r["final_com_error"]) == v / 3  # repr: bitwise
+    assert s["statuses"] == {"ok": 2, "crashed": 3, "error": 1, "timeout": 1}
+    # A map from such a table: a crashed run makes its direction's boundary unknown.
+    assert math.isnan(boundaries(table.read_rows(str(out)))["all runs"][0][1])
+
+
+def test_resume_skips_finished_runs(motions, tmp_path):
+    out = tmp_path / "t.csv"
+    spec = fake_spec(motions, [0.1, 0.7, 0.8, 0.9, 1.0, 0.2])
+    s = mcpc_sweep.sweep(spec, str(out), workers=2, fn=fake_run, max_runs=2)
+    assert (s["runs"], s["done"], s["skipped"]) == (6, 2, 0)
+    first = out.read_text().splitlines()
+    s = mcpc_sweep.sweep(spec, str(out), workers=2, fn=fake_run)
+    assert (s["done"], s["skipped"]) == (4, 2)
+    lines = out.read_text().splitlines()
+    assert lines[:3] == first  # the finished rows untouched, not redone
+    assert len(lines) == 7
+    keys = [r["key"] for r in table.read_rows(str(out))]
+    assert sorted(keys) == sorted(r["key"] for r in mcpc_sweep.expand(spec))
+    s = mcpc_sweep.sweep(spec, str(out), workers=2, fn=fake_run)
+    assert (s["done"], s["skipped"]) == (0, 6)
+    # An interrupted write: the torn last row is dropped and that run redone.
+    text = out.read_text()
+    out.write_text(text[:-7])
+    s = mcpc_sweep.sweep(spec, str(out), workers=2, fn=fake_run)
+    assert (s["done"], s["skipped"]) == (1, 5)
+    assert out.read_text().splitlines()[:6] == text.splitlines()[:6]
+    assert sorted(r["key"] for r in table.read_rows(str(out))) == sorted(keys)
+    # The crashed run (0.2) is redone only when asked.
+    s = mcpc_sweep.sweep(spec, str(out), workers=2, fn=fake_run, retry_failed=True)
+    assert (s["done"], s["statuses"]) == (1, {"crashed": 1})
+    # A table of another spec (other columns) is not appended to.
+    other = spec_dict(motions, axes={"push_time": [1.0], "push_speed": [0.1], "mass_error": [0]})
+    with pytest.raises(ValueError, match="columns"):
+        mcpc_sweep.sweep(mcpc_sweep.parse_spec(other, str(motions)), str(out), fn=fake_run)
+    assert len(table.read_rows(str(out))) == 7
+
+
+def test_cli_names_the_key(motions, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"motions: [{motions / 'walk_flat.yaml'}]\naxes: {{mass_eror: [0.1]}}\n")
+    p = subprocess.run([sys.executable, "-m", "mcpc_sweep", str(bad)], capture_output=True,
+                       text=True)
+    assert p.returncode == 2
+    assert "axes.mass_eror: unknown axis" in p.stderr
+
+
+def real_spec(motions):
+    # Four short full-body runs: pushes in two directions and two sizes, with sensor noise
+    # (seeded) and a 5 % mass error, so that every run differs and uses the seed.
+    d = {"motions": [str(motions / "walk_flat.yaml")],
+         "axes": {"push_time": [0.8], "push_speed": [0.15, 0.3], "push_direction_deg": [0, 90]},
+         "fixed": {"duration": 1.5, "noise_seed": 3, "mass_error": 0.05},
+         "metrics": ["outcome", "survived", "max_tilt_deg", "final_com_error", "max_com_error",
+                     "max_estimate_error", "zmp_rms_error"]}
+    return mcpc_sweep.parse_spec(d, str(motions))
+
+
+def comparable(path):
+    rows = table.read_rows(str(path))
+    return sorted([{k: v for k, v in r.items() if k not in ("run_s", "wall_s")} for r in rows],
+                  key=lambda r: r["key"])
+
+
+@pytest.mark.skipif(not mcpc.HAS_HUMANOID, reason="mcpc built without MuJoCo")
+def test_dask_local_cluster_equals_local_pool(motions, tmp_path):
+    from distributed import Client, LocalCluster
+
+    spec = real_spec(motions)
+    local, dask = tmp_path / "local.csv", tmp_path / "dask.csv"
+    s = mcpc_sweep.sweep(spec, str(local), workers=2)
+    assert s["statuses"] == {"ok": 4}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        s = mcpc_sweep.sweep(spec, str(dask), scheduler=client)
+    assert s["statuses"] == {"ok": 4}
+    a, b = comparable(local), comparable(dask)
+    assert len(a) == 4
+    for r in a:  # real, finite metrics, not four empty rows
+        for m in ("max_tilt_deg", "final_com_error", "max_estimate_error", "zmp_rms_error"):
+            assert math.isfinite(float(r[m])), (m, r)
+    assert len({r["max_tilt_deg"] for r in a}) == 4
+    assert a == b  # every parameter and metric, written with repr: bitwise equal
