@@ -79,6 +79,17 @@ def run_humanoid_case(case):
     return metrics_of(r, case["metrics"])
 
 
+def _die_with_parent():
+    """Linux: the child gets SIGKILL when the thread that forked it ends (the sweep
+    interrupted), rather than running on unobserved."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _child(fn, case, w):
     t0 = time.perf_counter()
     try:
@@ -118,6 +129,7 @@ def run_isolated(fn, case, timeout):
         try:
             os.close(r)
             signal.signal(signal.SIGINT, signal.SIG_DFL)
+            _die_with_parent()
             _child(fn, case, w)
         except BaseException:  # noqa: BLE001
             code = 70

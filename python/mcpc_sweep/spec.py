@@ -95,7 +95,9 @@ def _axis_values(key, kind, raw, random):
             a = _check_value(f"{key}.linspace[0]", "float", arg[0])
             b = _check_value(f"{key}.linspace[1]", "float", arg[1])
             n = arg[2]
-            return ("values", [a if n == 1 else a + (b - a) * i / (n - 1) for i in range(n)])
+            # Rounded to 12 digits: 0.1, not 0.09999999999999999, in the table.
+            return ("values", [a if n == 1 else float(f"{a + (b - a) * i / (n - 1):.12g}")
+                               for i in range(n)])
         if form == "uniform":
             if not random:
                 _fail(f"{key}.uniform", "only with sampling.method: random")

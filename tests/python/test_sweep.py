@@ -215,3 +215,30 @@ def test_dask_local_cluster_equals_local_pool(motions, tmp_path):
             assert math.isfinite(float(r[m])), (m, r)
     assert len({r["max_tilt_deg"] for r in a}) == 4
     assert a == b  # every parameter and metric, written with repr: bitwise equal
+
+
+def test_boundary_and_polar_map(tmp_path):
+    # Two directions, speeds 0.1..0.4: at 0 deg the 0.3 run falls (boundary 0.2 although 0.4
+    # survived: the boundary is the largest speed below which every run survived); at 90 deg
+    # the smallest falls (0); two feedback settings make two series.
+    cols = ["run", "key", "robot", "motion", "push_direction_deg", "push_speed", "feedback",
+            "status", "error", "outcome", "run_s", "wall_s"]
+    path = tmp_path / "t.csv"
+    with open(path, "w") as f:
+        f.write(",".join(cols) + "\n")
+        i = 0
+        for fb in ("1", "0"):
+            for d, fell_at in (("0.0", {"0.3"}), ("90.0", {"0.1", "0.2", "0.3", "0.4"})):
+                for v in ("0.1", "0.2", "0.3", "0.4"):
+                    fell = v in fell_at or fb == "0"
+                    f.write(f"{i},k{i},,m.yaml,{d},{v},{fb},ok,,"
+                            f"{'fell' if fell else 'performed'},1.0,1.0\n")
+                    i += 1
+    rows = table.read_rows(str(path))
+    b = boundaries(rows)
+    assert b == {"feedback=1": [(0.0, 0.2), (90.0, 0.0)], "feedback=0": [(0.0, 0.0), (90.0, 0.0)]}
+    from mcpc_sweep.plot import polar_map
+
+    png = tmp_path / "map.png"
+    assert polar_map(str(path), str(png)) == b
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
