@@ -13,7 +13,8 @@ import sys
 
 
 def _run(argv):
-    p = argparse.ArgumentParser(prog="mcpc-sweep", description="Runs a sweep spec (docs/sweeps.md).")
+    p = argparse.ArgumentParser(prog="mcpc-sweep",
+                                description="Runs a sweep spec (docs/sweeps.md).")
     p.add_argument("spec")
     p.add_argument("--out", help="the table (default: SPEC's name with .csv, here)")
     p.add_argument("--workers", type=int, help="local worker processes (default os.cpu_count())")
