@@ -2,7 +2,7 @@
 
 usage: mcpc-sweep SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS]
                             [--retry-failed] [--max-runs N] [--dry-run] [--quiet]
-       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE]
+       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE] [--against AXIS]
 
 Exit status: 0 done (whatever the runs' outcomes), 2 a bad spec or command line.
 """
@@ -63,15 +63,20 @@ def _plot(argv):
     p.add_argument("table")
     p.add_argument("out")
     p.add_argument("--title")
+    p.add_argument("--against", metavar="AXIS",
+                   help="the success rate against AXIS (e.g. mass_error) instead of the map")
     a = p.parse_args(argv)
-    from .plot import polar_map
+    from .plot import polar_map, rate_plot
 
     try:
-        b = polar_map(a.table, a.out, a.title)
+        if a.against:
+            out = {"out": a.out, "rates": rate_plot(a.table, a.out, a.against, a.title)}
+        else:
+            out = {"out": a.out, "boundaries": polar_map(a.table, a.out, a.title)}
     except (ValueError, OSError) as e:
         print(f"mcpc-sweep plot: {e}", file=sys.stderr)
         return 2
-    print(json.dumps({"out": a.out, "boundaries": b}))
+    print(json.dumps(out))
     return 0
 
 

@@ -76,3 +76,46 @@ def polar_map(table_path, out_png, title=None):
     fig.savefig(out_png, dpi=110)
     plt.close(fig)
     return b
+
+
+def rates(rows, axis):
+    """The success rate against one parameter: for each series (the other varying parameters,
+    as in boundaries(), push speed and direction included) and each value of `axis`, the
+    fraction of its runs that survived (a crashed run counts as not survived). Returns
+    {series label: [(value, rate, runs), ...]}."""
+    if not rows:
+        return {}
+    if axis not in rows[0]:
+        raise ValueError(f"no column {axis} in the table")
+    params = [c for c in _param_columns(rows[0]) if c != axis]
+    varying = [c for c in params if len({r[c] for r in rows}) > 1]
+    groups = {}
+    for r in rows:
+        label = ", ".join(f"{c}={r[c]}" for c in varying) or "all runs"
+        groups.setdefault(label, {}).setdefault(number(r[axis]), []).append(survived(r))
+    return {label: [(v, sum(s) / len(s), len(s)) for v, s in sorted(by.items())]
+            for label, by in groups.items()}
+
+
+def rate_plot(table_path, out_png, axis, title=None):
+    """Writes the success rate against `axis` (e.g. mass_error, noise_seed) of the table's runs,
+    one line per series; returns rates()."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rt = rates(read_rows(table_path), axis)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, pts in rt.items():
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=label)
+    ax.set_xlabel(axis)
+    ax.set_ylabel("survived (fraction of runs)")
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title or f"success rate against {axis}")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+    return rt

@@ -242,3 +242,15 @@ def test_boundary_and_polar_map(tmp_path):
     png = tmp_path / "map.png"
     assert polar_map(str(path), str(png)) == b
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The success rate against the push speed, per direction and feedback setting.
+    from mcpc_sweep.plot import rate_plot
+
+    rt = rate_plot(str(path), str(tmp_path / "rate.png"), "push_direction_deg")
+    assert rt["push_speed=0.3, feedback=1"] == [(0.0, 0.0, 1), (90.0, 0.0, 1)]
+    assert rt["push_speed=0.4, feedback=1"] == [(0.0, 1.0, 1), (90.0, 0.0, 1)]
+    assert rt["push_speed=0.1, feedback=0"] == [(0.0, 0.0, 1), (90.0, 0.0, 1)]
+    p = subprocess.run([sys.executable, "-m", "mcpc_sweep", "plot", str(path),
+                        str(tmp_path / "r.png"), "--against", "feedback"], capture_output=True,
+                       text=True)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "r.png").exists()
