@@ -186,25 +186,37 @@ def run_local(cases, fn, timeout, workers=None):
                 yield f.result()
 
 
+def _lost(case, error):
+    rec = {k: case[k] for k in ("run", "key", "robot", "motion", "params")}
+    rec.update(status="crashed", error=error, metrics={}, run_s=math.nan, wall_s=math.nan)
+    return rec
+
+
 def run_dask(cases, fn, timeout, address):
     """Yields the records of cases run on the Dask distributed scheduler at `address` (or a
-    distributed.Client). A worker lost with its run (KilledWorker) is recorded as crashed."""
+    distributed.Client). A worker lost while running runs (KilledWorker: Dask gave up retrying
+    them, distributed.scheduler.allowed-failures) costs those runs, and not only the one that
+    killed it: they are run again one at a time after the others, and a run that still loses
+    its worker alone is recorded as crashed."""
     from distributed import Client, as_completed
+    from distributed.scheduler import KilledWorker
 
     client = address if isinstance(address, Client) else Client(address)
     try:
-        futures = {}
-        for c in cases:
-            futures[client.submit(run_isolated, fn, c, timeout, pure=False)] = c
+        futures = {client.submit(run_isolated, fn, c, timeout, pure=False): c for c in cases}
+        lost = []
         for fut in as_completed(list(futures)):
-            c = futures[fut]
             try:
                 yield fut.result()
-            except Exception as e:  # noqa: BLE001 - the cluster lost the run
-                rec = {k: c[k] for k in ("run", "key", "robot", "motion", "params")}
-                rec.update(status="crashed", error=f"{type(e).__name__}: {e}", metrics={},
-                           run_s=math.nan, wall_s=math.nan)
-                yield rec
+            except KilledWorker:
+                lost.append(futures[fut])
+            except Exception as e:  # noqa: BLE001 - the cluster could not run it
+                yield _lost(futures[fut], f"{type(e).__name__}: {e}")
+        for c in sorted(lost, key=lambda c: c["run"]):
+            try:
+                yield client.submit(run_isolated, fn, c, timeout, pure=False).result()
+            except Exception as e:  # noqa: BLE001
+                yield _lost(c, f"{type(e).__name__}: {e}")
     finally:
         if client is not address:
             client.close()

@@ -254,3 +254,63 @@ def test_boundary_and_polar_map(tmp_path):
                        text=True)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "r.png").exists()
+
+
+def worker_killer(case):
+    """Kills the process that forked the run (a Dask worker) for push_speed 0.2."""
+    if case["params"]["push_speed"] == 0.2:
+        os.kill(os.getppid(), signal.SIGKILL)
+        time.sleep(30)
+    return {"outcome": "performed", "survived": True, "max_tilt_deg": 1.0,
+            "final_com_error": case["params"]["push_speed"]}
+
+
+def test_dask_killed_worker_is_recorded(motions, tmp_path, monkeypatch):
+    import dask
+    from distributed import Client, LocalCluster
+
+    # The workers import this module to unpickle worker_killer.
+    here = os.path.dirname(os.path.abspath(__file__))
+    monkeypatch.setenv("PYTHONPATH", here + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = tmp_path / "t.csv"
+    # No retries by Dask (allowed-failures 0): the runner runs the lost runs again alone.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            s = mcpc_sweep.sweep(fake_spec(motions, [0.1, 0.2, 0.3, 0.4]), str(out),
+                                 scheduler=client, fn=worker_killer)
+    assert s["statuses"] == {"ok": 3, "crashed": 1}
+    rows = {float(r["push_speed"]): r for r in table.read_rows(str(out))}
+    assert rows[0.2]["status"] == "crashed" and "KilledWorker" in rows[0.2]["error"]
+    assert [rows[v]["status"] for v in (0.1, 0.3, 0.4)] == ["ok"] * 3
+
+
+def test_cli_killed_sweep_resumes(motions, tmp_path):
+    # Six short full-body runs; the sweep is SIGKILLed after its first rows, its runs die with
+    # it, and the next invocation runs only what the table lacks.
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"motions: [{motions / 'walk_flat.yaml'}]\n"
+                    "axes: {push_time: [0.3], push_speed: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]}\n"
+                    "fixed: {duration: 0.6}\nmetrics: [outcome, max_tilt_deg]\n")
+    out = tmp_path / "t.csv"
+    cmd = [sys.executable, "-m", "mcpc_sweep", str(spec), "--out", str(out), "--workers", "1",
+           "--quiet"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not out.exists() or len(out.read_text().splitlines()) < 3):
+        time.sleep(0.05)
+    p.kill()
+    p.communicate()
+    done = len(table.read_rows(str(out)))
+    assert 2 <= done < 6
+    time.sleep(0.5)
+    children = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True)
+    assert children.stdout == ""  # no run left behind (PR_SET_PDEATHSIG)
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import json
+
+    s = json.loads(r.stdout)
+    assert (s["skipped"], s["done"]) == (done, 6 - done)
+    rows = table.read_rows(str(out))
+    assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
