@@ -21,3 +21,13 @@ add_test(NAME python_example_plan_motion
                  ${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/plan_motion.png)
 set_tests_properties(python_example_plan_motion PROPERTIES ENVIRONMENT "${env}")
+# The CLI from the build tree (its path to mcpc_sweep) checks the example sweep specs.
+add_test(NAME mcpc_sweep_example_specs
+         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
+                 ${PROJECT_SOURCE_DIR}/examples/sweeps/push_walk_flat.yaml --dry-run)
+set_tests_properties(mcpc_sweep_example_specs PROPERTIES PASS_REGULAR_EXPRESSION "\"runs\": 192")
+add_test(NAME mcpc_sweep_example_specs_phases
+         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
+                 ${PROJECT_SOURCE_DIR}/examples/sweeps/push_phases_walk_flat.yaml --dry-run)
+set_tests_properties(mcpc_sweep_example_specs_phases PROPERTIES PASS_REGULAR_EXPRESSION
+                                                                "\"runs\": 192")
