@@ -314,3 +314,58 @@ def test_cli_killed_sweep_resumes(motions, tmp_path):
     assert (s["skipped"], s["done"]) == (done, 6 - done)
     rows = table.read_rows(str(out))
     assert len(rows) == 6 and all(r["status"] == "ok" for r in rows)
+
+
+@pytest.mark.skipif(not mcpc.HAS_HUMANOID, reason="mcpc built without MuJoCo")
+def test_controller_axis_reaches_the_controller(motions, tmp_path):
+    # controller.feedback_kp by its documented name: Table III's K_P and a tenth of it give two
+    # different runs, and Table III's equals a run without the axis (the default).
+    kp = [2000, 2000, 2000, 0, 0, 0]  # Table III, docs/parameters.md
+    d = {"motions": [str(motions / "walk_flat.yaml")],
+         "axes": {"controller.feedback_kp": [kp, [v / 10 for v in kp]]},
+         "fixed": {"duration": 1.5}, "metrics": ["max_com_error", "max_tilt_deg"]}
+    out = tmp_path / "t.csv"
+    s = mcpc_sweep.sweep(mcpc_sweep.parse_spec(d, str(motions)), str(out), workers=2)
+    assert s["statuses"] == {"ok": 2}
+    rows = sorted(table.read_rows(str(out)), key=lambda r: int(r["run"]))
+    assert rows[0]["controller.feedback_kp"] == "2000 2000 2000 0 0 0"
+    assert rows[0]["max_com_error"] != rows[1]["max_com_error"]
+    base = mcpc.run_humanoid(mcpc.load_motion(str(motions / "walk_flat.yaml")), duration=1.5)
+    assert float(rows[0]["max_com_error"]) == base["max_com_error"]
+
+
+@pytest.mark.skipif(not mcpc.HAS_HUMANOID, reason="mcpc built without MuJoCo")
+def test_cli_on_a_dask_scheduler(motions, tmp_path):
+    # The CLI with --scheduler, on a scheduler and two single-threaded workers started as a
+    # cluster's would be (dask scheduler / dask worker), gives the local pool's table.
+    import json
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"motions: [{motions / 'walk_flat.yaml'}]\n"
+                    "axes: {push_time: [0.5], push_speed: [0.2, 0.4], noise_seed: [5]}\n"
+                    "fixed: {duration: 1.0}\nmetrics: [outcome, max_tilt_deg, max_com_error]\n")
+    sched_file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen(["dask", "scheduler", "--scheduler-file", str(sched_file),
+                               "--port", "0", "--dashboard-address", ":0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.time() + 60
+        while not sched_file.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        procs.append(subprocess.Popen(["dask", "worker", address, "--nworkers", "2",
+                                       "--nthreads", "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        cmd = [sys.executable, "-m", "mcpc_sweep", str(spec), "--quiet", "--out"]
+        r = subprocess.run(cmd + [str(tmp_path / "dask.csv"), "--scheduler", address],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["statuses"] == {"ok": 2}
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            p.wait(timeout=30)
+    r = subprocess.run(cmd + [str(tmp_path / "local.csv"), "--workers", "2"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert comparable(tmp_path / "dask.csv") == comparable(tmp_path / "local.csv")
