@@ -2,7 +2,8 @@
 
 usage: mcpc-sweep SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS]
                             [--retry-failed] [--max-runs N] [--dry-run] [--quiet]
-       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE] [--against AXIS]
+       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE]
+                                          [--against AXIS [--by COLUMNS]]
 
 Exit status: 0 done (whatever the runs' outcomes), 2 a bad spec or command line.
 """
@@ -65,12 +66,16 @@ def _plot(argv):
     p.add_argument("--title")
     p.add_argument("--against", metavar="AXIS",
                    help="the success rate against AXIS (e.g. mass_error) instead of the map")
+    p.add_argument("--by", metavar="COLUMNS",
+                   help="with --against: the series, comma-separated columns (default: every "
+                        "other varying parameter); the runs of the rest are pooled")
     a = p.parse_args(argv)
     from .plot import polar_map, rate_plot
 
     try:
         if a.against:
-            out = {"out": a.out, "rates": rate_plot(a.table, a.out, a.against, a.title)}
+            by = [c for c in a.by.split(",") if c] if a.by is not None else None
+            out = {"out": a.out, "rates": rate_plot(a.table, a.out, a.against, a.title, by)}
         else:
             out = {"out": a.out, "boundaries": polar_map(a.table, a.out, a.title)}
     except (ValueError, OSError) as e:

@@ -78,16 +78,17 @@ def polar_map(table_path, out_png, title=None):
     return b
 
 
-def rates(rows, axis):
-    """The success rate against one parameter: for each series (the other varying parameters,
-    as in boundaries(), push speed and direction included) and each value of `axis`, the
-    fraction of its runs that survived (a crashed run counts as not survived). Returns
-    {series label: [(value, rate, runs), ...]}."""
+def rates(rows, axis, by=None):
+    """The success rate against one parameter: for each series (the values of the columns `by`;
+    default: every other varying parameter, push speed and direction included) and each value
+    of `axis`, the fraction of its runs that survived (a crashed run counts as not survived).
+    Returns {series label: [(value, rate, runs), ...]}."""
     if not rows:
         return {}
-    if axis not in rows[0]:
-        raise ValueError(f"no column {axis} in the table")
-    params = [c for c in _param_columns(rows[0]) if c != axis]
+    for c in [axis] + list(by or []):
+        if c not in rows[0]:
+            raise ValueError(f"no column {c} in the table")
+    params = list(by) if by is not None else [c for c in _param_columns(rows[0]) if c != axis]
     varying = [c for c in params if len({r[c] for r in rows}) > 1]
     groups = {}
     for r in rows:
@@ -97,15 +98,15 @@ def rates(rows, axis):
             for label, by in groups.items()}
 
 
-def rate_plot(table_path, out_png, axis, title=None):
+def rate_plot(table_path, out_png, axis, title=None, by=None):
     """Writes the success rate against `axis` (e.g. mass_error, noise_seed) of the table's runs,
-    one line per series; returns rates()."""
+    one line per series (rates()'s `by`); returns rates()."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rt = rates(read_rows(table_path), axis)
+    rt = rates(read_rows(table_path), axis, by)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for label, pts in rt.items():
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=label)

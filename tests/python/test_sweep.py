@@ -249,6 +249,10 @@ def test_boundary_and_polar_map(tmp_path):
     assert rt["push_speed=0.3, feedback=1"] == [(0.0, 0.0, 1), (90.0, 0.0, 1)]
     assert rt["push_speed=0.4, feedback=1"] == [(0.0, 1.0, 1), (90.0, 0.0, 1)]
     assert rt["push_speed=0.1, feedback=0"] == [(0.0, 0.0, 1), (90.0, 0.0, 1)]
+    # Pooled over the speeds: per feedback setting, 3 of 4 survived at 0 deg, none at 90.
+    rt = rate_plot(str(path), str(tmp_path / "rate.png"), "push_direction_deg", by=["feedback"])
+    assert rt == {"feedback=1": [(0.0, 0.75, 4), (90.0, 0.0, 4)],
+                  "feedback=0": [(0.0, 0.0, 4), (90.0, 0.0, 4)]}
     p = subprocess.run([sys.executable, "-m", "mcpc_sweep", "plot", str(path),
                         str(tmp_path / "r.png"), "--against", "feedback"], capture_output=True,
                        text=True)
