@@ -22,12 +22,13 @@ add_test(NAME python_example_plan_motion
                  ${CMAKE_CURRENT_BINARY_DIR}/plan_motion.png)
 set_tests_properties(python_example_plan_motion PROPERTIES ENVIRONMENT "${env}")
 # The CLI from the build tree (its path to mcpc_sweep) checks the example sweep specs.
-add_test(NAME mcpc_sweep_example_specs
-         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
-                 ${PROJECT_SOURCE_DIR}/examples/sweeps/push_walk_flat.yaml --dry-run)
-set_tests_properties(mcpc_sweep_example_specs PROPERTIES PASS_REGULAR_EXPRESSION "\"runs\": 192")
-add_test(NAME mcpc_sweep_example_specs_phases
-         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
-                 ${PROJECT_SOURCE_DIR}/examples/sweeps/push_phases_walk_flat.yaml --dry-run)
-set_tests_properties(mcpc_sweep_example_specs_phases PROPERTIES PASS_REGULAR_EXPRESSION
-                                                                "\"runs\": 192")
+foreach(spec_runs IN ITEMS push_walk_flat:192 push_phases_walk_flat:192 model_error_walk_flat:66)
+  string(REPLACE ":" ";" parts ${spec_runs})
+  list(GET parts 0 spec)
+  list(GET parts 1 runs)
+  add_test(NAME mcpc_sweep_spec_${spec}
+           COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep
+                   ${PROJECT_SOURCE_DIR}/examples/sweeps/${spec}.yaml --dry-run)
+  set_tests_properties(mcpc_sweep_spec_${spec} PROPERTIES PASS_REGULAR_EXPRESSION
+                                                          "\"runs\": ${runs}[,}]")
+endforeach()
