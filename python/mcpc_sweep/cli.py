@@ -5,7 +5,8 @@ usage: mcpc-sweep SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS
        mcpc-sweep plot TABLE.csv OUT.png [--title TITLE]
                                           [--against AXIS [--by COLUMNS]]
 
-Exit status: 0 done (whatever the runs' outcomes), 2 a bad spec or command line.
+Exit status: 0 done (whatever the runs' outcomes), 2 a bad spec or command line, 130
+interrupted (Ctrl-C; the table keeps the finished runs).
 """
 import argparse
 import json
@@ -53,6 +54,10 @@ def _run(argv):
     except ValueError as e:  # a table of another spec
         print(f"mcpc-sweep: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"mcpc-sweep: interrupted; {out} keeps the finished runs, run again to resume",
+              file=sys.stderr)
+        return 130
     summary["out"] = out
     print(json.dumps(summary))
     return 0

@@ -54,6 +54,8 @@ class Writer:
 
     def __init__(self, path, columns):
         self.columns = list(columns)
+        if os.path.dirname(path):
+            os.makedirs(os.path.dirname(path), exist_ok=True)
         rows = read_rows(path, self.columns)
         fresh = not os.path.exists(path) or os.path.getsize(path) == 0
         if not fresh:

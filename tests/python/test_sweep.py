@@ -289,22 +289,25 @@ def test_dask_killed_worker_is_recorded(motions, tmp_path, monkeypatch):
     assert [rows[v]["status"] for v in (0.1, 0.3, 0.4)] == ["ok"] * 3
 
 
-def test_cli_killed_sweep_resumes(motions, tmp_path):
-    # Six short full-body runs; the sweep is SIGKILLed after its first rows, its runs die with
-    # it, and the next invocation runs only what the table lacks.
+@pytest.mark.parametrize("interrupt", ["sigkill", "sigint"])
+def test_cli_killed_sweep_resumes(motions, tmp_path, interrupt):
+    # Six short full-body runs; the sweep is SIGKILLed (or interrupted with Ctrl-C) after its
+    # first rows, its runs die with it, and the next invocation runs only what the table lacks.
     spec = tmp_path / "s.yaml"
     spec.write_text(f"motions: [{motions / 'walk_flat.yaml'}]\n"
                     "axes: {push_time: [0.3], push_speed: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]}\n"
                     "fixed: {duration: 0.6}\nmetrics: [outcome, max_tilt_deg]\n")
-    out = tmp_path / "t.csv"
+    out = tmp_path / "sub" / "t.csv"  # its folder made
     cmd = [sys.executable, "-m", "mcpc_sweep", str(spec), "--out", str(out), "--workers", "1",
            "--quiet"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 120
     while time.time() < deadline and (not out.exists() or len(out.read_text().splitlines()) < 3):
         time.sleep(0.05)
-    p.kill()
-    p.communicate()
+    p.send_signal(signal.SIGINT if interrupt == "sigint" else signal.SIGKILL)
+    _, err = p.communicate()
+    if interrupt == "sigint":
+        assert p.returncode == 130 and b"run again to resume" in err
     done = len(table.read_rows(str(out)))
     assert 2 <= done < 6
     time.sleep(0.5)
