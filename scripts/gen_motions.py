@@ -46,7 +46,9 @@ class Motion:
         if any(abs(a) > 1e-12 for a in rpy_deg):
             fields.append("rpy_deg: " + vec(rpy_deg))
         for k, v in extra.items():
-            if isinstance(v, (list, tuple)):
+            if isinstance(v, bool):
+                fields.append("%s: %s" % (k, "true" if v else "false"))
+            elif isinstance(v, (list, tuple)):
                 fields.append("%s: %s" % (k, vec(v)))
             elif isinstance(v, dict):
                 fields.append("%s: {%s}" % (k, ", ".join(
@@ -209,7 +211,8 @@ def scaffold_wall():
     t_end = biped(m, steps, 1.5, 0.8, 0.4, 1.0)
     # Walls at y = +-0.55 m, normals into the corridor; palms 0.1 x 0.1 m, 1.05 m over the board.
     wall_y = 0.55
-    palm = dict(size=[0.1, 0.1], margin=0.005)
+    # A palm flat on a wall: its rotation about the wall's normal is the robot's to choose.
+    palm = dict(size=[0.1, 0.1], margin=0.005, free_rotation=True)
     lh0 = m.contact("lh0", [0.15, wall_y, 0.15 * tan + 1.05], PALM_LEFT_WALL, **palm)
     lh1 = m.contact("lh1", [0.35, wall_y, 0.35 * tan + 1.05], PALM_LEFT_WALL, **palm)
     rh0 = m.contact("rh0", [0.45, -wall_y, 0.45 * tan + 1.05], PALM_RIGHT_WALL, **palm)
@@ -254,8 +257,11 @@ def handrail_stairs(rail_height=1.0, vertical_offset=0.90, ds=0.2, out=None):
     # straighten when the CoM is a stair and a half ahead of the grip).
     grips = [0.15 + tread * k for k in range(4)]
     for k, x in enumerate(grips):
-        m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy_left, kind="grasp")
-        m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy_right, kind="grasp")
+        # A hand round a rail may turn about it (free_rotation): a robot whose wrist cannot
+        # hold the palm down takes the rotation its posture gives (docs/motion.md).
+        m.contact("lh%d" % k, [x, 0.4, rail_point(x)], rpy_left, kind="grasp", free_rotation=True)
+        m.contact("rh%d" % k, [x, -0.4, rail_point(x)], rpy_right, kind="grasp",
+                  free_rotation=True)
     t = 1.0
     swing = 0.7
     since = {"left_foot": 0.0, "right_foot": 0.0, "left_hand": 0.0, "right_hand": 0.0}
@@ -317,7 +323,7 @@ def ladder(hand_y=0.2, foot_y=0.15, spacing=0.2, rungs=2, out=None):
                          centre=[toe_ahead, 0])
 
     def grip(name, y, rung):  # rung axis along the world y axis: identity grasp frame
-        return m.contact(name, [x_ladder, y, spacing * rung], kind="grasp")
+        return m.contact(name, [x_ladder, y, spacing * rung], kind="grasp", free_rotation=True)
 
     # The hands start on the rung nearest 1.2 m up (the sixth of the 200 mm ladder).
     h0 = int(round(1.2 / spacing))

@@ -7,14 +7,14 @@ reference: {rule: handrail_inward, inward_offset: 0.05, vertical_offset: 0.9}
 contacts:
   lf0: {position: [0, 0.1, 0]}
   rf0: {position: [0, -0.1, 0]}
-  lh0: {position: [0.15, 0.4, 1], rpy_deg: [-26.5651, 0, 90], kind: grasp}
-  rh0: {position: [0.15, -0.4, 1], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh1: {position: [0.45, 0.4, 1.15], rpy_deg: [-26.5651, 0, 90], kind: grasp}
-  rh1: {position: [0.45, -0.4, 1.15], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh2: {position: [0.75, 0.4, 1.3], rpy_deg: [-26.5651, 0, 90], kind: grasp}
-  rh2: {position: [0.75, -0.4, 1.3], rpy_deg: [26.5651, 0, -90], kind: grasp}
-  lh3: {position: [1.05, 0.4, 1.45], rpy_deg: [-26.5651, 0, 90], kind: grasp}
-  rh3: {position: [1.05, -0.4, 1.45], rpy_deg: [26.5651, 0, -90], kind: grasp}
+  lh0: {position: [0.15, 0.4, 1], rpy_deg: [-26.5651, 0, 90], kind: grasp, free_rotation: true}
+  rh0: {position: [0.15, -0.4, 1], rpy_deg: [26.5651, 0, -90], kind: grasp, free_rotation: true}
+  lh1: {position: [0.45, 0.4, 1.15], rpy_deg: [-26.5651, 0, 90], kind: grasp, free_rotation: true}
+  rh1: {position: [0.45, -0.4, 1.15], rpy_deg: [26.5651, 0, -90], kind: grasp, free_rotation: true}
+  lh2: {position: [0.75, 0.4, 1.3], rpy_deg: [-26.5651, 0, 90], kind: grasp, free_rotation: true}
+  rh2: {position: [0.75, -0.4, 1.3], rpy_deg: [26.5651, 0, -90], kind: grasp, free_rotation: true}
+  lh3: {position: [1.05, 0.4, 1.45], rpy_deg: [-26.5651, 0, 90], kind: grasp, free_rotation: true}
+  rh3: {position: [1.05, -0.4, 1.45], rpy_deg: [26.5651, 0, -90], kind: grasp, free_rotation: true}
   rf1: {position: [0.3, -0.1, 0.15]}
   lf1: {position: [0.3, 0.1, 0.15]}
   rf2: {position: [0.6, -0.1, 0.3]}

@@ -8,16 +8,16 @@ reference: {rule: ladder, ladder_centre: [0.3, 0], ladder_forward: [1, 0], ladde
 contacts:
   lf0: {position: [0.05, 0.15, 0]}
   rf0: {position: [0.05, -0.15, 0]}
-  lh6: {position: [0.3, 0.2, 1.2], kind: grasp}
-  rh6: {position: [0.3, -0.2, 1.2], kind: grasp}
+  lh6: {position: [0.3, 0.2, 1.2], kind: grasp, free_rotation: true}
+  rh6: {position: [0.3, -0.2, 1.2], kind: grasp, free_rotation: true}
   rf1: {position: [0.2175, -0.15, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
   lf1: {position: [0.2175, 0.15, 0.2], size: [0.075, 0.14], centre: [0.0825, 0]}
-  rh7: {position: [0.3, -0.2, 1.4], kind: grasp}
-  lh7: {position: [0.3, 0.2, 1.4], kind: grasp}
+  rh7: {position: [0.3, -0.2, 1.4], kind: grasp, free_rotation: true}
+  lh7: {position: [0.3, 0.2, 1.4], kind: grasp, free_rotation: true}
   rf2: {position: [0.2175, -0.15, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
   lf2: {position: [0.2175, 0.15, 0.4], size: [0.075, 0.14], centre: [0.0825, 0]}
-  rh8: {position: [0.3, -0.2, 1.6], kind: grasp}
-  lh8: {position: [0.3, 0.2, 1.6], kind: grasp}
+  rh8: {position: [0.3, -0.2, 1.6], kind: grasp, free_rotation: true}
+  lh8: {position: [0.3, 0.2, 1.6], kind: grasp, free_rotation: true}
 limbs:
   left_foot:
     - {start: 0, end: 2.1, contact: lf0}

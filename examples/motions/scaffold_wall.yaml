@@ -15,9 +15,9 @@ contacts:
   rf5: {position: [0.5, -0.1, 0.2332], rpy_deg: [0, -25, 0]}
   lf6: {position: [0.6, 0.1, 0.2798], rpy_deg: [0, -25, 0]}
   rf7: {position: [0.6, -0.1, 0.2798], rpy_deg: [0, -25, 0]}
-  lh0: {position: [0.15, 0.55, 1.1199], rpy_deg: [-90, 0, 180], size: [0.1, 0.1], margin: 0.005}
-  lh1: {position: [0.35, 0.55, 1.2132], rpy_deg: [-90, 0, 180], size: [0.1, 0.1], margin: 0.005}
-  rh0: {position: [0.45, -0.55, 1.2598], rpy_deg: [90, 0, 180], size: [0.1, 0.1], margin: 0.005}
+  lh0: {position: [0.15, 0.55, 1.1199], rpy_deg: [-90, 0, 180], size: [0.1, 0.1], margin: 0.005, free_rotation: true}
+  lh1: {position: [0.35, 0.55, 1.2132], rpy_deg: [-90, 0, 180], size: [0.1, 0.1], margin: 0.005, free_rotation: true}
+  rh0: {position: [0.45, -0.55, 1.2598], rpy_deg: [90, 0, 180], size: [0.1, 0.1], margin: 0.005, free_rotation: true}
 limbs:
   left_foot:
     - {start: 0, end: 2.7, contact: lf0}

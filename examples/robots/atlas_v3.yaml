@@ -23,12 +23,19 @@ limbs:
     ft: {link: l_hand, payload: subtree}   # at the wrist flexion axis: the hand (2.51 kg)
     grasp: {link: l_hand, position: [0, 0.045, -0.065], rpy_deg: [0, 0, 90], name: l_grasp,
             width: 0.08}
+    # The 2-axis wrist (wry a forearm roll, wrx the only flexion) cannot turn the palm about
+    # its normal at will: where a motion leaves that rotation free (a palm on a wall, a hand
+    # round a bar) the hand takes the one its posture gives. Held to the motion's frame on
+    # scaffold_wall, the torso rolled 0.3 rad to give it, the pelvis moved 6 cm toward the wall
+    # to keep the CoM, and the stance hip roll saturated at its 180 N m (a fall at 2.1 s).
+    free_rotation: true
   right_hand:
     end: {link: r_hand, position: [0, -0.045, -0.035], name: r_palm}
     contact: {size: [0.12, 0.14]}
     ft: {link: r_hand, payload: subtree}
     grasp: {link: r_hand, position: [0, -0.045, -0.065], rpy_deg: [0, 0, -90], name: r_grasp,
             width: 0.08}
+    free_rotation: true
 
 imu: {link: pelvis, name: pelvis_imu}
 

@@ -203,7 +203,7 @@ class Parser {
     require_map(n, path);
     check_keys(n, path,
                {"kind", "position", "rpy", "rpy_deg", "mu", "margin", "size", "centre", "vertices",
-                "radius", "width", "points_around", "moving"});
+                "radius", "width", "points_around", "moving", "free_rotation"});
     Pose pose;
     pose.position = vec<3>(n, path, "position", Vector3d::Zero(), true);
     pose.rotation = rotation(n, path);
@@ -251,6 +251,7 @@ class Parser {
         c.motion.period = positive(m, mp, "period", 0.0, true);
         c.motion.phase = number(m, mp, "phase_deg", 0.0) * kDeg;
       }
+      c.free_rotation = boolean(n, path, "free_rotation", false);
       c.validate();
     } catch (const ContactSpecError& e) {
       fail_contact(n, path, e);

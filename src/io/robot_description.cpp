@@ -258,7 +258,7 @@ class Reader {
     require_map(n, path);
     const bool hand = is_hand(l);
     if (hand) {
-      check_keys(n, path, {"end", "contact", "ft", "grasp"});
+      check_keys(n, path, {"end", "contact", "ft", "grasp", "free_rotation"});
     } else {
       check_keys(n, path, {"end", "contact", "ft"});
     }
@@ -287,6 +287,13 @@ class Reader {
       const std::string gp = join(path, "grasp");
       ld.grasp = frame(g, gp, prefix + "_grasp", {"width"});
       ld.grasp_width = positive(g, gp, "width", ld.grasp_width);
+    }
+    if (const YAML::Node f = n["free_rotation"]) {
+      try {
+        ld.free_rotation = f.as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(f, join(path, "free_rotation"), "must be true or false");
+      }
     }
   }
 

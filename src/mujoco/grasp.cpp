@@ -1,5 +1,6 @@
 #include "mcpc/mujoco/grasp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -146,7 +147,11 @@ void GraspManager::update(double t) noexcept {
       continue;
     }
     const Matrix3d r_site = mat3(d->site_xmat + 9 * site);
-    const double angle = so3::log(r_site.transpose() * target.rotation).norm();
+    // A grasp with a free rotation (ContactSpec::free_rotation) is aligned when its bar axes are.
+    const double angle =
+        p.contact->free_rotation && options_.free_rotation[static_cast<std::size_t>(p.limb)]
+            ? std::acos(std::clamp(r_site.col(1).dot(target.rotation.col(1)), -1.0, 1.0))
+            : so3::log(r_site.transpose() * target.rotation).norm();
     if (distance <= options_.capture_distance && angle <= options_.capture_angle) {
       // A hinge turns about the grasp frame's y axis (along the bar) through its origin.
       const Vector3d axis(r_site(0, 1), r_site(1, 1), r_site(2, 1));

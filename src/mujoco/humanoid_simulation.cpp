@@ -277,6 +277,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   ik.set_target_position(ik.add_com_task(Vector3d::Constant(10.0)), r0.com);
   ik.set_target_rotation(ik.add_base_orientation_task(Vector3d::Constant(10.0)), base0);
   std::array<int, kNumStandardLimbs> task{}, task_frame{};
+  std::array<Vector6d, kNumStandardLimbs> task_weight{};
   std::array<robot::Pose, kNumStandardLimbs> from{};
   task.fill(-1);
   for (int l = 0; l < kNumStandardLimbs; ++l) {
@@ -285,8 +286,13 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     const WholeBodyLimbFrames& frames = params_.limbs[li];
     const bool grasp = in0.limbs[li].grasp && !frames.grasp.empty();
     const int f = model.frame_index(grasp ? frames.grasp : frames.end);
-    task[li] = ik.add_frame_task(f, Vector6d::Constant(100.0));
+    Vector6d weight = Vector6d::Constant(100.0);
+    if (in0.limbs[li].free_rotation && frames.free_rotation) {
+      weight(grasp ? 4 : 5) = 0.0;  // as WholeBodyController
+    }
+    task[li] = ik.add_frame_task(f, weight);
     task_frame[li] = f;
+    task_weight[li] = weight;
     const robot::Pose& c = grasp ? crouch_grasp[li] : crouch_end[li];
     from[li].rotation = base0 * c.rotation;
     from[li].position = q0.base_position + base0 * c.position;
@@ -353,7 +359,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
       if (own[li].empty()) continue;
-      hand_task[li] = hands.add_frame_task(task_frame[li], Vector6d::Constant(100.0));
+      hand_task[li] = hands.add_frame_task(task_frame[li], task_weight[li]);
       robot::Pose target;
       target.position = in0.limbs[li].position;
       target.rotation = in0.limbs[li].rotation;
@@ -391,6 +397,26 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
       ir = best;
       q0 = best_q;
     }
+  }
+  // A free rotation (a palm on a wall, a hand round a bar: ContactSpec::free_rotation) is
+  // settled by the posture: the homotopy leaves it wherever its path ended (Atlas's 2-axis wrist
+  // 0.05 rad from its limit on scaffold_wall), so the solution is moved within what the tasks
+  // leave free toward the robot's posture, one posture step and a converged solve at a time.
+  bool free = false;
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    free =
+        free || (task[li] >= 0 && in0.limbs[li].free_rotation && params_.limbs[li].free_rotation);
+  }
+  if (free && ir.status == robot::IkStatus::kConverged) {
+    constexpr int kPostureSteps = 200;
+    ik.set_posture_gain(0.1);
+    for (int k = 0; k < kPostureSteps; ++k) {
+      robot::Configuration q = q0;
+      if (ik.solve(q).status != robot::IkStatus::kConverged) break;
+      q0 = q;
+    }
+    ik.set_posture_gain(0.0);
   }
   if (ir.status != robot::IkStatus::kConverged) {
     std::string worst = "the CoM";
@@ -458,6 +484,10 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     go.force_limit = opt.grasp_force_limit;
     go.grasp_sites = names.grasp_sites;
     go.hinge_half_width = names.hinge_half_width;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      go.free_rotation[li] = params_.limbs[li].free_rotation;
+    }
     impl_->grasps = std::make_unique<GraspManager>(motion, *robot_, go);
     impl_->grasps->update(t0_);  // bars held from the start
   }

@@ -257,6 +257,46 @@ TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
   EXPECT_LT(so3::log(end.rotation * in.limbs[2].rotation.transpose()).norm(), 0.5 * 0.0025 + 1e-4);
 }
 
+TEST(WholeBodyController, AFreeRotationIsLeftToTheLimbWhenItTakesIt) {
+  // A hand target turned 0.6 rad about its own z (a palm on a wall whose rotation about the
+  // normal the motion leaves free) and moved 4 cm. A limb that takes free rotations
+  // (WholeBodyLimbFrames::free_rotation) ends with its palm on the target and its z axis along
+  // the target's, and its rotation about z where its posture keeps it: the turn stays within a
+  // few percent of the 0.6 rad (the posture task pulls toward the start), nowhere near the
+  // target. The same target for a limb that does not take it is reached in full. Activation lag
+  // 0.15 s: after 2 s it has decayed to e^-13.
+  for (const bool takes : {true, false}) {
+    Standing st;
+    WholeBodyControllerParams p;
+    p.limbs[2].free_rotation = takes;
+    WholeBodyController wbc(st.m, humanoid_layout(), p);
+    ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
+    const Hold hold(wbc.output().actual.com);
+    const int palm = st.m.frame_index("l_palm");
+    robot::Kinematics kin(st.m);
+    kin.update(wbc.commanded_configuration());
+    const robot::Pose start = kin.frame_pose(palm);
+    WholeBodyInput in = st.in;
+    in.limbs[2].active = true;
+    in.limbs[2].free_rotation = true;
+    in.limbs[2].position = start.position + Vector3d(0.0, 0.0, 0.04);
+    in.limbs[2].rotation = start.rotation * so3::exp(Vector3d(0.0, 0.0, 0.6));
+    for (int k = 1; k <= 1000; ++k)
+      wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
+    kin.update(wbc.commanded_configuration());
+    const robot::Pose end = kin.frame_pose(palm);
+    EXPECT_LT((end.position - in.limbs[2].position).norm(), 1e-6) << takes;
+    const Matrix3d rel = in.limbs[2].rotation.transpose() * end.rotation;
+    if (takes) {
+      EXPECT_LT(std::acos(std::min(1.0, rel(2, 2))), 1e-6);  // the normals agree
+      const double turn = std::atan2(rel(1, 0), rel(0, 0));  // about z, from the target
+      EXPECT_LT(std::abs(turn + 0.6), 0.1) << turn;
+    } else {
+      EXPECT_LT(so3::log(rel).norm(), 1e-6);
+    }
+  }
+}
+
 // The leg servos give under load: the real ankles pitch `delta` = 0.02 rad beyond their
 // command, so the real robot stands on its soles pitched forward of the IK's, and a hand placed
 // by the IK lands where the real base carries the IK's point: T_real T_cmd^-1 x (centimetres

@@ -66,6 +66,22 @@ TEST(MotionFile, MinimalLoads) {
   EXPECT_DOUBLE_EQ(m.sequence.phases(1)[2].contact.friction, 0.6);  // documented default
 }
 
+TEST(MotionFile, AFreeRotationIsDeclaredPerContactAndReachesTheLimbTargets) {
+  // free_rotation: false unless a contact says so; the limb's target carries it in the contact
+  // and on the swing to that contact (MotionInput), and not where the target is another's.
+  const Motion m = load_motion_string(with_line(
+      11, "    - {start: 1.5, end: 2, contact: {position: [0.2, -0.1, 0], free_rotation: true}}"));
+  EXPECT_FALSE(m.sequence.phases(1)[0].contact.free_rotation);
+  EXPECT_TRUE(m.sequence.phases(1)[2].contact.free_rotation);
+  mcpc::sim::MotionInput input(m);
+  EXPECT_FALSE(input.update(0.5).limbs[1].free_rotation);
+  EXPECT_TRUE(input.update(1.25).limbs[1].free_rotation);  // the swing to it
+  EXPECT_TRUE(input.update(1.75).limbs[1].free_rotation);
+  EXPECT_FALSE(input.update(1.75).limbs[0].free_rotation);
+  expect_error(with_line(3, "  a: {position: [0, 0.1, 0], free_rotation: sometimes}"), 3,
+               "contacts.a.free_rotation");
+}
+
 TEST(MotionFile, MalformedFilesReportLineAndKey) {
   expect_error(with_line(3, "  a: {position: [0, 0.1]}"), 3, "contacts.a.position");
   expect_error(with_line(3, "  a: {position: [0, 0.1, 0], mu: -0.6}"), 3, "contacts.a.mu");

@@ -188,6 +188,18 @@ TEST(RobotDescription, LockedJointsAreRigidAtTheirValue) {
   }
 }
 
+TEST(RobotDescription, AHandTakesFreeRotationsOnlyWhenItsFileSaysSo) {
+  const DescribedRobot plain(parse(kBase));
+  const DescribedRobot takes(parse(replace(kBase, "    end: {link: l_palm}\n",
+                                           "    end: {link: l_palm}\n    free_rotation: true\n")));
+  WholeBodyControllerParams a, b;
+  apply_robot_description(plain, a);
+  apply_robot_description(takes, b);
+  EXPECT_FALSE(a.limbs[2].free_rotation);
+  EXPECT_TRUE(b.limbs[2].free_rotation);
+  EXPECT_FALSE(b.limbs[3].free_rotation);
+}
+
 TEST(RobotDescription, MalformedFilesReportFileLineAndKey) {
   // Top level and types.
   expect_error(kBase + "colour: red\n", 20, "colour", "unknown key");
@@ -239,6 +251,12 @@ TEST(RobotDescription, MalformedFilesReportFileLineAndKey) {
   expect_error(
       replace(kBase, "    end: {link: l_palm}\n", "    end: {link: l_palm}\n    grip: 1\n"), 13,
       "limbs.left_hand.grip", "unknown key");
+  expect_error(replace(kBase, "    end: {link: l_palm}\n",
+                       "    end: {link: l_palm}\n    free_rotation: maybe\n"),
+               13, "limbs.left_hand.free_rotation", "true or false");
+  expect_error(replace(kBase, "    end: {link: r_sole}\n",
+                       "    end: {link: r_sole}\n    free_rotation: true\n"),
+               10, "limbs.right_foot.free_rotation", "unknown key");
   // Frame names.
   expect_error(replace(kBase, "name: lsole", "name: l_knee_p_link"), 5, "limbs.left_foot.end.link",
                "a link of the URDF already");

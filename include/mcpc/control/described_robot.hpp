@@ -40,6 +40,7 @@ inline void apply_robot_description(const robot::DescribedRobot& r, WholeBodyCon
     f.ft = r.ft_frame(l);
     f.payload = r.payload(l);
     f.grasp = r.grasp_frame(l);
+    f.free_rotation = r.description().limbs[static_cast<std::size_t>(l)].free_rotation;
   }
   p.estimator.imu_frame = r.imu_frame();
   p.controller.planner.mass = r.model().total_mass();

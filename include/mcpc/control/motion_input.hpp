@@ -138,6 +138,7 @@ class MotionInput {
       lt.rotation = tg.sample.pose.rotation;
       const motion::PhaseInfo info = seq.phase(l, t);
       lt.grasp = info.contact != nullptr && info.contact->kind == motion::ContactKind::kGrasp;
+      lt.free_rotation = info.contact != nullptr && info.contact->free_rotation;
       if (!environment_motion_known_ && tg.kind == motion::PhaseKind::kContact) {
         lt.position = info.contact->pose.position;  // the nominal pose only
         lt.rotation = info.contact->pose.rotation;
@@ -239,6 +240,7 @@ class MotionInput {
         const double s2 = min_jerk((t - t_p) / (next->start - t_p));
         lt.active = true;
         lt.grasp = grasp;
+        lt.free_rotation = next->contact.free_rotation;
         // The rotation is done in the first half of the reach, far from the contact, so the
         // hand does not sweep its edges into the surface while it turns.
         const double r1 = min_jerk(2.0 * (t - t_a) / (t_p - t_a));
@@ -253,6 +255,7 @@ class MotionInput {
       const robot::Pose from = prev->contact.pose_at(prev->end);
       lt.active = true;
       lt.grasp = prev->contact.kind == motion::ContactKind::kGrasp;
+      lt.free_rotation = prev->contact.free_rotation;
       lt.rotation = from.rotation;
       lt.position = from.position + min_jerk((t - prev->end) / approach_.retreat_time) *
                                         approach_.clearance * away(from);
@@ -262,6 +265,7 @@ class MotionInput {
     // Free: at the rest pose (in the body frame), reached from the back-off pose after a retreat.
     lt.active = true;
     lt.grasp = false;
+    lt.free_rotation = false;
     const robot::Pose rest = rest_at(l, t, false);
     lt.rotation = rest.rotation;
     lt.position = rest.position;

@@ -47,6 +47,9 @@ struct WholeBodyLimbFrames {
   /// Frame a grasp target refers to (origin on the held bar's axis, y along it: the ContactSpec
   /// grasp convention); "" = the limb does not grasp (a grasp target then uses `end`).
   std::string grasp;
+  /// The limb takes the rotation its target leaves free (WholeBodyLimbTarget::free_rotation);
+  /// false: it holds the target's full rotation (robot::LimbDescription::free_rotation).
+  bool free_rotation = false;
 };
 
 /// Every parameter; defaults are the paper's (Tables I-III) and the mcpc humanoid's frames.
@@ -149,6 +152,10 @@ struct WholeBodyLimbTarget {
   /// The pose is for the limb's grasp frame (a held bar, WholeBodyLimbFrames::grasp) rather than
   /// its end frame; the measured wrench and the compliance then refer to the grasp frame too.
   bool grasp = false;
+  /// The rotation about the target's z axis (a surface: its normal) or, with `grasp`, its y axis
+  /// (the bar) is left free: the limb's IK task does not hold it
+  /// (motion::ContactSpec::free_rotation).
+  bool free_rotation = false;
 };
 
 /// What the motion layer gives each cycle.

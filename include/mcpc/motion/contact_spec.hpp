@@ -75,6 +75,14 @@ struct ContactSpec {
   /// is the point's outward normal (from the bar into the hand).
   std::array<Pose, kMaxContactVertices> vertex_frames{};
   PeriodicMotion motion;  ///< environment motion; static by default
+  /// The rotation about the contact's axis of symmetry, the normal z of a surface or the bar
+  /// axis y of a grasp, is the limb's to choose: the limb's IK task (in contact, on the approach
+  /// and the swing to this contact) holds the other two rotations and the position only, and
+  /// the robot's wrist settles the third where its posture puts it. For a palm flat on a wall or
+  /// a hand round a bar, where the motion cannot know what a robot's wrist reaches (a 2-axis
+  /// wrist has no such rotation to give). The wrench model keeps the contact frame as given: a
+  /// surface's polygon should then fit the limb's at any rotation about the normal.
+  bool free_rotation = false;
 
   /// World pose of the contact frame at time t [s] (the nominal pose for a static contact).
   Pose pose_at(double t) const noexcept;

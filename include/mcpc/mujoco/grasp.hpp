@@ -41,6 +41,10 @@ struct GraspOptions {
   /// Site on each limb's hand whose frame is the grasp frame (origin on the bar axis, y along
   /// the bar: the ContactSpec grasp convention); "" = the limb does not grasp.
   std::array<std::string, kNumStandardLimbs> grasp_sites = {"", "", "l_grasp", "r_grasp"};
+  /// Per limb: a grasp with a free rotation (motion::ContactSpec::free_rotation) is captured at
+  /// any rotation about the bar (capture_angle bounds the angle between the bar axes), as the
+  /// controller then holds only that alignment (WholeBodyLimbFrames::free_rotation).
+  std::array<bool, kNumStandardLimbs> free_rotation{};
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const;
 };

@@ -89,6 +89,11 @@ struct LimbDescription {
   /// Width of the grip along the bar [m] (the simulated hinge's pivots sit +-width/2 from the
   /// grasp frame origin).
   double grasp_width = 0.08;
+  /// Hands: the limb takes the rotation a contact leaves free (motion::ContactSpec::
+  /// free_rotation: about a palm's normal, a bar's axis) where its posture puts it, instead of
+  /// the contact frame's. For a wrist that has no such rotation to give (Atlas's 2-axis wrist:
+  /// a palm turned about its normal rolled the torso and overloaded the stance hip).
+  bool free_rotation = false;
 };
 
 /// One group of the simulated robot's position servos.

@@ -523,6 +523,17 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     if (input.limbs[li].active) {
       c.desired_position = input.limbs[li].position;
       c.desired_rotation = input.limbs[li].rotation;
+      if (input.limbs[li].free_rotation && params_.limbs[li].free_rotation) {
+        // R^d turned about its free axis to where the commanded limb is: the damping control
+        // and the IK then see no error about that axis (its task weight is 0), and the IK's
+        // linearized orientation error of the two held axes stays exact for any such turn.
+        const bool grasp = frame_[li] == grasp_frame_[li] && grasp_frame_[li] >= 0;
+        const Vector3d axis = grasp ? Vector3d::UnitY() : Vector3d::UnitZ();
+        const Eigen::Quaterniond q(c.desired_rotation.transpose() *
+                                   ik_kin.frame_pose(frame_[li]).rotation);
+        const double twist = 2.0 * std::atan2(q.vec().dot(axis), q.w());
+        c.desired_rotation = c.desired_rotation * Eigen::AngleAxisd(twist, axis).toRotationMatrix();
+      }
     } else {
       const robot::Pose p = ik_kin.frame_pose(frame_[li]);
       c.desired_position = p.position;
@@ -620,7 +631,7 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     if (active && !was_active_[li]) {
       const robot::Pose p = ik_kin.frame_pose(frame_[li]);
       start_offset_p_[li] = p.position - input.limbs[li].position;
-      start_offset_r_[li] = so3::log(p.rotation * input.limbs[li].rotation.transpose());
+      start_offset_r_[li] = so3::log(p.rotation * cin_.limbs[li].desired_rotation.transpose());
     } else if (active) {
       start_offset_p_[li] *= fade;
       start_offset_r_[li] *= fade;
@@ -645,9 +656,15 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     ik_.set_enabled(task, active);
     if (!active) continue;
     const bool contact = input.contacts->find(l) != nullptr;
-    ik_.set_weight(task, contact      ? params_.contact_weight
-                         : is_hand(l) ? params_.hand_swing_weight
-                                      : params_.swing_weight);
+    Vector6d weight = contact      ? params_.contact_weight
+                      : is_hand(l) ? params_.hand_swing_weight
+                                   : params_.swing_weight;
+    // A free rotation (WholeBodyLimbTarget::free_rotation): about the bar (the grasp frame's y)
+    // or the surface normal (z).
+    if (input.limbs[li].free_rotation && params_.limbs[li].free_rotation) {
+      weight(grasp ? 4 : 5) = 0.0;
+    }
+    ik_.set_weight(task, weight);
     robot::Pose target;
     // In contact the compliance displacement is applied at the foothold, where the limb is.
     target.position =
