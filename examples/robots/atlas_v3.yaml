@@ -68,7 +68,11 @@ posture:
 # and its arms held out (the posture) reach walls and supports 0.15 m further back and 0.1 m
 # further out, at the humanoid's heights (without the shift moving_floors finds no initial posture:
 # the CoM 6.7 cm off with both palms on the walls).
-motion_fit: {hand_forward_offset: -0.15, hand_height_offset: 0, hand_lateral_offset: 0.1}
+# Grasped bars stay where the motion puts them: a ladder's hand rungs belong to the ladder its
+# feet stand on (shifted with the walls, they sat 0.15 m behind the foot rungs and no initial
+# posture reached them: the CoM 25 cm off).
+motion_fit: {hand_forward_offset: -0.15, hand_height_offset: 0, hand_lateral_offset: 0.1,
+             grasp_forward_offset: 0, grasp_lateral_offset: 0, grasp_height_offset: 0}
 
 servos:
   - {joints: ["l_leg_*", "r_leg_*"], like: leg}

@@ -107,10 +107,12 @@ ContactSpec fit_foot(const ContactSpec& in, const MotionFit& fit, const StanceFr
 ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit, const StanceFrame& s) {
   ContactSpec c = in;
   Vector3d local = s.to_local(c.pose.position);
-  local.z() += fit.hand_z_offset;
-  local.x() += fit.hand_x_offset;
+  const bool grasp = c.kind == ContactKind::kGrasp;
+  local.z() += grasp ? fit.grasp_z_offset : fit.hand_z_offset;
+  local.x() += grasp ? fit.grasp_x_offset : fit.hand_x_offset;
   // Away from the motion's middle plane; a hand on it (within rounding of a turned motion) stays.
-  if (std::abs(local.y()) > 1e-9) local.y() += std::copysign(fit.hand_y_offset, local.y());
+  const double out = grasp ? fit.grasp_y_offset : fit.hand_y_offset;
+  if (std::abs(local.y()) > 1e-9) local.y() += std::copysign(out, local.y());
   c.pose.position = s.to_world(local);
   return c;
 }
@@ -119,7 +121,8 @@ ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit, const StanceFr
 
 bool MotionFit::identity() const noexcept {
   if (com_offset != 0.0 || foot_y_scale != 1.0 || hand_z_offset != 0.0 || hand_y_offset != 0.0 ||
-      hand_x_offset != 0.0) {
+      hand_x_offset != 0.0 || grasp_z_offset != 0.0 || grasp_y_offset != 0.0 ||
+      grasp_x_offset != 0.0) {
     return false;
   }
   if (sole.empty()) return true;

@@ -449,7 +449,8 @@ class Reader {
     require_map(n, "motion_fit");
     check_keys(n, "motion_fit",
                {"com_height", "foot_spacing", "hand_height_offset", "hand_lateral_offset",
-                "hand_forward_offset"});
+                "hand_forward_offset", "grasp_height_offset", "grasp_lateral_offset",
+                "grasp_forward_offset"});
     MotionFitDescription& f = d.motion_fit;
     f.at = key_of(n, "motion_fit");
     if (n["com_height"]) f.com_height = positive(n, "motion_fit", "com_height", 0.0);
@@ -459,6 +460,16 @@ class Reader {
     }
     f.hand_lateral_offset = number(n, "motion_fit", "hand_lateral_offset", 0.0);
     f.hand_forward_offset = number(n, "motion_fit", "hand_forward_offset", 0.0);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (n["grasp_height_offset"]) {
+      f.grasp_height_offset = number(n, "motion_fit", "grasp_height_offset", nan);
+    }
+    if (n["grasp_lateral_offset"]) {
+      f.grasp_lateral_offset = number(n, "motion_fit", "grasp_lateral_offset", nan);
+    }
+    if (n["grasp_forward_offset"]) {
+      f.grasp_forward_offset = number(n, "motion_fit", "grasp_forward_offset", nan);
+    }
   }
 
   RobotDescription document(const YAML::Node& root) const {
@@ -886,6 +897,21 @@ double DescribedRobot::fit_foot_spacing() const {
 double DescribedRobot::fit_hand_height_offset() const {
   if (std::isfinite(d_.motion_fit.hand_height_offset)) return d_.motion_fit.hand_height_offset;
   return fit_com_height() - kMotionComHeight;
+}
+
+double DescribedRobot::fit_grasp_height_offset() const {
+  const double v = d_.motion_fit.grasp_height_offset;
+  return std::isfinite(v) ? v : fit_hand_height_offset();
+}
+
+double DescribedRobot::fit_grasp_lateral_offset() const {
+  const double v = d_.motion_fit.grasp_lateral_offset;
+  return std::isfinite(v) ? v : d_.motion_fit.hand_lateral_offset;
+}
+
+double DescribedRobot::fit_grasp_forward_offset() const {
+  const double v = d_.motion_fit.grasp_forward_offset;
+  return std::isfinite(v) ? v : d_.motion_fit.hand_forward_offset;
 }
 
 }  // namespace mcpc::robot

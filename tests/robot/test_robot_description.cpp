@@ -383,8 +383,11 @@ TEST(MotionFit, MovesTheRobotsPartsAndKeepsTheEnvironment) {
   motion::MotionFit fit;
   fit.com_offset = 0.07;
   fit.foot_y_scale = 0.89;
-  fit.hand_z_offset = 0.05;
-  fit.hand_y_offset = 0.02;
+  fit.hand_z_offset = 0.3;  // surfaces only: the ladder's hands grasp
+  fit.hand_y_offset = 0.3;
+  fit.hand_x_offset = 0.3;
+  fit.grasp_z_offset = 0.05;
+  fit.grasp_y_offset = 0.02;
   fit.sole = {{-0.1315, -0.065}, {0.1315, -0.065}, {0.1315, 0.065}, {-0.1315, 0.065}};
   ASSERT_FALSE(fit.identity());
   const motion::Motion f = motion::fit_motion(ladder, fit);
@@ -402,6 +405,7 @@ TEST(MotionFit, MovesTheRobotsPartsAndKeepsTheEnvironment) {
       if (is_hand(l)) {
         EXPECT_NEAR(c1.pose.position.z(), c0.pose.position.z() + 0.05, 1e-15);
         EXPECT_NEAR(std::abs(c1.pose.position.y()), std::abs(c0.pose.position.y()) + 0.02, 1e-15);
+        EXPECT_EQ(c1.pose.position.x(), c0.pose.position.x());
         continue;
       }
       // Feet: y scaled; a full sole becomes the robot's; the 75 mm toe strips on the rungs stay
@@ -433,6 +437,42 @@ TEST(MotionFit, MovesTheRobotsPartsAndKeepsTheEnvironment) {
       }
     }
   }
+}
+
+TEST(MotionFit, WallsTakeTheHandShiftsAndBarsTheGraspShifts) {
+  // scaffold_wall's palms are surfaces: they move by hand_*, not grasp_*. A description's grasp
+  // shifts default to its hand shifts, and are their own when given.
+  const motion::Motion wall = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                       "/examples/motions/scaffold_wall.yaml");
+  motion::MotionFit fit;
+  fit.hand_x_offset = -0.15;
+  fit.hand_y_offset = 0.1;
+  fit.grasp_x_offset = 0.4;
+  fit.grasp_y_offset = 0.4;
+  fit.grasp_z_offset = 0.4;
+  const motion::Motion f = motion::fit_motion(wall, fit);
+  const auto& a = wall.sequence.phases(2);
+  const auto& b = f.sequence.phases(2);
+  ASSERT_EQ(a[0].kind, motion::PhaseKind::kContact);
+  const Vector3d d = b[0].contact.pose.position - a[0].contact.pose.position;
+  EXPECT_NEAR(d.x(), -0.15, 1e-15);
+  EXPECT_NEAR(d.y(), 0.1, 1e-15);  // the left wall, away from the middle
+  EXPECT_NEAR(d.z(), 0.0, 1e-15);
+  const std::string fitted = kBase +
+                             "motion_fit: {hand_forward_offset: -0.15, hand_lateral_offset: 0.1, "
+                             "hand_height_offset: 0.02}\n";
+  const DescribedRobot r1(parse(fitted));
+  EXPECT_EQ(r1.fit_grasp_forward_offset(), -0.15);
+  EXPECT_EQ(r1.fit_grasp_lateral_offset(), 0.1);
+  EXPECT_EQ(r1.fit_grasp_height_offset(), 0.02);
+  const DescribedRobot r2(
+      parse(replace(fitted, "hand_height_offset: 0.02}",
+                    "hand_height_offset: 0.02, grasp_forward_offset: 0, grasp_lateral_offset: "
+                    "0.01, grasp_height_offset: -0.03}")));
+  EXPECT_EQ(r2.fit_grasp_forward_offset(), 0.0);
+  EXPECT_EQ(r2.fit_grasp_lateral_offset(), 0.01);
+  EXPECT_EQ(r2.fit_grasp_height_offset(), -0.03);
+  EXPECT_EQ(sim::robot_motion_fit(r2).grasp_y_offset, 0.01);
 }
 
 TEST(MotionFit, TheIdentityFitChangesNothing) {
@@ -483,9 +523,9 @@ TEST(MotionFit, TurnedAndMovedMotionsFitTheSame) {
   motion::MotionFit fit;
   fit.com_offset = 0.11;
   fit.foot_y_scale = 0.89;
-  fit.hand_z_offset = 0.05;
-  fit.hand_y_offset = 0.1;
-  fit.hand_x_offset = -0.15;
+  fit.hand_z_offset = fit.grasp_z_offset = 0.05;
+  fit.hand_y_offset = fit.grasp_y_offset = 0.1;
+  fit.hand_x_offset = fit.grasp_x_offset = -0.15;
   fit.sole = {{-0.0835, -0.065}, {0.1795, -0.065}, {0.1795, 0.065}, {-0.0835, 0.065}};
   // Positions 100 m from the origin carry ~1.4e-14 m of rounding per operation; a few dozen
   // operations stay far below 1e-11 m. A world-frame fit errs by centimetres (foot_y_scale

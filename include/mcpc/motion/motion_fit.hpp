@@ -13,8 +13,10 @@
 //   sole polygon; a partial one (the 75 mm toe strip on a ladder rung) keeps its size along the
 //   sole's x and stays where it is in the world, against the same sole edge, the sole frame moving
 //   instead; along y it spans the robot's sole as it spanned the reference one;
-// - hand contacts (surfaces and grasps) move up by hand_z_offset, away from the stance frame's
-//   middle plane by hand_y_offset and forward along its x axis by hand_x_offset.
+// - hand surface contacts (walls, supports) move up by hand_z_offset, away from the stance frame's
+//   middle plane by hand_y_offset and forward along its x axis by hand_x_offset; grasps (rails,
+//   rungs) by grasp_z_offset, grasp_y_offset and grasp_x_offset: a ladder's hand rungs belong to
+//   the ladder its feet stand on, where a wall may move to where the robot's arms reach.
 #pragma once
 
 #include "mcpc/config/abi.hpp"
@@ -27,11 +29,14 @@
 namespace mcpc::motion {
 
 struct MotionFit {
-  double com_offset = 0.0;     ///< added to the reference rule's vertical_offset [m]
-  double foot_y_scale = 1.0;   ///< foot contacts' sideways coordinate is multiplied by it [-]
-  double hand_z_offset = 0.0;  ///< added to hand contacts' height [m]
-  double hand_y_offset = 0.0;  ///< hand contacts move this far away from the middle plane [m]
-  double hand_x_offset = 0.0;  ///< hand contacts move this far forward [m]
+  double com_offset = 0.0;      ///< added to the reference rule's vertical_offset [m]
+  double foot_y_scale = 1.0;    ///< foot contacts' sideways coordinate is multiplied by it [-]
+  double hand_z_offset = 0.0;   ///< added to hand contacts' height [m]
+  double hand_y_offset = 0.0;   ///< hand contacts move this far away from the middle plane [m]
+  double hand_x_offset = 0.0;   ///< hand contacts move this far forward [m]
+  double grasp_z_offset = 0.0;  ///< as hand_z_offset, for grasp contacts [m]
+  double grasp_y_offset = 0.0;  ///< as hand_y_offset, for grasp contacts [m]
+  double grasp_x_offset = 0.0;  ///< as hand_x_offset, for grasp contacts [m]
   /// Reference sole (centred rectangle, the motions' foot polygon) [m].
   double reference_sole_length = 0.24, reference_sole_width = 0.14;
   /// The robot's sole polygon in its sole frame, counter-clockwise; empty: foot polygons stay.

@@ -171,6 +171,10 @@ struct MotionFitDescription {
   double hand_lateral_offset = 0.0;
   /// Shift of the hand contacts forward, along the motion's heading [m] (default 0).
   double hand_forward_offset = 0.0;
+  /// The same shifts for grasp contacts (rails, rungs) [m]. NaN: the hand_* value.
+  double grasp_height_offset = std::numeric_limits<double>::quiet_NaN();
+  double grasp_lateral_offset = std::numeric_limits<double>::quiet_NaN();
+  double grasp_forward_offset = std::numeric_limits<double>::quiet_NaN();
   DescriptionKey at;
 };
 
@@ -262,6 +266,10 @@ class DescribedRobot {
   double fit_com_height() const;
   double fit_foot_spacing() const;
   double fit_hand_height_offset() const;
+  /// The grasp shifts with their defaults (the hand ones) filled in [m].
+  double fit_grasp_height_offset() const;
+  double fit_grasp_lateral_offset() const;
+  double fit_grasp_forward_offset() const;
 
   /// Servo gains of model joint j after the rule (kp, kd, armature, damping).
   struct Servo {

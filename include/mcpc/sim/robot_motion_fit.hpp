@@ -15,6 +15,9 @@ inline motion::MotionFit robot_motion_fit(const robot::DescribedRobot& r) {
   f.hand_z_offset = r.fit_hand_height_offset();
   f.hand_y_offset = r.description().motion_fit.hand_lateral_offset;
   f.hand_x_offset = r.description().motion_fit.hand_forward_offset;
+  f.grasp_z_offset = r.fit_grasp_height_offset();
+  f.grasp_y_offset = r.fit_grasp_lateral_offset();
+  f.grasp_x_offset = r.fit_grasp_forward_offset();
   f.reference_sole_length = robot::kMotionSoleLength;
   f.reference_sole_width = robot::kMotionSoleWidth;
   f.sole = r.description().limbs[0].contact;
