@@ -426,12 +426,22 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
         worst = limb_name(l);
       }
     }
-    throw std::invalid_argument("motion '" + motion.name +
-                                "': no initial posture reaches the first contacts and CoM "
-                                "reference (IK error " +
-                                std::to_string(ir.max_position_error) + " m, " +
-                                std::to_string(ir.max_orientation_error) + " rad, worst: " + worst +
-                                ")");
+    // What stops it is usually a joint on its limit: name them.
+    std::string limits;
+    for (int j = 0; j < model.num_joints(); ++j) {
+      const robot::Joint& jt = model.joint(j);
+      const double q = q0.joints(j);
+      if (q <= jt.lower + 1e-6 || q >= jt.upper - 1e-6) {
+        limits += (limits.empty() ? "" : ", ") + jt.name +
+                  (q <= jt.lower + 1e-6 ? " (lower)" : " (upper)");
+      }
+    }
+    throw std::invalid_argument(
+        "motion '" + motion.name +
+        "': no initial posture reaches the first contacts and CoM reference (IK error " +
+        std::to_string(ir.max_position_error) + " m, " + std::to_string(ir.max_orientation_error) +
+        " rad, worst: " + worst + "; joints on a limit: " + (limits.empty() ? "none" : limits) +
+        ")");
   }
 
   // The IK's nominal posture: the one the robot starts in (the crouch, with the limbs that start
