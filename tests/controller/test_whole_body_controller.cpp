@@ -8,9 +8,11 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <utility>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "controller/synthetic_humanoid.hpp"
 #include "mcpc/contact/contact.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
@@ -129,7 +131,7 @@ TEST(WholeBodyController, AnchorMovesContinuouslyWhenTheLoadShifts) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), st.in, hold);
     ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
     const double x = wbc.estimated_configuration().base_position.x();
-    largest_step = std::max(largest_step, std::abs(x - previous));
+    mcpc::test::keep_max(largest_step, std::abs(x - previous));
     previous = x;
   }
   // Both feet touched at reset, so the right foot votes at its planned position: the estimate
@@ -246,7 +248,7 @@ TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
     wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
     kin.update(wbc.commanded_configuration());
     const Vector3d p = kin.frame_pose(palm).position;
-    max_step = std::max(max_step, (p - prev).norm());
+    mcpc::test::keep_max(max_step, (p - prev).norm());
     prev = p;
   }
   EXPECT_LT(max_step, 0.1 * 0.002 / tau * 1.05);
@@ -384,6 +386,7 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
         << wbc.output().message;
   }
   const JointCommands before = wbc.output().command;
+  JointCommands bridged = before;
   for (int k = 1; k <= 8; ++k) {  // a burst of NaN from the IMU
     t += 0.002;
     SensorReadings s = synthesize(st.m, st.q, st.env, t);
@@ -398,9 +401,14 @@ TEST(WholeBodyController, BridgesRejectedReadingsThenHolds) {
     }
     EXPECT_FALSE(o.sensors.ok());
     for (int j = 0; j < st.m.num_joints(); ++j) {
-      // Standing still, the command hardly moves while bridged and does not move while held.
-      EXPECT_NEAR(o.command.positions[j], before.positions[j], k <= 5 ? 1e-3 : 1e-3) << j;
+      // Standing still, the command hardly moves while bridged (1 mrad) and, held, stays the
+      // last bridged one exactly.
+      EXPECT_NEAR(o.command.positions[j], before.positions[j], 1e-3) << j;
+      if (k > 5) {
+        EXPECT_EQ(o.command.positions[j], bridged.positions[j]) << j << " at " << k;
+      }
     }
+    if (k <= 5) bridged = o.command;
   }
   t += 0.002;
   EXPECT_EQ(wbc.update(synthesize(st.m, st.q, st.env, t), st.in, hold).status,
@@ -643,6 +651,92 @@ TEST(WholeBodyController, ConfigurationErrorsNameTheProblem) {
   }
 }
 
+// Issue 30, item 8: configurations that constructed although they cannot work (walk_flat fell,
+// 154 deg, with the feet's F/T frames swapped) throw std::invalid_argument naming the field and
+// the frame: a limb's F/T frame lies between the base and its end (and its grasp frame), its
+// payloads are distal to that sensor and named once, limbs do not share ends, and the IMU is on
+// the trunk. The defaults pass.
+TEST(WholeBodyController, LimbFramesMustFitTheKinematicTree) {
+  const robot::RobotModel& m = test::humanoid();
+  EXPECT_NO_THROW(WholeBodyController(m, humanoid_layout()));
+  struct Case {
+    const char* what;
+    void (*edit)(WholeBodyControllerParams&);
+    const char* field;
+    const char* frame;
+  };
+  const Case cases[] = {
+      {"feet F/T swapped",
+       [](WholeBodyControllerParams& p) { std::swap(p.limbs[0].ft, p.limbs[1].ft); }, "limbs[0].ft",
+       "r_ankle_ft"},
+      {"hands F/T swapped",
+       [](WholeBodyControllerParams& p) { std::swap(p.limbs[2].ft, p.limbs[3].ft); }, "limbs[2].ft",
+       "r_wrist_ft"},
+      {"F/T below the end", [](WholeBodyControllerParams& p) { p.limbs[2].ft = "l_grasp"; },
+       "limbs[2].ft", "l_grasp"},
+      {"F/T on the base", [](WholeBodyControllerParams& p) { p.limbs[0].ft = "pelvis"; },
+       "limbs[0].ft", "pelvis"},
+      {"two limbs, one end", [](WholeBodyControllerParams& p) { p.limbs[3].end = "l_palm"; },
+       "limbs[3].end", "l_palm"},
+      {"an end on another's chain",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[1].end = "l_ankle_r_link";
+         p.limbs[1].ft = "";
+         p.limbs[1].payload.clear();
+       },
+       "limbs[1].end", "l_ankle_r_link"},
+      {"payload named twice",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[2].payload = {"l_hand", "l_hand"};
+       },
+       "limbs[2].payload", "l_hand"},
+      {"payload in two limbs",
+       [](WholeBodyControllerParams& p) { p.limbs[3].payload = {"l_hand"}; }, "limbs[3].payload",
+       "l_hand"},
+      {"foot payload naming the hands",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[0].payload = {"l_hand", "r_hand"};
+       },
+       "limbs[0].payload", "l_hand"},
+      {"payload above the sensor",
+       [](WholeBodyControllerParams& p) { p.limbs[0].payload = {"l_knee_p_link"}; },
+       "limbs[0].payload", "l_knee_p_link"},
+      {"payload without a sensor",
+       [](WholeBodyControllerParams& p) {
+         p.limbs[2].ft = "";
+         p.limbs[2].payload = {"l_palm"};  // massless: ignored before, named now
+       },
+       "limbs[2].payload", "l_palm"},
+      {"grasp on the other hand",
+       [](WholeBodyControllerParams& p) { p.limbs[2].grasp = "r_grasp"; }, "limbs[2].", "r_grasp"},
+      {"IMU on a sole", [](WholeBodyControllerParams& p) { p.estimator.imu_frame = "l_sole"; },
+       "estimator.imu_frame", "l_sole"},
+      {"IMU on a forearm",
+       [](WholeBodyControllerParams& p) { p.estimator.imu_frame = "r_elbow_p_link"; },
+       "estimator.imu_frame", "r_elbow_p_link"},
+  };
+  for (const Case& c : cases) {
+    WholeBodyControllerParams p;
+    c.edit(p);
+    try {
+      WholeBodyController wbc(m, humanoid_layout(), p);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.field), std::string::npos) << c.what << ": " << what;
+      EXPECT_NE(what.find(std::string("'") + c.frame + "'"), std::string::npos)
+          << c.what << ": " << what;
+    }
+  }
+  // The trunk is any link a single limb does not hang from: an IMU on the pelvis, the chest or
+  // a waist link is accepted; so is a sensor on the end's own link.
+  for (const char* imu : {"pelvis", "chest", "waist_p_link", "imu"}) {
+    WholeBodyControllerParams p;
+    p.estimator.imu_frame = imu;
+    EXPECT_NO_THROW(WholeBodyController(m, humanoid_layout(), p)) << imu;
+  }
+}
+
 // The IK's steps per cycle are capped (WholeBodyControllerParams::ik_max_iterations, 8 by
 // default against the IK's offline 30): a cycle whose targets the IK cannot meet in that many
 // steps ends there with kDegraded and goes on from its command in the next cycles, so the IK's
@@ -663,7 +757,7 @@ TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
   for (int k = 1; k <= 20; ++k) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
     EXPECT_LE(o.ik.iterations, 2) << "cycle " << k;
-    if (o.ik.status == robot::IkStatus::kMaxIterations) {
+    if (o.ik.status == robot::IkStatus::kIterationLimit) {
       ++capped;
       EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << o.message;
     }

@@ -11,10 +11,12 @@
 #include <string>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 #include "mcpc/mujoco/scene.hpp"
+#include "mcpc/robot/robot_description.hpp"
 
 namespace mcpc {
 namespace {
@@ -101,8 +103,8 @@ TEST(Humanoid, WalksOnUnevenFloorsItDoesNotKnow) {
       EXPECT_LT(std::abs(n.dot(at->limb_true[li] - moved.pose.position)), rocking)
           << "limb " << lp[0] << " phase " << lp[1];
       EXPECT_LT((at->limb_true[li] - moved.pose.position).norm(), 0.04) << lp[0];
-      largest_move =
-          std::max(largest_move, std::abs(moved.pose.position.z() - ph.contact.pose.position.z()));
+      mcpc::test::keep_max(largest_move,
+                           std::abs(moved.pose.position.z() - ph.contact.pose.position.z()));
       ++checked;
     }
   }
@@ -149,10 +151,15 @@ TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
   ASSERT_FALSE(r.log.empty());
   const sim::HumanoidSample& s = r.log.back();
   const double fz = s.limb_measured[0](2) + s.limb_measured[1](2);  // soles are horizontal
-  const double mg = 105.0 * kGravity;
+  const robot::DescribedRobot robot =
+      robot::DescribedRobot::from_file(opt.model_dir + "/../robots/mcpc_humanoid.yaml");
+  const double mg = robot.model().total_mass() * kGravity;
   EXPECT_NEAR(fz, mg, 0.01 * mg);
-  // Without the payload compensation the sum would miss the two sole plates' weight, 1.1 %.
-  EXPECT_GT(2 * 0.6 * kGravity, 0.01 * mg);
+  // Without the compensation the sensors above the sole plates would carry m g less the plates'
+  // weight (1.1 % of m g): the sum is nearer m g than that.
+  const double payload = (robot.payload_mass(0) + robot.payload_mass(1)) * kGravity;
+  EXPECT_GT(payload, 0.01 * mg);
+  EXPECT_LT(std::abs(fz - mg), std::abs(fz - (mg - payload)));
 }
 
 // Fig. 4E on the humanoid: feet on two floors and hands on two walls, all four moving by 20 mm
@@ -355,6 +362,41 @@ TEST(Humanoid, FlagsAFrozenKneeEncoderAndKeepsWalking) {
   expect_walks(r);
   EXPECT_GT(r.fault_degraded, 0);
   EXPECT_NE(r.fault_message.find("encoder"), std::string::npos) << r.fault_message;
+}
+
+// Issue 30, item 4: a 0.25 rad bias on the left knee encoder (below max_joint_tracking_error, so
+// no encoder check fires) tips the humanoid over on walk_flat; 256 cycles said kOk with the IMU
+// tilted beyond 30 deg and the estimated CoM far below c^d. kOk promises that the cycle's own
+// estimate is on the plan (docs/whole_body.md): no kOk cycle has |c^a - c^d| above
+// max_com_divergence (0.2 m), and none the base tilted beyond the fall threshold of 30 deg (the
+// attitude bound, 0.3 rad = 17 deg from R^d, leaves 13 deg for the IMU's agreement with the
+// ground truth, exact here, and for R^d's own tilt).
+TEST(Humanoid, NoOkCycleWhileABiasedEncoderTipsTheRobotOver) {
+  sim::HumanoidSimOptions opt;
+  opt.fault.kind = sim::SensorFault::Kind::kEncoderBias;
+  opt.fault.time = 0.5;
+  opt.fault.duration = 100.0;  // to the end of the run
+  opt.fault.index = 3;         // l_knee_p in the HAL order
+  opt.fault.magnitude = 0.25;
+  const sim::HumanoidRunResult r = run("walk_flat", opt);
+  ASSERT_EQ(r.log_every, 1);
+  const double max_com = opt.controller.controller.max_com_divergence;
+  int ok = 0, ok_far = 0, ok_tilted = 0, far = 0;
+  for (const sim::HumanoidSample& s : r.log) {
+    const bool diverged = (s.com_estimated - s.com_desired).norm() > max_com;
+    far += diverged;
+    if (s.status != WholeBodyStatus::kOk) continue;
+    ++ok;
+    ok_far += diverged;
+    ok_tilted += s.tilt_deg > opt.fall_tilt_deg;
+  }
+  EXPECT_TRUE(r.fell || r.max_tilt_deg > opt.fall_tilt_deg) << r.fall_reason;  // the issue's run
+  EXPECT_GT(far, 100);  // the estimate does leave the plan
+  EXPECT_GT(ok, 100);   // and the cycles before it are kOk
+  EXPECT_EQ(ok_far, 0);
+  EXPECT_EQ(ok_tilted, 0);
+  std::printf("[ humanoid ] biased knee: %d kOk cycles, %d with |c^a - c^d| > %g m\n", ok, far,
+              max_com);
 }
 
 TEST(Humanoid, ClosedLoopAllocatesNothing) {

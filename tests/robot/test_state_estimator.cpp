@@ -5,6 +5,7 @@
 #include <random>
 
 #include "common/alloc_counter.hpp"
+#include "common/keep_max.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/state_estimator.hpp"
@@ -150,7 +151,7 @@ TEST(StateEstimator, AngularVelocityIsTheBasesNotTheImuLinks) {
     ASSERT_TRUE(raw.ok());
     if (k == 0) continue;  // no history yet: the waist is taken as still
     EXPECT_LT((s.angular_velocity - w_base).norm(), 2e-3) << k;
-    worst_gyro_only = std::max(worst_gyro_only, (r_imu * gyro - w_base).norm());
+    mcpc::test::keep_max(worst_gyro_only, (r_imu * gyro - w_base).norm());
   }
   EXPECT_GT(worst_gyro_only, 0.5);  // what the gyro alone would have reported
   EXPECT_LT((last_filtered - w_base).norm(), 1e-2);
@@ -177,6 +178,48 @@ TEST(StateEstimator, RejectsBadInputAndConfiguration) {
   joints = model.neutral_joints();
   est.update(joints, id, Vector3d::Zero(), -1, Vector3d::Zero());
   EXPECT_FALSE(est.ok());
+}
+
+// Issue 30, item 6: a quaternion whose norm overflows (finite coefficients of 1e200: the norm is
+// +inf, and normalizing it gave zero, i.e. an identity attitude, ok) or is far from 1 is
+// rejected; so is an update whose result is not finite (anchors of +-1e306: the CoM difference
+// over 2 ms overflows to -inf m/s, ok). The last good estimate and configuration stay, ok() is
+// false; a quaternion of norm 1.5 is an attitude (normalized).
+TEST(StateEstimator, RejectsOverflowingQuaternionsAndResults) {
+  const auto& model = mcpc::test::humanoid();
+  KinematicStateEstimator est(model);
+  const Eigen::VectorXd joints = model.neutral_joints();
+  const int sole = model.find_frame("l_sole");
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 0).normalized()));
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
+  ASSERT_TRUE(est.ok());
+  const mcpc::CentroidalState good = est.state();
+  const Configuration good_q = est.configuration();
+  for (const double scale : {1e200, 1e160, 1e-200, 2.5, 0.4}) {
+    const Eigen::Quaterniond q(Eigen::Vector4d(tilt.coeffs() * scale));
+    est.update(joints, q, Vector3d::Zero(), sole, Vector3d(0.1, 0.0, 0.0));
+    EXPECT_FALSE(est.ok()) << scale;
+    EXPECT_EQ(est.state().rotation, good.rotation) << scale;
+    EXPECT_EQ(est.state().com, good.com) << scale;
+    EXPECT_EQ(est.configuration().base_position, good_q.base_position) << scale;
+  }
+  est.update(joints, Eigen::Quaterniond(Eigen::Vector4d(tilt.coeffs() * 1.5)), Vector3d::Zero(),
+             sole, Vector3d::Zero());
+  ASSERT_TRUE(est.ok());
+  EXPECT_LT((est.state().rotation - good.rotation).norm(), 1e-12);
+  // Extreme anchors: each gives a finite CoM (105 kg x 1e306 m), their difference over dt not.
+  est.reset();
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(1e306, 0.0, 0.0));
+  ASSERT_TRUE(est.ok());
+  const mcpc::CentroidalState far = est.state();
+  const Vector3d far_base = est.configuration().base_position;
+  EXPECT_TRUE(far.all_finite());
+  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(-1e306, 0.0, 0.0));
+  EXPECT_FALSE(est.ok());
+  EXPECT_TRUE(est.state().all_finite());
+  EXPECT_EQ(est.state().com, far.com);
+  EXPECT_EQ(est.configuration().base_position, far_base);
 }
 
 TEST(StateEstimator, UpdateAllocatesNothing) {
