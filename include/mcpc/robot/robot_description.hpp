@@ -89,6 +89,11 @@ struct LimbDescription {
   /// Width of the grip along the bar [m] (the simulated hinge's pivots sit +-width/2 from the
   /// grasp frame origin).
   double grasp_width = 0.08;
+  /// Hands: the limb takes the rotation a contact leaves free (motion::ContactSpec::
+  /// free_rotation: about a palm's normal, a bar's axis) where its posture puts it, instead of
+  /// the contact frame's. For a wrist that has no such rotation to give (Atlas's 2-axis wrist:
+  /// a palm turned about its normal rolled the torso and overloaded the stance hip).
+  bool free_rotation = false;
 };
 
 /// One group of the simulated robot's position servos.
@@ -166,6 +171,10 @@ struct MotionFitDescription {
   double hand_lateral_offset = 0.0;
   /// Shift of the hand contacts forward, along the motion's heading [m] (default 0).
   double hand_forward_offset = 0.0;
+  /// The same shifts for grasp contacts (rails, rungs) [m]. NaN: the hand_* value.
+  double grasp_height_offset = std::numeric_limits<double>::quiet_NaN();
+  double grasp_lateral_offset = std::numeric_limits<double>::quiet_NaN();
+  double grasp_forward_offset = std::numeric_limits<double>::quiet_NaN();
   DescriptionKey at;
 };
 
@@ -257,6 +266,10 @@ class DescribedRobot {
   double fit_com_height() const;
   double fit_foot_spacing() const;
   double fit_hand_height_offset() const;
+  /// The grasp shifts with their defaults (the hand ones) filled in [m].
+  double fit_grasp_height_offset() const;
+  double fit_grasp_lateral_offset() const;
+  double fit_grasp_forward_offset() const;
 
   /// Servo gains of model joint j after the rule (kp, kd, armature, damping).
   struct Servo {
