@@ -147,13 +147,16 @@ for (const r of replays) {
 }
 
 if (playback) {
-  test(`${playback}: playback at 1x to the end, frame time`, { timeout: 120000 }, async () => {
+  // The guards are for a hang, not a speed: on a loaded machine (ctest -j2 beside full-body runs)
+  // software rendering stalls for tens of seconds and the clock's per-frame step cap then slows
+  // the playback down (measured: a 12 s replay in 35-59 s of wall time).
+  test(`${playback}: playback at 1x to the end, frame time`, { timeout: 600000 }, async () => {
     const r = replays.find((x) => x.name === playback);
     assert.ok(r, `--playback ${playback}: no such --replay`);
     const { page } = await open(r.dir);
     const span = await page.evaluate(() => { mcpcViewer.seek(mcpcViewer.start); mcpcViewer.startStats(); mcpcViewer.play(1); return mcpcViewer.end - mcpcViewer.start; });
     const wall0 = Date.now();
-    await page.waitForFunction(() => !mcpcViewer.state().playing, { timeout: 1000 * (3 * span + 30), polling: 250 });
+    await page.waitForFunction(() => !mcpcViewer.state().playing, { timeout: 1000 * (20 * span + 120), polling: 250 });
     const wall = (Date.now() - wall0) / 1000;
     const s = await page.evaluate(() => mcpcViewer.stopStats());
     const sorted = (a) => a.slice().sort((x, y) => x - y);
