@@ -22,7 +22,7 @@
 #include <cmath>
 #include <limits>
 
-#include "common/keep_max.hpp"
+#include "../common/keep_max.hpp"  // also from tests/fuzz, whose include path lacks tests/
 
 namespace mcpc::test {
 
