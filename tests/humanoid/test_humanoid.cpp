@@ -12,6 +12,7 @@
 
 #include "common/alloc_counter.hpp"
 #include "common/keep_max.hpp"
+#include "common/stand_motion.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
@@ -126,20 +127,7 @@ TEST(Humanoid, SurvivesAForwardPushStanding) {
 }
 
 // Two feet side by side for 3 s: the standing tests.
-constexpr const char* kStand = R"(
-name: stand
-description: "standing in double support"
-defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
-reference: {rule: support_centre, vertical_offset: 0.95}
-contacts:
-  lf0: {position: [0, 0.1, 0]}
-  rf0: {position: [0, -0.1, 0]}
-limbs:
-  left_foot:
-    - {start: 0, end: 3, contact: lf0}
-  right_foot:
-    - {start: 0, end: 3, contact: rf0}
-)";
+constexpr const char* kStand = test::kStandMotion;
 
 TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
   // F/T compensation: standing still, the measured foot wrenches (payload weight removed) sum to

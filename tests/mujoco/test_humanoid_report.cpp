@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/stand_motion.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 
@@ -472,20 +473,7 @@ TEST(HumanoidOptions, EveryBoundNamesItsField) {
 }
 
 TEST(HumanoidOptions, PushesAndFaultsMustHappenInTheRun) {
-  const motion::Motion m = motion::load_motion_string(R"(
-name: stand
-defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
-reference: {rule: support_centre, vertical_offset: 0.95}
-contacts:
-  lf0: {position: [0, 0.1, 0]}
-  rf0: {position: [0, -0.1, 0]}
-limbs:
-  left_foot:
-    - {start: 0, end: 3, contact: lf0}
-  right_foot:
-    - {start: 0, end: 3, contact: rf0}
-)",
-                                                      "stand");
+  const motion::Motion m = motion::load_motion_string(test::kStandMotion, "stand");
   const std::array<bool, kNumStandardLimbs> ft = {true, true, false, true};
   const auto reason = [&](const sim::HumanoidSimOptions& o) {
     try {
