@@ -117,6 +117,7 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/joint_limits.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/robot_mjcf.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/replay.cpp)
   # Where run_humanoid() looks for the humanoid's files: the source tree's examples/models when

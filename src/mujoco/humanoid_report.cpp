@@ -198,7 +198,21 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"projection_error\": {\"planned_force\": " << num(r.planned_projection_force)
      << ", \"planned_moment\": " << num(r.planned_projection_moment)
      << ", \"desired_force\": " << num(r.desired_projection_force)
-     << ", \"desired_moment\": " << num(r.desired_projection_moment) << "}}";
+     << ", \"desired_moment\": " << num(r.desired_projection_moment) << "}";
+  // Where the robot met its limits (docs/robots.md, "When a motion fails").
+  auto stretch = [&](const LimitStretch& x) {
+    return "{\"cycles\": " + std::to_string(x.cycles) +
+           ", \"first_time\": " + (x.cycles > 0 ? num(x.first_time) : std::string("null")) +
+           ", \"longest\": " + num(x.longest) + "}";
+  };
+  os << ", \"joint_limits\": [";
+  for (std::size_t i = 0; i < r.joint_limits.size(); ++i) {
+    const JointLimitHits& h = r.joint_limits[i];
+    os << (i ? ", " : "") << "{\"joint\": " << json_string(h.joint)
+       << ", \"torque\": " << stretch(h.torque) << ", \"range\": " << stretch(h.range)
+       << ", \"peak_torque_ratio\": " << num(h.peak_torque_ratio) << "}";
+  }
+  os << "]}";
   return os.str();
 }
 

@@ -193,9 +193,13 @@ struct HumanoidLoop::Impl {
   MotionInput input;
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
+  robot::Configuration start;  // the initial posture search's solution
 };
 
 const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
+const robot::Configuration& HumanoidLoop::start_configuration() const noexcept {
+  return impl_->start;
+}
 
 HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSimOptions& opt)
     : motion_(&input_motion),
@@ -319,6 +323,16 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     }
     return r;
   };
+  // A start is accepted within 0.1 mm and 0.1 mrad of every target, not only at the solver's
+  // 1e-7: an ill-conditioned arm (Atlas's 6-DoF arm with its grasp frame 8 cm further out) can
+  // stall at 2e-5 rad, far below anything the contacts notice (0.1 mrad tilts a 0.13 m half-sole
+  // by 13 um; a grip captures within centimetres) and the loop's IK closes it in the first cycles.
+  constexpr double kStartPositionTolerance = 1e-4, kStartOrientationTolerance = 1e-4;
+  auto reached = [&](const robot::IkResult& r) {
+    return r.status == robot::IkStatus::kConverged ||
+           (r.max_position_error <= kStartPositionTolerance &&
+            r.max_orientation_error <= kStartOrientationTolerance);
+  };
   const robot::Configuration q_start = q0;
   robot::IkResult ir = homotopy(q0, from);
   // A hand the homotopy leaves in a local minimum (joint limits on the way: Atlas's arms have
@@ -326,7 +340,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   // chain (the joints no other limb shares), the same seeds every run: the hands are put on their
   // targets first with the base held, and the whole body follows from there.
   constexpr int kRetries = 128;
-  if (ir.status != robot::IkStatus::kConverged) {
+  if (!reached(ir)) {
     std::vector<int> own[kNumStandardLimbs];
     std::vector<int> uses(static_cast<std::size_t>(model.num_joints()), 0);
     auto chain = [&](int frame) {
@@ -369,7 +383,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     hands.set_posture(posture);
     robot::IkResult best = ir;
     robot::Configuration best_q = q0;
-    for (int seed = 1; seed <= kRetries && ir.status != robot::IkStatus::kConverged; ++seed) {
+    for (int seed = 1; seed <= kRetries && !reached(ir); ++seed) {
       std::mt19937 rng(static_cast<unsigned>(seed));
       robot::Configuration q = q_start;
       for (const std::vector<int>& joints : own) {
@@ -388,13 +402,13 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
         if (task[li] >= 0) a[li] = kin.frame_pose(task_frame[li]);
       }
       ir = homotopy(q, a);
-      if (ir.status == robot::IkStatus::kConverged) q0 = q;
+      if (reached(ir)) q0 = q;
       if (ir.max_position_error < best.max_position_error) {
         best = ir;
         best_q = q;
       }
     }
-    if (ir.status != robot::IkStatus::kConverged) {
+    if (!reached(ir)) {
       ir = best;
       q0 = best_q;
     }
@@ -409,17 +423,17 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     free =
         free || (task[li] >= 0 && in0.limbs[li].free_rotation && params_.limbs[li].free_rotation);
   }
-  if (free && ir.status == robot::IkStatus::kConverged) {
+  if (free && reached(ir)) {
     constexpr int kPostureSteps = 200;
     ik.set_posture_gain(0.1);
     for (int k = 0; k < kPostureSteps; ++k) {
       robot::Configuration q = q0;
-      if (ik.solve(q).status != robot::IkStatus::kConverged) break;
+      if (!reached(ik.solve(q))) break;
       q0 = q;
     }
     ik.set_posture_gain(0.0);
   }
-  if (ir.status != robot::IkStatus::kConverged) {
+  if (!reached(ir)) {
     std::string worst = "the CoM";
     if (ir.worst_task == 1) worst = "the base orientation";
     for (int l = 0; l < kNumStandardLimbs; ++l) {
@@ -450,6 +464,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   // that starts away from it made the posture term swing the arm and the waist back within
   // 0.1 s of the start, and the jolt rocked the humanoid on its feet (scaffold_wall).
   if (params_.posture.size() == 0) params_.posture = q0.joints;
+  impl_->start = q0;
 
   // The robot in its scene.
   const RobotMujocoNames names = mujoco_names(described);
@@ -617,6 +632,10 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   }
   HumanoidRunResult res;
   res.name = motion.name;
+  std::vector<std::string> joint_names;
+  for (int j = 0; j < model.num_joints(); ++j)
+    joint_names.push_back(model.joint(j).name);
+  JointLimitMonitor limits(robot.model(), joint_names);
   // The duration is bounded (HumanoidSimOptions::kMaxDuration), the log by max_log_samples.
   const double end = opt.end_time(motion);
   const int steps = static_cast<int>(std::ceil((end - t0) / dt - 1e-9));
@@ -660,6 +679,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     if (o.status == WholeBodyStatus::kHolding) ++res.holding;
 
     const GroundTruth& gt = robot.ground_truth();
+    limits.sample(robot.data(), t + dt, dt);
     const ControllerOutput& co = loop.controller().controller_output();
     HumanoidSample s;
     s.t = t + dt;
@@ -877,6 +897,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.sim_time = k * dt;
+  res.joint_limits = limits.hits();
   res.realtime_factor = wall > 0.0 ? res.sim_time / wall : 0.0;
   const Vector3d c_end = robot.ground_truth().com;
   res.final_com_error = (c_end - timeline.sample(t0 + res.sim_time).com).norm();

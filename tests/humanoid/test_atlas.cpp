@@ -3,12 +3,15 @@
 // posture, inertia and gains from the description and seeing only encoders, F/T and IMU.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
+#include "mcpc/robot/kinematics.hpp"
 
 namespace mcpc {
 namespace {
@@ -80,6 +83,46 @@ TEST(Atlas, WalksOnFlatGround) {
     EXPECT_LT(r.update_p99, 100.0);
   }
   std::printf("[ atlas    ] %s\n", sim::humanoid_summary_json(r).c_str());
+}
+
+// Atlas's grasp frames moved 8 cm further out along the hand block (to y = +-0.10 m): on the
+// ladder's first rungs the 6-DoF arms then reach them in a configuration where the start's IK
+// stalls 2e-5 rad short of its 1e-7 tolerance. That start is accepted (within 0.1 mm and 0.1 mrad
+// of every target), where it used to be refused as "no initial posture".
+TEST(Atlas, StartsWhereAnIllConditionedArmStallsShortOfTheSolverTolerance) {
+  REQUIRE_ATLAS();
+  std::ifstream in(kAtlas);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (const char* side : {"0.045", "-0.045"}) {
+    const std::string from = std::string("position: [0, ") + side + ", -0.065]";
+    const std::string to =
+        std::string("position: [0, ") + (side[0] == '-' ? "-0.10" : "0.10") + ", -0.065]";
+    const std::size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  // Its URDF path is absolute: the copy may live anywhere.
+  const std::string path = ::testing::TempDir() + "atlas_v3_long_grasp.yaml";
+  std::ofstream(path) << yaml;
+  const motion::Motion m =
+      motion::load_motion_file(std::string(MCPC_SOURCE_DIR) + "/examples/motions/ladder.yaml");
+  sim::HumanoidSimOptions opt = atlas(m);
+  opt.robot = path;
+  std::unique_ptr<sim::HumanoidLoop> loop;
+  ASSERT_NO_THROW(loop = std::make_unique<sim::HumanoidLoop>(m, opt));
+  // The start holds both grasp frames on their rungs, within the start's 0.1 mm.
+  robot::Kinematics kin(loop->model());
+  kin.update(loop->start_configuration());
+  for (int l = 2; l < 4; ++l) {
+    const WholeBodyLimbTarget& target = loop->input().limbs[static_cast<std::size_t>(l)];
+    ASSERT_TRUE(target.active && target.grasp) << l;
+    const robot::Pose p = kin.frame_pose(
+        loop->model().frame_index(loop->params().limbs[static_cast<std::size_t>(l)].grasp));
+    EXPECT_LT((p.position - target.position).norm(), 1e-4) << l;
+  }
+  std::remove(path.c_str());
 }
 
 }  // namespace

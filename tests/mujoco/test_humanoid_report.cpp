@@ -305,7 +305,8 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "max_release_force",
                           "max_engage_distance",
                           "angular_momentum",
-                          "projection_error"}) {
+                          "projection_error",
+                          "joint_limits"}) {
     EXPECT_NE(j.find("\"" + std::string(key) + "\": "), std::string::npos) << key;
   }
   // The fall's and the divergence's details only when they happened.
@@ -323,6 +324,34 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
   EXPECT_NE(j.find("\"diverged_reason\": \"qacc\", \"diverged_time\": 2.75"), std::string::npos)
       << j;
   EXPECT_NE(j.find("\"outcome\": \"diverged\""), std::string::npos) << j;
+}
+
+TEST(HumanoidReport, JointLimitsListEveryJointWithItsStretches) {
+  sim::HumanoidRunResult r = performed();
+  EXPECT_NE(sim::humanoid_summary_json(r).find("\"joint_limits\": []"), std::string::npos);
+  sim::JointLimitHits knee;
+  knee.joint = "r_leg_kny";
+  knee.torque.cycles = 210;
+  knee.torque.first_time = 2.518;
+  knee.torque.longest = 0.42;
+  knee.peak_torque_ratio = 1.0;
+  sim::JointLimitHits elbow;
+  elbow.joint = "l_arm_elx \"quoted\"";
+  elbow.range.cycles = 3;
+  elbow.range.first_time = 0.25;
+  elbow.range.longest = 0.004;
+  elbow.peak_torque_ratio = kNaN;
+  r.joint_limits = {knee, elbow};
+  const std::string j = sim::humanoid_summary_json(r);
+  EXPECT_EQ(json_error(j), "") << j;
+  EXPECT_NE(j.find("\"joint_limits\": [{\"joint\": \"r_leg_kny\", \"torque\": {\"cycles\": 210, "
+                   "\"first_time\": 2.518, \"longest\": 0.42}, \"range\": {\"cycles\": 0, "
+                   "\"first_time\": null, \"longest\": 0}, \"peak_torque_ratio\": 1}, "
+                   "{\"joint\": \"l_arm_elx \\\"quoted\\\"\", \"torque\": {\"cycles\": 0, "
+                   "\"first_time\": null, \"longest\": 0}, \"range\": {\"cycles\": 3, "
+                   "\"first_time\": 0.25, \"longest\": 0.004}, \"peak_torque_ratio\": null}]}"),
+            std::string::npos)
+      << j;
 }
 
 std::vector<std::string> split(const std::string& line) {

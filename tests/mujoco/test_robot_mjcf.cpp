@@ -19,6 +19,7 @@
 #include "mcpc/mujoco/scene.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_description.hpp"
+#include "mjcf_text.hpp"
 
 namespace {
 
@@ -67,27 +68,7 @@ bool have_atlas() {
 #define REQUIRE_ATLAS() \
   if (!have_atlas()) GTEST_SKIP() << "Atlas v3 needs Debian's dart-doc (scripts/deps.sh)"
 
-// A model loaded from MJCF text (MuJoCo 2.2 reads text through a virtual file).
-struct Loaded {
-  mjModel* m = nullptr;
-  mjData* d = nullptr;
-  explicit Loaded(const std::string& xml) {
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    const int size = static_cast<int>(xml.size());
-    EXPECT_EQ(mj_makeEmptyFileVFS(&vfs, "robot.xml", size), 0);
-    std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "robot.xml")], xml.data(), xml.size());
-    char error[1000] = "";
-    m = mj_loadXML("robot.xml", &vfs, error, sizeof(error));
-    mj_deleteVFS(&vfs);
-    if (m == nullptr) ADD_FAILURE() << error;
-    if (m) d = mj_makeData(m);
-  }
-  ~Loaded() {
-    mj_deleteData(d);
-    mj_deleteModel(m);
-  }
-};
+using Loaded = mcpc::testing::LoadedMjcf;
 
 Vector3d v3(const mjtNum* p) { return Vector3d(p[0], p[1], p[2]); }
 Matrix3d m3(const mjtNum* p) {

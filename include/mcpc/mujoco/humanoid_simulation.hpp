@@ -16,6 +16,7 @@
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/joint_limits.hpp"
 #include "mcpc/mujoco/terrain.hpp"
 #include "mcpc/robot/robot_description.hpp"
 #include "mcpc/robot/robot_model.hpp"
@@ -232,6 +233,9 @@ struct HumanoidRunResult {
   /// projection and the same for the desired resultant (force [N], moment [N m]).
   double planned_projection_force = 0.0, planned_projection_moment = 0.0;
   double desired_projection_force = 0.0, desired_projection_moment = 0.0;
+  /// The joints that met their force or position limits (JointLimitMonitor, ground truth), the
+  /// longest torque saturation first (then the longest stay on the range).
+  std::vector<JointLimitHits> joint_limits;
   std::vector<HumanoidSample> log;
   /// The browser replay's recording (HumanoidSimOptions::replay_rate > 0), else nullptr.
   std::shared_ptr<const ReplayLog> replay;
@@ -270,6 +274,10 @@ class HumanoidLoop {
   const WholeBodyControllerParams& params() const noexcept { return params_; }
   /// The simulated grips (nullptr when the motion has no grasp).
   const GraspManager* grasps() const noexcept;
+  /// The start: the configuration the initial posture search solved (CoM and base orientation
+  /// of the first reference, the first contacts and ready hands on their targets within 0.1 mm
+  /// and 0.1 mrad), which the robot is set to and settles in before the first step.
+  const robot::Configuration& start_configuration() const noexcept;
 
  private:
   struct Impl;
