@@ -115,6 +115,8 @@ if(mujoco_FOUND)
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/scene.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/grasp.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_simulation.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_run.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/mujoco/start_posture.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_options.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/humanoid_report.cpp
                                  ${PROJECT_SOURCE_DIR}/src/mujoco/joint_limits.cpp
