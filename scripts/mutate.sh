@@ -24,9 +24,10 @@
 #              from a saved copy (also on INT/TERM), with a fresh time stamp, so the next build
 #              of BUILD_DIR recompiles what a mutation touched.
 #
-# Environment: MCPC_MUTATE_DIR scratch directory (default ${TMPDIR:-/tmp}/mcpc-mutate; reused
-# between runs, so a second run only rebuilds what changed), MCPC_MUTATE_JOBS build and test
-# parallelism (default 2), MCPC_MUTATE_TIMEOUT per-test timeout in seconds (default 900).
+# Environment: MCPC_MUTATE_DIR scratch directory (default ${TMPDIR:-/tmp}/mcpc-mutate-<8 hex of
+# the source tree's path>, one per tree; reused between runs, so a second run only rebuilds what
+# changed; a second run on the same directory while one runs exits 2), MCPC_MUTATE_JOBS build
+# and test parallelism (default 2), MCPC_MUTATE_TIMEOUT per-test timeout in seconds (default 900).
 # Builds are Release with -DMCPC_WERROR=ON, run under nice -n 10, through ccache when installed.
 #
 # Exit status: 0 when every mutation was killed, 1 when one survived or could not be applied or
@@ -76,7 +77,16 @@ while [ $# -gt 0 ]; do
 done
 [ -f "$list" ] || { echo "mutate.sh: no mutation list $list" >&2; exit 2; }
 
-scratch="${MCPC_MUTATE_DIR:-${TMPDIR:-/tmp}/mcpc-mutate}"
+# One scratch directory per source tree (two worktrees' runs must not share the saved file, the
+# logs and the results: an in-place run restored another tree's file into its own), and one run
+# at a time in it.
+scratch="${MCPC_MUTATE_DIR:-${TMPDIR:-/tmp}/mcpc-mutate-$(printf '%s' "$root" | md5sum | cut -c1-8)}"
+mkdir -p "$scratch"
+exec 9>"$scratch/lock"
+if ! flock -n 9; then
+  echo "mutate.sh: another run is using $scratch (wait for it, or set MCPC_MUTATE_DIR)" >&2
+  exit 2
+fi
 jobs="${MCPC_MUTATE_JOBS:-2}"
 timeout="${MCPC_MUTATE_TIMEOUT:-900}"
 tree="$scratch/tree"

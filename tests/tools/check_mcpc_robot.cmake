@@ -90,6 +90,19 @@ mujoco: {model: x.xml, limb_geoms: {left_foot: [a], right_foot: [b]}}
 ")
 run(2 out err ${EXE} check ${WORK}/imu_on_sole.yaml)
 expect_in("${err}" "WholeBodyControllerParams.estimator.imu_frame = 'l_sole' lies on limbs[0]")
+# A posture on joint limits (the waist's yaw at its upper 1.0 rad, the straight knees and elbows
+# at their lower 0) is consistent but said.
+file(WRITE ${WORK}/on_limit.yaml "name: on_limit
+urdf: ${URDF}
+limbs: {left_foot: {end: {link: l_sole}, contact: {size: [0.24, 0.14]}},
+        right_foot: {end: {link: r_sole}, contact: {size: [0.24, 0.14]}}}
+imu: {link: imu}
+posture: {joints: {waist_y: 1.0}}
+mujoco: {model: x.xml, limb_geoms: {left_foot: [a], right_foot: [b]}}
+")
+run(0 out err ${EXE} check ${WORK}/on_limit.yaml)
+expect_in("${out}" "joints on a limit in the posture:")
+expect_in("${out}" " waist_y (1.0000)")
 # Usage.
 run(2 out err ${EXE})
 run(2 out err ${EXE} check)

@@ -53,6 +53,7 @@ sim(2 "${MOTION}" --fault ft_spike,1,1,4,100)        # no limb 4
 sim(2 "${MOTION}" --fault frozen_encoder,1,1,999,0)  # no joint 999
 sim(2 "${MOTION}" --fault imu_nan,1000,1)            # after the run's end
 sim(2 "${MOTION}" --push 1000,0.1,0)
+sim(2 "${MOTION}" --push -1,0.1,0)                    # before the start: not a silent no-op
 sim(2 "${MOTION}" --duration 1e7)
 sim(2 "${MOTION}" --duration nan)
 sim(2 "${MOTION}" --com-tolerance 0)
