@@ -288,6 +288,11 @@ for i in "${order[@]}"; do
     tee -a "$results"
 done
 
+# In place, the build directory still holds the last mutant's binaries: build the unmutated code
+# again, so a test run after this one tests the code in the tree.
+if [ -n "$in_place" ] && ! build_targets "$all_targets" "$logs/rebuild.log"; then
+  echo "mutate.sh: rebuilding the unmutated targets failed, see $logs/rebuild.log" >&2
+fi
 echo "mutate.sh: $n mutations: $killed killed, $survived survived, $broken not applied or not built"
 [ "$survived" = 0 ] || echo "mutate.sh: survived: ${survivors[*]}"
 [ "$broken" = 0 ] || echo "mutate.sh: not applied or not built: ${broken_ids[*]} (logs in $logs)"
