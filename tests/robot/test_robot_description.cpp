@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/keep_max.hpp"
+#include "common/transformed_motion.hpp"
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/motion/motion_fit.hpp"
@@ -499,25 +500,7 @@ TEST(MotionFit, TheIdentityFitChangesNothing) {
 // A motion turned about the vertical and moved (scripts/transform_motion.py) fits as the motion
 // fitted then turned and moved: the fit works in the motion's stance frame, not the world's.
 motion::Motion turned(const motion::Motion& m, double yaw, const Vector3d& move) {
-  const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-  motion::Motion out = m;
-  out.sequence = motion::ContactSequence();
-  for (int l = 0; l < kMaxLimbs; ++l) {
-    for (const motion::LimbPhase& p : m.sequence.phases(l)) {
-      if (p.kind == motion::PhaseKind::kContact) {
-        motion::ContactSpec c = p.contact;
-        c.pose.position = rz * c.pose.position + move;
-        c.pose.rotation = rz * c.pose.rotation;
-        out.sequence.add_contact_phase(l, p.start, p.end, c);
-      } else if (p.kind == motion::PhaseKind::kSwing) {
-        motion::SwingParams w = p.swing;
-        w.mid_offset = rz * w.mid_offset;
-        out.sequence.add_swing_phase(l, p.start, p.end, w);
-      }
-    }
-  }
-  out.sequence.finalize();
-  return out;
+  return test::transformed(m, yaw, move);
 }
 
 TEST(MotionFit, TurnedAndMovedMotionsFitTheSame) {
