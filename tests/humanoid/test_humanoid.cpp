@@ -36,6 +36,50 @@ void expect_walks(const sim::HumanoidRunResult& r) {
   std::printf("[ humanoid ] %s\n", sim::humanoid_summary_json(r).c_str());
 }
 
+// The figures the docs print for each motion run as mcpc-sim runs it (no push, fault or noise):
+// README.md's table "The paper's motions" (max tilt, final |c - c^ref|; scripts/check_docs.py
+// checks that the README prints these values) and docs/results.md's max |c - c^d| and F/T RMS
+// per limb. The simulation is deterministic, so this binary gives these figures to the bit (the
+// docs round them: 0.005 deg, 0.05 mm, 0.5 N); another compiler, flag set or CPU rounds
+// differently, and what rounding can do to a run is bounded in test_invariance.cpp
+// (expect_same_run: a discrete event of the physics or the controller shifted by a cycle,
+// observed there: tilt <= 0.18 deg, CoM <= 0.9 mm, F/T RMS <= 10.5 N): 0.25 deg for the tilt,
+// 3 mm for the CoM errors, 15 % + 10 N for an F/T RMS. A change that moves a figure by more
+// changes the motion's result: the docs, this table and CHANGELOG.md then change with it.
+struct MotionFigures {
+  const char* motion;
+  double max_tilt_deg;
+  double final_com_mm;
+  double max_com_mm;
+  std::array<double, 4> wrench_rms;  // [N]: left foot, right foot, left hand, right hand
+};
+constexpr MotionFigures kDocumented[] = {
+    // motion, max tilt [deg], final |c - c^ref| [mm], max |c - c^d| [mm], F/T RMS [N]
+    {"walk_flat", 0.88, 0.8, 16.7, {88, 82, 0, 0}},
+    {"walk_stairs", 1.11, 1.8, 22.3, {94, 152, 0, 0}},
+    {"walk_ramp", 0.91, 4.7, 15.4, {87, 79, 0, 0}},
+    {"scaffold_wall", 0.94, 16.6, 18.7, {107, 115, 15, 18}},
+    {"handrail_stairs", 0.98, 1.5, 9.7, {96, 107, 43, 46}},
+    {"ladder", 1.44, 5.1, 27.0, {114, 144, 112, 109}},
+    {"hands_support_swing", 3.44, 4.4, 21.6, {47, 50, 110, 109}},
+    {"moving_floors", 4.32, 18.6, 43.1, {242, 222, 70, 69}},
+};
+
+void expect_documented_figures(const sim::HumanoidRunResult& r) {
+  const MotionFigures* f = nullptr;
+  for (const MotionFigures& d : kDocumented) {
+    if (r.name == d.motion) f = &d;
+  }
+  ASSERT_NE(f, nullptr) << r.name << " has no documented figures";
+  EXPECT_NEAR(r.max_tilt_deg, f->max_tilt_deg, 0.25) << r.name;
+  EXPECT_NEAR(1e3 * r.final_com_error, f->final_com_mm, 3.0) << r.name;
+  EXPECT_NEAR(1e3 * r.max_com_error, f->max_com_mm, 3.0) << r.name;
+  for (std::size_t l = 0; l < f->wrench_rms.size(); ++l) {
+    EXPECT_NEAR(r.wrench_rms[l], f->wrench_rms[l], 0.15 * f->wrench_rms[l] + 10.0)
+        << r.name << ", " << limb_name(static_cast<int>(l)) << " F/T RMS";
+  }
+}
+
 sim::HumanoidRunResult run(const std::string& name, sim::HumanoidSimOptions opt = {}) {
   const motion::Motion m = motion::load_motion_file(motion_path(name));
   opt.controller = sim::humanoid_controller_params(m);
@@ -45,6 +89,7 @@ sim::HumanoidRunResult run(const std::string& name, sim::HumanoidSimOptions opt 
 TEST(Humanoid, WalksOnFlatGround) {
   const sim::HumanoidRunResult r = run("walk_flat");
   expect_walks(r);
+  expect_documented_figures(r);
   // State estimate against ground truth. The estimate is exact for rigid links and feet that
   // stay where they touched down; what is left is the sole rocking on its edge while loading
   // (half a sole length, 0.12 m, times a rotation below 1 deg: 2 mm) and the contact's
@@ -58,9 +103,17 @@ TEST(Humanoid, WalksOnFlatGround) {
   }
 }
 
-TEST(Humanoid, WalksUpStairs) { expect_walks(run("walk_stairs")); }
+TEST(Humanoid, WalksUpStairs) {
+  const sim::HumanoidRunResult r = run("walk_stairs");
+  expect_walks(r);
+  expect_documented_figures(r);
+}
 
-TEST(Humanoid, WalksUpARamp) { expect_walks(run("walk_ramp")); }
+TEST(Humanoid, WalksUpARamp) {
+  const sim::HumanoidRunResult r = run("walk_ramp");
+  expect_walks(r);
+  expect_documented_figures(r);
+}
 
 // Uneven floors the controller does not know (SceneOptions::terrain, docs/mujoco.md): walk_flat
 // on boards raised or lowered by up to 2 cm and tilted by up to 3 deg (seed 1). It walks by the
@@ -157,6 +210,7 @@ TEST(Humanoid, MeasuredFeetCarryTheWeightStandingStill) {
 TEST(Humanoid, BalancesOnMovingFloorsAndWallsKnowingOnlyTheirNominalPoses) {
   const sim::HumanoidRunResult r = run("moving_floors");
   expect_walks(r);
+  expect_documented_figures(r);
   // Both hands pressed on their walls throughout: a normal force every cycle of the run would
   // need them in contact; the peak shows they carried load.
   EXPECT_GT(r.peak_normal_force[2], 20.0);
@@ -168,6 +222,7 @@ TEST(Humanoid, BalancesOnMovingFloorsAndWallsKnowingOnlyTheirNominalPoses) {
 TEST(Humanoid, ClimbsHandrailStairsHoldingTheRails) {
   const sim::HumanoidRunResult r = run("handrail_stairs");
   expect_walks(r);
+  expect_documented_figures(r);
   EXPECT_EQ(r.grasps, 8);
   EXPECT_EQ(r.grasp_slips, 0);
   EXPECT_EQ(r.grasp_misses, 0);
@@ -241,6 +296,7 @@ TEST(Humanoid, ClimbsTheLadder) {
   opt.controller = sim::humanoid_controller_params(m);
   const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
   expect_walks(r);
+  expect_documented_figures(r);
   EXPECT_EQ(r.grasps, 6);  // every grasp phase took its rung
   EXPECT_EQ(r.grasp_slips, 0);
   EXPECT_EQ(r.grasp_misses, 0);
@@ -265,6 +321,7 @@ TEST(Humanoid, StepsUpScaffoldBoardsWithHandsOnTheWalls) {
   const motion::Motion m = motion::load_motion_file(motion_path("scaffold_wall"));
   const sim::HumanoidRunResult r = run("scaffold_wall");
   expect_walks(r);
+  expect_documented_figures(r);
   EXPECT_GT(r.peak_normal_force[2], 20.0);
   EXPECT_GT(r.peak_normal_force[3], 20.0);
   expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
@@ -282,6 +339,7 @@ TEST(Humanoid, SwingsBothFeetForwardOnTheHandsAlone) {
   const motion::Motion m = motion::load_motion_file(motion_path("hands_support_swing"));
   const sim::HumanoidRunResult r = run("hands_support_swing");
   expect_walks(r);
+  expect_documented_figures(r);
   expect_touches_only_planned_contacts(m, r, 0, 3, 0.15, 0.03);
   const double mg = 105.0 * kGravity;
   int flights = 0;

@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/keep_max.hpp"
 #include "mcpc/control/motion_input.hpp"
@@ -539,6 +540,114 @@ TEST(MotionFile, ScenarioSpecifics) {
   const Motion cart = load_motion_file(motion_path("cartwheel"));
   EXPECT_TRUE(cart.centroidal_only);
   EXPECT_NEAR(cart.make_timeline().sample(10.0).euler.x(), -2.0 * M_PI, 1e-12);
+}
+
+// The geometry the README's table "The paper's motions" quotes for each motion file (its "Paper"
+// column; walk_flat's 8 steps and 300 mm stride are WalkingFileEqualsTheSequenceBuiltInCpp). The
+// files write these values, so what is left is parsing and the degree-to-radian conversion:
+// 1e-12. Where a file rounds a position on an incline to 0.1 mm (walk_ramp, scaffold_wall), the
+// position is checked on the plane within half that rounding, 0.05 mm.
+std::vector<ContactSpec> contacts_of(const Motion& m, int first, int last) {
+  std::vector<ContactSpec> out;
+  for (int l = first; l <= last; ++l) {
+    for (const LimbPhase& ph : m.sequence.phases(l)) {
+      if (ph.kind == PhaseKind::kContact) out.push_back(ph.contact);
+    }
+  }
+  return out;
+}
+
+// The distinct heights of the contacts, ascending (heights within 1e-9 m are one).
+std::vector<double> levels(const std::vector<ContactSpec>& contacts) {
+  std::vector<double> z;
+  for (const ContactSpec& c : contacts)
+    z.push_back(c.pose.position.z());
+  std::sort(z.begin(), z.end());
+  z.erase(std::unique(z.begin(), z.end(), [](double a, double b) { return b - a < 1e-9; }),
+          z.end());
+  return z;
+}
+
+// The levels are `first`, first + rise, ..., `count` rises in all.
+void expect_even_levels(const std::vector<double>& z, double first, int count, double rise,
+                        const char* what) {
+  ASSERT_EQ(z.size(), static_cast<std::size_t>(count + 1)) << what;
+  for (int k = 0; k <= count; ++k)
+    EXPECT_NEAR(z[static_cast<std::size_t>(k)], first + k * rise, 1e-12) << what << " level " << k;
+}
+
+// Every foot contact on a slope pitched up by `deg` about y: the sole's normal `deg` from the
+// vertical, tilted back (-x), and its origin on the plane z = x tan(deg) through the first one.
+void expect_on_incline(const std::vector<ContactSpec>& feet, double deg, const char* what) {
+  ASSERT_FALSE(feet.empty()) << what;
+  const double a = deg * M_PI / 180.0;
+  const Vector3d n(-std::sin(a), 0.0, std::cos(a));
+  for (const ContactSpec& c : feet) {
+    EXPECT_NEAR((c.pose.rotation.col(2) - n).norm(), 0.0, 1e-12) << what;
+    EXPECT_NEAR(c.pose.position.z(), c.pose.position.x() * std::tan(a), 5e-5) << what;
+  }
+}
+
+TEST(MotionFile, ReadmeGeometryWalkStairsThreeStepsOf120mm) {
+  const Motion m = load_motion_file(motion_path("walk_stairs"));
+  expect_even_levels(levels(contacts_of(m, 0, 1)), 0.0, 3, 0.12, "walk_stairs");
+}
+
+TEST(MotionFile, ReadmeGeometryWalkRampTenDegrees) {
+  const Motion m = load_motion_file(motion_path("walk_ramp"));
+  expect_on_incline(contacts_of(m, 0, 1), 10.0, "walk_ramp");
+}
+
+TEST(MotionFile, ReadmeGeometryScaffoldWallBoardsOf25DegreesAndAHandOnAWall) {
+  const Motion m = load_motion_file(motion_path("scaffold_wall"));
+  expect_on_incline(contacts_of(m, 0, 1), 25.0, "scaffold_wall");
+  // The hands on vertical walls: a horizontal contact normal, and surfaces (not grasps).
+  const std::vector<ContactSpec> hands = contacts_of(m, 2, 3);
+  ASSERT_FALSE(hands.empty());
+  for (const ContactSpec& c : hands) {
+    EXPECT_EQ(c.kind, ContactKind::kSurface);
+    EXPECT_NEAR(c.pose.rotation.col(2).z(), 0.0, 1e-12);
+  }
+}
+
+TEST(MotionFile, ReadmeGeometryHandrailStairsFourStepsOf150mmWithGraspedRails) {
+  const Motion m = load_motion_file(motion_path("handrail_stairs"));
+  expect_even_levels(levels(contacts_of(m, 0, 1)), 0.0, 4, 0.15, "handrail_stairs");
+  const std::vector<ContactSpec> hands = contacts_of(m, 2, 3);
+  ASSERT_FALSE(hands.empty());
+  for (const ContactSpec& c : hands)
+    EXPECT_EQ(c.kind, ContactKind::kGrasp);
+}
+
+TEST(MotionFile, ReadmeGeometryLadderRungsEvery200mm) {
+  const Motion m = load_motion_file(motion_path("ladder"));
+  // The feet start on the floor and take the rungs at 0.2 and 0.4 m; the hands hold the rungs at
+  // 1.2, 1.4 and 1.6 m; every rung is on the ladder's plane (toe strips centred on x = 0.3 m,
+  // ScenarioSpecifics, and the hands' grasp axes there).
+  expect_even_levels(levels(contacts_of(m, 0, 1)), 0.0, 2, 0.2, "ladder feet");
+  const std::vector<ContactSpec> hands = contacts_of(m, 2, 3);
+  expect_even_levels(levels(hands), 1.2, 2, 0.2, "ladder hands");
+  for (const ContactSpec& c : hands) {
+    EXPECT_EQ(c.kind, ContactKind::kGrasp);
+    EXPECT_NEAR(c.pose.position.x(), 0.3, 1e-12);
+  }
+}
+
+TEST(MotionFile, ReadmeGeometryMovingFloorsPlus20mmAnd2Degrees) {
+  const Motion m = load_motion_file(motion_path("moving_floors"));
+  const std::vector<ContactSpec> all = contacts_of(m, 0, 3);
+  ASSERT_EQ(all.size(), 4u);  // two floors and two walls
+  for (const ContactSpec& c : all) {
+    // Each surface moves by 20 mm and 2 deg along some axes and by nothing along the others.
+    for (int i = 0; i < 3; ++i) {
+      const double t = std::abs(c.motion.translation_amplitude(i));
+      const double r = std::abs(c.motion.rotation_amplitude(i));
+      EXPECT_TRUE(t < 1e-12 || std::abs(t - 0.02) < 1e-12) << t;
+      EXPECT_TRUE(r < 1e-12 || std::abs(r - 2.0 * M_PI / 180.0) < 1e-12) << r;
+    }
+    EXPECT_NEAR(c.motion.translation_amplitude.cwiseAbs().maxCoeff(), 0.02, 1e-12);
+    EXPECT_NEAR(c.motion.rotation_amplitude.cwiseAbs().maxCoeff(), 2.0 * M_PI / 180.0, 1e-12);
+  }
 }
 
 // Fig. 3B: with the walking file's timing the planned ZMP (from the planner's CoM and its
