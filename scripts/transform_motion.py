@@ -42,8 +42,10 @@ DEFAULT_KEYS = {"mu", "margin", "size", "swing_height", "grasp_radius", "grasp_w
 REFERENCE_KEYS = {"rule", "vertical_offset", "inward_offset", "ladder_centre", "ladder_forward",
                   "ladder_behind", "ladder_forward_offset", "ladder_offset_on_hand_swing_only",
                   "euler_keyframes"}
+# free_rotation names the contact's own axis (a surface's normal, a bar's axis): it turns with the
+# contact, so it is copied as it is, like the lengths.
 CONTACT_KEYS = {"kind", "position", "rpy", "rpy_deg", "mu", "margin", "size", "centre",
-                "vertices", "radius", "width", "points_around", "moving"}
+                "vertices", "radius", "width", "points_around", "moving", "free_rotation"}
 MOVING_KEYS = {"translation", "rotation_deg", "period", "phase_deg"}
 PHASE_KEYS = {"start", "end", "contact", "swing"}
 SWING_KEYS = {"height", "mid_offset"}

@@ -43,7 +43,7 @@ void expect_walks(const sim::HumanoidRunResult& r) {
 // docs round them: 0.005 deg, 0.05 mm, 0.5 N); another compiler, flag set or CPU rounds
 // differently, and what rounding can do to a run is bounded in test_invariance.cpp
 // (expect_same_run: a discrete event of the physics or the controller shifted by a cycle,
-// observed there: tilt <= 0.18 deg, CoM <= 0.9 mm, F/T RMS <= 10.5 N): 0.25 deg for the tilt,
+// observed there: tilt <= 0.10 deg, CoM <= 0.8 mm, F/T RMS <= 6.9 N): 0.25 deg for the tilt,
 // 3 mm for the CoM errors, 15 % + 10 N for an F/T RMS. A change that moves a figure by more
 // changes the motion's result: the docs, this table and CHANGELOG.md then change with it.
 struct MotionFigures {

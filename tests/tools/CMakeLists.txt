@@ -49,3 +49,17 @@ if(TARGET mcpc-robot)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mcpc_robot
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_robot.cmake)
 endif()
+
+# The README's ladder claims beyond the shipped file (issue 31: every README figure asserted),
+# the ends of its ranges: retimed by 1.5 (0.8 is test_humanoid_invariance's) and four-rung
+# ladders at 0.18 and 0.25 m spacing are performed (no fall, tilt <= 5 deg, final CoM within
+# 5 cm), as scripts/ladder_variations.py runs them; three full-body runs, about 10 s. (Debian's
+# python3, with PyYAML for scripts/transform_motion.py.)
+find_program(MCPC_SYSTEM_PYTHON python3 HINTS /usr/bin)
+if(TARGET mcpc-sim AND MCPC_SYSTEM_PYTHON)
+  add_test(NAME ladder_variations
+           COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/ladder_variations.py
+                   --sim $<TARGET_FILE:mcpc-sim> --jobs 1 --only "timing x1.5,4 rungs"
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/ladder_variations)
+  set_tests_properties(ladder_variations PROPERTIES LABELS full_body)
+endif()
