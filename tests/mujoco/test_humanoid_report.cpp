@@ -426,6 +426,18 @@ std::string rejection(const sim::HumanoidSimOptions& o) {
   return "";
 }
 
+// The README's rates of a full-body run (mcpc-sim): physics at 1 kHz, the controller at 500 Hz
+// (the paper's 2 ms, Sec. V-A) for every shipped motion, whatever its controller settings.
+TEST(HumanoidOptions, PhysicsAt1kHzAndTheControllerAt500Hz) {
+  EXPECT_EQ(sim::HumanoidSimOptions{}.physics_dt, 0.001);
+  for (const char* name : {"walk_flat", "walk_stairs", "walk_ramp", "scaffold_wall",
+                           "handrail_stairs", "ladder", "hands_support_swing", "moving_floors"}) {
+    const motion::Motion m = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                      "/examples/motions/" + name + ".yaml");
+    EXPECT_EQ(sim::humanoid_controller_params(m).controller.planner.control_dt, 0.002) << name;
+  }
+}
+
 TEST(HumanoidOptions, EveryBoundNamesItsField) {
   EXPECT_EQ(rejection(sim::HumanoidSimOptions{}), "");
   using O = sim::HumanoidSimOptions;

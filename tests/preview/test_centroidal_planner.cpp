@@ -71,6 +71,21 @@ RefFn com_step(const Vector3d& start, const Vector3d& step) {
 
 }  // namespace
 
+// The defaults are the paper's Table I (weights, Delta tau = 5 ms, N_h = 400: a 2 s horizon) and
+// its 2 ms control period (Sec. V-A), as the README and docs/parameters.md print them.
+TEST(CentroidalPlanner, DefaultsAreTableI) {
+  const mcpc::CentroidalPlannerParams p;
+  EXPECT_EQ(p.q_linear_position, 2e2);
+  EXPECT_EQ(p.q_linear_wrench, 5e-4);
+  EXPECT_EQ(p.r_linear, 1e-8);
+  EXPECT_EQ(p.q_angular_position, 1e2);
+  EXPECT_EQ(p.q_angular_wrench, 5e-3);
+  EXPECT_EQ(p.r_angular, 1e-8);
+  EXPECT_EQ(p.horizon_dt, 0.005);
+  EXPECT_EQ(p.horizon_steps, 400);
+  EXPECT_EQ(p.control_dt, 0.002);
+}
+
 TEST(CentroidalPlanner, RejectsInvalidParamsNamingTheField) {
   auto expect_field = [](mcpc::CentroidalPlannerParams p, const std::string& field) {
     try {
