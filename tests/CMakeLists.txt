@@ -110,8 +110,9 @@ if(MCPC_SYSTEM_PYTHON)
                    ${PROJECT_SOURCE_DIR})
   add_test(NAME include_layers_self_test
            COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
-  # Every relative link of README.md, CHANGELOG.md and docs/ resolves (files and headings), and the
-  # README stays a front page (at most 220 lines).
+  # Every relative link of README.md, CHANGELOG.md and docs/ resolves (files and headings), the
+  # README stays a front page (at most 220 lines), its full-body figures and results.md's are the
+  # ones the tests assert, and every test docs/testing.md names for a README figure exists.
   add_test(NAME docs_links
            COMMAND ${MCPC_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py
                    ${PROJECT_SOURCE_DIR})
