@@ -377,37 +377,114 @@ TEST(Humanoid, ClosedLoopWithHandsOnMovingWallsAllocatesNothing) {
 // Sensor faults while walking (issue: adversarial inputs): the controller keeps the humanoid up
 // through each, and the status says what happened. An IMU NaN burst and dropped cycles (read()
 // returning kNotReady: the same readings again) are rejected by the validator and bridged with
-// the previous estimate (10 cycles here, max_bridged_readings = 10); a frozen knee encoder is
-// flagged once the walking command leaves it by max_joint_tracking_error (0.3 rad).
-sim::HumanoidRunResult run_with_fault(sim::SensorFault::Kind kind, double duration, int index) {
+// the previous estimate (10 cycles here, max_bridged_readings = 10), then held; a frozen knee
+// encoder is flagged once the walking command leaves it by max_joint_tracking_error (0.3 rad); an
+// F/T reading above max_force (5000 N) is rejected for its cycle, one below is taken as an impact.
+// The table of docs/results.md "Sensor faults", the fault at 2.0 s (walking: the right foot
+// swinging, 1.5-2.2 s, single support). Counts of kDegraded / kHolding cycles are the validator's
+// and the holding logic's, exact (the frozen knee's is the physics': below); the walking figures
+// within the rounding bounds of kDocumented (0.25 deg, 3 mm).
+struct FaultCase {
+  const char* what;
+  sim::SensorFault::Kind kind;
+  double duration;  // [s]
+  int index;        // limb (F/T spike) or HAL joint (frozen encoder)
+  double magnitude;
+  int degraded, holding;  // cycles, walking (standing: the same but the frozen knee's, 0)
+  const char* message;    // part of the first kDegraded message
+  double walk_tilt_deg;   // documented walking figures
+  double walk_final_mm;   // < 0: not documented
+};
+using Fault = sim::SensorFault::Kind;
+constexpr int kKnee = 3;  // l_knee_p in the HAL order (left leg first)
+constexpr FaultCase kFaults[] = {
+    {"F/T spike +1500 N", Fault::kFtSpike, 0.002, 0, 1500.0, 0, 0, "", 0.87, 0.8},
+    {"F/T spike +6000 N", Fault::kFtSpike, 0.002, 0, 6000.0, 1, 0, "force too large: left_foot",
+     0.88, 0.8},
+    {"IMU NaN 20 ms", Fault::kImuNan, 0.02, 0, 0.0, 10, 0, "IMU", 0.87, 0.8},
+    {"IMU NaN 50 ms", Fault::kImuNan, 0.05, 0, 0.0, 10, 15, "IMU", 0.87, 1.0},
+    {"frozen knee 1 s", Fault::kFrozenEncoder, 1.0, kKnee, 0.0, 112, 0, "encoder", 1.21, 4.8},
+    {"dropped cycles 20 ms", Fault::kDroppedCycles, 0.02, 0, 0.0, 10, 0, "stamp", 0.87, -1.0},
+    {"dropped cycles 100 ms", Fault::kDroppedCycles, 0.1, 0, 0.0, 10, 41, "stamp", 1.14, -1.0},
+};
+
+const FaultCase& fault_case(const char* what) {
+  for (const FaultCase& f : kFaults) {
+    if (std::string(f.what) == what) return f;
+  }
+  std::abort();  // a name of the table above
+}
+
+sim::HumanoidRunResult run_with_fault(const FaultCase& f, const motion::Motion& m) {
   sim::HumanoidSimOptions opt;
-  opt.fault.kind = kind;
-  opt.fault.time = 2.0;  // right foot swinging (1.5-2.2 s): single support
-  opt.fault.duration = duration;
-  opt.fault.index = index;
-  return run("walk_flat", opt);
+  opt.fault.kind = f.kind;
+  opt.fault.time = 2.0;
+  opt.fault.duration = f.duration;
+  opt.fault.index = f.index;
+  opt.fault.magnitude = f.magnitude;
+  opt.controller = sim::humanoid_controller_params(m);
+  return sim::run_humanoid(m, opt);
+}
+
+// The frozen knee's kDegraded count is the number of cycles the walking command stays more than
+// 0.3 rad from the frozen reading: one stretch (2.346-2.570 s, the left leg's swing), two
+// crossings of the bound, each moved by at most two cycles when rounding shifts the gait's
+// events by a cycle (the bound of kDocumented) and the stabilizer's response with them: 4.
+constexpr int kFrozenCountTolerance = 4;
+
+void expect_fault_figures(const FaultCase& f, const sim::HumanoidRunResult& r, bool walking) {
+  EXPECT_FALSE(r.fell) << f.what << ": " << r.fall_reason << " at " << r.fall_time << " s";
+  EXPECT_LE(r.final_com_error, 0.05) << f.what;
+  const bool frozen = f.kind == Fault::kFrozenEncoder;
+  const int degraded = walking || !frozen ? f.degraded : 0;  // standing, the knee does not move
+  if (frozen && walking) {
+    EXPECT_NEAR(r.fault_degraded, degraded, kFrozenCountTolerance) << f.what;
+  } else {
+    EXPECT_EQ(r.fault_degraded, degraded) << f.what;
+  }
+  EXPECT_EQ(r.fault_holding, f.holding) << f.what;
+  EXPECT_EQ(r.holding, f.holding) << f.what;                          // and no other
+  EXPECT_EQ(r.not_ok, r.fault_degraded + r.fault_holding) << f.what;  // nothing else
+  if (degraded > 0) {
+    EXPECT_NE(r.fault_message.find(f.message), std::string::npos)
+        << f.what << ": " << r.fault_message;
+  }
+  if (walking) {
+    EXPECT_NEAR(r.max_tilt_deg, f.walk_tilt_deg, 0.25) << f.what;
+    if (f.walk_final_mm >= 0.0) {
+      EXPECT_NEAR(1e3 * r.final_com_error, f.walk_final_mm, 3.0) << f.what;
+    }
+  } else {
+    // Standing still in double support: docs/results.md "stands (0.1 deg)".
+    EXPECT_NEAR(r.max_tilt_deg, 0.10, 0.25) << f.what;
+  }
 }
 
 TEST(Humanoid, WalksThroughAnImuNanBurstAndDroppedCycles) {
-  for (const sim::SensorFault::Kind kind :
-       {sim::SensorFault::Kind::kImuNan, sim::SensorFault::Kind::kDroppedCycles}) {
-    const sim::HumanoidRunResult r = run_with_fault(kind, 0.02, 0);
-    expect_walks(r);
-    EXPECT_EQ(r.fault_degraded, 10) << static_cast<int>(kind);  // exactly the faulty cycles
-    EXPECT_EQ(r.not_ok, 10) << static_cast<int>(kind);          // and no other
-    EXPECT_NE(r.fault_message.find(kind == sim::SensorFault::Kind::kImuNan ? "IMU" : "stamp"),
-              std::string::npos)
-        << r.fault_message;
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  for (const char* what : {"IMU NaN 20 ms", "dropped cycles 20 ms"}) {
+    expect_fault_figures(fault_case(what), run_with_fault(fault_case(what), m), true);
   }
 }
 
 TEST(Humanoid, FlagsAFrozenKneeEncoderAndKeepsWalking) {
-  const int knee = 3;  // l_knee_p in the HAL order (left leg first)
-  const sim::HumanoidRunResult r =
-      run_with_fault(sim::SensorFault::Kind::kFrozenEncoder, 1.0, knee);
-  expect_walks(r);
-  EXPECT_GT(r.fault_degraded, 0);
-  EXPECT_NE(r.fault_message.find("encoder"), std::string::npos) << r.fault_message;
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  const FaultCase& f = fault_case("frozen knee 1 s");
+  expect_fault_figures(f, run_with_fault(f, m), true);
+}
+
+TEST(Humanoid, WalksThroughFtSpikesAndLongerImuAndStampFaults) {
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  for (const char* what :
+       {"F/T spike +1500 N", "F/T spike +6000 N", "IMU NaN 50 ms", "dropped cycles 100 ms"}) {
+    expect_fault_figures(fault_case(what), run_with_fault(fault_case(what), m), true);
+  }
+}
+
+TEST(Humanoid, StandsThroughEverySensorFault) {
+  const motion::Motion m = motion::load_motion_string(kStand, "stand");
+  for (const FaultCase& f : kFaults)
+    expect_fault_figures(f, run_with_fault(f, m), false);
 }
 
 // Issue 30, item 4: a 0.25 rad bias on the left knee encoder (below max_joint_tracking_error, so
