@@ -65,7 +65,56 @@ constexpr MotionFigures kDocumented[] = {
     {"moving_floors", 4.32, 18.6, 43.1, {242, 222, 70, 69}},
 };
 
+// docs/results.md's Sec. V-F table (means over the run [kg m^2/s]: |I_base w - I w|,
+// |I_all qdot - I w| of the robot and of the IK's command, |I w - I alphadot|) and Sec. V-G
+// (mean projection errors |w^p - w^p'| of the planned and of the desired resultant [N, N m]),
+// from the same runs. Rounding moves these means more than the tilt: by up to 7 % (the base
+// term) and 1.5 % (the others) between the equivalent runs of test_invariance.cpp, by up to
+// 3.7 % (the command with the task, handrail_stairs) between a -march=native build and this one:
+// 20 % for the base term, 10 % for the others. |I w - I alphadot| is second order in the base's
+// small angles (it moved by 28 % with -march=native) and printed to one digit: within a factor 2.
+// The projection errors (the NNLS regularization's bias) moved by up to 5 %: 20 %.
+struct SecVFFigures {
+  const char* motion;
+  double base, all, commanded, euler;
+};
+constexpr SecVFFigures kSecVF[] = {
+    {"walk_flat", 0.141, 2.51, 2.51, 0.0002},
+    {"handrail_stairs", 0.139, 3.38, 3.37, 0.0004},
+};
+struct SecVGFigures {
+  const char* motion;
+  double planned_force, planned_moment, desired_force, desired_moment;
+};
+constexpr SecVGFigures kSecVG[] = {
+    {"handrail_stairs", 5.8e-05, 5.3e-05, 6.5e-05, 6.1e-05},
+    {"ladder", 0.00025, 0.00046, 0.00034, 0.00069},
+};
+
+void expect_within(double value, double documented, double relative, const std::string& what) {
+  EXPECT_NEAR(value, documented, relative * documented) << what;
+}
+
+void expect_within_factor_2(double value, double documented, const std::string& what) {
+  EXPECT_GE(value, 0.5 * documented) << what;
+  EXPECT_LE(value, 2.0 * documented) << what;
+}
+
 void expect_documented_figures(const sim::HumanoidRunResult& r) {
+  for (const SecVFFigures& f : kSecVF) {
+    if (r.name != f.motion) continue;
+    expect_within(r.momentum_base_error, f.base, 0.2, r.name + " |I_base w - I w|");
+    expect_within(r.momentum_all_error, f.all, 0.1, r.name + " |I_all qdot - I w|");
+    expect_within(r.momentum_commanded_error, f.commanded, 0.1, r.name + " IK command");
+    expect_within_factor_2(r.momentum_euler_error, f.euler, r.name + " |I w - I alphadot|");
+  }
+  for (const SecVGFigures& f : kSecVG) {
+    if (r.name != f.motion) continue;
+    expect_within(r.planned_projection_force, f.planned_force, 0.2, r.name + " planned force");
+    expect_within(r.planned_projection_moment, f.planned_moment, 0.2, r.name + " planned moment");
+    expect_within(r.desired_projection_force, f.desired_force, 0.2, r.name + " desired force");
+    expect_within(r.desired_projection_moment, f.desired_moment, 0.2, r.name + " desired moment");
+  }
   const MotionFigures* f = nullptr;
   for (const MotionFigures& d : kDocumented) {
     if (r.name == d.motion) f = &d;
@@ -179,6 +228,141 @@ TEST(Humanoid, SurvivesAForwardPushStanding) {
   expect_walks(r);
 }
 
+// docs/results.md "Pushes, model error and sensor noise": the largest CoM velocity change the
+// humanoid survives, by scripts/push_study.py (bisection to 1 cm/s with mcpc-sim; survived:
+// performed, no fall and standing within 5 cm of the reference at the end), standing (two feet,
+// 4 s, the push at 0.5 s) and walking (walk_flat, the push at 3.5 s in single support), with the
+// centroidal feedback of eq. (11) on and off. Each threshold v, printed to 1 cm/s, is asserted
+// from both sides: performed at v - 2 cm/s, not performed at v + 3 cm/s. The bisection's last
+// bracket (0.94 cm/s) and the print's rounding put the boundary in [v - 0.5, v + 1.5) cm/s; the
+// 1.5 cm/s beyond it is for rounding (a -march=native build and this one agree on every run).
+struct PushThreshold {
+  const char* what;
+  bool standing;
+  double dx, dy;  // direction
+  bool feedback;
+  double survived;  // [m/s]
+};
+constexpr PushThreshold kPushes[] = {
+    {"standing forward", true, 1, 0, true, 0.43},
+    {"standing backward", true, -1, 0, true, 0.42},
+    {"standing sideways", true, 0, 1, true, 0.61},
+    {"standing forward, no feedback", true, 1, 0, false, 0.05},
+    {"standing backward, no feedback", true, -1, 0, false, 0.07},
+    {"standing sideways, no feedback", true, 0, 1, false, 0.13},
+    {"walking forward", false, 1, 0, true, 0.40},
+    {"walking backward", false, -1, 0, true, 0.56},
+    {"walking sideways", false, 0, 1, true, 0.37},
+};
+constexpr const char* kStandFourSeconds = R"(
+name: stand
+defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
+reference: {rule: support_centre, vertical_offset: 0.95}
+contacts:
+  lf0: {position: [0, 0.1, 0]}
+  rf0: {position: [0, -0.1, 0]}
+limbs:
+  left_foot:
+    - {start: 0, end: 4, contact: lf0}
+  right_foot:
+    - {start: 0, end: 4, contact: rf0}
+)";
+
+sim::HumanoidOutcome pushed(const PushThreshold& p, double v) {
+  const motion::Motion m = p.standing ? motion::load_motion_string(kStandFourSeconds, "stand")
+                                      : motion::load_motion_file(motion_path("walk_flat"));
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m);
+  opt.controller.controller.feedback_enabled = p.feedback;
+  opt.push_time = p.standing ? 0.5 : 3.5;
+  opt.push = Vector3d(v * p.dx, v * p.dy, 0.0);
+  return sim::humanoid_outcome(sim::run_humanoid(m, opt));
+}
+
+void expect_push_threshold(const PushThreshold& p) {
+  EXPECT_EQ(pushed(p, p.survived - 0.02), sim::HumanoidOutcome::kPerformed) << p.what;
+  const sim::HumanoidOutcome above = pushed(p, p.survived + 0.03);
+  EXPECT_TRUE(above == sim::HumanoidOutcome::kFell || above == sim::HumanoidOutcome::kNotPerformed)
+      << p.what << ": " << sim::to_string(above);
+}
+
+TEST(Humanoid, LargestPushesSurvivedStanding) {
+  for (const PushThreshold& p : kPushes) {
+    if (p.standing && p.feedback) expect_push_threshold(p);
+  }
+}
+
+TEST(Humanoid, LargestPushesSurvivedStandingWithoutTheFeedback) {
+  for (const PushThreshold& p : kPushes) {
+    if (p.standing && !p.feedback) expect_push_threshold(p);
+  }
+}
+
+TEST(Humanoid, LargestPushesSurvivedWalkingAndNoWalkWithoutTheFeedback) {
+  for (const PushThreshold& p : kPushes) {
+    if (!p.standing) expect_push_threshold(p);
+  }
+  // Without eq. (11) the robot does not walk at all, pushed or not (it falls sideways at 4.0 s).
+  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m);
+  opt.controller.controller.feedback_enabled = false;
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  EXPECT_TRUE(r.fell);
+  EXPECT_NEAR(r.fall_time, 4.0, 0.1) << r.fall_reason;  // printed to 0.1 s
+}
+
+// docs/results.md's model error and noise table: the controller planning with the robot's mass
+// off by -10 % and +10 %, and the realistic sensor noise set (seed 1). The mass runs within the
+// rounding bounds of kDocumented (0.25 deg, 3 mm). The noise runs are more sensitive: the same
+// seed gave 0.8 deg and 1.8 mm more tilt and CoM error with -march=native, and seeds 2-6 tilt
+// by 1.66-2.86 deg and end 4.7-31.9 mm away (docs/results.md): each is asserted inside the range
+// of seeds 1-6 widened by that 0.8 deg and 3 mm.
+struct ModelErrorFigures {
+  const char* motion;
+  double minus_tilt, minus_mm, plus_tilt, plus_mm, noise_tilt, noise_mm;
+};
+constexpr ModelErrorFigures kModelError[] = {
+    {"walk_flat", 0.84, 12.7, 0.95, 11.3, 1.92, 11.6},
+    {"walk_stairs", 1.17, 14.0, 1.17, 10.3, 2.43, 15.9},
+    {"walk_ramp", 0.87, 14.2, 0.98, 11.4, 2.15, 19.3},
+};
+
+void expect_model_error_figures(const ModelErrorFigures& f) {
+  const motion::Motion m = motion::load_motion_file(motion_path(f.motion));
+  for (const double error : {-0.1, 0.1}) {
+    sim::HumanoidSimOptions opt;
+    opt.controller = sim::humanoid_controller_params(m);
+    opt.mass_error = error;
+    const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+    EXPECT_EQ(sim::humanoid_outcome(r), sim::HumanoidOutcome::kPerformed) << f.motion << error;
+    EXPECT_NEAR(r.max_tilt_deg, error < 0 ? f.minus_tilt : f.plus_tilt, 0.25) << f.motion << error;
+    EXPECT_NEAR(1e3 * r.final_com_error, error < 0 ? f.minus_mm : f.plus_mm, 3.0)
+        << f.motion << error;
+  }
+  sim::HumanoidSimOptions opt;
+  opt.controller = sim::humanoid_controller_params(m);
+  opt.sensor_noise = true;
+  const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
+  EXPECT_EQ(sim::humanoid_outcome(r), sim::HumanoidOutcome::kPerformed) << f.motion << " noise";
+  EXPECT_GE(r.max_tilt_deg, 1.66 - 0.8) << f.motion;
+  EXPECT_LE(r.max_tilt_deg, 2.86 + 0.8) << f.motion;
+  EXPECT_LE(1e3 * r.final_com_error, 31.9 + 3.0) << f.motion;
+  // The draw against the documented one, for the log (asserted only as above).
+  std::printf("[ humanoid ] %s with noise: tilt %.2f deg (documented %.2f), final %.1f mm (%.1f)\n",
+              f.motion, r.max_tilt_deg, f.noise_tilt, 1e3 * r.final_com_error, f.noise_mm);
+}
+
+TEST(Humanoid, WalkFlatWithTheMassOffByTenPercentAndSensorNoise) {
+  expect_model_error_figures(kModelError[0]);
+}
+TEST(Humanoid, WalkStairsWithTheMassOffByTenPercentAndSensorNoise) {
+  expect_model_error_figures(kModelError[1]);
+}
+TEST(Humanoid, WalkRampWithTheMassOffByTenPercentAndSensorNoise) {
+  expect_model_error_figures(kModelError[2]);
+}
+
 // Two feet side by side for 3 s: the standing tests.
 constexpr const char* kStand = test::kStandMotion;
 
@@ -237,16 +421,21 @@ TEST(Humanoid, ClimbsHandrailStairsHoldingTheRails) {
 // Paper Sec. V-F: the angular momentum task makes the commanded motion follow eq. (6), L = I w.
 // Walking with free arms, the swing legs give |I_all qdot - I w| of a few kg m^2/s (paper: 3.1);
 // the task cancels it with the arms in the first IK step of each cycle, and the later pure task
-// steps (minimum norm) put back only what they move to re-meet the limbs: a few percent.
-TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
+// steps (minimum norm) put back only what they move to re-meet the limbs: a few percent. With
+// all four limbs held on the handrails only the waist is free: the task halves the error. The
+// figures with the task: docs/results.md's Sec. V-F table, within 10 % (kSecVF).
+sim::HumanoidRunResult run_with_momentum_task(const std::string& name) {
+  const motion::Motion m = motion::load_motion_file(motion_path(name));
   sim::HumanoidSimOptions opt;
-  opt.duration = 4.0;  // three steps
-  const sim::HumanoidRunResult without = run("walk_flat", opt);
-  const motion::Motion m = motion::load_motion_file(motion_path("walk_flat"));
   opt.controller = sim::humanoid_controller_params(m);
   opt.controller.angular_momentum_weight =
       WholeBodyControllerParams::angular_momentum_task_weight();
-  const sim::HumanoidRunResult with = sim::run_humanoid(m, opt);
+  return sim::run_humanoid(m, opt);
+}
+
+TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
+  const sim::HumanoidRunResult without = run("walk_flat");
+  const sim::HumanoidRunResult with = run_with_momentum_task("walk_flat");
   EXPECT_FALSE(without.fell);
   EXPECT_FALSE(with.fell);
   EXPECT_GT(without.momentum_commanded_error, 1.0);
@@ -256,6 +445,19 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
   // On the simulated robot the servos' tracking adds its own part; it still drops.
   EXPECT_LT(with.momentum_all_error, without.momentum_all_error);
   EXPECT_EQ(with.not_ok, 0);
+  expect_within(with.momentum_all_error, 0.448, 0.1, "walk_flat with the task, robot");
+  expect_within(with.momentum_commanded_error, 0.026, 0.1, "walk_flat with the task, command");
+}
+
+TEST(Humanoid, AngularMomentumTaskOnTheHandrailsHalvesTheError) {
+  const sim::HumanoidRunResult with = run_with_momentum_task("handrail_stairs");
+  EXPECT_FALSE(with.fell) << with.fall_reason;
+  EXPECT_EQ(with.grasp_slips + with.grasp_misses, 0);
+  expect_within(with.momentum_all_error, 1.701, 0.1, "handrail_stairs with the task, robot");
+  expect_within(with.momentum_commanded_error, 1.635, 0.1,
+                "handrail_stairs with the task, command");
+  // Half of the 3.37 kg m^2/s of the command without it (kSecVF).
+  EXPECT_LT(with.momentum_commanded_error, 0.6 * 3.37);
 }
 
 // Fig. 4C on the humanoid: two rungs up a vertical ladder, toes on 75 mm rungs, hands hinged on
