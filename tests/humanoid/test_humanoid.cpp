@@ -348,6 +348,11 @@ void expect_model_error_figures(const ModelErrorFigures& f) {
   EXPECT_GE(r.max_tilt_deg, 1.66 - 0.8) << f.motion;
   EXPECT_LE(r.max_tilt_deg, 2.86 + 0.8) << f.motion;
   EXPECT_LE(1e3 * r.final_com_error, 31.9 + 3.0) << f.motion;
+  // And the noise is there: the IMU's attitude bias alone, (3, -3) mrad, tilts the estimate by
+  // 4.2 mrad, 4.0 mm at the CoM's 0.95 m: more than 3 mm off. (Without noise walk_flat's
+  // estimate stays within 0.5 mm, so there this tells noise from none; walk_ramp's reaches
+  // 4.4 mm without it, docs/results.md.)
+  EXPECT_GT(r.max_estimate_error, 0.003) << f.motion;
   // The draw against the documented one, for the log (asserted only as above).
   std::printf("[ humanoid ] %s with noise: tilt %.2f deg (documented %.2f), final %.1f mm (%.1f)\n",
               f.motion, r.max_tilt_deg, f.noise_tilt, 1e3 * r.final_com_error, f.noise_mm);
