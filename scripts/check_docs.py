@@ -12,7 +12,8 @@ network). The README may have at most N lines (default 220).
 The figures: every motion row of the README's table "The paper's motions" (max tilt, final CoM) and
 of the full-body tables of docs/results.md (max tilt, final and max CoM error, F/T RMS) must print
 the values of kDocumented in tests/humanoid/test_humanoid.cpp, the table the full-body tests
-assert, and every motion of kDocumented must have its README row. In the section "README figures
+assert, and every motion of kDocumented must have its README row; results.md's push thresholds
+and model error table must print kPushes and kModelError of the same file. In the section "README figures
 and the tests behind them" of docs/testing.md, every test named in a table's third column must
 exist: `Suite.Name` a gtest TEST of tests/, `BM_Name` a benchmark of tests/bench/, `name` an
 add_test of a CMakeLists.txt, a path a file. Prints one line per problem, exit 1.
@@ -95,6 +96,7 @@ def check(root, max_readme_lines):
             problems.append("README.md: %d lines, more than %d (a front page: details go to docs/)"
                             % (n, max_readme_lines))
     problems += check_figures(root)
+    problems += check_study_figures(root)
     problems += check_test_names(root)
     return problems
 
@@ -189,6 +191,71 @@ def check_figures(root):
                                 "%g°, %g mm, %g mm, %s" % (number, motion, tilt[0], mm[0], mm[1],
                                                            rms[0], TEST_FIGURES, t, final, worst,
                                                            want_rms))
+    return problems
+
+
+PUSH = re.compile(r'\{"[^"]+",\s*(true|false),\s*(-?\d+),\s*(-?\d+),\s*(true|false),\s*([\d.]+)\}')
+MODEL_ERROR = re.compile(r'\{"(\w+)",((?:\s*[\d.]+,){5}\s*[\d.]+)\}')
+DIRECTIONS = {(1, 0): "forward", (-1, 0): "backward", (0, 1): "sideways"}
+
+
+def table_of(text, name):
+    start = text.find(name + "[]")
+    end = text.find("};", start)
+    return text[start:end] if start >= 0 and end >= 0 else ""
+
+
+def check_study_figures(root):
+    """results.md's push and model error tables against kPushes and kModelError."""
+    path, results = os.path.join(root, TEST_FIGURES), os.path.join(root, "docs", "results.md")
+    if not os.path.exists(path) or not os.path.exists(results):
+        return []
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    pushes = {}
+    for m in PUSH.finditer(table_of(text, "kPushes")):
+        case = "standing" if m.group(1) == "true" else "walking"
+        key = (case, m.group(4) == "true", DIRECTIONS[(int(m.group(2)), int(m.group(3)))])
+        pushes[key] = float(m.group(5))
+    model = {m.group(1): [float(v) for v in m.group(2).split(",")]
+             for m in MODEL_ERROR.finditer(table_of(text, "kModelError"))}
+    problems, header, seen = [], None, set()
+    for number, cells in table_rows(results):
+        if cells and cells[0].startswith("Largest survived push"):
+            header = cells[1:]
+            continue
+        label = cells[0] if cells else ""
+        case = next((c for c in ("standing", "walking") if label.startswith(c)), None)
+        if header and case and re.search(r"stabilizer (on|off)", label):
+            feedback = "stabilizer on" in label
+            for direction, cell in zip(header, cells[1:]):
+                want = pushes.get((case, feedback, direction))
+                if want is None:
+                    if not (case == "walking" and not feedback and cell == "falls unpushed"):
+                        problems.append("docs/results.md:%d: %s %s: no kPushes row asserts '%s'"
+                                        % (number, label, direction, cell))
+                    continue
+                seen.add((case, feedback, direction))
+                if not re.match(r"^[\d.]+$", cell) or float(cell) != want:
+                    problems.append("docs/results.md:%d: %s %s prints %s; %s asserts %g"
+                                    % (number, label, direction, cell, TEST_FIGURES, want))
+        named = re.match(r"^`(\w+)`$", label)
+        if named and named.group(1) in model:
+            found = [re.search(r"([\d.]+)°, (?:final )?([\d.]+) mm", c) for c in cells[1:]]
+            if len(cells) != 4 or not all(found):
+                continue  # a row of another table (the centroidal plant's)
+            got = [float(v) for m in found for v in m.groups()]
+            seen.add(named.group(1))
+            if got != model[named.group(1)]:
+                problems.append("docs/results.md:%d: %s prints %s; %s asserts %s"
+                                % (number, named.group(1), " | ".join(cells[1:]), TEST_FIGURES,
+                                   model[named.group(1)]))
+    for key in sorted(set(pushes) - seen, key=str):
+        problems.append("docs/results.md: no push figure for %s, which %s asserts"
+                        % (" ".join(str(k) for k in key), TEST_FIGURES))
+    for motion in sorted(set(model) - seen):
+        problems.append("docs/results.md: no model error row of %s, which %s asserts"
+                        % (motion, TEST_FIGURES))
     return problems
 
 
@@ -299,7 +366,12 @@ def self_test():
                     '    {"walk", 0.88, 0.8, 16.7, {88, 82, 0, 0}},\n'
                     '    {"climb", 1.44, 5.1, 27.0, {114, 144, 112, 109}},\n'
                     '    {"swing", 3.44, 4.4, 21.6, {47, 50, 110, 109}},\n};\n'
-                    'TEST(Humanoid, Walks) {}\n')
+                    'TEST(Humanoid, Walks) {}\n'
+                    'constexpr PushThreshold kPushes[] = {\n'
+                    '    {"standing forward", true, 1, 0, true, 0.43},\n'
+                    '    {"walking forward", false, 1, 0, true, 0.40},\n};\n'
+                    'constexpr ModelErrorFigures kModelError[] = {\n'
+                    '    {"walk", 0.84, 12.7, 0.95, 11.3, 1.92, 11.6},\n};\n')
         with open(os.path.join(root, "tests", "bench", "bench.cpp"), "w") as f:
             f.write("BENCHMARK(BM_Step);\n")
         with open(os.path.join(root, "tests", "CMakeLists.txt"), "w") as f:
@@ -313,7 +385,12 @@ def self_test():
             f.write("| M | tilt | final | max | rms |\n|---|---|---|---|---|\n"
                     "| `walk` (8 steps) | 0.88° | 0.8 mm | 16.7 mm | 88 / 82 N |\n"
                     "| `climb` | 1.44° | 5.1 mm | 27.0 mm | 114, 144 / 112, 100 N |\n"
-                    "| `swing` | 0.4 mm | 4.3 µs |\n")
+                    "| `swing` | 0.4 mm | 4.3 µs |\n"
+                    "| Largest survived push [m/s] | forward |\n|---|---|\n"
+                    "| standing, stabilizer on | 0.43 |\n| walking, stabilizer on | 0.41 |\n"
+                    "| walking, stabilizer off | falls unpushed |\n"
+                    "| Motion | -10 % | +10 % | noise |\n|---|---|---|---|\n"
+                    "| `walk` | stands, tilt 0.84°, final 12.7 mm | 0.95°, 11.3 mm | 1.92°, 11.7 mm |\n")
         with open(os.path.join(root, "docs", "testing.md"), "w") as f:
             f.write("# Testing\n## %s\n| Figure | Section | Test | Tolerance |\n|---|---|---|---|\n"
                     "| a | b | `Humanoid.Walks`, `BM_Step`, `ladder_runs`, `python_x`, `tests/CMakeLists.txt` | c |\n"
@@ -327,6 +404,10 @@ def self_test():
         "README.md:5: other: figures no test asserts (%s has no row)" % TEST_FIGURES,
         "docs/results.md:4: climb prints 1.44°, 5.1 mm, 27 mm, 114, 144 / 112, 100 N; %s asserts "
         "1.44°, 5.1 mm, 27 mm, [114.0, 144.0, 112.0, 109.0]" % TEST_FIGURES,
+        "docs/results.md:9: walking, stabilizer on forward prints 0.41; %s asserts 0.4"
+        % TEST_FIGURES,
+        "docs/results.md:13: walk prints stands, tilt 0.84°, final 12.7 mm | 0.95°, 11.3 mm | "
+        "1.92°, 11.7 mm; %s asserts [0.84, 12.7, 0.95, 11.3, 1.92, 11.6]" % TEST_FIGURES,
         "docs/testing.md:6: 'Humanoid.Runs': no such test",
         "docs/testing.md:6: 'BM_Jump': no such test",
         "docs/testing.md:6: 'ladder_walks': no such test",
