@@ -13,10 +13,11 @@ The figures: every motion row of the README's table "The paper's motions" (max t
 of the full-body tables of docs/results.md (max tilt, final and max CoM error, F/T RMS) must print
 the values of kDocumented in tests/humanoid/test_humanoid.cpp, the table the full-body tests
 assert, and every motion of kDocumented must have its README row; results.md's push thresholds
-and model error table must print kPushes and kModelError of the same file. In the section "README figures
-and the tests behind them" of docs/testing.md, every test named in a table's third column must
-exist: `Suite.Name` a gtest TEST of tests/, `BM_Name` a benchmark of tests/bench/, `name` an
-add_test of a CMakeLists.txt, a path a file. Prints one line per problem, exit 1.
+and model error table must print kPushes and kModelError of the same file. In the section
+"README figures and the tests behind them" of docs/testing.md, every test named in a table's
+third column must exist: `Suite.Name` a gtest TEST of tests/, `BM_Name` a benchmark of
+tests/bench/, `name` an add_test of a CMakeLists.txt, a path a file. Prints one line per
+problem, exit 1.
 """
 import os
 import re
@@ -375,7 +376,8 @@ def self_test():
         with open(os.path.join(root, "tests", "bench", "bench.cpp"), "w") as f:
             f.write("BENCHMARK(BM_Step);\n")
         with open(os.path.join(root, "tests", "CMakeLists.txt"), "w") as f:
-            f.write("add_test(NAME ladder_runs COMMAND x)\nadd_test(NAME python_${name} COMMAND x)\n")
+            f.write("add_test(NAME ladder_runs COMMAND x)\n"
+                    "add_test(NAME python_${name} COMMAND x)\n")
         with open(os.path.join(root, "CHANGELOG.md"), "w") as f:
             f.write("# Changelog\n")
         with open(os.path.join(root, "README.md"), "w") as f:
@@ -390,10 +392,12 @@ def self_test():
                     "| standing, stabilizer on | 0.43 |\n| walking, stabilizer on | 0.41 |\n"
                     "| walking, stabilizer off | falls unpushed |\n"
                     "| Motion | -10 % | +10 % | noise |\n|---|---|---|---|\n"
-                    "| `walk` | stands, tilt 0.84°, final 12.7 mm | 0.95°, 11.3 mm | 1.92°, 11.7 mm |\n")
+                    "| `walk` | stands, tilt 0.84°, final 12.7 mm | 0.95°, 11.3 mm "
+                    "| 1.92°, 11.7 mm |\n")
         with open(os.path.join(root, "docs", "testing.md"), "w") as f:
             f.write("# Testing\n## %s\n| Figure | Section | Test | Tolerance |\n|---|---|---|---|\n"
-                    "| a | b | `Humanoid.Walks`, `BM_Step`, `ladder_runs`, `python_x`, `tests/CMakeLists.txt` | c |\n"
+                    "| a | b | `Humanoid.Walks`, `BM_Step`, `ladder_runs`, `python_x`, "
+                    "`tests/CMakeLists.txt` | c |\n"
                     "| a | b | `Humanoid.Runs`, `BM_Jump`, `ladder_walks`, `tests/none.cpp` | c |\n"
                     "| a | b | `mcpc-latency --repeat 10` | c |\n## Other\n"
                     "| a | b | `Not.Checked` | c |\n" % FIGURES_SECTION)
