@@ -80,7 +80,7 @@ const char* kUsage =
     "  --max-ratio X  exit 3 if a run's worst update() exceeds X times its median\n"
     "  --max-us U     exit 3 if a run's worst update() exceeds U microseconds\n"
     "  --trace PREFIX write PREFIX_<run>.csv: per cycle the (minimum) stage times, the number of\n"
-    "                 contacts and the solvers' iterations\n"
+    "                 contacts, the solvers' iterations and the IK's linear solves\n"
     "Prints JSON: p50 / p99 / p99.9 / max per stage [us]; a refused real-time request is\n"
     "reported on stderr and under \"realtime\" and the run goes on without it.\n";
 
@@ -114,10 +114,10 @@ const std::vector<const char*> kWholeBodyStages = {
     "preview", "projection", "feedback",   "distribution", "damping"};
 
 // Per cycle, besides the stage times: what the cycle did (for --trace).
-constexpr int kExtra = 4;  // contacts, projection, distribution and IK iterations
+constexpr int kExtra = 5;  // contacts, projection, distribution and IK iterations, IK solves
 const char* const kExtraNames =
     "contacts,projection_iterations,distribution_iterations,"
-    "ik_iterations";
+    "ik_iterations,ik_solves";
 
 // The controller's stage times into row[first...], its counts into extra[0..2].
 void record_controller(const ControllerOutput& o, double* row, double* extra) {
@@ -131,6 +131,7 @@ void record_controller(const ControllerOutput& o, double* row, double* extra) {
   extra[1] = o.projection_iterations;
   extra[2] = o.distribution_iterations;
   extra[3] = 0.0;
+  extra[4] = 0.0;
 }
 
 // row = [update, the controller's six stages, total], then the kExtra counts.
@@ -323,6 +324,7 @@ class WholeBodyWorkload final : public Workload {
     const ControllerOutput& c = loop_->controller().controller_output();
     record_controller(c, row + 5, row + 11);
     row[11 + 3] = o.ik.iterations;
+    row[11 + 4] = o.ik.solves;
     return o.status == WholeBodyStatus::kOk;
   }
   double digest() const override {

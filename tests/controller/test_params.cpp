@@ -257,6 +257,7 @@ TEST(Params, EveryIkParamsFieldNamesItself) {
     add("max_limit_passes", [v](P& p) { p.max_limit_passes = v; });
     add("max_tasks", [v](P& p) { p.max_tasks = v; });
   }
+  add("max_solves", [](P& p) { p.max_solves = -1; });  // 0: no bound
   // A tolerance of inf would make every solve "converged" without moving.
   for (const double v : {0.0, -1.0, kNaN, kInf}) {
     add("position_tolerance", [v](P& p) { p.position_tolerance = v; });

@@ -649,6 +649,14 @@ TEST(WholeBodyController, ConfigurationErrorsNameTheProblem) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ik_max_iterations"), std::string::npos) << e.what();
   }
+  WholeBodyControllerParams no_solves;
+  no_solves.ik_max_solves = 0;
+  try {
+    WholeBodyController wbc(m, humanoid_layout(), no_solves);
+    ADD_FAILURE() << "ik_max_solves = 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ik_max_solves = 0"), std::string::npos) << e.what();
+  }
 }
 
 // Issue 30, item 8: configurations that constructed although they cannot work (walk_flat fell,
@@ -737,16 +745,17 @@ TEST(WholeBodyController, LimbFramesMustFitTheKinematicTree) {
   }
 }
 
-// The IK's steps per cycle are capped (WholeBodyControllerParams::ik_max_iterations, 8 by
-// default against the IK's offline 30): a cycle whose targets the IK cannot meet in that many
-// steps ends there with kDegraded and goes on from its command in the next cycles, so the IK's
-// worst case is bounded. Here a left-foot target 0.3 m above the foot (beyond what the joint
-// velocity limits allow in a few cycles) with a cap of 2.
-TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
+// The IK's work per cycle is capped (WholeBodyControllerParams::ik_max_iterations, 4 steps, and
+// ik_max_solves, 6 linear solves, by default against the IK's offline 30 steps): a cycle whose
+// targets the IK cannot meet within them ends there with kDegraded, never "converged", and goes
+// on from its command in the next cycles, so the IK's worst case is bounded. Here a left-foot
+// target 0.3 m above the foot (beyond what the joint velocity limits allow in a few cycles; the
+// leg's joints block at their limits, one solve each) with a cap of 2 steps, or of 2 solves.
+void ik_work_is_capped(int max_iterations, int max_solves) {
   Standing st;
   WholeBodyControllerParams p;
-  EXPECT_EQ(p.ik_max_iterations, 8);
-  p.ik_max_iterations = 2;
+  p.ik_max_iterations = max_iterations;
+  p.ik_max_solves = max_solves;
   WholeBodyController wbc(st.m, humanoid_layout(), p);
   ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, st.env, 0.0), st.in, 0.0));
   const Hold hold(wbc.output().actual.com);
@@ -756,14 +765,34 @@ TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
   int capped = 0;
   for (int k = 1; k <= 20; ++k) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, st.env, 0.002 * k), in, hold);
-    EXPECT_LE(o.ik.iterations, 2) << "cycle " << k;
+    EXPECT_LE(o.ik.iterations, max_iterations) << "cycle " << k;
+    EXPECT_LE(o.ik.solves, max_solves) << "cycle " << k;
+    EXPECT_GE(o.ik.solves, o.ik.iterations) << "cycle " << k;  // one solve per step at least
+    const bool at_cap = o.ik.iterations == max_iterations || o.ik.solves == max_solves;
+    if (o.ik.status == robot::IkStatus::kConverged) {
+      // Honest: "converged" only with every task within its tolerance at the sent command.
+      EXPECT_LE(o.ik.max_position_error, p.ik.position_tolerance) << "cycle " << k;
+      EXPECT_LE(o.ik.max_orientation_error, p.ik.orientation_tolerance) << "cycle " << k;
+    } else {
+      EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << o.message;
+    }
     if (o.ik.status == robot::IkStatus::kIterationLimit) {
       ++capped;
-      EXPECT_EQ(o.status, WholeBodyStatus::kDegraded) << o.message;
+      EXPECT_TRUE(at_cap) << "cycle " << k << ": " << o.ik.iterations << " steps, " << o.ik.solves
+                          << " solves";
     }
   }
   EXPECT_GT(capped, 0);
 }
+
+TEST(WholeBodyController, IkStepsPerCycleAreCapped) {
+  const WholeBodyControllerParams defaults;
+  EXPECT_EQ(defaults.ik_max_iterations, 4);
+  EXPECT_EQ(defaults.ik_max_solves, 6);
+  ik_work_is_capped(2, 100);
+}
+
+TEST(WholeBodyController, IkSolvesPerCycleAreCapped) { ik_work_is_capped(100, 2); }
 
 TEST(WholeBodyController, UpdateAllocatesNothing) {
   Standing st;

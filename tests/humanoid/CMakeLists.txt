@@ -7,4 +7,8 @@ if(TARGET mcpc_mujoco)
   # (ctest -L invariance to run them alone).
   mcpc_add_gtest(test_humanoid_invariance SOURCES test_invariance.cpp LIBS mcpc::mujoco
                  LABELS "invariance;full_body")
+  # The whole-body worst case per full-body motion (issue 31): IK work counted per cycle, one
+  # test per motion (about 2-5 s each).
+  mcpc_add_gtest(test_humanoid_worst_case SOURCES test_worst_case.cpp LIBS mcpc::mujoco
+                 LABELS "full_body")
 endif()

@@ -297,6 +297,177 @@ TEST(WholeBodyIk, VelocityLimitsBoundTheChangePerSolve) {
   expect_within_limits(m, q);
 }
 
+// With joints at their velocity limits each step is the box-constrained damped least-squares
+// step: the KKT conditions of min 1/2 dq^T H dq - g^T dq over the joint bounds of the solve hold
+// at it, H and g formed here densely from Kinematics' Jacobians at the step's start (as in
+// OneStepIsTheDampedGaussNewtonStep). Free variables have a zero gradient, a joint at its upper
+// bound a gradient <= 0 (f would rise inside), at its lower bound >= 0. Checked for the first
+// step (from the crouch) and the second (which starts with the joints the first left at their
+// bounds fixed, and must release those that now move inward). The step before 0.2 (fix every
+// joint that left its bound at the unconstrained step, re-solve, clip) ended with wrong-sign
+// multipliers and, with many joints at their limits, far from this optimum (the ladder's E rose
+// 10^4-fold in one step).
+struct BoxStepCase {
+  IkSetup s;
+  Pose target[4];
+  Vector3d com_t;
+  explicit BoxStepCase(const WholeBodyIkParams& p, const Vector3d& hand_move) : s(p) {
+    const RobotModel& m = humanoid();
+    const Configuration q0 = crouch(m);
+    s.targets_from(q0);
+    Kinematics kin(m);
+    kin.update(q0);
+    const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+    for (int i = 0; i < 4; ++i)
+      target[i] = kin.frame_pose(m.frame_index(frames[i]));
+    target[2].position += hand_move;
+    target[3].position += Vector3d(hand_move.x(), -hand_move.y(), hand_move.z());
+    s.ik.set_target(s.limbs[2], target[2]);
+    s.ik.set_target(s.limbs[3], target[3]);
+    com_t = kin.com() + Vector3d(0.02, 0.0, -0.03);
+    s.ik.set_target_position(s.com, com_t);
+  }
+};
+
+// KKT of the step qa -> qb; the solve started at q0 (its bounds). Returns the joints at a bound.
+int expect_box_optimal_step(const BoxStepCase& c, const WholeBodyIkParams& p,
+                            const Configuration& q0, const Configuration& qa,
+                            const Configuration& qb) {
+  const RobotModel& m = humanoid();
+  const int nv = m.num_velocities(), nj = m.num_joints();
+  Kinematics kin(m);
+  kin.update(qa);
+  const char* frames[] = {"l_sole", "r_sole", "l_palm", "r_palm"};
+  // Dense normal equations (weights of IkSetup: CoM and base 10, limbs 100).
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(nv, nv);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nv);
+  double e_half = 0.0;
+  const auto add = [&](const Eigen::MatrixXd& jac, const Eigen::VectorXd& e, double wt) {
+    h += wt * jac.transpose() * jac;
+    g += wt * jac.transpose() * e;
+    e_half += 0.5 * wt * e.squaredNorm();
+  };
+  Matrix3Xd jc(3, nv);
+  kin.com_jacobian(jc);
+  add(jc, c.com_t - kin.com(), 10.0);
+  Eigen::MatrixXd jb = Eigen::MatrixXd::Zero(3, nv);
+  jb.middleCols<3>(3).setIdentity();
+  add(jb, so3::log(q0.base_rotation * qa.base_rotation.transpose()), 10.0);
+  Matrix6Xd jf(6, nv);
+  for (int i = 0; i < 4; ++i) {
+    const Pose x = kin.frame_pose(m.frame_index(frames[i]));
+    kin.frame_jacobian(m.frame_index(frames[i]), jf);
+    const Matrix3d rt = c.target[i].rotation.transpose();
+    Eigen::MatrixXd jt(6, nv);
+    jt.topRows<3>() = rt * jf.topRows<3>();
+    jt.bottomRows<3>() = rt * jf.bottomRows<3>();
+    Vector6d e;
+    e.head<3>() = rt * (c.target[i].position - x.position);
+    e.tail<3>() = rt * so3::log(c.target[i].rotation * x.rotation.transpose());
+    add(jt, e, 100.0);
+  }
+  h.diagonal().array() += e_half + p.damping;
+  Eigen::VectorXd dq(nv);
+  dq.head<3>() = qb.base_position - qa.base_position;
+  dq.segment<3>(3) = so3::log(qb.base_rotation * qa.base_rotation.transpose());
+  dq.tail(nj) = qb.joints - qa.joints;
+  const Eigen::VectorXd grad = h * dq - g;
+  // The rounding of grad: its terms' magnitudes times a few thousand ulps (the tree solver's
+  // refined Woodbury solve reaches about 1e-12 relative).
+  const Eigen::VectorXd scale = h.cwiseAbs() * dq.cwiseAbs() + g.cwiseAbs();
+  const double tol = 1e-9 * scale.maxCoeff();
+  int active = 0;
+  for (int i = 0; i < nv; ++i) {
+    if (i < 6) {
+      EXPECT_LE(std::abs(grad(i)), tol) << "base " << i;
+      continue;
+    }
+    const int j = i - 6;
+    const Joint& jt = m.joint(j);
+    const double hi = std::min(jt.upper, q0.joints(j) + jt.velocity * p.dt) - qa.joints(j);
+    const double lo = std::max(jt.lower, q0.joints(j) - jt.velocity * p.dt) - qa.joints(j);
+    EXPECT_LE(dq(i), hi + 1e-15) << jt.name;
+    EXPECT_GE(dq(i), lo - 1e-15) << jt.name;
+    if (dq(i) >= hi - 1e-15) {
+      ++active;
+      EXPECT_LE(grad(i), tol) << jt.name << " at its upper bound";
+    } else if (dq(i) <= lo + 1e-15) {
+      ++active;
+      EXPECT_GE(grad(i), -tol) << jt.name << " at its lower bound";
+    } else {
+      EXPECT_LE(std::abs(grad(i)), tol) << jt.name << " free";
+    }
+  }
+  return active;
+}
+
+void bounded_steps_are_box_constrained_optima(const Vector3d& hand_move) {
+  const RobotModel& m = humanoid();
+  WholeBodyIkParams p;
+  p.posture_gain = 0.0;
+  p.dt = 0.002;
+  p.max_limit_passes = 100;  // enough to finish the active set
+  p.max_iterations = 1;
+  const Configuration q0 = crouch(m);
+  Configuration q1 = q0, q2 = q0;
+  BoxStepCase one(p, hand_move);
+  const IkResult r1 = one.s.ik.solve(q1);
+  ASSERT_EQ(r1.iterations, 1);
+  const int active1 = expect_box_optimal_step(one, p, q0, q0, q1);
+  EXPECT_GE(active1, 4);  // the case is what it claims: several joints at their limits
+  EXPECT_EQ(r1.limits_active, active1 > 0);
+  EXPECT_GE(r1.solves, 1 + active1);  // one solve, and one per joint that blocked
+  p.max_iterations = 2;
+  BoxStepCase two(p, hand_move);
+  const IkResult r2 = two.s.ik.solve(q2);
+  ASSERT_EQ(r2.iterations, 2);
+  EXPECT_GE(expect_box_optimal_step(two, p, q0, q1, q2), 1);
+}
+
+TEST(WholeBodyIk, BoundedStepIsTheBoxConstrainedOptimum) {
+  bounded_steps_are_box_constrained_optima(Vector3d(0.3, 0.1, 0.4));
+  bounded_steps_are_box_constrained_optima(Vector3d(-0.2, 0.2, -0.1));
+}
+
+// WholeBodyIkParams::max_solves bounds the linear solves of one solve() (the work of a control
+// cycle): at the cap the solve stops at its last iterate with kIterationLimit, not "converged",
+// and the limits hold; without it the same solve takes more. The next solves go on from there.
+TEST(WholeBodyIk, SolvesPerCallAreCapped) {
+  const RobotModel& m = humanoid();
+  const auto run = [&m](int max_solves, Configuration& q) {
+    WholeBodyIkParams p;
+    p.dt = 0.005;
+    p.max_solves = max_solves;
+    IkSetup s(p);
+    const Configuration q0 = crouch(m);
+    s.targets_from(q0);
+    Kinematics kin(m);
+    kin.update(q0);
+    Pose lh = kin.frame_pose(m.frame_index("l_palm"));
+    lh.position += Vector3d(0.3, 0.0, 0.4);
+    s.ik.set_target(s.limbs[2], lh);
+    q = q0;
+    return s.ik.solve(q);
+  };
+  Configuration q;
+  const IkResult free = run(0, q);
+  ASSERT_GT(free.solves, 4);  // the uncapped solve does more than the caps below allow
+  EXPECT_GE(free.solves, free.iterations);
+  for (const int cap : {1, 2, 3, 4}) {
+    const IkResult r = run(cap, q);
+    EXPECT_LE(r.solves, cap);
+    EXPECT_GE(r.iterations, 1);
+    EXPECT_LE(r.iterations, cap);
+    EXPECT_EQ(r.status, IkStatus::kIterationLimit) << "cap " << cap;
+    EXPECT_GT(r.max_position_error, 1e-3);
+    const Configuration q0 = crouch(m);
+    for (int j = 0; j < m.num_joints(); ++j) {
+      EXPECT_LE(std::abs(q.joints(j) - q0.joints(j)), m.joint(j).velocity * 0.005 + 1e-12);
+    }
+    expect_within_limits(m, q);
+  }
+}
+
 TEST(WholeBodyIk, PostureRelaxesFreeLimbsWithoutDisturbingTasks) {
   const RobotModel& m = humanoid();
   IkSetup s;

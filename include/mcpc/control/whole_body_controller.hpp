@@ -56,14 +56,20 @@ struct WholeBodyLimbFrames {
 struct WholeBodyControllerParams {
   ControllerParams controller;  ///< the centroidal pipeline; controller.planner.control_dt = period
   robot::StateEstimatorParams estimator;  ///< estimator.dt is set to the control period
-  /// ik.dt is set to the control period (velocity limits) and ik.max_iterations to
-  /// ik_max_iterations.
+  /// ik.dt is set to the control period (velocity limits), ik.max_iterations to
+  /// ik_max_iterations and ik.max_solves to ik_max_solves.
   robot::WholeBodyIkParams ik;
   /// IK steps per cycle (>= 1), in place of the IK's offline 30: in the loop the IK starts each
-  /// cycle from the last command and converges in 1-3 steps; a cycle that needs more (a target at
+  /// cycle from the last command and converges in 1-2 steps; a cycle that needs more (a target at
   /// the edge of reach) took up to 30 steps of ~15 us (0.47 ms, mcpc-latency --whole-body on the
   /// ladder). Capped, the rest is taken in the next cycles and the cycle reports kDegraded.
-  int ik_max_iterations = 8;
+  int ik_max_iterations = 4;
+  /// Linear solves of the IK per cycle (>= 1; robot::WholeBodyIkParams::max_solves): one per
+  /// step and one per joint that blocks a step at its velocity or position limit. With
+  /// ik_max_iterations it bounds the IK's work per cycle, and so the worst cycle (docs/
+  /// whole_body.md, "Worst case"); a cycle that runs out reports kDegraded (IK iteration limit)
+  /// and the next cycles, which start from its command, take the rest.
+  int ik_max_solves = 6;
   SensorValidatorParams validator;
   /// Per limb (mcpc::Limb order): left foot, right foot, left hand, right hand.
   std::array<WholeBodyLimbFrames, kNumStandardLimbs> limbs = {{

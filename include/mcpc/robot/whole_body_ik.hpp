@@ -54,7 +54,14 @@ struct WholeBodyIkParams {
   /// Control period [s]. When > 0, |q_j(out) - q_j(in)| <= velocity_j * dt per solve() (joint
   /// velocity limits); 0 disables the velocity limits (e.g. offline posture search).
   double dt = 0.0;
-  int max_limit_passes = 6;  ///< re-solves when joints hit their limits within one iteration
+  /// Linear solves per step (>= 1): the first, and one more per joint that blocks the step at
+  /// its bound (fixed there, the step re-solved from the point it reached; see bounded_step).
+  int max_limit_passes = 6;
+  /// Linear solves per solve() over all its steps (>= 0; 0: no bound beyond max_iterations x
+  /// max_limit_passes). A solve that runs out stops at its last (feasible) iterate with
+  /// kIterationLimit (or kUnreachable with reach_bound's proof): a bound on the work of one
+  /// call, the rest left to the next (WholeBodyController::update: the next cycle).
+  int max_solves = 0;
   /// Stall test: an iteration that lowers E by less than this fraction counts as stalled; two in
   /// a row with an unmet task ends the solve with kUnreachable.
   double stall_ratio = 1e-4;
@@ -79,7 +86,9 @@ enum class IkStatus {
   /// limits), or, at the iteration cap, two position targets farther apart than the kinematic
   /// tree can ever hold the two points (WholeBodyIk::reach_bound): a proof, not a guess.
   kUnreachable,
-  kIterationLimit,  ///< iteration cap reached while still progressing (and no such proof)
+  /// Iteration cap (max_iterations) or work cap (max_solves) reached while still progressing
+  /// (and no such proof): the last iterate is returned, not a solution.
+  kIterationLimit,
   /// Wrong joint count, or NaN/inf in q, a target or an enabled task's weight (a weight
   /// set_weight() rejected): q left unchanged
   kInvalidInput,
@@ -104,7 +113,11 @@ constexpr const char* to_string(IkStatus s) noexcept {
 
 struct IkResult {
   IkStatus status = IkStatus::kIterationLimit;
-  int iterations = 0;                  ///< steps taken
+  int iterations = 0;  ///< steps taken
+  /// Linear solves of the normal equations over all steps (one per step, plus one per joint
+  /// that a step fixes at a bound): with iterations, the solve's work (a deterministic proxy
+  /// for its time).
+  int solves = 0;
   double max_position_error = 0.0;     ///< [m] over all selected position axes
   double max_orientation_error = 0.0;  ///< [rad] over all selected orientation axes
   int worst_task = -1;                 ///< task with the largest error relative to tolerance
@@ -200,6 +213,11 @@ class WholeBodyIk {
   const Kinematics& kinematics() const noexcept { return kin_; }
   /// Puts kinematics() at q (e.g. the commanded configuration before the first solve()).
   void update_kinematics(const Configuration& q) noexcept { kin_.update(q); }
+  /// update_kinematics(q), and the work of one step at q without taking it (q, the targets and
+  /// the weights unchanged; task_error() is then at q): every workspace and code path of a step
+  /// is touched, so that the first solve() after it does not pay for cold memory (a real-time
+  /// loop's first cycle; WholeBodyController::reset). Ignored when q has the wrong joint count.
+  void warm_up(const Configuration& q) noexcept;
   const WholeBodyIkParams& params() const noexcept { return params_; }
 
  private:
@@ -238,7 +256,11 @@ class WholeBodyIk {
   void assemble_body(double lambda, bool soft) noexcept;
   void assemble_avx2(double lambda, bool soft) noexcept;
   /// Solves the bounded damped least squares step into dq_; returns whether a bound is active.
-  bool bounded_step() noexcept;
+  /// At most `passes` linear solves, counted in `solves`. `first`: the first step of a solve()
+  /// (the later ones start from the last step's active set where it sits on its bounds).
+  bool bounded_step(int passes, bool first, int& solves) noexcept;
+  /// g_ = H x_ - rhs_ (the gradient of bounded_step's model at x_), gabs_ its terms' magnitudes.
+  void model_gradient() noexcept;
 
   const RobotModel* model_;
   WholeBodyIkParams params_;
@@ -259,8 +281,11 @@ class WholeBodyIk {
   Eigen::VectorXd h_;
   Eigen::MatrixXd u_;
   int nu_ = 0;
-  Eigen::VectorXd rhs_, dq_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
+  Eigen::VectorXd rhs_, dq_, x_, g_, gabs_, z_, lo_, hi_, q_nominal_, q_lo_, q_hi_;
   std::vector<char> fixed_;
+  // bounded_step's active set: the bound each fixed joint is at (+1 upper, -1 lower, 0 free),
+  // kept from one step to the next within a solve().
+  std::vector<signed char> side_;
   bool simd_ = false;  // assemble() through assemble_avx2 (the CPU has AVX2 and FMA)
   // reach_bound() of every pair of tasks, max_tasks x max_tasks (+inf: no bound).
   Eigen::MatrixXd reach_;

@@ -22,6 +22,7 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   p.estimator.dt = p.controller.planner.control_dt;
   p.ik.dt = p.controller.planner.control_dt;
   p.ik.max_iterations = p.ik_max_iterations;
+  p.ik.max_solves = p.ik_max_solves;
   // CoM, base orientation, and one task per limb frame (end and grasp).
   int tasks = 3;  // + the angular momentum task
   for (const WholeBodyLimbFrames& f : p.limbs)
@@ -185,6 +186,10 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
   if (!(max_grasp_placement >= 0.0) || !std::isfinite(max_grasp_placement)) {
     throw std::invalid_argument("WholeBodyControllerParams.max_grasp_placement = " +
                                 std::to_string(max_grasp_placement) + " must be >= 0 [m]");
+  }
+  if (ik_max_solves < 1) {
+    throw std::invalid_argument("WholeBodyControllerParams.ik_max_solves = " +
+                                std::to_string(ik_max_solves) + " must be >= 1");
   }
   if (ik_max_iterations < 1) {
     throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
@@ -538,7 +543,9 @@ MCPC_INLINE bool WholeBodyController::reset_from(const SensorReadings& sensors,
     q_cmd_.joints = commanded_joints;
   }
   ik_.set_posture(params_.posture.size() > 0 ? params_.posture : q_cmd_.joints);
-  ik_.update_kinematics(q_cmd_);  // the commanded limb poses before the first solve
+  // The commanded limb poses before the first solve, and the IK's workspaces touched so that
+  // the first update() runs warm (its IK took 2-3 times a warm cycle's time).
+  ik_.warm_up(q_cmd_);
   for (int j = 0; j < model_->num_joints(); ++j) {
     out_.command.positions[static_cast<std::size_t>(j)] = q_cmd_.joints(j);
   }

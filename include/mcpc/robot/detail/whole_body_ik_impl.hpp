@@ -35,6 +35,7 @@ MCPC_INLINE void validate(const WholeBodyIkParams& p) {
   if (!(p.posture_gain >= 0.0 && p.posture_gain <= 1.0)) bad_param("posture_gain", p.posture_gain);
   if (!(p.dt >= 0.0) || !std::isfinite(p.dt)) bad_param("dt", p.dt);
   if (p.max_limit_passes < 1) bad_param("max_limit_passes", p.max_limit_passes);
+  if (p.max_solves < 0) bad_param("max_solves", p.max_solves);
   if (!(p.stall_ratio >= 0.0 && p.stall_ratio < 1.0)) bad_param("stall_ratio", p.stall_ratio);
   // Bounded before the task list is reserved from it (INT_MAX reserved ~100 GB).
   if (p.max_tasks < 1 || p.max_tasks > kMaxIkTasks) bad_param("max_tasks", p.max_tasks);
@@ -79,6 +80,9 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       u_(nv_, 0),
       rhs_(nv_),
       dq_(nv_),
+      x_(nv_),
+      g_(nv_),
+      gabs_(nv_),
       z_(nv_),
       lo_(nv_),
       hi_(nv_),
@@ -86,6 +90,7 @@ MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkP
       q_lo_(model.num_joints()),
       q_hi_(model.num_joints()),
       fixed_(static_cast<std::size_t>(nv_), 0),
+      side_(static_cast<std::size_t>(nv_), 0),
       simd_(params.simd && mcpc::detail::cpu_has_avx2_fma()) {
   tasks_.reserve(static_cast<std::size_t>(params_.max_tasks));
   reach_.setConstant(params_.max_tasks, params_.max_tasks, std::numeric_limits<double>::infinity());
@@ -490,38 +495,108 @@ MCPC_INLINE void WholeBodyIk::assemble(double lambda, bool soft) noexcept {
   }
 }
 
-MCPC_INLINE bool WholeBodyIk::bounded_step() noexcept {
+MCPC_INLINE void WholeBodyIk::model_gradient() noexcept {
+  // g = (h + u u^T) x - rhs, h symmetric in the tree storage (row i: i's ancestors, then i);
+  // gabs_ sums the magnitudes of g's terms (the scale of its rounding).
+  g_ = -rhs_;
+  gabs_ = rhs_.cwiseAbs();
+  for (int c = 0; c < nu_; ++c) {  // column by column: no temporary (allocation-free)
+    g_ += u_.col(c).dot(x_) * u_.col(c);
+    gabs_ += u_.col(c).cwiseAbs().dot(x_.cwiseAbs()) * u_.col(c).cwiseAbs();
+  }
+  for (int i = 0; i < nv_; ++i) {
+    const int diag = tree_.diagonal(i);
+    for (int k = i == 0 ? 0 : tree_.diagonal(i - 1) + 1; k < diag; ++k) {
+      const int j = tree_.column(k);
+      g_(i) += h_(k) * x_(j);
+      g_(j) += h_(k) * x_(i);
+      gabs_(i) += std::abs(h_(k) * x_(j));
+      gabs_(j) += std::abs(h_(k) * x_(i));
+    }
+    g_(i) += h_(diag) * x_(i);
+    gabs_(i) += std::abs(h_(diag) * x_(i));
+  }
+}
+
+MCPC_INLINE bool WholeBodyIk::bounded_step(int passes, bool first, int& solves) noexcept {
+  // Primal active set on the convex model f(x) = 1/2 x^T H x - rhs^T x over the box [lo, hi]:
+  // x (in x_) starts feasible and moves toward the minimizer x* of f with the fixed joints held
+  // (one tree solve per pass, into dq_) as far as the bounds allow; the joint that blocks is
+  // fixed at its bound. At a feasible x* the fixed joints whose multipliers have the wrong sign
+  // (f decreases into the box) are released. Every x is feasible and f decreases along each
+  // move, so a pass cap leaves a feasible step no worse than its start. (The earlier "fix every
+  // violator at x*, re-solve, clip" was neither: with many joints at their velocity limits its
+  // reduced problem was near singular and E rose 10^4-fold in one step, ladder at 4.99 s.)
+  // Start: x = 0, except a joint outside its limits (lo > 0 or hi < 0), fixed at its bound.
+  // After the first step of a solve, a joint the last step left at a bound it now sits on
+  // (no room on that side: x = 0 is that bound) starts fixed there: it was pushed onto it and
+  // mostly still is (a joint at its velocity limit), one block and one solve fewer. Only such
+  // joints: fixing one at a bound away from 0 would make the guess move it (a joint f is
+  // indifferent to, in the tasks' null space, driven at its velocity limit: Atlas fell).
   std::fill(fixed_.begin(), fixed_.end(), 0);
-  bool any_fixed = false;
-  for (int pass = 0; pass < params_.max_limit_passes; ++pass) {
-    // Fixed variables keep their value in dq_ (rows and columns dropped by the solver).
+  x_.setZero();
+  for (int i = kBaseDof; i < nv_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const signed char last = first ? 0 : side_[k];
+    side_[k] = 0;
+    x_(i) = std::min(hi_(i), std::max(lo_(i), 0.0));
+    if (x_(i) != 0.0 || (last > 0 && hi_(i) <= 0.0) || (last < 0 && lo_(i) >= 0.0)) {
+      fixed_[k] = 1;
+      side_[k] = x_(i) >= hi_(i) ? 1 : -1;
+    }
+  }
+  for (int pass = 0; pass < passes; ++pass) {
+    ++solves;
+    dq_ = x_;  // the fixed variables keep their value (rows and columns dropped by the solver)
     if (!tree_.solve(h_, u_.leftCols(nu_), fixed_, rhs_, dq_)) {
       // Cannot happen with lambda > 0 unless values are NaN.
       dq_.setZero();
-      return any_fixed;
+      std::fill(side_.begin(), side_.end(), 0);
+      return false;
     }
-    bool violated = false;
+    double t = 1.0;
+    int block = -1;
     for (int i = kBaseDof; i < nv_; ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      if (fixed_[k]) continue;
-      if (dq_(i) < lo_(i)) {
-        fixed_[k] = 1;
-        dq_(i) = lo_(i);
-        violated = true;
-      } else if (dq_(i) > hi_(i)) {
-        fixed_[k] = 1;
-        dq_(i) = hi_(i);
-        violated = true;
+      if (fixed_[static_cast<std::size_t>(i)]) continue;
+      const double d = dq_(i) - x_(i);
+      const double room = d > 0.0 ? hi_(i) - x_(i) : d < 0.0 ? lo_(i) - x_(i) : 0.0;
+      if (d != 0.0 && room / d < t) {
+        t = std::max(0.0, room / d);
+        block = i;
       }
     }
-    any_fixed = any_fixed || violated;
-    if (!violated) break;
-    if (pass + 1 == params_.max_limit_passes) {
-      // Out of passes: clip the remaining free joints (keeps the limits, loses optimality).
-      for (int i = kBaseDof; i < nv_; ++i)
-        dq_(i) = std::min(hi_(i), std::max(lo_(i), dq_(i)));
+    if (block >= 0) {
+      x_ += t * (dq_ - x_);
+      const auto k = static_cast<std::size_t>(block);
+      fixed_[k] = 1;
+      side_[k] = dq_(block) > x_(block) ? 1 : -1;
+      x_(block) = side_[k] > 0 ? hi_(block) : lo_(block);
+      continue;
     }
+    x_ = dq_;  // x* is feasible: optimal unless a fixed joint's multiplier says release it
+    model_gradient();
+    bool released = false;
+    for (int i = kBaseDof; i < nv_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!fixed_[k] || lo_(i) == hi_(i)) continue;
+      // Upper bound: g_i > 0 means f falls as x_i decreases (into the box); lower: g_i < 0.
+      // Above the rounding of g_i, whose terms sum to gabs_(i) in magnitude.
+      const double into = side_[k] > 0 ? g_(i) : -g_(i);
+      if (into > 1e-10 * gabs_(i)) {
+        fixed_[k] = 0;
+        side_[k] = 0;
+        released = true;
+      }
+    }
+    if (!released) break;
   }
+  // Exactly within the bounds (x is, up to the rounding of the moves).
+  bool any_fixed = false;
+  for (int i = kBaseDof; i < nv_; ++i) {
+    x_(i) = std::min(hi_(i), std::max(lo_(i), x_(i)));
+    any_fixed = any_fixed || fixed_[static_cast<std::size_t>(i)] != 0;
+  }
+  dq_ = x_;
   return any_fixed;
 }
 
@@ -539,6 +614,20 @@ MCPC_INLINE bool WholeBodyIk::out_of_reach() const noexcept {
     }
   }
   return false;
+}
+
+MCPC_INLINE void WholeBodyIk::warm_up(const Configuration& q) noexcept {
+  if (q.joints.size() != model_->num_joints()) return;
+  kin_.update(q);
+  dv_.setZero();
+  IkResult res;
+  const double e = errors(res);
+  z_.setZero();
+  lo_.setConstant(-std::numeric_limits<double>::infinity());
+  hi_.setConstant(std::numeric_limits<double>::infinity());
+  assemble((std::isfinite(e) ? e : 0.0) + params_.damping, has_momentum_task_);
+  bounded_step(1, false, res.solves);
+  model_gradient();
 }
 
 MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
@@ -606,7 +695,8 @@ MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
     } else {
       stalled = 0;
     }
-    if (it == params_.max_iterations) {
+    const bool budget = params_.max_solves > 0;
+    if (it == params_.max_iterations || (budget && res.solves >= params_.max_solves)) {
       res.status = out_of_reach() ? IkStatus::kUnreachable : IkStatus::kIterationLimit;
       break;
     }
@@ -620,7 +710,9 @@ MCPC_INLINE IkResult WholeBodyIk::solve(Configuration& q) noexcept {
       hi_(i) = q_hi_(j) - q.joints(j);
     }
     assemble(e + params_.damping, soft_step);
-    res.limits_active = bounded_step();
+    const int passes = budget ? std::min(params_.max_limit_passes, params_.max_solves - res.solves)
+                              : params_.max_limit_passes;
+    res.limits_active = bounded_step(passes, it == 0, res.solves);
     q.base_position += dq_.head<3>();
     q.base_rotation = so3::exp(dq_.segment<3>(3)) * q.base_rotation;
     q.joints += dq_.tail(nj);
