@@ -7,7 +7,8 @@ if(TARGET mcpc-gains)
 endif()
 
 # mcpc-latency command-line contract: JSON keys, ordered percentiles, deterministic replays,
-# exit codes 0 / 1 / 2 / 3, and a coarse guard on the --repeat worst case.
+# exit codes 0 / 1 / 2 / 3, a coarse guard on the --repeat worst case, and the whole body's worst
+# cycle within 3 x its median on the ladder (issue 31).
 if(TARGET mcpc-latency)
   if(TARGET mcpc_mujoco)
     set(mcpc_latency_whole_body ON)
@@ -18,6 +19,7 @@ if(TARGET mcpc-latency)
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mcpc-latency>
                    -DWHOLE_BODY=${mcpc_latency_whole_body}
                    -DMOTION=${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                   -DLADDER=${PROJECT_SOURCE_DIR}/examples/motions/ladder.yaml
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mcpc_latency.cmake)
 endif()
 

@@ -102,6 +102,27 @@ if(WHOLE_BODY)
   check_run("${last_out}" 0 whole_body:walk_flat 750 2)
   unset(STAGES)
   expect_exit(1 --whole-body /nonexistent/motion.yaml)
+  # The whole body's worst cycle within 3 x its median (issue 31; docs/whole_body.md, "Worst
+  # case"), timed: the ladder's first 5 s (reset, the first grasps and releases, where the IK took
+  # 8 steps at 5.9 x before its work per cycle was bounded; 2.0-2.3 x since), each cycle the
+  # minimum of five replays. A shared machine can still slow a cycle in all five, so a run over
+  # the bound is repeated up to twice; a real regression fails all three. The bound itself is
+  # proven from counted work in test_humanoid_worst_case, which no load can fail.
+  set(within FALSE)
+  foreach(attempt 1 2 3)
+    execute_process(COMMAND ${EXE} --whole-body ${LADDER} --cycles 2500 --repeat 5 --max-ratio 3
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(rc EQUAL 0)
+      set(within TRUE)
+      break()
+    elseif(NOT rc EQUAL 3)
+      message(FATAL_ERROR "mcpc-latency --whole-body ladder: exit ${rc}\n${out}${err}")
+    endif()
+    message(STATUS "mcpc-latency --whole-body ladder, attempt ${attempt}: ${err}")
+  endforeach()
+  if(NOT within)
+    message(FATAL_ERROR "whole-body ladder: worst update() above 3 x its median in 3 runs:\n${err}")
+  endif()
 else()
   expect_exit(2 --whole-body ${MOTION})
 endif()

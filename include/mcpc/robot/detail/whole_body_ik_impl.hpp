@@ -574,6 +574,7 @@ MCPC_INLINE bool WholeBodyIk::bounded_step(int passes, bool first, int& solves) 
       continue;
     }
     x_ = dq_;  // x* is feasible: optimal unless a fixed joint's multiplier says release it
+    if (std::find(fixed_.begin() + kBaseDof, fixed_.end(), 1) == fixed_.end()) break;
     model_gradient();
     bool released = false;
     for (int i = kBaseDof; i < nv_; ++i) {
