@@ -6,11 +6,12 @@
 
 The layers, lowest first (a folder's detail/ belongs to the folder):
 
-    config <- math <- hal <- preview, contact <- stabilizer, robot, motion <- control <- sim <- mujoco
+    config <- math <- hal <- preview, contact <- stabilizer, robot, motion, mpc <- control <- sim <- mujoco
 
 A header may include headers of its own folder and of any lower layer; folders of one layer do not
 include each other. hal sits below preview and contact because its limbs (hal/limb.hpp) are the one
-limb vocabulary that contacts are tagged with. mujoco sits above sim because the MuJoCo backend uses sim's sensor noise and
+limb vocabulary that contacts are tagged with. mpc (the constrained centroidal MPC) needs both
+preview's references and contact's wrench cones. mujoco sits above sim because the MuJoCo backend uses sim's sensor noise and
 motion input, and sim (the backend-free simulation) must not need MuJoCo. The umbrella header
 mcpc/mcpc.hpp may include everything. A header whose first line carries the marker
 "mcpc-forwarding-header" is a deprecated path kept for one release: it is exempt, but it must
@@ -29,7 +30,7 @@ LAYERS = [
     ["math"],
     ["hal"],
     ["preview", "contact"],
-    ["stabilizer", "robot", "motion"],
+    ["stabilizer", "robot", "motion", "mpc"],
     ["control"],
     ["sim"],
     ["mujoco"],
