@@ -14,6 +14,7 @@
 #include "mcpc/hal/robot_interface.hpp"
 #include "mcpc/hal/validator.hpp"
 #include "mcpc/math/dare.hpp"
+#include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
@@ -65,6 +66,9 @@ TEST(StatusNames, EveryEnumeratorHasItsOwnName) {
   expect_names({PlannerStatus::kOk, PlannerStatus::kReferenceStarved,
                 PlannerStatus::kInvalidReference, PlannerStatus::kOutOfRange},
                "PlannerStatus");
+  expect_names({MpcStatus::kConverged, MpcStatus::kIterationLimit, MpcStatus::kInaccurate,
+                MpcStatus::kInvalidInput, MpcStatus::kCapacityExceeded},
+               "MpcStatus");
   expect_names({contact::NnlsStatus::kConverged, contact::NnlsStatus::kInaccurate,
                 contact::NnlsStatus::kIterationLimit, contact::NnlsStatus::kInvalidInput,
                 contact::NnlsStatus::kOutOfRange},

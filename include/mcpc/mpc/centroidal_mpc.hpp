@@ -215,14 +215,17 @@ class CentroidalMpc {
   // Right-hand side d_a for the initial state and the references.
   void build_rhs(const CentroidalPlanState& initial) noexcept;
   void build_generators() noexcept;
-  void gtr(const Eigen::VectorXd& r) noexcept;    // gtr_ = G^T r (per interval)
-  double phi(const Eigen::VectorXd& r) noexcept;  // dual function (calls gtr)
+  void gtr(const Eigen::VectorXd& r) noexcept;  // gtr_ = G^T r (per interval)
+  void gtr_into(const Eigen::VectorXd& r, Eigen::VectorXd& out) noexcept;
+  double line_search() noexcept;  // step along dir_ from r_ (gtr_ = G^T r_)
   void hmul(const Eigen::VectorXd& x, Eigen::VectorXd& out) noexcept;  // out = H x
   bool factor_passive() noexcept;  // K = eps H + G_P G_P^T (passive_ flags), Cholesky
   void solve_factored(Eigen::VectorXd& v) const noexcept;                  // v = K^-1 v
   void kp_times(const Eigen::VectorXd& r, Eigen::VectorXd& out) noexcept;  // out = K r
   // lambda = max(0, G^T r), w = G lambda, and the certificate; returns the KKT error.
   double certify(const Eigen::VectorXd& r, double* objective) noexcept;
+  double check(double* objective) noexcept;  // the certificate of lambda_ as it is (grad_)
+  void refine_primal() noexcept;  // one primal Newton step at the passive set (file comment)
   void fill_plan(const CentroidalPlanState& initial) noexcept;
   void fail(MpcStatus status, const CentroidalPlanState& initial) noexcept;
 
@@ -241,13 +244,15 @@ class CentroidalMpc {
   int total_cols_ = 0;
   Eigen::MatrixXd gm_;  // 6 x (N maxg): G, moments about m_k, compact
   std::vector<Vector3d> moment_points_;
-  Eigen::VectorXd colnorm_;                                // n_j (compact)
-  Eigen::VectorXd gtr_;                                    // G^T r (compact)
-  Eigen::VectorXd lambda_;                                 // (compact)
-  Eigen::VectorXd grad_;                                   // (compact)
-  std::vector<unsigned char> passive_;                     // (compact)
-  Eigen::VectorXd rhs_;                                    // H q (6N)
-  Eigen::VectorXd qv_;                                     // q (6N)
+  Eigen::VectorXd colnorm_;             // n_j (compact)
+  Eigen::VectorXd gtr_;                 // G^T r (compact)
+  Eigen::VectorXd lambda_;              // (compact)
+  Eigen::VectorXd grad_;                // (compact)
+  Eigen::VectorXd gtd_;                 // G^T d of the line search (compact)
+  Eigen::VectorXd best_;                // lambda of the best certificate (compact)
+  std::vector<unsigned char> passive_;  // (compact)
+  Eigen::VectorXd rhs_;                 // H q (6N)
+  Eigen::VectorXd qv_;                  // q (6N)
   Eigen::VectorXd r_, rn_, dir_, trial_, tmp_, tmp2_, w_;  // 6N
   Eigen::VectorXd xa_, ya_, da_;                           // one axis: N, N, 3N
   // 6N x 6N: K, then its Cholesky factor L (lower triangle), by rows.

@@ -104,6 +104,8 @@ MCPC_INLINE CentroidalMpc::CentroidalMpc(const Params& params)
   gtr_.setZero(cols);
   lambda_.setZero(cols);
   grad_.setZero(cols);
+  gtd_.setZero(cols);
+  best_.setZero(cols);
   passive_.assign(static_cast<std::size_t>(cols), 0);
   const int m = 6 * n_;
   for (Eigen::VectorXd* v : {&rhs_, &qv_, &r_, &rn_, &dir_, &trial_, &tmp_, &tmp2_, &w_})
@@ -251,19 +253,64 @@ MCPC_INLINE void CentroidalMpc::hmul(const Eigen::VectorXd& x, Eigen::VectorXd& 
   }
 }
 
-MCPC_INLINE void CentroidalMpc::gtr(const Eigen::VectorXd& r) noexcept {
+MCPC_INLINE void CentroidalMpc::gtr(const Eigen::VectorXd& r) noexcept { gtr_into(r, gtr_); }
+
+MCPC_INLINE void CentroidalMpc::gtr_into(const Eigen::VectorXd& r, Eigen::VectorXd& out) noexcept {
   for (int k = 0; k < n_; ++k) {
     const auto ks = static_cast<std::size_t>(k);
-    gtr_.segment(offset_[ks], cols_[ks]).noalias() =
+    out.segment(offset_[ks], cols_[ks]).noalias() =
         gm_.middleCols(offset_[ks], cols_[ks]).transpose() * r.segment<6>(6 * k);
   }
 }
 
-MCPC_INLINE double CentroidalMpc::phi(const Eigen::VectorXd& r) noexcept {
-  hmul(r, tmp2_);
-  gtr(r);
-  const double pos = gtr_.head(total_cols_).cwiseMax(0.0).squaredNorm();
-  return 0.5 * params_.regularization * r.dot(tmp2_) + 0.5 * pos - rhs_.dot(r);
+MCPC_INLINE double CentroidalMpc::line_search() noexcept {
+  // phi(r + t d) is a convex piecewise quadratic in t; its derivative
+  //   phi'(t) = c1 + t c2 + sum_j max(0, a_j + t b_j) b_j,  a = G^T r, b = G^T d,
+  // is increasing. The exact minimizer over (0, 1] by bisection on phi' (each step O(columns),
+  // against the O((6N)^3) factorization of a Newton step), then the root of phi' on the last
+  // bracket by linear interpolation (exact when no kink lies inside it).
+  const int nc = total_cols_;
+  gtr_into(dir_, gtd_);  // b (gtr_ holds a = G^T r)
+  hmul(r_, tmp2_);
+  hmul(dir_, trial_);
+  const double eps = params_.regularization;
+  const double c1 = eps * tmp2_.dot(dir_) - rhs_.dot(dir_);
+  const double c2 = eps * dir_.dot(trial_);
+  auto dphi = [&](double t) {
+    double v = c1 + t * c2;
+    for (int j = 0; j < nc; ++j) {
+      const double z = gtr_(j) + t * gtd_(j);
+      if (z > 0.0) v += z * gtd_(j);
+    }
+    return v;
+  };
+  const double d1 = dphi(1.0);
+  if (d1 <= 0.0) return 1.0;
+  double lo = 0.0, hi = 1.0, dlo = dphi(0.0), dhi = d1;
+  if (!(dlo < 0.0)) return 1.0;  // not a descent direction (rounding): the Newton point
+  // The full step when it meets the Armijo condition phi(r + d) - phi(r) <= 1e-4 phi'(0): it
+  // changes the passive set as Newton's method would (as many columns at once); only a step
+  // that fails it is shortened to the exact minimizer on the line.
+  double change = c1 + 0.5 * c2;
+  for (int j = 0; j < nc; ++j) {
+    const double z1 = std::max(0.0, gtr_(j) + gtd_(j));
+    const double z0 = std::max(0.0, gtr_(j));
+    change += 0.5 * (z1 - z0) * (z1 + z0);
+  }
+  if (change <= 1e-4 * dlo) return 1.0;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double dm = dphi(mid);
+    if (dm <= 0.0) {
+      lo = mid;
+      dlo = dm;
+    } else {
+      hi = mid;
+      dhi = dm;
+    }
+  }
+  const double t = lo + (hi - lo) * (-dlo) / (dhi - dlo);
+  return t > 0.0 ? std::min(t, 1.0) : hi;
 }
 
 MCPC_INLINE bool CentroidalMpc::factor_passive() noexcept {
@@ -334,10 +381,14 @@ MCPC_INLINE void CentroidalMpc::kp_times(const Eigen::VectorXd& r, Eigen::Vector
 }
 
 MCPC_INLINE double CentroidalMpc::certify(const Eigen::VectorXd& r, double* objective) noexcept {
-  const double eps = params_.regularization;
   gtr(r);
+  lambda_.head(total_cols_) = gtr_.head(total_cols_).cwiseMax(0.0);
+  return check(objective);
+}
+
+MCPC_INLINE double CentroidalMpc::check(double* objective) noexcept {
+  const double eps = params_.regularization;
   const int nc = total_cols_;
-  lambda_.head(nc) = gtr_.head(nc).cwiseMax(0.0);
   for (int k = 0; k < n_; ++k) {
     const auto ks = static_cast<std::size_t>(k);
     w_.segment<6>(6 * k).noalias() =
@@ -377,6 +428,29 @@ MCPC_INLINE double CentroidalMpc::certify(const Eigen::VectorXd& r, double* obje
   }
   *objective = f;
   return kkt;
+}
+
+MCPC_INLINE void CentroidalMpc::refine_primal() noexcept {
+  const double eps = params_.regularization;
+  // v = G_P g (6N), then v = K^-1 v.
+  for (int k = 0; k < n_; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    Vector6d acc = Vector6d::Zero();
+    for (int j = offset_[ks]; j < offset_[ks] + cols_[ks]; ++j) {
+      if (passive_[static_cast<std::size_t>(j)]) acc += grad_(j) * gm_.col(j);
+    }
+    dir_.segment<6>(6 * k) = acc;
+  }
+  solve_factored(dir_);
+  for (int k = 0; k < n_; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    const Vector6d vk = dir_.segment<6>(6 * k);
+    for (int j = offset_[ks]; j < offset_[ks] + cols_[ks]; ++j) {
+      if (!passive_[static_cast<std::size_t>(j)]) continue;
+      const double d = -(grad_(j) - gm_.col(j).dot(vk)) / eps;
+      lambda_(j) = std::max(0.0, lambda_(j) + d);
+    }
+  }
 }
 
 MCPC_INLINE void CentroidalMpc::fill_plan(const CentroidalPlanState& initial) noexcept {
@@ -494,15 +568,20 @@ MCPC_INLINE MpcResult CentroidalMpc::solve(const CentroidalPlanState& initial,
       full = true;
       continue;
     }
-    const double phi0 = phi(r_);
-    double t = 1.0;
-    for (int ls = 0; ls < 60; ++ls) {
-      trial_ = r_ + t * dir_;
-      if (phi(trial_) <= phi0 + 1e-4 * t * slope) break;
-      t *= 0.5;
-    }
+    const double t = line_search();
     full = t == 1.0;
-    r_ = full ? rn_ : trial_;
+    if (full) {
+      r_ = rn_;
+    } else {
+      r_ += t * dir_;
+    }
+    // Degenerate columns (g_j^T r at rounding level) can flip between steps without changing
+    // lambda: stop as soon as the certificate holds.
+    double objective = 0.0;
+    if (certify(r_, &objective) <= kMpcKktTolerance) {
+      done = true;
+      break;
+    }
   }
   if (broken || !r_.allFinite()) {
     fail(MpcStatus::kInaccurate, initial);
@@ -512,14 +591,24 @@ MCPC_INLINE MpcResult CentroidalMpc::solve(const CentroidalPlanState& initial,
   }
   double objective = 0.0;
   double kkt = certify(r_, &objective);
-  // Iterative refinement of the last Newton system (its factor is still in k_) when the
-  // certificate misses the tolerance at the right passive set.
-  for (int ref = 0; ref < 2 && done && kkt > kMpcKktTolerance; ++ref) {
-    kp_times(r_, tmp2_);
-    dir_ = rhs_ - tmp2_;
-    solve_factored(dir_);
-    r_ += dir_;
-    kkt = certify(r_, &objective);
+  // Primal refinement at the final passive set when the certificate misses the tolerance.
+  // lambda = max(0, G^T r) loses precision when r is large (a reference far outside the cones
+  // makes q - Q w large and r = (q - Q w) / eps huge against lambda): then the primal system of
+  // the passive set, (G_P^T Q G_P + eps I) d = -g with g the primal gradient evaluated at lambda
+  // (accurate), is solved through the factor of K = eps H + G_P G_P^T that is still in k_
+  // (Woodbury: (G_P^T Q G_P + eps I)^-1 = (I - G_P^T K^-1 G_P) / eps), and lambda += d.
+  // Also taken at a certified lambda while its error is above 1e-12, for the margin; the best
+  // lambda is kept.
+  for (int ref = 0; ref < 4 && done && kkt > 1e-3 * kMpcKktTolerance; ++ref) {
+    best_.head(nc) = lambda_.head(nc);
+    refine_primal();
+    const double next = check(&objective);
+    if (!(next < kkt)) {  // no gain: back to the best (and its gradient)
+      lambda_.head(nc) = best_.head(nc);
+      kkt = check(&objective);
+      break;
+    }
+    kkt = next;
   }
   res.iterations = it;
   res.objective = objective;
