@@ -22,6 +22,7 @@
 #include "mcpc/math/pose.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
+#include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/motion/contact_sequence.hpp"
 #include "mcpc/motion/contact_spec.hpp"
 #include "mcpc/motion/motion.hpp"

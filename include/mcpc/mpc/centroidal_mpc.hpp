@@ -32,8 +32,13 @@
 // the 6N x 6N system):
 //     phi(r) = eps/2 r^T H r + 1/2 |max(0, G^T r)|^2 - (H q)^T r,   H = Q^-1,  q = B^T b,
 //     lambda = max(0, G^T r),  Newton point of passive set P:  (eps H + G_P G_P^T) r = H q,
-// an Armijo line search for global convergence, warm start from the previous r (which lives in
-// wrench space, so it survives contact switches). One dense Cholesky of 6N x 6N per step.
+// with the passive set P = {j : g_j^T r > 0} swapped all at once; the full step when it meets
+// Armijo's condition, else the exact minimizer of the piecewise-quadratic phi on the line (global
+// convergence); warm start from the previous r (which lives in wrench space, so it survives
+// contact switches). One dense Cholesky of 6N x 6N per step (O((6N)^3 / 3), plus O(columns)).
+// lambda = max(0, G^T r) loses digits when r is large (references far outside the cones make
+// r = (q - Q w) / eps large): the final lambda is polished by primal Newton steps at the passive
+// set, (G_P^T Q G_P + eps I) d = -g, solved through the same factor (Woodbury identity).
 //
 // What kConverged means: the returned lambda meets the KKT conditions of the condensed problem in
 // the form of nnls.hpp: with g_j = A^T (A lambda - b) + eps lambda (half the gradient),
