@@ -5,16 +5,21 @@
 //   mpc_vs_preview [--rate HZ] [--steps N] [--horizon S] MOTION.yaml...
 //   (default: examples/motions/handrail_stairs.yaml, ladder.yaml, walk_flat.yaml, cartwheel.yaml)
 //
-// Trajectory generation only (no plant, no robot, no feedback): the preview side is
-// sim::run_scenario with trajectory_only (r^a = r^d, what the cartwheel runs); the MPC side
-// replans every 1 / rate s (and at every change of C^d) from its own plan's state and plays
-// the plan back at the control period (zero-order-hold wrench: CoM quadratic within an interval).
+// Trajectory generation only (no plant, no robot, no feedback), three rows per motion:
+// * preview: the Controller's planner and projection with r^a = r^d (what sim::run_scenario does
+//   with trajectory_only, the cartwheel's mode);
+// * mpc: the MPC alone, replanned every 1 / rate s (and at every change of C^d) from its own
+//   plan's state, the plan played back at the control period (zero-order-hold wrench);
+// * mpc+prev: the hierarchical scheme of the paper's future work: the preview row, with the
+//   MPC's plan (CoM, Euler angles, resultant wrench) as the planner's references, replanned the
+//   same way from the planner's state r^p.
 // Per planner, over the motion's duration: the mean projection error of the planned resultant
 // wrench onto the cones of C^d(t) (force / moment, and the mean relative residual), the mean
 // |c''| and |L| = |I alpha'| of the plan, the final |c - c^ref|, and the time per update (p50 /
 // max) with the total against the motion's duration. The paper's Sec. V-G figures are printed
-// beside them where it gives them. Not the paper's V-G table itself: that one is measured on the
-// robot with feedback (mcpc-sim), which the MPC is not wired into yet (docs/mpc.md).
+// beside them where it gives them; the time per update of mpc+prev is the MPC's. Not the
+// paper's V-G table itself: that one is measured on the robot with feedback (mcpc-sim), which
+// the MPC is not wired into yet (docs/mpc.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +30,7 @@
 #include <vector>
 
 #include "mcpc/contact/wrench_distribution.hpp"
+#include "mcpc/control/controller.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mpc/centroidal_mpc.hpp"
@@ -49,51 +55,6 @@ double percentile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
-// The preview planner + projection, trajectory generation only (the cartwheel's mode).
-Row preview_row(const motion::Motion& m, const sim::ScenarioOptions& base) {
-  sim::ScenarioOptions opt = base;
-  opt.trajectory_only = true;
-  opt.extra_time = 0.0;
-  const sim::ScenarioResult r = sim::run_scenario(m, opt);
-  const CentroidalPlannerParams& pp = opt.controller.planner;
-  Row row;
-  std::vector<double> times;
-  const double t_end = m.sequence.end_time();
-  for (std::size_t i = 0; i < r.log.size(); ++i) {
-    const sim::ScenarioSample& s = r.log[i];
-    if (s.t > t_end) break;
-    const Vector6d d = s.planned_wrench - s.projected_wrench;
-    row.err_f += d.head<3>().norm();
-    row.err_n += d.tail<3>().norm();
-    Vector6d wp = s.planned_wrench;
-    wp(2) += pp.mass * kGravity;
-    const double rel = d.norm() / std::max(wp.norm(), 1e-12);
-    row.rel += rel;
-    row.max_rel = std::max(row.max_rel, rel);
-    row.acc += (s.planned_wrench.head<3>() / pp.mass).norm();
-    if (i > 0) {
-      const Vector3d rate = (s.euler_planned - r.log[i - 1].euler_planned) / (s.t - r.log[i - 1].t);
-      row.momentum += pp.inertia.cwiseProduct(rate).norm();
-    }
-    const double us = s.times.reference + s.times.preview + s.times.projection;
-    times.push_back(us);
-    row.total_s += 1e-6 * us;
-    ++row.cycles;
-    row.final_ref = (s.com_planned - s.com_ref).norm();
-  }
-  const double n = std::max(row.cycles, 1);
-  row.err_f /= n;
-  row.err_n /= n;
-  row.rel /= n;
-  row.acc /= n;
-  row.momentum /= n;
-  row.updates = row.cycles;
-  row.p50_us = percentile(times, 0.5);
-  row.max_us = *std::max_element(times.begin(), times.end());
-  row.not_converged = r.not_ok;
-  return row;
-}
-
 // Plan state at time t of interval k (starting state s, zero-order-hold acceleration a).
 CentroidalPlanState advance(const CentroidalPlanState& s, const Vector3d& acc, const Vector3d& aacc,
                             double tau) {
@@ -107,13 +68,169 @@ CentroidalPlanState advance(const CentroidalPlanState& s, const Vector3d& acc, c
   return o;
 }
 
-Row mpc_row(const motion::Motion& m, const sim::ScenarioOptions& opt, double rate, int steps,
-            double horizon) {
+// The MPC's plan as the preview planner's references (the paper's future work: the MPC at a
+// low rate, the preview control at the control rate): CoM, Euler angles and the resultant wrench
+// of the plan, zero-order hold within an interval; outside the plan the motion's own references.
+class MpcReferences final : public CentroidalReferenceSource {
+ public:
+  MpcReferences(const CentroidalReferenceSource& base, const CentroidalMpc& mpc, double mass,
+                const Vector3d& inertia)
+      : base_(base),
+        mpc_(mpc),
+        mass_(mass),
+        inertia_(inertia),
+        starts_(static_cast<std::size_t>(mpc.horizon_steps()) + 1) {}
+  // After a converged mpc.solve() from `from` at time t.
+  void take(double t, const CentroidalPlanState& from) {
+    t0_ = t;
+    starts_[0] = from;
+    for (int k = 0; k < mpc_.horizon_steps(); ++k)
+      starts_[static_cast<std::size_t>(k) + 1] = mpc_.planned(k);
+    valid_ = true;
+  }
+  void drop() { valid_ = false; }
+  CentroidalReference reference(double t) const noexcept override {
+    const double dt = mpc_.params().horizon_dt;
+    const int n = mpc_.horizon_steps();
+    if (!valid_ || t < t0_ || t > t0_ + n * dt) return base_.reference(t);
+    const int k = std::min(n - 1, static_cast<int>(std::floor((t - t0_) / dt)));
+    const CentroidalPlanState& pk = mpc_.planned(k);
+    const CentroidalPlanState s =
+        advance(starts_[static_cast<std::size_t>(k)], pk.com_acc, pk.euler_acc, t - t0_ - k * dt);
+    CentroidalReference r;
+    r.com = s.com;
+    r.euler = s.euler;
+    r.wrench << mass_ * s.com_acc, inertia_.cwiseProduct(s.euler_acc);
+    return r;
+  }
+
+ private:
+  const CentroidalReferenceSource& base_;
+  const CentroidalMpc& mpc_;
+  double mass_;
+  Vector3d inertia_;
+  std::vector<CentroidalPlanState> starts_;
+  double t0_ = 0.0;
+  bool valid_ = false;
+};
+
+// Fills the MPC's horizon from time t (C^d at the interval starts, the motion's references at
+// their ends) and solves from `from`; returns the time it took [us].
+double replan(CentroidalMpc& mpc, sim::MotionInput& ahead, const CentroidalReferenceSource& refs,
+              double t, const CentroidalPlanState& from, MpcStatus* status) {
+  const Clock::time_point a = Clock::now();
+  const double dt = mpc.params().horizon_dt;
+  for (int k = 0; k < mpc.horizon_steps(); ++k) {
+    ahead.update(t + k * dt);
+    mpc.set_sample(k, ahead.contacts(), refs.reference(t + (k + 1) * dt));
+  }
+  *status = mpc.solve(from, true).status;
+  return 1e-3 * static_cast<double>(
+                    std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - a).count());
+}
+
+// The preview planner + projection (eq. 5, 9-10) through the Controller, trajectory generation
+// only (r^a = r^d, as sim::run_scenario does for the cartwheel). hierarchical: its references
+// come from the MPC, replanned every 1 / rate s (and at every change of C^d) from the planner's
+// state r^p.
+Row pipeline_row(const motion::Motion& m, const sim::ScenarioOptions& opt, bool hierarchical,
+                 const CentroidalMpcParams& mp, double rate) {
   const CentroidalPlannerParams& pp = opt.controller.planner;
-  CentroidalMpcParams p = CentroidalMpcParams::from_planner(pp);
-  p.horizon_steps = steps;
-  p.horizon_dt = horizon / steps;
-  p.max_iterations = 200;
+  const motion::ContactSequence& seq = m.sequence;
+  sim::MotionInput now(m), ahead(m);
+  const CentroidalReferenceSource& base = now.references();
+  CentroidalMpc mpc(mp);
+  MpcReferences from_mpc(base, mpc, pp.mass, pp.inertia);
+  Controller controller(opt.controller);
+  const double dt = pp.control_dt;
+  const double t0 = seq.start_time();
+  const double t_end = seq.end_time();
+  const CentroidalReference r0 = base.reference(t0);
+  const Vector3d zero = Vector3d::Zero();
+  CentroidalState tracked = CentroidalState::from_euler(r0.com, zero, r0.euler, zero);
+  Row row;
+  std::vector<double> times, mpc_times;
+  unsigned mask = ~0u;
+  double next_replan = t0;
+  auto plan_mpc = [&](double t, const CentroidalPlanState& from) {
+    MpcStatus st = MpcStatus::kInvalidInput;
+    const double us = replan(mpc, ahead, base, t, from, &st);
+    mpc_times.push_back(us);
+    if (st == MpcStatus::kConverged) {
+      from_mpc.take(t, from);
+    } else {
+      from_mpc.drop();  // the motion's references until the next converged plan
+      ++row.not_converged;
+    }
+    next_replan = t + 1.0 / rate;
+  };
+  const CentroidalReferenceSource& refs =
+      hierarchical ? static_cast<const CentroidalReferenceSource&>(from_mpc) : base;
+  if (hierarchical) {
+    CentroidalPlanState s0;
+    s0.com = r0.com;
+    s0.euler = r0.euler;
+    plan_mpc(t0, s0);  // before the reset pulls the first 2 s of samples
+  }
+  controller.reset(tracked, refs, t0);
+  ControllerInput in;
+  in.contacts = &now.contacts();
+  for (long c = 0;; ++c) {
+    const double t = t0 + static_cast<double>(c) * dt;
+    if (t > t_end + 1e-9) break;
+    now.update(t);
+    if (hierarchical && c > 0 && (t >= next_replan - 1e-12 || now.contact_mask() != mask)) {
+      plan_mpc(t, controller.planner().state());
+    }
+    mask = now.contact_mask();
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const motion::LimbTarget target = seq.limb_target(l, t);
+      ControllerLimbInput& li = in.limbs[static_cast<std::size_t>(l)];
+      li.desired_position = target.sample.pose.position;
+      li.desired_rotation = target.sample.pose.rotation;
+      li.measured_wrench = Vector6d::Zero();
+    }
+    in.actual = tracked;
+    const ControllerOutput& out = controller.update(in, refs);
+    tracked = out.desired;
+    if (out.status != ControllerStatus::kOk) ++row.not_converged;
+    const Vector6d d = out.planned_wrench - out.projected_wrench;
+    row.err_f += d.head<3>().norm();
+    row.err_n += d.tail<3>().norm();
+    Vector6d wp = out.planned_wrench;
+    wp(2) += pp.mass * kGravity;
+    const double rel = d.norm() / std::max(wp.norm(), 1e-12);
+    row.rel += rel;
+    row.max_rel = std::max(row.max_rel, rel);
+    row.acc += out.planned.com_acc.norm();
+    row.momentum += pp.inertia.cwiseProduct(out.planned.euler_rate).norm();
+    row.final_ref = (out.planned.com - base.reference(out.time).com).norm();
+    const double us = out.times.reference + out.times.preview + out.times.projection;
+    times.push_back(us);
+    row.total_s += 1e-6 * us;
+    ++row.cycles;
+  }
+  for (const double us : mpc_times)
+    row.total_s += 1e-6 * us;
+  const double n = std::max(row.cycles, 1);
+  row.err_f /= n;
+  row.err_n /= n;
+  row.rel /= n;
+  row.acc /= n;
+  row.momentum /= n;
+  const std::vector<double>& shown = hierarchical ? mpc_times : times;
+  row.updates = static_cast<int>(shown.size());
+  row.p50_us = percentile(shown, 0.5);
+  row.max_us = shown.empty() ? 0.0 : *std::max_element(shown.begin(), shown.end());
+  return row;
+}
+
+// The MPC alone: replanned every 1 / rate s (and at every change of C^d) from its own plan, the
+// plan played back at the control period.
+Row mpc_row(const motion::Motion& m, const sim::ScenarioOptions& opt, const CentroidalMpcParams& p,
+            double rate) {
+  const CentroidalPlannerParams& pp = opt.controller.planner;
+  const int steps = p.horizon_steps;
   CentroidalMpc mpc(p);
   sim::MotionInput now(m), ahead(m);  // C^d at the current time, and along the horizon
   const CentroidalReferenceSource& refs = now.references();
@@ -238,8 +355,13 @@ int main(int argc, char** argv) {
       const sim::ScenarioOptions opt = sim::paper_scenario_options(m);
       const double duration = m.sequence.end_time() - m.sequence.start_time();
       std::printf("%s\n", f.substr(f.find_last_of('/') + 1).c_str());
-      print("preview", preview_row(m, opt), duration);
-      print("mpc", mpc_row(m, opt, rate, steps, horizon), duration);
+      CentroidalMpcParams mp = CentroidalMpcParams::from_planner(opt.controller.planner);
+      mp.horizon_steps = steps;
+      mp.horizon_dt = horizon / steps;
+      mp.max_iterations = 200;
+      print("preview", pipeline_row(m, opt, false, mp, rate), duration);
+      print("mpc", mpc_row(m, opt, mp, rate), duration);
+      print("mpc+prev", pipeline_row(m, opt, true, mp, rate), duration);
       if (f.find("handrail_stairs") != std::string::npos) {
         std::printf("  paper V-G (robot, with feedback): preview 2.2 N / 4.4 Nm, MPC 0 / 0\n");
       } else if (f.find("ladder") != std::string::npos) {
