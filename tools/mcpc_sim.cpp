@@ -4,6 +4,7 @@
 //   mcpc-sim [--robot ROBOT.yaml] MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E]
 //            [--noise] [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]
 //            [--no-plots] [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]
+//            [--mpc-rate HZ [--mpc-steps N] [--mpc-horizon S]]
 //
 // Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
 // |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
@@ -42,7 +43,7 @@ constexpr const char* kUsage =
     "                [--seed N] [--model-dir DIR] [--no-plots] [--knows-moving]\n"
     "                [--fault KIND,T,D[,INDEX,MAGNITUDE]] [--angular-momentum-task]\n"
     "                [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]\n"
-    "                [--html-rate HZ]\n"
+    "                [--html-rate HZ] [--mpc-rate HZ [--mpc-steps N] [--mpc-horizon S]]\n"
     "  Runs MOTION full body on a robot in MuJoCo and prints a JSON summary.\n"
     "  --robot FILE     robot description (docs/robots.md; default: the mcpc humanoid)\n"
     "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
@@ -61,6 +62,9 @@ constexpr const char* kUsage =
     "                   disk (docs/viewer.md)\n"
     "  --html-rate HZ   frames per second of the replay (default 50)\n"
     "  --knows-moving   the controller gets the moving contacts' poses (default: nominal only)\n"
+    "  --mpc-rate HZ    the constrained centroidal MPC (N = --mpc-steps intervals over\n"
+    "                   --mpc-horizon s, default 20 over 3 s) replanned at HZ and at every\n"
+    "                   contact change feeds the planner's references (docs/mpc.md)\n"
     "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles,\n"
     "                   encoder_bias (INDEX joint, MAGNITUDE rad)\n"
@@ -209,6 +213,19 @@ int main(int argc, char** argv) {
       if (!(momentum_weight > 0.0)) bad("--angular-momentum-weight: must be > 0");
     } else if (a == "--knows-moving") {
       opt.controller_knows_environment_motion = true;
+    } else if (a == "--mpc-rate") {
+      opt.mpc_rate = number(a, value());
+      if (!(opt.mpc_rate > 0.0 && opt.mpc_rate <= 1000.0))
+        bad("--mpc-rate: must be in (0, 1000] Hz");
+    } else if (a == "--mpc-steps") {
+      const double n = number(a, value());
+      if (!(n >= 1.0 && n <= 250.0) || n != std::floor(n))
+        bad("--mpc-steps: must be an integer in [1, 250]");
+      opt.mpc_steps = static_cast<int>(n);
+    } else if (a == "--mpc-horizon") {
+      opt.mpc_horizon = number(a, value());
+      if (!(opt.mpc_horizon > 0.0 && opt.mpc_horizon <= 60.0))
+        bad("--mpc-horizon: must be in (0, 60] s");
     } else if (a == "--duration") {
       opt.duration = number(a, value());
       if (!(opt.duration > 0.0 && opt.duration <= opt.kMaxDuration))

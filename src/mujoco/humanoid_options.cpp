@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 
 namespace mcpc::sim {
@@ -62,6 +63,11 @@ void HumanoidSimOptions::validate() const {
   check(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate", replay_rate,
         ">= 0 (0: no replay)");
   check(max_log_samples >= 1, "max_log_samples", static_cast<double>(max_log_samples), ">= 1");
+  check(std::isfinite(mpc_rate) && mpc_rate >= 0.0 && mpc_rate <= 1000.0, "mpc_rate", mpc_rate,
+        "in [0, 1000] [Hz] (0: no MPC)");
+  check(mpc_steps >= 1 && mpc_steps <= kMpcMaxHorizonSteps, "mpc_steps", mpc_steps, "in [1, 250]");
+  check(std::isfinite(mpc_horizon) && mpc_horizon > 0.0 && mpc_horizon <= 60.0, "mpc_horizon",
+        mpc_horizon, "in (0, 60] [s]");
   terrain.validate("HumanoidSimOptions.terrain");
   if (fault.kind != SensorFault::Kind::kNone) {
     check(std::isfinite(fault.time) && fault.time >= 0.0, "fault.time", fault.time, ">= 0 [s]");

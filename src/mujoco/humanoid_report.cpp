@@ -198,7 +198,11 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"projection_error\": {\"planned_force\": " << num(r.planned_projection_force)
      << ", \"planned_moment\": " << num(r.planned_projection_moment)
      << ", \"desired_force\": " << num(r.desired_projection_force)
-     << ", \"desired_moment\": " << num(r.desired_projection_moment) << "}}";
+     << ", \"desired_moment\": " << num(r.desired_projection_moment) << "}";
+  os << ", \"mpc\": {\"updates\": " << r.mpc_updates << ", \"failures\": " << r.mpc_failures
+     << ", \"update_p50_us\": " << num(r.mpc_update_p50)
+     << ", \"update_max_us\": " << num(r.mpc_update_max) << ", \"total_s\": " << num(r.mpc_total)
+     << "}}";
   return os.str();
 }
 

@@ -25,6 +25,7 @@
 #endif
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/control/mpc_reference.hpp"
 #include "mcpc/math/stats.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
 #include "mcpc/mujoco/scene.hpp"
@@ -193,9 +194,19 @@ struct HumanoidLoop::Impl {
   MotionInput input;
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
+  std::unique_ptr<MpcReferenceSource> mpc;  // HumanoidSimOptions::mpc_rate > 0
+  std::vector<double> mpc_times;            // [us] per solve (reserved)
+  // The planner's references: the MPC's plan, or the motion's own.
+  const CentroidalReferenceSource& references() const noexcept {
+    return mpc ? static_cast<const CentroidalReferenceSource&>(*mpc) : input.references();
+  }
 };
 
 const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
+const MpcReferenceSource* HumanoidLoop::mpc() const noexcept { return impl_->mpc.get(); }
+const std::vector<double>& HumanoidLoop::mpc_update_times() const noexcept {
+  return impl_->mpc_times;
+}
 
 HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSimOptions& opt)
     : motion_(&input_motion),
@@ -513,7 +524,32 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   wbc_ = std::make_unique<WholeBodyController>(model, robot_->layout(), params_);
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
-  if (!wbc_->reset(sensors_, impl_->input.update(t0_), t0_, impl_->input.references(), q0.joints)) {
+  const WholeBodyInput& first = impl_->input.update(t0_);
+  if (opt.mpc_rate > 0.0) {
+    MpcReferenceParams mp;
+    mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
+    mp.mpc.horizon_steps = opt.mpc_steps;
+    mp.mpc.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
+    mp.mpc.max_iterations = 200;
+    mp.rate = opt.mpc_rate;
+    impl_->mpc = std::make_unique<MpcReferenceSource>(impl_->fitted, impl_->input.references(), mp);
+    impl_->mpc->set_environment_motion_known(opt.controller_knows_environment_motion);
+    const double duration = opt.end_time(impl_->fitted) - t0_;
+    impl_->mpc_times.reserve(static_cast<std::size_t>(4.0 * duration * opt.mpc_rate) + 1024);
+    // The first plan before the reset pulls the planner's first horizon: from the reference at
+    // rest, where the robot stands after settling.
+    const CentroidalReference r0 = impl_->input.references().reference(t0_);
+    CentroidalPlanState s0;
+    s0.com = r0.com;
+    s0.euler = r0.euler;
+    const auto a = std::chrono::steady_clock::now();
+    impl_->mpc->update(t0_, s0, impl_->input.contact_mask(), true);
+    impl_->mpc_times.push_back(
+        1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::steady_clock::now() - a)
+                                       .count()));
+  }
+  if (!wbc_->reset(sensors_, first, t0_, impl_->references(), q0.joints)) {
     throw std::runtime_error(std::string("WholeBodyController::reset: ") + wbc_->output().message);
   }
 }
@@ -568,8 +604,19 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
   // orientation (MotionInput::set_body_frame).
   const CentroidalState& body = wbc_->controller_output().desired;
   impl_->input.set_body_frame(body.com, body.rotation);
-  const WholeBodyOutput& o =
-      wbc_->update(sensors_, impl_->input.update(t_), impl_->input.references());
+  const WholeBodyInput& in = impl_->input.update(t_);
+  if (impl_->mpc) {  // replans when due, from the planner's state r^p
+    const auto a = std::chrono::steady_clock::now();
+    const bool solved =
+        impl_->mpc->update(t_, wbc_->controller().planner().state(), impl_->input.contact_mask());
+    if (solved && impl_->mpc_times.size() < impl_->mpc_times.capacity()) {
+      impl_->mpc_times.push_back(
+          1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - a)
+                                         .count()));
+    }
+  }
+  const WholeBodyOutput& o = wbc_->update(sensors_, in, impl_->references());
   robot_->write(o.command);
   robot_->advance();
   t_ += dt_;
@@ -916,6 +963,16 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   res.update_p50 = update_percentile(50.0);
   res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
+  if (const MpcReferenceSource* mpc = loop.mpc()) {
+    const std::vector<double>& mt = loop.mpc_update_times();
+    res.mpc_updates = mpc->updates();
+    res.mpc_failures = mpc->failures();
+    res.mpc_update_p50 =
+        mt.empty() ? 0.0 : math::percentile(mt, 50.0, math::PercentileMethod::kNearestIndex);
+    res.mpc_update_max = mt.empty() ? 0.0 : *std::max_element(mt.begin(), mt.end());
+    for (const double us : mt)
+      res.mpc_total += 1e-6 * us;
+  }
 #ifdef MCPC_MUJOCO_RENDERER
   if (film.size() > 0) film.write_png(opt.filmstrip_path);
   if (video) video->close();

@@ -1,1 +1,1 @@
-mcpc_add_gtest(test_mpc SOURCES test_centroidal_mpc.cpp)
+mcpc_add_gtest(test_mpc SOURCES test_centroidal_mpc.cpp test_mpc_reference.cpp)

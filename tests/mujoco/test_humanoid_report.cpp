@@ -305,7 +305,8 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "max_release_force",
                           "max_engage_distance",
                           "angular_momentum",
-                          "projection_error"}) {
+                          "projection_error",
+                          "mpc"}) {
     EXPECT_NE(j.find("\"" + std::string(key) + "\": "), std::string::npos) << key;
   }
   // The fall's and the divergence's details only when they happened.
@@ -427,6 +428,11 @@ TEST(HumanoidOptions, EveryBoundNamesItsField) {
       {"filmstrip_frames", [](O& o) { o.filmstrip_frames = 101; }},
       {"video_fps", [](O& o) { o.video_fps = 241; }},
       {"max_log_samples", [](O& o) { o.max_log_samples = 0; }},
+      {"mpc_rate", [](O& o) { o.mpc_rate = -1.0; }},
+      {"mpc_rate", [](O& o) { o.mpc_rate = kNaN; }},
+      {"mpc_steps", [](O& o) { o.mpc_steps = 0; }},
+      {"mpc_steps", [](O& o) { o.mpc_steps = 251; }},
+      {"mpc_horizon", [](O& o) { o.mpc_horizon = 0.0; }},
       {"fault.time",
        [](O& o) {
          o.fault.kind = sim::SensorFault::Kind::kImuNan;

@@ -20,6 +20,10 @@
 #include "mcpc/robot/robot_description.hpp"
 #include "mcpc/robot/robot_model.hpp"
 
+namespace mcpc {
+class MpcReferenceSource;  // mcpc/control/mpc_reference.hpp
+}  // namespace mcpc
+
 namespace mcpc::sim {
 
 /// Where the humanoid's files are: `dir`/mcpc_humanoid.urdf and `dir`/mcpc_humanoid_robot.xml.
@@ -107,6 +111,12 @@ struct HumanoidSimOptions {
   /// Frames per second of a browser replay (HumanoidRunResult::replay, mcpc/mujoco/replay.hpp,
   /// docs/viewer.md), rounded to a whole number of control periods; 0: none.
   double replay_rate = 0.0;
+  /// > 0: the constrained centroidal MPC, replanned at this rate [Hz] and at every change of C^d
+  /// from the planner's state, feeds the preview planner's references (the paper's future work:
+  /// control/mpc_reference.hpp, docs/mpc.md); 0: the motion's references (the paper).
+  double mpc_rate = 0.0;
+  int mpc_steps = 20;        ///< the MPC's intervals N, in [1, 250]
+  double mpc_horizon = 3.0;  ///< the MPC's horizon [s], N intervals of mpc_horizon / N
 
   /// Throws std::invalid_argument naming the field and the value
   /// ("HumanoidSimOptions.<field> = <value>: must be <rule>") for non-finite or out-of-range
@@ -232,6 +242,10 @@ struct HumanoidRunResult {
   /// projection and the same for the desired resultant (force [N], moment [N m]).
   double planned_projection_force = 0.0, planned_projection_moment = 0.0;
   double desired_projection_force = 0.0, desired_projection_moment = 0.0;
+  /// HumanoidSimOptions::mpc_rate > 0: MPC solves, those that did not converge (the motion's
+  /// references were used until the next one), time per solve p50 and max [us], total [s].
+  int mpc_updates = 0, mpc_failures = 0;
+  double mpc_update_p50 = 0.0, mpc_update_max = 0.0, mpc_total = 0.0;
   std::vector<HumanoidSample> log;
   /// The browser replay's recording (HumanoidSimOptions::replay_rate > 0), else nullptr.
   std::shared_ptr<const ReplayLog> replay;
@@ -270,6 +284,10 @@ class HumanoidLoop {
   const WholeBodyControllerParams& params() const noexcept { return params_; }
   /// The simulated grips (nullptr when the motion has no grasp).
   const GraspManager* grasps() const noexcept;
+  /// The MPC feeding the planner's references (nullptr unless HumanoidSimOptions::mpc_rate > 0),
+  /// and the time of each of its solves so far [us].
+  const MpcReferenceSource* mpc() const noexcept;
+  const std::vector<double>& mpc_update_times() const noexcept;
 
  private:
   struct Impl;
