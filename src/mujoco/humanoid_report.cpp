@@ -202,7 +202,21 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"mpc\": {\"updates\": " << r.mpc_updates << ", \"failures\": " << r.mpc_failures
      << ", \"update_p50_us\": " << num(r.mpc_update_p50)
      << ", \"update_max_us\": " << num(r.mpc_update_max) << ", \"total_s\": " << num(r.mpc_total)
-     << "}}";
+     << "}";
+  // Where the robot met its limits (docs/robots.md, "When a motion fails").
+  auto stretch = [&](const LimitStretch& x) {
+    return "{\"cycles\": " + std::to_string(x.cycles) +
+           ", \"first_time\": " + (x.cycles > 0 ? num(x.first_time) : std::string("null")) +
+           ", \"longest\": " + num(x.longest) + "}";
+  };
+  os << ", \"joint_limits\": [";
+  for (std::size_t i = 0; i < r.joint_limits.size(); ++i) {
+    const JointLimitHits& h = r.joint_limits[i];
+    os << (i ? ", " : "") << "{\"joint\": " << json_string(h.joint)
+       << ", \"torque\": " << stretch(h.torque) << ", \"range\": " << stretch(h.range)
+       << ", \"peak_torque_ratio\": " << num(h.peak_torque_ratio) << "}";
+  }
+  os << "]}";
   return os.str();
 }
 

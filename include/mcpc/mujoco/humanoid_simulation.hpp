@@ -16,6 +16,7 @@
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/control/whole_body_controller.hpp"
 #include "mcpc/motion/motion_file.hpp"
+#include "mcpc/mujoco/joint_limits.hpp"
 #include "mcpc/mujoco/terrain.hpp"
 #include "mcpc/robot/robot_description.hpp"
 #include "mcpc/robot/robot_model.hpp"
@@ -246,6 +247,9 @@ struct HumanoidRunResult {
   /// references were used until the next one), time per solve p50 and max [us], total [s].
   int mpc_updates = 0, mpc_failures = 0;
   double mpc_update_p50 = 0.0, mpc_update_max = 0.0, mpc_total = 0.0;
+  /// The joints that met their force or position limits (JointLimitMonitor, ground truth), the
+  /// longest torque saturation first (then the longest stay on the range).
+  std::vector<JointLimitHits> joint_limits;
   std::vector<HumanoidSample> log;
   /// The browser replay's recording (HumanoidSimOptions::replay_rate > 0), else nullptr.
   std::shared_ptr<const ReplayLog> replay;
@@ -288,6 +292,10 @@ class HumanoidLoop {
   /// and the time of each of its solves so far [us].
   const MpcReferenceSource* mpc() const noexcept;
   const std::vector<double>& mpc_update_times() const noexcept;
+  /// The start: the configuration the initial posture search solved (CoM and base orientation
+  /// of the first reference, the first contacts and ready hands on their targets within 0.1 mm
+  /// and 0.1 mrad), which the robot is set to and settles in before the first step.
+  const robot::Configuration& start_configuration() const noexcept;
 
  private:
   struct Impl;
