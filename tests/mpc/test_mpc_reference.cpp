@@ -61,6 +61,16 @@ TEST(MpcReferenceSource, PlanInsideAndTheMotionOutside) {
     const Vector6d w = mpc.resultant_wrench(k);
     EXPECT_LE((mid.wrench - w).norm(), 1e-9 * (1.0 + w.norm()));
   }
+  // Each interval has the columns of C^d at its start (walk_flat: single and double support
+  // within the 3 s horizon).
+  sim::MotionInput probe(m);
+  int changes = 0;
+  for (int k = 0; k < mpc.horizon_steps(); ++k) {
+    probe.update(t0 + k * dt);
+    EXPECT_EQ(mpc.generators(k).cols(), probe.contacts().num_generators()) << k;
+    if (k > 0 && mpc.generators(k).cols() != mpc.generators(k - 1).cols()) ++changes;
+  }
+  EXPECT_GE(changes, 2);  // the horizon does cross contact switches
   const double beyond = t0 + mpc.horizon_steps() * dt + 0.1;
   EXPECT_TRUE(same(src.reference(beyond), base.reference(beyond)));
   EXPECT_TRUE(same(src.reference(t0 - 0.1), base.reference(t0 - 0.1)));
