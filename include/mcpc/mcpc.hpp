@@ -29,6 +29,7 @@
 #include "mcpc/motion/reference_rules.hpp"
 #include "mcpc/motion/swing_trajectory.hpp"
 #include "mcpc/motion/to_contact.hpp"
+#include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
 #include "mcpc/preview/preview_controller.hpp"
 #include "mcpc/preview/reference_ring.hpp"

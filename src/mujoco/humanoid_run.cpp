@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mcpc/contact/contact_set.hpp"
+#include "mcpc/control/mpc_reference.hpp"
 #include "mcpc/math/stats.hpp"
 #include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
@@ -384,6 +385,16 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   res.update_p50 = update_percentile(50.0);
   res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
+  if (const MpcReferenceSource* mpc = loop.mpc()) {
+    const std::vector<double>& mt = loop.mpc_update_times();
+    res.mpc_updates = mpc->updates();
+    res.mpc_failures = mpc->failures();
+    res.mpc_update_p50 =
+        mt.empty() ? 0.0 : math::percentile(mt, 50.0, math::PercentileMethod::kNearestIndex);
+    res.mpc_update_max = mt.empty() ? 0.0 : *std::max_element(mt.begin(), mt.end());
+    for (const double us : mt)
+      res.mpc_total += 1e-6 * us;
+  }
 #ifdef MCPC_MUJOCO_RENDERER
   if (film.size() > 0) film.write_png(opt.filmstrip_path);
   if (video) video->close();

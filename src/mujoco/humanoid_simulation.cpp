@@ -2,15 +2,18 @@
 
 #include <sys/stat.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/control/mpc_reference.hpp"
 #include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 #include "mcpc/mujoco/robot_mjcf.hpp"
@@ -172,10 +175,20 @@ struct HumanoidLoop::Impl {
   MotionInput input;
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
-  robot::Configuration start;  // the initial posture search's solution
+  robot::Configuration start;               // the initial posture search's solution
+  std::unique_ptr<MpcReferenceSource> mpc;  // HumanoidSimOptions::mpc_rate > 0
+  std::vector<double> mpc_times;            // [us] per solve (reserved)
+  // The planner's references: the MPC's plan, or the motion's own.
+  const CentroidalReferenceSource& references() const noexcept {
+    return mpc ? static_cast<const CentroidalReferenceSource&>(*mpc) : input.references();
+  }
 };
 
 const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
+const MpcReferenceSource* HumanoidLoop::mpc() const noexcept { return impl_->mpc.get(); }
+const std::vector<double>& HumanoidLoop::mpc_update_times() const noexcept {
+  return impl_->mpc_times;
+}
 const robot::Configuration& HumanoidLoop::start_configuration() const noexcept {
   return impl_->start;
 }
@@ -337,7 +350,32 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   wbc_ = std::make_unique<WholeBodyController>(model, robot_->layout(), params_);
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
-  if (!wbc_->reset(sensors_, impl_->input.update(t0_), t0_, impl_->input.references(), q0.joints)) {
+  const WholeBodyInput& first = impl_->input.update(t0_);
+  if (opt.mpc_rate > 0.0) {
+    MpcReferenceParams mp;
+    mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
+    mp.mpc.horizon_steps = opt.mpc_steps;
+    mp.mpc.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
+    mp.mpc.max_iterations = 200;
+    mp.rate = opt.mpc_rate;
+    impl_->mpc = std::make_unique<MpcReferenceSource>(impl_->fitted, impl_->input.references(), mp);
+    impl_->mpc->set_environment_motion_known(opt.controller_knows_environment_motion);
+    const double duration = opt.end_time(impl_->fitted) - t0_;
+    impl_->mpc_times.reserve(static_cast<std::size_t>(4.0 * duration * opt.mpc_rate) + 1024);
+    // The first plan before the reset pulls the planner's first horizon: from the reference at
+    // rest, where the robot stands after settling.
+    const CentroidalReference r0 = impl_->input.references().reference(t0_);
+    CentroidalPlanState s0;
+    s0.com = r0.com;
+    s0.euler = r0.euler;
+    const auto a = std::chrono::steady_clock::now();
+    impl_->mpc->update(t0_, s0, impl_->input.contact_mask(), true);
+    impl_->mpc_times.push_back(
+        1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::steady_clock::now() - a)
+                                       .count()));
+  }
+  if (!wbc_->reset(sensors_, first, t0_, impl_->references(), q0.joints)) {
     throw std::runtime_error(std::string("WholeBodyController::reset: ") + wbc_->output().message);
   }
 }
@@ -392,8 +430,19 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
   // orientation (MotionInput::set_body_frame).
   const CentroidalState& body = wbc_->controller_output().desired;
   impl_->input.set_body_frame(body.com, body.rotation);
-  const WholeBodyOutput& o =
-      wbc_->update(sensors_, impl_->input.update(t_), impl_->input.references());
+  const WholeBodyInput& in = impl_->input.update(t_);
+  if (impl_->mpc) {  // replans when due, from the planner's state r^p
+    const auto a = std::chrono::steady_clock::now();
+    const bool solved =
+        impl_->mpc->update(t_, wbc_->controller().planner().state(), impl_->input.contact_mask());
+    if (solved && impl_->mpc_times.size() < impl_->mpc_times.capacity()) {
+      impl_->mpc_times.push_back(
+          1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - a)
+                                         .count()));
+    }
+  }
+  const WholeBodyOutput& o = wbc_->update(sensors_, in, impl_->references());
   robot_->write(o.command);
   robot_->advance();
   t_ += dt_;

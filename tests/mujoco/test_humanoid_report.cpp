@@ -306,6 +306,7 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "max_engage_distance",
                           "angular_momentum",
                           "projection_error",
+                          "mpc",
                           "joint_limits"}) {
     EXPECT_NE(j.find("\"" + std::string(key) + "\": "), std::string::npos) << key;
   }
@@ -468,6 +469,11 @@ TEST(HumanoidOptions, EveryBoundNamesItsField) {
       {"filmstrip_frames", [](O& o) { o.filmstrip_frames = 101; }},
       {"video_fps", [](O& o) { o.video_fps = 241; }},
       {"max_log_samples", [](O& o) { o.max_log_samples = 0; }},
+      {"mpc_rate", [](O& o) { o.mpc_rate = -1.0; }},
+      {"mpc_rate", [](O& o) { o.mpc_rate = kNaN; }},
+      {"mpc_steps", [](O& o) { o.mpc_steps = 0; }},
+      {"mpc_steps", [](O& o) { o.mpc_steps = 251; }},
+      {"mpc_horizon", [](O& o) { o.mpc_horizon = 0.0; }},
       {"fault.time",
        [](O& o) {
          o.fault.kind = sim::SensorFault::Kind::kImuNan;
