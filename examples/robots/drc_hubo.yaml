@@ -11,6 +11,16 @@ limbs:
     end: {link: Body_RAR, position: [0.0305, -0.005, -0.1371], name: r_sole}
     contact: {size: [0.2126, 0.144]}
     ft: {link: Body_RAR, payload: subtree}
+  left_hand:
+    end: {link: Body_LWR, position: [0.0385, 0, -0.0855], rpy_deg: [0, -90, 0], name: l_palm}
+    contact: {size: [0.10, 0.065]}
+    ft: {link: Body_LWR, payload: subtree}
+    grasp: {link: Body_LWR, position: [0, 0, -0.12], name: l_grasp, width: 0.06}
+  right_hand:
+    end: {link: Body_RWR, position: [0.0385, 0, -0.0855], rpy_deg: [0, -90, 0], name: r_palm}
+    contact: {size: [0.10, 0.065]}
+    ft: {link: Body_RWR, payload: subtree}
+    grasp: {link: Body_RWR, position: [0, 0, -0.12], name: r_grasp, width: 0.06}
 
 imu: {link: Body_TSY, name: pelvis_imu}
 
