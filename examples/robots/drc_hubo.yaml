@@ -34,8 +34,10 @@ posture:
   joints:
     LEP: -0.3
     REP: -0.3
+    LSR: 0.25
+    RSR: -0.25
   crouch:
-    com_height: 0.70
+    com_height: 0.64
     direction: {LHP: -0.5, LKP: 1, LAP: -0.5, RHP: -0.5, RKP: 1, RAP: -0.5}
 
 servos:
