@@ -36,6 +36,8 @@ posture:
     REP: -0.3
     LSR: 0.25
     RSR: -0.25
+    LWP: -0.4
+    RWP: -0.4
   crouch:
     com_height: 0.64
     direction: {LHP: -0.5, LKP: 1, LAP: -0.5, RHP: -0.5, RKP: 1, RAP: -0.5}
