@@ -8,6 +8,16 @@
 # which mcpc does not resolve: the model runs without them (they collide with nothing anyway) and
 # the filmstrip shows only the contact boxes (a copy of the URDF with the paths made absolute
 # draws them).
+#
+# mcpc-sim --robot examples/robots/drc_hubo.yaml MOTION.yaml (binary of main 675dc4a):
+#   walk_flat, walk_ramp, walk_stairs, moving_floors: performed (2.08 / 1.89 / 2.97 / 4.20 deg,
+#     final CoM 3.5 / 8.9 / 20.9 / 28.1 mm); walk_stairs' early touchdowns saturate RKP (100 N m).
+#   scaffold_wall: falls at 5.74 s (the right hand, RSR on its range, meets its wall 0.16 s early).
+#   handrail_stairs: a grip slips at 1.37 s (the 0.2 m swing over 0.15 m steps: RKP on its range,
+#     the stance knee LKP on its 100 N m). ladder: a grip slips at 3.44 s (hips, knees on their
+#     efforts from 1.28 s). hands_support_swing: no initial posture (the fit puts the CoM 0.29 m
+#     over the feet: knees on their 2.61 rad limit). With --noise walk_flat falls (2.9-4.6 s,
+#     seeds 1-3); with --no-damping it tilts 0.93 deg instead of 2.08.
 name: drc_hubo
 urdf: /usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf
 
