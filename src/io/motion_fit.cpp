@@ -110,9 +110,10 @@ ContactSpec fit_hand(const ContactSpec& in, const MotionFit& fit, const StanceFr
   const bool grasp = c.kind == ContactKind::kGrasp;
   local.z() += grasp ? fit.grasp_z_offset : fit.hand_z_offset;
   local.x() += grasp ? fit.grasp_x_offset : fit.hand_x_offset;
-  // Away from the motion's middle plane; a hand on it (within rounding of a turned motion) stays.
+  // Away from the motion's middle plane (a negative offset: toward it); a hand on it (within
+  // rounding of a turned motion) stays.
   const double out = grasp ? fit.grasp_y_offset : fit.hand_y_offset;
-  if (std::abs(local.y()) > 1e-9) local.y() += std::copysign(out, local.y());
+  if (std::abs(local.y()) > 1e-9) local.y() += local.y() > 0.0 ? out : -out;
   c.pose.position = s.to_world(local);
   return c;
 }

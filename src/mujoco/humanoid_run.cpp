@@ -306,7 +306,9 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     }
     std::string why;
     if (gt.foreign_contacts > 0) {
-      why = std::string("'") + gt.first_foreign_geom + "' touched the environment";
+      why = std::string("'") + gt.first_foreign_geom + "' touched " +
+            (gt.first_foreign_self ? "the robot's own '" : "the environment ('") +
+            gt.first_foreign_other + (gt.first_foreign_self ? "' (a self contact)" : "')");
     }
     for (int l = 0; l < kNumStandardLimbs && why.empty(); ++l) {
       // A hand may touch down up to kTouchSlack before its contact phase (as a foot lands early

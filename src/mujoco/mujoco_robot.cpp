@@ -440,7 +440,8 @@ void MujocoRobot::update_truth_and_sample() noexcept {
     w.setZero();
   t.limb_contacts.fill(0);
   t.foreign_contacts = 0;
-  t.first_foreign_geom = "";
+  t.first_foreign_geom = t.first_foreign_other = "";
+  t.first_foreign_self = false;
   for (int c = 0; c < d_->ncon; ++c) {
     const mjContact& con = d_->contact[c];
     if (con.efc_address < 0) continue;  // excluded, not in the constraint problem
@@ -448,15 +449,21 @@ void MujocoRobot::update_truth_and_sample() noexcept {
     const int c2 = geom_class_[static_cast<std::size_t>(con.geom2)];
     if (c1 == kEnvironment && c2 == kEnvironment) continue;
     if (c1 != kEnvironment && c2 != kEnvironment) {  // self contact
-      if (t.foreign_contacts++ == 0) t.first_foreign_geom = m_->names + m_->name_geomadr[con.geom1];
+      if (t.foreign_contacts++ == 0) {
+        t.first_foreign_geom = m_->names + m_->name_geomadr[con.geom1];
+        t.first_foreign_other = m_->names + m_->name_geomadr[con.geom2];
+        t.first_foreign_self = true;
+      }
       continue;
     }
     const bool robot_is_2 = c2 != kEnvironment;
     const int limb = robot_is_2 ? c2 : c1;
     const int robot_geom = robot_is_2 ? con.geom2 : con.geom1;
     if (limb < 0) {
-      if (t.foreign_contacts++ == 0)
+      if (t.foreign_contacts++ == 0) {
         t.first_foreign_geom = m_->names + m_->name_geomadr[robot_geom];
+        t.first_foreign_other = m_->names + m_->name_geomadr[robot_is_2 ? con.geom1 : con.geom2];
+      }
       continue;
     }
     mjtNum local[6];

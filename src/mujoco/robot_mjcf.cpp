@@ -10,9 +10,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <vector>
 
 namespace mcpc::sim {
 namespace {
@@ -86,15 +88,73 @@ bool mujoco_reads(const std::string& path) {
   return e == "stl" || e == "obj" || e == "msh";
 }
 
+// The <name> of a ROS package manifest (package.xml), "" when the file is not one.
+std::string package_name(const std::string& manifest) {
+  std::ifstream in(manifest);
+  if (!in) return "";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const std::size_t open = s.find("<name>");
+  const std::size_t close = open == std::string::npos ? open : s.find("</name>", open);
+  if (close == std::string::npos) return "";
+  std::string n = s.substr(open + 6, close - open - 6);
+  const auto blank = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  while (!n.empty() && blank(n.back()))
+    n.pop_back();
+  std::size_t k = 0;
+  while (k < n.size() && blank(n[k]))
+    ++k;
+  return n.substr(k);
+}
+
+// The folder of ROS package `package` without ROS: the URDF's folder or one of its parents whose
+// package.xml names it (a package's urdf/ or its root), or a folder of that name with such a
+// manifest in one of those or in a ROS_PACKAGE_PATH entry (a workspace's src/). "" when none.
+std::string package_dir(const std::string& urdf_dir, const std::string& package) {
+  std::vector<std::string> roots;
+  std::string start = urdf_dir;
+  if (char* real = ::realpath(urdf_dir.c_str(), nullptr)) {  // its parents even when relative
+    start = real;
+    std::free(real);
+  }
+  for (std::string d = start;;) {
+    roots.push_back(d);
+    const std::size_t slash = d.find_last_of('/');
+    if (slash == std::string::npos || d.empty() || d == "/") break;
+    d = slash == 0 ? "/" : d.substr(0, slash);
+  }
+  if (const char* env = std::getenv("ROS_PACKAGE_PATH")) {
+    std::stringstream paths(env);
+    for (std::string d; std::getline(paths, d, ':');) {
+      if (!d.empty()) roots.push_back(d);
+    }
+  }
+  for (const std::string& d : roots) {
+    const std::string base = d == "/" ? "" : d;
+    if (package_name(base + "/package.xml") == package) return d;
+    if (package_name(base + "/" + package + "/package.xml") == package) return base + "/" + package;
+  }
+  return "";
+}
+
 // A mesh file of the URDF as a path MuJoCo can open ("" when there is none): relative names
-// against the URDF's folder, file:// stripped; a format MuJoCo 2.2 does not read (COLLADA .dae)
-// is replaced by a readable file of the same stem beside it.
+// against the URDF's folder, file:// stripped, package://NAME/ resolved by package_dir(); a
+// format MuJoCo 2.2 does not read (COLLADA .dae) is replaced by a readable file of the same stem
+// beside it.
 std::string mesh_path(const std::string& urdf_dir, const std::string& name, std::string& why) {
   std::string p = name;
   if (p.rfind("file://", 0) == 0) p = p.substr(7);
   if (p.rfind("package://", 0) == 0) {
-    why = "'" + name + "': package:// paths need ROS; write the path relative to the URDF";
-    return "";
+    const std::size_t slash = p.find('/', 10);
+    const std::string package = p.substr(10, slash == std::string::npos ? slash : slash - 10);
+    const std::string dir = package_dir(urdf_dir, package);
+    if (dir.empty() || slash == std::string::npos) {
+      why = "'" + name + "': no package.xml naming '" + package +
+            "' in the URDF's folder, its parents or ROS_PACKAGE_PATH";
+      return "";
+    }
+    p = dir + p.substr(slash);
   }
   if (!p.empty() && p[0] != '/') p = urdf_dir + "/" + p;
   if (!mujoco_reads(p)) {

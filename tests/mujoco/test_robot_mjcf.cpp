@@ -6,10 +6,12 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "common/keep_max.hpp"
@@ -250,6 +252,58 @@ TEST(RobotMjcf, TheGeneratedAtlasMatchesItsKinematics) {
   expect_model_matches(r);
   const sim::RobotMjcf g = sim::make_robot_mjcf(r);
   EXPECT_TRUE(g.notes.empty()) << g.notes.front();  // every mesh has an STL beside its .dae
+}
+
+// A mesh named package://NAME/... is found without ROS: the package.xml naming NAME in the URDF's
+// folder or one of its parents (the package's urdf/), or a folder NAME in ROS_PACKAGE_PATH.
+TEST(RobotMjcf, PackageMeshesAreFoundWithoutRos) {
+  const std::string ws = ::testing::TempDir() + "mcpc_package_test";
+  const std::string pkg = ws + "/src/feet_pkg";
+  ASSERT_EQ(std::system(("rm -rf '" + ws + "' && mkdir -p '" + pkg + "/urdf' '" + pkg +
+                         "/meshes' '" + ws + "/elsewhere'")
+                            .c_str()),
+            0);
+  std::ofstream(pkg + "/package.xml")
+      << "<?xml version=\"1.0\"?>\n<package>\n  <name>\n    feet_pkg "
+         "</name>\n</package>\n";
+  std::ofstream(pkg + "/meshes/sole.stl")
+      << "solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 0.1 0 0\n"
+         "   vertex 0 0.1 0\n  endloop\n endfacet\nendsolid t\n";
+  std::ifstream in(std::string(MCPC_SOURCE_DIR) + "/examples/models/mcpc_humanoid.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string link = "<link name=\"l_sole\">";
+  const std::size_t at = urdf.find(link);
+  ASSERT_NE(at, std::string::npos);
+  urdf.insert(at + link.size(),
+              "<visual><geometry><mesh filename=\"package://feet_pkg/meshes/sole.stl\"/>"
+              "</geometry></visual><visual><geometry><mesh "
+              "filename=\"package://no_such_pkg/meshes/sole.stl\"/></geometry></visual>");
+  auto generate = [&](const std::string& urdf_path) {
+    std::ofstream(urdf_path) << urdf;
+    std::string yaml = kHumanoid;
+    yaml.replace(yaml.find("../models/mcpc_humanoid.urdf"),
+                 std::string("../models/mcpc_humanoid.urdf").size(), urdf_path);
+    const DescribedRobot r(load_robot_description_string(yaml, "generated.yaml", kRobots));
+    return sim::make_robot_mjcf(r);
+  };
+  // In the package: found through its parents' package.xml.
+  sim::RobotMjcf g = generate(pkg + "/urdf/robot.urdf");
+  EXPECT_NE(g.xml.find(pkg + "/meshes/sole.stl"), std::string::npos);
+  ASSERT_EQ(g.notes.size(), 1u);  // the unknown package only, named
+  EXPECT_NE(g.notes[0].find("no package.xml naming 'no_such_pkg'"), std::string::npos)
+      << g.notes[0];
+  // Outside it: not found, until ROS_PACKAGE_PATH names the workspace's src/.
+  g = generate(ws + "/elsewhere/robot.urdf");
+  EXPECT_EQ(g.xml.find("sole.stl"), std::string::npos);
+  EXPECT_EQ(g.notes.size(), 2u);
+  ASSERT_EQ(::setenv("ROS_PACKAGE_PATH", (ws + "/nothing:" + ws + "/src").c_str(), 1), 0);
+  g = generate(ws + "/elsewhere/robot.urdf");
+  ::unsetenv("ROS_PACKAGE_PATH");
+  EXPECT_NE(g.xml.find(pkg + "/meshes/sole.stl"), std::string::npos);
+  EXPECT_EQ(g.notes.size(), 1u);
+  std::system(("rm -rf '" + ws + "'").c_str());
 }
 
 // MujocoRobot maps a generated model as it is (joints, servos, sites, sensors, geoms).

@@ -477,6 +477,28 @@ TEST(MotionFit, WallsTakeTheHandShiftsAndBarsTheGraspShifts) {
   EXPECT_EQ(sim::robot_motion_fit(r2).grasp_y_offset, 0.01);
 }
 
+// A negative lateral offset moves the hands toward the middle plane, by as much as a positive one
+// moves them away (copysign took only its size: -0.1 and +0.1 moved the walls out alike).
+TEST(MotionFit, ANegativeLateralOffsetMovesTheHandsIn) {
+  const motion::Motion wall = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                       "/examples/motions/scaffold_wall.yaml");
+  for (const double out : {0.1, -0.1, -0.05}) {
+    motion::MotionFit fit;
+    fit.hand_y_offset = out;
+    const motion::Motion f = motion::fit_motion(wall, fit);
+    for (int l = 2; l < 4; ++l) {
+      for (std::size_t p = 0; p < wall.sequence.phases(l).size(); ++p) {
+        const motion::LimbPhase& a = wall.sequence.phases(l)[p];
+        if (a.kind != motion::PhaseKind::kContact) continue;
+        const double y = a.contact.pose.position.y();
+        const double fy = f.sequence.phases(l)[p].contact.pose.position.y();
+        EXPECT_NEAR(std::abs(fy) - std::abs(y), out, 1e-15) << out << " limb " << l << " " << p;
+        EXPECT_EQ(fy > 0.0, y > 0.0);  // the same side
+      }
+    }
+  }
+}
+
 TEST(MotionFit, TheIdentityFitChangesNothing) {
   const motion::Motion walk =
       motion::load_motion_file(std::string(MCPC_SOURCE_DIR) + "/examples/motions/walk_flat.yaml");

@@ -104,6 +104,9 @@ struct GroundTruth {
   /// Name of the robot geom of the first foreign contact (static model string; "" when none or
   /// unnamed).
   const char* first_foreign_geom = "";
+  /// The other geom of that contact (the environment's, or the robot's own in a self contact).
+  const char* first_foreign_other = "";
+  bool first_foreign_self = false;  ///< the first foreign contact is a self contact
   /// MuJoCo warnings raised since the last reset (bad qacc, contact buffer full, ...): non-zero
   /// means the simulation cannot be trusted.
   int physics_warnings = 0;
