@@ -214,6 +214,10 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
     const JointLimitHits& h = r.joint_limits[i];
     os << (i ? ", " : "") << "{\"joint\": " << json_string(h.joint)
        << ", \"torque\": " << stretch(h.torque) << ", \"range\": " << stretch(h.range)
+       << ", \"range_bound\": "
+       << (h.range_bound < 0   ? "\"lower\""
+           : h.range_bound > 0 ? "\"upper\""
+                               : "null")
        << ", \"peak_torque_ratio\": " << num(h.peak_torque_ratio) << "}";
   }
   os << "]}";

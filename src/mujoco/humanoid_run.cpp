@@ -73,10 +73,12 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
 #endif
 
   robot::Kinematics truth_kin(model);
+  // A limb the robot does not have (a robot without hands) is logged at frame 0, the root link's:
+  // its wrenches and targets stay zero.
   std::array<int, kNumStandardLimbs> end_frames{};
   for (int l = 0; l < kNumStandardLimbs; ++l) {
-    end_frames[static_cast<std::size_t>(l)] =
-        model.frame_index(params.limbs[static_cast<std::size_t>(l)].end);
+    const std::string& end = params.limbs[static_cast<std::size_t>(l)].end;
+    end_frames[static_cast<std::size_t>(l)] = end.empty() ? 0 : model.frame_index(end);
   }
   HumanoidRunResult res;
   res.name = motion.name;

@@ -211,6 +211,16 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   const robot::DescribedRobot& described = *described_;
   const robot::RobotModel& model = *model_;
   apply_robot_description(described, params_);
+  // A motion may use only the limbs the robot has.
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    if (described.description().limbs[static_cast<std::size_t>(l)].present) continue;
+    if (!motion.sequence.phases(l).empty()) {
+      throw std::invalid_argument("motion '" + motion.name + "' uses the " + limb_name(l) +
+                                  ", which robot '" + described.description().name + "' (" +
+                                  described.description().source + ") does not describe (limbs." +
+                                  limb_name(l) + ")");
+    }
+  }
   {
     std::array<bool, kNumStandardLimbs> has_ft{};
     for (int l = 0; l < kNumStandardLimbs; ++l) {

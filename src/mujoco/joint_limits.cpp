@@ -52,8 +52,9 @@ void count(LimitStretch& s, double& run, bool at, double t, double dt) noexcept 
 void JointLimitMonitor::sample(const mjData_* data, double t, double dt) noexcept {
   for (Watch& w : watch_) {
     const double q = data->qpos[w.qpos];
-    count(w.hits.range, w.range_run, q <= w.lower + kRangeMargin || q >= w.upper - kRangeMargin, t,
-          dt);
+    const int bound = q <= w.lower + kRangeMargin ? -1 : q >= w.upper - kRangeMargin ? 1 : 0;
+    if (bound != 0 && w.hits.range_bound == 0) w.hits.range_bound = bound;
+    count(w.hits.range, w.range_run, bound != 0, t, dt);
     if (w.actuator < 0) continue;
     // MuJoCo clamps the actuator force to the range: saturated is on the bound (to rounding).
     const double f = data->actuator_force[w.actuator];

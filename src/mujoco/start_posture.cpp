@@ -1,6 +1,7 @@
 #include "start_posture.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,14 @@
 #include "mcpc/robot/whole_body_ik.hpp"
 
 namespace mcpc::sim::detail {
+
+namespace {
+std::string point(const Vector3d& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "(%.3f, %.3f, %.3f)", v.x(), v.y(), v.z());
+  return buf;
+}
+}  // namespace
 
 robot::Configuration solve_start_posture(const StartPostureProblem& p) {
   const robot::RobotModel& model = *p.model;
@@ -202,7 +211,18 @@ robot::Configuration solve_start_posture(const StartPostureProblem& p) {
         "': no initial posture reaches the first contacts and CoM reference (IK error " +
         std::to_string(ir.max_position_error) + " m, " + std::to_string(ir.max_orientation_error) +
         " rad, worst: " + worst + "; joints on a limit: " + (limits.empty() ? "none" : limits) +
-        ")");
+        "; the fitted targets: the CoM at " + point(p.com) +
+        [&] {
+          std::string t;
+          for (int l = 0; l < kNumStandardLimbs; ++l) {
+            if (task[static_cast<std::size_t>(l)] >= 0) {
+              t += std::string(", the ") + limb_name(l) + " at " +
+                   point(in0.limbs[static_cast<std::size_t>(l)].position);
+            }
+          }
+          return t;
+        }() +
+        " m)");
   }
   return q0;
 }

@@ -1,7 +1,7 @@
 # Full-body closed loop on the humanoid in MuJoCo (mcpc::sim::run_humanoid). Built only with
 # MuJoCo.
 if(TARGET mcpc_mujoco)
-  mcpc_add_gtest(test_humanoid SOURCES test_humanoid.cpp test_atlas.cpp test_replay.cpp LIBS mcpc::mujoco)
+  mcpc_add_gtest(test_humanoid SOURCES test_humanoid.cpp test_atlas.cpp test_replay.cpp test_own_robot.cpp LIBS mcpc::mujoco)
   # Turned, moved, retimed and renamed motions (issue 28): one test per motion, 3 full-body runs
   # each, about 10 s each on an idle core; independent, so ctest -j runs them side by side
   # (ctest -L invariance to run them alone).

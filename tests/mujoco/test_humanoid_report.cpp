@@ -341,16 +341,19 @@ TEST(HumanoidReport, JointLimitsListEveryJointWithItsStretches) {
   elbow.range.cycles = 3;
   elbow.range.first_time = 0.25;
   elbow.range.longest = 0.004;
+  elbow.range_bound = 1;
   elbow.peak_torque_ratio = kNaN;
   r.joint_limits = {knee, elbow};
   const std::string j = sim::humanoid_summary_json(r);
   EXPECT_EQ(json_error(j), "") << j;
   EXPECT_NE(j.find("\"joint_limits\": [{\"joint\": \"r_leg_kny\", \"torque\": {\"cycles\": 210, "
                    "\"first_time\": 2.518, \"longest\": 0.42}, \"range\": {\"cycles\": 0, "
-                   "\"first_time\": null, \"longest\": 0}, \"peak_torque_ratio\": 1}, "
+                   "\"first_time\": null, \"longest\": 0}, \"range_bound\": null, "
+                   "\"peak_torque_ratio\": 1}, "
                    "{\"joint\": \"l_arm_elx \\\"quoted\\\"\", \"torque\": {\"cycles\": 0, "
                    "\"first_time\": null, \"longest\": 0}, \"range\": {\"cycles\": 3, "
-                   "\"first_time\": 0.25, \"longest\": 0.004}, \"peak_torque_ratio\": null}]}"),
+                   "\"first_time\": 0.25, \"longest\": 0.004}, \"range_bound\": \"upper\", "
+                   "\"peak_torque_ratio\": null}]}"),
             std::string::npos)
       << j;
 }

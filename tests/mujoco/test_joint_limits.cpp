@@ -84,6 +84,7 @@ TEST(JointLimitMonitor, AWeakServoSaturatesAndItsJointFallsOntoTheRange) {
   EXPECT_NEAR(h.range.first_time + (h.range.cycles - 1) * kDt, steps * kDt, 1e-9);
   EXPECT_NEAR(h.range.longest, h.range.cycles * kDt, 1e-9);
   EXPECT_GE(l.d->qpos[l.m->jnt_qposadr[0]], angle);
+  EXPECT_EQ(h.range_bound, 1);  // gravity turns it toward +q: the upper bound
   EXPECT_TRUE(monitor.hits(0).empty());
 }
 
@@ -135,6 +136,7 @@ TEST(JointLimitMonitor, AJointHeldJustInsideItsRangeIsOnIt) {
   const double q = l.d->qpos[l.m->jnt_qposadr[1]];
   EXPECT_NEAR(q, -1.002 + kMass * kGravity * kArm * std::cos(1.0) / 1000.0, 1e-4);
   EXPECT_GT(q_min, -1.0);
+  EXPECT_EQ(monitor.hits().at(0).range_bound, -1);
   const JointLimitHits h = monitor.hits().at(0);
   EXPECT_GT(h.range.cycles, 0);
   EXPECT_NEAR(h.range.first_time + (h.range.cycles - 1) * kDt, steps * kDt, 1e-9);

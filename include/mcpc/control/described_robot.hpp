@@ -28,7 +28,8 @@ inline void scale_gains(WholeBodyControllerParams& p, double s) {
 }
 
 /// Fills `p` from the robot: per limb the end, F/T, payload and grasp frames (absent limbs get
-/// none), the estimator's IMU frame, the planner's mass (the model's) and inertia
+/// none), the number of limbs driven (up to the last present: 2 without hands), the estimator's
+/// IMU frame, the planner's mass (the model's) and inertia
 /// (DescribedRobot::planner_inertia), then scale_gains(p, gain_scale()). The rest of `p` (the
 /// paper's presets, the IK, the posture) is kept.
 inline void apply_robot_description(const robot::DescribedRobot& r, WholeBodyControllerParams& p) {
@@ -42,6 +43,13 @@ inline void apply_robot_description(const robot::DescribedRobot& r, WholeBodyCon
     f.grasp = r.grasp_frame(l);
     f.free_rotation = r.description().limbs[static_cast<std::size_t>(l)].free_rotation;
   }
+  // The limbs the controller drives: the standard ones up to the last the robot describes (a
+  // robot without hands drives its feet only).
+  int driven = 0;
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    if (r.description().limbs[static_cast<std::size_t>(l)].present) driven = l + 1;
+  }
+  p.controller.damping.num_limbs = driven;
   p.estimator.imu_frame = r.imu_frame();
   p.controller.planner.mass = r.model().total_mass();
   p.controller.planner.inertia = r.planner_inertia();

@@ -27,6 +27,8 @@ struct JointLimitHits {
   LimitStretch torque;
   /// Position within JointLimitMonitor::kRangeMargin of the range's bound.
   LimitStretch range;
+  /// The bound of the first cycle on the range: -1 the lower, +1 the upper, 0 never on it.
+  int range_bound = 0;
   double peak_torque_ratio = 0.0;  ///< max |force| / bound over the run (1 = saturated)
 };
 
