@@ -4,20 +4,16 @@
 # What the URDF says (and is kept): 43.985 kg, root link Body_TSY (the pelvis), 51 revolute joints
 # of which 21 are fingers (3 on the left hand, 4 on the right: the hands are not mirror images)
 # and 3 the neck; every joint's effort is 100 N m (fingers and neck 10 N m), legs included; LF32
-# has no <axis> (URDF default x). The meshes are referenced as package://drchubo/meshes/...,
-# which mcpc does not resolve: the model runs without them (they collide with nothing anyway) and
-# the filmstrip shows only the contact boxes (a copy of the URDF with the paths made absolute
-# draws them).
+# has no <axis> (URDF default x). The meshes are referenced as package://drchubo/meshes/...:
+# mcpc finds them through the package.xml beside the URDF (docs/robots.md).
 #
-# mcpc-sim --robot examples/robots/drc_hubo.yaml MOTION.yaml (binary of main 675dc4a):
-#   walk_flat, walk_ramp, walk_stairs, moving_floors: performed (2.08 / 1.89 / 2.97 / 4.20 deg,
-#     final CoM 3.5 / 8.9 / 20.9 / 28.1 mm); walk_stairs' early touchdowns saturate RKP (100 N m).
-#   scaffold_wall: falls at 5.74 s (the right hand, RSR on its range, meets its wall 0.16 s early).
-#   handrail_stairs: a grip slips at 1.37 s (the 0.2 m swing over 0.15 m steps: RKP on its range,
-#     the stance knee LKP on its 100 N m). ladder: a grip slips at 3.44 s (hips, knees on their
-#     efforts from 1.28 s). hands_support_swing: no initial posture (the fit puts the CoM 0.29 m
-#     over the feet: knees on their 2.61 rad limit). With --noise walk_flat falls (2.9-4.6 s,
-#     seeds 1-3); with --no-damping it tilts 0.93 deg instead of 2.08.
+# mcpc-sim --robot examples/robots/drc_hubo.yaml MOTION.yaml (results: docs/robots.md, "A third
+# robot from the docs alone"): walk_flat, walk_ramp, walk_stairs, moving_floors performed (2.08 /
+# 1.89 / 2.98 / 4.21 deg, final CoM 3.5 / 8.9 / 19.4 / 28.1 mm); scaffold_wall falls at 5.74 s
+# (the right hand, RSR on its range, meets its wall 0.16 s early); handrail_stairs and ladder:
+# a grip slips at 1.27 / 1.32 s (knees on their 100 N m); hands_support_swing: no initial posture
+# (the fit puts the CoM 0.29 m over the feet). With --noise walk_flat falls (seeds 1-3); with
+# --no-damping it tilts 0.93 deg instead of 2.08.
 name: drc_hubo
 urdf: /usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf
 
@@ -35,9 +31,8 @@ limbs:
     end: {link: Body_RAR, position: [0.0305, -0.005, -0.1371], name: r_sole}
     contact: {size: [0.2126, 0.144]}
     ft: {link: Body_RAR, payload: subtree}
-  # mcpc-sim needs both hands even for the walks (without them: "WholeBodyControllerParams.
-  # limbs[2].end is empty but the controller drives 4 limbs", exit 2, though docs/robots.md says
-  # hands are optional and mcpc-robot check passes).
+  # The hands (optional: without them the robot walks, and the motions with hand contacts are
+  # refused naming limbs.left_hand).
   left_hand:
     # The hand is a small block (Body_LWR: 0.075 x 0.088 x 0.091 m) with two fingers at
     # x = +0.023 and a thumb at x = -0.023 of the LWR frame, all bending about its y axis. Its

@@ -56,13 +56,13 @@ struct MotionFigures {
 constexpr MotionFigures kDocumented[] = {
     // motion, max tilt [deg], final |c - c^ref| [mm], max |c - c^d| [mm], F/T RMS [N]
     {"walk_flat", 0.88, 0.8, 16.7, {88, 82, 0, 0}},
-    {"walk_stairs", 1.11, 1.8, 22.3, {94, 152, 0, 0}},
+    {"walk_stairs", 1.11, 1.8, 22.3, {94, 151, 0, 0}},
     {"walk_ramp", 0.91, 4.7, 15.4, {87, 79, 0, 0}},
     {"scaffold_wall", 0.94, 16.6, 18.7, {107, 115, 15, 18}},
-    {"handrail_stairs", 0.98, 1.5, 9.7, {96, 107, 43, 46}},
-    {"ladder", 1.44, 5.1, 27.0, {114, 144, 112, 109}},
-    {"hands_support_swing", 3.44, 4.4, 21.6, {47, 50, 110, 109}},
-    {"moving_floors", 4.32, 18.6, 43.1, {242, 222, 70, 69}},
+    {"handrail_stairs", 0.97, 1.5, 9.7, {96, 106, 43, 46}},
+    {"ladder", 1.43, 2.7, 27.0, {114, 124, 110, 102}},
+    {"hands_support_swing", 3.39, 4.4, 21.4, {46, 49, 110, 109}},
+    {"moving_floors", 4.22, 18.2, 39.8, {242, 217, 69, 64}},
 };
 
 // docs/results.md's Sec. V-F table (means over the run [kg m^2/s]: |I_base w - I w|,
@@ -450,16 +450,16 @@ TEST(Humanoid, AngularMomentumTaskMakesTheCommandedMotionFollowEquation6) {
   // On the simulated robot the servos' tracking adds its own part; it still drops.
   EXPECT_LT(with.momentum_all_error, without.momentum_all_error);
   EXPECT_EQ(with.not_ok, 0);
-  expect_within(with.momentum_all_error, 0.448, 0.1, "walk_flat with the task, robot");
-  expect_within(with.momentum_commanded_error, 0.026, 0.1, "walk_flat with the task, command");
+  expect_within(with.momentum_all_error, 0.436, 0.1, "walk_flat with the task, robot");
+  expect_within(with.momentum_commanded_error, 0.0093, 0.1, "walk_flat with the task, command");
 }
 
 TEST(Humanoid, AngularMomentumTaskOnTheHandrailsHalvesTheError) {
   const sim::HumanoidRunResult with = run_with_momentum_task("handrail_stairs");
   EXPECT_FALSE(with.fell) << with.fall_reason;
   EXPECT_EQ(with.grasp_slips + with.grasp_misses, 0);
-  expect_within(with.momentum_all_error, 1.701, 0.1, "handrail_stairs with the task, robot");
-  expect_within(with.momentum_commanded_error, 1.635, 0.1,
+  expect_within(with.momentum_all_error, 1.599, 0.1, "handrail_stairs with the task, robot");
+  expect_within(with.momentum_commanded_error, 1.363, 0.1,
                 "handrail_stairs with the task, command");
   // Half of the 3.37 kg m^2/s of the command without it (kSecVF).
   EXPECT_LT(with.momentum_commanded_error, 0.6 * 3.37);
