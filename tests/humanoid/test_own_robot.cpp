@@ -66,5 +66,24 @@ TEST(OwnRobot, AFeetOnlyRobotWalksAndRefusesAMotionWithHands) {
   }
 }
 
+// DRC-HUBO (Debian's dart-doc), described from the docs alone (examples/robots/drc_hubo.yaml):
+// walk_flat performed with the bounds (measured 2.08 deg, 3.5 mm), its meshes found
+// through package://drchubo/.
+TEST(OwnRobot, DrcHuboWalksOnFlatGround) {
+  if (!std::ifstream("/usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf")) {
+    GTEST_SKIP() << "DRC-HUBO needs Debian's dart-doc (scripts/deps.sh)";
+  }
+  const motion::Motion walk = shipped("walk_flat");
+  sim::HumanoidSimOptions opt;
+  opt.robot = std::string(MCPC_SOURCE_DIR) + "/examples/robots/drc_hubo.yaml";
+  opt.controller = sim::humanoid_controller_params(walk);
+  const sim::HumanoidRunResult r = sim::run_humanoid(walk, opt);
+  EXPECT_EQ(sim::humanoid_outcome(r), sim::HumanoidOutcome::kPerformed)
+      << r.fall_reason << " at " << r.fall_time;
+  EXPECT_LE(r.max_tilt_deg, 5.0);
+  EXPECT_LE(r.final_com_error, 0.05);
+  EXPECT_EQ(r.holding, 0);
+}
+
 }  // namespace
 }  // namespace mcpc

@@ -38,6 +38,17 @@ if(EXISTS /usr/share/doc/dart/data/sdf/atlas/atlas_v3_no_head.urdf)
   expect_in("${xml}" "<general name=\"l_leg_kny\" joint=\"l_leg_kny\"")
   expect_in("${xml}" "<force name=\"l_foot_force\" site=\"l_foot\"/>")
 endif()
+# DRC-HUBO (Debian's dart-doc): its URDF's numbers, the fingers and neck locked, its meshes found
+# through package://drchubo/.
+if(EXISTS /usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf)
+  run(0 out err ${EXE} check ${ROBOTS}/drc_hubo.yaml)
+  foreach(what "27 joints (24 locked)" "mass 43.985 kg" "consistent")
+    expect_in("${out}" "${what}")
+  endforeach()
+  run(0 out err ${EXE} mjcf ${ROBOTS}/drc_hubo.yaml ${WORK}/drc_hubo.xml)
+  file(READ ${WORK}/drc_hubo.xml xml)
+  expect_in("${xml}" "drchubo/meshes/convhull_LAR_merged.stl")
+endif()
 # Inconsistent: one ankle pitched in the posture tilts a sole (line 6: posture.joints).
 file(WRITE ${WORK}/tilted.yaml "name: tilted
 urdf: ${URDF}
