@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/stand_motion.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 #include "mcpc/robot/kinematics.hpp"
@@ -32,25 +33,12 @@ sim::HumanoidSimOptions atlas(const motion::Motion& m) {
   return opt;
 }
 
-// The humanoid's standing motion, fitted to Atlas by its description (feet 0.178 m apart, its
-// soles, CoM 1.06 m).
-constexpr const char* kStand = R"(
-name: stand
-defaults: {mu: 0.6, margin: 0.01, size: [0.24, 0.14]}
-reference: {rule: support_centre, vertical_offset: 0.95}
-contacts:
-  lf0: {position: [0, 0.1, 0]}
-  rf0: {position: [0, -0.1, 0]}
-limbs:
-  left_foot:
-    - {start: 0, end: 3, contact: lf0}
-  right_foot:
-    - {start: 0, end: 3, contact: rf0}
-)";
+// The humanoid's standing motion (tests/common/stand_motion.hpp), fitted to Atlas by its
+// description (feet 0.178 m apart, its soles, CoM 1.06 m).
 
 TEST(Atlas, StandsWithItsFeetCarryingItsWeight) {
   REQUIRE_ATLAS();
-  const motion::Motion m = motion::load_motion_string(kStand, "stand");
+  const motion::Motion m = motion::load_motion_string(test::kStandMotion, "stand");
   sim::HumanoidSimOptions opt = atlas(m);
   opt.duration = 2.0;
   const sim::HumanoidRunResult r = sim::run_humanoid(m, opt);
@@ -65,7 +53,6 @@ TEST(Atlas, StandsWithItsFeetCarryingItsWeight) {
   const double fz = s.limb_measured[0](2) + s.limb_measured[1](2);
   const double mg = 146.554 * kGravity;
   EXPECT_NEAR(fz, mg, 0.01 * mg);
-  EXPECT_GT(2 * 2.05 * kGravity, 0.02 * mg);
 }
 
 // walk_flat fitted to Atlas: the issue's criteria (no fall, tilt <= 5 deg, final CoM within 5 cm),
