@@ -328,6 +328,11 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
                     [v](P& p) { p.touchdown_force_fraction = v; },
                     {wbc + ".touchdown_force_fraction"}});
   }
+  for (const double v : {0.0, 1.0, kNaN}) {
+    rows.push_back({"early_touchdown_force_fraction",
+                    [v](P& p) { p.early_touchdown_force_fraction = v; },
+                    {wbc + ".early_touchdown_force_fraction"}});
+  }
   for (const double v : {-0.001, kNaN}) {  // infinity is allowed: off
     rows.push_back({"early_touchdown_depth",
                     [v](P& p) { p.early_touchdown_depth = v; },

@@ -193,9 +193,19 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
     kin.update(w.commanded_configuration());
     return kin.frame_pose(sole).position.z();
   };
-  // (detection on, cycles unloaded before the force): held; off: followed; a force 0.04 s after
-  // the lift-off (a scuff of the sole leaving the floor) is no touchdown: followed.
-  for (const auto& [detect, unloaded] : {std::pair{true, 60}, {false, 60}, {true, 20}}) {
+  // (detection on, cycles unloaded before the force, the force / m g): held; off: followed; a
+  // force 0.04 s after the lift-off (a scuff of the sole leaving the floor) is no touchdown:
+  // followed; 0.1 m g, above touchdown_force_fraction but below early_touchdown_force_fraction
+  // (what a swinging foot's payload inertia reads), is no touchdown either: followed.
+  struct Case {
+    bool detect;
+    int unloaded;
+    double force_fraction;
+  };
+  const double touch = 300.0 / mg;
+  for (const auto& [detect, unloaded, force_fraction] :
+       {Case{true, 60, touch}, Case{false, 60, touch}, Case{true, 20, touch},
+        Case{true, 60, 0.1}}) {
     WholeBodyControllerParams p;
     if (!detect) p.early_touchdown_depth = std::numeric_limits<double>::infinity();
     WholeBodyController wbc(st.m, humanoid_layout(), p);
@@ -207,8 +217,8 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
     int k = 1;
     for (; k <= unloaded; ++k)
       wbc.update(synthesize(st.m, st.q, env, 0.002 * k), in, hold);
-    env[1](2) = 300.0;
-    env[0](2) = mg - 300.0;
+    env[1](2) = force_fraction * mg;
+    env[0](2) = mg - env[1](2);
     WholeBodyInput down = in;
     for (const int end = k + 200; k < end; ++k) {
       const double s = std::min(1.0, (k - unloaded) / 100.0);
@@ -217,8 +227,11 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
       ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
     }
     // The IK meets a reachable sole target to well below 1 mm after 100 cycles at rest.
-    const double expected = foot.z() - (detect && unloaded >= 50 ? p.early_touchdown_depth : 0.02);
-    EXPECT_NEAR(commanded_sole_z(wbc), expected, 5e-4) << detect << " " << unloaded;
+    const bool held = detect && unloaded >= 50 &&
+                      force_fraction > p.early_touchdown_force_fraction;
+    const double expected = foot.z() - (held ? p.early_touchdown_depth : 0.02);
+    EXPECT_NEAR(commanded_sole_z(wbc), expected, 5e-4)
+        << detect << " " << unloaded << " " << force_fraction;
   }
 }
 

@@ -111,8 +111,15 @@ struct WholeBodyControllerParams {
   /// after touchdown, 0 otherwise) as a first-order lag of this time constant [s], so the IK's
   /// world moves to the real one without a jump at touchdown or lift-off.
   double foothold_time_constant = 0.1;
+  /// Early touchdown detection: a foot out of C^d touches when its measured force exceeds
+  /// max(this fraction of m g, kSwingLoadFactor times its payload's weight). Higher than
+  /// touchdown_force_fraction: a swinging foot's sensor reads its payload's inertia m_p a, which
+  /// the static payload compensation leaves in (up to 20 / 58 / 31 N measured on the mcpc
+  /// humanoid / Atlas v3 / DRC-HUBO, 0.02-0.07 m g; at 0.05 m g the 44 kg HUBO took a swing for a
+  /// touch and its estimate jumped 0.30 m at the landing). In (0, 1).
+  double early_touchdown_force_fraction = 0.15;
   /// Early touchdown: a foot out of C^d that has been unloaded and then measures more than
-  /// touchdown_force_fraction m g (a floor higher than planned) is not driven on into what it
+  /// the early-touchdown force above (a floor higher than planned) is not driven on into what it
   /// touched: its IK target keeps its swing path but passes the plane of the touch (through the
   /// target of that cycle, normal to the target's z axis) by at most this depth [m]. A landing on
   /// time touches 1-3 mm before the path ends (servo lag, contact penetration); the depth leaves
@@ -309,6 +316,9 @@ class WholeBodyController {
   std::array<EarlyTouch, kNumStandardLimbs> early_touch_{};
   std::array<double, kNumStandardLimbs> unloaded_time_{};  // [s] below the touchdown force
   static constexpr double kEarlyTouchArmTime = 0.1;        // [s]
+  // A swinging foot's payload reads m_p a with a up to about 3 g on the three robots measured
+  // (early_touchdown_force_fraction); a touch must exceed 5 m_p g whatever the robot's mass.
+  static constexpr double kSwingLoadFactor = 5.0;
   std::array<Vector3d, kNumStandardLimbs> touch_point_{}, touch_normal_{};
   // Offsets of activation_time_constant: position [m] and rotation vector [rad] (world).
   std::array<Vector3d, kNumStandardLimbs> start_offset_p_{}, start_offset_r_{};

@@ -195,6 +195,11 @@ MCPC_INLINE void WholeBodyControllerParams::validate() const {
     throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
                                 std::to_string(ik_max_iterations) + " must be >= 1");
   }
+  if (!(early_touchdown_force_fraction > 0.0) || !(early_touchdown_force_fraction < 1.0)) {
+    throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_force_fraction = " +
+                                std::to_string(early_touchdown_force_fraction) +
+                                " must be in (0, 1)");
+  }
   if (!(early_touchdown_depth >= 0.0)) {  // NaN fails too; infinity turns it off
     throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_depth = " +
                                 std::to_string(early_touchdown_depth) + " must be >= 0 [m]");
@@ -700,9 +705,14 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
   // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
   // side of the plane of the touch; the offset that does so is where the foothold blend starts
   // when the contact phase begins, so nothing jumps.
-  const double touch_force = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  const double unloaded_force =
+      params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  const double robot_touch_force =
+      params_.early_touchdown_force_fraction * model_->total_mass() * kGravity;
   for (int l = 0; l < num_limbs_; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
+    const double touch_force =
+        std::max(robot_touch_force, kSwingLoadFactor * payload_mass_[li] * kGravity);
     const bool swing = std::isfinite(params_.early_touchdown_depth) && is_foot(l) &&
                        input.limbs[li].active && !input.limbs[li].grasp &&
                        input.contacts->find(l) == nullptr;
@@ -717,7 +727,8 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
       // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
       // are not taken for a landing.
       unloaded_time_[li] =
-          f.norm() < touch_force ? unloaded_time_[li] + params_.controller.planner.control_dt : 0.0;
+          f.norm() < unloaded_force ? unloaded_time_[li] + params_.controller.planner.control_dt
+                                    : 0.0;
       if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
     } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
       early_touch_[li] = EarlyTouch::kTouched;
