@@ -1,4 +1,5 @@
-mcpc_add_gtest(test_math SOURCES test_so3.cpp test_dare.cpp test_small_dense.cpp test_lti.cpp test_sincos.cpp
+mcpc_add_gtest(test_math SOURCES test_so3.cpp test_dare.cpp test_small_dense.cpp test_small3.cpp test_lti.cpp
+               test_sincos.cpp
                test_stats.cpp)
 # test_dare.cpp instantiates the Riccati solver at three sizes (2 x 1, 3 x 1, 4 x 2) and the
 # long-double residuals of its checks. While the solver's checks were Eigen's fixed-size solvers,

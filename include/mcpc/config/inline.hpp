@@ -23,6 +23,14 @@
 // ambiguous: qualify the call.
 #pragma once
 
+// MCPC_COLD marks the parameter checks and their messages, which run once at construction: the
+// compiler optimizes them for size, which in a header-only unit is less code to generate.
+#if defined(__GNUC__) || defined(__clang__)
+#define MCPC_COLD __attribute__((cold))
+#else
+#define MCPC_COLD
+#endif
+
 #ifdef MCPC_SEPARATE_COMPILATION
 #define MCPC_INLINE
 #else

@@ -37,10 +37,9 @@ struct ForceTorqueReading {
 /// f_l = R_s f_s, n_l = R_s n_s + p_s x f_l  (R_s, p_s: the placement). Returns [force; moment].
 inline Vector6d ft_to_limb_frame(const ForceTorqueReading& r,
                                  const SensorPlacement& placement) noexcept {
-  Vector6d w;
-  w.head<3>() = placement.rotation * r.force;
-  w.tail<3>() = placement.rotation * r.moment + placement.position.cross(w.head<3>());
-  return w;
+  const Vector3d f = detail::mat3_vec(placement.rotation, r.force.data());
+  return detail::join6(
+      f, detail::mat3_vec(placement.rotation, r.moment.data()) + placement.position.cross(f));
 }
 
 /// Trunk IMU reading.
@@ -72,7 +71,7 @@ struct HalLayout {
     }
     for (int i = 0; i < num_limbs; ++i) {
       const SensorPlacement& p = ft_placement[static_cast<std::size_t>(i)];
-      const Matrix3d err = p.rotation.transpose() * p.rotation - Matrix3d::Identity();
+      const Matrix3d err = detail::mat3t_mat3(p.rotation, p.rotation) - Matrix3d::Identity();
       if (!p.position.allFinite() || !p.rotation.allFinite() || err.norm() > 1e-6 ||
           p.rotation.determinant() < 0.0) {
         throw std::invalid_argument("HalLayout.ft_placement[" + std::to_string(i) +

@@ -46,8 +46,17 @@ inline Matrix3d exp(const Vector3d& a) noexcept {
     s = std::sin(t) / t;
     c = (1.0 - std::cos(t)) / t2;
   }
+  // I + s K + c K^2 (K = hat(a)) on the coefficients, in the order of the Eigen expression
+  // Matrix3d::Identity() + s * k + c * k * k: (I + s K) + (c K) K.
   const Matrix3d k = hat(a);
-  return Matrix3d::Identity() + s * k + c * k * k;
+  Matrix3d r;
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      const double k2 = (c * k(i, 0)) * k(0, j) + (c * k(i, 1)) * k(1, j) + (c * k(i, 2)) * k(2, j);
+      r(i, j) = ((i == j ? 1.0 : 0.0) + s * k(i, j)) + k2;
+    }
+  }
+  return r;
 }
 
 /// Below this sin(angle) (and an angle under pi / 2), log() sums a series instead of atan2.
@@ -136,7 +145,7 @@ inline Matrix3d euler_zyx_rate_matrix(const Vector3d& alpha) noexcept {
 /// World-frame angular velocity [rad/s] from ZYX Euler angles [rad] and their rates [rad/s].
 inline Vector3d euler_zyx_rates_to_angular_velocity(const Vector3d& alpha,
                                                     const Vector3d& alpha_dot) noexcept {
-  return euler_zyx_rate_matrix(alpha) * alpha_dot;
+  return detail::mat3_vec(euler_zyx_rate_matrix(alpha), alpha_dot.data());
 }
 
 /// ZYX Euler rates [rad/s] from the world-frame angular velocity [rad/s]: alpha_dot = E^-1 omega.

@@ -126,7 +126,7 @@ class CentroidalFeedback {
       }
       return out;
     }
-    out.orientation_error = so3::log(desired.rotation * actual.rotation.transpose());
+    out.orientation_error = so3::log(detail::mat3_mat3t(desired.rotation, actual.rotation));
     out.delta_wrench.head<3>() =
         params_.kp.head<3>().cwiseProduct(desired.com - actual.com) +
         params_.kd.head<3>().cwiseProduct(desired.com_velocity - actual.com_velocity);

@@ -212,19 +212,15 @@ class DampingControl {
 /// f_l = R^T f, n_l = R^T (n - p x f).
 inline Vector6d world_wrench_to_limb_frame(const Vector6d& w_world, const Vector3d& p,
                                            const Matrix3d& r) noexcept {
-  Vector6d w;
-  w.head<3>() = r.transpose() * w_world.head<3>();
-  w.tail<3>() = r.transpose() * (w_world.tail<3>() - p.cross(w_world.head<3>()));
-  return w;
+  const Vector3d n = w_world.tail<3>() - p.cross(w_world.head<3>());
+  return detail::join6(detail::mat3t_vec(r, w_world.data()), detail::mat3t_vec(r, n.data()));
 }
 
 /// Inverse of world_wrench_to_limb_frame(): f = R f_l, n = R n_l + p x f.
 inline Vector6d limb_wrench_to_world_frame(const Vector6d& w_limb, const Vector3d& p,
                                            const Matrix3d& r) noexcept {
-  Vector6d w;
-  w.head<3>() = r * w_limb.head<3>();
-  w.tail<3>() = r * w_limb.tail<3>() + p.cross(w.head<3>());
-  return w;
+  const Vector3d f = detail::mat3_vec(r, w_limb.data());
+  return detail::join6(f, detail::mat3_vec(r, w_limb.data() + 3) + p.cross(f));
 }
 
 }  // namespace mcpc

@@ -18,8 +18,8 @@ namespace detail {
 
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] MCPC_INLINE void fail(const char* type, const std::string& field,
-                                   const std::string& what) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* type, const std::string& field,
+                                             const std::string& what) {
   throw std::invalid_argument(std::string(type) + "." + field + " is invalid: " + what);
 }
 
@@ -27,8 +27,8 @@ MCPC_INLINE std::string vec(const Vector3d& v) {
   return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")";
 }
 
-MCPC_INLINE void check_common(const char* type, const ContactCapacity& cap, std::size_t vertices,
-                              double friction, int ridges) {
+MCPC_COLD MCPC_INLINE void check_common(const char* type, const ContactCapacity& cap,
+                                        std::size_t vertices, double friction, int ridges) {
   if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
     fail(type, "capacity.max_vertices",
          std::to_string(cap.max_vertices) + " (must be in [1, " +
@@ -58,7 +58,7 @@ MCPC_INLINE double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
 }
 
 // Shrinks a polygon (xy of the vertices, in order) by moving every edge inward by `margin`.
-MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margin) {
+MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margin) {
   const char* type = "SurfaceContactParams";
   const std::size_t n = v.size();
   if (n == 1) fail(type, "inner_margin", num(margin) + " (a point contact has no margin)");
@@ -152,12 +152,12 @@ MCPC_INLINE void Contact::append_pyramid(Contact& c, const Vector3d& p, const Ma
   const Eigen::Index first = c.local_.cols();
   c.local_.conservativeResize(6, first + ridges);
   for (int k = 0; k < ridges; ++k) {
-    const Vector3d r = frame * rho.col(k);
+    const Vector3d r = mcpc::detail::mat3_vec(frame, rho.col(k).data());
     c.local_.col(first + k) << r, p.cross(r);
   }
 }
 
-MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
+MCPC_COLD MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
   const char* type = "SurfaceContactParams";
   check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
   for (std::size_t j = 0; j < params.vertices.size(); ++j) {
@@ -188,7 +188,7 @@ MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
   return c;
 }
 
-MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
+MCPC_COLD MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
   const char* type = "GraspContactParams";
   check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
   for (std::size_t j = 0; j < params.vertices.size(); ++j) {
@@ -196,7 +196,8 @@ MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
     if (!gv.position.allFinite() || !gv.rotation.allFinite()) {
       fail(type, "vertices", "vertex " + std::to_string(j) + " has non-finite values");
     }
-    const double orth = (gv.rotation.transpose() * gv.rotation - Matrix3d::Identity()).norm();
+    const double orth =
+        (mcpc::detail::mat3t_mat3(gv.rotation, gv.rotation) - Matrix3d::Identity()).norm();
     if (orth > 1e-6 || gv.rotation.determinant() < 0.0) {
       fail(type, "vertices",
            "vertex " + std::to_string(j) +
@@ -290,15 +291,13 @@ Contact::world_wrench(const Eigen::Ref<const Eigen::VectorXd>& lambda) const noe
 }
 
 MCPC_INLINE Vector6d Contact::local_to_world(const Vector6d& local) const noexcept {
-  Vector6d w;
-  w << rotation_ * local.head<3>(), rotation_ * local.tail<3>();
-  return w;
+  return mcpc::detail::join6(mcpc::detail::mat3_vec(rotation_, local.data()),
+                             mcpc::detail::mat3_vec(rotation_, local.data() + 3));
 }
 
 MCPC_INLINE Vector6d Contact::world_to_local(const Vector6d& world) const noexcept {
-  Vector6d w;
-  w << rotation_.transpose() * world.head<3>(), rotation_.transpose() * world.tail<3>();
-  return w;
+  return mcpc::detail::join6(mcpc::detail::mat3t_vec(rotation_, world.data()),
+                             mcpc::detail::mat3t_vec(rotation_, world.data() + 3));
 }
 
 MCPC_INLINE double Contact::cone_distance(const Vector6d& local_wrench,

@@ -41,8 +41,8 @@ MCPC_INLINE bool NnlsSolver::qr_append(const MatRef& a, int col) noexcept {
   // Classical Gram-Schmidt, twice ("twice is enough"), keeps Q orthonormal to rounding.
   for (int pass = 0; pass < 2 && k > 0; ++pass) {
     auto c = lh_.qtb.head(k);
-    c.noalias() = lh_.q.topLeftCorner(m, k).transpose() * v;
-    v.noalias() -= lh_.q.topLeftCorner(m, k) * c;
+    at_times(lh_.q.data(), lh_.q.outerStride(), m, k, v.data(), c.data());   // c = Q^T v
+    sub_times(lh_.q.data(), lh_.q.outerStride(), m, k, c.data(), v.data());  // v -= Q c
     rc += c;
   }
   const double rho = v.norm();
@@ -90,7 +90,7 @@ MCPC_INLINE void NnlsSolver::qr_solve(const VecRef& b) noexcept {
   const int m = rows_;
   const int k = lh_.k;
   auto c = lh_.qtb.head(k);
-  c.noalias() = lh_.q.topLeftCorner(m, k).transpose() * b;
+  at_times(lh_.q.data(), lh_.q.outerStride(), m, k, b.data(), c.data());  // c = Q^T b
   for (int i = k - 1; i >= 0; --i) {
     double sum = c(i);
     for (int jj = i + 1; jj < k; ++jj)
@@ -151,7 +151,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_lawson_hanson(const MatRef& a, const Ve
   result.status = NnlsStatus::kIterationLimit;
   while (true) {
     auto g = grad_.head(n);
-    g.noalias() = a.transpose() * resid;
+    at_times(a.data(), a.outerStride(), m, n, resid.data(), g.data());  // g = A^T r
     // Candidate: the largest gradient among admissible columns; dependent ones are skipped.
     int entered = -1;
     while (true) {

@@ -233,7 +233,7 @@ MCPC_INLINE NnlsResult NnlsSolver::solve_stacked(const MatRef& a, const VecRef& 
     for (int i = 0; i < k; ++i)
       s += col_norm_(pl[i]) * x_(pl[i]);
     auto g = grad_.head(n);
-    g.noalias() = a.transpose() * r;  // -G_j where x_j = 0
+    at_times(a.data(), a.outerStride(), m, n, r.data(), g.data());  // g = A^T r: -G_j where x_j = 0
     // Entry: the largest scaled gradient above kGradTol |b|. When none is left, columns whose
     // gradient is within the rounding floor ~u n_j s of entering may still belong to the optimal
     // support (huge cancelling x make s >> |b|): each is tried once, largest first, and kept only

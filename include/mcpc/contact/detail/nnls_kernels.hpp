@@ -90,6 +90,31 @@ inline void gram6(const double* a, Eigen::Index lda, const unsigned char* p, int
   k5[5] = m5c(1) + eps;
 }
 
+/// out_j = a_j^T w for the n columns of an m-row A (leading dimension lda); the passes of the
+/// active-set stages (plain loops: Eigen's general matrix-vector product cost every unit that
+/// includes the solver about a second of compile time).
+inline void at_times(const double* a, Eigen::Index lda, int m, int n, const double* w,
+                     double* out) noexcept {
+  for (int j = 0; j < n; ++j) {
+    const double* c = a + j * lda;
+    double acc = 0.0;
+    for (int i = 0; i < m; ++i)
+      acc += c[i] * w[i];
+    out[j] = acc;
+  }
+}
+
+/// v -= sum_j c_j a_j over the k columns of an m-row A (leading dimension lda).
+inline void sub_times(const double* a, Eigen::Index lda, int m, int k, const double* c,
+                      double* v) noexcept {
+  for (int j = 0; j < k; ++j) {
+    const double* col = a + j * lda;
+    const double cj = c[j];
+    for (int i = 0; i < m; ++i)
+      v[i] -= col[i] * cj;
+  }
+}
+
 /// out_j = a_j^T w for the n columns of a 6-row A (leading dimension lda).
 inline void at_times6(const double* a, Eigen::Index lda, int n, const double* w,
                       double* out) noexcept {

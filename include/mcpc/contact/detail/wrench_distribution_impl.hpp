@@ -11,7 +11,7 @@ namespace mcpc::contact {
 
 namespace detail {
 
-[[noreturn]] MCPC_INLINE void fail(const std::string& field, const std::string& what) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const std::string& field, const std::string& what) {
   throw std::invalid_argument("ContactWrenchSolverParams." + field + " is invalid: " + what);
 }
 
@@ -35,7 +35,7 @@ MCPC_INLINE int count_penalty_rows(const ContactWrenchSolverParams& p) {
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void ContactWrenchSolverParams::validate() const {
+MCPC_COLD MCPC_INLINE void ContactWrenchSolverParams::validate() const {
   const ContactWrenchSolverParams& p = *this;
   // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
   if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {

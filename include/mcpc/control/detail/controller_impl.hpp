@@ -55,7 +55,7 @@ MCPC_INLINE CentroidalPlanner make_planner(const CentroidalPlannerParams& p) {
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void ControllerParams::validate() const {
+MCPC_COLD MCPC_INLINE void ControllerParams::validate() const {
   within("planner", [&] { planner.validate(); });
   within("feedback", [&] { feedback.validate(); });
   within("damping", [&] { damping.validate(); });
@@ -369,8 +369,8 @@ MCPC_INLINE const ControllerOutput& Controller::update(
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
       limb_world[li] = shift_moment(cw->world, c->position(), lin.desired_position);
-      d.desired_wrench.head<3>() = lin.desired_rotation.transpose() * limb_world[li].head<3>();
-      d.desired_wrench.tail<3>() = lin.desired_rotation.transpose() * limb_world[li].tail<3>();
+      d.desired_wrench.head<3>() = mat3t_vec(lin.desired_rotation, limb_world[li].data());
+      d.desired_wrench.tail<3>() = mat3t_vec(lin.desired_rotation, limb_world[li].data() + 3);
     } else {
       limb_world[li].setZero();
       d.desired_wrench.setZero();
@@ -443,7 +443,7 @@ MCPC_INLINE const ControllerOutput& Controller::update(
   // estimate of a robot that is falling, or whose encoders or IMU are off, is not a kOk cycle
   // even though every stage ran. First: nothing else matters as much.
   const bool com_diverged = !((in.actual.com - r_d.com).norm() <= params_.max_com_divergence);
-  const bool attitude_diverged = !(so3::log(r_d.rotation * in.actual.rotation.transpose()).norm() <=
+  const bool attitude_diverged = !(so3::log(mat3_mat3t(r_d.rotation, in.actual.rotation)).norm() <=
                                    params_.max_attitude_divergence);
 
   // The first problem in pipeline order, each status with its own text.

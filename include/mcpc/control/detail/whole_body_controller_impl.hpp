@@ -31,8 +31,9 @@ MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
   return p;
 }
 
-[[noreturn]] MCPC_INLINE void bad_limb_frame(int limb, const char* field, const std::string& name,
-                                             const std::string& why) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void bad_limb_frame(int limb, const char* field,
+                                                       const std::string& name,
+                                                       const std::string& why) {
   throw std::invalid_argument("WholeBodyControllerParams.limbs[" + std::to_string(limb) + "]." +
                               field + " = '" + name + "' " + why);
 }
@@ -152,7 +153,7 @@ MCPC_INLINE int resolve(const robot::RobotModel& model, const std::string& name,
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void WholeBodyControllerParams::validate() const {
+MCPC_COLD MCPC_INLINE void WholeBodyControllerParams::validate() const {
   controller.validate();
   for (int i = 0; i < 3; ++i) {
     if (!(com_weight(i) >= 0.0) || !std::isfinite(com_weight(i)) ||
@@ -705,8 +706,7 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
   // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
   // side of the plane of the touch; the offset that does so is where the foothold blend starts
   // when the contact phase begins, so nothing jumps.
-  const double unloaded_force =
-      params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  const double unloaded_force = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
   const double robot_touch_force =
       params_.early_touchdown_force_fraction * model_->total_mass() * kGravity;
   for (int l = 0; l < num_limbs_; ++l) {
@@ -726,9 +726,9 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     if (early_touch_[li] == EarlyTouch::kIdle) {
       // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
       // are not taken for a landing.
-      unloaded_time_[li] =
-          f.norm() < unloaded_force ? unloaded_time_[li] + params_.controller.planner.control_dt
-                                    : 0.0;
+      unloaded_time_[li] = f.norm() < unloaded_force
+                               ? unloaded_time_[li] + params_.controller.planner.control_dt
+                               : 0.0;
       if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
     } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
       early_touch_[li] = EarlyTouch::kTouched;

@@ -11,7 +11,8 @@ namespace detail {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-[[noreturn]] MCPC_INLINE void reject(int limb, int index, double time, const std::string& what) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void reject(int limb, int index, double time,
+                                               const std::string& what) {
   std::ostringstream os;
   os << "contact sequence: " << (limb >= 0 ? limb_name(limb) : "motion") << " at t = " << time
      << " s";

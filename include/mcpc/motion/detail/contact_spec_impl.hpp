@@ -14,7 +14,8 @@ namespace detail {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-[[noreturn]] MCPC_INLINE void fail(const char* field, const std::string& value, const char* why) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, const std::string& value,
+                                             const char* why) {
   std::ostringstream os;
   os << "ContactSpec: " << field << " = " << value << ": " << why;
   throw ContactSpecError(os.str(), field);
@@ -65,7 +66,7 @@ MCPC_INLINE Vector3d ContactSpec::local_centre() const noexcept {
   return c / static_cast<double>(n);
 }
 
-MCPC_INLINE void ContactSpec::validate() const {
+MCPC_COLD MCPC_INLINE void ContactSpec::validate() const {
   if (!(friction > 0.0) || !std::isfinite(friction)) {
     fail("friction", str(friction), "must be positive and finite");
   }

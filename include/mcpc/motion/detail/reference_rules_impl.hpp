@@ -10,7 +10,7 @@
 namespace mcpc::motion {
 namespace detail {
 
-[[noreturn]] MCPC_INLINE void fail(const char* field, double value, const char* why) {
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, double value, const char* why) {
   std::ostringstream os;
   os << "ReferenceRuleParams: " << field << " = " << value << ": " << why;
   throw std::invalid_argument(os.str());
@@ -19,7 +19,7 @@ namespace detail {
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void ReferenceRuleParams::validate() const {
+MCPC_COLD MCPC_INLINE void ReferenceRuleParams::validate() const {
   if (!std::isfinite(vertical_offset)) fail("vertical_offset", vertical_offset, "must be finite");
   if (!std::isfinite(inward_offset)) fail("inward_offset", inward_offset, "must be finite");
   if (!ladder_centre.allFinite()) fail("ladder_centre", ladder_centre.x(), "must be finite");

@@ -13,7 +13,7 @@ namespace mcpc::motion {
 // and coplanar b0, b3 the offset along n is 6 d / 8 = 0.75 d.
 constexpr double kApexRatio = 0.75;
 
-MCPC_INLINE void SwingParams::validate() const {
+MCPC_COLD MCPC_INLINE void SwingParams::validate() const {
   if (!(height >= 0.0) || !std::isfinite(height)) {
     std::ostringstream os;
     os << "SwingParams: height = " << height << ": must be >= 0 and finite";

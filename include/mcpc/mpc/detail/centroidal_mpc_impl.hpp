@@ -45,7 +45,7 @@ CentroidalMpcParams::from_planner(const CentroidalPlannerParams& planner) {
   return p;
 }
 
-MCPC_INLINE void CentroidalMpcParams::validate() const {
+MCPC_COLD MCPC_INLINE void CentroidalMpcParams::validate() const {
   using detail::mpc_invalid;
   using detail::mpc_require;
   mpc_require(mass > 0.0, "mass", mass, " (must be > 0 and finite)");

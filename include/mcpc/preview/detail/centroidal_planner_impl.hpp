@@ -48,7 +48,7 @@ constexpr double kGridEps = 1e-9;
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void CentroidalPlannerParams::validate() const {
+MCPC_COLD MCPC_INLINE void CentroidalPlannerParams::validate() const {
   require_positive("mass", mass);
   require_positive("inertia.x", inertia.x());
   require_positive("inertia.y", inertia.y());
@@ -331,7 +331,7 @@ MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
     u(a) -= k_gain_.row(a).dot(x_.col(a));
   Eigen::Matrix<double, 3, 6> next;
   for (int a = 0; a < 6; ++a)
-    next.col(a) = a_ctrl_ * x_.col(a) + b_ctrl_ * u(a);
+    next.col(a) = mat3_vec(a_ctrl_, x_.col(a).data()) + b_ctrl_ * u(a);
   ++k_;
   // A step whose state or wrench would leave kMaxPlanMagnitude (or not be finite) is not taken.
   const Vector3d wrench_lin = params_.mass * next.block<1, 3>(2, 0).transpose();

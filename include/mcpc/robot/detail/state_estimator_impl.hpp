@@ -8,7 +8,7 @@
 
 namespace mcpc::robot {
 
-MCPC_INLINE void StateEstimatorParams::validate() const {
+MCPC_COLD MCPC_INLINE void StateEstimatorParams::validate() const {
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     throw std::invalid_argument("StateEstimatorParams: invalid dt = " + std::to_string(dt));
   }

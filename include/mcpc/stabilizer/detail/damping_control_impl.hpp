@@ -41,23 +41,23 @@ MCPC_INLINE bool finite_input(const DampingLimbInput& l) noexcept {
 MCPC_INLINE void write_pose(const DampingLimbInput& in, const Vector6d& dr,
                             DampingLimbOutput& out) noexcept {
   out.displacement = dr;
-  out.displacement_world.head<3>() = in.desired_rotation * dr.head<3>();
-  out.displacement_world.tail<3>() = in.desired_rotation * dr.tail<3>();
+  out.displacement_world.head<3>() = mat3_vec(in.desired_rotation, dr.data());
+  out.displacement_world.tail<3>() = mat3_vec(in.desired_rotation, dr.data() + 3);
   out.compliance_position = in.desired_position + out.displacement_world.head<3>();
-  out.compliance_rotation = in.desired_rotation * so3::exp(dr.tail<3>());
+  out.compliance_rotation = mat3_mat3(in.desired_rotation, so3::exp(dr.tail<3>()));
 }
 
 }  // namespace detail
 using namespace detail;
 
-MCPC_INLINE void DampingGains::validate(const char* field) const {
+MCPC_COLD MCPC_INLINE void DampingGains::validate(const char* field) const {
   const std::string f(field);
   check_elements(kd, f + ".kd", true);
   check_elements(ks, f + ".ks", false);
   check_elements(kf, f + ".kf", false);
 }
 
-MCPC_INLINE void DampingControlParams::validate() const {
+MCPC_COLD MCPC_INLINE void DampingControlParams::validate() const {
   if (num_limbs < 0 || num_limbs > kMaxLimbs) {
     throw std::invalid_argument("DampingControlParams.num_limbs = " + std::to_string(num_limbs) +
                                 " outside [0, " + std::to_string(kMaxLimbs) + "]");
@@ -159,7 +159,7 @@ MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in,
     next[k].head<3>() =
         clamp_norm(dr.head<3>() + in.dt * rate.head<3>(), params_.max_linear_displacement);
     // (16b): compose the increment on the left of the current displacement rotation.
-    const Matrix3d composed = so3::exp(in.dt * rate.tail<3>()) * so3::exp(dr.tail<3>());
+    const Matrix3d composed = mat3_mat3(so3::exp(in.dt * rate.tail<3>()), so3::exp(dr.tail<3>()));
     next[k].tail<3>() = clamp_norm(so3::log(composed), params_.max_angular_displacement);
     if (!((next[k].array() * 0.0).sum() == 0.0)) {  // x * 0 is NaN exactly for non-finite x
       out.status = DampingStatus::kNonFiniteResult;
