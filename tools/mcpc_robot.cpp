@@ -31,8 +31,10 @@ constexpr const char* kUsage =
     "         the key on an inconsistency\n"
     "  mjcf   writes the MuJoCo model generated from the URDF and the description\n";
 
+using mcpc::DampingGains;
 using mcpc::Matrix3d;
 using mcpc::Vector3d;
+using mcpc::Vector6d;
 using mcpc::robot::DescribedRobot;
 using mcpc::robot::RobotModel;
 
@@ -77,6 +79,17 @@ int check(const std::string& path) {
   std::printf(
       "  planner inertia (%.3f, %.3f, %.3f) kg m^2 (%s)\n", pi.x(), pi.y(), pi.z(),
       d.planner_inertia.allFinite() ? "planner.inertia" : "the composite inertia's diagonal");
+  {
+    // The feet's contact-phase damper (Table II's K_d, by the gain rule unless the file gives it).
+    const Vector6d kd = d.foot_contact_kd.allFinite()
+                            ? d.foot_contact_kd
+                            : Vector6d(r.gain_scale() * DampingGains::contact_phase().kd);
+    std::printf(
+        "  feet's contact damping K_d (%.0f, %.0f, %.0f) N s/m, (%.1f, %.1f, %.1f) N m s/rad "
+        "(%s)\n",
+        kd(0), kd(1), kd(2), kd(3), kd(4), kd(5),
+        d.foot_contact_kd.allFinite() ? "damping.foot_contact_kd" : "Table II x the gain rule");
+  }
   const Vector3d c = kin.com() - feet;
   std::printf(
       "  CoM in the posture: %.4f m above the soles, (%+.4f, %+.4f) m from the feet's "

@@ -8,12 +8,11 @@
 # mcpc finds them through the package.xml beside the URDF (docs/robots.md).
 #
 # mcpc-sim --robot examples/robots/drc_hubo.yaml MOTION.yaml (results: docs/robots.md, "A third
-# robot from the docs alone"): walk_flat, walk_ramp, walk_stairs, moving_floors performed (2.08 /
-# 1.89 / 2.98 / 4.21 deg, final CoM 3.5 / 8.9 / 19.4 / 28.1 mm); scaffold_wall falls at 5.74 s
-# (the right hand, RSR on its range, meets its wall 0.16 s early); handrail_stairs and ladder:
-# a grip slips at 1.27 / 1.32 s (knees on their 100 N m); hands_support_swing: no initial posture
-# (the fit puts the CoM 0.29 m over the feet). With --noise walk_flat falls (seeds 1-3); with
-# --no-damping it tilts 0.93 deg instead of 2.08.
+# robot from the docs alone"): walk_flat, walk_ramp, walk_stairs, moving_floors performed (0.83 /
+# 0.88 / 2.70 / 4.87 deg, final CoM 1.9 / 5.7 / 12.1 / 20.5 mm), walk_flat under --noise too
+# (seeds 1-3); scaffold_wall falls at 5.77 s (the right hand, RSR on its range, meets its wall
+# 0.16 s early); handrail_stairs and ladder: a grip slips at 1.27 / 1.31 s (knees on their
+# 100 N m); hands_support_swing: no initial posture (the fit puts the CoM 0.29 m over the feet).
 name: drc_hubo
 urdf: /usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf
 
@@ -98,3 +97,10 @@ servos:
   - {joints: [TSY], like: waist}
   - {joints: ["*SP", "*SR", "LSY", "RSY", "*EP"], like: arm}   # "*SY" would also match TSY
   - {joints: ["*WY", "*WP", "*WR"], like: wrist}
+
+# The feet's contact-phase damper: Table II's linear K_d by the gain rule (1e4 x 0.4189), the
+# rotational K_d 400 N m s/rad instead of the rule's 41.9 (the paper's 100 for its 105 kg robot).
+# At 41.9 the feet's roll compliance let the lateral sway grow step by step: walk_flat tilted
+# 2.08 deg, and with --noise fell at 5.9-6.7 s (seeds 1-3), its roll doubling each step; at 100
+# (the paper's value, unscaled) it fell at 9.4-9.7 s. Measured over 42-1260 (docs/robots.md).
+damping: {foot_contact_kd: [4189, 4189, 4189, 400, 400, 400]}

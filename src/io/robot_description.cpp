@@ -478,7 +478,7 @@ class Reader {
     if (!root.IsMap()) fail(root, "(top level)", "must be a map");
     check_keys(root, "",
                {"name", "urdf", "limbs", "imu", "posture", "lock", "servos", "contact", "mujoco",
-                "motion_fit", "planner"});
+                "motion_fit", "planner", "damping"});
     d.name = text(root, "", "name", "", true);
     d.urdf = resolve_path(base_dir_, text(root, "", "urdf", "", true));
     d.urdf_at = key_of(root["urdf"], "urdf");
@@ -516,6 +516,21 @@ class Reader {
         }
         d.planner_inertia = Vector3d(v[0], v[1], v[2]);
         d.planner_inertia_at = key_of(p["inertia"], "planner.inertia");
+      }
+    }
+    if (const YAML::Node dm = root["damping"]) {
+      require_map(dm, "damping");
+      check_keys(dm, "damping", {"foot_contact_kd"});
+      if (dm["foot_contact_kd"]) {
+        const std::vector<double> v = numbers(dm["foot_contact_kd"], "damping.foot_contact_kd", 6);
+        for (double x : v) {
+          if (!(x > 0.0) || !std::isfinite(x)) {
+            fail(dm["foot_contact_kd"], "damping.foot_contact_kd", "must be > 0 and finite");
+          }
+        }
+        for (int i = 0; i < 6; ++i)
+          d.foot_contact_kd(i) = v[static_cast<std::size_t>(i)];
+        d.foot_contact_kd_at = key_of(dm["foot_contact_kd"], "damping.foot_contact_kd");
       }
     }
     // Frame names must be unique (they become model frames).

@@ -67,22 +67,28 @@ TEST(OwnRobot, AFeetOnlyRobotWalksAndRefusesAMotionWithHands) {
 }
 
 // DRC-HUBO (Debian's dart-doc), described from the docs alone (examples/robots/drc_hubo.yaml):
-// walk_flat performed with the bounds (measured 2.08 deg, 3.5 mm), its meshes found
-// through package://drchubo/.
+// walk_flat performed with the bounds (measured 0.83 deg, 1.9 mm), its meshes found
+// through package://drchubo/; and with the realistic sensor noise (seed 1: 1.32 deg, 6.6 mm),
+// which it fell under (at 6.0 s, its roll growing every step) while its feet's rotational damper
+// was the gain rule's 41.9 N m s/rad instead of the description's damping.foot_contact_kd.
 TEST(OwnRobot, DrcHuboWalksOnFlatGround) {
   if (!std::ifstream("/usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf")) {
     GTEST_SKIP() << "DRC-HUBO needs Debian's dart-doc (scripts/deps.sh)";
   }
   const motion::Motion walk = shipped("walk_flat");
-  sim::HumanoidSimOptions opt;
-  opt.robot = std::string(MCPC_SOURCE_DIR) + "/examples/robots/drc_hubo.yaml";
-  opt.controller = sim::humanoid_controller_params(walk);
-  const sim::HumanoidRunResult r = sim::run_humanoid(walk, opt);
-  EXPECT_EQ(sim::humanoid_outcome(r), sim::HumanoidOutcome::kPerformed)
-      << r.fall_reason << " at " << r.fall_time;
-  EXPECT_LE(r.max_tilt_deg, 5.0);
-  EXPECT_LE(r.final_com_error, 0.05);
-  EXPECT_EQ(r.holding, 0);
+  for (const bool noise : {false, true}) {
+    sim::HumanoidSimOptions opt;
+    opt.robot = std::string(MCPC_SOURCE_DIR) + "/examples/robots/drc_hubo.yaml";
+    opt.controller = sim::humanoid_controller_params(walk);
+    opt.sensor_noise = noise;
+    opt.seed = 1;
+    const sim::HumanoidRunResult r = sim::run_humanoid(walk, opt);
+    EXPECT_EQ(sim::humanoid_outcome(r), sim::HumanoidOutcome::kPerformed)
+        << noise << ": " << r.fall_reason << " at " << r.fall_time;
+    EXPECT_LE(r.max_tilt_deg, 5.0) << noise;
+    EXPECT_LE(r.final_com_error, 0.05) << noise;
+    EXPECT_EQ(r.holding, 0) << noise;
+  }
 }
 
 }  // namespace

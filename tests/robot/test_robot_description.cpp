@@ -316,6 +316,13 @@ TEST(RobotDescription, MalformedFilesReportFileLineAndKey) {
   expect_error(kBase + "motion_fit: {spacing: 0.2}\n", 20, "motion_fit.spacing", "unknown key");
   expect_error(kBase + "planner: {inertia: [1, 2]}\n", 20, "planner.inertia", "3 numbers");
   expect_error(kBase + "planner: {inertia: [1, 2, 0]}\n", 20, "planner.inertia", "> 0");
+  expect_error(kBase + "damping: {foot_contact_kd: [1, 2, 3]}\n", 20, "damping.foot_contact_kd",
+               "6 numbers");
+  expect_error(kBase + "damping: {foot_contact_kd: [1, 1, 1, 1, 1, 0]}\n", 20,
+               "damping.foot_contact_kd", "> 0");
+  expect_error(kBase + "damping: {hand_contact_kd: 1}\n", 20, "damping.hand_contact_kd",
+               "unknown key");
+  expect_error(kBase + "damping: 5\n", 20, "damping", "map");
 }
 
 TEST(RobotDescription, ServoClassesScaleWithTheMass) {
@@ -359,6 +366,18 @@ TEST(RobotDescription, TheControllerTakesFramesInertiaAndTheGainRule) {
   EXPECT_EQ(q.controller.damping.limbs[0].contact.kf, DampingGains::contact_phase().kf);
   EXPECT_EQ(q.validator.max_force, 1.4 * paper.validator.max_force);
   EXPECT_EQ(q.validator.max_moment, 1.4 * paper.validator.max_moment);
+  // damping.foot_contact_kd replaces both feet's contact-phase K_d as given (not scaled); the
+  // hands keep Table II's times the rule.
+  const DescribedRobot rd(parse(kBase + "damping: {foot_contact_kd: [1, 2, 3, 4, 5, 6]}\n"));
+  WholeBodyControllerParams pd;
+  apply_robot_description(rd, pd);
+  const Vector6d kd = (Vector6d() << 1, 2, 3, 4, 5, 6).finished();
+  EXPECT_EQ(pd.controller.damping.limbs[0].contact.kd, kd);
+  EXPECT_EQ(pd.controller.damping.limbs[1].contact.kd, kd);
+  EXPECT_EQ(pd.controller.damping.limbs[2].contact.kd,
+            rd.gain_scale() * DampingGains::contact_phase().kd);
+  EXPECT_EQ(pd.controller.damping.limbs[0].non_contact.kd,
+            rd.gain_scale() * DampingGains::non_contact_phase().kd);
   // The humanoid's own file gives a controller that resolves every frame.
   const DescribedRobot h = DescribedRobot::from_file(kRobots + "/mcpc_humanoid.yaml");
   WholeBodyControllerParams ph;

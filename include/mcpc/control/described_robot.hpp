@@ -30,8 +30,9 @@ inline void scale_gains(WholeBodyControllerParams& p, double s) {
 /// Fills `p` from the robot: per limb the end, F/T, payload and grasp frames (absent limbs get
 /// none), the number of limbs driven (up to the last present: 2 without hands), the estimator's
 /// IMU frame, the planner's mass (the model's) and inertia
-/// (DescribedRobot::planner_inertia), then scale_gains(p, gain_scale()). The rest of `p` (the
-/// paper's presets, the IK, the posture) is kept.
+/// (DescribedRobot::planner_inertia), then scale_gains(p, gain_scale()), then the description's
+/// damping.foot_contact_kd when it gives one. The rest of `p` (the paper's presets, the IK, the
+/// posture) is kept.
 inline void apply_robot_description(const robot::DescribedRobot& r, WholeBodyControllerParams& p) {
   for (int l = 0; l < kNumStandardLimbs; ++l) {
     WholeBodyLimbFrames& f = p.limbs[static_cast<std::size_t>(l)];
@@ -54,6 +55,11 @@ inline void apply_robot_description(const robot::DescribedRobot& r, WholeBodyCon
   p.controller.planner.mass = r.model().total_mass();
   p.controller.planner.inertia = r.planner_inertia();
   scale_gains(p, r.gain_scale());
+  const Vector6d& foot_kd = r.description().foot_contact_kd;
+  if (foot_kd.allFinite()) {
+    for (int l = 0; l < 2; ++l)
+      p.controller.damping.limbs[static_cast<std::size_t>(l)].contact.kd = foot_kd;
+  }
 }
 
 }  // namespace mcpc

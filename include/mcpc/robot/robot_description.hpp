@@ -213,6 +213,11 @@ struct RobotDescription {
   /// the posture (its diagonal in the base frame).
   Vector3d planner_inertia = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   DescriptionKey planner_inertia_at;
+  /// Contact-phase damper K_d of both feet (Table II's diag(1e4 x3, 100 x3) in the damping
+  /// control) [N s/m x3, N m s/rad x3], used as given (not scaled by the gain rule). NaN: Table
+  /// II times gain_scale().
+  Vector6d foot_contact_kd = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  DescriptionKey foot_contact_kd_at;
 };
 
 /// Reads and checks a description file (types, ranges, unknown and repeated keys). Throws
