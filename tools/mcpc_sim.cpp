@@ -4,7 +4,7 @@
 //   mcpc-sim [--robot ROBOT.yaml] MOTION.yaml [--out DIR] [--push T,VX,VY] [--mass-error E]
 //            [--noise] [--no-feedback] [--duration S] [--video] [--seed N] [--model-dir DIR]
 //            [--no-plots] [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]
-//            [--mpc-rate HZ [--mpc-steps N] [--mpc-horizon S]]
+//            [--mpc-rate HZ [--mpc-steps N] [--mpc-horizon S]] [--planner preview|mpc]
 //
 // Exit status (docs/mujoco.md): 0 the motion was performed (no fall, the whole run, final
 // |c - c^ref| within --com-tolerance, every figure finite), 1 the robot fell, 2 bad input (the
@@ -44,6 +44,7 @@ constexpr const char* kUsage =
     "                [--fault KIND,T,D[,INDEX,MAGNITUDE]] [--angular-momentum-task]\n"
     "                [--terrain SEED,HEIGHT,TILT] [--no-damping] [--html DIR]\n"
     "                [--html-rate HZ] [--mpc-rate HZ [--mpc-steps N] [--mpc-horizon S]]\n"
+    "                [--planner preview|mpc]\n"
     "  Runs MOTION full body on a robot in MuJoCo and prints a JSON summary.\n"
     "  --robot FILE     robot description (docs/robots.md; default: the mcpc humanoid)\n"
     "  --out DIR        write DIR/<stem>.csv, <stem>.png (plots), <stem>_filmstrip.png, where\n"
@@ -65,6 +66,9 @@ constexpr const char* kUsage =
     "  --mpc-rate HZ    the constrained centroidal MPC (N = --mpc-steps intervals over\n"
     "                   --mpc-horizon s, default 20 over 3 s) replanned at HZ and at every\n"
     "                   contact change feeds the planner's references (docs/mpc.md)\n"
+    "  --planner P      the centroidal planner: preview (the paper's, default) or mpc (the\n"
+    "                   constrained MPC in its place, replanned every control period, or at\n"
+    "                   --mpc-rate HZ >= 1 / --mpc-horizon, from r^d; docs/mpc.md)\n"
     "  --fault K,T,D,.. sensor fault from T s for D s: ft_spike (INDEX limb, MAGNITUDE N),\n"
     "                   imu_nan, frozen_encoder (INDEX joint), dropped_cycles,\n"
     "                   encoder_bias (INDEX joint, MAGNITUDE rad)\n"
@@ -217,6 +221,15 @@ int main(int argc, char** argv) {
       opt.mpc_rate = number(a, value());
       if (!(opt.mpc_rate > 0.0 && opt.mpc_rate <= 1000.0))
         bad("--mpc-rate: must be in (0, 1000] Hz");
+    } else if (a == "--planner") {
+      const std::string p = value();
+      if (p == "preview") {
+        opt.planner = mcpc::sim::CentroidalPlannerKind::kPreview;
+      } else if (p == "mpc") {
+        opt.planner = mcpc::sim::CentroidalPlannerKind::kMpc;
+      } else {
+        bad("--planner: '" + p + "' is not one of preview, mpc");
+      }
     } else if (a == "--mpc-steps") {
       const double n = number(a, value());
       if (!(n >= 1.0 && n <= 250.0) || n != std::floor(n))
@@ -261,6 +274,11 @@ int main(int argc, char** argv) {
     }
   }
   if (motion_path.empty()) bad("no motion file given");
+  if (opt.planner == mcpc::sim::CentroidalPlannerKind::kMpc && opt.mpc_rate > 0.0 &&
+      1.0 / opt.mpc_rate > opt.mpc_horizon) {
+    bad("--mpc-rate: with --planner mpc, 0 < 1 / HZ <= --mpc-horizon (" +
+        std::to_string(opt.mpc_horizon) + " s): a plan is not played beyond its horizon");
+  }
 
   mcpc::motion::Motion motion;
   try {

@@ -68,6 +68,13 @@ void HumanoidSimOptions::validate() const {
   check(mpc_steps >= 1 && mpc_steps <= kMpcMaxHorizonSteps, "mpc_steps", mpc_steps, "in [1, 250]");
   check(std::isfinite(mpc_horizon) && mpc_horizon > 0.0 && mpc_horizon <= 60.0, "mpc_horizon",
         mpc_horizon, "in (0, 60] [s]");
+  check(planner == CentroidalPlannerKind::kPreview || planner == CentroidalPlannerKind::kMpc,
+        "planner", static_cast<int>(planner), "kPreview or kMpc");
+  if (planner == CentroidalPlannerKind::kMpc && mpc_rate > 0.0) {
+    check(1.0 / mpc_rate <= mpc_horizon, "mpc_rate", mpc_rate,
+          "0 (every control period) or >= 1 / mpc_horizon with planner = kMpc (a plan is not "
+          "played beyond its horizon)");
+  }
   terrain.validate("HumanoidSimOptions.terrain");
   if (fault.kind != SensorFault::Kind::kNone) {
     check(std::isfinite(fault.time) && fault.time >= 0.0, "fault.time", fault.time, ">= 0 [s]");

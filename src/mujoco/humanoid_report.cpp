@@ -202,7 +202,12 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"mpc\": {\"updates\": " << r.mpc_updates << ", \"failures\": " << r.mpc_failures
      << ", \"update_p50_us\": " << num(r.mpc_update_p50)
      << ", \"update_max_us\": " << num(r.mpc_update_max) << ", \"total_s\": " << num(r.mpc_total)
-     << "}";
+     << ", \"max_kkt_error\": " << num(r.mpc_max_kkt_error) << "}";
+  os << ", \"planner\": " << json_string(to_string(r.planner));
+  os << ", \"centroidal\": {\"feedback_force\": " << num(r.mean_feedback_force)
+     << ", \"feedback_moment\": " << num(r.mean_feedback_moment)
+     << ", \"com_acceleration\": " << num(r.mean_com_acceleration)
+     << ", \"angular_momentum\": " << num(r.mean_angular_momentum) << "}";
   // Where the robot met its limits (docs/robots.md, "When a motion fails").
   auto stretch = [&](const LimitStretch& x) {
     return "{\"cycles\": " + std::to_string(x.cycles) +

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mcpc/contact/contact_set.hpp"
+#include "mcpc/control/mpc_planner.hpp"
 #include "mcpc/control/mpc_reference.hpp"
 #include "mcpc/math/stats.hpp"
 #include "mcpc/mujoco/grasp.hpp"
@@ -106,6 +107,7 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   robot::Configuration q_prev = loop.controller().commanded_configuration();
   Eigen::VectorXd dv_cmd(model.num_velocities());
   double sum_pf = 0.0, sum_pm = 0.0, sum_df = 0.0, sum_dm = 0.0;
+  double sum_fbf = 0.0, sum_fbm = 0.0, sum_acc = 0.0, sum_am = 0.0;
 #ifdef MCPC_MUJOCO_RENDERER
   const int frame_every = std::max(1, static_cast<int>(std::lround(1.0 / (opt.video_fps * dt))));
   const int film_every = std::max(1, steps / std::max(1, opt.filmstrip_frames - 1));
@@ -185,6 +187,10 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
       sum_pm += dp.tail<3>().norm();
       sum_df += dd.head<3>().norm();
       sum_dm += dd.tail<3>().norm();
+      sum_fbf += co.feedback_wrench.head<3>().norm();
+      sum_fbm += co.feedback_wrench.tail<3>().norm();
+      sum_acc += co.desired_com_acceleration.norm();
+      sum_am += inertia.cwiseProduct(co.desired.euler_rate).norm();
     }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
@@ -380,6 +386,10 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     res.planned_projection_moment = sum_pm / n;
     res.desired_projection_force = sum_df / n;
     res.desired_projection_moment = sum_dm / n;
+    res.mean_feedback_force = sum_fbf / n;
+    res.mean_feedback_moment = sum_fbm / n;
+    res.mean_com_acceleration = sum_acc / n;
+    res.mean_angular_momentum = sum_am / n;
   }
   const auto update_percentile = [&](double p) {
     return update_us.empty()
@@ -389,10 +399,14 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   res.update_p50 = update_percentile(50.0);
   res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
-  if (const MpcReferenceSource* mpc = loop.mpc()) {
+  res.planner = opt.planner;
+  const MpcReferenceSource* mpc = loop.mpc();
+  const MpcPlanner* mpc_planner = loop.mpc_planner();
+  if (mpc != nullptr || mpc_planner != nullptr) {
     const std::vector<double>& mt = loop.mpc_update_times();
-    res.mpc_updates = mpc->updates();
-    res.mpc_failures = mpc->failures();
+    res.mpc_updates = mpc != nullptr ? mpc->updates() : mpc_planner->updates();
+    res.mpc_failures = mpc != nullptr ? mpc->failures() : mpc_planner->failures();
+    res.mpc_max_kkt_error = mpc_planner != nullptr ? mpc_planner->max_kkt_error() : 0.0;
     res.mpc_update_p50 =
         mt.empty() ? 0.0 : math::percentile(mt, 50.0, math::PercentileMethod::kNearestIndex);
     res.mpc_update_max = mt.empty() ? 0.0 : *std::max_element(mt.begin(), mt.end());

@@ -13,6 +13,7 @@
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/control/motion_input.hpp"
+#include "mcpc/control/mpc_planner.hpp"
 #include "mcpc/control/mpc_reference.hpp"
 #include "mcpc/mujoco/grasp.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
@@ -176,7 +177,8 @@ struct HumanoidLoop::Impl {
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
   robot::Configuration start;               // the initial posture search's solution
-  std::unique_ptr<MpcReferenceSource> mpc;  // HumanoidSimOptions::mpc_rate > 0
+  std::unique_ptr<MpcReferenceSource> mpc;  // HumanoidSimOptions::mpc_rate > 0, preview planner
+  std::unique_ptr<MpcPlanner> mpc_planner;  // HumanoidSimOptions::planner = kMpc
   std::vector<double> mpc_times;            // [us] per solve (reserved)
   // The planner's references: the MPC's plan, or the motion's own.
   const CentroidalReferenceSource& references() const noexcept {
@@ -186,6 +188,7 @@ struct HumanoidLoop::Impl {
 
 const GraspManager* HumanoidLoop::grasps() const noexcept { return impl_->grasps.get(); }
 const MpcReferenceSource* HumanoidLoop::mpc() const noexcept { return impl_->mpc.get(); }
+const MpcPlanner* HumanoidLoop::mpc_planner() const noexcept { return impl_->mpc_planner.get(); }
 const std::vector<double>& HumanoidLoop::mpc_update_times() const noexcept {
   return impl_->mpc_times;
 }
@@ -361,7 +364,19 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
   const WholeBodyInput& first = impl_->input.update(t0_);
-  if (opt.mpc_rate > 0.0) {
+  if (opt.planner == CentroidalPlannerKind::kMpc) {
+    MpcPlannerParams mp;
+    mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
+    mp.mpc.horizon_steps = opt.mpc_steps;
+    mp.mpc.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
+    mp.mpc.max_iterations = 200;
+    mp.rate = opt.mpc_rate;
+    impl_->mpc_planner = std::make_unique<MpcPlanner>(impl_->fitted, impl_->input.references(), mp);
+    impl_->mpc_planner->set_environment_motion_known(opt.controller_knows_environment_motion);
+    const double duration = opt.end_time(impl_->fitted) - t0_;
+    const double rate = opt.mpc_rate > 0.0 ? opt.mpc_rate : 1.0 / dt_;
+    impl_->mpc_times.reserve(static_cast<std::size_t>(2.0 * duration * rate) + 1024);
+  } else if (opt.mpc_rate > 0.0) {
     MpcReferenceParams mp;
     mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
     mp.mpc.horizon_steps = opt.mpc_steps;
@@ -451,6 +466,18 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
                                          std::chrono::steady_clock::now() - a)
                                          .count()));
     }
+  }
+  if (impl_->mpc_planner) {  // the MPC in place of the preview planner
+    const WholeBodyOutput& o = wbc_->update(sensors_, in, *impl_->mpc_planner);
+    if (impl_->mpc_planner->solved_last() &&
+        impl_->mpc_times.size() < impl_->mpc_times.capacity()) {
+      impl_->mpc_times.push_back(impl_->mpc_planner->last_solve_us());
+    }
+    robot_->write(o.command);
+    robot_->advance();
+    t_ += dt_;
+    if (impl_->grasps) impl_->grasps->update(t_);
+    return o;
   }
   const WholeBodyOutput& o = wbc_->update(sensors_, in, impl_->references());
   robot_->write(o.command);

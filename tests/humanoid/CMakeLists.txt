@@ -7,6 +7,10 @@ if(TARGET mcpc_mujoco)
   # (ctest -L invariance to run them alone).
   mcpc_add_gtest(test_humanoid_invariance SOURCES test_invariance.cpp LIBS mcpc::mujoco
                  LABELS "invariance;full_body")
+  # The constrained MPC in place of the preview planner (Sec. V-G, docs/mpc.md): walk_flat's
+  # first seconds in closed loop, about 5 s.
+  mcpc_add_gtest(test_humanoid_mpc SOURCES test_mpc_planner.cpp LIBS mcpc::mujoco
+                 LABELS "full_body")
   # The whole-body worst case per full-body motion (issue 31): IK work counted per cycle, one
   # test per motion (about 2-5 s each).
   mcpc_add_gtest(test_humanoid_worst_case SOURCES test_worst_case.cpp LIBS mcpc::mujoco

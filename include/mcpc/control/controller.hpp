@@ -200,6 +200,12 @@ class Controller {
   /// One control period (params().planner.control_dt). noexcept, allocation-free.
   const ControllerOutput& update(const ControllerInput& input,
                                  const CentroidalReferenceSource& references) noexcept;
+  /// One control period with `plans` in place of the preview planner (steps 1-2 of the file
+  /// comment): its plan from r^d over the period is projected, integrated and stabilized as the
+  /// preview plan is. The preview planner is not stepped (planner().state() follows r^d,
+  /// planner().time() stays at the reset's). noexcept, allocation-free if plans.plan() is.
+  const ControllerOutput& update(const ControllerInput& input,
+                                 CentroidalPlanSource& plans) noexcept;
 
   const ControllerOutput& output() const noexcept { return out_; }
   const ControllerParams& params() const noexcept { return params_; }
@@ -213,6 +219,10 @@ class Controller {
 
  private:
   const char* check(const ControllerInput& input) noexcept;
+  /// Both update()s: exactly one of `references` (preview planner) and `plans` is non-null.
+  const ControllerOutput& update_with(const ControllerInput& input,
+                                      const CentroidalReferenceSource* references,
+                                      CentroidalPlanSource* plans) noexcept;
   /// Pulls the samples the planner needs; the first after a reset also puts the planner's Euler
   /// angles on the branch of that sample (each angle moved by a multiple of 2 pi, the same
   /// rotation): a heading near +-180 deg read as -pi + e against a reference of pi - e made the

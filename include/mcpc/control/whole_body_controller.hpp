@@ -244,6 +244,10 @@ class WholeBodyController {
   /// One control period. noexcept, allocation-free.
   const WholeBodyOutput& update(const SensorReadings& sensors, const WholeBodyInput& input,
                                 const CentroidalReferenceSource& references) noexcept;
+  /// The same with `plans` in place of the preview planner (Controller::update with a plan
+  /// source). noexcept, allocation-free if plans.plan() is.
+  const WholeBodyOutput& update(const SensorReadings& sensors, const WholeBodyInput& input,
+                                CentroidalPlanSource& plans) noexcept;
 
   const WholeBodyOutput& output() const noexcept { return out_; }
   const ControllerOutput& controller_output() const noexcept { return controller_.output(); }
@@ -258,6 +262,10 @@ class WholeBodyController {
   int limb_frame(int limb) const noexcept { return end_frame_[static_cast<std::size_t>(limb)]; }
 
  private:
+  /// Both update()s: exactly one of `references` and `plans` is non-null.
+  const WholeBodyOutput& update_with(const SensorReadings& sensors, const WholeBodyInput& input,
+                                     const CentroidalReferenceSource* references,
+                                     CentroidalPlanSource* plans) noexcept;
   /// Both reset()s: `references` may be null (the horizon is then pulled by the first update).
   bool reset_from(const SensorReadings& sensors, const WholeBodyInput& input, double t0,
                   const CentroidalReferenceSource* references,

@@ -13,8 +13,8 @@
 // where n_k is the moment about the CoM. The exact moment about the CoM, sum (p - c) x f + n, is
 // bilinear in (c, f); as the preview planner does (its moment is taken about its own planned
 // CoM, and the projection of eq. 9 uses that point), the MPC takes it about a known point: the
-// reference CoM, m_k = (c^ref(t_k) + c^ref(t_k+1)) / 2 (the initial CoM for t_0). The problem is
-// then linear in lambda.
+// reference CoM, m_k = (c^ref(t_k) + c^ref(t_k+1)) / 2 (the initial CoM for t_0), or a point the
+// caller gives (set_moment_point). The problem is then linear in lambda.
 //
 // Cost (the same references and Table I weights as the preview planner, eq. 4), summed over the
 // samples:
@@ -160,6 +160,12 @@ class CentroidalMpc {
   bool set_sample(int k, const contact::ContactSet& contacts,
                   const CentroidalReference& ref) noexcept;
 
+  /// Takes the moments of interval k about `point` [m] (world) instead of the reference CoM
+  /// m_k of the file comment, until set_sample(k, ...) is called again (e.g. the CoM of the
+  /// previous plan in a receding horizon). Returns false, and changes nothing, for k outside
+  /// [0, N) or a non-finite point (or one beyond kMaxPlanMagnitude). noexcept, no allocation.
+  bool set_moment_point(int k, const Vector3d& point) noexcept;
+
   /// Solves over the horizon set by set_sample() from `initial` (its CoM, velocity and
   /// acceleration, Euler angles and rates) at t_0. warm_start: start from the previous solve's
   /// dual point (if there was a valid one). noexcept, no allocation.
@@ -249,15 +255,17 @@ class CentroidalMpc {
   int total_cols_ = 0;
   Eigen::MatrixXd gm_;  // 6 x (N maxg): G, moments about m_k, compact
   std::vector<Vector3d> moment_points_;
-  Eigen::VectorXd colnorm_;             // n_j (compact)
-  Eigen::VectorXd gtr_;                 // G^T r (compact)
-  Eigen::VectorXd lambda_;              // (compact)
-  Eigen::VectorXd grad_;                // (compact)
-  Eigen::VectorXd gtd_;                 // G^T d of the line search (compact)
-  Eigen::VectorXd best_;                // lambda of the best certificate (compact)
-  std::vector<unsigned char> passive_;  // (compact)
-  Eigen::VectorXd rhs_;                 // H q (6N)
-  Eigen::VectorXd qv_;                  // q (6N)
+  std::vector<Vector3d> point_override_;     // set_moment_point()
+  std::vector<unsigned char> has_override_;  // (per interval)
+  Eigen::VectorXd colnorm_;                  // n_j (compact)
+  Eigen::VectorXd gtr_;                      // G^T r (compact)
+  Eigen::VectorXd lambda_;                   // (compact)
+  Eigen::VectorXd grad_;                     // (compact)
+  Eigen::VectorXd gtd_;                      // G^T d of the line search (compact)
+  Eigen::VectorXd best_;                     // lambda of the best certificate (compact)
+  std::vector<unsigned char> passive_;       // (compact)
+  Eigen::VectorXd rhs_;                      // H q (6N)
+  Eigen::VectorXd qv_;                       // q (6N)
   Eigen::VectorXd r_, rn_, dir_, trial_, tmp_, tmp2_, w_;  // 6N
   Eigen::VectorXd xa_, ya_, da_;                           // one axis: N, N, 3N
   // 6N x 6N: K, then its Cholesky factor L (lower triangle), by rows.

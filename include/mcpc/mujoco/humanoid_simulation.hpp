@@ -23,9 +23,26 @@
 
 namespace mcpc {
 class MpcReferenceSource;  // mcpc/control/mpc_reference.hpp
+class MpcPlanner;          // mcpc/control/mpc_planner.hpp
 }  // namespace mcpc
 
 namespace mcpc::sim {
+
+/// The centroidal planner of a run (HumanoidSimOptions::planner).
+enum class CentroidalPlannerKind {
+  kPreview,  ///< the paper's preview control (eq. 5) and projection (eq. 9)
+  kMpc,      ///< the constrained centroidal MPC in its place (Sec. V-G, control/mpc_planner.hpp)
+};
+/// "preview", "mpc" ("unknown" otherwise).
+constexpr const char* to_string(CentroidalPlannerKind k) noexcept {
+  switch (k) {
+    case CentroidalPlannerKind::kPreview:
+      return "preview";
+    case CentroidalPlannerKind::kMpc:
+      return "mpc";
+  }
+  return "unknown";
+}
 
 /// Where the humanoid's files are: `dir`/mcpc_humanoid.urdf and `dir`/mcpc_humanoid_robot.xml.
 /// The default is the source tree's examples/models when it exists, else the installed copy
@@ -112,9 +129,14 @@ struct HumanoidSimOptions {
   /// Frames per second of a browser replay (HumanoidRunResult::replay, mcpc/mujoco/replay.hpp,
   /// docs/viewer.md), rounded to a whole number of control periods; 0: none.
   double replay_rate = 0.0;
-  /// > 0: the constrained centroidal MPC, replanned at this rate [Hz] and at every change of C^d
-  /// from the planner's state, feeds the preview planner's references (the paper's future work:
-  /// control/mpc_reference.hpp, docs/mpc.md); 0: the motion's references (the paper).
+  /// The centroidal planner. kMpc: the constrained MPC plans in place of the preview planner
+  /// (control/mpc_planner.hpp, docs/mpc.md), replanned every control period (mpc_rate = 0) or
+  /// at mpc_rate (1 / mpc_rate at most mpc_horizon), at every change of C^d, from r^d.
+  CentroidalPlannerKind planner = CentroidalPlannerKind::kPreview;
+  /// planner = kPreview: > 0: the constrained centroidal MPC, replanned at this rate [Hz] and at
+  /// every change of C^d from the planner's state, feeds the preview planner's references (the
+  /// paper's future work: control/mpc_reference.hpp, docs/mpc.md); 0: the motion's references
+  /// (the paper). planner = kMpc: the MPC planner's rate (above).
   double mpc_rate = 0.0;
   int mpc_steps = 20;        ///< the MPC's intervals N, in [1, 250]
   double mpc_horizon = 3.0;  ///< the MPC's horizon [s], N intervals of mpc_horizon / N
@@ -243,10 +265,19 @@ struct HumanoidRunResult {
   /// projection and the same for the desired resultant (force [N], moment [N m]).
   double planned_projection_force = 0.0, planned_projection_moment = 0.0;
   double desired_projection_force = 0.0, desired_projection_moment = 0.0;
-  /// HumanoidSimOptions::mpc_rate > 0: MPC solves, those that did not converge (the motion's
-  /// references were used until the next one), time per solve p50 and max [us], total [s].
+  /// Sec. V-G, means over the run: |dw| of the centroidal feedback (eq. 11; force [N], moment
+  /// [N m]), |c''^d| [m/s^2] and |I alpha'^d| (the angular momentum of r^d under the
+  /// approximation (6)) [kg m^2/s].
+  double mean_feedback_force = 0.0, mean_feedback_moment = 0.0;
+  double mean_com_acceleration = 0.0, mean_angular_momentum = 0.0;
+  /// The planner (HumanoidSimOptions::planner).
+  CentroidalPlannerKind planner = CentroidalPlannerKind::kPreview;
+  /// HumanoidSimOptions::mpc_rate > 0 or planner = kMpc: MPC solves, those that did not
+  /// converge (the motion's references, or the MPC planner's last converged plan, were used
+  /// until the next one), time per solve p50 and max [us], total [s], and the largest relative
+  /// KKT error of the converged solves (planner = kMpc).
   int mpc_updates = 0, mpc_failures = 0;
-  double mpc_update_p50 = 0.0, mpc_update_max = 0.0, mpc_total = 0.0;
+  double mpc_update_p50 = 0.0, mpc_update_max = 0.0, mpc_total = 0.0, mpc_max_kkt_error = 0.0;
   /// The joints that met their force or position limits (JointLimitMonitor, ground truth), the
   /// longest torque saturation first (then the longest stay on the range).
   std::vector<JointLimitHits> joint_limits;
@@ -291,6 +322,10 @@ class HumanoidLoop {
   /// The MPC feeding the planner's references (nullptr unless HumanoidSimOptions::mpc_rate > 0),
   /// and the time of each of its solves so far [us].
   const MpcReferenceSource* mpc() const noexcept;
+  /// The MPC planning in place of the preview planner (nullptr unless HumanoidSimOptions::planner
+  /// is kMpc).
+  const MpcPlanner* mpc_planner() const noexcept;
+  /// The time of each MPC solve so far, of either of the two above [us].
   const std::vector<double>& mpc_update_times() const noexcept;
   /// The start: the configuration the initial posture search solved (CoM and base orientation
   /// of the first reference, the first contacts and ready hands on their targets within 0.1 mm

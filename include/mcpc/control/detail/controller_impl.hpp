@@ -247,6 +247,17 @@ MCPC_INLINE const char* Controller::check(const ControllerInput& in) noexcept {
 
 MCPC_INLINE const ControllerOutput& Controller::update(
     const ControllerInput& in, const CentroidalReferenceSource& references) noexcept {
+  return update_with(in, &references, nullptr);
+}
+
+MCPC_INLINE const ControllerOutput& Controller::update(const ControllerInput& in,
+                                                       CentroidalPlanSource& plans) noexcept {
+  return update_with(in, nullptr, &plans);
+}
+
+MCPC_INLINE const ControllerOutput& Controller::update_with(
+    const ControllerInput& in, const CentroidalReferenceSource* references,
+    CentroidalPlanSource* plans) noexcept {
   const Clock::time_point t_start = Clock::now();
   if (!initialized_) {
     out_.status = ControllerStatus::kNotInitialized;
@@ -264,11 +275,13 @@ MCPC_INLINE const ControllerOutput& Controller::update(
   const contact::ContactSet& contacts = *in.contacts;
 
   // 1. Newly visible horizon samples.
-  pull_references(references);
+  if (references != nullptr) pull_references(*references);
   const Clock::time_point t_ref = Clock::now();
 
-  // 2. Preview control, eq. (5): r^p and w^p (moment about c^p).
-  const PlannerOutput plan = planner_.step();
+  // 2. Preview control, eq. (5): r^p and w^p (moment about c^p); or the plan source's plan
+  // from r^d over this period.
+  const PlannerOutput plan =
+      references != nullptr ? planner_.step() : plans->plan(out_.time, dt, desired_);
   const Clock::time_point t_plan = Clock::now();
 
   // 3. Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].

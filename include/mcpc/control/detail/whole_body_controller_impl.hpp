@@ -567,6 +567,18 @@ MCPC_INLINE void WholeBodyController::hold(const char* why) noexcept {
 MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     const SensorReadings& sensors, const WholeBodyInput& input,
     const CentroidalReferenceSource& references) noexcept {
+  return update_with(sensors, input, &references, nullptr);
+}
+
+MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
+    const SensorReadings& sensors, const WholeBodyInput& input,
+    CentroidalPlanSource& plans) noexcept {
+  return update_with(sensors, input, nullptr, &plans);
+}
+
+MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
+    const SensorReadings& sensors, const WholeBodyInput& input,
+    const CentroidalReferenceSource* references, CentroidalPlanSource* plans) noexcept {
   const Clock::time_point t_start = Clock::now();
   out_.times = WholeBodyStageTimes{};
   if (!initialized_) {
@@ -652,7 +664,8 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update(
     }
     c.measured_wrench = out_.measured_wrench[li];
   }
-  const ControllerOutput& co = controller_.update(cin_, references);
+  const ControllerOutput& co = references != nullptr ? controller_.update(cin_, *references)
+                                                     : controller_.update(cin_, *plans);
   const Clock::time_point t_ctrl = Clock::now();
   out_.times.controller = micros(t_est, t_ctrl);
   if (co.status == ControllerStatus::kInvalidInput ||

@@ -100,6 +100,8 @@ MCPC_INLINE CentroidalMpc::CentroidalMpc(const Params& params)
   origin_.setZero(3, cols);
   gm_.setZero(6, cols);
   moment_points_.assign(n, Vector3d::Zero());
+  point_override_.assign(n, Vector3d::Zero());
+  has_override_.assign(n, 0);
   colnorm_.setZero(cols);
   gtr_.setZero(cols);
   lambda_.setZero(cols);
@@ -166,6 +168,7 @@ MCPC_INLINE bool CentroidalMpc::set_sample(int k, const contact::ContactSet& con
     return false;
   }
   refs_[ks] = ref;
+  has_override_[ks] = 0;
   const Eigen::Index base = static_cast<Eigen::Index>(k) * maxg_;
   Eigen::Index c = 0;
   for (int i = 0; i < contacts.size(); ++i) {
@@ -182,6 +185,16 @@ MCPC_INLINE bool CentroidalMpc::set_sample(int k, const contact::ContactSet& con
   return true;
 }
 
+MCPC_INLINE bool CentroidalMpc::set_moment_point(int k, const Vector3d& point) noexcept {
+  if (k < 0 || k >= n_ || !point.allFinite() || point.cwiseAbs().maxCoeff() > kMaxPlanMagnitude) {
+    return false;
+  }
+  const auto ks = static_cast<std::size_t>(k);
+  point_override_[ks] = point;
+  has_override_[ks] = 1;
+  return true;
+}
+
 MCPC_INLINE Vector6d CentroidalMpc::resultant_wrench(int k) const noexcept {
   Vector6d w = contact_wrench(k);
   w(2) -= params_.mass * kGravity;
@@ -193,7 +206,8 @@ MCPC_INLINE void CentroidalMpc::build_generators() noexcept {
   for (int k = 0; k < n_; ++k) {
     const auto ks = static_cast<std::size_t>(k);
     const Vector3d prev = k == 0 ? anchor_ : refs_[ks - 1].com;
-    const Vector3d mk = 0.5 * (prev + refs_[ks].com);
+    const Vector3d mk =
+        has_override_[ks] ? point_override_[ks] : Vector3d(0.5 * (prev + refs_[ks].com));
     moment_points_[ks] = mk;
     offset_[ks] = off;
     const Eigen::Index base = static_cast<Eigen::Index>(k) * maxg_;
