@@ -58,6 +58,33 @@ sim(2 "${MOTION}" --duration 1e7)
 sim(2 "${MOTION}" --duration nan)
 sim(2 "${MOTION}" --com-tolerance 0)
 
+# The planner (docs/mpc.md): an unknown one, a missing value and an MPC planner's rate whose
+# period exceeds the MPC's horizon are bad input whose message names the flag; a short run with
+# the MPC planner says so in its summary.
+function(refused flag)
+  execute_process(COMMAND ${EXE} "${MOTION}" ${ARGN} --out "${WORK}/out" --no-plots
+                  WORKING_DIRECTORY "${WORK}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 2 OR NOT out STREQUAL "" OR NOT err MATCHES "^mcpc-sim: ${flag}[: ]")
+    message(FATAL_ERROR "mcpc-sim ${ARGN}: exit ${rc}, expected 2 naming ${flag}\n${out}${err}")
+  endif()
+endfunction()
+refused("--planner" --planner foo)
+refused("--planner" --planner)
+refused("--mpc-rate" --planner mpc --mpc-rate 0.2)
+refused("--mpc-rate" --planner mpc --mpc-rate 2 --mpc-horizon 0.4)
+sim(0 "${MOTION}" --planner mpc --duration 0.3)
+string(JSON planner GET "${last_out}" planner)
+string(JSON solves GET "${last_out}" mpc updates)
+if(NOT planner STREQUAL "mpc" OR NOT solves EQUAL 150)  # every 2 ms cycle of 0.3 s
+  message(FATAL_ERROR "--planner mpc: planner ${planner}, ${solves} MPC solves (expected 150)")
+endif()
+sim(0 "${MOTION}" --planner preview --duration 0.3)
+string(JSON planner GET "${last_out}" planner)
+if(NOT planner STREQUAL "preview")
+  message(FATAL_ERROR "--planner preview: planner ${planner}")
+endif()
+
 # A name with control characters, quotes, backslashes and bytes that are not UTF-8: the JSON
 # still parses and gives the name back.
 file(READ "${MOTION}" text)
