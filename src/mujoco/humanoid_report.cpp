@@ -207,7 +207,10 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"centroidal\": {\"feedback_force\": " << num(r.mean_feedback_force)
      << ", \"feedback_moment\": " << num(r.mean_feedback_moment)
      << ", \"com_acceleration\": " << num(r.mean_com_acceleration)
-     << ", \"angular_momentum\": " << num(r.mean_angular_momentum) << "}";
+     << ", \"angular_momentum\": " << num(r.mean_angular_momentum)
+     << ", \"planner_us\": {\"p50\": " << num(r.planner_p50) << ", \"max\": " << num(r.planner_max)
+     << ", \"total_s\": " << num(r.planner_total) << "}, \"control_p50_us\": " << num(r.control_p50)
+     << "}";
   // Where the robot met its limits (docs/robots.md, "When a motion fails").
   auto stretch = [&](const LimitStretch& x) {
     return "{\"cycles\": " + std::to_string(x.cycles) +

@@ -96,6 +96,9 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   res.log.reserve(static_cast<std::size_t>(steps / res.log_every + 1));
   std::vector<double> update_us;
   update_us.reserve(static_cast<std::size_t>(steps));
+  std::vector<double> planner_us, control_us;  // Sec. V-G: the planner stage, Table IV's total
+  planner_us.reserve(static_cast<std::size_t>(steps));
+  control_us.reserve(static_cast<std::size_t>(steps));
   std::array<double, kNumStandardLimbs> wrench_sq{};
   std::array<int, kNumStandardLimbs> wrench_n{};
   // Sec. V-F and V-G accumulators (evaluation).
@@ -133,6 +136,8 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     const GroundTruth& gt = robot.ground_truth();
     limits.sample(robot.data(), t + dt, dt);
     const ControllerOutput& co = loop.controller().controller_output();
+    planner_us.push_back(co.times.reference + co.times.preview);
+    control_us.push_back(co.times.total);
     HumanoidSample s;
     s.t = t + dt;
     s.com_ref = timeline.sample(s.t).com;
@@ -400,6 +405,13 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
   res.update_p99 = update_percentile(99.0);
   res.update_max = update_us.empty() ? 0.0 : *std::max_element(update_us.begin(), update_us.end());
   res.planner = opt.planner;
+  if (!planner_us.empty()) {
+    res.planner_p50 = math::percentile(planner_us, 50.0, math::PercentileMethod::kNearestIndex);
+    res.planner_max = *std::max_element(planner_us.begin(), planner_us.end());
+    for (const double us : planner_us)
+      res.planner_total += 1e-6 * us;
+    res.control_p50 = math::percentile(control_us, 50.0, math::PercentileMethod::kNearestIndex);
+  }
   const MpcReferenceSource* mpc = loop.mpc();
   const MpcPlanner* mpc_planner = loop.mpc_planner();
   if (mpc != nullptr || mpc_planner != nullptr) {

@@ -392,6 +392,38 @@ TEST(CentroidalMpc, PaperContactSetsMeetKkt) {
   }
 }
 
+// set_moment_point (the MPC planner's receding linearization, control/mpc_planner.hpp): the
+// interval's generators are taken about the given point (moment_point(k) and G_k: a force-only
+// generator shifted by (m_k - p) x f), the solve still meets the KKT conditions of the problem so
+// built, and set_sample() forgets the point; bad points are refused and change nothing.
+TEST(CentroidalMpc, MomentPointsGivenByTheCaller) {
+  Problem p = ladder_problem(12, 1.8, 12);
+  CentroidalMpc mpc(p.params);
+  set_horizon(mpc, p);
+  ASSERT_EQ(mpc.solve(p.initial, false).status, MpcStatus::kConverged);
+  const Vector3d m3 = mpc.moment_point(3);
+  const Eigen::MatrixXd g3 = mpc.generators(3);
+  const Vector3d point = m3 + Vector3d(0.03, -0.02, 0.05);
+  EXPECT_TRUE(mpc.set_moment_point(3, point));
+  EXPECT_FALSE(mpc.set_moment_point(12, point));
+  EXPECT_FALSE(mpc.set_moment_point(-1, point));
+  EXPECT_FALSE(mpc.set_moment_point(4, Vector3d(std::nan(""), 0.0, 0.0)));
+  EXPECT_FALSE(mpc.set_moment_point(4, Vector3d(1e300, 0.0, 0.0)));
+  ASSERT_EQ(mpc.solve(p.initial, false).status, MpcStatus::kConverged);
+  EXPECT_EQ(mpc.moment_point(3), point);
+  EXPECT_EQ(mpc.moment_point(4), 0.5 * (p.refs[3].com + p.refs[4].com));  // the default
+  const Eigen::MatrixXd g = mpc.generators(3);
+  ASSERT_EQ(g.cols(), g3.cols());
+  for (Eigen::Index j = 0; j < g.cols(); ++j) {
+    const Vector6d expected = shift_moment(g3.col(j), m3, point);
+    EXPECT_LE((g.col(j) - expected).norm(), 1e-12 * (1.0 + expected.norm())) << j;
+  }
+  expect_kkt(mpc, kMpcKktTolerance, "moment point");
+  set_horizon(mpc, p);  // set_sample forgets it
+  ASSERT_EQ(mpc.solve(p.initial, false).status, MpcStatus::kConverged);
+  EXPECT_EQ(mpc.moment_point(3), m3);
+}
+
 // Standing still on the ladder set: the reference (CoM at rest where it is) is feasible, so the
 // unregularized optimum is the static wrench w0 = [0 0 m g 0 0 0] about the CoM in every interval
 // with zero tracking cost. For any lambda0 >= 0 with G lambda0 = w0, f(lambda*) <= f(lambda0) =

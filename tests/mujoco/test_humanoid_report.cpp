@@ -307,6 +307,11 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "angular_momentum",
                           "projection_error",
                           "mpc",
+                          "planner",
+                          "centroidal",
+                          "planner_us",
+                          "control_p50_us",
+                          "max_kkt_error",
                           "joint_limits"}) {
     EXPECT_NE(j.find("\"" + std::string(key) + "\": "), std::string::npos) << key;
   }

@@ -270,6 +270,10 @@ struct HumanoidRunResult {
   /// approximation (6)) [kg m^2/s].
   double mean_feedback_force = 0.0, mean_feedback_moment = 0.0;
   double mean_com_acceleration = 0.0, mean_angular_momentum = 0.0;
+  /// Time per cycle of the planner stage (ControllerOutput::times.reference + preview: the
+  /// preview planner's pull and step, or the MPC planner's plan() with its solve) p50 and max
+  /// [us] and its sum [s]; and of the centroidal control (times.total, Table IV) p50 [us].
+  double planner_p50 = 0.0, planner_max = 0.0, planner_total = 0.0, control_p50 = 0.0;
   /// The planner (HumanoidSimOptions::planner).
   CentroidalPlannerKind planner = CentroidalPlannerKind::kPreview;
   /// HumanoidSimOptions::mpc_rate > 0 or planner = kMpc: MPC solves, those that did not
