@@ -15,6 +15,13 @@
 // The controller integrates r^d from the projected wrench as it does for the preview plan; the
 // next solve starts from that r^d.
 //
+// Moments (CentroidalMpc::set_moment_point): interval 0 about r^d's CoM moved on by its velocity
+// over half the time until the next solve (dt with rate = 0), every later interval about the
+// last converged plan's CoM in its middle where that plan reaches, else the MPC's default (the
+// reference CoM). With the reference CoM throughout, the moment about the robot's CoM of the
+// wrench the MPC planned was off by (m_k - c^p) x f, up to 20 N m on walk_flat, which tilted it
+// by 13 deg (docs/mpc.md).
+//
 // A solve that does not converge (MpcStatus other than kConverged) is counted and its answer
 // dropped: the previous converged plan is played on (its contacts are the old ones: the
 // projection then does what it does for the preview plan). Before the first converged plan
