@@ -196,18 +196,27 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
   // (detection on, cycles unloaded before the force, the force / m g): held; off: followed; a
   // force 0.04 s after the lift-off (a scuff of the sole leaving the floor) is no touchdown:
   // followed; 0.1 m g, above touchdown_force_fraction but below early_touchdown_force_fraction
-  // (what a swinging foot's payload inertia reads), is no touchdown either: followed.
+  // (what a swinging foot's payload inertia reads), is no touchdown either: followed; with
+  // early_touchdown_force_fraction at 0.01, 0.02 m g (20.6 N) is still below 5 times the foot's
+  // 0.6 kg payload weight (29.4 N): followed.
   struct Case {
     bool detect;
     int unloaded;
     double force_fraction;
+    double early_fraction;
   };
   const double touch = 300.0 / mg;
-  for (const auto& [detect, unloaded, force_fraction] :
-       {Case{true, 60, touch}, Case{false, 60, touch}, Case{true, 20, touch},
-        Case{true, 60, 0.1}}) {
+  const double early = WholeBodyControllerParams{}.early_touchdown_force_fraction;
+  for (const auto& [detect, unloaded, force_fraction, early_fraction] :
+       {Case{true, 60, touch, early}, Case{false, 60, touch, early}, Case{true, 20, touch, early},
+        Case{true, 60, 0.1, early}, Case{true, 60, 0.02, 0.01}}) {
     WholeBodyControllerParams p;
+    p.early_touchdown_force_fraction = early_fraction;
     if (!detect) p.early_touchdown_depth = std::numeric_limits<double>::infinity();
+    double payload = 0.0;
+    for (const std::string& f : p.limbs[1].payload)
+      payload += st.m.frame(st.m.frame_index(f)).mass;
+    ASSERT_GT(payload, 0.0);
     WholeBodyController wbc(st.m, humanoid_layout(), p);
     std::array<Vector6d, 4> env = st.env;
     env[0](2) = mg;
@@ -228,7 +237,7 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
     }
     // The IK meets a reachable sole target to well below 1 mm after 100 cycles at rest.
     const bool held = detect && unloaded >= 50 &&
-                      force_fraction > p.early_touchdown_force_fraction;
+                      force_fraction * mg > std::max(early_fraction * mg, 5.0 * payload * kGravity);
     const double expected = foot.z() - (held ? p.early_touchdown_depth : 0.02);
     EXPECT_NEAR(commanded_sole_z(wbc), expected, 5e-4)
         << detect << " " << unloaded << " " << force_fraction;
