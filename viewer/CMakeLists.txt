@@ -38,5 +38,21 @@ if(MCPC_BUILD_TESTS AND MCPC_NODE)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/test/browser/run_browser_test.cmake)
     set_tests_properties(viewer_browser PROPERTIES TIMEOUT 900
                          SKIP_REGULAR_EXPRESSION "mcpc-viewer browser test skipped")
+    # scripts/replays.sh over a folder of two motions: walk_flat's first 0.4 s gets its replay
+    # folder, the centroidal-only cartwheel is reported without one.
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/esbuild/package.json)
+      set(MCPC_REPLAY_MOTIONS ${CMAKE_CURRENT_BINARY_DIR}/replay_motions)
+      file(MAKE_DIRECTORY ${MCPC_REPLAY_MOTIONS})
+      file(COPY ${PROJECT_SOURCE_DIR}/examples/motions/walk_flat.yaml
+                ${PROJECT_SOURCE_DIR}/examples/motions/cartwheel.yaml
+           DESTINATION ${MCPC_REPLAY_MOTIONS})
+      add_test(NAME viewer_replays_script
+               COMMAND ${PROJECT_SOURCE_DIR}/scripts/replays.sh
+                       ${CMAKE_CURRENT_BINARY_DIR}/replays --motions ${MCPC_REPLAY_MOTIONS}
+                       -- --duration 0.4)
+      set_tests_properties(viewer_replays_script PROPERTIES
+        ENVIRONMENT "MCPC_BUILD_DIR=${PROJECT_BINARY_DIR}"
+        PASS_REGULAR_EXPRESSION "cartwheel +no replay \\(exit 2\\): motion 'cartwheel' is centroidal-only.*walk_flat +(performed|not_performed) +[0-9.]+[KM].*replays.sh: 1 replays in")
+    endif()
   endif()
 endif()
