@@ -152,6 +152,16 @@ class Reader {
     return v;
   }
 
+  // `count` numbers, each > 0 and finite.
+  std::vector<double> positive_numbers(const YAML::Node& n, const std::string& key,
+                                       std::size_t count) const {
+    std::vector<double> v = numbers(n, key, count);
+    for (double x : v) {
+      if (!(x > 0.0) || !std::isfinite(x)) fail(n, key, "must be > 0 and finite");
+    }
+    return v;
+  }
+
   std::vector<std::string> names(const YAML::Node& n, const std::string& key) const {
     std::vector<std::string> out;
     if (n.IsScalar() && !n.Scalar().empty()) {
@@ -510,10 +520,7 @@ class Reader {
       require_map(p, "planner");
       check_keys(p, "planner", {"inertia"});
       if (p["inertia"]) {
-        const std::vector<double> v = numbers(p["inertia"], "planner.inertia", 3);
-        for (double x : v) {
-          if (!(x > 0.0)) fail(p["inertia"], "planner.inertia", "must be > 0");
-        }
+        const std::vector<double> v = positive_numbers(p["inertia"], "planner.inertia", 3);
         d.planner_inertia = Vector3d(v[0], v[1], v[2]);
         d.planner_inertia_at = key_of(p["inertia"], "planner.inertia");
       }
@@ -522,12 +529,8 @@ class Reader {
       require_map(dm, "damping");
       check_keys(dm, "damping", {"foot_contact_kd"});
       if (dm["foot_contact_kd"]) {
-        const std::vector<double> v = numbers(dm["foot_contact_kd"], "damping.foot_contact_kd", 6);
-        for (double x : v) {
-          if (!(x > 0.0) || !std::isfinite(x)) {
-            fail(dm["foot_contact_kd"], "damping.foot_contact_kd", "must be > 0 and finite");
-          }
-        }
+        const std::vector<double> v =
+            positive_numbers(dm["foot_contact_kd"], "damping.foot_contact_kd", 6);
         for (int i = 0; i < 6; ++i)
           d.foot_contact_kd(i) = v[static_cast<std::size_t>(i)];
         d.foot_contact_kd_at = key_of(dm["foot_contact_kd"], "damping.foot_contact_kd");

@@ -364,28 +364,26 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
   const WholeBodyInput& first = impl_->input.update(t0_);
+  // The MPC of --planner mpc and of --mpc-rate: the planner's model, the run's horizon.
+  CentroidalMpcParams mpc_params = CentroidalMpcParams::from_planner(params_.controller.planner);
+  mpc_params.horizon_steps = opt.mpc_steps;
+  mpc_params.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
+  mpc_params.max_iterations = 200;
+  const double duration = opt.end_time(impl_->fitted) - t0_;
   if (opt.planner == CentroidalPlannerKind::kMpc) {
     MpcPlannerParams mp;
-    mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
-    mp.mpc.horizon_steps = opt.mpc_steps;
-    mp.mpc.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
-    mp.mpc.max_iterations = 200;
+    mp.mpc = mpc_params;
     mp.rate = opt.mpc_rate;
     impl_->mpc_planner = std::make_unique<MpcPlanner>(impl_->fitted, impl_->input.references(), mp);
     impl_->mpc_planner->set_environment_motion_known(opt.controller_knows_environment_motion);
-    const double duration = opt.end_time(impl_->fitted) - t0_;
     const double rate = opt.mpc_rate > 0.0 ? opt.mpc_rate : 1.0 / dt_;
     impl_->mpc_times.reserve(static_cast<std::size_t>(2.0 * duration * rate) + 1024);
   } else if (opt.mpc_rate > 0.0) {
     MpcReferenceParams mp;
-    mp.mpc = CentroidalMpcParams::from_planner(params_.controller.planner);
-    mp.mpc.horizon_steps = opt.mpc_steps;
-    mp.mpc.horizon_dt = opt.mpc_horizon / opt.mpc_steps;
-    mp.mpc.max_iterations = 200;
+    mp.mpc = mpc_params;
     mp.rate = opt.mpc_rate;
     impl_->mpc = std::make_unique<MpcReferenceSource>(impl_->fitted, impl_->input.references(), mp);
     impl_->mpc->set_environment_motion_known(opt.controller_knows_environment_motion);
-    const double duration = opt.end_time(impl_->fitted) - t0_;
     impl_->mpc_times.reserve(static_cast<std::size_t>(4.0 * duration * opt.mpc_rate) + 1024);
     // The first plan before the reset pulls the planner's first horizon: from the reference at
     // rest, where the robot stands after settling.
