@@ -525,8 +525,25 @@ class UrdfLoader {
     if (!urdf_model) fail("parse error (see urdfdom's message above)");
     RobotModel m;
     m.name_ = urdf_model->getName();
-    const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
+    urdf::LinkConstSharedPtr root = urdf_model->getRoot();
     if (!root) fail("no root link");
+    // An attachment root: a root link without mass whose one child joint is floating or fixed
+    // (the "world" or "base_link" that some exporters put above the pelvis) is no body of the
+    // robot: its child is the floating base, and the root stays a frame of it. A floating joint
+    // anywhere else is refused below.
+    urdf::LinkConstSharedPtr attachment;
+    Pose attachment_in_base;
+    if ((!root->inertial || !(root->inertial->mass > 0.0)) && root->child_joints.size() == 1 &&
+        (root->child_joints[0]->type == urdf::Joint::FLOATING ||
+         root->child_joints[0]->type == urdf::Joint::FIXED)) {
+      const urdf::JointConstSharedPtr& j = root->child_joints[0];
+      const urdf::LinkConstSharedPtr child = urdf_model->getLink(j->child_link_name);
+      if (!child) fail(lines.joint(j->name) + ": unknown child link");
+      attachment = root;
+      attachment_in_base =
+          to_pose(j->parent_to_joint_origin_transform, lines.joint(j->name)).inverse();
+      root = child;
+    }
     // Depth-first traversal: parents before children, each subtree contiguous.
     struct Item {
       urdf::LinkConstSharedPtr link;
@@ -555,7 +572,7 @@ class UrdfLoader {
       if (m.frames_.size() >= urdf_model->links_.size()) {
         fail(lines.link(link.name) + " is reached twice: the joints do not form a tree");
       }
-      const urdf::JointConstSharedPtr pj = link.parent_joint;
+      const urdf::JointConstSharedPtr pj = it.link == root ? nullptr : link.parent_joint;
       int body = it.body;
       Pose in_body = it.in_body;
       const LockedJoint* lock = pj ? locked(pj->name) : nullptr;
@@ -632,7 +649,8 @@ class UrdfLoader {
       } else {
         fail(lines.joint(pj->name) +
              ": unsupported type (only revolute, continuous, prismatic and fixed joints; the "
-             "floating base is the root link)");
+             "floating base is the root link, or the child of a massless root link by a "
+             "floating or fixed joint)");
       }
       Frame f;
       f.name = link.name;
@@ -659,6 +677,14 @@ class UrdfLoader {
         const Pose origin = to_pose(cj->parent_to_joint_origin_transform, lines.joint(cj->name));
         stack.push_back(Item{child, body, in_body * origin, frame_index});
       }
+    }
+    if (attachment) {
+      Frame f;
+      f.name = attachment->name;
+      f.body = 0;
+      f.placement = attachment_in_base;
+      f.parent = 0;  // the base link's frame, the first of the walk
+      m.frames_.push_back(f);
     }
     // Per-body checks.
     m.total_mass_ = 0.0;

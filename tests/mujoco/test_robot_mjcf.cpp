@@ -254,6 +254,48 @@ TEST(RobotMjcf, TheGeneratedAtlasMatchesItsKinematics) {
   EXPECT_TRUE(g.notes.empty()) << g.notes.front();  // every mesh has an STL beside its .dae
 }
 
+// An attachment root (a massless "world" above the pelvis, joined by a floating or a fixed
+// joint: robot_model.hpp) is no MuJoCo body: the free joint is the pelvis's, and a description
+// frame on the root (here the IMU) is a site of the pelvis at the root's pose. "world" as a body
+// name was refused by MuJoCo (its world body), and the free joint on the massless root made the
+// simulated base a metre from the controller's.
+TEST(RobotMjcf, AnAttachmentRootIsAFrameOfTheFreeBase) {
+  std::ifstream in(std::string(MCPC_SOURCE_DIR) + "/examples/models/mcpc_humanoid.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const std::string type : {"floating", "fixed"}) {
+    std::string urdf = text.str();
+    const std::string robot = "<robot name=\"mcpc_humanoid\">";
+    ASSERT_NE(urdf.find(robot), std::string::npos);
+    urdf.insert(urdf.find(robot) + robot.size(),
+                "\n  <link name=\"world\"/>\n  <joint name=\"attach\" type=\"" + type +
+                    "\">\n    <parent link=\"world\"/>\n    <child link=\"pelvis\"/>\n"
+                    "    <origin xyz=\"0.3 -0.1 1.0\" rpy=\"0 0.2 0.4\"/>\n  </joint>");
+    const std::string path = ::testing::TempDir() + "mcpc_attached_" + type + ".urdf";
+    std::ofstream(path) << urdf;
+    std::string yaml = kHumanoid;
+    yaml.replace(yaml.find("../models/mcpc_humanoid.urdf"),
+                 std::string("../models/mcpc_humanoid.urdf").size(), path);
+    const std::string imu = "imu: {link: chest,";
+    ASSERT_NE(yaml.find(imu), std::string::npos);
+    yaml.replace(yaml.find(imu), imu.size(), "imu: {link: world,");
+    const DescribedRobot r(load_robot_description_string(yaml, "attached.yaml", kRobots));
+    EXPECT_EQ(r.model().body_name(0), "pelvis") << type;
+    expect_model_matches(r);
+    const sim::RobotMjcf g = sim::make_robot_mjcf(r);
+    Loaded l(g.xml);
+    ASSERT_NE(l.m, nullptr) << type;
+    EXPECT_EQ(mj_name2id(l.m, mjOBJ_BODY, "world"), 0) << type;  // MuJoCo's own world body
+    const int pelvis = mj_name2id(l.m, mjOBJ_BODY, "pelvis");
+    ASSERT_GE(pelvis, 1) << type;
+    EXPECT_EQ(l.m->body_parentid[pelvis], 0) << type;
+    EXPECT_EQ(l.m->jnt_type[l.m->body_jntadr[pelvis]], mjJNT_FREE) << type;
+    const int site = mj_name2id(l.m, mjOBJ_SITE, "imu2");
+    ASSERT_GE(site, 0) << type;
+    EXPECT_EQ(l.m->site_bodyid[site], pelvis) << type;
+  }
+}
+
 // A mesh named package://NAME/... is found without ROS: the package.xml naming NAME in the URDF's
 // folder or one of its parents (the package's urdf/), or a folder NAME in ROS_PACKAGE_PATH.
 TEST(RobotMjcf, PackageMeshesAreFoundWithoutRos) {

@@ -202,6 +202,59 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
 }
 
+// Some exporters put a massless "world" or "base_link" above the pelvis, joined by a floating
+// or a fixed joint. Such an attachment root is no body: its child is the floating base, with the
+// same bodies, joints, masses and frames as the URDF without it, and the root stays a frame of
+// the base at the inverse of its joint's origin. A floating joint elsewhere, or below a root
+// with mass, is refused.
+TEST(RobotModel, AMasslessAttachmentRootIsAFrameOfTheBase) {
+  const std::string ok = fixture();
+  const RobotModel plain = RobotModel::from_urdf_string(ok);
+  const std::string attach =
+      R"(<link name="world"/>
+  <joint name="attach" type="TYPE">
+    <parent link="world"/>
+    <child link="base"/>
+    <origin xyz="0.1 -0.2 1.0" rpy="0 0 0.5"/>
+  </joint>
+  <link name="base">)";
+  for (const std::string type : {"floating", "fixed"}) {
+    std::string a = attach;
+    a.replace(a.find("TYPE"), 4, type);
+    const RobotModel m = RobotModel::from_urdf_string(replaced(ok, R"(<link name="base">)", a));
+    ASSERT_EQ(m.num_bodies(), plain.num_bodies()) << type;
+    EXPECT_EQ(m.body_name(0), "base") << type;
+    EXPECT_EQ(m.num_joints(), plain.num_joints()) << type;
+    EXPECT_EQ(m.total_mass(), plain.total_mass()) << type;
+    EXPECT_TRUE(m.body(0).com.isApprox(plain.body(0).com, 1e-15)) << type;
+    ASSERT_EQ(m.num_frames(), plain.num_frames() + 1) << type;
+    for (int f = 0; f < plain.num_frames(); ++f) {
+      EXPECT_EQ(m.frame(f).name, plain.frame(f).name) << type;
+      EXPECT_TRUE(m.frame(f).placement.position.isApprox(plain.frame(f).placement.position))
+          << type;
+    }
+    const int w = m.find_frame("world");
+    ASSERT_GE(w, 0) << type;
+    EXPECT_EQ(m.frame(w).body, 0) << type;
+    // The base at (0.1, -0.2, 1) turned 0.5 rad about z in the root: the root at the inverse.
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(0.5, Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_TRUE(m.frame(w).placement.rotation.isApprox(r.transpose(), 1e-15)) << type;
+    EXPECT_TRUE(
+        m.frame(w).placement.position.isApprox(-(r.transpose() * Vector3d(0.1, -0.2, 1.0)), 1e-15))
+        << type;
+  }
+  // A root with mass keeps its floating joint refused; so does a floating joint further down.
+  std::string heavy = attach;
+  heavy.replace(heavy.find("TYPE"), 4, "floating");
+  heavy.replace(heavy.find(R"(<link name="world"/>)"), 20,
+                R"(<link name="world"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" )"
+                R"(ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>)");
+  expect_rejected(replaced(ok, R"(<link name="base">)", heavy), "joint 'attach'");
+  expect_rejected(
+      replaced(ok, R"(name="shoulder" type="revolute")", R"(name="shoulder" type="floating")"),
+      "the child of a massless root link by a floating or fixed joint");
+}
+
 // urdfdom drops an <inertial> whose numbers it cannot read with only a console message, so the
 // model loaded lighter (10 kg instead of 40.5). The numeric attributes are checked before urdfdom
 // whatever whitespace precedes them, and must be complete numbers; masses whose sum overflows are
