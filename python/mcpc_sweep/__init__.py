@@ -3,6 +3,7 @@
     import mcpc_sweep
     summary = mcpc_sweep.sweep("spec.yaml", "table.csv")               # local process pool
     summary = mcpc_sweep.sweep("spec.yaml", "table.csv", scheduler="tcp://host:8786")  # Dask
+    result = mcpc_sweep.tune("tune.yaml", "tune.csv")                   # gain tuning
 
 A spec names the robots, motions, axes (pushes, mass error, sensor noise, terrain, stabilizer,
 controller parameters), the sampling and the metrics; each run is one mcpc.run_humanoid call in
@@ -12,8 +13,10 @@ import time
 
 from . import engine, spec, table
 from .spec import SpecError, expand, load_spec, parse_spec
+from .tuning import compass_search, load_tune_spec, parse_tune_spec, tune
 
-__all__ = ["SpecError", "expand", "load_spec", "parse_spec", "sweep"]
+__all__ = ["SpecError", "compass_search", "expand", "load_spec", "load_tune_spec", "parse_spec",
+           "parse_tune_spec", "sweep", "tune"]
 
 RETRY_STATUSES = ("crashed", "timeout")
 

@@ -7,6 +7,9 @@ set(env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "MCPC_SOURCE_DIR=${PROJECT_SOU
 if(TARGET planner_step)
   list(APPEND env "MCPC_PLANNER_STEP=$<TARGET_FILE:planner_step>")
 endif()
+if(TARGET mcpc-robot)
+  list(APPEND env "MCPC_ROBOT_TOOL=$<TARGET_FILE:mcpc-robot>")
+endif()
 file(GLOB MCPC_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
 foreach(test ${MCPC_PYTHON_TESTS})
   get_filename_component(name ${test} NAME_WE)
@@ -32,3 +35,11 @@ foreach(spec_runs IN ITEMS push_walk_flat:192 push_phases_walk_flat:192 model_er
   set_tests_properties(mcpc_sweep_spec_${spec} PROPERTIES PASS_REGULAR_EXPRESSION
                                                           "\"runs\": ${runs}[,}]")
 endforeach()
+# The example tune spec: 12 candidates of 3 runs, from the gain rule's rotational foot K_d.
+add_test(NAME mcpc_sweep_tune_spec_drc_hubo
+         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep tune
+                 ${PROJECT_SOURCE_DIR}/examples/sweeps/tune_drc_hubo.yaml --dry-run)
+set_tests_properties(
+  mcpc_sweep_tune_spec_drc_hubo
+  PROPERTIES PASS_REGULAR_EXPRESSION
+             "\"runs_per_candidate\": 3, \"candidates\": 12, \"start\": {\"foot_kd_rot\": 41.9}")
