@@ -266,36 +266,41 @@ def compass_search(evaluate, start, bounds, step, min_step, max_evals):
     evaluate(points) -> scores, for a batch of points (tuples, run together); start: the first
     point; bounds: (lo, hi) per variable; step: the first step's factor (> 1), min_step: the
     step factor below which it stops; max_evals: the most points evaluated. From the best point
-    so far, one variable after the other: the points step times and 1/step times it (clipped to
-    the bounds, rounded to DIGITS significant digits) are evaluated together, and the best of
-    them is taken if it beats the current point strictly; a pass over every variable without a
-    move takes the square root of the step. Deterministic; a point is evaluated once.
+    so far, one variable after the other: the points step times and 1/step times it are
+    evaluated together, and the best of them is taken if it beats the current point strictly; a
+    pass over every variable without a move takes the square root of the step. The points lie on
+    the log grid start x step^(k / 2^j) (k, j integers; clipped to the bounds, rounded to DIGITS
+    significant digits): a point met again by another path is the same point, evaluated once.
+    A NaN score counts as -inf (a failure). Deterministic.
     Returns (best point, its score, [(point, score)] in evaluation order)."""
     cache, history = {}, []
+    logs = [(math.log(lo), math.log(hi)) for lo, hi in bounds]
 
-    def run(points):
+    def point(z):  # the log coordinates z_i = log x_i, clipped, as rounded values
+        return tuple(_round(math.exp(min(max(v, lo), hi))) for v, (lo, hi) in zip(z, logs))
+
+    def run(zs):
+        points = [point(z) for z in zs]
         new = [p for p in dict.fromkeys(points) if p not in cache][:max_evals - len(history)]
         for p, s in zip(new, evaluate(new) if new else []):
             s = float(s)
-            cache[p] = s if math.isfinite(s) else -math.inf  # NaN is a failure
+            cache[p] = s if math.isfinite(s) else -math.inf
             history.append((p, cache[p]))
+        return points
 
-    x = tuple(_round(min(max(v, lo), hi)) for v, (lo, hi) in zip(start, bounds))
-    run([x])
+    z = tuple(min(max(math.log(v), lo), hi) for v, (lo, hi) in zip(start, logs))
+    x = run([z])[0]
     best = cache[x]
     h = math.log(step)
     while len(history) < max_evals:
         moved = False
-        for i, (lo, hi) in enumerate(bounds):
-            polls = []
-            for sign in (1, -1):
-                v = _round(min(max(math.exp(math.log(x[i]) + sign * h), lo), hi))
-                if v != x[i]:
-                    polls.append(x[:i] + (v,) + x[i + 1:])
-            run(polls)
-            for p in polls:
+        for i, (lo, hi) in enumerate(logs):
+            # Polls off the bounds are clipped to them; one beyond a bound it sits on is itself.
+            zs = [z[:i] + (min(max(z[i] + sign * h, lo), hi),) + z[i + 1:] for sign in (1, -1)]
+            zs = [w for w in zs if point(w) != x]
+            for w, p in zip(zs, run(zs)):
                 if p in cache and cache[p] > best:
-                    x, best, moved = p, cache[p], True
+                    z, x, best, moved = w, p, cache[p], True
             if len(history) >= max_evals:
                 break
         if not moved:
@@ -466,9 +471,13 @@ def _write_result(ts, result, vectors):
     files' controller: keys, the scores as comments; STEM_robot.yaml: the description with
     them (loads with mcpc-robot check)."""
     b, a = result["before"], result["after"]
+
+    def at(point):
+        return ", ".join(f"{k} {v:g}" for k, v in point.items())
+
     lines = [f"# mcpc-sweep tune {ts.name} (docs/sweeps.md, \"Gain tuning\"): robot {ts.robot}",
-             f"# score before {b['score']:.4g} at the start {b['point']},",
-             f"# after {a['score']:.4g} at {a['point']}: {result['candidates']} candidates, "
+             f"# score before {b['score']:.4g} at the start ({at(b['point'])}),",
+             f"# after {a['score']:.4g} at {at(a['point'])}: {result['candidates']} candidates, "
              f"{result['runs']} runs.",
              "# Score: the worst run's; a run performed scores -(max tilt [deg]), a failed one",
              "# -100 - 100 (1 - the fraction of it simulated)."]
@@ -479,8 +488,8 @@ def _write_result(ts, result, vectors):
     ctrl = {k[len(CONTROLLER_PREFIX):]: v for k, v in vectors.items()
             if k.startswith(CONTROLLER_PREFIX)}
     if ctrl:
-        lines += ["# For the motion files' controller: block (docs/motion.md; as a motion writes "
-                  "them: the robot gets the gain rule's s times them):",
+        lines += ["# For the motion files' controller: block (docs/motion.md), as a motion",
+                  "# writes them (the robot gets the gain rule's s times them):",
                   "controller: {" + ", ".join(f"{k}: {_flow(v)}" for k, v in ctrl.items()) + "}"]
     with open(result["result"], "w") as f:
         f.write("\n".join(lines) + "\n")

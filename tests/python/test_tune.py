@@ -114,6 +114,12 @@ def test_compass_search_finds_a_known_optimum():
     assert abs(math.log(best[1] / 30)) <= math.log(1.05) + 1e-3
     assert score == max(s for _, s in history) == bowl(best)
     assert len({p for p, _ in history}) == len(history)  # no point evaluated twice
+    # Every point on the log grid start x 3^(k / 2^j) (to the 4 digits' rounding): a point met
+    # by two paths (x 3 then / 3) is the same point.
+    for p, _ in history:
+        for v, v0 in zip(p, (41.9, 300.0)):
+            k = math.log(v / v0) / math.log(3.0) * 2 ** 6
+            assert abs(k - round(k)) < 0.05, (p, k)
     assert all(1 <= len(c) <= 2 for c in calls)  # one variable's two polls at a time
     again = mcpc_sweep.compass_search(lambda ps: [bowl(p) for p in ps], *args[1:])
     assert again == (best, score, history)  # deterministic
