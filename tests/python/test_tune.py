@@ -13,13 +13,10 @@ import yaml
 import mcpc
 import mcpc_sweep
 from mcpc_sweep import table, tuning
-from conftest import SOURCE_DIR
-
-ROBOTS = SOURCE_DIR / "examples" / "robots"
 
 
 def tune_dict(motions, **change):
-    d = {"robot": str(ROBOTS / "mcpc_humanoid.yaml"),
+    d = {"robot": str(motions.parent / "robots" / "mcpc_humanoid.yaml"),
          "runs": [{"motion": str(motions / "walk_flat.yaml"), "noise_seed": 1},
                   {"motion": str(motions / "walk_flat.yaml"), "noise_seed": 2}],
          "search": {"kd_rot": {"gain": "damping.foot_contact_kd", "elements": [3, 4, 5],
@@ -83,7 +80,8 @@ def test_tune_spec_starts_from_the_robots_values(motions):
     assert ts.variables["kd_rot"]["start"] == 41.9  # given
     assert ts.variables["fb_kd"]["start"] == 666.0  # walk_flat's preset: Table III
     ts = mcpc_sweep.parse_tune_spec(
-        tune_dict(motions, robot=str(ROBOTS / "drc_hubo.yaml"), search={"k": KD_ROT}),
+        tune_dict(motions, robot=str(motions.parent / "robots" / "drc_hubo.yaml"),
+                  search={"k": KD_ROT}),
         str(motions))
     assert ts.variables["k"]["start"] == 400.0  # drc_hubo.yaml's damping.foot_contact_kd
 
@@ -205,7 +203,7 @@ def test_tune_runs_the_derived_descriptions(motions, tmp_path):
     # its first poll (x 30), each on its own derived description. The soft feet let the robot
     # tip over in the first half second; at 300 it stands to the end, judged not performed (cut
     # at 1 s, the CoM lags the moving reference by 5 cm): score -100, the better.
-    d = {"robot": str(ROBOTS / "mcpc_humanoid.yaml"),
+    d = {"robot": str(motions.parent / "robots" / "mcpc_humanoid.yaml"),
          "runs": [{"motion": str(motions / "walk_flat.yaml"), "duration": 1.0}],
          "search": {"kd_rot": {**KD_ROT, "range": [1, 1000], "start": 10}},
          "step": 30, "budget": 2}
