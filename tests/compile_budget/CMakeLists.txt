@@ -6,12 +6,13 @@
 # budget.
 #
 # The budgets: measured with gcc 12 on the shared 2-core development machine (user + sys, max
-# RSS), the controller unit takes 20.5 s / 0.91 GB and the whole-body unit 33.3 s / 1.34 GB; on
-# main before the Riccati checks and the preview set-up went to plain arrays they took 59.4 s /
-# 2.16 GB and 74.7 s / 2.32 GB. CPU time (not wall time) and peak memory depend little on the
-# load of the machine (the controller unit took 25.9 s, 0.89 GB, next to two other builds), so
-# the budgets sit at about 2x the measured CPU time and 1.4x the memory: generous for a noisy
-# machine, and an instantiation of the old cost coming back (3x would not catch it) fails. The
+# RSS, load about 3), the controller unit takes 14.9 s / 839 MB and the whole-body unit 26.0 s /
+# 1287 MB (main at 980a10b: 17.9 s / 942 MB and 28.4 s / 1376 MB; before the Riccati checks and
+# the preview set-up went to plain arrays, 59.4 s / 2.16 GB and 74.7 s / 2.32 GB). CPU time (not
+# wall time) and peak memory depend little on the load of the machine (an earlier state of
+# the controller unit took 20.5 s quiet, 25.9 s next to two other builds, at the same memory),
+# so the budgets sit at about 2x the measured CPU time and 1.4x the memory: generous for a noisy
+# machine, and an instantiation of an old cost coming back (3x would not catch it) fails. The
 # target of issue 35 (10 s and 600 MB for the controller unit, 15 s with the whole-body
 # controller) is not reached yet: see docs/performance.md, "Compile time".
 find_program(MCPC_GNU_TIME NAMES time PATHS /usr/bin NO_DEFAULT_PATH)
@@ -19,7 +20,7 @@ if(NOT MCPC_GNU_TIME)
   message(STATUS "mcpc: /usr/bin/time not found, compile_budget tests not added")
   return()
 endif()
-foreach(variant "controller||40|1300" "whole_body|-DMCPC_BUDGET_WHOLE_BODY|60|1900")
+foreach(variant "controller||30|1200" "whole_body|-DMCPC_BUDGET_WHOLE_BODY|52|1800")
   string(REPLACE "|" ";" parts "${variant}")
   list(GET parts 0 name)
   list(GET parts 1 define)
