@@ -718,8 +718,7 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
   // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
   // side of the plane of the touch; the offset that does so is where the foothold blend starts
   // when the contact phase begins, so nothing jumps.
-  const double unloaded_force =
-      params_.touchdown_force_fraction * model_->total_mass() * kGravity;
+  const double unloaded_force = params_.touchdown_force_fraction * model_->total_mass() * kGravity;
   const double robot_touch_force =
       params_.early_touchdown_force_fraction * model_->total_mass() * kGravity;
   for (int l = 0; l < num_limbs_; ++l) {
@@ -739,9 +738,9 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
     if (early_touch_[li] == EarlyTouch::kIdle) {
       // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
       // are not taken for a landing.
-      unloaded_time_[li] =
-          f.norm() < unloaded_force ? unloaded_time_[li] + params_.controller.planner.control_dt
-                                    : 0.0;
+      unloaded_time_[li] = f.norm() < unloaded_force
+                               ? unloaded_time_[li] + params_.controller.planner.control_dt
+                               : 0.0;
       if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
     } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
       early_touch_[li] = EarlyTouch::kTouched;
