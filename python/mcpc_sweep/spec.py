@@ -7,7 +7,25 @@ import json
 import math
 import os
 
+import re
+
 import yaml
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2's floats: 1e4 and 5E-3 (no dot) are numbers, as
+    yaml-cpp (mcpc's own loader) and the motion and robot files read them; YAML 1.1's resolver
+    made them strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
+
+
+def load_yaml(stream):
+    """yaml.safe_load with YAML 1.2 floats (_Loader)."""
+    return yaml.load(stream, Loader=_Loader)
 
 # The axes a spec may vary, each one run_humanoid option (or a pair of them, see
 # humanoid_kwargs), with its kind: "float" (finite), "seed" (integer >= 0) or "bool".
@@ -140,7 +158,7 @@ def with_controller(motion_text, overrides, source):
     """The motion file's text with its `controller:` keys set from overrides (name -> value)."""
     if not overrides:
         return motion_text
-    doc = yaml.safe_load(motion_text)
+    doc = load_yaml(motion_text)
     block = dict(doc.get("controller") or {})
     block.update(overrides)
     doc["controller"] = block
@@ -166,7 +184,7 @@ def load_spec(path):
     """Reads and checks a spec file; raises SpecError naming the key."""
     try:
         with open(path) as f:
-            spec = yaml.safe_load(f)
+            spec = load_yaml(f)
     except yaml.YAMLError as e:
         raise SpecError(f"{path}: not YAML: {e}") from None
     return parse_spec(spec, os.path.dirname(os.path.abspath(path)))

@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 import yaml
 
 from . import engine, table
-from .spec import AXES, CONTROLLER_PREFIX, SpecError, _check_value, _fail, run_key
+from .spec import AXES, CONTROLLER_PREFIX, SpecError, _check_value, _fail, load_yaml, run_key
 
 TOP_KEYS = ["name", "robot", "runs", "search", "step", "min_step", "budget", "timeout"]
 VARIABLE_KEYS = ["gain", "elements", "range", "start"]
@@ -60,7 +60,7 @@ def gain_scale(urdf_path):
 
 def _robot_doc(path):
     with open(path) as f:
-        doc = yaml.safe_load(f)
+        doc = load_yaml(f)
     if not isinstance(doc, dict) or not isinstance(doc.get("urdf"), str):
         _fail("robot", f"{path} is not a robot description (no urdf: key, docs/robots.md)")
     return doc
@@ -93,7 +93,7 @@ def current_gains(robot_path, motion_paths):
         values = []
         for path in motion_paths:
             with open(path) as f:
-                block = (yaml.safe_load(f) or {}).get("controller") or {}
+                block = (load_yaml(f) or {}).get("controller") or {}
             v = list(PRESET_FEEDBACK.get(block.get("preset", "default"),
                                          PRESET_FEEDBACK["default"])[i])
             if name in block:
@@ -129,7 +129,7 @@ def load_tune_spec(path):
     """Reads and checks a tune spec file; raises SpecError naming the key."""
     try:
         with open(path) as f:
-            raw = yaml.safe_load(f)
+            raw = load_yaml(f)
     except yaml.YAMLError as e:
         raise SpecError(f"{path}: not YAML: {e}") from None
     return parse_tune_spec(raw, os.path.dirname(os.path.abspath(path)))

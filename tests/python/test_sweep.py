@@ -79,6 +79,21 @@ def test_spec_grid_and_random(motions):
     assert [r["params"] for r in a] != [r["params"] for r in c]
 
 
+def test_specs_read_numbers_as_yaml_1_2_does():
+    # 1e4 without a dot is a number in YAML 1.2 (and to yaml-cpp, which reads the motion and robot
+    # files); PyYAML's 1.1 resolver made it the string "1e4".
+    from mcpc_sweep.spec import load_yaml
+    d = load_yaml("a: 1e4\nb: -5E-3\nc: 1.5\nd: 12\ne: 2.5e+2\nf: x1e4\ng: [4189, 1e3]\n")
+    assert d == {"a": 1e4, "b": -5e-3, "c": 1.5, "d": 12, "e": 250.0, "f": "x1e4", "g": [4189, 1e3]}
+    assert isinstance(d["a"], float) and isinstance(d["d"], int) and isinstance(d["f"], str)
+    assert yaml_safe_load_is_unchanged()
+
+
+def yaml_safe_load_is_unchanged():
+    import yaml
+    return yaml.safe_load("a: 1e4") == {"a": "1e4"}  # the subclass leaves SafeLoader as it is
+
+
 def test_humanoid_kwargs():
     kw = engine.humanoid_kwargs({"push_time": 1.5, "push_speed": 0.2, "push_direction_deg": 90.0,
                                  "noise_seed": 7, "stabilizer": False})
