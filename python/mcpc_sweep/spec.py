@@ -180,26 +180,37 @@ class Spec:
                 self.metrics + ["run_s", "wall_s"])
 
 
-def load_spec(path):
-    """Reads and checks a spec file; raises SpecError naming the key."""
+def read_spec_file(path):
+    """A spec file's YAML (load_yaml) and its folder; SpecError when it is not YAML."""
     try:
         with open(path) as f:
             spec = load_yaml(f)
     except yaml.YAMLError as e:
         raise SpecError(f"{path}: not YAML: {e}") from None
-    return parse_spec(spec, os.path.dirname(os.path.abspath(path)))
+    return spec, os.path.dirname(os.path.abspath(path))
+
+
+def check_top_level(spec, known, default_name):
+    """What every spec starts with: a mapping of known keys, a string name (returned)."""
+    if not isinstance(spec, dict):
+        _fail("spec", "must be a mapping")
+    for k in spec:
+        if k not in known:
+            _fail(k, f"unknown key (known: {', '.join(known)})")
+    name = spec.get("name", default_name)
+    if not isinstance(name, str):
+        _fail("name", f"{name!r} must be a string")
+    return name
+
+
+def load_spec(path):
+    """Reads and checks a spec file; raises SpecError naming the key."""
+    return parse_spec(*read_spec_file(path))
 
 
 def parse_spec(spec, base):
     """Checks a spec already read (a dict); relative paths are relative to base."""
-    if not isinstance(spec, dict):
-        _fail("spec", "must be a mapping")
-    for k in spec:
-        if k not in TOP_KEYS:
-            _fail(k, f"unknown key (known: {', '.join(TOP_KEYS)})")
-    name = spec.get("name", "sweep")
-    if not isinstance(name, str):
-        _fail("name", f"{name!r} must be a string")
+    name = check_top_level(spec, TOP_KEYS, "sweep")
     robots = _paths(spec, "robots", base, [""])
     if "motions" not in spec:
         _fail("motions", "required: the motion file(s) to run")

@@ -15,7 +15,8 @@ import xml.etree.ElementTree as ET
 import yaml
 
 from . import engine, table
-from .spec import AXES, CONTROLLER_PREFIX, SpecError, _check_value, _fail, load_yaml, run_key
+from .spec import (AXES, CONTROLLER_PREFIX, SpecError, _check_value, _fail, check_top_level,
+                   load_yaml, read_spec_file, run_key)
 
 TOP_KEYS = ["name", "robot", "runs", "search", "step", "min_step", "budget", "timeout"]
 VARIABLE_KEYS = ["gain", "elements", "range", "start"]
@@ -127,12 +128,7 @@ class TuneSpec:
 
 def load_tune_spec(path):
     """Reads and checks a tune spec file; raises SpecError naming the key."""
-    try:
-        with open(path) as f:
-            raw = load_yaml(f)
-    except yaml.YAMLError as e:
-        raise SpecError(f"{path}: not YAML: {e}") from None
-    return parse_tune_spec(raw, os.path.dirname(os.path.abspath(path)))
+    return parse_tune_spec(*read_spec_file(path))
 
 
 def _file(key, p, base):
@@ -146,14 +142,7 @@ def _file(key, p, base):
 
 def parse_tune_spec(spec, base):
     """Checks a tune spec already read (a dict); relative paths are relative to base."""
-    if not isinstance(spec, dict):
-        _fail("spec", "must be a mapping")
-    for k in spec:
-        if k not in TOP_KEYS:
-            _fail(k, f"unknown key (known: {', '.join(TOP_KEYS)})")
-    name = spec.get("name", "tune")
-    if not isinstance(name, str):
-        _fail("name", f"{name!r} must be a string")
+    name = check_top_level(spec, TOP_KEYS, "tune")
     if "robot" not in spec:
         _fail("robot", "required: the robot description file (docs/robots.md) to tune")
     robot = spec["robot"]
