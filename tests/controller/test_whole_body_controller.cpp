@@ -244,6 +244,94 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
   }
 }
 
+TEST(WholeBodyController, AStrikeFromTheSideIsNoTouchdown) {
+  // A swinging toe that strikes a stair's nose on the way up is pushed back and down (Atlas v3
+  // on walk_stairs: 2.1 kN back, 1.3 kN down). Armed (unloaded 0.12 s) and then measuring
+  // 600 N back and 300 N down, 670 N in all (above the early-touchdown force), the foot has not
+  // landed: nothing supports it along its target's normal. Its target descends 2 cm and the
+  // commanded sole follows it, where a landing would hold it early_touchdown_depth below the
+  // touch.
+  Standing st;
+  const double mg = st.m.total_mass() * kGravity;
+  contact::ContactSet left(8);
+  left.add(st.set[0]);
+  WholeBodyInput in = st.in;
+  in.contacts = &left;
+  in.limbs[1].active = true;
+  const Vector3d foot = in.limbs[1].position;
+  const int sole = st.m.frame_index(kEnd[1]);
+  WholeBodyController wbc(st.m, humanoid_layout());
+  ASSERT_GT(670.0, wbc.params().early_touchdown_force_fraction * mg);
+  std::array<Vector6d, 4> env = st.env;
+  env[0](2) = mg;
+  env[1].setZero();
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  int k = 1;
+  for (; k <= 60; ++k)
+    wbc.update(synthesize(st.m, st.q, env, 0.002 * k), in, hold);
+  env[1](0) = -600.0;
+  env[1](2) = -300.0;
+  env[0](2) = mg + 300.0;
+  env[0](0) = 600.0;
+  WholeBodyInput down = in;
+  for (const int end = k + 200; k < end; ++k) {
+    const double s = std::min(1.0, (k - 60) / 100.0);
+    down.limbs[1].position = foot - Vector3d(0.0, 0.0, 0.02 * s);
+    const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), down, hold);
+    ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
+  }
+  robot::Kinematics kin(st.m);
+  kin.update(wbc.commanded_configuration());
+  // The IK meets a reachable sole target to well below 1 mm after 100 cycles at rest.
+  EXPECT_NEAR(kin.frame_pose(sole).position.z(), foot.z() - 0.02, 5e-4);
+}
+
+TEST(WholeBodyController, AnEarlyTouchEndsWhenTheFootGoesOnUnloaded) {
+  // The servos follow the command exactly (the sensors are made from the commanded robot). The
+  // swinging right foot, armed, touches something at z0 with 300 N (an early touch: its target
+  // may not pass z0 by more than early_touchdown_depth), then rises 3 cm unloaded (it struck
+  // something on its way, or the touch was a scuff) and its target goes down to z0 - 2 cm,
+  // where nothing is. That touch is over: the commanded sole reaches z0 - 2 cm. Were it still
+  // taken, the sole would stop 5 mm below z0 (15 mm short), and the foot would vote in the base
+  // anchor at a point it left.
+  Standing st;
+  const double mg = st.m.total_mass() * kGravity;
+  contact::ContactSet left(8);
+  left.add(st.set[0]);
+  WholeBodyInput in = st.in;
+  in.contacts = &left;
+  in.limbs[1].active = true;
+  const Vector3d foot = in.limbs[1].position;
+  const int sole = st.m.frame_index(kEnd[1]);
+  WholeBodyController wbc(st.m, humanoid_layout());
+  std::array<Vector6d, 4> env = st.env;
+  env[0](2) = mg;
+  env[1].setZero();
+  ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
+  const Hold hold(wbc.output().actual.com);
+  int k = 1;
+  auto run = [&](int cycles, auto target_z) {
+    for (int i = 0; i < cycles; ++i, ++k) {
+      in.limbs[1].position = foot + Vector3d(0.0, 0.0, target_z(i));
+      const WholeBodyOutput& o =
+          wbc.update(synthesize(st.m, wbc.commanded_configuration(), env, 0.002 * k), in, hold);
+      ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
+    }
+  };
+  run(60, [](int) { return 0.0; });  // armed
+  env[1](2) = 300.0;
+  env[0](2) = mg - 300.0;
+  run(30, [](int) { return 0.0; });  // touched at z0
+  env[1](2) = 0.0;
+  env[0](2) = mg;
+  run(150, [](int i) { return 0.03 * std::min(1.0, i / 100.0); });         // up 3 cm, unloaded
+  run(200, [](int i) { return 0.03 - 0.05 * std::min(1.0, i / 100.0); });  // down to z0 - 2 cm
+  robot::Kinematics kin(st.m);
+  kin.update(wbc.commanded_configuration());
+  EXPECT_NEAR(kin.frame_pose(sole).position.z(), foot.z() - 0.02, 5e-4);
+}
+
 TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {
   // A free hand gets a target 10 cm and 0.5 rad from where it is (an approach starting at a rest
   // pose the arm is not in): the IK target starts at the commanded hand and reaches the input

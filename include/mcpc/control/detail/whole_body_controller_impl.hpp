@@ -736,6 +736,10 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
       continue;
     }
     const Vector3d path = co.limbs[li].compliance_position + start_offset_p_[li];
+    const robot::Configuration& q = estimator_.configuration();
+    // Where the foot is (the estimate), not its target, which leads it by the servo's lag.
+    const Vector3d at = q.base_position + q.base_rotation * kin_.frame_pose(frame_[li]).position;
+    const Vector3d normal = input.limbs[li].rotation.col(2);
     if (early_touch_[li] == EarlyTouch::kIdle) {
       // Lifted off: unloaded for kEarlyTouchArmTime, so the sole's last scuffs of the lift-off
       // are not taken for a landing.
@@ -743,12 +747,18 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
                                ? unloaded_time_[li] + params_.controller.planner.control_dt
                                : 0.0;
       if (unloaded_time_[li] >= kEarlyTouchArmTime) early_touch_[li] = EarlyTouch::kArmed;
-    } else if (early_touch_[li] == EarlyTouch::kArmed && f.norm() > touch_force) {
+    } else if (early_touch_[li] == EarlyTouch::kArmed && f.dot(normal) > touch_force) {
+      // A landing supports the foot along the normal of the surface it lands on; a swing that
+      // strikes an edge (Atlas's toe on a stair nosing on the way up: 2.1 kN back and 1.3 kN
+      // down) is pushed sideways or down and is not taken for a landing.
       early_touch_[li] = EarlyTouch::kTouched;
-      // Where the foot is (the estimate), not its target, which leads it by the servo's lag.
-      const robot::Configuration& q = estimator_.configuration();
-      touch_point_[li] = q.base_position + q.base_rotation * kin_.frame_pose(frame_[li]).position;
-      touch_normal_[li] = input.limbs[li].rotation.col(2);
+      touch_point_[li] = at;
+      touch_normal_[li] = normal;
+    } else if (early_touch_[li] == EarlyTouch::kTouched && f.norm() < unloaded_force &&
+               (at - touch_point_[li]).dot(touch_normal_[li]) > params_.early_touchdown_depth) {
+      // The foot went on past what it touched, unloaded: that touch is over (it votes no more
+      // at a point it left), and the next one is measured afresh.
+      early_touch_[li] = EarlyTouch::kArmed;
     }
     if (early_touch_[li] == EarlyTouch::kTouched) {
       const double beyond =
