@@ -11,6 +11,10 @@ if(TARGET mcpc_mujoco)
   # first seconds in closed loop, about 5 s.
   mcpc_add_gtest(test_humanoid_mpc SOURCES test_mpc_planner.cpp LIBS mcpc::mujoco
                  LABELS "full_body")
+  # The per-robot tables (README "Your own robot", docs/robots.md): Atlas v3 and DRC-HUBO on the
+  # paper's eight full-body motions, one test per row (1-4 s each).
+  mcpc_add_gtest(test_robot_tables SOURCES test_robot_tables.cpp LIBS mcpc::mujoco
+                 LABELS "full_body")
   # The whole-body worst case per full-body motion (issue 31): IK work counted per cycle, one
   # test per motion (about 2-5 s each).
   mcpc_add_gtest(test_humanoid_worst_case SOURCES test_worst_case.cpp LIBS mcpc::mujoco
