@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -339,6 +340,43 @@ TEST(Nnls, IterationLimitReturnsBestFeasiblePoint) {
 
 // Issue 15 item 9, through the public API: scale failures that returned kConverged with a wrong
 // x or a non-finite objective.
+TEST(Nnls, TheLineSearchTakesTheMinimizerWhereTheNewtonPointOvershoots) {
+  // Regularized problems (eps = 1e-6) whose solution uses 1-4 columns, fewer than the 6 rows:
+  // M_P = eps I + A_P A_P^T has eigenvalues eps off the span of A_P, the Newton point overshoots
+  // along them into columns that turn positive, and Armijo halving alone had to shorten such a
+  // step many times (scaffold_wall's slowest distribution solve: t down to 2^-19, 34
+  // iterations). Where the full step is refused the search takes the exact minimizer of phi along
+  // the direction (a convex piecewise quadratic). Cold starts of 3000 such problems (16-80
+  // columns sharing a positive normal row, like friction cones): all certified; with halving
+  // alone the slowest took 39 iterations and 125 took 15 or more, with the exact step 21 and 5.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g;
+  int worst = 0, slow = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int n = 16 + (trial % 5) * 16;
+    MatrixXd a(6, n);
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < n; ++j)
+        a(i, j) = g(rng);
+    }
+    for (int j = 0; j < n; ++j)
+      a(2, j) = std::abs(a(2, j)) + 1.0;
+    const int k = 1 + trial % 4;
+    VectorXd b = VectorXd::Zero(6);
+    for (int q = 0; q < k; ++q)
+      b += (0.5 + std::abs(g(rng))) * a.col((trial * 7 + q * 3) % n);
+    NnlsParams p;
+    p.max_cols = n;
+    NnlsSolver solver(p);
+    const NnlsResult r = solver.solve(a, b, 1e-6, false);
+    ASSERT_EQ(r.status, mcpc::contact::NnlsStatus::kConverged) << trial;
+    worst = std::max(worst, r.iterations);
+    slow += r.iterations >= 15 ? 1 : 0;
+  }
+  EXPECT_LE(worst, 25);
+  EXPECT_LE(slow, 20);
+}
+
 TEST(Nnls, ScaleExtremesAreSolvedOrReported) {
   NnlsSolver solver(NnlsParams{6, 30, 0});
   const VectorXd ones = VectorXd::Ones(6);

@@ -47,7 +47,7 @@ constexpr TableRow kRows[] = {
     // spread, 0.6 deg and 45 mm (the final error then only within the 5 cm of "performed").
     {"atlas_v3", kAtlasUrdf, "walk_stairs", Row::kPerformed, 6.49, 4.4, 0, "", 0.6, 45.0},
     {"atlas_v3", kAtlasUrdf, "moving_floors", Row::kPerformed, 2.19, 17.9, 0, ""},
-    {"atlas_v3", kAtlasUrdf, "scaffold_wall", Row::kFalls, 0, 0, 4.02, "base tilted"},
+    {"atlas_v3", kAtlasUrdf, "scaffold_wall", Row::kFalls, 0, 0, 3.74, "base tilted"},
     {"atlas_v3", kAtlasUrdf, "ladder", Row::kFalls, 0, 0, 3.62, "a grasp slipped"},
     {"atlas_v3", kAtlasUrdf, "handrail_stairs", Row::kNoStart, 0, 0, 0, "no initial posture"},
     {"atlas_v3", kAtlasUrdf, "hands_support_swing", Row::kNoStart, 0, 0, 0, "no initial posture"},

@@ -54,8 +54,9 @@
 //   optimality conditions depend on the small vector y alone. The solver is a semismooth Newton
 //   method on the strongly convex dual phi(y) = eps/2 |y|^2 + 1/2 |max(0, A^T y)|^2 - b^T y,
 //   whose Newton step for passive set P = {j : a_j^T y > 0} is exactly y = M_P^-1 b; all columns
-//   whose sign changes are swapped at once and an Armijo line search on phi makes it globally
-//   convergent. M_P is updated by one rank-one term per column that enters or leaves; at 6 rows a
+//   whose sign changes are swapped at once and a line search on phi makes it globally
+//   convergent (the full step if Armijo accepts it, else the exact minimizer along the direction,
+//   then halving). M_P is updated by one rank-one term per column that enters or leaves; at 6 rows a
 //   fresh 6x6 Cholesky (~70 flops) costs no more than a rank-one update of the factor, so the
 //   factor is recomputed from the updated M_P. With more rows (penalty rows of the wrench
 //   layer) the sparsity of the columns is used: two dense row runs per column, and an envelope
@@ -315,7 +316,9 @@ class NnlsSolver {
     Eigen::VectorXd dir;     // y_full - y (m)
     Eigen::VectorXd v;       // refinement: A_P g (m)
     std::vector<int> runs;   // dynamic rows: 2 non-zero row runs per column (4 n)
-    std::vector<int> support;  // the support, compacted (n)
+    std::vector<int> support;     // the support, compacted (n)
+    std::vector<double> break_t;  // line search: where a_j^T (y + t d) changes sign (n)
+    std::vector<int> break_j;     // ... and the column (n)
     void resize(int rows, int cols);
   };
   NewtonWorkspace newton_;

@@ -27,6 +27,8 @@ MCPC_INLINE void NnlsSolver::NewtonWorkspace::resize(int rows, int cols) {
   v = Eigen::VectorXd::Zero(rows);
   runs.assign(4 * static_cast<std::size_t>(cols), 0);
   support.assign(static_cast<std::size_t>(cols), 0);
+  break_t.assign(static_cast<std::size_t>(cols), 0.0);
+  break_j.assign(static_cast<std::size_t>(cols), 0);
 }
 
 // ---- Regularized: semismooth Newton on the rows-dimensional dual (Woodbury) -----------------
@@ -271,6 +273,58 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
     }
     return 0.5 * eps * yy2 + 0.5 * q - by;
   };
+  // The exact line search: along y + t d, phi is a convex piecewise quadratic whose pieces
+  // change where a column's a_j^T (y + t d) = u_j + t v_j changes sign (u = A^T y, v = A^T d).
+  // Its minimizer is the root of phi'(t) = eps y^T d - b^T d + eps t d^T d
+  // + sum_j v_j max(0, u_j + t v_j), piecewise linear and increasing: walked from t = 0 over the
+  // sign changes in increasing order (the next one found by a scan: a step crosses few). On the
+  // first piece, the one the Newton direction was computed on, the root is t = 1 exactly. Where
+  // the Newton point lies beyond columns that turn positive, Armijo halving had to shorten the
+  // step to a power of 2 many times over (t down to 2^-19 on scaffold_wall's slowest solve).
+  double* const bt = newton_.break_t.data();
+  int* const bj = newton_.break_j.data();
+  auto exact_step = [&](const double* yy, const double* dd, const double* uu,
+                        const double* vv) -> double {
+    double yd = 0.0, d2 = 0.0, bd = 0.0;
+    for (int i = 0; i < m; ++i) {
+      yd += yy[i] * dd[i];
+      d2 += dd[i] * dd[i];
+      bd += B[i] * dd[i];
+    }
+    double alpha = eps * yd - bd, beta = eps * d2;  // phi'(t) = alpha + beta t on a piece
+    int nb = 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; ++j) {
+      const double u = uu[j], v = vv[j];
+      if (u > 0.0 || (u == 0.0 && v > 0.0)) {
+        alpha += v * u;
+        beta += v * v;
+      }
+      if ((u > 0.0 && v < 0.0) || (u < 0.0 && v > 0.0)) {
+        bt[nb] = -u / v;
+        nearest = std::min(nearest, bt[nb]);
+        bj[nb++] = j;
+      }
+    }
+    if (nearest >= 1.0) return 1.0;  // the Newton point is on the first piece
+    bool first = true;
+    for (int k = 0; k < nb; ++k) {
+      int next = k;
+      for (int q = k + 1; q < nb; ++q)
+        next = bt[q] < bt[next] ? q : next;
+      std::swap(bt[k], bt[next]);
+      std::swap(bj[k], bj[next]);
+      if (!(alpha + beta * bt[k] < 0.0)) break;  // the root is on this piece
+      first = false;
+      const double u = uu[bj[k]], v = vv[bj[k]];
+      const double sign = v > 0.0 ? 1.0 : -1.0;  // turns positive / turns off
+      alpha += sign * v * u;
+      beta += sign * v * v;
+    }
+    if (first) return 1.0;
+    const double root = beta > 0.0 ? -alpha / beta : 1.0;
+    return root > 0.0 && std::isfinite(root) ? root : 1.0;
+  };
   auto primal = [&](const double* xx) {  // ||A x - b||^2 + eps ||x||^2 over x > 0
     for (int i = 0; i < m; ++i)
       r[i] = B[i];
@@ -449,6 +503,7 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
       const double phi0 = dual(y, s);
       for (int j = 0; j < n; ++j)
         sf[j] -= s[j];  // A^T d
+      // The full step first; where Armijo refuses it, the exact minimizer along d, then halving.
       double t = 1.0;
       bool accepted = false;
       for (int ls = 0; ls < kMaxLineSearch; ++ls) {
@@ -460,7 +515,12 @@ NnlsResult NnlsSolver::solve_regularized_impl(const MatRef& a, const VecRef& b, 
           accepted = true;
           break;
         }
-        t *= 0.5;
+        if (ls == 0) {
+          const double exact = exact_step(y, d, s, sf);
+          t = exact < 1.0 ? exact : 0.5;
+        } else {
+          t *= 0.5;
+        }
       }
       if (!accepted) break;  // no descent left at rounding level: stop with the best point
       for (int i = 0; i < m; ++i)
