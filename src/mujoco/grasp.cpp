@@ -84,6 +84,13 @@ GraspManager::GraspManager(const motion::Motion& motion, MujocoRobot& robot,
       ph.start = phases[p].start;
       ph.end = phases[p].end;
       ph.contact = &phases[p].contact;
+      for (const GraspOptions::Bar& b : options_.bar_geoms) {
+        if (b.limb != l || b.phase != ph.phase) continue;
+        ph.bar = mj_name2id(m, mjOBJ_GEOM, b.geom.c_str());
+        if (ph.bar < 0) {
+          throw std::invalid_argument("GraspManager: bar geom '" + b.geom + "' not in the model");
+        }
+      }
       phases_.push_back(ph);
     }
   }
@@ -123,6 +130,11 @@ void GraspManager::update(double t) noexcept {
     const motion::Pose target = p.contact->pose_at(t);
     const double distance = (vec3(d->site_xpos + 3 * site) - target.position).norm();
     double& peak = peak_[static_cast<std::size_t>(p.limb)];
+    // A released bar collides again once the hand's geoms are clear of it.
+    if (p.bar_off && !p.engaged && robot_->limb_clearance(p.limb, p.bar) > 0.0) {
+      robot_->set_environment_geom_collides(p.bar, true);
+      p.bar_off = false;
+    }
     if (p.engaged) {
       peak = std::max(peak, force);
       if (!in_phase) {
@@ -155,10 +167,15 @@ void GraspManager::update(double t) noexcept {
     if (distance <= options_.capture_distance && angle <= options_.capture_angle) {
       // A hinge turns about the grasp frame's y axis (along the bar) through its origin.
       const Vector3d axis(r_site(0, 1), r_site(1, 1), r_site(2, 1));
+      // The grip is the hand's contact with its bar: the bar collides with nothing while held
+      // (set before engaging, whose forward pass then has no contact with it).
+      const bool bar_off = robot_->set_environment_geom_collides(p.bar, false);
       if (!robot_->engage_weld(p.weld, vec3(d->site_xpos + 3 * site), axis,
                                options_.hinge_half_width)) {
+        if (bar_off) robot_->set_environment_geom_collides(p.bar, true);
         continue;
       }
+      p.bar_off = bar_off;
       p.engaged = true;
       record(GraspEvent::Kind::kEngaged, t, p, 0.0, distance);
     }
@@ -168,7 +185,8 @@ void GraspManager::update(double t) noexcept {
 void GraspManager::reset() noexcept {
   for (Phase& p : phases_) {
     robot_->release_weld(p.weld);
-    p.engaged = p.done = false;
+    if (p.bar_off) robot_->set_environment_geom_collides(p.bar, true);
+    p.engaged = p.done = p.bar_off = false;
   }
   events_.clear();
   peak_.fill(0.0);

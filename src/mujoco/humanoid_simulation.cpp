@@ -345,6 +345,9 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     go.force_limit = opt.grasp_force_limit;
     go.grasp_sites = names.grasp_sites;
     go.hinge_half_width = names.hinge_half_width;
+    for (const SceneElement& e : scene.elements) {
+      if (e.kind == SceneElement::Kind::kBar) go.bar_geoms.push_back({e.limb, e.phase, e.name});
+    }
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
       go.free_rotation[li] = params_.limbs[li].free_rotation;

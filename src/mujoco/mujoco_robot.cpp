@@ -1,9 +1,11 @@
 // MuJoCo backend of the HAL (mcpc/mujoco/mujoco_robot.hpp).
 #include "mcpc/mujoco/mujoco_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -228,6 +230,8 @@ void MujocoRobot::map_model() {
       geom_class_[static_cast<std::size_t>(g)] = kRobotOther;
     }
   }
+  geom_contype_.assign(m_->geom_contype, m_->geom_contype + m_->ngeom);
+  geom_conaffinity_.assign(m_->geom_conaffinity, m_->geom_conaffinity + m_->ngeom);
   for (std::size_t l = 0; l < params_.limb_geoms.size(); ++l) {
     for (const std::string& name : params_.limb_geoms[l]) {
       const int g = mj_name2id(m_, mjOBJ_GEOM, name.c_str());
@@ -368,6 +372,10 @@ void MujocoRobot::reset(const robot::Configuration& q) {
     throw std::invalid_argument("MujocoRobot::reset: configuration is not finite");
   }
   mj_resetData(m_, d_);
+  for (int g = 0; g < m_->ngeom; ++g) {  // every geom collides as loaded
+    m_->geom_contype[g] = geom_contype_[static_cast<std::size_t>(g)];
+    m_->geom_conaffinity[g] = geom_conaffinity_[static_cast<std::size_t>(g)];
+  }
   for (int e = 0; e < m_->neq; ++e) {  // grasps start released (eq_active lives in the model)
     if (weld_limb_[static_cast<std::size_t>(e)] < 0) continue;
     m_->eq_active[e] = 0;
@@ -630,6 +638,34 @@ Vector6d MujocoRobot::weld_wrench(int eq) const noexcept {
   w.head<3>() = f;
   w.tail<3>() = r_b * tau_b - (site - p_b).cross(f);  // moment about the limb's F/T site
   return w;
+}
+
+bool MujocoRobot::set_environment_geom_collides(int geom, bool collides) noexcept {
+  if (geom < 0 || geom >= m_->ngeom || geom_class_[static_cast<std::size_t>(geom)] != kEnvironment)
+    return false;
+  const auto g = static_cast<std::size_t>(geom);
+  m_->geom_contype[geom] = collides ? geom_contype_[g] : 0;
+  m_->geom_conaffinity[geom] = collides ? geom_conaffinity_[g] : 0;
+  return true;
+}
+
+double MujocoRobot::limb_clearance(int limb, int geom) const noexcept {
+  double clearance = std::numeric_limits<double>::infinity();
+  if (geom < 0 || geom >= m_->ngeom) return clearance;
+  const Vector3d centre = vec3(d_->geom_xpos + 3 * geom);
+  // A capsule's axis is its local z, half length size[1]; another geom is its bounding sphere.
+  const bool capsule = m_->geom_type[geom] == mjGEOM_CAPSULE;
+  const Vector3d axis(d_->geom_xmat[9 * geom + 2], d_->geom_xmat[9 * geom + 5],
+                      d_->geom_xmat[9 * geom + 8]);
+  const double half = capsule ? m_->geom_size[3 * geom + 1] : 0.0;
+  const double radius = capsule ? m_->geom_size[3 * geom] : m_->geom_rbound[geom];
+  for (int g = 0; g < m_->ngeom; ++g) {
+    if (geom_class_[static_cast<std::size_t>(g)] != limb) continue;
+    const Vector3d p = vec3(d_->geom_xpos + 3 * g) - centre;
+    const double s = std::clamp(p.dot(axis), -half, half);
+    clearance = std::min(clearance, (p - s * axis).norm() - radius - m_->geom_rbound[g]);
+  }
+  return clearance;
 }
 
 int MujocoRobot::keyframe_id(const std::string& key) const {

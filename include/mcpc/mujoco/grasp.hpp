@@ -18,6 +18,11 @@
 //   has the hand's wrench go to zero through the contact switch, and what is left at that
 //   instant is released at once (the peak release force is recorded).
 // - A grasp phase that ends without the hand reaching the bar is a kMissed event.
+// - The held bar (GraspOptions::bar_geoms) collides with nothing from the engagement until,
+//   after the release, the hand's geoms are clear of it: the grip is the hand's whole contact
+//   with its bar. A hand whose own geoms reach into the bar it holds (a palm box closer to the
+//   grasp axis than the bar's radius) otherwise pushes against its own grip: DRC-HUBO's palm
+//   boxes, 18.5 mm from the axis of a 20 mm bar, loaded each grip with 370-385 N from the start.
 #pragma once
 
 #include <array>
@@ -45,6 +50,14 @@ struct GraspOptions {
   /// any rotation about the bar (capture_angle bounds the angle between the bar axes), as the
   /// controller then holds only that alignment (WholeBodyLimbFrames::free_rotation).
   std::array<bool, kNumStandardLimbs> free_rotation{};
+  /// The geom of the bar of each grasp phase (a scene's SceneElement::Kind::kBar elements), set
+  /// off while its grip holds (see the model above). A phase without an entry keeps its bar.
+  struct Bar {
+    int limb = -1;     ///< mcpc::Limb
+    int phase = -1;    ///< ContactSequence phase index of the limb
+    std::string geom;  ///< MJCF geom name
+  };
+  std::vector<Bar> bar_geoms;
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const;
 };
@@ -89,7 +102,9 @@ class GraspManager {
     int weld = -1;
     double start = 0.0, end = 0.0;
     const motion::ContactSpec* contact = nullptr;
+    int bar = -1;                        // its bar's geom (-1: none known)
     bool engaged = false, done = false;  // done: released, slipped or missed
+    bool bar_off = false;                // the bar collides with nothing (held, or not yet clear)
   };
   void record(GraspEvent::Kind kind, double t, const Phase& p, double force,
               double distance) noexcept;

@@ -187,6 +187,16 @@ class MujocoRobot final : public RobotInterface {
   /// Wrench of an engaged grasp weld on the limb [f; moment about the limb's F/T site], world
   /// axes [N, N m], at the current state (zero when not engaged). Allocation-free.
   Vector6d weld_wrench(int eq) const noexcept;
+  /// Whether environment geom `geom` collides (true: as the model says; false: with nothing).
+  /// The simulated grip sets a held bar off (GraspManager): the grip is the hand's whole
+  /// contact with it. False for a geom that is not the environment's. reset() sets every geom
+  /// back.
+  bool set_environment_geom_collides(int geom, bool collides) noexcept;
+  /// A lower bound of the distance between limb `limb`'s geoms and geom `geom` [m]: per limb
+  /// geom, the distance of its centre from `geom`'s axis segment (a capsule; any other type:
+  /// its centre) less both bounding radii (MuJoCo's geom_rbound; a capsule's radius), the
+  /// smallest. > 0: they cannot touch. +inf for a limb without geoms.
+  double limb_clearance(int limb, int geom) const noexcept;
 
   /// EVALUATION ONLY: never feed this to a controller.
   /// The text of the first kind of MuJoCo warning raised since the last reset ("" if none).
@@ -232,6 +242,7 @@ class MujocoRobot final : public RobotInterface {
   int imu_site_ = -1, imu_quat_adr_ = -1, gyro_adr_ = -1, acc_adr_ = -1;
   // Per geom: limb index, kRobotOther for other robot geoms, kEnvironment otherwise.
   std::vector<int> geom_class_;
+  std::vector<int> geom_contype_, geom_conaffinity_;  // as loaded (set_environment_geom_collides)
   std::vector<int> weld_limb_;     // per equality: limb of a grasp weld, -1 otherwise
   std::vector<int> weld_partner_;  // per equality: second connect of a hinge grasp, -1 otherwise
   mutable std::vector<mjtNum> efc_work_, qfrc_work_;  // weld_wrench() workspaces (njmax, nv)
