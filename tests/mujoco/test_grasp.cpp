@@ -4,9 +4,11 @@
 // force limit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "common/alloc_counter.hpp"
 #include "common/keep_max.hpp"
@@ -28,7 +30,9 @@ std::string vec(const Vector3d& v) {
 /// The humanoid standing in its crouch with the left hand holding, from 0.5 s to 1.5 s, a bar
 /// placed exactly on its grasp frame in that crouch.
 struct GraspFixture {
-  explicit GraspFixture(bool hinge = true) {
+  /// `grasp_radius` > 0: the bar's radius [m] (else the motion default), `from_start`: the hand
+  /// holds it from 0 s.
+  explicit GraspFixture(bool hinge = true, double grasp_radius = 0.0, bool from_start = false) {
     MujocoRobot plain(test::humanoid_params());
     crouch = plain.keyframe_configuration("crouch");
     robot::Kinematics kin(test::humanoid());
@@ -39,7 +43,9 @@ struct GraspFixture {
     const Vector3d rpy = so3::to_euler_zyx(grasp.rotation) * 180.0 / M_PI;
     const std::string yaml =
         "name: grasp_test\n"
-        "defaults: {mu: 0.6, size: [0.24, 0.14]}\n"
+        "defaults: {mu: 0.6, size: [0.24, 0.14]" +
+        (grasp_radius > 0.0 ? ", grasp_radius: " + std::to_string(grasp_radius) : "") +
+        "}\n"
         "contacts:\n"
         "  lf: {position: " +
         vec(ls.position) +
@@ -53,12 +59,16 @@ struct GraspFixture {
         "limbs:\n"
         "  left_foot: [{start: 0, end: 2, contact: lf}]\n"
         "  right_foot: [{start: 0, end: 2, contact: rf}]\n"
-        "  left_hand: [{start: 0.5, end: 1.5, contact: bar}]\n";
+        "  left_hand: [{start: " +
+        std::string(from_start ? "0" : "0.5") + ", end: 1.5, contact: bar}]\n";
     motion = motion::load_motion_string(yaml, "grasp_test");
     SceneOptions so;
     so.robot_mjcf = test::model_dir() + "/mcpc_humanoid_robot.xml";
     so.grasp_hinge = hinge;
     const Scene scene = make_scene(motion, so);
+    for (const SceneElement& e : scene.elements) {
+      if (e.kind == SceneElement::Kind::kBar) bars.push_back({e.limb, e.phase, e.name});
+    }
     MujocoRobotParams p = test::humanoid_params();
     p.scene_path.clear();
     p.scene_xml = scene.xml;
@@ -77,6 +87,7 @@ struct GraspFixture {
   std::unique_ptr<MujocoRobot> robot;
   JointCommands cmd;
   int site = -1;
+  std::vector<GraspOptions::Bar> bars;  // the scene's bar geoms
 };
 
 TEST(Grasp, EngagesWhereTheHandIsHoldsAndReleasesAtThePhaseEnd) {
@@ -250,6 +261,60 @@ TEST(Grasp, AHandAwayFromItsBarMissesIt) {
   }
   EXPECT_EQ(grasps.count(GraspEvent::Kind::kEngaged), 0);
   EXPECT_EQ(grasps.count(GraspEvent::Kind::kMissed), 1);
+}
+
+// A palm that reaches into the bar it holds: the humanoid's palm face is 30 mm from its grasp
+// axis, the bar's radius here 31 mm (DRC-HUBO's palm boxes: 18.5 mm from the axis of a 20 mm
+// bar). Held from 0 s, released at 1.5 s, the arm swung away from 1.6 s.
+struct PalmInBar {
+  double held_force = 0.0;  // largest grip force while held [N]
+  int hand_contacts = 0;    // cycles with a hand contact until the arm swings away
+  bool collides_at_end = false;
+};
+PalmInBar palm_in_bar(double radius, bool set_bar_off) {
+  GraspFixture f(true, radius, true);
+  GraspOptions o;
+  o.force_limit = 1e6;  // measure, never slip
+  if (set_bar_off) o.bar_geoms = f.bars;
+  EXPECT_EQ(f.bars.size(), 1u);
+  GraspManager grasps(f.motion, *f.robot, o);
+  grasps.update(0.0);  // held from the start
+  EXPECT_TRUE(grasps.holding(2));
+  const int bar = mj_name2id(f.robot->model(), mjOBJ_GEOM, f.bars.at(0).geom.c_str());
+  JointCommands away = f.cmd;
+  away.positions[static_cast<std::size_t>(test::humanoid().joint_index("l_shoulder_p"))] -= 0.6;
+  const double dt = f.robot->params().control_dt;
+  PalmInBar r;
+  for (int k = 0; k < 1250; ++k) {  // 2.5 s
+    const double t = (k + 1) * dt;
+    f.robot->write(t < 1.6 ? f.cmd : away);
+    f.robot->advance();
+    grasps.update(t);
+    const GroundTruth& gt = f.robot->ground_truth();
+    if (grasps.holding(2))
+      r.held_force = std::max(r.held_force, gt.limb_grasp_wrench[2].head<3>().norm());
+    if (t < 1.6 && gt.limb_contacts[2] > 0) ++r.hand_contacts;
+  }
+  EXPECT_EQ(grasps.count(GraspEvent::Kind::kReleased), 1);
+  r.collides_at_end = f.robot->model()->geom_contype[bar] != 0;
+  return r;
+}
+
+TEST(Grasp, AHeldBarDoesNotPushOnTheHandHoldingIt) {
+  const PalmInBar off = palm_in_bar(0.031, true), on = palm_in_bar(0.031, false);
+  const PalmInBar clear = palm_in_bar(0.02, false);  // 10 mm between the palm and the bar
+  // Without: the palm box, 1 mm inside the bar, pushes the hand off it and the grip holds it
+  // there: hundreds of newtons of grip force for a hand of 9 N.
+  EXPECT_GT(on.held_force, 100.0);
+  EXPECT_GT(on.hand_contacts, 0);
+  // With the held bar off, the grip carries what it carries for a bar clear of the palm (the
+  // hand's weight and the settling of the stance from 0 s), the hand touches nothing while held
+  // nor after the release while it is still inside the bar, and the bar collides again once
+  // the arm took the hand clear of it.
+  EXPECT_EQ(clear.hand_contacts, 0);
+  EXPECT_NEAR(off.held_force, clear.held_force, 1e-6 * clear.held_force);
+  EXPECT_EQ(off.hand_contacts, 0);
+  EXPECT_TRUE(off.collides_at_end);
 }
 
 TEST(Grasp, InvalidOptionsNameTheField) {
