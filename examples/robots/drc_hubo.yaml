@@ -11,8 +11,10 @@
 # robot from the docs alone"): walk_flat, walk_ramp, walk_stairs, moving_floors performed (0.83 /
 # 0.88 / 2.70 / 4.87 deg, final CoM 1.9 / 5.7 / 12.1 / 20.5 mm), walk_flat under --noise too
 # (seeds 1-3); scaffold_wall falls at 5.77 s (the right hand, RSR on its range, meets its wall
-# 0.16 s early); handrail_stairs and ladder: a grip slips at 1.27 / 1.31 s (knees on their
-# 100 N m); hands_support_swing: no initial posture (the fit puts the CoM 0.29 m over the feet).
+# 0.16 s early); handrail_stairs performed (14.1 deg, 37.9 mm: the knees on their 100 N m for
+# 0.41 s), ladder falls at 3.84 s (a hand meets its rung early, LKP on its 100 N m; both had a
+# grip slip at 1.27 / 1.31 s while the palm boxes below pushed into the held bars, which now
+# collide with nothing while held: docs/mujoco.md, "Grasps"); hands_support_swing: no initial posture (the fit puts the CoM 0.29 m over the feet).
 name: drc_hubo
 urdf: /usr/share/doc/dart/data/urdf/drchubo/drchubo.urdf
 
