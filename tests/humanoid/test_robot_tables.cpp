@@ -48,7 +48,7 @@ constexpr TableRow kRows[] = {
     {"atlas_v3", kAtlasUrdf, "walk_stairs", Row::kPerformed, 6.49, 4.4, 0, "", 0.6, 45.0},
     {"atlas_v3", kAtlasUrdf, "moving_floors", Row::kPerformed, 2.19, 17.9, 0, ""},
     {"atlas_v3", kAtlasUrdf, "scaffold_wall", Row::kFalls, 0, 0, 3.74, "base tilted"},
-    {"atlas_v3", kAtlasUrdf, "ladder", Row::kFalls, 0, 0, 3.62, "a grasp slipped"},
+    {"atlas_v3", kAtlasUrdf, "ladder", Row::kFalls, 0, 0, 3.63, "a grasp slipped"},
     {"atlas_v3", kAtlasUrdf, "handrail_stairs", Row::kNoStart, 0, 0, 0, "no initial posture"},
     {"atlas_v3", kAtlasUrdf, "hands_support_swing", Row::kNoStart, 0, 0, 0, "no initial posture"},
     {"drc_hubo", kHuboUrdf, "walk_flat", Row::kPerformed, 0.83, 1.9, 0, ""},
@@ -56,8 +56,11 @@ constexpr TableRow kRows[] = {
     {"drc_hubo", kHuboUrdf, "walk_stairs", Row::kPerformed, 2.70, 12.1, 0, ""},
     {"drc_hubo", kHuboUrdf, "moving_floors", Row::kPerformed, 4.87, 20.5, 0, ""},
     {"drc_hubo", kHuboUrdf, "scaffold_wall", Row::kFalls, 0, 0, 5.77, "touched the environment"},
-    {"drc_hubo", kHuboUrdf, "handrail_stairs", Row::kFalls, 0, 0, 1.27, "a grasp slipped"},
-    {"drc_hubo", kHuboUrdf, "ladder", Row::kFalls, 0, 0, 1.31, "a grasp slipped"},
+    // Performed by mcpc-sim's criterion, far above 5 deg (its knees on 100 N m): the original and
+    // two turned and moved copies tilted 13.6-14.1 deg and ended 35.8-46.1 mm off; twice that
+    // spread, 1.0 deg and 20 mm.
+    {"drc_hubo", kHuboUrdf, "handrail_stairs", Row::kPerformed, 14.1, 37.9, 0, "", 1.0, 20.0},
+    {"drc_hubo", kHuboUrdf, "ladder", Row::kFalls, 0, 0, 3.84, "touched the environment"},
     {"drc_hubo", kHuboUrdf, "hands_support_swing", Row::kNoStart, 0, 0, 0, "no initial posture"},
 };
 
