@@ -499,25 +499,7 @@ std::string read_file(const std::string& path) {
 class UrdfLoader {
  public:
   // The options are the caller's, not the file's: checked before the file is read.
-  static void check_options(const LoadOptions& opt) {
-    auto bad_option = [](const char* field, double value) {
-      std::ostringstream s;
-      s << "LoadOptions::" << field << " = " << value << " is invalid";
-      throw std::invalid_argument(s.str());
-    };
-    if (!std::isfinite(opt.expected_total_mass)) {
-      bad_option("expected_total_mass", opt.expected_total_mass);
-    }
-    if (!(opt.total_mass_tolerance > 0.0) || !std::isfinite(opt.total_mass_tolerance)) {
-      bad_option("total_mass_tolerance", opt.total_mass_tolerance);
-    }
-    if (!(opt.min_body_mass >= 0.0) || !std::isfinite(opt.min_body_mass)) {
-      bad_option("min_body_mass", opt.min_body_mass);
-    }
-    if (!(opt.min_principal_inertia >= 0.0) || !std::isfinite(opt.min_principal_inertia)) {
-      bad_option("min_principal_inertia", opt.min_principal_inertia);
-    }
-  }
+  static void check_options(const LoadOptions& opt) { opt.validate(); }
 
   // Every message about a link or joint names it with its line (UrdfLines).
   static RobotModel load(const urdf::ModelInterfaceSharedPtr& urdf_model, const LoadOptions& opt,

@@ -546,7 +546,7 @@ TEST(WrenchDistribution, ContactCountIsBoundedBeforeRowsAreCounted) {
   p.local_penalty << 0, 0, 0, 1e-3, 1e-3, 0;
   p.max_contacts = 400000000;
   const std::string e = solver_error(p);
-  EXPECT_NE(e.find("ContactWrenchSolverParams.max_contacts is invalid: 400000000"),
+  EXPECT_NE(e.find("ContactWrenchSolverParams.max_contacts = 400000000: must be in [1, 64]"),
             std::string::npos)
       << e;
   EXPECT_EQ(e.find("NnlsParams"), std::string::npos) << e;
@@ -560,10 +560,11 @@ TEST(WrenchDistribution, ContactCountIsBoundedBeforeRowsAreCounted) {
 TEST(WrenchDistribution, CapacitiesAreBoundedBeforeAllocating) {
   ContactWrenchSolverParams p;
   p.max_contacts = std::numeric_limits<int>::max();
-  EXPECT_NE(solver_error(p).find("max_contacts is invalid: 2147483647"), std::string::npos);
+  EXPECT_NE(solver_error(p).find("max_contacts = 2147483647: must be in [1, 64]"),
+            std::string::npos);
   p = {};
   p.max_generators = 100000000;
-  EXPECT_NE(solver_error(p).find("max_generators is invalid: 100000000"), std::string::npos);
+  EXPECT_NE(solver_error(p).find("max_generators = 100000000: must be in [1, "), std::string::npos);
   p.max_generators = kMaxSolverGenerators;
   EXPECT_EQ(solver_error(p), "");
 }

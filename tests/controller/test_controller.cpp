@@ -96,7 +96,7 @@ TEST(Controller, SolverParameterErrorsNameTheSolver) {
     FAIL() << "max_contacts = INT_MAX accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("ControllerParams.distribution: "
-                                         "ContactWrenchSolverParams.max_contacts is invalid"),
+                                         "ContactWrenchSolverParams.max_contacts = 2147483647: "),
               std::string::npos)
         << e.what();
   }

@@ -440,10 +440,10 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
   for (int j = 0; j < joints; ++j) {
     rows.push_back({"validator.joint_lower" + idx(j),
                     [j](P& p) { p.validator.joint_lower[static_cast<std::size_t>(j)] = kNaN; },
-                    {sv + "joint_lower/upper" + idx(j)}});
+                    {sv + "joint_lower" + idx(j) + " = nan: must be finite [rad]"}});
     rows.push_back({"validator.joint_upper" + idx(j),
                     [j](P& p) { p.validator.joint_upper[static_cast<std::size_t>(j)] = -7.0; },
-                    {sv + "joint_lower/upper" + idx(j)}});
+                    {sv + "joint_upper" + idx(j) + " = -7: must be > joint_lower" + idx(j)}});
   }
   walk<P>(rows,
           [](const P& p) { WholeBodyController c(test::humanoid(), test::humanoid_layout(), p); });

@@ -178,11 +178,11 @@ TEST(HumanoidMpcPlanner, BadParametersNameTheField) {
   p.rate = 1.0 / 3.0;  // one replan per horizon: the longest allowed
   EXPECT_EQ(rejection(p), "accepted");
   p.rate = -1.0;
-  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams: invalid rate = -1", 0), 0u) << rejection(p);
+  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams.rate = -1", 0), 0u) << rejection(p);
   p.rate = 0.2;  // 5 s between replans, beyond the 3 s horizon
-  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams: invalid rate = 0.2", 0), 0u) << rejection(p);
+  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams.rate = 0.2", 0), 0u) << rejection(p);
   p.rate = std::nan("");
-  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams: invalid rate = nan", 0), 0u) << rejection(p);
+  EXPECT_EQ(rejection(p).rfind("MpcPlannerParams.rate = nan", 0), 0u) << rejection(p);
   p = MpcPlannerParams{};
   p.mpc.horizon_steps = 0;
   EXPECT_NE(rejection(p).find("horizon_steps = 0"), std::string::npos) << rejection(p);

@@ -657,8 +657,7 @@ TEST(CentroidalMpc, BadParametersNameTheField) {
       CentroidalMpc mpc(p);
       ADD_FAILURE() << "accepted: " << b.text;
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("CentroidalMpcParams: invalid " + b.text),
-                std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("CentroidalMpcParams." + b.text), std::string::npos)
           << e.what();
     }
   }

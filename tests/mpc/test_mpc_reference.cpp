@@ -135,7 +135,9 @@ TEST(MpcReferenceSource, BadParametersNameTheField) {
     MpcReferenceSource src(m, input.references(), p);
     ADD_FAILURE() << "rate 0 accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("invalid rate = 0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("MpcReferenceParams.rate = 0: must be in (0, 10000] [Hz]"),
+              std::string::npos)
+        << e.what();
   }
   p = params();
   p.mpc.horizon_steps = 0;

@@ -196,10 +196,10 @@ TEST(RobotModel, RejectsMalformedUrdfs) {
   expect_rejected(ok, "unknown sensor frame 'imu'", o);
   o = {};
   o.total_mass_tolerance = 0.0;
-  expect_rejected(ok, "LoadOptions::total_mass_tolerance = 0 is invalid", o);
+  expect_rejected(ok, "LoadOptions.total_mass_tolerance = 0: must be finite and > 0", o);
   o = {};
   o.min_body_mass = -1.0;
-  expect_rejected(ok, "LoadOptions::min_body_mass = -1 is invalid", o);
+  expect_rejected(ok, "LoadOptions.min_body_mass = -1: must be finite and >= 0 [kg]", o);
 }
 
 // Some exporters put a massless "world" or "base_link" above the pelvis, joined by a floating
@@ -436,7 +436,8 @@ TEST(RobotModel, FileErrorsNameTheFileLineAndElement) {
     (void)RobotModel::from_urdf_file("/nonexistent/robot.urdf", o);
     ADD_FAILURE() << "accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("LoadOptions::total_mass_tolerance", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("LoadOptions.total_mass_tolerance = ", 0), 0u)
+        << e.what();
   }
 }
 

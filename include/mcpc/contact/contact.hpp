@@ -67,6 +67,10 @@ struct SurfaceContactParams {
   int ridges = 4;                  ///< Ridges per vertex (friction pyramid edges) [-].
   double inner_margin = 0.0;       ///< Inward offset of every polygon edge [m] (Fig. 3).
   ContactCapacity capacity;
+
+  /// Throws std::invalid_argument ("SurfaceContactParams.<field> = <value>: must be <rule>") for
+  /// a field out of range. Whether the margin fits the polygon is checked by Contact::surface().
+  void validate() const;
 };
 
 /// One vertex of a grasp: its position and the rotation of its pyramid frame (z = normal of the
@@ -83,6 +87,9 @@ struct GraspContactParams {
   double friction = 0.6;  ///< Friction coefficient mu [-].
   int ridges = 4;         ///< Ridges per vertex [-].
   ContactCapacity capacity;
+
+  /// Throws std::invalid_argument ("GraspContactParams.<field> = <value>: must be <rule>").
+  void validate() const;
 };
 
 /// A contact and its wrench cone. Construct with surface() or grasp().

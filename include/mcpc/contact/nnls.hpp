@@ -115,6 +115,9 @@ struct NnlsParams {
   /// construction; about twice as fast on the Gram matrix). false: the portable kernels only,
   /// whose rounding is the same on every CPU (bit-identical results across machines).
   bool simd = true;
+
+  /// Throws std::invalid_argument ("NnlsParams.<field> = <value>: must be <rule>").
+  void validate() const;
 };
 
 /// Relative tolerance of the KKT conditions that kConverged guarantees (see the file comment).

@@ -36,11 +36,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/control/detail/timing.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion.hpp"
@@ -61,12 +61,10 @@ struct MpcPlannerParams {
     mpc.validate();
     const double horizon = mpc.horizon_steps * mpc.horizon_dt;
     if (!(rate == 0.0 || (rate > 0.0 && rate <= 1e4 && 1.0 / rate <= horizon))) {
-      std::ostringstream os;
-      os << "MpcPlannerParams: invalid rate = " << rate
-         << " (must be 0, every control period, or in (0, 1e4] Hz with 1 / rate at most the "
-            "horizon of "
-         << horizon << " s)";
-      throw std::invalid_argument(os.str());
+      param::fail("MpcPlannerParams", "rate", rate,
+                  "0 (every control period) or in (0, 1e4] with 1 / rate at most the horizon of " +
+                      param::format_value(horizon) + " s",
+                  "Hz");
     }
   }
 };

@@ -18,11 +18,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/control/motion_input.hpp"
 #include "mcpc/motion/motion.hpp"
 #include "mcpc/mpc/centroidal_mpc.hpp"
@@ -36,11 +36,7 @@ struct MpcReferenceParams {
 
   /// Throws std::invalid_argument naming the field and the value (mpc.* by the MPC itself).
   void validate() const {
-    if (!(rate > 0.0 && rate <= 1e4)) {
-      std::ostringstream os;
-      os << "MpcReferenceParams: invalid rate = " << rate << " (must be in (0, 1e4] Hz)";
-      throw std::invalid_argument(os.str());
-    }
+    param::in_open_closed("MpcReferenceParams", "rate", rate, 0.0, 1e4, "Hz");
     mpc.validate();
   }
 };

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/hal/types.hpp"
 
 namespace mcpc {
@@ -128,27 +129,25 @@ struct SensorValidatorParams {
 
   /// Throws std::invalid_argument naming the field and value.
   void validate(int num_joints) const {
-    auto positive = [](const char* name, double v) {
-      if (!(v > 0.0) || std::isnan(v)) {
-        throw std::invalid_argument(std::string("SensorValidatorParams.") + name + " = " +
-                                    std::to_string(v) + " must be > 0");
-      }
-    };
-    positive("max_stamp_gap", max_stamp_gap);
-    positive("max_stamp_age", max_stamp_age);
-    positive("max_force", max_force);
-    positive("max_moment", max_moment);
-    positive("quaternion_norm_tolerance", quaternion_norm_tolerance);
-    positive("max_angular_velocity", max_angular_velocity);
-    positive("max_linear_acceleration", max_linear_acceleration);
-    positive("attitude_tolerance", attitude_tolerance);
+    constexpr const char* kOwner = "SensorValidatorParams";
+    // > 0 with +inf allowed (it disables a check).
+    param::above_zero(kOwner, "max_stamp_gap", max_stamp_gap, "s");
+    param::above_zero(kOwner, "max_stamp_age", max_stamp_age, "s");
+    param::above_zero(kOwner, "max_force", max_force, "N");
+    param::above_zero(kOwner, "max_moment", max_moment, "N m");
+    param::above_zero(kOwner, "quaternion_norm_tolerance", quaternion_norm_tolerance);
+    param::above_zero(kOwner, "max_angular_velocity", max_angular_velocity, "rad/s");
+    param::above_zero(kOwner, "max_linear_acceleration", max_linear_acceleration, "m/s^2");
+    param::above_zero(kOwner, "attitude_tolerance", attitude_tolerance, "rad");
     for (int i = 0; i < num_joints; ++i) {
       const double lo = joint_lower[static_cast<std::size_t>(i)];
       const double hi = joint_upper[static_cast<std::size_t>(i)];
-      if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
-        throw std::invalid_argument("SensorValidatorParams.joint_lower/upper[" + std::to_string(i) +
-                                    "] = [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                    "] is not a finite interval");
+      if (!std::isfinite(lo)) param::fail_at(kOwner, "joint_lower", i, lo, "finite", "rad");
+      if (!std::isfinite(hi)) param::fail_at(kOwner, "joint_upper", i, hi, "finite", "rad");
+      if (!(lo < hi)) {
+        param::fail_at(kOwner, "joint_upper", i, hi,
+                       "> joint_lower[" + std::to_string(i) + "] = " + param::format_value(lo),
+                       "rad");
       }
     }
   }

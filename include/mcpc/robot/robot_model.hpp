@@ -14,6 +14,7 @@
 
 #include "mcpc/config/abi.hpp"
 #include "mcpc/config/inline.hpp"
+#include "mcpc/config/params.hpp"
 
 #include <Eigen/Dense>
 #include <cstddef>
@@ -117,6 +118,14 @@ struct LoadOptions {
   /// Smallest admissible body mass [kg] and principal inertia [kg m^2].
   double min_body_mass = 1e-6;
   double min_principal_inertia = 1e-12;
+
+  /// Throws std::invalid_argument ("LoadOptions.<field> = <value>: must be <rule> [<unit>]").
+  void validate() const {
+    param::finite("LoadOptions", "expected_total_mass", expected_total_mass, "kg");
+    param::positive("LoadOptions", "total_mass_tolerance", total_mass_tolerance);
+    param::non_negative("LoadOptions", "min_body_mass", min_body_mass, "kg");
+    param::non_negative("LoadOptions", "min_principal_inertia", min_principal_inertia, "kg m^2");
+  }
 };
 
 class RobotModel {

@@ -70,6 +70,9 @@ struct WholeBodyIkParams {
   /// has them (detected at construction; about 15 % faster); false: the portable forms only,
   /// whose rounding is the same on every x86-64 CPU (bit-identical results across machines).
   bool simd = true;
+
+  /// Throws std::invalid_argument ("WholeBodyIkParams.<field> = <value>: must be <rule>").
+  void validate() const;
 };
 
 enum class IkTaskType {

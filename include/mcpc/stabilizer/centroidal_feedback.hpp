@@ -24,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/hal/centroidal_state.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
@@ -57,21 +58,14 @@ struct CentroidalFeedbackParams {
 
   /// Gains must be finite and >= 0. Throws std::invalid_argument naming the field and value.
   void validate() const {
-    for (int i = 0; i < 6; ++i) {
-      if (!std::isfinite(kp[i]) || kp[i] < 0.0) {
-        throw std::invalid_argument("CentroidalFeedbackParams.kp[" + std::to_string(i) +
-                                    "] = " + std::to_string(kp[i]) + " must be finite and >= 0");
-      }
-      if (!std::isfinite(kd[i]) || kd[i] < 0.0) {
-        throw std::invalid_argument("CentroidalFeedbackParams.kd[" + std::to_string(i) +
-                                    "] = " + std::to_string(kd[i]) + " must be finite and >= 0");
-      }
-    }
+    // Mixed units per entry (see kp, kd): none in the message.
+    param::all_non_negative("CentroidalFeedbackParams", "kp", kp);
+    param::all_non_negative("CentroidalFeedbackParams", "kd", kd);
     if (angular_damping != AngularDamping::kEulerRates &&
         angular_damping != AngularDamping::kAngularVelocity) {
-      throw std::invalid_argument("CentroidalFeedbackParams.angular_damping = " +
-                                  std::to_string(static_cast<int>(angular_damping)) +
-                                  " is not an AngularDamping value");
+      param::fail_int("CentroidalFeedbackParams", "angular_damping",
+                      static_cast<int>(angular_damping),
+                      "an AngularDamping: kEulerRates (0) or kAngularVelocity (1)");
     }
   }
 };

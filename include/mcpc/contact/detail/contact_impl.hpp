@@ -6,8 +6,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include "mcpc/contact/detail/format.hpp"
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/contact/detail/contact_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
 #include "mcpc/math/so3.hpp"
@@ -18,39 +18,18 @@ namespace detail {
 
 constexpr double kPi = 3.14159265358979323846;
 
-[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* type, const std::string& field,
-                                             const std::string& what) {
-  throw std::invalid_argument(std::string(type) + "." + field + " is invalid: " + what);
-}
-
 MCPC_INLINE std::string vec(const Vector3d& v) {
-  return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")";
+  return "(" + param::format_value(v.x()) + ", " + param::format_value(v.y()) + ", " +
+         param::format_value(v.z()) + ")";
 }
 
 MCPC_COLD MCPC_INLINE void check_common(const char* type, const ContactCapacity& cap,
                                         std::size_t vertices, double friction, int ridges) {
-  if (cap.max_vertices < 1 || cap.max_vertices > kMaxContactVertices) {
-    fail(type, "capacity.max_vertices",
-         std::to_string(cap.max_vertices) + " (must be in [1, " +
-             std::to_string(kMaxContactVertices) + "])");
-  }
-  if (cap.max_ridges < 3 || cap.max_ridges > kMaxRidgesPerVertex) {
-    fail(type, "capacity.max_ridges",
-         std::to_string(cap.max_ridges) + " (must be in [3, " +
-             std::to_string(kMaxRidgesPerVertex) + "])");
-  }
-  if (vertices < 1 || vertices > static_cast<std::size_t>(cap.max_vertices)) {
-    fail(type, "vertices",
-         std::to_string(vertices) + " vertices (must be in [1, " +
-             std::to_string(cap.max_vertices) + "])");
-  }
-  if (!std::isfinite(friction) || friction < 0.0) {
-    fail(type, "friction", num(friction) + " (must be finite and >= 0)");
-  }
-  if (ridges < 3 || ridges > cap.max_ridges) {
-    fail(type, "ridges",
-         std::to_string(ridges) + " (must be in [3, " + std::to_string(cap.max_ridges) + "])");
-  }
+  param::int_in(type, "capacity.max_vertices", cap.max_vertices, 1, kMaxContactVertices);
+  param::int_in(type, "capacity.max_ridges", cap.max_ridges, 3, kMaxRidgesPerVertex);
+  param::int_in(type, "vertices.size()", static_cast<long long>(vertices), 1, cap.max_vertices);
+  param::non_negative(type, "friction", friction);
+  param::int_in(type, "ridges", ridges, 3, cap.max_ridges);
 }
 
 MCPC_INLINE double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -61,7 +40,7 @@ MCPC_INLINE double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
 MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margin) {
   const char* type = "SurfaceContactParams";
   const std::size_t n = v.size();
-  if (n == 1) fail(type, "inner_margin", num(margin) + " (a point contact has no margin)");
+  if (n == 1) param::fail(type, "inner_margin", margin, "0 for a point contact", "m");
   double extent = 0.0;
   for (const auto& p : v)
     extent = std::max(extent, (p - v[0]).norm());
@@ -76,7 +55,8 @@ MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margi
       if ((p - v[0]).head<2>().norm() > dir.norm()) dir = (p - v[0]).head<2>();
     }
     const double len0 = dir.norm();
-    if (!(len0 > 0.0)) fail(type, "inner_margin", num(margin) + " (polygon has no extent)");
+    if (!(len0 > 0.0))
+      param::fail(type, "inner_margin", margin, "0 for a polygon without extent", "m");
     dir /= len0;
     double tmin = std::numeric_limits<double>::infinity();
     double tmax = -tmin;
@@ -87,7 +67,8 @@ MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margi
     }
     const double len = tmax - tmin;
     if (!(len > 2.0 * margin)) {
-      fail(type, "inner_margin", num(margin) + " (segment of length " + num(len) + ")");
+      param::fail(type, "inner_margin", margin,
+                  "< half the segment's length " + param::format_value(len), "m");
     }
     const double scale = (len - 2.0 * margin) / len;
     const double mid = 0.5 * (tmin + tmax);
@@ -103,16 +84,18 @@ MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margi
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d e = (v[(i + 1) % n] - v[i]).head<2>();
     const double len = e.norm();
-    if (!(len > 1e-12 * extent)) fail(type, "vertices", "repeated vertex " + vec(v[i]));
+    if (!(len > 1e-12 * extent)) {
+      param::fail_text_at(type, "vertices", static_cast<long long>(i), vec(v[i]),
+                          "distinct from the next vertex (not repeated)", "m");
+    }
     normal[i] = orient * Eigen::Vector2d(-e.y(), e.x()) / len;
   }
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d e0 = (v[i] - v[(i + n - 1) % n]).head<2>();
     const Eigen::Vector2d e1 = (v[(i + 1) % n] - v[i]).head<2>();
     if (orient * cross2(e0, e1) < -1e-12 * extent * extent) {
-      fail(type, "vertices",
-           "polygon is not convex at vertex " + std::to_string(i) + " " + vec(v[i]) +
-               " (required with an inner margin)");
+      param::fail_text_at(type, "vertices", static_cast<long long>(i), vec(v[i]),
+                          "a convex corner of the polygon (required with an inner margin)", "m");
     }
   }
   std::vector<Vector3d> out = v;
@@ -125,9 +108,8 @@ MCPC_COLD MCPC_INLINE void shrink_polygon(std::vector<Vector3d>& v, double margi
     const Eigen::Vector2d e = (v[(i + 1) % n] - v[i]).head<2>();
     const Eigen::Vector2d e2 = (out[(i + 1) % n] - out[i]).head<2>();
     if (!(e.dot(e2) > 0.0)) {
-      fail(
-          type, "inner_margin",
-          num(margin) + " [m] (does not fit the polygon; edge " + std::to_string(i) + " vanishes)");
+      param::fail(type, "inner_margin", margin,
+                  "small enough to fit the polygon (edge " + std::to_string(i) + " vanishes)", "m");
     }
   }
   v = out;
@@ -157,17 +139,43 @@ MCPC_INLINE void Contact::append_pyramid(Contact& c, const Vector3d& p, const Ma
   }
 }
 
-MCPC_COLD MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
+MCPC_COLD MCPC_INLINE void SurfaceContactParams::validate() const {
   const char* type = "SurfaceContactParams";
-  check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
-  for (std::size_t j = 0; j < params.vertices.size(); ++j) {
-    if (!params.vertices[j].allFinite()) {
-      fail(type, "vertices", "vertex " + std::to_string(j) + " " + vec(params.vertices[j]));
+  check_common(type, capacity, vertices.size(), friction, ridges);
+  for (std::size_t j = 0; j < vertices.size(); ++j) {
+    if (!vertices[j].allFinite()) {
+      param::fail_text_at(type, "vertices", static_cast<long long>(j), vec(vertices[j]), "finite",
+                          "m");
     }
   }
-  if (!std::isfinite(params.inner_margin) || params.inner_margin < 0.0) {
-    fail(type, "inner_margin", num(params.inner_margin) + " (must be finite and >= 0)");
+  param::non_negative(type, "inner_margin", inner_margin, "m");
+}
+
+MCPC_COLD MCPC_INLINE void GraspContactParams::validate() const {
+  const char* type = "GraspContactParams";
+  check_common(type, capacity, vertices.size(), friction, ridges);
+  for (std::size_t j = 0; j < vertices.size(); ++j) {
+    const GraspVertex& gv = vertices[j];
+    const std::string at = "vertices[" + std::to_string(j) + "]";
+    if (!gv.position.allFinite()) {
+      param::fail_text(type, (at + ".position").c_str(), vec(gv.position), "finite", "m");
+    }
+    if (!gv.rotation.allFinite()) {
+      param::fail_text(type, (at + ".rotation").c_str(), "(a matrix with a non-finite entry)",
+                       "finite");
+    }
+    const double orth =
+        (mcpc::detail::mat3t_mat3(gv.rotation, gv.rotation) - Matrix3d::Identity()).norm();
+    if (orth > 1e-6 || gv.rotation.determinant() < 0.0) {
+      param::fail_text(type, (at + ".rotation").c_str(),
+                       "(a matrix with |R^T R - I| = " + param::format_value(orth) + ")",
+                       "a rotation (|R^T R - I| <= 1e-6, det > 0)");
+    }
   }
+}
+
+MCPC_COLD MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& params) {
+  params.validate();
   std::vector<Vector3d> v = params.vertices;
   if (params.inner_margin > 0.0) shrink_polygon(v, params.inner_margin);
 
@@ -189,21 +197,7 @@ MCPC_COLD MCPC_INLINE Contact Contact::surface(const SurfaceContactParams& param
 }
 
 MCPC_COLD MCPC_INLINE Contact Contact::grasp(const GraspContactParams& params) {
-  const char* type = "GraspContactParams";
-  check_common(type, params.capacity, params.vertices.size(), params.friction, params.ridges);
-  for (std::size_t j = 0; j < params.vertices.size(); ++j) {
-    const GraspVertex& gv = params.vertices[j];
-    if (!gv.position.allFinite() || !gv.rotation.allFinite()) {
-      fail(type, "vertices", "vertex " + std::to_string(j) + " has non-finite values");
-    }
-    const double orth =
-        (mcpc::detail::mat3t_mat3(gv.rotation, gv.rotation) - Matrix3d::Identity()).norm();
-    if (orth > 1e-6 || gv.rotation.determinant() < 0.0) {
-      fail(type, "vertices",
-           "vertex " + std::to_string(j) +
-               " rotation is not a rotation matrix (|R^T R - I| = " + num(orth) + ")");
-    }
-  }
+  params.validate();
   Contact c;
   c.limb_ = params.limb;
   c.kind_ = ContactKind::kGrasp;

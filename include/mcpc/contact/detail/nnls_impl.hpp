@@ -13,6 +13,7 @@
 // *_impl.hpp, not *_impl_<part>.hpp): they are compiled here, once, and refuse to be included
 // from anywhere else.
 #pragma once
+#include "mcpc/config/params.hpp"
 #include "mcpc/contact/detail/nnls_kernels.hpp"
 #include "mcpc/contact/detail/nnls_row_kernels.hpp"
 #include "mcpc/contact/nnls.hpp"
@@ -48,13 +49,6 @@ MCPC_INLINE bool not_worse_than_zero(double objective, double gamma_s, double b2
   return bound * bound * (1.0 + 4.0 * kUnitRoundoff) <= b2 * (1.0 + kNnlsKktTolerance);
 }
 
-MCPC_INLINE void require(bool ok, const char* field, long long value, const char* range) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("NnlsParams.") + field +
-                                " is invalid: " + std::to_string(value) + " (" + range + ")");
-  }
-}
-
 }  // namespace detail
 using namespace detail;
 
@@ -74,12 +68,14 @@ MCPC_INLINE const char* to_string(NnlsStatus status) noexcept {
   return "unknown";
 }
 
+MCPC_COLD MCPC_INLINE void NnlsParams::validate() const {
+  param::int_in("NnlsParams", "max_rows", max_rows, 1, kNnlsMaxRowsLimit);
+  param::int_in("NnlsParams", "max_cols", max_cols, 1, kNnlsMaxColsLimit);
+  param::int_at_least("NnlsParams", "max_iterations", max_iterations, 0);
+}
+
 MCPC_INLINE NnlsSolver::NnlsSolver(const NnlsParams& params) : params_(params) {
-  require(params.max_rows >= 1 && params.max_rows <= kNnlsMaxRowsLimit, "max_rows", params.max_rows,
-          "must be in [1, 256]");
-  require(params.max_cols >= 1 && params.max_cols <= kNnlsMaxColsLimit, "max_cols", params.max_cols,
-          "must be in [1, 8192]");
-  require(params.max_iterations >= 0, "max_iterations", params.max_iterations, "must be >= 0");
+  params.validate();
   const int m = params.max_rows;
   const int n = params.max_cols;
   x_ = Eigen::VectorXd::Zero(n);

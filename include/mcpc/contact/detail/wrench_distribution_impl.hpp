@@ -5,15 +5,12 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
-#include "mcpc/contact/detail/format.hpp"
+
+#include "mcpc/config/params.hpp"
 
 namespace mcpc::contact {
 
 namespace detail {
-
-[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const std::string& field, const std::string& what) {
-  throw std::invalid_argument("ContactWrenchSolverParams." + field + " is invalid: " + what);
-}
 
 MCPC_INLINE NnlsParams nnls_params(const ContactWrenchSolverParams& p, int penalty_rows) {
   p.validate();
@@ -36,39 +33,22 @@ MCPC_INLINE int count_penalty_rows(const ContactWrenchSolverParams& p) {
 using namespace detail;
 
 MCPC_COLD MCPC_INLINE void ContactWrenchSolverParams::validate() const {
-  const ContactWrenchSolverParams& p = *this;
+  constexpr const char* kOwner = "ContactWrenchSolverParams";
   // Upper bounds before anything is sized from them (rows = 6 + 6 max_contacts at most).
-  if (p.max_contacts < 1 || p.max_contacts > kMaxContacts) {
-    fail("max_contacts", std::to_string(p.max_contacts) + " (must be in [1, " +
-                             std::to_string(kMaxContacts) + "])");
-  }
-  if (p.max_generators < 1 || p.max_generators > kMaxSolverGenerators) {
-    fail("max_generators", std::to_string(p.max_generators) + " (must be in [1, " +
-                               std::to_string(kMaxSolverGenerators) + "])");
-  }
-  if (!std::isfinite(p.regularization) || p.regularization < 0.0) {
-    fail("regularization", num(p.regularization) + " (must be finite and >= 0)");
-  }
-  for (int k = 0; k < 6; ++k) {
-    if (!std::isfinite(p.wrench_weight(k)) || !(p.wrench_weight(k) > 0.0)) {
-      fail("wrench_weight", "entry " + std::to_string(k) + " = " + num(p.wrench_weight(k)) +
-                                " (must be finite and > 0)");
-    }
-    if (!std::isfinite(p.local_penalty(k)) || p.local_penalty(k) < 0.0) {
-      fail("local_penalty", "entry " + std::to_string(k) + " = " + num(p.local_penalty(k)) +
-                                " (must be finite and >= 0)");
-    }
-  }
-  if (p.max_iterations < 0) {
-    fail("max_iterations", std::to_string(p.max_iterations) + " (must be >= 0)");
-  }
+  param::int_in(kOwner, "max_contacts", max_contacts, 1, kMaxContacts);
+  param::int_in(kOwner, "max_generators", max_generators, 1, kMaxSolverGenerators);
+  param::non_negative(kOwner, "regularization", regularization);
+  param::all_positive(kOwner, "wrench_weight", wrench_weight);
+  param::all_non_negative(kOwner, "local_penalty", local_penalty);
+  param::int_at_least(kOwner, "max_iterations", max_iterations, 0);
   // The NNLS workspace bounds its rows (kNnlsMaxRowsLimit): 6 + one row per penalized local
   // component and contact.
-  const int penalty_rows = count_penalty_rows(p);
-  if (penalty_rows > 0 && p.max_contacts > (kNnlsMaxRowsLimit - 6) / penalty_rows) {
-    fail("max_contacts",
-         std::to_string(p.max_contacts) + " (6 + " + std::to_string(penalty_rows) +
-             " penalty rows x max_contacts must be <= " + std::to_string(kNnlsMaxRowsLimit) + ")");
+  const int penalty_rows = count_penalty_rows(*this);
+  if (penalty_rows > 0 && max_contacts > (kNnlsMaxRowsLimit - 6) / penalty_rows) {
+    param::fail_int(kOwner, "max_contacts", max_contacts,
+                    "<= " + std::to_string((kNnlsMaxRowsLimit - 6) / penalty_rows) + " (6 + " +
+                        std::to_string(penalty_rows) + " penalty rows x max_contacts <= " +
+                        std::to_string(kNnlsMaxRowsLimit) + ")");
   }
 }
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
@@ -61,31 +62,14 @@ MCPC_COLD MCPC_INLINE void ControllerParams::validate() const {
   within("damping", [&] { damping.validate(); });
   within("projection", [&] { projection.validate(); });
   within("distribution", [&] { distribution.validate(); });
-  for (int i = 0; i < 3; ++i) {
-    if (!(com_integral_gain(i) >= 0.0) || !std::isfinite(com_integral_gain(i))) {
-      throw std::invalid_argument("ControllerParams: invalid com_integral_gain[" +
-                                  std::to_string(i) +
-                                  "] = " + std::to_string(com_integral_gain(i)));
-    }
-  }
-  if (!(com_integral_limit >= 0.0) || !std::isfinite(com_integral_limit)) {
-    throw std::invalid_argument("ControllerParams: invalid com_integral_limit = " +
-                                std::to_string(com_integral_limit));
-  }
-  if (!(max_com_divergence > 0.0)) {
-    throw std::invalid_argument("ControllerParams: invalid max_com_divergence = " +
-                                std::to_string(max_com_divergence) + " (must be > 0 [m])");
-  }
-  if (!(max_attitude_divergence > 0.0)) {
-    throw std::invalid_argument("ControllerParams: invalid max_attitude_divergence = " +
-                                std::to_string(max_attitude_divergence) + " (must be > 0 [rad])");
-  }
-  if (!(max_projection_residual > 0.0) || !(max_projection_residual <= 1.0)) {
-    throw std::invalid_argument(
-        "ControllerParams: invalid max_projection_residual = " +
-        std::to_string(max_projection_residual) +
-        " (a fraction of the planned wrench: must be in (0, 1], 1 turns the check off)");
-  }
+  constexpr const char* kOwner = "ControllerParams";
+  param::all_non_negative(kOwner, "com_integral_gain", com_integral_gain, "N/(m s)");
+  param::non_negative(kOwner, "com_integral_limit", com_integral_limit, "N");
+  // +inf turns the two divergence checks off.
+  param::above_zero(kOwner, "max_com_divergence", max_com_divergence, "m");
+  param::above_zero(kOwner, "max_attitude_divergence", max_attitude_divergence, "rad");
+  // A fraction of the planned wrench; 1 turns the check off.
+  param::in_open_closed(kOwner, "max_projection_residual", max_projection_residual, 0.0, 1.0);
 }
 
 MCPC_INLINE Controller::Controller(const ControllerParams& params)

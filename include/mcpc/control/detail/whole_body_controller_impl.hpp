@@ -8,13 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
 
 namespace detail {
-
-MCPC_INLINE bool finite_positive(double v) noexcept { return v > 0.0 && std::isfinite(v); }
 
 // The parameters with the control period copied into the estimator and the IK.
 MCPC_INLINE WholeBodyControllerParams with_period(WholeBodyControllerParams p) {
@@ -155,88 +154,34 @@ using namespace detail;
 
 MCPC_COLD MCPC_INLINE void WholeBodyControllerParams::validate() const {
   controller.validate();
-  for (int i = 0; i < 3; ++i) {
-    if (!(com_weight(i) >= 0.0) || !std::isfinite(com_weight(i)) ||
-        !(base_orientation_weight(i) >= 0.0) || !std::isfinite(base_orientation_weight(i))) {
-      throw std::invalid_argument(
-          "WholeBodyControllerParams: com_weight / base_orientation_weight [" + std::to_string(i) +
-          "] must be finite and >= 0");
-    }
-  }
-  for (int i = 0; i < 6; ++i) {
-    if (!(contact_weight(i) >= 0.0) || !std::isfinite(contact_weight(i)) ||
-        !(swing_weight(i) >= 0.0) || !std::isfinite(swing_weight(i)) ||
-        !(hand_swing_weight(i) >= 0.0) || !std::isfinite(hand_swing_weight(i))) {
-      throw std::invalid_argument(
-          "WholeBodyControllerParams: contact_weight / swing_weight / hand_swing_weight [" +
-          std::to_string(i) + "] must be finite and >= 0");
-    }
-  }
-  if (!(touchdown_force_fraction > 0.0) || !(touchdown_force_fraction < 1.0)) {
-    throw std::invalid_argument("WholeBodyControllerParams.touchdown_force_fraction = " +
-                                std::to_string(touchdown_force_fraction) + " must be in (0, 1)");
-  }
-  if (!(activation_time_constant > 0.0) || !std::isfinite(activation_time_constant)) {
-    throw std::invalid_argument("WholeBodyControllerParams.activation_time_constant = " +
-                                std::to_string(activation_time_constant) + " must be > 0 [s]");
-  }
-  if (!finite_positive(grasp_placement_time_constant)) {
-    throw std::invalid_argument("WholeBodyControllerParams.grasp_placement_time_constant = " +
-                                std::to_string(grasp_placement_time_constant) + " must be > 0 [s]");
-  }
-  if (!(max_grasp_placement >= 0.0) || !std::isfinite(max_grasp_placement)) {
-    throw std::invalid_argument("WholeBodyControllerParams.max_grasp_placement = " +
-                                std::to_string(max_grasp_placement) + " must be >= 0 [m]");
-  }
-  if (ik_max_solves < 1) {
-    throw std::invalid_argument("WholeBodyControllerParams.ik_max_solves = " +
-                                std::to_string(ik_max_solves) + " must be >= 1");
-  }
-  if (ik_max_iterations < 1) {
-    throw std::invalid_argument("WholeBodyControllerParams.ik_max_iterations = " +
-                                std::to_string(ik_max_iterations) + " must be >= 1");
-  }
-  if (!(early_touchdown_force_fraction > 0.0) || !(early_touchdown_force_fraction < 1.0)) {
-    throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_force_fraction = " +
-                                std::to_string(early_touchdown_force_fraction) +
-                                " must be in (0, 1)");
-  }
-  if (!(early_touchdown_depth >= 0.0)) {  // NaN fails too; infinity turns it off
-    throw std::invalid_argument("WholeBodyControllerParams.early_touchdown_depth = " +
-                                std::to_string(early_touchdown_depth) + " must be >= 0 [m]");
-  }
-  if (!(foothold_time_constant > 0.0) || !std::isfinite(foothold_time_constant)) {
-    throw std::invalid_argument("WholeBodyControllerParams.foothold_time_constant = " +
-                                std::to_string(foothold_time_constant) + " must be > 0 [s]");
-  }
-  if (!(anchor_min_force_fraction > 0.0) || !(anchor_min_force_fraction <= 1.0)) {
-    throw std::invalid_argument("WholeBodyControllerParams.anchor_min_force_fraction = " +
-                                std::to_string(anchor_min_force_fraction) + " must be in (0, 1]");
-  }
-  if (!(max_joint_tracking_error > 0.0)) {
-    throw std::invalid_argument("WholeBodyControllerParams.max_joint_tracking_error = " +
-                                std::to_string(max_joint_tracking_error) + " must be > 0 [rad]");
-  }
-  if (max_bridged_readings < 0 || max_bridged_readings > 1000) {
-    throw std::invalid_argument("WholeBodyControllerParams.max_bridged_readings = " +
-                                std::to_string(max_bridged_readings) + " must be in [0, 1000]");
-  }
-  if (!finite_positive(controller.planner.control_dt)) {
-    throw std::invalid_argument("WholeBodyControllerParams.controller.planner.control_dt = " +
-                                std::to_string(controller.planner.control_dt));
-  }
-  if (posture.size() > 0 && !posture.allFinite()) {
-    throw std::invalid_argument("WholeBodyControllerParams.posture is not finite");
-  }
-  if (!angular_momentum_weight.allFinite() || (angular_momentum_weight.array() < 0.0).any()) {
-    throw std::invalid_argument(
-        "WholeBodyControllerParams.angular_momentum_weight must be finite "
-        "and >= 0 [1/(kg m^2/s)^2]");
-  }
+  constexpr const char* kOwner = "WholeBodyControllerParams";
+  param::all_non_negative(kOwner, "com_weight", com_weight);
+  param::all_non_negative(kOwner, "base_orientation_weight", base_orientation_weight);
+  param::all_non_negative(kOwner, "contact_weight", contact_weight);
+  param::all_non_negative(kOwner, "swing_weight", swing_weight);
+  param::all_non_negative(kOwner, "hand_swing_weight", hand_swing_weight);
+  param::in_open(kOwner, "touchdown_force_fraction", touchdown_force_fraction, 0.0, 1.0);
+  param::positive(kOwner, "activation_time_constant", activation_time_constant, "s");
+  param::positive(kOwner, "grasp_placement_time_constant", grasp_placement_time_constant, "s");
+  param::non_negative(kOwner, "max_grasp_placement", max_grasp_placement, "m");
+  param::int_at_least(kOwner, "ik_max_solves", ik_max_solves, 1);
+  param::int_at_least(kOwner, "ik_max_iterations", ik_max_iterations, 1);
+  param::in_open(kOwner, "early_touchdown_force_fraction", early_touchdown_force_fraction, 0.0,
+                 1.0);
+  // NaN fails too; infinity turns it off.
+  param::at_least_zero(kOwner, "early_touchdown_depth", early_touchdown_depth, "m");
+  param::positive(kOwner, "foothold_time_constant", foothold_time_constant, "s");
+  param::in_open_closed(kOwner, "anchor_min_force_fraction", anchor_min_force_fraction, 0.0, 1.0);
+  param::above_zero(kOwner, "max_joint_tracking_error", max_joint_tracking_error, "rad");
+  param::int_in(kOwner, "max_bridged_readings", max_bridged_readings, 0, 1000);
+  param::positive(kOwner, "controller.planner.control_dt", controller.planner.control_dt, "s");
+  param::all_finite(kOwner, "posture", posture, "rad");
+  param::all_non_negative(kOwner, "angular_momentum_weight", angular_momentum_weight,
+                          "1/(kg m^2/s)^2");
   if (controller.damping.num_limbs > kNumStandardLimbs) {
-    throw std::invalid_argument("WholeBodyControllerParams: controller.damping.num_limbs = " +
-                                std::to_string(controller.damping.num_limbs) +
-                                " > the 4 standard limbs the whole-body controller drives");
+    param::fail_int(kOwner, "controller.damping.num_limbs", controller.damping.num_limbs,
+                    "<= " + std::to_string(kNumStandardLimbs) +
+                        " (the standard limbs the whole-body controller drives)");
   }
 }
 

@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::motion {
@@ -14,17 +14,28 @@ namespace detail {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, const std::string& value,
-                                             const char* why) {
-  std::ostringstream os;
-  os << "ContactSpec: " << field << " = " << value << ": " << why;
-  throw ContactSpecError(os.str(), field);
+// Throws ContactSpecError("ContactSpec.<shown> = <value>: must be <rule> [<unit>]", field):
+// `shown` is the field with its index ("vertex_frames[2].position"), `field` the name without
+// it, which a file loader maps to its key.
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, const std::string& shown,
+                                             const std::string& value, const std::string& rule,
+                                             const char* unit = nullptr) {
+  throw ContactSpecError(param::message("ContactSpec", shown, value, rule, unit), field);
 }
 
-MCPC_INLINE std::string str(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
+[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, const std::string& value,
+                                             const std::string& rule, const char* unit = nullptr) {
+  fail(field, field, value, rule, unit);
+}
+
+MCPC_INLINE std::string str(double v) { return param::format_value(v); }
+
+MCPC_INLINE std::string str(const Vector3d& v) {
+  return "(" + str(v.x()) + ", " + str(v.y()) + ", " + str(v.z()) + ")";
+}
+
+MCPC_INLINE std::string vertex(int i, const char* member) {
+  return "vertex_frames[" + std::to_string(i) + "]" + member;
 }
 
 MCPC_INLINE bool finite(const Vector3d& v) { return v.allFinite(); }
@@ -68,28 +79,33 @@ MCPC_INLINE Vector3d ContactSpec::local_centre() const noexcept {
 
 MCPC_COLD MCPC_INLINE void ContactSpec::validate() const {
   if (!(friction > 0.0) || !std::isfinite(friction)) {
-    fail("friction", str(friction), "must be positive and finite");
+    fail("friction", str(friction), "finite and > 0");
   }
   if (num_vertices < 1 || num_vertices > kMaxContactVertices) {
-    fail("num_vertices", std::to_string(num_vertices), "must be in [1, kMaxContactVertices = 8]");
+    fail("num_vertices", std::to_string(num_vertices),
+         "in [1, " + std::to_string(kMaxContactVertices) + "] (kMaxContactVertices)");
   }
-  if (!is_rotation(pose.rotation)) fail("pose.rotation", "(matrix)", "must be a rotation");
-  if (!finite(pose.position)) fail("pose.position", "(vector)", "must be finite");
+  if (!is_rotation(pose.rotation)) fail("pose.rotation", "(matrix)", "a rotation");
+  if (!finite(pose.position)) fail("pose.position", str(pose.position), "finite", "m");
   if (!(inner_margin >= 0.0) || !std::isfinite(inner_margin)) {
-    fail("inner_margin", str(inner_margin), "must be >= 0 and finite");
+    fail("inner_margin", str(inner_margin), "finite and >= 0", "m");
   }
   for (int i = 0; i < num_vertices; ++i) {
     const Pose& v = vertex_frames[static_cast<size_t>(i)];
-    if (!finite(v.position)) fail("vertex_frames.position", std::to_string(i), "must be finite");
-    if (!is_rotation(v.rotation))
-      fail("vertex_frames.rotation", std::to_string(i), "not a rotation");
+    if (!finite(v.position)) {
+      fail("vertex_frames.position", vertex(i, ".position"), str(v.position), "finite", "m");
+    }
+    if (!is_rotation(v.rotation)) {
+      fail("vertex_frames.rotation", vertex(i, ".rotation"), "(matrix)", "a rotation");
+    }
     if (kind == ContactKind::kSurface && std::abs(v.position.z()) > 1e-9) {
-      fail("vertex_frames.position.z", str(v.position.z()), "surface vertices lie in z = 0");
+      fail("vertex_frames.position.z", vertex(i, ".position.z"), str(v.position.z()),
+           "within 1e-9 of 0 (surface vertices lie in z = 0)", "m");
     }
   }
   if (kind == ContactKind::kSurface) {
     if (num_vertices < 3) {
-      fail("num_vertices", std::to_string(num_vertices), "a surface contact needs >= 3 vertices");
+      fail("num_vertices", std::to_string(num_vertices), ">= 3 for a surface contact");
     }
     // Convex and counter-clockwise: every turn is a left turn and the turns add up to one
     // revolution (excludes star polygons).
@@ -103,26 +119,30 @@ MCPC_COLD MCPC_INLINE void ContactSpec::validate() const {
       const Eigen::Vector2d e1 = (b - a).head<2>(), e2 = (d - b).head<2>();
       const double cross = e1.x() * e2.y() - e1.y() * e2.x();
       if (!(cross > 0.0) || e1.norm() < 1e-9) {
-        fail("vertex_frames", std::to_string((i + 1) % num_vertices),
-             "polygon must be convex and counter-clockwise");
+        const int k = (i + 1) % num_vertices;
+        fail("vertex_frames", vertex(k, ".position"),
+             str(vertex_frames[static_cast<size_t>(k)].position),
+             "a corner of a convex, counter-clockwise polygon", "m");
       }
       turning += std::atan2(cross, e1.dot(e2));
       const double dist = (e1.x() * (c.y() - a.y()) - e1.y() * (c.x() - a.x())) / e1.norm();
       min_extent = std::min(min_extent, dist);  // centre-to-edge distance
     }
     if (std::abs(turning - kTwoPi) > 1e-6) {
-      fail("vertex_frames", "(polygon)", "must wind once (not a star polygon)");
+      fail("vertex_frames", "(polygon)", "wound once (not a star polygon)");
     }
     if (inner_margin >= min_extent) {
-      fail("inner_margin", str(inner_margin), "leaves no polygon (>= centre-to-edge distance)");
+      fail("inner_margin", str(inner_margin),
+           "< the centre-to-edge distance " + str(min_extent) + " (else it leaves no polygon)",
+           "m");
     }
   }
   if (!std::isfinite(motion.period) || motion.period < 0.0) {
-    fail("motion.period", str(motion.period), "must be >= 0 and finite");
+    fail("motion.period", str(motion.period), "finite and >= 0", "s");
   }
   if (!finite(motion.translation_amplitude) || !finite(motion.rotation_amplitude) ||
       !std::isfinite(motion.phase)) {
-    fail("motion", "(amplitudes)", "must be finite");
+    fail("motion", "(amplitudes and phase)", "finite");
   }
   // pose_at() and velocity_at() must stay finite: finite amplitudes of 1e308 overflowed the
   // position (|p| + |A|), the angle of exp() (|A_r|^2) and the velocities (2 pi |A| / period).
@@ -131,13 +151,15 @@ MCPC_COLD MCPC_INLINE void ContactSpec::validate() const {
     const double a_t = motion.translation_amplitude.norm();
     const double a_r = motion.rotation_amplitude.norm();
     if (!(a_r <= kTwoPi / 2.0)) {
-      fail("motion.rotation_amplitude", str(a_r),
-           "must be <= pi [rad] (180 deg: more is beyond half a turn each way)");
+      fail("motion.rotation_amplitude", "motion.rotation_amplitude.norm()", str(a_r),
+           "<= pi (180 deg: more is beyond half a turn each way)", "rad");
     }
     if (!std::isfinite(pose.position.norm() + a_t) || !std::isfinite(omega * a_t) ||
         !std::isfinite(omega * a_r)) {
-      fail("motion.translation_amplitude", str(a_t),
-           "with this position and period the pose or its velocity is not finite");
+      fail("motion.translation_amplitude", "motion.translation_amplitude.norm()", str(a_t),
+           "small enough that the pose and its velocity stay finite with this position and "
+           "period",
+           "m");
     }
   }
 }
@@ -145,8 +167,8 @@ MCPC_COLD MCPC_INLINE void ContactSpec::validate() const {
 MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, double size_y,
                                                double friction, double inner_margin,
                                                double centre_x, double centre_y) {
-  if (!(size_x > 0.0) || !std::isfinite(size_x)) fail("size_x", str(size_x), "must be > 0");
-  if (!(size_y > 0.0) || !std::isfinite(size_y)) fail("size_y", str(size_y), "must be > 0");
+  if (!(size_x > 0.0) || !std::isfinite(size_x)) fail("size_x", str(size_x), "finite and > 0", "m");
+  if (!(size_y > 0.0) || !std::isfinite(size_y)) fail("size_y", str(size_y), "finite and > 0", "m");
   ContactSpec c;
   c.kind = ContactKind::kSurface;
   c.pose = pose;
@@ -166,10 +188,10 @@ MCPC_INLINE ContactSpec make_rectangle_contact(const Pose& pose, double size_x, 
 
 MCPC_INLINE ContactSpec make_grasp_contact(const Pose& pose, double radius, double width,
                                            int points_around, double friction) {
-  if (!(radius > 0.0) || !std::isfinite(radius)) fail("radius", str(radius), "must be > 0");
-  if (!(width >= 0.0) || !std::isfinite(width)) fail("width", str(width), "must be >= 0");
+  if (!(radius > 0.0) || !std::isfinite(radius)) fail("radius", str(radius), "finite and > 0", "m");
+  if (!(width >= 0.0) || !std::isfinite(width)) fail("width", str(width), "finite and >= 0", "m");
   if (points_around < 3 || 2 * points_around > kMaxContactVertices) {
-    fail("points_around", std::to_string(points_around), "must be 3 or 4");
+    fail("points_around", std::to_string(points_around), "3 or 4");
   }
   ContactSpec c;
   c.kind = ContactKind::kGrasp;

@@ -4,39 +4,33 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
+#include <string>
+
+#include "mcpc/config/params.hpp"
 
 namespace mcpc::motion {
-namespace detail {
-
-[[noreturn]] MCPC_COLD MCPC_INLINE void fail(const char* field, double value, const char* why) {
-  std::ostringstream os;
-  os << "ReferenceRuleParams: " << field << " = " << value << ": " << why;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace detail
-using namespace detail;
-
 MCPC_COLD MCPC_INLINE void ReferenceRuleParams::validate() const {
-  if (!std::isfinite(vertical_offset)) fail("vertical_offset", vertical_offset, "must be finite");
-  if (!std::isfinite(inward_offset)) fail("inward_offset", inward_offset, "must be finite");
-  if (!ladder_centre.allFinite()) fail("ladder_centre", ladder_centre.x(), "must be finite");
-  if (!ladder_forward.allFinite() || ladder_forward.norm() < 1e-9) {
-    fail("ladder_forward", ladder_forward.norm(), "must be a finite nonzero direction");
+  constexpr const char* kOwner = "ReferenceRuleParams";
+  param::finite(kOwner, "vertical_offset", vertical_offset, "m");
+  param::finite(kOwner, "inward_offset", inward_offset, "m");
+  param::all_finite(kOwner, "ladder_centre", ladder_centre, "m");
+  param::all_finite(kOwner, "ladder_forward", ladder_forward);
+  if (ladder_forward.norm() < 1e-9) {
+    param::fail(kOwner, "ladder_forward.norm()", ladder_forward.norm(), "a nonzero direction");
   }
-  if (!std::isfinite(ladder_behind)) fail("ladder_behind", ladder_behind, "must be finite");
-  if (!std::isfinite(ladder_forward_offset)) {
-    fail("ladder_forward_offset", ladder_forward_offset, "must be finite");
-  }
+  param::finite(kOwner, "ladder_behind", ladder_behind, "m");
+  param::finite(kOwner, "ladder_forward_offset", ladder_forward_offset, "m");
   for (size_t i = 0; i < euler_keyframes.size(); ++i) {
     const EulerKeyframe& k = euler_keyframes[i];
-    if (!std::isfinite(k.time) || !k.euler.allFinite()) {
-      fail("euler_keyframes.time", k.time, "must be finite (and so must its angles)");
-    }
+    const std::string at = "euler_keyframes[" + std::to_string(i) + "]";
+    if (!std::isfinite(k.time)) param::fail(kOwner, (at + ".time").c_str(), k.time, "finite", "s");
+    if (!k.euler.allFinite()) param::all_finite(kOwner, (at + ".euler").c_str(), k.euler, "rad");
     if (i > 0 && !(k.time > euler_keyframes[i - 1].time)) {
-      fail("euler_keyframes.time", k.time, "must increase strictly");
+      param::fail(
+          kOwner, (at + ".time").c_str(), k.time,
+          "> the previous keyframe's time " + param::format_value(euler_keyframes[i - 1].time),
+          "s");
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::motion {
@@ -14,14 +15,8 @@ namespace mcpc::motion {
 constexpr double kApexRatio = 0.75;
 
 MCPC_COLD MCPC_INLINE void SwingParams::validate() const {
-  if (!(height >= 0.0) || !std::isfinite(height)) {
-    std::ostringstream os;
-    os << "SwingParams: height = " << height << ": must be >= 0 and finite";
-    throw std::invalid_argument(os.str());
-  }
-  if (!mid_offset.allFinite()) {
-    throw std::invalid_argument("SwingParams: mid_offset must be finite");
-  }
+  param::non_negative("SwingParams", "height", height, "m");
+  param::all_finite("SwingParams", "mid_offset", mid_offset, "m");
 }
 
 MCPC_INLINE SwingTrajectory::SwingTrajectory(const robot::Pose& start, const robot::Pose& target,

@@ -1,27 +1,17 @@
 #pragma once
 #include "mcpc/mpc/centroidal_mpc.hpp"
 
+#include "mcpc/config/params.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace mcpc {
 
 namespace detail {
-
-template <typename T>
-[[noreturn]] void mpc_invalid(const char* field, const T& value, const char* why = "") {
-  std::ostringstream os;
-  os << "CentroidalMpcParams: invalid " << field << " = " << value << why;
-  throw std::invalid_argument(os.str());
-}
-
-MCPC_INLINE void mpc_require(bool ok, const char* field, double v, const char* why) {
-  if (!ok || !std::isfinite(v)) mpc_invalid(field, v, why);
-}
 
 // Every entry finite and within kMaxPlanMagnitude.
 template <typename Derived>
@@ -46,44 +36,36 @@ CentroidalMpcParams::from_planner(const CentroidalPlannerParams& planner) {
 }
 
 MCPC_COLD MCPC_INLINE void CentroidalMpcParams::validate() const {
-  using detail::mpc_invalid;
-  using detail::mpc_require;
-  mpc_require(mass > 0.0, "mass", mass, " (must be > 0 and finite)");
-  mpc_require(inertia.x() > 0.0, "inertia.x", inertia.x(), " (must be > 0 and finite)");
-  mpc_require(inertia.y() > 0.0, "inertia.y", inertia.y(), " (must be > 0 and finite)");
-  mpc_require(inertia.z() > 0.0, "inertia.z", inertia.z(), " (must be > 0 and finite)");
-  mpc_require(q_linear_position >= 0.0, "q_linear_position", q_linear_position,
-              " (must be >= 0 and finite)");
+  constexpr const char* kOwner = "CentroidalMpcParams";
+  param::positive(kOwner, "mass", mass, "kg");
+  param::positive(kOwner, "inertia.x", inertia.x(), "kg m^2");
+  param::positive(kOwner, "inertia.y", inertia.y(), "kg m^2");
+  param::positive(kOwner, "inertia.z", inertia.z(), "kg m^2");
+  param::non_negative(kOwner, "q_linear_position", q_linear_position);
   // The wrench weights make Q = B^T B positive definite with a condition number the solver can
   // use (the jerk weight alone would, at 1e-8 / (m dt)^2, leave it near singular).
-  mpc_require(q_linear_wrench > 0.0, "q_linear_wrench", q_linear_wrench,
-              " (must be > 0 and finite: it keeps the condensed Hessian positive definite)");
-  mpc_require(r_linear >= 0.0, "r_linear", r_linear, " (must be >= 0 and finite)");
-  mpc_require(q_angular_position >= 0.0, "q_angular_position", q_angular_position,
-              " (must be >= 0 and finite)");
-  mpc_require(q_angular_wrench > 0.0, "q_angular_wrench", q_angular_wrench,
-              " (must be > 0 and finite: it keeps the condensed Hessian positive definite)");
-  mpc_require(r_angular >= 0.0, "r_angular", r_angular, " (must be >= 0 and finite)");
-  mpc_require(regularization > 0.0, "regularization", regularization,
-              " (must be > 0 and finite: the dual Newton method needs a strongly convex problem)");
-  mpc_require(horizon_dt > 0.0, "horizon_dt", horizon_dt, " (must be > 0 and finite)");
-  if (horizon_steps < 1 || horizon_steps > kMpcMaxHorizonSteps) {
-    mpc_invalid("horizon_steps", horizon_steps, " (must be in [1, 250])");
-  }
-  if (max_contacts < 1 || max_contacts > contact::kMaxContacts) {
-    mpc_invalid("max_contacts", max_contacts, " (must be in [1, 64])");
-  }
-  if (max_generators < 1 ||
-      max_generators > contact::kMaxContacts * contact::kMaxContactGenerators) {
-    mpc_invalid("max_generators", max_generators, " (must be in [1, 8192])");
-  }
+  param::require(q_linear_wrench > 0.0 && std::isfinite(q_linear_wrench), kOwner, "q_linear_wrench",
+                 q_linear_wrench,
+                 "finite and > 0 (it keeps the condensed Hessian positive definite)");
+  param::non_negative(kOwner, "r_linear", r_linear);
+  param::non_negative(kOwner, "q_angular_position", q_angular_position);
+  param::require(q_angular_wrench > 0.0 && std::isfinite(q_angular_wrench), kOwner,
+                 "q_angular_wrench", q_angular_wrench,
+                 "finite and > 0 (it keeps the condensed Hessian positive definite)");
+  param::non_negative(kOwner, "r_angular", r_angular);
+  param::require(regularization > 0.0 && std::isfinite(regularization), kOwner, "regularization",
+                 regularization,
+                 "finite and > 0 (the dual Newton method needs a strongly convex problem)");
+  param::positive(kOwner, "horizon_dt", horizon_dt, "s");
+  param::int_in(kOwner, "horizon_steps", horizon_steps, 1, kMpcMaxHorizonSteps);
+  param::int_in(kOwner, "max_contacts", max_contacts, 1, contact::kMaxContacts);
+  param::int_in(kOwner, "max_generators", max_generators, 1,
+                contact::kMaxContacts * contact::kMaxContactGenerators);
   if (static_cast<long>(horizon_steps) * max_generators > kMpcMaxColumns) {
-    mpc_invalid("max_generators", max_generators,
-                " (horizon_steps x max_generators must be <= 262144)");
+    param::fail_int(kOwner, "max_generators", max_generators,
+                    "<= " + std::to_string(kMpcMaxColumns) + " / horizon_steps");
   }
-  if (max_iterations < 1 || max_iterations > 10000) {
-    mpc_invalid("max_iterations", max_iterations, " (must be in [1, 10000])");
-  }
+  param::int_in(kOwner, "max_iterations", max_iterations, 1, 10000);
 }
 
 MCPC_INLINE CentroidalMpc::CentroidalMpc(const Params& params)
@@ -144,9 +126,9 @@ MCPC_INLINE void CentroidalMpc::build_axis(int a) {
   ax.q = ax.b.transpose() * ax.b;
   Eigen::LLT<Eigen::MatrixXd> llt(ax.q);
   if (llt.info() != Eigen::Success) {
-    detail::mpc_invalid(a < 3 ? "q_linear_wrench" : "q_angular_wrench",
-                        a < 3 ? params_.q_linear_wrench : params_.q_angular_wrench,
-                        " (the condensed Hessian is not positive definite)");
+    param::fail("CentroidalMpcParams", a < 3 ? "q_linear_wrench" : "q_angular_wrench",
+                a < 3 ? params_.q_linear_wrench : params_.q_angular_wrench,
+                "large enough that the condensed Hessian is positive definite");
   }
   ax.h = llt.solve(Eigen::MatrixXd::Identity(n, n));
   ax.d.setZero(3 * n);

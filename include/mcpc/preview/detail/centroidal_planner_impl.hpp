@@ -3,36 +3,21 @@
 
 #include <charconv>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/lti.hpp"
 
 namespace mcpc {
 
 namespace detail {
 
-template <typename T>
-[[noreturn]] void invalid(const char* field, const T& value, const std::string& why = "") {
-  std::ostringstream os;
-  os << "CentroidalPlannerParams: invalid " << field << " = " << value << why;
-  throw std::invalid_argument(os.str());
-}
-
 // Shortest text that reads back as the same double ("1e-60", "0.0005").
 MCPC_INLINE std::string shortest(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof(buf), v);
   return std::string(buf, r.ptr);
-}
-
-MCPC_INLINE void require_positive(const char* field, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) invalid(field, v);
-}
-
-MCPC_INLINE void require_non_negative(const char* field, double v) {
-  if (!(v >= 0.0) || !std::isfinite(v)) invalid(field, v);
 }
 
 // Every entry finite and within kMaxPlanMagnitude (maxCoeff alone may skip a NaN).
@@ -49,47 +34,41 @@ constexpr double kGridEps = 1e-9;
 using namespace detail;
 
 MCPC_COLD MCPC_INLINE void CentroidalPlannerParams::validate() const {
-  require_positive("mass", mass);
-  require_positive("inertia.x", inertia.x());
-  require_positive("inertia.y", inertia.y());
-  require_positive("inertia.z", inertia.z());
+  constexpr const char* kOwner = "CentroidalPlannerParams";
+  param::positive(kOwner, "mass", mass, "kg");
+  param::positive(kOwner, "inertia.x", inertia.x(), "kg m^2");
+  param::positive(kOwner, "inertia.y", inertia.y(), "kg m^2");
+  param::positive(kOwner, "inertia.z", inertia.z(), "kg m^2");
   // Without a position weight the cost does not see the position and velocity at all: those
   // modes are unobservable at lambda = 1 and the Riccati equation has no stabilizing solution
   // (the plan would never converge to the reference).
-  if (!(q_linear_position > 0.0) || !std::isfinite(q_linear_position)) {
-    invalid("q_linear_position", q_linear_position,
-            " (must be > 0 and finite: without a CoM position weight the plan never converges "
-            "to the reference)");
-  }
-  require_non_negative("q_linear_wrench", q_linear_wrench);
-  require_positive("r_linear", r_linear);
-  if (!(q_angular_position > 0.0) || !std::isfinite(q_angular_position)) {
-    invalid("q_angular_position", q_angular_position,
-            " (must be > 0 and finite: without an orientation weight the plan never converges "
-            "to the reference)");
-  }
-  require_non_negative("q_angular_wrench", q_angular_wrench);
-  require_positive("r_angular", r_angular);
-  require_positive("horizon_dt", horizon_dt);
-  require_positive("control_dt", control_dt);
+  param::require(q_linear_position > 0.0 && std::isfinite(q_linear_position), kOwner,
+                 "q_linear_position", q_linear_position,
+                 "finite and > 0 (without a CoM position weight the plan never converges to the "
+                 "reference)");
+  param::non_negative(kOwner, "q_linear_wrench", q_linear_wrench);
+  param::positive(kOwner, "r_linear", r_linear);
+  param::require(q_angular_position > 0.0 && std::isfinite(q_angular_position), kOwner,
+                 "q_angular_position", q_angular_position,
+                 "finite and > 0 (without an orientation weight the plan never converges to the "
+                 "reference)");
+  param::non_negative(kOwner, "q_angular_wrench", q_angular_wrench);
+  param::positive(kOwner, "r_angular", r_angular);
+  param::positive(kOwner, "horizon_dt", horizon_dt, "s");
+  param::positive(kOwner, "control_dt", control_dt, "s");
   // The gains are optimal for a jerk held over horizon_dt; held longer, the same feedback
   // overshoots (Table I's linear axis: closed-loop spectral radius 0.9914 at control_dt =
-  // horizon_dt, 1.017 at 2 horizon_dt). Below horizon_dt every sample is interpolated.
+  // horizon_dt, 1.017 at 2 horizon_dt) and destabilizes the plan. Below horizon_dt every sample
+  // is interpolated.
   if (!(control_dt <= horizon_dt)) {
-    std::ostringstream os;
-    os << " (must be <= horizon_dt = " << horizon_dt
-       << ": the preview gains are computed for a jerk held over horizon_dt, and held longer "
-          "they destabilize the plan)";
-    invalid("control_dt", control_dt, os.str());
+    param::fail(kOwner, "control_dt", control_dt,
+                "<= horizon_dt = " + param::format_value(horizon_dt), "s");
   }
-  if (horizon_steps < 1 || horizon_steps > 100000) invalid("horizon_steps", horizon_steps);
-  if (dare.max_iterations < 1) invalid("dare.max_iterations", dare.max_iterations);
-  if (!(dare.tolerance > 0.0) || !(dare.tolerance <= kDareMaxTolerance)) {
-    invalid("dare.tolerance", dare.tolerance,
-            " (must be in (0, 1e-3]: doubling stopped at a relative change tol leaves an error "
-            "of about tol^2, which must stay below the 1e-6 residual a solution is accepted "
-            "with)");
-  }
+  param::int_in(kOwner, "horizon_steps", horizon_steps, 1, 100000);
+  param::int_at_least(kOwner, "dare.max_iterations", dare.max_iterations, 1);
+  // Doubling stopped at a relative change tol leaves an error of about tol^2, which must stay
+  // below the 1e-6 residual a solution is accepted with.
+  param::in_open_closed(kOwner, "dare.tolerance", dare.tolerance, 0.0, kDareMaxTolerance);
 }
 
 MCPC_INLINE CentroidalPlanner::CentroidalPlanner(const Params& params)
@@ -171,7 +150,7 @@ MCPC_INLINE void CentroidalPlanner::copy_gains(int slot) {
 }
 
 MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
-  require_positive("mass", mass);
+  param::positive("CentroidalPlannerParams", "mass", mass, "kg");
   // The three CoM axes share one controller: a failure leaves the planner as it was.
   AxisController next = make_axis(0, mass);
   params_.mass = mass;
@@ -180,8 +159,7 @@ MCPC_INLINE void CentroidalPlanner::set_mass(double mass) {
 }
 
 MCPC_INLINE void CentroidalPlanner::set_inertia(const Vector3d& inertia) {
-  for (int i = 0; i < 3; ++i)
-    require_positive("inertia", inertia(i));
+  param::all_positive("CentroidalPlannerParams", "inertia", inertia, "kg m^2");
   // All three axes or none: a failing axis leaves the planner as it was.
   std::vector<AxisController> next;
   next.reserve(3);

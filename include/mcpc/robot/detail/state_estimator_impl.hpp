@@ -4,18 +4,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::robot {
 
 MCPC_COLD MCPC_INLINE void StateEstimatorParams::validate() const {
-  if (!(dt > 0.0) || !std::isfinite(dt)) {
-    throw std::invalid_argument("StateEstimatorParams: invalid dt = " + std::to_string(dt));
-  }
-  if (!(velocity_cutoff >= 0.0) || !std::isfinite(velocity_cutoff)) {
-    throw std::invalid_argument("StateEstimatorParams: invalid velocity_cutoff = " +
-                                std::to_string(velocity_cutoff));
-  }
+  param::positive("StateEstimatorParams", "dt", dt, "s");
+  param::non_negative("StateEstimatorParams", "velocity_cutoff", velocity_cutoff, "Hz");
 }
 
 MCPC_INLINE KinematicStateEstimator::KinematicStateEstimator(const RobotModel& model,

@@ -8,38 +8,29 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/config/simd.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc::robot {
 
-namespace detail {
-
-template <class T>
-[[noreturn]] void bad_param(const char* field, T value) {
-  std::ostringstream s;
-  s << "WholeBodyIkParams::" << field << " = " << value << " is invalid";
-  throw std::invalid_argument(s.str());
-}
-
-MCPC_INLINE void validate(const WholeBodyIkParams& p) {
-  if (p.max_iterations < 1) bad_param("max_iterations", p.max_iterations);
+MCPC_COLD MCPC_INLINE void WholeBodyIkParams::validate() const {
+  constexpr const char* kOwner = "WholeBodyIkParams";
+  param::int_at_least(kOwner, "max_iterations", max_iterations, 1);
   // An infinite tolerance would make every solve converged without moving.
-  if (!(p.position_tolerance > 0.0) || !std::isfinite(p.position_tolerance)) {
-    bad_param("position_tolerance", p.position_tolerance);
-  }
-  if (!(p.orientation_tolerance > 0.0) || !std::isfinite(p.orientation_tolerance)) {
-    bad_param("orientation_tolerance", p.orientation_tolerance);
-  }
-  if (!(p.damping > 0.0) || !std::isfinite(p.damping)) bad_param("damping", p.damping);
-  if (!(p.posture_gain >= 0.0 && p.posture_gain <= 1.0)) bad_param("posture_gain", p.posture_gain);
-  if (!(p.dt >= 0.0) || !std::isfinite(p.dt)) bad_param("dt", p.dt);
-  if (p.max_limit_passes < 1) bad_param("max_limit_passes", p.max_limit_passes);
-  if (p.max_solves < 0) bad_param("max_solves", p.max_solves);
-  if (!(p.stall_ratio >= 0.0 && p.stall_ratio < 1.0)) bad_param("stall_ratio", p.stall_ratio);
+  param::positive(kOwner, "position_tolerance", position_tolerance, "m");
+  param::positive(kOwner, "orientation_tolerance", orientation_tolerance, "rad");
+  param::positive(kOwner, "damping", damping);
+  param::in_closed(kOwner, "posture_gain", posture_gain, 0.0, 1.0);
+  param::non_negative(kOwner, "dt", dt, "s");
+  param::int_at_least(kOwner, "max_limit_passes", max_limit_passes, 1);
+  param::int_at_least(kOwner, "max_solves", max_solves, 0);
+  param::in_closed_open(kOwner, "stall_ratio", stall_ratio, 0.0, 1.0);
   // Bounded before the task list is reserved from it (INT_MAX reserved ~100 GB).
-  if (p.max_tasks < 1 || p.max_tasks > kMaxIkTasks) bad_param("max_tasks", p.max_tasks);
+  param::int_in(kOwner, "max_tasks", max_tasks, 1, kMaxIkTasks);
 }
+
+namespace detail {
 
 MCPC_INLINE void check_weight(const Vector6d& w, int n) {
   for (int i = 0; i < n; ++i) {
@@ -67,7 +58,7 @@ MCPC_INLINE std::vector<int> velocity_parents(const RobotModel& m) {
 
 MCPC_INLINE WholeBodyIk::WholeBodyIk(const RobotModel& model, const WholeBodyIkParams& params)
     : model_(&model),
-      params_((validate(params), params)),
+      params_((params.validate(), params)),
       kin_(model, params.simd),
       nv_(model.num_velocities()),
       jr_(6, model.num_velocities()),

@@ -8,24 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
 
 namespace detail {
-
-MCPC_INLINE void check_elements(const Vector6d& v, const std::string& name,
-                                bool strictly_positive) {
-  for (int i = 0; i < 6; ++i) {
-    const double x = v[i];
-    const bool ok = std::isfinite(x) && (strictly_positive ? x > 0.0 : x >= 0.0);
-    if (!ok) {
-      throw std::invalid_argument(
-          name + "[" + std::to_string(i) + "] = " + std::to_string(x) +
-          (strictly_positive ? " must be finite and > 0" : " must be finite and >= 0"));
-    }
-  }
-}
 
 MCPC_INLINE Vector3d clamp_norm(const Vector3d& v, double max_norm) noexcept {
   const double n = v.norm();
@@ -51,30 +39,23 @@ MCPC_INLINE void write_pose(const DampingLimbInput& in, const Vector6d& dr,
 using namespace detail;
 
 MCPC_COLD MCPC_INLINE void DampingGains::validate(const char* field) const {
-  const std::string f(field);
-  check_elements(kd, f + ".kd", true);
-  check_elements(ks, f + ".ks", false);
-  check_elements(kf, f + ".kf", false);
+  // Mixed units per entry ([N s/m] x3, [N m s/rad] x3 for kd): none in the message.
+  param::all_positive(field, "kd", kd);
+  param::all_non_negative(field, "ks", ks);
+  param::all_non_negative(field, "kf", kf);
 }
 
 MCPC_COLD MCPC_INLINE void DampingControlParams::validate() const {
-  if (num_limbs < 0 || num_limbs > kMaxLimbs) {
-    throw std::invalid_argument("DampingControlParams.num_limbs = " + std::to_string(num_limbs) +
-                                " outside [0, " + std::to_string(kMaxLimbs) + "]");
-  }
+  constexpr const char* kOwner = "DampingControlParams";
+  param::int_in(kOwner, "num_limbs", num_limbs, 0, kMaxLimbs);
   for (int i = 0; i < num_limbs; ++i) {
     const std::string base = "DampingControlParams.limbs[" + std::to_string(i) + "]";
     limbs[static_cast<std::size_t>(i)].contact.validate((base + ".contact").c_str());
     limbs[static_cast<std::size_t>(i)].non_contact.validate((base + ".non_contact").c_str());
   }
-  if (!(max_linear_displacement > 0.0)) {
-    throw std::invalid_argument("DampingControlParams.max_linear_displacement = " +
-                                std::to_string(max_linear_displacement) + " must be > 0");
-  }
-  if (!(max_angular_displacement > 0.0)) {
-    throw std::invalid_argument("DampingControlParams.max_angular_displacement = " +
-                                std::to_string(max_angular_displacement) + " must be > 0");
-  }
+  // > 0, +inf allowed (no limit).
+  param::above_zero(kOwner, "max_linear_displacement", max_linear_displacement, "m");
+  param::above_zero(kOwner, "max_angular_displacement", max_angular_displacement, "rad");
 }
 
 MCPC_INLINE DampingControl::DampingControl(const DampingControlParams& params) : params_(params) {
