@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/mujoco/scene.hpp"
 
@@ -22,16 +23,10 @@ Matrix3d mat3(const mjtNum* m) {
 }  // namespace
 
 void GraspOptions::validate() const {
-  auto check = [](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) {
-      throw std::invalid_argument(std::string("GraspOptions.") + name + " = " + std::to_string(v) +
-                                  " must be > 0 and finite");
-    }
-  };
-  check("capture_distance", capture_distance);
-  check("capture_angle", capture_angle);
-  check("force_limit", force_limit);
-  check("hinge_half_width", hinge_half_width);
+  param::positive("GraspOptions", "capture_distance", capture_distance, "m");
+  param::positive("GraspOptions", "capture_angle", capture_angle, "rad");
+  param::positive("GraspOptions", "force_limit", force_limit, "N");
+  param::positive("GraspOptions", "hinge_half_width", hinge_half_width, "m");
 }
 
 const char* to_string(GraspEvent::Kind kind) noexcept {

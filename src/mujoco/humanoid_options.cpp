@@ -1,9 +1,9 @@
 // HumanoidSimOptions: validation of a run's options, on their own and against the robot and the
 // motion (a push or a fault that cannot happen is an error, not a silent no-op).
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/mujoco/humanoid_simulation.hpp"
 
@@ -11,15 +11,7 @@ namespace mcpc::sim {
 
 namespace {
 
-[[noreturn]] void reject(const char* field, double value, const std::string& rule) {
-  std::ostringstream os;
-  os << "HumanoidSimOptions." << field << " = " << value << ": must be " << rule;
-  throw std::invalid_argument(os.str());
-}
-
-void check(bool ok, const char* field, double value, const std::string& rule) {
-  if (!ok) reject(field, value, rule);
-}
+constexpr const char* kOwner = "HumanoidSimOptions";
 
 }  // namespace
 
@@ -35,54 +27,52 @@ SensorFault::Kind sensor_fault_kind(const std::string& name) {
 }
 
 void HumanoidSimOptions::validate() const {
-  check(std::isfinite(physics_dt) && physics_dt > 0.0 && physics_dt <= 0.01, "physics_dt",
-        physics_dt, "in (0, 0.01] [s]");
-  check(std::isfinite(duration) && (duration < 0.0 || (duration > 0.0 && duration <= kMaxDuration)),
-        "duration", duration,
-        "in (0, " + std::to_string(static_cast<int>(kMaxDuration)) +
-            "] [s], or < 0 for the motion's end + 1.5 s");
-  check(std::isfinite(push_time), "push_time", push_time, "finite [s] (< 0: no push)");
-  for (int i = 0; i < 3; ++i) {
-    check(std::isfinite(push(i)), "push", push(i), "finite [m/s]");
+  param::in_open_closed(kOwner, "physics_dt", physics_dt, 0.0, 0.01, "s");
+  if (!(std::isfinite(duration) &&
+        (duration < 0.0 || (duration > 0.0 && duration <= kMaxDuration)))) {
+    param::fail(
+        kOwner, "duration", duration,
+        "in (0, " + param::format_value(kMaxDuration) + "], or < 0 for the motion's end + 1.5 s",
+        "s");
   }
-  check(push.norm() <= kMaxPush, "push", push.norm(),
-        "at most " + std::to_string(static_cast<int>(kMaxPush)) + " m/s in magnitude");
-  check(std::isfinite(mass_error) && mass_error > -0.9 && mass_error < 10.0, "mass_error",
-        mass_error, "in (-0.9, 10)");
-  check(std::isfinite(settle_time) && settle_time >= 0.0 && settle_time <= 10.0, "settle_time",
-        settle_time, "in [0, 10] [s]");
-  check(std::isfinite(fall_tilt_deg) && fall_tilt_deg > 0.0 && fall_tilt_deg <= 90.0,
-        "fall_tilt_deg", fall_tilt_deg, "in (0, 90] [deg]");
-  check(std::isfinite(grasp_capture_distance) && grasp_capture_distance > 0.0,
-        "grasp_capture_distance", grasp_capture_distance, "> 0 [m]");
-  check(std::isfinite(grasp_force_limit) && grasp_force_limit > 0.0, "grasp_force_limit",
-        grasp_force_limit, "> 0 [N]");
-  check(filmstrip_frames >= 1 && filmstrip_frames <= 100, "filmstrip_frames", filmstrip_frames,
-        "in [1, 100]");
-  check(video_fps >= 1 && video_fps <= 240, "video_fps", video_fps, "in [1, 240]");
-  check(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate", replay_rate,
-        ">= 0 (0: no replay)");
-  check(max_log_samples >= 1, "max_log_samples", static_cast<double>(max_log_samples), ">= 1");
-  check(std::isfinite(mpc_rate) && mpc_rate >= 0.0 && mpc_rate <= 1000.0, "mpc_rate", mpc_rate,
-        "in [0, 1000] [Hz] (0: no MPC)");
-  check(mpc_steps >= 1 && mpc_steps <= kMpcMaxHorizonSteps, "mpc_steps", mpc_steps, "in [1, 250]");
-  check(std::isfinite(mpc_horizon) && mpc_horizon > 0.0 && mpc_horizon <= 60.0, "mpc_horizon",
-        mpc_horizon, "in (0, 60] [s]");
-  check(planner == CentroidalPlannerKind::kPreview || planner == CentroidalPlannerKind::kMpc,
-        "planner", static_cast<int>(planner), "kPreview or kMpc");
+  param::require(std::isfinite(push_time), kOwner, "push_time", push_time, "finite (< 0: no push)",
+                 "s");
+  param::all_finite(kOwner, "push", push, "m/s");
+  if (!(push.norm() <= kMaxPush)) {
+    param::fail_text(kOwner, "push",
+                     "(" + param::format_value(push.x()) + ", " + param::format_value(push.y()) +
+                         ", " + param::format_value(push.z()) + ")",
+                     "at most " + param::format_value(kMaxPush) + " in magnitude", "m/s");
+  }
+  param::in_open(kOwner, "mass_error", mass_error, -0.9, 10.0);
+  param::in_closed(kOwner, "settle_time", settle_time, 0.0, 10.0, "s");
+  param::in_open_closed(kOwner, "fall_tilt_deg", fall_tilt_deg, 0.0, 90.0, "deg");
+  param::positive(kOwner, "grasp_capture_distance", grasp_capture_distance, "m");
+  param::positive(kOwner, "grasp_force_limit", grasp_force_limit, "N");
+  param::int_in(kOwner, "filmstrip_frames", filmstrip_frames, 1, 100);
+  param::int_in(kOwner, "video_fps", video_fps, 1, 240);
+  param::require(std::isfinite(replay_rate) && replay_rate >= 0.0, kOwner, "replay_rate",
+                 replay_rate, "finite and >= 0 (0: no replay)", "Hz");
+  param::int_at_least(kOwner, "max_log_samples", max_log_samples, 1);
+  param::require(std::isfinite(mpc_rate) && mpc_rate >= 0.0 && mpc_rate <= 1000.0, kOwner,
+                 "mpc_rate", mpc_rate, "in [0, 1000] (0: no MPC)", "Hz");
+  param::int_in(kOwner, "mpc_steps", mpc_steps, 1, kMpcMaxHorizonSteps);
+  param::in_open_closed(kOwner, "mpc_horizon", mpc_horizon, 0.0, 60.0, "s");
+  if (planner != CentroidalPlannerKind::kPreview && planner != CentroidalPlannerKind::kMpc) {
+    param::fail_int(kOwner, "planner", static_cast<int>(planner), "kPreview or kMpc");
+  }
   if (planner == CentroidalPlannerKind::kMpc && mpc_rate > 0.0) {
-    check(1.0 / mpc_rate <= mpc_horizon, "mpc_rate", mpc_rate,
-          "0 (every control period) or >= 1 / mpc_horizon with planner = kMpc (a plan is not "
-          "played beyond its horizon)");
+    // A plan is not played beyond its horizon.
+    param::require(1.0 / mpc_rate <= mpc_horizon, kOwner, "mpc_rate", mpc_rate,
+                   "0 (every control period) or >= 1 / mpc_horizon with planner = kMpc", "Hz");
   }
   terrain.validate("HumanoidSimOptions.terrain");
   if (fault.kind != SensorFault::Kind::kNone) {
-    check(std::isfinite(fault.time) && fault.time >= 0.0, "fault.time", fault.time, ">= 0 [s]");
-    check(std::isfinite(fault.duration) && fault.duration > 0.0, "fault.duration", fault.duration,
-          "> 0 [s]");
-    check(std::isfinite(fault.magnitude), "fault.magnitude", fault.magnitude,
-          "finite ([N] F/T spike, [rad] encoder bias)");
-    check(fault.index >= 0, "fault.index", fault.index, ">= 0");
+    param::non_negative(kOwner, "fault.time", fault.time, "s");
+    param::positive(kOwner, "fault.duration", fault.duration, "s");
+    param::require(std::isfinite(fault.magnitude), kOwner, "fault.magnitude", fault.magnitude,
+                   "finite ([N] F/T spike, [rad] encoder bias)");
+    param::int_at_least(kOwner, "fault.index", fault.index, 0);
   }
 }
 
@@ -95,22 +85,28 @@ void HumanoidSimOptions::validate_for(const motion::Motion& motion, int num_join
                                       const std::array<bool, kNumStandardLimbs>& has_ft) const {
   validate();
   const double t0 = motion.sequence.start_time(), end = end_time(motion);
-  if (push_time >= 0.0) {
-    check(push_time >= t0 && push_time < end, "push_time", push_time,
-          "within the run, [" + std::to_string(t0) + ", " + std::to_string(end) + ") [s]");
+  if (push_time >= 0.0 && !(push_time >= t0 && push_time < end)) {
+    param::fail(
+        kOwner, "push_time", push_time,
+        "within the run, [" + param::format_value(t0) + ", " + param::format_value(end) + ")", "s");
   }
   if (fault.kind == SensorFault::Kind::kNone) return;
-  check(fault.time < end, "fault.time", fault.time,
-        "before the run's end " + std::to_string(end) + " s");
+  if (!(fault.time < end)) {
+    param::fail(kOwner, "fault.time", fault.time,
+                "before the run's end " + param::format_value(end), "s");
+  }
   if (fault.kind == SensorFault::Kind::kFtSpike) {
     const bool ok = fault.index < kNumStandardLimbs &&
                     has_ft[static_cast<std::size_t>(std::max(0, fault.index))];
-    check(ok, "fault.index", fault.index,
-          "a limb with an F/T sensor (0 left foot, 1 right foot, 2 left hand, 3 right hand)");
+    param::require_int(
+        ok, kOwner, "fault.index", fault.index,
+        "a limb with an F/T sensor (0 left foot, 1 right foot, 2 left hand, 3 right hand)");
   } else if (fault.kind == SensorFault::Kind::kFrozenEncoder ||
              fault.kind == SensorFault::Kind::kEncoderBias) {
-    check(fault.index < num_joints, "fault.index", fault.index,
-          "a joint index below " + std::to_string(num_joints));
+    if (!(fault.index < num_joints)) {
+      param::fail_int(kOwner, "fault.index", fault.index,
+                      "a joint index below " + std::to_string(num_joints));
+    }
   }
 }
 

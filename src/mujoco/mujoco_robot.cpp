@@ -6,6 +6,7 @@
 #include <cstring>
 #include <set>
 #include <stdexcept>
+#include "mcpc/config/params.hpp"
 
 namespace mcpc::sim {
 namespace {
@@ -23,40 +24,31 @@ std::string quoted(const std::string& s) { return "'" + s + "'"; }
 }  // namespace
 
 void MujocoRobotParams::validate() const {
+  constexpr const char* kOwner = "MujocoRobotParams";
   if (scene_path.empty() && scene_xml.empty()) {
-    throw std::invalid_argument("MujocoRobotParams.scene_path and .scene_xml are both empty");
+    param::fail_text(kOwner, "scene_path", "\"\"", "a path when scene_xml is empty too");
   }
-  if (!std::isfinite(physics_dt) || physics_dt <= 0.0) {
-    throw std::invalid_argument("MujocoRobotParams.physics_dt = " + std::to_string(physics_dt) +
-                                " must be finite and > 0");
-  }
-  if (!std::isfinite(control_dt) || control_dt <= 0.0) {
-    throw std::invalid_argument("MujocoRobotParams.control_dt = " + std::to_string(control_dt) +
-                                " must be finite and > 0");
-  }
+  param::positive(kOwner, "physics_dt", physics_dt, "s");
+  param::positive(kOwner, "control_dt", control_dt, "s");
   const double ratio = control_dt / physics_dt;
   const double n = std::round(ratio);
   if (n < 1.0 || std::abs(ratio - n) > 1e-9 * ratio) {
-    throw std::invalid_argument("MujocoRobotParams.physics_dt = " + std::to_string(physics_dt) +
-                                " does not divide control_dt = " + std::to_string(control_dt));
+    param::fail(kOwner, "physics_dt", physics_dt,
+                "a divisor of control_dt = " + param::format_value(control_dt), "s");
   }
   if (joint_names.empty() || joint_names.size() > static_cast<std::size_t>(kMaxJoints)) {
-    throw std::invalid_argument("MujocoRobotParams.joint_names has " +
-                                std::to_string(joint_names.size()) + " entries, need 1 .. " +
-                                std::to_string(kMaxJoints));
+    param::fail_int(kOwner, "joint_names.size()", static_cast<long long>(joint_names.size()),
+                    "in [1, " + std::to_string(kMaxJoints) + "]");
   }
   std::set<std::string> seen;
   for (std::size_t j = 0; j < joint_names.size(); ++j) {
     if (joint_names[j].empty() || !seen.insert(joint_names[j]).second) {
-      throw std::invalid_argument("MujocoRobotParams.joint_names[" + std::to_string(j) +
-                                  "] = " + quoted(joint_names[j]) + " is empty or repeated");
+      param::fail_text_at(kOwner, "joint_names", static_cast<long long>(j), quoted(joint_names[j]),
+                          "non-empty and not repeated");
     }
   }
-  if (imu_site.empty()) throw std::invalid_argument("MujocoRobotParams.imu_site is empty");
-  if (!std::isfinite(mass_scale) || mass_scale <= 0.0) {
-    throw std::invalid_argument("MujocoRobotParams.mass_scale = " + std::to_string(mass_scale) +
-                                " must be finite and > 0");
-  }
+  if (imu_site.empty()) param::fail_text(kOwner, "imu_site", "''", "a site name");
+  param::positive(kOwner, "mass_scale", mass_scale);
   HalLayout layout;
   layout.num_joints = static_cast<int>(joint_names.size());
   layout.ft_placement = ft_placement;

@@ -22,10 +22,7 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* m, int width, int height,
     throw std::invalid_argument("OffscreenRenderer: size " + std::to_string(width) + " x " +
                                 std::to_string(height) + " must be positive");
   }
-  if (options.multisamples < 0) {
-    throw std::invalid_argument(
-        "RenderOptions.multisamples = " + std::to_string(options.multisamples) + " must be >= 0");
-  }
+  options.validate();
   gl_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (!gl_) {
     throw RenderContextError(

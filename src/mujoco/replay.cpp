@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/hal/limb.hpp"
 
 #ifndef MCPC_VIEWER_DIRS
@@ -170,10 +171,8 @@ ReplayRecorder::ReplayRecorder(std::shared_ptr<const robot::RobotModel> model,
                                const mjData* d, const robot::Configuration& q, double rate,
                                double dt)
     : log_(std::make_shared<ReplayLog>()) {
-  if (!(rate > 0.0) || !(dt > 0.0) || !std::isfinite(rate)) {
-    throw std::invalid_argument("HumanoidSimOptions.replay_rate = " + num(rate, 6) +
-                                ": must be > 0 frames per second");
-  }
+  if (!(dt > 0.0)) param::fail("ReplayRecorder", "dt", dt, "> 0", "s");
+  param::positive("HumanoidSimOptions", "replay_rate", rate, "Hz");
   every_ = std::max(1, static_cast<int>(std::lround(1.0 / (rate * dt))));
   log_->rate = 1.0 / (every_ * dt);
   log_->robot = model->name();

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/mujoco/mujoco_robot.hpp"
 
 namespace mcpc::sim {
@@ -267,57 +268,30 @@ std::string safe_name(const std::string& s) {
 }  // namespace
 
 void SceneOptions::validate() const {
-  auto check = [](const char* field, double v, bool allow_zero) {
-    if (!std::isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
-      throw std::invalid_argument(
-          std::string("SceneOptions.") + field + " = " + num(v) +
-          (allow_zero ? " must be finite and >= 0" : " must be finite and > 0"));
-    }
-  };
+  constexpr const char* kOwner = "SceneOptions";
   if (robot_mjcf.empty() && robot_mjcf_text.empty()) {
-    throw std::invalid_argument("SceneOptions.robot_mjcf and .robot_mjcf_text are both empty");
+    param::fail_text(kOwner, "robot_mjcf", "\"\"", "a path when robot_mjcf_text is empty too");
   }
-  check("support_margin", support_margin, true);
-  check("slab_thickness", slab_thickness, false);
-  check("wall_thickness", wall_thickness, false);
-  check("floor_embed", floor_embed, false);
-  check("bar_overhang", bar_overhang, true);
-  check("floor_extent", floor_extent, false);
-  check("torsional_friction", torsional_friction, true);
-  check("rolling_friction", rolling_friction, true);
-  if (!std::isfinite(up_normal_cos) || up_normal_cos <= 0.0 || up_normal_cos > 1.0) {
-    throw std::invalid_argument("SceneOptions.up_normal_cos = " + num(up_normal_cos) +
-                                " outside (0, 1]");
-  }
-  if (!(grasp_solref[0] > 0.0) || !(grasp_solref[1] > 0.0) || !std::isfinite(grasp_solref[0]) ||
-      !std::isfinite(grasp_solref[1])) {
-    throw std::invalid_argument("SceneOptions.grasp_solref = (" + num(grasp_solref[0]) + ", " +
-                                num(grasp_solref[1]) + ") must be positive and finite");
-  }
-  if (!(moving_mass > 0.0) || !std::isfinite(moving_mass)) {
-    throw std::invalid_argument("SceneOptions.moving_mass = " + num(moving_mass) +
-                                " must be > 0 and finite");
-  }
-  if (!(moving_solref[0] > 0.0) || !(moving_solref[1] > 0.0) || !std::isfinite(moving_solref[0]) ||
-      !std::isfinite(moving_solref[1])) {
-    throw std::invalid_argument("SceneOptions.moving_solref must be positive and finite");
-  }
-  if (env_group < 0 || env_group > 5) {
-    throw std::invalid_argument("SceneOptions.env_group = " + std::to_string(env_group) +
-                                " outside [0, 5]");
-  }
+  param::non_negative(kOwner, "support_margin", support_margin, "m");
+  param::positive(kOwner, "slab_thickness", slab_thickness, "m");
+  param::positive(kOwner, "wall_thickness", wall_thickness, "m");
+  param::positive(kOwner, "floor_embed", floor_embed, "m");
+  param::non_negative(kOwner, "bar_overhang", bar_overhang, "m");
+  param::positive(kOwner, "floor_extent", floor_extent, "m");
+  param::non_negative(kOwner, "torsional_friction", torsional_friction, "m");
+  param::non_negative(kOwner, "rolling_friction", rolling_friction, "m");
+  param::in_open_closed(kOwner, "up_normal_cos", up_normal_cos, 0.0, 1.0);
+  // (time constant [s], damping ratio [-]): no unit in the message.
+  param::all_positive(kOwner, "grasp_solref", grasp_solref);
+  param::positive(kOwner, "moving_mass", moving_mass, "kg");
+  param::all_positive(kOwner, "moving_solref", moving_solref);
+  param::int_in(kOwner, "env_group", env_group, 0, 5);
   terrain.validate();
 }
 
 void TerrainOptions::validate(const std::string& owner) const {
-  if (!(std::isfinite(height) && height >= 0.0 && height <= kMaxHeight)) {
-    throw std::invalid_argument(owner + ".height = " + num(height) + ": must be in [0, " +
-                                num(kMaxHeight) + "] [m]");
-  }
-  if (!(std::isfinite(tilt_deg) && tilt_deg >= 0.0 && tilt_deg <= kMaxTiltDeg)) {
-    throw std::invalid_argument(owner + ".tilt_deg = " + num(tilt_deg) + ": must be in [0, " +
-                                num(kMaxTiltDeg) + "] [deg]");
-  }
+  param::in_closed(owner.c_str(), "height", height, 0.0, kMaxHeight, "m");
+  param::in_closed(owner.c_str(), "tilt_deg", tilt_deg, 0.0, kMaxTiltDeg, "deg");
 }
 
 motion::ContactSpec SceneTerrainBoard::apply(const motion::ContactSpec& nominal) const {

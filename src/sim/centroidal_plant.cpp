@@ -5,49 +5,50 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
 
-namespace {
-
-void require(bool ok, const char* field, double value, const char* what) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("CentroidalPlantParams.") + field + " = " +
-                                std::to_string(value) + " " + what);
-  }
-}
-
-bool nonneg_finite(double x) { return std::isfinite(x) && x >= 0.0; }
-
-}  // namespace
-
 void CentroidalPlantParams::validate() const {
-  require(std::isfinite(mass) && mass > 0.0, "mass", mass, "must be finite and > 0");
-  require(inertia.allFinite(), "inertia(0,0)", inertia(0, 0), "must be finite");
-  require((inertia - inertia.transpose()).norm() <= 1e-9 * inertia.norm(), "inertia(0,1)",
-          inertia(0, 1), "inertia must be symmetric");
+  constexpr const char* kOwner = "CentroidalPlantParams";
+  param::positive(kOwner, "mass", mass, "kg");
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (!std::isfinite(inertia(i, j))) {
+        param::fail(kOwner,
+                    ("inertia(" + std::to_string(i) + "," + std::to_string(j) + ")").c_str(),
+                    inertia(i, j), "finite", "kg m^2");
+      }
+    }
+  }
+  const double asymmetry = (inertia - inertia.transpose()).norm();
+  if (!(asymmetry <= 1e-9 * inertia.norm())) {
+    param::fail_text(kOwner, "inertia",
+                     "(a matrix with |I - I^T| = " + param::format_value(asymmetry) + ")",
+                     "symmetric (|I - I^T| <= 1e-9 |I|)");
+  }
   const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(inertia, Eigen::EigenvaluesOnly);
-  require(eig.eigenvalues().minCoeff() > 0.0, "inertia min eigenvalue",
-          eig.eigenvalues().minCoeff(), "must be > 0");
-  require(num_limbs >= 0 && num_limbs <= kMaxLimbs, "num_limbs", num_limbs,
-          "outside [0, kMaxLimbs]");
-  require(std::isfinite(substep) && substep > 0.0, "substep", substep, "must be finite and > 0");
-  require(std::isfinite(mass_error) && mass_error > -1.0, "mass_error", mass_error,
-          "must be finite and > -1");
-  require(std::isfinite(inertia_error) && inertia_error > -1.0, "inertia_error", inertia_error,
-          "must be finite and > -1");
-  require(nonneg_finite(wrench_lag), "wrench_lag", wrench_lag, "must be finite and >= 0");
-  require(nonneg_finite(com_position_noise), "com_position_noise", com_position_noise,
-          "must be finite and >= 0");
-  require(nonneg_finite(com_velocity_noise), "com_velocity_noise", com_velocity_noise,
-          "must be finite and >= 0");
-  require(nonneg_finite(orientation_noise), "orientation_noise", orientation_noise,
-          "must be finite and >= 0");
-  require(nonneg_finite(angular_velocity_noise), "angular_velocity_noise", angular_velocity_noise,
-          "must be finite and >= 0");
-  require(nonneg_finite(force_noise), "force_noise", force_noise, "must be finite and >= 0");
-  require(nonneg_finite(moment_noise), "moment_noise", moment_noise, "must be finite and >= 0");
+  const double min_eigenvalue = eig.eigenvalues().minCoeff();
+  if (!(min_eigenvalue > 0.0)) {
+    param::fail_text(
+        kOwner, "inertia",
+        "(a matrix with smallest eigenvalue " + param::format_value(min_eigenvalue) + ")",
+        "positive definite", "kg m^2");
+  }
+  param::int_in(kOwner, "num_limbs", num_limbs, 0, kMaxLimbs);
+  param::positive(kOwner, "substep", substep, "s");
+  param::require(std::isfinite(mass_error) && mass_error > -1.0, kOwner, "mass_error", mass_error,
+                 "finite and > -1");
+  param::require(std::isfinite(inertia_error) && inertia_error > -1.0, kOwner, "inertia_error",
+                 inertia_error, "finite and > -1");
+  param::non_negative(kOwner, "wrench_lag", wrench_lag, "s");
+  param::non_negative(kOwner, "com_position_noise", com_position_noise, "m");
+  param::non_negative(kOwner, "com_velocity_noise", com_velocity_noise, "m/s");
+  param::non_negative(kOwner, "orientation_noise", orientation_noise, "rad");
+  param::non_negative(kOwner, "angular_velocity_noise", angular_velocity_noise, "rad/s");
+  param::non_negative(kOwner, "force_noise", force_noise, "N");
+  param::non_negative(kOwner, "moment_noise", moment_noise, "N m");
 }
 
 CentroidalPlant::CentroidalPlant(const CentroidalPlantParams& params)

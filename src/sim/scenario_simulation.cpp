@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/contact/contact_set.hpp"
 #include "mcpc/contact/nnls.hpp"
 #include "mcpc/control/motion_input.hpp"
@@ -112,18 +113,11 @@ ScenarioOptions paper_scenario_options(const motion::Motion& motion) {
 }
 
 void ScenarioOptions::validate() const {
-  auto reject = [](const char* field, double v, const char* rule) {
-    std::ostringstream os;
-    os << "ScenarioOptions." << field << " = " << v << ": must be " << rule;
-    throw std::invalid_argument(os.str());
-  };
-  if (!std::isfinite(extra_time) || extra_time < 0.0 || extra_time > kMaxExtraTime) {
-    reject("extra_time", extra_time, "in [0, 3600] [s]");
-  }
-  if (!std::isfinite(push_time)) reject("push_time", push_time, "finite [s] (< 0: no push)");
-  for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(push(i))) reject("push", push(i), "finite [m/s]");
-  }
+  constexpr const char* kOwner = "ScenarioOptions";
+  param::in_closed(kOwner, "extra_time", extra_time, 0.0, kMaxExtraTime, "s");
+  param::require(std::isfinite(push_time), kOwner, "push_time", push_time, "finite (< 0: no push)",
+                 "s");
+  param::all_finite(kOwner, "push", push, "m/s");
 }
 
 ScenarioResult run_scenario(const motion::Motion& motion, const ScenarioOptions& opt) {

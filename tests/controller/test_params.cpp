@@ -250,7 +250,7 @@ TEST(Params, EveryIkParamsFieldNamesItself) {
   using P = WholeBodyIkParams;
   std::vector<Row<P>> rows;
   auto add = [&](const std::string& field, std::function<void(P&)> set) {
-    rows.push_back({field, std::move(set), {"WholeBodyIkParams::" + field}});
+    rows.push_back({field, std::move(set), {"WholeBodyIkParams." + field + " = "}});
   };
   for (const int v : {0, -1}) {
     add("max_iterations", [v](P& p) { p.max_iterations = v; });
@@ -412,10 +412,12 @@ TEST(Params, EveryWholeBodyControllerParamsFieldNamesItself) {
                   {"StateEstimatorParams", "velocity_cutoff"}});
   rows.push_back(
       {"estimator.imu_frame", [](P& p) { p.estimator.imu_frame = "nope"; }, {"imu_frame", "nope"}});
-  rows.push_back({"ik.damping", [](P& p) { p.ik.damping = 0.0; }, {"WholeBodyIkParams::damping"}});
+  rows.push_back({"ik.damping",
+                  [](P& p) { p.ik.damping = 0.0; },
+                  {"WholeBodyIkParams.damping = 0: must be finite and > 0"}});
   rows.push_back({"ik.posture_gain",
                   [](P& p) { p.ik.posture_gain = 2.0; },
-                  {"WholeBodyIkParams::posture_gain"}});
+                  {"WholeBodyIkParams.posture_gain = 2: must be in [0, 1]"}});
   const std::string sv = "SensorValidatorParams.";
   for (const char* field :
        {"max_stamp_gap", "max_stamp_age", "max_force", "max_moment", "quaternion_norm_tolerance",

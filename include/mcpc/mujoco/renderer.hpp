@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/types.hpp"
 #include "mcpc/sim/child_process.hpp"
 
@@ -76,6 +77,9 @@ struct RenderOptions {
   bool reflections = false;     ///< reflective materials
   int multisamples = 0;         ///< MSAA samples of the offscreen buffer (0 = off)
   bool contact_forces = false;  ///< draw contact points and forces
+
+  /// Throws std::invalid_argument ("RenderOptions.<field> = <value>: must be <rule>").
+  void validate() const { param::int_at_least("RenderOptions", "multisamples", multisamples, 0); }
 };
 
 /// Thrown when no OSMesa context can be created (no software OpenGL on this machine).

@@ -21,6 +21,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/math/dare.hpp"
 #include "mcpc/math/lti.hpp"
 
@@ -46,16 +47,21 @@ class PreviewController {
     int horizon = 400;      ///< number of previewed samples N_h (Table I), <= kMaxHorizon
     bool terminal = true;   ///< fold the tail beyond the horizon into F_N (see file comment)
     DareOptions dare = {};  ///< Riccati solver options
+
+    /// Throws std::invalid_argument ("PreviewController::Params.<field> = <value>: must be
+    /// <rule>"). The gains are Nu x Ny horizon doubles; 1e6 samples (an hour at 5 ms, 16 MB for
+    /// the planner's axes) is far beyond any preview and keeps Ny * horizon inside an int.
+    void validate() const {
+      param::positive("PreviewController::Params", "dt", dt, "s");
+      param::int_in("PreviewController::Params", "horizon", horizon, 1, kMaxHorizon);
+    }
   };
 
   /// Discretizes `sys` with a zero-order hold at params.dt and computes the gains.
   /// Throws std::invalid_argument on invalid parameters or when the DARE has no stabilizing
   /// solution (the message names the field or the DARE status).
   PreviewController(const ContinuousLti<Nx, Nu, Ny>& sys, const Params& params) : params_(params) {
-    if (!(params.dt > 0.0) || !std::isfinite(params.dt)) fail("dt", params.dt);
-    // The gains are Nu x Ny horizon doubles; 1e6 samples (an hour at 5 ms, 16 MB for the
-    // planner's axes) is far beyond any preview and keeps Ny * horizon inside an int.
-    if (params.horizon < 1 || params.horizon > kMaxHorizon) fail("horizon", params.horizon);
+    params.validate();
     f_.resize(Nu, Ny * params.horizon);
     set_system(sys);
   }
@@ -150,13 +156,6 @@ class PreviewController {
   int horizon() const noexcept { return params_.horizon; }
 
  private:
-  template <typename T>
-  [[noreturn]] static void fail(const char* field, const T& value) {
-    std::ostringstream os;
-    os << "PreviewController: invalid " << field << " = " << value;
-    throw std::invalid_argument(os.str());
-  }
-
   Params params_;
   DiscreteLti<Nx, Nu, Ny> sys_;
   FeedbackGain k_;

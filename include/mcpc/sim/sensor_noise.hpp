@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "mcpc/config/params.hpp"
 #include "mcpc/hal/types.hpp"
 #include "mcpc/math/so3.hpp"
 #include "mcpc/math/types.hpp"
@@ -31,25 +32,6 @@ namespace mcpc::sim {
 inline constexpr int kMaxSensorDelay = 1000;
 
 namespace detail {
-
-inline void check_std(const std::string& field, double v) {
-  if (!std::isfinite(v) || v < 0.0) {
-    throw std::invalid_argument(field + " = " + std::to_string(v) + " must be finite and >= 0");
-  }
-}
-inline void check_std(const std::string& field, const Vector3d& v) {
-  for (int i = 0; i < 3; ++i)
-    check_std(field + "[" + std::to_string(i) + "]", v(i));
-}
-inline void check_finite(const std::string& field, const Vector3d& v) {
-  if (!v.allFinite()) throw std::invalid_argument(field + " is not finite");
-}
-inline void check_delay(const std::string& field, int delay) {
-  if (delay < 0 || delay > kMaxSensorDelay) {
-    throw std::invalid_argument(field + " = " + std::to_string(delay) + " outside [0, " +
-                                std::to_string(kMaxSensorDelay) + "]");
-  }
-}
 
 /// SplitMix64 step: decorrelated sub-seeds from one user seed.
 inline std::uint64_t split_mix(std::uint64_t x) noexcept {
@@ -83,19 +65,17 @@ struct ImuNoise {
 
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const {
-    detail::check_std("ImuNoise.orientation_std", orientation_std);
-    detail::check_finite("ImuNoise.orientation_bias", orientation_bias);
-    if (!std::isfinite(yaw_drift_rate)) {
-      throw std::invalid_argument("ImuNoise.yaw_drift_rate = " + std::to_string(yaw_drift_rate) +
-                                  " is not finite");
-    }
-    detail::check_std("ImuNoise.gyro_std", gyro_std);
-    detail::check_finite("ImuNoise.gyro_bias", gyro_bias);
-    detail::check_std("ImuNoise.gyro_quantization", gyro_quantization);
-    detail::check_std("ImuNoise.accelerometer_std", accelerometer_std);
-    detail::check_finite("ImuNoise.accelerometer_bias", accelerometer_bias);
-    detail::check_std("ImuNoise.accelerometer_quantization", accelerometer_quantization);
-    detail::check_delay("ImuNoise.delay", delay);
+    constexpr const char* kOwner = "ImuNoise";
+    param::non_negative(kOwner, "orientation_std", orientation_std, "rad");
+    param::all_finite(kOwner, "orientation_bias", orientation_bias, "rad");
+    param::finite(kOwner, "yaw_drift_rate", yaw_drift_rate, "rad/s");
+    param::all_non_negative(kOwner, "gyro_std", gyro_std, "rad/s");
+    param::all_finite(kOwner, "gyro_bias", gyro_bias, "rad/s");
+    param::non_negative(kOwner, "gyro_quantization", gyro_quantization, "rad/s");
+    param::all_non_negative(kOwner, "accelerometer_std", accelerometer_std, "m/s^2");
+    param::all_finite(kOwner, "accelerometer_bias", accelerometer_bias, "m/s^2");
+    param::non_negative(kOwner, "accelerometer_quantization", accelerometer_quantization, "m/s^2");
+    param::int_in(kOwner, "delay", delay, 0, kMaxSensorDelay);
   }
 };
 
@@ -111,13 +91,14 @@ struct FtNoise {
 
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const {
-    detail::check_std("FtNoise.force_std", force_std);
-    detail::check_finite("FtNoise.force_bias", force_bias);
-    detail::check_std("FtNoise.force_quantization", force_quantization);
-    detail::check_std("FtNoise.moment_std", moment_std);
-    detail::check_finite("FtNoise.moment_bias", moment_bias);
-    detail::check_std("FtNoise.moment_quantization", moment_quantization);
-    detail::check_delay("FtNoise.delay", delay);
+    constexpr const char* kOwner = "FtNoise";
+    param::all_non_negative(kOwner, "force_std", force_std, "N");
+    param::all_finite(kOwner, "force_bias", force_bias, "N");
+    param::non_negative(kOwner, "force_quantization", force_quantization, "N");
+    param::all_non_negative(kOwner, "moment_std", moment_std, "N m");
+    param::all_finite(kOwner, "moment_bias", moment_bias, "N m");
+    param::non_negative(kOwner, "moment_quantization", moment_quantization, "N m");
+    param::int_in(kOwner, "delay", delay, 0, kMaxSensorDelay);
   }
 };
 
@@ -130,12 +111,10 @@ struct EncoderNoise {
 
   /// Throws std::invalid_argument naming the field and the value.
   void validate() const {
-    detail::check_std("EncoderNoise.std", std);
-    if (!std::isfinite(bias)) {
-      throw std::invalid_argument("EncoderNoise.bias = " + std::to_string(bias) + " is not finite");
-    }
-    detail::check_std("EncoderNoise.quantization", quantization);
-    detail::check_delay("EncoderNoise.delay", delay);
+    param::non_negative("EncoderNoise", "std", std, "rad");
+    param::finite("EncoderNoise", "bias", bias, "rad");
+    param::non_negative("EncoderNoise", "quantization", quantization, "rad");
+    param::int_in("EncoderNoise", "delay", delay, 0, kMaxSensorDelay);
   }
 };
 

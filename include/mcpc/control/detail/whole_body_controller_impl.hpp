@@ -213,9 +213,8 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
         " < controller limbs " + std::to_string(num_limbs_));
   }
   if (params_.posture.size() > 0 && params_.posture.size() != model.num_joints()) {
-    throw std::invalid_argument("WholeBodyControllerParams.posture has " +
-                                std::to_string(params_.posture.size()) + " entries, the model " +
-                                std::to_string(model.num_joints()) + " joints");
+    param::fail_int("WholeBodyControllerParams", "posture.size()", params_.posture.size(),
+                    "0 or the model's number of joints, " + std::to_string(model.num_joints()));
   }
   com_task_ = ik_.add_com_task(params_.com_weight);
   base_task_ = ik_.add_base_orientation_task(params_.base_orientation_weight);
