@@ -463,7 +463,7 @@ TEST(HumanoidOptions, EveryBoundNamesItsField) {
       {"duration", [](O& o) { o.duration = kInf; }},
       {"duration", [](O& o) { o.duration = kNaN; }},
       {"push_time", [](O& o) { o.push_time = kNaN; }},
-      {"push", [](O& o) { o.push = Vector3d(kNaN, 0.0, 0.0); }},
+      {"push[0]", [](O& o) { o.push = Vector3d(kNaN, 0.0, 0.0); }},
       {"push", [](O& o) { o.push = Vector3d(0.0, 8.0, 6.01); }},  // |push| 10.008 m/s
       {"mass_error", [](O& o) { o.mass_error = -0.9; }},
       {"mass_error", [](O& o) { o.mass_error = 10.0; }},
