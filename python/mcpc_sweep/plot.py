@@ -1,5 +1,6 @@
 """Robustness maps from a sweep's table (matplotlib, Debian's python3-matplotlib)."""
 import math
+import os
 
 from .table import number, read_rows
 
@@ -15,6 +16,16 @@ def survived(row):
     return row.get("outcome") == "performed"
 
 
+def _label(row, varying):
+    """A series label: the varying parameters, robot and motion files by their stems."""
+    def value(c):
+        v = row[c]
+        if c in ("robot", "motion") and v:
+            return os.path.splitext(os.path.basename(v))[0]
+        return v
+    return ", ".join(f"{c}={value(c)}" for c in varying) or "all runs"
+
+
 def boundaries(rows):
     """The survived-push boundary: for each series (the rows' values of the parameters other
     than push_speed and push_direction_deg that vary) and each direction, the largest push speed
@@ -26,7 +37,7 @@ def boundaries(rows):
     varying = [c for c in params if len({r[c] for r in rows}) > 1]
     groups = {}
     for r in rows:
-        label = ", ".join(f"{c}={r[c]}" for c in varying) or "all runs"
+        label = _label(r, varying)
         d = number(r.get("push_direction_deg", "0"))  # absent: the default, forward
         groups.setdefault(label, {}).setdefault(d, []).append(r)
     out = {}
@@ -73,7 +84,7 @@ def polar_map(table_path, out_png, title=None):
     ax.set_title(title or "survived push [m/s] by direction (0 = forward, 90 = left)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=7)
     fig.tight_layout()
-    fig.savefig(out_png, dpi=110)
+    fig.savefig(out_png, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return b
 
@@ -92,7 +103,7 @@ def rates(rows, axis, by=None):
     varying = [c for c in params if len({r[c] for r in rows}) > 1]
     groups = {}
     for r in rows:
-        label = ", ".join(f"{c}={r[c]}" for c in varying) or "all runs"
+        label = _label(r, varying)
         groups.setdefault(label, {}).setdefault(number(r[axis]), []).append(survived(r))
     return {label: [(v, sum(s) / len(s), len(s)) for v, s in sorted(by.items())]
             for label, by in groups.items()}
@@ -117,6 +128,6 @@ def rate_plot(table_path, out_png, axis, title=None, by=None):
     ax.set_title(title or f"success rate against {axis}")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out_png, dpi=110)
+    fig.savefig(out_png, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return rt

@@ -391,3 +391,16 @@ def test_cli_on_a_dask_scheduler(motions, tmp_path):
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert comparable(tmp_path / "dask.csv") == comparable(tmp_path / "local.csv")
+
+
+def test_series_name_robot_and_motion_files_by_their_stems(tmp_path):
+    # Two robots given by paths: the series read "robot=atlas_v3", not the path as written.
+    cols = ["run", "key", "robot", "motion", "push_direction_deg", "push_speed", "status",
+            "error", "outcome", "run_s", "wall_s"]
+    path = tmp_path / "t.csv"
+    with open(path, "w") as f:
+        f.write(",".join(cols) + "\n")
+        for i, robot in enumerate(("../robots/atlas_v3.yaml", "/x/drc_hubo.yaml")):
+            f.write(f"{i},k{i},{robot},m.yaml,0.0,0.1,ok,,performed,1.0,1.0\n")
+    b = boundaries(table.read_rows(str(path)))
+    assert b == {"robot=atlas_v3": [(0.0, 0.1)], "robot=drc_hubo": [(0.0, 0.1)]}
