@@ -56,8 +56,8 @@
 //   whose Newton step for passive set P = {j : a_j^T y > 0} is exactly y = M_P^-1 b; all columns
 //   whose sign changes are swapped at once and a line search on phi makes it globally
 //   convergent (the full step if Armijo accepts it, else the exact minimizer along the direction,
-//   then halving). M_P is updated by one rank-one term per column that enters or leaves; at 6 rows a
-//   fresh 6x6 Cholesky (~70 flops) costs no more than a rank-one update of the factor, so the
+//   then halving). M_P is updated by one rank-one term per column that enters or leaves; at 6 rows
+//   a fresh 6x6 Cholesky (~70 flops) costs no more than a rank-one update of the factor, so the
 //   factor is recomputed from the updated M_P. With more rows (penalty rows of the wrench
 //   layer) the sparsity of the columns is used: two dense row runs per column, and an envelope
 //   Cholesky that has no fill-in when the dense rows come last. x = A^T y is refined (iterative
