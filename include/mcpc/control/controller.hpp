@@ -229,6 +229,54 @@ class Controller {
   /// plan turn the robot a whole turn about the vertical.
   void pull_references(const CentroidalReferenceSource& references) noexcept;
 
+  // The stages of update_with(), in order (steps 1-7 of the file comment; step 1, the reference
+  // stage, is pull_references() above; steps 4 and 5 are timed together as the feedback).
+  /// What the damping stage leaves for the output, or for the rollback of a non-finite cycle.
+  struct DampedLimbs {
+    std::array<Vector6d, kMaxLimbs> limb_world;             // w_i^d, moment about p^d
+    std::array<Vector6d, kMaxLimbs> previous_displacement;  // before this cycle's update
+    int num_contacts = 0;
+    DampingStatus status = DampingStatus::kOk;
+    bool finite = false;  // every value the output carries is finite
+  };
+  /// Step 2: the preview planner's step (eq. 5), or the plan source's plan from r^d.
+  PlannerOutput preview_stage(const CentroidalReferenceSource* references,
+                              CentroidalPlanSource* plans) noexcept;
+  /// Step 3: the projection of the plan (eq. 9-10); `projected` is its w-bar^p'.
+  const contact::WrenchSolution& projection_stage(const contact::ContactSet& contacts,
+                                                  const PlannerOutput& plan,
+                                                  Vector6d& projected) noexcept;
+  /// Step 4: r^d integrated over the period with the projected wrench, or held (then
+  /// `projected` is zeroed); `plan_infeasible` when the contacts cannot produce the plan.
+  CentroidalState desired_stage(const contact::WrenchSolution& proj, Vector6d& projected,
+                                bool& plan_infeasible) noexcept;
+  /// Step 5: the centroidal feedback (eq. 11-12) with its integral term.
+  CentroidalFeedbackResult feedback_stage(const ControllerInput& in, const CentroidalState& r_d,
+                                          const Vector6d& projected) noexcept;
+  /// Step 6: the distribution of the desired wrench over the contacts (eq. 13-14).
+  const contact::WrenchSolution& distribution_stage(const ControllerInput& in,
+                                                    const CentroidalState& r_d,
+                                                    const CentroidalFeedbackResult& fb,
+                                                    const contact::WrenchSolution& proj) noexcept;
+  /// Step 7: the damping control of each limb (eq. 15-16) and the finiteness probe.
+  DampedLimbs damping_stage(const ControllerInput& in, const CentroidalState& r_d,
+                            const CentroidalFeedbackResult& fb,
+                            const contact::WrenchSolution& dist) noexcept;
+  /// After a non-finite cycle: r^d, the integral term and the limb displacements as before it.
+  void roll_back(const CentroidalPlanState& previous_desired, const Vector3d& previous_integral,
+                 const std::array<Vector6d, kMaxLimbs>& previous_displacement) noexcept;
+  /// Writes every stage's result to the output (all but its status and message).
+  void write_output(const PlannerOutput& plan, const contact::WrenchSolution& proj,
+                    const Vector6d& projected, const CentroidalState& r_d,
+                    const CentroidalFeedbackResult& fb, const contact::WrenchSolution& dist,
+                    const DampedLimbs& damped) noexcept;
+  /// The first problem of the cycle in pipeline order, each with its own text; null: none.
+  const char* first_problem(const ControllerInput& in, const PlannerOutput& plan,
+                            const contact::WrenchSolution& proj, bool plan_infeasible,
+                            const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
+                            const contact::WrenchSolution& dist,
+                            DampingStatus damping_status) const noexcept;
+
   ControllerParams params_;
   CentroidalPlanner planner_;
   contact::ContactWrenchSolver projector_;

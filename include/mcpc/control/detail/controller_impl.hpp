@@ -253,29 +253,80 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
     out_.message = why;
     return out_;
   }
-  const double m = params_.planner.mass;
-  const double mg = m * kGravity;
-  const double dt = params_.planner.control_dt;
-  const contact::ContactSet& contacts = *in.contacts;
-
   // 1. Newly visible horizon samples.
   if (references != nullptr) pull_references(*references);
   const Clock::time_point t_ref = Clock::now();
-
-  // 2. Preview control, eq. (5): r^p and w^p (moment about c^p); or the plan source's plan
-  // from r^d over this period.
-  const PlannerOutput plan =
-      references != nullptr ? planner_.step() : plans->plan(out_.time, dt, desired_);
+  // 2. Preview control: r^p and w^p.
+  const PlannerOutput plan = preview_stage(references, plans);
   const Clock::time_point t_plan = Clock::now();
+  // 3. Projection about c^p.
+  Vector6d projected;
+  const contact::WrenchSolution& proj = projection_stage(*in.contacts, plan, projected);
+  const Clock::time_point t_proj = Clock::now();
+  // 4. r^d and 5. centroidal feedback. The state before them is what a cycle with a non-finite
+  // result rolls back to (below).
+  const CentroidalPlanState previous_desired = desired_;
+  const Vector3d previous_integral = com_integral_;
+  bool plan_infeasible = false;
+  const CentroidalState r_d = desired_stage(proj, projected, plan_infeasible);
+  const CentroidalFeedbackResult fb = feedback_stage(in, r_d, projected);
+  const Clock::time_point t_fb = Clock::now();
+  // 6. Distribution about c^a (or c^d).
+  const contact::WrenchSolution& dist = distribution_stage(in, r_d, fb, proj);
+  const Clock::time_point t_dist = Clock::now();
+  // 7. Damping control per limb.
+  const DampedLimbs damped = damping_stage(in, r_d, fb, dist);
+  const Clock::time_point t_end = Clock::now();
+  out_.times.reference = micros(t_start, t_ref);
+  out_.times.preview = micros(t_ref, t_plan);
+  out_.times.projection = micros(t_plan, t_proj);
+  out_.times.feedback = micros(t_proj, t_fb);
+  out_.times.distribution = micros(t_fb, t_dist);
+  out_.times.damping = micros(t_dist, t_end);
+  out_.times.total = micros(t_start, t_end);
+  out_.time = plan.time;
 
-  // 3. Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].
+  // A finite but enormous input (a 1e300 m/s CoM velocity) can overflow a stage. Nothing
+  // non-finite is passed on or kept: the cycle is rolled back (r^d, the integral term and the
+  // limb displacements as before it) and the previous output is held.
+  if (!damped.finite) {
+    roll_back(previous_desired, previous_integral, damped.previous_displacement);
+    out_.status = ControllerStatus::kDegraded;
+    out_.message =
+        "non-finite result (an input too large for double precision?): r^d, limb displacements "
+        "and the previous output held";
+    return out_;
+  }
+  write_output(plan, proj, projected, r_d, fb, dist, damped);
+  const char* problem =
+      first_problem(in, plan, proj, plan_infeasible, r_d, fb, dist, damped.status);
+  out_.status = problem != nullptr ? ControllerStatus::kDegraded : ControllerStatus::kOk;
+  out_.message = problem != nullptr ? problem : "ok";
+  return out_;
+}
+
+MCPC_INLINE PlannerOutput Controller::preview_stage(const CentroidalReferenceSource* references,
+                                                    CentroidalPlanSource* plans) noexcept {
+  // Preview control, eq. (5): r^p and w^p (moment about c^p); or the plan source's plan from r^d
+  // over this period.
+  return references != nullptr ? planner_.step()
+                               : plans->plan(out_.time, params_.planner.control_dt, desired_);
+}
+
+MCPC_INLINE const contact::WrenchSolution& Controller::projection_stage(
+    const contact::ContactSet& contacts, const PlannerOutput& plan, Vector6d& projected) noexcept {
+  // Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].
   const contact::WrenchSolution& proj =
       projector_.solve(contacts, plan.contact_wrench, plan.planned.com);
-  Vector6d projected = proj.resultant;
-  projected(2) -= mg;
-  const Clock::time_point t_proj = Clock::now();
+  projected = proj.resultant;
+  projected(2) -= params_.planner.mass * kGravity;
+  return proj;
+}
 
-  // 4. r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
+MCPC_INLINE CentroidalState Controller::desired_stage(const contact::WrenchSolution& proj,
+                                                      Vector6d& projected,
+                                                      bool& plan_infeasible) noexcept {
+  // r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
   // in Euler coordinates, like eq. 7), then continue the plan from r^d.
   // If the projection could not run (non-finite plan, contact capacity exceeded) its zero
   // wrench would make r^d fall freely: hold r^d (at rest) instead and report it. The same when
@@ -285,14 +336,12 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   // No contact at all (an empty contact set) is the same: the motion layer never plans a flight
   // phase, and falling freely (0.19 m in 0.2 s) with kOk hid the missing contacts.
   using contact::WrenchStatus;
+  const double m = params_.planner.mass;
+  const double dt = params_.planner.control_dt;
   const bool projection_failed = proj.status == WrenchStatus::kInvalidInput ||
                                  proj.status == WrenchStatus::kCapacityExceeded ||
                                  proj.status == WrenchStatus::kNoContact;
-  const bool plan_infeasible =
-      !projection_failed && proj.relative_residual > params_.max_projection_residual;
-  // The state a cycle with a non-finite result rolls back to (below).
-  const CentroidalPlanState previous_desired = desired_;
-  const Vector3d previous_integral = com_integral_;
+  plan_infeasible = !projection_failed && proj.relative_residual > params_.max_projection_residual;
   if (projection_failed || plan_infeasible) {
     projected.setZero();
     desired_.com_vel.setZero();
@@ -307,15 +356,19 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
                                   dt);
   }
   planner_.set_state(desired_);
-  const CentroidalState r_d = CentroidalState::from_euler(desired_.com, desired_.com_vel,
-                                                          desired_.euler, desired_.euler_rate);
+  return CentroidalState::from_euler(desired_.com, desired_.com_vel, desired_.euler,
+                                     desired_.euler_rate);
+}
 
-  // 5. Centroidal feedback, eq. (11)-(12).
+MCPC_INLINE CentroidalFeedbackResult Controller::feedback_stage(
+    const ControllerInput& in, const CentroidalState& r_d, const Vector6d& projected) noexcept {
+  // Centroidal feedback, eq. (11)-(12).
   CentroidalFeedbackResult fb;
   if (params_.feedback_enabled) {
     fb = feedback_.compute(r_d, in.actual, projected);
     if (fb.status == FeedbackStatus::kOk) {
       const double lim = params_.com_integral_limit;
+      const double dt = params_.planner.control_dt;
       com_integral_ += params_.com_integral_gain.cwiseProduct(r_d.com - in.actual.com) * dt;
       com_integral_ = com_integral_.cwiseMax(-lim).cwiseMin(lim);
       fb.delta_wrench.head<3>() += com_integral_;
@@ -324,25 +377,33 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   } else {
     fb.desired_resultant_wrench = projected;
   }
-  const Clock::time_point t_fb = Clock::now();
+  return fb;
+}
 
-  // 6. Distribution, eq. (13)-(14), about c^a (or c^d).
+MCPC_INLINE const contact::WrenchSolution& Controller::distribution_stage(
+    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
+    const contact::WrenchSolution& proj) noexcept {
+  // Distribution, eq. (13)-(14), about c^a (or c^d).
+  const contact::ContactSet& contacts = *in.contacts;
   const Vector3d point = params_.distribute_about_actual_com ? in.actual.com : r_d.com;
   Vector6d w_d = fb.desired_resultant_wrench;
-  w_d(2) += mg;
+  w_d(2) += params_.planner.mass * kGravity;
   // At a contact switch the distribution starts from the support the projection has just found
   // on the new contacts (the same set, nearly the same wrench) instead of mapping its own last
   // one: 1-2 Newton steps instead of 3-5 on the ladder's switches.
   if (!distributor_.same_layout(contacts)) distributor_.warm_start_from(proj);
-  const contact::WrenchSolution& dist = distributor_.solve(contacts, w_d, point);
-  const Clock::time_point t_dist = Clock::now();
+  return distributor_.solve(contacts, w_d, point);
+}
 
-  // 7. Damping control, eq. (15)-(16), per limb in its desired limb-end frame.
+MCPC_INLINE Controller::DampedLimbs Controller::damping_stage(
+    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
+    const contact::WrenchSolution& dist) noexcept {
+  // Damping control, eq. (15)-(16), per limb in its desired limb-end frame.
+  const contact::ContactSet& contacts = *in.contacts;
   const int num_limbs = params_.damping.num_limbs;
-  damping_in_.dt = dt;
-  int num_contacts = 0;
-  std::array<Vector6d, kMaxLimbs> limb_world;  // w_i^d, moment about p^d
-  std::array<Vector6d, kMaxLimbs> previous_displacement;
+  damping_in_.dt = params_.planner.control_dt;
+  DampedLimbs damped;
+  std::array<Vector6d, kMaxLimbs>& limb_world = damped.limb_world;
   // Every value the output carries, except those bounded by construction: rotations built from
   // finite angles (from_euler, R^d exp(dr)) and a rotation of a checked vector (the local limb
   // wrench has the norm of the world one).
@@ -362,7 +423,7 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
     d.desired_position = lin.desired_position;
     d.desired_rotation = lin.desired_rotation;
     d.measured_wrench = lin.measured_wrench;
-    num_contacts += d.in_contact ? 1 : 0;
+    damped.num_contacts += d.in_contact ? 1 : 0;
     if (cw != nullptr) {
       // Moment from the contact origin to the limb-end origin, relative vectors only.
       limb_world[li] = shift_moment(cw->world, c->position(), lin.desired_position);
@@ -373,47 +434,39 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
       d.desired_wrench.setZero();
     }
     probe += nan_probe(limb_world[li]);
-    previous_displacement[li] = damping_.displacement(l);
+    damped.previous_displacement[li] = damping_.displacement(l);
   }
-  const DampingStatus damping_status = damping_.update(damping_in_, damping_out_);
+  damped.status = damping_.update(damping_in_, damping_out_);
   for (int l = 0; l < num_limbs; ++l) {
     const DampingLimbOutput& dl = damping_out_.limbs[static_cast<std::size_t>(l)];
     probe += nan_probe(dl.compliance_position);
   }
-  const bool finite = probe == 0.0;
-  const Clock::time_point t_end = Clock::now();
-  out_.times.reference = micros(t_start, t_ref);
-  out_.times.preview = micros(t_ref, t_plan);
-  out_.times.projection = micros(t_plan, t_proj);
-  out_.times.feedback = micros(t_proj, t_fb);
-  out_.times.distribution = micros(t_fb, t_dist);
-  out_.times.damping = micros(t_dist, t_end);
-  out_.times.total = micros(t_start, t_end);
-  out_.time = plan.time;
+  damped.finite = probe == 0.0;
+  return damped;
+}
 
-  // A finite but enormous input (a 1e300 m/s CoM velocity) can overflow a stage. Nothing
-  // non-finite is passed on or kept: the cycle is rolled back (r^d, the integral term and the
-  // limb displacements as before it) and the previous output is held.
-  if (!finite) {
-    desired_ = previous_desired;
-    planner_.set_state(desired_);
-    com_integral_ = previous_integral;
-    for (int l = 0; l < num_limbs; ++l) {
-      damping_.set_displacement(l, previous_displacement[static_cast<std::size_t>(l)]);
-    }
-    out_.status = ControllerStatus::kDegraded;
-    out_.message =
-        "non-finite result (an input too large for double precision?): r^d, limb displacements "
-        "and the previous output held";
-    return out_;
+MCPC_INLINE void Controller::roll_back(
+    const CentroidalPlanState& previous_desired, const Vector3d& previous_integral,
+    const std::array<Vector6d, kMaxLimbs>& previous_displacement) noexcept {
+  desired_ = previous_desired;
+  planner_.set_state(desired_);
+  com_integral_ = previous_integral;
+  for (int l = 0; l < params_.damping.num_limbs; ++l) {
+    damping_.set_displacement(l, previous_displacement[static_cast<std::size_t>(l)]);
   }
+}
 
-  // Output.
-  for (int l = 0; l < num_limbs; ++l) {
+MCPC_INLINE void Controller::write_output(const PlannerOutput& plan,
+                                          const contact::WrenchSolution& proj,
+                                          const Vector6d& projected, const CentroidalState& r_d,
+                                          const CentroidalFeedbackResult& fb,
+                                          const contact::WrenchSolution& dist,
+                                          const DampedLimbs& damped) noexcept {
+  for (int l = 0; l < params_.damping.num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     ControllerLimbOutput& lo = out_.limbs[li];
     lo.in_contact = damping_in_.limbs[li].in_contact;
-    lo.desired_wrench_world = limb_world[li];
+    lo.desired_wrench_world = damped.limb_world[li];
     lo.desired_wrench_local = damping_in_.limbs[li].desired_wrench;
     lo.compliance_position = damping_out_.limbs[li].compliance_position;
     lo.compliance_rotation = damping_out_.limbs[li].compliance_rotation;
@@ -426,16 +479,22 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   out_.feedback_wrench = fb.delta_wrench;
   out_.desired_wrench = fb.desired_resultant_wrench;
   out_.distributed_wrench = dist.resultant;
-  out_.distributed_wrench(2) -= mg;
-  out_.num_contacts = num_contacts;
+  out_.distributed_wrench(2) -= params_.planner.mass * kGravity;
+  out_.num_contacts = damped.num_contacts;
   out_.planner_status = plan.status;
   out_.projection_status = proj.status;
   out_.distribution_status = dist.status;
   out_.feedback_status = fb.status;
-  out_.damping_status = damping_status;
+  out_.damping_status = damped.status;
   out_.projection_iterations = proj.iterations;
   out_.distribution_iterations = dist.iterations;
+}
 
+MCPC_INLINE const char* Controller::first_problem(
+    const ControllerInput& in, const PlannerOutput& plan, const contact::WrenchSolution& proj,
+    bool plan_infeasible, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
+    const contact::WrenchSolution& dist, DampingStatus damping_status) const noexcept {
+  using contact::WrenchStatus;
   // r^a against r^d (ControllerParams::max_com_divergence, max_attitude_divergence): the
   // estimate of a robot that is falling, or whose encoders or IMU are off, is not a kOk cycle
   // even though every stage ran. First: nothing else matters as much.
@@ -498,9 +557,7 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   } else if (damping_status != DampingStatus::kOk) {
     problem = "damping control: invalid input, displacement held";
   }
-  out_.status = problem != nullptr ? ControllerStatus::kDegraded : ControllerStatus::kOk;
-  out_.message = problem != nullptr ? problem : "ok";
-  return out_;
+  return problem;
 }
 
 }  // namespace mcpc
