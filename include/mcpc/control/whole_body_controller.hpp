@@ -285,6 +285,25 @@ class WholeBodyController {
   const char* check_input(const WholeBodyInput& input) const noexcept;
   void hold(const char* why) noexcept;
 
+  // The timed stages of update_with(), in order. A stage that returns false has held the
+  // output (hold()): the cycle ends there.
+  /// Validation: the targets checked, the limb frames selected, the readings validated.
+  bool validation_stage(const SensorReadings& sensors, const WholeBodyInput& input) noexcept;
+  /// Estimation: F/T compensation, r^a and the footholds (or the previous estimate bridged),
+  /// then the encoders against the last command; `degraded` is set to why the cycle is
+  /// degraded, if it is. False after more than max_bridged_readings bridged readings.
+  bool estimation_stage(const SensorReadings& sensors, const WholeBodyInput& input,
+                        const char*& degraded) noexcept;
+  /// Controller: the limb targets to the centroidal controller, and its update.
+  const ControllerOutput& controller_stage(const WholeBodyInput& input,
+                                           const CentroidalReferenceSource* references,
+                                           CentroidalPlanSource* plans) noexcept;
+  /// IK: the limb target offsets (footholds, grasp placement, early touchdown, activation) and
+  /// the whole-body IK from the previous commanded configuration to out_.ik and q_cmd_.
+  void ik_stage(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
+  /// After a solved IK: the joint command, its stamp and the cycle's status.
+  void send_command(const SensorReadings& sensors, const char* degraded) noexcept;
+
   const robot::RobotModel* model_;
   HalLayout layout_;
   WholeBodyControllerParams params_;

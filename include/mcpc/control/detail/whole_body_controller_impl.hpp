@@ -536,19 +536,61 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
     out_.message = "reset() not called";
     return out_;
   }
-  if (const char* why = check_input(input)) {
-    hold(why);
+  if (!validation_stage(sensors, input)) {
     out_.times.total = micros(t_start, Clock::now());
     return out_;
   }
-  select_frames(input);
-  out_.sensors = validator_.check(sensors);
   const Clock::time_point t_valid = Clock::now();
   out_.times.validation = micros(t_start, t_valid);
 
+  const char* degraded = nullptr;  // why the cycle is degraded, if it is
+  if (!estimation_stage(sensors, input, degraded)) {
+    out_.times.total = micros(t_start, Clock::now());
+    return out_;
+  }
+  const Clock::time_point t_est = Clock::now();
+  out_.times.estimation = micros(t_valid, t_est);
+
+  const ControllerOutput& co = controller_stage(input, references, plans);
+  const Clock::time_point t_ctrl = Clock::now();
+  out_.times.controller = micros(t_est, t_ctrl);
+  if (co.status == ControllerStatus::kInvalidInput ||
+      co.status == ControllerStatus::kNotInitialized) {
+    hold(co.message);
+    out_.times.total = micros(t_start, Clock::now());
+    return out_;
+  }
+  if (co.status == ControllerStatus::kDegraded && degraded == nullptr) degraded = co.message;
+
+  ik_stage(input, co);
+  const Clock::time_point t_ik = Clock::now();
+  out_.times.ik = micros(t_ctrl, t_ik);
+  if (out_.ik.status == robot::IkStatus::kInvalidInput) {
+    hold("whole-body IK rejected its targets");
+    out_.times.total = micros(t_start, t_ik);
+    return out_;
+  }
+  send_command(sensors, degraded);
+  out_.times.total = micros(t_start, Clock::now());
+  return out_;
+}
+
+MCPC_INLINE bool WholeBodyController::validation_stage(const SensorReadings& sensors,
+                                                       const WholeBodyInput& input) noexcept {
+  if (const char* why = check_input(input)) {
+    hold(why);
+    return false;
+  }
+  select_frames(input);
+  out_.sensors = validator_.check(sensors);
+  return true;
+}
+
+MCPC_INLINE bool WholeBodyController::estimation_stage(const SensorReadings& sensors,
+                                                       const WholeBodyInput& input,
+                                                       const char*& degraded) noexcept {
   // A rejected reading is bridged with the previous estimate and wrenches for a few cycles (the
   // controller keeps its clock running); after that the last command is held.
-  const char* degraded = nullptr;
   if (out_.sensors.ok()) {
     out_.bridged_readings = 0;
     if (const char* why = estimate(sensors, input)) {
@@ -579,12 +621,14 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
   if (out_.bridged_readings > params_.max_bridged_readings) {
     hold(out_.sensors.ok() ? "state estimator keeps rejecting the readings"
                            : out_.sensors.message());
-    out_.times.total = micros(t_start, Clock::now());
-    return out_;
+    return false;
   }
-  const Clock::time_point t_est = Clock::now();
-  out_.times.estimation = micros(t_valid, t_est);
+  return true;
+}
 
+MCPC_INLINE const ControllerOutput& WholeBodyController::controller_stage(
+    const WholeBodyInput& input, const CentroidalReferenceSource* references,
+    CentroidalPlanSource* plans) noexcept {
   // Controller: p^d, R^d of the limbs with a target; the others keep their commanded pose so
   // their damping control stays at rest.
   cin_.actual = out_.actual;
@@ -614,18 +658,12 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
     }
     c.measured_wrench = out_.measured_wrench[li];
   }
-  const ControllerOutput& co = references != nullptr ? controller_.update(cin_, *references)
-                                                     : controller_.update(cin_, *plans);
-  const Clock::time_point t_ctrl = Clock::now();
-  out_.times.controller = micros(t_est, t_ctrl);
-  if (co.status == ControllerStatus::kInvalidInput ||
-      co.status == ControllerStatus::kNotInitialized) {
-    hold(co.message);
-    out_.times.total = micros(t_start, Clock::now());
-    return out_;
-  }
-  if (co.status == ControllerStatus::kDegraded && degraded == nullptr) degraded = co.message;
+  return references != nullptr ? controller_.update(cin_, *references)
+                               : controller_.update(cin_, *plans);
+}
 
+MCPC_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
+                                               const ControllerOutput& co) noexcept {
   // IK offsets toward the footholds (first-order lag, exact discretization).
   const double blend =
       1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
@@ -712,6 +750,7 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
   }
 
   // Targets that appear start at the commanded limb pose (activation_time_constant).
+  const robot::Kinematics& ik_kin = ik_.kinematics();
   const double fade =
       std::exp(-params_.controller.planner.control_dt / params_.activation_time_constant);
   for (int l = 0; l < num_limbs_; ++l) {
@@ -762,13 +801,10 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
     ik_.set_target(task, target);
   }
   out_.ik = ik_.solve(q_cmd_);
-  const Clock::time_point t_ik = Clock::now();
-  out_.times.ik = micros(t_ctrl, t_ik);
-  if (out_.ik.status == robot::IkStatus::kInvalidInput) {
-    hold("whole-body IK rejected its targets");
-    out_.times.total = micros(t_start, t_ik);
-    return out_;
-  }
+}
+
+MCPC_INLINE void WholeBodyController::send_command(const SensorReadings& sensors,
+                                                   const char* degraded) noexcept {
   if (out_.ik.status != robot::IkStatus::kConverged && degraded == nullptr) {
     degraded = out_.ik.status == robot::IkStatus::kUnreachable
                    ? "whole-body IK: a target is out of reach (least-squares compromise sent)"
@@ -784,8 +820,6 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
                            : out_.command.stamp + params_.controller.planner.control_dt;
   out_.status = degraded != nullptr ? WholeBodyStatus::kDegraded : WholeBodyStatus::kOk;
   out_.message = degraded != nullptr ? degraded : "ok";
-  out_.times.total = micros(t_start, Clock::now());
-  return out_;
 }
 
 }  // namespace mcpc
