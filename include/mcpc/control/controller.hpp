@@ -231,6 +231,7 @@ class Controller {
 
   // The stages of update_with(), in order (steps 1-7 of the file comment; step 1, the reference
   // stage, is pull_references() above; steps 4 and 5 are timed together as the feedback).
+  // Always inlined into update_with(): a call per stage made BM_ControllerUpdate 2-4 % slower.
   /// What the damping stage leaves for the output, or for the rollback of a non-finite cycle.
   struct DampedLimbs {
     std::array<Vector6d, kMaxLimbs> limb_world;             // w_i^d, moment about p^d

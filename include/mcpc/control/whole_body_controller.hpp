@@ -287,6 +287,7 @@ class WholeBodyController {
 
   // The timed stages of update_with(), in order. A stage that returns false has held the
   // output (hold()): the cycle ends there.
+  // Always inlined into update_with(), as the Controller's stages are.
   /// Validation: the targets checked, the limb frames selected, the readings validated.
   bool validation_stage(const SensorReadings& sensors, const WholeBodyInput& input) noexcept;
   /// Estimation: F/T compensation, r^a and the footholds (or the previous estimate bridged),

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "mcpc/config/params.hpp"
+#include "mcpc/config/simd.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
@@ -305,15 +306,15 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   return out_;
 }
 
-MCPC_INLINE PlannerOutput Controller::preview_stage(const CentroidalReferenceSource* references,
-                                                    CentroidalPlanSource* plans) noexcept {
+MCPC_ALWAYS_INLINE PlannerOutput Controller::preview_stage(
+    const CentroidalReferenceSource* references, CentroidalPlanSource* plans) noexcept {
   // Preview control, eq. (5): r^p and w^p (moment about c^p); or the plan source's plan from r^d
   // over this period.
   return references != nullptr ? planner_.step()
                                : plans->plan(out_.time, params_.planner.control_dt, desired_);
 }
 
-MCPC_INLINE const contact::WrenchSolution& Controller::projection_stage(
+MCPC_ALWAYS_INLINE const contact::WrenchSolution& Controller::projection_stage(
     const contact::ContactSet& contacts, const PlannerOutput& plan, Vector6d& projected) noexcept {
   // Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].
   const contact::WrenchSolution& proj =
@@ -323,9 +324,9 @@ MCPC_INLINE const contact::WrenchSolution& Controller::projection_stage(
   return proj;
 }
 
-MCPC_INLINE CentroidalState Controller::desired_stage(const contact::WrenchSolution& proj,
-                                                      Vector6d& projected,
-                                                      bool& plan_infeasible) noexcept {
+MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::WrenchSolution& proj,
+                                                             Vector6d& projected,
+                                                             bool& plan_infeasible) noexcept {
   // r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
   // in Euler coordinates, like eq. 7), then continue the plan from r^d.
   // If the projection could not run (non-finite plan, contact capacity exceeded) its zero
@@ -360,7 +361,7 @@ MCPC_INLINE CentroidalState Controller::desired_stage(const contact::WrenchSolut
                                      desired_.euler_rate);
 }
 
-MCPC_INLINE CentroidalFeedbackResult Controller::feedback_stage(
+MCPC_ALWAYS_INLINE CentroidalFeedbackResult Controller::feedback_stage(
     const ControllerInput& in, const CentroidalState& r_d, const Vector6d& projected) noexcept {
   // Centroidal feedback, eq. (11)-(12).
   CentroidalFeedbackResult fb;
@@ -380,7 +381,7 @@ MCPC_INLINE CentroidalFeedbackResult Controller::feedback_stage(
   return fb;
 }
 
-MCPC_INLINE const contact::WrenchSolution& Controller::distribution_stage(
+MCPC_ALWAYS_INLINE const contact::WrenchSolution& Controller::distribution_stage(
     const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
     const contact::WrenchSolution& proj) noexcept {
   // Distribution, eq. (13)-(14), about c^a (or c^d).
@@ -395,7 +396,7 @@ MCPC_INLINE const contact::WrenchSolution& Controller::distribution_stage(
   return distributor_.solve(contacts, w_d, point);
 }
 
-MCPC_INLINE Controller::DampedLimbs Controller::damping_stage(
+MCPC_ALWAYS_INLINE Controller::DampedLimbs Controller::damping_stage(
     const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
     const contact::WrenchSolution& dist) noexcept {
   // Damping control, eq. (15)-(16), per limb in its desired limb-end frame.
@@ -445,7 +446,7 @@ MCPC_INLINE Controller::DampedLimbs Controller::damping_stage(
   return damped;
 }
 
-MCPC_INLINE void Controller::roll_back(
+MCPC_ALWAYS_INLINE void Controller::roll_back(
     const CentroidalPlanState& previous_desired, const Vector3d& previous_integral,
     const std::array<Vector6d, kMaxLimbs>& previous_displacement) noexcept {
   desired_ = previous_desired;
@@ -456,12 +457,10 @@ MCPC_INLINE void Controller::roll_back(
   }
 }
 
-MCPC_INLINE void Controller::write_output(const PlannerOutput& plan,
-                                          const contact::WrenchSolution& proj,
-                                          const Vector6d& projected, const CentroidalState& r_d,
-                                          const CentroidalFeedbackResult& fb,
-                                          const contact::WrenchSolution& dist,
-                                          const DampedLimbs& damped) noexcept {
+MCPC_ALWAYS_INLINE void Controller::write_output(
+    const PlannerOutput& plan, const contact::WrenchSolution& proj, const Vector6d& projected,
+    const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
+    const contact::WrenchSolution& dist, const DampedLimbs& damped) noexcept {
   for (int l = 0; l < params_.damping.num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     ControllerLimbOutput& lo = out_.limbs[li];
@@ -490,7 +489,7 @@ MCPC_INLINE void Controller::write_output(const PlannerOutput& plan,
   out_.distribution_iterations = dist.iterations;
 }
 
-MCPC_INLINE const char* Controller::first_problem(
+MCPC_ALWAYS_INLINE const char* Controller::first_problem(
     const ControllerInput& in, const PlannerOutput& plan, const contact::WrenchSolution& proj,
     bool plan_infeasible, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
     const contact::WrenchSolution& dist, DampingStatus damping_status) const noexcept {

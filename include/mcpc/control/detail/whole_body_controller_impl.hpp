@@ -9,6 +9,7 @@
 #include <string>
 
 #include "mcpc/config/params.hpp"
+#include "mcpc/config/simd.hpp"
 #include "mcpc/math/so3.hpp"
 
 namespace mcpc {
@@ -575,8 +576,8 @@ MCPC_INLINE const WholeBodyOutput& WholeBodyController::update_with(
   return out_;
 }
 
-MCPC_INLINE bool WholeBodyController::validation_stage(const SensorReadings& sensors,
-                                                       const WholeBodyInput& input) noexcept {
+MCPC_ALWAYS_INLINE bool WholeBodyController::validation_stage(
+    const SensorReadings& sensors, const WholeBodyInput& input) noexcept {
   if (const char* why = check_input(input)) {
     hold(why);
     return false;
@@ -586,9 +587,9 @@ MCPC_INLINE bool WholeBodyController::validation_stage(const SensorReadings& sen
   return true;
 }
 
-MCPC_INLINE bool WholeBodyController::estimation_stage(const SensorReadings& sensors,
-                                                       const WholeBodyInput& input,
-                                                       const char*& degraded) noexcept {
+MCPC_ALWAYS_INLINE bool WholeBodyController::estimation_stage(const SensorReadings& sensors,
+                                                              const WholeBodyInput& input,
+                                                              const char*& degraded) noexcept {
   // A rejected reading is bridged with the previous estimate and wrenches for a few cycles (the
   // controller keeps its clock running); after that the last command is held.
   if (out_.sensors.ok()) {
@@ -626,7 +627,7 @@ MCPC_INLINE bool WholeBodyController::estimation_stage(const SensorReadings& sen
   return true;
 }
 
-MCPC_INLINE const ControllerOutput& WholeBodyController::controller_stage(
+MCPC_ALWAYS_INLINE const ControllerOutput& WholeBodyController::controller_stage(
     const WholeBodyInput& input, const CentroidalReferenceSource* references,
     CentroidalPlanSource* plans) noexcept {
   // Controller: p^d, R^d of the limbs with a target; the others keep their commanded pose so
@@ -662,8 +663,8 @@ MCPC_INLINE const ControllerOutput& WholeBodyController::controller_stage(
                                : controller_.update(cin_, *plans);
 }
 
-MCPC_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
-                                               const ControllerOutput& co) noexcept {
+MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
+                                                      const ControllerOutput& co) noexcept {
   // IK offsets toward the footholds (first-order lag, exact discretization).
   const double blend =
       1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
@@ -803,8 +804,8 @@ MCPC_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
   out_.ik = ik_.solve(q_cmd_);
 }
 
-MCPC_INLINE void WholeBodyController::send_command(const SensorReadings& sensors,
-                                                   const char* degraded) noexcept {
+MCPC_ALWAYS_INLINE void WholeBodyController::send_command(const SensorReadings& sensors,
+                                                          const char* degraded) noexcept {
   if (out_.ik.status != robot::IkStatus::kConverged && degraded == nullptr) {
     degraded = out_.ik.status == robot::IkStatus::kUnreachable
                    ? "whole-body IK: a target is out of reach (least-squares compromise sent)"
