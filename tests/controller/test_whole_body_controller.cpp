@@ -174,25 +174,38 @@ TEST(WholeBodyController, TouchdownTakesTheMeasuredFoothold) {
   EXPECT_NEAR(wbc.estimated_configuration().base_position.x(), start, 1e-9);
 }
 
+// Standing, with the right foot swinging (out of C^d, its target where it is) and the left one
+// carrying the robot; `commanded_sole_z` is the height of the commanded right sole.
+struct RightFootSwinging : Standing {
+  const double mg = m.total_mass() * kGravity;
+  contact::ContactSet left{8};
+  WholeBodyInput swing = in;
+  Vector3d foot = Vector3d::Zero();
+  int sole = m.frame_index(kEnd[1]);
+  RightFootSwinging() {
+    left.add(set[0]);
+    swing.contacts = &left;
+    swing.limbs[1].active = true;
+    foot = swing.limbs[1].position;
+    env[0](2) = mg;
+    env[1].setZero();
+  }
+  double commanded_sole_z(const WholeBodyController& w) const {
+    robot::Kinematics kin(m);
+    kin.update(w.commanded_configuration());
+    return kin.frame_pose(sole).position.z();
+  }
+};
+
 TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor) {
   // The right foot swings (out of C^d) above a floor higher than planned: its target descends
   // 2 cm below where the foot is while the foot measures 300 N. Unloaded for 0.12 s before
   // (more than the 0.1 s that arm the detection), the touch holds the commanded foot within
   // early_touchdown_depth of the touch plane; with the detection off it follows the target.
-  Standing st;
-  const double mg = st.m.total_mass() * kGravity;
-  contact::ContactSet left(8);
-  left.add(st.set[0]);
-  WholeBodyInput in = st.in;
-  in.contacts = &left;
-  in.limbs[1].active = true;  // swinging
-  const Vector3d foot = in.limbs[1].position;
-  const int sole = st.m.frame_index(kEnd[1]);
-  auto commanded_sole_z = [&](const WholeBodyController& w) {
-    robot::Kinematics kin(st.m);
-    kin.update(w.commanded_configuration());
-    return kin.frame_pose(sole).position.z();
-  };
+  RightFootSwinging st;
+  const double mg = st.mg;
+  WholeBodyInput& in = st.swing;
+  const Vector3d foot = st.foot;
   // (detection on, cycles unloaded before the force, the force / m g): held; off: followed; a
   // force 0.04 s after the lift-off (a scuff of the sole leaving the floor) is no touchdown:
   // followed; 0.1 m g, above touchdown_force_fraction but below early_touchdown_force_fraction
@@ -219,8 +232,6 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
     ASSERT_GT(payload, 0.0);
     WholeBodyController wbc(st.m, humanoid_layout(), p);
     std::array<Vector6d, 4> env = st.env;
-    env[0](2) = mg;
-    env[1](2) = 0.0;
     ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
     const Hold hold(wbc.output().actual.com);
     int k = 1;
@@ -239,7 +250,7 @@ TEST(WholeBodyController, AFootThatTouchesBeforeItsPhaseIsNotDrivenIntoTheFloor)
     const bool held = detect && unloaded >= 50 &&
                       force_fraction * mg > std::max(early_fraction * mg, 5.0 * payload * kGravity);
     const double expected = foot.z() - (held ? p.early_touchdown_depth : 0.02);
-    EXPECT_NEAR(commanded_sole_z(wbc), expected, 5e-4)
+    EXPECT_NEAR(st.commanded_sole_z(wbc), expected, 5e-4)
         << detect << " " << unloaded << " " << force_fraction;
   }
 }
@@ -251,20 +262,13 @@ TEST(WholeBodyController, AStrikeFromTheSideIsNoTouchdown) {
   // landed: nothing supports it along its target's normal. Its target descends 2 cm and the
   // commanded sole follows it, where a landing would hold it early_touchdown_depth below the
   // touch.
-  Standing st;
-  const double mg = st.m.total_mass() * kGravity;
-  contact::ContactSet left(8);
-  left.add(st.set[0]);
-  WholeBodyInput in = st.in;
-  in.contacts = &left;
-  in.limbs[1].active = true;
-  const Vector3d foot = in.limbs[1].position;
-  const int sole = st.m.frame_index(kEnd[1]);
+  RightFootSwinging st;
+  const double mg = st.mg;
+  WholeBodyInput& in = st.swing;
+  const Vector3d foot = st.foot;
   WholeBodyController wbc(st.m, humanoid_layout());
   ASSERT_GT(670.0, wbc.params().early_touchdown_force_fraction * mg);
   std::array<Vector6d, 4> env = st.env;
-  env[0](2) = mg;
-  env[1].setZero();
   ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
   const Hold hold(wbc.output().actual.com);
   int k = 1;
@@ -281,10 +285,8 @@ TEST(WholeBodyController, AStrikeFromTheSideIsNoTouchdown) {
     const WholeBodyOutput& o = wbc.update(synthesize(st.m, st.q, env, 0.002 * k), down, hold);
     ASSERT_NE(o.status, WholeBodyStatus::kHolding) << o.message;
   }
-  robot::Kinematics kin(st.m);
-  kin.update(wbc.commanded_configuration());
   // The IK meets a reachable sole target to well below 1 mm after 100 cycles at rest.
-  EXPECT_NEAR(kin.frame_pose(sole).position.z(), foot.z() - 0.02, 5e-4);
+  EXPECT_NEAR(st.commanded_sole_z(wbc), foot.z() - 0.02, 5e-4);
 }
 
 TEST(WholeBodyController, AnEarlyTouchEndsWhenTheFootGoesOnUnloaded) {
@@ -295,19 +297,12 @@ TEST(WholeBodyController, AnEarlyTouchEndsWhenTheFootGoesOnUnloaded) {
   // where nothing is. That touch is over: the commanded sole reaches z0 - 2 cm. Were it still
   // taken, the sole would stop 5 mm below z0 (15 mm short), and the foot would vote in the base
   // anchor at a point it left.
-  Standing st;
-  const double mg = st.m.total_mass() * kGravity;
-  contact::ContactSet left(8);
-  left.add(st.set[0]);
-  WholeBodyInput in = st.in;
-  in.contacts = &left;
-  in.limbs[1].active = true;
-  const Vector3d foot = in.limbs[1].position;
-  const int sole = st.m.frame_index(kEnd[1]);
+  RightFootSwinging st;
+  const double mg = st.mg;
+  WholeBodyInput& in = st.swing;
+  const Vector3d foot = st.foot;
   WholeBodyController wbc(st.m, humanoid_layout());
   std::array<Vector6d, 4> env = st.env;
-  env[0](2) = mg;
-  env[1].setZero();
   ASSERT_TRUE(wbc.reset(synthesize(st.m, st.q, env, 0.0), in, 0.0));
   const Hold hold(wbc.output().actual.com);
   int k = 1;
@@ -327,9 +322,7 @@ TEST(WholeBodyController, AnEarlyTouchEndsWhenTheFootGoesOnUnloaded) {
   env[0](2) = mg;
   run(150, [](int i) { return 0.03 * std::min(1.0, i / 100.0); });         // up 3 cm, unloaded
   run(200, [](int i) { return 0.03 - 0.05 * std::min(1.0, i / 100.0); });  // down to z0 - 2 cm
-  robot::Kinematics kin(st.m);
-  kin.update(wbc.commanded_configuration());
-  EXPECT_NEAR(kin.frame_pose(sole).position.z(), foot.z() - 0.02, 5e-4);
+  EXPECT_NEAR(st.commanded_sole_z(wbc), foot.z() - 0.02, 5e-4);
 }
 
 TEST(WholeBodyController, AHandTargetThatAppearsStartsWhereTheHandIs) {

@@ -97,8 +97,7 @@ TEST_P(RobotTable, RowAsDocumented) {
     // by at most 0.15 deg (HUBO's moving_floors) and 0.5 mm: 0.25 deg and 3 mm, as for the mcpc
     // humanoid's table, but for the one row that says otherwise.
     EXPECT_NEAR(r.max_tilt_deg, t.tilt_deg, t.tilt_tol);
-    EXPECT_NEAR(1e3 * r.final_com_error, t.final_com_mm, t.com_tol_mm);
-    EXPECT_TRUE(std::isfinite(r.max_tilt_deg) && std::isfinite(r.final_com_error));
+    EXPECT_NEAR(1e3 * r.final_com_error, t.final_com_mm, t.com_tol_mm);  // NaN fails both
   } else {
     EXPECT_TRUE(r.fell);
     // The fall is detected within a cycle of its cause; the turned and moved copies moved the

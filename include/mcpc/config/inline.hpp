@@ -31,6 +31,18 @@
 #define MCPC_COLD
 #endif
 
+// MCPC_NOINLINE keeps a function out of its callers (the kernels chosen at run time, the
+// parameter checks' throwers); MCPC_ALWAYS_INLINE puts one into each caller, an
+// MCPC_TARGET_AVX2 one included: a loop written once is then compiled for both instruction
+// sets (the AVX2 caller's copy contracts products and sums into fused multiply-adds).
+#if defined(__GNUC__) || defined(__clang__)
+#define MCPC_NOINLINE __attribute__((noinline))
+#define MCPC_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define MCPC_NOINLINE
+#define MCPC_ALWAYS_INLINE inline
+#endif
+
 #ifdef MCPC_SEPARATE_COMPILATION
 #define MCPC_INLINE
 #else

@@ -20,12 +20,6 @@
 
 #include "mcpc/config/inline.hpp"
 
-#if defined(__GNUC__) || defined(__clang__)
-#define MCPC_NOINLINE __attribute__((noinline))
-#else
-#define MCPC_NOINLINE
-#endif
-
 namespace mcpc::param {
 
 /// The shortest decimal text of v that reads back to v ("0.1", "1e-06", "1e+12", "nan", "-inf";

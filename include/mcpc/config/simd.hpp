@@ -6,6 +6,8 @@
 // -DMCPC_NO_SIMD_DISPATCH compiles the portable forms only.
 #pragma once
 
+#include "mcpc/config/inline.hpp"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
     !defined(MCPC_NO_SIMD_DISPATCH)
 #define MCPC_AVX2 1
@@ -14,17 +16,6 @@
 #else
 #define MCPC_AVX2 0
 #define MCPC_TARGET_AVX2
-#endif
-
-#if defined(__GNUC__) || defined(__clang__)
-#define MCPC_NOINLINE __attribute__((noinline))
-// Inlined into each caller, an MCPC_TARGET_AVX2 one included: a loop written once is then
-// compiled for both instruction sets (the AVX2 caller's copy contracts products and sums into
-// fused multiply-adds).
-#define MCPC_ALWAYS_INLINE __attribute__((always_inline)) inline
-#else
-#define MCPC_NOINLINE
-#define MCPC_ALWAYS_INLINE inline
 #endif
 
 namespace mcpc::detail {
