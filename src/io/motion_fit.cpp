@@ -126,6 +126,9 @@ bool MotionFit::identity() const noexcept {
       grasp_x_offset != 0.0) {
     return false;
   }
+  for (bool r : reverse_grasps) {
+    if (r) return false;
+  }
   if (sole.empty()) return true;
   const double hx = 0.5 * reference_sole_length, hy = 0.5 * reference_sole_width;
   if (sole.size() != 4) return false;
@@ -148,9 +151,13 @@ Motion fit_motion(const Motion& motion, const MotionFit& fit) {
   for (int limb = 0; limb < kMaxLimbs; ++limb) {
     for (const LimbPhase& p : motion.sequence.phases(limb)) {
       if (p.kind == PhaseKind::kContact) {
-        const ContactSpec c = is_foot(limb)   ? fit_foot(p.contact, fit, stance)
-                              : is_hand(limb) ? fit_hand(p.contact, fit, stance)
-                                              : p.contact;
+        ContactSpec c = is_foot(limb)   ? fit_foot(p.contact, fit, stance)
+                        : is_hand(limb) ? fit_hand(p.contact, fit, stance)
+                                        : p.contact;
+        if (c.kind == ContactKind::kGrasp && fit.reverse_grasps[static_cast<std::size_t>(limb)]) {
+          c.pose.rotation.col(0) = -c.pose.rotation.col(0);  // half a turn about z
+          c.pose.rotation.col(1) = -c.pose.rotation.col(1);
+        }
         out.sequence.add_contact_phase(limb, p.start, p.end, c);
       } else if (p.kind == PhaseKind::kSwing) {
         out.sequence.add_swing_phase(limb, p.start, p.end, p.swing);

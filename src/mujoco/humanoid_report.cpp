@@ -190,7 +190,12 @@ std::string humanoid_summary_json(const HumanoidRunResult& r, double com_toleran
   os << ", \"grasps\": {\"engaged\": " << r.grasps << ", \"slipped\": " << r.grasp_slips
      << ", \"missed\": " << r.grasp_misses
      << ", \"max_release_force\": " << num(r.max_grasp_release_force)
-     << ", \"max_engage_distance\": " << num(r.max_grasp_engage_distance) << "}";
+     << ", \"max_engage_distance\": " << num(r.max_grasp_engage_distance) << ", \"reversed\": [";
+  for (int l = 0, n = 0; l < kNumStandardLimbs; ++l) {
+    if (r.grasps_reversed[static_cast<std::size_t>(l)])
+      os << (n++ ? ", " : "") << json_string(limb_name(l));
+  }
+  os << "]}";
   os << ", \"angular_momentum\": {\"base_vs_model\": " << num(r.momentum_base_error)
      << ", \"all_vs_model\": " << num(r.momentum_all_error)
      << ", \"all_vs_model_commanded\": " << num(r.momentum_commanded_error)

@@ -368,6 +368,9 @@ HumanoidRunResult run_humanoid(const motion::Motion& motion, const HumanoidSimOp
     const std::size_t li = static_cast<std::size_t>(l);
     res.wrench_rms[li] = wrench_n[li] > 0 ? std::sqrt(wrench_sq[li] / wrench_n[li]) : 0.0;
   }
+  for (int l = 0; l < kNumStandardLimbs; ++l) {
+    res.grasps_reversed[static_cast<std::size_t>(l)] = loop.grasps_reversed(l);
+  }
   if (const GraspManager* g = loop.grasps()) {
     res.grasps = g->count(GraspEvent::Kind::kEngaged);
     res.grasp_slips = g->count(GraspEvent::Kind::kSlipped);

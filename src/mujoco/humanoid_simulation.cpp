@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -170,10 +171,18 @@ WholeBodyControllerParams humanoid_controller_params(const motion::Motion& motio
 }
 
 struct HumanoidLoop::Impl {
-  Impl(const motion::Motion& m, const motion::MotionFit& fit)
-      : fitted(motion::fit_motion(m, fit)), input(fitted) {}
+  Impl(const motion::Motion& m, const motion::MotionFit& fit) : fitted(motion::fit_motion(m, fit)) {
+    input.emplace(fitted);
+  }
+  // The motion fitted again (the same object: references to it stay valid), a new input for it.
+  void refit(const motion::Motion& m, const motion::MotionFit& fit) {
+    input.reset();
+    fitted = motion::fit_motion(m, fit);
+    input.emplace(fitted);
+  }
   motion::Motion fitted;  // the motion fitted to the robot (MotionInput keeps a reference)
-  MotionInput input;
+  std::optional<MotionInput> input;
+  std::array<bool, kMaxLimbs> reversed{};  // the limbs whose grasps are held the other way round
   std::unique_ptr<SceneAnimator> animator;
   std::unique_ptr<GraspManager> grasps;
   robot::Configuration start;               // the initial posture search's solution
@@ -182,7 +191,7 @@ struct HumanoidLoop::Impl {
   std::vector<double> mpc_times;            // [us] per solve (reserved)
   // The planner's references: the MPC's plan, or the motion's own.
   const CentroidalReferenceSource& references() const noexcept {
-    return mpc ? static_cast<const CentroidalReferenceSource&>(*mpc) : input.references();
+    return mpc ? static_cast<const CentroidalReferenceSource&>(*mpc) : input->references();
   }
 };
 
@@ -194,6 +203,9 @@ const std::vector<double>& HumanoidLoop::mpc_update_times() const noexcept {
 }
 const robot::Configuration& HumanoidLoop::start_configuration() const noexcept {
   return impl_->start;
+}
+bool HumanoidLoop::grasps_reversed(int limb) const noexcept {
+  return limb >= 0 && limb < kMaxLimbs && impl_->reversed[static_cast<std::size_t>(limb)];
 }
 
 HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSimOptions& opt)
@@ -233,7 +245,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   }
 
   const motion::ContactSequence& seq = motion.sequence;
-  const motion::ReferenceTimeline& timeline = impl_->input.timeline();
+  const motion::ReferenceTimeline& timeline = impl_->input->timeline();
   dt_ = params_.controller.planner.control_dt;
   t0_ = t_ = seq.start_time();
   params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
@@ -250,9 +262,6 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     robot::Kinematics kin(model);
     kin.update(q0);
     crouch_com = kin.com();
-    impl_->input.set_approach_params(opt.approach);
-    impl_->input.set_weight_params(opt.contact_weights);
-    impl_->input.set_environment_motion_known(opt.controller_knows_environment_motion);
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
       const WholeBodyLimbFrames& frames = params_.limbs[li];
@@ -260,15 +269,25 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
       crouch_end[li] = kin.frame_pose(model.frame_index(frames.end));
       crouch_grasp[li] =
           frames.grasp.empty() ? crouch_end[li] : kin.frame_pose(model.frame_index(frames.grasp));
-      auto relative = [&](const robot::Pose& p) {
-        robot::Pose r;
-        r.rotation = p.rotation;  // base = identity in q0
-        r.position = p.position - crouch_com;
-        return r;
-      };
-      impl_->input.set_rest_pose(l, relative(crouch_end[li]), relative(crouch_grasp[li]));
     }
   }
+  auto configure_input = [&] {
+    impl_->input->set_approach_params(opt.approach);
+    impl_->input->set_weight_params(opt.contact_weights);
+    impl_->input->set_environment_motion_known(opt.controller_knows_environment_motion);
+    auto relative = [&](const robot::Pose& p) {
+      robot::Pose r;
+      r.rotation = p.rotation;  // base = identity in q0
+      r.position = p.position - crouch_com;
+      return r;
+    };
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (params_.limbs[li].end.empty()) continue;
+      impl_->input->set_rest_pose(l, relative(crouch_end[li]), relative(crouch_grasp[li]));
+    }
+  };
+  configure_input();
 
   // Initial configuration (offline IK, no velocity limits): CoM and base orientation of the
   // first reference, every limb with a target at t0 (contacts; a hand that starts ready for its
@@ -278,11 +297,9 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   const Matrix3d base0 = so3::from_euler_zyx(r0.euler);
   q0.base_rotation = base0;
   q0.base_position = r0.com - base0 * crouch_com;
-  const WholeBodyInput& in0 = impl_->input.update(t0_);
   {
     detail::StartPostureProblem start;
     start.model = &model;
-    start.input = &in0;
     start.limbs = &params_.limbs;
     start.posture = posture;
     start.crouch = q0;
@@ -291,7 +308,60 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     start.com = r0.com;
     start.base_rotation = base0;
     start.motion_name = motion.name;
-    q0 = detail::solve_start_posture(start);
+    // A bar has no direction (MotionFit::reverse_grasps): when no start is found with the bars
+    // held as the motion writes them, the hands that start on one try them the other way round,
+    // alone and together, and the start nearest the posture (joint distance) is taken; every
+    // later grasp of a reversed hand is held that way too.
+    const WholeBodyInput& in0 = impl_->input->update(t0_);
+    std::vector<int> on_bar;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const std::size_t li = static_cast<std::size_t>(l);
+      if (in0.limbs[li].active && in0.limbs[li].grasp && !params_.limbs[li].grasp.empty()) {
+        on_bar.push_back(l);
+      }
+    }
+    start.input = &in0;
+    try {
+      q0 = detail::solve_start_posture(start);
+    } catch (const std::invalid_argument& as_written) {
+      const robot::Configuration crouch = q0;
+      const motion::MotionFit base_fit = robot_motion_fit(described);
+      bool found = false;
+      double nearest = std::numeric_limits<double>::infinity();
+      motion::MotionFit best_fit = base_fit;
+      const unsigned combinations = 1u << on_bar.size();
+      for (unsigned c = 1; c < combinations; ++c) {
+        motion::MotionFit fit = base_fit;
+        for (std::size_t k = 0; k < on_bar.size(); ++k) {
+          fit.reverse_grasps[static_cast<std::size_t>(on_bar[k])] = ((c >> k) & 1u) != 0;
+        }
+        impl_->refit(input_motion, fit);
+        configure_input();
+        start.input = &impl_->input->update(t0_);
+        start.crouch = crouch;
+        try {
+          const robot::Configuration q = detail::solve_start_posture(start);
+          const double d = (q.joints - posture).squaredNorm();
+          if (d < nearest) {
+            nearest = d;
+            best_fit = fit;
+            q0 = q;
+            found = true;
+          }
+        } catch (const std::invalid_argument&) {
+        }
+      }
+      if (found) {
+        impl_->refit(input_motion, best_fit);
+        configure_input();
+        impl_->reversed = best_fit.reverse_grasps;
+      }
+      if (!found) {
+        throw std::invalid_argument(
+            std::string(as_written.what()) +
+            (on_bar.empty() ? "" : " (nor with the bars held the other way round)"));
+      }
+    }
   }
 
   // The IK's nominal posture: the one the robot starts in (the crouch, with the limbs that start
@@ -366,7 +436,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   wbc_ = std::make_unique<WholeBodyController>(model, robot_->layout(), params_);
   sensors_ = SensorReadings(robot_->layout());
   robot_->read(sensors_);
-  const WholeBodyInput& first = impl_->input.update(t0_);
+  const WholeBodyInput& first = impl_->input->update(t0_);
   // The MPC of --planner mpc and of --mpc-rate: the planner's model, the run's horizon.
   CentroidalMpcParams mpc_params = CentroidalMpcParams::from_planner(params_.controller.planner);
   mpc_params.horizon_steps = opt.mpc_steps;
@@ -377,7 +447,8 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     MpcPlannerParams mp;
     mp.mpc = mpc_params;
     mp.rate = opt.mpc_rate;
-    impl_->mpc_planner = std::make_unique<MpcPlanner>(impl_->fitted, impl_->input.references(), mp);
+    impl_->mpc_planner =
+        std::make_unique<MpcPlanner>(impl_->fitted, impl_->input->references(), mp);
     impl_->mpc_planner->set_environment_motion_known(opt.controller_knows_environment_motion);
     const double rate = opt.mpc_rate > 0.0 ? opt.mpc_rate : 1.0 / dt_;
     impl_->mpc_times.reserve(static_cast<std::size_t>(2.0 * duration * rate) + 1024);
@@ -385,17 +456,18 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     MpcReferenceParams mp;
     mp.mpc = mpc_params;
     mp.rate = opt.mpc_rate;
-    impl_->mpc = std::make_unique<MpcReferenceSource>(impl_->fitted, impl_->input.references(), mp);
+    impl_->mpc =
+        std::make_unique<MpcReferenceSource>(impl_->fitted, impl_->input->references(), mp);
     impl_->mpc->set_environment_motion_known(opt.controller_knows_environment_motion);
     impl_->mpc_times.reserve(static_cast<std::size_t>(4.0 * duration * opt.mpc_rate) + 1024);
     // The first plan before the reset pulls the planner's first horizon: from the reference at
     // rest, where the robot stands after settling.
-    const CentroidalReference r0 = impl_->input.references().reference(t0_);
+    const CentroidalReference r0 = impl_->input->references().reference(t0_);
     CentroidalPlanState s0;
     s0.com = r0.com;
     s0.euler = r0.euler;
     const auto a = std::chrono::steady_clock::now();
-    impl_->mpc->update(t0_, s0, impl_->input.contact_mask(), true);
+    impl_->mpc->update(t0_, s0, impl_->input->contact_mask(), true);
     impl_->mpc_times.push_back(
         1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                        std::chrono::steady_clock::now() - a)
@@ -408,13 +480,13 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
 
 HumanoidLoop::~HumanoidLoop() = default;
 
-const WholeBodyInput& HumanoidLoop::input() const noexcept { return impl_->input.input(); }
+const WholeBodyInput& HumanoidLoop::input() const noexcept { return impl_->input->input(); }
 const contact::ContactSet& HumanoidLoop::contacts() const noexcept {
-  return impl_->input.contacts();
+  return impl_->input->contacts();
 }
-unsigned HumanoidLoop::contact_mask() const noexcept { return impl_->input.contact_mask(); }
+unsigned HumanoidLoop::contact_mask() const noexcept { return impl_->input->contact_mask(); }
 const motion::ReferenceTimeline& HumanoidLoop::timeline() const noexcept {
-  return impl_->input.timeline();
+  return impl_->input->timeline();
 }
 
 const WholeBodyOutput& HumanoidLoop::step() noexcept {
@@ -455,12 +527,12 @@ const WholeBodyOutput& HumanoidLoop::step() noexcept {
   // Free hands hold their rest pose in the body frame: the last cycle's desired CoM and
   // orientation (MotionInput::set_body_frame).
   const CentroidalState& body = wbc_->controller_output().desired;
-  impl_->input.set_body_frame(body.com, body.rotation);
-  const WholeBodyInput& in = impl_->input.update(t_);
+  impl_->input->set_body_frame(body.com, body.rotation);
+  const WholeBodyInput& in = impl_->input->update(t_);
   if (impl_->mpc) {  // replans when due, from the planner's state r^p
     const auto a = std::chrono::steady_clock::now();
     const bool solved =
-        impl_->mpc->update(t_, wbc_->controller().planner().state(), impl_->input.contact_mask());
+        impl_->mpc->update(t_, wbc_->controller().planner().state(), impl_->input->contact_mask());
     if (solved && impl_->mpc_times.size() < impl_->mpc_times.capacity()) {
       impl_->mpc_times.push_back(
           1e-3 * static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -109,6 +110,62 @@ TEST(Atlas, StartsWhereAnIllConditionedArmStallsShortOfTheSolverTolerance) {
         loop->model().frame_index(loop->params().limbs[static_cast<std::size_t>(l)].grasp));
     EXPECT_LT((p.position - target.position).norm(), 1e-4) << l;
   }
+  std::remove(path.c_str());
+}
+
+// A bar has no direction (MotionFit::reverse_grasps): Atlas's hands reach handrail_stairs' rails
+// only held the other way round from the motion file's frames (their forearm roll on its limit
+// otherwise), so mcpc-sim holds every grasp of both hands turned half a turn about z. The same
+// description with its grasp frames turned that half turn instead starts with the rails as
+// written, in the same configuration: the same targets, the same IK, to its rounding.
+TEST(Atlas, HoldsABarTheOtherWayRoundWhenItReachesItOnlySo) {
+  REQUIRE_ATLAS();
+  const motion::Motion m = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                    "/examples/motions/handrail_stairs.yaml");
+  sim::HumanoidSimOptions opt = atlas(m);
+  std::unique_ptr<sim::HumanoidLoop> shipped;
+  ASSERT_NO_THROW(shipped = std::make_unique<sim::HumanoidLoop>(m, opt));
+  EXPECT_TRUE(shipped->grasps_reversed(2));
+  EXPECT_TRUE(shipped->grasps_reversed(3));
+  EXPECT_FALSE(shipped->grasps_reversed(0));
+  // Every grasp of a reversed hand is turned, its position and its surface contacts kept.
+  for (int l = 2; l < 4; ++l) {
+    const auto& raw = m.sequence.phases(l);
+    const auto& run = shipped->motion().sequence.phases(l);
+    ASSERT_EQ(raw.size(), run.size());
+    for (std::size_t k = 0; k < raw.size(); ++k) {
+      if (raw[k].kind != motion::PhaseKind::kContact) continue;
+      const Matrix3d turn = raw[k].contact.pose.rotation.transpose() * run[k].contact.pose.rotation;
+      EXPECT_LT((turn - Vector3d(-1.0, -1.0, 1.0).asDiagonal().toDenseMatrix()).norm(), 1e-12)
+          << l << " " << k;
+    }
+  }
+
+  std::ifstream in(kAtlas);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (const char* side : {"l", "r"}) {
+    const bool left = side[0] == 'l';
+    const std::string from =
+        std::string("rpy_deg: [0, 0, ") + (left ? "90" : "-90") + "], name: " + side + "_grasp";
+    const std::string to =
+        std::string("rpy_deg: [0, 0, ") + (left ? "-90" : "90") + "], name: " + side + "_grasp";
+    const std::size_t at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  const std::string path = ::testing::TempDir() + "atlas_v3_turned_grasp.yaml";
+  std::ofstream(path) << yaml;
+  opt.robot = path;
+  std::unique_ptr<sim::HumanoidLoop> turned;
+  ASSERT_NO_THROW(turned = std::make_unique<sim::HumanoidLoop>(m, opt));
+  EXPECT_FALSE(turned->grasps_reversed(2));
+  EXPECT_FALSE(turned->grasps_reversed(3));
+  const robot::Configuration& a = shipped->start_configuration();
+  const robot::Configuration& b = turned->start_configuration();
+  EXPECT_LT((a.joints - b.joints).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((a.base_position - b.base_position).norm(), 1e-7);
   std::remove(path.c_str());
 }
 

@@ -49,7 +49,9 @@ constexpr TableRow kRows[] = {
     {"atlas_v3", kAtlasUrdf, "moving_floors", Row::kPerformed, 2.19, 17.9, 0, ""},
     {"atlas_v3", kAtlasUrdf, "scaffold_wall", Row::kFalls, 0, 0, 3.74, "base tilted"},
     {"atlas_v3", kAtlasUrdf, "ladder", Row::kFalls, 0, 0, 3.63, "a grasp slipped"},
-    {"atlas_v3", kAtlasUrdf, "handrail_stairs", Row::kNoStart, 0, 0, 0, "no initial posture"},
+    // Its hands hold the rails the other way round (MotionFit::reverse_grasps); headings 45, 137
+    // and 290 deg, moved by (3, -2) m, fell at 1.988-1.990 s.
+    {"atlas_v3", kAtlasUrdf, "handrail_stairs", Row::kFalls, 0, 0, 1.99, "a grasp slipped"},
     {"atlas_v3", kAtlasUrdf, "hands_support_swing", Row::kNoStart, 0, 0, 0, "no initial posture"},
     {"drc_hubo", kHuboUrdf, "walk_flat", Row::kPerformed, 0.83, 1.9, 0, ""},
     {"drc_hubo", kHuboUrdf, "walk_ramp", Row::kPerformed, 0.88, 5.7, 0, ""},

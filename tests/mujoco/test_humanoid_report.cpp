@@ -304,6 +304,7 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "missed",
                           "max_release_force",
                           "max_engage_distance",
+                          "reversed",
                           "angular_momentum",
                           "projection_error",
                           "mpc",
@@ -315,6 +316,12 @@ TEST(HumanoidReport, SummaryHasEveryDocumentedKey) {
                           "joint_limits"}) {
     EXPECT_NE(j.find("\"" + std::string(key) + "\": "), std::string::npos) << key;
   }
+  EXPECT_NE(j.find("\"reversed\": []}"), std::string::npos) << j;
+  r.grasps_reversed[3] = true;
+  r.grasps_reversed[2] = true;
+  EXPECT_NE(sim::humanoid_summary_json(r).find("\"reversed\": [\"left_hand\", \"right_hand\"]}"),
+            std::string::npos);
+  r.grasps_reversed = {};
   // The fall's and the divergence's details only when they happened.
   EXPECT_EQ(j.find("fall_reason"), std::string::npos);
   EXPECT_EQ(j.find("diverged_reason"), std::string::npos);

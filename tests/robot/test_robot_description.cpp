@@ -11,6 +11,7 @@
 #include "mcpc/control/described_robot.hpp"
 #include "mcpc/motion/motion_file.hpp"
 #include "mcpc/motion/motion_fit.hpp"
+#include "mcpc/motion/to_contact.hpp"
 #include "mcpc/robot/kinematics.hpp"
 #include "mcpc/robot/robot_description.hpp"
 #include "mcpc/sim/robot_motion_fit.hpp"
@@ -515,6 +516,55 @@ TEST(MotionFit, ANegativeLateralOffsetMovesTheHandsIn) {
         EXPECT_EQ(fy > 0.0, y > 0.0);  // the same side
       }
     }
+  }
+}
+
+// A grasp held the other way round along its bar (MotionFit::reverse_grasps): its frame turned
+// half a turn about z, its position and every other contact kept, and its wrench cone the same
+// set of generators in the world (3 or 4 points around the bar, 4 ridges each), so the centroidal
+// problem cannot tell the two apart.
+TEST(MotionFit, AReversedGraspIsTheSameBarTheOtherWayRound) {
+  for (const char* name : {"handrail_stairs", "ladder"}) {
+    const motion::Motion m = motion::load_motion_file(std::string(MCPC_SOURCE_DIR) +
+                                                      "/examples/motions/" + name + ".yaml");
+    motion::MotionFit fit;
+    fit.reverse_grasps[2] = true;
+    EXPECT_FALSE(fit.identity());
+    const motion::Motion f = motion::fit_motion(m, fit);
+    int grasps = 0;
+    for (int l = 0; l < kNumStandardLimbs; ++l) {
+      const auto& a = m.sequence.phases(l);
+      const auto& b = f.sequence.phases(l);
+      ASSERT_EQ(a.size(), b.size()) << name << " " << l;
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        if (a[k].kind != motion::PhaseKind::kContact) continue;
+        const motion::ContactSpec& ca = a[k].contact;
+        const motion::ContactSpec& cb = b[k].contact;
+        EXPECT_LT((ca.pose.position - cb.pose.position).norm(),
+                  1e-12);  // the stance frame's rounding
+        const bool turned = l == 2 && ca.kind == motion::ContactKind::kGrasp;
+        const Matrix3d expect =
+            turned ? Matrix3d(ca.pose.rotation * Vector3d(-1.0, -1.0, 1.0).asDiagonal())
+                   : ca.pose.rotation;
+        EXPECT_LT((cb.pose.rotation - expect).norm(), 1e-15) << name << " " << l << " " << k;
+        if (!turned) continue;
+        ++grasps;
+        const contact::Contact ga = sim::to_contact(ca, l), gb = sim::to_contact(cb, l);
+        ASSERT_EQ(ga.num_generators(), gb.num_generators());
+        const int n = ga.num_generators();
+        Eigen::MatrixXd wa(6, n), wb(6, n);
+        ga.world_generators(Vector3d::Zero(), wa);
+        gb.world_generators(Vector3d::Zero(), wb);
+        // Every generator of one is a generator of the other (rounding of the two rotations).
+        for (int i = 0; i < n; ++i) {
+          double nearest = 1e9;
+          for (int j = 0; j < n; ++j)
+            nearest = std::min(nearest, (wa.col(i) - wb.col(j)).norm());
+          EXPECT_LT(nearest, 1e-14 * (1.0 + wa.col(i).norm())) << name << " " << k << " " << i;
+        }
+      }
+    }
+    EXPECT_GT(grasps, 0) << name;
   }
 }
 

@@ -16,13 +16,17 @@
 // - hand surface contacts (walls, supports) move up by hand_z_offset, away from the stance frame's
 //   middle plane by hand_y_offset and forward along its x axis by hand_x_offset; grasps (rails,
 //   rungs) by grasp_z_offset, grasp_y_offset and grasp_x_offset: a ladder's hand rungs belong to
-//   the ladder its feet stand on, where a wall may move to where the robot's arms reach.
+//   the ladder its feet stand on, where a wall may move to where the robot's arms reach;
+// - grasps of a limb marked in reverse_grasps are held the other way round along the bar.
 #pragma once
 
 #include "mcpc/config/abi.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <vector>
+
+#include "mcpc/hal/limb.hpp"
 
 #include "mcpc/motion/motion_file.hpp"
 
@@ -41,6 +45,13 @@ struct MotionFit {
   double reference_sole_length = 0.24, reference_sole_width = 0.14;
   /// The robot's sole polygon in its sole frame, counter-clockwise; empty: foot polygons stay.
   std::vector<Eigen::Vector2d> sole;
+  /// Per limb: hold every grasp of it the other way round along the bar, its contact frame
+  /// turned half a turn about z (x, y -> -x, -y). A bar has no direction: the wrench model of a
+  /// grasp (make_grasp_contact: points at +-width/2 along y, 3 or 4 around it, pyramids of even
+  /// ridge counts) is the same under that turn, but the limb's target orientation is not, and a
+  /// hand whose joint ranges reach a bar one way round may not reach it the other (mcpc-sim tries
+  /// both for the hands that start on a bar: docs/robots.md, "motion_fit").
+  std::array<bool, kMaxLimbs> reverse_grasps{};
 
   /// True when fit_motion() changes nothing.
   bool identity() const noexcept;

@@ -254,6 +254,9 @@ struct HumanoidRunResult {
   /// Largest distance of a hand's grasp site from its bar's contact frame when its grip engaged
   /// [m] (GraspOptions::capture_distance is the limit; a grip that starts held counts 0).
   double max_grasp_engage_distance = 0.0;
+  /// Per limb: its grasps held the other way round along their bars (MotionFit::reverse_grasps),
+  /// because no start was found with them as the motion writes them.
+  std::array<bool, kNumStandardLimbs> grasps_reversed{};
   /// Paper Sec. V-F, means over the run from the ground truth (q, qdot of MuJoCo) [kg m^2/s]:
   /// |I_base w - I w|, |I_all qdot - I w| and |I w - I alphadot|, with w the base angular
   /// velocity (world), I_all the angular rows of the centroidal momentum matrix, I_base its base
@@ -335,6 +338,9 @@ class HumanoidLoop {
   /// of the first reference, the first contacts and ready hands on their targets within 0.1 mm
   /// and 0.1 mrad), which the robot is set to and settles in before the first step.
   const robot::Configuration& start_configuration() const noexcept;
+  /// Per limb: true when its grasps are held the other way round along their bars (no start was
+  /// found with the bars held as the motion writes them; MotionFit::reverse_grasps).
+  bool grasps_reversed(int limb) const noexcept;
 
  private:
   struct Impl;
