@@ -302,6 +302,17 @@ class WholeBodyController {
   /// IK: the limb target offsets (footholds, grasp placement, early touchdown, activation) and
   /// the whole-body IK from the previous commanded configuration to out_.ik and q_cmd_.
   void ik_stage(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
+  // The parts of ik_stage(), in order.
+  /// IK offsets toward the footholds of limbs in contact (foothold_time_constant).
+  void blend_footholds(const WholeBodyInput& input) noexcept;
+  /// Grasp targets moved into the IK's world (grasp_placement_time_constant).
+  void place_grasps(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
+  /// A swing foot that has touched down early keeps to the near side of the touch.
+  void hold_early_touchdowns(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
+  /// Targets that appear start at the commanded limb pose (activation_time_constant).
+  void fade_in_targets(const WholeBodyInput& input) noexcept;
+  /// The IK's tasks set from the targets and offsets, and the solve.
+  void solve_ik(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
   /// After a solved IK: the joint command, its stamp and the cycle's status.
   void send_command(const SensorReadings& sensors, const char* degraded) noexcept;
 

@@ -665,6 +665,14 @@ MCPC_ALWAYS_INLINE const ControllerOutput& WholeBodyController::controller_stage
 
 MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
                                                       const ControllerOutput& co) noexcept {
+  blend_footholds(input);
+  place_grasps(input, co);
+  hold_early_touchdowns(input, co);
+  fade_in_targets(input);
+  solve_ik(input, co);
+}
+
+MCPC_ALWAYS_INLINE void WholeBodyController::blend_footholds(const WholeBodyInput& input) noexcept {
   // IK offsets toward the footholds (first-order lag, exact discretization).
   const double blend =
       1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
@@ -674,8 +682,14 @@ MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& inpu
     const Vector3d goal = contact && touched_[li] ? foothold_[li] : Vector3d::Zero();
     ik_offset_[li] += blend * (goal - ik_offset_[li]);
   }
+}
 
-  // Grasp placement (grasp_placement_time_constant): a grasp target in the IK's world.
+MCPC_ALWAYS_INLINE void WholeBodyController::place_grasps(const WholeBodyInput& input,
+                                                          const ControllerOutput& co) noexcept {
+  // Grasp placement (grasp_placement_time_constant): a grasp target in the IK's world; a held
+  // grasp's placement decays as the footholds blend in.
+  const double blend =
+      1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
   const double follow = 1.0 - std::exp(-params_.controller.planner.control_dt /
                                        params_.grasp_placement_time_constant);
   const robot::Configuration& q_est = estimator_.configuration();
@@ -696,7 +710,10 @@ MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& inpu
       if (n > params_.max_grasp_placement) placement_[li] *= params_.max_grasp_placement / n;
     }
   }
+}
 
+MCPC_ALWAYS_INLINE void WholeBodyController::hold_early_touchdowns(
+    const WholeBodyInput& input, const ControllerOutput& co) noexcept {
   // Early touchdown: a foot that lands before its contact phase (a floor higher than planned)
   // would otherwise be driven on into it by position control (K_f = 0 out of contact, Table II)
   // and lift the robot off its support foot, the estimator's anchor. Its target keeps to the near
@@ -749,7 +766,9 @@ MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& inpu
       ik_offset_[li] = std::max(0.0, beyond) * touch_normal_[li];
     }
   }
+}
 
+MCPC_ALWAYS_INLINE void WholeBodyController::fade_in_targets(const WholeBodyInput& input) noexcept {
   // Targets that appear start at the commanded limb pose (activation_time_constant).
   const robot::Kinematics& ik_kin = ik_.kinematics();
   const double fade =
@@ -770,7 +789,10 @@ MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& inpu
     }
     was_active_[li] = active;
   }
+}
 
+MCPC_ALWAYS_INLINE void WholeBodyController::solve_ik(const WholeBodyInput& input,
+                                                      const ControllerOutput& co) noexcept {
   // Whole-body IK from the previous commanded configuration.
   ik_.set_target_position(com_task_, co.desired.com);
   ik_.set_target_rotation(base_task_, co.desired.rotation);
