@@ -2,7 +2,7 @@
 
 usage: mcpc-sweep SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS]
                             [--retry-failed] [--max-runs N] [--dry-run] [--quiet]
-       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE]
+       mcpc-sweep plot TABLE.csv OUT.png [--title TITLE] [--panels COLUMN]
                                           [--against AXIS [--by COLUMNS]]
        mcpc-sweep tune SPEC.yaml [--out TABLE.csv] [--workers N] [--scheduler ADDRESS]
                                  [--budget RUNS] [--dry-run] [--quiet]
@@ -73,6 +73,8 @@ def _plot(argv):
     p.add_argument("--title")
     p.add_argument("--against", metavar="AXIS",
                    help="the success rate against AXIS (e.g. mass_error) instead of the map")
+    p.add_argument("--panels", metavar="COLUMN",
+                   help="the map: one panel per value of COLUMN (e.g. stabilizer)")
     p.add_argument("--by", metavar="COLUMNS",
                    help="with --against: the series, comma-separated columns (default: every "
                         "other varying parameter); the runs of the rest are pooled")
@@ -84,7 +86,7 @@ def _plot(argv):
             by = [c for c in a.by.split(",") if c] if a.by is not None else None
             out = {"out": a.out, "rates": rate_plot(a.table, a.out, a.against, a.title, by)}
         else:
-            out = {"out": a.out, "boundaries": polar_map(a.table, a.out, a.title)}
+            out = {"out": a.out, "boundaries": polar_map(a.table, a.out, a.title, a.panels)}
     except (ValueError, OSError) as e:
         print(f"mcpc-sweep plot: {e}", file=sys.stderr)
         return 2

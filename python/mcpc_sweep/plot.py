@@ -62,9 +62,11 @@ def _param_columns(row):
     return cols[2:cols.index("status")]  # robot, motion, the axes (spec.Spec.columns)
 
 
-def polar_map(table_path, out_png, title=None):
+def polar_map(table_path, out_png, title=None, panels=None):
     """Writes the polar map of the survived-push boundary per direction (one line per series,
-    e.g. per push time and stabilizer setting) of the table's runs. Returns boundaries()."""
+    e.g. per push time and stabilizer setting) of the table's runs. Returns boundaries().
+    panels: a column (e.g. "stabilizer"): one map per value of it, side by side, each with the
+    series of the other varying parameters; returns {"COLUMN=VALUE": boundaries(), ...}."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -73,20 +75,34 @@ def polar_map(table_path, out_png, title=None):
     rows = read_rows(table_path)
     if not rows or "push_speed" not in rows[0]:
         raise ValueError(f"{table_path}: no runs with a push_speed column (axes.push_speed)")
-    b = boundaries(rows)
-    fig = plt.figure(figsize=(7, 6))
-    ax = fig.add_subplot(projection="polar")
-    for label, pts in b.items():
-        th = [math.radians(d) for d, _ in pts] + [math.radians(pts[0][0])]
-        r = [v for _, v in pts] + [pts[0][1]]
-        ax.plot(th, r, marker="o", markersize=3, label=label)
-    ax.set_theta_zero_location("N")  # forward (+x) up, +y (left) to the left
-    ax.set_title(title or "survived push [m/s] by direction (0 = forward, 90 = left)")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=7)
+    if panels is not None and panels not in rows[0]:
+        raise ValueError(f"{table_path}: no column {panels} in the table (--panels)")
+    if panels is None:
+        parts = {None: rows}
+    else:
+        parts = {}
+        for r in rows:
+            parts.setdefault(f"{panels}={r[panels]}", []).append(r)
+    maps = {name: boundaries(part) for name, part in parts.items()}
+    top = max((v for b in maps.values() for pts in b.values() for _, v in pts
+               if math.isfinite(v)), default=0.0)
+    fig = plt.figure(figsize=(7 * len(maps) if panels else 7, 6))
+    for k, (name, b) in enumerate(maps.items()):
+        ax = fig.add_subplot(1, len(maps), k + 1, projection="polar")
+        for label, pts in b.items():
+            th = [math.radians(d) for d, _ in pts] + [math.radians(pts[0][0])]
+            r = [v for _, v in pts] + [pts[0][1]]
+            ax.plot(th, r, marker="o", markersize=3, label=label)
+        ax.set_theta_zero_location("N")  # forward (+x) up, +y (left) to the left
+        if top > 0.0:
+            ax.set_ylim(0.0, 1.05 * top)  # the panels on one scale
+        heading = title or "survived push [m/s] by direction (0 = forward, 90 = left)"
+        ax.set_title(heading if name is None else f"{heading}\n{name}", fontsize=9)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=7)
     fig.tight_layout()
     fig.savefig(out_png, dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return b
+    return maps[None] if panels is None else maps
 
 
 def rates(rows, axis, by=None):

@@ -257,6 +257,11 @@ def test_boundary_and_polar_map(tmp_path):
     png = tmp_path / "map.png"
     assert polar_map(str(path), str(png)) == b
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # One panel per feedback setting: each panel's series no longer name it.
+    assert polar_map(str(path), str(png), panels="feedback") == {
+        "feedback=1": {"all runs": b["feedback=1"]}, "feedback=0": {"all runs": b["feedback=0"]}}
+    with pytest.raises(ValueError, match="no column courage"):
+        polar_map(str(path), str(png), panels="courage")
     # The success rate against the push speed, per direction and feedback setting.
     from mcpc_sweep.plot import rate_plot
 
