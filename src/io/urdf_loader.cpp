@@ -681,7 +681,9 @@ class UrdfLoader {
       if (!(body.mass >= opt.min_body_mass)) {
         std::ostringstream s;
         s << lines.link(m.body_names_[b]) << ": missing or zero mass (" << body.mass
-          << " kg including fixed children); every moving link and the base need mass";
+          << " kg including fixed children); every moving link and the base need mass (a dummy "
+             "link between two joints: give it a small <inertial> in the URDF, e.g. 1 % of the "
+             "next link's, or make one of the two joints rigid with the description's lock)";
         fail(s.str());
       }
       m.total_mass_ += body.mass;
