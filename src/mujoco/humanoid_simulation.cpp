@@ -245,7 +245,6 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   }
 
   const motion::ContactSequence& seq = motion.sequence;
-  const motion::ReferenceTimeline& timeline = impl_->input->timeline();
   dt_ = params_.controller.planner.control_dt;
   t0_ = t_ = seq.start_time();
   params_.controller.planner.mass = (1.0 + opt.mass_error) * model.total_mass();
@@ -293,7 +292,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
   // first reference, every limb with a target at t0 (contacts; a hand that starts ready for its
   // first contact) on it. Solved as a homotopy from the crouch placed at the reference: the
   // targets move there in stages, so large hand reorientations do not end in a local minimum.
-  const CentroidalReference r0 = timeline.sample(t0_);
+  const CentroidalReference r0 = impl_->input->timeline().sample(t0_);
   const Matrix3d base0 = so3::from_euler_zyx(r0.euler);
   q0.base_rotation = base0;
   q0.base_position = r0.com - base0 * crouch_com;
@@ -316,9 +315,7 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     std::vector<int> on_bar;
     for (int l = 0; l < kNumStandardLimbs; ++l) {
       const std::size_t li = static_cast<std::size_t>(l);
-      if (in0.limbs[li].active && in0.limbs[li].grasp && !params_.limbs[li].grasp.empty()) {
-        on_bar.push_back(l);
-      }
+      if (in0.limbs[li].active && in0.limbs[li].grasp) on_bar.push_back(l);
     }
     start.input = &in0;
     try {
