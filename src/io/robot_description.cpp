@@ -641,9 +641,13 @@ DescribedRobot DescribedRobot::from_file(const std::string& path) {
 DescribedRobot::DescribedRobot(RobotDescription description) : d_(std::move(description)) {
   // The URDF as it is first: every name of the description is checked against it, so an error
   // names the description's key rather than the loader's option.
+  // Only its names are read: its masses are checked with the locks applied (below), which may
+  // join a massless dummy link to a body with mass.
   RobotModel plain = [&] {
     try {
-      return RobotModel::from_urdf_file(d_.urdf);
+      LoadOptions names_only;
+      names_only.min_body_mass = 0.0;
+      return RobotModel::from_urdf_file(d_.urdf, names_only);
     } catch (const std::invalid_argument& e) {
       fail(d_.urdf_at, e.what());
     }

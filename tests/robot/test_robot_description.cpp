@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "common/keep_max.hpp"
@@ -324,6 +327,37 @@ TEST(RobotDescription, MalformedFilesReportFileLineAndKey) {
   expect_error(kBase + "damping: {hand_contact_kd: 1}\n", 20, "damping.hand_contact_kd",
                "unknown key");
   expect_error(kBase + "damping: 5\n", 20, "damping", "map");
+}
+
+// A dummy link between two joints without mass (l_ankle_p_link, between the ankle's pitch and
+// roll): refused, with the two ways out in the message; one of them, the description making one
+// of its two joints rigid (lock), loads: the link joins a body with mass. The URDF's names are
+// checked before its masses, so the lock is seen at all.
+TEST(RobotDescription, AMasslessDummyLinkLoadsWithOneOfItsJointsLocked) {
+  std::ifstream in(kUrdf);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::size_t link = urdf.find("<link name=\"l_ankle_p_link\">");
+  ASSERT_NE(link, std::string::npos);
+  const std::size_t a = urdf.find("<inertial>", link), b = urdf.find("</inertial>", link);
+  ASSERT_LT(a, b);
+  urdf.erase(a, b + std::string("</inertial>").size() - a);
+  const std::string path = ::testing::TempDir() + "dummy_ankle.urdf";
+  std::ofstream(path) << urdf;
+  const std::string yaml = replace(kBase, "urdf: ../models/mcpc_humanoid.urdf", "urdf: " + path);
+  expect_error(yaml, 2, "urdf", "'l_ankle_p_link' (line");
+  try {
+    DescribedRobot r(parse(yaml));
+  } catch (const RobotDescriptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("the description's lock"), std::string::npos) << e.what();
+  }
+  const DescribedRobot plain(parse(kBase));
+  const DescribedRobot locked(parse(yaml + "lock: {l_ankle_r: 0}\n"));
+  EXPECT_EQ(locked.model().num_joints(), plain.model().num_joints() - 1);
+  // The same robot but for the 0.8 kg the URDF lost.
+  EXPECT_NEAR(locked.model().total_mass(), plain.model().total_mass() - 0.8, 1e-12);
+  std::remove(path.c_str());
 }
 
 TEST(RobotDescription, ServoClassesScaleWithTheMass) {
