@@ -25,7 +25,9 @@ add_test(NAME python_example_plan_motion
                  ${CMAKE_CURRENT_BINARY_DIR}/plan_motion.png)
 set_tests_properties(python_example_plan_motion PROPERTIES ENVIRONMENT "${env}")
 # The CLI from the build tree (its path to mcpc_sweep) checks the example sweep specs.
-foreach(spec_runs IN ITEMS push_walk_flat:192 push_phases_walk_flat:192 model_error_walk_flat:66)
+foreach(spec_runs IN ITEMS push_walk_flat:192 push_phases_walk_flat:192 model_error_walk_flat:66
+                         push_2048_walk_flat:2048 push_refine_walk_flat:75 push_gains_walk_flat:396
+                         gains_paper_motions:28 push_gains_refine_walk_flat:44)
   string(REPLACE ":" ";" parts ${spec_runs})
   list(GET parts 0 spec)
   list(GET parts 1 runs)
@@ -43,3 +45,11 @@ set_tests_properties(
   mcpc_sweep_tune_spec_drc_hubo
   PROPERTIES PASS_REGULAR_EXPRESSION
              "\"runs_per_candidate\": 3, \"candidates\": 12, \"start\": {\"foot_kd_rot\": 41.9}")
+# The humanoid's push tune: 12 candidates of 5 runs from Table III's linear gains.
+add_test(NAME mcpc_sweep_tune_spec_humanoid_push
+         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep tune
+                 ${PROJECT_SOURCE_DIR}/examples/sweeps/tune_humanoid_push.yaml --dry-run)
+set_tests_properties(
+  mcpc_sweep_tune_spec_humanoid_push
+  PROPERTIES PASS_REGULAR_EXPRESSION
+             "\"runs_per_candidate\": 5, \"candidates\": 12, \"start\": {\"kp_lin\": 2000.0, \"kd_lin\": 666.0}")
