@@ -51,7 +51,7 @@ int main() {
   std::array<mcpc::LimbWrenchCommand, mcpc::kMaxLimbs> wrenches{};
   for (int k = 0; k < 1500; ++k) {  // your real-time loop, every params.planner.control_dt
     robot.read(sensors);
-    const mcpc::SensorCheck check = validator.check(sensors);
+    const mcpc::SensorCheckResult check = validator.check(sensors);
     if (!check.ok()) break;  // hold your last command; check.message() says which reading
     in.actual = robot.estimated_state();  // r^a from your state estimator
     for (int l = 0; l < 2; ++l) {         // p^d, R^d: here the (static) contact poses

@@ -284,7 +284,7 @@ Row mpc_row(const motion::Motion& m, const sim::ScenarioOptions& opt, const Cent
     state = advance(starts[static_cast<std::size_t>(k)], pk.com_acc, pk.euler_acc, tau);
     // The planned wrench about the planned CoM (as the preview's w^p), projected on C^d(t).
     const Vector6d wp = shift_moment(mpc.contact_wrench(k), mpc.moment_point(k), state.com);
-    const contact::WrenchSolution& sol = projector.solve(cd, wp, state.com);
+    const contact::WrenchResult& sol = projector.solve(cd, wp, state.com);
     const Vector6d d = wp - sol.resultant;
     row.err_f += d.head<3>().norm();
     row.err_n += d.tail<3>().norm();

@@ -71,7 +71,7 @@ void run(benchmark::State& state, char motion, bool distribution, bool warm) {
     const Cycle& c = cycles[static_cast<std::size_t>(k)];
     k = (k + 1) % kCycles;
     if (!warm) solver.reset_warm_start();
-    const WrenchSolution& sol = solver.solve(s.contacts, c.wrench, c.point);
+    const WrenchResult& sol = solver.solve(s.contacts, c.wrench, c.point);
     benchmark::DoNotOptimize(sol.resultant.data());
     iterations += sol.iterations;
     not_converged += sol.status == WrenchStatus::kConverged ? 0 : 1;

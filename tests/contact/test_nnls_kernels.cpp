@@ -288,8 +288,8 @@ TEST(NnlsKernels, WrenchSolverAgreesWithAndWithoutSimd) {
     const mcpc::Vector3d accel(0.3 * std::sin(2.0 * t), 0.2 * std::sin(3.0 * t), 0.5);
     const mcpc::Vector3d moment(4.0 * std::sin(1.1 * t), 6.0 * std::cos(0.7 * t), 1.0);
     const mcpc::Vector6d w = scenes::support_wrench(accel, moment);
-    const WrenchSolution& sa = a.solve(s.contacts, w, s.com);
-    const WrenchSolution& sb = b.solve(s.contacts, w, s.com);
+    const WrenchResult& sa = a.solve(s.contacts, w, s.com);
+    const WrenchResult& sb = b.solve(s.contacts, w, s.com);
     ASSERT_EQ(sa.status, WrenchStatus::kConverged) << k;
     ASSERT_EQ(sb.status, WrenchStatus::kConverged) << k;
     EXPECT_LE((sa.resultant - sb.resultant).norm(), 1e-8 * w.norm()) << k;

@@ -49,7 +49,7 @@ Vector6d shift_moment(const Vector6d& w, const Vector3d& from, const Vector3d& t
   return out;
 }
 
-void expect_consistent(const ContactSet& set, const WrenchSolution& sol) {
+void expect_consistent(const ContactSet& set, const WrenchResult& sol) {
   // Per-contact wrenches sum to the resultant, local = R^T world, and each lies in its cone.
   Vector6d sum = Vector6d::Zero();
   for (int i = 0; i < sol.num_contacts; ++i) {
@@ -77,13 +77,13 @@ TEST(WrenchDistribution, FeasibleWrenchIsReproduced) {
       const Eigen::VectorXd l0 = random_lambda(static_cast<int>(g.cols()), rng);
       const Vector6d w = g * l0;
       ContactWrenchSolver exact(unregularized());
-      const WrenchSolution& se = exact.solve(s.contacts, w, s.com);
+      const WrenchResult& se = exact.solve(s.contacts, w, s.com);
       ASSERT_EQ(se.status, WrenchStatus::kConverged);
       EXPECT_LE(se.residual.norm(), 1e-10 * w.norm());
       expect_consistent(s.contacts, se);
       // Regularized: ||r||^2 + eps ||lambda||^2 <= eps ||l0||^2 since l0 is feasible.
       ContactWrenchSolver reg;
-      const WrenchSolution& sr = reg.solve(s.contacts, w, s.com);
+      const WrenchResult& sr = reg.solve(s.contacts, w, s.com);
       ASSERT_EQ(sr.status, WrenchStatus::kConverged);
       EXPECT_LE(sr.residual.norm(), std::sqrt(reg.params().regularization) * l0.norm());
       EXPECT_LE(sr.lambda.head(sr.num_columns).norm(), l0.norm() * (1.0 + 1e-12));
@@ -104,7 +104,7 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
     ContactWrenchSolverParams p;
     p.regularization = eps;
     ContactWrenchSolver solver(p);
-    const WrenchSolution& sf = solver.solve(feet, pull, c.com);
+    const WrenchResult& sf = solver.solve(feet, pull, c.com);
     ASSERT_EQ(sf.status, WrenchStatus::kConverged);
     EXPECT_GE(sf.resultant(2), -1e-9);
     EXPECT_GT(sf.residual.norm(), 0.9 * pull.norm());
@@ -116,7 +116,7 @@ TEST(WrenchDistribution, SurfaceContactsCannotPullGraspsCan) {
     ContactSet hands(8);
     hands.add(*c.contacts.find(to_index(Limb::kLeftHand)));
     hands.add(*c.contacts.find(to_index(Limb::kRightHand)));
-    const WrenchSolution& sh = solver.solve(hands, pull, c.com);
+    const WrenchResult& sh = solver.solve(hands, pull, c.com);
     ASSERT_EQ(sh.status, WrenchStatus::kConverged);
     EXPECT_LE(sh.residual.norm(), eps == 0.0 ? 1e-10 * pull.norm() : 1e-3 * pull.norm());
     EXPECT_LE(sh.relative_residual, eps == 0.0 ? 1e-10 : 1e-3);
@@ -130,7 +130,7 @@ TEST(WrenchDistribution, InvariantToTranslationAndMomentPointForFeasibleWrenches
   const Eigen::MatrixXd g = full_g(s.contacts, s.com);
   const Vector6d w = g * random_lambda(static_cast<int>(g.cols()), rng);
   ContactWrenchSolver solver;
-  const WrenchSolution base = solver.solve(s.contacts, w, s.com);
+  const WrenchResult base = solver.solve(s.contacts, w, s.com);
   ASSERT_EQ(base.status, WrenchStatus::kConverged);
 
   // Translate the whole scene far away: identical lambda (numerics do not depend on where the
@@ -141,7 +141,7 @@ TEST(WrenchDistribution, InvariantToTranslationAndMomentPointForFeasibleWrenches
     moved[i].set_pose(moved[i].rotation(), moved[i].position() + offset);
   }
   ContactWrenchSolver solver2;
-  const WrenchSolution& far = solver2.solve(moved, w, s.com + offset);
+  const WrenchResult& far = solver2.solve(moved, w, s.com + offset);
   ASSERT_EQ(far.status, WrenchStatus::kConverged);
   EXPECT_LE((far.lambda.head(far.num_columns) - base.lambda.head(base.num_columns)).norm(),
             1e-9 * base.lambda.head(base.num_columns).norm());
@@ -150,8 +150,8 @@ TEST(WrenchDistribution, InvariantToTranslationAndMomentPointForFeasibleWrenches
   // exactly and with the same resultant.
   for (const Vector3d& point : {Vector3d(0.0, 0.0, 0.0), Vector3d(0.5, -0.3, 1.8)}) {
     ContactWrenchSolver e1(unregularized()), e2(unregularized());
-    const WrenchSolution& a = e1.solve(s.contacts, w, s.com);
-    const WrenchSolution& b = e2.solve(s.contacts, shift_moment(w, s.com, point), point);
+    const WrenchResult& a = e1.solve(s.contacts, w, s.com);
+    const WrenchResult& b = e2.solve(s.contacts, shift_moment(w, s.com, point), point);
     ASSERT_EQ(a.status, WrenchStatus::kConverged);
     ASSERT_EQ(b.status, WrenchStatus::kConverged);
     EXPECT_LE((shift_moment(b.resultant, point, s.com) - a.resultant).norm(), 1e-9 * w.norm());
@@ -179,9 +179,9 @@ TEST(WrenchDistribution, WarmAndColdAgreeOverCycles) {
     const Vector6d w = scenes::support_wrench(
         Vector3d(3.0 * std::sin(5.0 * t), 2.0 * std::cos(4.0 * t), 4.0 * std::sin(3.0 * t)),
         Vector3d(80.0 * std::sin(7.0 * t), 60.0 * std::cos(6.0 * t), 20.0 * std::sin(2.0 * t)));
-    const WrenchSolution& a = warm.solve(s.contacts, w, s.com);
+    const WrenchResult& a = warm.solve(s.contacts, w, s.com);
     cold.reset_warm_start();
-    const WrenchSolution& b = cold.solve(s.contacts, w, s.com);
+    const WrenchResult& b = cold.solve(s.contacts, w, s.com);
     ASSERT_EQ(a.status, WrenchStatus::kConverged);
     ASSERT_EQ(b.status, WrenchStatus::kConverged);
     if (k > 0) {
@@ -219,10 +219,10 @@ TEST(WrenchDistribution, SwitchKeepsTheWarmStartOfTheContactsThatStay) {
   ContactWrenchSolver solver, fresh;
   ASSERT_EQ(solver.solve(feet, w, b.com).status, WrenchStatus::kConverged);
   ASSERT_TRUE(solver.solve(feet, w, b.com).warm_started);  // same layout: warm
-  const WrenchSolution& switched = solver.solve(foot_hand, w, b.com);
+  const WrenchResult& switched = solver.solve(foot_hand, w, b.com);
   EXPECT_TRUE(switched.warm_started);
   const Eigen::VectorXd lambda = switched.lambda.head(switched.num_columns);
-  const WrenchSolution& reference = fresh.solve(foot_hand, w, b.com);
+  const WrenchResult& reference = fresh.solve(foot_hand, w, b.com);
   ASSERT_EQ(switched.status, WrenchStatus::kConverged);
   ASSERT_FALSE(reference.warm_started);
   EXPECT_LE((lambda - reference.lambda.head(reference.num_columns)).norm(),
@@ -246,20 +246,20 @@ TEST(WrenchDistribution, WarmStartFromAnotherSolversSolution) {
   const Vector6d wp = scenes::support_wrench(Vector3d(3.0, 0.0, 0.0), Vector3d(0.0, 4.0, 0.0));
   const Vector6d wd = scenes::support_wrench(Vector3d(3.2, 0.1, 0.0), Vector3d(0.0, 4.1, 0.0));
   ContactWrenchSolver projector, seeded, mapped, fresh;
-  const WrenchSolution& proj = projector.solve(c.contacts, wp, c.com);
+  const WrenchResult& proj = projector.solve(c.contacts, wp, c.com);
   ASSERT_EQ(proj.status, WrenchStatus::kConverged);
   for (ContactWrenchSolver* s : {&seeded, &mapped}) {
     s->solve(hands, scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero()), c.com);
     EXPECT_TRUE(s->same_layout(hands));
     EXPECT_FALSE(s->same_layout(c.contacts));
   }
-  seeded.warm_start_from(WrenchSolution{});  // nothing to start from: ignored
+  seeded.warm_start_from(WrenchResult{});  // nothing to start from: ignored
   EXPECT_FALSE(seeded.same_layout(c.contacts));
   seeded.warm_start_from(proj);
   EXPECT_TRUE(seeded.same_layout(c.contacts));
-  const WrenchSolution& a = seeded.solve(c.contacts, wd, c.com);
-  const WrenchSolution& b = mapped.solve(c.contacts, wd, c.com);
-  const WrenchSolution& r = fresh.solve(c.contacts, wd, c.com);
+  const WrenchResult& a = seeded.solve(c.contacts, wd, c.com);
+  const WrenchResult& b = mapped.solve(c.contacts, wd, c.com);
+  const WrenchResult& r = fresh.solve(c.contacts, wd, c.com);
   ASSERT_EQ(a.status, WrenchStatus::kConverged);
   ASSERT_EQ(r.status, WrenchStatus::kConverged);
   EXPECT_TRUE(a.warm_started);
@@ -286,12 +286,12 @@ TEST(WrenchDistribution, SwappedContactsKeepTheirOwnSupport) {
   ContactWrenchSolver solver, fresh;
   ASSERT_EQ(solver.solve(lr, w, b.com).status, WrenchStatus::kConverged);
   ASSERT_EQ(solver.solve(lr, w, b.com).iterations, 1);
-  const WrenchSolution& swapped = solver.solve(rl, w, b.com);
+  const WrenchResult& swapped = solver.solve(rl, w, b.com);
   ASSERT_EQ(swapped.status, WrenchStatus::kConverged);
   EXPECT_TRUE(swapped.warm_started);
   EXPECT_EQ(swapped.iterations, 1);
   const Eigen::VectorXd lambda = swapped.lambda.head(swapped.num_columns);
-  const WrenchSolution& reference = fresh.solve(rl, w, b.com);
+  const WrenchResult& reference = fresh.solve(rl, w, b.com);
   ASSERT_GT(reference.iterations, 1);  // the problem needs more than one step from cold
   EXPECT_LE((lambda - reference.lambda.head(reference.num_columns)).norm(),
             1e-8 * reference.lambda.head(reference.num_columns).norm());
@@ -309,8 +309,8 @@ TEST(WrenchDistribution, IterationLimitReturnsAFeasibleConsistentWrench) {
   capped.max_iterations = 1;
   ContactWrenchSolver limited(capped), full(unregularized());
   const Vector6d w = scenes::support_wrench(Vector3d(2.0, -1.0, 0.5), Vector3d(5.0, 3.0, -2.0));
-  const WrenchSolution& a = limited.solve(s.contacts, w, s.com);
-  const WrenchSolution& b = full.solve(s.contacts, w, s.com);
+  const WrenchResult& a = limited.solve(s.contacts, w, s.com);
+  const WrenchResult& b = full.solve(s.contacts, w, s.com);
   ASSERT_EQ(a.status, WrenchStatus::kIterationLimit);
   ASSERT_EQ(b.status, WrenchStatus::kConverged);
   EXPECT_STREQ(to_string(a.status), "iteration limit");
@@ -328,7 +328,7 @@ TEST(WrenchDistribution, IterationLimitReturnsAFeasibleConsistentWrench) {
   EXPECT_GT(a.relative_residual, 0.1);
   EXPECT_NEAR(a.relative_residual, a.residual.norm() / w.norm(), 1e-12);
   const double eps = capped.regularization;
-  auto objective = [&](const WrenchSolution& x) {
+  auto objective = [&](const WrenchResult& x) {
     return x.residual.squaredNorm() + eps * x.lambda.head(x.num_columns).squaredNorm();
   };
   EXPECT_GE(objective(a), objective(b) - 1e-9 * w.squaredNorm());
@@ -356,7 +356,7 @@ TEST(WrenchDistribution, BadlyScaledWeightsGiveInaccurate) {
   }
   const Vector3d point(0.0, 0.0, 0.9);
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
-  const WrenchSolution& a = solver.solve(feet, w, point);
+  const WrenchResult& a = solver.solve(feet, w, point);
   ASSERT_EQ(a.status, WrenchStatus::kInaccurate) << to_string(a.status);
   EXPECT_STREQ(to_string(a.status), "inaccurate");
   EXPECT_GT(a.kkt_error, kNnlsKktTolerance);
@@ -375,11 +375,11 @@ TEST(WrenchDistribution, RegularizationSpreadsTheForce) {
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
   ContactWrenchSolver exact(unregularized());
   ContactWrenchSolver reg;
-  const WrenchSolution& se = exact.solve(feet, w, mid);
-  const WrenchSolution& sr = reg.solve(feet, w, mid);
+  const WrenchResult& se = exact.solve(feet, w, mid);
+  const WrenchResult& sr = reg.solve(feet, w, mid);
   ASSERT_EQ(se.status, WrenchStatus::kConverged);
   ASSERT_EQ(sr.status, WrenchStatus::kConverged);
-  auto loaded_vertices = [](const WrenchSolution& sol, int ridges) {
+  auto loaded_vertices = [](const WrenchResult& sol, int ridges) {
     int count = 0;
     for (int v = 0; v < sol.num_columns / ridges; ++v) {
       if (sol.lambda.segment(v * ridges, ridges).sum() > 1e-3 * sol.desired.norm()) ++count;
@@ -406,7 +406,7 @@ TEST(WrenchDistribution, ContactWeightsShiftTheLoadWithTheSameResultant) {
   const Vector3d mid = 0.5 * (feet[0].position() + feet[1].position()) + Vector3d(0, 0, 0.8);
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
   ContactWrenchSolver solver;
-  const WrenchSolution even = solver.solve(feet, w, mid);
+  const WrenchResult even = solver.solve(feet, w, mid);
   ASSERT_EQ(even.status, WrenchStatus::kConverged);
   const double fl0 = even.find(to_index(Limb::kLeftFoot))->world(2);
   const double fr0 = even.find(to_index(Limb::kRightFoot))->world(2);
@@ -414,7 +414,7 @@ TEST(WrenchDistribution, ContactWeightsShiftTheLoadWithTheSameResultant) {
   EXPECT_FALSE(feet.set_weight(to_index(Limb::kLeftFoot), 0.0));   // out of range: unchanged
   EXPECT_FALSE(feet.set_weight(to_index(Limb::kLeftHand), 10.0));  // no such contact
   EXPECT_EQ(feet.find(to_index(Limb::kLeftFoot))->weight(), 10.0);
-  const WrenchSolution& weighted = solver.solve(feet, w, mid);
+  const WrenchResult& weighted = solver.solve(feet, w, mid);
   ASSERT_EQ(weighted.status, WrenchStatus::kConverged);
   expect_consistent(feet, weighted);
   EXPECT_LE(weighted.residual.norm(), 1e-3 * w.norm());
@@ -456,7 +456,7 @@ TEST(WrenchDistribution, WeightsAndPenaltyMatchStackedNnls) {
   for (int t = 0; t < 30; ++t) {
     Vector6d w = scenes::support_wrench(Vector3d(nd(rng), nd(rng), nd(rng)),
                                         Vector3d(20 * nd(rng), 20 * nd(rng), 5 * nd(rng)));
-    const WrenchSolution& sol = solver.solve(s.contacts, w, s.com);
+    const WrenchResult& sol = solver.solve(s.contacts, w, s.com);
     ASSERT_EQ(sol.status, WrenchStatus::kConverged);
     const Eigen::MatrixXd g = full_g(s.contacts, s.com);
     const int q = 3;
@@ -492,8 +492,8 @@ TEST(WrenchDistribution, PenaltyMovesLocalMomentsTowardZero) {
   ContactWrenchSolverParams p;
   p.local_penalty << 0.0, 0.0, 0.0, 1e-3, 1e-3, 1e-3;
   ContactWrenchSolver penalized(p);
-  const WrenchSolution a = plain.solve(s.contacts, w, s.com);
-  const WrenchSolution& b = penalized.solve(s.contacts, w, s.com);
+  const WrenchResult a = plain.solve(s.contacts, w, s.com);
+  const WrenchResult& b = penalized.solve(s.contacts, w, s.com);
   double ma = 0.0, mb = 0.0;
   for (int i = 0; i < a.num_contacts; ++i) {
     ma += a.contacts[static_cast<std::size_t>(i)].local.tail<3>().squaredNorm();
@@ -514,7 +514,7 @@ TEST(WrenchDistribution, WrenchWhoseSquareOverflowsIsInvalidInput) {
     ContactWrenchSolver solver(p);
     Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
     w(0) = -1e200;
-    const WrenchSolution& sol = solver.solve(s.contacts, w, s.com);
+    const WrenchResult& sol = solver.solve(s.contacts, w, s.com);
     EXPECT_EQ(sol.status, WrenchStatus::kInvalidInput) << "eps = " << eps;
     EXPECT_TRUE(sol.resultant.allFinite());
     EXPECT_TRUE(sol.lambda.head(sol.num_columns).allFinite());
@@ -524,7 +524,7 @@ TEST(WrenchDistribution, WrenchWhoseSquareOverflowsIsInvalidInput) {
     // The largest wrench whose square is finite is still solved.
     w(0) = -1e150;
     EXPECT_NE(solver.solve(s.contacts, w, s.com).status, WrenchStatus::kInvalidInput);
-    EXPECT_TRUE(solver.solution().resultant.allFinite());
+    EXPECT_TRUE(solver.result().resultant.allFinite());
   }
 }
 
@@ -581,7 +581,7 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   ContactWrenchSolver solver;
   ContactSet none(4);
   const Vector6d w = scenes::support_wrench(Vector3d::Zero(), Vector3d::Zero());
-  const WrenchSolution& s0 = solver.solve(none, w, Vector3d::Zero());
+  const WrenchResult& s0 = solver.solve(none, w, Vector3d::Zero());
   EXPECT_EQ(s0.status, WrenchStatus::kNoContact);
   EXPECT_EQ(s0.resultant, Vector6d::Zero());
   EXPECT_EQ(s0.residual, w);
@@ -590,7 +590,7 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   scenes::PaperScene s = scenes::scene_a();
   Vector6d bad = w;
   bad(4) = std::nan("");
-  const WrenchSolution& s1 = solver.solve(s.contacts, bad, s.com);
+  const WrenchResult& s1 = solver.solve(s.contacts, bad, s.com);
   EXPECT_EQ(s1.status, WrenchStatus::kInvalidInput);
   EXPECT_EQ(s1.resultant, Vector6d::Zero());
   EXPECT_EQ(solver.solve(s.contacts, w, Vector3d(0, std::nan(""), 0)).status,
@@ -602,7 +602,7 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
   small.max_contacts = 2;
   ContactWrenchSolver tiny(small);
   EXPECT_EQ(tiny.solve(s.contacts, w, s.com).status, WrenchStatus::kCapacityExceeded);
-  EXPECT_EQ(tiny.solution().resultant, Vector6d::Zero());
+  EXPECT_EQ(tiny.result().resultant, Vector6d::Zero());
   EXPECT_STREQ(to_string(WrenchStatus::kCapacityExceeded), "capacity exceeded");
 
   // Degenerate geometry: collinear vertices and mu = 0 still solve (dependent columns).
@@ -622,7 +622,7 @@ TEST(WrenchDistribution, FlightPhaseAndBadInputGiveAStatus) {
     ContactWrenchSolverParams p;
     p.regularization = eps;
     ContactWrenchSolver d(p);
-    const WrenchSolution& sd = d.solve(degenerate, w, Vector3d(0, -0.05, 0.8));
+    const WrenchResult& sd = d.solve(degenerate, w, Vector3d(0, -0.05, 0.8));
     EXPECT_EQ(sd.status, WrenchStatus::kConverged);
     EXPECT_LE(sd.residual.norm(), 1e-3 * w.norm());  // weight carried on the line + point
     expect_consistent(degenerate, sd);
@@ -664,9 +664,9 @@ TEST(WrenchDistribution, ControlCycleAllocatesNothing) {
     if (k == 20) s.contacts.remove(to_index(Limb::kRightHand));  // contact switch
     if (k == 30) s.contacts.add(spare);
     const Vector6d wp = scenes::support_wrench(Vector3d(0.1 * k, 0, 0), Vector3d(0, 1.0, 0));
-    const WrenchSolution& p = projector.solve(s.contacts, wp, s.com);
+    const WrenchResult& p = projector.solve(s.contacts, wp, s.com);
     const Vector6d wd = p.resultant + Vector6d::Constant(0.5);
-    const WrenchSolution& d = distributor.solve(s.contacts, wd, s.com + Vector3d(0.01, 0, 0));
+    const WrenchResult& d = distributor.solve(s.contacts, wd, s.com + Vector3d(0.01, 0, 0));
     penalized.solve(s.contacts, wd, s.com);
     exact.solve(s.contacts, wd, s.com);
     ASSERT_NE(d.find(to_index(Limb::kLeftFoot)), nullptr);

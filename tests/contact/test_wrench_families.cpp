@@ -129,7 +129,7 @@ TEST(WrenchFamilies, DegenerateContactSetsMeetKktAndAgreeWithScipy) {
     params.local_penalty = k.penalty;
     ContactWrenchSolver solver(params);
     for (int pass = 0; pass < 2; ++pass) {  // cold, then warm on the same layout
-      const WrenchSolution& sol = solver.solve(k.contacts, k.wrench, k.point);
+      const WrenchResult& sol = solver.solve(k.contacts, k.wrench, k.point);
       ASSERT_EQ(sol.status, WrenchStatus::kConverged) << "pass " << pass;
       EXPECT_LE(sol.kkt_error, kNnlsKktTolerance);
       const Eigen::MatrixXd a = solver.last_matrix();

@@ -93,7 +93,7 @@ TEST(HumanoidMpcPlanner, WalksAndPlansWrenchesInTheCones) {
     const Vector6d cone = g.leftCols(c) * lambda - wp;
     worst_cone = std::max(worst_cone, cone.norm() / wp.norm());
     ASSERT_LE(cone.norm(), 1e-9 * wp.norm()) << k;
-    const contact::WrenchSolution& proj = loop.controller().controller().projection();
+    const contact::WrenchResult& proj = loop.controller().controller().projection();
     double s_proj = sqrt_w.cwiseProduct(wp).norm(), s_mpc = s_proj;
     c = 0;
     for (int i = 0; i < set.size(); ++i) {

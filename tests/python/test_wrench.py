@@ -35,7 +35,7 @@ def test_weight_with_a_sideways_push_is_balanced_inside_the_cones():
     s = mcpc.solve_wrench(contacts, desired, point)
     assert s["converged"], s["status"]
     # Feasible: only the regularization's bias separates the resultant from the desired wrench
-    # (WrenchSolution::relative_residual < 1e-6).
+    # (WrenchResult::relative_residual < 1e-6).
     assert np.linalg.norm(s["resultant"] - desired) < 1e-6 * np.linalg.norm(desired)
     np.testing.assert_allclose(recompose(contacts, s, point), s["resultant"], atol=1e-9 * mg)
     for c, w in zip(contacts, s["contacts"]):

@@ -90,7 +90,8 @@ struct ContactWrench {
   Vector6d local = Vector6d::Zero();
 };
 
-struct WrenchSolution {
+/// The result of one ContactWrenchSolver::solve() (a solver's answer: XResult).
+struct WrenchResult {
   WrenchStatus status = WrenchStatus::kNoContact;
   int iterations = 0;
   double kkt_error = 0.0;  ///< NnlsResult::kkt_error of the assembled problem (0 without NNLS).
@@ -116,6 +117,9 @@ struct WrenchSolution {
   }
 };
 
+/// The name of WrenchResult before 0.2 (solvers return an XResult now).
+using WrenchSolution [[deprecated("use contact::WrenchResult")]] = WrenchResult;
+
 class ContactWrenchSolver {
  public:
   /// Throws std::invalid_argument naming the field on invalid parameters.
@@ -128,10 +132,13 @@ class ContactWrenchSolver {
   /// contact switch, each contact that stays (same limb and column count) starts from its own
   /// previous support and a new contact from all its columns, so a switch costs about the Newton
   /// steps of the contacts that changed, not a cold start (warm_started tells which happened).
-  const WrenchSolution& solve(const ContactSet& contacts, const Vector6d& desired_wrench,
-                              const Vector3d& moment_point) noexcept;
+  const WrenchResult& solve(const ContactSet& contacts, const Vector6d& desired_wrench,
+                            const Vector3d& moment_point) noexcept;
 
-  const WrenchSolution& solution() const noexcept { return solution_; }
+  /// The last solve's result (what solve() returned).
+  const WrenchResult& result() const noexcept { return result_; }
+  /// The name of result() before 0.2.
+  [[deprecated("use result()")]] const WrenchResult& solution() const noexcept { return result_; }
   const ContactWrenchSolverParams& params() const noexcept { return params_; }
   /// The next solve starts cold (no previous support, not even across a switch).
   void reset_warm_start() noexcept {
@@ -146,7 +153,7 @@ class ContactWrenchSolver {
   /// cycle's projection for the distribution at a contact switch), as if this solver had
   /// returned it: on the same contact set the solve is then warm. Ignored when `other` holds no
   /// solution or exceeds this solver's capacity. Only the path changes, not the solution.
-  void warm_start_from(const WrenchSolution& other) noexcept;
+  void warm_start_from(const WrenchResult& other) noexcept;
 
   /// The assembled problem of the last solve, for inspection and tests: rows
   /// [blockdiag(sqrt(S) L_i); sqrt(W) G], right-hand side [0; sqrt(W) w] (penalty rows first).
@@ -173,7 +180,7 @@ class ContactWrenchSolver {
   std::vector<double> column_scale_;  // 1 / sqrt(Contact::weight()) per contact of the solve
   int layout_size_ = -1;  // contacts of the previous solve's layout (-1: none to start from)
   Eigen::VectorXd seed_;  // a switch's warm start: the old solution on the new layout
-  WrenchSolution solution_;
+  WrenchResult result_;
 };
 
 /// Names that read like the paper: one instance for eq. (9-10), one for eq. (13-14).

@@ -210,8 +210,8 @@ class Controller {
   const ControllerOutput& output() const noexcept { return out_; }
   const ControllerParams& params() const noexcept { return params_; }
   const CentroidalPlanner& planner() const noexcept { return planner_; }
-  const contact::WrenchSolution& projection() const noexcept { return projector_.solution(); }
-  const contact::WrenchSolution& distribution() const noexcept { return distributor_.solution(); }
+  const contact::WrenchResult& projection() const noexcept { return projector_.result(); }
+  const contact::WrenchResult& distribution() const noexcept { return distributor_.result(); }
 
   /// Re-tune for a new mass [kg] (e.g. a picked-up load): planner gains and gravity terms.
   /// Not for the loop (Riccati solves). Throws std::invalid_argument on an invalid mass.
@@ -244,38 +244,38 @@ class Controller {
   PlannerOutput preview_stage(const CentroidalReferenceSource* references,
                               CentroidalPlanSource* plans) noexcept;
   /// Step 3: the projection of the plan (eq. 9-10); `projected` is its w-bar^p'.
-  const contact::WrenchSolution& projection_stage(const contact::ContactSet& contacts,
-                                                  const PlannerOutput& plan,
-                                                  Vector6d& projected) noexcept;
+  const contact::WrenchResult& projection_stage(const contact::ContactSet& contacts,
+                                                const PlannerOutput& plan,
+                                                Vector6d& projected) noexcept;
   /// Step 4: r^d integrated over the period with the projected wrench, or held (then
   /// `projected` is zeroed); `plan_infeasible` when the contacts cannot produce the plan.
-  CentroidalState desired_stage(const contact::WrenchSolution& proj, Vector6d& projected,
+  CentroidalState desired_stage(const contact::WrenchResult& proj, Vector6d& projected,
                                 bool& plan_infeasible) noexcept;
   /// Step 5: the centroidal feedback (eq. 11-12) with its integral term.
-  CentroidalFeedbackResult feedback_stage(const ControllerInput& in, const CentroidalState& r_d,
+  CentroidalFeedbackOutput feedback_stage(const ControllerInput& in, const CentroidalState& r_d,
                                           const Vector6d& projected) noexcept;
   /// Step 6: the distribution of the desired wrench over the contacts (eq. 13-14).
-  const contact::WrenchSolution& distribution_stage(const ControllerInput& in,
-                                                    const CentroidalState& r_d,
-                                                    const CentroidalFeedbackResult& fb,
-                                                    const contact::WrenchSolution& proj) noexcept;
+  const contact::WrenchResult& distribution_stage(const ControllerInput& in,
+                                                  const CentroidalState& r_d,
+                                                  const CentroidalFeedbackOutput& fb,
+                                                  const contact::WrenchResult& proj) noexcept;
   /// Step 7: the damping control of each limb (eq. 15-16) and the finiteness probe.
   DampedLimbs damping_stage(const ControllerInput& in, const CentroidalState& r_d,
-                            const CentroidalFeedbackResult& fb,
-                            const contact::WrenchSolution& dist) noexcept;
+                            const CentroidalFeedbackOutput& fb,
+                            const contact::WrenchResult& dist) noexcept;
   /// After a non-finite cycle: r^d, the integral term and the limb displacements as before it.
   void roll_back(const CentroidalPlanState& previous_desired, const Vector3d& previous_integral,
                  const std::array<Vector6d, kMaxLimbs>& previous_displacement) noexcept;
   /// Writes every stage's result to the output (all but its status and message).
-  void write_output(const PlannerOutput& plan, const contact::WrenchSolution& proj,
+  void write_output(const PlannerOutput& plan, const contact::WrenchResult& proj,
                     const Vector6d& projected, const CentroidalState& r_d,
-                    const CentroidalFeedbackResult& fb, const contact::WrenchSolution& dist,
+                    const CentroidalFeedbackOutput& fb, const contact::WrenchResult& dist,
                     const DampedLimbs& damped) noexcept;
   /// The first problem of the cycle in pipeline order, each with its own text; null: none.
   const char* first_problem(const ControllerInput& in, const PlannerOutput& plan,
-                            const contact::WrenchSolution& proj, bool plan_infeasible,
-                            const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
-                            const contact::WrenchSolution& dist,
+                            const contact::WrenchResult& proj, bool plan_infeasible,
+                            const CentroidalState& r_d, const CentroidalFeedbackOutput& fb,
+                            const contact::WrenchResult& dist,
                             DampingStatus damping_status) const noexcept;
 
   ControllerParams params_;

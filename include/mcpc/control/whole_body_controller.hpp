@@ -221,8 +221,8 @@ struct WholeBodyOutput {
   robot::IkResult ik;
   /// max_j |encoder_j - last command_j| of this cycle [rad].
   double max_joint_tracking_error = 0.0;
-  SensorCheck sensors;       ///< the validator's verdict on this cycle's reading
-  int bridged_readings = 0;  ///< rejected readings in a row bridged so far
+  SensorCheckResult sensors;  ///< the validator's verdict on this cycle's reading
+  int bridged_readings = 0;   ///< rejected readings in a row bridged so far
   WholeBodyStageTimes times;
 };
 

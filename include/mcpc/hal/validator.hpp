@@ -153,8 +153,9 @@ struct SensorValidatorParams {
   }
 };
 
-/// Result of one check. message() is a human-readable text in a fixed buffer.
-struct SensorCheck {
+/// Result of one check() (the answer to a question, not a per-cycle block's output: XResult).
+/// message() is a human-readable text in a fixed buffer.
+struct SensorCheckResult {
   SensorFault fault = SensorFault::kNone;
   int index = -1;  ///< joint or limb index for per-joint / per-limb faults, -1 otherwise
   std::array<char, 128> text{};
@@ -162,6 +163,9 @@ struct SensorCheck {
   bool ok() const noexcept { return fault == SensorFault::kNone; }
   const char* message() const noexcept { return text[0] != '\0' ? text.data() : "ok"; }
 };
+
+/// The name of SensorCheckResult before 0.2.
+using SensorCheck [[deprecated("use SensorCheckResult")]] = SensorCheckResult;
 
 /// Stateful validator (it remembers the last accepted stamp and IMU attitude).
 class SensorValidator {
@@ -175,10 +179,10 @@ class SensorValidator {
 
   /// Like check(r), and also that the readings are not stale with respect to the controller's
   /// clock `now` [s] (same clock as the stamps): |now - r.stamp| <= max_stamp_age.
-  SensorCheck check(const SensorReadings& r, double now) noexcept {
+  SensorCheckResult check(const SensorReadings& r, double now) noexcept {
     if (std::isfinite(r.stamp) && r.num_joints == layout_.num_joints &&
         r.num_limbs == layout_.num_limbs && !(std::abs(now - r.stamp) <= params_.max_stamp_age)) {
-      SensorCheck c;
+      SensorCheckResult c;
       return fail(c, SensorFault::kStampStale, -1, "stamp %.9g, now %.9g, age limit %g s", r.stamp,
                   now, params_.max_stamp_age);
     }
@@ -186,8 +190,8 @@ class SensorValidator {
   }
 
   /// Checks one cycle's readings; noexcept, no allocation.
-  SensorCheck check(const SensorReadings& r) noexcept {
-    SensorCheck c;
+  SensorCheckResult check(const SensorReadings& r) noexcept {
+    SensorCheckResult c;
     if (r.num_joints != layout_.num_joints || r.num_limbs != layout_.num_limbs) {
       return fail(c, SensorFault::kLayoutMismatch, -1, "joints %d (expected %d), limbs %d (%d)",
                   r.num_joints, layout_.num_joints, r.num_limbs, layout_.num_limbs);
@@ -302,9 +306,9 @@ class SensorValidator {
   /// see r's stamp once more (a controller reset on r may get the same reading in its first
   /// cycle). A driver clock that restarted (0 after 0.998) or a reference lost to bad stamps is
   /// recovered this way. noexcept, no allocation.
-  SensorCheck restart(const SensorReadings& r) noexcept {
+  SensorCheckResult restart(const SensorReadings& r) noexcept {
     reset();
-    const SensorCheck c = check(r);
+    const SensorCheckResult c = check(r);
     repeat_allowed_ = c.ok();
     return c;
   }
@@ -313,8 +317,8 @@ class SensorValidator {
 
  private:
   template <typename... Args>
-  static SensorCheck& fail(SensorCheck& c, SensorFault f, int index, const char* fmt,
-                           Args... args) noexcept {
+  static SensorCheckResult& fail(SensorCheckResult& c, SensorFault f, int index, const char* fmt,
+                                 Args... args) noexcept {
     c.fault = f;
     c.index = index;
     const int n = std::snprintf(c.text.data(), c.text.size(), "%s: ", to_string(f));

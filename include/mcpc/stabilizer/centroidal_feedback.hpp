@@ -86,12 +86,16 @@ constexpr const char* to_string(FeedbackStatus s) noexcept {
   return "unknown";
 }
 
-struct CentroidalFeedbackResult {
+struct CentroidalFeedbackOutput {
   FeedbackStatus status = FeedbackStatus::kOk;
   Vector6d delta_wrench = Vector6d::Zero();              ///< dw of eq. (11) [N; N m]
   Vector6d desired_resultant_wrench = Vector6d::Zero();  ///< w_bar^d of eq. (12) [N; N m]
   Vector3d orientation_error = Vector3d::Zero();         ///< log(R^d R^a^T) [rad], world
 };
+
+/// The name of CentroidalFeedbackOutput before 0.2 (per-cycle blocks return an XOutput now).
+using CentroidalFeedbackResult [[deprecated("use CentroidalFeedbackOutput")]] =
+    CentroidalFeedbackOutput;
 
 /// Stateless PD of eq. (11)-(12).
 class CentroidalFeedback {
@@ -104,9 +108,9 @@ class CentroidalFeedback {
   /// eq. (11)-(12). `desired` is r^d (from integrating the projected plan), `actual` is r^a (state
   /// estimate), `projected_resultant_wrench` is w_bar^p' of eq. (10). Only com, com_velocity,
   /// rotation and euler_rate (or angular_velocity) are read.
-  CentroidalFeedbackResult compute(const CentroidalState& desired, const CentroidalState& actual,
+  CentroidalFeedbackOutput compute(const CentroidalState& desired, const CentroidalState& actual,
                                    const Vector6d& projected_resultant_wrench) const noexcept {
-    CentroidalFeedbackResult out;
+    CentroidalFeedbackOutput out;
     const bool use_omega = params_.angular_damping == AngularDamping::kAngularVelocity;
     const Vector3d& rate_d = use_omega ? desired.angular_velocity : desired.euler_rate;
     const Vector3d& rate_a = use_omega ? actual.angular_velocity : actual.euler_rate;

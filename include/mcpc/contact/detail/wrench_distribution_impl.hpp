@@ -70,7 +70,7 @@ MCPC_INLINE const char* to_string(WrenchStatus status) noexcept {
   return "unknown";
 }
 
-MCPC_INLINE const ContactWrench* WrenchSolution::find(LimbId limb) const noexcept {
+MCPC_INLINE const ContactWrench* WrenchResult::find(LimbId limb) const noexcept {
   for (int i = 0; i < num_contacts; ++i) {
     if (contacts[static_cast<std::size_t>(i)].limb == limb) {
       return &contacts[static_cast<std::size_t>(i)];
@@ -100,29 +100,29 @@ MCPC_INLINE ContactWrenchSolver::ContactWrenchSolver(const ContactWrenchSolverPa
   layout_limb_.assign(static_cast<std::size_t>(params.max_contacts), 0);
   layout_cols_.assign(static_cast<std::size_t>(params.max_contacts), 0);
   column_scale_.assign(static_cast<std::size_t>(params.max_contacts), 1.0);
-  solution_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
-  solution_.lambda = Eigen::VectorXd::Zero(params.max_generators);
+  result_.contacts.resize(static_cast<std::size_t>(params.max_contacts));
+  result_.lambda = Eigen::VectorXd::Zero(params.max_generators);
   seed_ = Eigen::VectorXd::Zero(params.max_generators);
 }
 
 MCPC_INLINE void ContactWrenchSolver::zero_contact_wrench(WrenchStatus status) noexcept {
-  solution_.status = status;
-  solution_.iterations = 0;
-  solution_.kkt_error = 0.0;
-  solution_.warm_started = false;
-  solution_.resultant.setZero();
-  solution_.residual = solution_.desired;
-  solution_.relative_residual = solution_.desired.isZero(0.0) ? 0.0 : 1.0;
-  for (int i = 0; i < solution_.num_contacts; ++i) {
-    ContactWrench& cw = solution_.contacts[static_cast<std::size_t>(i)];
+  result_.status = status;
+  result_.iterations = 0;
+  result_.kkt_error = 0.0;
+  result_.warm_started = false;
+  result_.resultant.setZero();
+  result_.residual = result_.desired;
+  result_.relative_residual = result_.desired.isZero(0.0) ? 0.0 : 1.0;
+  for (int i = 0; i < result_.num_contacts; ++i) {
+    ContactWrench& cw = result_.contacts[static_cast<std::size_t>(i)];
     cw.world.setZero();
     cw.local.setZero();
   }
-  solution_.lambda.head(solution_.num_columns).setZero();
+  result_.lambda.head(result_.num_columns).setZero();
 }
 
 MCPC_INLINE Eigen::MatrixXd ContactWrenchSolver::last_matrix() const {
-  const int n = solution_.num_columns;
+  const int n = result_.num_columns;
   if (transposed_) return a_.topRows(n).transpose();
   return a_.topLeftCorner(rows_, n);
 }
@@ -137,7 +137,7 @@ MCPC_INLINE bool ContactWrenchSolver::same_layout(const ContactSet& contacts) co
   return true;
 }
 
-MCPC_INLINE void ContactWrenchSolver::warm_start_from(const WrenchSolution& other) noexcept {
+MCPC_INLINE void ContactWrenchSolver::warm_start_from(const WrenchResult& other) noexcept {
   const int nc = other.num_contacts;
   const int n = other.num_columns;
   if (nc <= 0 || n <= 0 || nc > params_.max_contacts || n > params_.max_generators ||
@@ -151,14 +151,14 @@ MCPC_INLINE void ContactWrenchSolver::warm_start_from(const WrenchSolution& othe
   }
   layout_size_ = nc;
   // The solution's lambda has the support of the NNLS's variables (the weight scaling is > 0).
-  solution_.lambda.head(n) = other.lambda.head(n);
+  result_.lambda.head(n) = other.lambda.head(n);
   nnls_.set_warm_start(other.lambda.head(n));
 }
 
-MCPC_INLINE const WrenchSolution& ContactWrenchSolver::solve(
-    const ContactSet& contacts, const Vector6d& desired_wrench,
-    const Vector3d& moment_point) noexcept {
-  WrenchSolution& sol = solution_;
+MCPC_INLINE const WrenchResult& ContactWrenchSolver::solve(const ContactSet& contacts,
+                                                           const Vector6d& desired_wrench,
+                                                           const Vector3d& moment_point) noexcept {
+  WrenchResult& sol = result_;
   sol.desired = desired_wrench;
   sol.moment_point = moment_point;
   const int nc = contacts.size();

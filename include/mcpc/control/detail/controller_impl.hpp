@@ -262,7 +262,7 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   const Clock::time_point t_plan = Clock::now();
   // 3. Projection about c^p.
   Vector6d projected;
-  const contact::WrenchSolution& proj = projection_stage(*in.contacts, plan, projected);
+  const contact::WrenchResult& proj = projection_stage(*in.contacts, plan, projected);
   const Clock::time_point t_proj = Clock::now();
   // 4. r^d and 5. centroidal feedback. The state before them is what a cycle with a non-finite
   // result rolls back to (below).
@@ -270,10 +270,10 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   const Vector3d previous_integral = com_integral_;
   bool plan_infeasible = false;
   const CentroidalState r_d = desired_stage(proj, projected, plan_infeasible);
-  const CentroidalFeedbackResult fb = feedback_stage(in, r_d, projected);
+  const CentroidalFeedbackOutput fb = feedback_stage(in, r_d, projected);
   const Clock::time_point t_fb = Clock::now();
   // 6. Distribution about c^a (or c^d).
-  const contact::WrenchSolution& dist = distribution_stage(in, r_d, fb, proj);
+  const contact::WrenchResult& dist = distribution_stage(in, r_d, fb, proj);
   const Clock::time_point t_dist = Clock::now();
   // 7. Damping control per limb.
   const DampedLimbs damped = damping_stage(in, r_d, fb, dist);
@@ -314,17 +314,17 @@ MCPC_ALWAYS_INLINE PlannerOutput Controller::preview_stage(
                                : plans->plan(out_.time, params_.planner.control_dt, desired_);
 }
 
-MCPC_ALWAYS_INLINE const contact::WrenchSolution& Controller::projection_stage(
+MCPC_ALWAYS_INLINE const contact::WrenchResult& Controller::projection_stage(
     const contact::ContactSet& contacts, const PlannerOutput& plan, Vector6d& projected) noexcept {
   // Projection, eq. (9)-(10), about c^p: w-bar^p' = G lambda - [m g; 0].
-  const contact::WrenchSolution& proj =
+  const contact::WrenchResult& proj =
       projector_.solve(contacts, plan.contact_wrench, plan.planned.com);
   projected = proj.resultant;
   projected(2) -= params_.planner.mass * kGravity;
   return proj;
 }
 
-MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::WrenchSolution& proj,
+MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::WrenchResult& proj,
                                                              Vector6d& projected,
                                                              bool& plan_infeasible) noexcept {
   // r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
@@ -361,10 +361,10 @@ MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::Wren
                                      desired_.euler_rate);
 }
 
-MCPC_ALWAYS_INLINE CentroidalFeedbackResult Controller::feedback_stage(
+MCPC_ALWAYS_INLINE CentroidalFeedbackOutput Controller::feedback_stage(
     const ControllerInput& in, const CentroidalState& r_d, const Vector6d& projected) noexcept {
   // Centroidal feedback, eq. (11)-(12).
-  CentroidalFeedbackResult fb;
+  CentroidalFeedbackOutput fb;
   if (params_.feedback_enabled) {
     fb = feedback_.compute(r_d, in.actual, projected);
     if (fb.status == FeedbackStatus::kOk) {
@@ -381,9 +381,9 @@ MCPC_ALWAYS_INLINE CentroidalFeedbackResult Controller::feedback_stage(
   return fb;
 }
 
-MCPC_ALWAYS_INLINE const contact::WrenchSolution& Controller::distribution_stage(
-    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
-    const contact::WrenchSolution& proj) noexcept {
+MCPC_ALWAYS_INLINE const contact::WrenchResult& Controller::distribution_stage(
+    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackOutput& fb,
+    const contact::WrenchResult& proj) noexcept {
   // Distribution, eq. (13)-(14), about c^a (or c^d).
   const contact::ContactSet& contacts = *in.contacts;
   const Vector3d point = params_.distribute_about_actual_com ? in.actual.com : r_d.com;
@@ -397,8 +397,8 @@ MCPC_ALWAYS_INLINE const contact::WrenchSolution& Controller::distribution_stage
 }
 
 MCPC_ALWAYS_INLINE Controller::DampedLimbs Controller::damping_stage(
-    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
-    const contact::WrenchSolution& dist) noexcept {
+    const ControllerInput& in, const CentroidalState& r_d, const CentroidalFeedbackOutput& fb,
+    const contact::WrenchResult& dist) noexcept {
   // Damping control, eq. (15)-(16), per limb in its desired limb-end frame.
   const contact::ContactSet& contacts = *in.contacts;
   const int num_limbs = params_.damping.num_limbs;
@@ -458,9 +458,9 @@ MCPC_ALWAYS_INLINE void Controller::roll_back(
 }
 
 MCPC_ALWAYS_INLINE void Controller::write_output(
-    const PlannerOutput& plan, const contact::WrenchSolution& proj, const Vector6d& projected,
-    const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
-    const contact::WrenchSolution& dist, const DampedLimbs& damped) noexcept {
+    const PlannerOutput& plan, const contact::WrenchResult& proj, const Vector6d& projected,
+    const CentroidalState& r_d, const CentroidalFeedbackOutput& fb,
+    const contact::WrenchResult& dist, const DampedLimbs& damped) noexcept {
   for (int l = 0; l < params_.damping.num_limbs; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     ControllerLimbOutput& lo = out_.limbs[li];
@@ -490,9 +490,9 @@ MCPC_ALWAYS_INLINE void Controller::write_output(
 }
 
 MCPC_ALWAYS_INLINE const char* Controller::first_problem(
-    const ControllerInput& in, const PlannerOutput& plan, const contact::WrenchSolution& proj,
-    bool plan_infeasible, const CentroidalState& r_d, const CentroidalFeedbackResult& fb,
-    const contact::WrenchSolution& dist, DampingStatus damping_status) const noexcept {
+    const ControllerInput& in, const PlannerOutput& plan, const contact::WrenchResult& proj,
+    bool plan_infeasible, const CentroidalState& r_d, const CentroidalFeedbackOutput& fb,
+    const contact::WrenchResult& dist, DampingStatus damping_status) const noexcept {
   using contact::WrenchStatus;
   // r^a against r^d (ControllerParams::max_com_divergence, max_attitude_divergence): the
   // estimate of a robot that is falling, or whose encoders or IMU are off, is not a kOk cycle
