@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     while (planner.needs_reference())
       planner.push_reference(reference(planner.next_reference_time()));
     const auto t0 = std::chrono::steady_clock::now();
-    const mcpc::PlannerOutput out = planner.step();
+    const mcpc::PlannerOutput& out = planner.update();
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     worst_us = std::max(worst_us, us);

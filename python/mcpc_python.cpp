@@ -181,7 +181,7 @@ py::dict plan(const Array& reference_com, int steps, const Array& initial_com,
       r.euler = euler_ref[static_cast<std::size_t>(row)];
       planner.push_reference(r);
     }
-    const mcpc::PlannerOutput out = planner.step();
+    const mcpc::PlannerOutput& out = planner.update();
     t.mutable_data()[k] = out.time;
     put_row(com, k, out.planned.com);
     put_row(com_vel, k, out.planned.com_vel);

@@ -61,7 +61,7 @@ void planner_step(benchmark::State& state, double control_dt, bool wrench_refere
       if (wrench_reference) r.wrench(0) = 1.0;
       planner.push_reference(r);
     }
-    auto out = planner.step();
+    const mcpc::PlannerOutput& out = planner.update();
     benchmark::DoNotOptimize(out);
     if (++k == 100000) {  // keep the plan in a bounded region
       state.PauseTiming();

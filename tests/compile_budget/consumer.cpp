@@ -70,7 +70,7 @@ int main() {
   for (int k = 0; k < 4000; ++k) {
     while (planner.needs_reference())
       planner.push_reference(ref);
-    out = planner.step();
+    out = planner.update();
   }
   mcpc::contact::ContactSet one(2);
   one.add(sole(mcpc::to_index(mcpc::Limb::kLeftFoot), 0.0));

@@ -45,7 +45,7 @@ int main() {
   for (int k = 0; k < 4000; ++k) {
     while (planner.needs_reference())
       planner.push_reference(ref);
-    out = planner.step();
+    out = planner.update();
   }
   mcpc::contact::SurfaceContactParams one_sole;
   one_sole.vertices = {{-0.1, -0.07, 0}, {0.14, -0.07, 0}, {0.14, 0.07, 0}, {-0.1, 0.07, 0}};

@@ -27,7 +27,7 @@ double planned_com_x(int steps) {
   for (int k = 0; k < steps; ++k) {
     while (planner.needs_reference())
       planner.push_reference(ref);
-    out = planner.step();
+    out = planner.update();
   }
   return out.planned.com.x();
 }

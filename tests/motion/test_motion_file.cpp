@@ -664,7 +664,7 @@ TEST(MotionFile, WalkFlatPlannedZmpStaysInTheSupportRegion) {
   double worst = 1e9;
   while (planner.time() < m.sequence.end_time()) {
     fill_references(planner, tl);
-    const mcpc::PlannerOutput out = planner.step();
+    const mcpc::PlannerOutput out = planner.update();
     const mcpc::CentroidalPlanState& p = out.planned;
     const double k = p.com.z() / (p.com_acc.z() + mcpc::kGravity);
     const double zx = p.com.x() - k * p.com_acc.x(), zy = p.com.y() - k * p.com_acc.y();

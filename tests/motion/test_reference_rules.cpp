@@ -169,7 +169,7 @@ TEST(ReferenceRules, SamplesAllocateNothingAndFillThePlanner) {
     fill_references(planner, tl);  // the whole first horizon
     for (int k = 0; k < 1500; ++k) {
       fill_references(planner, tl);
-      sink += planner.step().planned.com.y();
+      sink += planner.update().planned.com.y();
     }
     EXPECT_EQ(scope.count(), 0u);
   }

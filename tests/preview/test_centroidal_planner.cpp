@@ -30,7 +30,7 @@ std::vector<PlannerOutput> run(CentroidalPlanner& planner, const CentroidalPlanS
   for (int k = 0; k < steps; ++k) {
     while (planner.needs_reference())
       planner.push_reference(ref(planner.next_reference_time()));
-    out.push_back(planner.step());
+    out.push_back(planner.update());
     EXPECT_EQ(out.back().status, PlannerStatus::kOk);
   }
   return out;
@@ -277,7 +277,7 @@ TEST(CentroidalPlanner, MatchesGenericPreviewController) {
       planner.push_reference(ref(planner.next_reference_time()));
     const CentroidalPlanState x = planner.state();
     const double t = planner.time();
-    const PlannerOutput o = planner.step();
+    const PlannerOutput o = planner.update();
     for (int a = 0; a < 6; ++a) {
       const auto& c = planner.axis_controller(a);
       const auto refs = grid_references(ref, t, a, p);
@@ -309,7 +309,7 @@ TEST(CentroidalPlanner, WrenchPulseInsideTheWindowIsNotSkipped) {
       planner.push_reference(ref(planner.next_reference_time()));
     const CentroidalPlanState x = planner.state();
     const double t = planner.time();
-    const PlannerOutput o = planner.step();
+    const PlannerOutput o = planner.update();
     for (int a = 0; a < 6; ++a) {
       const auto refs = grid_references(ref, t, a, p);
       const Eigen::Vector3d xa = axis_state(x, a);
@@ -460,7 +460,7 @@ TEST(CentroidalPlanner, OffGridMatchesGenericControllerWithInterpolatedReference
     const CentroidalPlanState x = planner.state();
     const double pos = k * p.control_dt / p.horizon_dt;
     const double g = std::floor(pos + 1e-9), s = pos - g < 1e-9 ? 0.0 : pos - g;
-    const PlannerOutput o = planner.step();
+    const PlannerOutput o = planner.update();
     for (int a = 0; a < 6; ++a) {
       mcpc::PreviewController<3, 1, 2>::References refs(2, p.horizon_steps);
       for (int i = 1; i <= p.horizon_steps; ++i) {
@@ -496,14 +496,14 @@ TEST(CentroidalPlanner, NonFiniteReferenceIsReplaced) {
     b.push_reference(good);
     ++pushes;
   }
-  const PlannerOutput oa = a.step(), ob = b.step();
+  const PlannerOutput oa = a.update(), ob = b.update();
   EXPECT_EQ(oa.status, PlannerStatus::kInvalidReference);
   EXPECT_EQ(ob.status, PlannerStatus::kOk);
   EXPECT_EQ(oa.jerk, ob.jerk);
   EXPECT_TRUE(oa.planned.com.allFinite());
   while (a.needs_reference())
     a.push_reference(good);
-  EXPECT_EQ(a.step().status, PlannerStatus::kOk);
+  EXPECT_EQ(a.update().status, PlannerStatus::kOk);
 }
 
 // A planner reset with a non-finite state or start time is refused and changes nothing.
@@ -531,7 +531,7 @@ TEST(CentroidalPlanner, InvalidReferenceIsReportedWhileTheNewestSampleIsASubstit
   for (int k = 0; k < 100; ++k) {
     while (planner.needs_reference())
       planner.push_reference(bad);
-    EXPECT_EQ(planner.step().status, PlannerStatus::kInvalidReference) << k;
+    EXPECT_EQ(planner.update().status, PlannerStatus::kInvalidReference) << k;
   }
   CentroidalReference good;
   good.com = Vector3d(0.0, 0.0, 0.95);
@@ -539,7 +539,7 @@ TEST(CentroidalPlanner, InvalidReferenceIsReportedWhileTheNewestSampleIsASubstit
   for (int k = 0; k < 10; ++k) {
     while (planner.needs_reference())
       planner.push_reference(good);
-    ok += planner.step().status == PlannerStatus::kOk;
+    ok += planner.update().status == PlannerStatus::kOk;
   }
   // Once a valid sample is the newest, every step is ok: the first step that pulls one (within
   // ceil(5 / 2) = 3 steps) and all after it.
@@ -582,7 +582,7 @@ TEST(CentroidalPlanner, OverflowingReferencesNeverGiveANonFinitePlan) {
       for (int k = 0; k < 3 * n_h; ++k) {
         while (planner.needs_reference())  // huge samples until 0.25 s, then good ones
           planner.push_reference(planner.next_reference_time() < 0.25 ? huge : good);
-        const PlannerOutput o = planner.step();
+        const PlannerOutput o = planner.update();
         ASSERT_TRUE(finite(o)) << k;
         const CentroidalPlanState& x = o.planned;
         ASSERT_LE(std::max({(x.com - c0).cwiseAbs().maxCoeff(), x.com_vel.cwiseAbs().maxCoeff(),
@@ -622,7 +622,7 @@ TEST(CentroidalPlanner, AStepLeavingThePlanRangeIsNotTaken) {
   planner.set_state(s);
   while (planner.needs_reference())
     planner.push_reference(good);
-  const PlannerOutput o = planner.step();
+  const PlannerOutput o = planner.update();
   EXPECT_EQ(o.status, PlannerStatus::kOutOfRange);
   EXPECT_EQ(o.planned.com_vel, s.com_vel);
   EXPECT_TRUE(o.contact_wrench.allFinite() && o.jerk.allFinite());
@@ -636,14 +636,14 @@ TEST(CentroidalPlanner, StarvedReferenceHoldsTheNewestSample) {
   CentroidalPlanner planner;
   planner.reset(standing(Vector3d(0.5, 0.2, 0.9)));
   // Nothing pushed: the plan holds the current state and says so.
-  PlannerOutput o = planner.step();
+  PlannerOutput o = planner.update();
   EXPECT_EQ(o.status, PlannerStatus::kReferenceStarved);
   EXPECT_LT((o.planned.com - Vector3d(0.5, 0.2, 0.9)).norm(), 1e-12);
   // Filled up: no more pushes accepted until the window moves.
   while (planner.needs_reference())
     EXPECT_TRUE(planner.push_reference({}));
   EXPECT_FALSE(planner.push_reference({}));
-  EXPECT_EQ(planner.step().status, PlannerStatus::kOk);
+  EXPECT_EQ(planner.update().status, PlannerStatus::kOk);
 }
 
 TEST(CentroidalPlanner, SetMassRecomputesTheGains) {
@@ -676,7 +676,7 @@ std::vector<mcpc::Vector6d> more_jerks(CentroidalPlanner& planner, int steps) {
   for (int k = 0; k < steps; ++k) {
     while (planner.needs_reference())
       planner.push_reference(ref(planner.next_reference_time()));
-    out.push_back(planner.step().jerk);
+    out.push_back(planner.update().jerk);
   }
   return out;
 }
@@ -720,8 +720,8 @@ TEST(CentroidalPlanner, RetuneInsideAHorizonIntervalDropsTheSumsOfTheOldGains) {
   }
 }
 
-// set_mass() and set_inertia() must re-tune what step() runs on, not only the axis controllers:
-// step() reads its own copies of K and F. After the call the planner must plan exactly as one
+// set_mass() and set_inertia() must re-tune what update() runs on, not only the axis controllers:
+// update() reads its own copies of K and F. After the call the planner must plan exactly as one
 // built with the new values: the same gains and references go through the same operations, so
 // the jerks are equal to the last bit. Checked with and without reused feed-forward sums, mass
 // and inertia separately.
@@ -756,7 +756,7 @@ TEST(CentroidalPlanner, SetMassAndSetInertiaRetuneWhatStepUses) {
 }
 
 // A ring filled only part of the way (the caller fell behind in the middle of the horizon):
-// step() fills the rest with the newest sample pushed, and says so. Its jerk is then exactly
+// update() fills the rest with the newest sample pushed, and says so. Its jerk is then exactly
 // that of a planner whose caller pushed that sample for every missing position.
 TEST(CentroidalPlanner, PartFilledRingHoldsTheNewestSample) {
   CentroidalPlanner starved, fed;
@@ -777,7 +777,7 @@ TEST(CentroidalPlanner, PartFilledRingHoldsTheNewestSample) {
   }
   while (fed.needs_reference())
     fed.push_reference(newest);
-  const PlannerOutput s = starved.step(), f = fed.step();
+  const PlannerOutput s = starved.update(), f = fed.update();
   EXPECT_EQ(s.status, PlannerStatus::kReferenceStarved);
   EXPECT_EQ(f.status, PlannerStatus::kOk);
   EXPECT_EQ(s.jerk, f.jerk);
@@ -790,7 +790,7 @@ TEST(CentroidalPlanner, PartFilledRingHoldsTheNewestSample) {
     held.push_reference(ramp(held.next_reference_time()));
   while (held.needs_reference())
     held.push_reference(CentroidalReference{c0, Vector3d::Zero(), mcpc::Vector6d::Zero()});
-  EXPECT_GT((held.step().jerk - f.jerk).norm(), 1.0);
+  EXPECT_GT((held.update().jerk - f.jerk).norm(), 1.0);
 }
 
 TEST(CentroidalPlanner, StepAndPushAllocateNothing) {
@@ -804,7 +804,7 @@ TEST(CentroidalPlanner, StepAndPushAllocateNothing) {
   for (int k = 0; k < 2000; ++k) {
     while (planner.needs_reference())
       planner.push_reference(r);
-    sink += planner.step().planned.com.x();
+    sink += planner.update().planned.com.x();
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));

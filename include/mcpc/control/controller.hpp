@@ -241,8 +241,8 @@ class Controller {
     bool finite = false;  // every value the output carries is finite
   };
   /// Step 2: the preview planner's step (eq. 5), or the plan source's plan from r^d.
-  PlannerOutput preview_stage(const CentroidalReferenceSource* references,
-                              CentroidalPlanSource* plans) noexcept;
+  const PlannerOutput& preview_stage(const CentroidalReferenceSource* references,
+                                     CentroidalPlanSource* plans) noexcept;
   /// Step 3: the projection of the plan (eq. 9-10); `projected` is its w-bar^p'.
   const contact::WrenchResult& projection_stage(const contact::ContactSet& contacts,
                                                 const PlannerOutput& plan,
@@ -286,7 +286,8 @@ class Controller {
   DampingControl damping_;
   DampingInput damping_in_;
   DampingOutput damping_out_;
-  CentroidalPlanState desired_;               // r^d with its (projected) acceleration
+  PlannerOutput source_plan_;    // the plan source's plan of the cycle (update() with plans)
+  CentroidalPlanState desired_;  // r^d with its (projected) acceleration
   Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]
   ControllerOutput out_;
   bool initialized_ = false;

@@ -147,24 +147,31 @@ class CentroidalPlanner {
   /// `initial` other than its CoM is beyond kMaxPlanMagnitude.
   bool reset(const CentroidalPlanState& initial, double t0 = 0.0) noexcept;
 
-  /// True while the ring lacks a sample the next step() will look at.
+  /// True while the ring lacks a sample the next update() will look at.
   bool needs_reference() const noexcept { return next_index_ <= window_last_index(); }
   /// Time [s] of the sample push_reference() expects next.
   double next_reference_time() const noexcept { return t0_ + next_index_ * params_.horizon_dt; }
   /// Appends the sample for next_reference_time(). Returns false (and ignores the sample) when
   /// the ring is already full up to the horizon's end. A non-finite sample (or one with an entry
   /// beyond kMaxPlanMagnitude, relative to the anchor for the CoM) is replaced by the
-  /// newest valid one (the current plan if there is none), false is returned and step() reports
+  /// newest valid one (the current plan if there is none), false is returned and update() reports
   /// kInvalidReference until a valid sample is pushed after it, so one bad sample can neither
   /// poison the horizon nor stall the caller's push loop, and a source that keeps returning bad
   /// samples is flagged on every cycle, not only on those that pull a sample. noexcept, no
   /// allocation.
   bool push_reference(const CentroidalReference& ref) noexcept;
 
-  /// One control period: jerk from eq. (5) per axis, exact integration over control_dt.
+  /// One control period: jerk from eq. (5) per axis, exact integration over control_dt; the
+  /// output is also kept in output(). Its input is the reference ring (push_reference()).
   /// noexcept, no allocation, bounded time (12 to 24 dot products of length N_h). Never returns
   /// a plan that is non-finite or beyond kMaxPlanMagnitude (kOutOfRange).
-  PlannerOutput step() noexcept;
+  const PlannerOutput& update() noexcept;
+  /// The output of the last update() (a default PlannerOutput before the first).
+  const PlannerOutput& output() const noexcept { return out_; }
+  /// update() before 0.2 (the same period; the output returned as a copy).
+  [[deprecated("use const PlannerOutput& update()")]] PlannerOutput step() noexcept {
+    return update();
+  }
 
   /// Replaces the planned state (e.g. with r^d integrated from the projected wrench, eq. 10).
   void set_state(const CentroidalPlanState& s) noexcept;
@@ -233,8 +240,9 @@ class CentroidalPlanner {
   long k_ = 0;
   Eigen::Index next_index_ = 1;
   Eigen::Index last_nonzero_wrench_ = -1;  // newest sample index with a nonzero wrench
-  bool invalid_since_step_ = false;        // a non-finite sample was replaced since step()
+  bool invalid_since_step_ = false;        // a non-finite sample was replaced since update()
   bool newest_substituted_ = false;        // the newest sample in the ring is such a substitute
+  PlannerOutput out_;                      // the last update()'s
   CentroidalReference hold_sample() const noexcept;
 };
 

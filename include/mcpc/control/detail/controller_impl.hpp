@@ -258,7 +258,7 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   if (references != nullptr) pull_references(*references);
   const Clock::time_point t_ref = Clock::now();
   // 2. Preview control: r^p and w^p.
-  const PlannerOutput plan = preview_stage(references, plans);
+  const PlannerOutput& plan = preview_stage(references, plans);
   const Clock::time_point t_plan = Clock::now();
   // 3. Projection about c^p.
   Vector6d projected;
@@ -306,12 +306,13 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   return out_;
 }
 
-MCPC_ALWAYS_INLINE PlannerOutput Controller::preview_stage(
+MCPC_ALWAYS_INLINE const PlannerOutput& Controller::preview_stage(
     const CentroidalReferenceSource* references, CentroidalPlanSource* plans) noexcept {
   // Preview control, eq. (5): r^p and w^p (moment about c^p); or the plan source's plan from r^d
   // over this period.
-  return references != nullptr ? planner_.step()
-                               : plans->plan(out_.time, params_.planner.control_dt, desired_);
+  if (references != nullptr) return planner_.update();
+  source_plan_ = plans->plan(out_.time, params_.planner.control_dt, desired_);
+  return source_plan_;
 }
 
 MCPC_ALWAYS_INLINE const contact::WrenchResult& Controller::projection_stage(

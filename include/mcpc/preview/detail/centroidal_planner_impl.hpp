@@ -286,8 +286,9 @@ MCPC_INLINE Vector6d CentroidalPlanner::feedforward(WindowSums& sums, int first_
   return (1.0 - s) * sums.d0 + s * sums.d1;
 }
 
-MCPC_INLINE PlannerOutput CentroidalPlanner::step() noexcept {
-  PlannerOutput out;
+MCPC_INLINE const PlannerOutput& CentroidalPlanner::update() noexcept {
+  PlannerOutput& out = out_;  // every field is written below
+  out.status = PlannerStatus::kOk;
   if (needs_reference()) {
     // Hold the newest sample (or the current plan if there is none) rather than read stale data.
     out.status = PlannerStatus::kReferenceStarved;
