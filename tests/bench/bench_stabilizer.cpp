@@ -10,17 +10,17 @@
 namespace {
 
 void BM_CentroidalFeedback(benchmark::State& state) {
-  const mcpc::CentroidalFeedback fb(mcpc::CentroidalFeedbackParams::ladder());
+  mcpc::CentroidalFeedback fb(mcpc::CentroidalFeedbackParams::ladder());
   mcpc::CentroidalState d = mcpc::CentroidalState::from_euler(
       mcpc::Vector3d(0.0, 0.0, 0.9), mcpc::Vector3d(0.1, 0.0, 0.0), mcpc::Vector3d(0.01, 0.02, 0.3),
       mcpc::Vector3d(0.0, 0.1, 0.0));
   const mcpc::CentroidalState a = mcpc::CentroidalState::from_euler(
       mcpc::Vector3d(0.01, 0.0, 0.88), mcpc::Vector3d(0.05, 0.01, 0.0),
       mcpc::Vector3d(0.0, 0.03, 0.29), mcpc::Vector3d(0.01, 0.0, 0.0));
-  mcpc::Vector6d wp = mcpc::Vector6d::Zero();
+  mcpc::CentroidalFeedbackInput in{d, a, mcpc::Vector6d::Zero()};
   for (auto _ : state) {
-    benchmark::DoNotOptimize(d);
-    const auto r = fb.compute(d, a, wp);
+    benchmark::DoNotOptimize(in);
+    const mcpc::CentroidalFeedbackOutput& r = fb.update(in);
     benchmark::DoNotOptimize(r);
   }
 }
@@ -39,10 +39,9 @@ void BM_DampingControl(benchmark::State& state) {
     l.measured_wrench << 5.0, -3.0, 300.0, 2.0, -1.0, 0.5;
     l.desired_wrench << 0.0, 0.0, 280.0, 0.0, 0.0, 0.0;
   }
-  mcpc::DampingOutput out;
   for (auto _ : state) {
     benchmark::DoNotOptimize(in);
-    dc.update(in, out);
+    const mcpc::DampingOutput& out = dc.update(in);
     benchmark::DoNotOptimize(out);
   }
 }

@@ -24,15 +24,15 @@ namespace so3 = mcpc::so3;
 
 namespace {
 // Runs `seconds` of standing balance towards `desired`; returns the final true state.
-CentroidalState run(CentroidalPlant& plant, const CentroidalFeedback& fb,
-                    const CentroidalState& desired, double nominal_mass, double seconds) {
+CentroidalState run(CentroidalPlant& plant, CentroidalFeedback& fb, const CentroidalState& desired,
+                    double nominal_mass, double seconds) {
   const double dt = 0.002;
   const Vector3d feet[2] = {Vector3d(0.0, 0.1, 0.0), Vector3d(0.0, -0.1, 0.0)};
   const int steps = static_cast<int>(std::lround(seconds / dt));
   for (int k = 0; k < steps; ++k) {
     const CentroidalState& actual = plant.measured_state();
     // Static target: the projected planned resultant wrench w_bar^p' is zero.
-    const auto r = fb.compute(desired, actual, Vector6d::Zero());
+    const auto& r = fb.update({desired, actual, Vector6d::Zero()});
     // Resultant -> contact wrench with c^a as in eq. (13): f = f_bar + m g, moment about the CoM
     // n_bar (eq. 2b).
     const Vector3d f = r.desired_resultant_wrench.head<3>() + nominal_mass * mcpc::gravity_up();
@@ -66,7 +66,7 @@ TEST(ClosedLoop, SettlesAtTheSteadyStatePredictedByTheMassError) {
     plant.reset(s0);
     CentroidalFeedbackParams fp = CentroidalFeedbackParams::ladder();
     fp.angular_damping = mode;
-    const CentroidalFeedback fb(fp);
+    CentroidalFeedback fb(fp);
     const CentroidalState desired = CentroidalState::from_euler(
         Vector3d(0.0, 0.0, 0.9), Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero());
     const CentroidalState end = run(plant, fb, desired, pp.mass, 10.0);
@@ -93,7 +93,7 @@ TEST(ClosedLoop, StaysStableWithRealisticErrors) {
   s0.com = Vector3d(0.0, 0.0, 0.9);
   plant.reset(s0);
   const CentroidalFeedbackParams fp = CentroidalFeedbackParams::ladder();
-  const CentroidalFeedback fb(fp);
+  CentroidalFeedback fb(fp);
   const CentroidalState desired = s0;
   run(plant, fb, desired, pp.mass, 5.0);  // settle
   const double sag = 0.1 * pp.mass * mcpc::kGravity / fp.kp(2);
@@ -138,13 +138,13 @@ AttitudeRun regulate_attitude(double pitch, mcpc::AngularDamping mode) {
   plant.reset(s0);
   CentroidalFeedbackParams fp = CentroidalFeedbackParams::ladder();
   fp.angular_damping = mode;
-  const CentroidalFeedback fb(fp);
+  CentroidalFeedback fb(fp);
   const CentroidalState d = CentroidalState::from_euler(
       Vector3d(0.0, 0.0, 0.9), Vector3d::Zero(), Vector3d(0.0, pitch, 0.0), Vector3d::Zero());
   AttitudeRun out;
   for (int k = 0; k < 2500; ++k) {
     const CentroidalState& a = plant.measured_state();
-    const auto r = fb.compute(d, a, Vector6d::Zero());
+    const auto& r = fb.update({d, a, Vector6d::Zero()});
     mcpc::test::keep_max(out.max_moment, r.delta_wrench.tail<3>().norm());
     mcpc::LimbWrenchCommand c;
     c.active = true;

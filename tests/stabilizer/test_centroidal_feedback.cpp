@@ -39,9 +39,9 @@ TEST(CentroidalFeedback, LinearPartHandComputed) {
   a.com_velocity = Vector3d(0.0, 0.0, 0.0);
   a.rotation = so3::exp(Vector3d(0.0, 0.0, 0.3));  // ignored: angular gains are zero
   a.euler_rate = Vector3d(1.0, 2.0, 3.0);
-  const CentroidalFeedback fb;
+  CentroidalFeedback fb;
   const Vector6d wp = v6(1.0, 2.0, 1030.0, 0.5, -0.5, 0.0);
-  const auto r = fb.compute(d, a, wp);
+  const auto r = fb.update({d, a, wp});
   ASSERT_EQ(r.status, mcpc::FeedbackStatus::kOk);
   // 2000 * (0.01, -0.02, 0.03) + 666 * (0.1, 0, -0.2) = (86.6, -40, -73.2)
   const Vector6d expected_dw = v6(86.6, -40.0, -73.2, 0.0, 0.0, 0.0);
@@ -53,8 +53,8 @@ TEST(CentroidalFeedback, LinearPartHandComputed) {
 TEST(CentroidalFeedback, SingleAxisRotationError) {
   CentroidalState d, a;
   a.rotation = so3::from_euler_zyx(Vector3d(0.0, 0.0, 0.1));
-  const CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
-  const auto r = fb.compute(d, a, Vector6d::Zero());
+  CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
+  const auto r = fb.update({d, a, Vector6d::Zero()});
   EXPECT_LT((r.orientation_error - Vector3d(0.0, 0.0, -0.1)).norm(), 1e-14);
   EXPECT_NEAR(r.delta_wrench[5], -100.0, 1e-11);  // 1000 * (-0.1): turns the body back
   EXPECT_NEAR(r.delta_wrench.head<5>().norm(), 0.0, 1e-11);
@@ -70,8 +70,8 @@ TEST(CentroidalFeedback, GeneralRotationErrorAndEulerRateDamping) {
   d.euler_rate = Vector3d(0.1, 0.2, -0.1);
   a.euler_rate = Vector3d(0.0, 0.1, 0.0);
   d.angular_velocity = Vector3d(9.0, 9.0, 9.0);  // not used in the default mode
-  const CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
-  const auto r = fb.compute(d, a, Vector6d::Zero());
+  CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
+  const auto r = fb.update({d, a, Vector6d::Zero()});
   // (20 + 33.3, -30 + 33.3, 50 - 33.3)
   EXPECT_LT((r.delta_wrench.tail<3>() - Vector3d(53.3, 3.3, 16.7)).norm(), 1e-9);
   EXPECT_LT((r.orientation_error - e).norm(), 1e-14);
@@ -84,7 +84,7 @@ TEST(CentroidalFeedback, AngularVelocityDampingAlternative) {
   d.angular_velocity = Vector3d(0.3, 0.0, -0.6);
   a.angular_velocity = Vector3d(0.0, 0.3, 0.0);
   d.euler_rate = Vector3d(9.0, 9.0, 9.0);  // not used in this mode
-  const auto r = CentroidalFeedback(p).compute(d, a, Vector6d::Zero());
+  const auto r = CentroidalFeedback(p).update({d, a, Vector6d::Zero()});
   EXPECT_LT((r.delta_wrench.tail<3>() - Vector3d(99.9, -99.9, -199.8)).norm(), 1e-9);
 }
 
@@ -95,9 +95,9 @@ TEST(CentroidalFeedback, DampingModesAgreeAtZeroAttitude) {
   const CentroidalState a = CentroidalState::from_euler(Vector3d::Zero(), Vector3d::Zero(),
                                                         Vector3d::Zero(), Vector3d(0.0, 0.1, 0.0));
   CentroidalFeedbackParams p = CentroidalFeedbackParams::ladder();
-  const auto r1 = CentroidalFeedback(p).compute(d, a, Vector6d::Zero());
+  const auto r1 = CentroidalFeedback(p).update({d, a, Vector6d::Zero()});
   p.angular_damping = mcpc::AngularDamping::kAngularVelocity;
-  const auto r2 = CentroidalFeedback(p).compute(d, a, Vector6d::Zero());
+  const auto r2 = CentroidalFeedback(p).update({d, a, Vector6d::Zero()});
   EXPECT_LT((r1.delta_wrench - r2.delta_wrench).norm(), 1e-12);
 }
 
@@ -105,10 +105,32 @@ TEST(CentroidalFeedback, NonFiniteInputGivesZeroCorrection) {
   CentroidalState d, a;
   a.com.x() = std::numeric_limits<double>::quiet_NaN();
   const Vector6d wp = v6(1, 2, 3, 4, 5, 6);
-  const auto r = CentroidalFeedback().compute(d, a, wp);
+  const auto r = CentroidalFeedback().update({d, a, wp});
   EXPECT_EQ(r.status, mcpc::FeedbackStatus::kNonFiniteInput);
   EXPECT_EQ(r.delta_wrench, Vector6d::Zero());
   EXPECT_EQ(r.desired_resultant_wrench, wp);
+}
+
+// The output of a cycle is its own: after a cycle with a large correction, a non-finite input
+// gives dw = 0 and a zero orientation error, not the previous cycle's values, and output() is
+// what update() returned.
+TEST(CentroidalFeedback, NothingCarriesOverFromTheLastCycle) {
+  CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
+  CentroidalState d, a;
+  a.com = Vector3d(0.1, 0.0, 0.0);
+  a.rotation = so3::exp(Vector3d(0.0, 0.2, 0.0));
+  const auto& first = fb.update({d, a, Vector6d::Zero()});
+  ASSERT_EQ(first.status, mcpc::FeedbackStatus::kOk);
+  ASSERT_GT(first.delta_wrench.norm(), 100.0);  // 3000 N/m x 0.1 m, 1000 N m/rad x 0.2 rad
+  ASSERT_GT(first.orientation_error.norm(), 0.1);
+  a.com_velocity.y() = std::numeric_limits<double>::infinity();
+  const Vector6d wp = v6(1, 2, 3, 4, 5, 6);
+  const auto& second = fb.update({d, a, wp});
+  EXPECT_EQ(&second, &fb.output());
+  EXPECT_EQ(second.status, mcpc::FeedbackStatus::kNonFiniteInput);
+  EXPECT_EQ(second.delta_wrench, Vector6d::Zero());
+  EXPECT_EQ(second.orientation_error, Vector3d::Zero());
+  EXPECT_EQ(second.desired_resultant_wrench, wp);
 }
 
 TEST(CentroidalFeedback, InvalidParamsThrowNamingTheField) {
@@ -125,14 +147,14 @@ TEST(CentroidalFeedback, InvalidParamsThrowNamingTheField) {
   EXPECT_THROW(CentroidalFeedback{p}, std::invalid_argument);
 }
 
-TEST(CentroidalFeedback, ComputeDoesNotAllocate) {
-  const CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
+TEST(CentroidalFeedback, UpdateDoesNotAllocate) {
+  CentroidalFeedback fb(CentroidalFeedbackParams::ladder());
   CentroidalState d, a;
   a.rotation = so3::exp(Vector3d(0.1, 0.2, 0.3));
   Vector6d acc = Vector6d::Zero();
   mcpc::test::AllocationScope scope;
   for (int i = 0; i < 100; ++i)
-    acc += fb.compute(d, a, acc).delta_wrench;
+    acc += fb.update({d, a, acc}).delta_wrench;
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(acc.allFinite());
 }

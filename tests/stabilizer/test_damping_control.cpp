@@ -78,8 +78,8 @@ TEST(DampingControl, SingleContactRule) {
   DampingInput in;
   in.dt = 0.002;
   in.limbs[kLF].in_contact = true;
-  DampingOutput out;
-  ASSERT_EQ(d2.update(in, out), mcpc::DampingStatus::kOk);
+  const DampingOutput& out = d2.output();
+  ASSERT_EQ(d2.update(in).status, mcpc::DampingStatus::kOk);
   EXPECT_EQ(out.num_contacts, 1);
   EXPECT_EQ(out.limbs[kLF].gains.kd, one.kd);
 }
@@ -96,9 +96,9 @@ TEST(DampingControl, ConvergesAtTheDiscreteRateWhenKfIsZero) {
   in.dt = 0.002;
   in.limbs[kLH].desired_rotation = so3::from_euler_zyx(Vector3d(0.3, 0.2, -1.0));
   in.limbs[kLH].measured_wrench = v6(50, 50, 50, 5, 5, 5);  // ignored: K_f = 0
-  DampingOutput out;
+  const DampingOutput& out = dc.output();
   for (int k = 1; k <= 300; ++k) {
-    ASSERT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+    ASSERT_EQ(dc.update(in).status, mcpc::DampingStatus::kOk);
     const double lin = std::pow(0.985, k), ang = std::pow(0.98, k);
     const Vector6d expected = (Vector6d() << lin * dr0.head<3>(), ang * dr0.tail<3>()).finished();
     ASSERT_LT((out.limbs[kLH].displacement - expected).norm(), 1e-14 * (1 + k)) << "k = " << k;
@@ -126,9 +126,9 @@ TEST(DampingControl, SteadyStateDisplacementUnderConstantWrenchError) {
   in.limbs[kRF].desired_rotation = so3::from_euler_zyx(Vector3d(-0.2, 0.1, 0.4));
   in.limbs[kRF].measured_wrench = v6(130, -15, 545, 14, -2, 31);
   in.limbs[kRF].desired_wrench = v6(100, 0, 500, 10, 0, 30);
-  DampingOutput out;
+  const DampingOutput& out = dc.output();
   for (int k = 0; k < 5000; ++k)
-    dc.update(in, out);  // 10 s, ~ 75 time constants
+    dc.update(in);  // 10 s, ~ 75 time constants
   const Vector6d e = in.limbs[kRF].measured_wrench - in.limbs[kRF].desired_wrench;
   const Vector6d expected = g.kf.cwiseProduct(e).cwiseQuotient(g.ks);
   EXPECT_LT((out.limbs[kRF].displacement - expected).norm(), 1e-12);
@@ -141,8 +141,8 @@ TEST(DampingControl, SteadyStateDisplacementUnderConstantWrenchError) {
   in.limbs[kLF].in_contact = true;  // two contacts: no single-contact rule
   in.limbs[kRF].measured_wrench.segment<2>(3) = in.limbs[kRF].desired_wrench.segment<2>(3);
   for (int k = 0; k < 2000; ++k)
-    paper.update(in, out);
-  EXPECT_LT(std::abs(out.limbs[kRF].displacement[5]), 1e-12);
+    paper.update(in);
+  EXPECT_LT(std::abs(paper.output().limbs[kRF].displacement[5]), 1e-12);
 }
 
 // (16b): the increment composes on the left. In world terms R^c[k+1] = exp(dt R^d dr-dot_A) R^c[k]
@@ -161,8 +161,8 @@ TEST(DampingControl, AngularUpdateIsTheSo3CompositionOf16b) {
   in.limbs[kLF].desired_position = pd;
   in.limbs[kLF].measured_wrench = v6(0, 0, 600, 20, -30, 5);
   in.limbs[kLF].desired_wrench = v6(0, 0, 500, -10, 0, 0);
-  DampingOutput out;
-  ASSERT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+  const DampingOutput& out = dc.output();
+  ASSERT_EQ(dc.update(in).status, mcpc::DampingStatus::kOk);
   // Contact phase, two contacts: dr-dot_A = (K_f e - K_s dr) / K_d with K_d = 100,
   // K_f = (1, 1, 0), K_s = (0, 0, 2000): ((30 - 0)/100, (-30 - 0)/100, (0 - 2000*0.1)/100).
   const Vector3d rate(0.3, -0.3, -2.0);
@@ -204,8 +204,8 @@ TEST(DampingControl, RandomCasesMatchTheWorldFrameForm) {
     li.desired_rotation = so3::exp(rv(2.0));
     li.measured_wrench << rv(300.0), rv(30.0);
     li.desired_wrench << rv(300.0), rv(30.0);
-    DampingOutput out;
-    ASSERT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+    const DampingOutput& out = dc.output();
+    ASSERT_EQ(dc.update(in).status, mcpc::DampingStatus::kOk);
     const auto& lo = out.limbs[static_cast<std::size_t>(limb)];
     const DampingGains& g = lo.gains;
     const Vector6d rate =
@@ -234,8 +234,8 @@ TEST(DampingControl, ExcessForceRetractsAlongTheContactNormal) {
   in.limbs[kLH].desired_rotation = rd;
   in.limbs[kLH].desired_wrench = v6(0, 0, 30, 0, 0, 0);
   in.limbs[kLH].measured_wrench = v6(0, 0, 40, 0, 0, 0);
-  DampingOutput out;
-  dc.update(in, out);
+  const DampingOutput& out = dc.output();
+  dc.update(in);
   // K_f/K_d = 1/1000 (wall walking hands): 10 N -> 0.01 m/s -> 2e-5 m along world -x.
   EXPECT_LT((out.limbs[kLH].compliance_position - Vector3d(-2e-5, 0, 0)).norm(), 1e-15);
 }
@@ -257,9 +257,9 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
   in.limbs[kLF].desired_rotation = so3::from_euler_zyx(Vector3d(-0.1, 0.05, 0.2));
   in.limbs[kLF].measured_wrench = v6(-30, 25, 700, -6, 4, 2);
   in.limbs[kLF].desired_wrench = v6(0, 0, 500, 0, 0, 0);
-  DampingOutput out;
+  const DampingOutput& out = dc.output();
   for (int k = 0; k < 500; ++k)
-    dc.update(in, out);
+    dc.update(in);
   const DampingOutput before = out;
   const double lin = before.limbs[kRF].displacement.head<3>().norm();
   ASSERT_GT(lin, 0.01);  // a sizeable displacement exists (~0.04 m)
@@ -267,7 +267,7 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
   in.limbs[kRF].in_contact = false;
   in.limbs[kRF].measured_wrench.setZero();
   in.limbs[kRF].desired_wrench.setZero();
-  dc.update(in, out);
+  dc.update(in);
   const Vector3d jump = out.limbs[kRF].compliance_position - before.limbs[kRF].compliance_position;
   EXPECT_NEAR(jump.norm(), in.dt * 2250.0 / 300.0 * lin, 1e-12);
   const double ang_jump = so3::log(out.limbs[kRF].compliance_rotation *
@@ -277,7 +277,7 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
   // Non-contact -> contact (touch-down): first step moves by dt * K_f/K_d |e| at most.
   in.limbs[kRF].in_contact = true;
   const DampingOutput before2 = out;
-  dc.update(in, out);
+  dc.update(in);
   const Vector3d jump2 =
       out.limbs[kRF].compliance_position - before2.limbs[kRF].compliance_position;
   const Vector3d e = (in.limbs[kRF].measured_wrench - in.limbs[kRF].desired_wrench).head<3>();
@@ -291,7 +291,7 @@ TEST(DampingControl, NoJumpOnPhaseChange) {
   const Vector3d dr_l = dr_before.head<3>();
   ASSERT_GT(dr_l.norm(), 0.01);  // ~0.02 m after 1 s of a 203 N error at K_f/K_d = 1e-4
   in.limbs[kRF].in_contact = false;
-  dc.update(in, out);
+  dc.update(in);
   const Vector3d lf_jump =
       out.limbs[kLF].compliance_position - before3.limbs[kLF].compliance_position;
   const Matrix3d lf_rot = in.limbs[kLF].desired_rotation;
@@ -313,13 +313,13 @@ TEST(DampingControl, InvalidInputHoldsState) {
   dc.set_displacement(kLH, dr0);
   DampingInput in;
   in.dt = 0.0;
-  DampingOutput out;
-  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kInvalidTimeStep);
+  const DampingOutput& out = dc.output();
+  EXPECT_EQ(dc.update(in).status, mcpc::DampingStatus::kInvalidTimeStep);
   EXPECT_EQ(dc.displacement(kLH), dr0);
   EXPECT_LT((out.limbs[kLH].compliance_position - Vector3d(0.01, 0, 0)).norm(), 1e-15);
   in.dt = 0.002;
   in.limbs[kRF].measured_wrench[2] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kNonFiniteInput);
+  EXPECT_EQ(dc.update(in).status, mcpc::DampingStatus::kNonFiniteInput);
   EXPECT_EQ(out.failed_limb, kRF);
   EXPECT_EQ(dc.displacement(kLH), dr0);
 }
@@ -335,8 +335,8 @@ TEST(DampingControl, OverflowAndNonRotationsLeaveTheStateUnchanged) {
   in.dt = 0.002;
   in.limbs[kLF].in_contact = true;
   in.limbs[kLF].measured_wrench = v6(0, 0, 0, 1e300, 0, 0);
-  DampingOutput out;
-  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kNonFiniteResult);
+  const DampingOutput& out = dc.output();
+  EXPECT_EQ(dc.update(in).status, mcpc::DampingStatus::kNonFiniteResult);
   EXPECT_EQ(out.failed_limb, kLF);
   EXPECT_EQ(dc.displacement(kLF), dr0);
   for (int l = 0; l < mcpc::kNumStandardLimbs; ++l) {
@@ -345,13 +345,13 @@ TEST(DampingControl, OverflowAndNonRotationsLeaveTheStateUnchanged) {
   }
   in.limbs[kLF].measured_wrench.setZero();
   in.limbs[kLH].desired_rotation = 1e300 * Matrix3d::Identity();
-  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kInvalidRotation);
+  EXPECT_EQ(dc.update(in).status, mcpc::DampingStatus::kInvalidRotation);
   EXPECT_EQ(out.failed_limb, kLH);
   EXPECT_EQ(dc.displacement(kLF), dr0);
   EXPECT_TRUE(out.limbs[kLF].compliance_position.allFinite());
   // Back to valid input: the state moves on from where it was.
   in.limbs[kLH].desired_rotation.setIdentity();
-  EXPECT_EQ(dc.update(in, out), mcpc::DampingStatus::kOk);
+  EXPECT_EQ(dc.update(in).status, mcpc::DampingStatus::kOk);
   EXPECT_TRUE(dc.displacement(kLF).allFinite());
 }
 
@@ -365,9 +365,8 @@ TEST(DampingControl, DisplacementCap) {
   in.limbs[kLF].in_contact = true;
   in.limbs[kRF].in_contact = true;
   in.limbs[kLF].measured_wrench = v6(0, 0, 5000, 100, 0, 0);
-  DampingOutput out;
   for (int k = 0; k < 2000; ++k)
-    dc.update(in, out);
+    dc.update(in);
   EXPECT_NEAR(dc.displacement(kLF).head<3>().norm(), 0.02, 1e-12);
   EXPECT_NEAR(dc.displacement(kLF).tail<3>().norm(), 0.1, 1e-12);
 }
@@ -400,10 +399,9 @@ TEST(DampingControl, UpdateDoesNotAllocate) {
     in.limbs[static_cast<std::size_t>(i)].in_contact = i != 1;
     in.limbs[static_cast<std::size_t>(i)].measured_wrench = v6(1, 2, 300, 4, 5, 6);
   }
-  DampingOutput out;
   mcpc::test::AllocationScope scope;
   for (int k = 0; k < 100; ++k)
-    dc.update(in, out);
+    dc.update(in);
   EXPECT_EQ(scope.count(), 0u);
 }
 

@@ -35,7 +35,7 @@ TEST(DcmGains, FeedbackEqualsDcmProportionalControl) {
   const double m = 105.0, omega = mcpc::lipm_omega(0.95);
   const Vector3d k_xi(2.0, 1.5, 3.0);
   const auto params = mcpc::feedback_params_from_dcm(m, omega, k_xi);
-  const mcpc::CentroidalFeedback fb(params);
+  mcpc::CentroidalFeedback fb(params);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (int i = 0; i < 100; ++i) {
@@ -47,7 +47,7 @@ TEST(DcmGains, FeedbackEqualsDcmProportionalControl) {
     const Vector3d xi_d = d.com + d.com_velocity / omega;
     const Vector3d xi_a = a.com + a.com_velocity / omega;
     const Vector3d expected = m * omega * omega * k_xi.cwiseProduct(xi_d - xi_a);
-    const auto r = fb.compute(d, a, mcpc::Vector6d::Zero());
+    const auto r = fb.update({d, a, mcpc::Vector6d::Zero()});
     EXPECT_LT((r.delta_wrench.head<3>() - expected).norm(), 1e-9 * (1.0 + expected.norm()));
   }
   // The angular part is taken from the base params (Table III: zero).

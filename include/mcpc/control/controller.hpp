@@ -249,8 +249,9 @@ class Controller {
                                                 Vector6d& projected) noexcept;
   /// Step 4: r^d integrated over the period with the projected wrench, or held (then
   /// `projected` is zeroed); `plan_infeasible` when the contacts cannot produce the plan.
-  CentroidalState desired_stage(const contact::WrenchResult& proj, Vector6d& projected,
-                                bool& plan_infeasible) noexcept;
+  /// Returns r^d, which lives in the feedback's input (feedback_in_.desired).
+  const CentroidalState& desired_stage(const contact::WrenchResult& proj, Vector6d& projected,
+                                       bool& plan_infeasible) noexcept;
   /// Step 5: the centroidal feedback (eq. 11-12) with its integral term.
   CentroidalFeedbackOutput feedback_stage(const ControllerInput& in, const CentroidalState& r_d,
                                           const Vector6d& projected) noexcept;
@@ -283,9 +284,9 @@ class Controller {
   contact::ContactWrenchSolver projector_;
   contact::ContactWrenchSolver distributor_;
   CentroidalFeedback feedback_;
+  CentroidalFeedbackInput feedback_in_;  // r^d, r^a and w-bar^p' of the cycle
   DampingControl damping_;
   DampingInput damping_in_;
-  DampingOutput damping_out_;
   PlannerOutput source_plan_;    // the plan source's plan of the cycle (update() with plans)
   CentroidalPlanState desired_;  // r^d with its (projected) acceleration
   Vector3d com_integral_ = Vector3d::Zero();  // integral force [N]

@@ -86,6 +86,16 @@ constexpr const char* to_string(FeedbackStatus s) noexcept {
   return "unknown";
 }
 
+/// Input of one cycle of eq. (11)-(12). Only com, com_velocity, rotation and euler_rate (or
+/// angular_velocity, see AngularDamping) of the two states are read.
+struct CentroidalFeedbackInput {
+  CentroidalState desired;  ///< r^d (from integrating the projected plan)
+  CentroidalState actual;   ///< r^a (the state estimate)
+  /// w_bar^p' of eq. (10), moment about the CoM [N; N m].
+  Vector6d projected_resultant_wrench = Vector6d::Zero();
+};
+
+/// Output of one cycle of eq. (11)-(12).
 struct CentroidalFeedbackOutput {
   FeedbackStatus status = FeedbackStatus::kOk;
   Vector6d delta_wrench = Vector6d::Zero();              ///< dw of eq. (11) [N; N m]
@@ -97,7 +107,7 @@ struct CentroidalFeedbackOutput {
 using CentroidalFeedbackResult [[deprecated("use CentroidalFeedbackOutput")]] =
     CentroidalFeedbackOutput;
 
-/// Stateless PD of eq. (11)-(12).
+/// The PD of eq. (11)-(12): stateless but for its last output.
 class CentroidalFeedback {
  public:
   /// Throws std::invalid_argument for invalid params.
@@ -105,12 +115,32 @@ class CentroidalFeedback {
     params_.validate();
   }
 
-  /// eq. (11)-(12). `desired` is r^d (from integrating the projected plan), `actual` is r^a (state
-  /// estimate), `projected_resultant_wrench` is w_bar^p' of eq. (10). Only com, com_velocity,
-  /// rotation and euler_rate (or angular_velocity) are read.
-  CentroidalFeedbackOutput compute(const CentroidalState& desired, const CentroidalState& actual,
-                                   const Vector6d& projected_resultant_wrench) const noexcept {
+  /// One cycle of eq. (11)-(12); the output is also kept in output(). noexcept, no allocation.
+  const CentroidalFeedbackOutput& update(const CentroidalFeedbackInput& in) noexcept {
+    evaluate(in.desired, in.actual, in.projected_resultant_wrench, out_);
+    return out_;
+  }
+
+  /// The output of the last update().
+  const CentroidalFeedbackOutput& output() const noexcept { return out_; }
+
+  /// eq. (11)-(12) before 0.2: the same as update({desired, actual, projected_resultant_wrench})
+  /// but const (output() is not changed) and without copying the states into an input.
+  [[deprecated("use update(const CentroidalFeedbackInput&)")]] CentroidalFeedbackOutput compute(
+      const CentroidalState& desired, const CentroidalState& actual,
+      const Vector6d& projected_resultant_wrench) const noexcept {
     CentroidalFeedbackOutput out;
+    evaluate(desired, actual, projected_resultant_wrench, out);
+    return out;
+  }
+
+  const CentroidalFeedbackParams& params() const noexcept { return params_; }
+
+ private:
+  void evaluate(const CentroidalState& desired, const CentroidalState& actual,
+                const Vector6d& projected_resultant_wrench,
+                CentroidalFeedbackOutput& out) const noexcept {
+    out = CentroidalFeedbackOutput{};
     const bool use_omega = params_.angular_damping == AngularDamping::kAngularVelocity;
     const Vector3d& rate_d = use_omega ? desired.angular_velocity : desired.euler_rate;
     const Vector3d& rate_a = use_omega ? actual.angular_velocity : actual.euler_rate;
@@ -122,7 +152,7 @@ class CentroidalFeedback {
       if (projected_resultant_wrench.allFinite()) {
         out.desired_resultant_wrench = projected_resultant_wrench;
       }
-      return out;
+      return;
     }
     out.orientation_error = so3::log(detail::mat3_mat3t(desired.rotation, actual.rotation));
     out.delta_wrench.head<3>() =
@@ -131,13 +161,10 @@ class CentroidalFeedback {
     out.delta_wrench.tail<3>() = params_.kp.tail<3>().cwiseProduct(out.orientation_error) +
                                  params_.kd.tail<3>().cwiseProduct(rate_d - rate_a);
     out.desired_resultant_wrench = projected_resultant_wrench + out.delta_wrench;
-    return out;
   }
 
-  const CentroidalFeedbackParams& params() const noexcept { return params_; }
-
- private:
   CentroidalFeedbackParams params_;
+  CentroidalFeedbackOutput out_;
 };
 
 }  // namespace mcpc

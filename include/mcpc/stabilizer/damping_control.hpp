@@ -175,11 +175,20 @@ class DampingControl {
   /// Throws std::invalid_argument for invalid params.
   explicit DampingControl(const DampingControlParams& params = {});
 
-  /// One cycle of eq. (16) for all limbs. On an invalid input (non-finite, or a desired_rotation
-  /// that is not a rotation) or a result that would not be finite, no displacement changes and
-  /// the outputs are the compliance poses of the held displacements about the given desired
-  /// poses (for limbs whose desired pose is valid). noexcept, no allocation.
-  DampingStatus update(const DampingInput& in, DampingOutput& out) noexcept;
+  /// One cycle of eq. (16) for all limbs; the status is output().status. On an invalid input
+  /// (non-finite, or a desired_rotation that is not a rotation) or a result that would not be
+  /// finite, no displacement changes and the outputs are the compliance poses of the held
+  /// displacements about the given desired poses (for limbs whose desired pose is valid; the
+  /// others keep the previous cycle's). noexcept, no allocation.
+  const DampingOutput& update(const DampingInput& in) noexcept;
+  /// The output of the last update().
+  const DampingOutput& output() const noexcept { return out_; }
+  /// update() before 0.2: the same cycle, its output copied into `out`, its status returned.
+  [[deprecated("use const DampingOutput& update(const DampingInput&)")]] DampingStatus update(
+      const DampingInput& in, DampingOutput& out) noexcept {
+    out = update(in);
+    return out.status;
+  }
 
   /// Gains of `limb` for a phase, with the single-contact rule given the number of contacts.
   DampingGains effective_gains(int limb, bool in_contact, int num_contacts) const noexcept;
@@ -203,6 +212,7 @@ class DampingControl {
   bool rotation_ok(int limb, const Matrix3d& r) noexcept;
 
   DampingControlParams params_;
+  DampingOutput out_;
   std::array<Vector6d, kMaxLimbs> displacement_{};
   std::array<Matrix3d, kMaxLimbs> checked_rotation_;  // NaN until a rotation passed
 };

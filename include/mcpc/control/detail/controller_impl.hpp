@@ -260,8 +260,8 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   // 2. Preview control: r^p and w^p.
   const PlannerOutput& plan = preview_stage(references, plans);
   const Clock::time_point t_plan = Clock::now();
-  // 3. Projection about c^p.
-  Vector6d projected;
+  // 3. Projection about c^p: w-bar^p' straight into the feedback's input.
+  Vector6d& projected = feedback_in_.projected_resultant_wrench;
   const contact::WrenchResult& proj = projection_stage(*in.contacts, plan, projected);
   const Clock::time_point t_proj = Clock::now();
   // 4. r^d and 5. centroidal feedback. The state before them is what a cycle with a non-finite
@@ -269,7 +269,7 @@ MCPC_INLINE const ControllerOutput& Controller::update_with(
   const CentroidalPlanState previous_desired = desired_;
   const Vector3d previous_integral = com_integral_;
   bool plan_infeasible = false;
-  const CentroidalState r_d = desired_stage(proj, projected, plan_infeasible);
+  const CentroidalState& r_d = desired_stage(proj, projected, plan_infeasible);
   const CentroidalFeedbackOutput fb = feedback_stage(in, r_d, projected);
   const Clock::time_point t_fb = Clock::now();
   // 6. Distribution about c^a (or c^d).
@@ -325,9 +325,8 @@ MCPC_ALWAYS_INLINE const contact::WrenchResult& Controller::projection_stage(
   return proj;
 }
 
-MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::WrenchResult& proj,
-                                                             Vector6d& projected,
-                                                             bool& plan_infeasible) noexcept {
+MCPC_ALWAYS_INLINE const CentroidalState& Controller::desired_stage(
+    const contact::WrenchResult& proj, Vector6d& projected, bool& plan_infeasible) noexcept {
   // r^d: integrate eq. (1) over the period with the projected wrench (under approximation (6)
   // in Euler coordinates, like eq. 7), then continue the plan from r^d.
   // If the projection could not run (non-finite plan, contact capacity exceeded) its zero
@@ -358,8 +357,10 @@ MCPC_ALWAYS_INLINE CentroidalState Controller::desired_stage(const contact::Wren
                                   dt);
   }
   planner_.set_state(desired_);
-  return CentroidalState::from_euler(desired_.com, desired_.com_vel, desired_.euler,
-                                     desired_.euler_rate);
+  // Straight into the feedback's input, where the later stages read it.
+  feedback_in_.desired = CentroidalState::from_euler(desired_.com, desired_.com_vel, desired_.euler,
+                                                     desired_.euler_rate);
+  return feedback_in_.desired;
 }
 
 MCPC_ALWAYS_INLINE CentroidalFeedbackOutput Controller::feedback_stage(
@@ -367,7 +368,9 @@ MCPC_ALWAYS_INLINE CentroidalFeedbackOutput Controller::feedback_stage(
   // Centroidal feedback, eq. (11)-(12).
   CentroidalFeedbackOutput fb;
   if (params_.feedback_enabled) {
-    fb = feedback_.compute(r_d, in.actual, projected);
+    // r^d and w-bar^p' are already in feedback_in_ (desired_stage, projection_stage).
+    feedback_in_.actual = in.actual;
+    fb = feedback_.update(feedback_in_);
     if (fb.status == FeedbackStatus::kOk) {
       const double lim = params_.com_integral_limit;
       const double dt = params_.planner.control_dt;
@@ -438,9 +441,10 @@ MCPC_ALWAYS_INLINE Controller::DampedLimbs Controller::damping_stage(
     probe += nan_probe(limb_world[li]);
     damped.previous_displacement[li] = damping_.displacement(l);
   }
-  damped.status = damping_.update(damping_in_, damping_out_);
+  const DampingOutput& damping_out = damping_.update(damping_in_);
+  damped.status = damping_out.status;
   for (int l = 0; l < num_limbs; ++l) {
-    const DampingLimbOutput& dl = damping_out_.limbs[static_cast<std::size_t>(l)];
+    const DampingLimbOutput& dl = damping_out.limbs[static_cast<std::size_t>(l)];
     probe += nan_probe(dl.compliance_position);
   }
   damped.finite = probe == 0.0;
@@ -468,8 +472,8 @@ MCPC_ALWAYS_INLINE void Controller::write_output(
     lo.in_contact = damping_in_.limbs[li].in_contact;
     lo.desired_wrench_world = damped.limb_world[li];
     lo.desired_wrench_local = damping_in_.limbs[li].desired_wrench;
-    lo.compliance_position = damping_out_.limbs[li].compliance_position;
-    lo.compliance_rotation = damping_out_.limbs[li].compliance_rotation;
+    lo.compliance_position = damping_.output().limbs[li].compliance_position;
+    lo.compliance_rotation = damping_.output().limbs[li].compliance_rotation;
   }
   out_.planned = plan.planned;
   out_.desired = r_d;

@@ -91,8 +91,8 @@ MCPC_INLINE DampingGains DampingControl::effective_gains(int limb, bool in_conta
   return g;
 }
 
-MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in,
-                                                 DampingOutput& out) noexcept {
+MCPC_INLINE const DampingOutput& DampingControl::update(const DampingInput& in) noexcept {
+  DampingOutput& out = out_;
   const int n = params_.num_limbs;
   out.status = DampingStatus::kOk;
   out.failed_limb = -1;
@@ -152,7 +152,7 @@ MCPC_INLINE DampingStatus DampingControl::update(const DampingInput& in,
     if (out.status == DampingStatus::kOk) displacement_[k] = next[k];
     if (pose_ok[k]) write_pose(in.limbs[k], displacement_[k], out.limbs[k]);
   }
-  return out.status;
+  return out;
 }
 
 }  // namespace mcpc
