@@ -16,6 +16,7 @@
 #include "mcpc/math/dare.hpp"
 #include "mcpc/mpc/centroidal_mpc.hpp"
 #include "mcpc/preview/centroidal_planner.hpp"
+#include "mcpc/robot/state_estimator.hpp"
 #include "mcpc/robot/whole_body_ik.hpp"
 #include "mcpc/sim/centroidal_plant.hpp"
 #include "mcpc/stabilizer/centroidal_feedback.hpp"
@@ -84,6 +85,9 @@ TEST(StatusNames, EveryEnumeratorHasItsOwnName) {
   expect_names({robot::IkStatus::kConverged, robot::IkStatus::kUnreachable,
                 robot::IkStatus::kIterationLimit, robot::IkStatus::kInvalidInput},
                "IkStatus");
+  expect_names({robot::EstimatorStatus::kOk, robot::EstimatorStatus::kInvalidInput,
+                robot::EstimatorStatus::kNonFiniteResult},
+               "EstimatorStatus");
   expect_names({ControllerStatus::kOk, ControllerStatus::kDegraded, ControllerStatus::kInvalidInput,
                 ControllerStatus::kNotInitialized},
                "ControllerStatus");

@@ -13,6 +13,7 @@
 
 using mcpc::Vector3d;
 using mcpc::robot::Configuration;
+using mcpc::robot::EstimatorStatus;
 using mcpc::robot::Kinematics;
 using mcpc::robot::KinematicStateEstimator;
 using mcpc::robot::StateEstimatorParams;
@@ -43,7 +44,7 @@ TEST(StateEstimator, RecoversBasePoseAndCoM) {
     const Configuration q = mcpc::test::random_configuration(model, rng);
     const Measured m = measure(kin, q, imu, sole);
     est.reset();
-    const auto& s = est.update(q.joints, m.imu, Vector3d(0.1, -0.2, 0.3), sole, m.anchor);
+    const auto& s = est.update({q.joints, m.imu, Vector3d(0.1, -0.2, 0.3), sole, m.anchor}).state;
     ASSERT_TRUE(est.ok());
     EXPECT_LT((s.com - m.com).norm(), 1e-12);
     EXPECT_LT((s.rotation - q.base_rotation).norm(), 1e-12);
@@ -70,8 +71,9 @@ TEST(StateEstimator, CoMVelocityByDifferenceAndLowPass) {
   Vector3d last_filtered = Vector3d::Zero();
   for (int k = 0; k < 200; ++k) {
     const Measured m = measure(kin, q, imu, sole);
-    raw.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor);
-    last_filtered = filtered.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor).com_velocity;
+    raw.update({q.joints, m.imu, Vector3d::Zero(), sole, m.anchor});
+    last_filtered =
+        filtered.update({q.joints, m.imu, Vector3d::Zero(), sole, m.anchor}).state.com_velocity;
     if (k > 0) {
       EXPECT_LT((raw.state().com_velocity - v).norm(), 1e-9) << k;
     }
@@ -98,7 +100,8 @@ TEST(StateEstimator, FilteredVelocityFollowsTheDiscreteStepResponse) {
   const double a = std::exp(-2.0 * M_PI * p.velocity_cutoff * p.dt);
   for (int k = 0; k < 20; ++k) {
     const Measured m = measure(kin, q, imu, sole);
-    const Vector3d vel = est.update(q.joints, m.imu, Vector3d::Zero(), sole, m.anchor).com_velocity;
+    const Vector3d vel =
+        est.update({q.joints, m.imu, Vector3d::Zero(), sole, m.anchor}).state.com_velocity;
     EXPECT_LT((vel - (1.0 - std::pow(a, k)) * v).norm(), 1e-9) << k;
     q.base_position += v * p.dt;
   }
@@ -146,8 +149,8 @@ TEST(StateEstimator, AngularVelocityIsTheBasesNotTheImuLinks) {
     const Eigen::Matrix3d r_imu = m.imu.toRotationMatrix();
     const Vector3d gyro =
         r_imu.transpose() * mcpc::so3::log(r_plus * r_minus.transpose()) / (2 * h);
-    const auto& s = raw.update(q.joints, m.imu, gyro, sole, m.anchor);
-    last_filtered = filtered.update(q.joints, m.imu, gyro, sole, m.anchor).angular_velocity;
+    const auto& s = raw.update({q.joints, m.imu, gyro, sole, m.anchor}).state;
+    last_filtered = filtered.update({q.joints, m.imu, gyro, sole, m.anchor}).state.angular_velocity;
     ASSERT_TRUE(raw.ok());
     if (k == 0) continue;  // no history yet: the waist is taken as still
     EXPECT_LT((s.angular_velocity - w_base).norm(), 2e-3) << k;
@@ -169,15 +172,20 @@ TEST(StateEstimator, RejectsBadInputAndConfiguration) {
   Eigen::VectorXd joints = model.neutral_joints();
   const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
   const int sole = model.find_frame("l_sole");
-  est.update(joints, id, Vector3d::Zero(), sole, Vector3d::Zero());
+  est.update({joints, id, Vector3d::Zero(), sole, Vector3d::Zero()});
   ASSERT_TRUE(est.ok());
   const Vector3d com = est.state().com;
   joints(3) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(est.update(joints, id, Vector3d::Zero(), sole, Vector3d::Zero()).com, com);
+  EXPECT_EQ(est.update({joints, id, Vector3d::Zero(), sole, Vector3d::Zero()}).state.com, com);
   EXPECT_FALSE(est.ok());
+  EXPECT_EQ(est.output().status, EstimatorStatus::kInvalidInput);
   joints = model.neutral_joints();
-  est.update(joints, id, Vector3d::Zero(), -1, Vector3d::Zero());
+  est.update({joints, id, Vector3d::Zero(), -1, Vector3d::Zero()});
   EXPECT_FALSE(est.ok());
+  EXPECT_EQ(est.output().status, EstimatorStatus::kInvalidInput);
+  EXPECT_EQ(est.update({joints, id, Vector3d::Zero(), sole, Vector3d::Zero()}).status,
+            EstimatorStatus::kOk);
+  EXPECT_TRUE(est.ok());
 }
 
 // Issue 30, item 6: a quaternion whose norm overflows (finite coefficients of 1e200: the norm is
@@ -191,32 +199,34 @@ TEST(StateEstimator, RejectsOverflowingQuaternionsAndResults) {
   const Eigen::VectorXd joints = model.neutral_joints();
   const int sole = model.find_frame("l_sole");
   const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.3, Vector3d(1, 2, 0).normalized()));
-  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
-  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero());
+  est.update({joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero()});
+  est.update({joints, tilt, Vector3d::Zero(), sole, Vector3d::Zero()});
   ASSERT_TRUE(est.ok());
   const mcpc::CentroidalState good = est.state();
   const Configuration good_q = est.configuration();
   for (const double scale : {1e200, 1e160, 1e-200, 2.5, 0.4}) {
     const Eigen::Quaterniond q(Eigen::Vector4d(tilt.coeffs() * scale));
-    est.update(joints, q, Vector3d::Zero(), sole, Vector3d(0.1, 0.0, 0.0));
+    est.update({joints, q, Vector3d::Zero(), sole, Vector3d(0.1, 0.0, 0.0)});
     EXPECT_FALSE(est.ok()) << scale;
+    EXPECT_EQ(est.output().status, EstimatorStatus::kInvalidInput) << scale;
     EXPECT_EQ(est.state().rotation, good.rotation) << scale;
     EXPECT_EQ(est.state().com, good.com) << scale;
     EXPECT_EQ(est.configuration().base_position, good_q.base_position) << scale;
   }
-  est.update(joints, Eigen::Quaterniond(Eigen::Vector4d(tilt.coeffs() * 1.5)), Vector3d::Zero(),
-             sole, Vector3d::Zero());
+  est.update({joints, Eigen::Quaterniond(Eigen::Vector4d(tilt.coeffs() * 1.5)), Vector3d::Zero(),
+              sole, Vector3d::Zero()});
   ASSERT_TRUE(est.ok());
   EXPECT_LT((est.state().rotation - good.rotation).norm(), 1e-12);
   // Extreme anchors: each gives a finite CoM (105 kg x 1e306 m), their difference over dt not.
   est.reset();
-  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(1e306, 0.0, 0.0));
+  est.update({joints, tilt, Vector3d::Zero(), sole, Vector3d(1e306, 0.0, 0.0)});
   ASSERT_TRUE(est.ok());
   const mcpc::CentroidalState far = est.state();
   const Vector3d far_base = est.configuration().base_position;
   EXPECT_TRUE(far.all_finite());
-  est.update(joints, tilt, Vector3d::Zero(), sole, Vector3d(-1e306, 0.0, 0.0));
+  est.update({joints, tilt, Vector3d::Zero(), sole, Vector3d(-1e306, 0.0, 0.0)});
   EXPECT_FALSE(est.ok());
+  EXPECT_EQ(est.output().status, EstimatorStatus::kNonFiniteResult);
   EXPECT_TRUE(est.state().all_finite());
   EXPECT_EQ(est.state().com, far.com);
   EXPECT_EQ(est.configuration().base_position, far_base);
@@ -228,10 +238,13 @@ TEST(StateEstimator, UpdateAllocatesNothing) {
   const Eigen::VectorXd joints = model.neutral_joints();
   const Eigen::Quaterniond id = Eigen::Quaterniond::Identity();
   const int sole = model.find_frame("l_sole");
+  mcpc::robot::StateEstimatorInput in{joints, id, Vector3d::Zero(), sole, Vector3d::Zero()};
   double sink = 0.0;
   mcpc::test::AllocationScope scope;
   for (int k = 0; k < 100; ++k) {
-    sink += est.update(joints, id, Vector3d::Zero(), sole, Vector3d(0, 0, 0.001 * k)).com.z();
+    in.anchor_world.z() = 0.001 * k;
+    in.joints(0) = 1e-4 * k;  // a new reading in the sized vector: no allocation either
+    sink += est.update(in).state.com.z();
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));

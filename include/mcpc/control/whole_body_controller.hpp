@@ -337,9 +337,9 @@ class WholeBodyController {
   int com_task_ = -1;
   int base_task_ = -1;
   int momentum_task_ = -1;
-  robot::Configuration q_local_;  // base at the origin, encoder joints
-  robot::Configuration q_cmd_;    // IK state
-  Eigen::VectorXd joints_;        // encoder joints
+  robot::Configuration q_local_;             // base at the origin, encoder joints
+  robot::Configuration q_cmd_;               // IK state
+  robot::StateEstimatorInput estimator_in_;  // encoder joints (sized), IMU, anchor
   Vector3d base_position_ = Vector3d::Zero();
   /// Footholds: where each limb of C^d actually is (world), measured at touchdown.
   // Foothold offsets: where a limb of C^d was at touchdown minus its p^d then (world) [m]; the

@@ -44,44 +44,98 @@ struct StateEstimatorParams {
   void validate() const;
 };
 
+enum class EstimatorStatus : int {
+  kOk = 0,
+  /// Wrong joint count, a non-finite reading, a bad anchor frame index, or an IMU quaternion whose
+  /// norm is outside [kMinQuaternionNorm, kMaxQuaternionNorm]: the previous estimate is held.
+  kInvalidInput,
+  /// The estimate would not be finite (an anchor so far out that the CoM's difference
+  /// overflows): the previous estimate is held.
+  kNonFiniteResult,
+};
+
+/// "ok", "invalid input", "non-finite result" ("unknown" otherwise).
+constexpr const char* to_string(EstimatorStatus s) noexcept {
+  switch (s) {
+    case EstimatorStatus::kOk:
+      return "ok";
+    case EstimatorStatus::kInvalidInput:
+      return "invalid input";
+    case EstimatorStatus::kNonFiniteResult:
+      return "non-finite result";
+  }
+  return "unknown";
+}
+
+/// What the robot measures in one cycle.
+struct StateEstimatorInput {
+  /// Encoder positions in model joint order [rad]; size the model's num_joints() (size it once:
+  /// assigning a vector of the same size allocates nothing).
+  Eigen::VectorXd joints;
+  Eigen::Quaterniond imu_orientation = Eigen::Quaterniond::Identity();  ///< IMU frame -> world
+  Vector3d gyro = Vector3d::Zero();  ///< angular velocity in the IMU frame [rad/s]
+  /// A model frame in contact (e.g. the support sole) whose world position is anchor_world [m].
+  int anchor_frame = -1;
+  Vector3d anchor_world = Vector3d::Zero();
+};
+
+/// The estimate of one cycle.
+struct StateEstimatorOutput {
+  EstimatorStatus status = EstimatorStatus::kInvalidInput;  ///< kInvalidInput before any update
+  CentroidalState state;  ///< r^a of the last good update (held when status is not kOk)
+};
+
 class KinematicStateEstimator {
  public:
   /// Throws std::invalid_argument for invalid params or an unknown IMU frame.
   KinematicStateEstimator(const RobotModel& model, const StateEstimatorParams& params = {});
 
-  /// One estimate. `joints`: encoder positions (model joint order) [rad]; `imu_orientation`: IMU
-  /// frame -> world; `gyro`: angular velocity in the IMU frame [rad/s]; `anchor_frame`: a model
-  /// frame in contact (e.g. the support sole) whose world position is `anchor_world` [m].
-  /// Returns the state (also kept in state()). On non-finite input, a bad frame index, a
-  /// quaternion whose norm is outside [kMinQuaternionNorm, kMaxQuaternionNorm] (an overflowing
+  /// One estimate; the output is also kept in output(). On non-finite input, a bad frame index,
+  /// a quaternion whose norm is outside [kMinQuaternionNorm, kMaxQuaternionNorm] (an overflowing
   /// norm too), or a result that would not be finite (an anchor so far out that the CoM's
-  /// difference overflows), the previous estimate (state() and configuration()) is returned
-  /// unchanged and ok() is false until the next good update.
-  const CentroidalState& update(const Eigen::Ref<const Eigen::VectorXd>& joints,
-                                const Eigen::Quaterniond& imu_orientation, const Vector3d& gyro,
-                                int anchor_frame, const Vector3d& anchor_world) noexcept;
+  /// difference overflows), the previous estimate (state() and configuration()) is held and the
+  /// status says why (ok() is false until the next good update). noexcept, no allocation.
+  const StateEstimatorOutput& update(const StateEstimatorInput& in) noexcept {
+    estimate(in.joints, in.imu_orientation, in.gyro, in.anchor_frame, in.anchor_world);
+    return out_;
+  }
+  /// update() before 0.2, with the input's fields as arguments: returns the state.
+  [[deprecated(
+      "use const StateEstimatorOutput& update(const StateEstimatorInput&)")]] const CentroidalState&
+  update(const Eigen::Ref<const Eigen::VectorXd>& joints, const Eigen::Quaterniond& imu_orientation,
+         const Vector3d& gyro, int anchor_frame, const Vector3d& anchor_world) noexcept {
+    estimate(joints, imu_orientation, gyro, anchor_frame, anchor_world);
+    return out_.state;
+  }
+  /// The output of the last update().
+  const StateEstimatorOutput& output() const noexcept { return out_; }
 
   /// Forget the velocity history (the next update() reports zero CoM velocity and takes the IMU
   /// frame as still relative to the base).
   void reset() noexcept { has_previous_ = false; }
-  const CentroidalState& state() const noexcept { return state_; }
-  bool ok() const noexcept { return ok_; }
+  const CentroidalState& state() const noexcept { return out_.state; }
+  bool ok() const noexcept { return out_.status == EstimatorStatus::kOk; }
   /// The configuration of the last good estimate (base pose and joints), e.g. to seed an IK.
   const Configuration& configuration() const noexcept { return q_; }
 
  private:
+  // Both update()s: the estimate into out_ (the input's fields as arguments, so that neither
+  // copies the joints).
+  void estimate(const Eigen::Ref<const Eigen::VectorXd>& joints,
+                const Eigen::Quaterniond& imu_orientation, const Vector3d& gyro, int anchor_frame,
+                const Vector3d& anchor_world) noexcept;
+
   const RobotModel* model_;
   StateEstimatorParams params_;
   Kinematics kin_;
   int imu_frame_;
   Configuration q_;
   Configuration trial_;  // the update's configuration until its result is known to be finite
-  CentroidalState state_;
+  StateEstimatorOutput out_;
   Vector3d previous_com_ = Vector3d::Zero();
   Matrix3d previous_imu_in_base_ = Matrix3d::Identity();  // R_rel of the last good update
   Vector3d imu_rate_in_base_ = Vector3d::Zero();          // filtered rate of R_rel, base frame
   bool has_previous_ = false;
-  bool ok_ = false;
 };
 
 }  // namespace mcpc::robot

@@ -201,7 +201,7 @@ MCPC_INLINE WholeBodyController::WholeBodyController(const robot::RobotModel& mo
       imu_frame_(model.find_frame(params_.estimator.imu_frame)),
       q_local_(model.neutral_configuration()),
       q_cmd_(model.neutral_configuration()),
-      joints_(Eigen::VectorXd::Zero(model.num_joints())) {
+      estimator_in_{Eigen::VectorXd::Zero(model.num_joints())} {
   if (layout.num_joints != model.num_joints()) {
     throw std::invalid_argument(
         "WholeBodyController: HalLayout.num_joints = " + std::to_string(layout.num_joints) +
@@ -293,9 +293,9 @@ MCPC_INLINE const char* WholeBodyController::check_input(
 MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
                                                       const WholeBodyInput& input) noexcept {
   for (int j = 0; j < model_->num_joints(); ++j) {
-    joints_(j) = s.joint_positions[static_cast<std::size_t>(j)];
+    estimator_in_.joints(j) = s.joint_positions[static_cast<std::size_t>(j)];
   }
-  q_local_.joints = joints_;
+  q_local_.joints = estimator_in_.joints;
   kin_.update(q_local_);  // base at the origin: every pose below is in base coordinates
   const Matrix3d imu_in_base = kin_.frame_pose(imu_frame_).rotation;
   const Matrix3d r_b = s.imu.orientation.normalized().toRotationMatrix() * imu_in_base.transpose();
@@ -393,9 +393,13 @@ MCPC_INLINE const char* WholeBodyController::estimate(const SensorReadings& s,
   // The estimator anchors one frame (a voter's limb end) at the position that gives the voted
   // base position.
   const Vector3d anchor_world = p_b + r_b * kin_.frame_pose(anchor).position;
-  estimator_.update(joints_, s.imu.orientation, s.imu.angular_velocity, anchor, anchor_world);
-  if (!estimator_.ok()) return "state estimator rejected the reading";
-  out_.actual = estimator_.state();
+  estimator_in_.imu_orientation = s.imu.orientation;
+  estimator_in_.gyro = s.imu.angular_velocity;
+  estimator_in_.anchor_frame = anchor;
+  estimator_in_.anchor_world = anchor_world;
+  const robot::StateEstimatorOutput& est = estimator_.update(estimator_in_);
+  if (est.status != robot::EstimatorStatus::kOk) return "state estimator rejected the reading";
+  out_.actual = est.state;
   return nullptr;
 }
 
@@ -609,8 +613,8 @@ MCPC_ALWAYS_INLINE bool WholeBodyController::estimation_stage(const SensorReadin
   if (degraded == nullptr && out_.sensors.ok()) {
     double worst = 0.0;
     for (int j = 0; j < model_->num_joints(); ++j) {
-      worst = std::max(worst,
-                       std::abs(joints_(j) - out_.command.positions[static_cast<std::size_t>(j)]));
+      worst = std::max(worst, std::abs(estimator_in_.joints(j) -
+                                       out_.command.positions[static_cast<std::size_t>(j)]));
     }
     out_.max_joint_tracking_error = worst;
     if (worst > params_.max_joint_tracking_error) {

@@ -28,19 +28,20 @@ MCPC_INLINE KinematicStateEstimator::KinematicStateEstimator(const RobotModel& m
   }
 }
 
-MCPC_INLINE const CentroidalState& KinematicStateEstimator::update(
-    const Eigen::Ref<const Eigen::VectorXd>& joints, const Eigen::Quaterniond& imu_orientation,
-    const Vector3d& gyro, int anchor_frame, const Vector3d& anchor_world) noexcept {
-  ok_ = false;
+MCPC_INLINE void KinematicStateEstimator::estimate(const Eigen::Ref<const Eigen::VectorXd>& joints,
+                                                   const Eigen::Quaterniond& imu_orientation,
+                                                   const Vector3d& gyro, int anchor_frame,
+                                                   const Vector3d& anchor_world) noexcept {
+  out_.status = EstimatorStatus::kInvalidInput;
   if (joints.size() != model_->num_joints() || !joints.allFinite() ||
       !imu_orientation.coeffs().allFinite() || !gyro.allFinite() || !anchor_world.allFinite() ||
       anchor_frame < 0 || anchor_frame >= model_->num_frames()) {
-    return state_;
+    return;
   }
   // An attitude reading is a unit quaternion up to drift: outside [0.5, 2] it is no attitude at
   // all (an overflowing norm, +inf, normalized the quaternion to zero: an identity attitude).
   const double q_norm = imu_orientation.norm();
-  if (!(q_norm >= kMinQuaternionNorm && q_norm <= kMaxQuaternionNorm)) return state_;
+  if (!(q_norm >= kMinQuaternionNorm && q_norm <= kMaxQuaternionNorm)) return;
   // FK with the base at the origin gives the IMU and the anchor in the base frame. Everything is
   // computed into trial_ and locals first: a result that is not finite (an anchor of 1e308
   // whose difference overflows) leaves the last good estimate as it was.
@@ -66,7 +67,7 @@ MCPC_INLINE const CentroidalState& KinematicStateEstimator::update(
                          ? std::exp(-2.0 * M_PI * params_.velocity_cutoff * params_.dt)
                          : 0.0;
     const Vector3d raw = (com - previous_com_) / params_.dt;
-    com_vel = a * state_.com_velocity + (1.0 - a) * raw;
+    com_vel = a * out_.state.com_velocity + (1.0 - a) * raw;
     // R_imu = R_b R_rel, so omega_imu = omega_b + R_b omega_rel with R_rel[k] = exp(omega_rel dt)
     // R_rel[k-1] (omega_rel in base axes): the base's rate is the gyro's less the waist's.
     const Vector3d raw_rate =
@@ -75,7 +76,10 @@ MCPC_INLINE const CentroidalState& KinematicStateEstimator::update(
   }
   const CentroidalState next =
       CentroidalState::from_rotation(com, com_vel, r_base, r_imu * gyro - r_base * rate);
-  if (!next.all_finite() || !trial_.base_position.allFinite()) return state_;
+  if (!next.all_finite() || !trial_.base_position.allFinite()) {
+    out_.status = EstimatorStatus::kNonFiniteResult;
+    return;
+  }
   q_.joints = trial_.joints;  // same size: no allocation
   q_.base_position = trial_.base_position;
   q_.base_rotation = trial_.base_rotation;
@@ -83,9 +87,8 @@ MCPC_INLINE const CentroidalState& KinematicStateEstimator::update(
   previous_com_ = com;
   previous_imu_in_base_ = imu_in_base.rotation;
   has_previous_ = true;
-  state_ = next;
-  ok_ = true;
-  return state_;
+  out_.state = next;
+  out_.status = EstimatorStatus::kOk;
 }
 
 }  // namespace mcpc::robot
