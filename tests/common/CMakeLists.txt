@@ -1,1 +1,2 @@
-mcpc_add_gtest(test_common SOURCES test_alloc_counter.cpp test_status_names.cpp)
+mcpc_add_gtest(test_common SOURCES test_alloc_counter.cpp test_status_names.cpp
+               test_deprecated_names.cpp)
