@@ -100,6 +100,10 @@ TEST(Atlas, StartsWhereAnIllConditionedArmStallsShortOfTheSolverTolerance) {
   opt.robot = path;
   std::unique_ptr<sim::HumanoidLoop> loop;
   ASSERT_NO_THROW(loop = std::make_unique<sim::HumanoidLoop>(m, opt));
+  // Found with the rungs as written: a start held to the solver's 1e-7 fails them, and the
+  // rungs held the other way round (MotionFit::reverse_grasps) must not hide that.
+  EXPECT_FALSE(loop->grasps_reversed(2));
+  EXPECT_FALSE(loop->grasps_reversed(3));
   // The start holds both grasp frames on their rungs, within the start's 0.1 mm.
   robot::Kinematics kin(loop->model());
   kin.update(loop->start_configuration());
