@@ -323,7 +323,6 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
     } catch (const std::invalid_argument& as_written) {
       const robot::Configuration crouch = q0;
       const motion::MotionFit base_fit = robot_motion_fit(described);
-      bool found = false;
       double nearest = std::numeric_limits<double>::infinity();
       motion::MotionFit best_fit = base_fit;
       const unsigned combinations = 1u << on_bar.size();
@@ -343,11 +342,11 @@ HumanoidLoop::HumanoidLoop(const motion::Motion& input_motion, const HumanoidSim
             nearest = d;
             best_fit = fit;
             q0 = q;
-            found = true;
           }
         } catch (const std::invalid_argument&) {
         }
       }
+      const bool found = std::isfinite(nearest);
       if (found) {
         impl_->refit(input_motion, best_fit);
         configure_input();

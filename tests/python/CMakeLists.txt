@@ -37,18 +37,16 @@ foreach(spec_runs IN ITEMS push_walk_flat:192 push_phases_walk_flat:192 model_er
   set_tests_properties(mcpc_sweep_spec_${spec} PROPERTIES PASS_REGULAR_EXPRESSION
                                                           "\"runs\": ${runs}[,}]")
 endforeach()
-# The example tune spec: 12 candidates of 3 runs, from the gain rule's rotational foot K_d.
-add_test(NAME mcpc_sweep_tune_spec_drc_hubo
-         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep tune
-                 ${PROJECT_SOURCE_DIR}/examples/sweeps/tune_drc_hubo.yaml --dry-run)
+# The example tune specs: candidates, runs per candidate and the start each --dry-run reports.
+foreach(tune IN ITEMS drc_hubo humanoid_push)
+  add_test(NAME mcpc_sweep_tune_spec_${tune}
+           COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep tune
+                   ${PROJECT_SOURCE_DIR}/examples/sweeps/tune_${tune}.yaml --dry-run)
+endforeach()
 set_tests_properties(
   mcpc_sweep_tune_spec_drc_hubo
   PROPERTIES PASS_REGULAR_EXPRESSION
              "\"runs_per_candidate\": 3, \"candidates\": 12, \"start\": {\"foot_kd_rot\": 41.9}")
-# The humanoid's push tune: 12 candidates of 5 runs from Table III's linear gains.
-add_test(NAME mcpc_sweep_tune_spec_humanoid_push
-         COMMAND ${PROJECT_BINARY_DIR}/tools/mcpc-sweep tune
-                 ${PROJECT_SOURCE_DIR}/examples/sweeps/tune_humanoid_push.yaml --dry-run)
 set_tests_properties(
   mcpc_sweep_tune_spec_humanoid_push
   PROPERTIES PASS_REGULAR_EXPRESSION

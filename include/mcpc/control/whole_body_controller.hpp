@@ -304,9 +304,9 @@ class WholeBodyController {
   void ik_stage(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
   // The parts of ik_stage(), in order.
   /// IK offsets toward the footholds of limbs in contact (foothold_time_constant).
-  void blend_footholds(const WholeBodyInput& input) noexcept;
+  void blend_footholds(const WholeBodyInput& input, double blend) noexcept;
   /// Grasp targets moved into the IK's world (grasp_placement_time_constant).
-  void place_grasps(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
+  void place_grasps(const WholeBodyInput& input, const ControllerOutput& co, double blend) noexcept;
   /// A swing foot that has touched down early keeps to the near side of the touch.
   void hold_early_touchdowns(const WholeBodyInput& input, const ControllerOutput& co) noexcept;
   /// Targets that appear start at the commanded limb pose (activation_time_constant).

@@ -669,17 +669,19 @@ MCPC_ALWAYS_INLINE const ControllerOutput& WholeBodyController::controller_stage
 
 MCPC_ALWAYS_INLINE void WholeBodyController::ik_stage(const WholeBodyInput& input,
                                                       const ControllerOutput& co) noexcept {
-  blend_footholds(input);
-  place_grasps(input, co);
+  // The foothold blend's rate, which a held grasp's placement decays at too.
+  const double blend =
+      1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
+  blend_footholds(input, blend);
+  place_grasps(input, co, blend);
   hold_early_touchdowns(input, co);
   fade_in_targets(input);
   solve_ik(input, co);
 }
 
-MCPC_ALWAYS_INLINE void WholeBodyController::blend_footholds(const WholeBodyInput& input) noexcept {
+MCPC_ALWAYS_INLINE void WholeBodyController::blend_footholds(const WholeBodyInput& input,
+                                                             double blend) noexcept {
   // IK offsets toward the footholds (first-order lag, exact discretization).
-  const double blend =
-      1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
   for (int l = 0; l < num_limbs_; ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
     const bool contact = input.contacts->find(l) != nullptr;
@@ -689,11 +691,10 @@ MCPC_ALWAYS_INLINE void WholeBodyController::blend_footholds(const WholeBodyInpu
 }
 
 MCPC_ALWAYS_INLINE void WholeBodyController::place_grasps(const WholeBodyInput& input,
-                                                          const ControllerOutput& co) noexcept {
+                                                          const ControllerOutput& co,
+                                                          double blend) noexcept {
   // Grasp placement (grasp_placement_time_constant): a grasp target in the IK's world; a held
-  // grasp's placement decays as the footholds blend in.
-  const double blend =
-      1.0 - std::exp(-params_.controller.planner.control_dt / params_.foothold_time_constant);
+  // grasp's placement decays at the foothold blend's rate.
   const double follow = 1.0 - std::exp(-params_.controller.planner.control_dt /
                                        params_.grasp_placement_time_constant);
   const robot::Configuration& q_est = estimator_.configuration();
